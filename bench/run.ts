@@ -1,0 +1,16 @@
+// `npm run bench`: runs every bench/*.bench.ts in turn (or only those whose name contains argv[2]).
+// Each file exports `default async function (): Promise<void>` and prints its own figures.
+import { readdirSync } from 'node:fs';
+import { cpus } from 'node:os';
+import { pathToFileURL } from 'node:url';
+import { join } from 'node:path';
+
+const dir = new URL('.', import.meta.url).pathname;
+const filter = process.argv[2] ?? '';
+const files = readdirSync(dir).filter((f) => f.endsWith('.bench.ts') && f.includes(filter)).sort();
+console.log(`latticework bench on ${cpus().length} × ${cpus()[0]?.model ?? 'unknown CPU'}, Node ${process.version}`);
+for (const f of files) {
+  console.log(`\n## ${f}`);
+  const mod = await import(pathToFileURL(join(dir, f)).href);
+  await mod.default();
+}

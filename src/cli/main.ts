@@ -1,0 +1,48 @@
+import { Command, CommanderError } from 'commander';
+import { CliError } from './errors.ts';
+import { registerShape } from './commands/shape.ts';
+import { registerPlan } from './commands/plan.ts';
+import { registerVerify } from './commands/verify.ts';
+import { registerIk } from './commands/ik.ts';
+import { registerStudy } from './commands/study.ts';
+import { registerServe } from './commands/serve.ts';
+
+/** Builds the `latticework` command line (contracts/plan.md). Each command lives in commands/. */
+export function buildProgram(): Command {
+  const program = new Command('latticework')
+    .description('Design discrete cellular structures; plan, simulate and drive their robotic assembly.')
+    .showHelpAfterError('(run with --help for usage)')
+    .exitOverride();
+  for (const register of [registerShape, registerPlan, registerVerify, registerIk, registerStudy, registerServe]) {
+    register(program);
+  }
+  for (const cmd of program.commands) cmd.exitOverride();
+  return program;
+}
+
+/** Runs the CLI and returns the exit code; every failure is one line on stderr. */
+export async function run(argv: string[]): Promise<number> {
+  try {
+    await buildProgram().parseAsync(argv, { from: 'user' });
+    return 0;
+  } catch (err) {
+    if (err instanceof CommanderError) {
+      // commander already printed its message (help, version or a usage error).
+      return err.exitCode === 0 ? 0 : 2;
+    }
+    if (err instanceof CliError) {
+      process.stderr.write(`latticework: ${err.message}\n`);
+      return err.exitCode;
+    }
+    const msg = err instanceof Error ? err.message : String(err);
+    process.stderr.write(`latticework: internal error: ${msg.split('\n')[0]}\n`);
+    return 1;
+  }
+}
+
+const isMain = process.argv[1] && /(?:main\.ts|latticework(?:\.js)?)$/.test(process.argv[1]);
+if (isMain) {
+  const code = await run(process.argv.slice(2));
+  // Long-running commands (serve) keep the process alive themselves; others end here.
+  if (code !== 0) process.exitCode = code;
+}
