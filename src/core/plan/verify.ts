@@ -1,0 +1,218 @@
+/**
+ * Plan verifier: checks a plan file against the validity rules 1–6 of contracts/plan.md with its own
+ * occupancy replay. It deliberately imports nothing of the planner (no primitive table, no A*): a plan
+ * is judged only by what the contract says, so a planner bug cannot hide itself.
+ *
+ * Reading of the rules used here (the contract's words made precise):
+ * - "within one cell" is Chebyshev distance ≤ 1;
+ * - a foot's body cell is the gripped voxel + the gripped face's normal;
+ * - a foot moves from face centre to face centre (cell + normal / 2), at most 2.25 pitches;
+ * - "the cell in front of" the front foot's voxel is its body cell;
+ * - during a motion a robot fills the body cells of both its start and end poses; between motions
+ *   those of its current pose; from t = 0 on and after its last motion, forever;
+ * - a station supply cell holds a part, so no body may fill it;
+ * - intervals that only touch (one ends at t, the other starts at t) do not overlap.
+ * Problems that break no numbered rule but make the plan ill-formed (unknown robot, t1 < t0, a robot's
+ * motions overlapping in time, wrong stats) are reported as rule 0.
+ */
+import type { Cell, PlanDoc, Pose } from './planfile.ts';
+
+export interface Problem {
+  /** Contract rule 1–6, or 0 for an ill-formed plan. */
+  rule: number;
+  /** Index into `plan.motions`, or null for the start or end state. */
+  motionIndex: number | null;
+  message: string;
+}
+export interface VerifyResult { ok: boolean; problems: Problem[] }
+export interface VerifyOptions {
+  /** Stop listing after this many problems (a final rule-0 line says how many were left out). Default 10 000. */
+  maxProblems?: number;
+}
+
+const NORMAL: Record<string, Cell> = {
+  '+x': [1, 0, 0], '-x': [-1, 0, 0], '+y': [0, 1, 0], '-y': [0, -1, 0], '+z': [0, 0, 1], '-z': [0, 0, -1],
+};
+const K = 1 << 17, OFF = 1 << 16;
+/** Exact integer key of a cell (coordinates within ±65 535). */
+const key = (x: number, y: number, z: number): number => ((x + OFF) * K + (y + OFF)) * K + (z + OFF);
+const keyOf = (c: Cell): number => key(c[0], c[1], c[2]);
+const fmt = (c: Cell): string => `[${c[0]},${c[1]},${c[2]}]`;
+const cheb = (a: Cell, b: Cell): number => Math.max(Math.abs(a[0] - b[0]), Math.abs(a[1] - b[1]), Math.abs(a[2] - b[2]));
+const bodyOf = (cell: Cell, face: string): Cell => {
+  const n = NORMAL[face];
+  return [cell[0] + n[0], cell[1] + n[1], cell[2] + n[2]];
+};
+/** Distance in pitches between the gripped face centres of two feet. */
+function footTravel(a: { cell: Cell; face: string }, b: { cell: Cell; face: string }): number {
+  const na = NORMAL[a.face], nb = NORMAL[b.face];
+  const dx = b.cell[0] + nb[0] / 2 - a.cell[0] - na[0] / 2;
+  const dy = b.cell[1] + nb[1] / 2 - a.cell[1] - na[1] / 2;
+  const dz = b.cell[2] + nb[2] / 2 - a.cell[2] - na[2] / 2;
+  return Math.sqrt(dx * dx + dy * dy + dz * dz);
+}
+/** Tolerance for the 2.25-pitch foot travel limit (floating point on exact half-integers). */
+const TRAVEL_LIMIT = 2.25 + 1e-9;
+
+interface RobotState {
+  id: string; pose: Pose; body: [number, number]; prevBody: [number, number];
+  /** End of the robot's latest motion (s); its start-pose cells stay filled until then. */
+  busyUntil: number; carrying: boolean;
+}
+
+/**
+ * Checks every rule of the contract and lists every problem found (up to `maxProblems`).
+ * Assumes the document has the plan file's shape (use `parsePlan` first); never throws on a bad plan.
+ */
+export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResult {
+  const maxProblems = opts.maxProblems ?? 10_000;
+  const problems: Problem[] = [];
+  let dropped = 0;
+  const report = (rule: number, motionIndex: number | null, message: string): void => {
+    if (problems.length < maxProblems) problems.push({ rule, motionIndex, message }); else dropped++;
+  };
+  const gravity = plan.gravity;
+  const voxels = new Set<number>();
+  const target = new Set<number>();
+  for (const c of plan.seed) {
+    if (gravity && c[2] < 0) report(0, null, `seed voxel ${fmt(c)} is below the ground`);
+    voxels.add(keyOf(c));
+  }
+  for (const c of plan.target) {
+    const k = keyOf(c);
+    if (target.has(k)) report(0, null, `target cell ${fmt(c)} is listed twice`);
+    if (voxels.has(k)) report(0, null, `target cell ${fmt(c)} is already a seed voxel`);
+    if (gravity && c[2] < 0) report(0, null, `target cell ${fmt(c)} is below the ground`);
+    target.add(k);
+  }
+  const stations = new Map<string, { supply: Cell; busyUntil: number }>();
+  const supplyKeys = new Set<number>();
+  for (const s of plan.stations) {
+    if (stations.has(s.id)) report(0, null, `station id ${s.id} is used twice`);
+    const k = keyOf(s.supply);
+    if (voxels.has(k) || target.has(k)) report(0, null, `station ${s.id} supply cell ${fmt(s.supply)} is a voxel or target cell`);
+    stations.set(s.id, { supply: s.supply, busyUntil: -Infinity });
+    supplyKeys.add(k);
+  }
+
+  /** Rule 1 (and 2 for supply cells) for a pose standing on the current structure. */
+  const checkStanding = (r: string, pose: Pose, at: number | null): void => {
+    for (const which of ['back', 'front'] as const) {
+      const f = pose[which];
+      if (!NORMAL[f.face]) { report(0, at, `${r} ${which} foot has no valid face`); continue; }
+      const b = bodyOf(f.cell, f.face);
+      if (!voxels.has(keyOf(f.cell))) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} but no voxel is there`);
+      else if (voxels.has(keyOf(b))) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face covered by the voxel ${fmt(b)}`);
+      else if (gravity && b[2] < 0) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face against the ground`);
+      if (supplyKeys.has(keyOf(b))) report(2, at, `${r} ${which} foot's body fills the station supply cell ${fmt(b)}`);
+    }
+  };
+  const bodyKeys = (pose: Pose): [number, number] =>
+    [keyOf(bodyOf(pose.back.cell, pose.back.face)), keyOf(bodyOf(pose.front.cell, pose.front.face))];
+
+  const multi = plan.robots.length > 1;
+  // Body-cell fill intervals for the rule-2 sweep between robots: [time, kind (0 release, 1 fill), robot, cell, motion].
+  const events: number[][] = [];
+  const robots = new Map<string, RobotState>();
+  const robotIndex = new Map<string, number>();
+  plan.robots.forEach((r, ri) => {
+    if (robots.has(r.id)) report(0, null, `robot id ${r.id} is used twice`);
+    checkStanding(r.id, r.start, null);
+    const body = bodyKeys(r.start);
+    robots.set(r.id, { id: r.id, pose: r.start, body, prevBody: body, busyUntil: 0, carrying: false });
+    robotIndex.set(r.id, ri);
+    if (multi) for (const k of new Set(body)) events.push([0, 1, ri, k, -1]);
+  });
+
+  // Replay in time order (ties: file order). Plans written by one robot are usually sorted already.
+  const motions = plan.motions;
+  const order = Array.from(motions.keys());
+  let sorted = true;
+  for (let i = 1; i < motions.length && sorted; i++) if (motions[i].t0 < motions[i - 1].t0) sorted = false;
+  if (!sorted) order.sort((a, b) => motions[a].t0 - motions[b].t0 || a - b);
+
+  let makespan = 0;
+  for (const i of order) {
+    const m = motions[i];
+    if (m.t1 > makespan) makespan = m.t1;
+    const r = robots.get(m.robot);
+    if (!r) { report(0, i, `motion names the unknown robot ${JSON.stringify(m.robot)}`); continue; }
+    if (m.t1 < m.t0) report(0, i, `${r.id} ${m.type} ends (t1 = ${m.t1}) before it starts (t0 = ${m.t0})`);
+    if (m.t0 < r.busyUntil) report(0, i, `${r.id} ${m.type} starts at ${m.t0} s, before its previous motion ends at ${r.busyUntil} s`);
+    const front = r.pose.front.cell;
+    const frontBody = bodyOf(front, r.pose.front.face);
+    const inReach = (c: Cell): boolean => cheb(c, front) <= 1 || cheb(c, frontBody) <= 1;
+
+    if (m.type === 'pick') {
+      const s = m.station === undefined ? undefined : stations.get(m.station);
+      if (!s) report(4, i, `${r.id} picks from the unknown station ${JSON.stringify(m.station)}`);
+      else {
+        if (!inReach(s.supply)) report(4, i, `${r.id} picks from ${m.station} at ${fmt(s.supply)}, out of reach of its front foot on ${fmt(front)}`);
+        if (m.t0 < s.busyUntil) report(4, i, `${r.id} picks from ${m.station} while it serves another pick (until ${s.busyUntil} s)`);
+        s.busyUntil = Math.max(s.busyUntil, m.t1);
+      }
+      if (r.carrying) report(4, i, `${r.id} picks a second voxel while carrying one`);
+      r.carrying = true;
+    } else if (m.type === 'place') {
+      const c = m.cell;
+      if (!c) { report(0, i, `${r.id} place names no cell`); continue; }
+      const k = keyOf(c);
+      if (!r.carrying) report(4, i, `${r.id} places ${fmt(c)} without carrying a voxel`);
+      if (!target.has(k)) report(6, i, `${r.id} places ${fmt(c)}, which is not a target cell`);
+      if (voxels.has(k)) report(5, i, `${r.id} places ${fmt(c)}, which is already filled`);
+      if (!inReach(c)) report(5, i, `${r.id} places ${fmt(c)}, out of reach of its front foot on ${fmt(front)}`);
+      let touching = gravity && c[2] === 0;
+      for (const n of Object.values(NORMAL)) if (voxels.has(key(c[0] + n[0], c[1] + n[1], c[2] + n[2]))) touching = true;
+      if (!touching) report(5, i, `${r.id} places ${fmt(c)}, touching neither the structure nor the ground`);
+      if (gravity && c[2] < 0) report(5, i, `${r.id} places ${fmt(c)} below the ground`);
+      if (gravity && voxels.has(key(c[0], c[1], c[2] + 1))) report(5, i, `${r.id} places ${fmt(c)} under the voxel above it (an under-hang)`);
+      if (supplyKeys.has(k)) report(5, i, `${r.id} places ${fmt(c)} into a station supply cell`);
+      for (const q of robots.values()) {
+        const filled = q.busyUntil > m.t0 ? [...q.body, ...q.prevBody] : q.body;
+        if (filled.includes(k)) report(5, i, `${r.id} places ${fmt(c)}, a cell that ${q.id}'s body fills`);
+      }
+      voxels.add(k);
+      r.carrying = false;
+    } else if (m.pose) {
+      const p = m.pose;
+      for (const which of ['back', 'front'] as const) {
+        const d = footTravel(r.pose[which], p[which]);
+        if (!(d <= TRAVEL_LIMIT)) report(3, i, `${r.id} ${m.type} moves its ${which} foot ${d.toFixed(3)} pitches (more than 2.25)`);
+      }
+      checkStanding(r.id, p, i);
+      const body = bodyKeys(p);
+      if (multi) {
+        const ri = robotIndex.get(r.id)!;
+        for (const kk of new Set(body)) if (!r.body.includes(kk)) events.push([m.t0, 1, ri, kk, i]);
+        for (const kk of new Set(r.body)) if (!body.includes(kk)) events.push([m.t1, 0, ri, kk, i]);
+      }
+      r.prevBody = r.body; r.body = body; r.pose = p;
+    }
+    r.busyUntil = Math.max(r.busyUntil, m.t1);
+  }
+
+  if (multi) {
+    events.sort((a, b) => a[0] - b[0] || a[1] - b[1] || a[4] - b[4]);
+    const holder = new Map<number, number>();
+    for (const [, kind, ri, k, mi] of events) {
+      const h = holder.get(k);
+      if (kind === 0) { if (h === ri) holder.delete(k); continue; }
+      if (h !== undefined && h !== ri) {
+        const cell: Cell = [Math.floor(k / (K * K)) - OFF, (Math.floor(k / K) % K) - OFF, (k % K) - OFF];
+        report(2, mi < 0 ? null : mi, `${plan.robots[ri].id} and ${plan.robots[h].id} fill the cell ${fmt(cell)} at the same time`);
+      } else holder.set(k, ri);
+    }
+  }
+
+  for (const c of plan.target) if (!voxels.has(keyOf(c))) report(6, null, `target cell ${fmt(c)} is never filled`);
+  for (const r of robots.values()) if (r.carrying) report(6, null, `${r.id} still carries a voxel at the end`);
+  if (plan.stats.motions !== motions.length) report(0, null, `stats.motions is ${plan.stats.motions}, but ${motions.length} motions are listed`);
+  if (Math.abs(plan.stats.makespan_s - makespan) > 1e-6) report(0, null, `stats.makespan_s is ${plan.stats.makespan_s}, but the last motion ends at ${makespan} s`);
+  if (dropped > 0) problems.push({ rule: 0, motionIndex: null, message: `${dropped} more problems not listed` });
+  return { ok: problems.length === 0, problems };
+}
+
+/** One line per problem: `rule N at motion M: …` (or `at start/end`). */
+export function formatProblem(p: Problem): string {
+  return `rule ${p.rule} at ${p.motionIndex === null ? 'start or end' : `motion ${p.motionIndex}`}: ${p.message}`;
+}
