@@ -1,0 +1,114 @@
+/**
+ * Buildability (DESIGN §2.3, paper Fig. 7): before planning, name every target cell that cannot be
+ * built under the current gravity, and why.
+ *
+ * Static rules, checked here on the cells alone:
+ * - with gravity, nothing goes below the table (`below-ground`);
+ * - with gravity, each connected area of a layer needs at least one voxel over the layer below (or, in
+ *   layer 0, touching the seed, since the robot only places next to what it stands on). An area that
+ *   fails and touches the layer above hangs from it (`under-hang`); one that does not is
+ *   `unsupported` (an unconnected area with nothing below);
+ * - without gravity, every cell must be face-connected to the seed (`not-connected`);
+ * - cells that clash with the seed or a station supply cell (`overlap`).
+ * Pose rules (a pose to place from exists at that moment, `no-place-pose`; the robot can walk to it,
+ * `unreachable`) depend on the order and the robot, and are found by the simulator, which reports
+ * them with the same `BuildProblem` shape.
+ */
+import type { Cell, Station } from './planfile.ts';
+import { CellSpace } from './spec.ts';
+
+export type BuildRule = 'below-ground' | 'under-hang' | 'unsupported' | 'not-connected' | 'overlap' | 'no-place-pose' | 'unreachable';
+
+export interface BuildProblem { rule: BuildRule; cells: Cell[]; message: string }
+
+export interface BuildabilityInput { target: readonly Cell[]; seed: readonly Cell[]; stations: readonly Station[]; gravity: boolean }
+
+export interface Buildability {
+  ok: boolean;
+  problems: BuildProblem[];
+  /**
+   * A suggestion for sacrificial supports (gravity only): for each unsupported area, the column of
+   * cells under its voxel nearest to something below, down to that voxel or the table. Adding these
+   * cells as target (and removing them after the build) makes the areas supported.
+   */
+  support: Cell[];
+}
+
+const fmtCells = (cells: readonly Cell[], most = 12): string =>
+  cells.slice(0, most).map((c) => `[${c.join(',')}]`).join(' ') + (cells.length > most ? ` and ${cells.length - most} more` : '');
+
+/** Checks the static buildability rules above; never throws on bad geometry, reports it. */
+export function checkBuildability(input: BuildabilityInput): Buildability {
+  const problems: BuildProblem[] = [];
+  const support: Cell[] = [];
+  const { gravity } = input;
+  const below = gravity ? input.target.filter((c) => c[2] < 0) : [];
+  if (below.length) problems.push({ rule: 'below-ground', cells: below, message: `${below.length} cells below the table: ${fmtCells(below)}` });
+  const target = gravity ? input.target.filter((c) => c[2] >= 0) : input.target.slice();
+  const space = CellSpace.around([target, input.seed, input.stations.map((s) => s.supply)], 1);
+  const off = space.offsets();
+  // 0 empty, 1 seed, 2 target.
+  const kind = new Uint8Array(space.size);
+  for (const c of input.seed) kind[space.indexOf(c)] = 1;
+  const clash: Cell[] = [];
+  const supply = new Set(input.stations.map((s) => space.indexOf(s.supply)));
+  for (const c of target) {
+    const i = space.indexOf(c);
+    if (kind[i] !== 0 || supply.has(i)) clash.push(c); else kind[i] = 2;
+  }
+  if (clash.length) problems.push({ rule: 'overlap', cells: clash, message: `${clash.length} target cells are seed or station supply cells: ${fmtCells(clash)}` });
+
+  if (!gravity) {
+    const seen = new Uint8Array(space.size);
+    const stack: number[] = [];
+    for (const c of input.seed) { const i = space.indexOf(c); seen[i] = 1; stack.push(i); }
+    while (stack.length) {
+      const i = stack.pop()!;
+      for (let f = 0; f < 6; f++) { const j = i + off[f]; if (kind[j] === 2 && !seen[j]) { seen[j] = 1; stack.push(j); } }
+    }
+    const lost = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && !seen[i]; });
+    if (lost.length) problems.push({ rule: 'not-connected', cells: lost, message: `${lost.length} cells are not face-connected to the seed: ${fmtCells(lost)}` });
+    return { ok: problems.length === 0, problems, support };
+  }
+
+  // Gravity: flood each layer's areas (4-neighbourhood in the layer).
+  const area = new Int32Array(space.size).fill(-1);
+  let areas = 0;
+  for (const c of target) {
+    const i0 = space.indexOf(c);
+    if (kind[i0] !== 2 || area[i0] >= 0) continue;
+    const members = [i0]; area[i0] = areas;
+    let supported = false, hangs = false;
+    for (let k = 0; k < members.length; k++) {
+      const i = members[k];
+      const z = space.z(i);
+      if (z === 0) { for (let f = 0; f < 4; f++) if (kind[i + off[f]] === 1) supported = true; }
+      else if (kind[i - space.nxy] !== 0) supported = true;
+      if (kind[i + space.nxy] === 2) hangs = true;
+      for (let f = 0; f < 4; f++) {
+        const j = i + off[f];
+        if (kind[j] === 2 && area[j] < 0) { area[j] = areas; members.push(j); }
+      }
+    }
+    areas++;
+    if (supported) continue;
+    const cells = members.map((i) => space.cell(i)).sort((a, b) => a[0] - b[0] || a[1] - b[1] || a[2] - b[2]);
+    const z = cells[0][2];
+    if (z === 0) {
+      problems.push({ rule: 'unsupported', cells, message: `an area of ${cells.length} cells in layer 0 touches neither the seed nor a layer-0 area that does: ${fmtCells(cells)}` });
+      continue;
+    }
+    problems.push(hangs
+      ? { rule: 'under-hang', cells, message: `an area of ${cells.length} cells in layer ${z} has nothing below and hangs from the layer above (an under-hang): ${fmtCells(cells)}` }
+      : { rule: 'unsupported', cells, message: `an unconnected area of ${cells.length} cells in layer ${z} has nothing below: ${fmtCells(cells)}` });
+    // Support suggestion: the member with the shortest empty column down to a voxel or the table.
+    let bestCol: Cell[] | null = null;
+    for (const c of cells) {
+      const col: Cell[] = [];
+      for (let zz = c[2] - 1; zz >= 0 && kind[space.index(c[0], c[1], zz)] === 0; zz--) col.push([c[0], c[1], zz]);
+      if (!bestCol || col.length < bestCol.length) bestCol = col;
+    }
+    if (bestCol) support.push(...bestCol);
+  }
+  return { ok: problems.length === 0, problems, support };
+}

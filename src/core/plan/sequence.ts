@@ -1,0 +1,242 @@
+/**
+ * Build sequences (paper III.E): algorithm 1 (layer by layer, Manhattan distance to the station, the
+ * reference-voxel rule) and algorithm 2 (distance-field ranks per layer, centre first).
+ *
+ * "Layer" is the z level with gravity. Without gravity there is no up, so layer n is the set of target
+ * cells n face-steps away from the seed through target cells (adaptation: the paper leaves zero-g to
+ * future work; this keeps every layer touching the one before).
+ *
+ * Both return an order in which every voxel touches what is built before it, the first condition for
+ * the robot to execute it; whether a pose to place from exists and can be reached at that moment is the
+ * simulator's business (simulate.ts defers a voxel when it cannot, and says so in its report).
+ */
+import type { Cell } from './planfile.ts';
+import { TypedHeap } from './heap.ts';
+import { CellSpace, manhattan } from './spec.ts';
+
+export interface SequenceInput {
+  target: readonly Cell[];
+  seed: readonly Cell[];
+  /** The pickup location (station supply cell) the order is measured from. */
+  pickup: Cell;
+  gravity: boolean;
+}
+
+export interface Sequence {
+  /** 'ok', or 'stuck' when some target cells can never be anchored (listed in `stuck`). */
+  status: 'ok' | 'stuck';
+  /** Target indices in build order (stuck cells left out). */
+  order: Int32Array;
+  /** Layer of each target index (−1 for a cell no layer reaches). */
+  layer: Int32Array;
+  /** Algorithm 2 only: global rank of each target index; rank r + 1 may start once rank r is built. */
+  rank?: Int32Array;
+  /** Target indices that no rule can order (unsupported or disconnected areas). */
+  stuck: Int32Array;
+}
+
+/** Shared setup: box, target index per cell, seed marks, layers. */
+interface Setup {
+  space: CellSpace; off: Int32Array; cellIdx: Int32Array; targetAt: Int32Array; built: Uint8Array;
+  layer: Int32Array; layers: number[][];
+}
+
+function setup(input: SequenceInput): Setup {
+  const space = CellSpace.around([input.target, input.seed, [input.pickup]], 1);
+  const off = space.offsets();
+  const n = input.target.length;
+  const cellIdx = new Int32Array(n);
+  const targetAt = new Int32Array(space.size).fill(-1);
+  const built = new Uint8Array(space.size);
+  for (const c of input.seed) built[space.indexOf(c)] = 1;
+  for (let t = 0; t < n; t++) {
+    const i = space.indexOf(input.target[t]);
+    if (targetAt[i] >= 0) throw new RangeError(`target cell [${input.target[t].join(',')}] is listed twice`);
+    if (built[i]) throw new RangeError(`target cell [${input.target[t].join(',')}] is also a seed cell`);
+    cellIdx[t] = i; targetAt[i] = t;
+  }
+  const layer = new Int32Array(n).fill(-1);
+  if (input.gravity) {
+    // Cells below the table (z < 0) belong to no layer and end up stuck.
+    for (let t = 0; t < n; t++) layer[t] = input.target[t][2] >= 0 ? input.target[t][2] : -1;
+  } else {
+    // Zero-g: BFS shells from the seed through target cells.
+    let frontier: number[] = [];
+    for (const c of input.seed) frontier.push(space.indexOf(c));
+    const seen = new Uint8Array(space.size);
+    for (const i of frontier) seen[i] = 1;
+    for (let d = 0; frontier.length > 0; d++) {
+      const next: number[] = [];
+      for (const i of frontier) for (let f = 0; f < 6; f++) {
+        const j = i + off[f], t = targetAt[j];
+        if (t >= 0 && !seen[j]) { seen[j] = 1; layer[t] = d; next.push(j); }
+      }
+      frontier = next;
+    }
+  }
+  const layers: number[][] = [];
+  for (let t = 0; t < n; t++) if (layer[t] >= 0) (layers[layer[t]] ??= []).push(t);
+  return { space, off, cellIdx, targetAt, built, layer, layers };
+}
+
+/**
+ * May target cell i be started in its layer before any of its layer is built? With gravity: layer 0
+ * touches the seed or what is built (adaptation: the paper's "neighbour in layer i−1" is the table for
+ * layer 0, but a robot can only place next to a voxel it stands on, so layer 0 grows outwards from the
+ * seed); higher layers need the voxel below. Without gravity: touches anything built.
+ */
+function anchored(s: Setup, i: number, gravity: boolean, layer0: boolean): boolean {
+  const { built, off } = s;
+  if (gravity && !layer0) return built[i - s.space.nxy] === 1;
+  for (let f = 0; f < 6; f++) if (built[i + off[f]]) return true;
+  return false;
+}
+
+/** The result: every target cell not in `order` is stuck. */
+function finish(s: Setup, order: number[], rank?: Int32Array): Sequence {
+  const placed = new Uint8Array(s.layer.length);
+  for (const t of order) placed[t] = 1;
+  const stuck: number[] = [];
+  for (let t = 0; t < s.layer.length; t++) if (!placed[t]) stuck.push(t);
+  return { status: stuck.length ? 'stuck' : 'ok', order: Int32Array.from(order), layer: s.layer, rank, stuck: Int32Array.from(stuck) };
+}
+
+/**
+ * Algorithm 1 of the paper, as its pseudo-code: per layer, the reference starts at the pickup; the
+ * first voxel is the anchored one closest to it (Manhattan), then the reference becomes that voxel and
+ * the layer grows by the closest voxel to the reference that has a neighbour already sorted in this
+ * layer; when none is left, the reference returns to the pickup for the next unconnected area.
+ * Ties: the lower cell index (x fastest, then y, then z) first. A layer whose remaining cells have no
+ * anchored voxel stops the sequence there (status 'stuck'): the paper's loop would never end.
+ */
+export function sequenceManhattan(input: SequenceInput): Sequence {
+  const s = setup(input);
+  const { space, off, cellIdx, targetAt, built, layer, layers } = s;
+  const order: number[] = [];
+  const heap = new TypedHeap(64);
+  const sortedHere = new Uint8Array(input.target.length);
+  for (let L = 0; L < layers.length; L++) {
+    const cells = layers[L] ?? [];
+    let remaining = cells.length;
+    while (remaining > 0) {
+      // Reference = pickup: the anchored voxel closest to it starts an area.
+      let best = -1, bestD = Infinity;
+      for (const t of cells) {
+        if (sortedHere[t] || !anchored(s, cellIdx[t], input.gravity, L === 0)) continue;
+        const d = manhattan(input.target[t], input.pickup);
+        if (d < bestD || (d === bestD && cellIdx[t] < cellIdx[best])) { best = t; bestD = d; }
+      }
+      if (best < 0) return finish(s, order);
+      const ref = input.target[best];
+      heap.clear();
+      const add = (t: number): void => {
+        sortedHere[t] = 1; built[cellIdx[t]] = 1; order.push(t); remaining--;
+        for (let f = 0; f < 6; f++) {
+          const j = cellIdx[t] + off[f], u = targetAt[j];
+          if (u >= 0 && layer[u] === L && !sortedHere[u]) heap.push(u, manhattan(input.target[u], ref) * space.size + j);
+        }
+      };
+      add(best);
+      // Reference = that voxel: grow by the closest voxel with a sorted neighbour.
+      while (heap.length > 0) {
+        const t = heap.pop();
+        if (!sortedHere[t]) add(t);
+      }
+    }
+  }
+  return finish(s, order);
+}
+
+/**
+ * Algorithm 2 of the paper: per layer, each voxel's distance to the closest edge of its area (BFS in
+ * the layer from cells with an empty in-layer neighbour) gives a rank, deepest first ("centre first").
+ * Voxels of one rank can be built in parallel; within a rank the order is by Manhattan distance to the
+ * pickup. Ranks are global: layer n's ranks all come after layer n−1's.
+ *
+ * Adaptations, so that every rank is buildable once the ranks before it are built:
+ * - layer 0 with gravity ranks by distance from the seed (the robot can only grow it outwards from
+ *   where it stands, so "centre first" cannot hold there);
+ * - a voxel without support (nothing below with gravity, nothing built around it without) gets at
+ *   least the rank after the neighbour that anchors it: ranks are settled Dijkstra-style from the
+ *   supported cells, a voxel's rank = max(its distance-field rank, anchoring neighbour's rank + 1).
+ */
+export function sequenceRanks(input: SequenceInput): Sequence {
+  const s = setup(input);
+  const { space, off, cellIdx, targetAt, built, layer, layers } = s;
+  const n = input.target.length;
+  const rank = new Int32Array(n).fill(-1);
+  const raw = new Int32Array(n).fill(-1);
+  const best = new Int32Array(n);
+  const order: number[] = [];
+  const heap = new TypedHeap(64);
+  const queue = new Int32Array(n);
+  let base = 0;
+  for (let L = 0; L < layers.length; L++) {
+    const cells = layers[L] ?? [];
+    const inLayer = (j: number): number => { const u = targetAt[j]; return u >= 0 && layer[u] === L ? u : -1; };
+    // Distance field: BFS from the edge (or, in layer 0 with gravity, from the seed).
+    let qh = 0, qt = 0;
+    const seedStart = input.gravity && L === 0;
+    const planar = input.gravity ? 4 : 6;
+    const isEdge = (i: number): boolean => {
+      for (let f = 0; f < planar; f++) if (inLayer(i + off[f]) < 0) return true;
+      return false;
+    };
+    const touchesBuilt = (i: number): boolean => {
+      for (let f = 0; f < 6; f++) if (built[i + off[f]]) return true;
+      return false;
+    };
+    for (const t of cells) {
+      if (seedStart ? touchesBuilt(cellIdx[t]) : isEdge(cellIdx[t])) { raw[t] = 0; queue[qt++] = t; }
+    }
+    while (qh < qt) {
+      const t = queue[qh++];
+      for (let f = 0; f < planar; f++) {
+        const u = inLayer(cellIdx[t] + off[f]);
+        if (u >= 0 && raw[u] < 0) { raw[u] = raw[t] + 1; queue[qt++] = u; }
+      }
+    }
+    // Centre first: rank = (deepest of the area) − depth; the seed-grown layer 0 keeps its distance.
+    if (!seedStart) {
+      const comp = new Int32Array(n).fill(-1);
+      for (const t of cells) {
+        if (comp[t] >= 0) continue;
+        const members: number[] = [t]; comp[t] = t;
+        let deepest = 0;
+        for (let k = 0; k < members.length; k++) {
+          const m = members[k];
+          deepest = Math.max(deepest, raw[m]);
+          for (let f = 0; f < 6; f++) {
+            const u = inLayer(cellIdx[m] + off[f]);
+            if (u >= 0 && comp[u] < 0) { comp[u] = t; members.push(u); }
+          }
+        }
+        for (const m of members) raw[m] = deepest - raw[m];
+      }
+    }
+    // Settle ranks from the supported cells outwards.
+    heap.clear();
+    const key = (r: number, t: number): number => (r * (space.size + 1) + manhattan(input.target[t], input.pickup)) * (space.size + 1) + cellIdx[t];
+    for (const t of cells) {
+      best[t] = 0x7fffffff;
+      if (raw[t] >= 0 && anchored(s, cellIdx[t], input.gravity, L === 0)) { best[t] = raw[t]; heap.push(t, key(raw[t], t)); }
+    }
+    let top = -1;
+    while (heap.length > 0) {
+      const t = heap.pop();
+      if (rank[t] >= 0) continue;
+      const r = best[t];
+      rank[t] = base + r; top = Math.max(top, r);
+      order.push(t); built[cellIdx[t]] = 1;
+      for (let f = 0; f < 6; f++) {
+        const u = inLayer(cellIdx[t] + off[f]);
+        if (u < 0 || rank[u] >= 0) continue;
+        const cand = Math.max(raw[u], r + 1);
+        if (cand < best[u]) { best[u] = cand; heap.push(u, key(cand, u)); }
+      }
+    }
+    if (cells.some((t) => rank[t] < 0)) return finish(s, order, rank);
+    base += top + 1;
+  }
+  return finish(s, order, rank);
+}
