@@ -1,0 +1,236 @@
+import { faceOfVec, type Vec3 } from '../lattice/faces.ts';
+import { EMPTY, VOXEL, type Occupancy } from './occupancy.ts';
+import { ORIENTS, localToWorld, makePose, orientOf, poseOrient, type Pose } from './pose.ts';
+
+/**
+ * The primitive motions of the robot (the paper's Table I) as data: one table drives the planner, the
+ * simulator, the kinematics and the motion strings.
+ *
+ * Every row is written in the local frame of the starting pose: origin at the back foot's voxel,
+ * a = heading (back → front), b = left (normal × heading), c = the gripped face's normal. A row lists the
+ * cells that must hold voxels, the cells that must be empty (the new body cells, and the cells the legs
+ * sweep through), and the pose after the motion. Standing poses are always flat (both feet on the same
+ * face of two adjacent voxels), so every move goes from a flat pose to a flat pose. No foot moves more
+ * than √5 ≈ 2.236 pitches (face centre to face centre); the plan contract allows 2.25.
+ *
+ * Assumptions the paper leaves open, chosen here:
+ * - Stepping up or down one level moves both feet by 2a ± c (front foot first); a one-cell rise (a + c) is
+ *   impossible from a flat pose because the voxel would sit in the front foot's body cell.
+ * - turn_180 swings the front foot through the robot's left side; with the left blocked, two right turns do it.
+ * - The corner transitions leave the robot flat on the new face: concave climbs a wall at least two voxels
+ *   high rising one cell ahead of the front foot; convex wraps over the edge just past the front foot.
+ * - Pick and place reach the cell ahead of the front voxel ("on plane") or the one above that ("above plane").
+ * - Grip/ungrip turn one foot's key; the planner never emits them (they are inside each move), manual
+ *   driving does.
+ */
+export const MOTION_TYPES = [
+  'step_forward', 'step_back', 'turn_90', 'turn_180', 'turn_270', 'turn_front_90', 'turn_front_270',
+  'step_up', 'step_down', 'corner_concave', 'corner_convex', 'pick', 'place', 'grip', 'ungrip',
+] as const;
+export type MotionType = (typeof MOTION_TYPES)[number];
+
+/** The motion types that move the robot, in MoveTable order (their index is the move code). */
+export const MOVE_TYPES = MOTION_TYPES.slice(0, 11) as readonly MotionType[];
+export const MOVE_COUNT = MOVE_TYPES.length;
+
+export type LocalCell = readonly [number, number, number];
+/** A foot in the local frame: its voxel and the normal of the face it grips (a local unit vector). */
+export interface LocalFoot { readonly cell: LocalCell; readonly normal: LocalCell }
+
+export interface PrimitiveSpec {
+  readonly type: MotionType;
+  readonly kind: 'move' | 'pick' | 'place' | 'grip';
+  readonly summary: string;
+  /** Local cells that must hold voxels. */
+  readonly voxels: readonly LocalCell[];
+  /** Local cells that must be empty: new body cells and the cells the legs sweep through. */
+  readonly empty: readonly LocalCell[];
+  /** The feet after a move (absent for non-moving primitives). */
+  readonly back?: LocalFoot;
+  readonly front?: LocalFoot;
+  /** Which feet move, in order. */
+  readonly moveOrder: readonly ('back' | 'front')[];
+}
+
+const UP: LocalCell = [0, 0, 1];
+const foot = (cell: LocalCell, normal: LocalCell = UP): LocalFoot => ({ cell, normal });
+
+export const PRIMITIVES: Readonly<Record<MotionType, PrimitiveSpec>> = {
+  step_forward: {
+    type: 'step_forward', kind: 'move', summary: 'both feet one cell forward (front foot first)',
+    voxels: [[2, 0, 0]], empty: [[2, 0, 1]], back: foot([1, 0, 0]), front: foot([2, 0, 0]), moveOrder: ['front', 'back'],
+  },
+  step_back: {
+    type: 'step_back', kind: 'move', summary: 'both feet one cell back (back foot first)',
+    voxels: [[-1, 0, 0]], empty: [[-1, 0, 1]], back: foot([-1, 0, 0]), front: foot([0, 0, 0]), moveOrder: ['back', 'front'],
+  },
+  turn_90: {
+    type: 'turn_90', kind: 'move', summary: 'pivot on the back foot, front foot 90° to the left',
+    voxels: [[0, 1, 0]], empty: [[0, 1, 1], [1, 1, 1]], back: foot([0, 0, 0]), front: foot([0, 1, 0]), moveOrder: ['front'],
+  },
+  turn_180: {
+    type: 'turn_180', kind: 'move', summary: 'pivot on the back foot, front foot 180° through the left side',
+    voxels: [[-1, 0, 0]], empty: [[-1, 0, 1], [0, 1, 1], [1, 1, 1], [-1, 1, 1]], back: foot([0, 0, 0]), front: foot([-1, 0, 0]), moveOrder: ['front'],
+  },
+  turn_270: {
+    type: 'turn_270', kind: 'move', summary: 'pivot on the back foot, front foot 90° to the right (270° left)',
+    voxels: [[0, -1, 0]], empty: [[0, -1, 1], [1, -1, 1]], back: foot([0, 0, 0]), front: foot([0, -1, 0]), moveOrder: ['front'],
+  },
+  turn_front_90: {
+    type: 'turn_front_90', kind: 'move', summary: 'pivot on the front foot, heading turns 90° left (back foot swings right)',
+    voxels: [[1, -1, 0]], empty: [[1, -1, 1], [0, -1, 1]], back: foot([1, -1, 0]), front: foot([1, 0, 0]), moveOrder: ['back'],
+  },
+  turn_front_270: {
+    type: 'turn_front_270', kind: 'move', summary: 'pivot on the front foot, heading turns 90° right (back foot swings left)',
+    voxels: [[1, 1, 0]], empty: [[1, 1, 1], [0, 1, 1]], back: foot([1, 1, 0]), front: foot([1, 0, 0]), moveOrder: ['back'],
+  },
+  step_up: {
+    type: 'step_up', kind: 'move', summary: 'both feet up one level onto the two voxels ahead (2a + c, front first)',
+    voxels: [[2, 0, 1], [3, 0, 1]], empty: [[2, 0, 2], [3, 0, 2], [1, 0, 2]], back: foot([2, 0, 1]), front: foot([3, 0, 1]), moveOrder: ['front', 'back'],
+  },
+  step_down: {
+    type: 'step_down', kind: 'move', summary: 'both feet down one level onto the two voxels ahead (2a − c, front first)',
+    voxels: [[2, 0, -1], [3, 0, -1]], empty: [[2, 0, 0], [3, 0, 0], [2, 0, 1]], back: foot([2, 0, -1]), front: foot([3, 0, -1]), moveOrder: ['front', 'back'],
+  },
+  corner_concave: {
+    type: 'corner_concave', kind: 'move', summary: 'onto a wall rising ahead, then walking up it',
+    voxels: [[2, 0, 1], [2, 0, 2]], empty: [[1, 0, 1], [1, 0, 2]], back: foot([2, 0, 1], [-1, 0, 0]), front: foot([2, 0, 2], [-1, 0, 0]), moveOrder: ['front', 'back'],
+  },
+  corner_convex: {
+    type: 'corner_convex', kind: 'move', summary: 'over the edge just ahead, then walking down the far side',
+    voxels: [[1, 0, -1]], empty: [[2, 0, 0], [2, 0, -1], [2, 0, 1]], back: foot([1, 0, 0], [1, 0, 0]), front: foot([1, 0, -1], [1, 0, 0]), moveOrder: ['front', 'back'],
+  },
+  pick: { type: 'pick', kind: 'pick', summary: 'take a voxel from a station supply cell ahead (on plane or above plane)', voxels: [], empty: [], moveOrder: [] },
+  place: { type: 'place', kind: 'place', summary: 'place the carried voxel ahead, on plane or above plane', voxels: [], empty: [], moveOrder: [] },
+  grip: { type: 'grip', kind: 'grip', summary: "turn one foot's key 45° to lock it in its face", voxels: [], empty: [], moveOrder: [] },
+  ungrip: { type: 'ungrip', kind: 'grip', summary: "turn one foot's key back to release its face", voxels: [], empty: [], moveOrder: [] },
+};
+
+export function isMotionType(value: unknown): value is MotionType {
+  return typeof value === 'string' && (MOTION_TYPES as readonly string[]).includes(value);
+}
+
+/** The orientation and back-cell offset (world) after move `spec` from orientation `orient`. */
+function moveResult(spec: PrimitiveSpec, orient: number): { backDelta: Vec3; orient: number } {
+  const b = spec.back!, f = spec.front!;
+  const n = localToWorld(orient, b.normal[0], b.normal[1], b.normal[2]);
+  const h = localToWorld(orient, f.cell[0] - b.cell[0], f.cell[1] - b.cell[1], f.cell[2] - b.cell[2]);
+  const o = orientOf(faceOfVec(n[0], n[1], n[2]), faceOfVec(h[0], h[1], h[2]));
+  if (o < 0) throw new Error(`primitive table: ${spec.type} does not end in a flat pose`);
+  return { backDelta: localToWorld(orient, b.cell[0], b.cell[1], b.cell[2]), orient: o };
+}
+
+export interface LegalMove { type: MotionType; pose: Pose }
+
+/**
+ * The moves the robot can make from a flat pose in a world: every moving primitive whose voxel cells hold
+ * voxels and whose empty cells are EMPTY. Throws when the pose is not flat. Order: MOVE_TYPES order.
+ */
+export function legalMoves(world: Occupancy, pose: Pose): LegalMove[] {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') throw new Error(`not a standing pose: ${orient}`);
+  const out: LegalMove[] = [];
+  const [x, y, z] = pose.back.cell;
+  const d: Vec3 = [0, 0, 0];
+  for (const type of MOVE_TYPES) {
+    const spec = PRIMITIVES[type];
+    const ok = spec.voxels.every((c) => { localToWorld(orient, c[0], c[1], c[2], d); return world.get(x + d[0], y + d[1], z + d[2]) === VOXEL; }) &&
+      spec.empty.every((c) => { localToWorld(orient, c[0], c[1], c[2], d); return world.get(x + d[0], y + d[1], z + d[2]) === EMPTY; });
+    if (!ok) continue;
+    const r = moveResult(spec, orient);
+    out.push({ type, pose: makePose([x + r.backDelta[0], y + r.backDelta[1], z + r.backDelta[2]], r.orient) });
+  }
+  return out;
+}
+
+/**
+ * Why a pose cannot stand in a world (a foot's voxel missing, a body cell not empty), or null when it can.
+ */
+export function poseProblem(world: Occupancy, pose: Pose): string | null {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') return orient;
+  for (const [name, f] of [['back', pose.back], ['front', pose.front]] as const) {
+    const [x, y, z] = f.cell;
+    if (world.get(x, y, z) !== VOXEL) return `${name} foot's cell [${x},${y},${z}] holds no voxel`;
+    const n = localToWorld(orient, 0, 0, 1);
+    if (world.get(x + n[0], y + n[1], z + n[2]) !== EMPTY) return `${name} foot's face ${f.face} of [${x},${y},${z}] is not exposed`;
+  }
+  return null;
+}
+
+/** Where a pick or place can reach from a pose: ahead of the front voxel on plane, and one level above that. */
+export function reachCells(pose: Pose): { onPlane: Vec3; abovePlane: Vec3 } {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') throw new Error(`not a standing pose: ${orient}`);
+  const [x, y, z] = pose.back.cell;
+  const p = localToWorld(orient, 2, 0, 0), q = localToWorld(orient, 2, 0, 1);
+  return { onPlane: [x + p[0], y + p[1], z + p[2]], abovePlane: [x + q[0], y + q[1], z + q[2]] };
+}
+
+/** Packs a flat pose into `backIndex * 24 + orient` for an occupancy box, or -1 when it is not flat or outside. */
+export function poseToId(box: Occupancy, pose: Pose): number {
+  const o = poseOrient(pose);
+  const [x, y, z] = pose.back.cell;
+  if (typeof o === 'string' || !box.inBounds(x, y, z)) return -1;
+  return box.index(x, y, z) * ORIENTS + o;
+}
+
+export function idToPose(box: Occupancy, id: number): Pose {
+  const o = id % ORIENTS;
+  return makePose(box.cellOf((id - o) / ORIENTS), o);
+}
+
+const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta, newOrient
+
+/**
+ * The planner's move generator: the primitive table compiled to index deltas for one occupancy box size,
+ * so expanding a pose is a few array reads and no allocation. Valid for any Occupancy of the same size
+ * whose voxels keep OCCUPANCY_PAD cells from its sides (Occupancy enforces that).
+ */
+export class MoveTable {
+  private readonly rec: Int32Array;
+  readonly nx: number; readonly ny: number; readonly nz: number;
+
+  constructor(box: { nx: number; ny: number; nz: number }) {
+    this.nx = box.nx; this.ny = box.ny; this.nz = box.nz;
+    const nx = box.nx, nxy = box.nx * box.ny;
+    const delta = (v: Vec3) => v[0] + nx * v[1] + nxy * v[2];
+    this.rec = new Int32Array(ORIENTS * MOVE_COUNT * REC);
+    for (let o = 0; o < ORIENTS; o++) {
+      MOVE_TYPES.forEach((type, j) => {
+        const spec = PRIMITIVES[type];
+        const r = (o * MOVE_COUNT + j) * REC;
+        if (spec.voxels.length > 2 || spec.empty.length > 4) throw new Error(`primitive table: ${type} has too many cells for MoveTable`);
+        this.rec[r] = spec.voxels.length;
+        spec.voxels.forEach((c, i) => { this.rec[r + 1 + i] = delta(localToWorld(o, c[0], c[1], c[2])); });
+        this.rec[r + 3] = spec.empty.length;
+        spec.empty.forEach((c, i) => { this.rec[r + 4 + i] = delta(localToWorld(o, c[0], c[1], c[2])); });
+        const res = moveResult(spec, o);
+        this.rec[r + 8] = delta(res.backDelta);
+        this.rec[r + 9] = res.orient;
+      });
+    }
+  }
+
+  /**
+   * Writes the legal moves from pose `id` (see poseToId) on occupancy `cells` into outTypes (index into
+   * MOVE_TYPES) and outPoses (new pose ids); returns how many. Both outputs need room for MOVE_COUNT.
+   */
+  expand(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array): number {
+    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    const rec = this.rec;
+    let n = 0;
+    for (let j = 0, r = o * MOVE_COUNT * REC; j < MOVE_COUNT; j++, r += REC) {
+      const nv = rec[r];
+      if (cells[back + rec[r + 1]] !== VOXEL || (nv > 1 && cells[back + rec[r + 2]] !== VOXEL)) continue;
+      const ne = rec[r + 3];
+      let free = true;
+      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMPTY) { free = false; break; }
+      if (!free) continue;
+      outTypes[n] = j;
+      outPoses[n] = (back + rec[r + 8]) * ORIENTS + rec[r + 9];
+      n++;
+    }
+    return n;
+  }
+}
