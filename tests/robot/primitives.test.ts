@@ -139,9 +139,23 @@ describe('legal moves on tiny structures', () => {
     expect(poseProblem(zeroG, flat([0, 0, 0], [1, 0, 0], '-z'))).toBeNull();
   });
 
-  it('reaches the cell ahead of the front voxel and the one above it', () => {
-    expect(reachCells(flat([0, 0, 0], [1, 0, 0]))).toEqual({ onPlane: [2, 0, 0], abovePlane: [2, 0, 1] });
-    expect(reachCells(flat([2, 0, 1], [2, 0, 2], '-x'))).toEqual({ onPlane: [2, 0, 3], abovePlane: [1, 0, 3] });
+  it('reaches the cells beside the front voxel on plane and one level above them', () => {
+    expect(reachCells(flat([0, 0, 0], [1, 0, 0]))).toEqual([[2, 0, 0], [1, 1, 0], [1, -1, 0], [2, 0, 1], [1, 1, 1], [1, -1, 1]]);
+    // on a wall facing -x, walking up: ahead is up, "above plane" is towards -x
+    expect(reachCells(flat([2, 0, 1], [2, 0, 2], '-x'))[0]).toEqual([2, 0, 3]);
+    expect(reachCells(flat([2, 0, 1], [2, 0, 2], '-x'))[3]).toEqual([1, 0, 3]);
+  });
+
+  it('keeps every reach cell within one cell of the front voxel or its body cell (contract rules 4–5)', () => {
+    for (let o = 0; o < ORIENTS; o++) {
+      const pose = makePose([0, 0, 0], o);
+      const [, frontBody] = bodyCells(pose);
+      for (const c of reachCells(pose)) {
+        const cheb = (a: Vec3) => Math.max(...[0, 1, 2].map((i) => Math.abs(a[i] - c[i])));
+        expect(Math.min(cheb(pose.front.cell), cheb(frontBody))).toBeLessThanOrEqual(1);
+        expect(c).not.toEqual(frontBody);
+      }
+    }
   });
 
   it('lets a robot on the table reach the top of a tower by climbing its side', () => {

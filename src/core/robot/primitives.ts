@@ -19,7 +19,7 @@ import { ORIENTS, localToWorld, makePose, orientOf, poseOrient, type Pose } from
  * - turn_180 swings the front foot through the robot's left side; with the left blocked, two right turns do it.
  * - The corner transitions leave the robot flat on the new face: concave climbs a wall at least two voxels
  *   high rising one cell ahead of the front foot; convex wraps over the edge just past the front foot.
- * - Pick and place reach the cell ahead of the front voxel ("on plane") or the one above that ("above plane").
+ * - Pick and place reach the cells beside the front voxel and one level above them (see REACH).
  * - Grip/ungrip turn one foot's key; the planner never emits them (they are inside each move), manual
  *   driving does.
  */
@@ -100,8 +100,8 @@ export const PRIMITIVES: Readonly<Record<MotionType, PrimitiveSpec>> = {
     type: 'corner_convex', kind: 'move', summary: 'over the edge just ahead, then walking down the far side',
     voxels: [[1, 0, -1]], empty: [[2, 0, 0], [2, 0, -1], [2, 0, 1]], back: foot([1, 0, 0], [1, 0, 0]), front: foot([1, 0, -1], [1, 0, 0]), moveOrder: ['front', 'back'],
   },
-  pick: { type: 'pick', kind: 'pick', summary: 'take a voxel from a station supply cell ahead (on plane or above plane)', voxels: [], empty: [], moveOrder: [] },
-  place: { type: 'place', kind: 'place', summary: 'place the carried voxel ahead, on plane or above plane', voxels: [], empty: [], moveOrder: [] },
+  pick: { type: 'pick', kind: 'pick', summary: 'take a voxel from a station supply cell within reach (see REACH)', voxels: [], empty: [], moveOrder: [] },
+  place: { type: 'place', kind: 'place', summary: 'place the carried voxel into a reach cell, on plane or above plane', voxels: [], empty: [], moveOrder: [] },
   grip: { type: 'grip', kind: 'grip', summary: "turn one foot's key 45° to lock it in its face", voxels: [], empty: [], moveOrder: [] },
   ungrip: { type: 'ungrip', kind: 'grip', summary: "turn one foot's key back to release its face", voxels: [], empty: [], moveOrder: [] },
 };
@@ -158,13 +158,31 @@ export function poseProblem(world: Occupancy, pose: Pose): string | null {
   return null;
 }
 
-/** Where a pick or place can reach from a pose: ahead of the front voxel on plane, and one level above that. */
-export function reachCells(pose: Pose): { onPlane: Vec3; abovePlane: Vec3 } {
+/**
+ * The cells a pick or place can reach (local frame): the three cells beside the front voxel in its plane
+ * (ahead, left, right: "on plane") and the three one level up ("above plane"). The placement mount
+ * sticks out ahead of the front foot and swings to either side (that is why the front foot turns only
+ * ±90°); every reach cell is within one cell of the front voxel or its body cell, as the plan contract's
+ * rules 4 and 5 require. Without side reach a plate could never start its second row.
+ */
+export const REACH: readonly { readonly cell: LocalCell; readonly plane: 'on' | 'above'; readonly side: 'ahead' | 'left' | 'right' }[] = [
+  { cell: [2, 0, 0], plane: 'on', side: 'ahead' },
+  { cell: [1, 1, 0], plane: 'on', side: 'left' },
+  { cell: [1, -1, 0], plane: 'on', side: 'right' },
+  { cell: [2, 0, 1], plane: 'above', side: 'ahead' },
+  { cell: [1, 1, 1], plane: 'above', side: 'left' },
+  { cell: [1, -1, 1], plane: 'above', side: 'right' },
+];
+
+/** The world cells a pick or place can reach from a pose, in REACH order. Throws when the pose is not flat. */
+export function reachCells(pose: Pose): Vec3[] {
   const orient = poseOrient(pose);
   if (typeof orient === 'string') throw new Error(`not a standing pose: ${orient}`);
   const [x, y, z] = pose.back.cell;
-  const p = localToWorld(orient, 2, 0, 0), q = localToWorld(orient, 2, 0, 1);
-  return { onPlane: [x + p[0], y + p[1], z + p[2]], abovePlane: [x + q[0], y + q[1], z + q[2]] };
+  return REACH.map(({ cell }) => {
+    const d = localToWorld(orient, cell[0], cell[1], cell[2]);
+    return [x + d[0], y + d[1], z + d[2]] as Vec3;
+  });
 }
 
 /** Packs a flat pose into `backIndex * 24 + orient` for an occupancy box, or -1 when it is not flat or outside. */
