@@ -158,3 +158,46 @@ export class PoseSearch {
     return -1;
   }
 }
+
+/**
+ * Breadth-first reachability over poses, marking every pose reachable from a start on the structure as
+ * it stands (no time, no reservations). Its own buffers, so a planner can hold two floods (before and
+ * after a tentative placement) next to a PoseSearch. Generation counters: nothing is cleared.
+ */
+export class PoseFlood {
+  private readonly mark: Uint32Array;
+  private readonly queue: Int32Array;
+  private gen = 0;
+  private readonly outTypes = new Uint8Array(MOVE_COUNT);
+  private readonly outPoses = new Int32Array(MOVE_COUNT);
+  /** Poses reached by the last flood. */
+  count = 0;
+
+  constructor(readonly table: MoveTable) {
+    const n = table.nx * table.ny * table.nz * ORIENTS;
+    this.mark = new Uint32Array(n);
+    this.queue = new Int32Array(n);
+  }
+
+  /** Marks every pose reachable from `start` on `cells`, at most `maxNodes`; returns false when the limit cut it short. */
+  flood(cells: Uint8Array, start: number, maxNodes = 50_000_000): boolean {
+    if (++this.gen === 0xffffffff) { this.mark.fill(0); this.gen = 1; }
+    const { mark, queue, table, outTypes, outPoses, gen } = this;
+    let head = 0, tail = 0;
+    queue[tail++] = start; mark[start] = gen;
+    while (head < tail) {
+      if (tail >= maxNodes) { this.count = tail; return false; }
+      const u = queue[head++];
+      const n = table.expand(cells, u, outTypes, outPoses);
+      for (let k = 0; k < n; k++) {
+        const v = outPoses[k];
+        if (mark[v] !== gen) { mark[v] = gen; queue[tail++] = v; }
+      }
+    }
+    this.count = tail;
+    return true;
+  }
+
+  /** True when the last flood reached pose id. */
+  has(id: number): boolean { return this.mark[id] === this.gen; }
+}

@@ -14,7 +14,7 @@ import { FACE_DIR } from '../lattice/faces.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, localToWorld, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, REACH, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
-import { PoseSearch } from './astar.ts';
+import { PoseFlood, PoseSearch } from './astar.ts';
 import { checkBuildability, type BuildProblem } from './buildability.ts';
 import { lowerBound } from './bounds.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type Cell, type PlanHeader } from './planfile.ts';
@@ -55,6 +55,8 @@ export interface SimReport {
   path_motions_max: number;
   expansions: number;
   deferrals: number;
+  /** Placements that had to break the keep-reachable rule (see the loop in simulateSingle). */
+  forced: number;
   lower_bound_s: number;
   ratio_to_lower_bound: number;
   planning_ms: number;
@@ -128,7 +130,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
     voxels: spec.target.length, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
-    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0,
+    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0,
     lower_bound_s: 0, ratio_to_lower_bound: 0, planning_ms: 0, sequence: seqName,
   };
   const fail = (problems: BuildProblem[]): SimResult => {
@@ -210,46 +212,84 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       cells[c + nxy] === VOXEL || cells[c - nxy] === VOXEL;
   };
 
-  let carrying = false;
+  // The loop. Per placement: walk to the station and pick; flood the poses reachable from there (A);
+  // take the first candidate (deferred ones first, then the sequence) that can be placed now from a
+  // pose in A and whose placement keeps every pending voxel of the layer that had a reachable pose still
+  // reachable (flood B after a tentative placement): a nearest-first order would otherwise wall the
+  // robot in, e.g. cover the cell over the first voxel next to the seed, the only way onto the structure.
+  // When every candidate breaks that rule, the first placeable one is taken anyway ("forced").
+  const floodA = new PoseFlood(table), floodB = new PoseFlood(table);
   const pending = Array.from(seq.order);
+  const done = new Uint8Array(spec.target.length);
   let head = 0;
   const deferred: number[] = [];
-  const unreachable: number[] = [];
-  while (head < pending.length || deferred.length > 0) {
-    // Candidates: deferred voxels first (oldest first), then the sequence.
-    let placed = -1;
-    const tryOne = (tgt: number): boolean => {
-      const c = tIdx[tgt], z = spec.target[tgt][2];
-      if (!placeable(c, z)) return false;
-      if (geo.posesReaching(cells, c, goals) === 0) return false;
-      if (!carrying) {
-        let s = 0;
-        for (let k = 1; k < supplies.length; k++) if (manhattan(supplies[k], spec.target[tgt]) < manhattan(supplies[s], spec.target[tgt])) s = k;
-        if (!reaches(supplyIdx[s])) {
-          const pickGoals: number[] = [];
-          geo.posesReaching(cells, supplyIdx[s], pickGoals);
-          if (!walk(supplyIdx[s], pickGoals)) return false;
-        }
-        log.push(0, pickType, t, timing('pick'), ArgKind.Station, s);
-        t += timing('pick'); carrying = true;
-        geo.posesReaching(cells, c, goals);
+  const candidates: number[] = [];
+  const place: number[] = [];
+  const anyIn = (list: readonly number[], f: PoseFlood): boolean => { for (const id of list) if (f.has(id)) return true; return false; };
+  let carrying = false;
+  let stuck: number[] | null = null;
+  for (let placedCount = 0; placedCount < pending.length; placedCount++) {
+    while (head < pending.length && done[pending[head]]) head++;
+    const next = deferred.length > 0 ? deferred[0] : pending[head];
+    let s = 0;
+    for (let k = 1; k < supplies.length; k++) if (manhattan(supplies[k], spec.target[next]) < manhattan(supplies[s], spec.target[next])) s = k;
+    if (!carrying) {
+      if (!reaches(supplyIdx[s])) {
+        const pickGoals: number[] = [];
+        geo.posesReaching(cells, supplyIdx[s], pickGoals);
+        if (!walk(supplyIdx[s], pickGoals)) { stuck = remainingOf(pending, done); break; }
       }
-      if (!reaches(c) && !walk(c, goals)) return false;
-      log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
-      t += timing('place'); carrying = false;
-      cells[c] = VOXEL; pendingTarget[c] = 0;
-      return true;
-    };
-    for (let k = 0; k < deferred.length && placed < 0; k++) if (tryOne(deferred[k])) { placed = deferred[k]; deferred.splice(k, 1); }
-    while (placed < 0 && head < pending.length) {
-      const tgt = pending[head++];
-      if (tryOne(tgt)) placed = tgt; else { deferred.push(tgt); report.deferrals++; }
+      log.push(0, pickType, t, timing('pick'), ArgKind.Station, s);
+      t += timing('pick'); carrying = true;
     }
-    if (placed < 0) { unreachable.push(...deferred); break; }
+    floodA.flood(cells, pose);
+    // Candidates in priority order; the layer's pending voxels reachable now must stay reachable.
+    candidates.length = 0;
+    for (const d of deferred) candidates.push(d);
+    for (let k = head; k < pending.length && candidates.length < deferred.length + pending.length; k++) if (!done[pending[k]] && !deferred.includes(pending[k])) candidates.push(pending[k]);
+    const layerNow = seq.layer[candidates[0]];
+    const guarded: number[] = [];
+    for (const tgt of candidates) {
+      if (seq.layer[tgt] !== layerNow) break;
+      geo.posesReaching(cells, tIdx[tgt], place);
+      if (anyIn(place, floodA)) guarded.push(tgt);
+    }
+    let chosen = -1, forced = -1;
+    for (const tgt of candidates) {
+      const c = tIdx[tgt];
+      if (!placeable(c, spec.target[tgt][2])) continue;
+      geo.posesReaching(cells, c, place);
+      if (!anyIn(place, floodA)) continue;
+      if (forced < 0) forced = tgt;
+      cells[c] = VOXEL;
+      floodB.flood(cells, pose);
+      let safe = true;
+      for (const r of guarded) {
+        if (r === tgt) continue;
+        geo.posesReaching(cells, tIdx[r], goals);
+        if (!anyIn(goals, floodB)) { safe = false; break; }
+      }
+      cells[c] = EMPTY;
+      if (safe) { chosen = tgt; break; }
+      if (seq.layer[tgt] !== layerNow) break;
+    }
+    if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
+    if (chosen < 0) { stuck = remainingOf(pending, done); break; }
+    if (chosen !== next) report.deferrals++;
+    for (const tgt of candidates) { if (tgt === chosen) break; if (!deferred.includes(tgt)) deferred.push(tgt); }
+    const di = deferred.indexOf(chosen);
+    if (di >= 0) deferred.splice(di, 1);
+    const c = tIdx[chosen];
+    geo.posesReaching(cells, c, place);
+    const reachableGoals = place.filter((id) => floodA.has(id));
+    if (!reaches(c) && !walk(c, reachableGoals)) { stuck = remainingOf(pending, done); break; }
+    log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
+    t += timing('place'); carrying = false;
+    cells[c] = VOXEL; pendingTarget[c] = 0; done[chosen] = 1;
   }
-  if (unreachable.length > 0) {
-    const cellsOf = unreachable.map((k) => spec.target[k]);
-    const noPose = cellsOf.filter((_, k) => geo.posesReaching(cells, tIdx[unreachable[k]], goals) === 0);
+  if (stuck) {
+    const cellsOf = stuck.map((k) => spec.target[k]);
+    const noPose = cellsOf.filter((_, k) => geo.posesReaching(cells, tIdx[stuck![k]], goals) === 0);
     const problems: BuildProblem[] = [];
     if (noPose.length) problems.push({ rule: 'no-place-pose', cells: noPose, message: `${noPose.length} cells have no pose to place them from once the rest is built: ${fmt(noPose)}` });
     const rest = cellsOf.filter((c) => !noPose.includes(c));
@@ -275,6 +315,11 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   header.stats = { makespan_s: t, motions: n };
   report.planning_ms = now() - t0ms;
   return { status: 'ok', problems: [], header, log, report };
+}
+
+/** Target indices not yet done, in sequence order. */
+function remainingOf(pending: readonly number[], done: Uint8Array): number[] {
+  return pending.filter((t) => !done[t]);
 }
 
 const fmt = (cells: readonly Cell[], most = 12): string =>
