@@ -34,7 +34,8 @@ export interface Buildability {
   support: Cell[];
 }
 
-const fmtCells = (cells: readonly Cell[], most = 12): string =>
+/** Cells as `[x,y,z] [x,y,z] …`, at most `most` of them and a count of the rest. */
+export const fmtCells = (cells: readonly Cell[], most = 40): string =>
   cells.slice(0, most).map((c) => `[${c.join(',')}]`).join(' ') + (cells.length > most ? ` and ${cells.length - most} more` : '');
 
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */

@@ -2,9 +2,11 @@
  * Build sequences (paper III.E): algorithm 1 (layer by layer, Manhattan distance to the station, the
  * reference-voxel rule) and algorithm 2 (distance-field ranks per layer, centre first).
  *
- * "Layer" is the z level with gravity. Without gravity there is no up, so layer n is the set of target
- * cells n face-steps away from the seed through target cells (adaptation: the paper leaves zero-g to
- * future work; this keeps every layer touching the one before).
+ * "Layer" is the z level (counted from the lowest) with gravity. Without gravity there is no up: the z
+ * levels are tried first (every area must then touch what is built), and when that cannot order the
+ * structure (it hangs below the seed, say), layer n is the set of target cells n face-steps away from
+ * the seed through target cells (adaptation: the paper leaves zero-g to future work; this keeps every
+ * layer touching the one before).
  *
  * Both return an order in which every voxel touches what is built before it, the first condition for
  * the robot to execute it; whether a pose to place from exists and can be reached at that moment is the
@@ -39,9 +41,11 @@ export interface Sequence {
 interface Setup {
   space: CellSpace; off: Int32Array; cellIdx: Int32Array; targetAt: Int32Array; built: Uint8Array;
   layer: Int32Array; layers: number[][];
+  /** Layers are shells of face distance from the seed (zero-g fallback), not z levels. */
+  shells: boolean;
 }
 
-function setup(input: SequenceInput): Setup {
+function setup(input: SequenceInput, shells: boolean): Setup {
   const space = CellSpace.around([input.target, input.seed, [input.pickup]], 1);
   const off = space.offsets();
   const n = input.target.length;
@@ -59,6 +63,10 @@ function setup(input: SequenceInput): Setup {
   if (input.gravity) {
     // Cells below the table (z < 0) belong to no layer and end up stuck.
     for (let t = 0; t < n; t++) layer[t] = input.target[t][2] >= 0 ? input.target[t][2] : -1;
+  } else if (!shells) {
+    let zmin = Infinity;
+    for (const c of input.target) zmin = Math.min(zmin, c[2]);
+    for (let t = 0; t < n; t++) layer[t] = input.target[t][2] - zmin;
   } else {
     // Zero-g: BFS shells from the seed through target cells.
     let frontier: number[] = [];
@@ -76,7 +84,7 @@ function setup(input: SequenceInput): Setup {
   }
   const layers: number[][] = [];
   for (let t = 0; t < n; t++) if (layer[t] >= 0) (layers[layer[t]] ??= []).push(t);
-  return { space, off, cellIdx, targetAt, built, layer, layers };
+  return { space, off, cellIdx, targetAt, built, layer, layers, shells };
 }
 
 /**
@@ -110,7 +118,17 @@ function finish(s: Setup, order: number[], rank?: Int32Array): Sequence {
  * anchored voxel stops the sequence there (status 'stuck'): the paper's loop would never end.
  */
 export function sequenceManhattan(input: SequenceInput): Sequence {
-  const s = setup(input);
+  return zeroGFallback(input, manhattanIn);
+}
+
+/** With gravity: z layers. Without: z layers when they work, else shells from the seed. */
+function zeroGFallback(input: SequenceInput, run: (input: SequenceInput, s: Setup) => Sequence): Sequence {
+  if (input.gravity) return run(input, setup(input, false));
+  const byZ = run(input, setup(input, false));
+  return byZ.status === 'ok' ? byZ : run(input, setup(input, true));
+}
+
+function manhattanIn(input: SequenceInput, s: Setup): Sequence {
   const { space, off, cellIdx, targetAt, built, layer, layers } = s;
   const order: number[] = [];
   const heap = new TypedHeap(64);
@@ -154,14 +172,17 @@ export function sequenceManhattan(input: SequenceInput): Sequence {
  * pickup. Ranks are global: layer n's ranks all come after layer n−1's.
  *
  * Adaptations, so that every rank is buildable once the ranks before it are built:
- * - layer 0 with gravity ranks by distance from the seed (the robot can only grow it outwards from
+ * - the lowest z layer ranks by distance from the seed (the robot can only grow it outwards from
  *   where it stands, so "centre first" cannot hold there);
  * - a voxel without support (nothing below with gravity, nothing built around it without) gets at
  *   least the rank after the neighbour that anchors it: ranks are settled Dijkstra-style from the
  *   supported cells, a voxel's rank = max(its distance-field rank, anchoring neighbour's rank + 1).
  */
 export function sequenceRanks(input: SequenceInput): Sequence {
-  const s = setup(input);
+  return zeroGFallback(input, ranksIn);
+}
+
+function ranksIn(input: SequenceInput, s: Setup): Sequence {
   const { space, off, cellIdx, targetAt, built, layer, layers } = s;
   const n = input.target.length;
   const rank = new Int32Array(n).fill(-1);
@@ -176,7 +197,7 @@ export function sequenceRanks(input: SequenceInput): Sequence {
     const inLayer = (j: number): number => { const u = targetAt[j]; return u >= 0 && layer[u] === L ? u : -1; };
     // Distance field: BFS from the edge (or, in layer 0 with gravity, from the seed).
     let qh = 0, qt = 0;
-    const seedStart = input.gravity && L === 0;
+    const seedStart = L === 0 && !s.shells;
     const planar = input.gravity ? 4 : 6;
     const isEdge = (i: number): boolean => {
       for (let f = 0; f < planar; f++) if (inLayer(i + off[f]) < 0) return true;

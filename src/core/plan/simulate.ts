@@ -15,9 +15,9 @@ import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, localToWorld, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, REACH, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
 import { PoseFlood, PoseSearch } from './astar.ts';
-import { checkBuildability, type BuildProblem } from './buildability.ts';
+import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
 import { lowerBound } from './bounds.ts';
-import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type Cell, type PlanHeader } from './planfile.ts';
+import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader } from './planfile.ts';
 import { sequenceManhattan, sequenceRanks } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
@@ -322,5 +322,3 @@ function remainingOf(pending: readonly number[], done: Uint8Array): number[] {
   return pending.filter((t) => !done[t]);
 }
 
-const fmt = (cells: readonly Cell[], most = 12): string =>
-  cells.slice(0, most).map((c) => `[${c.join(',')}]`).join(' ') + (cells.length > most ? ` and ${cells.length - most} more` : '');

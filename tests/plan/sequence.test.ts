@@ -1,0 +1,107 @@
+import fc from 'fast-check';
+import { describe, expect, it } from 'vitest';
+import { sequenceManhattan, sequenceRanks, type SequenceInput } from '../../src/core/plan/sequence.ts';
+import { manhattan } from '../../src/core/plan/spec.ts';
+import type { Cell } from '../../src/core/plan/planfile.ts';
+import { box, key, SEED, STATIONS } from './helpers.ts';
+
+const input = (target: Cell[], gravity = true): SequenceInput => ({ target, seed: SEED, pickup: STATIONS[0].supply, gravity });
+
+/** Every voxel in order touches the seed or a voxel placed before it (or, with gravity, rests on one). */
+function touchesEarlier(target: Cell[], order: Int32Array): boolean {
+  const built = new Set(SEED.map(key));
+  for (const t of order) {
+    const [x, y, z] = target[t];
+    const nbrs = [[x + 1, y, z], [x - 1, y, z], [x, y + 1, z], [x, y - 1, z], [x, y, z + 1], [x, y, z - 1]];
+    if (!nbrs.some((n) => built.has(key(n)))) return false;
+    built.add(key(target[t]));
+  }
+  return true;
+}
+
+/** Random height maps on a small footprint touching [0,0,0]: always buildable with gravity. */
+const heightMaps = fc.array(fc.integer({ min: 1, max: 3 }), { minLength: 9, maxLength: 9 }).map((h) => {
+  const cells: Cell[] = [];
+  h.forEach((height, i) => { for (let z = 0; z < height; z++) cells.push([i % 3, Math.floor(i / 3), z]); });
+  return cells;
+});
+
+describe('algorithm 1 (Manhattan)', () => {
+  it('builds layer by layer and every voxel touches what is built before it', () => {
+    fc.assert(fc.property(heightMaps, (target) => {
+      const s = sequenceManhattan(input(target));
+      expect(s.status).toBe('ok');
+      expect(s.order.length).toBe(target.length);
+      const zs = Array.from(s.order, (t) => target[t][2]);
+      expect(zs).toEqual([...zs].sort((a, b) => a - b));
+      expect(touchesEarlier(target, s.order)).toBe(true);
+    }));
+  });
+
+  it('starts each layer at the supported voxel closest to the pickup and grows from it', () => {
+    const target = [...box(4, 4, 1), ...box(4, 4, 2).filter((c) => c[2] === 1 && c[0] >= 2)];
+    const s = sequenceManhattan(input(target));
+    const layer1 = Array.from(s.order).filter((t) => target[t][2] === 1).map((t) => target[t]);
+    const supported = target.filter((c) => c[2] === 1);
+    const closest = Math.min(...supported.map((c) => manhattan(c, STATIONS[0].supply)));
+    expect(manhattan(layer1[0], STATIONS[0].supply)).toBe(closest);
+    // The next voxel must have a sorted neighbour, so it is next to the first.
+    expect(manhattan(layer1[1], layer1[0])).toBe(1);
+  });
+
+  it('returns to the pickup as reference for a second unconnected area of a layer', () => {
+    const target = [...box(5, 1, 1), [0, 0, 1] as Cell, [4, 0, 1] as Cell];
+    const s = sequenceManhattan(input(target));
+    const layer1 = Array.from(s.order).filter((t) => target[t][2] === 1).map((t) => key(target[t]));
+    expect(layer1).toEqual(['0,0,1', '4,0,1']);
+  });
+
+  it('reports a floating voxel as stuck instead of looping', () => {
+    const target = [...box(3, 1, 1), [1, 0, 2] as Cell];
+    const s = sequenceManhattan(input(target));
+    expect(s.status).toBe('stuck');
+    expect(Array.from(s.stuck, (t) => key(target[t]))).toEqual(['1,0,2']);
+  });
+
+  it('orders a zero-g structure by face distance from the seed, hanging below it too', () => {
+    const target: Cell[] = [[0, 0, 0], [0, 0, -1], [0, 0, -2], [1, 0, -2]];
+    const s = sequenceManhattan(input(target, false));
+    expect(s.status).toBe('ok');
+    expect(touchesEarlier(target, s.order)).toBe(true);
+  });
+});
+
+describe('algorithm 2 (ranks)', () => {
+  it('builds the centre of an upper layer first and rings outwards', () => {
+    const target = box(5, 5, 2);
+    const s = sequenceRanks(input(target));
+    const layer1 = Array.from(s.order).filter((t) => target[t][2] === 1);
+    expect(key(target[layer1[0]])).toBe('2,2,1');
+    const ranks = layer1.map((t) => s.rank![t]);
+    expect(ranks).toEqual([...ranks].sort((a, b) => a - b));
+    expect(new Set(ranks).size).toBe(3);
+  });
+
+  it('grows layer 0 outwards from the seed, one rank per step of distance', () => {
+    const target = box(4, 1, 1);
+    const s = sequenceRanks(input(target));
+    expect(Array.from(s.order, (t) => key(target[t]))).toEqual(['0,0,0', '1,0,0', '2,0,0', '3,0,0']);
+    expect(Array.from(s.order, (t) => s.rank![t])).toEqual([0, 1, 2, 3]);
+  });
+
+  it('gives every voxel a rank above the neighbour that anchors it and above every lower layer', () => {
+    fc.assert(fc.property(heightMaps, (target) => {
+      const s = sequenceRanks(input(target));
+      expect(s.status).toBe('ok');
+      expect(touchesEarlier(target, s.order)).toBe(true);
+      const ranks = Array.from(s.order, (t) => s.rank![t]);
+      expect(ranks).toEqual([...ranks].sort((a, b) => a - b));
+      const lo = new Map<number, number>(), hi = new Map<number, number>();
+      for (const t of s.order) {
+        const z = target[t][2], r = s.rank![t];
+        lo.set(z, Math.min(lo.get(z) ?? Infinity, r)); hi.set(z, Math.max(hi.get(z) ?? -Infinity, r));
+      }
+      for (const [z, r] of lo) if (hi.has(z - 1)) expect(hi.get(z - 1)!).toBeLessThan(r);
+    }));
+  });
+});

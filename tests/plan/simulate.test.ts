@@ -1,0 +1,111 @@
+import { describe, expect, it } from 'vitest';
+import { lowerBound } from '../../src/core/plan/bounds.ts';
+import { planDocOf, parsePlan, writePlan, writePlanStream } from '../../src/core/plan/planfile.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { defaultSeedAndStations } from '../../src/core/plan/spec.ts';
+import { verifyPlan, formatProblem } from '../../src/core/plan/verify.ts';
+import type { Cell } from '../../src/core/plan/planfile.ts';
+import { box, key, spec } from './helpers.ts';
+
+const enclosure = box(3, 3, 3, (x, y) => x === 0 || y === 0 || x === 2 || y === 2);
+
+/** Plans, verifies, and returns the result; fails the test with the verifier's lines. */
+function planAndVerify(target: Cell[], sequence: 'manhattan' | 'rank' = 'manhattan', gravity = true) {
+  const r = simulateSingle(spec(target, gravity), { sequence });
+  expect(r.problems).toEqual([]);
+  const doc = planDocOf(r.header, r.log);
+  expect(verifyPlan(doc).problems.map(formatProblem)).toEqual([]);
+  return { r, doc };
+}
+
+describe('simulateSingle', () => {
+  it.each([
+    ['a beam of 6', box(6, 1, 1)], ['a 3×3 plate', box(3, 3, 1)], ['a 3×3×3 enclosure', enclosure], ['a 4×4×4 cube', box(4, 4, 4)],
+    ['stairs', box(4, 2, 4, (x, _y, z) => z <= x)],
+  ])('plans %s with both sequences into plans the verifier accepts', (_name, target) => {
+    for (const seq of ['manhattan', 'rank'] as const) {
+      const { r, doc } = planAndVerify(target, seq);
+      expect(doc.motions.filter((m) => m.type === 'place').map((m) => key(m.cell!)).sort()).toEqual(target.map(key).sort());
+      expect(r.report.total_motions).toBe(doc.motions.length);
+    }
+  });
+
+  it('plans without gravity (layers by face distance from the seed) into a valid zero-g plan', () => {
+    const { doc } = planAndVerify(box(3, 3, 2), 'manhattan', false);
+    expect(doc.gravity).toBe(false);
+  });
+
+  it('reports the Table II columns consistently with the motions', () => {
+    const { r, doc } = planAndVerify(box(3, 3, 1));
+    const rep = r.report;
+    const total = doc.motions.reduce((s, m) => s + (m.t1 - m.t0), 0);
+    expect(rep.makespan_s).toBe(doc.stats.makespan_s);
+    expect(rep.build_time_min).toBeCloseTo(total / 60, 9);
+    expect(rep.avg_motion_s).toBeCloseTo(total / doc.motions.length, 9);
+    expect(rep.time_per_voxel_min).toBeCloseTo(total / 60 / 9, 9);
+    expect(rep.motion_types).toBe(new Set(doc.motions.map((m) => m.type)).size);
+    expect(rep.motions_by_type.pick).toBe(9);
+    expect(rep.ratio_to_lower_bound).toBeGreaterThanOrEqual(1);
+  });
+
+  it('takes durations from the timing table', () => {
+    const slow = simulateSingle(spec(box(4, 1, 1)), { timing: { pick: 30, place: 20 } });
+    const plain = simulateSingle(spec(box(4, 1, 1)));
+    expect(slow.report.total_motions).toBe(plain.report.total_motions);
+    expect(slow.report.makespan_s - plain.report.makespan_s).toBe(4 * 20 + 4 * 10);
+  });
+
+  it('names a floating voxel and an under-hang as unbuildable', () => {
+    const r = simulateSingle(spec([...box(3, 1, 1), [1, 3, 1]]));
+    expect(r.status).toBe('unbuildable');
+    expect(r.problems.flatMap((p) => p.cells.map(key))).toEqual(['1,3,1']);
+  });
+
+  it('names a cell that no pose can place from', () => {
+    // A tall thin pillar on a one-voxel base: the robot cannot climb a single column (it needs two voxels
+    // side by side), so the upper cells have no reachable pose.
+    const target: Cell[] = [[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]];
+    const r = simulateSingle(spec(target));
+    expect(r.status).toBe('unbuildable');
+    expect(r.problems.map((p) => p.rule).every((rule) => rule === 'unreachable' || rule === 'no-place-pose')).toBe(true);
+    expect(r.problems.flatMap((p) => p.cells.map(key))).toContain('0,0,3');
+  });
+
+  it('streams the same plan it materializes', async () => {
+    const r = simulateSingle(spec(enclosure));
+    let text = '';
+    await writePlanStream(r.header, r.log, (c) => { text += c; }, 256);
+    expect(parsePlan(text)).toEqual(parsePlan(writePlan(planDocOf(r.header, r.log))));
+  });
+
+  it('is deterministic', () => {
+    const a = simulateSingle(spec(box(3, 3, 2)));
+    const b = simulateSingle(spec(box(3, 3, 2)));
+    expect(planDocOf(a.header, a.log)).toEqual(planDocOf(b.header, b.log));
+  });
+});
+
+describe('lowerBound', () => {
+  it('never exceeds the makespan of a plan, and drops with more robots and stations', () => {
+    const target = box(4, 4, 2);
+    const r = simulateSingle(spec(target));
+    const b1 = lowerBound({ target, supplies: [[-4, 0, 0]], robots: 1, moveS: 10, pickS: 10, placeS: 10 });
+    expect(b1.bound_s).toBeLessThanOrEqual(r.report.makespan_s);
+    expect(b1.bound_s).toBe(r.report.lower_bound_s);
+    const b4 = lowerBound({ target, supplies: [[-4, 0, 0]], robots: 4, moveS: 10, pickS: 10, placeS: 10 });
+    expect(b4.bound_s).toBeLessThan(b1.bound_s);
+    const s4 = lowerBound({ target, supplies: [[-4, 0, 0], [8, 0, 0], [0, 8, 0], [8, 8, 0]], robots: 4, moveS: 10, pickS: 10, placeS: 10 });
+    expect(s4.bound_s).toBeLessThanOrEqual(b4.bound_s);
+  });
+});
+
+describe('defaultSeedAndStations', () => {
+  it('puts a seed row of three against the structure and the supply in line beyond it', () => {
+    const target = box(3, 5, 2);
+    const { seed, stations } = defaultSeedAndStations(target);
+    expect(seed.map(key)).toEqual(['-3,2,0', '-2,2,0', '-1,2,0']);
+    expect(stations).toEqual([{ id: 'S1', supply: [-4, 2, 0] }]);
+    const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed, stations });
+    expect(verifyPlan(planDocOf(r.header, r.log)).ok).toBe(true);
+  });
+});
