@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { VoxelGrid, boundsOf } from '../src/core/lattice/grid.ts';
+import { VoxelGrid, boundsOf } from '../../src/core/lattice/grid.ts';
 
 describe('VoxelGrid', () => {
   it('uses index = (x-ox) + nx*((y-oy) + ny*(z-oz)) and inverts it with cellOf', () => {
