@@ -39,3 +39,85 @@ describe('VoxelGrid', () => {
     expect(g.bits.byteLength).toBe(2 * 1024 * 1024);
   });
 });
+
+describe('VoxelGrid neighbours and exposed faces', () => {
+  it('lists the set face neighbours in face order and counts them', () => {
+    const g = VoxelGrid.fromCells([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 0, 1], [1, 1, 0]]);
+    expect(g.neighbours(0, 0, 0)).toEqual([[1, 0, 0], [-1, 0, 0], [0, 0, 1]]);
+    expect(g.neighbourCount(0, 0, 0)).toBe(3);
+    expect(g.neighbours(5, 5, 5)).toEqual([]);
+  });
+
+  it('counts 6 exposed faces for a lone voxel, 10 for two, and 6·L² for a solid cube', () => {
+    expect(VoxelGrid.fromCells([[3, 3, 3]]).exposedFaceCount()).toBe(6);
+    expect(VoxelGrid.fromCells([[0, 0, 0], [0, 0, 1]]).exposedFaceCount()).toBe(10);
+    const cube = new VoxelGrid([0, 0, 0], [5, 5, 5]);
+    cube.bits.fill(0);
+    for (let z = 0; z < 5; z++) for (let y = 0; y < 5; y++) for (let x = 0; x < 5; x++) cube.set(x, y, z);
+    expect(cube.exposedFaceCount()).toBe(150);
+    // An inner cavity adds its 6 inner faces.
+    cube.clear(2, 2, 2);
+    expect(cube.exposedFaceCount()).toBe(156);
+  });
+
+  it('reports exactly the faces whose neighbour is empty, agreeing with a brute-force check', () => {
+    const cells: [number, number, number][] = [];
+    for (let i = 0; i < 60; i++) cells.push([(i * 7) % 5, (i * 3) % 4, (i * 11) % 3]);
+    const g = VoxelGrid.fromCells(cells);
+    const seen: string[] = [];
+    g.forEachExposedFace((x, y, z, f) => seen.push(`${x},${y},${z},${f}`));
+    const expected: string[] = [];
+    g.forEach((x, y, z) => {
+      const m = g.exposedMask(x, y, z);
+      for (let f = 0; f < 6; f++) if (m & (1 << f)) expected.push(`${x},${y},${z},${f}`);
+    });
+    expect(seen).toEqual(expected);
+    expect(g.exposedFaceCount()).toBe(expected.length);
+    expect(g.exposedMask(0, 0, 0) & 0b11).toBe(g.has(1, 0, 0) ? 0b10 : 0b11);
+    expect(g.exposedMask(100, 0, 0)).toBe(0);
+  });
+});
+
+describe('VoxelGrid components and layers', () => {
+  it('labels face-connected components and ignores edge- and corner-contacts', () => {
+    // Two L shapes touching only along an edge, and a lone cell touching by a corner.
+    const g = VoxelGrid.fromCells([[0, 0, 0], [1, 0, 0], [1, 1, 0], [2, 2, 0], [2, 3, 0], [3, 3, 1]]);
+    const { count, labels, sizes } = g.components();
+    expect(count).toBe(3);
+    expect(sizes).toEqual([3, 2, 1]);
+    expect(labels[g.index(1, 1, 0)]).toBe(0);
+    expect(labels[g.index(2, 3, 0)]).toBe(1);
+    expect(labels[g.index(3, 3, 1)]).toBe(2);
+    expect(labels[g.index(3, 0, 0)]).toBe(-1);
+    expect(g.isConnected()).toBe(false);
+    g.set(2, 1, 0); g.set(3, 3, 0);
+    expect(g.components().count).toBe(1);
+    expect(g.isConnected()).toBe(true);
+  });
+
+  it('slices z layers as 2D bit sets that agree with the grid, including layers not word-aligned', () => {
+    const g = new VoxelGrid([-1, 2, -2], [7, 5, 4]);
+    const cells: [number, number, number][] = [[-1, 2, -2], [5, 6, -2], [0, 3, -1], [2, 4, 0], [5, 6, 1], [-1, 2, 1]];
+    for (const c of cells) g.set(...c);
+    for (let z = -2; z <= 1; z++) {
+      const layer = g.layer(z);
+      expect(layer.cells()).toEqual(g.cells().filter((c) => c[2] === z));
+      expect(layer.count).toBe(layer.cells().length);
+      for (let y = 1; y <= 7; y++) for (let x = -2; x <= 6; x++) expect(layer.has(x, y)).toBe(g.has(x, y, z));
+    }
+    expect(g.layer(5).count).toBe(0);
+    expect(Array.from(g.layerCounts())).toEqual([2, 1, 1, 2]);
+  });
+
+  it('handles a full 256³ grid: layers, exposed faces and components stay cheap', () => {
+    const g = new VoxelGrid([0, 0, 0], [256, 256, 256]);
+    g.bits.fill(0xffffffff);
+    expect(g.recount()).toBe(256 ** 3);
+    const t0 = performance.now();
+    expect(g.layer(100).count).toBe(256 * 256);
+    expect(g.exposedFaceCount()).toBe(6 * 256 * 256);
+    const c = g.components();
+    expect(c.sizes).toEqual([256 ** 3]);
+    expect(performance.now() - t0).toBeLessThan(5000);
+  });
+});

@@ -99,6 +99,17 @@ export class VoxelGrid {
 
   clear(x: number, y: number, z: number): void { this.set(x, y, z, false); }
 
+  /**
+   * Recomputes count from the bits; call after writing `bits` directly (bulk fills by f-rep evaluation and
+   * file readers). Bits past the last cell must be left zero.
+   */
+  recount(): number {
+    let n = 0;
+    for (let w = 0; w < this.bits.length; w++) n += popcount32(this.bits[w]);
+    this._count = n;
+    return n;
+  }
+
   clone(): VoxelGrid {
     const g = new VoxelGrid([this.ox, this.oy, this.oz], [this.nx, this.ny, this.nz], Infinity);
     g.bits.set(this.bits);
@@ -146,6 +157,186 @@ export class VoxelGrid {
     for (let f = 0; f < 6; f++) if (this.has(x + FACE_DIR[3 * f], y + FACE_DIR[3 * f + 1], z + FACE_DIR[3 * f + 2])) n++;
     return n;
   }
+
+  /** The set face neighbours of a cell (any cell, in or out of the box), in face order +x -x +y -y +z -z. */
+  neighbours(x: number, y: number, z: number): Vec3[] {
+    const out: Vec3[] = [];
+    for (let f = 0; f < 6; f++) {
+      const a = x + FACE_DIR[3 * f], b = y + FACE_DIR[3 * f + 1], c = z + FACE_DIR[3 * f + 2];
+      if (this.has(a, b, c)) out.push([a, b, c]);
+    }
+    return out;
+  }
+
+  /**
+   * Bit mask of the exposed faces of a set cell (bit f for face id f, see faces.ts): faces whose neighbour
+   * cell is empty or outside the box. 0 for an empty cell.
+   */
+  exposedMask(x: number, y: number, z: number): number {
+    if (!this.has(x, y, z)) return 0;
+    let m = 0;
+    for (let f = 0; f < 6; f++) if (!this.has(x + FACE_DIR[3 * f], y + FACE_DIR[3 * f + 1], z + FACE_DIR[3 * f + 2])) m |= 1 << f;
+    return m;
+  }
+
+  /**
+   * Calls fn(x, y, z, mask) for every set cell with at least one exposed face, in index order; mask as in
+   * exposedMask. Neighbours are read by flat index offsets (±1, ±nx, ±nx·ny), so a 256³ grid costs one
+   * pass over its set cells.
+   */
+  forEachExposed(fn: (x: number, y: number, z: number, mask: number) => void): void {
+    const { bits, nx, ny, nz } = this;
+    const nxy = nx * ny;
+    const get = (i: number) => (bits[i >>> 5] & (1 << (i & 31))) !== 0;
+    this.forEach((x, y, z, i) => {
+      const lx = x - this.ox, ly = y - this.oy, lz = z - this.oz;
+      let m = 0;
+      if (lx === nx - 1 || !get(i + 1)) m |= 1;
+      if (lx === 0 || !get(i - 1)) m |= 2;
+      if (ly === ny - 1 || !get(i + nx)) m |= 4;
+      if (ly === 0 || !get(i - nx)) m |= 8;
+      if (lz === nz - 1 || !get(i + nxy)) m |= 16;
+      if (lz === 0 || !get(i - nxy)) m |= 32;
+      if (m !== 0) fn(x, y, z, m);
+    });
+  }
+
+  /** Calls fn(x, y, z, face) for every exposed face of every set cell (face id 0..5, see faces.ts). */
+  forEachExposedFace(fn: (x: number, y: number, z: number, face: number) => void): void {
+    this.forEachExposed((x, y, z, m) => {
+      for (let f = 0; f < 6; f++) if (m & (1 << f)) fn(x, y, z, f);
+    });
+  }
+
+  /** Total number of exposed faces (the surface area in faces). */
+  exposedFaceCount(): number {
+    let n = 0;
+    this.forEachExposed((_x, _y, _z, m) => {
+      n += popcount32(m);
+    });
+    return n;
+  }
+
+  /**
+   * Face-connected components by breadth-first search with one Int32Array queue.
+   * labels[i] is the component (0-based, numbered in order of each component's lowest index) of grid
+   * index i, or -1 for an empty cell; sizes[c] is the number of cells of component c.
+   * Memory: 4 bytes per grid cell (64 MiB for 256³).
+   */
+  components(): { count: number; labels: Int32Array; sizes: number[] } {
+    const labels = new Int32Array(this.size).fill(-1);
+    const queue = new Int32Array(this._count);
+    const sizes: number[] = [];
+    this.forEach((_x, _y, _z, start) => {
+      if (labels[start] !== -1) return;
+      sizes.push(this.flood(start, sizes.length, labels, queue));
+    });
+    return { count: sizes.length, labels, sizes };
+  }
+
+  /** Whether all set cells form one face-connected component (true for an empty grid). */
+  isConnected(): boolean {
+    if (this._count === 0) return true;
+    const labels = new Int32Array(this.size).fill(-1);
+    let first = -1;
+    this.forEach((_x, _y, _z, i) => { if (first < 0) first = i; });
+    return this.flood(first, 0, labels, new Int32Array(this._count)) === this._count;
+  }
+
+  /** Labels every set cell face-connected to `start` with `label`; returns how many it labelled. */
+  private flood(start: number, label: number, labels: Int32Array, queue: Int32Array): number {
+    const { bits, nx, ny, nz } = this;
+    const nxy = nx * ny;
+    let head = 0, tail = 0;
+    labels[start] = label; queue[tail++] = start;
+    const visit = (j: number) => {
+      if (labels[j] === -1 && (bits[j >>> 5] & (1 << (j & 31))) !== 0) { labels[j] = label; queue[tail++] = j; }
+    };
+    while (head < tail) {
+      const i = queue[head++];
+      const lz = Math.floor(i / nxy), r = i - lz * nxy, ly = Math.floor(r / nx), lx = r - ly * nx;
+      if (lx < nx - 1) visit(i + 1);
+      if (lx > 0) visit(i - 1);
+      if (ly < ny - 1) visit(i + nx);
+      if (ly > 0) visit(i - nx);
+      if (lz < nz - 1) visit(i + nxy);
+      if (lz > 0) visit(i - nxy);
+    }
+    return tail;
+  }
+
+  /**
+   * The z layer as a 2D bit set over the grid's x–y box (index (x-ox) + nx·(y-oy)). Because z is the
+   * slowest axis of the index formula a layer is one contiguous run of bits, copied word by word.
+   * A z outside the box gives an empty layer.
+   */
+  layer(z: number): LayerSlice {
+    const { nx, ny } = this;
+    const n = nx * ny;
+    const out = new Uint32Array(Math.ceil(n / 32));
+    if (z >= this.oz && z < this.oz + this.nz && n > 0) {
+      const start = n * (z - this.oz), w0 = start >>> 5, sh = start & 31;
+      for (let w = 0; w < out.length; w++) {
+        const lo = this.bits[w0 + w] >>> sh;
+        const hi = sh === 0 || w0 + w + 1 >= this.bits.length ? 0 : this.bits[w0 + w + 1] << (32 - sh);
+        out[w] = lo | hi;
+      }
+      const tail = n & 31;
+      if (tail) out[out.length - 1] &= (1 << tail) - 1;
+    }
+    return new LayerSlice(this.ox, this.oy, nx, ny, z, out);
+  }
+
+  /** Number of set cells in each z layer of the box: counts[k] is layer oz + k. */
+  layerCounts(): Int32Array {
+    const counts = new Int32Array(this.nz);
+    const nxy = this.nx * this.ny;
+    this.forEach((_x, _y, _z, i) => { counts[Math.floor(i / nxy)]++; });
+    return counts;
+  }
+}
+
+/** One z layer of a grid as a 2D bit set: bit (x-ox) + nx·(y-oy). */
+export class LayerSlice {
+  constructor(
+    readonly ox: number, readonly oy: number, readonly nx: number, readonly ny: number,
+    readonly z: number, readonly bits: Uint32Array,
+  ) {}
+
+  has(x: number, y: number): boolean {
+    const lx = x - this.ox, ly = y - this.oy;
+    if (lx < 0 || ly < 0 || lx >= this.nx || ly >= this.ny) return false;
+    const i = lx + this.nx * ly;
+    return (this.bits[i >>> 5] & (1 << (i & 31))) !== 0;
+  }
+
+  get count(): number {
+    let n = 0;
+    for (let w = 0; w < this.bits.length; w++) n += popcount32(this.bits[w]);
+    return n;
+  }
+
+  /** The layer's set cells as [x, y, z] in index order (x fastest). */
+  cells(): Vec3[] {
+    const out: Vec3[] = [];
+    for (let w = 0; w < this.bits.length; w++) {
+      let word = this.bits[w];
+      while (word !== 0) {
+        const i = (w << 5) | (31 - Math.clz32(word & -word));
+        word &= word - 1;
+        const y = Math.floor(i / this.nx);
+        out.push([i - y * this.nx + this.ox, y + this.oy, this.z]);
+      }
+    }
+    return out;
+  }
+}
+
+/** Number of set bits of a 32-bit word. */
+export function popcount32(v: number): number {
+  v = v - ((v >>> 1) & 0x55555555);
+  v = (v & 0x33333333) + ((v >>> 2) & 0x33333333);
+  return (Math.imul((v + (v >>> 4)) & 0x0f0f0f0f, 0x01010101) >>> 24);
 }
 
 /** Inclusive bounds of a list of cells, or null for an empty list. */
