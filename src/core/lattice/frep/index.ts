@@ -7,7 +7,7 @@ import type { VoxelGrid } from '../grid.ts';
 import { compileFrepText } from './compile.ts';
 import { voxelizeFrep, type FrepVoxelizeOptions } from './voxelize.ts';
 
-export { FrepError, parseFrep, MAX_FREP_DEPTH, MAX_FREP_LENGTH, type FrepNode } from './parse.ts';
+export { FrepError, parseFrep, MAX_FREP_BRACKETS, MAX_FREP_DEPTH, MAX_FREP_LENGTH, type FrepNode } from './parse.ts';
 export { compileFrep, compileFrepText, FREP_NAMES } from './compile.ts';
 export { evaluatePoint, BatchEvaluator, IntervalEvaluator, type FrepProgram } from './program.ts';
 export { voxelizeFrep, DEFAULT_FREP_MAX_CELLS, type FrepVoxelizeOptions, type FrepVoxelizeStats } from './voxelize.ts';

@@ -10,9 +10,12 @@
  */
 import jsep from 'jsep';
 
-/** Limits on user text; both are generous for hand-written expressions. */
+/** Limits on user text; all generous for hand-written expressions. */
 export const MAX_FREP_LENGTH = 4096;
-export const MAX_FREP_DEPTH = 64;
+/** Deepest nesting of brackets (checked on the raw text, before jsep recurses into them). */
+export const MAX_FREP_BRACKETS = 64;
+/** Deepest nesting of the AST (a sum of n terms nests n deep). */
+export const MAX_FREP_DEPTH = 256;
 
 export type BinaryOp = '+' | '-' | '*' | '/' | '^';
 
@@ -77,7 +80,7 @@ export function parseFrep(text: string): FrepNode {
   let depth = 0;
   for (let i = 0; i < text.length; i++) {
     const c = text[i];
-    if (c === '(' || c === '[') { if (++depth > MAX_FREP_DEPTH) throw new FrepError(`brackets nest deeper than ${MAX_FREP_DEPTH} levels`, i + 1); }
+    if (c === '(' || c === '[') { if (++depth > MAX_FREP_BRACKETS) throw new FrepError(`brackets nest deeper than ${MAX_FREP_BRACKETS} levels`, i + 1); }
     else if (c === ')' || c === ']') depth--;
   }
   let root: JsepNode;

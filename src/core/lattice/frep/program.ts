@@ -7,8 +7,11 @@
  * - over a box, in interval arithmetic: each register holds [lo, hi] enclosing every value the point
  *   evaluation can give for points in the box, plus a flag saying whether a point may give NaN.
  *
- * A NaN value counts as outside (NaN ≤ 0 is false), so a box is "wholly inside" only when hi ≤ 0 and no
- * point can be NaN, and "wholly outside" when lo > 0.
+ * A NaN value counts as outside (NaN ≤ 0 is false), so a box is "wholly inside" only when hi ≤ 0 and the
+ * NaN flag is clear, and "wholly outside" when lo > 0. Where an op cannot bound its result (a NaN end,
+ * division by an interval holding 0) the interval is [-∞, ∞]. The basic ops (+ - * / sqrt, x²) are
+ * correctly rounded and monotone, so their intervals are exact in floating point; results of the
+ * transcendental ops are widened by a few ulps.
  */
 
 export const OP = {
@@ -16,6 +19,10 @@ export const OP = {
   SIN: 11, COS: 12, TAN: 13, ATAN2: 14, FLOOR: 15, POW: 16, /** a ^ imm, imm a whole number */ POWI: 17,
 } as const;
 export type OpCode = (typeof OP)[keyof typeof OP];
+
+/** Ops computed by library functions without a correct-rounding guarantee (x² excepted, see below). */
+const INEXACT = new Uint8Array(18);
+for (const op of [OP.EXP, OP.LOG, OP.SIN, OP.COS, OP.TAN, OP.ATAN2, OP.POW, OP.POWI]) INEXACT[op] = 1;
 
 export interface FrepProgram {
   /** Instructions, 4 ints each: op, destination register, operand a, operand b (-1 when unary). */
@@ -138,8 +145,14 @@ export class IntervalEvaluator {
       const d = code[i + 1], a = code[i + 2], b = code[i + 3];
       const bl = b >= 0 ? lo[b] : 0, bh = b >= 0 ? hi[b] : 0;
       nan[d] = nan[a] | (b >= 0 ? nan[b] : 0);
-      intervalOp(code[i], lo[a], hi[a], bl, bh, imm[i >> 2], d, this);
+      const op = code[i];
+      intervalOp(op, lo[a], hi[a], bl, bh, imm[i >> 2], d, this);
       if (Number.isNaN(lo[d]) || Number.isNaN(hi[d])) { lo[d] = -Infinity; hi[d] = Infinity; nan[d] = 1; }
+      else if (INEXACT[op] && !(op === OP.POWI && imm[i >> 2] === 2)) {
+        // Math.exp, sin, pow, ... are not guaranteed correctly rounded or monotone: widen by a few ulps.
+        if (Number.isFinite(lo[d])) lo[d] -= Math.abs(lo[d]) * 2 ** -50;
+        if (Number.isFinite(hi[d])) hi[d] += Math.abs(hi[d]) * 2 ** -50;
+      }
     }
     return this.program.out;
   }
