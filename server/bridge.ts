@@ -1,0 +1,295 @@
+/**
+ * The bridge server: WebSocket clients (browser app, scripts) on one side, the radio link on the other.
+ * One node:http server on one port serves the built app (optional) and the WebSocket on `/ws`.
+ * Protocols: docs/protocol.md; message schemas: src/core/protocol.
+ */
+import { createServer, type IncomingMessage, type Server } from 'node:http';
+import type { Duplex } from 'node:stream';
+import { timingSafeEqual } from 'node:crypto';
+import { WebSocketServer, WebSocket, type RawData } from 'ws';
+import {
+  BRIDGE_PROTOCOL, BRIDGE_VERSION, parseClientMessage,
+  type ClientMessage, type ErrorCode, type RequestId, type ServerMessage, type TelemetryBody, type TelemetryOp,
+} from '../src/core/protocol/messages.ts';
+import type { LineLink } from './link.ts';
+import { RadioHost, type RadioHostOptions } from './radio-host.ts';
+import { PlanRun } from './plan-run.ts';
+import { readPlanMotions } from './plan-motions.ts';
+import { staticFiles } from './static-files.ts';
+
+export interface BridgeOptions {
+  link: LineLink;
+  /** Interface to listen on; default 127.0.0.1. */
+  host?: string;
+  /** TCP port; 0 picks a free one. */
+  port?: number;
+  /** Directory of the built app to serve over HTTP on the same port. */
+  appDir?: string;
+  /** Required from clients that do not connect over loopback (`?token=` or `Authorization: Bearer`). */
+  token?: string;
+  /** Origins allowed besides same-origin and http(s)://localhost|127.0.0.1|[::1] on any port. */
+  allowedOrigins?: string[];
+  /** Largest client frame answered normally; larger gets `too_large`; over 4× it the socket closes (1009). */
+  maxMessageBytes?: number;
+  /** Interval of WebSocket pings; a client that misses one whole interval is dropped. */
+  heartbeatMs?: number;
+  /** A client with more than this many bytes unsent gets no telemetry until it catches up. */
+  telemetryHighWaterBytes?: number;
+  /** Default extra attempts of a faulted plan motion. */
+  retries?: number;
+  radio?: RadioHostOptions;
+  /** Server name in `hello`. */
+  name?: string;
+}
+
+interface Client {
+  ws: WebSocket;
+  greeted: boolean;
+  alive: boolean;
+  /** Telemetry messages skipped because the client was too slow. */
+  dropped: number;
+}
+
+const LOOPBACK = new Set(['127.0.0.1', '::1', '::ffff:127.0.0.1']);
+const LOCAL_HOSTS = new Set(['localhost', '127.0.0.1', '[::1]']);
+/** Radio error events per second at most; a babbling radio must not flood the clients. */
+const RADIO_EVENTS_PER_S = 20;
+
+export class Bridge {
+  readonly radio: RadioHost;
+  private readonly http: Server;
+  private readonly wss: WebSocketServer;
+  private readonly clients = new Set<Client>();
+  private readonly streams = new Map<TelemetryOp, number>();
+  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
+  private heartbeat: NodeJS.Timeout | null = null;
+  private run: PlanRun | null = null;
+  private runs = 0;
+  private radioEvents = { second: 0, count: 0 };
+  private address = { ws: '', http: '' };
+
+  constructor(options: BridgeOptions) {
+    this.opts = {
+      host: '127.0.0.1', port: 0, allowedOrigins: [], maxMessageBytes: 1 << 20, heartbeatMs: 15_000,
+      telemetryHighWaterBytes: 256 << 10, retries: 1, name: 'latticework bridge', ...options,
+    };
+    this.radio = new RadioHost(options.link, options.radio);
+    const serveApp = options.appDir ? staticFiles(options.appDir) : null;
+    this.http = createServer((req, res) => {
+      if (serveApp) { void serveApp(req, res); return; }
+      res.writeHead(404, { 'content-type': 'text/plain; charset=utf-8' });
+      res.end('no app is served here; the WebSocket is at /ws\n');
+    });
+    this.wss = new WebSocketServer({ noServer: true, maxPayload: this.opts.maxMessageBytes * 4 });
+    this.http.on('upgrade', (req, socket, head) => this.upgrade(req, socket, head));
+    this.wss.on('connection', (ws) => this.connected(ws));
+    this.radio.on('robot', (r) => this.broadcast({ op: 'robot', ...r }));
+    this.radio.on('sensor', (s) => this.broadcast({ op: 'sensor', ...s }));
+    this.radio.on('link', (l) => {
+      this.broadcast({ op: 'link', ...l });
+      if (l.state !== 'open') this.run?.pause(`radio link lost: ${l.message ?? l.state}`);
+    });
+    this.radio.on('garbage', (g: { line: string; error: string }) => {
+      const second = Math.floor(Date.now() / 1000);
+      if (second !== this.radioEvents.second) this.radioEvents = { second, count: 0 };
+      if (++this.radioEvents.count <= RADIO_EVENTS_PER_S) this.broadcast({ op: 'radio', ...g });
+    });
+  }
+
+  /** Starts listening and the link; resolves with the URLs (`ws://…/ws`, `http://…/`). */
+  async start(): Promise<{ ws: string; http: string }> {
+    await new Promise<void>((resolve, reject) => {
+      this.http.once('error', reject);
+      this.http.listen(this.opts.port, this.opts.host, () => { this.http.off('error', reject); resolve(); });
+    });
+    const addr = this.http.address();
+    const port = typeof addr === 'object' && addr ? addr.port : this.opts.port;
+    const host = this.opts.host.includes(':') ? `[${this.opts.host}]` : this.opts.host;
+    this.address = { ws: `ws://${host}:${port}/ws`, http: `http://${host}:${port}/` };
+    this.heartbeat = setInterval(() => this.beat(), this.opts.heartbeatMs);
+    await this.opts.link.start();
+    return this.address;
+  }
+
+  get urls(): { ws: string; http: string } { return this.address; }
+
+  /** Closes every client (1001), the link and the HTTP server. Motions in flight are not stopped. */
+  async close(): Promise<void> {
+    if (this.heartbeat) clearInterval(this.heartbeat);
+    this.run?.pause('bridge shutting down');
+    for (const c of this.clients) c.ws.close(1001, 'server shutting down');
+    this.radio.dispose();
+    await this.opts.link.close();
+    await new Promise<void>((r) => { this.wss.close(() => r()); });
+    this.http.closeAllConnections();
+    await new Promise<void>((r) => this.http.close(() => r()));
+  }
+
+  private beat(): void {
+    for (const c of this.clients) {
+      if (!c.alive) { c.ws.terminate(); continue; }
+      c.alive = false;
+      c.ws.ping();
+    }
+  }
+
+  private originAllowed(origin: string, host: string | undefined): boolean {
+    if (this.opts.allowedOrigins.includes(origin)) return true;
+    let u: URL;
+    try { u = new URL(origin); } catch { return false; }
+    if (u.protocol !== 'http:' && u.protocol !== 'https:') return false;
+    return u.host === host || LOCAL_HOSTS.has(u.hostname);
+  }
+
+  private tokenOk(req: IncomingMessage, url: URL): boolean {
+    const token = this.opts.token;
+    if (!token || LOOPBACK.has(req.socket.remoteAddress ?? '')) return true;
+    const auth = req.headers.authorization;
+    const given = url.searchParams.get('token') ?? (auth?.startsWith('Bearer ') ? auth.slice(7) : '');
+    const a = Buffer.from(given);
+    const b = Buffer.from(token);
+    return a.length === b.length && timingSafeEqual(a, b);
+  }
+
+  private upgrade(req: IncomingMessage, socket: Duplex, head: Buffer): void {
+    socket.on('error', () => socket.destroy());
+    const refuse = (status: number, text: string) => {
+      socket.end(`HTTP/1.1 ${status} ${text}\r\nConnection: close\r\nContent-Type: text/plain\r\nContent-Length: ${text.length + 1}\r\n\r\n${text}\n`);
+    };
+    let url: URL;
+    try { url = new URL(req.url ?? '/', 'http://x'); } catch { refuse(400, 'Bad Request'); return; }
+    if (url.pathname !== '/ws') { refuse(404, 'Not Found'); return; }
+    const origin = req.headers.origin;
+    if (origin !== undefined && !this.originAllowed(origin, req.headers.host)) { refuse(403, 'Forbidden'); return; }
+    if (!this.tokenOk(req, url)) { refuse(401, 'Unauthorized'); return; }
+    this.wss.handleUpgrade(req, socket, head, (ws) => this.wss.emit('connection', ws, req));
+  }
+
+  private connected(ws: WebSocket): void {
+    const c: Client = { ws, greeted: false, alive: true, dropped: 0 };
+    this.clients.add(c);
+    ws.on('pong', () => { c.alive = true; });
+    // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
+    ws.on('error', () => undefined);
+    ws.on('close', () => this.clients.delete(c));
+    ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
+    this.send(c, {
+      op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
+      capabilities: ['motion', 'run', 'pause', 'resume', 'estop', 'release', 'status', 'sensor', 'progress'],
+      limits: { maxMessageBytes: this.opts.maxMessageBytes, maxQueue: 64 },
+      link: this.radio.link.status(), robots: this.radio.robots(),
+    });
+  }
+
+  private send(c: Client, msg: ServerMessage): void {
+    if (c.ws.readyState === WebSocket.OPEN) c.ws.send(JSON.stringify(msg));
+  }
+
+  private error(c: Client, id: RequestId | null, code: ErrorCode, message: string): void {
+    this.send(c, { op: 'error', id, code, message });
+  }
+
+  /** Sends telemetry to every greeted client, numbered per stream; skipped for a client that lags. */
+  private broadcast(body: TelemetryBody): void {
+    const seq = (this.streams.get(body.op) ?? 0) + 1;
+    this.streams.set(body.op, seq);
+    const text = JSON.stringify({ ...body, seq });
+    for (const c of this.clients) {
+      if (!c.greeted || c.ws.readyState !== WebSocket.OPEN) continue;
+      if (c.ws.bufferedAmount > this.opts.telemetryHighWaterBytes) { c.dropped++; continue; }
+      c.ws.send(text);
+    }
+  }
+
+  private message(c: Client, data: RawData, isBinary: boolean): void {
+    // binaryType is the default 'nodebuffer', so a message is one Buffer (fragments joined).
+    const buf = Buffer.isBuffer(data) ? data : Buffer.concat(Array.isArray(data) ? data : [Buffer.from(data)]);
+    if (buf.length > this.opts.maxMessageBytes) { this.error(c, null, 'too_large', `frame of ${buf.length} bytes exceeds ${this.opts.maxMessageBytes}`); return; }
+    if (isBinary) { this.error(c, null, 'bad_message', 'binary frames are not part of the protocol; send JSON text'); return; }
+    const parsed = parseClientMessage(buf.toString('utf8'));
+    if (!parsed.ok) { this.error(c, parsed.id, parsed.code, parsed.message); return; }
+    const msg = parsed.msg;
+    if (!c.greeted && msg.op !== 'hello') { this.error(c, msg.id, 'hello_required', 'send hello with the protocol version first'); return; }
+    try {
+      this.dispatch(c, msg);
+    } catch (err) {
+      // A bug must cost one request, not the server.
+      this.error(c, msg.id, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
+    }
+  }
+
+  private dispatch(c: Client, msg: ClientMessage): void {
+    const done = (extra: { robot?: string; seq?: number; run?: string } = {}) => this.send(c, { op: 'ack', id: msg.id, stage: 'done', ...extra });
+    switch (msg.op) {
+      case 'hello':
+        if (msg.version !== BRIDGE_VERSION) {
+          this.error(c, msg.id, 'version', `this server speaks ${BRIDGE_PROTOCOL} version ${BRIDGE_VERSION}, not ${msg.version}`);
+          c.ws.close(4000, 'protocol version');
+          return;
+        }
+        c.greeted = true;
+        done();
+        return;
+      case 'ping': this.send(c, { op: 'pong', id: msg.id, time: Date.now() }); return;
+      case 'status':
+        this.send(c, { op: 'status', id: msg.id, link: this.radio.link.status(), robots: this.radio.robots(), run: this.run?.status() ?? null });
+        return;
+      case 'motion': {
+        if (this.run?.active && this.run.uses(msg.robot)) { this.error(c, msg.id, 'run_active', `robot ${msg.robot} is executing ${this.run.id}`); return; }
+        const robot = msg.robot;
+        void this.radio.send(robot, msg.motion, (stage, seq) => this.send(c, { op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}) }))
+          .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));
+        return;
+      }
+      case 'run': this.startRun(c, msg); return;
+      case 'pause':
+        if (!this.run?.active) { this.error(c, msg.id, 'no_run', 'no run to pause'); return; }
+        this.run.pause('paused by a client');
+        done({ run: this.run.id });
+        return;
+      case 'resume':
+        if (!this.run?.active) { this.error(c, msg.id, 'no_run', 'no run to resume'); return; }
+        if (this.radio.stopped) { this.error(c, msg.id, 'stopped', 'emergency stop is active; release it first'); return; }
+        if (this.radio.link.status().state !== 'open') { this.error(c, msg.id, 'link_down', `radio link is ${this.radio.link.status().state}`); return; }
+        this.run.resume();
+        done({ run: this.run.id });
+        return;
+      case 'estop': {
+        const written = this.radio.estop();
+        this.run?.abort('emergency stop');
+        if (written) done();
+        else this.error(c, msg.id, 'link_down', 'radio link is down: the stop is held and sent as soon as it returns');
+        return;
+      }
+      case 'release':
+        if (this.radio.release()) done();
+        else this.error(c, msg.id, 'link_down', 'radio link is down: released on the bridge only');
+        return;
+    }
+  }
+
+  private startRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>): void {
+    if (this.run?.active) { this.error(c, msg.id, 'run_active', `${this.run.id} is still ${this.run.status().state}`); return; }
+    if (this.radio.stopped) { this.error(c, msg.id, 'stopped', 'emergency stop is active; release it first'); return; }
+    const plan = readPlanMotions(msg.plan);
+    if (!plan.ok) { this.error(c, msg.id, 'bad_plan', plan.message); return; }
+    const known = new Set(this.radio.robots().map((r) => r.robot));
+    const missing = [...plan.robots.keys()].filter((r) => !known.has(r));
+    if (missing.length) { this.error(c, msg.id, 'unknown_robot', `robots ${missing.join(', ')} have not answered on the radio`); return; }
+    if (this.radio.link.status().state !== 'open') { this.error(c, msg.id, 'link_down', `radio link is ${this.radio.link.status().state}`); return; }
+    const run = new PlanRun(this.radio, plan.robots, {
+      run: `run-${++this.runs}`, retries: msg.retries ?? this.opts.retries, ...(msg.start ? { start: msg.start } : {}),
+      onProgress: (e) => this.broadcast({ op: 'progress', ...e }),
+      onStatus: (s) => this.broadcast({ op: 'run', ...s }),
+    });
+    this.run = run;
+    this.send(c, { op: 'ack', id: msg.id, stage: 'queued', run: run.id });
+    void run.finished.then((s) => {
+      if (s.state === 'done') { this.send(c, { op: 'ack', id: msg.id, stage: 'done', run: run.id }); return; }
+      // Name the root cause, not a robot that only waited for it.
+      const first = (s.robots.find((r) => r.stoppedAt && r.stoppedAt.code !== 'blocked') ?? s.robots.find((r) => r.stoppedAt))?.stoppedAt;
+      this.error(c, msg.id, first?.code ?? 'stopped', `${run.id} ${s.state}: ${s.reason ?? 'stopped'}`);
+    });
+    run.start();
+  }
+}

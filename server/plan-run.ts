@@ -1,0 +1,181 @@
+/**
+ * Executes a plan on the robots: each robot's motions in order, one at a time (the next starts only
+ * when the robot reports done with the placed foot seated), with the plan's timing turned into
+ * dependencies: motion m of robot A starts only when every motion of another robot with t1 ≤ m.t0 is
+ * done, so no robot enters cells another has not yet left. On a fault a motion is retried
+ * `retries` times; then its robot stops, and so does every robot that waits for it.
+ */
+import type { ErrorCode, RunRobot, RunStatus } from '../src/core/protocol/messages.ts';
+import type { RadioHost, MotionResult } from './radio-host.ts';
+import type { RunMotion } from './plan-motions.ts';
+
+export interface PlanRunOptions {
+  run: string;
+  /** Extra attempts of a motion after a `seat`, `robot_error` or `busy` fault. */
+  retries: number;
+  /** Motions already done per robot (a continued run skips them). */
+  start?: Record<string, number>;
+  onProgress?: (e: { run: string; robot: string; index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed' }) => void;
+  onStatus?: (s: RunStatus) => void;
+}
+
+interface RobotRun {
+  robot: string;
+  motions: RunMotion[];
+  /** t1 of each motion, ascending (a robot's motions do not overlap). */
+  ends: Float64Array;
+  done: number;
+  attempts: number;
+  inflight: boolean;
+  state: RunRobot['state'];
+  stoppedAt?: RunRobot['stoppedAt'];
+}
+
+/** Faults worth another attempt; the others (no reply, stop, unknown robot) are not. */
+const RETRYABLE: ReadonlySet<ErrorCode> = new Set(['seat', 'robot_error', 'busy']);
+
+/** Number of entries of ascending `a` that are ≤ x. */
+function countAtMost(a: Float64Array, x: number): number {
+  let lo = 0, hi = a.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >>> 1;
+    if (a[mid] <= x) lo = mid + 1; else hi = mid;
+  }
+  return lo;
+}
+
+export class PlanRun {
+  private state: RunStatus['state'] = 'running';
+  private reason: string | undefined;
+  private readonly robots: RobotRun[];
+  private finish!: (s: RunStatus) => void;
+  /** Resolves with the final status once every robot is done, stopped or blocked. */
+  readonly finished: Promise<RunStatus> = new Promise((r) => { this.finish = r; });
+
+  constructor(private readonly host: RadioHost, plan: Map<string, RunMotion[]>, private readonly opts: PlanRunOptions) {
+    this.robots = [...plan.entries()].map(([robot, motions]) => ({
+      robot, motions, ends: Float64Array.from(motions, (m) => m.t1),
+      done: Math.min(opts.start?.[robot] ?? 0, motions.length), attempts: 0, inflight: false, state: 'waiting',
+    }));
+  }
+
+  get id(): string { return this.opts.run; }
+  /** True until the run is done, failed or stopped. */
+  get active(): boolean { return this.state === 'running' || this.state === 'paused'; }
+  uses(robot: string): boolean { return this.robots.some((r) => r.robot === robot); }
+
+  status(): RunStatus {
+    return {
+      run: this.opts.run, state: this.state, ...(this.reason ? { reason: this.reason } : {}),
+      robots: this.robots.map((r) => ({ robot: r.robot, done: r.done, total: r.motions.length, state: r.state, ...(r.stoppedAt ? { stoppedAt: r.stoppedAt } : {}) })),
+    };
+  }
+
+  private changed(): void { this.opts.onStatus?.(this.status()); }
+
+  start(): void {
+    this.changed();
+    this.pumpAll();
+  }
+
+  /** Starts no new motion; those in flight finish. */
+  pause(reason: string): void {
+    if (this.state !== 'running') return;
+    this.state = 'paused';
+    this.reason = reason;
+    this.changed();
+  }
+
+  resume(): void {
+    if (this.state !== 'paused') return;
+    this.state = 'running';
+    this.reason = undefined;
+    this.changed();
+    this.pumpAll();
+  }
+
+  /** Emergency stop: every unfinished robot stops where it is (the host aborts motions in flight). */
+  abort(message: string): void {
+    if (!this.active) return;
+    this.state = 'stopped';
+    this.reason = message;
+    for (const r of this.robots) if (r.state !== 'done') this.stop(r, 'stopped', message);
+    this.changed();
+    this.checkFinished();
+  }
+
+  private stop(r: RobotRun, code: ErrorCode, message: string): void {
+    r.state = code === 'blocked' ? 'blocked' : 'stopped';
+    r.stoppedAt = { index: r.done, code, message };
+  }
+
+  private pumpAll(): void {
+    // Repeat while a robot's state changes another's (a stop blocks its dependants, transitively).
+    for (let changed = true, rounds = 0; changed && rounds <= this.robots.length; rounds++) {
+      changed = false;
+      for (const r of this.robots) {
+        const before = r.state;
+        this.pump(r);
+        if (r.state !== before && (r.state === 'blocked' || r.state === 'stopped')) changed = true;
+      }
+    }
+    this.checkFinished();
+  }
+
+  private pump(r: RobotRun): void {
+    if (this.state !== 'running' || r.inflight || r.state === 'stopped' || r.state === 'blocked' || r.state === 'done') return;
+    if (r.done >= r.motions.length) { r.state = 'done'; return; }
+    const m = r.motions[r.done];
+    for (const o of this.robots) {
+      if (o === r) continue;
+      const need = countAtMost(o.ends, m.t0);
+      if (o.done >= need) continue;
+      if (o.state === 'stopped' || o.state === 'blocked') {
+        this.stop(r, 'blocked', `${r.robot} motion ${m.index} waits for ${o.robot} motion ${need - 1}, which will not run`);
+      } else r.state = 'waiting';
+      return;
+    }
+    r.state = 'running';
+    r.inflight = true;
+    this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index: m.index, motion: m.motion, stage: 'started' });
+    void this.host.send(r.robot, m.motion).then((res) => this.result(r, m, res));
+  }
+
+  private result(r: RobotRun, m: RunMotion, res: MotionResult): void {
+    r.inflight = false;
+    const progress = (stage: 'done' | 'retry' | 'failed') => this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index: m.index, motion: m.motion, stage });
+    if (res.ok) {
+      r.done++;
+      r.attempts = 0;
+      if (r.stoppedAt) r.stoppedAt.index = r.done; // it finished just before an emergency stop
+      progress('done');
+      if (r.state === 'running') r.state = r.done >= r.motions.length ? 'done' : 'waiting';
+    } else if (!this.active) {
+      // aborted: the robot is already marked stopped at this motion
+    } else if (res.code === 'link_down') {
+      // Refused before it was sent: try again when the link is back and the run resumed.
+      r.state = 'waiting';
+      this.pause(res.message);
+    } else if (RETRYABLE.has(res.code) && r.attempts < this.opts.retries) {
+      r.attempts++;
+      r.state = 'waiting';
+      progress('retry');
+    } else {
+      this.stop(r, res.code, res.message);
+      progress('failed');
+    }
+    this.changed();
+    this.pumpAll();
+  }
+
+  private checkFinished(): void {
+    if (this.robots.some((r) => r.inflight || !(r.state === 'done' || r.state === 'stopped' || r.state === 'blocked'))) return;
+    if (this.state === 'running' || this.state === 'paused') {
+      const stopped = this.robots.filter((r) => r.state !== 'done');
+      this.state = stopped.length ? 'failed' : 'done';
+      if (stopped.length) this.reason = stopped.map((r) => `${r.robot} stopped at motion ${r.stoppedAt?.index}: ${r.stoppedAt?.message}`).join('; ');
+      this.changed();
+    }
+    this.finish(this.status());
+  }
+}

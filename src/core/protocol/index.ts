@@ -1,0 +1,3 @@
+/** Shared bridge protocol: WebSocket messages (browser ↔ server) and radio lines (server ↔ robots). */
+export * from './messages.ts';
+export * from './radio.ts';

@@ -1,0 +1,169 @@
+/**
+ * The browser ↔ server WebSocket protocol (docs/protocol.md, "WebSocket messages"): op-tagged JSON,
+ * one message per text frame. Schemas (zod) are the single source of the types; the server validates
+ * every client message and the browser client validates every server message with the same schemas.
+ */
+import { z } from 'zod';
+import { MOTION, ROBOT_ID } from './radio.ts';
+
+/** Name and version of the WebSocket protocol; a client's `hello` must name this version. */
+export const BRIDGE_PROTOCOL = 'latticework/bridge';
+export const BRIDGE_VERSION = 1;
+
+/** Every error code the server sends (closed list; docs/protocol.md says what each means). */
+export const ERROR_CODES = [
+  'bad_json', 'bad_message', 'unknown_op', 'too_large', 'hello_required', 'version',
+  'unknown_robot', 'busy', 'link_down', 'stopped', 'seat', 'no_reply', 'robot_error',
+  'blocked', 'bad_plan', 'run_active', 'no_run', 'internal',
+] as const;
+export type ErrorCode = (typeof ERROR_CODES)[number];
+
+/** A client-chosen request id, echoed in every reply to that request. */
+export const RequestId = z.union([z.string().min(1).max(64), z.number().int().safe()]);
+export type RequestId = z.infer<typeof RequestId>;
+
+const RobotId = z.string().regex(ROBOT_ID, 'robot id: 1-8 letters, digits or _, starting with a letter or digit');
+const MotionString = z.string().regex(MOTION, 'motion string: a mnemonic letter then up to 239 of [A-Za-z0-9_.,:;+-=]');
+
+// ---- client → server ----
+
+const req = <Op extends string, S extends z.ZodRawShape>(op: Op, shape: S) =>
+  z.strictObject({ op: z.literal(op), id: RequestId, ...shape });
+
+/** Every message a client may send. */
+export const ClientMessage = z.discriminatedUnion('op', [
+  req('hello', { version: z.number().int(), client: z.string().max(100).optional() }),
+  req('ping', {}),
+  req('status', {}),
+  req('motion', { robot: RobotId, motion: MotionString }),
+  req('run', {
+    /** A plan file (contracts/plan.md); the server checks its motions. */
+    plan: z.unknown(),
+    /** Motions already done per robot (skip that many of its motions), to continue a stopped run. */
+    start: z.record(RobotId, z.number().int().min(0)).optional(),
+    /** Attempts after a fault (seat, robot error) before a robot is stopped; default the server's. */
+    retries: z.number().int().min(0).max(10).optional(),
+  }),
+  req('pause', {}),
+  req('resume', {}),
+  req('estop', {}),
+  req('release', {}),
+]);
+export type ClientMessage = z.infer<typeof ClientMessage>;
+export type ClientOp = ClientMessage['op'];
+export const CLIENT_OPS: readonly ClientOp[] = ClientMessage.options.map((o) => o.shape.op.value);
+
+// ---- server → client ----
+
+export const SensorsSchema = z.tuple([z.boolean(), z.boolean(), z.boolean(), z.boolean()]);
+
+export const LinkState = z.enum(['open', 'closed', 'reconnecting']);
+export const LinkStatus = z.object({ state: LinkState, path: z.string(), message: z.string().optional() });
+export type LinkStatus = z.infer<typeof LinkStatus>;
+
+/** What the bridge knows about one robot. `state` is the robot's own (H line) or `unknown`. */
+export const RobotStatus = z.object({
+  robot: RobotId,
+  state: z.enum(['unknown', 'READY', 'BUSY', 'STOPPED']),
+  /** Last sequence number the bridge sent this robot (0: none). */
+  seq: z.number().int().min(0),
+  sensors: SensorsSchema.optional(),
+});
+export type RobotStatus = z.infer<typeof RobotStatus>;
+
+export const RunRobotState = z.enum(['running', 'waiting', 'done', 'stopped', 'blocked']);
+/** Where one robot of a run is: `done` of `total` motions finished; `stoppedAt` when it stopped. */
+export const RunRobot = z.object({
+  robot: RobotId,
+  done: z.number().int().min(0),
+  total: z.number().int().min(0),
+  state: RunRobotState,
+  stoppedAt: z.object({ index: z.number().int().min(0), code: z.enum(ERROR_CODES), message: z.string() }).optional(),
+});
+export type RunRobot = z.infer<typeof RunRobot>;
+export const RunState = z.enum(['running', 'paused', 'done', 'failed', 'stopped']);
+export const RunStatus = z.object({
+  run: z.string(),
+  state: RunState,
+  reason: z.string().optional(),
+  robots: z.array(RunRobot),
+});
+export type RunStatus = z.infer<typeof RunStatus>;
+
+export const AckStage = z.enum(['queued', 'written', 'accepted', 'done']);
+export type AckStage = z.infer<typeof AckStage>;
+
+const event = <Op extends string, S extends z.ZodRawShape>(op: Op, shape: S) =>
+  z.object({ op: z.literal(op), /** Per-stream sequence number (one counter per op). */ seq: z.number().int().min(1), ...shape });
+
+/** Every message the server sends. Unknown extra fields are allowed (newer servers may add some). */
+export const ServerMessage = z.discriminatedUnion('op', [
+  z.object({
+    op: z.literal('hello'), protocol: z.literal(BRIDGE_PROTOCOL), version: z.number().int(),
+    server: z.string(), capabilities: z.array(z.string()),
+    limits: z.object({ maxMessageBytes: z.number().int(), maxQueue: z.number().int() }),
+    link: LinkStatus, robots: z.array(RobotStatus),
+  }),
+  z.object({
+    op: z.literal('ack'), id: RequestId, stage: AckStage,
+    robot: RobotId.optional(), seq: z.number().int().optional(), run: z.string().optional(),
+  }),
+  z.object({ op: z.literal('error'), id: RequestId.nullable(), code: z.enum(ERROR_CODES), message: z.string() }),
+  z.object({ op: z.literal('pong'), id: RequestId, time: z.number() }),
+  z.object({ op: z.literal('status'), id: RequestId, link: LinkStatus, robots: z.array(RobotStatus), run: RunStatus.nullable() }),
+  event('sensor', { robot: RobotId, n: z.number().int().min(0), sensors: SensorsSchema }),
+  event('link', LinkStatus.shape),
+  event('robot', RobotStatus.shape),
+  event('progress', {
+    run: z.string(), robot: RobotId, index: z.number().int().min(0), motion: z.string(),
+    stage: z.enum(['started', 'done', 'retry', 'failed']),
+  }),
+  event('run', RunStatus.shape),
+  /** A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited. */
+  event('radio', { error: z.string(), line: z.string() }),
+]);
+export type ServerMessage = z.infer<typeof ServerMessage>;
+/** Telemetry: the ops that carry a per-stream `seq` and may be dropped for a slow client. */
+export type TelemetryOp = 'sensor' | 'link' | 'robot' | 'progress' | 'run' | 'radio';
+export type Telemetry = Extract<ServerMessage, { op: TelemetryOp }>;
+/** A telemetry message before the server numbers it. */
+export type TelemetryBody = Telemetry extends infer T ? (T extends Telemetry ? Omit<T, 'seq'> : never) : never;
+
+/** Result of parsing one incoming frame: the message, or an error code with a one-line reason. */
+export type Parsed<T> =
+  | { ok: true; msg: T }
+  | { ok: false; code: ErrorCode; message: string; id: RequestId | null };
+
+function firstIssue(err: z.ZodError): string {
+  const issue = err.issues[0];
+  const path = issue?.path.length ? issue.path.join('.') : 'message';
+  return `${path}: ${issue?.message ?? 'invalid'}`;
+}
+
+/**
+ * Parses and validates a client frame. Never throws: invalid JSON gives `bad_json`, an op not in
+ * the protocol `unknown_op`, anything else wrong `bad_message`; the request id is kept when readable.
+ */
+export function parseClientMessage(text: string): Parsed<ClientMessage> {
+  let raw: unknown;
+  try { raw = JSON.parse(text); } catch { return { ok: false, code: 'bad_json', message: 'frame is not valid JSON', id: null }; }
+  const idResult = RequestId.safeParse((raw as { id?: unknown } | null)?.id);
+  const id = idResult.success ? idResult.data : null;
+  if (typeof raw !== 'object' || raw === null || Array.isArray(raw)) {
+    return { ok: false, code: 'bad_message', message: 'a message is a JSON object with an "op"', id };
+  }
+  const op = (raw as { op?: unknown }).op;
+  if (typeof op !== 'string' || !(CLIENT_OPS as readonly string[]).includes(op)) {
+    return { ok: false, code: 'unknown_op', message: `unknown op ${JSON.stringify(op)}; expected one of ${CLIENT_OPS.join(' ')}`.slice(0, 200), id };
+  }
+  const r = ClientMessage.safeParse(raw);
+  return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: `${op}: ${firstIssue(r.error)}`, id };
+}
+
+/** Parses and validates a server frame (the browser client's side). Never throws. */
+export function parseServerMessage(text: string): Parsed<ServerMessage> {
+  let raw: unknown;
+  try { raw = JSON.parse(text); } catch { return { ok: false, code: 'bad_json', message: 'frame is not valid JSON', id: null }; }
+  const r = ServerMessage.safeParse(raw);
+  return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: firstIssue(r.error), id: null };
+}
