@@ -1,0 +1,159 @@
+// Real parts for the bridge tests: a socat PTY pair, the standalone virtual robot process, an
+// in-process bridge on the real serial path, and `ws` clients that record what they receive.
+import { spawn, type ChildProcess } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import WebSocket from 'ws';
+import { parseServerMessage, type ServerMessage } from '../../src/core/protocol/messages.ts';
+import { Bridge, type BridgeOptions } from '../../server/bridge.ts';
+import { SerialLink } from '../../server/link.ts';
+import { defaultMotionModel } from '../../server/motion-model.ts';
+import type { ExecutedMotion } from '../../server/virtual-robot.ts';
+
+/** Virtual and host time scale of the tests: a 10 s primitive takes 5 ms. */
+export const TIME_SCALE = 0.0005;
+
+async function until<T>(what: string, ms: number, probe: () => T | undefined | false): Promise<T> {
+  const end = Date.now() + ms;
+  for (;;) {
+    const v = probe();
+    if (v) return v;
+    if (Date.now() > end) throw new Error(`timed out after ${ms} ms waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, 10));
+  }
+}
+
+/** A temporary directory removed by `cleanup`. */
+export function tempDir(): { dir: string; cleanup: () => void } {
+  const dir = mkdtempSync(join(tmpdir(), 'lw-bridge-'));
+  return { dir, cleanup: () => rmSync(dir, { recursive: true, force: true }) };
+}
+
+/** A socat PTY pair with stable symlinks `host` and `robot` in `dir`; `ptys` are the /dev/pts paths. */
+export interface Socat { host: string; robot: string; ptys: string[]; stop(): Promise<void> }
+
+export async function startSocat(dir: string): Promise<Socat> {
+  const host = join(dir, 'host');
+  const robot = join(dir, 'robot');
+  const proc = spawn('socat', ['-d', '-d', `pty,raw,echo=0,link=${host}`, `pty,raw,echo=0,link=${robot}`], { stdio: ['ignore', 'ignore', 'pipe'] });
+  let err = '';
+  proc.stderr!.on('data', (d: Buffer) => { err += d.toString(); });
+  const ptys = await until('socat to open two PTYs', 5000, () => {
+    const found = [...err.matchAll(/PTY is (\/dev\/pts\/\d+)/g)].map((m) => m[1]);
+    return found.length === 2 && existsSync(host) && existsSync(robot) && /starting data transfer/.test(err) ? found : undefined;
+  });
+  return {
+    host, robot, ptys,
+    stop: () => new Promise<void>((resolve) => {
+      if (proc.exitCode !== null) { resolve(); return; }
+      proc.once('exit', () => resolve());
+      proc.kill('SIGTERM');
+    }),
+  };
+}
+
+/** The standalone virtual robot process on `path`; `log` is its JSON-lines record of executed motions. */
+export interface RobotProcess { log: string; executed(): ExecutedMotion[]; stop(): Promise<void>; stderr(): string }
+
+export async function startRobots(path: string, dir: string, args: string[]): Promise<RobotProcess> {
+  const log = join(dir, `executed-${Date.now()}-${Math.random().toString(36).slice(2)}.jsonl`);
+  const proc: ChildProcess = spawn(process.execPath, ['--import', 'tsx', 'server/virtual-robot-cli.ts', '--serial', path, '--log', log, '--time-scale', String(TIME_SCALE), ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let out = '';
+  let err = '';
+  proc.stdout!.on('data', (d: Buffer) => { out += d.toString(); });
+  proc.stderr!.on('data', (d: Buffer) => { err += d.toString(); });
+  await until('the virtual robot to be ready', 15_000, () => {
+    if (proc.exitCode !== null) throw new Error(`virtual robot exited: ${err}`);
+    return out.includes('ready');
+  });
+  return {
+    log,
+    executed: () => (existsSync(log) ? readFileSync(log, 'utf8').trim().split('\n').filter(Boolean).map((l) => JSON.parse(l) as ExecutedMotion) : []),
+    stderr: () => err,
+    stop: () => new Promise<void>((resolve) => {
+      if (proc.exitCode !== null) { resolve(); return; }
+      proc.once('exit', () => resolve());
+      proc.kill('SIGTERM');
+    }),
+  };
+}
+
+/** A bridge in this process on the serial path `path`, with test timing. */
+export async function startBridge(path: string, extra: Partial<BridgeOptions> = {}): Promise<Bridge> {
+  const bridge = new Bridge({
+    link: new SerialLink({ path, backoffMs: 20, maxBackoffMs: 200 }),
+    radio: { ackTimeoutMs: 40, expectedMs: (m) => defaultMotionModel.durationS(m) * 1000 * TIME_SCALE },
+    ...extra,
+  });
+  await bridge.start();
+  return bridge;
+}
+
+/** A WebSocket client that greets the server and records every message. */
+export class TestClient {
+  readonly messages: ServerMessage[] = [];
+  readonly invalid: string[] = [];
+  private nextId = 1;
+  private constructor(readonly ws: WebSocket) {
+    ws.on('message', (d) => {
+      const p = parseServerMessage(d.toString());
+      if (p.ok) this.messages.push(p.msg); else this.invalid.push(p.message);
+    });
+  }
+
+  static async connect(url: string, opts: WebSocket.ClientOptions = {}, greet = true): Promise<TestClient> {
+    const ws = new WebSocket(url, opts);
+    // Listen before `open`: the server's hello can arrive in the same chunk as the upgrade response.
+    const c = new TestClient(ws);
+    await new Promise<void>((resolve, reject) => { ws.once('open', () => resolve()); ws.once('error', reject); });
+    await c.waitFor('hello', (m) => m.op === 'hello');
+    if (greet) await c.request({ op: 'hello', version: 1 });
+    return c;
+  }
+
+  /** Sends a request with a fresh id; resolves with its final reply (ack done, error, pong, status). */
+  async request(msg: Record<string, unknown>, ms = 20_000): Promise<ServerMessage> {
+    const id = `q${this.nextId++}`;
+    this.ws.send(JSON.stringify({ ...msg, id }));
+    return this.waitFor(`reply to ${String(msg.op)} ${id}`, (m) => 'id' in m && m.id === id && (m.op !== 'ack' || m.stage === 'done'), ms);
+  }
+
+  /** Sends a request without waiting; returns its id. */
+  post(msg: Record<string, unknown>): string {
+    const id = `q${this.nextId++}`;
+    this.ws.send(JSON.stringify({ ...msg, id }));
+    return id;
+  }
+
+  repliesTo(id: string): ServerMessage[] {
+    return this.messages.filter((m) => 'id' in m && m.id === id);
+  }
+
+  waitFor(what: string, pred: (m: ServerMessage) => boolean, ms = 20_000): Promise<ServerMessage> {
+    return until(what, ms, () => this.messages.find(pred));
+  }
+
+  close(): void { this.ws.close(); }
+}
+
+/** Waits until `bridge` knows robots `ids`. */
+export function robotsKnown(bridge: Bridge, ids: string[]): Promise<true> {
+  return until(`robots ${ids.join(' ')}`, 10_000, () => ids.every((id) => bridge.radio.robots().some((r) => r.robot === id)));
+}
+
+export { until };
+
+/** A plan file whose robots each make `perRobot` motions, staggered so that they depend on each other. */
+export function stagger(robots: string[], perRobot: number): { format: string; version: number; motions: unknown[] } {
+  const types = ['step', 'turn_90', 'pick', 'place', 'step_up', 'turn_180', 'step_down'];
+  const motions: unknown[] = [];
+  robots.forEach((robot, k) => {
+    for (let i = 0; i < perRobot; i++) {
+      const t0 = 10 * i + (10 * k) / robots.length;
+      const type = types[(i + k) % types.length];
+      motions.push({ robot, type, t0, t1: t0 + 10, cell: [i, k, 0], ...(type === 'pick' ? { station: 'S1' } : {}) });
+    }
+  });
+  return { format: 'latticework/plan', version: 1, motions };
+}
