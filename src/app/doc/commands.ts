@@ -1,0 +1,110 @@
+import type { Vec3 } from '../../core/lattice/faces.ts';
+import { cellKey, type DesignDocument, type DesignSnapshot } from './document.ts';
+
+/** An edit of the design document that can be undone exactly. */
+export interface Command {
+  readonly label: string;
+  do(doc: DesignDocument): void;
+  undo(doc: DesignDocument): void;
+}
+
+/**
+ * Adds and removes target voxels. Only the cells that actually change are remembered on the first
+ * do(), so undo restores exactly the previous state even when some cells were already set.
+ * Seed cells are never turned into target voxels.
+ */
+export class EditVoxels implements Command {
+  private added: number[] | null = null;
+  private removed: number[] | null = null;
+  constructor(readonly label: string, private readonly add: Vec3[], private readonly remove: Vec3[] = []) {}
+
+  /** True when doing it would change nothing (callers skip pushing such commands). */
+  isNoop(doc: DesignDocument): boolean {
+    return !this.add.some((c) => !doc.voxels.has(cellKey(...c)) && !doc.seed.has(cellKey(...c))) &&
+      !this.remove.some((c) => doc.voxels.has(cellKey(...c)));
+  }
+
+  do(doc: DesignDocument): void {
+    if (this.added === null || this.removed === null) {
+      const added: number[] = [], removed: number[] = [];
+      for (const c of this.add) {
+        const k = cellKey(c[0], c[1], c[2]);
+        if (!doc.voxels.has(k) && !doc.seed.has(k)) { doc.voxels.add(k); added.push(k); }
+      }
+      for (const c of this.remove) {
+        const k = cellKey(c[0], c[1], c[2]);
+        if (doc.voxels.delete(k)) removed.push(k);
+      }
+      this.added = added; this.removed = removed;
+    } else {
+      for (const k of this.added) doc.voxels.add(k);
+      for (const k of this.removed) doc.voxels.delete(k);
+    }
+    doc.changed();
+  }
+
+  undo(doc: DesignDocument): void {
+    for (const k of this.added ?? []) doc.voxels.delete(k);
+    for (const k of this.removed ?? []) doc.voxels.add(k);
+    doc.changed();
+  }
+}
+
+/** Replaces the whole design (preset, f-rep, import, clear); undo brings the previous one back. */
+export class ReplaceDesign implements Command {
+  private before: DesignSnapshot | null = null;
+  constructor(readonly label: string, private readonly after: DesignSnapshot) {}
+  do(doc: DesignDocument): void {
+    this.before ??= doc.snapshot();
+    doc.load(this.after);
+    doc.changed();
+  }
+  undo(doc: DesignDocument): void {
+    if (this.before) doc.load(this.before);
+    doc.changed();
+  }
+}
+
+/** Undo and redo stacks over one document. A new command clears the redo stack. */
+export class History {
+  private done: Command[] = [];
+  private undone: Command[] = [];
+  constructor(readonly doc: DesignDocument, private readonly limit = 500) {}
+
+  execute(cmd: Command): void {
+    cmd.do(this.doc);
+    this.done.push(cmd);
+    if (this.done.length > this.limit) this.done.shift();
+    this.undone = [];
+  }
+
+  undo(): Command | null {
+    const cmd = this.done.pop();
+    if (!cmd) return null;
+    cmd.undo(this.doc);
+    this.undone.push(cmd);
+    return cmd;
+  }
+
+  redo(): Command | null {
+    const cmd = this.undone.pop();
+    if (!cmd) return null;
+    cmd.do(this.doc);
+    this.done.push(cmd);
+    return cmd;
+  }
+
+  get canUndo(): boolean { return this.done.length > 0; }
+  get canRedo(): boolean { return this.undone.length > 0; }
+  /** Label of the command undo() would revert, for tooltips. */
+  get undoLabel(): string | null { return this.done.at(-1)?.label ?? null; }
+  get redoLabel(): string | null { return this.undone.at(-1)?.label ?? null; }
+}
+
+/** Every cell of the inclusive box spanned by two corners. */
+export function boxCells(a: Vec3, b: Vec3): Vec3[] {
+  const out: Vec3[] = [];
+  const lo = [0, 1, 2].map((i) => Math.min(a[i], b[i])), hi = [0, 1, 2].map((i) => Math.max(a[i], b[i]));
+  for (let z = lo[2]; z <= hi[2]; z++) for (let y = lo[1]; y <= hi[1]; y++) for (let x = lo[0]; x <= hi[0]; x++) out.push([x, y, z]);
+  return out;
+}

@@ -1,0 +1,131 @@
+// Composition root: one document, one history, one viewer; the tabs only talk to these.
+import * as THREE from 'three';
+import { DesignDocument, keyCell } from './doc/document.ts';
+import { History } from './doc/commands.ts';
+import { attachAutosave } from './doc/autosave.ts';
+import { Viewer } from './viewer/viewer.ts';
+import { ToolController, type Tool } from './design/tools.ts';
+import { structureView, type OrderColouring } from './structure-view.ts';
+import { installShortcuts } from './shortcuts.ts';
+
+const $ = <T extends HTMLElement>(sel: string): T => {
+  const el = document.querySelector<T>(sel);
+  if (!el) throw new Error(`page is missing ${sel}`);
+  return el;
+};
+
+const doc = new DesignDocument();
+const history = new History(doc);
+const viewer = new Viewer($<HTMLCanvasElement>('#canvas'));
+const statusEl = $('#status');
+let message = '';
+let messageBad = false;
+
+/** One line under the view: counts, tool and the last message (errors in red). */
+function say(msg: string, bad = false): void {
+  message = msg; messageBad = bad;
+  renderStatus();
+}
+function renderStatus(): void {
+  statusEl.innerHTML = '';
+  const base = document.createElement('span');
+  base.textContent = `${doc.count} voxels · ${doc.seed.size} seed · ${viewer.drawnFaces} faces drawn · tool: ${tools.tool}`;
+  statusEl.append(base);
+  if (message) {
+    const m = document.createElement('span');
+    m.textContent = ` · ${message}`;
+    m.style.color = messageBad ? 'var(--bad)' : '';
+    statusEl.append(m);
+  }
+}
+
+// Layer slicer: shows layers 0..value; the top position means all layers.
+const slice = $<HTMLInputElement>('#slice');
+const sliceOut = $('#slice-out');
+function sliceTop(): number {
+  return Number(slice.value) >= Number(slice.max) ? Infinity : Number(slice.value);
+}
+function updateSliceRange(): void {
+  let top = 0;
+  for (const k of doc.voxels) top = Math.max(top, keyCell(k)[2]);
+  const wasAll = Number(slice.value) >= Number(slice.max);
+  slice.max = String(top + 1);
+  if (wasAll) slice.value = slice.max;
+  sliceOut.textContent = sliceTop() === Infinity ? 'all' : String(sliceTop());
+}
+
+const tools = new ToolController(viewer, history, say, sliceTop);
+
+/** State the simulate tab drives: build-order colours and, during playback, which targets exist yet. */
+export const display: { colouring: OrderColouring | null; present: Set<number> | undefined } = { colouring: null, present: undefined };
+
+const stationMarkers = new THREE.Group();
+viewer.overlay.add(stationMarkers);
+const stationGeometry = new THREE.ConeGeometry(0.35, 0.8, 4);
+const stationMaterial = new THREE.MeshLambertMaterial({ color: 0xff9f1c });
+
+/** Redraws the structure from the document (called on every document change and display change). */
+function refresh(): void {
+  const { view, extent, solid } = structureView(doc, sliceTop(), display.colouring, display.present);
+  viewer.setStructure(view, solid, extent);
+  stationMarkers.clear();
+  for (const s of doc.stations) {
+    const m = new THREE.Mesh(stationGeometry, stationMaterial);
+    m.rotation.x = Math.PI / 2;
+    m.position.set(s.supply[0], s.supply[1], s.supply[2]);
+    stationMarkers.add(m);
+  }
+  $<HTMLButtonElement>('#undo').disabled = !history.canUndo;
+  $<HTMLButtonElement>('#redo').disabled = !history.canRedo;
+  $('#undo').title = history.undoLabel ? `Undo ${history.undoLabel} (Ctrl+Z)` : 'Nothing to undo';
+  $('#redo').title = history.redoLabel ? `Redo ${history.redoLabel} (Ctrl+Shift+Z)` : 'Nothing to redo';
+  renderStatus();
+}
+
+doc.onChange(() => { updateSliceRange(); refresh(); });
+slice.addEventListener('input', () => { sliceOut.textContent = sliceTop() === Infinity ? 'all' : String(sliceTop()); refresh(); });
+
+function undo(): void { const c = history.undo(); say(c ? `undid ${c.label}` : 'nothing to undo'); }
+function redo(): void { const c = history.redo(); say(c ? `redid ${c.label}` : 'nothing to redo'); }
+$('#undo').addEventListener('click', undo);
+$('#redo').addEventListener('click', redo);
+$('#frame').addEventListener('click', () => viewer.frameAll());
+
+const toolButtons = document.querySelectorAll<HTMLButtonElement>('[data-tool]');
+tools.onToolChange = (t) => {
+  toolButtons.forEach((b) => b.classList.toggle('active', b.dataset.tool === t));
+  renderStatus();
+};
+toolButtons.forEach((b) => b.addEventListener('click', () => tools.setTool(b.dataset.tool as Tool)));
+
+// Tabs
+const tabButtons = document.querySelectorAll<HTMLButtonElement>('[data-tab]');
+function showTab(name: string): void {
+  tabButtons.forEach((b) => b.setAttribute('aria-selected', String(b.dataset.tab === name)));
+  for (const t of ['design', 'simulate', 'drive']) $(`#tab-${t}`).hidden = t !== name;
+}
+tabButtons.forEach((b) => b.addEventListener('click', () => showTab(b.dataset.tab!)));
+
+const autosave = attachAutosave(doc, localStorage, (m) => say(m, true));
+window.addEventListener('pagehide', () => autosave.flush());
+if (!autosave.restored) {
+  // First visit: a small plate on the table so there is something to look at.
+  doc.load({ pitch_mm: 101.6, voxels: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0], [1, 1, 1]], seed: [], stations: [] });
+  doc.changed();
+}
+
+installShortcuts({
+  undo, redo,
+  tool: (t) => tools.setTool(t),
+  frame: () => viewer.frameAll(),
+});
+
+tools.setTool('add');
+updateSliceRange();
+refresh();
+viewer.frameAll();
+
+/** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
+const handle = { ready: false, doc, history, viewer, tools, refresh, say, display };
+(window as unknown as { __latticework: typeof handle }).__latticework = handle;
+requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; }));

@@ -1,0 +1,217 @@
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import type { Vec3 } from '../../core/lattice/faces.ts';
+import { FACE_DIR } from '../../core/lattice/faces.ts';
+import { faceStrutGeometry, FACE_ROTATIONS } from './cuboct.ts';
+import { walkRay, type RayHit } from './raywalk.ts';
+
+/** Above this many voxels only exposed faces are drawn (interior struts are hidden anyway). */
+export const EXPOSED_ONLY_ABOVE = 2000;
+
+export interface StructureView {
+  /** Cells to draw, each with an RGB colour 0..1. */
+  cells: Vec3[];
+  colour: (i: number, out: THREE.Color) => void;
+  /** Whether a cell is solid for exposure (voxels and seed together). */
+  solid: (x: number, y: number, z: number) => boolean;
+}
+
+/**
+ * The 3D view. World units are lattice cells (1 = one pitch), +z up, the table top at z = -0.5.
+ * It renders only when asked (requestRender) or while an animation callback is registered.
+ */
+export class Viewer {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly scene = new THREE.Scene();
+  readonly camera: THREE.PerspectiveCamera;
+  readonly controls: OrbitControls;
+  /** Number of frames drawn; tests use it to see that idle means no rendering. */
+  frames = 0;
+  lastFrameMs = 0;
+  private pending = false;
+  private animators = new Set<(now: number) => void>();
+  private strutGeometry = faceStrutGeometry();
+  private material = new THREE.MeshLambertMaterial({ color: 0xffffff });
+  private meshes = new THREE.Group();
+  private table: THREE.Mesh;
+  private grid: THREE.GridHelper;
+  private cursor: THREE.LineSegments;
+  private boxPreview: THREE.LineSegments;
+  readonly overlay = new THREE.Group();
+  private lo: Vec3 = [0, 0, 0];
+  private hi: Vec3 = [0, 0, 0];
+  /** The solid test used by picking; set with the structure. */
+  private pickSolid: (x: number, y: number, z: number) => boolean = () => false;
+  drawnFaces = 0;
+
+  constructor(readonly canvas: HTMLCanvasElement) {
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.setClearColor(0x1d2026);
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.05, 5000);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(8, -10, 8);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.enableDamping = false;
+    this.controls.addEventListener('change', () => this.requestRender());
+
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x445566, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(3, -5, 8);
+    this.scene.add(sun);
+
+    this.table = new THREE.Mesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshLambertMaterial({ color: 0x5a6270 }));
+    this.scene.add(this.table);
+    this.grid = new THREE.GridHelper(1, 1);
+    this.scene.add(this.grid);
+    const axes = new THREE.AxesHelper(1.5);
+    axes.position.set(-0.5, -0.5, -0.49);
+    this.scene.add(axes);
+    this.scene.add(this.meshes, this.overlay);
+
+    const box = new THREE.EdgesGeometry(new THREE.BoxGeometry(1.02, 1.02, 1.02));
+    this.cursor = new THREE.LineSegments(box, new THREE.LineBasicMaterial({ color: 0xffffff }));
+    this.cursor.visible = false;
+    this.boxPreview = new THREE.LineSegments(box, new THREE.LineBasicMaterial({ color: 0xffd166 }));
+    this.boxPreview.visible = false;
+    this.scene.add(this.cursor, this.boxPreview);
+
+    new ResizeObserver(() => this.resize()).observe(canvas);
+    this.resize();
+  }
+
+  private resize(): void {
+    const w = this.canvas.clientWidth || 1, h = this.canvas.clientHeight || 1;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  /** Schedules one frame; many calls before it runs cost one frame. */
+  requestRender(): void {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame((now) => this.frame(now));
+  }
+
+  /** Runs fn before every frame until the returned function is called (playback). */
+  animate(fn: (now: number) => void): () => void {
+    this.animators.add(fn);
+    this.requestRender();
+    return () => { this.animators.delete(fn); };
+  }
+
+  private frame(now: number): void {
+    this.pending = false;
+    for (const fn of this.animators) fn(now);
+    const t = performance.now();
+    this.renderer.render(this.scene, this.camera);
+    this.lastFrameMs = performance.now() - t;
+    this.frames++;
+    if (this.animators.size) this.requestRender();
+  }
+
+  /**
+   * Rebuilds the instanced struts. Small structures draw every face of every voxel (a complete
+   * cuboct); past EXPOSED_ONLY_ABOVE only faces whose neighbour is empty, so a 50³ cube draws
+   * ~15k faces instead of 750k.
+   */
+  setStructure(view: StructureView, pickSolid: (x: number, y: number, z: number) => boolean, extent: { lo: Vec3; hi: Vec3 }): void {
+    const exposedOnly = view.cells.length > EXPOSED_ONLY_ABOVE;
+    const faces: number[] = []; // pairs (cell index, face id)
+    view.cells.forEach((c, i) => {
+      for (let f = 0; f < 6; f++) {
+        if (exposedOnly && view.solid(c[0] + FACE_DIR[3 * f], c[1] + FACE_DIR[3 * f + 1], c[2] + FACE_DIR[3 * f + 2])) continue;
+        faces.push(i, f);
+      }
+    });
+    const n = faces.length / 2;
+    let mesh = this.meshes.children[0] as THREE.InstancedMesh | undefined;
+    if (!mesh || mesh.instanceMatrix.count < n) {
+      if (mesh) { this.meshes.remove(mesh); mesh.dispose(); }
+      mesh = new THREE.InstancedMesh(this.strutGeometry, this.material, Math.max(64, Math.ceil(n * 1.25)));
+      mesh.frustumCulled = false;
+      mesh.raycast = () => {}; // picking walks the voxel grid instead (see raywalk.ts)
+      this.meshes.add(mesh);
+    }
+    const m = new THREE.Matrix4(), pos = new THREE.Vector3(), one = new THREE.Vector3(1, 1, 1), col = new THREE.Color();
+    for (let j = 0; j < n; j++) {
+      const c = view.cells[faces[2 * j]];
+      m.compose(pos.set(c[0], c[1], c[2]), FACE_ROTATIONS[faces[2 * j + 1]], one);
+      mesh.setMatrixAt(j, m);
+      view.colour(faces[2 * j], col);
+      mesh.setColorAt(j, col);
+    }
+    mesh.count = n;
+    mesh.instanceMatrix.needsUpdate = true;
+    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+    this.drawnFaces = n;
+    this.pickSolid = pickSolid;
+    this.lo = extent.lo; this.hi = extent.hi;
+    this.fitTable();
+    this.requestRender();
+  }
+
+  private fitTable(): void {
+    const pad = 4;
+    const w = Math.max(8, this.hi[0] - this.lo[0] + 1 + 2 * pad), d = Math.max(8, this.hi[1] - this.lo[1] + 1 + 2 * pad);
+    const size = Math.ceil(Math.max(w, d) / 2) * 2;
+    const cx = Math.round((this.lo[0] + this.hi[0]) / 2), cy = Math.round((this.lo[1] + this.hi[1]) / 2);
+    this.table.scale.set(size, size, 1);
+    this.table.position.set(cx, cy, -0.505);
+    this.scene.remove(this.grid);
+    this.grid.geometry.dispose();
+    this.grid = new THREE.GridHelper(size, size, 0x8892a0, 0x6c7480);
+    this.grid.rotation.x = Math.PI / 2;
+    // Grid lines on cell boundaries: offset by half a cell from the centres.
+    this.grid.position.set(cx + (size % 2 ? 0 : 0.5), cy + (size % 2 ? 0 : 0.5), -0.5);
+    this.scene.add(this.grid);
+  }
+
+  /** Points the camera at the structure's bounds from a three-quarter view. */
+  frameAll(): void {
+    const c = new THREE.Vector3((this.lo[0] + this.hi[0]) / 2, (this.lo[1] + this.hi[1]) / 2, (this.lo[2] + this.hi[2]) / 2);
+    const r = Math.max(3, Math.hypot(this.hi[0] - this.lo[0], this.hi[1] - this.lo[1], this.hi[2] - this.lo[2]) / 2 + 1);
+    const dist = r / Math.sin((this.camera.fov * Math.PI) / 360) * 1.1;
+    this.controls.target.copy(c);
+    this.camera.position.copy(c).add(new THREE.Vector3(0.55, -0.75, 0.5).normalize().multiplyScalar(dist));
+    this.camera.near = Math.max(0.05, dist / 500); this.camera.far = dist * 20;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+    this.requestRender();
+  }
+
+  /** The first voxel or table cell under a canvas pixel (CSS pixels from the canvas's top left). */
+  pick(px: number, py: number, table = true): RayHit | null {
+    const ndc = new THREE.Vector2((px / this.canvas.clientWidth) * 2 - 1, -(py / this.canvas.clientHeight) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const o = ray.ray.origin, d = ray.ray.direction;
+    return walkRay([o.x, o.y, o.z], [d.x, d.y, d.z], this.pickSolid, this.lo, this.hi, table);
+  }
+
+  /** Screen position (CSS pixels) of a lattice point; tests click on cells with it. */
+  project(p: Vec3): { x: number; y: number } {
+    const v = new THREE.Vector3(...p).project(this.camera);
+    return { x: (v.x + 1) / 2 * this.canvas.clientWidth, y: (1 - v.y) / 2 * this.canvas.clientHeight };
+  }
+
+  /** Shows the hover cursor on a cell, or hides it with null. */
+  setCursor(cell: Vec3 | null, colour = 0xffffff): void {
+    const was = this.cursor.visible ? this.cursor.position.toArray().join() : '';
+    this.cursor.visible = cell !== null;
+    if (cell) { this.cursor.position.set(...cell); (this.cursor.material as THREE.LineBasicMaterial).color.setHex(colour); }
+    if ((this.cursor.visible ? this.cursor.position.toArray().join() : '') !== was || cell) this.requestRender();
+  }
+
+  /** Outlines the box between two corners (box tool), or hides it. */
+  setBoxPreview(a: Vec3 | null, b: Vec3 | null): void {
+    this.boxPreview.visible = a !== null && b !== null;
+    if (a && b) {
+      this.boxPreview.position.set((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2);
+      this.boxPreview.scale.set(Math.abs(a[0] - b[0]) + 1, Math.abs(a[1] - b[1]) + 1, Math.abs(a[2] - b[2]) + 1);
+    }
+    this.requestRender();
+  }
+}

@@ -1,0 +1,66 @@
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { Page } from 'playwright-core';
+import { openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
+
+const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
+const has = (page: Page, c: number[]) => page.evaluate((q) => (window as any).__latticework.doc.has(...q) as boolean, c);
+
+describe('design view in Chromium', () => {
+  let app: AppPage;
+  beforeAll(async () => { app = await openApp(); });
+  afterAll(async () => { await app.page.context().close(); });
+
+  it('loads without console errors and draws the starting structure as struts on the table', async () => {
+    const px = await pixelCensus(app.page);
+    await screenshot(app.page, 'design');
+    expect(app.errors).toEqual([]);
+    expect(await count(app.page)).toBe(7);
+    // The struts cover a visible part of the view, and the table/grid the rest of the middle.
+    expect(px.voxel / px.total).toBeGreaterThan(0.01);
+    expect(px.background).toBeGreaterThan(0);
+  });
+
+  it('adds a voxel by clicking a top face, removes it with shift-click, and undo/redo replay both', async () => {
+    const { page } = app;
+    const before = await pixelCensus(page);
+    const top = await screenOf(page, [1, 1, 1.5]);
+    await page.mouse.click(top.x, top.y);
+    expect(await has(page, [1, 1, 2])).toBe(true);
+    expect(await count(page)).toBe(8);
+    const after = await pixelCensus(page);
+    expect(after.voxel).toBeGreaterThan(before.voxel);
+
+    const top2 = await screenOf(page, [1, 1, 2.5]);
+    await page.keyboard.down('Shift');
+    await page.mouse.click(top2.x, top2.y);
+    await page.keyboard.up('Shift');
+    expect(await has(page, [1, 1, 2])).toBe(false);
+
+    await page.keyboard.press('Control+z');
+    expect(await has(page, [1, 1, 2])).toBe(true);
+    await page.keyboard.press('Control+z');
+    expect(await has(page, [1, 1, 2])).toBe(false);
+    expect(await count(page)).toBe(7);
+    await page.click('#redo');
+    expect(await has(page, [1, 1, 2])).toBe(true);
+    expect(app.errors).toEqual([]);
+  });
+
+  it('keeps the design across a reload through autosave', async () => {
+    const { page } = app;
+    await page.evaluate(() => new Promise((r) => setTimeout(r, 400)));
+    await page.reload();
+    await waitReady(page);
+    expect(await has(page, [1, 1, 2])).toBe(true);
+    expect(await count(page)).toBe(8);
+  });
+
+  it('renders nothing while idle', async () => {
+    const { page } = app;
+    await settled(page);
+    const f0 = await page.evaluate(() => (window as any).__latticework.viewer.frames);
+    await page.waitForTimeout(300);
+    const f1 = await page.evaluate(() => (window as any).__latticework.viewer.frames);
+    expect(f1).toBe(f0);
+  });
+});

@@ -1,0 +1,73 @@
+import { mkdirSync } from 'node:fs';
+import { chromium, type Browser, type Page } from 'playwright-core';
+import { inject } from 'vitest';
+
+export interface AppPage { page: Page; errors: string[] }
+
+let browser: Browser | undefined;
+
+/** The suite's one browser (started by global-setup.ts), connected once per test file. */
+export async function sharedBrowser(): Promise<Browser> {
+  browser ??= await chromium.connect(inject('browserWs'));
+  return browser;
+}
+
+/**
+ * Opens the app in a fresh context (empty localStorage) and waits until the page says it is ready.
+ * Console errors and uncaught exceptions are collected so tests can assert there were none.
+ */
+export async function openApp(url = inject('appUrl'), viewport = { width: 1280, height: 800 }): Promise<AppPage> {
+  const ctx = await (await sharedBrowser()).newContext({ viewport });
+  const page = await ctx.newPage();
+  const errors: string[] = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await waitReady(page);
+  return { page, errors };
+}
+
+export async function waitReady(page: Page): Promise<void> {
+  await page.waitForFunction(() => (window as any).__latticework?.ready === true, null, { timeout: 20_000 });
+}
+
+/** Waits until the viewer has drawn everything asked of it (no frame pending). */
+export async function settled(page: Page): Promise<void> {
+  await page.evaluate(() => new Promise<void>((r) => requestAnimationFrame(() => requestAnimationFrame(() => r()))));
+}
+
+/**
+ * Counts canvas pixels by class: `background` (the clear colour), `voxel` (cyan-blue struts) and
+ * `other`. Reads the WebGL canvas through a 2D canvas (the renderer keeps its drawing buffer).
+ */
+export async function pixelCensus(page: Page): Promise<{ background: number; voxel: number; other: number; total: number }> {
+  await settled(page);
+  return page.evaluate(() => {
+    const src = document.querySelector('#canvas') as HTMLCanvasElement;
+    const c = document.createElement('canvas');
+    c.width = src.width; c.height = src.height;
+    const g = c.getContext('2d')!;
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let background = 0, voxel = 0, other = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      const r = d[i], gg = d[i + 1], b = d[i + 2];
+      if (Math.abs(r - 0x1d) < 4 && Math.abs(gg - 0x20) < 4 && Math.abs(b - 0x26) < 4) background++;
+      else if (b > 150 && gg > 120 && r < gg - 20) voxel++;
+      else other++;
+    }
+    return { background, voxel, other, total: d.length / 4 };
+  });
+}
+
+export async function screenshot(page: Page, name: string): Promise<void> {
+  mkdirSync('artifacts', { recursive: true });
+  await page.screenshot({ path: `artifacts/${name}.png` });
+}
+
+/** Screen position of a lattice point (lattice units), from the page's own camera. */
+export async function screenOf(page: Page, p: [number, number, number]): Promise<{ x: number; y: number }> {
+  const box = (await page.locator('#canvas').boundingBox())!;
+  const s = await page.evaluate((q) => (window as any).__latticework.viewer.project(q), p);
+  return { x: box.x + s.x, y: box.y + s.y };
+}
