@@ -19,22 +19,22 @@ export function walkRay(
 ): RayHit | null {
   const bmin = [lo[0] - 1.5, lo[1] - 1.5, lo[2] - 1.5];
   const bmax = [hi[0] + 1.5, hi[1] + 1.5, hi[2] + 1.5];
+  const onTable = (): RayHit | null => {
+    if (!table || dir[2] >= 0 || origin[2] <= -0.5) return null;
+    const t = (-0.5 - origin[2]) / dir[2];
+    return { kind: 'table', cell: [Math.floor(origin[0] + dir[0] * t + 0.5), Math.floor(origin[1] + dir[1] * t + 0.5), 0], normal: [0, 0, 1], t };
+  };
   // Clip to the search box (slab test).
   let t0 = 0, t1 = Infinity;
   for (let a = 0; a < 3; a++) {
     if (dir[a] === 0) {
-      if (origin[a] < bmin[a] || origin[a] > bmax[a]) return null;
+      if (origin[a] < bmin[a] || origin[a] > bmax[a]) return onTable();
       continue;
     }
     let ta = (bmin[a] - origin[a]) / dir[a], tb = (bmax[a] - origin[a]) / dir[a];
     if (ta > tb) [ta, tb] = [tb, ta];
     t0 = Math.max(t0, ta); t1 = Math.min(t1, tb);
   }
-  const onTable = (): RayHit | null => {
-    if (!table || dir[2] >= 0 || origin[2] <= -0.5) return null;
-    const t = (-0.5 - origin[2]) / dir[2];
-    return { kind: 'table', cell: [Math.floor(origin[0] + dir[0] * t + 0.5), Math.floor(origin[1] + dir[1] * t + 0.5), 0], normal: [0, 0, 1], t };
-  };
   if (!(t0 <= t1)) return onTable();
   const eps = 1e-9;
   const p = [0, 1, 2].map((a) => origin[a] + dir[a] * (t0 + eps) + 0.5);
