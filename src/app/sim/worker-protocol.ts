@@ -1,0 +1,134 @@
+import { z } from 'zod';
+import type { DesignSnapshot } from '../doc/document.ts';
+import type { ReplayPlan } from './replay.ts';
+
+/** What the simulate tab asks the planner for. Times in seconds, lengths in mm. */
+export interface PlanRequest {
+  structure: DesignSnapshot;
+  robots: number;
+  stations: number;
+  sequence: 'manhattan' | 'rank';
+  gravity: boolean;
+  /** Seconds per motion type (defaults from Table II when a type is missing). */
+  timing: Record<string, number>;
+  /** Robot geometry: leg link lengths a1, a2 (mm). */
+  geometry: { a1_mm: number; a2_mm: number };
+}
+
+export type ToWorker = { type: 'plan'; id: number; request: PlanRequest };
+export type FromWorker =
+  | { type: 'progress'; id: number; done: number; total: number; phase: string }
+  | { type: 'result'; id: number; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
+  | { type: 'error'; id: number; message: string };
+
+const cell = z.tuple([z.number().int(), z.number().int(), z.number().int()]);
+const toWorkerSchema = z.object({
+  type: z.literal('plan'),
+  id: z.number().int(),
+  request: z.object({
+    structure: z.object({ pitch_mm: z.number().positive(), voxels: z.array(cell), seed: z.array(cell), stations: z.array(z.object({ id: z.string(), supply: cell })) }),
+    robots: z.number().int().min(1).max(64),
+    stations: z.number().int().min(1).max(16),
+    sequence: z.enum(['manhattan', 'rank']),
+    gravity: z.boolean(),
+    timing: z.record(z.string(), z.number().positive()),
+    geometry: z.object({ a1_mm: z.number().positive(), a2_mm: z.number().positive() }),
+  }),
+});
+
+/** Progress callbacks a planner may call; `done`/`total` in voxels (or any unit named by `phase`). */
+export interface PlanHooks { progress(done: number, total: number, phase: string): void }
+export type Planner = (req: PlanRequest, hooks: PlanHooks) => ReplayPlan & { stats: Record<string, unknown> };
+
+/**
+ * The worker's side: validates each message, runs the planner and posts progress, then the plan or
+ * one error line. A malformed message gets an error reply (id -1 when even the id is unreadable),
+ * never an exception that would kill the worker. Cancelling is terminating the worker (PlanClient),
+ * since a synchronous planner cannot read messages while it runs.
+ */
+export function createWorkerHandler(planner: Planner, post: (m: FromWorker) => void, now: () => number = () => performance.now()): (data: unknown) => void {
+  return (data) => {
+    const parsed = toWorkerSchema.safeParse(data);
+    if (!parsed.success) {
+      const id = typeof (data as { id?: unknown })?.id === 'number' ? (data as { id: number }).id : -1;
+      const issue = parsed.error.issues[0];
+      post({ type: 'error', id, message: `bad request: ${issue.path.join('.') || '(message)'}: ${issue.message}` });
+      return;
+    }
+    const { id, request } = parsed.data;
+    const t0 = now();
+    try {
+      const plan = planner(request as PlanRequest, { progress: (done, total, phase) => post({ type: 'progress', id, done, total, phase }) });
+      post({ type: 'result', id, plan, elapsed_ms: now() - t0 });
+    } catch (e) {
+      post({ type: 'error', id, message: (e as Error).message.split('\n')[0] });
+    }
+  };
+}
+
+/** The part of a Worker that PlanClient uses, so tests can pass an in-process fake. */
+export interface WorkerLike {
+  postMessage(m: ToWorker): void;
+  terminate(): void;
+  onmessage: ((e: { data: FromWorker }) => void) | null;
+  onerror: ((e: { message: string }) => void) | null;
+}
+
+export type PlanOutcome =
+  | { status: 'done'; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
+  | { status: 'failed'; message: string }
+  | { status: 'cancelled' };
+
+/**
+ * The page's side: one plan at a time in a worker. cancel() terminates the worker (the only way to
+ * stop a synchronous planner) and starts a fresh one for the next run, resolving the run as cancelled.
+ */
+export class PlanClient {
+  private worker: WorkerLike | null = null;
+  private nextId = 1;
+  private current: { id: number; resolve: (o: PlanOutcome) => void; onProgress: (done: number, total: number, phase: string) => void } | null = null;
+
+  constructor(private readonly spawn: () => WorkerLike) {}
+
+  get busy(): boolean { return this.current !== null; }
+
+  private ensureWorker(): WorkerLike {
+    if (this.worker) return this.worker;
+    const w = this.spawn();
+    w.onmessage = (e) => {
+      const m = e.data, cur = this.current;
+      if (!cur || m.id !== cur.id) return; // a late reply to a cancelled run
+      if (m.type === 'progress') { cur.onProgress(m.done, m.total, m.phase); return; }
+      this.current = null;
+      cur.resolve(m.type === 'result' ? { status: 'done', plan: m.plan, elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message });
+    };
+    w.onerror = (e) => {
+      const cur = this.current;
+      this.current = null;
+      this.worker?.terminate();
+      this.worker = null;
+      cur?.resolve({ status: 'failed', message: `planner crashed: ${e.message}` });
+    };
+    this.worker = w;
+    return w;
+  }
+
+  /** Runs a plan; a run already under way is cancelled first. */
+  run(request: PlanRequest, onProgress: (done: number, total: number, phase: string) => void = () => {}): Promise<PlanOutcome> {
+    if (this.current) this.cancel();
+    const id = this.nextId++;
+    return new Promise((resolve) => {
+      this.current = { id, resolve, onProgress };
+      this.ensureWorker().postMessage({ type: 'plan', id, request });
+    });
+  }
+
+  cancel(): void {
+    const cur = this.current;
+    if (!cur) return;
+    this.current = null;
+    this.worker?.terminate();
+    this.worker = null;
+    cur.resolve({ status: 'cancelled' });
+  }
+}

@@ -1,0 +1,98 @@
+import { describe, expect, it } from 'vitest';
+import { PlanClient, createWorkerHandler, type FromWorker, type Planner, type PlanRequest, type ToWorker, type WorkerLike } from '../../src/app/sim/worker-protocol.ts';
+
+const request = (): PlanRequest => ({
+  structure: { pitch_mm: 101.6, voxels: [[0, 0, 0]], seed: [], stations: [] },
+  robots: 1, stations: 1, sequence: 'manhattan', gravity: true, timing: { step: 10 }, geometry: { a1_mm: 80, a2_mm: 80 },
+});
+const tinyPlan = { seed: [], target: [[0, 0, 0]], stations: [], robots: [], motions: [], stats: { makespan_s: 0, motions: 0 } } as any;
+
+describe('worker handler', () => {
+  it('posts progress and then the plan with the request id', () => {
+    const out: FromWorker[] = [];
+    const planner: Planner = (_req, hooks) => { hooks.progress(1, 2, 'sequence'); return tinyPlan; };
+    createWorkerHandler(planner, (m) => out.push(m), () => 5)({ type: 'plan', id: 7, request: request() });
+    expect(out).toEqual([{ type: 'progress', id: 7, done: 1, total: 2, phase: 'sequence' }, { type: 'result', id: 7, plan: tinyPlan, elapsed_ms: 0 }]);
+  });
+
+  it('answers a malformed request with an error naming the field instead of throwing', () => {
+    const out: FromWorker[] = [];
+    const handle = createWorkerHandler(() => tinyPlan, (m) => out.push(m));
+    handle({ type: 'plan', id: 3, request: { ...request(), robots: 0 } });
+    handle('garbage');
+    expect(out[0]).toMatchObject({ type: 'error', id: 3, message: expect.stringMatching(/^bad request: request\.robots/) });
+    expect(out[1]).toMatchObject({ type: 'error', id: -1 });
+  });
+
+  it('turns a planner exception into one error line', () => {
+    const out: FromWorker[] = [];
+    createWorkerHandler(() => { throw new Error('cell [3,0,0] cannot be built: under-hang\nstack'); }, (m) => out.push(m))({ type: 'plan', id: 1, request: request() });
+    expect(out).toEqual([{ type: 'error', id: 1, message: 'cell [3,0,0] cannot be built: under-hang' }]);
+  });
+});
+
+/** A worker that runs the handler in-process when `flush` is called, so tests control the timing. */
+function fakeWorkers(planner: Planner) {
+  const spawned: { w: WorkerLike; queue: ToWorker[]; terminated: boolean }[] = [];
+  const spawn = (): WorkerLike => {
+    const entry = { queue: [] as ToWorker[], terminated: false, w: null as unknown as WorkerLike };
+    entry.w = {
+      onmessage: null, onerror: null,
+      postMessage: (m) => { entry.queue.push(m); },
+      terminate: () => { entry.terminated = true; },
+    };
+    spawned.push(entry);
+    return entry.w;
+  };
+  const flush = () => {
+    for (const e of spawned) {
+      if (e.terminated) continue;
+      const handle = createWorkerHandler(planner, (m) => e.w.onmessage?.({ data: m }));
+      for (const m of e.queue.splice(0)) handle(m);
+    }
+  };
+  return { spawn, spawned, flush };
+}
+
+describe('PlanClient', () => {
+  it('resolves a run with the plan and passes progress through', async () => {
+    const f = fakeWorkers((_r, h) => { h.progress(3, 4, 'paths'); return tinyPlan; });
+    const client = new PlanClient(f.spawn);
+    const progress: number[] = [];
+    const p = client.run(request(), (d) => progress.push(d));
+    expect(client.busy).toBe(true);
+    f.flush();
+    await expect(p).resolves.toMatchObject({ status: 'done', plan: tinyPlan });
+    expect(progress).toEqual([3]);
+    expect(client.busy).toBe(false);
+  });
+
+  it('cancels by terminating the worker and plans the next run in a fresh one', async () => {
+    const f = fakeWorkers(() => tinyPlan);
+    const client = new PlanClient(f.spawn);
+    const first = client.run(request());
+    client.cancel();
+    await expect(first).resolves.toEqual({ status: 'cancelled' });
+    expect(f.spawned[0].terminated).toBe(true);
+    const second = client.run(request());
+    f.flush();
+    await expect(second).resolves.toMatchObject({ status: 'done' });
+    expect(f.spawned).toHaveLength(2);
+  });
+
+  it('reports a crashed worker as a failed run', async () => {
+    const f = fakeWorkers(() => tinyPlan);
+    const client = new PlanClient(f.spawn);
+    const p = client.run(request());
+    f.spawned[0].w.onerror?.({ message: 'out of memory' });
+    await expect(p).resolves.toEqual({ status: 'failed', message: 'planner crashed: out of memory' });
+  });
+
+  it('reports a planner error as a failed run with its message', async () => {
+    const f = fakeWorkers(() => { throw new Error('no path to [4,0,0]'); });
+    const client = new PlanClient(f.spawn);
+    const p = client.run(request());
+    f.flush();
+    await expect(p).resolves.toEqual({ status: 'failed', message: 'no path to [4,0,0]' });
+  });
+});
