@@ -7,6 +7,8 @@ import { Viewer } from './viewer/viewer.ts';
 import { ToolController, type Tool } from './design/tools.ts';
 import { structureView, type OrderColouring } from './structure-view.ts';
 import { installShortcuts } from './shortcuts.ts';
+import { PlanClient, type WorkerLike } from './sim/worker-protocol.ts';
+import { SimPanel } from './sim/panel.ts';
 
 const $ = <T extends HTMLElement>(sel: string): T => {
   const el = document.querySelector<T>(sel);
@@ -56,8 +58,8 @@ function updateSliceRange(): void {
 
 const tools = new ToolController(viewer, history, say, sliceTop);
 
-/** State the simulate tab drives: build-order colours and, during playback, which targets exist yet. */
-export const display: { colouring: OrderColouring | null; present: Set<number> | undefined } = { colouring: null, present: undefined };
+/** What the view shows: the design, or (simulate tab) a plan's seed with the voxels placed so far. */
+const display: { doc: DesignDocument; colouring: OrderColouring | null; present: Set<number> | undefined } = { doc, colouring: null, present: undefined };
 
 const stationMarkers = new THREE.Group();
 viewer.overlay.add(stationMarkers);
@@ -66,10 +68,10 @@ const stationMaterial = new THREE.MeshLambertMaterial({ color: 0xff9f1c });
 
 /** Redraws the structure from the document (called on every document change and display change). */
 function refresh(): void {
-  const { view, extent, solid } = structureView(doc, sliceTop(), display.colouring, display.present);
+  const { view, extent, solid } = structureView(display.doc, display.doc === doc ? sliceTop() : Infinity, display.colouring, display.present);
   viewer.setStructure(view, solid, extent);
   stationMarkers.clear();
-  for (const s of doc.stations) {
+  for (const s of display.doc.stations) {
     const m = new THREE.Mesh(stationGeometry, stationMaterial);
     m.rotation.x = Math.PI / 2;
     m.position.set(s.supply[0], s.supply[1], s.supply[2]);
@@ -99,10 +101,21 @@ tools.onToolChange = (t) => {
 toolButtons.forEach((b) => b.addEventListener('click', () => tools.setTool(b.dataset.tool as Tool)));
 
 // Tabs
+const planClient = new PlanClient(() => new Worker(new URL('./sim/plan.worker.ts', import.meta.url), { type: 'module' }) as unknown as WorkerLike);
+const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, {
+  show(d, present, colouring) {
+    display.doc = d ?? doc; display.present = d ? present : undefined; display.colouring = colouring;
+    refresh();
+  },
+});
+
 const tabButtons = document.querySelectorAll<HTMLButtonElement>('[data-tab]');
 function showTab(name: string): void {
   tabButtons.forEach((b) => b.setAttribute('aria-selected', String(b.dataset.tab === name)));
   for (const t of ['design', 'simulate', 'drive']) $(`#tab-${t}`).hidden = t !== name;
+  sim.setActive(name === 'simulate');
+  // Editing acts on the design, so the design tools only work while the design is shown.
+  tools.enabled = name === 'design';
 }
 tabButtons.forEach((b) => b.addEventListener('click', () => showTab(b.dataset.tab!)));
 
@@ -118,6 +131,8 @@ installShortcuts({
   undo, redo,
   tool: (t) => tools.setTool(t),
   frame: () => viewer.frameAll(),
+  playPause: () => sim.togglePlay(),
+  step: (d) => sim.stepEvent(d),
 });
 
 tools.setTool('add');
@@ -126,6 +141,6 @@ refresh();
 viewer.frameAll();
 
 /** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
-const handle = { ready: false, doc, history, viewer, tools, refresh, say, display };
+const handle = { ready: false, doc, history, viewer, tools, refresh, say, display, sim, showTab };
 (window as unknown as { __latticework: typeof handle }).__latticework = handle;
 requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; }));

@@ -14,6 +14,8 @@ export const MAX_BOX_CELLS = 1_000_000;
  */
 export class ToolController {
   tool: Tool = 'add';
+  /** Off while another tab shows something other than the design. */
+  enabled = true;
   private down: { x: number; y: number } | null = null;
   private corner: Vec3 | null = null;
   onToolChange: (t: Tool) => void = () => {};
@@ -51,7 +53,7 @@ export class ToolController {
   private erasing(shift: boolean): boolean { return this.tool === 'remove' || shift; }
 
   private hover(x: number, y: number, shift: boolean): void {
-    if (this.tool === 'orbit') return;
+    if (this.tool === 'orbit' || !this.enabled) return;
     const hit = this.viewer.pick(x, y);
     if (!hit) { this.viewer.setCursor(null); return; }
     const erase = this.erasing(shift);
@@ -61,7 +63,7 @@ export class ToolController {
   }
 
   click(x: number, y: number, shift: boolean): void {
-    if (this.tool === 'orbit') return;
+    if (this.tool === 'orbit' || !this.enabled) return;
     const hit = this.viewer.pick(x, y);
     if (!hit) return;
     const erase = this.erasing(shift);

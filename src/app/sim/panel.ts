@@ -1,0 +1,321 @@
+import type { DesignDocument } from '../doc/document.ts';
+import { DesignDocument as Doc } from '../doc/document.ts';
+import { fieldset, h, numberOf, row, download } from '../ui.ts';
+import type { Viewer } from '../viewer/viewer.ts';
+import { RobotLayer } from '../viewer/robots.ts';
+import { Replay, utilisation, type ReplayPlan, type ReplayPose } from './replay.ts';
+import { inchwormFrame, footCentre, type InchwormGeometry, type P3 } from './inchworm.ts';
+import type { PlanClient, PlanRequest } from './worker-protocol.ts';
+import { GanttChart, UtilisationChart } from './charts.ts';
+import type { OrderColouring } from '../structure-view.ts';
+
+export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
+
+/** How the simulate tab shows its state in the shared 3D view. */
+export interface SceneHooks {
+  /** Show this document (the plan's seed + placed voxels) instead of the design, or null for the design. */
+  show(doc: DesignDocument | null, present: Set<number> | undefined, colouring: OrderColouring | null): void;
+}
+
+const SPEEDS = [1, 10, 60, 300, 1000];
+const fmtPose = (p: ReplayPose) => `back ${p.back.cell.join(',')} ${p.back.face} · front ${p.front.cell.join(',')} ${p.front.face}`;
+
+/**
+ * Simulate tab: planner inputs, planning in a worker with progress and cancel, a timeline that
+ * replays every robot at once, live statistics, charts, and the selected robot's outputs.
+ */
+export class SimPanel {
+  replay: Replay | null = null;
+  plan: LoadedPlan | null = null;
+  time = 0;
+  speed = 60;
+  playing = false;
+  private stopAnim: (() => void) | null = null;
+  private robots = new RobotLayer();
+  private planDoc = new Doc();
+  private selected = 0;
+  private shownPlaced = -1;
+  private colourMode: 'sequence' | 'none' = 'sequence';
+  private geometry: InchwormGeometry = { a1: 0.55, a2: 0.55, ankle: 0.12, clearance: 0.35 };
+  private planningMs = 0;
+  private active = false;
+  readonly el: Record<string, HTMLElement> = {};
+  private gantt: GanttChart;
+  private util: UtilisationChart;
+
+  constructor(host: HTMLElement, private readonly viewer: Viewer, private readonly design: DesignDocument,
+    private readonly client: PlanClient, private readonly scene: SceneHooks) {
+    viewer.overlay.add(this.robots.group);
+    const num = (id: string, value: number, min: number, max: number, step = 1) => {
+      const i = h('input', { id, type: 'number', value, min, max, step });
+      this.el[id] = i;
+      return i;
+    };
+    const sel = (id: string, options: [string, string][]) => {
+      const s = h('select', { id }, ...options.map(([v, t]) => h('option', { value: v }, t)));
+      this.el[id] = s;
+      return s;
+    };
+    const btn = (id: string, text: string, title = '') => { const b = h('button', { id, title }, text); this.el[id] = b; return b; };
+    const span = (id: string, cls = '') => { const s = h('span', { id, class: cls }); this.el[id] = s; return s; };
+
+    host.append(
+      fieldset('Build',
+        row('robots', num('sim-robots', 1, 1, 16)),
+        row('stations', num('sim-stations', 1, 1, 8)),
+        row('sequence', sel('sim-sequence', [['manhattan', 'algorithm 1: Manhattan'], ['rank', 'algorithm 2: distance rank']])),
+        row('gravity', (() => { const c = h('input', { id: 'sim-gravity', type: 'checkbox', checked: true }); this.el['sim-gravity'] = c; return c; })()),
+      ),
+      fieldset('Robot',
+        row('link a1 (mm)', num('sim-a1', 60, 20, 300)),
+        row('link a2 (mm)', num('sim-a2', 60, 20, 300)),
+        row('step (s)', num('sim-t-step', 10, 0.5, 120, 0.5)),
+        row('turn (s)', num('sim-t-turn', 10, 0.5, 120, 0.5)),
+        row('pick/place (s)', num('sim-t-pick', 10, 0.5, 120, 0.5)),
+      ),
+      h('div', { class: 'row' }, btn('sim-plan', 'Plan build', 'Plan the design in a background worker'), btn('sim-cancel', 'Cancel'),
+        h('label', { class: 'note', for: 'sim-load' }, 'or load plan'), (() => { const f = h('input', { id: 'sim-load', type: 'file', accept: '.json' }); this.el['sim-load'] = f; return f; })()),
+      (() => { const p = h('progress', { id: 'sim-progress', class: 'progress', max: 1, value: 0 }); this.el['sim-progress'] = p; return p; })(),
+      span('sim-message', 'note'),
+      fieldset('Timeline',
+        h('div', { class: 'row' }, btn('sim-play', 'Play', 'Play/pause (Space)'), btn('sim-back', '◀', 'Previous event (,)'), btn('sim-fwd', '▶', 'Next event (.)'),
+          sel('sim-speed', SPEEDS.map((s) => [String(s), `${s}×`])), btn('sim-export', 'Export plan')),
+        (() => { const r = h('input', { id: 'sim-scrub', type: 'range', min: 0, max: 1, step: 'any', value: 0, style: 'width:100%' }); this.el['sim-scrub'] = r; return r; })(),
+        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'build order'], ['none', 'plain']])),
+      ),
+      fieldset('Statistics', (() => { const t = h('table', { id: 'sim-stats', class: 'stats' }); this.el['sim-stats'] = t; return t; })()),
+      fieldset('Robot utilisation', (() => { const d = h('div', { id: 'sim-util' }); this.el['sim-util'] = d; return d; })()),
+      fieldset('Motions and waits', (() => { const d = h('div', { id: 'sim-gantt' }); this.el['sim-gantt'] = d; return d; })()),
+      fieldset('Selected robot', row('robot', sel('sim-robot', [])), (() => { const t = h('table', { id: 'sim-outputs', class: 'stats' }); this.el['sim-outputs'] = t; return t; })()),
+    );
+    (this.el['sim-speed'] as HTMLSelectElement).value = String(this.speed);
+    this.gantt = new GanttChart(this.el['sim-gantt']);
+    this.util = new UtilisationChart(this.el['sim-util']);
+    this.gantt.onSeek = (t) => this.seek(t);
+
+    this.el['sim-plan'].addEventListener('click', () => void this.runPlan());
+    this.el['sim-cancel'].addEventListener('click', () => this.client.cancel());
+    this.el['sim-play'].addEventListener('click', () => this.togglePlay());
+    this.el['sim-back'].addEventListener('click', () => this.stepEvent(-1));
+    this.el['sim-fwd'].addEventListener('click', () => this.stepEvent(1));
+    this.el['sim-speed'].addEventListener('change', () => { this.speed = Number((this.el['sim-speed'] as HTMLSelectElement).value); });
+    this.el['sim-scrub'].addEventListener('input', () => this.seek(Number((this.el['sim-scrub'] as HTMLInputElement).value)));
+    this.el['sim-robot'].addEventListener('change', () => { this.selected = Number((this.el['sim-robot'] as HTMLSelectElement).value); this.updatePath(); this.render(); });
+    this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'none'; this.shownPlaced = -1; this.render(); });
+    this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
+    this.el['sim-load'].addEventListener('change', () => void this.loadFile());
+    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('input', () => { this.readGeometry(); this.render(); });
+    this.syncButtons();
+  }
+
+  /** The tab became visible or hidden; the 3D view shows the plan only while it is visible. */
+  setActive(on: boolean): void {
+    this.active = on;
+    this.robots.group.visible = on && this.replay !== null;
+    if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
+    this.shownPlaced = -1;
+    this.render();
+  }
+
+  private say(msg: string, bad = false): void {
+    this.el['sim-message'].textContent = msg;
+    this.el['sim-message'].className = bad ? 'error' : 'note';
+  }
+
+  private readGeometry(): void {
+    const pitch = this.plan?.pitch_mm ?? this.design.pitch_mm;
+    this.geometry = { ...this.geometry, a1: numberOf(this.el['sim-a1'] as HTMLInputElement, 60) / pitch, a2: numberOf(this.el['sim-a2'] as HTMLInputElement, 60) / pitch };
+  }
+
+  request(): PlanRequest {
+    const n = (id: string, d: number) => numberOf(this.el[id] as HTMLInputElement, d);
+    const step = n('sim-t-step', 10), turn = n('sim-t-turn', 10), pick = n('sim-t-pick', 10);
+    return {
+      structure: this.design.snapshot(),
+      robots: n('sim-robots', 1), stations: n('sim-stations', 1),
+      sequence: (this.el['sim-sequence'] as HTMLSelectElement).value as 'manhattan' | 'rank',
+      gravity: (this.el['sim-gravity'] as HTMLInputElement).checked,
+      timing: { step, step_up: step, step_down: step, turn_90: turn, turn_180: turn, turn_270: turn, pick, place: pick },
+      geometry: { a1_mm: n('sim-a1', 60), a2_mm: n('sim-a2', 60) },
+    };
+  }
+
+  async runPlan(): Promise<void> {
+    if (this.design.count === 0) { this.say('the design is empty: add voxels first', true); return; }
+    this.pause();
+    this.say('planning…');
+    const progress = this.el['sim-progress'] as HTMLProgressElement;
+    progress.value = 0;
+    this.syncButtons(true);
+    const outcome = await this.client.run(this.request(), (done, total, phase) => {
+      progress.value = total > 0 ? done / total : 0;
+      this.say(`planning: ${phase} ${done}/${total}`);
+    });
+    this.syncButtons();
+    if (outcome.status === 'cancelled') { this.say('planning cancelled'); progress.value = 0; return; }
+    if (outcome.status === 'failed') { this.say(outcome.message, true); progress.value = 0; return; }
+    progress.value = 1;
+    this.planningMs = outcome.elapsed_ms;
+    this.setPlan(outcome.plan as LoadedPlan);
+    this.say(`planned in ${(outcome.elapsed_ms / 1000).toFixed(2)} s`);
+  }
+
+  private async loadFile(): Promise<void> {
+    const input = this.el['sim-load'] as HTMLInputElement;
+    const file = input.files?.[0];
+    if (!file) return;
+    const text = await file.text();
+    input.value = '';
+    const result = parsePlanText(text);
+    if (!result.ok) { this.say(`${file.name}: ${result.error}`, true); return; }
+    this.planningMs = 0;
+    this.setPlan(result.value);
+    this.say(`loaded ${file.name}`);
+  }
+
+  setPlan(plan: LoadedPlan): void {
+    this.pause();
+    this.plan = plan;
+    this.replay = new Replay(plan);
+    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: [], seed: plan.seed, stations: plan.stations });
+    this.time = 0;
+    this.selected = 0;
+    const robotSel = this.el['sim-robot'] as HTMLSelectElement;
+    robotSel.replaceChildren(...plan.robots.map((r, i) => h('option', { value: i }, r.id)));
+    this.robots.setRobots(plan.robots.length);
+    this.robots.group.visible = this.active;
+    (this.el['sim-scrub'] as HTMLInputElement).max = String(this.replay.makespan);
+    this.gantt.set(plan);
+    this.util.set(plan);
+    this.readGeometry();
+    this.updatePath();
+    this.renderStats();
+    this.shownPlaced = -1;
+    this.syncButtons();
+    this.render();
+    if (this.active) this.viewer.frameAll();
+  }
+
+  private updatePath(): void {
+    if (!this.plan) return;
+    const r = this.plan.robots[this.selected];
+    if (!r) { this.robots.setPath(null); return; }
+    const pts: P3[] = [footCentre(r.start.front) as P3];
+    for (const m of this.plan.motions) if (m.robot === r.id && m.pose) pts.push(footCentre(m.pose.front) as P3);
+    this.robots.setPath(pts, this.selected);
+  }
+
+  togglePlay(): void { if (this.playing) this.pause(); else this.play(); }
+
+  play(): void {
+    if (!this.replay || this.playing) return;
+    if (this.time >= this.replay.makespan) this.time = 0;
+    this.playing = true;
+    let last = -1;
+    this.stopAnim = this.viewer.animate((now) => {
+      if (last >= 0) this.time = Math.min(this.replay!.makespan, this.time + ((now - last) / 1000) * this.speed);
+      last = now;
+      this.render();
+      if (this.time >= this.replay!.makespan) this.pause();
+    });
+    this.syncButtons();
+  }
+
+  pause(): void {
+    this.playing = false;
+    this.stopAnim?.();
+    this.stopAnim = null;
+    this.syncButtons();
+  }
+
+  seek(t: number): void {
+    if (!this.replay) return;
+    this.time = Math.max(0, Math.min(this.replay.makespan, t));
+    this.render();
+  }
+
+  stepEvent(dir: 1 | -1): void {
+    if (!this.replay) return;
+    this.pause();
+    const times = this.replay.eventTimes();
+    const next = dir > 0 ? times.find((t) => t > this.time + 1e-9) : [...times].reverse().find((t) => t < this.time - 1e-9);
+    this.seek(next ?? (dir > 0 ? this.replay.makespan : 0));
+  }
+
+  private syncButtons(planning = false): void {
+    (this.el['sim-plan'] as HTMLButtonElement).disabled = planning;
+    (this.el['sim-cancel'] as HTMLButtonElement).disabled = !planning;
+    for (const id of ['sim-play', 'sim-back', 'sim-fwd', 'sim-export']) (this.el[id] as HTMLButtonElement).disabled = this.replay === null;
+    this.el['sim-play'].textContent = this.playing ? 'Pause' : 'Play';
+  }
+
+  /** Brings the view, the timeline, the outputs and the statistics to `this.time`. */
+  render(): void {
+    if (!this.replay || !this.plan) return;
+    const t = this.time;
+    const placed = this.replay.placedAt(t);
+    if (this.active && placed.size !== this.shownPlaced) {
+      this.shownPlaced = placed.size;
+      const colouring = this.colourMode === 'sequence' ? { order: this.replay.sequenceIndex(), max: Math.max(1, this.replay.sequence.length - 1) } : null;
+      this.scene.show(this.planDoc, placed, colouring);
+    }
+    const moments = this.replay.robotsAt(t);
+    const frames = moments.map((m) => inchwormFrame(m, this.geometry));
+    if (this.active) this.robots.update(frames, moments.map((m) => m.carrying), this.selected);
+    (this.el['sim-scrub'] as HTMLInputElement).value = String(t);
+    const ended = t >= this.replay.makespan;
+    this.el['sim-time'].textContent = `t = ${(t / 60).toFixed(2)} / ${(this.replay.makespan / 60).toFixed(2)} min · ${placed.size}/${this.replay.sequence.length} placed${ended ? ' · done' : ''}`;
+    this.el['sim-time'].dataset.ended = String(ended);
+    this.gantt.draw(t);
+    const m = moments[this.selected], f = frames[this.selected];
+    if (m && f) {
+      const a = (v: [number, number, number]) => v.map((x) => `${x.toFixed(1)}°`).join(' ');
+      const total = this.plan.motions.filter((x) => x.robot === m.id).length;
+      const rows: [string, string][] = [
+        ['motion', m.motion ? `${m.motion.type} (#${m.index})` : 'waiting'],
+        ['step number', `${m.step} of ${total}`],
+        ['start target', fmtPose(m.from)],
+        ['end target', fmtPose(m.to)],
+        ['back leg θ1 θ2 θ3', a(f.angles.back)],
+        ['front leg θ1 θ2 θ3', a(f.angles.front)],
+        ['carrying', m.carrying ? 'voxel' : '—'],
+      ];
+      if (!f.reachable) rows.push(['warning', 'legs too short for this pose']);
+      this.el['sim-outputs'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', {}, v))));
+    }
+    if (this.active) this.viewer.requestRender();
+  }
+
+  /** Table II columns (voxels, motions, build time, robots) plus makespan over the lower bound. */
+  private renderStats(): void {
+    const p = this.plan!, r = this.replay!;
+    const lb = typeof p.stats.lower_bound_s === 'number' ? p.stats.lower_bound_s : null;
+    const busy = utilisation(p).map((u) => `${u.id} ${(u.share * 100).toFixed(0)}%`).join(', ');
+    const rows: [string, string][] = [
+      ['voxels', String(p.target.length)],
+      ['robots', String(p.robots.length)],
+      ['stations', String(p.stations.length)],
+      ['motions', String(p.motions.length)],
+      ['build time', `${(r.makespan / 60).toFixed(2)} min`],
+      ['s per motion', p.motions.length ? (p.motions.reduce((s, m) => s + m.t1 - m.t0, 0) / p.motions.length).toFixed(2) : '—'],
+      ['makespan / lower bound', lb ? `${(r.makespan / lb).toFixed(2)} (bound ${(lb / 60).toFixed(2)} min)` : 'bound not given by planner'],
+      ['utilisation', busy],
+      ['planning time', this.planningMs ? `${(this.planningMs / 1000).toFixed(2)} s` : '—'],
+    ];
+    this.el['sim-stats'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', { 'data-stat': k }, v))));
+  }
+}
+
+/** Reads a plan file the user picked; a message instead of an exception for anything malformed. */
+export function parsePlanText(text: string): { ok: true; value: LoadedPlan } | { ok: false; error: string } {
+  let v: unknown;
+  try { v = JSON.parse(text); } catch (e) { return { ok: false, error: `not JSON: ${(e as Error).message}` }; }
+  const o = v as Partial<LoadedPlan> & { format?: unknown };
+  if (!o || typeof o !== 'object' || o.format !== 'latticework/plan') return { ok: false, error: 'not a latticework/plan file' };
+  for (const k of ['seed', 'target', 'stations', 'robots', 'motions'] as const) {
+    if (!Array.isArray(o[k])) return { ok: false, error: `"${k}" must be a list` };
+  }
+  const bad = o.motions!.findIndex((m) => typeof m?.robot !== 'string' || typeof m?.t0 !== 'number' || typeof m?.t1 !== 'number' || !(m.t1 >= m.t0));
+  if (bad >= 0) return { ok: false, error: `motions[${bad}] needs robot, t0 and t1 with t1 ≥ t0` };
+  return { ok: true, value: { ...(o as LoadedPlan), stats: (o.stats as Record<string, unknown>) ?? {} } };
+}

@@ -1,0 +1,52 @@
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { openApp, pixelCensus, screenshot, settled, type AppPage } from './harness.ts';
+
+// The example plan of contracts/plan.md.
+const examplePlan = {
+  format: 'latticework/plan', version: 1, pitch_mm: 101.6, gravity: true,
+  seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0]], target: [[3, 0, 0]],
+  stations: [{ id: 'S1', supply: [-1, 0, 0] }],
+  robots: [{ id: 'R1', start: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [0, 0, 0], face: '+z' } } }],
+  motions: [
+    { robot: 'R1', t0: 0, t1: 10, type: 'pick', station: 'S1' },
+    { robot: 'R1', t0: 10, t1: 20, type: 'turn_180', pose: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } } },
+    { robot: 'R1', t0: 20, t1: 30, type: 'place', cell: [3, 0, 0] },
+  ],
+  stats: { makespan_s: 30, motions: 3 },
+};
+
+describe('simulate tab in Chromium', () => {
+  let app: AppPage;
+  beforeAll(async () => { app = await openApp(); });
+  afterAll(async () => { await app.page.context().close(); });
+
+  it('loads a plan file, plays the timeline to the end and shows the statistics and robot outputs', async () => {
+    const { page } = app;
+    await page.click('[data-tab=simulate]');
+    await page.setInputFiles('#sim-load', { name: 'plan.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(examplePlan)) });
+    await page.waitForSelector('#sim-stats td[data-stat=motions]');
+    expect(await page.textContent('#sim-stats td[data-stat=motions]')).toBe('3');
+    expect(await page.textContent('#sim-stats td[data-stat="build time"]')).toBe('0.50 min');
+    await page.selectOption('#sim-speed', '10');
+    await page.click('#sim-play');
+    await page.waitForTimeout(1500);
+    await screenshot(page, 'simulate-mid');
+    await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 10_000 });
+    expect(await page.textContent('#sim-time')).toContain('1/1 placed');
+    expect(await page.textContent('#sim-outputs')).toContain('step number3 of 3');
+    expect(await page.textContent('#sim-play')).toBe('Play');
+    await settled(page);
+    const px = await pixelCensus(page);
+    expect(px.other).toBeGreaterThan(0);
+    await screenshot(page, 'simulate-end');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('says what is wrong with a malformed plan file and keeps the loaded plan', async () => {
+    const { page } = app;
+    await page.setInputFiles('#sim-load', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/plan","seed":[],"target":[],"stations":[],"robots":[],"motions":[{"robot":"R1","t0":5,"t1":1}]}') });
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.includes('motions[0]'));
+    expect(await page.getAttribute('#sim-message', 'class')).toBe('error');
+    expect(await page.textContent('#sim-stats td[data-stat=motions]')).toBe('3');
+  });
+});
