@@ -1,0 +1,230 @@
+import { IdHeap } from './heap.ts';
+import type { ReservationTable } from './reservation.ts';
+
+/**
+ * What a space-time search needs to know about robots and the world: states are integer ids (for the
+ * inchworm, packed pose ids), and each state fills a few cells of the reservation table.
+ */
+export interface SpaceTimeWorld {
+  /** Writes the cells a robot standing in `state` fills into `out`; returns how many (at most 8). */
+  cells(state: number, out: Int32Array): number;
+  /**
+   * Writes the states one motion leads to from `state` (on the structure as it stands now), each motion's
+   * duration in seconds and a motion type code; returns how many (at most 64).
+   */
+  expand(state: number, outStates: Int32Array, outDurS: Float64Array, outTypes: Int32Array): number;
+}
+
+/** Where a search must end and what the robot then does there. */
+export interface SpaceTimeGoal {
+  isGoal(state: number): boolean;
+  /** Admissible lower bound, in seconds, on the travel time from `state` to any goal state. */
+  h(state: number): number;
+  /** Duration of the action at the goal (pick or place), seconds. */
+  actionS: number;
+  /**
+   * Earliest time ≥ `t` at which the action may start at goal `state`, given resources other than the
+   * robot's own cells (a station's queue, a cell that must stay empty once a voxel is placed, a rank that
+   * must be complete); Infinity when never.
+   */
+  earliestAction(state: number, t: number): number;
+}
+
+export interface SearchLimits {
+  /** Most node expansions per search before it gives up with status 'limit'. */
+  maxExpansions: number;
+  /** Latest wall-clock time (ms, as from `now`) before it gives up with status 'limit'. */
+  deadlineMs: number;
+  /** Clock in ms; defaults to performance.now. */
+  now?: () => number;
+}
+
+export interface TimedStep { state: number; type: number; t0: number; t1: number }
+
+export interface SpaceTimeResult {
+  status: 'found' | 'no_path' | 'limit';
+  /** Motions from the start state to the goal, with start and end times in seconds. */
+  steps: TimedStep[];
+  /** Goal state reached (the start state when no motion is needed); -1 unless found. */
+  goal: number;
+  /** Time the action at the goal starts, seconds. */
+  actionT0: number;
+  expansions: number;
+}
+
+const MAX_CELLS = 8, MAX_SUCC = 64;
+/** Safe intervals per state beyond which later ones are ignored (keeps the node key a small integer). */
+const MAX_INTERVALS = 64;
+
+/**
+ * Safe-interval path planning (Phillips & Likhachev 2011) for one robot against a reservation table.
+ *
+ * A node is (state, safe interval of that state); its g is the earliest arrival time in that interval, so
+ * waiting is folded into the edges and never expanded step by step. The robot's own reservations (owner
+ * `self`) are ignored. The goal is reached when the action can start and the robot can then stay at the
+ * goal forever (its safe interval there ends at Infinity): the token-passing rule that an endpoint lies on
+ * no other robot's path, which keeps parked robots out of everyone's way.
+ *
+ * With `waitAnywhere` false the robot never waits on the way (space-time A* without waiting); the paper's
+ * scheme, "wait until a path is cleared", is `planWaitingAtStart`, which retries from later start times.
+ */
+export class SippPlanner {
+  private readonly heap = new IdHeap();
+  private nPose = new Int32Array(1024);
+  private nIv = new Int32Array(1024);
+  private nG = new Float64Array(1024);
+  private nDep = new Float64Array(1024);
+  private nParent = new Int32Array(1024);
+  private nType = new Int32Array(1024);
+  private nCount = 0;
+  private readonly best = new Map<number, number>();
+  private readonly closed = new Set<number>();
+  private readonly ivCache = new Map<number, Float64Array>();
+  private readonly cellBuf = new Int32Array(MAX_CELLS);
+  private readonly succ = new Int32Array(MAX_SUCC);
+  private readonly succDur = new Float64Array(MAX_SUCC);
+  private readonly succType = new Int32Array(MAX_SUCC);
+  private ivOut = new Float64Array(64);
+  private ivScratch = new Float64Array(64);
+
+  constructor(private readonly world: SpaceTimeWorld, private readonly table: ReservationTable) {}
+
+  /** Safe intervals (start, end pairs) of `state` for robot `self` after time `from`. */
+  intervals(state: number, from: number, self: number): Float64Array {
+    const key = state;
+    const hit = this.ivCache.get(key);
+    if (hit) return hit;
+    const n = this.world.cells(state, this.cellBuf);
+    let total = 1;
+    for (let i = 0; i < n; i++) total += this.table.count(this.cellBuf[i]);
+    if (2 * total > this.ivOut.length) {
+      this.ivOut = new Float64Array(4 * total);
+      this.ivScratch = new Float64Array(4 * total);
+    }
+    const k = Math.min(MAX_INTERVALS, this.table.freeIntervals(this.cellBuf, n, from, self, this.ivOut, this.ivScratch));
+    const iv = this.ivOut.slice(0, 2 * k);
+    this.ivCache.set(key, iv);
+    return iv;
+  }
+
+  /** True when robot `self` can stay in `state` over [t0, t1) without meeting anyone. */
+  staysFree(self: number, state: number, t0: number, t1: number): boolean {
+    const n = this.world.cells(state, this.cellBuf);
+    for (let i = 0; i < n; i++) if (!this.table.isFree(this.cellBuf[i], t0, t1, self)) return false;
+    return true;
+  }
+
+  /**
+   * Plans robot `self` from `start` at time `t0` (it must be free there from t0 on) to `goal`.
+   * Deterministic: ties go to the later arrival, then to the lower node id.
+   */
+  plan(self: number, start: number, t0: number, goal: SpaceTimeGoal, limits: SearchLimits, waitAnywhere = true): SpaceTimeResult {
+    const now = limits.now ?? (() => performance.now());
+    this.heap.clear(); this.best.clear(); this.closed.clear(); this.ivCache.clear();
+    this.nCount = 0;
+    const fail = (status: 'no_path' | 'limit', expansions: number): SpaceTimeResult =>
+      ({ status, steps: [], goal: -1, actionT0: NaN, expansions });
+
+    const startIv = this.intervals(start, t0, self);
+    let si = -1;
+    for (let i = 0; i < startIv.length; i += 2) if (startIv[i] <= t0 && startIv[i + 1] > t0) { si = i >> 1; break; }
+    if (si < 0) return fail('no_path', 0);
+    const root = this.addNode(start, si, t0, t0, -1, -1);
+    this.best.set(start * MAX_INTERVALS + si, root);
+    this.heap.push(root, t0 + goal.h(start), t0);
+    // A terminal node is a goal node's copy whose g is the end of its action; popping one ends the search.
+    const terminalOf = new Map<number, number>();
+    let expansions = 0;
+    while (this.heap.size > 0) {
+      const id = this.heap.pop();
+      if (terminalOf.has(id)) return this.extract(terminalOf.get(id)!, this.nDep[id], expansions);
+      const pose = this.nPose[id], iv = this.nIv[id];
+      const key = pose * MAX_INTERVALS + iv;
+      if (this.closed.has(key)) continue;
+      this.closed.add(key);
+      if (++expansions > limits.maxExpansions || ((expansions & 255) === 0 && now() > limits.deadlineMs)) {
+        return fail('limit', expansions);
+      }
+      const ta = this.nG[id];
+      const ivs = this.intervals(pose, t0, self);
+      const ivEnd = ivs[2 * iv + 1];
+      if (goal.isGoal(pose) && ivEnd === Infinity) {
+        const tAct = goal.earliestAction(pose, Math.max(ta, ivs[2 * iv]));
+        if (tAct < Infinity) {
+          const term = this.addNode(pose, iv, tAct + goal.actionS, tAct, id, -1);
+          terminalOf.set(term, id);
+          this.heap.push(term, tAct + goal.actionS, Infinity);
+        }
+      }
+      const ns = this.world.expand(pose, this.succ, this.succDur, this.succType);
+      for (let s = 0; s < ns; s++) {
+        const next = this.succ[s], dur = this.succDur[s];
+        const nivs = this.intervals(next, t0, self);
+        for (let j = 0; j < nivs.length; j += 2) {
+          const bs = nivs[j], be = nivs[j + 1];
+          // Depart at t: we stay in `pose` until t + dur and must already be free in `next` at t.
+          const depart = Math.max(ta, bs);
+          if (!waitAnywhere && depart > ta) continue;
+          if (depart + dur > ivEnd) break; // later intervals only start later
+          if (depart + dur >= be) continue;
+          const arrive = depart + dur;
+          const nkey = next * MAX_INTERVALS + (j >> 1);
+          if (this.closed.has(nkey)) continue;
+          const prev = this.best.get(nkey);
+          if (prev !== undefined && this.nG[prev] <= arrive) continue;
+          const child = this.addNode(next, j >> 1, arrive, depart, id, this.succType[s]);
+          this.best.set(nkey, child);
+          this.heap.push(child, arrive + goal.h(next), arrive);
+        }
+      }
+    }
+    return fail('no_path', expansions);
+  }
+
+  private extract(goalNode: number, actionT0: number, expansions: number): SpaceTimeResult {
+    const steps: TimedStep[] = [];
+    for (let n = goalNode; this.nParent[n] >= 0; n = this.nParent[n]) {
+      steps.push({ state: this.nPose[n], type: this.nType[n], t0: this.nDep[n], t1: this.nG[n] });
+    }
+    steps.reverse();
+    return { status: 'found', steps, goal: this.nPose[goalNode], actionT0, expansions };
+  }
+
+  private addNode(pose: number, iv: number, g: number, dep: number, parent: number, type: number): number {
+    if (this.nCount === this.nPose.length) this.growNodes();
+    const id = this.nCount++;
+    this.nPose[id] = pose; this.nIv[id] = iv; this.nG[id] = g; this.nDep[id] = dep;
+    this.nParent[id] = parent; this.nType[id] = type;
+    return id;
+  }
+
+  private growNodes(): void {
+    const n = this.nPose.length * 2;
+    const gi = (a: Int32Array) => { const b = new Int32Array(n); b.set(a); return b; };
+    const gf = (a: Float64Array) => { const b = new Float64Array(n); b.set(a); return b; };
+    this.nPose = gi(this.nPose); this.nIv = gi(this.nIv); this.nParent = gi(this.nParent); this.nType = gi(this.nType);
+    this.nG = gf(this.nG); this.nDep = gf(this.nDep);
+  }
+}
+
+/**
+ * The paper's spatio-temporal scheduling (III.G): look for a path that needs no waiting on the way; when
+ * none exists, wait `stepS` seconds at the start and look again, at most `maxDelays` times. The robot's
+ * cells must stay free while it waits (else 'no_path').
+ */
+export function planWaitingAtStart(planner: SippPlanner, self: number, start: number, t0: number, goal: SpaceTimeGoal,
+  limits: SearchLimits, stepS: number, maxDelays: number): SpaceTimeResult {
+  let expansions = 0;
+  for (let k = 0; k <= maxDelays; k++) {
+    const t = t0 + k * stepS;
+    const r = planner.plan(self, start, t, goal, { ...limits, maxExpansions: limits.maxExpansions - expansions }, false);
+    expansions += r.expansions;
+    if (r.status === 'found') {
+      r.expansions = expansions;
+      return r;
+    }
+    if (r.status === 'limit' || expansions >= limits.maxExpansions) return { ...r, status: 'limit', expansions };
+    if (!planner.staysFree(self, start, t0, t + stepS)) return { ...r, expansions };
+  }
+  return { status: 'no_path', steps: [], goal: -1, actionT0: NaN, expansions };
+}

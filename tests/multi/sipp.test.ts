@@ -1,0 +1,117 @@
+import { describe, expect, it } from 'vitest';
+import { ReservationTable } from '../../src/core/plan/multi/reservation.ts';
+import { SippPlanner, planWaitingAtStart, type SpaceTimeGoal, type SpaceTimeWorld } from '../../src/core/plan/multi/sipp.ts';
+
+/** A 4-connected w×h grid where a robot fills one cell and each move takes 10 s. */
+function gridWorld(w: number, h: number, walls: Set<number> = new Set()): SpaceTimeWorld {
+  return {
+    cells(state, out) { out[0] = state; return 1; },
+    expand(state, outS, outD, outT) {
+      const x = state % w, y = (state - x) / w;
+      let n = 0;
+      const add = (nx: number, ny: number) => {
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h) return;
+        const s = nx + w * ny;
+        if (walls.has(s)) return;
+        outS[n] = s; outD[n] = 10; outT[n] = 0; n++;
+      };
+      add(x + 1, y); add(x - 1, y); add(x, y + 1); add(x, y - 1);
+      return n;
+    },
+  };
+}
+
+function goalAt(w: number, target: number): SpaceTimeGoal {
+  const tx = target % w, ty = Math.floor(target / w);
+  return {
+    isGoal: (s) => s === target,
+    h: (s) => 10 * (Math.abs((s % w) - tx) + Math.abs(Math.floor(s / w) - ty)),
+    actionS: 10,
+    earliestAction: (_s, t) => t,
+  };
+}
+
+const limits = { maxExpansions: 100_000, deadlineMs: Infinity };
+
+describe('safe-interval path planning', () => {
+  it('finds the shortest path in an empty grid, arriving after one motion per cell', () => {
+    const table = new ReservationTable(25);
+    const r = new SippPlanner(gridWorld(5, 5), table).plan(0, 0, 0, goalAt(5, 24), limits);
+    expect(r.status).toBe('found');
+    expect(r.steps.length).toBe(8);
+    expect(r.steps.at(-1)!.t1).toBe(80);
+    expect(r.actionT0).toBe(80);
+  });
+
+  it('waits in a side cell instead of colliding with a robot crossing its corridor', () => {
+    // Corridor 0..4 in row 0 with one side pocket at (2,1). Robot 1 sits on cell 3 during [0, 40).
+    const w = 5;
+    const walls = new Set([5, 6, 8, 9]);
+    const table = new ReservationTable(10);
+    table.reserve(3, 0, 40, 1);
+    const r = new SippPlanner(gridWorld(w, 2, walls), table).plan(0, 0, 0, goalAt(w, 4), limits);
+    expect(r.status).toBe('found');
+    // Never in cell 3 before 40 s, and arriving at 4 as early as possible: leave 2 at 40, reach 3 at 50, 4 at 60.
+    for (const s of r.steps) if (s.state === 3) expect(s.t0).toBeGreaterThanOrEqual(40);
+    expect(r.actionT0).toBe(60);
+  });
+
+  it('never swaps places with an oncoming robot: the motion fills both cells', () => {
+    const table = new ReservationTable(3);
+    // Robot 1 moves 1 -> 0 during [0, 10) then parks at 0 forever; robot 0 starts at 0... use 2 -> 1 head-on.
+    table.reserve(1, 0, 10, 1); table.reserve(2, 0, 10, 1); table.reserve(2, 10, Infinity, 1);
+    const r = new SippPlanner(gridWorld(3, 1), table).plan(0, 0, 0, goalAt(3, 1), limits);
+    expect(r.status).toBe('found');
+    expect(r.steps[0].t0).toBeGreaterThanOrEqual(10);
+  });
+
+  it('reports no path when the goal is held forever by another robot, and a limit when expansions run out', () => {
+    const table = new ReservationTable(25);
+    table.reserve(24, 0, Infinity, 1);
+    const p = new SippPlanner(gridWorld(5, 5), table);
+    expect(p.plan(0, 0, 0, goalAt(5, 24), limits).status).toBe('no_path');
+    expect(p.plan(0, 0, 0, goalAt(5, 23), { maxExpansions: 3, deadlineMs: Infinity }).status).toBe('limit');
+  });
+
+  it('without waiting on the way, the paper\'s scheme waits at the start for the corridor to clear', () => {
+    const w = 5;
+    const walls = new Set([5, 6, 8, 9]);
+    const table = new ReservationTable(10);
+    table.reserve(3, 0, 40, 1);
+    const planner = new SippPlanner(gridWorld(w, 2, walls), table);
+    expect(planner.plan(0, 0, 0, goalAt(w, 4), limits, false).status).toBe('no_path');
+    const r = planWaitingAtStart(planner, 0, 0, 0, goalAt(w, 4), limits, 10, 10);
+    expect(r.status).toBe('found');
+    expect(r.steps[0].t0).toBe(20); // leaves late enough to pass cell 3 at 40 without stopping
+    expect(r.actionT0).toBe(60);
+  });
+});
+
+describe('reservation table', () => {
+  it('refuses overlapping reservations of two owners but accepts touching ones', () => {
+    const t = new ReservationTable(1);
+    t.reserve(0, 0, 10, 1);
+    t.reserve(0, 10, 20, 2);
+    expect(() => t.reserve(0, 15, 25, 3)).toThrow(/conflict/);
+    expect(t.isFree(0, 20, 30)).toBe(true);
+    expect(t.isFree(0, 5, 6)).toBe(false);
+    expect(t.isFree(0, 5, 6, 1)).toBe(true);
+  });
+
+  it('releases a parked robot\'s open hold from a given time', () => {
+    const t = new ReservationTable(2);
+    t.reserve(0, 5, Infinity, 1); t.reserve(1, 30, Infinity, 1);
+    t.release(1, 20);
+    expect(t.isFree(0, 20, 1e9)).toBe(true);
+    expect(t.isFree(0, 10, 11)).toBe(false);
+    expect(t.count(1)).toBe(0);
+  });
+
+  it('lists the free spans of a set of cells as the complement of their union', () => {
+    const t = new ReservationTable(2);
+    t.reserve(0, 10, 20, 1); t.reserve(1, 15, 30, 2); t.reserve(0, 50, Infinity, 3);
+    const out = new Float64Array(16), scratch = new Float64Array(16);
+    const n = t.freeIntervals([0, 1], 2, 0, -2, out, scratch);
+    expect(Array.from(out.slice(0, 2 * n))).toEqual([-Infinity, 10, 30, 50]);
+  });
+});
