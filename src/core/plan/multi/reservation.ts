@@ -81,6 +81,23 @@ export class ReservationTable {
   }
 
   /**
+   * Earliest start ≥ `t` of a span of `durS` seconds during which nobody but `self` holds `cell`
+   * (Infinity when the cell is held forever from some time on before such a span opens).
+   */
+  earliestFree(cell: number, t: number, durS: number, self = -2): number {
+    const arr = this.data[cell];
+    const n = this.len[cell];
+    let start = t;
+    for (let i = 0; i < n; i += 3) {
+      if (arr![i + 2] === self || arr![i + 1] <= start) continue;
+      if (arr![i] >= start + durS) break;
+      start = arr![i + 1];
+      if (start === Infinity) return Infinity;
+    }
+    return start;
+  }
+
+  /**
    * Ends every open (Infinity) reservation of `owner` at time `t` (or removes it when it starts at or after
    * `t`): a parked robot that is about to get a new plan gives up its hold from `t` on.
    */

@@ -1,0 +1,343 @@
+import type { Vec3 } from '../../lattice/faces.ts';
+import { BLOCKED, Occupancy, VOXEL } from '../../robot/occupancy.ts';
+import { HEADING, ORIENTS } from '../../robot/pose.ts';
+import { MOVE_TYPES, poseToId, poseProblem } from '../../robot/primitives.ts';
+import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
+import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
+import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
+import { DEFAULT_MOTION_S, RobotWorld, type TimingTable } from './world.ts';
+
+/** How robots avoid each other: safe-interval planning with token-passing endpoints, or the paper's scheme. */
+export type Strategy = 'sipp' | 'wait';
+
+export interface MultiInput {
+  target: readonly Vec3[];
+  seed: readonly Vec3[];
+  stations: readonly Station[];
+  robots: readonly RobotStart[];
+  gravity: boolean;
+  /** Build group of each target cell (same order): group g + 1 is placed only after all of group g. */
+  groups: Int32Array;
+  pitch_mm?: number;
+  /** Seconds per motion type (default 10 s each). */
+  timing?: TimingTable;
+  strategy?: Strategy;
+  /** Candidate voxels of the current group tried per placement (closest to the robot's station first). Default 4. */
+  candidates?: number;
+  /** Node expansions per search. Default 200 000. */
+  maxExpansions?: number;
+  /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
+  maxMs?: number;
+  /** Clock in ms (default performance.now), for deterministic tests of the deadline. */
+  now?: () => number;
+}
+
+export type MultiStatus = 'complete' | 'deadlock' | 'limit' | 'deadline';
+
+export interface MultiResult {
+  status: MultiStatus;
+  /** Why the schedule stopped early (one line), or '' when complete. */
+  reason: string;
+  header: PlanHeader;
+  log: MotionLog;
+  /** Voxels placed, of target.length. */
+  placed: number;
+  makespanS: number;
+  searches: number;
+  expansions: number;
+  planningMs: number;
+}
+
+const PICK = 'pick', PLACE = 'place';
+
+/**
+ * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
+ *
+ * Event-driven prioritized planning over a central reservation table: the robot that becomes free
+ * earliest plans its next leg (to a station to pick, or to a placement pose), against every other robot's
+ * reserved cells in space and time. Each robot's last pose is held until it plans again (token passing's
+ * endpoint rule: a leg may only end where no one else's path goes later), so plans never need repair.
+ * - A robot at a station takes the voxel of the current group closest to the station (paper, III.E);
+ *   group g + 1 is placed only after group g is complete (Fig. 10 C).
+ * - Start/end conflicts and crossings (Fig. 10 A, B, D) are excluded by the table: a motion fills the body
+ *   cells of both its poses, a placed voxel fills its cell for ever from the start of the place, a station
+ *   serves one pick at a time.
+ * - 'sipp' plans each leg with safe-interval path planning (waits anywhere, in the best place); 'wait' is
+ *   the paper's: a path with no waits on the way, delayed at the start until one exists.
+ * - A robot that cannot plan waits for the next event (another robot's new plan, a voxel completing).
+ *   When nobody has made progress for a while, stuck robots yield: they go back to their start pose (a
+ *   parking spot next to the stations). When even that changes nothing, or the limits run out, it stops
+ *   with a status, a reason and the plan reached so far, which is valid as far as it goes.
+ */
+export function scheduleMulti(input: MultiInput): MultiResult {
+  const now = input.now ?? (() => performance.now());
+  const t0ms = now();
+  const deadlineMs = t0ms + (input.maxMs ?? 60_000);
+  const strategy = input.strategy ?? 'sipp';
+  const K = Math.max(1, input.candidates ?? 4);
+  const timing = input.timing ?? {};
+  const pickS = timing.pick ?? DEFAULT_MOTION_S, placeS = timing.place ?? DEFAULT_MOTION_S;
+  const R = input.robots.length, S = input.stations.length, N = input.target.length;
+
+  const occ = Occupancy.around(input.seed, {
+    gravity: input.gravity, blocked: input.stations.map((s) => s.supply), include: input.target, extra: 2,
+  });
+  const world = new RobotWorld(occ, timing);
+  const size = occ.cells.length;
+  const table = new ReservationTable(size + S);
+  const planner = new SippPlanner(world, table);
+  const box = { ox: occ.ox, oy: occ.oy, oz: occ.oz, nx: occ.nx, ny: occ.ny, nz: occ.nz };
+  const log = new MotionLog(box);
+  const header: PlanHeader = {
+    format: PLAN_FORMAT, version: PLAN_VERSION, pitch_mm: input.pitch_mm ?? DEFAULT_PITCH_MM, gravity: input.gravity,
+    seed: input.seed.map((c) => [c[0], c[1], c[2]]), target: input.target.map((c) => [c[0], c[1], c[2]]),
+    stations: input.stations.map((s) => ({ id: s.id, supply: [s.supply[0], s.supply[1], s.supply[2]] })),
+    robots: input.robots.map((r) => ({ id: r.id, start: r.start })),
+    stats: { makespan_s: 0, motions: 0 },
+  };
+  const moveTypeIds = MOVE_TYPES.map((t) => log.typeId(t));
+  const pickType = log.typeId(PICK), placeType = log.typeId(PLACE);
+
+  const targetIdx = Int32Array.from(input.target, (c) => occ.index(c[0], c[1], c[2]));
+  const supplyIdx = Int32Array.from(input.stations, (s) => occ.index(s.supply[0], s.supply[1], s.supply[2]));
+  const poseOf = new Int32Array(R), home = new Int32Array(R);
+  const freeT = new Float64Array(R);
+  const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
+  const failed = new Uint8Array(R);
+  const result = (status: MultiStatus, reason: string): MultiResult => {
+    let makespan = 0;
+    for (let i = 0; i < log.length; i++) makespan = Math.max(makespan, log.t1(i));
+    header.stats = { makespan_s: makespan, motions: log.length };
+    return { status, reason, header, log, placed, makespanS: makespan, searches, expansions, planningMs: now() - t0ms };
+  };
+  let placed = 0, searches = 0, expansions = 0;
+
+  for (let r = 0; r < R; r++) {
+    const p = input.robots[r].start;
+    const problem = poseProblem(occ, p);
+    const id = poseToId(occ, p);
+    if (problem || id < 0) return result('deadlock', `robot ${input.robots[r].id} cannot stand at its start: ${problem ?? 'outside the box'}`);
+    poseOf[r] = home[r] = id;
+    const cells = new Int32Array(2);
+    world.cells(id, cells);
+    for (const c of cells) {
+      if (!table.isFree(c, 0, Infinity)) return result('deadlock', `robots ${input.robots[r].id} and another start in the same cell`);
+    }
+    for (const c of cells) table.reserve(c, 0, Infinity, r);
+  }
+
+  // Groups: how many voxels each holds and has had assigned, and when the last placed one completes.
+  let G = 0;
+  for (let v = 0; v < N; v++) G = Math.max(G, input.groups[v] + 1);
+  const groupSize = new Int32Array(G), groupAssigned = new Int32Array(G), groupDone = new Float64Array(G);
+  for (let v = 0; v < N; v++) groupSize[input.groups[v]]++;
+  const members: number[][] = Array.from({ length: G }, () => []);
+  for (let v = 0; v < N; v++) members[input.groups[v]].push(v);
+  const assigned = new Uint8Array(N);
+  let group = 0;
+  const groupReady = (g: number) => (g === 0 ? 0 : groupDone[g - 1]);
+
+  // Voxels placed but not complete yet are BLOCKED in the occupancy until their place motion ends.
+  const pending: { cell: number; t1: number }[] = [];
+  const applyPending = (t: number) => {
+    for (let k = pending.length - 1; k >= 0; k--) {
+      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); }
+    }
+  };
+
+  const cellBuf = new Int32Array(8), cellBuf2 = new Int32Array(8);
+  const commitPath = (r: number, from: number, steps: SpaceTimeResult['steps']) => {
+    table.release(r, from);
+    let pose = poseOf[r], t = from;
+    for (const s of steps) {
+      const n1 = world.cells(pose, cellBuf);
+      for (let i = 0; i < n1; i++) table.reserve(cellBuf[i], t, s.t1, r);
+      const n2 = world.cells(s.state, cellBuf2);
+      for (let i = 0; i < n2; i++) table.reserve(cellBuf2[i], s.t0, s.t1, r);
+      const o = s.state % ORIENTS, back = (s.state - o) / ORIENTS;
+      log.push(r, moveTypeIds[s.type], s.t0, s.t1 - s.t0, ArgKind.Pose, back * 36 + (o >> 2) * 6 + HEADING[o]);
+      pose = s.state; t = s.t1;
+    }
+    poseOf[r] = pose;
+    return t;
+  };
+  const hold = (r: number, from: number) => {
+    const n = world.cells(poseOf[r], cellBuf);
+    for (let i = 0; i < n; i++) table.reserve(cellBuf[i], from, Infinity, r);
+  };
+
+  const limits = (): SearchLimits => ({ maxExpansions: input.maxExpansions ?? 200_000, deadlineMs, now });
+  const run = (r: number, t: number, goal: SpaceTimeGoal): SpaceTimeResult => {
+    searches++;
+    const res = strategy === 'sipp'
+      ? planner.plan(r, poseOf[r], t, goal, limits())
+      : planWaitingAtStart(planner, r, poseOf[r], t, goal, limits(), world.minMoveS, 60);
+    expansions += res.expansions;
+    return res;
+  };
+
+  // Heuristic helpers: coordinates of an occupancy index, and a lower bound on moves between back cells
+  // (no primitive moves a foot more than 3 cells in Manhattan distance or 2 along one axis).
+  const nx = occ.nx, nxy = occ.nx * occ.ny;
+  const lbMoves = (a: number, b: number): number => {
+    const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
+    const ar = a - az * nxy, br = b - bz * nxy;
+    const ay = Math.floor(ar / nx), by = Math.floor(br / nx);
+    const dx = Math.abs(ar - ay * nx - (br - by * nx)), dy = Math.abs(ay - by), dz = Math.abs(az - bz);
+    return Math.max(Math.ceil((dx + dy + dz) / 3), Math.ceil(Math.max(dx, dy, dz) / 2));
+  };
+  const goalBuf = new Int32Array(24 * 6);
+  const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number): SpaceTimeGoal => {
+    const backs = [...new Set([...goalPoses.keys()].map((p) => Math.floor(p / ORIENTS)))];
+    return {
+      isGoal: (s) => goalPoses.has(s),
+      h: (s) => {
+        const b = Math.floor(s / ORIENTS);
+        let best = Infinity;
+        for (const g of backs) { const m = lbMoves(b, g); if (m < best) best = m; }
+        return best * world.minMoveS;
+      },
+      actionS,
+      earliestAction: earliest,
+    };
+  };
+
+  /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
+  const pickGoal = (): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
+    const stationOf = new Map<number, number>();
+    for (let s = 0; s < S; s++) {
+      const n = world.posesReaching(supplyIdx[s], goalBuf);
+      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k])) stationOf.set(goalBuf[k], s);
+    }
+    return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS)), stationOf };
+  };
+
+  const touchesStructure = (cell: number): boolean => {
+    if (input.gravity && Math.floor(cell / nxy) + occ.oz === 0) return true;
+    for (let f = 0; f < 6; f++) if (occ.cells[cell + world.faceDelta[f]] === VOXEL) return true;
+    return false;
+  };
+  const cellDist = (a: number, b: number): number => {
+    const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
+    const ar = a - az * nxy, br = b - bz * nxy;
+    const ay = Math.floor(ar / nx), by = Math.floor(br / nx);
+    return Math.abs(ar - ay * nx - (br - by * nx)) + Math.abs(ay - by) + Math.abs(az - bz);
+  };
+  const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
+    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    if (group >= G) return null;
+    const from = station[r] >= 0 ? supplyIdx[station[r]] : poseOf[r] / ORIENTS;
+    const cand = members[group].filter((v) => !assigned[v] && touchesStructure(targetIdx[v]));
+    cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
+    const voxelOf = new Map<number, number>();
+    for (const v of cand.slice(0, K)) {
+      const n = world.posesReaching(targetIdx[v], goalBuf);
+      for (let k = 0; k < n; k++) if (!voxelOf.has(goalBuf[k])) voxelOf.set(goalBuf[k], v);
+    }
+    if (voxelOf.size === 0) return null;
+    const ready = groupReady(group);
+    const goal = makeGoal(voxelOf, placeS, (pose, t) => {
+      const cell = targetIdx[voxelOf.get(pose)!];
+      const start = Math.max(t, ready);
+      return table.isFree(cell, start, Infinity) ? start : table.earliestFree(cell, start, Infinity);
+    });
+    return { goal, voxelOf };
+  };
+
+  const homeGoal = (r: number): SpaceTimeGoal =>
+    makeGoal(new Map([[home[r], 0]]), 0, (_p, t) => t);
+
+  const maxEvents = 200 * (N + R) + 1000;
+  let sinceProgress = 0;
+  for (let event = 0; placed < N; event++) {
+    if (event > maxEvents) return result('limit', `stopped after ${maxEvents} planning events with ${placed} of ${N} voxels placed`);
+    if (now() > deadlineMs) return result('deadline', `planning time ran out with ${placed} of ${N} voxels placed`);
+    // Next robot: earliest free time; at equal times robots that did not just fail go first.
+    let r = 0;
+    for (let q = 1; q < R; q++) {
+      if (freeT[q] < freeT[r] || (freeT[q] === freeT[r] && failed[q] < failed[r])) r = q;
+    }
+    const t = freeT[r];
+    if (t === Infinity) return result('deadlock', `every robot is parked with ${N - placed} voxels left that none can place`);
+    applyPending(t);
+    let ok = false;
+    if (!carrying[r] && N - placed - carriers() <= 0) {
+      // Nothing left to fetch: park at home out of the others' way, then stop planning this robot.
+      if (poseOf[r] === home[r]) { freeT[r] = Infinity; continue; }
+      const res = run(r, t, homeGoal(r));
+      if (res.status === 'found') {
+        hold(r, commitPath(r, t, res.steps));
+        freeT[r] = Infinity;
+        continue;
+      }
+    } else if (!carrying[r]) {
+      const pg = pickGoal();
+      const res = run(r, t, pg.goal);
+      if (res.status === 'found') {
+        commitPath(r, t, res.steps);
+        const s = pg.stationOf.get(res.goal)!;
+        table.reserve(size + s, res.actionT0, res.actionT0 + pickS, r);
+        log.push(r, pickType, res.actionT0, pickS, ArgKind.Station, s);
+        hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);
+        freeT[r] = res.actionT0 + pickS;
+        carrying[r] = 1; station[r] = s;
+        ok = true;
+      }
+    } else {
+      const pg = placeGoal(r);
+      if (pg) {
+        const res = run(r, t, pg.goal);
+        if (res.status === 'found') {
+          commitPath(r, t, res.steps);
+          const v = pg.voxelOf.get(res.goal)!;
+          const cell = targetIdx[v];
+          table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
+          occ.cells[cell] = BLOCKED;
+          pending.push({ cell, t1: res.actionT0 + placeS });
+          log.push(r, placeType, res.actionT0, placeS, ArgKind.Cell, cell);
+          hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);
+          freeT[r] = res.actionT0 + placeS;
+          assigned[v] = 1;
+          const g = input.groups[v];
+          groupAssigned[g]++;
+          groupDone[g] = Math.max(groupDone[g], res.actionT0 + placeS);
+          carrying[r] = 0; placed++;
+          ok = true;
+        }
+      }
+    }
+    if (ok) { failed[r] = 0; sinceProgress = 0; continue; }
+
+    // Stuck: try to park at home once nobody has progressed for a round, else wait for the next event.
+    sinceProgress++;
+    if (sinceProgress > R && poseOf[r] !== home[r]) {
+      const res = run(r, t, homeGoal(r));
+      if (res.status === 'found' && res.steps.length > 0) {
+        commitPath(r, t, res.steps);
+        const end = res.steps[res.steps.length - 1].t1;
+        hold(r, end);
+        freeT[r] = end; failed[r] = 0;
+        continue;
+      }
+    }
+    if (sinceProgress > 4 * R + 4) {
+      return result('deadlock', `no robot can make progress at t = ${t} s (${placed} of ${N} voxels placed; robot ${input.robots[r].id} ${carrying[r] ? 'cannot reach a placement' : 'cannot reach a station'})`);
+    }
+    // Retry at the next event that can change the picture: another robot's turn or a voxel completing.
+    let next = Infinity;
+    for (let q = 0; q < R; q++) {
+      if (q !== r && freeT[q] < next && (freeT[q] > t || (freeT[q] === t && !failed[q]))) next = freeT[q];
+    }
+    for (const p of pending) if (p.t1 > t && p.t1 < next) next = p.t1;
+    if (next === Infinity) next = t; // everyone else waits too: the deadlock count above ends this
+    failed[r] = 1;
+    freeT[r] = next;
+  }
+  return result('complete', '');
+
+  function carriers(): number {
+    let n = 0;
+    for (let q = 0; q < R; q++) n += carrying[q];
+    return n;
+  }
+}

@@ -1,0 +1,88 @@
+import { FACE_DIR, type Vec3 } from '../../lattice/faces.ts';
+import { EMPTY, VOXEL, type Occupancy } from '../../robot/occupancy.ts';
+import { HEADING, ORIENTS, localToWorld } from '../../robot/pose.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, type MotionType } from '../../robot/primitives.ts';
+import type { SpaceTimeWorld } from './sipp.ts';
+
+/** Seconds per primitive; the default is the paper's Table II average of about 10 s a motion. */
+export type TimingTable = Partial<Record<MotionType, number>>;
+export const DEFAULT_MOTION_S = 10;
+
+/**
+ * The inchworm robot on a changing structure as a `SpaceTimeWorld`: states are packed pose ids
+ * (`backCellIndex * 24 + orient`, robot/primitives.ts), the cells a pose fills are its two body cells
+ * (occupancy indices), and moves come from the primitive table's `MoveTable` on the live occupancy.
+ * The occupancy is shared and mutated by the scheduler as voxels are placed.
+ */
+export class RobotWorld implements SpaceTimeWorld {
+  readonly moves: MoveTable;
+  /** Duration (s) of each move code (index into MOVE_TYPES). */
+  readonly moveS: Float64Array;
+  readonly minMoveS: number;
+  private readonly types = new Uint8Array(MOVE_COUNT);
+  private readonly poses = new Int32Array(MOVE_COUNT);
+  /** Index delta of each face normal, and of each orientation's heading. */
+  readonly faceDelta: Int32Array;
+  /** Index delta of each REACH cell from the back cell, per orientation: reachDelta[orient * 6 + k]. */
+  readonly reachDelta: Int32Array;
+
+  constructor(readonly occ: Occupancy, timing: TimingTable = {}) {
+    this.moves = new MoveTable(occ);
+    this.moveS = Float64Array.from(MOVE_TYPES, (t) => timing[t] ?? DEFAULT_MOTION_S);
+    this.minMoveS = Math.min(...this.moveS);
+    const nx = occ.nx, nxy = occ.nx * occ.ny;
+    this.faceDelta = Int32Array.from({ length: 6 }, (_, f) => FACE_DIR[3 * f] + nx * FACE_DIR[3 * f + 1] + nxy * FACE_DIR[3 * f + 2]);
+    this.reachDelta = new Int32Array(ORIENTS * REACH.length);
+    const d: Vec3 = [0, 0, 0];
+    for (let o = 0; o < ORIENTS; o++) {
+      REACH.forEach((r, k) => {
+        localToWorld(o, r.cell[0], r.cell[1], r.cell[2], d);
+        this.reachDelta[o * REACH.length + k] = d[0] + nx * d[1] + nxy * d[2];
+      });
+    }
+  }
+
+  cells(state: number, out: Int32Array): number {
+    const o = state % ORIENTS, back = (state - o) / ORIENTS;
+    const n = this.faceDelta[o >> 2];
+    out[0] = back + n;
+    out[1] = back + this.faceDelta[HEADING[o]] + n;
+    return 2;
+  }
+
+  expand(state: number, outStates: Int32Array, outDurS: Float64Array, outTypes: Int32Array): number {
+    const k = this.moves.expand(this.occ.cells, state, this.types, this.poses);
+    for (let i = 0; i < k; i++) {
+      outStates[i] = this.poses[i];
+      outTypes[i] = this.types[i];
+      outDurS[i] = this.moveS[this.types[i]];
+    }
+    return k;
+  }
+
+  /** True when pose `id` stands on the occupancy as it is: both feet on voxels, both body cells empty. */
+  canStand(id: number): boolean {
+    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    const c = this.occ.cells;
+    const front = back + this.faceDelta[HEADING[o]], n = this.faceDelta[o >> 2];
+    return c[back] === VOXEL && c[front] === VOXEL && c[back + n] === EMPTY && c[front + n] === EMPTY;
+  }
+
+  /**
+   * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index
+   * `cell`; returns how many (at most 24 × 6).
+   */
+  posesReaching(cell: number, out: Int32Array): number {
+    let n = 0;
+    const R = REACH.length, size = this.occ.cells.length;
+    for (let o = 0; o < ORIENTS; o++) {
+      for (let k = 0; k < R; k++) {
+        const back = cell - this.reachDelta[o * R + k];
+        if (back < 0 || back >= size) continue;
+        const id = back * ORIENTS + o;
+        if (this.canStand(id)) out[n++] = id;
+      }
+    }
+    return n;
+  }
+}
