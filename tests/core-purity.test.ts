@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 
 // src/core runs in Node, the browser and a worker: it may import only itself and pure libraries.
 const FORBIDDEN = /(?:from\s+|import\s*\(\s*)['"](three(?:\/[^'"]*)?|ws|serialport|@serialport\/[^'"]+|node:[^'"]+|fs|path|os|child_process|worker_threads|url)['"]/;
-const DOM = /\b(?:document|window|localStorage|navigator)\./;
+const DOM = /\b(?:document|window|localStorage|navigator)\.[A-Za-z]/;
 const OUTWARD = /from\s+['"](?:\.\.\/)+(?:app|cli|io|server)\//;
 
 function sources(dir: string): string[] {
@@ -19,7 +19,8 @@ describe('src/core', () => {
     const offenders: string[] = [];
     for (const file of sources('src/core')) {
       readFileSync(file, 'utf8').split('\n').forEach((line, i) => {
-        if (line.trim().startsWith('//') || line.trim().startsWith('*')) return;
+        const t = line.trim();
+        if (t.startsWith('//') || t.startsWith('*') || t.startsWith('/*')) return;
         if (FORBIDDEN.test(line) || DOM.test(line) || OUTWARD.test(line)) offenders.push(`${file}:${i + 1}: ${line.trim()}`);
       });
     }
@@ -31,5 +32,7 @@ describe('src/core', () => {
     expect(FORBIDDEN.test(`import { readFile } from 'node:fs';`)).toBe(true);
     expect(OUTWARD.test(`import { x } from '../../app/viewer.ts';`)).toBe(true);
     expect(FORBIDDEN.test(`import { VoxelGrid } from './grid.ts';`)).toBe(false);
+    expect(DOM.test('const el = document.createElement("div");')).toBe(true);
+    expect(DOM.test('a structure file or document. The message')).toBe(false);
   });
 });
