@@ -1,0 +1,104 @@
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { describe, expect, it, vi } from 'vitest';
+import { run } from '../../src/cli/main.ts';
+
+const dir = mkdtempSync(join(tmpdir(), 'lw-plan-'));
+/** The real binary, as a user runs it (slow: a process per call, so used sparingly). */
+const bin = (...args: string[]) => spawnSync('node', ['bin/latticework.js', ...args], { encoding: 'utf8' });
+/** The same CLI in-process, with stdout and stderr captured. */
+async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
+  let stdout = '', stderr = '';
+  const o = vi.spyOn(process.stdout, 'write').mockImplementation((c) => { stdout += String(c); return true; });
+  const e = vi.spyOn(process.stderr, 'write').mockImplementation((c) => { stderr += String(c); return true; });
+  try { return { status: await run(args), stdout, stderr }; } finally { o.mockRestore(); e.mockRestore(); }
+}
+const structure = (voxels: number[][], extra: object = {}) => {
+  const path = join(dir, `s${Math.random().toString(36).slice(2)}.json`);
+  writeFileSync(path, JSON.stringify({ format: 'latticework/structure', version: 1, voxels, ...extra }));
+  return path;
+};
+
+describe('latticework plan / verify', () => {
+  it('plans a preset to a file that verify accepts, and prints the Table II columns with --stats', () => {
+    const out = join(dir, 'beam.json');
+    const r = bin('plan', '--shape', 'beam:6', '--out', out, '--stats');
+    expect(r.status).toBe(0);
+    const stats = JSON.parse(r.stdout);
+    for (const k of ['voxels', 'motion_types', 'total_motions', 'avg_motion_s', 'build_time_min', 'time_per_voxel_min', 'ratio_to_lower_bound']) expect(stats).toHaveProperty(k);
+    expect(stats.voxels).toBe(6);
+    const plan = JSON.parse(readFileSync(out, 'utf8'));
+    expect(plan.motions.length).toBe(stats.total_motions);
+    const v = bin('verify', out);
+    expect(v.status).toBe(0);
+    expect(v.stdout).toMatch(/^valid/);
+  });
+
+  it('writes the plan to stdout without --out and picks default seed and station for a bare structure', async () => {
+    const path = structure([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]);
+    const plan = JSON.parse((await cli('plan', '--structure', path, '--sequence', 'rank')).stdout);
+    expect(plan.format).toBe('latticework/plan');
+    expect(plan.seed).toHaveLength(3);
+    expect(plan.stations).toHaveLength(1);
+    const file = join(dir, 'bare.json');
+    writeFileSync(file, JSON.stringify(plan));
+    expect((await cli('verify', file)).status).toBe(0);
+  });
+
+  it('exits 1 naming the cells of an unbuildable structure', async () => {
+    const floating = await cli('plan', '--structure', structure([[0, 0, 0], [1, 0, 0], [5, 5, 3]]));
+    expect(floating.status).toBe(1);
+    expect(floating.stderr).toMatch(/unbuildable: .*\[5,5,3\]/);
+    const underHang = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [1, 0, 2], [2, 0, 2], [2, 0, 1]]));
+    expect(underHang.status).toBe(1);
+    expect(underHang.stderr).toMatch(/under-hang.*\[2,0,1\]/);
+    const pillar = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]]));
+    expect(pillar.status).toBe(1);
+    expect(pillar.stderr).toMatch(/unbuildable: .*\[0,0,3\]/);
+    expect(pillar.stderr.trim().split('\n')).toHaveLength(1);
+  });
+
+  it('rejects a broken plan listing each problem with its rule and motion', async () => {
+    const out = join(dir, 'plate.json');
+    expect((await cli('plan', '--shape', 'plate:3x3', '--out', out)).status).toBe(0);
+    const plan = JSON.parse(readFileSync(out, 'utf8'));
+    const place = plan.motions.findIndex((m: { type: string }) => m.type === 'place');
+    plan.motions[place].cell = [9, 9, 9];
+    const bad = join(dir, 'bad.json');
+    writeFileSync(bad, JSON.stringify(plan));
+    const v = await cli('verify', bad);
+    expect(v.status).toBe(1);
+    expect(v.stdout).toContain(`rule 5 at motion ${place}:`);
+    expect(v.stdout).toContain(`rule 6 at motion ${place}:`);
+    expect(v.stderr.trim().split('\n')).toHaveLength(1);
+  });
+
+  it.each([
+    ['a file that is not JSON', ['verify'], '{nope', 1],
+    ['a structure file given as a plan', ['verify'], JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [] }), 1],
+    ['a plan of another version', ['verify'], JSON.stringify({ format: 'latticework/plan', version: 7 }), 1],
+    ['a structure with a fractional cell', ['plan', '--structure'], JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0.5, 0]] }), 1],
+  ])('answers %s with one line and no stack trace', async (_what, args, content, code) => {
+    const path = join(dir, `in${Math.random().toString(36).slice(2)}.json`);
+    writeFileSync(path, content);
+    const r = await cli(...args, path);
+    expect(r.status).toBe(code);
+    expect(r.stderr.trim().split('\n')).toHaveLength(1);
+    expect(r.stderr).not.toMatch(/\n\s+at /);
+  });
+
+  it('refuses more voxels than the planning limit before planning', async () => {
+    const r = await cli('plan', '--shape', 'cube:101');
+    expect(r.status).toBe(2);
+    expect(r.stderr).toMatch(/exceed the limit/);
+  });
+
+  it('treats bad flags as usage errors', async () => {
+    expect((await cli('plan', '--shape', 'beam:3', '--sequence', 'spiral')).status).toBe(2);
+    expect((await cli('plan', '--shape', 'beam:3', '--gravity', 'maybe')).status).toBe(2);
+    expect((await cli('plan')).status).toBe(2);
+    expect((await cli('plan', '--shape', 'blob:3')).status).toBe(2);
+  });
+});
