@@ -16,6 +16,9 @@ import { MOVE_COUNT, type MoveTable } from '../robot/primitives.ts';
 import { FACE_DIR } from '../lattice/faces.ts';
 import { TypedHeap } from './heap.ts';
 
+// Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
+const NO = ORIENTS;
+
 /** Largest g (motions) a search may reach; keys pack f and g below 2^16 each. */
 const MAX_DEPTH = 65_535;
 
@@ -85,7 +88,7 @@ export class PoseSearch {
 
   /** Manhattan distance (cells) from pose id's front-foot voxel to the cell (gx, gy, gz) in box coordinates. */
   private frontDist(id: number, gx: number, gy: number, gz: number): number {
-    const o = id % ORIENTS, b = (id - o) / ORIENTS;
+    const o = id % NO, b = (id - o) / NO;
     const z = Math.floor(b / this.nxy), r = b - z * this.nxy, y = Math.floor(r / this.nx), x = r - y * this.nx;
     return Math.abs(x + this.headDelta[3 * o] - gx) + Math.abs(y + this.headDelta[3 * o + 1] - gy) + Math.abs(z + this.headDelta[3 * o + 2] - gz);
   }

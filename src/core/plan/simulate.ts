@@ -21,6 +21,9 @@ import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type P
 import { sequenceManhattan, sequenceRanks } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
+// Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
+const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length;
+
 /** Face id of +z (lattice/faces.ts order +x -x +y -y +z -z). */
 const UP_FACE = 4;
 
@@ -95,15 +98,15 @@ class PoseGeometry {
   /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
   stands(cells: Uint8Array, back: number, o: number): boolean {
     const f = back + this.front[o], n = this.normal[o];
-    return cells[back] === VOXEL && cells[f] === VOXEL && cells[back + n] === EMPTY && cells[f + n] === EMPTY;
+    return cells[back] === VOX && cells[f] === VOX && cells[back + n] === EMP && cells[f + n] === EMP;
   }
 
   /** Pose ids standing on `cells` that can reach cell index `c`, appended to `out`; returns the count. */
   posesReaching(cells: Uint8Array, c: number, out: number[]): number {
     out.length = 0;
-    for (let o = 0; o < ORIENTS; o++) for (let k = 0; k < REACH.length; k++) {
-      const back = c + this.reachToBack[o * REACH.length + k];
-      if (back >= 0 && back < cells.length && this.stands(cells, back, o)) out.push(back * ORIENTS + o);
+    for (let o = 0; o < NO; o++) for (let k = 0; k < NR; k++) {
+      const back = c + this.reachToBack[o * NR + k];
+      if (back >= 0 && back < cells.length && this.stands(cells, back, o)) out.push(back * NO + o);
     }
     return out.length;
   }

@@ -235,18 +235,21 @@ export class MoveTable {
    * MOVE_TYPES) and outPoses (new pose ids); returns how many. Both outputs need room for MOVE_COUNT.
    */
   expand(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array): number {
-    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    // Imported constants copied to locals: under tsx each read of an import is a getter call, which
+    // made this loop three times slower (profiled in the single-robot planner).
+    const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NM = MOVE_COUNT;
+    const o = id % NO, back = (id - o) / NO;
     const rec = this.rec;
     let n = 0;
-    for (let j = 0, r = o * MOVE_COUNT * REC; j < MOVE_COUNT; j++, r += REC) {
+    for (let j = 0, r = o * NM * REC; j < NM; j++, r += REC) {
       const nv = rec[r];
-      if (cells[back + rec[r + 1]] !== VOXEL || (nv > 1 && cells[back + rec[r + 2]] !== VOXEL)) continue;
+      if (cells[back + rec[r + 1]] !== VOX || (nv > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
       const ne = rec[r + 3];
       let free = true;
-      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMPTY) { free = false; break; }
+      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMP) { free = false; break; }
       if (!free) continue;
       outTypes[n] = j;
-      outPoses[n] = (back + rec[r + 8]) * ORIENTS + rec[r + 9];
+      outPoses[n] = (back + rec[r + 8]) * NO + rec[r + 9];
       n++;
     }
     return n;
