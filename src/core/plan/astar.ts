@@ -163,44 +163,70 @@ export class PoseSearch {
 }
 
 /**
- * Breadth-first reachability over poses, marking every pose reachable from a start on the structure as
- * it stands (no time, no reservations). Its own buffers, so a planner can hold two floods (before and
- * after a tentative placement) next to a PoseSearch. Generation counters: nothing is cleared.
+ * Breadth-first search over all poses reachable from a start on the structure as it stands (no time,
+ * no reservations): exact motion counts and a shortest-path tree from the start to every pose it
+ * reaches. Own buffers, so a planner can keep two floods (before and after a tentative placement) next
+ * to a PoseSearch; generation counters mean nothing is ever cleared.
  */
 export class PoseFlood {
   private readonly mark: Uint32Array;
   private readonly queue: Int32Array;
+  private readonly dist: Int32Array;
+  private readonly parent: Int32Array;
+  private readonly via: Uint8Array;
   private gen = 0;
   private readonly outTypes = new Uint8Array(MOVE_COUNT);
   private readonly outPoses = new Int32Array(MOVE_COUNT);
+  /** Start pose of the last flood (−1 before the first). */
+  start = -1;
   /** Poses reached by the last flood. */
   count = 0;
+  /** Of those, how many the `other` flood passed to `flood` had reached too. */
+  overlap = 0;
 
   constructor(readonly table: MoveTable) {
     const n = table.nx * table.ny * table.nz * ORIENTS;
-    this.mark = new Uint32Array(n);
-    this.queue = new Int32Array(n);
+    this.mark = new Uint32Array(n); this.queue = new Int32Array(n);
+    this.dist = new Int32Array(n); this.parent = new Int32Array(n); this.via = new Uint8Array(n);
   }
 
-  /** Marks every pose reachable from `start` on `cells`, at most `maxNodes`; returns false when the limit cut it short. */
-  flood(cells: Uint8Array, start: number, maxNodes = 50_000_000): boolean {
+  /** Floods from `start` on `cells`; counts in `overlap` the poses `other` (if given) also reached. */
+  flood(cells: Uint8Array, start: number, other?: PoseFlood): void {
     if (++this.gen === 0xffffffff) { this.mark.fill(0); this.gen = 1; }
-    const { mark, queue, table, outTypes, outPoses, gen } = this;
-    let head = 0, tail = 0;
-    queue[tail++] = start; mark[start] = gen;
+    const { mark, queue, dist, parent, via, table, outTypes, outPoses, gen } = this;
+    let head = 0, tail = 0, overlap = 0;
+    queue[tail++] = start; mark[start] = gen; dist[start] = 0; parent[start] = -1;
     while (head < tail) {
-      if (tail >= maxNodes) { this.count = tail; return false; }
       const u = queue[head++];
+      if (other && other.has(u)) overlap++;
       const n = table.expand(cells, u, outTypes, outPoses);
+      const du = dist[u] + 1;
       for (let k = 0; k < n; k++) {
         const v = outPoses[k];
-        if (mark[v] !== gen) { mark[v] = gen; queue[tail++] = v; }
+        if (mark[v] !== gen) { mark[v] = gen; dist[v] = du; parent[v] = u; via[v] = outTypes[k]; queue[tail++] = v; }
       }
     }
-    this.count = tail;
-    return true;
+    this.start = start; this.count = tail; this.overlap = overlap;
   }
 
   /** True when the last flood reached pose id. */
   has(id: number): boolean { return this.mark[id] === this.gen; }
+
+  /** Motions from the start to a reached pose id. */
+  distance(id: number): number { return this.dist[id]; }
+
+  /** The reached pose of `ids` nearest the start (first on ties), or −1 when none was reached. */
+  nearest(ids: ArrayLike<number>): number {
+    let best = -1;
+    for (let i = 0; i < ids.length; i++) if (this.has(ids[i]) && (best < 0 || this.dist[ids[i]] < this.dist[best])) best = ids[i];
+    return best;
+  }
+
+  /** The shortest path from the start to reached pose `goal`: moves (MOVE_TYPES index) and poses after each. */
+  path(goal: number): { moves: Uint8Array; poses: Int32Array } {
+    const len = this.dist[goal];
+    const moves = new Uint8Array(len), poses = new Int32Array(len);
+    for (let v = goal, i = len - 1; i >= 0; v = this.parent[v], i--) { moves[i] = this.via[v]; poses[i] = v; }
+    return { moves, poses };
+  }
 }

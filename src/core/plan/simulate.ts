@@ -197,11 +197,6 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     report.path_motions_max = Math.max(report.path_motions_max, r.moves.length);
     return true;
   };
-  const reaches = (c: number): boolean => {
-    const o = pose % ORIENTS, b = (pose - o) / ORIENTS;
-    for (let k = 0; k < REACH.length; k++) if (b === c + geo.reachToBack[o * REACH.length + k]) return true;
-    return false;
-  };
 
   const nxy = occ.nx * occ.ny;
   const tIdx = spec.target.map((c) => occ.index(c[0], c[1], c[2]));
@@ -215,80 +210,167 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       cells[c + nxy] === VOXEL || cells[c - nxy] === VOXEL;
   };
 
-  // The loop. Per placement: walk to the station and pick; flood the poses reachable from there (A);
-  // take the first candidate (deferred ones first, then the sequence) that can be placed now from a
-  // pose in A and whose placement keeps every pending voxel of the layer that had a reachable pose still
-  // reachable (flood B after a tentative placement): a nearest-first order would otherwise wall the
-  // robot in, e.g. cover the cell over the first voxel next to the seed, the only way onto the structure.
-  // When every candidate breaks that rule, the first placeable one is taken anyway ("forced").
-  const floodA = new PoseFlood(table), floodB = new PoseFlood(table);
+  // The loop. The robot works from one pick pose S per station. Per voxel, standing at S with a part:
+  // - flood A: every pose reachable from S now (exact BFS distances and paths);
+  // - candidates: deferred voxels first, then the sequence, within the current layer;
+  // - a candidate c is safe when placing it cuts nothing off: after a tentative placement, flood B from S
+  //   must reach every pose of A that still stands (counted as an overlap), and every pending voxel near c
+  //   (Chebyshev ≤ 3, where c can take away a pose to place from) that had a pose in A keeps one in B.
+  //   A nearest-first order would otherwise wall the robot in, e.g. cover the cell over the first voxel
+  //   next to the seed, the only way onto the structure. When no candidate is safe, the first placeable
+  //   one is taken anyway and counted as forced;
+  // - walk to c along A's shortest path, place c, and walk back along B's path reversed (each reversed
+  //   step checked to be a legal move; A* when one is not); then B is the next voxel's A.
+  const floodA0 = new PoseFlood(table), floodB0 = new PoseFlood(table);
+  let floodA = floodA0, floodB = floodB0;
+  let floodValid = false;
   const pending = Array.from(seq.order);
   const done = new Uint8Array(spec.target.length);
+  const isDeferred = new Uint8Array(spec.target.length);
+  const targetAt = new Int32Array(cells.length).fill(-1);
+  tIdx.forEach((c, k) => { targetAt[c] = k; });
   let head = 0;
   const deferred: number[] = [];
   const candidates: number[] = [];
   const place: number[] = [];
+  const nearby: number[] = [];
   const anyIn = (list: readonly number[], f: PoseFlood): boolean => { for (const id of list) if (f.has(id)) return true; return false; };
+  const outTypes = new Uint8Array(MOVE_TYPES.length), outPoses = new Int32Array(MOVE_TYPES.length);
+  const logMoves = (moves: ArrayLike<number>, poses: ArrayLike<number>): void => {
+    for (let i = 0; i < moves.length; i++) {
+      const m = moves[i];
+      log.push(0, typeIds[m], t, moveTime[m], ArgKind.Pose, poseArg(poses[i]));
+      t += moveTime[m];
+    }
+    if (poses.length > 0) pose = poses[poses.length - 1];
+    report.paths++; pathSum += moves.length;
+    report.path_motions_max = Math.max(report.path_motions_max, moves.length);
+  };
+  /** Walks back from the current pose to `home` along `f`'s path to here reversed; false if a step is not a legal move. */
+  const walkBackAlong = (f: PoseFlood, home: number): boolean => {
+    const fwd = f.path(pose);
+    const n = fwd.moves.length;
+    const moves = new Uint8Array(n), poses = new Int32Array(n);
+    let at = pose;
+    for (let i = n - 1; i >= 0; i--) {
+      const to = i > 0 ? fwd.poses[i - 1] : home;
+      const k = table.expand(cells, at, outTypes, outPoses);
+      let m = -1;
+      for (let j = 0; j < k; j++) if (outPoses[j] === to) { m = outTypes[j]; break; }
+      if (m < 0) return false;
+      moves[n - 1 - i] = m; poses[n - 1 - i] = to; at = to;
+    }
+    logMoves(moves, poses);
+    return true;
+  };
+  /** Chebyshev radius around a placed cell within which a pose to place from can lose a body cell. */
+  const R = 3;
+  const removedFrom = (f: PoseFlood, c: number): number => {
+    // Poses whose body cell is c: a foot on a neighbour u of c gripping the face towards c.
+    let n = 0;
+    for (let o = 0; o < NO; o++) {
+      const u = c - geo.normal[o];
+      if (f.has(u * NO + o)) n++;                       // back foot on u
+      const b = u - geo.front[o];
+      if (b >= 0 && f.has(b * NO + o)) n++;             // front foot on u
+    }
+    return n;
+  };
   let carrying = false;
   let stuck: number[] | null = null;
+  let S = -1, station = -1;
   for (let placedCount = 0; placedCount < pending.length; placedCount++) {
     while (head < pending.length && done[pending[head]]) head++;
     const next = deferred.length > 0 ? deferred[0] : pending[head];
-    let s = 0;
-    for (let k = 1; k < supplies.length; k++) if (manhattan(supplies[k], spec.target[next]) < manhattan(supplies[s], spec.target[next])) s = k;
-    if (!carrying) {
-      if (!reaches(supplyIdx[s])) {
+    // The station nearest the next voxel that the robot can reach (another station's seed may not be
+    // joined to the structure yet).
+    const byDistance = supplies.map((_, k) => k).sort((a, b) => manhattan(supplies[a], spec.target[next]) - manhattan(supplies[b], spec.target[next]) || a - b);
+    let s = byDistance[0];
+    if (s !== station || pose !== S) {
+      let reached = false;
+      for (const k of byDistance) {
+        if (k === station && pose === S) { s = k; reached = true; break; }
         const pickGoals: number[] = [];
-        geo.posesReaching(cells, supplyIdx[s], pickGoals);
-        if (!walk(supplyIdx[s], pickGoals)) { stuck = remainingOf(pending, done); break; }
+        geo.posesReaching(cells, supplyIdx[k], pickGoals);
+        if (pickGoals.includes(pose) || walk(supplyIdx[k], pickGoals)) { s = k; reached = true; break; }
       }
+      if (!reached) { stuck = remainingOf(pending, done); break; }
+      if (pose !== S) floodValid = false;
+      S = pose; station = s;
+    }
+    if (!carrying) {
       log.push(0, pickType, t, timing('pick'), ArgKind.Station, s);
       t += timing('pick'); carrying = true;
     }
-    floodA.flood(cells, pose);
-    // Candidates in priority order; the layer's pending voxels reachable now must stay reachable.
+    if (!floodValid || floodA.start !== S) floodA.flood(cells, S);
+    // Candidates: the deferred, then the sequence, all in the layer of the first.
     candidates.length = 0;
+    const layerNow = seq.layer[next];
     for (const d of deferred) candidates.push(d);
-    for (let k = head; k < pending.length && candidates.length < deferred.length + pending.length; k++) if (!done[pending[k]] && !deferred.includes(pending[k])) candidates.push(pending[k]);
-    const layerNow = seq.layer[candidates[0]];
-    const guarded: number[] = [];
-    for (const tgt of candidates) {
+    for (let k = head; k < pending.length; k++) {
+      const tgt = pending[k];
       if (seq.layer[tgt] !== layerNow) break;
-      geo.posesReaching(cells, tIdx[tgt], place);
-      if (anyIn(place, floodA)) guarded.push(tgt);
+      if (!done[tgt] && !isDeferred[tgt]) candidates.push(tgt);
     }
-    let chosen = -1, forced = -1;
+    let chosen = -1, forced = -1, lastFlooded = -1;
     for (const tgt of candidates) {
       const c = tIdx[tgt];
       if (!placeable(c, spec.target[tgt][2])) continue;
       geo.posesReaching(cells, c, place);
       if (!anyIn(place, floodA)) continue;
       if (forced < 0) forced = tgt;
-      cells[c] = VOXEL;
-      floodB.flood(cells, pose);
-      let safe = true;
-      for (const r of guarded) {
-        if (r === tgt) continue;
+      // Pending voxels near c that have a reachable pose to place from now.
+      nearby.length = 0;
+      const cx = c % occ.nx, cy = Math.floor(c / occ.nx) % occ.ny, cz = Math.floor(c / nxy);
+      for (let dz = -R; dz <= R; dz++) for (let dy = -R; dy <= R; dy++) for (let dx = -R; dx <= R; dx++) {
+        const x = cx + dx, y = cy + dy, z = cz + dz;
+        if (x < 0 || y < 0 || z < 0 || x >= occ.nx || y >= occ.ny || z >= occ.nz) continue;
+        const r = targetAt[c + dx + occ.nx * dy + nxy * dz];
+        if (r < 0 || r === tgt || done[r] || seq.layer[r] !== layerNow) continue;
         geo.posesReaching(cells, tIdx[r], goals);
-        if (!anyIn(goals, floodB)) { safe = false; break; }
+        if (anyIn(goals, floodA)) nearby.push(r);
+      }
+      const lost = removedFrom(floodA, c);
+      cells[c] = VOXEL;
+      floodB.flood(cells, S, floodA); lastFlooded = tgt;
+      let safe = floodB.overlap === floodA.count - lost && anyIn(place, floodB);
+      for (let k = 0; k < nearby.length && safe; k++) {
+        geo.posesReaching(cells, tIdx[nearby[k]], goals);
+        if (!anyIn(goals, floodB)) safe = false;
       }
       cells[c] = EMPTY;
       if (safe) { chosen = tgt; break; }
-      if (seq.layer[tgt] !== layerNow) break;
     }
     if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
     if (chosen < 0) { stuck = remainingOf(pending, done); break; }
     if (chosen !== next) report.deferrals++;
-    for (const tgt of candidates) { if (tgt === chosen) break; if (!deferred.includes(tgt)) deferred.push(tgt); }
-    const di = deferred.indexOf(chosen);
-    if (di >= 0) deferred.splice(di, 1);
+    for (const tgt of candidates) {
+      if (tgt === chosen) break;
+      if (!isDeferred[tgt]) { isDeferred[tgt] = 1; deferred.push(tgt); }
+    }
+    if (isDeferred[chosen]) { isDeferred[chosen] = 0; deferred.splice(deferred.indexOf(chosen), 1); }
     const c = tIdx[chosen];
     geo.posesReaching(cells, c, place);
-    const reachableGoals = place.filter((id) => floodA.has(id));
-    if (!reaches(c) && !walk(c, reachableGoals)) { stuck = remainingOf(pending, done); break; }
+    // Prefer a pose to place from that is reachable after the placement too (so the way back exists).
+    const both = place.filter((id) => floodA.has(id) && floodB.has(id));
+    const goal = floodA.nearest(both.length ? both : place);
+    const out = floodA.path(goal);
+    if (out.moves.length > 0) logMoves(out.moves, out.poses);
     log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
     t += timing('place'); carrying = false;
     cells[c] = VOXEL; pendingTarget[c] = 0; done[chosen] = 1;
+    if (placedCount === pending.length - 1) break;
+    // The way back: flood B must describe the structure as it now stands, from S.
+    if (floodB.start !== S || chosen !== lastFlooded) floodB.flood(cells, S);
+    if (!(floodB.has(pose) && walkBackAlong(floodB, S))) {
+      const pickGoals: number[] = [];
+      geo.posesReaching(cells, supplyIdx[station], pickGoals);
+      const home = pickGoals.includes(S) ? [S] : pickGoals;
+      if (!walk(supplyIdx[station], home) && !walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
+      S = pose;
+    }
+    [floodA, floodB] = [floodB, floodA];
+    floodValid = floodA.start === S;
   }
   if (stuck) {
     const cellsOf = stuck.map((k) => spec.target[k]);
