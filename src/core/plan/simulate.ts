@@ -12,7 +12,7 @@
  */
 import { FACE_DIR } from '../lattice/faces.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
-import { HEADING, ORIENTS, localToWorld, type Pose } from '../robot/pose.ts';
+import { HEADING, ORIENTS, localToWorld, orientOf, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, REACH, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
 import { PoseFlood, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
@@ -60,6 +60,8 @@ export interface SimReport {
   deferrals: number;
   /** Placements that had to break the keep-reachable rule (see the loop in simulateSingle). */
   forced: number;
+  /** Returns to the station that needed A* (the reversed outbound path had a move that does not reverse). */
+  return_searches: number;
   lower_bound_s: number;
   ratio_to_lower_bound: number;
   planning_ms: number;
@@ -84,6 +86,8 @@ class PoseGeometry {
   readonly front = new Int32Array(ORIENTS);
   readonly normal = new Int32Array(ORIENTS);
   readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
+  /** Orientation with the same normal and the opposite heading. */
+  readonly flip = new Uint8Array(ORIENTS);
   constructor(occ: Occupancy) {
     const nx = occ.nx, nxy = occ.nx * occ.ny;
     const d = (v: readonly number[]) => v[0] + nx * v[1] + nxy * v[2];
@@ -91,8 +95,15 @@ class PoseGeometry {
       const h = HEADING[o], n = o >> 2;
       this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
       this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
+      this.flip[o] = orientOf(n, h ^ 1);
       REACH.forEach((r, k) => { this.reachToBack[o * REACH.length + k] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2])); });
     }
+  }
+
+  /** The pose with its feet swapped (front becomes back, heading reversed). */
+  swap(id: number): number {
+    const o = id % NO, back = (id - o) / NO;
+    return (back + this.front[o]) * NO + this.flip[o];
   }
 
   /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
@@ -133,7 +144,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
     voxels: spec.target.length, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
-    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0,
+    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0,
     lower_bound_s: 0, ratio_to_lower_bound: 0, planning_ms: 0, sequence: seqName,
   };
   const fail = (problems: BuildProblem[]): SimResult => {
@@ -183,8 +194,8 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const pickType = log.typeId('pick'), placeType = log.typeId('place');
   const moveTime = MOVE_TYPES.map((t) => timing(t));
   let t = 0, pathSum = 0;
-  const walk = (goalCell: number, list: number[]): boolean => {
-    const r = search.search({ cells, start: pose, goals: list, goalCell, maxExpansions: opts.maxExpansions });
+  const walk = (goalCell: number, list: number[], heuristic?: (id: number) => number): boolean => {
+    const r = search.search({ cells, start: pose, goals: list, goalCell, maxExpansions: opts.maxExpansions, heuristic });
     report.expansions += r.expansions;
     if (r.status !== 'found') return false;
     for (let i = 0; i < r.moves.length; i++) {
@@ -312,7 +323,8 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       if (seq.layer[tgt] !== layerNow) break;
       if (!done[tgt] && !isDeferred[tgt]) candidates.push(tgt);
     }
-    let chosen = -1, forced = -1, lastFlooded = -1;
+    let chosen = -1, forced = -1, weak = -1, lastFlooded = -1;
+    let guarded: number[] | null = null;
     for (const tgt of candidates) {
       const c = tIdx[tgt];
       if (!placeable(c, spec.target[tgt][2])) continue;
@@ -333,14 +345,33 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       const lost = removedFrom(floodA, c);
       cells[c] = VOXEL;
       floodB.flood(cells, S, floodA); lastFlooded = tgt;
-      let safe = floodB.overlap === floodA.count - lost && anyIn(place, floodB);
+      let safe = anyIn(place, floodB);
+      const uncut = floodB.overlap === floodA.count - lost;
       for (let k = 0; k < nearby.length && safe; k++) {
         geo.posesReaching(cells, tIdx[nearby[k]], goals);
         if (!anyIn(goals, floodB)) safe = false;
       }
+      // Some poses were cut off (a nook, say): still fine if no pending voxel of the layer loses its
+      // last reachable pose to place from. Checked over the whole layer, so only when needed.
+      if (safe && !uncut && weak < 0) {
+        if (!guarded) {
+          cells[c] = EMPTY;
+          guarded = [];
+          for (const r of candidates) { geo.posesReaching(cells, tIdx[r], goals); if (anyIn(goals, floodA)) guarded.push(r); }
+          cells[c] = VOXEL;
+        }
+        let keeps = true;
+        for (const r of guarded) {
+          if (r === tgt) continue;
+          geo.posesReaching(cells, tIdx[r], goals);
+          if (!anyIn(goals, floodB)) { keeps = false; break; }
+        }
+        if (keeps) weak = tgt;
+      }
       cells[c] = EMPTY;
-      if (safe) { chosen = tgt; break; }
+      if (safe && uncut) { chosen = tgt; break; }
     }
+    if (chosen < 0 && weak >= 0) chosen = weak;
     if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
     if (chosen < 0) { stuck = remainingOf(pending, done); break; }
     if (chosen !== next) report.deferrals++;
@@ -363,10 +394,18 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     // The way back: flood B must describe the structure as it now stands, from S.
     if (floodB.start !== S || chosen !== lastFlooded) floodB.flood(cells, S);
     if (!(floodB.has(pose) && walkBackAlong(floodB, S))) {
+      // A* home, guided by flood B: the way back from p is about the way out to p with the feet swapped
+      // (most moves reverse that way: steps, corners, step up/down, the front/back turns), so B's
+      // distance to swap(p), less the two motions that turning round at the station can save, is a
+      // near-exact estimate. Not guaranteed admissible (turn_180 has no swapped twin), so a path may be
+      // a motion or two longer than the shortest; the Manhattan bound is used where B says nothing.
+      report.return_searches++;
       const pickGoals: number[] = [];
       geo.posesReaching(cells, supplyIdx[station], pickGoals);
       const home = pickGoals.includes(S) ? [S] : pickGoals;
-      if (!walk(supplyIdx[station], home) && !walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
+      const fB = floodB;
+      const guide = (id: number): number => { const q = geo.swap(id); return fB.has(q) ? Math.max(0, fB.distance(q) - 2) : 0; };
+      if (!walk(supplyIdx[station], home, guide) && !walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
       S = pose;
     }
     [floodA, floodB] = [floodB, floodA];
