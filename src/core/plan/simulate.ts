@@ -37,6 +37,8 @@ export interface SimOptions {
   timing?: TimingTable;
   /** A* expansion limit per path (default 2 000 000). */
   maxExpansions?: number;
+  /** Wall-clock budget in ms (default: none); when it runs out the result has status 'limit'. */
+  maxMs?: number;
   /** Start pose; default: a pose on the seed that can pick from the first station. */
   start?: Pose;
   /** Wall-clock reader for the report's planning time (ms); default Date.now. */
@@ -46,6 +48,8 @@ export interface SimOptions {
 /** The paper's Table II columns plus path and bound figures. Times in seconds unless named. */
 export interface SimReport {
   voxels: number;
+  /** Voxels placed (less than `voxels` only when the status is not 'ok'). */
+  placed: number;
   motion_types: number;
   total_motions: number;
   avg_motion_s: number;
@@ -69,7 +73,8 @@ export interface SimReport {
 }
 
 export interface SimResult {
-  status: 'ok' | 'unbuildable';
+  /** 'limit': the time budget ran out; the motions so far are in `log` (the build is incomplete). */
+  status: 'ok' | 'unbuildable' | 'limit';
   problems: BuildProblem[];
   /** The plan without its motions; `log` holds them (planDocOf / writePlanStream). */
   header: PlanHeader;
@@ -143,7 +148,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   };
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
-    voxels: spec.target.length, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
+    voxels: spec.target.length, placed: 0, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
     makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0,
     lower_bound_s: 0, ratio_to_lower_bound: 0, planning_ms: 0, sequence: seqName,
   };
@@ -290,7 +295,10 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   let carrying = false;
   let stuck: number[] | null = null;
   let S = -1, station = -1;
+  let outOfTime = false;
   for (let placedCount = 0; placedCount < pending.length; placedCount++) {
+    if (opts.maxMs !== undefined && now() - t0ms > opts.maxMs) { outOfTime = true; break; }
+    report.placed = placedCount;
     while (head < pending.length && done[pending[head]]) head++;
     const next = deferred.length > 0 ? deferred[0] : pending[head];
     // The station nearest the next voxel that the robot can reach (another station's seed may not be
@@ -411,6 +419,11 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     [floodA, floodB] = [floodB, floodA];
     floodValid = floodA.start === S;
   }
+  if (outOfTime) {
+    report.planning_ms = now() - t0ms;
+    header.stats = { makespan_s: t, motions: log.length };
+    return { status: 'limit', problems: [], header, log, report };
+  }
   if (stuck) {
     const cellsOf = stuck.map((k) => spec.target[k]);
     const noPose = cellsOf.filter((_, k) => geo.posesReaching(cells, tIdx[stuck![k]], goals) === 0);
@@ -421,6 +434,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     return fail(problems);
   }
   if (carrying) throw new Error('internal: the robot ends carrying a voxel');
+  report.placed = spec.target.length;
 
   // Report.
   const n = log.length;
