@@ -437,22 +437,45 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   report.placed = spec.target.length;
 
   // Report.
-  const n = log.length;
-  const byType: Record<string, number> = {};
-  for (let i = 0; i < n; i++) { const name = log.types[log.type[i]]; byType[name] = (byType[name] ?? 0) + 1; }
   const bound = lowerBound({
     target: spec.target, supplies, robots: 1,
     moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
   });
-  Object.assign(report, {
-    motion_types: Object.keys(byType).length, total_motions: n, avg_motion_s: n ? t / n : 0,
-    build_time_min: t / 60, time_per_voxel_min: spec.target.length ? t / 60 / spec.target.length : 0, makespan_s: t,
-    motions_by_type: byType, path_motions_mean: report.paths ? pathSum / report.paths : 0,
-    lower_bound_s: bound.bound_s, ratio_to_lower_bound: bound.bound_s > 0 ? t / bound.bound_s : 1,
+  Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {
+    path_motions_mean: report.paths ? pathSum / report.paths : 0,
   });
+  const n = log.length;
   header.stats = { makespan_s: t, motions: n };
   report.planning_ms = now() - t0ms;
   return { status: 'ok', problems: [], header, log, report };
+}
+
+/** The paper's Table II columns of a plan's motions, plus the lower bound ratio (times in seconds). */
+export interface TableII {
+  voxels: number; motion_types: number; total_motions: number; avg_motion_s: number;
+  build_time_min: number; time_per_voxel_min: number; makespan_s: number; motions_by_type: Record<string, number>;
+  lower_bound_s: number; ratio_to_lower_bound: number;
+}
+
+/**
+ * Table II of a packed plan: build time is the makespan (last motion's end), the average motion time
+ * is over the motions' own durations (waits excluded), so it also fits multi-robot plans.
+ */
+export function tableII(log: MotionLog, voxels: number, lowerBoundS: number): TableII {
+  const n = log.length;
+  const byType: Record<string, number> = {};
+  let busy = 0, makespan = 0;
+  for (let i = 0; i < n; i++) {
+    const name = log.types[log.type[i]];
+    byType[name] = (byType[name] ?? 0) + 1;
+    busy += log.dur[i];
+    makespan = Math.max(makespan, log.t1(i));
+  }
+  return {
+    voxels, motion_types: Object.keys(byType).length, total_motions: n, avg_motion_s: n ? busy / n : 0,
+    build_time_min: makespan / 60, time_per_voxel_min: voxels ? makespan / 60 / voxels : 0, makespan_s: makespan,
+    motions_by_type: byType, lower_bound_s: lowerBoundS, ratio_to_lower_bound: lowerBoundS > 0 ? makespan / lowerBoundS : 1,
+  };
 }
 
 /** Target indices not yet done, in sequence order. */
