@@ -22,7 +22,7 @@ import { sequenceManhattan, sequenceRanks } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
-const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length;
+const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length, HEAD = HEADING;
 
 /** Face id of +z (lattice/faces.ts order +x -x +y -y +z -z). */
 const UP_FACE = 4;
@@ -192,8 +192,8 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   header.robots = [{ id: 'R1', start: startPose }];
 
   const poseArg = (id: number): number => {
-    const o = id % ORIENTS;
-    return ((id - o) / ORIENTS) * 36 + (o >> 2) * 6 + HEADING[o];
+    const o = id % NO;
+    return ((id - o) / NO) * 36 + (o >> 2) * 6 + HEAD[o];
   };
   const typeIds = MOVE_TYPES.map((t) => log.typeId(t));
   const pickType = log.typeId('pick'), placeType = log.typeId('place');
@@ -219,11 +219,11 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const pendingTarget = new Uint8Array(cells.length);
   for (const i of tIdx) pendingTarget[i] = 1;
   const placeable = (c: number, z: number): boolean => {
-    if (cells[c] !== EMPTY) return false;
-    if (spec.gravity && (cells[c + nxy] === VOXEL || pendingTarget[c - nxy] === 1)) return false;
+    if (cells[c] !== EMP) return false;
+    if (spec.gravity && (cells[c + nxy] === VOX || pendingTarget[c - nxy] === 1)) return false;
     if (spec.gravity && z === 0) return true;
-    return cells[c + 1] === VOXEL || cells[c - 1] === VOXEL || cells[c + occ.nx] === VOXEL || cells[c - occ.nx] === VOXEL ||
-      cells[c + nxy] === VOXEL || cells[c - nxy] === VOXEL;
+    return cells[c + 1] === VOX || cells[c - 1] === VOX || cells[c + occ.nx] === VOX || cells[c - occ.nx] === VOX ||
+      cells[c + nxy] === VOX || cells[c - nxy] === VOX;
   };
 
   // The loop. The robot works from one pick pose S per station. Per voxel, standing at S with a part:
@@ -351,7 +351,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
         if (anyIn(goals, floodA)) nearby.push(r);
       }
       const lost = removedFrom(floodA, c);
-      cells[c] = VOXEL;
+      cells[c] = VOX;
       floodB.flood(cells, S, floodA); lastFlooded = tgt;
       let safe = anyIn(place, floodB);
       const uncut = floodB.overlap === floodA.count - lost;
@@ -363,10 +363,10 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       // last reachable pose to place from. Checked over the whole layer, so only when needed.
       if (safe && !uncut && weak < 0) {
         if (!guarded) {
-          cells[c] = EMPTY;
+          cells[c] = EMP;
           guarded = [];
           for (const r of candidates) { geo.posesReaching(cells, tIdx[r], goals); if (anyIn(goals, floodA)) guarded.push(r); }
-          cells[c] = VOXEL;
+          cells[c] = VOX;
         }
         let keeps = true;
         for (const r of guarded) {
@@ -376,7 +376,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
         }
         if (keeps) weak = tgt;
       }
-      cells[c] = EMPTY;
+      cells[c] = EMP;
       if (safe && uncut) { chosen = tgt; break; }
     }
     if (chosen < 0 && weak >= 0) chosen = weak;
@@ -397,7 +397,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     if (out.moves.length > 0) logMoves(out.moves, out.poses);
     log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
     t += timing('place'); carrying = false;
-    cells[c] = VOXEL; pendingTarget[c] = 0; done[chosen] = 1;
+    cells[c] = VOX; pendingTarget[c] = 0; done[chosen] = 1;
     if (placedCount === pending.length - 1) break;
     // The way back: flood B must describe the structure as it now stands, from S.
     if (floodB.start !== S || chosen !== lastFlooded) floodB.flood(cells, S);
