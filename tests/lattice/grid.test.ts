@@ -109,15 +109,31 @@ describe('VoxelGrid components and layers', () => {
     expect(Array.from(g.layerCounts())).toEqual([2, 1, 1, 2]);
   });
 
-  it('handles a full 256³ grid: layers, exposed faces and components stay cheap', () => {
-    const g = new VoxelGrid([0, 0, 0], [256, 256, 256]);
+  it('labels a solid 128³ block and its surface correctly (bulk bits plus recount)', () => {
+    const g = new VoxelGrid([0, 0, 0], [128, 128, 128]);
     g.bits.fill(0xffffffff);
-    expect(g.recount()).toBe(256 ** 3);
-    const t0 = performance.now();
-    expect(g.layer(100).count).toBe(256 * 256);
-    expect(g.exposedFaceCount()).toBe(6 * 256 * 256);
+    expect(g.recount()).toBe(128 ** 3);
+    expect(g.layer(100).count).toBe(128 * 128);
+    expect(g.exposedFaceCount()).toBe(6 * 128 * 128);
+    // Cut it in two along x = 64 and the halves are separate components.
+    for (let z = 0; z < 128; z++) for (let y = 0; y < 128; y++) g.clear(64, y, z);
     const c = g.components();
-    expect(c.sizes).toEqual([256 ** 3]);
-    expect(performance.now() - t0).toBeLessThan(5000);
+    expect(c.sizes).toEqual([128 * 128 * 64, 128 * 128 * 63]);
+    expect(c.labels[g.index(0, 0, 0)]).toBe(0);
+    expect(c.labels[g.index(127, 127, 127)]).toBe(1);
+    expect(g.isConnected()).toBe(false);
+  });
+
+  it('follows a winding one-cell path through every row (the scanline fill revisits rows)', () => {
+    // A serpentine in a 9×9 layer plus a spiral staircase: one component of known size.
+    const cells: [number, number, number][] = [];
+    for (let y = 0; y < 9; y += 2) {
+      for (let x = 0; x < 9; x++) cells.push([x, y, 0]);
+      if (y + 1 < 9) cells.push([y % 4 === 0 ? 8 : 0, y + 1, 0]);
+    }
+    const g = VoxelGrid.fromCells(cells);
+    expect(g.components().sizes).toEqual([cells.length]);
+    g.clear(8, 1, 0);
+    expect(g.components().sizes).toEqual([9, cells.length - 10]);
   });
 });

@@ -218,51 +218,75 @@ export class VoxelGrid {
   }
 
   /**
-   * Face-connected components by breadth-first search with one Int32Array queue.
+   * Face-connected components by scanline flood fill over a working copy of the bits (cleared as cells
+   * are labelled) with one reusable Int32Array stack.
    * labels[i] is the component (0-based, numbered in order of each component's lowest index) of grid
    * index i, or -1 for an empty cell; sizes[c] is the number of cells of component c.
-   * Memory: 4 bytes per grid cell (64 MiB for 256³).
+   * Memory: 4 bytes per grid cell for the labels (64 MiB for 256³).
    */
   components(): { count: number; labels: Int32Array; sizes: number[] } {
     const labels = new Int32Array(this.size).fill(-1);
-    const queue = new Int32Array(this._count);
+    const rem = this.bits.slice();
+    const stack = { buf: new Int32Array(1024) };
     const sizes: number[] = [];
-    this.forEach((_x, _y, _z, start) => {
-      if (labels[start] !== -1) return;
-      sizes.push(this.flood(start, sizes.length, labels, queue));
-    });
+    for (let w = 0; w < rem.length; w++) {
+      while (rem[w] !== 0) {
+        const start = (w << 5) | (31 - Math.clz32(rem[w] & -rem[w]));
+        sizes.push(this.flood(start, sizes.length, rem, labels, stack));
+      }
+    }
     return { count: sizes.length, labels, sizes };
   }
 
   /** Whether all set cells form one face-connected component (true for an empty grid). */
   isConnected(): boolean {
     if (this._count === 0) return true;
-    const labels = new Int32Array(this.size).fill(-1);
-    let first = -1;
-    this.forEach((_x, _y, _z, i) => { if (first < 0) first = i; });
-    return this.flood(first, 0, labels, new Int32Array(this._count)) === this._count;
+    const rem = this.bits.slice();
+    let w = 0;
+    while (rem[w] === 0) w++;
+    const start = (w << 5) | (31 - Math.clz32(rem[w] & -rem[w]));
+    return this.flood(start, 0, rem, null, { buf: new Int32Array(1024) }) === this._count;
   }
 
-  /** Labels every set cell face-connected to `start` with `label`; returns how many it labelled. */
-  private flood(start: number, label: number, labels: Int32Array, queue: Int32Array): number {
-    const { bits, nx, ny, nz } = this;
+  /**
+   * Clears from `rem` (and labels with `label`) every cell of rem face-connected to `start`; returns how
+   * many. Scanline flood fill: each step takes a whole x-run, then pushes one seed per span of remaining
+   * cells in the four neighbouring rows (y ± 1, z ± 1), so coordinates are computed once per run.
+   */
+  private flood(start: number, label: number, rem: Uint32Array, labels: Int32Array | null, stack: { buf: Int32Array }): number {
+    const { nx, ny, nz } = this;
     const nxy = nx * ny;
-    let head = 0, tail = 0;
-    labels[start] = label; queue[tail++] = start;
-    const visit = (j: number) => {
-      if (labels[j] === -1 && (bits[j >>> 5] & (1 << (j & 31))) !== 0) { labels[j] = label; queue[tail++] = j; }
-    };
-    while (head < tail) {
-      const i = queue[head++];
-      const lz = Math.floor(i / nxy), r = i - lz * nxy, ly = Math.floor(r / nx), lx = r - ly * nx;
-      if (lx < nx - 1) visit(i + 1);
-      if (lx > 0) visit(i - 1);
-      if (ly < ny - 1) visit(i + nx);
-      if (ly > 0) visit(i - nx);
-      if (lz < nz - 1) visit(i + nxy);
-      if (lz > 0) visit(i - nxy);
+    let sp = 0, n = 0;
+    let buf = stack.buf;
+    buf[sp++] = start;
+    while (sp > 0) {
+      const i = buf[--sp];
+      if (((rem[i >>> 5] >>> (i & 31)) & 1) === 0) continue;
+      const lx = i % nx, row = i - lx, ly = ((row / nx) | 0) % ny, lz = (row / nxy) | 0;
+      let l = lx, r = lx;
+      while (l > 0 && ((rem[(row + l - 1) >>> 5] >>> ((row + l - 1) & 31)) & 1) !== 0) l--;
+      while (r < nx - 1 && ((rem[(row + r + 1) >>> 5] >>> ((row + r + 1) & 31)) & 1) !== 0) r++;
+      for (let j = row + l; j <= row + r; j++) rem[j >>> 5] &= ~(1 << (j & 31));
+      if (labels) labels.fill(label, row + l, row + r + 1);
+      n += r - l + 1;
+      for (let side = 0; side < 4; side++) {
+        let nb: number;
+        if (side === 0) { if (ly === 0) continue; nb = row - nx; }
+        else if (side === 1) { if (ly === ny - 1) continue; nb = row + nx; }
+        else if (side === 2) { if (lz === 0) continue; nb = row - nxy; }
+        else { if (lz === nz - 1) continue; nb = row + nxy; }
+        let inSpan = false;
+        for (let j = nb + l; j <= nb + r; j++) {
+          const o = ((rem[j >>> 5] >>> (j & 31)) & 1) !== 0;
+          if (o && !inSpan) {
+            if (sp === buf.length) { const b2 = new Int32Array(buf.length * 2); b2.set(buf); buf = stack.buf = b2; }
+            buf[sp++] = j;
+          }
+          inSpan = o;
+        }
+      }
     }
-    return tail;
+    return n;
   }
 
   /**
