@@ -1,0 +1,107 @@
+/**
+ * Structure specs on the command line (contracts/plan.md), shared by `shape` and `plan --shape`:
+ *
+ *   beam:6, plate:3x3, ...      a preset (src/core/lattice/shapes.ts)
+ *   frep:EXPR                   an f-rep over --bounds (default DEFAULT_FREP_BOUNDS)
+ *   FILE.json | FILE.vox        a structure file or a MagicaVoxel file
+ *   FILE.stl                    a mesh, voxelized at --scale (N cells along the longest side, or Nmm per cell)
+ *
+ * Every problem becomes a CliError: exit 2 for malformed flags, exit 1 for bad input.
+ */
+import { readFileSync, writeFileSync } from 'node:fs';
+import { extname } from 'node:path';
+import { CliError } from './errors.ts';
+import { frepToGrid, FrepError, DEFAULT_FREP_MAX_CELLS } from '../core/lattice/frep/index.ts';
+import type { Bounds } from '../core/lattice/grid.ts';
+import { ShapeError, shapeFromSpec } from '../core/lattice/shapes.ts';
+import {
+  DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, type StructureDoc,
+} from '../core/lattice/structure-file.ts';
+import { VoxError, readVox, structureFromVox, voxFromStructure, writeVox } from '../core/lattice/vox.ts';
+
+/** Bounds of `frep:` specs without --bounds: the 65³ cube of cells around the origin. */
+export const DEFAULT_FREP_BOUNDS: Bounds = { min: [-32, -32, -32], max: [32, 32, 32] };
+
+export interface StructureInputOptions {
+  /** `x0,y0,z0,x1,y1,z1`, for frep specs. */
+  bounds?: string;
+  /** For .stl: `N` (cells along the longest side) or `Nmm` (mesh units per cell). */
+  scale?: string;
+  /** Pitch of presets, f-reps and meshes (files carry their own). */
+  pitchMm?: number;
+  maxVoxels?: number;
+  maxCells?: number;
+}
+
+/**
+ * The structure a spec names; `cmd` (e.g. "shape") starts every error message. Async only because the
+ * STL adapter (three, three-mesh-bvh) is loaded when an .stl is given, to keep the CLI's start-up short.
+ */
+export async function readStructureSpec(cmd: string, spec: string, opts: StructureInputOptions = {}): Promise<StructureDoc> {
+  const maxVoxels = opts.maxVoxels ?? DEFAULT_MAX_VOXELS;
+  const pitch_mm = opts.pitchMm ?? DEFAULT_PITCH_MM;
+  if (spec.startsWith('frep:')) {
+    const bounds = opts.bounds === undefined ? DEFAULT_FREP_BOUNDS : parseBounds(cmd, opts.bounds);
+    const grid = guard(cmd, () => frepToGrid(spec.slice(5), bounds, { maxCells: opts.maxCells ?? DEFAULT_FREP_MAX_CELLS }));
+    if (grid.count > maxVoxels) throw new CliError(`${cmd}: the f-rep fills ${grid.count} cells, over the limit of ${maxVoxels} voxels (--max-voxels)`);
+    return { pitch_mm, voxels: grid.cells() };
+  }
+  if (opts.bounds !== undefined) throw new CliError(`${cmd}: --bounds only applies to frep: specs`, 2);
+  const ext = extname(spec).toLowerCase();
+  if (ext === '.json' || ext === '.vox' || ext === '.stl') {
+    let bytes: Buffer;
+    try { bytes = readFileSync(spec); } catch (e) {
+      throw new CliError(`${cmd}: cannot read ${spec}: ${(e as NodeJS.ErrnoException).code === 'ENOENT' ? 'no such file' : (e as Error).message}`);
+    }
+    if (ext === '.json') return guard(cmd, () => parseStructureJson(bytes.toString('utf8'), { maxVoxels }), spec);
+    if (ext === '.vox') return guard(cmd, () => structureFromVox(readVox(bytes, { maxVoxels }), { maxVoxels }), spec);
+    if (opts.scale === undefined) throw new CliError(`${cmd}: an .stl needs --scale (N cells along the longest side, or Nmm mesh units per cell)`, 2);
+    const scale = parseScale(cmd, opts.scale);
+    const { voxelizeStl, StlError } = await import('../io/stl.ts');
+    try {
+      return voxelizeStl(bytes, { ...scale, maxVoxels, maxCells: opts.maxCells, pitch_mm }).doc;
+    } catch (e) {
+      if (e instanceof StlError) throw new CliError(`${cmd}: ${spec}: ${e.message}`);
+      throw e;
+    }
+  }
+  if (opts.scale !== undefined) throw new CliError(`${cmd}: --scale only applies to .stl files`, 2);
+  if (/^[^:]*[./\\]/.test(spec)) throw new CliError(`${cmd}: ${spec}: unsupported file type; expected .json, .vox or .stl`);
+  return guard(cmd, () => shapeFromSpec(spec, { maxVoxels, pitch_mm }));
+}
+
+/** Writes a structure to FILE (.json or .vox by extension) or, without a file, as JSON to stdout. */
+export function writeStructure(cmd: string, doc: StructureDoc, out?: string): void {
+  if (out === undefined) { process.stdout.write(stringifyStructure(doc)); return; }
+  const ext = extname(out).toLowerCase();
+  if (ext !== '.json' && ext !== '.vox') throw new CliError(`${cmd}: --out ${out}: expected a .json or .vox file name`, 2);
+  const data = ext === '.json' ? stringifyStructure(doc) : guard(cmd, () => writeVox(voxFromStructure(doc)));
+  try { writeFileSync(out, data); } catch (e) { throw new CliError(`${cmd}: cannot write ${out}: ${(e as Error).message}`); }
+}
+
+/** `x0,y0,z0,x1,y1,z1` → inclusive bounds; malformed text is a usage error. */
+export function parseBounds(cmd: string, text: string): Bounds {
+  const parts = text.split(',').map((p) => p.trim());
+  if (parts.length !== 6 || parts.some((p) => !/^-?\d+$/.test(p))) {
+    throw new CliError(`${cmd}: --bounds must be six integers x0,y0,z0,x1,y1,z1, got ${JSON.stringify(text)}`, 2);
+  }
+  const n = parts.map(Number);
+  return { min: [n[0], n[1], n[2]], max: [n[3], n[4], n[5]] };
+}
+
+function parseScale(cmd: string, text: string): { cellsAlongLongest: number } | { unitsPerCell: number } {
+  const mm = /^(\d+(?:\.\d+)?)\s*mm$/i.exec(text.trim());
+  if (mm && Number(mm[1]) > 0) return { unitsPerCell: Number(mm[1]) };
+  if (/^\d+$/.test(text.trim()) && Number(text) >= 1) return { cellsAlongLongest: Number(text) };
+  throw new CliError(`${cmd}: --scale must be N (cells along the longest side) or Nmm (mesh units per cell), got ${JSON.stringify(text)}`, 2);
+}
+
+/** Runs fn, turning the library's one-line input errors into CliErrors (exit 1), prefixed with the file. */
+function guard<T>(cmd: string, fn: () => T, file?: string): T {
+  try { return fn(); } catch (e) {
+    if (e instanceof StructureError || e instanceof VoxError || e instanceof FrepError || e instanceof ShapeError) {
+      throw new CliError(`${cmd}: ${file ? `${file}: ` : ''}${e.message}`);
+    }
+    throw e;
+  }
+}
