@@ -35,7 +35,7 @@ export interface StructureReadOptions {
   maxVoxels?: number;
 }
 
-/** A bad structure file or document. The message is one line: `where: what`. */
+/** A bad structure file (or parsed value); the message is one line: `where: what`. */
 export class StructureError extends Error {
   override name = 'StructureError';
 }
