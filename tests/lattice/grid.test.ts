@@ -1,5 +1,17 @@
+import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import { VoxelGrid, boundsOf } from '../../src/core/lattice/grid.ts';
+
+/** Random grid contents from a seed (a small LCG, so that a failing case shrinks to its seed). */
+function randomGrid(nx: number, ny: number, nz: number, density: number, seed: number): VoxelGrid {
+  const g = new VoxelGrid([-3, 2, 0], [nx, ny, nz]);
+  let r = seed | 0;
+  for (let i = 0; i < g.size; i++) {
+    r = (Math.imul(r, 1103515245) + 12345) | 0;
+    if (((r >>> 8) & 0xffff) / 0x10000 < density) g.setIndex(i);
+  }
+  return g;
+}
 
 describe('VoxelGrid', () => {
   it('uses index = (x-ox) + nx*((y-oy) + ny*(z-oz)) and inverts it with cellOf', () => {
@@ -75,6 +87,46 @@ describe('VoxelGrid neighbours and exposed faces', () => {
     expect(g.exposedFaceCount()).toBe(expected.length);
     expect(g.exposedMask(0, 0, 0) & 0b11).toBe(g.has(1, 0, 0) ? 0b10 : 0b11);
     expect(g.exposedMask(100, 0, 0)).toBe(0);
+  });
+});
+
+describe('VoxelGrid exposed faces, word-level count', () => {
+  it('equals the per-cell count on random grids of any shape, including 1-wide ones', () => {
+    fc.assert(fc.property(
+      fc.tuple(fc.integer({ min: 1, max: 40 }), fc.integer({ min: 1, max: 9 }), fc.integer({ min: 1, max: 7 })),
+      fc.double({ min: 0, max: 1, noNaN: true }), fc.integer(),
+      ([nx, ny, nz], density, seed) => {
+        const g = randomGrid(nx, ny, nz, density, seed);
+        let perCell = 0;
+        g.forEachExposedFace(() => { perCell++; });
+        return g.exposedFaceCount() === perCell;
+      }), { numRuns: 300, seed: 7 });
+  });
+});
+
+describe('VoxelGrid components against a naive union-find', () => {
+  it('labels the same partition on random grids', () => {
+    fc.assert(fc.property(
+      fc.tuple(fc.integer({ min: 1, max: 30 }), fc.integer({ min: 1, max: 12 }), fc.integer({ min: 1, max: 6 })),
+      fc.double({ min: 0.2, max: 0.8, noNaN: true }), fc.integer(),
+      ([nx, ny, nz], density, seed) => {
+        const g = randomGrid(nx, ny, nz, density, seed);
+        const parent = Array.from({ length: g.size }, (_, i) => i);
+        const find = (i: number): number => (parent[i] === i ? i : (parent[i] = find(parent[i])));
+        g.forEach((x, y, z, i) => {
+          for (const [a, b, c] of [[x + 1, y, z], [x, y + 1, z], [x, y, z + 1]]) if (g.has(a, b, c)) parent[find(g.index(a, b, c))] = find(i);
+        });
+        const { labels, sizes, count } = g.components();
+        const byRoot = new Map<number, number>();
+        let ok = true;
+        g.forEach((_x, _y, _z, i) => {
+          const root = find(i), l = labels[i];
+          if (!byRoot.has(root)) byRoot.set(root, l); else if (byRoot.get(root) !== l) ok = false;
+        });
+        const distinct = new Set(byRoot.values());
+        return ok && distinct.size === byRoot.size && count === byRoot.size &&
+          sizes.reduce((a, b) => a + b, 0) === g.count && g.isConnected() === (count <= 1);
+      }), { numRuns: 200, seed: 11 });
   });
 });
 

@@ -208,13 +208,41 @@ export class VoxelGrid {
     });
   }
 
-  /** Total number of exposed faces (the surface area in faces). */
+  /**
+   * Total number of exposed faces (the surface area in faces): 6 per voxel minus 2 per face-adjacent pair.
+   * Pairs are counted a word at a time (AND of the bits with themselves shifted by 1, nx and nx·ny), minus
+   * the pairs a shift wrongly makes across a row or layer boundary, so a 256³ grid takes milliseconds.
+   */
   exposedFaceCount(): number {
-    let n = 0;
-    this.forEachExposed((_x, _y, _z, m) => {
-      n += popcount32(m);
-    });
-    return n;
+    const { nx, ny, nz } = this;
+    const nxy = nx * ny;
+    let pairs = this.shiftedPairs(1) + this.shiftedPairs(nx) + this.shiftedPairs(nxy);
+    // Shift by 1 pairs the last cell of a row with the first of the next; shift by nx the last row of a
+    // layer with the first row of the next. Remove those.
+    for (let row = 0; row < ny * nz - 1; row++) {
+      const i = row * nx + nx - 1;
+      if (this.getIndex(i) && this.getIndex(i + 1)) pairs--;
+    }
+    for (let z = 0; z < nz - 1; z++) {
+      for (let x = 0; x < nx; x++) {
+        const i = z * nxy + (ny - 1) * nx + x;
+        if (this.getIndex(i) && this.getIndex(i + nx)) pairs--;
+      }
+    }
+    return 6 * this._count - 2 * pairs;
+  }
+
+  /** Number of indices i with bits i and i + k both set (k ≥ 1). */
+  private shiftedPairs(k: number): number {
+    const b = this.bits, n = b.length, q = k >>> 5, r = k & 31;
+    let pairs = 0;
+    for (let w = 0; w + q < n; w++) {
+      const hi = w + q + 1 < n ? b[w + q + 1] : 0;
+      const shifted = r === 0 ? b[w + q] : (b[w + q] >>> r) | (hi << (32 - r));
+      const v = b[w] & shifted;
+      if (v !== 0) pairs += popcount32(v);
+    }
+    return pairs;
   }
 
   /**
