@@ -36,7 +36,7 @@ describe('shape presets', () => {
   it.each([
     ['beam:6', 6], ['beam', 6], ['plate:3x3', 9], ['plate:4', 16], ['plate:2x5', 10], ['cube:5', 125], ['cube:1', 1],
     ['enclosure', 24], ['enclosure:4x4x3', 36], ['enclosure:2x2x2', 8], ['pyramid:5', 35], ['pyramid', 35], ['pyramid:4', 20],
-    ['branch', 23], ['stairs:4', 10], ['stairs:3x2', 12],
+    ['branch', 23], ['stairs', 20], ['stairs:4', 20], ['stairs:3x1', 6], ['stairs:3x3', 18],
   ])('%s has %i voxels, all distinct, on the table and face-connected, with valid seeds and stations', (spec, n) => {
     const doc = shapeFromSpec(spec as string);
     expect(doc.voxels).toHaveLength(n as number);

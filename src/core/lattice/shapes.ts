@@ -92,11 +92,15 @@ const PRESETS: Record<string, Preset> = {
       return { voxels, seed: [...a.seed, ...b.seed], stations: [a.station, b.station] };
     },
   },
-  /** N steps up along +x, W wide (default 1): column x = k is k + 1 voxels high. N(N+1)/2 · W voxels. */
+  /**
+   * N steps up along +x, W wide (default 2): column x = k is k + 1 voxels high, N(N+1)/2 · W voxels.
+   * Two wide by default because the robot stands with both feet on one level: on a one-wide stair whose
+   * steps are one voxel long it has nowhere to stand to place the third step.
+   */
   stairs: {
-    dims: { min: 1, max: 2, defaults: [4, 1], repeatOne: false },
+    dims: { min: 1, max: 2, defaults: [4, 2], repeatOne: false },
     count: ([n, w]) => (n * (n + 1) / 2) * w,
-    build: ([n, w = 1]) => withWestSeed(box(0, n - 1, 0, w - 1, 0, n - 1, (x, _y, z) => z <= x)),
+    build: ([n, w]) => withWestSeed(box(0, n - 1, 0, w - 1, 0, n - 1, (x, _y, z) => z <= x)),
   },
 };
 

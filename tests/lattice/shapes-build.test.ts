@@ -1,0 +1,39 @@
+// The presets' seeds and stations fit the robot model: the planners build them and the verifier agrees.
+import { describe, expect, it } from 'vitest';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { checkBuildability } from '../../src/core/plan/buildability.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { planDocOf } from '../../src/core/plan/planfile.ts';
+import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { scheduleMulti } from '../../src/core/plan/multi/scheduler.ts';
+import { placeRobots } from '../../src/core/plan/multi/layout.ts';
+import { buildGroups } from '../../src/core/plan/multi/groups.ts';
+
+describe('presets against the planners', () => {
+  it.each(['beam:6', 'plate:3x3', 'cube:5', 'enclosure', 'pyramid:5', 'branch', 'stairs'])('%s passes the static buildability rules with gravity', (spec) => {
+    const d = shapeFromSpec(spec);
+    const b = checkBuildability({ target: d.voxels, seed: d.seed!, stations: d.stations!, gravity: true });
+    expect(b.problems.map((p) => p.message)).toEqual([]);
+  });
+
+  it.each(['beam:6', 'plate:3x3', 'cube:3', 'enclosure', 'enclosure:4x4x3', 'stairs'])('one robot builds %s from its seed and station, and the plan verifies', (spec) => {
+    const d = shapeFromSpec(spec);
+    const r = simulateSingle({ pitch_mm: d.pitch_mm, gravity: true, target: d.voxels, seed: d.seed!, stations: d.stations! });
+    expect(r.problems.map((p) => p.message)).toEqual([]);
+    expect(r.status).toBe('ok');
+    const v = verifyPlan(planDocOf(r.header, r.log));
+    expect(v.problems).toEqual([]);
+  });
+
+  it('two robots build the branch, one from each seed and station, and the plan verifies', () => {
+    const d = shapeFromSpec('branch');
+    const robots = placeRobots(d.seed!, d.voxels, d.stations!, 2, true);
+    expect(typeof robots).not.toBe('string');
+    if (typeof robots === 'string') return;
+    const r = scheduleMulti({ target: d.voxels, seed: d.seed!, stations: d.stations!, robots, gravity: true, groups: buildGroups(d.voxels, d.seed!), maxMs: 20_000 });
+    expect(r.reason).toBe('');
+    expect(r.status).toBe('complete');
+    expect(r.placed).toBe(23);
+    expect(verifyPlan(planDocOf(r.header, r.log)).problems).toEqual([]);
+  });
+});
