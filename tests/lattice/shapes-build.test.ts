@@ -25,15 +25,14 @@ describe('presets against the planners', () => {
     expect(v.problems).toEqual([]);
   });
 
-  it('two robots build the branch, one from each seed and station, and the plan verifies', () => {
-    const d = shapeFromSpec('branch');
+  it.each([['branch', 23], ['pyramid:5', 35], ['pyramid:3', 10]])('two robots build %s, one from each seed and station, and the plan verifies', (spec, n) => {
+    const d = shapeFromSpec(spec as string);
     const robots = placeRobots(d.seed!, d.voxels, d.stations!, 2, true);
-    expect(typeof robots).not.toBe('string');
-    if (typeof robots === 'string') return;
+    if (typeof robots === 'string') throw new Error(robots);
     const r = scheduleMulti({ target: d.voxels, seed: d.seed!, stations: d.stations!, robots, gravity: true, groups: buildGroups(d.voxels, d.seed!), maxMs: 20_000 });
     expect(r.reason).toBe('');
     expect(r.status).toBe('complete');
-    expect(r.placed).toBe(23);
+    expect(r.placed).toBe(n);
     expect(verifyPlan(planDocOf(r.header, r.log)).problems).toEqual([]);
   });
 });

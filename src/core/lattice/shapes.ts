@@ -66,7 +66,9 @@ const PRESETS: Record<string, Preset> = {
   },
   /**
    * Stacked centred squares N×N, (N-2)×(N-2), ... (pyramid:5 = 25 + 9 + 1 = 35 voxels, the paper's).
-   * Built by two robots in the paper: a second seed and station continue the opposite edge (y = N-1) along +x.
+   * Built by two robots in the paper: two seeds continue the middle row (y = ⌊N/2⌋) out of the west and
+   * east edges. A seed at a corner would leave the apex unreachable: the robot climbs the layers from
+   * the middle of a side.
    */
   pyramid: {
     dims: { min: 1, max: 1, defaults: [5], repeatOne: false },
@@ -74,7 +76,8 @@ const PRESETS: Record<string, Preset> = {
     build: ([n]) => {
       const voxels: Vec3[] = [];
       for (let k = 0; 2 * k < n; k++) voxels.push(...box(k, n - 1 - k, k, n - 1 - k, k, k));
-      const a = seedRow([-1, 0, 0], [-1, 0, 0], 'S1'), b = seedRow([n, n - 1, 0], [1, 0, 0], 'S2');
+      const mid = Math.floor(n / 2);
+      const a = seedRow([-1, mid, 0], [-1, 0, 0], 'S1'), b = seedRow([n, mid, 0], [1, 0, 0], 'S2');
       return { voxels, seed: [...a.seed, ...b.seed], stations: [a.station, b.station] };
     },
   },

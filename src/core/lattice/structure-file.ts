@@ -61,8 +61,7 @@ function cellProblem(c: unknown): { axis: number; message: string } | null {
   if (!Array.isArray(c) || c.length !== 3) return { axis: -1, message: `expected a cell [x, y, z], got ${describe(c)}` };
   for (let a = 0; a < 3; a++) {
     const x = c[a];
-    if (typeof x !== 'number') return { axis: a, message: `expected an integer, got ${describe(x)}` };
-    if (!Number.isInteger(x)) return { axis: a, message: `expected an integer, got ${describe(x)}` };
+    if (typeof x !== 'number' || !Number.isInteger(x)) return { axis: a, message: `expected an integer, got ${describe(x)}` };
     if (x < -COORD_LIMIT || x > COORD_LIMIT) return { axis: a, message: `${x} is out of range (cell coordinates lie within ±${COORD_LIMIT})` };
   }
   return null;
@@ -272,21 +271,17 @@ export function formatPath(path: readonly PropertyKey[]): string {
   return s || 'structure';
 }
 
+/** Messages for the issues the schema's built-in checks raise (cells report their own, as custom issues). */
 function issueText(issue: Issue): string {
   const got = 'input' in issue ? issue.input : undefined;
   switch (issue.code) {
-    case 'invalid_type': {
+    case 'invalid_type':
       if (got === undefined) return `missing; expected ${expectedName(issue.expected)}`;
       return `expected ${expectedName(issue.expected)}, got ${describe(got)}`;
-    }
     case 'too_small':
     case 'too_big':
-      if (issue.origin === 'array' && Array.isArray(got)) return `expected a cell [x, y, z], got ${describe(got)}`;
       if (issue.origin === 'string') return issue.code === 'too_small' ? 'expected a non-empty string' : `string longer than ${String(issue.maximum)} characters`;
-      if (issue.origin === 'number' && issue.path[0] === 'pitch_mm') return `expected a positive number of millimetres up to 1e6, got ${describe(got)}`;
-      return `${describe(got)} is out of range (cell coordinates lie within ±${COORD_LIMIT})`;
-    case 'invalid_value':
-      return `expected ${issue.values.map((x) => JSON.stringify(x)).join(' or ')}, got ${describe(got)}`;
+      return `expected a positive number of millimetres up to 1e6, got ${describe(got)}`; // pitch_mm, the one bounded number
     default:
       return issue.message;
   }
@@ -298,7 +293,6 @@ function expectedName(e: string): string {
     case 'number': return 'a number';
     case 'string': return 'a string';
     case 'array': return 'an array';
-    case 'tuple': return 'a cell [x, y, z]';
     case 'object': return 'an object';
     default: return e;
   }
