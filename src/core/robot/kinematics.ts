@@ -12,7 +12,7 @@
  *   from the member before the joint, pointing back through it, to the member after it; for the hip the
  *   member before is the body, i.e. the up axis. A straight leg hanging straight down reads 180/180/180,
  *   and a foot normal to the travel plane satisfies eq. 4, θ3 = 540° − θ1 − θ2. In formulas:
- *   θ1p = wrap(θ1 − 90°) into [−180°, 180°), θ2p = 180° + θ2 ∈ [180°, 360°], θ3p = wrap(540° + tilt − θ1p − θ2p)
+ *   θ1p = wrap(θ1 − 90°) into [−90°, 270°), θ2p = 180° + θ2 ∈ [180°, 360°], θ3p = wrap(540° + tilt − θ1p − θ2p)
  *   into [0°, 360°). The windows keep every joint continuous over the primitives' motions.
  * `tilt_deg` is the foot's rotation away from pointing straight down (−y), counter-clockwise; 0 is the
  * paper's case. Corner transitions use ±90° while the foot moves onto a face of another orientation.
@@ -31,10 +31,8 @@ export const IK_THETA1 = 0, IK_THETA2 = 1, IK_THETA3 = 2, IK_KNEE_X = 3, IK_KNEE
 /** Tolerance (mm) by which a target may lie beyond full extension or inside the fold and still be solved. */
 export const REACH_TOL_MM = 1e-9;
 
-/** Wraps an angle in degrees into [-180, 180). */
-export function wrap180(deg: number): number {
-  return wrap360(deg + 180) - 180;
-}
+/** Lowest hip angle (degrees, paper convention): θ1 lives in [HIP_WINDOW_DEG, HIP_WINDOW_DEG + 360). */
+export const HIP_WINDOW_DEG = -90;
 
 /** Wraps an angle in degrees into [0, 360). */
 export function wrap360(deg: number): number {
@@ -63,7 +61,7 @@ export function solveLeg(a1_mm: number, a2_mm: number, x_mm: number, y_mm: numbe
   const t2 = 2 * Math.atan2(Math.sqrt(num), Math.sqrt(den));
   // Eq. 2.
   const t1 = Math.atan2(y_mm, x_mm) - Math.atan2(a2_mm * Math.sin(t2), a1_mm + a2_mm * Math.cos(t2));
-  const t1p = wrap180(t1 * DEG - 90);
+  const t1p = HIP_WINDOW_DEG + wrap360(t1 * DEG - 90 - HIP_WINDOW_DEG);
   const t2p = 180 + t2 * DEG;
   out[offset + IK_THETA1] = t1p;
   out[offset + IK_THETA2] = t2p;

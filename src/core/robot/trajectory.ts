@@ -112,8 +112,11 @@ class Builder {
     }, weight, arc);
   }
 
-  /** Ends standing on the given feet of the table (local cells and normals in the (a, c) plane). */
-  standOn(back: { cell: LocalCell; normal: LocalCell }, front: { cell: LocalCell; normal: LocalCell }, moving: 'back' | 'front' | 'none', arc?: { foot: 0 | 1; pitch?: number }): this {
+  /**
+   * Ends standing on the given feet of the table (local cells and normals in the (a, c) plane): the hip and
+   * body settle, and the foot `moving` (the only one still in the air) swings onto its face.
+   */
+  standOn(back: { cell: LocalCell; normal: LocalCell }, front: { cell: LocalCell; normal: LocalCell }, moving: 'back' | 'front', arc?: { foot: 0 | 1; pitch?: number }): this {
     const P = this.d.pitch_mm, h = this.d.hipHeight_mm / P;
     const sole = (f: typeof back) => [f.cell[0] + f.normal[0] / 2, f.cell[2] + f.normal[2] / 2];
     const [ba, bc] = sole(back), [fa, fc] = sole(front);
@@ -126,8 +129,10 @@ class Builder {
     });
   }
 
-  /** Moves every state variable back to an earlier state (retracing a path). */
-  to(state: Float64Array, weight = 1): this { return this.push((s) => s.set(state), weight); }
+  /** Moves every state variable but the mount key back to an earlier state (retracing a path). */
+  to(state: Float64Array, weight = 1): this {
+    return this.push((s) => { const km = s[Q_KM]; s.set(state); s[Q_KM] = km; }, weight);
+  }
 
   /** Sets whether the carried voxel is on the mount from the next phase on. */
   carry(on: boolean): this { this.carried = on; return this; }
@@ -206,7 +211,7 @@ export function compileMotion(d: RobotDescription, type: MotionType, opts: Motio
         .keys(O).move({ back: [0.5, 0.62, -90], hip: [1.05, 0.9], up: 120 }).move({ back: [1, 0.5, -90], hip: [1.2, 0.8] }).keys(L)
         .keys(undefined, O).move({ front: [1.5, 2, 0], hip: [0.9, 1.5], up: 140, arc: { foot: 1, a: -1, c: 0 } }).keys(undefined, L)
         .keys(O).move({ back: [1.25, 1, 0], up: 160, arc: { foot: 0, a: -0.7, c: 0.7 } })
-        .standOn(spec.back!, spec.front!, 'front').keys(L);
+        .standOn(spec.back!, spec.front!, 'back').keys(L);
       break;
     case 'corner_convex':
       // Front foot onto the far side face of its own voxel, back foot onto that voxel's top, front foot down
@@ -215,7 +220,7 @@ export function compileMotion(d: RobotDescription, type: MotionType, opts: Motio
         .keys(undefined, O).move({ front: [1.5, -1, -180], hip: [1.75, 0.1], up: 45, arc: { foot: 1, a: 1, c: 0 } }).keys(undefined, L)
         .keys(O).move({ back: [1.75, 0.85, -135], hip: [1.85, -0.2], up: 20 })
         .move({ back: [1.6, 0, -180], hip: [2.14, -0.45], up: 0 }, 0.75)
-        .standOn(spec.back!, spec.front!, 'front').keys(L);
+        .standOn(spec.back!, spec.front!, 'back').keys(L);
       break;
     case 'pick': case 'place': {
       const r = opts.reach ?? 0;
