@@ -129,10 +129,10 @@ function parseBits(s: string): Sensors {
 export function decodeRadio(line: string): RadioDecode {
   const text = line.endsWith('\r') ? line.slice(0, -1) : line;
   if (text.length > MAX_LINE_CHARS) return { ok: false, error: `line longer than ${MAX_LINE_CHARS} chars` };
-  const m = /^\$([^$*]*)\*([0-9A-Fa-f]{2})$/.exec(text);
+  const m = /^\$([^$*]*)\*([0-9A-F]{2})$/.exec(text);
   if (!m) return { ok: false, error: 'not a $...*hh line' };
   const [, b, sum] = m;
-  if (crc8(b) !== parseInt(sum, 16)) return { ok: false, error: `bad checksum ${sum.toUpperCase()}, expected ${hex2(crc8(b))}` };
+  if (crc8(b) !== parseInt(sum, 16)) return { ok: false, error: `bad checksum ${sum}, expected ${hex2(crc8(b))}` };
   const f = b.split(' ');
   const seqOf = (s: string | undefined): number => (s !== undefined && SEQ_FIELD.test(s) ? Number(s) : -1);
   let p: RadioPacket | null = null;

@@ -1,0 +1,166 @@
+// Malformed input on both sides, fuzzing, origin and token checks, heartbeats.
+import { afterEach, describe, expect, it } from 'vitest';
+import { SerialPort } from 'serialport';
+import WebSocket from 'ws';
+import { Bridge } from '../../server/bridge.ts';
+import { memoryLinkPair } from '../../server/link.ts';
+import { defaultMotionModel } from '../../server/motion-model.ts';
+import { VirtualRadio } from '../../server/virtual-robot.ts';
+import { encodeRadio } from '../../src/core/protocol/radio.ts';
+import { robotsKnown, startBridge, startSocat, tempDir, TestClient, TIME_SCALE, until } from './harness.ts';
+
+const cleanups: (() => Promise<void> | void)[] = [];
+afterEach(async () => {
+  for (const c of cleanups.splice(0).reverse()) await c();
+});
+
+/** A bridge with two in-process virtual robots. */
+async function virtualBridge(extra: Partial<ConstructorParameters<typeof Bridge>[0]> = {}): Promise<Bridge> {
+  const pair = memoryLinkPair();
+  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: TIME_SCALE });
+  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: () => 5 }, ...extra });
+  await bridge.start();
+  cleanups.push(async () => { radio.dispose(); await bridge.close(); });
+  await robotsKnown(bridge, ['R1', 'R2']);
+  return bridge;
+}
+
+async function client(url: string, opts: WebSocket.ClientOptions = {}, greet = true): Promise<TestClient> {
+  const c = await TestClient.connect(url, opts, greet);
+  cleanups.push(() => c.close());
+  return c;
+}
+
+/** Sends a raw frame and waits for the error it must get. */
+async function errorFor(c: TestClient, frame: string | Buffer, binary = false): Promise<{ code: string; message: string }> {
+  const before = c.messages.length;
+  c.ws.send(frame, { binary });
+  const m = await until('an error reply', 5000, () => c.messages.slice(before).find((x) => x.op === 'error'));
+  if (m.op !== 'error') throw new Error('unreachable');
+  return m;
+}
+
+describe('malformed client input', () => {
+  it('gets one error reply per bad frame and leaves the connection and other clients working', async () => {
+    const bridge = await virtualBridge({ maxMessageBytes: 4096 });
+    const bad = await client(bridge.urls.ws);
+    const other = await client(bridge.urls.ws);
+    expect(await errorFor(bad, 'not json')).toMatchObject({ code: 'bad_json' });
+    expect(await errorFor(bad, '{"op":"teleport","id":1}')).toMatchObject({ code: 'unknown_op' });
+    expect(await errorFor(bad, '{"op":"motion","id":2,"robot":"R1","motion":42}')).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/motion/) });
+    expect(await errorFor(bad, '{"op":"motion","id":3,"robot":"R1","motion":"step forward"}')).toMatchObject({ code: 'bad_message' });
+    expect(await errorFor(bad, '{"op":"run","id":4,"plan":{"format":"nope"}}')).toMatchObject({ code: 'bad_plan' });
+    expect(await errorFor(bad, '{"op":"motion","id":5,"robot":"R9","motion":"step"}')).toMatchObject({ code: 'unknown_robot' });
+    expect(await errorFor(bad, '{"op":"resume","id":6}')).toMatchObject({ code: 'no_run' });
+    expect(await errorFor(bad, Buffer.from([1, 2, 3]), true)).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/binary/) });
+    expect(await errorFor(bad, JSON.stringify({ op: 'ping', id: 7, pad: 'x'.repeat(5000) }))).toMatchObject({ code: 'too_large' });
+    expect(await bad.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+    expect(await other.request({ op: 'motion', robot: 'R1', motion: 'step' })).toMatchObject({ op: 'ack', stage: 'done' });
+  });
+
+  it('closes a connection that sends a frame far over the limit (1009), and only that one', async () => {
+    const bridge = await virtualBridge({ maxMessageBytes: 1024 });
+    const huge = await client(bridge.urls.ws);
+    const other = await client(bridge.urls.ws);
+    const closed = new Promise<number>((r) => huge.ws.once('close', (code) => r(code)));
+    huge.ws.send('x'.repeat(10_000));
+    expect(await closed).toBe(1009);
+    expect(await other.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  });
+
+  it('requires hello with the protocol version before anything else', async () => {
+    const bridge = await virtualBridge();
+    const c = await client(bridge.urls.ws, {}, false);
+    expect(await c.request({ op: 'status' })).toMatchObject({ op: 'error', code: 'hello_required' });
+    const closed = new Promise<number>((r) => c.ws.once('close', (code) => r(code)));
+    expect(await c.request({ op: 'hello', version: 99 })).toMatchObject({ op: 'error', code: 'version' });
+    expect(await closed).toBe(4000);
+  });
+
+  it('survives thousands of random frames while another client keeps working', async () => {
+    const bridge = await virtualBridge({ maxMessageBytes: 2048 });
+    const fuzz = await client(bridge.urls.ws);
+    const other = await client(bridge.urls.ws);
+    let state = 12345;
+    const rand = (n: number) => { state = (Math.imul(state, 1103515245) + 12345) >>> 0; return state % n; };
+    const ops = ['hello', 'ping', 'status', 'motion', 'run', 'pause', 'resume', 'release', 'bogus', '', 7, null];
+    const values = [0, -1, 1.5, 'R1', 'step', '', null, true, [], {}, 'x'.repeat(3000), { format: 'latticework/plan' }, 1e308];
+    const frames = 3000;
+    const started = Date.now();
+    for (let i = 0; i < frames; i++) {
+      const kind = rand(4);
+      let frame: string;
+      if (kind === 0) frame = Array.from({ length: rand(60) }, () => String.fromCharCode(rand(256))).join('');
+      else if (kind === 1) frame = JSON.stringify(values[rand(values.length)]);
+      else {
+        const msg: Record<string, unknown> = { op: ops[rand(ops.length)], id: rand(3) ? `f${i}` : values[rand(values.length)] };
+        for (const key of ['robot', 'motion', 'plan', 'version', 'start', 'retries', 'zz'].filter(() => rand(2))) msg[key] = values[rand(values.length)];
+        frame = kind === 2 ? JSON.stringify(msg) : JSON.stringify(msg).slice(0, rand(40));
+      }
+      fuzz.ws.send(frame);
+    }
+    expect(await fuzz.request({ op: 'ping' }, 20_000)).toMatchObject({ op: 'pong' });
+    // Every frame got at least one reply (an error, or the ack/pong of a request that happened to be valid).
+    expect(fuzz.messages.filter((m) => m.op === 'error' || m.op === 'ack' || m.op === 'pong' || m.op === 'status').length).toBeGreaterThanOrEqual(frames);
+    expect(fuzz.invalid).toEqual([]);
+    expect(Date.now() - started).toBeLessThan(20_000);
+    expect(await other.request({ op: 'motion', robot: 'R2', motion: 'step' })).toMatchObject({ op: 'ack', stage: 'done' });
+  }, 30_000);
+});
+
+/** The HTTP status with which the server refuses a WebSocket upgrade. */
+function refusal(url: string, opts: WebSocket.ClientOptions): Promise<number> {
+  const ws = new WebSocket(url, opts);
+  ws.on('error', () => undefined); // terminate() below reports the aborted handshake as an error
+  return new Promise<number>((r) => ws.once('unexpected-response', (_req, res) => { r(res.statusCode ?? 0); ws.terminate(); }));
+}
+
+describe('connection safety', () => {
+  it('refuses a foreign Origin and accepts same-origin and localhost dev origins', async () => {
+    const bridge = await virtualBridge();
+    expect(await refusal(bridge.urls.ws, { origin: 'http://evil.example' })).toBe(403);
+    expect(await refusal(bridge.urls.ws.replace('/ws', '/other'), {})).toBe(404);
+    await client(bridge.urls.ws, { origin: 'http://localhost:5173' });
+    await client(bridge.urls.ws, { origin: bridge.urls.http.replace(/\/$/, '') });
+  });
+
+  it('asks clients that do not connect from 127.0.0.1 for the token', async () => {
+    const bridge = await virtualBridge({ token: 's3cret' });
+    // 127.0.0.2 is still this machine, but not the loopback address the bridge trusts.
+    expect(await refusal(bridge.urls.ws, { localAddress: '127.0.0.2' })).toBe(401);
+    expect(await refusal(`${bridge.urls.ws}?token=guess`, { localAddress: '127.0.0.2' })).toBe(401);
+    const ok = await client(`${bridge.urls.ws}?token=s3cret`, { localAddress: '127.0.0.2' });
+    expect(await ok.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  });
+
+  it('drops a client that stops answering heartbeats', async () => {
+    const bridge = await virtualBridge({ heartbeatMs: 50 });
+    const dead = await client(bridge.urls.ws, { autoPong: false });
+    const alive = await client(bridge.urls.ws);
+    const code = await new Promise<number>((r) => dead.ws.once('close', (c) => r(c)));
+    expect(code).toBe(1006);
+    expect(await alive.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  });
+});
+
+describe('malformed radio input', () => {
+  it('reports garbage, bad checksums and over-long lines to clients and keeps serving', async () => {
+    const t = tempDir();
+    cleanups.push(t.cleanup);
+    const socat = await startSocat(t.dir);
+    cleanups.push(() => socat.stop());
+    const far = new SerialPort({ path: socat.robot, baudRate: 115200 });
+    await new Promise<void>((r) => far.once('open', () => r()));
+    cleanups.push(() => new Promise<void>((r) => far.close(() => r())));
+    const bridge = await startBridge(socat.host);
+    cleanups.push(() => bridge.close());
+    const c = await client(bridge.urls.ws);
+    const good = encodeRadio({ t: 'H', robot: 'R7', version: 1, state: 'READY', last: 0 });
+    far.write(`hello robot\n$A R1 7*00\n${'z'.repeat(5000)}\n${'y'.repeat(2000)}`);
+    far.write(`\n\u00ff\u0000\n${good}\n`);
+    await c.waitFor('the good hello', (m) => m.op === 'robot' && m.robot === 'R7');
+    const errors = c.messages.filter((m) => m.op === 'radio').map((m) => (m.op === 'radio' ? m.error : ''));
+    expect(errors).toEqual(expect.arrayContaining([expect.stringMatching(/not a/), expect.stringMatching(/bad checksum/), expect.stringMatching(/longer/)]));
+    expect(await c.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  });
+});
