@@ -95,10 +95,13 @@ export class TestClient {
   readonly messages: ServerMessage[] = [];
   readonly invalid: string[] = [];
   private nextId = 1;
+  private waiters = new Set<(m: ServerMessage) => void>();
   private constructor(readonly ws: WebSocket) {
     ws.on('message', (d) => {
       const p = parseServerMessage(d.toString());
-      if (p.ok) this.messages.push(p.msg); else this.invalid.push(p.message);
+      if (!p.ok) { this.invalid.push(p.message); return; }
+      this.messages.push(p.msg);
+      for (const w of this.waiters) w(p.msg);
     });
   }
 
@@ -130,8 +133,20 @@ export class TestClient {
     return this.messages.filter((m) => 'id' in m && m.id === id);
   }
 
+  /** The first message, received or to come, that satisfies `pred`; rejects after `ms`. */
   waitFor(what: string, pred: (m: ServerMessage) => boolean, ms = 20_000): Promise<ServerMessage> {
-    return until(what, ms, () => this.messages.find(pred));
+    const seen = this.messages.find(pred);
+    if (seen) return Promise.resolve(seen);
+    return new Promise((resolve, reject) => {
+      const w = (m: ServerMessage) => {
+        if (!pred(m)) return;
+        this.waiters.delete(w);
+        clearTimeout(timer);
+        resolve(m);
+      };
+      const timer = setTimeout(() => { this.waiters.delete(w); reject(new Error(`timed out after ${ms} ms waiting for ${what}`)); }, ms);
+      this.waiters.add(w);
+    });
   }
 
   close(): void { this.ws.close(); }

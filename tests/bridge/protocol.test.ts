@@ -1,4 +1,5 @@
 // The shared protocol code (src/core/protocol): radio line codec and WebSocket message schemas.
+import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import fc from 'fast-check';
 import { crc8, decodeRadio, encodeRadio, footSeated, type RadioPacket } from '../../src/core/protocol/radio.ts';
@@ -47,6 +48,12 @@ describe('radio lines', () => {
     expect(decodeRadio('$A R1 7*00')).toMatchObject({ ok: false, error: expect.stringMatching(/bad checksum/) });
     expect(decodeRadio('hello')).toMatchObject({ ok: false });
     expect(decodeRadio(`$${'M R1 1 '.padEnd(400, 'x')}*00`)).toMatchObject({ ok: false, error: expect.stringMatching(/longer/) });
+  });
+
+  it('in the firmware reference (docs/protocol.md) all carry correct checksums', () => {
+    const lines = [...readFileSync('docs/protocol.md', 'utf8').matchAll(/(?:→|Example: `)\s*(\$[^\s`]+(?: [^\s`*]+)*\*[0-9A-F]{2})/g)].map((m) => m[1]);
+    expect(lines.length).toBeGreaterThanOrEqual(10);
+    for (const line of lines) expect([line, decodeRadio(line).ok]).toEqual([line, true]);
   });
 
   it('accept a trailing carriage return', () => {

@@ -1,11 +1,12 @@
 // End to end through a real PTY pair: in-process bridge on one end, the standalone virtual robot
 // process on the other, real WebSocket clients.
+import { spawn } from 'node:child_process';
 import { afterEach, describe, expect, it } from 'vitest';
 import type { Bridge } from '../../server/bridge.ts';
 import { readPlanMotions } from '../../server/plan-motions.ts';
 import type { ServerMessage } from '../../src/core/protocol/messages.ts';
 import type { ExecutedMotion } from '../../server/virtual-robot.ts';
-import { robotsKnown, stagger, startBridge, startRobots, startSocat, tempDir, TestClient, until, type RobotProcess, type Socat } from './harness.ts';
+import { robotsKnown, stagger, startBridge, startRobots, startSocat, tempDir, TestClient, TIME_SCALE, until, type RobotProcess, type Socat } from './harness.ts';
 
 const cleanups: (() => Promise<void> | void)[] = [];
 afterEach(async () => {
@@ -44,14 +45,10 @@ function expectExactlyOnce(executed: ExecutedMotion[], plan: unknown): void {
 }
 
 describe('the bridge over a real serial line', () => {
-  it('runs on a socat pseudo-terminal pair', async () => {
-    const { socat } = await rig([]);
+  it('delivers single motions once each and in order, with staged acknowledgements', async () => {
+    const { socat, robots, bridge } = await rig([]);
     expect(socat.ptys).toHaveLength(2);
     for (const p of socat.ptys) expect(p).toMatch(/^\/dev\/pts\/\d+$/);
-  });
-
-  it('delivers single motions once each and in order, with staged acknowledgements', async () => {
-    const { robots, bridge } = await rig([]);
     const c = await client(bridge);
     const motions = Array.from({ length: 20 }, (_, i) => `step:${i},0,0`);
     const ids = motions.map((motion) => c.post({ op: 'motion', robot: 'R1', motion }));
@@ -120,6 +117,34 @@ describe('the bridge over a real serial line', () => {
     expect(final).toMatchObject({ op: 'ack', stage: 'done' });
     expectExactlyOnce(robots.executed(), plan);
   }, 60_000);
+
+  it('executes each motion once when replies are slower than the retransmission timeout', async () => {
+    // Replies take 60 ms, the bridge retransmits after 40: the robot sees every motion more than once.
+    const { robots, bridge } = await rig(['--slow', '60']);
+    const c = await client(bridge);
+    const plan = stagger(['R1', 'R2'], 6);
+    expect(await c.request({ op: 'run', plan })).toMatchObject({ op: 'ack', stage: 'done' });
+    expectExactlyOnce(robots.executed(), plan);
+  });
+
+  it('is what `latticework serve --serial` runs', async () => {
+    const t = tempDir();
+    cleanups.push(t.cleanup);
+    const socat = await startSocat(t.dir);
+    cleanups.push(() => socat.stop());
+    const proc = await startRobots(socat.robot, t.dir, ['--robots', '1']);
+    cleanups.push(() => proc.stop());
+    const serve = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', '--serial', socat.host, '--port', '0', '--time-scale', String(TIME_SCALE), '--ack-timeout', '40'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    cleanups.push(() => new Promise<void>((r) => { if (serve.exitCode !== null) r(); else { serve.once('exit', () => r()); serve.kill('SIGTERM'); } }));
+    let out = '';
+    serve.stdout.on('data', (d: Buffer) => { out += d.toString(); });
+    const url = await until('the ws URL', 15_000, () => /^ws:\S+/m.exec(out)?.[0]);
+    const c = await TestClient.connect(url);
+    cleanups.push(() => c.close());
+    await c.waitFor('R1 introduced', (m) => m.op === 'robot' && m.robot === 'R1');
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: 'step_up' })).toMatchObject({ op: 'ack', stage: 'done', robot: 'R1' });
+    expect(proc.executed().map((e) => [e.motion, e.outcome])).toEqual([['step_up', 'done']]);
+  });
 
   it('stops a robot whose foot fails to seat, with the reason, and the robot that waits for it', async () => {
     const { robots, bridge } = await rig(['--seat-fail', 'R1:4']);
