@@ -29,7 +29,10 @@ export interface BridgeOptions {
   token?: string;
   /** Origins allowed besides same-origin and http(s)://localhost|127.0.0.1|[::1] on any port. */
   allowedOrigins?: string[];
-  /** Largest client frame answered normally; larger gets `too_large`; over 4× it the socket closes (1009). */
+  /**
+   * Largest client frame answered normally (default 8 MiB: a plan of tens of thousands of motions);
+   * larger gets `too_large`; over 4× it the socket closes (1009).
+   */
   maxMessageBytes?: number;
   /** Interval of WebSocket pings; a client that misses one whole interval is dropped. */
   heartbeatMs?: number;
@@ -70,7 +73,7 @@ export class Bridge {
 
   constructor(options: BridgeOptions) {
     this.opts = {
-      host: '127.0.0.1', port: 0, allowedOrigins: [], maxMessageBytes: 1 << 20, heartbeatMs: 15_000,
+      host: '127.0.0.1', port: 0, allowedOrigins: [], maxMessageBytes: 8 << 20, heartbeatMs: 15_000,
       telemetryHighWaterBytes: 256 << 10, retries: 1, name: 'latticework bridge', ...options,
     };
     this.radio = new RadioHost(options.link, options.radio);
@@ -176,7 +179,7 @@ export class Bridge {
     this.send(c, {
       op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
       capabilities: ['motion', 'run', 'pause', 'resume', 'estop', 'release', 'status', 'sensor', 'progress'],
-      limits: { maxMessageBytes: this.opts.maxMessageBytes, maxQueue: 64 },
+      limits: { maxMessageBytes: this.opts.maxMessageBytes, maxQueue: this.radio.maxQueue },
       link: this.radio.link.status(), robots: this.radio.robots(),
     });
   }

@@ -22,7 +22,8 @@ export interface PlanRunOptions {
 interface RobotRun {
   robot: string;
   motions: RunMotion[];
-  /** t1 of each motion, ascending (a robot's motions do not overlap). */
+  /** t0 and t1 of each motion, both ascending (a robot's motions do not overlap). */
+  starts: Float64Array;
   ends: Float64Array;
   done: number;
   attempts: number;
@@ -34,12 +35,12 @@ interface RobotRun {
 /** Faults worth another attempt; the others (no reply, stop, unknown robot) are not. */
 const RETRYABLE: ReadonlySet<ErrorCode> = new Set(['seat', 'robot_error', 'busy']);
 
-/** Number of entries of ascending `a` that are ≤ x. */
-function countAtMost(a: Float64Array, x: number): number {
+/** Number of entries of ascending `a` that are ≤ x (or < x when `strict`). */
+function countBelow(a: Float64Array, x: number, strict: boolean): number {
   let lo = 0, hi = a.length;
   while (lo < hi) {
     const mid = (lo + hi) >>> 1;
-    if (a[mid] <= x) lo = mid + 1; else hi = mid;
+    if (strict ? a[mid] < x : a[mid] <= x) lo = mid + 1; else hi = mid;
   }
   return lo;
 }
@@ -54,7 +55,7 @@ export class PlanRun {
 
   constructor(private readonly host: RadioHost, plan: Map<string, RunMotion[]>, private readonly opts: PlanRunOptions) {
     this.robots = [...plan.entries()].map(([robot, motions]) => ({
-      robot, motions, ends: Float64Array.from(motions, (m) => m.t1),
+      robot, motions, starts: Float64Array.from(motions, (m) => m.t0), ends: Float64Array.from(motions, (m) => m.t1),
       done: Math.min(opts.start?.[robot] ?? 0, motions.length), attempts: 0, inflight: false, state: 'waiting',
     }));
   }
@@ -128,7 +129,9 @@ export class PlanRun {
     const m = r.motions[r.done];
     for (const o of this.robots) {
       if (o === r) continue;
-      const need = countAtMost(o.ends, m.t0);
+      // Motions of `o` that ended by m.t0 and also began before it: with zero-length motions at the
+      // same instant, "ended by" alone would make two robots wait for each other forever.
+      const need = Math.min(countBelow(o.ends, m.t0, false), countBelow(o.starts, m.t0, true));
       if (o.done >= need) continue;
       if (o.state === 'stopped' || o.state === 'blocked') {
         this.stop(r, 'blocked', `${r.robot} motion ${m.index} waits for ${o.robot} motion ${need - 1}, which will not run`);

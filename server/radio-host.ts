@@ -74,6 +74,9 @@ export class RadioHost extends EventEmitter {
     return [...this.channels.values()].map((c) => this.robotStatus(c));
   }
 
+  /** Motions that may wait per robot. */
+  get maxQueue(): number { return this.opts.maxQueue; }
+
   /** True while an emergency stop holds (until `release`). */
   get stopped(): boolean { return this.estopped; }
 

@@ -77,6 +77,26 @@ describe('run control', () => {
   });
 });
 
+describe('run scheduling', () => {
+  it('finishes a plan whose robots have zero-length motions at the same instant', async () => {
+    const { c, executed } = await setup();
+    const motions = ['R1', 'R2'].flatMap((robot) => [
+      { robot, type: 'grip', t0: 0, t1: 0 }, { robot, type: 'ungrip', t0: 0, t1: 0 }, { robot, type: 'step', t0: 0, t1: 10 },
+    ]);
+    expect(await c.request({ op: 'run', plan: { format: 'latticework/plan', version: 1, motions } }, 5000)).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(executed.filter((e) => e.outcome === 'done').map((e) => e.motion).sort()).toEqual(['grip', 'grip', 'step', 'step', 'ungrip', 'ungrip']);
+  });
+
+  it('refuses motions beyond the per-robot queue with busy and runs the rest in order', async () => {
+    const { c, executed } = await setup();
+    const ids = Array.from({ length: 70 }, (_, i) => c.post({ op: 'motion', robot: 'R1', motion: `grip:${i}` }));
+    const finals = await Promise.all(ids.map((id) => c.waitFor(id, (m) => 'id' in m && m.id === id && (m.op === 'error' || (m.op === 'ack' && m.stage === 'done')))));
+    const busy = finals.filter((m) => m.op === 'error' && m.code === 'busy').length;
+    expect(busy).toBe(70 - 65); // 64 waiting + 1 in flight
+    expect(executed.map((e) => e.motion)).toEqual(Array.from({ length: 65 }, (_, i) => `grip:${i}`));
+  });
+});
+
 describe('latticework serve', () => {
   it('serves the app and the WebSocket on one free port, drives virtual robots, and exits cleanly on SIGTERM', async () => {
     const t = tempDir();
