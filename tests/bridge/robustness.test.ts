@@ -143,6 +143,38 @@ describe('connection safety', () => {
   });
 });
 
+describe('a slow client', () => {
+  it('misses telemetry but no reply, and stalls neither the radio nor other clients', async () => {
+    const bridge = await virtualBridge({ telemetryHighWaterBytes: 64 << 10 });
+    const slow = await client(bridge.urls.ws);
+    const fast = await client(bridge.urls.ws);
+    const socket = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
+    socket.pause();
+    // grip moves no foot, so the only sensor frames are the ones below.
+    const slowMotion = slow.post({ op: 'motion', robot: 'R2', motion: 'grip' });
+    // Sensor telemetry as fast as the bridge can send it, in bursts so that the fast client reads between them.
+    const frames = 60_000;
+    for (let burst = 0, n = 0; burst < frames / 1000; burst++) {
+      for (let k = 0; k < 1000; k++) bridge.radio.emit('sensor', { robot: 'R1', n: ++n, sensors: [true, true, true, true] });
+      await new Promise((r) => setImmediate(r));
+    }
+    expect(await fast.request({ op: 'motion', robot: 'R1', motion: 'grip' })).toMatchObject({ op: 'ack', stage: 'done' });
+    socket.resume();
+    expect(await slow.waitFor('its motion done', (m) => 'id' in m && m.id === slowMotion && m.op === 'ack' && m.stage === 'done')).toBeTruthy();
+    await fast.waitFor('every frame', (m) => m.op === 'sensor' && m.n === frames);
+    const seqs = (c: TestClient) => c.messages.flatMap((m) => (m.op === 'sensor' && m.robot === 'R1' ? [m.seq] : []));
+    expect(seqs(fast)).toHaveLength(frames);
+    // Once it has caught up it gets telemetry again, and the gap shows in seq.
+    await until('telemetry again', 10_000, () => {
+      bridge.radio.emit('sensor', { robot: 'R1', n: frames + 1, sensors: [true, true, true, true] });
+      return seqs(slow).some((q) => q > frames);
+    });
+    const got = seqs(slow);
+    expect(got.length).toBeLessThan(frames);
+    expect(got.some((q, i) => i > 0 && q !== got[i - 1] + 1)).toBe(true);
+  }, 30_000);
+});
+
 describe('malformed radio input', () => {
   it('reports garbage, bad checksums and over-long lines to clients and keeps serving', async () => {
     const t = tempDir();
