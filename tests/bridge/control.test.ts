@@ -122,12 +122,17 @@ describe('latticework serve', () => {
     expect(await exited).toBe(0);
   });
 
-  it('refuses a non-loopback host without a token as a usage error', async () => {
-    const proc = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', '--host', '0.0.0.0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+  async function serveFails(args: string[]): Promise<{ code: number | null; lines: string[] }> {
+    const proc = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
     let err = '';
     proc.stderr.on('data', (d: Buffer) => { err += d.toString(); });
     const code = await new Promise<number | null>((r) => proc.once('exit', (c) => r(c)));
-    expect(code).toBe(2);
-    expect(err.trim().split('\n')).toEqual([expect.stringMatching(/needs --token/)]);
+    return { code, lines: err.trim().split('\n') };
+  }
+
+  it('refuses a non-loopback host without a token as a usage error, and a missing app directory, in one line each', async () => {
+    const [host, app] = await Promise.all([serveFails(['--host', '0.0.0.0']), serveFails(['--app', '/nonexistent/dist'])]);
+    expect(host).toEqual({ code: 2, lines: [expect.stringMatching(/needs --token/)] });
+    expect(app).toEqual({ code: 1, lines: [expect.stringMatching(/--app \/nonexistent\/dist is not a directory/)] });
   });
 });

@@ -6,7 +6,8 @@ import { Bridge } from '../../server/bridge.ts';
 import { memoryLinkPair } from '../../server/link.ts';
 import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio } from '../../server/virtual-robot.ts';
-import { encodeRadio } from '../../src/core/protocol/radio.ts';
+import { ReadlineParser } from '@serialport/parser-readline';
+import { decodeRadio, encodeRadio } from '../../src/core/protocol/radio.ts';
 import { robotsKnown, startBridge, startSocat, tempDir, TestClient, TIME_SCALE, until } from './harness.ts';
 
 const cleanups: (() => Promise<void> | void)[] = [];
@@ -194,5 +195,12 @@ describe('malformed radio input', () => {
     const errors = c.messages.filter((m) => m.op === 'radio').map((m) => (m.op === 'radio' ? m.error : ''));
     expect(errors).toEqual(expect.arrayContaining([expect.stringMatching(/not a/), expect.stringMatching(/bad checksum/), expect.stringMatching(/longer/)]));
     expect(await c.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+    // A firmware that reports done with the placed foot not seated is caught by the bridge.
+    const parser = far.pipe(new ReadlineParser({ delimiter: '\n' }));
+    parser.on('data', (line: string) => {
+      const d = decodeRadio(line);
+      if (d.ok && d.packet.t === 'M') far.write(`${encodeRadio({ t: 'D', robot: 'R7', seq: d.packet.seq, foot: 'B', sensors: [true, false, true, true] })}\n`);
+    });
+    expect(await c.request({ op: 'motion', robot: 'R7', motion: 'step' })).toMatchObject({ op: 'error', code: 'seat', message: expect.stringMatching(/not seated/) });
   });
 });

@@ -1,3 +1,4 @@
+import { statSync } from 'node:fs';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
 import { Bridge } from '../../../server/bridge.ts';
@@ -35,6 +36,9 @@ export function registerServe(program: Command): void {
     .action(async (flags: ServeFlags) => {
       if (flags.serial !== undefined && flags.virtual !== undefined) throw new CliError('serve: give --serial or --virtual, not both', 2);
       if (!LOOPBACK_HOSTS.has(flags.host) && !flags.token) throw new CliError(`serve: listening on ${flags.host} needs --token (clients off this machine must present it)`, 2);
+      if (flags.app !== undefined && !statSync(flags.app, { throwIfNoEntry: false })?.isDirectory()) {
+        throw new CliError(`serve: --app ${flags.app} is not a directory (build the app first: npx vite build)`);
+      }
       const port = int('port', flags.port, 0, 65535);
       const timeScale = Number(flags.timeScale);
       if (!(timeScale > 0 && timeScale <= 100)) throw new CliError(`serve: --time-scale must be a number in (0, 100], not ${JSON.stringify(flags.timeScale)}`, 2);
