@@ -141,6 +141,7 @@ refresh();
 viewer.frameAll();
 
 /** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
-const handle = { ready: false, doc, history, viewer, tools, refresh, say, display, sim, showTab };
+const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, showTab };
 (window as unknown as { __latticework: typeof handle }).__latticework = handle;
-requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; }));
+// Ready once the first frame with the structure has been drawn (two animation frames from now).
+requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; handle.readyAt = performance.now(); }));

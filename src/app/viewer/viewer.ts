@@ -5,8 +5,14 @@ import { FACE_DIR } from '../../core/lattice/faces.ts';
 import { faceStrutGeometry, FACE_ROTATIONS } from './cuboct.ts';
 import { walkRay, type RayHit } from './raywalk.ts';
 
-/** Above this many voxels only exposed faces are drawn (interior struts are hidden anyway). */
-export const EXPOSED_ONLY_ABOVE = 2000;
+/** Above this many voxels only exposed faces are drawn (interior struts are mostly hidden anyway). */
+export const EXPOSED_ONLY_ABOVE = 400;
+/**
+ * Above this many faces the struts are drawn as lines (8 vertices a face instead of 32 for the
+ * prisms). Vertex work dominates in software rendering: a 50³ cube's 15k faces took ~400 ms a
+ * frame as prisms on SwiftShader; at that size a strut is a few pixels wide on screen anyway.
+ */
+export const LINES_ABOVE_FACES = 4000;
 
 export interface StructureView {
   /** Cells to draw, each with an RGB colour 0..1. */
@@ -32,6 +38,8 @@ export class Viewer {
   private animators = new Set<(now: number) => void>();
   private strutGeometry = faceStrutGeometry();
   private material = new THREE.MeshLambertMaterial({ color: 0xffffff });
+  private lineMaterial = new THREE.LineBasicMaterial({ vertexColors: true });
+  private shellMaterial = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide });
   private meshes = new THREE.Group();
   private table: THREE.Mesh;
   private grid: THREE.GridHelper;
@@ -45,7 +53,7 @@ export class Viewer {
   drawnFaces = 0;
 
   constructor(readonly canvas: HTMLCanvasElement) {
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0x1d2026);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.05, 5000);
@@ -113,9 +121,9 @@ export class Viewer {
   }
 
   /**
-   * Rebuilds the instanced struts. Small structures draw every face of every voxel (a complete
-   * cuboct); past EXPOSED_ONLY_ABOVE only faces whose neighbour is empty, so a 50³ cube draws
-   * ~15k faces instead of 750k.
+   * Rebuilds the struts. Small structures draw every face of every voxel (a complete cuboct) as
+   * instanced prisms; past EXPOSED_ONLY_ABOVE voxels only faces whose neighbour is empty, so a 50³
+   * cube draws 15k faces instead of 750k; past LINES_ABOVE_FACES faces, as lines.
    */
   setStructure(view: StructureView, pickSolid: (x: number, y: number, z: number) => boolean, extent: { lo: Vec3; hi: Vec3 }): void {
     const exposedOnly = view.cells.length > EXPOSED_ONLY_ABOVE;
@@ -127,7 +135,92 @@ export class Viewer {
       }
     });
     const n = faces.length / 2;
-    let mesh = this.meshes.children[0] as THREE.InstancedMesh | undefined;
+    this.drawnFaces = n;
+    this.pickSolid = pickSolid;
+    this.lo = extent.lo; this.hi = extent.hi;
+    this.fitTable();
+    if (n > LINES_ABOVE_FACES) this.drawLines(view, faces);
+    else this.drawPrisms(view, faces);
+    this.requestRender();
+  }
+
+  private clearMeshes(keep: THREE.Object3D | null): void {
+    for (const c of [...this.meshes.children]) {
+      if (c === keep) continue;
+      this.meshes.remove(c);
+      if (c instanceof THREE.InstancedMesh) c.dispose();
+      else if (c instanceof THREE.LineSegments || c instanceof THREE.Mesh) c.geometry.dispose();
+    }
+  }
+
+  private drawLines(view: StructureView, faces: number[]): void {
+    this.clearMeshes(null);
+    const n = faces.length / 2;
+    const pos = new Float32Array(n * 8 * 3), col = new Float32Array(n * 8 * 3);
+    const corner = new THREE.Vector3(), c3 = new THREE.Color();
+    const local = [[0.5, 0.5, 0], [0.5, 0, 0.5], [0.5, -0.5, 0], [0.5, 0, -0.5]];
+    let k = 0;
+    for (let j = 0; j < n; j++) {
+      const c = view.cells[faces[2 * j]], q = FACE_ROTATIONS[faces[2 * j + 1]];
+      view.colour(faces[2 * j], c3);
+      for (let s = 0; s < 4; s++) {
+        for (const e of [local[s], local[(s + 1) % 4]]) {
+          corner.set(e[0], e[1], e[2]).applyQuaternion(q);
+          pos[k] = c[0] + corner.x; pos[k + 1] = c[1] + corner.y; pos[k + 2] = c[2] + corner.z;
+          col[k] = c3.r; col[k + 1] = c3.g; col[k + 2] = c3.b;
+          k += 3;
+        }
+      }
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    const lines = new THREE.LineSegments(g, this.lineMaterial);
+    lines.frustumCulled = false;
+    lines.raycast = () => {};
+    this.meshes.add(lines, this.shell(view, faces));
+  }
+
+  /**
+   * A dark, lit skin just inside the exposed faces, so that in line mode the far side of the
+   * structure does not show through and the faces read as a shaded solid.
+   */
+  private shell(view: StructureView, faces: number[]): THREE.Mesh {
+    const n = faces.length / 2;
+    const pos = new Float32Array(n * 4 * 3), nor = new Float32Array(n * 4 * 3), col = new Float32Array(n * 4 * 3);
+    const idx = new Uint32Array(n * 6);
+    const v = new THREE.Vector3(), nn = new THREE.Vector3(), c3 = new THREE.Color();
+    const local = [[0.49, 0.5, 0.5], [0.49, -0.5, 0.5], [0.49, -0.5, -0.5], [0.49, 0.5, -0.5]];
+    for (let j = 0; j < n; j++) {
+      const c = view.cells[faces[2 * j]], q = FACE_ROTATIONS[faces[2 * j + 1]];
+      view.colour(faces[2 * j], c3);
+      nn.set(1, 0, 0).applyQuaternion(q);
+      // Shading baked per face (a fixed light from above-front) keeps the fragment shader trivial.
+      c3.multiplyScalar(0.22 + 0.18 * Math.max(0, nn.x * 0.3 - nn.y * 0.5 + nn.z * 0.8));
+      for (let s = 0; s < 4; s++) {
+        v.set(local[s][0], local[s][1], local[s][2]).applyQuaternion(q);
+        const k = (j * 4 + s) * 3;
+        pos[k] = c[0] + v.x; pos[k + 1] = c[1] + v.y; pos[k + 2] = c[2] + v.z;
+        nor[k] = nn.x; nor[k + 1] = nn.y; nor[k + 2] = nn.z;
+        col[k] = c3.r; col[k + 1] = c3.g; col[k + 2] = c3.b;
+      }
+      idx.set([j * 4, j * 4 + 1, j * 4 + 2, j * 4, j * 4 + 2, j * 4 + 3], j * 6);
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('normal', new THREE.BufferAttribute(nor, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    g.setIndex(new THREE.BufferAttribute(idx, 1));
+    const m = new THREE.Mesh(g, this.shellMaterial);
+    m.frustumCulled = false;
+    m.raycast = () => {};
+    return m;
+  }
+
+  private drawPrisms(view: StructureView, faces: number[]): void {
+    const n = faces.length / 2;
+    let mesh = this.meshes.children.find((c) => c instanceof THREE.InstancedMesh) as THREE.InstancedMesh | undefined;
+    this.clearMeshes(mesh ?? null);
     if (!mesh || mesh.instanceMatrix.count < n) {
       if (mesh) { this.meshes.remove(mesh); mesh.dispose(); }
       mesh = new THREE.InstancedMesh(this.strutGeometry, this.material, Math.max(64, Math.ceil(n * 1.25)));
@@ -146,11 +239,6 @@ export class Viewer {
     mesh.count = n;
     mesh.instanceMatrix.needsUpdate = true;
     if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
-    this.drawnFaces = n;
-    this.pickSolid = pickSolid;
-    this.lo = extent.lo; this.hi = extent.hi;
-    this.fitTable();
-    this.requestRender();
   }
 
   private fitTable(): void {
