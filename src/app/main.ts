@@ -9,6 +9,7 @@ import { structureView, type OrderColouring } from './structure-view.ts';
 import { installShortcuts } from './shortcuts.ts';
 import { PlanClient, type WorkerLike } from './sim/worker-protocol.ts';
 import { SimPanel } from './sim/panel.ts';
+import { DesignPanel } from './design/panel.ts';
 
 const $ = <T extends HTMLElement>(sel: string): T => {
   const el = document.querySelector<T>(sel);
@@ -84,7 +85,20 @@ function refresh(): void {
   renderStatus();
 }
 
-doc.onChange(() => { updateSliceRange(); refresh(); });
+const previewDoc = new DesignDocument();
+const design = new DesignPanel($('#tab-design'), history, {
+  preview(s) {
+    if (s) previewDoc.load(s);
+    display.doc = s ? previewDoc : doc;
+    // Edits act on the design, which the preview hides, so the tools pause while it is shown.
+    tools.enabled = s === null;
+    refresh();
+  },
+  say,
+  frame: () => viewer.frameAll(),
+});
+
+doc.onChange(() => { design.endPreview(); updateSliceRange(); refresh(); });
 slice.addEventListener('input', () => { sliceOut.textContent = sliceTop() === Infinity ? 'all' : String(sliceTop()); refresh(); });
 
 function undo(): void { const c = history.undo(); say(c ? `undid ${c.label}` : 'nothing to undo'); }
@@ -113,6 +127,7 @@ const tabButtons = document.querySelectorAll<HTMLButtonElement>('[data-tab]');
 function showTab(name: string): void {
   tabButtons.forEach((b) => b.setAttribute('aria-selected', String(b.dataset.tab === name)));
   for (const t of ['design', 'simulate', 'drive']) $(`#tab-${t}`).hidden = t !== name;
+  if (name !== 'design') design.endPreview();
   sim.setActive(name === 'simulate');
   // Editing acts on the design, so the design tools only work while the design is shown.
   tools.enabled = name === 'design';
@@ -141,7 +156,7 @@ refresh();
 viewer.frameAll();
 
 /** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
-const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, showTab };
+const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, design, showTab };
 (window as unknown as { __latticework: typeof handle }).__latticework = handle;
 // Ready once the first frame with the structure has been drawn (two animation frames from now).
 requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; handle.readyAt = performance.now(); }));

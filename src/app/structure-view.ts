@@ -18,7 +18,7 @@ export function orderColour(v: number, max: number, out: THREE.Color): THREE.Col
 /**
  * What the viewer draws for a document: target voxels up to the slicer's top layer (the sliced layer
  * itself brighter), the seed in grey, and with a build order each voxel coloured by it.
- * `hidden` voxels (not yet placed during playback) are left out.
+ * With `present` (playback), only those target voxels are drawn: the ones placed so far.
  */
 export function structureView(doc: DesignDocument, sliceTop: number, colouring: OrderColouring | null, present?: Set<number>): { view: StructureView; extent: { lo: Vec3; hi: Vec3 }; solid: (x: number, y: number, z: number) => boolean } {
   const cells: Vec3[] = [];
@@ -30,6 +30,8 @@ export function structureView(doc: DesignDocument, sliceTop: number, colouring: 
     for (let a = 0; a < 3; a++) { if (c[a] < lo[a]) lo[a] = c[a]; if (c[a] > hi[a]) hi[a] = c[a]; }
   };
   const targets = present ?? doc.voxels;
+  // The extent covers every target, placed or not, so the camera and table do not jump during playback.
+  if (present) for (const k of doc.voxels) grow(keyCell(k));
   for (const k of targets) {
     const c = keyCell(k);
     grow(c);

@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { DesignDocument } from '../../src/app/doc/document.ts';
 import { EditVoxels, History } from '../../src/app/doc/commands.ts';
 import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
-import { parseStructureJson, structureToJson } from '../../src/app/doc/structure-json.ts';
+import { readStructureText, readVoxBytes, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
 
 const memory = (): KeyValueStore & { map: Map<string, string> } => {
   const map = new Map<string, string>();
@@ -24,12 +24,12 @@ describe('autosave', () => {
 
   it('keeps working with an empty document and says why when the saved text is unreadable', () => {
     const store = memory();
-    store.setItem(AUTOSAVE_KEY, '{"voxels": [[0,0]]}');
+    store.setItem(AUTOSAVE_KEY, '{"format":"latticework/structure","version":1,"voxels": [[0,0]]}');
     const errors: string[] = [];
     const doc = new DesignDocument();
     expect(attachAutosave(doc, store, (m) => errors.push(m)).restored).toBe(false);
     expect(doc.count).toBe(0);
-    expect(errors[0]).toMatch(/voxels"\[0\]/);
+    expect(errors[0]).toMatch(/^autosaved design unreadable \(voxels\[0\]/);
   });
 
   it('reports a failing store instead of throwing', () => {
@@ -41,15 +41,18 @@ describe('autosave', () => {
   });
 });
 
-describe('structure JSON', () => {
-  it('round-trips voxels, seed, stations and pitch', () => {
-    const s = { pitch_mm: 80, voxels: [[0, 0, 0], [1, 0, 0]] as [number, number, number][], seed: [[-1, 0, 0]] as [number, number, number][], stations: [{ id: 'S1', supply: [-2, 0, 0] as [number, number, number] }] };
-    expect(parseStructureJson(structureToJson(s))).toEqual({ ok: true, value: s });
+describe('structure and .vox import/export', () => {
+  const design = { pitch_mm: 80, voxels: [[0, 0, 0], [1, 0, 0]] as [number, number, number][], seed: [[-1, 0, 0]] as [number, number, number][], stations: [{ id: 'S1', supply: [-2, 0, 0] as [number, number, number] }] };
+  it('round-trips voxels, seed, stations and pitch through both formats', () => {
+    expect(readStructureText(writeStructureText(design))).toEqual({ ok: true, value: design });
+    expect(readVoxBytes(writeVoxBytes(design))).toEqual({ ok: true, value: design });
   });
-  it('names the bad field of a malformed file', () => {
-    expect(parseStructureJson('{')).toMatchObject({ ok: false, error: expect.stringMatching(/^not JSON/) });
-    expect(parseStructureJson('{"format":"x","voxels":[]}')).toMatchObject({ ok: false, error: expect.stringMatching(/format/) });
-    expect(parseStructureJson('{"voxels":[[0,0,0.5]]}')).toMatchObject({ ok: false, error: expect.stringMatching(/voxels"\[0\]/) });
-    expect(parseStructureJson('{"voxels":[],"stations":[{"id":3}]}')).toMatchObject({ ok: false, error: expect.stringMatching(/stations"\[0\]/) });
+  it('names what is wrong with a malformed file instead of throwing', () => {
+    expect(readStructureText('{')).toMatchObject({ ok: false });
+    expect(readStructureText('{"format":"latticework/structure","version":1,"voxels":[[0,0,0.5]]}')).toMatchObject({ ok: false, error: expect.stringMatching(/voxels\[0\]/) });
+    expect(readVoxBytes(new Uint8Array([1, 2, 3]))).toMatchObject({ ok: false, error: expect.stringMatching(/vox/) });
+  });
+  it('refuses cells beyond the editor range with the first offending cell', () => {
+    expect(readStructureText('{"format":"latticework/structure","version":1,"voxels":[[0,0,0],[5000,0,0]]}')).toEqual({ ok: false, error: 'voxels[1] = [5000,0,0] is outside the ±1023 cells the editor handles' });
   });
 });

@@ -63,4 +63,48 @@ describe('design view in Chromium', () => {
     const f1 = await page.evaluate(() => (window as any).__latticework.viewer.frames);
     expect(f1).toBe(f0);
   });
+
+  it('previews an f-rep typed in the editor, shows an error with a caret at the column for a bad one, and applies as one undoable edit', async () => {
+    const { page } = app;
+    const facesBefore = await page.evaluate(() => (window as any).__latticework.viewer.drawnFaces);
+    await page.fill('#frep', 'sqrt(x^2+y^2+(z-2)^2)-2');
+    await page.waitForFunction(() => document.querySelector('#frep-info')?.textContent?.startsWith('preview:'));
+    const n = Number((await page.textContent('#frep-info'))!.match(/preview: (\d+)/)![1]);
+    expect(n).toBeGreaterThan(20);
+    await settled(page);
+    expect(await page.evaluate(() => (window as any).__latticework.viewer.drawnFaces)).not.toBe(facesBefore);
+    await screenshot(page, 'frep-preview');
+
+    await page.fill('#frep', 'sqrt(x^2+y^2+(z-2)^2)-2 + foo');
+    await page.waitForSelector('#frep-error:not([hidden])');
+    const err = (await page.textContent('#frep-error'))!;
+    expect(err).toMatch(/unknown name "foo" at column 27/);
+    expect(err.split('\n').at(-1)).toBe(`${' '.repeat(26)}^`);
+    await screenshot(page, 'frep-error');
+    expect(await count(page)).toBe(8);
+
+    await page.fill('#frep', 'sqrt(x^2+y^2+(z-2)^2)-2');
+    await page.click('#frep-apply');
+    expect(await count(page)).toBe(n);
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(8);
+    expect(app.errors).toEqual([]);
+  });
+
+  it('loads a preset with its seed and stations and reports a bad parameter inline', async () => {
+    const { page } = app;
+    await page.selectOption('#preset', 'plate');
+    await page.fill('#preset-arg', '4x3');
+    await page.click('#preset-load');
+    const snap = await page.evaluate(() => (window as any).__latticework.doc.snapshot());
+    expect(snap.voxels).toHaveLength(12);
+    expect(snap.seed.length).toBeGreaterThan(0);
+    expect(snap.stations.length).toBeGreaterThan(0);
+    await settled(page);
+    await screenshot(page, 'preset-plate');
+    await page.fill('#preset-arg', '0x3');
+    await page.click('#preset-load');
+    expect(await page.textContent('#preset-error')).toMatch(/size "0"/);
+    expect(await count(page)).toBe(12);
+  });
 });

@@ -49,4 +49,23 @@ describe('simulate tab in Chromium', () => {
     expect(await page.getAttribute('#sim-message', 'class')).toBe('error');
     expect(await page.textContent('#sim-stats td[data-stat=motions]')).toBe('3');
   });
+
+  it('plans a small structure in the worker and plays the build to the end with every voxel placed', async () => {
+    const { page } = app;
+    await page.click('[data-tab=design]');
+    await page.selectOption('#preset', 'beam');
+    await page.fill('#preset-arg', '3');
+    await page.click('#preset-load');
+    await page.click('[data-tab=simulate]');
+    await page.click('#sim-plan');
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 20_000 });
+    expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
+    expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound/);
+    await page.selectOption('#sim-speed', '1000');
+    await page.click('#sim-play');
+    await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 20_000 });
+    expect(await page.textContent('#sim-time')).toContain('3/3 placed');
+    await screenshot(page, 'simulate-planned-end');
+    expect(app.errors).toEqual([]);
+  });
 });

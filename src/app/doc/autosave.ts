@@ -1,5 +1,5 @@
 import type { DesignDocument } from './document.ts';
-import { parseStructureJson, structureToJson } from './structure-json.ts';
+import { readStructureText, writeStructureText } from './io.ts';
 
 export const AUTOSAVE_KEY = 'latticework.design';
 
@@ -15,13 +15,13 @@ export function attachAutosave(doc: DesignDocument, store: KeyValueStore, onErro
   let restored = false;
   const saved = store.getItem(AUTOSAVE_KEY);
   if (saved) {
-    const p = parseStructureJson(saved);
+    const p = readStructureText(saved);
     if (p.ok) { doc.load(p.value); doc.changed(); restored = true; } else onError(`autosaved design unreadable (${p.error}); starting empty`);
   }
   let timer: ReturnType<typeof setTimeout> | null = null;
   const flush = (): void => {
     if (timer) { clearTimeout(timer); timer = null; }
-    try { store.setItem(AUTOSAVE_KEY, structureToJson(doc.snapshot())); } catch (e) {
+    try { store.setItem(AUTOSAVE_KEY, writeStructureText(doc.snapshot())); } catch (e) {
       onError(`autosave failed: ${(e as Error).message}`);
     }
   };

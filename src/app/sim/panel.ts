@@ -135,7 +135,11 @@ export class SimPanel {
       robots: n('sim-robots', 1), stations: n('sim-stations', 1),
       sequence: (this.el['sim-sequence'] as HTMLSelectElement).value as 'manhattan' | 'rank',
       gravity: (this.el['sim-gravity'] as HTMLInputElement).checked,
-      timing: { step, step_up: step, step_down: step, turn_90: turn, turn_180: turn, turn_270: turn, pick, place: pick },
+      // Keys are the core's MotionType names (src/core/robot/primitives.ts).
+      timing: {
+        step_forward: step, step_back: step, step_up: step, step_down: step, corner_concave: step, corner_convex: step,
+        turn_90: turn, turn_180: turn, turn_270: turn, turn_front_90: turn, turn_front_270: turn, pick, place: pick,
+      },
       geometry: { a1_mm: n('sim-a1', 60), a2_mm: n('sim-a2', 60) },
     };
   }
@@ -177,7 +181,7 @@ export class SimPanel {
     this.pause();
     this.plan = plan;
     this.replay = new Replay(plan);
-    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: [], seed: plan.seed, stations: plan.stations });
+    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations });
     this.time = 0;
     this.selected = 0;
     const robotSel = this.el['sim-robot'] as HTMLSelectElement;

@@ -1,0 +1,185 @@
+import type { Vec3 } from '../../core/lattice/faces.ts';
+import { shapeFromSpec, ShapeError, SHAPE_FORMS } from '../../core/lattice/shapes.ts';
+import { compileFrepText, voxelizeFrep, FrepError } from '../../core/lattice/frep/index.ts';
+import { ReplaceDesign, type History } from '../doc/commands.ts';
+import { type DesignSnapshot } from '../doc/document.ts';
+import { designFromStructure, readStructureText, readVoxBytes, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
+import { download, fieldset, h, numberOf, row } from '../ui.ts';
+
+/** Largest f-rep preview evaluated on every keystroke; bigger bounds wait for Apply. */
+const LIVE_FREP_CELLS = 2_000_000;
+
+/** Parameters of each preset form, shown next to the preset picker (SHAPE_FORMS of core/lattice/shapes.ts). */
+const PRESETS = SHAPE_FORMS.map((form) => {
+  const [name, params] = form.split(':');
+  return { name, params: params ?? '', example: ({ beam: '6', plate: '3x3', cube: '5', enclosure: '4x4x3', pyramid: '5', branch: '', stairs: '4' } as Record<string, string>)[name] ?? '' };
+});
+
+export interface DesignHooks {
+  /** Shows a design in the view without changing the document (f-rep preview), or null to stop. */
+  preview(s: DesignSnapshot | null): void;
+  say(msg: string, bad?: boolean): void;
+  frame(): void;
+}
+
+/** Evaluates f-rep text over inclusive bounds into a design; errors point at the column. */
+export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, maxCells = LIVE_FREP_CELLS): Parsed<DesignSnapshot> & { column?: number } {
+  if (text.trim() === '') return { ok: false, error: 'f-rep: type an expression, e.g. sqrt(x^2+y^2+z^2)-3' };
+  try {
+    const grid = voxelizeFrep(compileFrepText(text), { min: lo, max: hi }, { maxCells });
+    const voxels = grid.cells();
+    if (voxels.length === 0) return { ok: false, error: 'f-rep: no cell inside the bounds has f ≤ 0' };
+    return designFromStructure({ pitch_mm, voxels });
+  } catch (e) {
+    if (e instanceof FrepError) return { ok: false, error: e.message, column: e.column };
+    throw e;
+  }
+}
+
+/**
+ * Design tab: presets with their parameters, the f-rep editor (live preview, inline errors with a
+ * caret under the column), import/export of structure JSON and .vox, and clearing. Every change to
+ * the document goes through the history as one ReplaceDesign command.
+ */
+export class DesignPanel {
+  readonly el: Record<string, HTMLElement> = {};
+  private previewTimer: ReturnType<typeof setTimeout> | null = null;
+  private lastPreview: DesignSnapshot | null = null;
+
+  constructor(host: HTMLElement, private readonly history: History, private readonly hooks: DesignHooks) {
+    const keep = <T extends HTMLElement>(id: string, e: T): T => { e.id = id; this.el[id] = e; return e; };
+    const presetSel = keep('preset', h('select', {}, ...PRESETS.map((p) => h('option', { value: p.name }, p.params ? `${p.name}:${p.params}` : p.name))));
+    const presetArg = keep('preset-arg', h('input', { type: 'text', value: PRESETS[0].example, size: 8, 'aria-label': 'preset parameters' }));
+    const bound = (id: string, v: number) => keep(id, h('input', { type: 'number', value: v, min: -1023, max: 1023, step: 1 }));
+    host.append(
+      fieldset('Preset',
+        row('shape', presetSel, presetArg, keep('preset-load', h('button', {}, 'Load'))),
+        keep('preset-error', h('div', { class: 'error', hidden: true })),
+      ),
+      fieldset('F-rep  f(x, y, z) ≤ 0 is solid',
+        keep('frep', h('textarea', { rows: 3, spellcheck: false, 'aria-label': 'f-rep expression' }, 'sqrt(x^2+y^2+(z-3)^2)-3')),
+        keep('frep-error', h('div', { class: 'error', hidden: true, role: 'alert' })),
+        row('min x y z', bound('frep-x0', -4), bound('frep-y0', -4), bound('frep-z0', 0)),
+        row('max x y z', bound('frep-x1', 4), bound('frep-y1', 4), bound('frep-z1', 6)),
+        h('div', { class: 'row' }, keep('frep-apply', h('button', { title: 'Replace the design with the f-rep (undoable)' }, 'Apply')),
+          keep('frep-info', h('span', { class: 'note' }))),
+      ),
+      fieldset('File',
+        h('div', { class: 'row' },
+          h('label', { for: 'import' }, 'import'), keep('import', h('input', { type: 'file', accept: '.json,.vox' }))),
+        h('div', { class: 'row' }, keep('export-json', h('button', {}, 'Export JSON')), keep('export-vox', h('button', {}, 'Export .vox')),
+          keep('clear', h('button', { title: 'Remove every voxel (undoable)' }, 'Clear'))),
+        keep('file-error', h('div', { class: 'error', hidden: true, role: 'alert' })),
+      ),
+      fieldset('Help', h('div', { class: 'note' },
+        'Add: click a face (Shift-click removes). Box: click two corners (Shift: delete). ',
+        'Drag to orbit, right-drag to pan, wheel to zoom. Keys: A R B O tools, Ctrl+Z / Ctrl+Shift+Z, F frame, Space play, Esc stop.')),
+    );
+    presetSel.addEventListener('change', () => {
+      (presetArg as HTMLInputElement).value = PRESETS.find((p) => p.name === (presetSel as HTMLSelectElement).value)?.example ?? '';
+    });
+    this.el['preset-load'].addEventListener('click', () => this.loadPreset());
+    this.el['frep'].addEventListener('input', () => this.schedulePreview());
+    for (const id of ['frep-x0', 'frep-y0', 'frep-z0', 'frep-x1', 'frep-y1', 'frep-z1']) this.el[id].addEventListener('input', () => this.schedulePreview());
+    this.el['frep'].addEventListener('focus', () => this.schedulePreview());
+    this.el['frep-apply'].addEventListener('click', () => this.applyFrep());
+    this.el['import'].addEventListener('change', () => void this.importFile());
+    this.el['export-json'].addEventListener('click', () => download('structure.json', writeStructureText(this.history.doc.snapshot())));
+    this.el['export-vox'].addEventListener('click', () => this.exportVox());
+    this.el['clear'].addEventListener('click', () => {
+      const s = this.history.doc.snapshot();
+      this.history.execute(new ReplaceDesign('clear', { ...s, voxels: [] }));
+    });
+  }
+
+  private showError(id: string, msg: string | null): void {
+    const e = this.el[id];
+    e.hidden = msg === null;
+    e.textContent = msg ?? '';
+  }
+
+  private loadPreset(): void {
+    const name = (this.el['preset'] as HTMLSelectElement).value;
+    const arg = (this.el['preset-arg'] as HTMLInputElement).value.trim();
+    let parsed: Parsed<DesignSnapshot>;
+    try {
+      parsed = designFromStructure(shapeFromSpec(arg ? `${name}:${arg}` : name));
+    } catch (e) {
+      if (!(e instanceof ShapeError)) throw e;
+      parsed = { ok: false, error: e.message };
+    }
+    if (!parsed.ok) { this.showError('preset-error', parsed.error); return; }
+    this.showError('preset-error', null);
+    this.history.execute(new ReplaceDesign(`preset ${name}${arg ? `:${arg}` : ''}`, parsed.value));
+    this.hooks.frame();
+  }
+
+  private bounds(): { lo: Vec3; hi: Vec3 } {
+    const n = (id: string, d: number) => Math.round(numberOf(this.el[id] as HTMLInputElement, d));
+    return { lo: [n('frep-x0', -4), n('frep-y0', -4), n('frep-z0', 0)], hi: [n('frep-x1', 4), n('frep-y1', 4), n('frep-z1', 6)] };
+  }
+
+  private schedulePreview(): void {
+    if (this.previewTimer) clearTimeout(this.previewTimer);
+    this.previewTimer = setTimeout(() => this.preview(), 120);
+  }
+
+  /** Evaluates the f-rep and shows it, or shows the error with a caret under its column. */
+  preview(): Parsed<DesignSnapshot> {
+    const text = (this.el['frep'] as HTMLTextAreaElement).value;
+    const { lo, hi } = this.bounds();
+    const r = frepDesign(text, lo, hi, this.history.doc.pitch_mm);
+    if (!r.ok) {
+      const caret = r.column !== undefined ? `\n${text.split('\n')[0]}\n${' '.repeat(Math.max(0, r.column - 1))}^` : '';
+      this.showError('frep-error', `${r.error}${caret}`);
+      this.el['frep-info'].textContent = '';
+      return r;
+    }
+    this.showError('frep-error', null);
+    this.lastPreview = { ...r.value, seed: [], stations: [] };
+    this.el['frep-info'].textContent = `preview: ${r.value.voxels.length} voxels (Apply to keep)`;
+    this.hooks.preview(this.lastPreview);
+    return r;
+  }
+
+  /** Leaves preview mode (tab change, or the design changed under it). */
+  endPreview(): void {
+    if (!this.lastPreview) return;
+    this.lastPreview = null;
+    this.el['frep-info'].textContent = '';
+    this.hooks.preview(null);
+  }
+
+  private applyFrep(): void {
+    const r = this.preview();
+    if (!r.ok) return;
+    const cur = this.history.doc.snapshot();
+    this.endPreview();
+    // The f-rep defines the target; a seed or station now inside it would be invalid, so they are dropped.
+    this.history.execute(new ReplaceDesign('f-rep', { ...r.value, seed: [], stations: [], pitch_mm: cur.pitch_mm }));
+    this.hooks.say(`f-rep applied: ${r.value.voxels.length} voxels`);
+  }
+
+  private async importFile(): Promise<void> {
+    const input = this.el['import'] as HTMLInputElement;
+    const file = input.files?.[0];
+    if (!file) return;
+    input.value = '';
+    const bytes = new Uint8Array(await file.arrayBuffer());
+    const r = file.name.toLowerCase().endsWith('.vox') ? readVoxBytes(bytes) : readStructureText(new TextDecoder().decode(bytes));
+    if (!r.ok) { this.showError('file-error', `${file.name}: ${r.error}`); return; }
+    this.showError('file-error', null);
+    this.history.execute(new ReplaceDesign(`import ${file.name}`, r.value));
+    this.hooks.say(`imported ${file.name}: ${r.value.voxels.length} voxels`);
+    this.hooks.frame();
+  }
+
+  private exportVox(): void {
+    try {
+      download('structure.vox', writeVoxBytes(this.history.doc.snapshot()), 'application/octet-stream');
+    } catch (e) {
+      // .vox models are at most 256 cells a side; say so instead of failing silently.
+      this.showError('file-error', (e as Error).message);
+    }
+  }
+}

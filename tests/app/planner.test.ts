@@ -1,0 +1,35 @@
+import { describe, expect, it } from 'vitest';
+import { planForRequest } from '../../src/app/sim/planner.ts';
+import type { PlanRequest } from '../../src/app/sim/worker-protocol.ts';
+import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import type { PlanDoc } from '../../src/core/plan/planfile.ts';
+
+const request = (voxels: [number, number, number][], robots: number, stations = 1): PlanRequest => ({
+  structure: { pitch_mm: 101.6, voxels, seed: [], stations: [] },
+  robots, stations, sequence: 'manhattan', gravity: true, timing: { step_forward: 8, pick: 12 }, geometry: { a1_mm: 60, a2_mm: 60 },
+});
+const noHooks = { progress: () => {} };
+
+describe('planForRequest', () => {
+  it('plans a 3-voxel beam with one robot into a plan the verifier accepts, with a lower bound', () => {
+    const plan = planForRequest(request([[0, 0, 0], [1, 0, 0], [2, 0, 0]], 1), noHooks) as unknown as PlanDoc;
+    expect(verifyPlan(plan).problems).toEqual([]);
+    expect(plan.robots).toHaveLength(1);
+    expect(plan.motions.filter((m) => m.type === 'place')).toHaveLength(3);
+    expect(plan.stats.lower_bound_s).toBeGreaterThan(0);
+    expect(plan.motions.find((m) => m.type === 'pick')!.t1 - plan.motions.find((m) => m.type === 'pick')!.t0).toBe(12);
+  });
+
+  it('schedules two robots on a 3×3 plate into a valid plan', () => {
+    const plate = shapeFromSpec('plate:3x3').voxels;
+    const plan = planForRequest(request(plate, 2, 1), noHooks) as unknown as PlanDoc;
+    expect(verifyPlan(plan).problems).toEqual([]);
+    expect(plan.robots).toHaveLength(2);
+  });
+
+  it('throws one line naming the problem for a structure that cannot be built', () => {
+    expect(() => planForRequest(request([[0, 0, 3]], 1), noHooks)).toThrow(/./);
+    expect(() => planForRequest(request([], 1), noHooks)).toThrow('the design is empty');
+  });
+});
