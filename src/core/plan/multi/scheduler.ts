@@ -49,6 +49,8 @@ export interface MultiResult {
 }
 
 const PICK = 'pick', PLACE = 'place';
+/** Poses a reachability check may visit before it gives up and answers "unknown". */
+const ACCESS_BUDGET = 40_000;
 
 /**
  * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
@@ -135,13 +137,12 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let v = 0; v < N; v++) members[input.groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
-  const groupReady = (g: number) => (g === 0 ? 0 : groupDone[g - 1]);
 
   // Voxels placed but not complete yet are BLOCKED in the occupancy until their place motion ends.
   const pending: { cell: number; t1: number }[] = [];
   const applyPending = (t: number) => {
     for (let k = pending.length - 1; k >= 0; k--) {
-      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); }
+      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; }
     }
   };
 
@@ -202,12 +203,38 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     };
   };
 
+  /**
+   * Primitive moves are not all reversible (a convex corner over the end of a pad cannot be undone, a
+   * robot in a one-wide trench cannot turn), so a leg may only end in a pose from which the robot can go on
+   * with its next leg on the structure as it stands. Answers are memoized per structure version.
+   */
+  const leadBuf = new Int32Array(24 * 6);
+  const toPlace = { good: new Set<number>(), bad: new Set<number>(), version: -1 };
+  let version = 0;
+  let placePoses = new Set<number>();
+  /** A pick leg's end pose must lead to a placement of some voxel still to be placed. */
+  const leadsToPlace = (pose: number): boolean => {
+    if (toPlace.version !== version) {
+      toPlace.good.clear(); toPlace.bad.clear(); toPlace.version = version;
+      placePoses = new Set<number>();
+      while (group < G && groupAssigned[group] === groupSize[group]) group++;
+      for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
+        for (const w of members[g]) {
+          if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+          const n = world.posesReaching(targetIdx[w], leadBuf);
+          for (let k = 0; k < n; k++) placePoses.add(leadBuf[k]);
+        }
+      }
+    }
+    return placePoses.size === 0 || world.reachesCached(pose, (p) => placePoses.has(p), toPlace.good, toPlace.bad, ACCESS_BUDGET) !== false;
+  };
+
   /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
   const pickGoal = (): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
-      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k])) stationOf.set(goalBuf[k], s);
+      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
     return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS)), stationOf };
   };
@@ -223,19 +250,90 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const ay = Math.floor(ar / nx), by = Math.floor(br / nx);
     return Math.abs(ar - ay * nx - (br - by * nx)) + Math.abs(ay - by) + Math.abs(az - bz);
   };
+  const layerOf = (g: number) => input.target[members[g][0]][2];
+  const readyBefore = (g: number) => { let t = 0; for (let q = 0; q < g; q++) t = Math.max(t, groupDone[q]); return t; };
+  const accessBuf = new Int32Array(24 * 6 * Math.max(1, S));
+  /**
+   * Whether robot r can reach a placement of voxel v, and placing it keeps the build going (ignoring the
+   * other robots): from the
+   * stations' pick poses some placement of another remaining voxel (of v's layer, or else of the next
+   * group) is reachable, and from v's placement poses a pick pose is. Voxels under construction count as
+   * built. Unknown (search budget spent) counts as yes.
+   */
+  const accessPoses = (r: number, v: number, g: number): number[] => {
+    const cell = targetIdx[v];
+    const own: number[] = [];
+    const nOwn = world.posesReaching(cell, goalBuf);
+    for (let k = 0; k < nOwn; k++) own.push(goalBuf[k]);
+    if (own.length === 0 || world.reaches([poseOf[r]], 1, (p) => own.includes(p), ACCESS_BUDGET) === false) return [];
+    const saved = pending.map((p) => occ.cells[p.cell]);
+    for (const p of pending) occ.cells[p.cell] = VOXEL;
+    occ.cells[cell] = VOXEL;
+    let np = 0;
+    for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
+    const isPick = new Set(accessBuf.subarray(0, np));
+    // The robot must get from where it places v back to a station, with v in place.
+    const good = new Set<number>(), bad = new Set<number>();
+    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => isPick.has(q), good, bad, ACCESS_BUDGET) !== false);
+    const others = new Set<number>();
+    const z = input.target[v][2];
+    for (let q = g; q < G; q++) {
+      if (layerOf(q) !== z && others.size > 0) break;
+      for (const w of members[q]) if (!assigned[w] && w !== v) others.add(w);
+    }
+    if (ok.length > 0 && others.size > 0) {
+      const placesOther = new Set<number>();
+      for (const w of others) {
+        const n = world.posesReaching(targetIdx[w], goalBuf);
+        for (let k = 0; k < n; k++) placesOther.add(goalBuf[k]);
+      }
+      if (placesOther.size === 0 || world.reaches(accessBuf, np, (p) => placesOther.has(p), ACCESS_BUDGET) === false) ok = [];
+    }
+    // No other robot may be walled in where it stands at the end of its plan (it will need a station).
+    for (let q = 0; q < R && ok.length > 0; q++) {
+      if (q === r || isPick.has(poseOf[q])) continue;
+      if (world.reachesCached(poseOf[q], (p) => isPick.has(p), good, bad, ACCESS_BUDGET) === false) ok = [];
+    }
+    occ.cells[cell] = 0;
+    pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
+    return ok;
+  };
+
+  /**
+   * Goal of a place leg: the placement poses of up to K voxels of the current group, closest to the
+   * robot's station first, that touch the structure and keep access open. When no voxel of the current
+   * group keeps access, voxels of later groups of the same layer are taken (the paper's rank order cannot
+   * always hold for this robot, whose climbing needs free lanes). Null when nothing can be placed now.
+   */
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
     if (group >= G) return null;
-    const from = station[r] >= 0 ? supplyIdx[station[r]] : poseOf[r] / ORIENTS;
-    const cand = members[group].filter((v) => !assigned[v] && touchesStructure(targetIdx[v]));
-    cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
+    const from = station[r] >= 0 ? supplyIdx[station[r]] : Math.floor(poseOf[r] / ORIENTS);
+    const chosen: number[] = [];
+    const posesOf = new Map<number, number[]>();
+    let fallback: number[] = [];
+    const z = layerOf(group);
+    for (let g = group; g < G && layerOf(g) === z && chosen.length === 0; g++) {
+      const cand = members[g].filter((v) => !assigned[v] && touchesStructure(targetIdx[v]));
+      cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
+      if (g === group) fallback = cand.slice(0, K);
+      for (const v of cand) {
+        if (chosen.length === K) break;
+        const ok = accessPoses(r, v, g);
+        if (ok.length > 0) { chosen.push(v); posesOf.set(v, ok); }
+      }
+    }
     const voxelOf = new Map<number, number>();
-    for (const v of cand.slice(0, K)) {
-      const n = world.posesReaching(targetIdx[v], goalBuf);
-      for (let k = 0; k < n; k++) if (!voxelOf.has(goalBuf[k])) voxelOf.set(goalBuf[k], v);
+    for (const v of chosen) for (const p of posesOf.get(v)!) if (!voxelOf.has(p)) voxelOf.set(p, v);
+    // When no voxel keeps access, try the closest ones anyway: the robots may still untangle.
+    if (chosen.length === 0) {
+      for (const v of fallback) {
+        const n = world.posesReaching(targetIdx[v], goalBuf);
+        for (let k = 0; k < n; k++) if (!voxelOf.has(goalBuf[k])) voxelOf.set(goalBuf[k], v);
+      }
     }
     if (voxelOf.size === 0) return null;
-    const ready = groupReady(group);
+    const ready = readyBefore(group);
     const goal = makeGoal(voxelOf, placeS, (pose, t) => {
       const cell = targetIdx[voxelOf.get(pose)!];
       const start = Math.max(t, ready);
@@ -293,6 +391,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           occ.cells[cell] = BLOCKED;
+          version++;
           pending.push({ cell, t1: res.actionT0 + placeS });
           log.push(r, placeType, res.actionT0, placeS, ArgKind.Cell, cell);
           hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);

@@ -68,6 +68,81 @@ export class RobotWorld implements SpaceTimeWorld {
     return c[back] === VOXEL && c[front] === VOXEL && c[back + n] === EMPTY && c[front + n] === EMPTY;
   }
 
+  private stamp: Uint32Array | null = null;
+  private stampGen = 0;
+  private queue = new Int32Array(1024);
+
+  /**
+   * Static reachability on the occupancy as it is (no other robots): true when some pose of `goals` can
+   * be reached from some pose of `from` (a pose in both counts), within `maxPoses` visited poses; `null`
+   * when the budget ran out first (unknown). A breadth-first search over the move graph.
+   */
+  reaches(from: ArrayLike<number>, fromCount: number, goals: (pose: number) => boolean, maxPoses: number): boolean | null {
+    const n = this.occ.cells.length * ORIENTS;
+    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
+    const stamp = this.stamp;
+    if (++this.stampGen === 0xffffffff) { stamp.fill(0); this.stampGen = 1; }
+    const gen = this.stampGen;
+    let head = 0, tail = 0;
+    const push = (p: number) => {
+      if (stamp[p] === gen) return;
+      stamp[p] = gen;
+      if (tail === this.queue.length) { const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q; }
+      this.queue[tail++] = p;
+    };
+    for (let i = 0; i < fromCount; i++) push(from[i]);
+    while (head < tail) {
+      const p = this.queue[head++];
+      if (goals(p)) return true;
+      if (head > maxPoses) return null;
+      const k = this.moves.expand(this.occ.cells, p, this.types, this.poses);
+      for (let i = 0; i < k; i++) push(this.poses[i]);
+    }
+    return false;
+  }
+
+  private parent = new Int32Array(1024);
+
+  /**
+   * Like `reaches` from one pose, with memory: `good` holds poses known to reach a goal and `bad` poses
+   * known not to (both valid for one occupancy and one goal set; the caller clears them when either
+   * changes). On success every pose on the path found joins `good`; when the search runs dry every pose
+   * visited joins `bad`. Returns null when `maxPoses` ran out first.
+   */
+  reachesCached(from: number, goals: (pose: number) => boolean, good: Set<number>, bad: Set<number>, maxPoses: number): boolean | null {
+    if (good.has(from)) return true;
+    if (bad.has(from)) return false;
+    const n = this.occ.cells.length * ORIENTS;
+    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
+    const stamp = this.stamp;
+    if (++this.stampGen === 0xffffffff) { stamp.fill(0); this.stampGen = 1; }
+    const gen = this.stampGen;
+    let head = 0, tail = 0;
+    const push = (p: number, par: number) => {
+      if (stamp[p] === gen || bad.has(p)) return;
+      stamp[p] = gen;
+      if (tail === this.queue.length) {
+        const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
+        const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
+      }
+      this.queue[tail] = p; this.parent[tail] = par; tail++;
+    };
+    push(from, -1);
+    while (head < tail) {
+      const at = head++;
+      const p = this.queue[at];
+      if (good.has(p) || goals(p)) {
+        for (let k = at; k >= 0; k = this.parent[k]) good.add(this.queue[k]);
+        return true;
+      }
+      if (head > maxPoses) return null;
+      const k = this.moves.expand(this.occ.cells, p, this.types, this.poses);
+      for (let i = 0; i < k; i++) push(this.poses[i], at);
+    }
+    for (let k = 0; k < tail; k++) bad.add(this.queue[k]);
+    return false;
+  }
+
   /**
    * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index
    * `cell`; returns how many (at most 24 × 6).
