@@ -235,18 +235,20 @@ export class MoveTable {
    * MOVE_TYPES) and outPoses (new pose ids); returns how many. Both outputs need room for MOVE_COUNT.
    */
   expand(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array): number {
-    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    // Local copies: under some module loaders (tsx) an imported constant is a getter call on every read.
+    const V = VOXEL, E = EMPTY, NO = ORIENTS, MC = MOVE_COUNT;
+    const o = id % NO, back = (id - o) / NO;
     const rec = this.rec;
     let n = 0;
-    for (let j = 0, r = o * MOVE_COUNT * REC; j < MOVE_COUNT; j++, r += REC) {
+    for (let j = 0, r = o * MC * REC; j < MC; j++, r += REC) {
       const nv = rec[r];
-      if (cells[back + rec[r + 1]] !== VOXEL || (nv > 1 && cells[back + rec[r + 2]] !== VOXEL)) continue;
+      if (cells[back + rec[r + 1]] !== V || (nv > 1 && cells[back + rec[r + 2]] !== V)) continue;
       const ne = rec[r + 3];
       let free = true;
-      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMPTY) { free = false; break; }
+      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== E) { free = false; break; }
       if (!free) continue;
       outTypes[n] = j;
-      outPoses[n] = (back + rec[r + 8]) * ORIENTS + rec[r + 9];
+      outPoses[n] = (back + rec[r + 8]) * NO + rec[r + 9];
       n++;
     }
     return n;

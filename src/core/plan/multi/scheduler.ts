@@ -1,11 +1,14 @@
 import type { Vec3 } from '../../lattice/faces.ts';
-import { BLOCKED, Occupancy, VOXEL } from '../../robot/occupancy.ts';
-import { HEADING, ORIENTS } from '../../robot/pose.ts';
+import { BLOCKED, Occupancy, VOXEL as VOXEL_CELL } from '../../robot/occupancy.ts';
+import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
 import { MOVE_TYPES, poseToId, poseProblem } from '../../robot/primitives.ts';
 import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, RobotWorld, type TimingTable } from './world.ts';
+
+// Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
+const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;
 
 /** How robots avoid each other: safe-interval planning with token-passing endpoints, or the paper's scheme. */
 export type Strategy = 'sipp' | 'wait';

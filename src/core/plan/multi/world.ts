@@ -1,8 +1,11 @@
 import { FACE_DIR, type Vec3 } from '../../lattice/faces.ts';
-import { EMPTY, VOXEL, type Occupancy } from '../../robot/occupancy.ts';
-import { HEADING, ORIENTS, localToWorld } from '../../robot/pose.ts';
+import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
+import { HEADING, ORIENTS as POSE_ORIENTS, localToWorld } from '../../robot/pose.ts';
 import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, type MotionType } from '../../robot/primitives.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
+
+// Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
+const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL;
 
 /** Seconds per primitive; the default is the paper's Table II average of about 10 s a motion. */
 export type TimingTable = Partial<Record<MotionType, number>>;
@@ -23,6 +26,9 @@ export class RobotWorld implements SpaceTimeWorld {
   private readonly poses = new Int32Array(MOVE_COUNT);
   /** Index delta of each face normal, and of each orientation's heading. */
   readonly faceDelta: Int32Array;
+  /** Index delta of each orientation's heading and normal. */
+  readonly headDelta: Int32Array;
+  readonly normalDelta: Int32Array;
   /** Index delta of each REACH cell from the back cell, per orientation: reachDelta[orient * 6 + k]. */
   readonly reachDelta: Int32Array;
 
@@ -32,6 +38,8 @@ export class RobotWorld implements SpaceTimeWorld {
     this.minMoveS = Math.min(...this.moveS);
     const nx = occ.nx, nxy = occ.nx * occ.ny;
     this.faceDelta = Int32Array.from({ length: 6 }, (_, f) => FACE_DIR[3 * f] + nx * FACE_DIR[3 * f + 1] + nxy * FACE_DIR[3 * f + 2]);
+    this.headDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[HEADING[o]]);
+    this.normalDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[o >> 2]);
     this.reachDelta = new Int32Array(ORIENTS * REACH.length);
     const d: Vec3 = [0, 0, 0];
     for (let o = 0; o < ORIENTS; o++) {
@@ -44,9 +52,9 @@ export class RobotWorld implements SpaceTimeWorld {
 
   cells(state: number, out: Int32Array): number {
     const o = state % ORIENTS, back = (state - o) / ORIENTS;
-    const n = this.faceDelta[o >> 2];
+    const n = this.normalDelta[o];
     out[0] = back + n;
-    out[1] = back + this.faceDelta[HEADING[o]] + n;
+    out[1] = back + this.headDelta[o] + n;
     return 2;
   }
 
@@ -64,7 +72,7 @@ export class RobotWorld implements SpaceTimeWorld {
   canStand(id: number): boolean {
     const o = id % ORIENTS, back = (id - o) / ORIENTS;
     const c = this.occ.cells;
-    const front = back + this.faceDelta[HEADING[o]], n = this.faceDelta[o >> 2];
+    const front = back + this.headDelta[o], n = this.normalDelta[o];
     return c[back] === VOXEL && c[front] === VOXEL && c[back + n] === EMPTY && c[front + n] === EMPTY;
   }
 
