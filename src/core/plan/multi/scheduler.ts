@@ -5,7 +5,8 @@ import { MOVE_TYPES, poseToId, poseProblem } from '../../robot/primitives.ts';
 import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
-import { DEFAULT_MOTION_S, RobotWorld, type TimingTable } from './world.ts';
+import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
+import { RobotWorld } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;

@@ -1,15 +1,13 @@
 import { FACE_DIR, type Vec3 } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS, localToWorld } from '../../robot/pose.ts';
-import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, type MotionType } from '../../robot/primitives.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH } from '../../robot/primitives.ts';
+import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL;
 
-/** Seconds per primitive; the default is the paper's Table II average of about 10 s a motion. */
-export type TimingTable = Partial<Record<MotionType, number>>;
-export const DEFAULT_MOTION_S = 10;
 
 /**
  * The inchworm robot on a changing structure as a `SpaceTimeWorld`: states are packed pose ids

@@ -1,0 +1,92 @@
+import { lowerBound } from '../bounds.ts';
+import type { MotionLog, PlanHeader, RobotStart } from '../planfile.ts';
+import { sequenceRanks } from '../sequence.ts';
+import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
+import type { BuildSpec } from '../spec.ts';
+import { MOVE_TYPES } from '../../robot/primitives.ts';
+import { defaultLayout, placeRobots } from './layout.ts';
+import { scheduleMulti, type MultiStatus, type Strategy } from './scheduler.ts';
+
+export interface MultiOptions {
+  robots: number;
+  /**
+   * Number of default stations (1–4, on seed pads around the structure, see `defaultLayout`); when
+   * absent, the spec's own seed and stations are used if it has stations, else 1 default station.
+   */
+  stations?: number;
+  strategy?: Strategy;
+  timing?: TimingTable;
+  /** Wall-clock budget for the whole plan, ms (default 60 000). */
+  maxMs?: number;
+  /** Node expansions per path search (default 200 000). */
+  maxExpansions?: number;
+  now?: () => number;
+}
+
+/** Summary of a multi-robot plan; times in seconds unless named. */
+export interface MultiReport {
+  status: MultiStatus;
+  reason: string;
+  strategy: Strategy;
+  voxels: number;
+  placed: number;
+  robots: number;
+  stations: number;
+  makespan_s: number;
+  build_time_min: number;
+  total_motions: number;
+  lower_bound_s: number;
+  /** makespan_s / lower_bound_s (Infinity when the bound is 0). */
+  ratio_to_lower_bound: number;
+  searches: number;
+  expansions: number;
+  planning_ms: number;
+}
+
+export interface MultiPlan { header: PlanHeader; log: MotionLog; report: MultiReport }
+
+/**
+ * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
+ * groups from algorithm 2's ranks (sequence.ts), then the space-time scheduler. Never throws for a
+ * structure it cannot finish: the report's status and reason say where it stopped, and the plan up to
+ * there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations, a seed
+ * without room for the robots).
+ */
+export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
+  const R = opts.robots;
+  if (!Number.isInteger(R) || R < 1) throw new RangeError(`robots must be a whole number ≥ 1, got ${R}`);
+  let seed = spec.seed, stations = spec.stations;
+  let robots: RobotStart[];
+  if (opts.stations !== undefined || spec.stations.length === 0) {
+    const lay = defaultLayout(spec.target, opts.stations ?? 1, R);
+    seed = lay.seed; stations = lay.stations; robots = lay.robots;
+  } else {
+    const placed = placeRobots(seed, spec.target, stations, R, spec.gravity);
+    if (typeof placed === 'string') throw new RangeError(`${placed}; use --stations N for default seed pads with room for every robot`);
+    robots = placed;
+  }
+  const seq = sequenceRanks({ target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
+  const groups = seq.rank ?? new Int32Array(spec.target.length);
+  const timing = opts.timing ?? {};
+  const res = scheduleMulti({
+    target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
+    timing, strategy: opts.strategy, maxMs: opts.maxMs, maxExpansions: opts.maxExpansions, now: opts.now,
+  });
+  const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
+  const bound = lowerBound({
+    target: spec.target, supplies: stations.map((s) => s.supply), robots: R,
+    moveS, pickS: timing.pick ?? DEFAULT_MOTION_S, placeS: timing.place ?? DEFAULT_MOTION_S,
+  });
+  const reason = seq.status === 'stuck' && res.status !== 'complete'
+    ? `${res.reason}; ${seq.stuck.length} target cells have no rank (unsupported or disconnected)` : res.reason;
+  const report: MultiReport = {
+    status: res.status, reason, strategy: opts.strategy ?? 'sipp',
+    voxels: spec.target.length, placed: res.placed, robots: R, stations: stations.length,
+    makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
+    lower_bound_s: bound.bound_s,
+    ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
+    searches: res.searches, expansions: res.expansions, planning_ms: res.planningMs,
+  };
+  res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status };
+  return { header: res.header, log: res.log, report };
+}
