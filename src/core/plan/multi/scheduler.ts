@@ -1,7 +1,8 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { BLOCKED, Occupancy, VOXEL as VOXEL_CELL } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
-import { MOVE_TYPES, poseToId, poseProblem } from '../../robot/primitives.ts';
+import { MOVE_TYPES, idToPose, poseToId, poseProblem } from '../../robot/primitives.ts';
+import type { Pose } from '../../robot/pose.ts';
 import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
@@ -50,6 +51,8 @@ export interface MultiResult {
   searches: number;
   expansions: number;
   planningMs: number;
+  /** Where each robot stands at the end of its plan, and whether it still carries a voxel. */
+  robots: { id: string; pose: Pose; carrying: boolean; freeS: number }[];
 }
 
 const PICK = 'pick', PLACE = 'place';
@@ -110,11 +113,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const freeT = new Float64Array(R);
   const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
   const failed = new Uint8Array(R);
+  const lastTry = new Float64Array(R).fill(-1);
   const result = (status: MultiStatus, reason: string): MultiResult => {
     let makespan = 0;
     for (let i = 0; i < log.length; i++) makespan = Math.max(makespan, log.t1(i));
     header.stats = { makespan_s: makespan, motions: log.length };
-    return { status, reason, header, log, placed, makespanS: makespan, searches, expansions, planningMs: now() - t0ms };
+    const robots = input.robots.map((rb, q) => ({ id: rb.id, pose: idToPose(occ, poseOf[q]), carrying: carrying[q] === 1, freeS: freeT[q] }));
+    return { status, reason, header, log, placed, makespanS: makespan, searches, expansions, planningMs: now() - t0ms, robots };
   };
   let placed = 0, searches = 0, expansions = 0;
 
@@ -354,11 +359,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let event = 0; placed < N; event++) {
     if (event > maxEvents) return result('limit', `stopped after ${maxEvents} planning events with ${placed} of ${N} voxels placed`);
     if (now() > deadlineMs) return result('deadline', `planning time ran out with ${placed} of ${N} voxels placed`);
-    // Next robot: earliest free time; at equal times robots that did not just fail go first.
+    // Next robot: earliest free time; at equal times robots that did not just fail go first, then the
+    // one that tried least recently (so every stuck robot gets its turn to yield).
     let r = 0;
     for (let q = 1; q < R; q++) {
-      if (freeT[q] < freeT[r] || (freeT[q] === freeT[r] && failed[q] < failed[r])) r = q;
+      if (freeT[q] < freeT[r] || (freeT[q] === freeT[r] && (failed[q] < failed[r] || (failed[q] === failed[r] && lastTry[q] < lastTry[r])))) r = q;
     }
+    lastTry[r] = event;
     const t = freeT[r];
     if (t === Infinity) return result('deadlock', `every robot is parked with ${N - placed} voxels left that none can place`);
     applyPending(t);
