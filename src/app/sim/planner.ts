@@ -1,10 +1,7 @@
 import { planDocOf } from '../../core/plan/planfile.ts';
 import { simulateSingle, type TimingTable } from '../../core/plan/simulate.ts';
 import { defaultSeedsAndStations } from '../../core/plan/spec.ts';
-import { lowerBound } from '../../core/plan/bounds.ts';
-import { scheduleMulti } from '../../core/plan/multi/scheduler.ts';
-import { defaultLayout, placeRobots } from '../../core/plan/multi/layout.ts';
-import { buildGroups } from '../../core/plan/multi/groups.ts';
+import { planMulti } from '../../core/plan/multi/plan.ts';
 import type { Planner } from './worker-protocol.ts';
 
 /**
@@ -29,20 +26,11 @@ export const planForRequest: Planner = (req, hooks) => {
     plan.stats = { ...plan.stats, lower_bound_s: r.report.lower_bound_s, expansions: r.report.expansions };
     return plan;
   }
-  let seed, stations, robots;
-  if (own) {
-    const placed = placeRobots(s.seed, target, s.stations, req.robots, req.gravity);
-    if (typeof placed === 'string') throw new Error(placed);
-    ({ seed, stations, robots } = { seed: s.seed, stations: s.stations, robots: placed });
-  } else {
-    ({ seed, stations, robots } = defaultLayout(target, req.stations, req.robots));
-  }
   hooks.progress(0, target.length, 'schedule');
-  const m = scheduleMulti({ target, seed, stations, robots, gravity: req.gravity, groups: buildGroups(target, seed), pitch_mm: s.pitch_mm, timing });
-  if (m.status !== 'complete') throw new Error(`schedule ${m.status} after ${m.placed}/${target.length} voxels: ${m.reason}`);
+  const spec = { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] };
+  const m = planMulti(spec, { robots: req.robots, stations: own ? undefined : req.stations, timing });
+  if (m.report.status !== 'complete') throw new Error(`schedule ${m.report.status} after ${m.report.placed}/${target.length} voxels: ${m.report.reason}`);
   const plan = planDocOf(m.header, m.log);
-  const move = Math.min(...Object.entries(timing).filter(([k]) => k !== 'pick' && k !== 'place').map(([, v]) => v), 10);
-  const bound = lowerBound({ target, supplies: stations.map((st) => st.supply), robots: robots.length, moveS: move, pickS: timing.pick ?? 10, placeS: timing.place ?? 10 });
-  plan.stats = { ...plan.stats, lower_bound_s: bound.bound_s, expansions: m.expansions };
+  plan.stats = { ...plan.stats, lower_bound_s: m.report.lower_bound_s, expansions: m.report.expansions };
   return plan;
 };
