@@ -1,6 +1,36 @@
+import { planDocOf } from '../../core/plan/planfile.ts';
+import { simulateSingle, type TimingTable } from '../../core/plan/simulate.ts';
+import { defaultSeedsAndStations } from '../../core/plan/spec.ts';
+import { planMulti } from '../../core/plan/multi/plan.ts';
 import type { Planner } from './worker-protocol.ts';
 
-/** Adapts a PlanRequest to the core planner (src/core/plan) and returns its plan file. */
-export const planForRequest: Planner = () => {
-  throw new Error('the build planner (src/core/plan) is not part of this build yet; load a plan file instead');
+/**
+ * Adapts a PlanRequest to the core planners, the same code as the CLI: one robot and one station →
+ * the single-robot simulation (algorithm 1 or 2 ordering); otherwise the multi-robot scheduler with
+ * build groups by rank. The design's own seed and stations are used when it has both; otherwise the
+ * core's default layout. Unbuildable structures and incomplete schedules throw one line naming why.
+ */
+export const planForRequest: Planner = (req, hooks) => {
+  const s = req.structure;
+  const target = s.voxels;
+  if (target.length === 0) throw new Error('the design is empty');
+  const timing = req.timing as TimingTable;
+  const own = s.seed.length > 0 && s.stations.length > 0;
+  hooks.progress(0, target.length, 'layout');
+  if (req.robots === 1 && (own ? s.stations.length === 1 : req.stations === 1)) {
+    const layout = own ? { seed: s.seed, stations: s.stations } : defaultSeedsAndStations(target, 1);
+    hooks.progress(0, target.length, 'paths');
+    const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
+    if (r.status !== 'ok') throw new Error(r.problems.map((p) => p.message).join('; ') || 'unbuildable');
+    const plan = planDocOf(r.header, r.log);
+    plan.stats = { ...plan.stats, lower_bound_s: r.report.lower_bound_s, expansions: r.report.expansions };
+    return plan;
+  }
+  hooks.progress(0, target.length, 'schedule');
+  const spec = { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] };
+  const m = planMulti(spec, { robots: req.robots, stations: own ? undefined : req.stations, timing });
+  if (m.report.status !== 'complete') throw new Error(`schedule ${m.report.status} after ${m.report.placed}/${target.length} voxels: ${m.report.reason}`);
+  const plan = planDocOf(m.header, m.log);
+  plan.stats = { ...plan.stats, lower_bound_s: m.report.lower_bound_s, expansions: m.report.expansions };
+  return plan;
 };
