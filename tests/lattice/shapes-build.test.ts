@@ -5,9 +5,7 @@ import { checkBuildability } from '../../src/core/plan/buildability.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { planDocOf } from '../../src/core/plan/planfile.ts';
 import { verifyPlan } from '../../src/core/plan/verify.ts';
-import { scheduleMulti } from '../../src/core/plan/multi/scheduler.ts';
-import { placeRobots } from '../../src/core/plan/multi/layout.ts';
-import { buildGroups } from '../../src/core/plan/multi/groups.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
 
 describe('presets against the planners', () => {
   it.each(['beam:6', 'plate:3x3', 'cube:5', 'enclosure', 'pyramid:5', 'branch', 'stairs'])('%s passes the static buildability rules with gravity', (spec) => {
@@ -27,12 +25,10 @@ describe('presets against the planners', () => {
 
   it.each([['branch', 23], ['pyramid:5', 35], ['pyramid:3', 10]])('two robots build %s, one from each seed and station, and the plan verifies', (spec, n) => {
     const d = shapeFromSpec(spec as string);
-    const robots = placeRobots(d.seed!, d.voxels, d.stations!, 2, true);
-    if (typeof robots === 'string') throw new Error(robots);
-    const r = scheduleMulti({ target: d.voxels, seed: d.seed!, stations: d.stations!, robots, gravity: true, groups: buildGroups(d.voxels, d.seed!), maxMs: 20_000 });
-    expect(r.reason).toBe('');
-    expect(r.status).toBe('complete');
-    expect(r.placed).toBe(n);
+    const r = planMulti({ pitch_mm: d.pitch_mm, gravity: true, target: d.voxels, seed: d.seed!, stations: d.stations! }, { robots: 2, maxMs: 20_000 });
+    expect(r.report.reason).toBe('');
+    expect(r.report.status).toBe('complete');
+    expect(r.report.placed).toBe(n);
     expect(verifyPlan(planDocOf(r.header, r.log)).problems).toEqual([]);
   });
 });
