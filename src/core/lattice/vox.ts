@@ -141,10 +141,11 @@ export function writeVox(file: VoxFile): Uint8Array {
   return concat([head, chunk('MAIN', new Uint8Array(0), children)]);
 }
 
-/** The voxels of a model as cells [x, y, z], in file order. */
-export function voxCells(model: VoxModel): Vec3[] {
-  const out: Vec3[] = [];
-  for (let i = 0; i < model.xyzi.length; i += 4) out.push([model.xyzi[i], model.xyzi[i + 1], model.xyzi[i + 2]]);
+/** The voxels of a model as cells [x, y, z] (shifted by `origin`), in file order. */
+export function voxCells(model: VoxModel, origin: Vec3 = [0, 0, 0]): Vec3[] {
+  const v = model.xyzi, [ox, oy, oz] = origin;
+  const out: Vec3[] = new Array(v.length / 4);
+  for (let i = 0; i < v.length; i += 4) out[i >> 2] = [v[i] + ox, v[i + 1] + oy, v[i + 2] + oz];
   return out;
 }
 
@@ -157,8 +158,7 @@ export function voxCells(model: VoxModel): Vec3[] {
 export function structureFromVox(file: VoxFile, opts: VoxReadOptions = {}): StructureDoc {
   if (file.models.length !== 1) throw new VoxError(`vox: file holds ${file.models.length} models; only a single model converts to a structure`);
   const meta = readStructureChunk(file);
-  const o = meta.origin;
-  const voxels = voxCells(file.models[0]).map((c): Vec3 => [c[0] + o[0], c[1] + o[1], c[2] + o[2]]);
+  const voxels = voxCells(file.models[0], meta.origin);
   const raw: Record<string, unknown> = {
     format: 'latticework/structure', version: 1, pitch_mm: meta.pitch_mm ?? DEFAULT_PITCH_MM, voxels,
   };
