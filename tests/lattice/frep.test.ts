@@ -71,15 +71,14 @@ describe('f-rep language: functions, primitives, CSG and transforms', () => {
 
   it('moves, turns and scales shapes', () => {
     expect(f('translate(10, 0, 0, sphere(1))', 10, 0, 0)).toBe(-1);
-    // A box long in x, turned 90° about z, is long in y.
-    expect(f('rotate(90, box(5, 1, 1))', 0, 4, 0)).toBeLessThan(0);
+    // Right-handed turns: about z, +x goes to +y; about x, +y goes to +z; about y, +z goes to +x.
+    expect(f('rotate(90, sphere(5, 0, 0, 1))', 0, 5, 0)).toBeCloseTo(-1, 12);
+    expect(f('rotate(0, 0, 90, sphere(5, 0, 0, 1))', 0, 5, 0)).toBeCloseTo(-1, 12);
+    expect(f('rotate(90, 0, 0, sphere(0, 5, 0, 1))', 0, 0, 5)).toBeCloseTo(-1, 12);
+    expect(f('rotate(0, 90, 0, sphere(0, 0, 5, 1))', 5, 0, 0)).toBeCloseTo(-1, 12);
+    // x first, then y: +y turns to +z about x, then +z turns to +x about y.
+    expect(f('rotate(90, 90, 0, sphere(0, 5, 0, 1))', 5, 0, 0)).toBeCloseTo(-1, 12);
     expect(f('rotate(90, box(5, 1, 1))', 4, 0, 0)).toBeGreaterThan(0);
-    expect(f('rotate(0, 0, 90, box(5, 1, 1))', 0, 4, 0)).toBeLessThan(0);
-    // About x: y goes to z. About y: z goes to x.
-    expect(f('rotate(90, 0, 0, box(1, 5, 1))', 0, 0, 4)).toBeLessThan(0);
-    expect(f('rotate(0, 90, 0, box(1, 1, 5))', 4, 0, 0)).toBeLessThan(0);
-    // x first, then y: a y-long box turned 90° about x is z-long, then about y it is x-long.
-    expect(f('rotate(90, 90, 0, box(1, 5, 1))', 4, 0, 0)).toBeLessThan(0);
     expect(f('scale(2, sphere(1))', 0, 0, 3)).toBe(1);
     expect(f('scale(1, 1, 3, sphere(1))', 0, 0, 2.5)).toBeLessThan(0);
   });
