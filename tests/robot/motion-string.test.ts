@@ -11,7 +11,7 @@ import { VARIANTS } from './helpers.ts';
 
 const CHARSET = /^[A-Za-z0-9_.,:;+=-]+$/;
 
-const motion: fc.Arbitrary<Motion> = fc.constantFrom(...MOTION_TYPES).chain((type) => {
+const motion: fc.Arbitrary<Motion> = fc.constantFrom(...MOTION_TYPES).chain((type): fc.Arbitrary<Motion> => {
   const duration_ms = fc.integer({ min: 1, max: 3_600_000 });
   if (type === 'grip' || type === 'ungrip') return fc.record({ type: fc.constant(type), duration_ms, foot: fc.constantFrom('back' as const, 'front' as const) });
   if (type === 'pick' || type === 'place') return fc.record({ type: fc.constant(type), duration_ms, reach: fc.integer({ min: 0, max: REACH.length - 1 }) });
