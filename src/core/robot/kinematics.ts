@@ -50,7 +50,7 @@ export function solveLeg(a1_mm: number, a2_mm: number, x_mm: number, y_mm: numbe
   out: Float64Array, offset = 0): IkStatus {
   if (!(a1_mm > 0) || !(a2_mm > 0) || !Number.isFinite(a1_mm) || !Number.isFinite(a2_mm) ||
     !Number.isFinite(x_mm) || !Number.isFinite(y_mm) || !Number.isFinite(tilt_deg)) return IkStatus.BAD_INPUT;
-  const r = Math.hypot(x_mm, y_mm);
+  const r = Math.sqrt(x_mm * x_mm + y_mm * y_mm); // not Math.hypot: several times slower in V8
   const sum = a1_mm + a2_mm, diff = Math.abs(a1_mm - a2_mm);
   if (r > sum + REACH_TOL_MM) return IkStatus.OUT_OF_REACH;
   if (r < diff - REACH_TOL_MM) return IkStatus.INSIDE_MIN_RADIUS;
