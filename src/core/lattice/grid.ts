@@ -99,6 +99,17 @@ export class VoxelGrid {
 
   clear(x: number, y: number, z: number): void { this.set(x, y, z, false); }
 
+  /**
+   * Recomputes count from the bits; call after writing `bits` directly (bulk fills by f-rep evaluation and
+   * file readers). Bits past the last cell must be left zero.
+   */
+  recount(): number {
+    let n = 0;
+    for (let w = 0; w < this.bits.length; w++) n += popcount32(this.bits[w]);
+    this._count = n;
+    return n;
+  }
+
   clone(): VoxelGrid {
     const g = new VoxelGrid([this.ox, this.oy, this.oz], [this.nx, this.ny, this.nz], Infinity);
     g.bits.set(this.bits);
@@ -146,6 +157,238 @@ export class VoxelGrid {
     for (let f = 0; f < 6; f++) if (this.has(x + FACE_DIR[3 * f], y + FACE_DIR[3 * f + 1], z + FACE_DIR[3 * f + 2])) n++;
     return n;
   }
+
+  /** The set face neighbours of a cell (any cell, in or out of the box), in face order +x -x +y -y +z -z. */
+  neighbours(x: number, y: number, z: number): Vec3[] {
+    const out: Vec3[] = [];
+    for (let f = 0; f < 6; f++) {
+      const a = x + FACE_DIR[3 * f], b = y + FACE_DIR[3 * f + 1], c = z + FACE_DIR[3 * f + 2];
+      if (this.has(a, b, c)) out.push([a, b, c]);
+    }
+    return out;
+  }
+
+  /**
+   * Bit mask of the exposed faces of a set cell (bit f for face id f, see faces.ts): faces whose neighbour
+   * cell is empty or outside the box. 0 for an empty cell.
+   */
+  exposedMask(x: number, y: number, z: number): number {
+    if (!this.has(x, y, z)) return 0;
+    let m = 0;
+    for (let f = 0; f < 6; f++) if (!this.has(x + FACE_DIR[3 * f], y + FACE_DIR[3 * f + 1], z + FACE_DIR[3 * f + 2])) m |= 1 << f;
+    return m;
+  }
+
+  /**
+   * Calls fn(x, y, z, mask) for every set cell with at least one exposed face, in index order; mask as in
+   * exposedMask. Neighbours are read by flat index offsets (±1, ±nx, ±nx·ny), so a 256³ grid costs one
+   * pass over its set cells.
+   */
+  forEachExposed(fn: (x: number, y: number, z: number, mask: number) => void): void {
+    const { bits, nx, ny, nz } = this;
+    const nxy = nx * ny;
+    const get = (i: number) => (bits[i >>> 5] & (1 << (i & 31))) !== 0;
+    this.forEach((x, y, z, i) => {
+      const lx = x - this.ox, ly = y - this.oy, lz = z - this.oz;
+      let m = 0;
+      if (lx === nx - 1 || !get(i + 1)) m |= 1;
+      if (lx === 0 || !get(i - 1)) m |= 2;
+      if (ly === ny - 1 || !get(i + nx)) m |= 4;
+      if (ly === 0 || !get(i - nx)) m |= 8;
+      if (lz === nz - 1 || !get(i + nxy)) m |= 16;
+      if (lz === 0 || !get(i - nxy)) m |= 32;
+      if (m !== 0) fn(x, y, z, m);
+    });
+  }
+
+  /** Calls fn(x, y, z, face) for every exposed face of every set cell (face id 0..5, see faces.ts). */
+  forEachExposedFace(fn: (x: number, y: number, z: number, face: number) => void): void {
+    this.forEachExposed((x, y, z, m) => {
+      for (let f = 0; f < 6; f++) if (m & (1 << f)) fn(x, y, z, f);
+    });
+  }
+
+  /**
+   * Total number of exposed faces (the surface area in faces): 6 per voxel minus 2 per face-adjacent pair.
+   * Pairs are counted a word at a time (AND of the bits with themselves shifted by 1, nx and nx·ny), minus
+   * the pairs a shift wrongly makes across a row or layer boundary, so a 256³ grid takes milliseconds.
+   */
+  exposedFaceCount(): number {
+    const { nx, ny, nz } = this;
+    const nxy = nx * ny;
+    let pairs = this.shiftedPairs(1) + this.shiftedPairs(nx) + this.shiftedPairs(nxy);
+    // Shift by 1 pairs the last cell of a row with the first of the next; shift by nx the last row of a
+    // layer with the first row of the next. Remove those.
+    for (let row = 0; row < ny * nz - 1; row++) {
+      const i = row * nx + nx - 1;
+      if (this.getIndex(i) && this.getIndex(i + 1)) pairs--;
+    }
+    for (let z = 0; z < nz - 1; z++) {
+      for (let x = 0; x < nx; x++) {
+        const i = z * nxy + (ny - 1) * nx + x;
+        if (this.getIndex(i) && this.getIndex(i + nx)) pairs--;
+      }
+    }
+    return 6 * this._count - 2 * pairs;
+  }
+
+  /** Number of indices i with bits i and i + k both set (k ≥ 1). */
+  private shiftedPairs(k: number): number {
+    const b = this.bits, n = b.length, q = k >>> 5, r = k & 31;
+    let pairs = 0;
+    for (let w = 0; w + q < n; w++) {
+      const hi = w + q + 1 < n ? b[w + q + 1] : 0;
+      const shifted = r === 0 ? b[w + q] : (b[w + q] >>> r) | (hi << (32 - r));
+      const v = b[w] & shifted;
+      if (v !== 0) pairs += popcount32(v);
+    }
+    return pairs;
+  }
+
+  /**
+   * Face-connected components by scanline flood fill over a working copy of the bits (cleared as cells
+   * are labelled) with one reusable Int32Array stack.
+   * labels[i] is the component (0-based, numbered in order of each component's lowest index) of grid
+   * index i, or -1 for an empty cell; sizes[c] is the number of cells of component c.
+   * Memory: 4 bytes per grid cell for the labels (64 MiB for 256³).
+   */
+  components(): { count: number; labels: Int32Array; sizes: number[] } {
+    const labels = new Int32Array(this.size).fill(-1);
+    const rem = this.bits.slice();
+    const stack = { buf: new Int32Array(1024) };
+    const sizes: number[] = [];
+    for (let w = 0; w < rem.length; w++) {
+      while (rem[w] !== 0) {
+        const start = (w << 5) | (31 - Math.clz32(rem[w] & -rem[w]));
+        sizes.push(this.flood(start, sizes.length, rem, labels, stack));
+      }
+    }
+    return { count: sizes.length, labels, sizes };
+  }
+
+  /** Whether all set cells form one face-connected component (true for an empty grid). */
+  isConnected(): boolean {
+    if (this._count === 0) return true;
+    const rem = this.bits.slice();
+    let w = 0;
+    while (rem[w] === 0) w++;
+    const start = (w << 5) | (31 - Math.clz32(rem[w] & -rem[w]));
+    return this.flood(start, 0, rem, null, { buf: new Int32Array(1024) }) === this._count;
+  }
+
+  /**
+   * Clears from `rem` (and labels with `label`) every cell of rem face-connected to `start`; returns how
+   * many. Scanline flood fill: each step takes a whole x-run, then pushes one seed per span of remaining
+   * cells in the four neighbouring rows (y ± 1, z ± 1), so coordinates are computed once per run.
+   */
+  private flood(start: number, label: number, rem: Uint32Array, labels: Int32Array | null, stack: { buf: Int32Array }): number {
+    const { nx, ny, nz } = this;
+    const nxy = nx * ny;
+    let sp = 0, n = 0;
+    let buf = stack.buf;
+    buf[sp++] = start;
+    while (sp > 0) {
+      const i = buf[--sp];
+      if (((rem[i >>> 5] >>> (i & 31)) & 1) === 0) continue;
+      const lx = i % nx, row = i - lx, ly = ((row / nx) | 0) % ny, lz = (row / nxy) | 0;
+      let l = lx, r = lx;
+      while (l > 0 && ((rem[(row + l - 1) >>> 5] >>> ((row + l - 1) & 31)) & 1) !== 0) l--;
+      while (r < nx - 1 && ((rem[(row + r + 1) >>> 5] >>> ((row + r + 1) & 31)) & 1) !== 0) r++;
+      for (let j = row + l; j <= row + r; j++) rem[j >>> 5] &= ~(1 << (j & 31));
+      if (labels) labels.fill(label, row + l, row + r + 1);
+      n += r - l + 1;
+      for (let side = 0; side < 4; side++) {
+        let nb: number;
+        if (side === 0) { if (ly === 0) continue; nb = row - nx; }
+        else if (side === 1) { if (ly === ny - 1) continue; nb = row + nx; }
+        else if (side === 2) { if (lz === 0) continue; nb = row - nxy; }
+        else { if (lz === nz - 1) continue; nb = row + nxy; }
+        let inSpan = false;
+        for (let j = nb + l; j <= nb + r; j++) {
+          const o = ((rem[j >>> 5] >>> (j & 31)) & 1) !== 0;
+          if (o && !inSpan) {
+            if (sp === buf.length) { const b2 = new Int32Array(buf.length * 2); b2.set(buf); buf = stack.buf = b2; }
+            buf[sp++] = j;
+          }
+          inSpan = o;
+        }
+      }
+    }
+    return n;
+  }
+
+  /**
+   * The z layer as a 2D bit set over the grid's x–y box (index (x-ox) + nx·(y-oy)). Because z is the
+   * slowest axis of the index formula a layer is one contiguous run of bits, copied word by word.
+   * A z outside the box gives an empty layer.
+   */
+  layer(z: number): LayerSlice {
+    const { nx, ny } = this;
+    const n = nx * ny;
+    const out = new Uint32Array(Math.ceil(n / 32));
+    if (z >= this.oz && z < this.oz + this.nz && n > 0) {
+      const start = n * (z - this.oz), w0 = start >>> 5, sh = start & 31;
+      for (let w = 0; w < out.length; w++) {
+        const lo = this.bits[w0 + w] >>> sh;
+        const hi = sh === 0 || w0 + w + 1 >= this.bits.length ? 0 : this.bits[w0 + w + 1] << (32 - sh);
+        out[w] = lo | hi;
+      }
+      const tail = n & 31;
+      if (tail) out[out.length - 1] &= (1 << tail) - 1;
+    }
+    return new LayerSlice(this.ox, this.oy, nx, ny, z, out);
+  }
+
+  /** Number of set cells in each z layer of the box: counts[k] is layer oz + k. */
+  layerCounts(): Int32Array {
+    const counts = new Int32Array(this.nz);
+    const nxy = this.nx * this.ny;
+    this.forEach((_x, _y, _z, i) => { counts[Math.floor(i / nxy)]++; });
+    return counts;
+  }
+}
+
+/** One z layer of a grid as a 2D bit set: bit (x-ox) + nx·(y-oy). */
+export class LayerSlice {
+  constructor(
+    readonly ox: number, readonly oy: number, readonly nx: number, readonly ny: number,
+    readonly z: number, readonly bits: Uint32Array,
+  ) {}
+
+  has(x: number, y: number): boolean {
+    const lx = x - this.ox, ly = y - this.oy;
+    if (lx < 0 || ly < 0 || lx >= this.nx || ly >= this.ny) return false;
+    const i = lx + this.nx * ly;
+    return (this.bits[i >>> 5] & (1 << (i & 31))) !== 0;
+  }
+
+  get count(): number {
+    let n = 0;
+    for (let w = 0; w < this.bits.length; w++) n += popcount32(this.bits[w]);
+    return n;
+  }
+
+  /** The layer's set cells as [x, y, z] in index order (x fastest). */
+  cells(): Vec3[] {
+    const out: Vec3[] = [];
+    for (let w = 0; w < this.bits.length; w++) {
+      let word = this.bits[w];
+      while (word !== 0) {
+        const i = (w << 5) | (31 - Math.clz32(word & -word));
+        word &= word - 1;
+        const y = Math.floor(i / this.nx);
+        out.push([i - y * this.nx + this.ox, y + this.oy, this.z]);
+      }
+    }
+    return out;
+  }
+}
+
+/** Number of set bits of a 32-bit word. */
+export function popcount32(v: number): number {
+  v = v - ((v >>> 1) & 0x55555555);
+  v = (v & 0x33333333) + ((v >>> 2) & 0x33333333);
+  return (Math.imul((v + (v >>> 4)) & 0x0f0f0f0f, 0x01010101) >>> 24);
 }
 
 /** Inclusive bounds of a list of cells, or null for an empty list. */

@@ -1,0 +1,58 @@
+import { describe, expect, it } from 'vitest';
+import { DesignDocument } from '../../src/app/doc/document.ts';
+import { EditVoxels, History } from '../../src/app/doc/commands.ts';
+import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
+import { readStructureText, readVoxBytes, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
+
+const memory = (): KeyValueStore & { map: Map<string, string> } => {
+  const map = new Map<string, string>();
+  return { map, getItem: (k) => map.get(k) ?? null, setItem: (k, v) => { map.set(k, v); } };
+};
+
+describe('autosave', () => {
+  it('saves after an edit and restores the same design into a new document', async () => {
+    const store = memory();
+    const doc = new DesignDocument();
+    const a = attachAutosave(doc, store, () => {}, 1);
+    expect(a.restored).toBe(false);
+    new History(doc).execute(new EditVoxels('a', [[1, 2, 0], [1, 2, 1]]));
+    await new Promise((r) => setTimeout(r, 10));
+    const doc2 = new DesignDocument();
+    expect(attachAutosave(doc2, store, () => {}).restored).toBe(true);
+    expect(doc2.snapshot()).toEqual(doc.snapshot());
+  });
+
+  it('keeps working with an empty document and says why when the saved text is unreadable', () => {
+    const store = memory();
+    store.setItem(AUTOSAVE_KEY, '{"format":"latticework/structure","version":1,"voxels": [[0,0]]}');
+    const errors: string[] = [];
+    const doc = new DesignDocument();
+    expect(attachAutosave(doc, store, (m) => errors.push(m)).restored).toBe(false);
+    expect(doc.count).toBe(0);
+    expect(errors[0]).toMatch(/^autosaved design unreadable \(voxels\[0\]/);
+  });
+
+  it('reports a failing store instead of throwing', () => {
+    const doc = new DesignDocument();
+    const errors: string[] = [];
+    const a = attachAutosave(doc, { getItem: () => null, setItem: () => { throw new Error('quota exceeded'); } }, (m) => errors.push(m));
+    expect(() => a.flush()).not.toThrow();
+    expect(errors).toEqual(['autosave failed: quota exceeded']);
+  });
+});
+
+describe('structure and .vox import/export', () => {
+  const design = { pitch_mm: 80, voxels: [[0, 0, 0], [1, 0, 0]] as [number, number, number][], seed: [[-1, 0, 0]] as [number, number, number][], stations: [{ id: 'S1', supply: [-2, 0, 0] as [number, number, number] }] };
+  it('round-trips voxels, seed, stations and pitch through both formats', () => {
+    expect(readStructureText(writeStructureText(design))).toEqual({ ok: true, value: design });
+    expect(readVoxBytes(writeVoxBytes(design))).toEqual({ ok: true, value: design });
+  });
+  it('names what is wrong with a malformed file instead of throwing', () => {
+    expect(readStructureText('{')).toMatchObject({ ok: false });
+    expect(readStructureText('{"format":"latticework/structure","version":1,"voxels":[[0,0,0.5]]}')).toMatchObject({ ok: false, error: expect.stringMatching(/voxels\[0\]/) });
+    expect(readVoxBytes(new Uint8Array([1, 2, 3]))).toMatchObject({ ok: false, error: expect.stringMatching(/vox/) });
+  });
+  it('refuses cells beyond the editor range with the first offending cell', () => {
+    expect(readStructureText('{"format":"latticework/structure","version":1,"voxels":[[0,0,0],[5000,0,0]]}')).toEqual({ ok: false, error: 'voxels[1] = [5000,0,0] is outside the ±1023 cells the editor handles' });
+  });
+});
