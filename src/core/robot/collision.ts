@@ -98,17 +98,14 @@ export function allowedCells(type: MotionType, opts: MotionOptions = {}): { legs
 }
 
 /**
- * Extra local cells a pick/place from reach cell `reach` needs empty besides the body cells: on plane, the
- * cell above the reach cell; for a side cell, also the cell beside the back voxel's body cell that the
- * diagonal swing passes (the yaw is about the back foot, so the leg crosses the corner of four cells).
+ * The local cells a pick/place from reach cell `reach` sweeps with its legs besides the body cells:
+ * REACH[reach].clear, and for a side cell above plane the cell itself: the front ankle, pushing the voxel
+ * in along the diagonal, passes the cell's inner vertical edge (docs/robot.md: a known limitation, which makes
+ * a pick from such a supply cell collide).
  */
 export function reachApproach(reach: number): LocalCell[] {
   const r = REACH[reach];
-  const out: LocalCell[] = [];
-  if (r.plane === 'on') out.push([r.cell[0], r.cell[1], r.cell[2] + 1]);
-  else out.push(r.cell);
-  if (r.side !== 'ahead') out.push([0, r.cell[1], 1]);
-  return out;
+  return r.plane === 'above' && r.side !== 'ahead' ? [r.cell, ...r.clear] : r.clear.slice();
 }
 
 const sweepCache = new WeakMap<RobotDescription, Map<string, Sweep>>();

@@ -165,13 +165,22 @@ export function poseProblem(world: Occupancy, pose: Pose): string | null {
  * ±90°); every reach cell is within one cell of the front voxel or its body cell, as the plan contract's
  * rules 4 and 5 require. Without side reach a plate could never start its second row.
  */
-export const REACH: readonly { readonly cell: LocalCell; readonly plane: 'on' | 'above'; readonly side: 'ahead' | 'left' | 'right' }[] = [
-  { cell: [2, 0, 0], plane: 'on', side: 'ahead' },
-  { cell: [1, 1, 0], plane: 'on', side: 'left' },
-  { cell: [1, -1, 0], plane: 'on', side: 'right' },
-  { cell: [2, 0, 1], plane: 'above', side: 'ahead' },
-  { cell: [1, 1, 1], plane: 'above', side: 'left' },
-  { cell: [1, -1, 1], plane: 'above', side: 'right' },
+export const REACH: readonly {
+  readonly cell: LocalCell; readonly plane: 'on' | 'above'; readonly side: 'ahead' | 'left' | 'right';
+  /**
+   * Cells besides the body cells that the legs and the carried voxel pass through, which must be empty
+   * for the pick/place (proven by tests/robot/collision.test.ts): an on-plane cell is reached from the cell
+   * above it; a side cell by a 45° swing about the back foot that crosses the corner of the cell beside the
+   * back body cell. Planner and verifier should require them empty.
+   */
+  readonly clear: readonly LocalCell[];
+}[] = [
+  { cell: [2, 0, 0], plane: 'on', side: 'ahead', clear: [[2, 0, 1]] },
+  { cell: [1, 1, 0], plane: 'on', side: 'left', clear: [[1, 1, 1], [0, 1, 1]] },
+  { cell: [1, -1, 0], plane: 'on', side: 'right', clear: [[1, -1, 1], [0, -1, 1]] },
+  { cell: [2, 0, 1], plane: 'above', side: 'ahead', clear: [] },
+  { cell: [1, 1, 1], plane: 'above', side: 'left', clear: [[0, 1, 1]] },
+  { cell: [1, -1, 1], plane: 'above', side: 'right', clear: [[0, -1, 1]] },
 ];
 
 /** The world cells a pick or place can reach from a pose, in REACH order. Throws when the pose is not flat. */
