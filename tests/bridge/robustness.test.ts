@@ -176,18 +176,34 @@ describe('a slow client', () => {
   }, 30_000);
 });
 
-describe('malformed radio input', () => {
+/** A bridge on a PTY whose far end the test drives by hand, like a firmware author with a terminal. */
+async function handDriven(): Promise<{ far: SerialPort; bridge: Bridge; c: TestClient }> {
+  const t = tempDir();
+  cleanups.push(t.cleanup);
+  const socat = await startSocat(t.dir);
+  cleanups.push(() => socat.stop());
+  const far = new SerialPort({ path: socat.robot, baudRate: 115200 });
+  await new Promise<void>((r) => far.once('open', () => r()));
+  cleanups.push(() => new Promise<void>((r) => far.close(() => r())));
+  const bridge = await startBridge(socat.host);
+  cleanups.push(() => bridge.close());
+  return { far, bridge, c: await client(bridge.urls.ws) };
+}
+
+describe('the radio side', () => {
+  it('gives up on a robot that stops answering after a bounded number of identical retransmissions', async () => {
+    const { far, c } = await handDriven();
+    const heard: string[] = [];
+    far.pipe(new ReadlineParser({ delimiter: '\n' })).on('data', (line: string) => { if (line.startsWith('$M')) heard.push(line); });
+    far.write(`${encodeRadio({ t: 'H', robot: 'R8', version: 1, state: 'READY', last: 41 })}\n`);
+    await c.waitFor('R8 introduced', (m) => m.op === 'robot' && m.robot === 'R8');
+    expect(await c.request({ op: 'motion', robot: 'R8', motion: 'step' })).toMatchObject({ op: 'error', code: 'no_reply', message: expect.stringMatching(/8 retransmissions/) });
+    // Numbered above the robot's last, sent once and retransmitted 8 times, unchanged.
+    expect(heard).toEqual(Array(9).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: 'step' })));
+  });
+
   it('reports garbage, bad checksums and over-long lines to clients and keeps serving', async () => {
-    const t = tempDir();
-    cleanups.push(t.cleanup);
-    const socat = await startSocat(t.dir);
-    cleanups.push(() => socat.stop());
-    const far = new SerialPort({ path: socat.robot, baudRate: 115200 });
-    await new Promise<void>((r) => far.once('open', () => r()));
-    cleanups.push(() => new Promise<void>((r) => far.close(() => r())));
-    const bridge = await startBridge(socat.host);
-    cleanups.push(() => bridge.close());
-    const c = await client(bridge.urls.ws);
+    const { far, c } = await handDriven();
     const good = encodeRadio({ t: 'H', robot: 'R7', version: 1, state: 'READY', last: 0 });
     far.write(`hello robot\n$A R1 7*00\n${'z'.repeat(5000)}\n${'y'.repeat(2000)}`);
     far.write(`\n\u00ff\u0000\n${good}\n`);
