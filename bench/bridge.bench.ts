@@ -44,17 +44,23 @@ async function measure(bridge: Bridge, label: string): Promise<{ motionMedianMs:
   return { motionMedianMs: quantile(rtt, 0.5), perS };
 }
 
-export default async function bench(): Promise<void> {
+async function overPty(label: string, robotArgs: string[], ackTimeoutMs: number): Promise<{ motionMedianMs: number; perS: number }> {
   const t = tempDir();
   const socat = await startSocat(t.dir);
-  const robots = await startRobots(socat.robot, t.dir, ['--robots', '2', '--time-scale', String(SCALE)]);
-  const pty = await startBridge(socat.host, { radio: { ackTimeoutMs: 200, expectedMs: () => 0 } });
+  const robots = await startRobots(socat.robot, t.dir, ['--robots', '2', '--time-scale', String(SCALE), ...robotArgs]);
+  const pty = await startBridge(socat.host, { radio: { ackTimeoutMs, expectedMs: () => 0 } });
   await robotsKnown(pty, ['R1', 'R2']);
-  const viaPty = await measure(pty, 'PTY + robot process');
+  const figures = await measure(pty, label);
   await pty.close();
   await robots.stop();
   await socat.stop();
   t.cleanup();
+  return figures;
+}
+
+export default async function bench(): Promise<void> {
+  const viaPty = await overPty('PTY + robot process', [], 200);
+  await overPty('PTY, 10% lost / 5% duplicated lines, 20 ms ack timeout', ['--drop', '0.1', '--dup', '0.05'], 20);
 
   const pair = memoryLinkPair();
   const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: SCALE });
