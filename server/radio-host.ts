@@ -243,7 +243,7 @@ export class RadioHost extends EventEmitter {
   }
 
   /**
-   * Emergency stop: writes `X *` three times at once (a line may be lost), fails every motion in
+   * Emergency stop: writes `X _` three times at once (a line may be lost), fails every motion in
    * flight or queued with `stopped`, and refuses new motions until `release`. Returns false when the
    * link is down (the stop is then sent as soon as it returns).
    */
@@ -251,6 +251,8 @@ export class RadioHost extends EventEmitter {
     this.estopped = true;
     let written = false;
     for (let k = 0; k < 3; k++) written = this.write({ t: 'X', robot: BROADCAST }) || written;
+    // Every robot answers Q with H; one that does not say STOPPED gets its own X (see `hello`).
+    if (written) this.discover();
     for (const c of this.channels.values()) {
       const waiting = c.queue.splice(0);
       if (c.inflight) this.settle(c, { ok: false, robot: c.robot, seq: c.inflight.seq, code: 'stopped', message: `emergency stop: motion ${c.inflight.seq} of ${c.robot} aborted` });
@@ -259,7 +261,7 @@ export class RadioHost extends EventEmitter {
     return written;
   }
 
-  /** Clears an emergency stop on the host and the robots (`R *`, sent three times). */
+  /** Clears an emergency stop on the host and the robots (`R _`, sent three times). */
   release(): boolean {
     this.estopped = false;
     let written = false;

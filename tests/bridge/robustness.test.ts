@@ -202,6 +202,24 @@ describe('the radio side', () => {
     expect(heard).toEqual(Array(9).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: 'step' })));
   });
 
+  it('repeats the emergency stop to a robot that did not hear it', async () => {
+    const { far, c } = await handDriven();
+    const heard: string[] = [];
+    const hello = (state: 'READY' | 'STOPPED') => `${encodeRadio({ t: 'H', robot: 'R9', version: 1, state, last: 0 })}\n`;
+    // This robot misses every broadcast stop but answers queries truthfully, and obeys a stop addressed to it.
+    far.pipe(new ReadlineParser({ delimiter: '\n' })).on('data', (line: string) => {
+      heard.push(line);
+      const d = decodeRadio(line);
+      if (d.ok && d.packet.t === 'Q') far.write(hello(heard.includes(encodeRadio({ t: 'X', robot: 'R9' })) ? 'STOPPED' : 'READY'));
+    });
+    far.write(hello('READY'));
+    await c.waitFor('R9 introduced', (m) => m.op === 'robot' && m.robot === 'R9');
+    await new Promise((r) => setTimeout(r, 200)); // past the queries that follow the link opening
+    expect(await c.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
+    await until('an X addressed to R9', 3000, () => heard.includes(encodeRadio({ t: 'X', robot: 'R9' })));
+    expect(heard.filter((l) => l === encodeRadio({ t: 'X', robot: '_' }))).toHaveLength(3);
+  });
+
   it('reports garbage, bad checksums and over-long lines to clients and keeps serving', async () => {
     const { far, c } = await handDriven();
     const good = encodeRadio({ t: 'H', robot: 'R7', version: 1, state: 'READY', last: 0 });
