@@ -2,17 +2,15 @@
 import { spawn } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { afterEach, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { Bridge } from '../../server/bridge.ts';
 import { memoryLinkPair } from '../../server/link.ts';
 import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
-import { robotsKnown, stagger, tempDir, TestClient, until } from './harness.ts';
+import { robotsKnown, stagger, tempDir, until, type TestClient } from './harness.ts';
+import { client, deferrals } from './rig.ts';
 
-const cleanups: (() => Promise<void> | void)[] = [];
-afterEach(async () => {
-  for (const c of cleanups.splice(0).reverse()) await c();
-});
+const defer = deferrals();
 
 /** Two in-process virtual robots whose 10 s motions take 20 ms, and a greeted client. */
 async function setup(): Promise<{ bridge: Bridge; c: TestClient; executed: ExecutedMotion[] }> {
@@ -21,10 +19,9 @@ async function setup(): Promise<{ bridge: Bridge; c: TestClient; executed: Execu
   const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: 0.002, onExecuted: (e) => executed.push(e) });
   const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: (m) => defaultMotionModel.durationS(m) * 2 } });
   await bridge.start();
-  cleanups.push(async () => { radio.dispose(); await bridge.close(); });
+  defer(async () => { radio.dispose(); await bridge.close(); });
   await robotsKnown(bridge, ['R1', 'R2']);
-  const c = await TestClient.connect(bridge.urls.ws);
-  cleanups.push(() => c.close());
+  const c = await client(defer, bridge.urls.ws);
   return { bridge, c, executed };
 }
 
@@ -100,10 +97,10 @@ describe('run scheduling', () => {
 describe('latticework serve', () => {
   it('serves the app and the WebSocket on one free port, drives virtual robots, and exits cleanly on SIGTERM', async () => {
     const t = tempDir();
-    cleanups.push(t.cleanup);
+    defer(t.cleanup);
     writeFileSync(join(t.dir, 'index.html'), '<!doctype html><title>latticework</title>');
     const proc = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', '--port', '0', '--virtual', '2', '--app', t.dir, '--time-scale', '0.001'], { stdio: ['ignore', 'pipe', 'pipe'] });
-    cleanups.push(() => { if (proc.exitCode === null) proc.kill('SIGKILL'); });
+    defer(() => { if (proc.exitCode === null) proc.kill('SIGKILL'); });
     let out = '';
     proc.stdout.on('data', (d: Buffer) => { out += d.toString(); });
     const [ws, http] = await until('two URLs', 15_000, () => { const l = out.trim().split('\n'); return l.length >= 2 ? l : undefined; });
@@ -114,8 +111,7 @@ describe('latticework serve', () => {
     expect(await page.text()).toContain('<title>latticework</title>');
     expect((await fetch(`${http}../../etc/passwd`)).status).toBe(404);
     expect((await fetch(`${http}%2e%2e/%2e%2e/etc/passwd`)).status).toBe(404);
-    const c = await TestClient.connect(ws);
-    cleanups.push(() => c.close());
+    const c = await client(defer, ws);
     expect(await c.request({ op: 'motion', robot: 'R2', motion: 'turn_90' })).toMatchObject({ op: 'ack', stage: 'done' });
     const exited = new Promise<number | null>((r) => proc.once('exit', (code) => r(code)));
     proc.kill('SIGTERM');

@@ -1,5 +1,5 @@
 // Malformed input on both sides, fuzzing, origin and token checks, heartbeats.
-import { afterEach, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { SerialPort } from 'serialport';
 import WebSocket from 'ws';
 import { Bridge } from '../../server/bridge.ts';
@@ -8,12 +8,10 @@ import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio } from '../../server/virtual-robot.ts';
 import { ReadlineParser } from '@serialport/parser-readline';
 import { decodeRadio, encodeRadio } from '../../src/core/protocol/radio.ts';
-import { robotsKnown, startBridge, startSocat, tempDir, TestClient, TIME_SCALE, until } from './harness.ts';
+import { robotsKnown, startBridge, startSocat, tempDir, TIME_SCALE, until, type TestClient } from './harness.ts';
+import { client, deferrals } from './rig.ts';
 
-const cleanups: (() => Promise<void> | void)[] = [];
-afterEach(async () => {
-  for (const c of cleanups.splice(0).reverse()) await c();
-});
+const defer = deferrals();
 
 /** A bridge with two in-process virtual robots. */
 async function virtualBridge(extra: Partial<ConstructorParameters<typeof Bridge>[0]> = {}): Promise<Bridge> {
@@ -21,16 +19,12 @@ async function virtualBridge(extra: Partial<ConstructorParameters<typeof Bridge>
   const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: TIME_SCALE });
   const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: () => 5 }, ...extra });
   await bridge.start();
-  cleanups.push(async () => { radio.dispose(); await bridge.close(); });
+  defer(async () => { radio.dispose(); await bridge.close(); });
   await robotsKnown(bridge, ['R1', 'R2']);
   return bridge;
 }
 
-async function client(url: string, opts: WebSocket.ClientOptions = {}, greet = true): Promise<TestClient> {
-  const c = await TestClient.connect(url, opts, greet);
-  cleanups.push(() => c.close());
-  return c;
-}
+const connect = (url: string, opts: WebSocket.ClientOptions = {}, greet = true) => client(defer, url, opts, greet);
 
 /** Sends a raw frame and waits for the error it must get. */
 async function errorFor(c: TestClient, frame: string | Buffer, binary = false): Promise<{ code: string; message: string }> {
@@ -44,8 +38,8 @@ async function errorFor(c: TestClient, frame: string | Buffer, binary = false): 
 describe('malformed client input', () => {
   it('gets one error reply per bad frame and leaves the connection and other clients working', async () => {
     const bridge = await virtualBridge({ maxMessageBytes: 4096 });
-    const bad = await client(bridge.urls.ws);
-    const other = await client(bridge.urls.ws);
+    const bad = await connect(bridge.urls.ws);
+    const other = await connect(bridge.urls.ws);
     expect(await errorFor(bad, 'not json')).toMatchObject({ code: 'bad_json' });
     expect(await errorFor(bad, '{"op":"teleport","id":1}')).toMatchObject({ code: 'unknown_op' });
     expect(await errorFor(bad, '{"op":"motion","id":2,"robot":"R1","motion":42}')).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/motion/) });
@@ -61,8 +55,8 @@ describe('malformed client input', () => {
 
   it('closes a connection that sends a frame far over the limit (1009), and only that one', async () => {
     const bridge = await virtualBridge({ maxMessageBytes: 1024 });
-    const huge = await client(bridge.urls.ws);
-    const other = await client(bridge.urls.ws);
+    const huge = await connect(bridge.urls.ws);
+    const other = await connect(bridge.urls.ws);
     const closed = new Promise<number>((r) => huge.ws.once('close', (code) => r(code)));
     huge.ws.send('x'.repeat(10_000));
     expect(await closed).toBe(1009);
@@ -71,7 +65,7 @@ describe('malformed client input', () => {
 
   it('requires hello with the protocol version before anything else', async () => {
     const bridge = await virtualBridge();
-    const c = await client(bridge.urls.ws, {}, false);
+    const c = await connect(bridge.urls.ws, {}, false);
     expect(await c.request({ op: 'status' })).toMatchObject({ op: 'error', code: 'hello_required' });
     const closed = new Promise<number>((r) => c.ws.once('close', (code) => r(code)));
     expect(await c.request({ op: 'hello', version: 99 })).toMatchObject({ op: 'error', code: 'version' });
@@ -80,8 +74,8 @@ describe('malformed client input', () => {
 
   it('survives thousands of random frames while another client keeps working', async () => {
     const bridge = await virtualBridge({ maxMessageBytes: 2048 });
-    const fuzz = await client(bridge.urls.ws);
-    const other = await client(bridge.urls.ws);
+    const fuzz = await connect(bridge.urls.ws);
+    const other = await connect(bridge.urls.ws);
     let state = 12345;
     const rand = (n: number) => { state = (Math.imul(state, 1103515245) + 12345) >>> 0; return state % n; };
     const ops = ['hello', 'ping', 'status', 'motion', 'run', 'pause', 'resume', 'release', 'bogus', '', 7, null];
@@ -121,8 +115,8 @@ describe('connection safety', () => {
     const bridge = await virtualBridge();
     expect(await refusal(bridge.urls.ws, { origin: 'http://evil.example' })).toBe(403);
     expect(await refusal(bridge.urls.ws.replace('/ws', '/other'), {})).toBe(404);
-    await client(bridge.urls.ws, { origin: 'http://localhost:5173' });
-    await client(bridge.urls.ws, { origin: bridge.urls.http.replace(/\/$/, '') });
+    await connect(bridge.urls.ws, { origin: 'http://localhost:5173' });
+    await connect(bridge.urls.ws, { origin: bridge.urls.http.replace(/\/$/, '') });
   });
 
   it('asks clients that do not connect from 127.0.0.1 for the token', async () => {
@@ -130,14 +124,14 @@ describe('connection safety', () => {
     // 127.0.0.2 is still this machine, but not the loopback address the bridge trusts.
     expect(await refusal(bridge.urls.ws, { localAddress: '127.0.0.2' })).toBe(401);
     expect(await refusal(`${bridge.urls.ws}?token=guess`, { localAddress: '127.0.0.2' })).toBe(401);
-    const ok = await client(`${bridge.urls.ws}?token=s3cret`, { localAddress: '127.0.0.2' });
+    const ok = await connect(`${bridge.urls.ws}?token=s3cret`, { localAddress: '127.0.0.2' });
     expect(await ok.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
   });
 
   it('drops a client that stops answering heartbeats', async () => {
     const bridge = await virtualBridge({ heartbeatMs: 50 });
-    const dead = await client(bridge.urls.ws, { autoPong: false });
-    const alive = await client(bridge.urls.ws);
+    const dead = await connect(bridge.urls.ws, { autoPong: false });
+    const alive = await connect(bridge.urls.ws);
     const code = await new Promise<number>((r) => dead.ws.once('close', (c) => r(c)));
     expect(code).toBe(1006);
     expect(await alive.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
@@ -147,27 +141,27 @@ describe('connection safety', () => {
 describe('a slow client', () => {
   it('misses telemetry but no reply, and stalls neither the radio nor other clients', async () => {
     const bridge = await virtualBridge({ telemetryHighWaterBytes: 64 << 10 });
-    const slow = await client(bridge.urls.ws);
-    const fast = await client(bridge.urls.ws);
+    const slow = await connect(bridge.urls.ws);
+    const fast = await connect(bridge.urls.ws);
     const socket = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
     socket.pause();
-    // grip moves no foot, so the only sensor frames are the ones below.
     const slowMotion = slow.post({ op: 'motion', robot: 'R2', motion: 'grip' });
-    // Sensor telemetry as fast as the bridge can send it, in bursts so that the fast client reads between them.
-    const frames = 60_000;
-    for (let burst = 0, n = 0; burst < frames / 1000; burst++) {
-      for (let k = 0; k < 1000; k++) bridge.radio.emit('sensor', { robot: 'R1', n: ++n, sensors: [true, true, true, true] });
+    // Telemetry as fast as the bridge can send it: 12 MB of link-status events with long messages
+    // (more than the kernel buffers on loopback), in bursts so that the fast client reads in between.
+    const frames = 1200;
+    const note = 'n'.repeat(10_000);
+    for (let burst = 0; burst < frames / 20; burst++) {
+      for (let k = 0; k < 20; k++) bridge.radio.emit('link', { state: 'open', path: 'flood', message: note });
       await new Promise((r) => setImmediate(r));
     }
     expect(await fast.request({ op: 'motion', robot: 'R1', motion: 'grip' })).toMatchObject({ op: 'ack', stage: 'done' });
     socket.resume();
     expect(await slow.waitFor('its motion done', (m) => 'id' in m && m.id === slowMotion && m.op === 'ack' && m.stage === 'done')).toBeTruthy();
-    await fast.waitFor('every frame', (m) => m.op === 'sensor' && m.n === frames);
-    const seqs = (c: TestClient) => c.messages.flatMap((m) => (m.op === 'sensor' && m.robot === 'R1' ? [m.seq] : []));
-    expect(seqs(fast)).toHaveLength(frames);
-    // Once it has caught up it gets telemetry again, and the gap shows in seq.
+    const seqs = (c: TestClient) => c.messages.flatMap((m) => (m.op === 'link' && m.path === 'flood' ? [m.seq] : []));
+    await until('every event at the fast client', 10_000, () => seqs(fast).length === frames);
+    // Once it has caught up the slow client gets telemetry again, and the gap shows in seq.
     await until('telemetry again', 10_000, () => {
-      bridge.radio.emit('sensor', { robot: 'R1', n: frames + 1, sensors: [true, true, true, true] });
+      bridge.radio.emit('link', { state: 'open', path: 'flood', message: 'last' });
       return seqs(slow).some((q) => q > frames);
     });
     const got = seqs(slow);
@@ -179,15 +173,15 @@ describe('a slow client', () => {
 /** A bridge on a PTY whose far end the test drives by hand, like a firmware author with a terminal. */
 async function handDriven(): Promise<{ far: SerialPort; bridge: Bridge; c: TestClient }> {
   const t = tempDir();
-  cleanups.push(t.cleanup);
+  defer(t.cleanup);
   const socat = await startSocat(t.dir);
-  cleanups.push(() => socat.stop());
+  defer(() => socat.stop());
   const far = new SerialPort({ path: socat.robot, baudRate: 115200 });
   await new Promise<void>((r) => far.once('open', () => r()));
-  cleanups.push(() => new Promise<void>((r) => far.close(() => r())));
+  defer(() => new Promise<void>((r) => far.close(() => r())));
   const bridge = await startBridge(socat.host);
-  cleanups.push(() => bridge.close());
-  return { far, bridge, c: await client(bridge.urls.ws) };
+  defer(() => bridge.close());
+  return { far, bridge, c: await connect(bridge.urls.ws) };
 }
 
 describe('the radio side', () => {

@@ -1,0 +1,52 @@
+// Test-only helpers on top of harness.ts (which the benchmarks share): cleanup after each test, the
+// standard rig (PTY pair + robot process + bridge), and the exactly-once assertion.
+import { afterEach, expect } from 'vitest';
+import type WebSocket from 'ws';
+import type { Bridge } from '../../server/bridge.ts';
+import { readPlanMotions } from '../../server/plan-motions.ts';
+import type { ExecutedMotion } from '../../server/virtual-robot.ts';
+import { robotsKnown, startBridge, startRobots, startSocat, tempDir, TestClient, type RobotProcess, type Socat } from './harness.ts';
+
+export type Defer = (fn: () => Promise<void> | void) => void;
+
+/** Registers an afterEach that undoes, last first, everything deferred during the test. */
+export function deferrals(): Defer {
+  const list: (() => Promise<void> | void)[] = [];
+  afterEach(async () => {
+    for (const fn of list.splice(0).reverse()) await fn();
+  });
+  return (fn) => { list.push(fn); };
+}
+
+/** socat PTY pair, the virtual robot process (R1..RN) on one end, an in-process bridge on the other. */
+export async function rig(defer: Defer, robotArgs: string[], robots = ['R1', 'R2']): Promise<{ socat: Socat; robots: RobotProcess; bridge: Bridge; dir: string }> {
+  const t = tempDir();
+  defer(t.cleanup);
+  const socat = await startSocat(t.dir);
+  defer(() => socat.stop());
+  const proc = await startRobots(socat.robot, t.dir, ['--robots', String(robots.length), ...robotArgs]);
+  defer(() => proc.stop());
+  const bridge = await startBridge(socat.host);
+  defer(() => bridge.close());
+  await robotsKnown(bridge, robots);
+  return { socat, robots: proc, bridge, dir: t.dir };
+}
+
+/** A greeted client, closed after the test. */
+export async function client(defer: Defer, url: string, opts: WebSocket.ClientOptions = {}, greet = true): Promise<TestClient> {
+  const c = await TestClient.connect(url, opts, greet);
+  defer(() => c.close());
+  return c;
+}
+
+/** Asserts that each robot executed exactly its plan motions, once each, in order. */
+export function expectExactlyOnce(executed: ExecutedMotion[], plan: unknown): void {
+  const read = readPlanMotions(plan);
+  if (!read.ok) throw new Error(read.message);
+  for (const [robot, motions] of read.robots) {
+    const done = executed.filter((e) => e.robot === robot && e.outcome === 'done');
+    expect(done.map((e) => e.motion)).toEqual(motions.map((m) => m.motion));
+    const seqs = done.map((e) => e.seq);
+    expect(seqs.every((s, i) => i === 0 || s > seqs[i - 1])).toBe(true);
+  }
+}
