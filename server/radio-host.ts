@@ -4,7 +4,7 @@
  * sensor frames, emergency stop, and recovery when the serial link vanishes and returns.
  */
 import { EventEmitter } from 'node:events';
-import { BROADCAST, decodeRadio, encodeRadio, footSeated, type RadioPacket, type Sensors } from '../src/core/protocol/radio.ts';
+import { BROADCAST, decodeRadio, encodeRadio, footSeated, RADIO_VERSION, type RadioPacket, type Sensors } from '../src/core/protocol/radio.ts';
 import type { AckStage, ErrorCode, LinkStatus, RobotStatus } from '../src/core/protocol/messages.ts';
 import type { LineLink } from './link.ts';
 
@@ -164,7 +164,14 @@ export class RadioHost extends EventEmitter {
     if (!d.ok) { this.emit('garbage', { line: line.slice(0, 80), error: d.error }); return; }
     const p = d.packet;
     if (p.t === 'M' || p.t === 'X' || p.t === 'R' || p.t === 'Q') return; // our own kind of packet echoed back
-    if (p.t === 'H') { this.hello(p.robot, p.state, p.last); return; }
+    if (p.t === 'H') {
+      if (p.version !== RADIO_VERSION) {
+        this.emit('garbage', { line: line.slice(0, 80), error: `robot ${p.robot} speaks radio protocol ${p.version}, this bridge ${RADIO_VERSION}: ignored` });
+        return;
+      }
+      this.hello(p.robot, p.state, p.last);
+      return;
+    }
     const c = this.channels.get(p.robot);
     if (!c) return; // not introduced yet: its H will follow the next Q
     if (p.t === 'S') {

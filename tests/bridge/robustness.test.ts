@@ -214,14 +214,17 @@ describe('the radio side', () => {
     expect(heard.filter((l) => l === encodeRadio({ t: 'X', robot: '_' }))).toHaveLength(3);
   });
 
-  it('reports garbage, bad checksums and over-long lines to clients and keeps serving', async () => {
+  it('reports garbage, bad checksums, over-long lines and robots of another protocol version to clients and keeps serving', async () => {
     const { far, c } = await handDriven();
     const good = encodeRadio({ t: 'H', robot: 'R7', version: 1, state: 'READY', last: 0 });
     far.write(`hello robot\n$A R1 7*00\n${'z'.repeat(5000)}\n${'y'.repeat(2000)}`);
-    far.write(`\n\u00ff\u0000\n${good}\n`);
+    far.write(`\n\u00ff\u0000\n${encodeRadio({ t: 'H', robot: 'R6', version: 2, state: 'READY', last: 0 })}\n${good}\n`);
     await c.waitFor('the good hello', (m) => m.op === 'robot' && m.robot === 'R7');
     const errors = c.messages.filter((m) => m.op === 'radio').map((m) => (m.op === 'radio' ? m.error : ''));
-    expect(errors).toEqual(expect.arrayContaining([expect.stringMatching(/not a/), expect.stringMatching(/bad checksum/), expect.stringMatching(/longer/)]));
+    expect(errors).toEqual(expect.arrayContaining([
+      expect.stringMatching(/not a/), expect.stringMatching(/bad checksum/), expect.stringMatching(/longer/), expect.stringMatching(/R6 speaks radio protocol 2/),
+    ]));
+    expect(await c.request({ op: 'motion', robot: 'R6', motion: 'step' })).toMatchObject({ op: 'error', code: 'unknown_robot' });
     expect(await c.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
     // A firmware that reports done with the placed foot not seated is caught by the bridge.
     const parser = far.pipe(new ReadlineParser({ delimiter: '\n' }));
