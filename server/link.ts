@@ -111,7 +111,10 @@ export class SerialLink extends EventEmitter implements LineLink {
 
   private retry(message: string): void {
     if (this.closed) return;
-    this.setStatus({ state: 'reconnecting', path: this.opts.path, message });
+    // Report a change, not every failed attempt of a device that stays away.
+    if (this.current.state !== 'reconnecting' || this.current.message !== message) {
+      this.setStatus({ state: 'reconnecting', path: this.opts.path, message });
+    }
     this.timer = setTimeout(() => void this.attempt(), this.delay);
     this.delay = Math.min(this.delay * 2, this.opts.maxBackoffMs);
   }
