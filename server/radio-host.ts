@@ -4,7 +4,7 @@
  * sensor frames, emergency stop, and recovery when the serial link vanishes and returns.
  */
 import { EventEmitter } from 'node:events';
-import { BROADCAST, decodeRadio, encodeRadio, footSeated, type RadioPacket, type Sensors } from '../src/core/protocol/radio.ts';
+import { BROADCAST, decodeRadio, encodeRadio, footSeated, RADIO_VERSION, type RadioPacket, type Sensors } from '../src/core/protocol/radio.ts';
 import type { AckStage, ErrorCode, LinkStatus, RobotStatus } from '../src/core/protocol/messages.ts';
 import type { LineLink } from './link.ts';
 
@@ -164,7 +164,14 @@ export class RadioHost extends EventEmitter {
     if (!d.ok) { this.emit('garbage', { line: line.slice(0, 80), error: d.error }); return; }
     const p = d.packet;
     if (p.t === 'M' || p.t === 'X' || p.t === 'R' || p.t === 'Q') return; // our own kind of packet echoed back
-    if (p.t === 'H') { this.hello(p.robot, p.state, p.last); return; }
+    if (p.t === 'H') {
+      if (p.version !== RADIO_VERSION) {
+        this.emit('garbage', { line: line.slice(0, 80), error: `robot ${p.robot} speaks radio protocol ${p.version}, this bridge ${RADIO_VERSION}: ignored` });
+        return;
+      }
+      this.hello(p.robot, p.state, p.last);
+      return;
+    }
     const c = this.channels.get(p.robot);
     if (!c) return; // not introduced yet: its H will follow the next Q
     if (p.t === 'S') {
@@ -243,7 +250,7 @@ export class RadioHost extends EventEmitter {
   }
 
   /**
-   * Emergency stop: writes `X *` three times at once (a line may be lost), fails every motion in
+   * Emergency stop: writes `X _` three times at once (a line may be lost), fails every motion in
    * flight or queued with `stopped`, and refuses new motions until `release`. Returns false when the
    * link is down (the stop is then sent as soon as it returns).
    */
@@ -251,6 +258,8 @@ export class RadioHost extends EventEmitter {
     this.estopped = true;
     let written = false;
     for (let k = 0; k < 3; k++) written = this.write({ t: 'X', robot: BROADCAST }) || written;
+    // Every robot answers Q with H; one that does not say STOPPED gets its own X (see `hello`).
+    if (written) this.discover();
     for (const c of this.channels.values()) {
       const waiting = c.queue.splice(0);
       if (c.inflight) this.settle(c, { ok: false, robot: c.robot, seq: c.inflight.seq, code: 'stopped', message: `emergency stop: motion ${c.inflight.seq} of ${c.robot} aborted` });
@@ -259,7 +268,7 @@ export class RadioHost extends EventEmitter {
     return written;
   }
 
-  /** Clears an emergency stop on the host and the robots (`R *`, sent three times). */
+  /** Clears an emergency stop on the host and the robots (`R _`, sent three times). */
   release(): boolean {
     this.estopped = false;
     let written = false;
