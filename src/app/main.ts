@@ -10,6 +10,8 @@ import { installShortcuts } from './shortcuts.ts';
 import { PlanClient, type WorkerLike } from './sim/worker-protocol.ts';
 import { SimPanel } from './sim/panel.ts';
 import { DesignPanel } from './design/panel.ts';
+import { BridgeClient, type SocketLike } from './drive/bridge-client.ts';
+import { DrivePanel } from './drive/panel.ts';
 
 const $ = <T extends HTMLElement>(sel: string): T => {
   const el = document.querySelector<T>(sel);
@@ -123,6 +125,14 @@ const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, {
   },
 });
 
+const bridge = new BridgeClient((url) => new WebSocket(url) as unknown as SocketLike);
+new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'));
+function estop(): void {
+  const id = bridge.estop();
+  say(id === null ? 'emergency stop: not connected to the bridge, no robot to stop' : 'EMERGENCY STOP sent', id === null);
+}
+$('#estop').addEventListener('click', estop);
+
 const tabButtons = document.querySelectorAll<HTMLButtonElement>('[data-tab]');
 function showTab(name: string): void {
   tabButtons.forEach((b) => b.setAttribute('aria-selected', String(b.dataset.tab === name)));
@@ -148,6 +158,7 @@ installShortcuts({
   frame: () => viewer.frameAll(),
   playPause: () => sim.togglePlay(),
   step: (d) => sim.stepEvent(d),
+  estop,
 });
 
 tools.setTool('add');
@@ -156,7 +167,7 @@ refresh();
 viewer.frameAll();
 
 /** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
-const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, design, showTab };
+const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, design, bridge, showTab };
 (window as unknown as { __latticework: typeof handle }).__latticework = handle;
 // Ready once the first frame with the structure has been drawn (two animation frames from now).
 requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; handle.readyAt = performance.now(); }));

@@ -1,0 +1,209 @@
+import {
+  BRIDGE_VERSION, parseServerMessage,
+  type AckStage, type ClientMessage, type LinkStatus, type RequestId, type RobotStatus, type RunStatus, type ServerMessage,
+} from '../../core/protocol/index.ts';
+
+/** The part of a browser WebSocket the client uses, so Node tests can pass a fake. */
+export interface SocketLike {
+  readonly readyState: number;
+  send(text: string): void;
+  close(): void;
+  onopen: (() => void) | null;
+  onclose: ((e: { code: number; reason: string }) => void) | null;
+  onerror: (() => void) | null;
+  onmessage: ((e: { data: unknown }) => void) | null;
+}
+
+export type ConnectionState = 'offline' | 'connecting' | 'connected';
+
+/** One line of the command log: a request and how far it got. */
+export interface LogEntry {
+  id: RequestId;
+  op: string;
+  summary: string;
+  /** Latest acknowledgement stage, 'sent' before any, or 'error'. */
+  stage: AckStage | 'sent' | 'error';
+  error?: string;
+  at: number;
+}
+
+export interface RobotView extends RobotStatus {
+  /** Sensor frames received for this robot (the server's per-robot frame number `n`). */
+  sensorFrames: number;
+}
+
+type Request = ClientMessage extends infer M ? (M extends ClientMessage ? Omit<M, 'id'> : never) : never;
+
+/** Heartbeat: ping this often, and call the link dead when no pong came for two periods. */
+export const PING_MS = 5000;
+const OPEN = 1;
+
+/**
+ * Browser side of the bridge protocol (src/core/protocol): hello first, request ids echoed in acks,
+ * staged acknowledgements tracked per request, telemetry (sensor, link, robot, run, progress) folded
+ * into a state the Drive tab renders. Every server frame is validated with the shared schemas; a bad
+ * one is logged as a problem, never thrown. The design and simulation never wait on this.
+ */
+export class BridgeClient {
+  state: ConnectionState = 'offline';
+  /** Why the client is offline (shown to the user), or ''. */
+  reason = '';
+  server = '';
+  link: LinkStatus | null = null;
+  run: RunStatus | null = null;
+  readonly robots = new Map<string, RobotView>();
+  readonly log: LogEntry[] = [];
+  /** Malformed or unexpected server frames, newest last (at most 50). */
+  readonly problems: string[] = [];
+  private socket: SocketLike | null = null;
+  private nextId = 1;
+  private helloId: RequestId | null = null;
+  private lastPong = 0;
+  private pingTimer: ReturnType<typeof setInterval> | null = null;
+  private listeners: (() => void)[] = [];
+
+  constructor(private readonly open: (url: string) => SocketLike, private readonly now: () => number = () => Date.now(), private readonly logLimit = 200) {}
+
+  onChange(fn: () => void): void { this.listeners.push(fn); }
+  private changed(): void { for (const l of this.listeners) l(); }
+
+  connect(url: string): void {
+    this.disconnect('');
+    this.state = 'connecting';
+    this.reason = '';
+    let ws: SocketLike;
+    try { ws = this.open(url); } catch (e) {
+      this.state = 'offline';
+      this.reason = `cannot connect to ${url}: ${(e as Error).message}`;
+      this.changed();
+      return;
+    }
+    this.socket = ws;
+    let opened = false;
+    ws.onopen = () => {
+      opened = true;
+      this.helloId = this.send({ op: 'hello', version: BRIDGE_VERSION, client: 'latticework app' }, 'hello');
+    };
+    ws.onmessage = (e) => this.receive(e.data);
+    ws.onerror = () => {};
+    ws.onclose = (e) => {
+      if (this.socket !== ws) return;
+      this.stopHeartbeat();
+      this.socket = null;
+      this.state = 'offline';
+      this.reason = opened ? `connection closed${e.reason ? `: ${e.reason}` : ''} (code ${e.code})`
+        : `bridge not reachable at ${url}; design and simulation keep working (start it with: latticework serve --app dist)`;
+      this.changed();
+    };
+    this.changed();
+  }
+
+  disconnect(reason = 'disconnected'): void {
+    this.stopHeartbeat();
+    const ws = this.socket;
+    this.socket = null;
+    if (ws) { ws.onclose = null; ws.close(); }
+    if (this.state !== 'offline' || reason) { this.state = 'offline'; this.reason = reason; this.changed(); }
+  }
+
+  /** Sends a request and logs it; returns its id, or null when not connected (the log says so). */
+  request(msg: Request, summary: string = msg.op): RequestId | null {
+    if (this.state !== 'connected') {
+      this.addLog({ id: `local-${this.nextId++}`, op: msg.op, summary, stage: 'error', error: 'not connected to the bridge', at: this.now() });
+      return null;
+    }
+    return this.send(msg, summary);
+  }
+
+  /** Emergency stop: sent ahead of anything else the client might queue, logged like any request. */
+  estop(): RequestId | null { return this.request({ op: 'estop' }, 'EMERGENCY STOP'); }
+
+  private send(msg: Request, summary: string): RequestId {
+    const id = this.nextId++;
+    this.addLog({ id, op: msg.op, summary, stage: 'sent', at: this.now() });
+    this.socket?.send(JSON.stringify({ ...msg, id }));
+    return id;
+  }
+
+  private addLog(e: LogEntry): void {
+    this.log.push(e);
+    if (this.log.length > this.logLimit) this.log.splice(0, this.log.length - this.logLimit);
+    this.changed();
+  }
+
+  private entry(id: RequestId | null): LogEntry | undefined {
+    if (id === null) return undefined;
+    for (let i = this.log.length - 1; i >= 0; i--) if (this.log[i].id === id) return this.log[i];
+    return undefined;
+  }
+
+  private problem(text: string): void {
+    this.problems.push(text);
+    if (this.problems.length > 50) this.problems.shift();
+    this.changed();
+  }
+
+  /** Handles one frame from the server. Exposed for tests through the fake socket's onmessage. */
+  private receive(data: unknown): void {
+    if (typeof data !== 'string') { this.problem('binary frame from the server ignored'); return; }
+    const parsed = parseServerMessage(data);
+    if (!parsed.ok) { this.problem(`bad message from the server (${parsed.code}): ${parsed.message}`); return; }
+    this.apply(parsed.msg);
+    this.changed();
+  }
+
+  private apply(m: ServerMessage): void {
+    switch (m.op) {
+      case 'hello':
+        this.server = m.server;
+        this.link = m.link;
+        this.robots.clear();
+        for (const r of m.robots) this.robots.set(r.robot, { ...r, sensorFrames: 0 });
+        return;
+      case 'ack': {
+        const e = this.entry(m.id);
+        if (e) e.stage = m.stage;
+        if (m.id === this.helloId && m.stage === 'done') { this.state = 'connected'; this.startHeartbeat(); }
+        return;
+      }
+      case 'error': {
+        const e = this.entry(m.id);
+        if (e) { e.stage = 'error'; e.error = `${m.code}: ${m.message}`; } else this.problem(`server error ${m.code}: ${m.message}`);
+        if (m.id === this.helloId) this.disconnect(`the bridge refused the connection: ${m.message}`);
+        return;
+      }
+      case 'pong': this.lastPong = this.now(); return;
+      case 'status':
+        this.link = m.link; this.run = m.run;
+        for (const r of m.robots) this.robots.set(r.robot, { ...r, sensorFrames: this.robots.get(r.robot)?.sensorFrames ?? 0 });
+        return;
+      case 'sensor': {
+        const r = this.robots.get(m.robot) ?? { robot: m.robot, state: 'unknown' as const, seq: 0, sensorFrames: 0 };
+        this.robots.set(m.robot, { ...r, sensors: m.sensors, sensorFrames: r.sensorFrames + 1 });
+        return;
+      }
+      case 'robot': {
+        // The event carries a RobotStatus; its `seq` field is the robot's (the schema spreads it last).
+        const prev = this.robots.get(m.robot);
+        this.robots.set(m.robot, { robot: m.robot, state: m.state, seq: m.seq, sensors: m.sensors ?? prev?.sensors, sensorFrames: prev?.sensorFrames ?? 0 });
+        return;
+      }
+      case 'link': this.link = { state: m.state, path: m.path, ...(m.message ? { message: m.message } : {}) }; return;
+      case 'run': { const { op: _op, seq: _s, ...run } = m; this.run = run; return; }
+      case 'progress': case 'radio': return;
+    }
+  }
+
+  private startHeartbeat(): void {
+    this.lastPong = this.now();
+    this.pingTimer = setInterval(() => {
+      if (this.now() - this.lastPong > 2 * PING_MS + 1000) { this.disconnect('the bridge stopped answering pings'); return; }
+      if (this.socket?.readyState === OPEN) this.socket.send(JSON.stringify({ op: 'ping', id: this.nextId++ }));
+    }, PING_MS);
+  }
+
+  private stopHeartbeat(): void {
+    if (this.pingTimer) clearInterval(this.pingTimer);
+    this.pingTimer = null;
+  }
+}

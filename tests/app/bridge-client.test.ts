@@ -1,0 +1,103 @@
+import { describe, expect, it } from 'vitest';
+import { BridgeClient, type SocketLike } from '../../src/app/drive/bridge-client.ts';
+import { BRIDGE_PROTOCOL, BRIDGE_VERSION } from '../../src/core/protocol/index.ts';
+
+class FakeSocket implements SocketLike {
+  readyState = 0;
+  sent: any[] = [];
+  closed = false;
+  onopen: (() => void) | null = null;
+  onclose: ((e: { code: number; reason: string }) => void) | null = null;
+  onerror: (() => void) | null = null;
+  onmessage: ((e: { data: unknown }) => void) | null = null;
+  send(text: string) { this.sent.push(JSON.parse(text)); }
+  close() { this.closed = true; }
+  open() { this.readyState = 1; this.onopen?.(); }
+  serve(m: unknown) { this.onmessage?.({ data: typeof m === 'string' ? m : JSON.stringify(m) }); }
+}
+
+const hello = {
+  op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: 'test', capabilities: [],
+  limits: { maxMessageBytes: 1 << 20, maxQueue: 64 }, link: { state: 'open', path: 'virtual:2' },
+  robots: [{ robot: 'R1', state: 'READY', seq: 0 }, { robot: 'R2', state: 'READY', seq: 0 }],
+};
+
+function connected() {
+  const sock = new FakeSocket();
+  const c = new BridgeClient(() => sock);
+  c.connect('ws://127.0.0.1:1/ws');
+  sock.open();
+  sock.serve(hello);
+  sock.serve({ op: 'ack', id: sock.sent[0].id, stage: 'done' });
+  return { c, sock };
+}
+
+describe('BridgeClient', () => {
+  it('sends hello with the protocol version first and is connected once the server acknowledges it', () => {
+    const { c, sock } = connected();
+    expect(sock.sent[0]).toMatchObject({ op: 'hello', version: BRIDGE_VERSION });
+    expect(c.state).toBe('connected');
+    expect([...c.robots.keys()]).toEqual(['R1', 'R2']);
+    expect(c.link?.state).toBe('open');
+    c.disconnect();
+  });
+
+  it('tracks the acknowledgement stages of a request in the log by its id', () => {
+    const { c, sock } = connected();
+    const id = c.request({ op: 'motion', robot: 'R1', motion: 'step_forward' }, 'R1 step_forward');
+    expect(sock.sent.at(-1)).toEqual({ op: 'motion', robot: 'R1', motion: 'step_forward', id });
+    for (const stage of ['queued', 'written', 'accepted']) {
+      sock.serve({ op: 'ack', id, stage, robot: 'R1' });
+      expect(c.log.at(-1)!.stage).toBe(stage);
+    }
+    sock.serve({ op: 'error', id, code: 'robot_error', message: 'SEAT' });
+    expect(c.log.at(-1)).toMatchObject({ stage: 'error', error: 'robot_error: SEAT' });
+    c.disconnect();
+  });
+
+  it('folds sensor and robot events into the robot table', () => {
+    const { c, sock } = connected();
+    sock.serve({ op: 'sensor', seq: 1, robot: 'R1', n: 1, sensors: [true, false, true, true] });
+    sock.serve({ op: 'sensor', seq: 2, robot: 'R1', n: 2, sensors: [true, true, true, true] });
+    sock.serve({ op: 'robot', seq: 1, robot: 'R2', state: 'STOPPED' });
+    expect(c.robots.get('R1')).toMatchObject({ sensors: [true, true, true, true], sensorFrames: 2 });
+    expect(c.robots.get('R2')!.state).toBe('STOPPED');
+    c.disconnect();
+  });
+
+  it('records a malformed server frame as a problem and keeps going', () => {
+    const { c, sock } = connected();
+    sock.serve('{not json');
+    sock.serve({ op: 'sensor', seq: 1, robot: 'R1', n: 1, sensors: [true] });
+    expect(c.problems).toHaveLength(2);
+    expect(c.problems[0]).toMatch(/bad_json/);
+    expect(c.state).toBe('connected');
+    c.disconnect();
+  });
+
+  it('logs a request made while offline as refused instead of sending it', () => {
+    const c = new BridgeClient(() => new FakeSocket());
+    expect(c.estop()).toBeNull();
+    expect(c.log[0]).toMatchObject({ op: 'estop', stage: 'error', error: 'not connected to the bridge' });
+  });
+
+  it('says the bridge is not running when the socket closes before opening', () => {
+    const sock = new FakeSocket();
+    const c = new BridgeClient(() => sock);
+    c.connect('ws://127.0.0.1:9/ws');
+    sock.onclose?.({ code: 1006, reason: '' });
+    expect(c.state).toBe('offline');
+    expect(c.reason).toMatch(/^bridge not reachable at ws:\/\/127\.0\.0\.1:9\/ws; design and simulation keep working/);
+  });
+
+  it('disconnects with the reason when the server refuses the hello', () => {
+    const sock = new FakeSocket();
+    const c = new BridgeClient(() => sock);
+    c.connect('ws://x/ws');
+    sock.open();
+    sock.serve({ op: 'error', id: sock.sent[0].id, code: 'version', message: 'this server speaks version 2' });
+    expect(c.state).toBe('offline');
+    expect(c.reason).toBe('the bridge refused the connection: this server speaks version 2');
+    expect(sock.closed).toBe(true);
+  });
+});

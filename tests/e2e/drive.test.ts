@@ -1,0 +1,80 @@
+import { spawn, type ChildProcess } from 'node:child_process';
+import { createInterface } from 'node:readline';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { openApp, screenshot, type AppPage } from './harness.ts';
+
+/** Starts `latticework serve --virtual 2 --app dist` on a free port; resolves with its URLs. */
+async function startBridge(): Promise<{ proc: ChildProcess; http: string; ws: string }> {
+  const proc = spawn(process.execPath, ['bin/latticework.js', 'serve', '--virtual', '2', '--app', 'dist', '--port', '0', '--time-scale', '0.05'], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let stderr = '';
+  proc.stderr!.on('data', (d) => { stderr += d; });
+  const lines: string[] = [];
+  const rl = createInterface({ input: proc.stdout! });
+  await new Promise<void>((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`serve did not print its URLs: ${stderr}`)), 20_000);
+    rl.on('line', (l) => { lines.push(l.trim()); if (lines.length === 2) { clearTimeout(timer); resolve(); } });
+    proc.on('exit', (code) => { clearTimeout(timer); reject(new Error(`serve exited ${code}: ${stderr}`)); });
+  });
+  const ws = lines.find((l) => l.startsWith('ws://'))!, http = lines.find((l) => l.startsWith('http://'))!;
+  return { proc, http, ws };
+}
+
+describe('drive tab against a running bridge with virtual robots', () => {
+  let bridge: Awaited<ReturnType<typeof startBridge>>;
+  let app: AppPage;
+  beforeAll(async () => {
+    bridge = await startBridge();
+    app = await openApp(bridge.http);
+  });
+  afterAll(async () => {
+    await app?.page.context().close();
+    bridge?.proc.kill('SIGTERM');
+  });
+
+  it('connects over the same origin, lists the robots and shows sensor updates while a primitive runs', async () => {
+    const { page } = app;
+    await page.click('[data-tab=drive]');
+    await page.click('#drive-connect');
+    await page.waitForFunction(() => document.querySelector('#drive-status')?.textContent?.startsWith('connected'));
+    expect(await page.textContent('#link-badge')).toBe('bridge: linked');
+    expect(await page.locator('#drive-robots tr[data-robot]').count()).toBe(2);
+    await page.selectOption('#drive-robot', 'R1');
+    await page.selectOption('#drive-motion', 'step_forward');
+    await page.click('#drive-send');
+    await page.waitForSelector('#drive-log [data-op=motion][data-stage=done]', { timeout: 15_000 });
+    const frames = Number(await page.textContent('#drive-robots tr[data-robot=R1] td[data-field=frames]'));
+    expect(frames).toBeGreaterThan(0);
+    expect(await page.locator('#drive-robots tr[data-robot=R1] td[data-field=sensors] span').count()).toBe(4);
+    await screenshot(page, 'drive');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('sends the emergency stop from the top bar and the bridge acknowledges it', async () => {
+    const { page } = app;
+    await page.click('#estop');
+    await page.waitForSelector('#drive-log [data-op=estop][data-stage=done]', { timeout: 10_000 });
+    // The stop holds: a new primitive is refused until it is released.
+    await page.click('#drive-send');
+    await page.waitForSelector('#drive-log [data-op=motion][data-stage=error]', { timeout: 10_000 });
+    expect(await page.locator('#drive-log [data-op=motion][data-stage=error]').last().textContent()).toMatch(/stopped/);
+    await page.click('#drive-release');
+    await page.waitForSelector('#drive-log [data-op=release][data-stage=done]');
+  });
+});
+
+describe('drive tab without a bridge', () => {
+  it('says the bridge is not reachable and keeps the design editable', async () => {
+    const app = await openApp();
+    const { page } = app;
+    await page.click('[data-tab=drive]');
+    await page.fill('#drive-url', 'ws://127.0.0.1:9/ws');
+    await page.click('#drive-connect');
+    await page.waitForFunction(() => document.querySelector('#drive-status')?.textContent?.startsWith('bridge not reachable'));
+    await page.click('#estop');
+    expect(await page.textContent('#status')).toContain('not connected to the bridge');
+    await page.click('[data-tab=design]');
+    await page.click('#preset-load');
+    expect(await page.evaluate(() => (window as any).__latticework.doc.count)).toBe(6);
+    await page.context().close();
+  });
+});
