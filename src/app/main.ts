@@ -123,7 +123,7 @@ const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, {
     display.doc = d ?? doc; display.present = d ? present : undefined; display.colouring = colouring;
     refresh();
   },
-});
+}, $('#legend'));
 
 const bridge = new BridgeClient((url) => new WebSocket(url) as unknown as SocketLike);
 new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'));

@@ -107,4 +107,40 @@ describe('design view in Chromium', () => {
     expect(await page.textContent('#preset-error')).toMatch(/size "0"/);
     expect(await count(page)).toBe(12);
   });
+
+  it('fills a box between two clicked corners on the table as one command, chosen with the B shortcut', async () => {
+    const { page } = app;
+    const before = await count(page);
+    await page.keyboard.press('b');
+    expect(await page.evaluate(() => (window as any).__latticework.tools.tool)).toBe('box');
+    const a = await screenOf(page, [-3, -4, -0.5]);
+    const b = await screenOf(page, [-2, -3, -0.5]);
+    await page.mouse.click(a.x, a.y);
+    await page.mouse.click(b.x, b.y);
+    expect(await count(page)).toBe(before + 4);
+    expect(await has(page, [-3, -4, 0])).toBe(true);
+    expect(await has(page, [-2, -3, 0])).toBe(true);
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(before);
+    await page.keyboard.press('a');
+  });
+
+  it('hides the layers above the slicer and draws them again at the top position', async () => {
+    const { page } = app;
+    await page.selectOption('#preset', 'pyramid');
+    await page.fill('#preset-arg', '3');
+    await page.click('#preset-load');
+    const faces = () => page.evaluate(() => (window as any).__latticework.viewer.drawnFaces as number);
+    const all = await faces();
+    await page.fill('#slice', '0');
+    expect(await page.textContent('#slice-out')).toBe('0');
+    const bottom = await faces();
+    expect(bottom).toBeLessThan(all);
+    await settled(page);
+    await screenshot(page, 'slicer-layer0');
+    const max = await page.getAttribute('#slice', 'max');
+    await page.fill('#slice', max!);
+    expect(await page.textContent('#slice-out')).toBe('all');
+    expect(await faces()).toBe(all);
+  });
 });

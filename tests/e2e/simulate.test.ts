@@ -29,7 +29,7 @@ describe('simulate tab in Chromium', () => {
     expect(await page.textContent('#sim-stats td[data-stat="build time"]')).toBe('0.50 min');
     await page.selectOption('#sim-speed', '10');
     await page.click('#sim-play');
-    await page.waitForTimeout(1500);
+    await page.waitForFunction(() => (window as any).__latticework.sim.time > 12);
     await screenshot(page, 'simulate-mid');
     await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 10_000 });
     expect(await page.textContent('#sim-time')).toContain('1/1 placed');
@@ -66,6 +66,9 @@ describe('simulate tab in Chromium', () => {
     await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 20_000 });
     expect(await page.textContent('#sim-time')).toContain('3/3 placed');
     await screenshot(page, 'simulate-planned-end');
+    await page.selectOption('#sim-colour', 'rank');
+    expect(await page.textContent('#legend')).toMatch(/^build group \(layer, rank\)/);
+    expect(await page.isVisible('#legend')).toBe(true);
     expect(app.errors).toEqual([]);
   });
 });

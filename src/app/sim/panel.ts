@@ -7,7 +7,10 @@ import { Replay, utilisation, type ReplayPlan, type ReplayPose } from './replay.
 import { inchwormFrame, footCentre, type InchwormGeometry, type P3 } from './inchworm.ts';
 import type { PlanClient, PlanRequest } from './worker-protocol.ts';
 import { GanttChart, UtilisationChart } from './charts.ts';
-import type { OrderColouring } from '../structure-view.ts';
+import { orderColour, type OrderColouring } from '../structure-view.ts';
+import { Color } from 'three';
+import { buildGroups } from '../../core/plan/multi/groups.ts';
+import { cellKey } from '../doc/document.ts';
 
 export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
 
@@ -35,7 +38,7 @@ export class SimPanel {
   private planDoc = new Doc();
   private selected = 0;
   private shownPlaced = -1;
-  private colourMode: 'sequence' | 'none' = 'sequence';
+  private colourMode: 'sequence' | 'rank' | 'none' = 'sequence';
   private geometry: InchwormGeometry = { a1: 0.55, a2: 0.55, ankle: 0.12, clearance: 0.35 };
   private planningMs = 0;
   private active = false;
@@ -44,7 +47,7 @@ export class SimPanel {
   private util: UtilisationChart;
 
   constructor(host: HTMLElement, private readonly viewer: Viewer, private readonly design: DesignDocument,
-    private readonly client: PlanClient, private readonly scene: SceneHooks) {
+    private readonly client: PlanClient, private readonly scene: SceneHooks, private readonly legend: HTMLElement) {
     viewer.overlay.add(this.robots.group);
     const num = (id: string, value: number, min: number, max: number, step = 1) => {
       const i = h('input', { id, type: 'number', value, min, max, step });
@@ -81,7 +84,7 @@ export class SimPanel {
         h('div', { class: 'row' }, btn('sim-play', 'Play', 'Play/pause (Space)'), btn('sim-back', '◀', 'Previous event (,)'), btn('sim-fwd', '▶', 'Next event (.)'),
           sel('sim-speed', SPEEDS.map((s) => [String(s), `${s}×`])), btn('sim-export', 'Export plan')),
         (() => { const r = h('input', { id: 'sim-scrub', type: 'range', min: 0, max: 1, step: 'any', value: 0, style: 'width:100%' }); this.el['sim-scrub'] = r; return r; })(),
-        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'build order'], ['none', 'plain']])),
+        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'sequence index'], ['rank', 'layer rank (alg. 2)'], ['none', 'plain']])),
       ),
       fieldset('Statistics', (() => { const t = h('table', { id: 'sim-stats', class: 'stats' }); this.el['sim-stats'] = t; return t; })()),
       fieldset('Robot utilisation', (() => { const d = h('div', { id: 'sim-util' }); this.el['sim-util'] = d; return d; })()),
@@ -101,7 +104,7 @@ export class SimPanel {
     this.el['sim-speed'].addEventListener('change', () => { this.speed = Number((this.el['sim-speed'] as HTMLSelectElement).value); });
     this.el['sim-scrub'].addEventListener('input', () => this.seek(Number((this.el['sim-scrub'] as HTMLInputElement).value)));
     this.el['sim-robot'].addEventListener('change', () => { this.selected = Number((this.el['sim-robot'] as HTMLSelectElement).value); this.updatePath(); this.render(); });
-    this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'none'; this.shownPlaced = -1; this.render(); });
+    this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
     this.el['sim-load'].addEventListener('change', () => void this.loadFile());
     for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('input', () => { this.readGeometry(); this.render(); });
@@ -112,6 +115,7 @@ export class SimPanel {
   setActive(on: boolean): void {
     this.active = on;
     this.robots.group.visible = on && this.replay !== null;
+    this.legend.hidden = !on || this.replay === null || this.colourMode === 'none';
     if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
     this.shownPlaced = -1;
     this.render();
@@ -260,8 +264,7 @@ export class SimPanel {
     const placed = this.replay.placedAt(t);
     if (this.active && placed.size !== this.shownPlaced) {
       this.shownPlaced = placed.size;
-      const colouring = this.colourMode === 'sequence' ? { order: this.replay.sequenceIndex(), max: Math.max(1, this.replay.sequence.length - 1) } : null;
-      this.scene.show(this.planDoc, placed, colouring);
+      this.scene.show(this.planDoc, placed, this.colouring());
     }
     const moments = this.replay.robotsAt(t);
     const frames = moments.map((m) => inchwormFrame(m, this.geometry));
@@ -288,6 +291,34 @@ export class SimPanel {
       this.el['sim-outputs'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', {}, v))));
     }
     if (this.active) this.viewer.requestRender();
+  }
+
+  /**
+   * Fig. 8 colours: the plan's placement order (sequence index), or the build groups of algorithm 2
+   * (per layer, rank by distance to the closest edge; core/plan/multi/groups.ts), or none.
+   */
+  private colouring(): OrderColouring | null {
+    const r = this.replay!, p = this.plan!;
+    this.legend.hidden = this.colourMode === 'none';
+    if (this.colourMode === 'sequence') {
+      this.setLegend('sequence index', r.sequence.length - 1);
+      return { order: r.sequenceIndex(), max: Math.max(1, r.sequence.length - 1) };
+    }
+    if (this.colourMode !== 'rank') return null;
+    const groups = buildGroups(p.target, p.seed);
+    const order = new Map<number, number>();
+    let max = 1;
+    p.target.forEach((c, i) => { order.set(cellKey(c[0], c[1], c[2]), groups[i]); max = Math.max(max, groups[i]); });
+    this.setLegend('build group (layer, rank)', max);
+    return { order, max };
+  }
+
+  private setLegend(what: string, max: number): void {
+    const swatch = (v: number) => {
+      const c = orderColour(v, Math.max(1, max), new Color());
+      return h('span', { style: `display:inline-block;width:12px;height:12px;margin:0 4px;vertical-align:middle;background:#${c.getHexString()}` });
+    };
+    this.legend.replaceChildren(`${what}: `, swatch(0), '0 … ', swatch(max), String(Math.max(0, max)));
   }
 
   /** Table II columns (voxels, motions, build time, robots) plus makespan over the lower bound. */
