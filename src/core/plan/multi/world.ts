@@ -1,12 +1,13 @@
 import { FACE_DIR, type Vec3 } from '../../lattice/faces.ts';
-import { EMPTY, VOXEL, type Occupancy } from '../../robot/occupancy.ts';
-import { HEADING, ORIENTS, localToWorld } from '../../robot/pose.ts';
-import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, type MotionType } from '../../robot/primitives.ts';
+import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
+import { HEADING, ORIENTS as POSE_ORIENTS, localToWorld } from '../../robot/pose.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH } from '../../robot/primitives.ts';
+import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
-/** Seconds per primitive; the default is the paper's Table II average of about 10 s a motion. */
-export type TimingTable = Partial<Record<MotionType, number>>;
-export const DEFAULT_MOTION_S = 10;
+// Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
+const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL;
+
 
 /**
  * The inchworm robot on a changing structure as a `SpaceTimeWorld`: states are packed pose ids
@@ -23,6 +24,9 @@ export class RobotWorld implements SpaceTimeWorld {
   private readonly poses = new Int32Array(MOVE_COUNT);
   /** Index delta of each face normal, and of each orientation's heading. */
   readonly faceDelta: Int32Array;
+  /** Index delta of each orientation's heading and normal. */
+  readonly headDelta: Int32Array;
+  readonly normalDelta: Int32Array;
   /** Index delta of each REACH cell from the back cell, per orientation: reachDelta[orient * 6 + k]. */
   readonly reachDelta: Int32Array;
 
@@ -32,6 +36,8 @@ export class RobotWorld implements SpaceTimeWorld {
     this.minMoveS = Math.min(...this.moveS);
     const nx = occ.nx, nxy = occ.nx * occ.ny;
     this.faceDelta = Int32Array.from({ length: 6 }, (_, f) => FACE_DIR[3 * f] + nx * FACE_DIR[3 * f + 1] + nxy * FACE_DIR[3 * f + 2]);
+    this.headDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[HEADING[o]]);
+    this.normalDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[o >> 2]);
     this.reachDelta = new Int32Array(ORIENTS * REACH.length);
     const d: Vec3 = [0, 0, 0];
     for (let o = 0; o < ORIENTS; o++) {
@@ -44,9 +50,9 @@ export class RobotWorld implements SpaceTimeWorld {
 
   cells(state: number, out: Int32Array): number {
     const o = state % ORIENTS, back = (state - o) / ORIENTS;
-    const n = this.faceDelta[o >> 2];
+    const n = this.normalDelta[o];
     out[0] = back + n;
-    out[1] = back + this.faceDelta[HEADING[o]] + n;
+    out[1] = back + this.headDelta[o] + n;
     return 2;
   }
 
@@ -64,8 +70,83 @@ export class RobotWorld implements SpaceTimeWorld {
   canStand(id: number): boolean {
     const o = id % ORIENTS, back = (id - o) / ORIENTS;
     const c = this.occ.cells;
-    const front = back + this.faceDelta[HEADING[o]], n = this.faceDelta[o >> 2];
+    const front = back + this.headDelta[o], n = this.normalDelta[o];
     return c[back] === VOXEL && c[front] === VOXEL && c[back + n] === EMPTY && c[front + n] === EMPTY;
+  }
+
+  private stamp: Uint32Array | null = null;
+  private stampGen = 0;
+  private queue = new Int32Array(1024);
+
+  /**
+   * Static reachability on the occupancy as it is (no other robots): true when some pose of `goals` can
+   * be reached from some pose of `from` (a pose in both counts), within `maxPoses` visited poses; `null`
+   * when the budget ran out first (unknown). A breadth-first search over the move graph.
+   */
+  reaches(from: ArrayLike<number>, fromCount: number, goals: (pose: number) => boolean, maxPoses: number): boolean | null {
+    const n = this.occ.cells.length * ORIENTS;
+    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
+    const stamp = this.stamp;
+    if (++this.stampGen === 0xffffffff) { stamp.fill(0); this.stampGen = 1; }
+    const gen = this.stampGen;
+    let head = 0, tail = 0;
+    const push = (p: number) => {
+      if (stamp[p] === gen) return;
+      stamp[p] = gen;
+      if (tail === this.queue.length) { const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q; }
+      this.queue[tail++] = p;
+    };
+    for (let i = 0; i < fromCount; i++) push(from[i]);
+    while (head < tail) {
+      const p = this.queue[head++];
+      if (goals(p)) return true;
+      if (head > maxPoses) return null;
+      const k = this.moves.expand(this.occ.cells, p, this.types, this.poses);
+      for (let i = 0; i < k; i++) push(this.poses[i]);
+    }
+    return false;
+  }
+
+  private parent = new Int32Array(1024);
+
+  /**
+   * Like `reaches` from one pose, with memory: `good` holds poses known to reach a goal and `bad` poses
+   * known not to (both valid for one occupancy and one goal set; the caller clears them when either
+   * changes). On success every pose on the path found joins `good`; when the search runs dry every pose
+   * visited joins `bad`. Returns null when `maxPoses` ran out first.
+   */
+  reachesCached(from: number, goals: (pose: number) => boolean, good: Set<number>, bad: Set<number>, maxPoses: number): boolean | null {
+    if (good.has(from)) return true;
+    if (bad.has(from)) return false;
+    const n = this.occ.cells.length * ORIENTS;
+    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
+    const stamp = this.stamp;
+    if (++this.stampGen === 0xffffffff) { stamp.fill(0); this.stampGen = 1; }
+    const gen = this.stampGen;
+    let head = 0, tail = 0;
+    const push = (p: number, par: number) => {
+      if (stamp[p] === gen || bad.has(p)) return;
+      stamp[p] = gen;
+      if (tail === this.queue.length) {
+        const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
+        const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
+      }
+      this.queue[tail] = p; this.parent[tail] = par; tail++;
+    };
+    push(from, -1);
+    while (head < tail) {
+      const at = head++;
+      const p = this.queue[at];
+      if (good.has(p) || goals(p)) {
+        for (let k = at; k >= 0; k = this.parent[k]) good.add(this.queue[k]);
+        return true;
+      }
+      if (head > maxPoses) return null;
+      const k = this.moves.expand(this.occ.cells, p, this.types, this.poses);
+      for (let i = 0; i < k; i++) push(this.poses[i], at);
+    }
+    for (let k = 0; k < tail; k++) bad.add(this.queue[k]);
+    return false;
   }
 
   /**
