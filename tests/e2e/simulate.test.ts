@@ -67,7 +67,7 @@ describe('simulate tab in Chromium', () => {
     expect(await page.textContent('#sim-time')).toContain('3/3 placed');
     await screenshot(page, 'simulate-planned-end');
     await page.selectOption('#sim-colour', 'rank');
-    expect(await page.textContent('#legend')).toMatch(/^build group \(layer, rank\)/);
+    expect(await page.textContent('#legend')).toMatch(/^rank \(algorithm 2\)/);
     expect(await page.isVisible('#legend')).toBe(true);
     expect(app.errors).toEqual([]);
   });

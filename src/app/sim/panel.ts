@@ -4,12 +4,14 @@ import { fieldset, h, numberOf, row, download } from '../ui.ts';
 import type { Viewer } from '../viewer/viewer.ts';
 import { RobotLayer } from '../viewer/robots.ts';
 import { Replay, utilisation, type ReplayPlan, type ReplayPose } from './replay.ts';
-import { inchwormFrame, footCentre, type InchwormGeometry, type P3 } from './inchworm.ts';
+import { footCentre, RobotFrames, type P3 } from './robot-frames.ts';
+import { DEFAULT_ROBOT, parseRobot, type RobotDescription } from '../../core/robot/description.ts';
+import { checkRobot } from '../../core/robot/trajectory.ts';
 import type { PlanClient, PlanRequest } from './worker-protocol.ts';
 import { GanttChart, UtilisationChart } from './charts.ts';
 import { orderColour, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
-import { buildGroups } from '../../core/plan/multi/groups.ts';
+import { sequenceRanks } from '../../core/plan/sequence.ts';
 import { cellKey } from '../doc/document.ts';
 
 export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
@@ -39,7 +41,8 @@ export class SimPanel {
   private selected = 0;
   private shownPlaced = -1;
   private colourMode: 'sequence' | 'rank' | 'none' = 'sequence';
-  private geometry: InchwormGeometry = { a1: 0.55, a2: 0.55, ankle: 0.12, clearance: 0.35 };
+  private description: RobotDescription = DEFAULT_ROBOT;
+  private frames: RobotFrames | null = null;
   private planningMs = 0;
   private active = false;
   readonly el: Record<string, HTMLElement> = {};
@@ -70,8 +73,9 @@ export class SimPanel {
         row('gravity', (() => { const c = h('input', { id: 'sim-gravity', type: 'checkbox', checked: true }); this.el['sim-gravity'] = c; return c; })()),
       ),
       fieldset('Robot',
-        row('link a1 (mm)', num('sim-a1', 60, 20, 300)),
-        row('link a2 (mm)', num('sim-a2', 60, 20, 300)),
+        row('link a1 (mm)', num('sim-a1', DEFAULT_ROBOT.a1_mm, 20, 300)),
+        row('link a2 (mm)', num('sim-a2', DEFAULT_ROBOT.a2_mm, 20, 300)),
+        span('sim-geometry', 'note'),
         row('step (s)', num('sim-t-step', 10, 0.5, 120, 0.5)),
         row('turn (s)', num('sim-t-turn', 10, 0.5, 120, 0.5)),
         row('pick/place (s)', num('sim-t-pick', 10, 0.5, 120, 0.5)),
@@ -107,7 +111,7 @@ export class SimPanel {
     this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
     this.el['sim-load'].addEventListener('change', () => void this.loadFile());
-    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('input', () => { this.readGeometry(); this.render(); });
+    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('change', () => { this.readGeometry(); this.render(); });
     this.syncButtons();
   }
 
@@ -126,9 +130,25 @@ export class SimPanel {
     this.el['sim-message'].className = bad ? 'error' : 'note';
   }
 
+  /**
+   * The robot description from the inputs (DEFAULT_ROBOT with these links and the plan's pitch), kept
+   * only when the core says it can do every primitive; otherwise the message says why and the last
+   * good description stays in use.
+   */
   private readGeometry(): void {
-    const pitch = this.plan?.pitch_mm ?? this.design.pitch_mm;
-    this.geometry = { ...this.geometry, a1: numberOf(this.el['sim-a1'] as HTMLInputElement, 60) / pitch, a2: numberOf(this.el['sim-a2'] as HTMLInputElement, 60) / pitch };
+    const msg = this.el['sim-geometry'];
+    try {
+      const d = parseRobot({
+        ...DEFAULT_ROBOT, pitch_mm: this.plan?.pitch_mm ?? this.design.pitch_mm,
+        a1_mm: numberOf(this.el['sim-a1'] as HTMLInputElement, DEFAULT_ROBOT.a1_mm), a2_mm: numberOf(this.el['sim-a2'] as HTMLInputElement, DEFAULT_ROBOT.a2_mm),
+      });
+      const problem = checkRobot(d);
+      if (problem) { msg.textContent = `robot geometry refused: ${problem}`; msg.className = 'error'; }
+      else { this.description = d; msg.textContent = ''; msg.className = 'note'; }
+    } catch (e) {
+      msg.textContent = `robot geometry refused: ${(e as Error).message}`; msg.className = 'error';
+    }
+    if (this.plan) this.frames = new RobotFrames(this.description, this.plan);
   }
 
   request(): PlanRequest {
@@ -144,7 +164,7 @@ export class SimPanel {
         step_forward: step, step_back: step, step_up: step, step_down: step, corner_concave: step, corner_convex: step,
         turn_90: turn, turn_180: turn, turn_270: turn, turn_front_90: turn, turn_front_270: turn, pick, place: pick,
       },
-      geometry: { a1_mm: n('sim-a1', 60), a2_mm: n('sim-a2', 60) },
+      geometry: { a1_mm: this.description.a1_mm, a2_mm: this.description.a2_mm },
     };
   }
 
@@ -267,8 +287,8 @@ export class SimPanel {
       this.scene.show(this.planDoc, placed, this.colouring());
     }
     const moments = this.replay.robotsAt(t);
-    const frames = moments.map((m) => inchwormFrame(m, this.geometry));
-    if (this.active) this.robots.update(frames, moments.map((m) => m.carrying), this.selected);
+    const frames = moments.map((m) => this.frames!.frame(m));
+    if (this.active) this.robots.update(frames, this.selected);
     (this.el['sim-scrub'] as HTMLInputElement).value = String(t);
     const ended = t >= this.replay.makespan;
     this.el['sim-time'].textContent = `t = ${(t / 60).toFixed(2)} / ${(this.replay.makespan / 60).toFixed(2)} min · ${placed.size}/${this.replay.sequence.length} placed${ended ? ' · done' : ''}`;
@@ -276,26 +296,27 @@ export class SimPanel {
     this.gantt.draw(t);
     const m = moments[this.selected], f = frames[this.selected];
     if (m && f) {
-      const a = (v: [number, number, number]) => v.map((x) => `${x.toFixed(1)}°`).join(' ');
+      const a = (from: number, to: number) => Array.from(f.angles.subarray(from, to), (x) => `${x.toFixed(1)}°`).join(' ');
       const total = this.plan.motions.filter((x) => x.robot === m.id).length;
       const rows: [string, string][] = [
         ['motion', m.motion ? `${m.motion.type} (#${m.index})` : 'waiting'],
         ['step number', `${m.step} of ${total}`],
         ['start target', fmtPose(m.from)],
         ['end target', fmtPose(m.to)],
-        ['back leg θ1 θ2 θ3', a(f.angles.back)],
-        ['front leg θ1 θ2 θ3', a(f.angles.front)],
-        ['carrying', m.carrying ? 'voxel' : '—'],
+        ['back leg θ1 θ2 θ3', a(0, 3)],
+        ['front leg θ1 θ2 θ3', a(3, 6)],
+        ['keys back front mount', a(6, 9)],
+        ['carrying', f.carrying ? 'voxel' : '—'],
       ];
-      if (!f.reachable) rows.push(['warning', 'legs too short for this pose']);
+      if (f.failure) rows.push(['warning', f.failure]);
       this.el['sim-outputs'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', {}, v))));
     }
     if (this.active) this.viewer.requestRender();
   }
 
   /**
-   * Fig. 8 colours: the plan's placement order (sequence index), or the build groups of algorithm 2
-   * (per layer, rank by distance to the closest edge; core/plan/multi/groups.ts), or none.
+   * Fig. 8 colours: the plan's placement order (sequence index), or algorithm 2's ranks (per layer,
+   * distance to the closest edge; core/plan/sequence.ts), or none.
    */
   private colouring(): OrderColouring | null {
     const r = this.replay!, p = this.plan!;
@@ -305,11 +326,12 @@ export class SimPanel {
       return { order: r.sequenceIndex(), max: Math.max(1, r.sequence.length - 1) };
     }
     if (this.colourMode !== 'rank') return null;
-    const groups = buildGroups(p.target, p.seed);
+    const pickup = p.stations[0]?.supply ?? [0, 0, 0];
+    const ranks = sequenceRanks({ target: p.target, seed: p.seed, pickup, gravity: (p as { gravity?: boolean }).gravity ?? true }).rank;
     const order = new Map<number, number>();
     let max = 1;
-    p.target.forEach((c, i) => { order.set(cellKey(c[0], c[1], c[2]), groups[i]); max = Math.max(max, groups[i]); });
-    this.setLegend('build group (layer, rank)', max);
+    p.target.forEach((c, i) => { const r = ranks?.[i] ?? 0; order.set(cellKey(c[0], c[1], c[2]), r); max = Math.max(max, r); });
+    this.setLegend('rank (algorithm 2)', max);
     return { order, max };
   }
 

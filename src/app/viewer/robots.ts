@@ -1,5 +1,5 @@
 import * as THREE from 'three';
-import type { InchwormFrame, P3 } from '../sim/inchworm.ts';
+import type { P3, RobotFrame } from '../sim/robot-frames.ts';
 import { faceStrutGeometry, FACE_ROTATIONS } from './cuboct.ts';
 
 const ROBOT_COLOURS = [0xf25f5c, 0xffe066, 0x70c1b3, 0xc77dff, 0xff9f1c, 0x9ef01a, 0xf15bb5, 0x00bbf9];
@@ -23,28 +23,26 @@ class RobotModel {
       m.quaternion.copy(FACE_ROTATIONS[f]);
       this.carried.add(m);
     }
-    this.carried.scale.setScalar(0.45);
+    // The carried part is a full voxel (one pitch), as on the real mount.
     this.group.add(this.carried);
   }
 
   setSelected(on: boolean): void { this.material.emissive.setHex(on ? 0x333333 : 0x000000); }
 
-  update(f: InchwormFrame, carrying: boolean): void {
-    const v = (p: P3) => new THREE.Vector3(p[0], p[1], p[2]);
-    const segs: [P3, P3][] = [[f.backAnkle, f.backKnee], [f.backKnee, f.hub], [f.hub, f.frontKnee], [f.frontKnee, f.frontAnkle]];
-    segs.forEach(([a, b], i) => placeLink(this.links[i], v(a), v(b)));
-    [f.backAnkle, f.backKnee, f.hub, f.frontKnee, f.frontAnkle].forEach((p, i) => this.joints[i].position.copy(v(p)));
+  /** Points: back sole, back ankle, back knee, hip, front knee, front ankle, front sole, carried voxel. */
+  update(f: RobotFrame): void {
+    const p = f.points.map((q: P3) => new THREE.Vector3(q[0], q[1], q[2]));
+    [[1, 2], [2, 3], [3, 4], [4, 5]].forEach(([a, b], i) => placeLink(this.links[i], p[a], p[b]));
+    [1, 2, 3, 4, 5].forEach((k, i) => this.joints[i].position.copy(p[k]));
     const up = new THREE.Vector3(0, 1, 0);
-    [[f.backFoot, f.backNormal], [f.frontFoot, f.frontNormal]].forEach(([p, n], i) => {
-      this.feet[i].position.copy(v(p)).addScaledVector(v(n), 0.03);
-      this.feet[i].quaternion.setFromUnitVectors(up, v(n).normalize());
+    [[0, 1], [6, 5]].forEach(([sole, ankle], i) => {
+      // The foot plate lies on the sole, facing from the sole towards its ankle.
+      const n = new THREE.Vector3().subVectors(p[ankle], p[sole]).normalize();
+      this.feet[i].position.copy(p[sole]).addScaledVector(n, 0.03);
+      this.feet[i].quaternion.setFromUnitVectors(up, n);
     });
-    this.carried.visible = carrying;
-    // The part rides on the placement mount, just beyond the front ankle away from the back leg.
-    if (carrying) {
-      const ahead = v(f.frontAnkle).sub(v(f.backAnkle)).normalize();
-      this.carried.position.copy(v(f.frontAnkle)).addScaledVector(ahead, 0.3).addScaledVector(v(f.frontNormal), 0.25);
-    }
+    this.carried.visible = f.carrying;
+    if (f.carrying) this.carried.position.copy(p[7]);
   }
 }
 
@@ -77,8 +75,8 @@ export class RobotLayer {
     }
   }
 
-  update(frames: InchwormFrame[], carrying: boolean[], selected: number): void {
-    frames.forEach((f, i) => { this.models[i]?.update(f, carrying[i]); this.models[i]?.setSelected(i === selected); });
+  update(frames: RobotFrame[], selected: number): void {
+    frames.forEach((f, i) => { this.models[i]?.update(f); this.models[i]?.setSelected(i === selected); });
   }
 
   /** Draws a polyline through the points (the selected robot's foot positions over its plan). */
