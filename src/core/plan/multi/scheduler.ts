@@ -351,8 +351,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return { goal, voxelOf };
   };
 
-  const homeGoal = (r: number): SpaceTimeGoal =>
-    makeGoal(new Map([[home[r], 0]]), 0, (_p, t) => t);
+  /**
+   * Parking: the robots' start poses, next to the stations and off the structure. There are as many as
+   * robots, so one is always free; the search takes the nearest one nobody else holds.
+   */
+  const parking = new Map<number, number>();
+  for (let q = 0; q < R; q++) parking.set(home[q], q);
+  const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
 
   const maxEvents = 200 * (N + R) + 1000;
   let sinceProgress = 0;
@@ -371,9 +376,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     applyPending(t);
     let ok = false;
     if (!carrying[r] && N - placed - carriers() <= 0) {
-      // Nothing left to fetch: park at home out of the others' way, then stop planning this robot.
-      if (poseOf[r] === home[r]) { freeT[r] = Infinity; continue; }
-      const res = run(r, t, homeGoal(r));
+      // Nothing left to fetch: park out of the others' way, then stop planning this robot.
+      if (parking.has(poseOf[r])) { freeT[r] = Infinity; continue; }
+      const res = run(r, t, parkGoal());
       if (res.status === 'found') {
         hold(r, commitPath(r, t, res.steps));
         freeT[r] = Infinity;
@@ -418,10 +423,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     if (ok) { failed[r] = 0; sinceProgress = 0; continue; }
 
-    // Stuck: try to park at home once nobody has progressed for a round, else wait for the next event.
+    // Stuck: try to park once nobody has progressed for a round, else wait for the next event.
     sinceProgress++;
-    if (sinceProgress > R && poseOf[r] !== home[r]) {
-      const res = run(r, t, homeGoal(r));
+    if (sinceProgress > R && !parking.has(poseOf[r])) {
+      const res = run(r, t, parkGoal());
       if (res.status === 'found' && res.steps.length > 0) {
         commitPath(r, t, res.steps);
         const end = res.steps[res.steps.length - 1].t1;
