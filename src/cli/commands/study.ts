@@ -1,9 +1,67 @@
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { availableParallelism } from 'node:os';
+import { join } from 'node:path';
+import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRun } from '../../core/plan/multi/study.ts';
+import { runPool } from '../study/pool.ts';
+import { renderSvg } from '../study/svg.ts';
 
+interface StudyFlags {
+  sizes: string; robots: string; stations: string; strategy: string;
+  outDir: string; maxSeconds: string; workers?: string; progress: boolean;
+}
+
+/** `latticework study`: the paper's Fig. 15 sweep (cubes × robots × stations), CSV/JSON/SVG out, findings on stdout. */
 export function registerStudy(program: Command): void {
   program.command('study')
-    .description('study (not yet available)')
-    .allowUnknownOption()
-    .action(() => { throw new CliError('study: not yet available'); });
+    .description('sweep solid cubes × robots × stations (the paper\'s Fig. 15); writes study.csv, study.json and SVG plots to --out-dir and prints the findings')
+    .option('--sizes <list>', 'cube sides, e.g. 5 or 5,10,25,50', '5')
+    .option('--robots <list>', 'robot counts, e.g. 1-4 or 1,2,4,8,16', '1-4')
+    .option('--stations <list>', 'station counts (1-4, default pads around the cube)', '1-4')
+    .option('--strategy <name>', 'scheduler: sipp, wait (the paper\'s) or both', 'sipp')
+    .option('--out-dir <dir>', 'where to write the results', 'study-out')
+    .option('--max-seconds <s>', 'planning time limit per run (s)', '600')
+    .option('--workers <n>', 'parallel runs (default: all cores)')
+    .option('--no-progress', 'no progress bar on stderr')
+    .action(async (flags: StudyFlags) => {
+      let runs: StudyRun[];
+      let maxS: number, workers: number;
+      try {
+        const sizes = parseIntList(flags.sizes, '--sizes', 2);
+        const robots = parseIntList(flags.robots, '--robots');
+        const stations = parseIntList(flags.stations, '--stations');
+        if (stations.some((s) => s > 4)) throw new RangeError('--stations: default pads go on at most 4 sides');
+        const strategies = flags.strategy === 'both' ? ['sipp', 'wait'] as const : [flags.strategy];
+        for (const s of strategies) if (s !== 'sipp' && s !== 'wait') throw new RangeError(`--strategy: expected sipp, wait or both, got ${s}`);
+        runs = studyRuns(sizes, robots, stations, strategies as StudyRun['strategy'][]);
+        maxS = Number(flags.maxSeconds);
+        if (!(maxS > 0)) throw new RangeError(`--max-seconds: expected a positive number, got ${flags.maxSeconds}`);
+        workers = flags.workers === undefined ? availableParallelism() : Number(flags.workers);
+        if (!Number.isInteger(workers) || workers < 1) throw new RangeError(`--workers: expected a whole number ≥ 1, got ${flags.workers}`);
+      } catch (e) {
+        throw new CliError(`study: ${(e as Error).message}`, 2);
+      }
+      try { mkdirSync(flags.outDir, { recursive: true }); } catch (e) {
+        throw new CliError(`study: cannot create ${flags.outDir}: ${(e as Error).message.split('\n')[0]}`);
+      }
+      const bar = flags.progress ? new cliProgress.SingleBar({ format: 'study |{bar}| {value}/{total} runs | {last}', stream: process.stderr, hideCursor: true }, cliProgress.Presets.shades_classic) : null;
+      bar?.start(runs.length, 0, { last: '' });
+      const rows = await runPool(runs, workers, maxS * 1000, (row, done) => {
+        bar?.update(done, { last: `${row.size}³ ${row.robots}R ${row.stations}S ${row.strategy}: ${row.status} ${(row.makespan_s / 3600).toFixed(1)} h` });
+      });
+      bar?.stop();
+      writeFileSync(join(flags.outDir, 'study.csv'), toCsv(rows));
+      writeFileSync(join(flags.outDir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
+      const written = ['study.csv', 'study.json'];
+      for (const chart of chartSpecs(rows)) {
+        writeFileSync(join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
+        written.push(`${chart.name}.svg`);
+      }
+      const table = rows.map((r) => `${`${r.size}³`.padStart(5)} ${String(r.robots).padStart(3)}R ${String(r.stations).padStart(2)}S ${r.strategy.padEnd(4)} ` +
+        `${r.status.padEnd(8)} ${(r.makespan_s / 3600).toFixed(2).padStart(8)} h  ×${Number.isFinite(r.ratio_to_lower_bound) ? r.ratio_to_lower_bound.toFixed(2) : '—'} of bound  ${(r.planning_ms / 1000).toFixed(1)} s planning`);
+      process.stdout.write(['size robots stations scheduler status build-time ratio planning', ...table, '', ...findings(rows), '',
+        `wrote ${written.map((f) => join(flags.outDir, f)).join(', ')}`].join('\n') + '\n');
+    });
 }
