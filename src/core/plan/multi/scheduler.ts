@@ -200,6 +200,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number): SpaceTimeGoal => {
     const backs = [...new Set([...goalPoses.keys()].map((p) => Math.floor(p / ORIENTS)))];
     return {
+      goals: [...goalPoses.keys()],
       isGoal: (s) => goalPoses.has(s),
       h: (s) => {
         const b = Math.floor(s / ORIENTS);

@@ -22,6 +22,8 @@ export interface SpaceTimeGoal {
   h(state: number): number;
   /** Duration of the action at the goal (pick or place), seconds. */
   actionS: number;
+  /** The goal states, when the caller knows them: lets a search give up at once when all are held for ever. */
+  goals?: ArrayLike<number>;
   /**
    * Earliest time ≥ `t` at which the action may start at goal `state`, given resources other than the
    * robot's own cells (a station's queue, a cell that must stay empty once a voxel is placed, a rank that
@@ -55,6 +57,7 @@ export interface SpaceTimeResult {
 const MAX_CELLS = 8, MAX_SUCC = 64;
 /** Safe intervals per state beyond which later ones are ignored (keeps the node key a small integer). */
 const MAX_INTERVALS = 64;
+const MAX_INTERVALS_KEY = MAX_INTERVALS + 1;
 
 /**
  * Safe-interval path planning (Phillips & Likhachev 2011) for one robot against a reservation table.
@@ -79,7 +82,10 @@ export class SippPlanner {
   private nCount = 0;
   private readonly best = new Map<number, number>();
   private readonly closed = new Set<number>();
-  private readonly ivCache = new Map<number, Float64Array>();
+  private readonly ivIndex = new Map<number, number>();
+  private ivStore = new Float64Array(4096);
+  private ivUsed = 0;
+  private ivCount = 0;
   private readonly cellBuf = new Int32Array(MAX_CELLS);
   private readonly succ = new Int32Array(MAX_SUCC);
   private readonly succDur = new Float64Array(MAX_SUCC);
@@ -89,11 +95,14 @@ export class SippPlanner {
 
   constructor(private readonly world: SpaceTimeWorld, private readonly table: ReservationTable) {}
 
-  /** Safe intervals (start, end pairs) of `state` for robot `self` after time `from`. */
-  intervals(state: number, from: number, self: number): Float64Array {
-    const key = state;
-    const hit = this.ivCache.get(key);
-    if (hit) return hit;
+  /**
+   * Safe intervals of `state` for robot `self` after time `from`, as (start, end) pairs in `ivStore`
+   * from the returned offset; their count is left in `ivCount`. Memoized per search in one flat store,
+   * so a search allocates nothing per state.
+   */
+  intervals(state: number, from: number, self: number): number {
+    const hit = this.ivIndex.get(state);
+    if (hit !== undefined) { this.ivCount = hit % MAX_INTERVALS_KEY; return (hit - this.ivCount) / MAX_INTERVALS_KEY; }
     const n = this.world.cells(state, this.cellBuf);
     let total = 1;
     for (let i = 0; i < n; i++) total += this.table.count(this.cellBuf[i]);
@@ -102,9 +111,25 @@ export class SippPlanner {
       this.ivScratch = new Float64Array(4 * total);
     }
     const k = Math.min(MAX_INTERVALS, this.table.freeIntervals(this.cellBuf, n, from, self, this.ivOut, this.ivScratch));
-    const iv = this.ivOut.slice(0, 2 * k);
-    this.ivCache.set(key, iv);
-    return iv;
+    if (this.ivUsed + 2 * k > this.ivStore.length) {
+      const grown = new Float64Array(Math.max(2 * this.ivStore.length, this.ivUsed + 2 * k));
+      grown.set(this.ivStore.subarray(0, this.ivUsed)); this.ivStore = grown;
+    }
+    const off = this.ivUsed;
+    this.ivStore.set(this.ivOut.subarray(0, 2 * k), off);
+    this.ivUsed += 2 * k;
+    this.ivIndex.set(state, off * MAX_INTERVALS_KEY + k);
+    this.ivCount = k;
+    return off;
+  }
+
+  /** True when some goal state is free of everyone but `self` from some time on, for ever. */
+  private someGoalFreeForever(goals: ArrayLike<number>, t0: number, self: number): boolean {
+    for (let g = 0; g < goals.length; g++) {
+      const o = this.intervals(goals[g], t0, self);
+      if (this.ivCount > 0 && this.ivStore[o + 2 * this.ivCount - 1] === Infinity) return true;
+    }
+    return false;
   }
 
   /** True when robot `self` can stay in `state` over [t0, t1) without meeting anyone. */
@@ -120,14 +145,15 @@ export class SippPlanner {
    */
   plan(self: number, start: number, t0: number, goal: SpaceTimeGoal, limits: SearchLimits, waitAnywhere = true): SpaceTimeResult {
     const now = limits.now ?? (() => performance.now());
-    this.heap.clear(); this.best.clear(); this.closed.clear(); this.ivCache.clear();
+    this.heap.clear(); this.best.clear(); this.closed.clear(); this.ivIndex.clear(); this.ivUsed = 0;
     this.nCount = 0;
     const fail = (status: 'no_path' | 'limit', expansions: number): SpaceTimeResult =>
       ({ status, steps: [], goal: -1, actionT0: NaN, expansions });
 
-    const startIv = this.intervals(start, t0, self);
+    if (goal.goals && !this.someGoalFreeForever(goal.goals, t0, self)) return fail('no_path', 0);
+    const so = this.intervals(start, t0, self), sn = this.ivCount;
     let si = -1;
-    for (let i = 0; i < startIv.length; i += 2) if (startIv[i] <= t0 && startIv[i + 1] > t0) { si = i >> 1; break; }
+    for (let i = 0; i < sn; i++) if (this.ivStore[so + 2 * i] <= t0 && this.ivStore[so + 2 * i + 1] > t0) { si = i; break; }
     if (si < 0) return fail('no_path', 0);
     const root = this.addNode(start, si, t0, t0, -1, -1);
     this.best.set(start * MAX_INTERVALS + si, root);
@@ -146,10 +172,10 @@ export class SippPlanner {
         return fail('limit', expansions);
       }
       const ta = this.nG[id];
-      const ivs = this.intervals(pose, t0, self);
-      const ivEnd = ivs[2 * iv + 1];
+      const io = this.intervals(pose, t0, self);
+      const ivStart = this.ivStore[io + 2 * iv], ivEnd = this.ivStore[io + 2 * iv + 1];
       if (goal.isGoal(pose) && ivEnd === Infinity) {
-        const tAct = goal.earliestAction(pose, Math.max(ta, ivs[2 * iv]));
+        const tAct = goal.earliestAction(pose, Math.max(ta, ivStart));
         if (tAct < Infinity) {
           const term = this.addNode(pose, iv, tAct + goal.actionS, tAct, id, -1);
           terminalOf.set(term, id);
@@ -159,9 +185,9 @@ export class SippPlanner {
       const ns = this.world.expand(pose, this.succ, this.succDur, this.succType);
       for (let s = 0; s < ns; s++) {
         const next = this.succ[s], dur = this.succDur[s];
-        const nivs = this.intervals(next, t0, self);
-        for (let j = 0; j < nivs.length; j += 2) {
-          const bs = nivs[j], be = nivs[j + 1];
+        const no = this.intervals(next, t0, self), nn = 2 * this.ivCount;
+        for (let j = 0; j < nn; j += 2) {
+          const bs = this.ivStore[no + j], be = this.ivStore[no + j + 1];
           // Depart at t: we stay in `pose` until t + dur and must already be free in `next` at t.
           const depart = Math.max(ta, bs);
           if (!waitAnywhere && depart > ta) continue;

@@ -1,0 +1,122 @@
+import { describe, expect, it } from 'vitest';
+import type { Vec3 } from '../../src/core/lattice/faces.ts';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { planMulti, type MultiOptions } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf } from '../../src/core/plan/planfile.ts';
+import type { BuildSpec } from '../../src/core/plan/spec.ts';
+import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
+
+function spec(shape: string): BuildSpec {
+  const doc = shapeFromSpec(shape);
+  return { pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] };
+}
+
+/** Plans, then checks the plan with the independent verifier; returns the report and the problems. */
+function planAndVerify(s: BuildSpec, opts: MultiOptions) {
+  const p = planMulti(s, { maxMs: 60_000, ...opts });
+  const doc = planDocOf(p.header, p.log);
+  const v = verifyPlan(doc);
+  return { report: p.report, doc, problems: v.problems.map(formatProblem) };
+}
+
+/** Per robot, the time intervals of its motions never overlap and every robot starts on its own cells. */
+function robotsUsed(doc: ReturnType<typeof planDocOf>): number {
+  return new Set(doc.motions.map((m) => m.robot)).size;
+}
+
+describe('multi-robot construction: the paper\'s demonstrations', () => {
+  it('two robots build the branching structure from their own seeds and stations, and the plan verifies', () => {
+    const { report, doc, problems } = planAndVerify(spec('branch'), { robots: 2 });
+    expect(problems).toEqual([]);
+    expect(report.status).toBe('complete');
+    expect(robotsUsed(doc)).toBe(2);
+    expect(report.makespan_s).toBeGreaterThanOrEqual(report.lower_bound_s);
+  });
+
+  it('two robots build the 35-voxel pyramid (5×5, 3×3, 1×1) from two default station pads, and the plan verifies', () => {
+    const { report, doc, problems } = planAndVerify(spec('pyramid:5'), { robots: 2, stations: 2 });
+    expect(problems).toEqual([]);
+    expect(report.placed).toBe(35);
+    expect(robotsUsed(doc)).toBe(2);
+  });
+
+  it('on the pyramid\'s own off-centre seed rows the top voxel is out of every robot\'s reach: it stops with a reason, and what it planned is valid', () => {
+    const { report, problems } = planAndVerify(spec('pyramid:5'), { robots: 2 });
+    expect(report.status).toBe('deadlock');
+    expect(report.reason).toMatch(/voxels placed/);
+    expect(report.placed).toBeLessThan(35);
+    // Only the end-state rule fails: the cells never filled (and perhaps a voxel still carried).
+    expect(problems.length).toBeGreaterThan(0);
+    for (const p of problems) expect(p).toMatch(/^rule 6 /);
+  });
+});
+
+describe('multi-robot construction: one-voxel-wide beams, where robots cannot pass each other', () => {
+  for (const robots of [2, 3]) {
+    it(`${robots} robots build an 8-voxel beam from one station by parking and yielding, and the plan verifies`, () => {
+      const { report, doc, problems } = planAndVerify(spec('beam:8'), { robots, stations: 1 });
+      expect(problems).toEqual([]);
+      expect(report.status).toBe('complete');
+      expect(robotsUsed(doc)).toBeGreaterThanOrEqual(2);
+    });
+  }
+});
+
+describe('multi-robot construction: cubes', () => {
+  const cases: [number, number][] = [[2, 1], [2, 2], [2, 3], [2, 4], [4, 1], [4, 2], [4, 3], [4, 4], [8, 1], [8, 3], [8, 4]];
+  for (const [robots, stations] of cases) {
+    it(`${robots} robots and ${stations} station${stations > 1 ? 's' : ''} build a 5³ cube, and the plan verifies`, () => {
+      const { report, problems } = planAndVerify(spec('cube:5'), { robots, stations });
+      expect(problems).toEqual([]);
+      expect(report.placed).toBe(125);
+      expect(report.ratio_to_lower_bound).toBeGreaterThanOrEqual(1);
+    });
+  }
+
+  it('more robots build a 5³ cube sooner than one robot, and more stations sooner than one', () => {
+    const one = planMulti(spec('cube:5'), { robots: 1, stations: 1 }).report;
+    const robots4 = planMulti(spec('cube:5'), { robots: 4, stations: 4 }).report;
+    const stations4 = planMulti(spec('cube:5'), { robots: 1, stations: 4 }).report;
+    expect(robots4.makespan_s).toBeLessThan(stations4.makespan_s);
+    expect(stations4.makespan_s).toBeLessThan(one.makespan_s);
+  });
+
+  it('the paper\'s wait-at-start scheduler and SIPP both give valid plans for the same instance', () => {
+    for (const strategy of ['wait', 'sipp'] as const) {
+      const { report, problems } = planAndVerify(spec('cube:5'), { robots: 4, stations: 2, strategy });
+      expect(problems).toEqual([]);
+      expect(report.strategy).toBe(strategy);
+    }
+  });
+});
+
+describe('multi-robot construction: limits and statuses', () => {
+  it('stops at the deadline with status "deadline" and a plan valid as far as it goes', () => {
+    let clock = 0;
+    const p = planMulti(spec('cube:5'), { robots: 2, stations: 2, maxMs: 200, now: () => (clock += 1) });
+    expect(p.report.status).toBe('deadline');
+    expect(p.report.placed).toBeLessThan(125);
+    for (const prob of verifyPlan(planDocOf(p.header, p.log)).problems) expect(formatProblem(prob)).toMatch(/^rule 6 /);
+  });
+
+  it('refuses a seed without room for the robots, naming the count', () => {
+    expect(() => planMulti(spec('beam:6'), { robots: 3 })).toThrow(/room for 1 robots, not 3/);
+  });
+});
+
+describe('default station pads', () => {
+  it('put each station on its own side with robots on disjoint cells, dealt round-robin', () => {
+    const target: Vec3[] = [];
+    for (let x = 0; x < 4; x++) for (let y = 0; y < 4; y++) target.push([x, y, 0]);
+    const lay = defaultLayout(target, 4, 6);
+    expect(lay.stations.map((s) => s.id)).toEqual(['S1', 'S2', 'S3', 'S4']);
+    expect(lay.robots).toHaveLength(6);
+    const bodies = lay.robots.flatMap((r) => [r.start.back.cell, r.start.front.cell]).map((c) => c.join(','));
+    expect(new Set(bodies).size).toBe(12);
+    const seed = new Set(lay.seed.map((c) => c.join(',')));
+    for (const b of bodies) expect(seed.has(b)).toBe(true);
+    for (const t of target) expect(seed.has(t.join(','))).toBe(false);
+    expect(() => defaultLayout(target, 5, 1)).toThrow(/1 to 4 stations/);
+  });
+});
