@@ -65,9 +65,15 @@ export function findings(rows: readonly StudyRow[]): string[] {
       const maxR = Math.max(...rs.map((r) => r.robots)), maxS = Math.max(...rs.map((r) => r.stations));
       const minR = Math.min(...rs.map((r) => r.robots)), minS = Math.min(...rs.map((r) => r.stations));
       const base = at(size, minR, minS, strategy), moreR = at(size, maxR, minS, strategy), moreS = at(size, minR, maxS, strategy);
+      // Marginal means: each robot count averaged over the station counts run with it, and vice versa.
+      const marg = (k: 'robots' | 'stations', v: number) => mean(rs.filter((r) => r[k] === v).map((r) => r.makespan_s));
+      if (maxR > minR && maxS > minS) {
+        const mR = 1 - marg('robots', maxR) / marg('robots', minR), mS = 1 - marg('stations', maxS) / marg('stations', minS);
+        out.push(`${size}³ (${strategy}), averaged over the other factor: ${minR}→${maxR} robots cut build time by ${(100 * mR).toFixed(0)}%, ${minS}→${maxS} stations by ${(100 * mS).toFixed(0)}%.`);
+      }
       if (base && moreR && moreS && maxR > minR && maxS > minS) {
         const gainR = 1 - moreR.makespan_s / base.makespan_s, gainS = 1 - moreS.makespan_s / base.makespan_s;
-        out.push(`${size}³ (${strategy}): ${minR}→${maxR} robots cut build time by ${(100 * gainR).toFixed(0)}%, ` +
+        out.push(`${size}³ (${strategy}), from ${minR} robot at ${minS} station: ${minR}→${maxR} robots cut build time by ${(100 * gainR).toFixed(0)}%, ` +
           `${minS}→${maxS} stations by ${(100 * gainS).toFixed(0)}% — ${gainR > gainS ? 'more robots help more than more stations (as in the paper)' : 'more stations help more than more robots (unlike the paper)'}.`);
       }
     }
