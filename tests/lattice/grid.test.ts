@@ -1,5 +1,17 @@
+import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import { VoxelGrid, boundsOf } from '../../src/core/lattice/grid.ts';
+
+/** Random grid contents from a seed (a small LCG, so that a failing case shrinks to its seed). */
+function randomGrid(nx: number, ny: number, nz: number, density: number, seed: number): VoxelGrid {
+  const g = new VoxelGrid([-3, 2, 0], [nx, ny, nz]);
+  let r = seed | 0;
+  for (let i = 0; i < g.size; i++) {
+    r = (Math.imul(r, 1103515245) + 12345) | 0;
+    if (((r >>> 8) & 0xffff) / 0x10000 < density) g.setIndex(i);
+  }
+  return g;
+}
 
 describe('VoxelGrid', () => {
   it('uses index = (x-ox) + nx*((y-oy) + ny*(z-oz)) and inverts it with cellOf', () => {
@@ -78,6 +90,46 @@ describe('VoxelGrid neighbours and exposed faces', () => {
   });
 });
 
+describe('VoxelGrid exposed faces, word-level count', () => {
+  it('equals the per-cell count on random grids of any shape, including 1-wide ones', () => {
+    fc.assert(fc.property(
+      fc.tuple(fc.integer({ min: 1, max: 40 }), fc.integer({ min: 1, max: 9 }), fc.integer({ min: 1, max: 7 })),
+      fc.double({ min: 0, max: 1, noNaN: true }), fc.integer(),
+      ([nx, ny, nz], density, seed) => {
+        const g = randomGrid(nx, ny, nz, density, seed);
+        let perCell = 0;
+        g.forEachExposedFace(() => { perCell++; });
+        return g.exposedFaceCount() === perCell;
+      }), { numRuns: 300, seed: 7 });
+  });
+});
+
+describe('VoxelGrid components against a naive union-find', () => {
+  it('labels the same partition on random grids', () => {
+    fc.assert(fc.property(
+      fc.tuple(fc.integer({ min: 1, max: 30 }), fc.integer({ min: 1, max: 12 }), fc.integer({ min: 1, max: 6 })),
+      fc.double({ min: 0.2, max: 0.8, noNaN: true }), fc.integer(),
+      ([nx, ny, nz], density, seed) => {
+        const g = randomGrid(nx, ny, nz, density, seed);
+        const parent = Array.from({ length: g.size }, (_, i) => i);
+        const find = (i: number): number => (parent[i] === i ? i : (parent[i] = find(parent[i])));
+        g.forEach((x, y, z, i) => {
+          for (const [a, b, c] of [[x + 1, y, z], [x, y + 1, z], [x, y, z + 1]]) if (g.has(a, b, c)) parent[find(g.index(a, b, c))] = find(i);
+        });
+        const { labels, sizes, count } = g.components();
+        const byRoot = new Map<number, number>();
+        let ok = true;
+        g.forEach((_x, _y, _z, i) => {
+          const root = find(i), l = labels[i];
+          if (!byRoot.has(root)) byRoot.set(root, l); else if (byRoot.get(root) !== l) ok = false;
+        });
+        const distinct = new Set(byRoot.values());
+        return ok && distinct.size === byRoot.size && count === byRoot.size &&
+          sizes.reduce((a, b) => a + b, 0) === g.count && g.isConnected() === (count <= 1);
+      }), { numRuns: 200, seed: 11 });
+  });
+});
+
 describe('VoxelGrid components and layers', () => {
   it('labels face-connected components and ignores edge- and corner-contacts', () => {
     // Two L shapes touching only along an edge, and a lone cell touching by a corner.
@@ -109,13 +161,31 @@ describe('VoxelGrid components and layers', () => {
     expect(Array.from(g.layerCounts())).toEqual([2, 1, 1, 2]);
   });
 
-  // Speed at 256³ is measured in bench/, not asserted here: timed tests flake on a loaded 2-core machine.
-  it('handles a full 128³ grid: layers, exposed faces and one component', () => {
+  it('labels a solid 128³ block and its surface correctly (bulk bits plus recount)', () => {
     const g = new VoxelGrid([0, 0, 0], [128, 128, 128]);
     g.bits.fill(0xffffffff);
     expect(g.recount()).toBe(128 ** 3);
     expect(g.layer(100).count).toBe(128 * 128);
     expect(g.exposedFaceCount()).toBe(6 * 128 * 128);
-    expect(g.components().sizes).toEqual([128 ** 3]);
+    // Cut it in two along x = 64 and the halves are separate components.
+    for (let z = 0; z < 128; z++) for (let y = 0; y < 128; y++) g.clear(64, y, z);
+    const c = g.components();
+    expect(c.sizes).toEqual([128 * 128 * 64, 128 * 128 * 63]);
+    expect(c.labels[g.index(0, 0, 0)]).toBe(0);
+    expect(c.labels[g.index(127, 127, 127)]).toBe(1);
+    expect(g.isConnected()).toBe(false);
+  });
+
+  it('follows a winding one-cell path through every row (the scanline fill revisits rows)', () => {
+    // A serpentine in a 9×9 layer plus a spiral staircase: one component of known size.
+    const cells: [number, number, number][] = [];
+    for (let y = 0; y < 9; y += 2) {
+      for (let x = 0; x < 9; x++) cells.push([x, y, 0]);
+      if (y + 1 < 9) cells.push([y % 4 === 0 ? 8 : 0, y + 1, 0]);
+    }
+    const g = VoxelGrid.fromCells(cells);
+    expect(g.components().sizes).toEqual([cells.length]);
+    g.clear(8, 1, 0);
+    expect(g.components().sizes).toEqual([9, cells.length - 10]);
   });
 });
