@@ -89,14 +89,6 @@ describe('latticework plan / verify', () => {
     expect(r.stderr).not.toMatch(/\n\s+at /);
   });
 
-  it('plans with several robots through the multi-robot scheduler into a plan verify accepts', async () => {
-    const out = join(dir, 'branch.json');
-    const r = await cli('plan', '--shape', 'branch', '--robots', '2', '--out', out, '--stats');
-    expect(r.status).toBe(0);
-    expect(JSON.parse(r.stdout)).toMatchObject({ voxels: 23, robots: 2 });
-    expect((await cli('verify', out)).status).toBe(0);
-  });
-
   it('refuses more voxels than the planning limit before planning', async () => {
     const r = await cli('plan', '--shape', 'cube:101');
     expect(r.status).toBe(2);

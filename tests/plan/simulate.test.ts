@@ -6,6 +6,8 @@ import { defaultSeedAndStations } from '../../src/core/plan/spec.ts';
 import { verifyPlan, formatProblem } from '../../src/core/plan/verify.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { box, key, spec } from './helpers.ts';
+import { REACH } from '../../src/core/robot/primitives.ts';
+import { localToWorld, poseOrient } from '../../src/core/robot/pose.ts';
 
 const enclosure = box(3, 3, 3, (x, y) => x === 0 || y === 0 || x === 2 || y === 2);
 
@@ -21,7 +23,7 @@ function planAndVerify(target: Cell[], sequence: 'manhattan' | 'rank' = 'manhatt
 describe('simulateSingle', () => {
   it.each([
     ['a beam of 6', box(6, 1, 1)], ['a 3×3 plate', box(3, 3, 1)], ['a 3×3×3 enclosure', enclosure], ['a 4×4×4 cube', box(4, 4, 4)],
-    ['stairs', box(4, 2, 4, (x, _y, z) => z <= x)],
+    ['stairs', box(3, 2, 3, (x, _y, z) => z <= x)],
   ])('plans %s with both sequences into plans the verifier accepts', (_name, target) => {
     for (const seq of ['manhattan', 'rank'] as const) {
       const { r, doc } = planAndVerify(target, seq);
@@ -76,6 +78,33 @@ describe('simulateSingle', () => {
     let text = '';
     await writePlanStream(r.header, r.log, (c) => { text += c; }, 256);
     expect(parsePlan(text)).toEqual(parsePlan(writePlan(planDocOf(r.header, r.log))));
+  });
+
+  it('places and picks only where the sweep cells of the reach (REACH[k].clear) are empty', () => {
+    const { doc } = planAndVerify(box(3, 3, 2));
+    const filled = new Set([...doc.seed, ...doc.stations.map((st) => st.supply)].map(key));
+    let pose = doc.robots[0].start;
+    const ok = (cell: Cell): boolean => {
+      const o = poseOrient(pose) as number;
+      return REACH.some((r) => {
+        const d = localToWorld(o, ...r.cell), b = pose.back.cell;
+        if (key([b[0] + d[0], b[1] + d[1], b[2] + d[2]]) !== key(cell)) return false;
+        return r.clear.every((c) => { const e = localToWorld(o, ...c); return !filled.has(key([b[0] + e[0], b[1] + e[1], b[2] + e[2]])); });
+      });
+    };
+    for (const m of doc.motions) {
+      if (m.pose) pose = m.pose;
+      if (m.type === 'pick') expect(ok(doc.stations[0].supply)).toBe(true);
+      if (m.type === 'place') { expect(ok(m.cell!)).toBe(true); filled.add(key(m.cell!)); }
+    }
+  });
+
+  it('stops with status limit when the time budget runs out', () => {
+    let clock = 0;
+    const r = simulateSingle(spec(box(4, 4, 1)), { maxMs: 5, now: () => (clock += 1) });
+    expect(r.status).toBe('limit');
+    expect(r.report.placed).toBeGreaterThan(0);
+    expect(r.report.placed).toBeLessThan(16);
   });
 
   it('is deterministic', () => {

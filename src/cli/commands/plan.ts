@@ -4,12 +4,8 @@ import { CliError } from '../errors.ts';
 import { shapeFromSpec, ShapeError } from '../../core/lattice/shapes.ts';
 import { parseStructureJson, StructureError, type StructureDoc } from '../../core/lattice/structure-file.ts';
 import { readVox, structureFromVox, VoxError } from '../../core/lattice/vox.ts';
-import { lowerBound } from '../../core/plan/bounds.ts';
-import { buildGroups } from '../../core/plan/multi/groups.ts';
-import { defaultLayout, placeRobots } from '../../core/plan/multi/layout.ts';
-import { scheduleMulti } from '../../core/plan/multi/scheduler.ts';
-import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
-import { DEFAULT_MOTION_S, simulateSingle, tableII } from '../../core/plan/simulate.ts';
+import { writePlanStream } from '../../core/plan/planfile.ts';
+import { simulateSingle } from '../../core/plan/simulate.ts';
 import { defaultSeedsAndStations, MAX_DEFAULT_STATIONS, type BuildSpec } from '../../core/plan/spec.ts';
 
 /** Most target voxels `plan` accepts (a 100³ cube); larger structures are refused before planning. */
@@ -67,7 +63,7 @@ export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: numb
 }
 
 /** Writes text chunks to a file or stdout, waiting for the stream to drain (plans can be gigabytes). */
-function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void> } {
+export function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void> } {
   const stream = path ? createWriteStream(path) : process.stdout;
   let failed: Error | null = null;
   stream.on('error', (e: Error) => { failed = e; });
@@ -81,38 +77,6 @@ function sink(path?: string): { write: (s: string) => Promise<void>; close: () =
       (stream as ReturnType<typeof createWriteStream>).end(() => (failed ? reject(failed) : resolve()));
     }),
   };
-}
-
-function planSingle(doc: StructureDoc, stations: number | undefined, gravity: boolean, sequence: 'manhattan' | 'rank'): { header: PlanHeader; log: MotionLog; report: object } {
-  const spec = buildSpecOf(doc, gravity, stations);
-  let result;
-  try { result = simulateSingle(spec, { sequence }); } catch (e) {
-    if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
-    throw e;
-  }
-  if (result.status !== 'ok') throw new CliError(`unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
-  return result;
-}
-
-/** Several robots: the multi-robot scheduler (src/core/plan/multi), with its default layout when the structure brings none. */
-function planMulti(doc: StructureDoc, robots: number, stations: number | undefined, gravity: boolean): { header: PlanHeader; log: MotionLog; report: object } {
-  let layout;
-  try {
-    if (doc.seed?.length && doc.stations?.length) {
-      const st = stations === undefined ? doc.stations : doc.stations.slice(0, stations);
-      if (stations !== undefined && stations > doc.stations.length) throw new CliError(`plan: --stations ${stations}, but the structure has ${doc.stations.length} stations`, 2);
-      const starts = placeRobots(doc.seed, doc.voxels, st, robots, gravity);
-      if (typeof starts === 'string') throw new CliError(`plan: ${starts}`);
-      layout = { seed: doc.seed, stations: st, robots: starts };
-    } else layout = defaultLayout(doc.voxels, stations ?? 1, robots);
-  } catch (e) {
-    if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`, 2);
-    throw e;
-  }
-  const r = scheduleMulti({ target: doc.voxels, seed: layout.seed, stations: layout.stations, robots: layout.robots, gravity, groups: buildGroups(doc.voxels, layout.seed), pitch_mm: doc.pitch_mm });
-  if (r.status !== 'complete') throw new CliError(`multi-robot planning stopped (${r.status}) after placing ${r.placed} of ${doc.voxels.length} voxels: ${r.reason}`);
-  const bound = lowerBound({ target: doc.voxels, supplies: layout.stations.map((s) => s.supply), robots, moveS: DEFAULT_MOTION_S, pickS: DEFAULT_MOTION_S, placeS: DEFAULT_MOTION_S });
-  return { header: r.header, log: r.log, report: { ...tableII(r.log, doc.voxels.length, bound.bound_s), robots, stations: layout.stations.length, planning_ms: r.planningMs, expansions: r.expansions } };
 }
 
 export function registerPlan(program: Command): void {
@@ -129,19 +93,23 @@ export function registerPlan(program: Command): void {
     .action(async (o: PlanOptions) => {
       const robots = positiveInt('--robots', o.robots);
       const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations);
-      const sequence = o.sequence;
-      if (sequence !== 'manhattan' && sequence !== 'rank') throw new CliError(`plan: --sequence must be manhattan or rank, got ${JSON.stringify(o.sequence)}`, 2);
+      if (o.sequence !== 'manhattan' && o.sequence !== 'rank') throw new CliError(`plan: --sequence must be manhattan or rank, got ${JSON.stringify(o.sequence)}`, 2);
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       const doc = loadStructure(o);
-      const { header, log, report } = robots > 1
-        ? planMulti(doc, robots, stations, o.gravity === 'on')
-        : planSingle(doc, stations, o.gravity === 'on', sequence);
+      if (robots > 1) throw new CliError('multi-robot planning: see issue 5 (plan with --robots 1 for now)');
+      const spec = buildSpecOf(doc, o.gravity === 'on', stations);
+      let result;
+      try { result = simulateSingle(spec, { sequence: o.sequence }); } catch (e) {
+        if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
+        throw e;
+      }
+      if (result.status !== 'ok') throw new CliError(`unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
       if (o.out || !o.stats) {
         const s = sink(o.out);
-        await writePlanStream(header, log, s.write);
+        await writePlanStream(result.header, result.log, s.write);
         if (!o.out) await s.write('\n');
         await s.close();
       }
-      if (o.stats) process.stdout.write(JSON.stringify(report) + '\n');
+      if (o.stats) process.stdout.write(JSON.stringify(result.report) + '\n');
     });
 }

@@ -11,6 +11,7 @@
  * remaining voxel can be placed, the build is unbuildable and those cells are named.
  */
 import { FACE_DIR } from '../lattice/faces.ts';
+import { DEFAULT_ROBOT } from '../robot/description.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, localToWorld, orientOf, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, REACH, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
@@ -27,9 +28,12 @@ const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length, HEAD = HEADING;
 /** Face id of +z (lattice/faces.ts order +x -x +y -y +z -z). */
 const UP_FACE = 4;
 
-/** Seconds per motion when the timing table does not say (the paper's Table II: about 10 s). */
+/**
+ * Seconds for a motion type that no timing table names (the paper's Table II: about 10 s a motion).
+ * The single-robot planner's defaults are the robot description's `durations_s` (robot/description.ts).
+ */
 export const DEFAULT_MOTION_S = 10;
-/** Seconds per primitive; missing types take DEFAULT_MOTION_S. */
+/** Seconds per primitive; missing types take the robot description's duration. */
 export type TimingTable = Partial<Record<MotionType, number>>;
 
 export interface SimOptions {
@@ -37,6 +41,12 @@ export interface SimOptions {
   timing?: TimingTable;
   /** A* expansion limit per path (default 2 000 000). */
   maxExpansions?: number;
+  /**
+   * Within a layer, try the voxels whose pose to place from is farthest from the station first (the
+   * robot retreats towards the way out instead of walling it up). Default: the sequence's own order,
+   * and when that dead-ends the build is planned again with this on (reported as `farthest_first`).
+   */
+  farthestFirst?: boolean;
   /** Wall-clock budget in ms (default: none); when it runs out the result has status 'limit'. */
   maxMs?: number;
   /** Start pose; default: a pose on the seed that can pick from the first station. */
@@ -64,6 +74,8 @@ export interface SimReport {
   deferrals: number;
   /** Placements that had to break the keep-reachable rule (see the loop in simulateSingle). */
   forced: number;
+  /** True when the sequence's own order dead-ended and the plan was made farthest-first (SimOptions). */
+  farthest_first: boolean;
   /** Returns to the station that needed A* (the reversed outbound path had a move that does not reverse). */
   return_searches: number;
   lower_bound_s: number;
@@ -91,6 +103,9 @@ class PoseGeometry {
   readonly front = new Int32Array(ORIENTS);
   readonly normal = new Int32Array(ORIENTS);
   readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
+  /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
+  readonly clear = new Int32Array(ORIENTS * REACH.length * 2);
+  readonly clearCount = new Uint8Array(ORIENTS * REACH.length);
   /** Orientation with the same normal and the opposite heading. */
   readonly flip = new Uint8Array(ORIENTS);
   constructor(occ: Occupancy) {
@@ -101,7 +116,13 @@ class PoseGeometry {
       this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
       this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
       this.flip[o] = orientOf(n, h ^ 1);
-      REACH.forEach((r, k) => { this.reachToBack[o * REACH.length + k] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2])); });
+      REACH.forEach((r, k) => {
+        const i = o * REACH.length + k;
+        this.reachToBack[i] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2]));
+        if (r.clear.length > 2) throw new Error('primitive table: a reach cell sweeps more than two cells');
+        this.clearCount[i] = r.clear.length;
+        r.clear.forEach((c, j) => { this.clear[2 * i + j] = d(localToWorld(o, c[0], c[1], c[2])); });
+      });
     }
   }
 
@@ -117,12 +138,20 @@ class PoseGeometry {
     return cells[back] === VOX && cells[f] === VOX && cells[back + n] === EMP && cells[f + n] === EMP;
   }
 
-  /** Pose ids standing on `cells` that can reach cell index `c`, appended to `out`; returns the count. */
+  /**
+   * Pose ids standing on `cells` that can pick from or place into cell index `c` (c a reach cell, and
+   * the cells the pick/place sweeps empty: REACH[k].clear), written to `out`; returns the count.
+   */
   posesReaching(cells: Uint8Array, c: number, out: number[]): number {
     out.length = 0;
     for (let o = 0; o < NO; o++) for (let k = 0; k < NR; k++) {
-      const back = c + this.reachToBack[o * NR + k];
-      if (back >= 0 && back < cells.length && this.stands(cells, back, o)) out.push(back * NO + o);
+      const i = o * NR + k;
+      const back = c + this.reachToBack[i];
+      if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
+      const nc = this.clearCount[i];
+      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
+      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
+      out.push(back * NO + o);
     }
     return out.length;
   }
@@ -134,10 +163,19 @@ class PoseGeometry {
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
+  const first = simulateOnce(spec, opts);
+  const dynamic = first.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
+  if (first.status !== 'unbuildable' || !dynamic || opts.farthestFirst !== undefined) return first;
+  const again = simulateOnce(spec, { ...opts, farthestFirst: true, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - first.report.planning_ms) });
+  again.report.planning_ms += first.report.planning_ms;
+  return again.status === 'ok' ? again : first;
+}
+
+function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const now = opts.now ?? Date.now;
   const t0ms = now();
   if (spec.stations.length === 0) throw new RangeError('a build needs at least one station');
-  const timing = (type: MotionType): number => opts.timing?.[type] ?? DEFAULT_MOTION_S;
+  const timing = (type: MotionType): number => opts.timing?.[type] ?? DEFAULT_ROBOT.durations_s[type] ?? DEFAULT_MOTION_S;
   const supplies = spec.stations.map((s) => s.supply);
   const occ = Occupancy.around(spec.seed, { gravity: spec.gravity, blocked: supplies, include: spec.target });
   const cells = occ.cells;
@@ -149,7 +187,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
     voxels: spec.target.length, placed: 0, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
-    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0,
+    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false,
     lower_bound_s: 0, ratio_to_lower_bound: 0, planning_ms: 0, sequence: seqName,
   };
   const fail = (problems: BuildProblem[]): SimResult => {
@@ -331,6 +369,11 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       if (seq.layer[tgt] !== layerNow) break;
       if (!done[tgt] && !isDeferred[tgt]) candidates.push(tgt);
     }
+    if (opts.farthestFirst) {
+      const far = new Map<number, number>();
+      for (const tgt of candidates) { geo.posesReaching(cells, tIdx[tgt], place); const p = floodA.nearest(place); far.set(tgt, p < 0 ? -1 : floodA.distance(p)); }
+      candidates.sort((a, b) => far.get(b)! - far.get(a)!);
+    }
     let chosen = -1, forced = -1, weak = -1, lastFlooded = -1;
     let guarded: number[] | null = null;
     for (const tgt of candidates) {
@@ -420,6 +463,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     floodValid = floodA.start === S;
   }
   if (outOfTime) {
+    report.path_motions_mean = report.paths ? pathSum / report.paths : 0;
     report.planning_ms = now() - t0ms;
     header.stats = { makespan_s: t, motions: log.length };
     return { status: 'limit', problems: [], header, log, report };
