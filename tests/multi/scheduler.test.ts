@@ -41,14 +41,11 @@ describe('multi-robot construction: the paper\'s demonstrations', () => {
     expect(robotsUsed(doc)).toBe(2);
   });
 
-  it('on the pyramid\'s own off-centre seed rows the top voxel is out of every robot\'s reach: it stops with a reason, and what it planned is valid', () => {
+  it('two robots build the 35-voxel pyramid from its own seed rows (they continue its middle row), and the plan verifies', () => {
     const { report, problems } = planAndVerify(spec('pyramid:5'), { robots: 2 });
-    expect(report.status).toBe('deadlock');
-    expect(report.reason).toMatch(/voxels placed/);
-    expect(report.placed).toBeLessThan(35);
-    // Only the end-state rule fails: the cells never filled (and perhaps a voxel still carried).
-    expect(problems.length).toBeGreaterThan(0);
-    for (const p of problems) expect(p).toMatch(/^rule 6 /);
+    expect(problems).toEqual([]);
+    expect(report.status).toBe('complete');
+    expect(report.placed).toBe(35);
   });
 });
 
