@@ -58,7 +58,13 @@ const LOCAL_HOSTS = new Set(['localhost', '127.0.0.1', '[::1]']);
 /** Radio error events per second at most; a babbling radio must not flood the clients. */
 const RADIO_EVENTS_PER_S = 20;
 
+/**
+ * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
+ * Every client frame is size-checked and schema-validated; a bad one costs an error reply, never the
+ * server. Commands are answered on the requesting socket; telemetry is broadcast to greeted clients.
+ */
 export class Bridge {
+  /** The radio side, exposed for composition (serve logs link changes) and tests. */
   readonly radio: RadioHost;
   private readonly http: Server;
   private readonly wss: WebSocketServer;

@@ -45,6 +45,11 @@ function countBelow(a: Float64Array, x: number, strict: boolean): number {
   return lo;
 }
 
+/**
+ * One run of a plan. `start()` begins; `status()` is a snapshot (plain data, as sent to clients);
+ * `finished` resolves once nothing more will happen. Never rejects and never hangs: the dependencies
+ * are acyclic (they point strictly forward in t0) and every motion ends in done or a failure.
+ */
 export class PlanRun {
   private state: RunStatus['state'] = 'running';
   private reason: string | undefined;

@@ -52,7 +52,10 @@ interface Channel {
   queue: Pending[];
 }
 
-/** Events: `robot` (RobotStatus), `sensor` ({robot, n, sensors}), `link` (LinkStatus), `garbage` ({line, error}). */
+/**
+ * The radio host over one line link. Events: `robot` (RobotStatus), `sensor` ({robot, n, sensors}),
+ * `link` (LinkStatus), `garbage` ({line, error}: an invalid line from the radio).
+ */
 export class RadioHost extends EventEmitter {
   private readonly channels = new Map<string, Channel>();
   private readonly opts: Required<RadioHostOptions>;
