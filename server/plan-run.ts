@@ -47,8 +47,9 @@ function countBelow(a: Float64Array, x: number, strict: boolean): number {
 
 /**
  * One run of a plan. `start()` begins; `status()` is a snapshot (plain data, as sent to clients);
- * `finished` resolves once nothing more will happen. Never rejects and never hangs: the dependencies
- * are acyclic (they point strictly forward in t0) and every motion ends in done or a failure.
+ * `finished` resolves once nothing more will happen. It never rejects, and it cannot deadlock: the
+ * dependencies point strictly forward in t0, and while the link is up every motion ends in done or a
+ * failure (retransmissions are bounded). While the link is down or the run is paused it waits.
  */
 export class PlanRun {
   private state: RunStatus['state'] = 'running';
