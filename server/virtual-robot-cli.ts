@@ -9,7 +9,7 @@ import { appendFileSync } from 'node:fs';
 import { parseArgs } from 'node:util';
 import { SerialLink } from './link.ts';
 import { defaultMotionModel } from './motion-model.ts';
-import { VirtualRadio, type VirtualFaults } from './virtual-robot.ts';
+import { parseSeatFail, VirtualRadio, type VirtualFaults } from './virtual-robot.ts';
 
 function fail(message: string): never {
   process.stderr.write(`virtual-robot: ${message}\n`);
@@ -39,15 +39,11 @@ try {
 if (!args.serial) fail('--serial PATH is required');
 const count = num('robots', args.robots, 1, 1, 99);
 // --seat-fail R1:5 makes the 6th motion of R1 (after 5 completed) fail to seat on every attempt.
-const seatFail: Record<string, number[]> = {};
-for (const spec of args['seat-fail'] ?? []) {
-  const m = /^([A-Za-z0-9]\w{0,7}):(\d+)$/.exec(spec);
-  if (!m) fail(`--seat-fail wants ROBOT:COUNT (e.g. R1:5), not ${JSON.stringify(spec)}`);
-  (seatFail[m[1]] ??= []).push(Number(m[2]));
-}
+const seatFails = parseSeatFail(args['seat-fail'] ?? []);
+if (!seatFails.ok) fail(seatFails.error);
 const faults: VirtualFaults = {
   drop: num('drop', args.drop, 0, 0, 0.9), dup: num('dup', args.dup, 0, 0, 0.9),
-  slowMs: num('slow', args.slow, 0, 0, 10_000), seed: num('seed', args.seed, 1, 0, 2 ** 32 - 1), seatFail,
+  slowMs: num('slow', args.slow, 0, 0, 10_000), seed: num('seed', args.seed, 1, 0, 2 ** 32 - 1), seatFail: seatFails.seatFail,
 };
 const log = args.log;
 const link = new SerialLink({ path: args.serial, baudRate: num('baud', args.baud, 115200, 50, 4_000_000), maxBackoffMs: 200 });

@@ -25,6 +25,20 @@ export interface VirtualFaults {
   seed?: number;
 }
 
+/**
+ * Parses `--seat-fail` specs `ROBOT:COUNT` (the motion of ROBOT after COUNT completed ones never
+ * seats) into `VirtualFaults.seatFail`; returns a one-line error for a bad spec.
+ */
+export function parseSeatFail(specs: readonly string[]): { ok: true; seatFail: Record<string, number[]> } | { ok: false; error: string } {
+  const seatFail: Record<string, number[]> = {};
+  for (const spec of specs) {
+    const m = /^([A-Za-z0-9]\w{0,7}):(\d{1,9})$/.exec(spec);
+    if (!m) return { ok: false, error: `--seat-fail wants ROBOT:COUNT (e.g. R1:5), not ${JSON.stringify(spec)}` };
+    (seatFail[m[1]] ??= []).push(Number(m[2]));
+  }
+  return { ok: true, seatFail };
+}
+
 /** One motion attempt a virtual robot executed: what a test asserts "exactly once" on. */
 export interface ExecutedMotion {
   robot: string;

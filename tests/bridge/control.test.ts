@@ -2,7 +2,8 @@
 import { spawn } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
+import { run } from '../../src/cli/main.ts';
 import { Bridge } from '../../server/bridge.ts';
 import { memoryLinkPair } from '../../server/link.ts';
 import { defaultMotionModel } from '../../server/motion-model.ts';
@@ -95,11 +96,11 @@ describe('run scheduling', () => {
 });
 
 describe('latticework serve', () => {
-  it('serves the app and the WebSocket on one free port, drives virtual robots, and exits cleanly on SIGTERM', async () => {
+  it('serves the app and the WebSocket on one free port, drives virtual robots with injected faults, and exits cleanly on SIGTERM', async () => {
     const t = tempDir();
     defer(t.cleanup);
     writeFileSync(join(t.dir, 'index.html'), '<!doctype html><title>latticework</title>');
-    const proc = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', '--port', '0', '--virtual', '2', '--app', t.dir, '--time-scale', '0.001'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    const proc = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', '--port', '0', '--virtual', '2', '--app', t.dir, '--time-scale', '0.001', '--seat-fail', 'R1:0', '--retries', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
     defer(() => { if (proc.exitCode === null) proc.kill('SIGKILL'); });
     let out = '';
     proc.stdout.on('data', (d: Buffer) => { out += d.toString(); });
@@ -113,22 +114,32 @@ describe('latticework serve', () => {
     expect((await fetch(`${http}%2e%2e/%2e%2e/etc/passwd`)).status).toBe(404);
     const c = await client(defer, ws);
     expect(await c.request({ op: 'motion', robot: 'R2', motion: 'turn_90' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: 'turn_90' })).toMatchObject({ op: 'error', code: 'seat' });
     const exited = new Promise<number | null>((r) => proc.once('exit', (code) => r(code)));
     proc.kill('SIGTERM');
     expect(await exited).toBe(0);
   });
 
-  async function serveFails(args: string[]): Promise<{ code: number | null; lines: string[] }> {
-    const proc = spawn(process.execPath, ['--import', 'tsx', 'src/cli/main.ts', 'serve', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+  /** Runs the CLI in this process (it fails before listening) and collects its stderr. */
+  async function serveFails(args: string[]): Promise<{ code: number; lines: string[] }> {
     let err = '';
-    proc.stderr.on('data', (d: Buffer) => { err += d.toString(); });
-    const code = await new Promise<number | null>((r) => proc.once('exit', (c) => r(c)));
-    return { code, lines: err.trim().split('\n') };
+    const spy = vi.spyOn(process.stderr, 'write').mockImplementation((chunk) => { err += String(chunk); return true; });
+    try {
+      const code = await run(['serve', ...args]);
+      return { code, lines: err.trim().split('\n') };
+    } finally {
+      spy.mockRestore();
+    }
   }
 
-  it('refuses a non-loopback host without a token as a usage error, and a missing app directory, in one line each', async () => {
-    const [host, app] = await Promise.all([serveFails(['--host', '0.0.0.0']), serveFails(['--app', '/nonexistent/dist'])]);
+  it('refuses a non-loopback host without a token, bad fault flags and a missing app directory, in one line each', async () => {
+    const host = await serveFails(['--host', '0.0.0.0']);
+    const seat = await serveFails(['--seat-fail', 'R1']);
+    const drop = await serveFails(['--drop', '2']);
+    const app = await serveFails(['--app', '/nonexistent/dist']);
     expect(host).toEqual({ code: 2, lines: [expect.stringMatching(/needs --token/)] });
+    expect(seat).toEqual({ code: 2, lines: [expect.stringMatching(/--seat-fail wants ROBOT:COUNT/)] });
+    expect(drop).toEqual({ code: 2, lines: [expect.stringMatching(/--drop must be a probability/)] });
     expect(app).toEqual({ code: 1, lines: [expect.stringMatching(/--app \/nonexistent\/dist is not a directory/)] });
   });
 });

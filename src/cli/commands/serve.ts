@@ -4,11 +4,18 @@ import { CliError } from '../errors.ts';
 import { Bridge } from '../../../server/bridge.ts';
 import { listSerialPorts, memoryLinkPair, SerialLink, type LineLink } from '../../../server/link.ts';
 import { defaultMotionModel } from '../../../server/motion-model.ts';
-import { VirtualRadio } from '../../../server/virtual-robot.ts';
+import { parseSeatFail, VirtualRadio } from '../../../server/virtual-robot.ts';
 
 interface ServeFlags {
   serial?: string; baud: string; port: string; virtual?: string; app?: string; host: string; token?: string;
-  timeScale: string; ackTimeout: string; retries: string;
+  timeScale: string; ackTimeout: string; retries: string; drop?: string; dup?: string; seatFail: string[];
+}
+
+function probability(name: string, text: string | undefined): number {
+  if (text === undefined) return 0;
+  const p = Number(text);
+  if (!(p >= 0 && p <= 0.9)) throw new CliError(`serve: --${name} must be a probability from 0 to 0.9, not ${JSON.stringify(text)}`, 2);
+  return p;
 }
 
 function int(name: string, text: string, min: number, max: number): number {
@@ -33,8 +40,15 @@ export function registerServe(program: Command): void {
     .option('--time-scale <x>', 'virtual robot speed and expected motion time: 1 is real time', '1')
     .option('--ack-timeout <ms>', 'retransmit a radio line not answered within this many ms', '300')
     .option('--retries <n>', 'extra attempts of a faulted plan motion before its robot stops', '1')
+    .option('--drop <p>', 'virtual robots: probability that a radio line is lost')
+    .option('--dup <p>', 'virtual robots: probability that a radio line arrives twice')
+    .option('--seat-fail <robot:count>', 'virtual robots: the motion of ROBOT after COUNT done never seats (repeatable)', (v: string, all: string[]) => [...all, v], [] as string[])
     .action(async (flags: ServeFlags) => {
       if (flags.serial !== undefined && flags.virtual !== undefined) throw new CliError('serve: give --serial or --virtual, not both', 2);
+      const faulty = flags.drop !== undefined || flags.dup !== undefined || flags.seatFail.length > 0;
+      if (flags.serial !== undefined && faulty) throw new CliError('serve: --drop, --dup and --seat-fail apply to virtual robots, not to --serial', 2);
+      const seatFails = parseSeatFail(flags.seatFail);
+      if (!seatFails.ok) throw new CliError(`serve: ${seatFails.error}`, 2);
       if (!LOOPBACK_HOSTS.has(flags.host) && !flags.token) throw new CliError(`serve: listening on ${flags.host} needs --token (clients off this machine must present it)`, 2);
       if (flags.app !== undefined && !statSync(flags.app, { throwIfNoEntry: false })?.isDirectory()) {
         throw new CliError(`serve: --app ${flags.app} is not a directory (build the app first: npx vite build)`);
@@ -51,7 +65,9 @@ export function registerServe(program: Command): void {
         const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
         const pair = memoryLinkPair(`virtual:${n}`);
         link = pair.host;
-        robots = new VirtualRadio(pair.robots, Array.from({ length: n }, (_, i) => `R${i + 1}`), { model, timeScale });
+        robots = new VirtualRadio(pair.robots, Array.from({ length: n }, (_, i) => `R${i + 1}`), {
+          model, timeScale, faults: { drop: probability('drop', flags.drop), dup: probability('dup', flags.dup), seatFail: seatFails.seatFail },
+        });
       }
       const bridge = new Bridge({
         link, host: flags.host, port, appDir: flags.app, token: flags.token, retries: int('retries', flags.retries, 0, 10),
