@@ -13,7 +13,12 @@ export type Defer = (fn: () => Promise<void> | void) => void;
 export function deferrals(): Defer {
   const list: (() => Promise<void> | void)[] = [];
   afterEach(async () => {
-    for (const fn of list.splice(0).reverse()) await fn();
+    // Undo everything even when one step fails (a failed check must not leak processes), then report.
+    const failures: unknown[] = [];
+    for (const fn of list.splice(0).reverse()) {
+      try { await fn(); } catch (err) { failures.push(err); }
+    }
+    if (failures.length) throw failures[0];
   });
   return (fn) => { list.push(fn); };
 }
@@ -32,10 +37,13 @@ export async function rig(defer: Defer, robotArgs: string[], robots = ['R1', 'R2
   return { socat, robots: proc, bridge, dir: t.dir };
 }
 
-/** A greeted client, closed after the test. */
+/** A greeted client, closed after the test, which then fails if any server message broke the schema. */
 export async function client(defer: Defer, url: string, opts: WebSocket.ClientOptions = {}, greet = true): Promise<TestClient> {
   const c = await TestClient.connect(url, opts, greet);
-  defer(() => c.close());
+  defer(() => {
+    c.close();
+    expect(c.invalid).toEqual([]);
+  });
   return c;
 }
 
