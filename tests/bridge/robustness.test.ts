@@ -192,7 +192,10 @@ describe('the radio side', () => {
     far.write(`${encodeRadio({ t: 'H', robot: 'R8', version: 1, state: 'READY', last: 41 })}\n`);
     await c.waitFor('R8 introduced', (m) => m.op === 'robot' && m.robot === 'R8');
     expect(await c.request({ op: 'motion', robot: 'R8', motion: 'step' })).toMatchObject({ op: 'error', code: 'no_reply', message: expect.stringMatching(/8 retransmissions/) });
-    // Numbered above the robot's last, sent once and retransmitted 8 times, unchanged.
+    // Numbered above the robot's last, sent once and retransmitted 8 times, unchanged, then no more.
+    // (The last copies may still be in the PTY when the reply arrives over the WebSocket.)
+    await until('nine copies', 5000, () => heard.length >= 9);
+    await new Promise((r) => setTimeout(r, 150));
     expect(heard).toEqual(Array(9).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: 'step' })));
   });
 
