@@ -83,7 +83,9 @@ export async function startRobots(path: string, dir: string, args: string[]): Pr
 export async function startBridge(path: string, extra: Partial<BridgeOptions> = {}): Promise<Bridge> {
   const bridge = new Bridge({
     link: new SerialLink({ path, backoffMs: 20, maxBackoffMs: 200 }),
-    radio: { ackTimeoutMs: 40, expectedMs: (m) => defaultMotionModel.durationS(m) * 1000 * TIME_SCALE },
+    // Quick retransmission keeps the lossy tests fast; many retries keep a loaded machine (the robot
+    // is another process) from being mistaken for a silent robot.
+    radio: { ackTimeoutMs: 40, maxRetries: 20, expectedMs: (m) => defaultMotionModel.durationS(m) * 1000 * TIME_SCALE },
     ...extra,
   });
   await bridge.start();

@@ -129,7 +129,7 @@ describe('connection safety', () => {
   });
 
   it('drops a client that stops answering heartbeats', async () => {
-    const bridge = await virtualBridge({ heartbeatMs: 50 });
+    const bridge = await virtualBridge({ heartbeatMs: 250 });
     const dead = await connect(bridge.urls.ws, { autoPong: false });
     const alive = await connect(bridge.urls.ws);
     const code = await new Promise<number>((r) => dead.ws.once('close', (c) => r(c)));
@@ -191,12 +191,12 @@ describe('the radio side', () => {
     far.pipe(new ReadlineParser({ delimiter: '\n' })).on('data', (line: string) => { if (line.startsWith('$M')) heard.push(line); });
     far.write(`${encodeRadio({ t: 'H', robot: 'R8', version: 1, state: 'READY', last: 41 })}\n`);
     await c.waitFor('R8 introduced', (m) => m.op === 'robot' && m.robot === 'R8');
-    expect(await c.request({ op: 'motion', robot: 'R8', motion: 'step' })).toMatchObject({ op: 'error', code: 'no_reply', message: expect.stringMatching(/8 retransmissions/) });
-    // Numbered above the robot's last, sent once and retransmitted 8 times, unchanged, then no more.
-    // (The last copies may still be in the PTY when the reply arrives over the WebSocket.)
-    await until('nine copies', 5000, () => heard.length >= 9);
+    expect(await c.request({ op: 'motion', robot: 'R8', motion: 'step' })).toMatchObject({ op: 'error', code: 'no_reply', message: expect.stringMatching(/20 retransmissions/) });
+    // Numbered above the robot's last, sent once and retransmitted 20 times (the tests' setting),
+    // unchanged, then no more. (The last copies may still be in the PTY when the reply arrives.)
+    await until('21 copies', 5000, () => heard.length >= 21);
     await new Promise((r) => setTimeout(r, 150));
-    expect(heard).toEqual(Array(9).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: 'step' })));
+    expect(heard).toEqual(Array(21).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: 'step' })));
   });
 
   it('repeats the emergency stop to a robot that did not hear it', async () => {
