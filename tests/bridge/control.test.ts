@@ -34,10 +34,11 @@ describe('run control', () => {
     const runId = c.post({ op: 'run', plan: stagger(['R1', 'R2'], 10) });
     await c.waitFor('a few motions', () => progress(c, 'done').length >= 4);
     expect(await c.request({ op: 'pause' })).toMatchObject({ op: 'ack', stage: 'done' });
+    // Every 'started' sent before the pause arrived before its ack (one socket, in order).
     const startedAtPause = progress(c, 'started').length;
-    await new Promise((r) => setTimeout(r, 200));
+    await until('motions in flight to finish', 5000, () => progress(c, 'done').length === startedAtPause);
+    await new Promise((r) => setTimeout(r, 150));
     expect(progress(c, 'started').length).toBe(startedAtPause);
-    expect(progress(c, 'done').length).toBe(startedAtPause);
     expect(await c.request({ op: 'resume' })).toMatchObject({ op: 'ack', stage: 'done' });
     expect(await c.waitFor('run done', (m) => 'id' in m && m.id === runId && m.op === 'ack' && m.stage === 'done')).toBeTruthy();
     expect(executed.filter((e) => e.outcome === 'done')).toHaveLength(20);
