@@ -15,6 +15,7 @@ import type { LineLink } from './link.ts';
 import { RadioHost, type RadioHostOptions } from './radio-host.ts';
 import { PlanRun } from './plan-run.ts';
 import { readPlanMotions } from './plan-motions.ts';
+import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
 
 export interface BridgeOptions {
@@ -245,6 +246,7 @@ export class Bridge {
         return;
       case 'motion': {
         if (this.run?.active && this.run.uses(msg.robot)) { this.error(c, msg.id, 'run_active', `robot ${msg.robot} is executing ${this.run.id}`); return; }
+        try { decodeMotion(msg.motion); } catch (e) { this.error(c, msg.id, 'bad_message', `motion: ${(e as Error).message}`); return; }
         const robot = msg.robot;
         void this.radio.send(robot, msg.motion, (stage, seq) => this.send(c, { op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}) }))
           .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));

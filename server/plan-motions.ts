@@ -1,32 +1,19 @@
 /**
  * The part of a plan file (contracts/plan.md) the bridge executes: each robot's motions in time order,
- * turned into motion strings. A minimal schema of its own until src/core/plan's verifier and types
- * land; then parse with those and keep only `toMotionString` and the per-robot grouping.
+ * each turned into the motion string its radio line carries (src/core/robot/motion-string.ts).
+ *
+ * The plan is read with the core's plan-file schema. To encode a pick or place the robot needs the index
+ * of the reach cell it uses, so each robot's pose is followed from its start through its moves. A plan
+ * may add `foot: "back" | "front"` to grip/ungrip motions (manual sequences; planners never emit them).
  */
-import { z } from 'zod';
-import { MOTION, ROBOT_ID } from '../src/core/protocol/radio.ts';
+import { PlanFileError, parsePlan, type PlanDoc, type Pose } from '../src/core/plan/planfile.ts';
+import { encodeMotion, MotionStringError, type Motion } from '../src/core/robot/motion-string.ts';
+import { isMotionType, PRIMITIVES, reachCells } from '../src/core/robot/primitives.ts';
 
-const Cell = z.tuple([z.number().int(), z.number().int(), z.number().int()]);
-const Foot = z.object({ cell: Cell, face: z.enum(['+x', '-x', '+y', '-y', '+z', '-z']) });
+/** Most motions one run accepts (a bound on memory for a plan sent over the WebSocket). */
+export const MAX_RUN_MOTIONS = 1_000_000;
 
-export const PlanMotion = z.object({
-  robot: z.string().regex(ROBOT_ID, 'robot id: 1-8 letters, digits or _, starting with a letter or digit'),
-  type: z.string().regex(/^[A-Za-z][A-Za-z0-9_]{0,31}$/, 'motion type: a name of letters, digits and _'),
-  t0: z.number().finite().min(0),
-  t1: z.number().finite().min(0),
-  pose: z.object({ back: Foot, front: Foot }).optional(),
-  cell: Cell.optional(),
-  station: z.string().regex(/^[A-Za-z0-9_]{1,16}$/).optional(),
-});
-export type PlanMotion = z.infer<typeof PlanMotion>;
-
-const PlanFile = z.object({
-  format: z.literal('latticework/plan'),
-  version: z.literal(1),
-  motions: z.array(PlanMotion).max(1_000_000),
-});
-
-/** A motion ready to send: the plan motion, its index among its robot's motions, its motion string. */
+/** A motion ready to send: its robot, its index among that robot's motions, its times and motion string. */
 export interface RunMotion {
   robot: string;
   index: number;
@@ -35,43 +22,55 @@ export interface RunMotion {
   motion: string;
 }
 
-/**
- * Stand-in for src/core/robot/motion-string.ts `encodeMotion`: the type as mnemonic, then the data the
- * robot needs as `:`-separated fields (target cell, station, end pose), all within the motion alphabet.
- */
-export function toMotionString(m: PlanMotion): string {
-  const parts: string[] = [m.type];
-  if (m.cell) parts.push(m.cell.join(','));
-  if (m.station) parts.push(m.station);
-  if (m.pose) parts.push(`${m.pose.back.cell.join(',')},${m.pose.back.face}`, `${m.pose.front.cell.join(',')},${m.pose.front.face}`);
-  return parts.join(':');
-}
-
 /** Result of reading a plan: each robot's motions sorted by t0, or a one-line reason. */
-export type PlanRead = { ok: true; robots: Map<string, RunMotion[]> } | { ok: false, message: string };
+export type PlanRead = { ok: true; robots: Map<string, RunMotion[]> } | { ok: false; message: string };
+
+const sameCell = (a: readonly number[], b: readonly number[]) => a[0] === b[0] && a[1] === b[1] && a[2] === b[2];
 
 /** Parses a plan file's motions for execution. Never throws. */
-export function readPlanMotions(plan: unknown): PlanRead {
-  const r = PlanFile.safeParse(plan);
-  if (!r.success) {
-    const issue = r.error.issues[0];
-    return { ok: false, message: `plan ${issue?.path.join('.') || 'file'}: ${issue?.message ?? 'invalid'}` };
+export function readPlanMotions(input: unknown): PlanRead {
+  let plan: PlanDoc;
+  try { plan = parsePlan(input); } catch (e) {
+    return { ok: false, message: e instanceof PlanFileError ? e.message : `plan file: ${(e as Error).message}` };
   }
+  if (plan.motions.length > MAX_RUN_MOTIONS) return { ok: false, message: `plan has ${plan.motions.length} motions, more than ${MAX_RUN_MOTIONS} per run` };
+  const pose = new Map<string, Pose>(plan.robots.map((r) => [r.id, r.start]));
+  const carrying = new Map<string, boolean>();
+  const supply = new Map(plan.stations.map((s) => [s.id, s.supply]));
+  const order = plan.motions.map((m, i) => ({ m, i })).sort((a, b) => a.m.t0 - b.m.t0 || a.i - b.i);
   const robots = new Map<string, RunMotion[]>();
-  for (const m of r.data.motions) {
-    if (m.t1 < m.t0) return { ok: false, message: `plan motion of ${m.robot} at t0=${m.t0} ends before it starts (t1=${m.t1})` };
-    const motion = toMotionString(m);
-    if (!MOTION.test(motion)) return { ok: false, message: `plan motion of ${m.robot} at t0=${m.t0} does not fit in a motion string (${motion.length} chars)` };
-    const list = robots.get(m.robot) ?? [];
-    list.push({ robot: m.robot, index: 0, t0: m.t0, t1: m.t1, motion });
-    robots.set(m.robot, list);
-  }
-  for (const [robot, list] of robots) {
-    list.sort((a, b) => a.t0 - b.t0);
-    for (let i = 0; i < list.length; i++) {
-      list[i].index = i;
-      if (i > 0 && list[i].t0 < list[i - 1].t1) return { ok: false, message: `plan motions ${i - 1} and ${i} of ${robot} overlap in time` };
+  for (const { m, i } of order) {
+    const where = `plan motions[${i}] (${m.robot} at t0=${m.t0})`;
+    if (m.t1 < m.t0) return { ok: false, message: `${where} ends before it starts (t1=${m.t1})` };
+    if (!isMotionType(m.type)) return { ok: false, message: `${where}: unknown motion type ${JSON.stringify(m.type)}` };
+    const at = pose.get(m.robot);
+    if (!at) return { ok: false, message: `${where}: robot ${JSON.stringify(m.robot)} is not among the plan's robots` };
+    const motion: Motion = { type: m.type, duration_ms: Math.max(1, Math.round((m.t1 - m.t0) * 1000)) };
+    const kind = PRIMITIVES[m.type].kind;
+    if (kind === 'pick' || kind === 'place') {
+      const cell = kind === 'pick' ? supply.get(m.station ?? '') : m.cell;
+      if (!cell) return { ok: false, message: `${where}: ${kind === 'pick' ? `unknown station ${JSON.stringify(m.station)}` : 'place without a cell'}` };
+      const reach = reachCells(at).findIndex((c) => sameCell(c, cell));
+      if (reach < 0) return { ok: false, message: `${where}: [${cell.join(',')}] is out of the robot's reach` };
+      motion.reach = reach;
+      carrying.set(m.robot, kind === 'pick');
+    } else if (kind === 'grip') {
+      const foot = (m as { foot?: unknown }).foot;
+      if (foot !== 'back' && foot !== 'front') return { ok: false, message: `${where}: ${m.type} needs "foot": "back" or "front"` };
+      motion.foot = foot;
+    } else {
+      if (!m.pose) return { ok: false, message: `${where}: ${m.type} has no end pose` };
+      if (carrying.get(m.robot)) motion.carrying = true;
+      pose.set(m.robot, m.pose);
     }
+    let text: string;
+    try { text = encodeMotion(motion); } catch (e) {
+      return { ok: false, message: `${where}: ${e instanceof MotionStringError ? e.message : String(e)}` };
+    }
+    const list = robots.get(m.robot) ?? [];
+    if (list.length > 0 && m.t0 < list[list.length - 1].t1) return { ok: false, message: `${where} overlaps the robot's previous motion` };
+    list.push({ robot: m.robot, index: list.length, t0: m.t0, t1: m.t1, motion: text });
+    robots.set(m.robot, list);
   }
   return { ok: true, robots };
 }

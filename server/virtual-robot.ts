@@ -116,6 +116,14 @@ class VirtualRobot {
     if (seq < this.last) return; // stale duplicate of an older motion: the host has moved on
     if (this.state === 'STOPPED') { this.send({ t: 'E', robot: this.id, seq, code: 'STOPPED' }); return; }
     if (this.state === 'BUSY') { this.send({ t: 'E', robot: this.id, seq, code: 'BUSY' }); return; }
+    // Firmware decodes the string before moving; one it cannot read is refused, and remembered as the
+    // outcome of this seq so a retransmission gets the same answer.
+    try { this.opts.model.durationS(motion); } catch {
+      this.last = seq;
+      this.outcome = { kind: 'error', code: 'MOTION' };
+      this.reply(seq, this.outcome);
+      return;
+    }
     this.last = seq;
     this.motion = motion;
     this.started = Date.now();

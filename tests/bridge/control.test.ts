@@ -8,8 +8,8 @@ import { Bridge } from '../../server/bridge.ts';
 import { memoryLinkPair } from '../../server/link.ts';
 import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
-import { robotsKnown, stagger, tempDir, until, type TestClient } from './harness.ts';
-import { client, deferrals } from './rig.ts';
+import { mv, realPlan, robotsKnown, tempDir, until, type TestClient } from './harness.ts';
+import { client, deferrals, expectExactlyOnce } from './rig.ts';
 
 const defer = deferrals();
 
@@ -31,7 +31,8 @@ const progress = (c: TestClient, stage: string) => c.messages.filter((m) => m.op
 describe('run control', () => {
   it('pause lets motions in flight finish and starts no new one until resume', async () => {
     const { c, executed } = await setup();
-    const runId = c.post({ op: 'run', plan: stagger(['R1', 'R2'], 10) });
+    const plan = realPlan('beam:3', 2);
+    const runId = c.post({ op: 'run', plan });
     await c.waitFor('a few motions', () => progress(c, 'done').length >= 4);
     expect(await c.request({ op: 'pause' })).toMatchObject({ op: 'ack', stage: 'done' });
     // Every 'started' sent before the pause arrived before its ack (one socket, in order).
@@ -41,12 +42,12 @@ describe('run control', () => {
     expect(progress(c, 'started').length).toBe(startedAtPause);
     expect(await c.request({ op: 'resume' })).toMatchObject({ op: 'ack', stage: 'done' });
     expect(await c.waitFor('run done', (m) => 'id' in m && m.id === runId && m.op === 'ack' && m.stage === 'done')).toBeTruthy();
-    expect(executed.filter((e) => e.outcome === 'done')).toHaveLength(20);
+    expectExactlyOnce(executed, plan);
   });
 
   it('emergency stop aborts motions in flight, refuses motions until release, and a run can continue where it stopped', async () => {
     const { c, executed } = await setup();
-    const plan = stagger(['R1', 'R2'], 10);
+    const plan = realPlan('beam:3', 2);
     const runId = c.post({ op: 'run', plan });
     await c.waitFor('a few motions', () => progress(c, 'done').length >= 4);
     expect(await c.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
@@ -55,44 +56,48 @@ describe('run control', () => {
     const status = await c.request({ op: 'status' });
     if (status.op !== 'status' || !status.run) throw new Error('no status');
     expect(status.run.state).toBe('stopped');
-    expect(await c.request({ op: 'motion', robot: 'R1', motion: 'step' })).toMatchObject({ op: 'error', code: 'stopped' });
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'stopped' });
     await until('robots report STOPPED', 2000, () => c.messages.filter((m) => m.op === 'robot' && m.state === 'STOPPED').length >= 2);
     expect(await c.request({ op: 'release' })).toMatchObject({ op: 'ack', stage: 'done' });
     const start = Object.fromEntries(status.run.robots.map((r) => [r.robot, r.done]));
     expect(await c.request({ op: 'run', plan, start })).toMatchObject({ op: 'ack', stage: 'done' });
     // Each plan motion completed exactly once across both runs; an aborted one was redone.
-    const done = executed.filter((e) => e.outcome === 'done');
-    for (const robot of ['R1', 'R2']) expect(new Set(done.filter((e) => e.robot === robot).map((e) => e.motion)).size).toBe(10);
-    expect(done).toHaveLength(20);
+    expectExactlyOnce(executed, plan);
+    expect(executed.filter((e) => e.outcome === 'done')).toHaveLength(plan.motions.length);
   });
 
   it('refuses a second run while one is active and single motions for its robots', async () => {
     const { c } = await setup();
-    c.post({ op: 'run', plan: stagger(['R1'], 20) });
+    c.post({ op: 'run', plan: realPlan('beam:4', 1) });
     await c.waitFor('run started', (m) => m.op === 'progress');
-    expect(await c.request({ op: 'run', plan: stagger(['R2'], 1) })).toMatchObject({ op: 'error', code: 'run_active' });
-    expect(await c.request({ op: 'motion', robot: 'R1', motion: 'step' })).toMatchObject({ op: 'error', code: 'run_active' });
-    expect(await c.request({ op: 'motion', robot: 'R2', motion: 'step' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await c.request({ op: 'run', plan: realPlan('beam:3', 2) })).toMatchObject({ op: 'error', code: 'run_active' });
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'run_active' });
+    expect(await c.request({ op: 'motion', robot: 'R2', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
 });
 
 describe('run scheduling', () => {
   it('finishes a plan whose robots have zero-length motions at the same instant', async () => {
     const { c, executed } = await setup();
+    // A hand-made manual sequence (grip/ungrip name their foot), not a build: the header of a real plan.
+    const base = realPlan('beam:3', 2);
     const motions = ['R1', 'R2'].flatMap((robot) => [
-      { robot, type: 'grip', t0: 0, t1: 0 }, { robot, type: 'ungrip', t0: 0, t1: 0 }, { robot, type: 'step', t0: 0, t1: 10 },
+      { robot, type: 'grip', foot: 'front', t0: 0, t1: 0 }, { robot, type: 'ungrip', foot: 'front', t0: 0, t1: 0 }, { robot, type: 'grip', foot: 'back', t0: 0, t1: 10 },
     ]);
-    expect(await c.request({ op: 'run', plan: { format: 'latticework/plan', version: 1, motions } }, 5000)).toMatchObject({ op: 'ack', stage: 'done' });
-    expect(executed.filter((e) => e.outcome === 'done').map((e) => e.motion).sort()).toEqual(['grip', 'grip', 'step', 'step', 'ungrip', 'ungrip']);
+    expect(await c.request({ op: 'run', plan: { ...base, motions, stats: { makespan_s: 10, motions: 6 } } }, 5000)).toMatchObject({ op: 'ack', stage: 'done' });
+    const expected = [mv('grip', { foot: 'front', duration_ms: 1 }), mv('ungrip', { foot: 'front', duration_ms: 1 }), mv('grip', { foot: 'back' })];
+    expect(executed.filter((e) => e.outcome === 'done').map((e) => e.motion).sort()).toEqual([...expected, ...expected].sort());
   });
 
   it('refuses motions beyond the per-robot queue with busy and runs the rest in order', async () => {
     const { c, executed } = await setup();
-    const ids = Array.from({ length: 70 }, (_, i) => c.post({ op: 'motion', robot: 'R1', motion: `grip:${i}` }));
+    // Distinct durations make each motion string distinct, so the order is visible.
+    const grip = (i: number) => mv('grip', { foot: 'front', duration_ms: 1 + i });
+    const ids = Array.from({ length: 70 }, (_, i) => c.post({ op: 'motion', robot: 'R1', motion: grip(i) }));
     const finals = await Promise.all(ids.map((id) => c.waitFor(id, (m) => 'id' in m && m.id === id && (m.op === 'error' || (m.op === 'ack' && m.stage === 'done')))));
     const busy = finals.filter((m) => m.op === 'error' && m.code === 'busy').length;
     expect(busy).toBe(70 - 65); // 64 waiting + 1 in flight
-    expect(executed.map((e) => e.motion)).toEqual(Array.from({ length: 65 }, (_, i) => `grip:${i}`));
+    expect(executed.map((e) => e.motion)).toEqual(Array.from({ length: 65 }, (_, i) => grip(i)));
   });
 });
 
@@ -114,8 +119,8 @@ describe('latticework serve', () => {
     expect((await fetch(`${http}../../etc/passwd`)).status).toBe(404);
     expect((await fetch(`${http}%2e%2e/%2e%2e/etc/passwd`)).status).toBe(404);
     const c = await client(defer, ws);
-    expect(await c.request({ op: 'motion', robot: 'R2', motion: 'turn_90' })).toMatchObject({ op: 'ack', stage: 'done' });
-    expect(await c.request({ op: 'motion', robot: 'R1', motion: 'turn_90' })).toMatchObject({ op: 'error', code: 'seat' });
+    expect(await c.request({ op: 'motion', robot: 'R2', motion: mv('turn_90') })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('turn_90') })).toMatchObject({ op: 'error', code: 'seat' });
     const exited = new Promise<number | null>((r) => proc.once('exit', (code) => r(code)));
     proc.kill('SIGTERM');
     expect(await exited).toBe(0);

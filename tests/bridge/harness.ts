@@ -1,5 +1,11 @@
 // Real parts for the bridge tests: a socat PTY pair, the standalone virtual robot process, an
 // in-process bridge on the real serial path, and `ws` clients that record what they receive.
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf, type PlanDoc } from '../../src/core/plan/planfile.ts';
+import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { encodeMotion, type Motion } from '../../src/core/robot/motion-string.ts';
+import type { MotionType } from '../../src/core/robot/primitives.ts';
 import { spawn, type ChildProcess } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -161,16 +167,33 @@ export function robotsKnown(bridge: Bridge, ids: string[]): Promise<true> {
 
 export { until };
 
-/** A plan file whose robots each make `perRobot` motions, staggered so that they depend on each other. */
-export function stagger(robots: string[], perRobot: number): { format: string; version: number; motions: unknown[] } {
-  const types = ['step', 'turn_90', 'pick', 'place', 'step_up', 'turn_180', 'step_down'];
-  const motions: unknown[] = [];
-  robots.forEach((robot, k) => {
-    for (let i = 0; i < perRobot; i++) {
-      const t0 = 10 * i + (10 * k) / robots.length;
-      const type = types[(i + k) % types.length];
-      motions.push({ robot, type, t0, t1: t0 + 10, cell: [i, k, 0], ...(type === 'pick' ? { station: 'S1' } : {}) });
-    }
-  });
-  return { format: 'latticework/plan', version: 1, motions };
+const plans = new Map<string, PlanDoc>();
+
+/**
+ * A real plan: preset `shape` planned for `robots` robots (R1, R2, …; more than one from default seed pads
+ * and one station each), checked by the verifier. Cached: tests share plans.
+ */
+export function realPlan(shape: string, robots: number): PlanDoc {
+  const key = `${shape}/${robots}`;
+  const cached = plans.get(key);
+  if (cached) return cached;
+  const s = shapeFromSpec(shape);
+  const own = robots === 1;
+  const m = planMulti({ pitch_mm: s.pitch_mm, gravity: true, target: s.voxels, seed: own ? s.seed ?? [] : [], stations: own ? s.stations ?? [] : [] },
+    own ? { robots } : { robots, stations: Math.min(robots, 4) });
+  const doc = planDocOf(m.header, m.log);
+  const v = verifyPlan(doc);
+  if (m.report.status !== 'complete' || !v.ok) throw new Error(`test plan ${key}: ${m.report.status}, ${v.problems.length} problems`);
+  plans.set(key, doc);
+  return doc;
+}
+
+/** A motion string as a planner's plan carries it: `type` for 10 s (plus `extra` fields). */
+export function mv(type: MotionType, extra: Partial<Motion> = {}): string {
+  return encodeMotion({ type, duration_ms: 10_000, ...extra });
+}
+
+/** The motions of `robot` in a plan, in time order. */
+export function motionsOf(plan: PlanDoc, robot: string): PlanDoc['motions'] {
+  return plan.motions.filter((m) => m.robot === robot).sort((a, b) => a.t0 - b.t0);
 }

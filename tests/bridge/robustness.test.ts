@@ -8,7 +8,7 @@ import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio } from '../../server/virtual-robot.ts';
 import { ReadlineParser } from '@serialport/parser-readline';
 import { decodeRadio, encodeRadio } from '../../src/core/protocol/radio.ts';
-import { robotsKnown, startBridge, startSocat, tempDir, TIME_SCALE, until, type TestClient } from './harness.ts';
+import { mv, robotsKnown, startBridge, startSocat, tempDir, TIME_SCALE, until, type TestClient } from './harness.ts';
 import { client, deferrals } from './rig.ts';
 
 const defer = deferrals();
@@ -44,13 +44,14 @@ describe('malformed client input', () => {
     expect(await errorFor(bad, '{"op":"teleport","id":1}')).toMatchObject({ code: 'unknown_op' });
     expect(await errorFor(bad, '{"op":"motion","id":2,"robot":"R1","motion":42}')).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/motion/) });
     expect(await errorFor(bad, '{"op":"motion","id":3,"robot":"R1","motion":"step forward"}')).toMatchObject({ code: 'bad_message' });
+    expect(await errorFor(bad, '{"op":"motion","id":4,"robot":"R1","motion":"step"}')).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/^motion: .*':'/) });
     expect(await errorFor(bad, '{"op":"run","id":4,"plan":{"format":"nope"}}')).toMatchObject({ code: 'bad_plan' });
-    expect(await errorFor(bad, '{"op":"motion","id":5,"robot":"R9","motion":"step"}')).toMatchObject({ code: 'unknown_robot' });
+    expect(await errorFor(bad, '{"op":"motion","id":5,"robot":"R9","motion":"SF:d=10000"}')).toMatchObject({ code: 'unknown_robot' });
     expect(await errorFor(bad, '{"op":"resume","id":6}')).toMatchObject({ code: 'no_run' });
     expect(await errorFor(bad, Buffer.from([1, 2, 3]), true)).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/binary/) });
     expect(await errorFor(bad, JSON.stringify({ op: 'ping', id: 7, pad: 'x'.repeat(5000) }))).toMatchObject({ code: 'too_large' });
     expect(await bad.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
-    expect(await other.request({ op: 'motion', robot: 'R1', motion: 'step' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await other.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
 
   it('closes a connection that sends a frame far over the limit (1009), and only that one', async () => {
@@ -99,7 +100,7 @@ describe('malformed client input', () => {
     expect(fuzz.messages.filter((m) => m.op === 'error' || m.op === 'ack' || m.op === 'pong' || m.op === 'status').length).toBeGreaterThanOrEqual(frames);
     expect(fuzz.invalid).toEqual([]);
     expect(Date.now() - started).toBeLessThan(20_000);
-    expect(await other.request({ op: 'motion', robot: 'R2', motion: 'step' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await other.request({ op: 'motion', robot: 'R2', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   }, 30_000);
 });
 
@@ -145,7 +146,7 @@ describe('a slow client', () => {
     const fast = await connect(bridge.urls.ws);
     const socket = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
     socket.pause();
-    const slowMotion = slow.post({ op: 'motion', robot: 'R2', motion: 'grip' });
+    const slowMotion = slow.post({ op: 'motion', robot: 'R2', motion: mv('grip', { foot: 'front' }) });
     // Telemetry as fast as the bridge can send it: 12 MB of link-status events with long messages
     // (more than the kernel buffers on loopback), in bursts so that the fast client reads in between.
     const frames = 1200;
@@ -154,7 +155,7 @@ describe('a slow client', () => {
       for (let k = 0; k < 20; k++) bridge.radio.emit('link', { state: 'open', path: 'flood', message: note });
       await new Promise((r) => setImmediate(r));
     }
-    expect(await fast.request({ op: 'motion', robot: 'R1', motion: 'grip' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await fast.request({ op: 'motion', robot: 'R1', motion: mv('grip', { foot: 'front' }) })).toMatchObject({ op: 'ack', stage: 'done' });
     socket.resume();
     expect(await slow.waitFor('its motion done', (m) => 'id' in m && m.id === slowMotion && m.op === 'ack' && m.stage === 'done')).toBeTruthy();
     const seqs = (c: TestClient) => c.messages.flatMap((m) => (m.op === 'link' && m.path === 'flood' ? [m.seq] : []));
@@ -191,12 +192,12 @@ describe('the radio side', () => {
     far.pipe(new ReadlineParser({ delimiter: '\n' })).on('data', (line: string) => { if (line.startsWith('$M')) heard.push(line); });
     far.write(`${encodeRadio({ t: 'H', robot: 'R8', version: 1, state: 'READY', last: 41 })}\n`);
     await c.waitFor('R8 introduced', (m) => m.op === 'robot' && m.robot === 'R8');
-    expect(await c.request({ op: 'motion', robot: 'R8', motion: 'step' })).toMatchObject({ op: 'error', code: 'no_reply', message: expect.stringMatching(/20 retransmissions/) });
+    expect(await c.request({ op: 'motion', robot: 'R8', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'no_reply', message: expect.stringMatching(/20 retransmissions/) });
     // Numbered above the robot's last, sent once and retransmitted 20 times (the tests' setting),
     // unchanged, then no more. (The last copies may still be in the PTY when the reply arrives.)
     await until('21 copies', 5000, () => heard.length >= 21);
     await new Promise((r) => setTimeout(r, 150));
-    expect(heard).toEqual(Array(21).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: 'step' })));
+    expect(heard).toEqual(Array(21).fill(encodeRadio({ t: 'M', robot: 'R8', seq: 42, motion: mv('step_forward') })));
   });
 
   it('repeats the emergency stop to a robot that did not hear it', async () => {
@@ -227,7 +228,7 @@ describe('the radio side', () => {
     expect(errors).toEqual(expect.arrayContaining([
       expect.stringMatching(/not a/), expect.stringMatching(/bad checksum/), expect.stringMatching(/longer/), expect.stringMatching(/R6 speaks radio protocol 2/),
     ]));
-    expect(await c.request({ op: 'motion', robot: 'R6', motion: 'step' })).toMatchObject({ op: 'error', code: 'unknown_robot' });
+    expect(await c.request({ op: 'motion', robot: 'R6', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'unknown_robot' });
     expect(await c.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
     // A firmware that reports done with the placed foot not seated is caught by the bridge.
     const parser = far.pipe(new ReadlineParser({ delimiter: '\n' }));
@@ -235,6 +236,6 @@ describe('the radio side', () => {
       const d = decodeRadio(line);
       if (d.ok && d.packet.t === 'M') far.write(`${encodeRadio({ t: 'D', robot: 'R7', seq: d.packet.seq, foot: 'B', sensors: [true, false, true, true] })}\n`);
     });
-    expect(await c.request({ op: 'motion', robot: 'R7', motion: 'step' })).toMatchObject({ op: 'error', code: 'seat', message: expect.stringMatching(/not seated/) });
+    expect(await c.request({ op: 'motion', robot: 'R7', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'seat', message: expect.stringMatching(/not seated/) });
   });
 });

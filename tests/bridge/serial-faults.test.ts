@@ -1,27 +1,32 @@
 // End to end through a real PTY pair with faults: lost and duplicated lines, slow replies, and the
 // serial device vanishing mid-plan (socat killed and restarted at the same symlinks).
 import { describe, expect, it } from 'vitest';
-import { stagger, startSocat, until } from './harness.ts';
+import { motionsOf, realPlan, startSocat, until } from './harness.ts';
 import { client, deferrals, expectExactlyOnce, rig } from './rig.ts';
 
 const defer = deferrals();
 
 describe('the bridge over a faulty serial line', () => {
-  it('completes a 200-motion plan with 10% of packets lost and 5% duplicated, every motion executed exactly once', async () => {
+  it('completes a two-robot plan of over 200 motions with 10% of packets lost and 5% duplicated, every motion executed exactly once', async () => {
     const { robots, bridge } = await rig(defer, ['--drop', '0.1', '--dup', '0.05', '--seed', '7']);
     const c = await client(defer, bridge.urls.ws);
-    const plan = stagger(['R1', 'R2'], 100);
+    const plan = realPlan('plate:5x4', 2);
+    expect(plan.motions.length).toBeGreaterThanOrEqual(200);
     const reply = await c.request({ op: 'run', plan }, 50_000);
     expect(reply).toMatchObject({ op: 'ack', stage: 'done' });
     const executed = robots.executed();
     expectExactlyOnce(executed, plan);
-    expect(executed.filter((e) => e.outcome === 'done')).toHaveLength(200);
-    // Dependencies: R2 motion i (t0 = 10i + 5) starts only after R1 motion i-1 (t1 = 10i) is done... and
-    // R1 motion i (t0 = 10i) only after R2 motion i-2 (t1 = 10i - 5).
-    const at = (robot: string, i: number) => executed.filter((e) => e.robot === robot && e.outcome === 'done')[i];
-    for (let i = 1; i < 100; i++) {
-      expect(at('R2', i).started).toBeGreaterThanOrEqual(at('R1', i - 1).t);
-      if (i >= 2) expect(at('R1', i).started).toBeGreaterThanOrEqual(at('R2', i - 2).t);
+    expect(executed.filter((e) => e.outcome === 'done')).toHaveLength(plan.motions.length);
+    // The plan's timing holds: a motion starts only after every motion of the other robot that ends
+    // (in the plan) by its start is done.
+    const done = (robot: string) => executed.filter((e) => e.robot === robot && e.outcome === 'done');
+    for (const [a, b] of [['R1', 'R2'], ['R2', 'R1']]) {
+      const ma = motionsOf(plan, a), mb = motionsOf(plan, b), ea = done(a), eb = done(b);
+      let j = -1; // last motion of b that ends by ma[i].t0
+      for (let i = 0; i < ma.length; i++) {
+        while (j + 1 < mb.length && mb[j + 1].t1 <= ma[i].t0) j++;
+        if (j >= 0) expect(ea[i].started).toBeGreaterThanOrEqual(eb[j].t);
+      }
     }
   }, 60_000);
 
@@ -29,7 +34,7 @@ describe('the bridge over a faulty serial line', () => {
   it('reports a vanished serial device and resumes the run afterwards without losing or repeating a motion', async () => {
     const { socat, robots, bridge, dir } = await rig(defer, ['--drop', '0.05', '--seed', '3']);
     const c = await client(defer, bridge.urls.ws);
-    const plan = stagger(['R1', 'R2'], 40);
+    const plan = realPlan('beam:8', 2);
     const runId = c.post({ op: 'run', plan });
     await c.waitFor('20 motions done', () => c.messages.filter((m) => m.op === 'progress' && m.stage === 'done').length >= 20);
     await socat.stop();
@@ -52,7 +57,7 @@ describe('the bridge over a faulty serial line', () => {
     // Replies take 60 ms, the bridge retransmits after 40: the robot sees every motion more than once.
     const { robots, bridge } = await rig(defer, ['--slow', '60']);
     const c = await client(defer, bridge.urls.ws);
-    const plan = stagger(['R1', 'R2'], 6);
+    const plan = realPlan('beam:3', 2);
     expect(await c.request({ op: 'run', plan })).toMatchObject({ op: 'ack', stage: 'done' });
     expectExactlyOnce(robots.executed(), plan);
   });

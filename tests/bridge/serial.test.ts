@@ -3,7 +3,8 @@
 import { spawn } from 'node:child_process';
 import { describe, expect, it } from 'vitest';
 import type { ServerMessage } from '../../src/core/protocol/messages.ts';
-import { stagger, startRobots, startSocat, tempDir, TIME_SCALE, until } from './harness.ts';
+import { PRIMITIVES, isMotionType } from '../../src/core/robot/primitives.ts';
+import { motionsOf, mv, realPlan, startRobots, startSocat, tempDir, TIME_SCALE, until } from './harness.ts';
 import { client, deferrals, rig } from './rig.ts';
 
 const defer = deferrals();
@@ -14,7 +15,8 @@ describe('the bridge over a real serial line', () => {
     expect(socat.ptys).toHaveLength(2);
     for (const p of socat.ptys) expect(p).toMatch(/^\/dev\/pts\/\d+$/);
     const c = await client(defer, bridge.urls.ws);
-    const motions = Array.from({ length: 20 }, (_, i) => `step:${i},0,0`);
+    // Distinct durations make every motion string distinct, so order is visible.
+    const motions = Array.from({ length: 20 }, (_, i) => mv('step_forward', { duration_ms: 1000 + i }));
     const ids = motions.map((motion) => c.post({ op: 'motion', robot: 'R1', motion }));
     const finals = await Promise.all(ids.map((id) => c.waitFor(`done ${id}`, (m) => m.op === 'ack' && m.id === id && m.stage === 'done')));
     expect(finals).toHaveLength(20);
@@ -29,7 +31,7 @@ describe('the bridge over a real serial line', () => {
   it('sends feedback to every connected client', async () => {
     const { bridge } = await rig(defer, []);
     const clients = await Promise.all([0, 1, 2].map(() => client(defer, bridge.urls.ws)));
-    const reply = await clients[0].request({ op: 'motion', robot: 'R2', motion: 'turn_90' });
+    const reply = await clients[0].request({ op: 'motion', robot: 'R2', motion: mv('turn_90') });
     expect(reply).toMatchObject({ op: 'ack', stage: 'done', robot: 'R2' });
     for (const c of clients) {
       // The front foot lifts (two frames) and lands (two frames): all seen, numbered in order.
@@ -59,27 +61,31 @@ describe('the bridge over a real serial line', () => {
     const url = await until('the ws URL', 15_000, () => /^ws:\S+/m.exec(out)?.[0]);
     const c = await client(defer, url);
     await c.waitFor('R1 introduced', (m) => m.op === 'robot' && m.robot === 'R1');
-    expect(await c.request({ op: 'motion', robot: 'R1', motion: 'step_up' })).toMatchObject({ op: 'ack', stage: 'done', robot: 'R1' });
-    expect(proc.executed().map((e) => [e.motion, e.outcome])).toEqual([['step_up', 'done']]);
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_up') })).toMatchObject({ op: 'ack', stage: 'done', robot: 'R1' });
+    expect(proc.executed().map((e) => [e.motion, e.outcome])).toEqual([[mv('step_up'), 'done']]);
   });
 
 
   it('stops a robot whose foot fails to seat, with the reason, and the robot that waits for it', async () => {
-    const { robots, bridge } = await rig(defer, ['--seat-fail', 'R1:4']);
+    // R1's first move from its fifth motion on puts a foot down; make that foot fail to seat.
+    const plan = realPlan('beam:3', 2);
+    const k = motionsOf(plan, 'R1').findIndex((m, i) => i >= 4 && isMotionType(m.type) && PRIMITIVES[m.type].kind === 'move');
+    const { robots, bridge } = await rig(defer, ['--seat-fail', `R1:${k}`]);
     const c = await client(defer, bridge.urls.ws);
-    const reply = await c.request({ op: 'run', plan: stagger(['R1', 'R2'], 8), retries: 1 });
+    const reply = await c.request({ op: 'run', plan, retries: 1 });
     expect(reply).toMatchObject({ op: 'error', code: 'seat' });
     const status = await c.request({ op: 'status' });
     if (status.op !== 'status' || !status.run) throw new Error('no run status');
     expect(status.run.state).toBe('failed');
     const r1 = status.run.robots.find((r) => r.robot === 'R1')!;
-    // R1's motion 4 is a step up: its back foot lands and one of its sensors stays open.
-    expect(r1).toMatchObject({ state: 'stopped', done: 4, stoppedAt: { index: 4, code: 'seat' } });
+    // The move's foot lands and one of its sensors stays open.
+    expect(r1).toMatchObject({ state: 'stopped', done: k, stoppedAt: { index: k, code: 'seat' } });
     expect(r1.stoppedAt!.message).toMatch(/did not seat/);
     const r2 = status.run.robots.find((r) => r.robot === 'R2')!;
     expect(r2.state).toBe('blocked');
-    expect(r2.stoppedAt!.message).toMatch(/waits for R1 motion 4/);
+    const waited = /waits for R1 motion (\d+)/.exec(r2.stoppedAt!.message);
+    expect(Number(waited?.[1])).toBeGreaterThanOrEqual(k);
     // One attempt and one retry of the failing motion, nothing after it.
-    expect(robots.executed().filter((e) => e.robot === 'R1').map((e) => e.outcome)).toEqual(['done', 'done', 'done', 'done', 'seat', 'seat']);
+    expect(robots.executed().filter((e) => e.robot === 'R1').map((e) => e.outcome)).toEqual([...Array(k).fill('done'), 'seat', 'seat']);
   });
 });
