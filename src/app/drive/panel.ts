@@ -1,4 +1,5 @@
-import { MOTION_TYPES } from '../../core/robot/primitives.ts';
+import { MOTION_TYPES, PRIMITIVES, type MotionType } from '../../core/robot/primitives.ts';
+import { encodeMotion, nominalDuration_s } from '../../core/robot/motion-string.ts';
 import { fieldset, h, row } from '../ui.ts';
 import type { BridgeClient } from './bridge-client.ts';
 
@@ -41,9 +42,10 @@ export class DrivePanel {
     this.el['drive-disconnect'].addEventListener('click', () => { localStorage.removeItem(AUTOCONNECT_KEY); client.disconnect(); });
     this.el['drive-send'].addEventListener('click', () => {
       const robot = (this.el['drive-robot'] as HTMLSelectElement).value;
-      const motion = (this.el['drive-motion'] as HTMLSelectElement).value;
+      const type = (this.el['drive-motion'] as HTMLSelectElement).value as MotionType;
+      const motion = manualMotion(type);
       if (!robot) { client.request({ op: 'motion', robot: '-', motion }, 'no robot selected'); return; }
-      client.request({ op: 'motion', robot, motion }, `${robot} ${motion}`);
+      client.request({ op: 'motion', robot, motion }, `${robot} ${type}`);
     });
     this.el['drive-run'].addEventListener('click', () => {
       const plan = this.currentPlan();
@@ -102,4 +104,16 @@ export class DrivePanel {
     this.el['drive-problems'].textContent = c.problems.at(-1) ?? '';
   }
 
+}
+
+/**
+ * The motion string of a primitive sent by hand: its nominal duration; grip/ungrip turn the front foot's
+ * key, pick/place use the reach cell ahead on plane (REACH[0]).
+ */
+function manualMotion(type: MotionType): string {
+  const kind = PRIMITIVES[type].kind;
+  return encodeMotion({
+    type, duration_ms: Math.round(nominalDuration_s(type) * 1000),
+    ...(kind === 'grip' ? { foot: 'front' as const } : {}), ...(kind === 'pick' || kind === 'place' ? { reach: 0 } : {}),
+  });
 }
