@@ -13,12 +13,6 @@ export const VARIANTS: Variant[] = (Object.keys(PRIMITIVES) as MotionType[]).fla
       ? (['back', 'front'] as const).map((foot) => ({ type, opts: { foot }, name: `${type} ${foot}` }))
       : [{ type, opts: {}, name: type }]);
 
-/** World position (mm) of a local point (mm, origin at the back voxel's centre) for a pose's orientation. */
-export function localMmToWorld(back: Vec3, orient: number, a: number, b: number, c: number, pitch: number): Vec3 {
-  const ax = localToWorld(orient, 1, 0, 0), bx = localToWorld(orient, 0, 1, 0), cx = localToWorld(orient, 0, 0, 1);
-  return [0, 1, 2].map((i) => back[i] * pitch + a * ax[i] + b * bx[i] + c * cx[i]) as Vec3;
-}
-
 /** Face centre of a foot, mm. */
 export function faceCentre_mm(f: Foot, pitch: number): Vec3 {
   const id = FACES.indexOf(f.face);

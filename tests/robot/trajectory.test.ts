@@ -1,12 +1,12 @@
 import { describe, expect, it } from 'vitest';
 import { DEFAULT_ROBOT, SERVO_COUNT, S_BACK_KEY, S_FRONT_KEY, parseRobot } from '../../src/core/robot/description.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
-import { legalMoves } from '../../src/core/robot/primitives.ts';
+import { PRIMITIVES, legalMoves } from '../../src/core/robot/primitives.ts';
 import {
-  KEYFRAME_STRIDE, Q_BA, Q_BC, Q_FA, Q_FC, Q_YAW, Sampler, checkRobot, compileMotion, convexCornerReach_mm, keyframeCount,
-  motionKeyframes, sampleMotion, standingState,
+  KEYFRAME_STRIDE, Sampler, checkRobot, compileMotion, loadRobot, convexCornerReach_mm, keyframeCount, motionKeyframes, sampleMotion,
+  standingState, worldPoints,
 } from '../../src/core/robot/trajectory.ts';
-import { VARIANTS, faceCentre_mm, localMmToWorld, worldFor } from './helpers.ts';
+import { VARIANTS, faceCentre_mm, worldFor } from './helpers.ts';
 
 const d = DEFAULT_ROBOT;
 
@@ -48,23 +48,19 @@ describe('trajectories', () => {
 
   it('ends every move with the soles on the face centres of the pose the primitive table gives, in all 24 orientations', () => {
     const s = new Sampler(d);
-    const P = d.pitch_mm;
-    for (const { type } of VARIANTS.filter((v) => !['pick', 'place', 'grip', 'ungrip'].includes(v.type))) {
+    const angles = new Float64Array(SERVO_COUNT);
+    for (const { type } of VARIANTS.filter((v) => PRIMITIVES[v.type].kind === 'move')) {
       const prog = compileMotion(d, type);
       s.evaluate(prog, prog.duration_s);
-      const st = s.state;
-      const yaw = st[Q_YAW] * Math.PI / 180;
-      const pivotA = st[prog.pivot === 0 ? Q_BA : Q_FA];
-      const local = (a: number, c: number) => [pivotA + (a - pivotA) * Math.cos(yaw), (a - pivotA) * Math.sin(yaw), c] as const;
+      expect(s.servoAngles(angles, 0)).toBe(true);
       for (let o = 0; o < ORIENTS; o++) {
         const { world, pose } = worldFor(type, o);
         const move = legalMoves(world, pose).find((m) => m.type === type);
         expect(move, `${type} legal in orientation ${o}`).toBeDefined();
-        const back = localMmToWorld(pose.back.cell, o, ...local(st[Q_BA], st[Q_BC]), P);
-        const front = localMmToWorld(pose.back.cell, o, ...local(st[Q_FA], st[Q_FC]), P);
-        const want = [faceCentre_mm(move!.pose.back, P), faceCentre_mm(move!.pose.front, P)];
-        for (const [got, exp] of [[back, want[0]], [front, want[1]]]) {
-          for (let i = 0; i < 3; i++) expect(got[i]).toBeCloseTo(exp[i], 6);
+        const pts = worldPoints(s, prog, pose);
+        const want = [faceCentre_mm(move!.pose.back, d.pitch_mm), faceCentre_mm(move!.pose.front, d.pitch_mm)];
+        for (const [k, exp] of [[0, want[0]], [6, want[1]]] as const) {
+          for (let i = 0; i < 3; i++) expect(pts[3 * k + i], `${type} orientation ${o}`).toBeCloseTo(exp[i], 6);
         }
       }
     }
@@ -108,6 +104,8 @@ describe('robot descriptions', () => {
   it('refuses legs too short for the primitives, naming the primitive, the leg and the reason', () => {
     const short = { ...DEFAULT_ROBOT, a1_mm: 50, a2_mm: 45 };
     expect(checkRobot(short)).toMatch(/^step_forward cannot be done: (back|front) leg: target .* is out of reach/);
+    expect(() => loadRobot(short)).toThrow(/^robot description: step_forward cannot be done/);
+    expect(loadRobot(structuredClone(DEFAULT_ROBOT))).toEqual(DEFAULT_ROBOT);
     const tight = { ...DEFAULT_ROBOT, servos: DEFAULT_ROBOT.servos.map((s) => (s.role === 'knee' ? { ...s, max_deg: 300 } : s)) };
     expect(checkRobot(tight)).toMatch(/knee θ2 at .* is outside its limits \[185, 300\]°/);
   });

@@ -1,5 +1,6 @@
-import { type RobotDescription, SERVO_COUNT, S_BACK_KEY, S_FRONT_KEY, S_MOUNT_KEY } from './description.ts';
+import { type RobotDescription, SERVO_COUNT, S_BACK_KEY, S_FRONT_KEY, S_MOUNT_KEY, parseRobot } from './description.ts';
 import { IK_KNEE_X, IK_KNEE_Y, IK_SIZE, IK_THETA1, IkStatus, ikStatusMessage, solveLeg } from './kinematics.ts';
+import { localToWorld, poseOrient, type Pose } from './pose.ts';
 import { MOTION_TYPES, PRIMITIVES, REACH, type LocalCell, type MotionType } from './primitives.ts';
 
 /**
@@ -376,6 +377,31 @@ export class Sampler {
   }
 }
 
+/** Number of robot points `worldPoints` writes (x, y, z each). */
+export const POINT_COUNT = 8;
+
+/**
+ * The robot's points in world mm for the state last evaluated and solved by `sampler` (evaluate, then
+ * servoAngles), as the motion starts from standing `pose`: back sole, back ankle, back knee, hip, front
+ * knee, front ankle, front sole, carried voxel centre (x, y, z each) into `out` (POINT_COUNT * 3 numbers).
+ * Lattice cell [i, j, k] has its centre at (i, j, k) · pitch. For viewers and tests; throws when the pose
+ * is not standing.
+ */
+export function worldPoints(sampler: Sampler, prog: Program, pose: Pose, out = new Float64Array(POINT_COUNT * 3)): Float64Array {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') throw new Error(`not a standing pose: ${orient}`);
+  const P = sampler.d.pitch_mm, st = sampler.state, pts = sampler.points;
+  const A = localToWorld(orient, 1, 0, 0), B = localToWorld(orient, 0, 1, 0), C = localToWorld(orient, 0, 0, 1);
+  const yaw = st[Q_YAW] * Math.PI / 180, cy = Math.cos(yaw), sy = Math.sin(yaw);
+  const pivotA = st[prog.pivot === 0 ? Q_BA : Q_FA];
+  for (let k = 0; k < POINT_COUNT; k++) {
+    const r = pts[2 * k] - pivotA;
+    const a = pivotA + r * cy, b = r * sy, c = pts[2 * k + 1];
+    for (let i = 0; i < 3; i++) out[3 * k + i] = pose.back.cell[i] * P + a * A[i] + b * B[i] + c * C[i];
+  }
+  return out;
+}
+
 /** Number of keyframes `sampleMotion` writes for a program. */
 export function keyframeCount(d: RobotDescription, prog: Program): number {
   return 1 + prog.phases.length * d.keyframesPerPhase;
@@ -436,6 +462,17 @@ export function checkRobot(d: RobotDescription): string | null {
     }
   }
   return null;
+}
+
+/**
+ * Parses a description (shape and ranges, see parseRobot) and refuses one that cannot do its own primitives
+ * (checkRobot). Returns the description or throws an Error with one line.
+ */
+export function loadRobot(value: unknown): RobotDescription {
+  const d = parseRobot(value);
+  const problem = checkRobot(d);
+  if (problem) throw new Error(`robot description: ${problem}`);
+  return d;
 }
 
 /**
