@@ -3,7 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { DEFAULT_ROBOT } from '../../src/core/robot/description.ts';
 import {
   MAX_MOTION_CHARS, MNEMONIC, MotionStringError, decodeKeyframeChunk, decodeKeyframes, decodeMotion, encodeKeyframes, encodeMotion,
-  nominalDuration_s, type Motion,
+  nominalDuration_s, reachIndex, type Motion,
 } from '../../src/core/robot/motion-string.ts';
 import { MOTION_TYPES, REACH } from '../../src/core/robot/primitives.ts';
 import { KEYFRAME_STRIDE, motionKeyframes } from '../../src/core/robot/trajectory.ts';
@@ -34,6 +34,13 @@ describe('motion strings', () => {
     expect(encodeMotion({ type: 'step_forward', duration_ms: 10000 })).toBe('SF:d=10000');
     expect(encodeMotion({ type: 'place', duration_ms: 9500, reach: 3 })).toBe('PL:d=9500,r=3');
     expect(encodeMotion({ type: 'grip', duration_ms: 2000, foot: 'back' })).toBe('GR:d=2000,f=B');
+  });
+
+  it('find the reach index of a target cell from a pose, or -1 out of reach', () => {
+    const pose = { back: { cell: [0, 0, 0] as [number, number, number], face: '+z' as const }, front: { cell: [1, 0, 0] as [number, number, number], face: '+z' as const } };
+    expect(reachIndex(pose, [2, 0, 0])).toBe(0);
+    expect(reachIndex(pose, [1, 1, 1])).toBe(4);
+    expect(reachIndex(pose, [3, 0, 0])).toBe(-1);
   });
 
   it('give every motion type a distinct mnemonic', () => {

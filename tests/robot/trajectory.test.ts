@@ -4,7 +4,7 @@ import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { PRIMITIVES, legalMoves } from '../../src/core/robot/primitives.ts';
 import {
   KEYFRAME_STRIDE, Sampler, checkRobot, compileMotion, loadRobot, convexCornerReach_mm, keyframeCount, motionKeyframes, sampleMotion,
-  standingState, worldPoints,
+  placedFoot, standingState, worldPoints,
 } from '../../src/core/robot/trajectory.ts';
 import { VARIANTS, faceCentre_mm, worldFor } from './helpers.ts';
 
@@ -74,6 +74,17 @@ describe('trajectories', () => {
       const stand = standingState(d, type === 'pick');
       for (let i = 0; i < stand.length; i++) expect(s.state[i], `${type} state ${i}`).toBeCloseTo(stand[i], 6);
     }
+  });
+
+  it('says which foot each primitive puts down last, the one whose sensors must engage before it locks', () => {
+    expect(placedFoot(d, 'step_forward')).toBe('back');
+    expect(placedFoot(d, 'step_back')).toBe('front');
+    expect(placedFoot(d, 'turn_90')).toBe('front');
+    expect(placedFoot(d, 'turn_front_270')).toBe('back');
+    expect(placedFoot(d, 'corner_convex')).toBe('back');
+    expect(placedFoot(d, 'place', { reach: 4 })).toBe('front');
+    expect(placedFoot(d, 'grip', { foot: 'back' })).toBe('back');
+    expect(placedFoot(d, 'ungrip', { foot: 'back' })).toBeNull();
   });
 
   it('samples into a caller buffer without allocating a new one, and refuses a reach cell outside the table', () => {

@@ -1,5 +1,7 @@
 import { DEFAULT_ROBOT, SERVO_COUNT, type RobotDescription } from './description.ts';
-import { MOTION_TYPES, REACH, type MotionType } from './primitives.ts';
+import type { Vec3 } from '../lattice/faces.ts';
+import type { Pose } from './pose.ts';
+import { MOTION_TYPES, REACH, reachCells, type MotionType } from './primitives.ts';
 import { KEYFRAME_STRIDE } from './trajectory.ts';
 
 /**
@@ -47,6 +49,14 @@ const INT = /^-?(0|[1-9][0-9]*)$/;
 /** The nominal duration (seconds) of a primitive in a robot's timing table (default: the default robot). */
 export function nominalDuration_s(type: MotionType, d: RobotDescription = DEFAULT_ROBOT): number {
   return d.durations_s[type];
+}
+
+/**
+ * The reach index (the `r` field) of a pick/place target cell from a standing pose: its index in REACH, or
+ * -1 when the cell is not within reach. Throws when the pose is not standing.
+ */
+export function reachIndex(pose: Pose, cell: Vec3): number {
+  return reachCells(pose).findIndex((c) => c[0] === cell[0] && c[1] === cell[1] && c[2] === cell[2]);
 }
 
 /** Encodes a motion as `MN:d=<ms>[,f=B|F][,r=<0..5>][,c=1]`. Throws MotionStringError for an invalid motion. */

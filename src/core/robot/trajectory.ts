@@ -135,6 +135,12 @@ class Builder {
     return this.push((s) => { const km = s[Q_KM]; s.set(state); s[Q_KM] = km; }, weight);
   }
 
+  /** Changes the start state before any phase (a grip starts from an open key). */
+  startWith(index: number, value: number): this {
+    this.start[index] = value; this.cur[index] = value;
+    return this;
+  }
+
   /** Sets whether the carried voxel is on the mount from the next phase on. */
   carry(on: boolean): this { this.carried = on; return this; }
 
@@ -232,8 +238,9 @@ export function compileMotion(d: RobotDescription, type: MotionType, opts: Motio
       break;
     }
     case 'grip': case 'ungrip': {
-      const k = type === 'grip' ? L : O;
-      if ((opts.foot ?? 'front') === 'back') b.keys(k); else b.keys(undefined, k);
+      const q = (opts.foot ?? 'front') === 'back' ? Q_KB : Q_KF;
+      b.startWith(q, type === 'grip' ? O : L);
+      if (q === Q_KB) b.keys(type === 'grip' ? L : O); else b.keys(undefined, type === 'grip' ? L : O);
       break;
     }
   }
@@ -375,6 +382,22 @@ export class Sampler {
     }
     return true;
   }
+}
+
+/**
+ * The foot a primitive puts down last: the last foot whose key turns from open to locked (its two tactile
+ * sensors must engage before it locks, III.I), or null when no foot is put down (ungrip).
+ */
+export function placedFoot(d: RobotDescription, type: MotionType, opts: MotionOptions = {}): 'back' | 'front' | null {
+  const prog = compileMotion(d, type, opts);
+  let foot: 'back' | 'front' | null = null;
+  let prev = prog.start;
+  for (const ph of prog.phases) {
+    if (prev[Q_KB] === d.keyOpen_deg && ph.end[Q_KB] === d.keyLock_deg) foot = 'back';
+    if (prev[Q_KF] === d.keyOpen_deg && ph.end[Q_KF] === d.keyLock_deg) foot = 'front';
+    prev = ph.end;
+  }
+  return foot;
 }
 
 /** Number of robot points `worldPoints` writes (x, y, z each). */
