@@ -49,6 +49,7 @@ export default async function bench(): Promise<void> {
   console.log(`| IK solves per second (solveLeg, reachable targets) | ${(ik.perSec / 1e6).toFixed(2)} M/s |`);
   console.log(`| keyframes per second (${programs.length} primitives, ${frames} keyframes a set, reused buffers) | ${(kf.perSec / 1e6).toFixed(2)} M/s |`);
   console.log(`| full primitive set sampled | ${((frames / kf.perSec) * 1e3).toFixed(3)} ms |`);
+  console.log(`| one keyframe costs (ratio, robust to machine load) | ${(ik.perSec / kf.perSec).toFixed(1)} IK solves |`);
   console.log(`| compile a primitive | ${(1e6 / compile.perSec).toFixed(1)} µs |`);
   console.log(`| collision sweep of a primitive (once per description, cached) | ${(1e3 / sweep.perSec).toFixed(1)} ms |`);
 }

@@ -308,10 +308,15 @@ export class Sampler {
   private readonly ik = new Float64Array(IK_SIZE * 2);
   /** Sagittal points (a, c) mm, as pairs: back sole, back ankle, back knee, hip, front knee, front ankle, front sole, carried voxel. */
   readonly points = new Float64Array(16);
-  /** The last failure: servo index and message, when sampleInto returned false. */
+  /** The last failure as one line, when servoAngles returned false. */
   failure = '';
+  private readonly min_deg: Float64Array;
+  private readonly max_deg: Float64Array;
 
-  constructor(readonly d: RobotDescription) {}
+  constructor(readonly d: RobotDescription) {
+    this.min_deg = Float64Array.from(d.servos, (s) => s.min_deg - 1e-9);
+    this.max_deg = Float64Array.from(d.servos, (s) => s.max_deg + 1e-9);
+  }
 
   /** Evaluates the state of a program at time t_s (clamped to [0, duration]) into `this.state`; returns the phase index. */
   evaluate(prog: Program, t_s: number): number {
@@ -374,8 +379,9 @@ export class Sampler {
     const toe = st[Q_FD] + 90, arm = d.mount_mm + d.pitch_mm / 2;
     pts[14] = pts[10] + arm * cosd(toe); pts[15] = pts[11] + arm * sind(toe);
     for (let i = 0; i < SERVO_COUNT; i++) {
-      const v = out[offset + i], s = d.servos[i];
-      if (v < s.min_deg - 1e-9 || v > s.max_deg + 1e-9) {
+      const v = out[offset + i];
+      if (v < this.min_deg[i] || v > this.max_deg[i]) {
+        const s = d.servos[i];
         this.failure = `${s.name} at ${v.toFixed(2)}° is outside its limits [${s.min_deg}, ${s.max_deg}]°`;
         return false;
       }
