@@ -26,17 +26,22 @@ export interface Sweep {
 }
 
 const key = (a: number, b: number, c: number) => `${a},${b},${c}`;
-const unkey = (k: string): LocalCell => k.split(',').map(Number) as unknown as LocalCell;
+
+// Swept cells are packed as integers while sampling (no string per point): each local coordinate in
+// [-PACK_OFF, PACK_OFF) (primitives reach at most 4 cells from the back voxel).
+const PACK_OFF = 16, PACK_N = 2 * PACK_OFF;
+const pack = (a: number, b: number, c: number) => ((a + PACK_OFF) * PACK_N + (b + PACK_OFF)) * PACK_N + (c + PACK_OFF);
+const unpack = (k: number): LocalCell => [Math.floor(k / (PACK_N * PACK_N)) - PACK_OFF, (Math.floor(k / PACK_N) % PACK_N) - PACK_OFF, (k % PACK_N) - PACK_OFF];
 
 /** Adds to `into` every cell within `m` (pitch units) of the point (a, b, c) (pitch units). */
-function addCells(into: Set<string>, a: number, b: number, c: number, m: number): void {
+function addCells(into: Set<number>, a: number, b: number, c: number, m: number): void {
   const lim = 0.5 - m;
   const ia = Math.round(a), ib = Math.round(b), ic = Math.round(c);
   const fa = a - ia, fb = b - ib, fc = c - ic;
   const a0 = fa < -lim ? ia - 1 : ia, a1 = fa > lim ? ia + 1 : ia;
   const b0 = fb < -lim ? ib - 1 : ib, b1 = fb > lim ? ib + 1 : ib;
   const c0 = fc < -lim ? ic - 1 : ic, c1 = fc > lim ? ic + 1 : ic;
-  for (let x = a0; x <= a1; x++) for (let y = b0; y <= b1; y++) for (let z = c0; z <= c1; z++) into.add(key(x, y, z));
+  for (let x = a0; x <= a1; x++) for (let y = b0; y <= b1; y++) for (let z = c0; z <= c1; z++) into.add(pack(x, y, z));
 }
 
 /**
@@ -45,7 +50,7 @@ function addCells(into: Set<string>, a: number, b: number, c: number, m: number)
  */
 export function sweepProgram(d: RobotDescription, prog: Program, sampler = new Sampler(d)): Sweep {
   const P = d.pitch_mm, m = d.margin_mm / P, step = SWEEP_STEP_MM;
-  const legs = new Set<string>(), voxel = new Set<string>();
+  const legs = new Set<number>(), voxel = new Set<number>();
   const angles = new Float64Array(9);
   const pts = sampler.points, st = sampler.state;
   // Segments as point-index pairs into `points` (pairs of a, c): sole→ankle, ankle→knee, knee→hip per leg.
@@ -56,7 +61,7 @@ export function sweepProgram(d: RobotDescription, prog: Program, sampler = new S
     if (!sampler.servoAngles(angles, 0)) throw new Error(`${prog.type}: ${sampler.failure}`);
     const yaw = st[Q_YAW] * Math.PI / 180, cy = Math.cos(yaw), sy = Math.sin(yaw);
     const pivotA = st[prog.pivot === 0 ? Q_BA : Q_FA];
-    const put = (set: Set<string>, a: number, c: number) => {
+    const put = (set: Set<number>, a: number, c: number) => {
       const r = a - pivotA;
       addCells(set, (pivotA + r * cy) / P, (r * sy) / P, c / P, m);
     };
@@ -73,7 +78,7 @@ export function sweepProgram(d: RobotDescription, prog: Program, sampler = new S
     }
     if (prog.phases[ph].carried) put(voxel, pts[14], pts[15]);
   }
-  const sorted = (s: Set<string>) => [...s].sort().map(unkey);
+  const sorted = (s: Set<number>) => [...s].sort((x, y) => x - y).map(unpack);
   return { legs: sorted(legs), voxel: sorted(voxel) };
 }
 
