@@ -4,10 +4,15 @@ import { fieldset, h, numberOf, row, download } from '../ui.ts';
 import type { Viewer } from '../viewer/viewer.ts';
 import { RobotLayer } from '../viewer/robots.ts';
 import { Replay, utilisation, type ReplayPlan, type ReplayPose } from './replay.ts';
-import { inchwormFrame, footCentre, type InchwormGeometry, type P3 } from './inchworm.ts';
+import { footCentre, RobotFrames, type P3 } from './robot-frames.ts';
+import { DEFAULT_ROBOT, parseRobot, type RobotDescription } from '../../core/robot/description.ts';
+import { checkRobot } from '../../core/robot/trajectory.ts';
 import type { PlanClient, PlanRequest } from './worker-protocol.ts';
 import { GanttChart, UtilisationChart } from './charts.ts';
-import type { OrderColouring } from '../structure-view.ts';
+import { orderColour, type OrderColouring } from '../structure-view.ts';
+import { Color } from 'three';
+import { sequenceRanks } from '../../core/plan/sequence.ts';
+import { cellKey } from '../doc/document.ts';
 
 export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
 
@@ -35,8 +40,9 @@ export class SimPanel {
   private planDoc = new Doc();
   private selected = 0;
   private shownPlaced = -1;
-  private colourMode: 'sequence' | 'none' = 'sequence';
-  private geometry: InchwormGeometry = { a1: 0.55, a2: 0.55, ankle: 0.12, clearance: 0.35 };
+  private colourMode: 'sequence' | 'rank' | 'none' = 'sequence';
+  private description: RobotDescription = DEFAULT_ROBOT;
+  private frames: RobotFrames | null = null;
   private planningMs = 0;
   private active = false;
   readonly el: Record<string, HTMLElement> = {};
@@ -44,7 +50,7 @@ export class SimPanel {
   private util: UtilisationChart;
 
   constructor(host: HTMLElement, private readonly viewer: Viewer, private readonly design: DesignDocument,
-    private readonly client: PlanClient, private readonly scene: SceneHooks) {
+    private readonly client: PlanClient, private readonly scene: SceneHooks, private readonly legend: HTMLElement) {
     viewer.overlay.add(this.robots.group);
     const num = (id: string, value: number, min: number, max: number, step = 1) => {
       const i = h('input', { id, type: 'number', value, min, max, step });
@@ -67,8 +73,9 @@ export class SimPanel {
         row('gravity', (() => { const c = h('input', { id: 'sim-gravity', type: 'checkbox', checked: true }); this.el['sim-gravity'] = c; return c; })()),
       ),
       fieldset('Robot',
-        row('link a1 (mm)', num('sim-a1', 60, 20, 300)),
-        row('link a2 (mm)', num('sim-a2', 60, 20, 300)),
+        row('link a1 (mm)', num('sim-a1', DEFAULT_ROBOT.a1_mm, 20, 300)),
+        row('link a2 (mm)', num('sim-a2', DEFAULT_ROBOT.a2_mm, 20, 300)),
+        span('sim-geometry', 'note'),
         row('step (s)', num('sim-t-step', 10, 0.5, 120, 0.5)),
         row('turn (s)', num('sim-t-turn', 10, 0.5, 120, 0.5)),
         row('pick/place (s)', num('sim-t-pick', 10, 0.5, 120, 0.5)),
@@ -81,7 +88,7 @@ export class SimPanel {
         h('div', { class: 'row' }, btn('sim-play', 'Play', 'Play/pause (Space)'), btn('sim-back', '◀', 'Previous event (,)'), btn('sim-fwd', '▶', 'Next event (.)'),
           sel('sim-speed', SPEEDS.map((s) => [String(s), `${s}×`])), btn('sim-export', 'Export plan')),
         (() => { const r = h('input', { id: 'sim-scrub', type: 'range', min: 0, max: 1, step: 'any', value: 0, style: 'width:100%' }); this.el['sim-scrub'] = r; return r; })(),
-        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'build order'], ['none', 'plain']])),
+        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'sequence index'], ['rank', 'layer rank (alg. 2)'], ['none', 'plain']])),
       ),
       fieldset('Statistics', (() => { const t = h('table', { id: 'sim-stats', class: 'stats' }); this.el['sim-stats'] = t; return t; })()),
       fieldset('Robot utilisation', (() => { const d = h('div', { id: 'sim-util' }); this.el['sim-util'] = d; return d; })()),
@@ -101,10 +108,10 @@ export class SimPanel {
     this.el['sim-speed'].addEventListener('change', () => { this.speed = Number((this.el['sim-speed'] as HTMLSelectElement).value); });
     this.el['sim-scrub'].addEventListener('input', () => this.seek(Number((this.el['sim-scrub'] as HTMLInputElement).value)));
     this.el['sim-robot'].addEventListener('change', () => { this.selected = Number((this.el['sim-robot'] as HTMLSelectElement).value); this.updatePath(); this.render(); });
-    this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'none'; this.shownPlaced = -1; this.render(); });
+    this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
     this.el['sim-load'].addEventListener('change', () => void this.loadFile());
-    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('input', () => { this.readGeometry(); this.render(); });
+    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('change', () => { this.readGeometry(); this.render(); });
     this.syncButtons();
   }
 
@@ -112,6 +119,7 @@ export class SimPanel {
   setActive(on: boolean): void {
     this.active = on;
     this.robots.group.visible = on && this.replay !== null;
+    this.legend.hidden = !on || this.replay === null || this.colourMode === 'none';
     if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
     this.shownPlaced = -1;
     this.render();
@@ -122,9 +130,25 @@ export class SimPanel {
     this.el['sim-message'].className = bad ? 'error' : 'note';
   }
 
+  /**
+   * The robot description from the inputs (DEFAULT_ROBOT with these links and the plan's pitch), kept
+   * only when the core says it can do every primitive; otherwise the message says why and the last
+   * good description stays in use.
+   */
   private readGeometry(): void {
-    const pitch = this.plan?.pitch_mm ?? this.design.pitch_mm;
-    this.geometry = { ...this.geometry, a1: numberOf(this.el['sim-a1'] as HTMLInputElement, 60) / pitch, a2: numberOf(this.el['sim-a2'] as HTMLInputElement, 60) / pitch };
+    const msg = this.el['sim-geometry'];
+    try {
+      const d = parseRobot({
+        ...DEFAULT_ROBOT, pitch_mm: this.plan?.pitch_mm ?? this.design.pitch_mm,
+        a1_mm: numberOf(this.el['sim-a1'] as HTMLInputElement, DEFAULT_ROBOT.a1_mm), a2_mm: numberOf(this.el['sim-a2'] as HTMLInputElement, DEFAULT_ROBOT.a2_mm),
+      });
+      const problem = checkRobot(d);
+      if (problem) { msg.textContent = `robot geometry refused: ${problem}`; msg.className = 'error'; }
+      else { this.description = d; msg.textContent = ''; msg.className = 'note'; }
+    } catch (e) {
+      msg.textContent = `robot geometry refused: ${(e as Error).message}`; msg.className = 'error';
+    }
+    if (this.plan) this.frames = new RobotFrames(this.description, this.plan);
   }
 
   request(): PlanRequest {
@@ -140,7 +164,7 @@ export class SimPanel {
         step_forward: step, step_back: step, step_up: step, step_down: step, corner_concave: step, corner_convex: step,
         turn_90: turn, turn_180: turn, turn_270: turn, turn_front_90: turn, turn_front_270: turn, pick, place: pick,
       },
-      geometry: { a1_mm: n('sim-a1', 60), a2_mm: n('sim-a2', 60) },
+      geometry: { a1_mm: this.description.a1_mm, a2_mm: this.description.a2_mm },
     };
   }
 
@@ -260,12 +284,11 @@ export class SimPanel {
     const placed = this.replay.placedAt(t);
     if (this.active && placed.size !== this.shownPlaced) {
       this.shownPlaced = placed.size;
-      const colouring = this.colourMode === 'sequence' ? { order: this.replay.sequenceIndex(), max: Math.max(1, this.replay.sequence.length - 1) } : null;
-      this.scene.show(this.planDoc, placed, colouring);
+      this.scene.show(this.planDoc, placed, this.colouring());
     }
     const moments = this.replay.robotsAt(t);
-    const frames = moments.map((m) => inchwormFrame(m, this.geometry));
-    if (this.active) this.robots.update(frames, moments.map((m) => m.carrying), this.selected);
+    const frames = moments.map((m) => this.frames!.frame(m));
+    if (this.active) this.robots.update(frames, this.selected);
     (this.el['sim-scrub'] as HTMLInputElement).value = String(t);
     const ended = t >= this.replay.makespan;
     this.el['sim-time'].textContent = `t = ${(t / 60).toFixed(2)} / ${(this.replay.makespan / 60).toFixed(2)} min · ${placed.size}/${this.replay.sequence.length} placed${ended ? ' · done' : ''}`;
@@ -273,21 +296,51 @@ export class SimPanel {
     this.gantt.draw(t);
     const m = moments[this.selected], f = frames[this.selected];
     if (m && f) {
-      const a = (v: [number, number, number]) => v.map((x) => `${x.toFixed(1)}°`).join(' ');
+      const a = (from: number, to: number) => Array.from(f.angles.subarray(from, to), (x) => `${x.toFixed(1)}°`).join(' ');
       const total = this.plan.motions.filter((x) => x.robot === m.id).length;
       const rows: [string, string][] = [
         ['motion', m.motion ? `${m.motion.type} (#${m.index})` : 'waiting'],
         ['step number', `${m.step} of ${total}`],
         ['start target', fmtPose(m.from)],
         ['end target', fmtPose(m.to)],
-        ['back leg θ1 θ2 θ3', a(f.angles.back)],
-        ['front leg θ1 θ2 θ3', a(f.angles.front)],
-        ['carrying', m.carrying ? 'voxel' : '—'],
+        ['back leg θ1 θ2 θ3', a(0, 3)],
+        ['front leg θ1 θ2 θ3', a(3, 6)],
+        ['keys back front mount', a(6, 9)],
+        ['carrying', f.carrying ? 'voxel' : '—'],
       ];
-      if (!f.reachable) rows.push(['warning', 'legs too short for this pose']);
+      if (f.failure) rows.push(['warning', f.failure]);
       this.el['sim-outputs'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', {}, v))));
     }
     if (this.active) this.viewer.requestRender();
+  }
+
+  /**
+   * Fig. 8 colours: the plan's placement order (sequence index), or algorithm 2's ranks (per layer,
+   * distance to the closest edge; core/plan/sequence.ts), or none.
+   */
+  private colouring(): OrderColouring | null {
+    const r = this.replay!, p = this.plan!;
+    this.legend.hidden = this.colourMode === 'none';
+    if (this.colourMode === 'sequence') {
+      this.setLegend('sequence index', r.sequence.length - 1);
+      return { order: r.sequenceIndex(), max: Math.max(1, r.sequence.length - 1) };
+    }
+    if (this.colourMode !== 'rank') return null;
+    const pickup = p.stations[0]?.supply ?? [0, 0, 0];
+    const ranks = sequenceRanks({ target: p.target, seed: p.seed, pickup, gravity: (p as { gravity?: boolean }).gravity ?? true }).rank;
+    const order = new Map<number, number>();
+    let max = 1;
+    p.target.forEach((c, i) => { const r = ranks?.[i] ?? 0; order.set(cellKey(c[0], c[1], c[2]), r); max = Math.max(max, r); });
+    this.setLegend('rank (algorithm 2)', max);
+    return { order, max };
+  }
+
+  private setLegend(what: string, max: number): void {
+    const swatch = (v: number) => {
+      const c = orderColour(v, Math.max(1, max), new Color());
+      return h('span', { style: `display:inline-block;width:12px;height:12px;margin:0 4px;vertical-align:middle;background:#${c.getHexString()}` });
+    };
+    this.legend.replaceChildren(`${what}: `, swatch(0), '0 … ', swatch(max), String(Math.max(0, max)));
   }
 
   /** Table II columns (voxels, motions, build time, robots) plus makespan over the lower bound. */

@@ -6,9 +6,10 @@ import type { Planner } from './worker-protocol.ts';
 
 /**
  * Adapts a PlanRequest to the core planners, the same code as the CLI: one robot and one station →
- * the single-robot simulation (algorithm 1 or 2 ordering); otherwise the multi-robot scheduler with
- * build groups by rank. The design's own seed and stations are used when it has both; otherwise the
- * core's default layout. Unbuildable structures and incomplete schedules throw one line naming why.
+ * the single-robot simulation (algorithm 1 or 2 ordering); otherwise planMulti (algorithm 2 build
+ * groups, space-time scheduling). The design's own seed and stations are used when it has both;
+ * otherwise the core's default layout. An unbuildable structure or an unfinished schedule throws one
+ * line naming why.
  */
 export const planForRequest: Planner = (req, hooks) => {
   const s = req.structure;
@@ -16,21 +17,19 @@ export const planForRequest: Planner = (req, hooks) => {
   if (target.length === 0) throw new Error('the design is empty');
   const timing = req.timing as TimingTable;
   const own = s.seed.length > 0 && s.stations.length > 0;
-  hooks.progress(0, target.length, 'layout');
+  hooks.progress(0, target.length, 'planning');
   if (req.robots === 1 && (own ? s.stations.length === 1 : req.stations === 1)) {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultSeedsAndStations(target, 1);
-    hooks.progress(0, target.length, 'paths');
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
     if (r.status !== 'ok') throw new Error(r.problems.map((p) => p.message).join('; ') || 'unbuildable');
     const plan = planDocOf(r.header, r.log);
-    plan.stats = { ...plan.stats, lower_bound_s: r.report.lower_bound_s, expansions: r.report.expansions };
+    plan.stats = { ...plan.stats, lower_bound_s: r.report.lower_bound_s };
     return plan;
   }
-  hooks.progress(0, target.length, 'schedule');
-  const spec = { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] };
-  const m = planMulti(spec, { robots: req.robots, stations: own ? undefined : req.stations, timing });
+  const m = planMulti(
+    { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] },
+    { robots: req.robots, ...(own ? {} : { stations: req.stations }), timing },
+  );
   if (m.report.status !== 'complete') throw new Error(`schedule ${m.report.status} after ${m.report.placed}/${target.length} voxels: ${m.report.reason}`);
-  const plan = planDocOf(m.header, m.log);
-  plan.stats = { ...plan.stats, lower_bound_s: m.report.lower_bound_s, expansions: m.report.expansions };
-  return plan;
+  return planDocOf(m.header, m.log);
 };
