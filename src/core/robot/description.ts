@@ -96,17 +96,19 @@ export const DEFAULT_ROBOT: RobotDescription = {
   keyframesPerPhase: 6,
 };
 
-const positive = (what: string) => z.number({ error: `${what} must be a number` }).finite(`${what} must be finite`).positive(`${what} must be > 0`);
-const nonNegative = (what: string) => z.number({ error: `${what} must be a number` }).finite(`${what} must be finite`).nonnegative(`${what} must be ≥ 0`);
-const angle = (what: string) => z.number({ error: `${what} must be a number` }).finite(`${what} must be finite`).min(-360, `${what} must be ≥ -360°`).max(360, `${what} must be ≤ 360°`);
+// Messages name no field: parseRobot prefixes the issue's path.
+const number = () => z.number({ error: 'must be a number' }).finite('must be finite');
+const positive = () => number().positive('must be > 0');
+const nonNegative = () => number().nonnegative('must be ≥ 0');
+const angle = () => number().min(-360, 'must be ≥ -360°').max(360, 'must be ≤ 360°');
 
 const servoSchema = z.object({
-  name: z.string().min(1),
+  name: z.string().min(1, 'must not be empty'),
   role: z.enum(['hip', 'knee', 'ankle', 'key']),
   part: z.enum(['back', 'front', 'mount']),
-  min_deg: angle('servo min_deg'),
-  max_deg: angle('servo max_deg'),
-}).refine((s) => s.min_deg < s.max_deg, { error: 'servo min_deg must be below max_deg' });
+  min_deg: angle(),
+  max_deg: angle(),
+}).refine((s) => s.min_deg < s.max_deg, { error: 'min_deg must be below max_deg' });
 
 const SERVO_LAYOUT: readonly [ServoRole, ServoPart][] = [
   ['hip', 'back'], ['knee', 'back'], ['ankle', 'back'], ['hip', 'front'], ['knee', 'front'], ['ankle', 'front'],
@@ -115,19 +117,19 @@ const SERVO_LAYOUT: readonly [ServoRole, ServoPart][] = [
 
 const schema = z.object({
   name: z.string(),
-  pitch_mm: positive('pitch_mm'),
-  a1_mm: positive('a1_mm'),
-  a2_mm: positive('a2_mm'),
-  foot_mm: positive('foot_mm'),
-  hipHeight_mm: nonNegative('hipHeight_mm'),
-  clearance_mm: positive('clearance_mm'),
-  mount_mm: nonNegative('mount_mm'),
-  margin_mm: nonNegative('margin_mm'),
-  keyLock_deg: angle('keyLock_deg'),
-  keyOpen_deg: angle('keyOpen_deg'),
-  servos: z.array(servoSchema).length(SERVO_COUNT, `servos must list exactly ${SERVO_COUNT} servos`),
-  durations_s: z.object(Object.fromEntries(MOTION_TYPES.map((t) => [t, positive(`durations_s.${t}`)])) as Record<MotionType, z.ZodNumber>),
-  keyframesPerPhase: z.number().int('keyframesPerPhase must be a whole number').min(1, 'keyframesPerPhase must be ≥ 1').max(100, 'keyframesPerPhase must be ≤ 100'),
+  pitch_mm: positive(),
+  a1_mm: positive(),
+  a2_mm: positive(),
+  foot_mm: positive(),
+  hipHeight_mm: nonNegative(),
+  clearance_mm: positive(),
+  mount_mm: nonNegative(),
+  margin_mm: nonNegative(),
+  keyLock_deg: angle(),
+  keyOpen_deg: angle(),
+  servos: z.array(servoSchema).length(SERVO_COUNT, `must list exactly ${SERVO_COUNT} servos`),
+  durations_s: z.object(Object.fromEntries(MOTION_TYPES.map((t) => [t, positive()])) as Record<MotionType, z.ZodNumber>),
+  keyframesPerPhase: z.number().int('must be a whole number').min(1, 'must be ≥ 1').max(100, 'must be ≤ 100'),
 });
 
 /**
