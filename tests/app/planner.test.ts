@@ -7,7 +7,7 @@ import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 
 const request = (voxels: [number, number, number][], robots: number, stations = 1): PlanRequest => ({
   structure: { pitch_mm: 101.6, voxels, seed: [], stations: [] },
-  robots, stations, sequence: 'manhattan', gravity: true, timing: { step_forward: 8, pick: 12 }, geometry: { a1_mm: 60, a2_mm: 60 },
+  robots, stations, layout: 'design', sequence: 'manhattan', gravity: true, timing: { step_forward: 8, pick: 12 }, geometry: { a1_mm: 60, a2_mm: 60 },
 });
 const noHooks = { progress: () => {} };
 
@@ -31,5 +31,14 @@ describe('planForRequest', () => {
   it('throws one line naming the problem for a structure that cannot be built', () => {
     expect(() => planForRequest(request([[0, 0, 3]], 1), noHooks)).toThrow(/./);
     expect(() => planForRequest(request([], 1), noHooks)).toThrow('the design is empty');
+  });
+
+  it("refuses more robots than the design's seed holds, naming why, and plans them on default pads", () => {
+    const plate = shapeFromSpec('plate:3x3');
+    const req = { ...request(plate.voxels, 3), structure: { pitch_mm: 101.6, voxels: plate.voxels, seed: plate.seed ?? [], stations: plate.stations ?? [] } };
+    expect(() => planForRequest(req, noHooks)).toThrow(/seed has room for \d robots?, not 3/);
+    const plan = planForRequest({ ...req, layout: 'default' }, noHooks) as unknown as PlanDoc;
+    expect(plan.robots).toHaveLength(3);
+    expect(verifyPlan(plan).problems).toEqual([]);
   });
 });

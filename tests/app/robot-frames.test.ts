@@ -8,7 +8,7 @@ import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 const plate = shapeFromSpec('plate:3x2');
 const plan = planForRequest({
   structure: { pitch_mm: 101.6, voxels: plate.voxels, seed: plate.seed ?? [], stations: plate.stations ?? [] },
-  robots: 1, stations: 1, sequence: 'manhattan', gravity: true, timing: {}, geometry: { a1_mm: 72, a2_mm: 60 },
+  robots: 1, stations: 1, layout: 'design', sequence: 'manhattan', gravity: true, timing: {}, geometry: { a1_mm: 72, a2_mm: 60 },
 }, { progress: () => {} }) as ReplayPlan;
 
 const near = (a: number[], b: number[]) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);

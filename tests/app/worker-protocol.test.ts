@@ -3,7 +3,7 @@ import { PlanClient, createWorkerHandler, type FromWorker, type Planner, type Pl
 
 const request = (): PlanRequest => ({
   structure: { pitch_mm: 101.6, voxels: [[0, 0, 0]], seed: [], stations: [] },
-  robots: 1, stations: 1, sequence: 'manhattan', gravity: true, timing: { step: 10 }, geometry: { a1_mm: 80, a2_mm: 80 },
+  robots: 1, stations: 1, layout: 'design', sequence: 'manhattan', gravity: true, timing: { step: 10 }, geometry: { a1_mm: 80, a2_mm: 80 },
 });
 const tinyPlan = { seed: [], target: [[0, 0, 0]], stations: [], robots: [], motions: [], stats: { makespan_s: 0, motions: 0 } } as any;
 

@@ -60,6 +60,22 @@ describe('drive tab against a running bridge with virtual robots', () => {
     await page.click('#drive-release');
     await page.waitForSelector('#drive-log [data-op=release][data-stage=done]');
   });
+
+  it('runs the plan of the simulate tab on the virtual robots and can pause it', async () => {
+    const { page } = app;
+    await page.click('[data-tab=simulate]');
+    await page.setInputFiles('#sim-load', 'tests/fixtures/plan-contract-example.json');
+    await page.waitForSelector('#sim-stats td[data-stat=motions]');
+    await page.click('[data-tab=drive]');
+    await page.click('#drive-run');
+    await page.waitForSelector('#drive-log [data-op=run][data-stage=queued]', { timeout: 10_000 });
+    await page.click('#drive-pause');
+    await page.waitForSelector('#drive-log [data-op=pause][data-stage=done]', { timeout: 10_000 });
+    await page.click('#drive-resume');
+    await page.waitForSelector('#drive-log [data-op=run][data-stage=done]', { timeout: 20_000 });
+    await screenshot(page, 'drive-run');
+    expect(app.errors).toEqual([]);
+  });
 });
 
 describe('drive tab without a bridge', () => {

@@ -1,19 +1,9 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { readFileSync } from 'node:fs';
 import { openApp, pixelCensus, screenshot, settled, type AppPage } from './harness.ts';
 
 // The example plan of contracts/plan.md.
-const examplePlan = {
-  format: 'latticework/plan', version: 1, pitch_mm: 101.6, gravity: true,
-  seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0]], target: [[3, 0, 0]],
-  stations: [{ id: 'S1', supply: [-1, 0, 0] }],
-  robots: [{ id: 'R1', start: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [0, 0, 0], face: '+z' } } }],
-  motions: [
-    { robot: 'R1', t0: 0, t1: 10, type: 'pick', station: 'S1' },
-    { robot: 'R1', t0: 10, t1: 20, type: 'turn_180', pose: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } } },
-    { robot: 'R1', t0: 20, t1: 30, type: 'place', cell: [3, 0, 0] },
-  ],
-  stats: { makespan_s: 30, motions: 3 },
-};
+const examplePlan = readFileSync('tests/fixtures/plan-contract-example.json');
 
 describe('simulate tab in Chromium', () => {
   let app: AppPage;
@@ -23,11 +13,11 @@ describe('simulate tab in Chromium', () => {
   it('loads a plan file, plays the timeline to the end and shows the statistics and robot outputs', async () => {
     const { page } = app;
     await page.click('[data-tab=simulate]');
-    await page.setInputFiles('#sim-load', { name: 'plan.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(examplePlan)) });
+    await page.setInputFiles('#sim-load', { name: 'plan.json', mimeType: 'application/json', buffer: examplePlan });
     await page.waitForSelector('#sim-stats td[data-stat=motions]');
     expect(await page.textContent('#sim-stats td[data-stat=motions]')).toBe('3');
     expect(await page.textContent('#sim-stats td[data-stat="build time"]')).toBe('0.50 min');
-    await page.selectOption('#sim-speed', '10');
+    await page.selectOption('#sim-speed', '60');
     await page.click('#sim-play');
     await page.waitForFunction(() => (window as any).__latticework.sim.time > 12);
     await screenshot(page, 'simulate-mid');
@@ -65,10 +55,28 @@ describe('simulate tab in Chromium', () => {
     await page.click('#sim-play');
     await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 20_000 });
     expect(await page.textContent('#sim-time')).toContain('3/3 placed');
+    const motions = await page.textContent('#sim-stats td[data-stat=motions]');
+    expect(await page.textContent('#sim-stats td[data-stat="motions done"]')).toBe(`${motions} of ${motions}`);
     await screenshot(page, 'simulate-planned-end');
     await page.selectOption('#sim-colour', 'rank');
     expect(await page.textContent('#legend')).toMatch(/^rank \(algorithm 2\)/);
     expect(await page.isVisible('#legend')).toBe(true);
     expect(app.errors).toEqual([]);
+  });
+
+  it('cancels a running plan and stays ready for the next one', async () => {
+    const { page } = app;
+    await page.click('[data-tab=design]');
+    await page.selectOption('#preset', 'cube');
+    await page.fill('#preset-arg', '8');
+    await page.click('#preset-load');
+    await page.click('[data-tab=simulate]');
+    await page.fill('#sim-robots', '3');
+    await page.selectOption('#sim-layout', 'default');
+    await page.click('#sim-plan');
+    await page.click('#sim-cancel');
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled');
+    expect(await page.isDisabled('#sim-plan')).toBe(false);
+    expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
   });
 });

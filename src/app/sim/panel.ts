@@ -69,6 +69,7 @@ export class SimPanel {
       fieldset('Build',
         row('robots', num('sim-robots', 1, 1, 16)),
         row('stations', num('sim-stations', 1, 1, 8)),
+        row('layout', sel('sim-layout', [['design', "design's seed and stations"], ['default', 'default seed pads']])),
         row('sequence', sel('sim-sequence', [['manhattan', 'algorithm 1: Manhattan'], ['rank', 'algorithm 2: distance rank']])),
         row('gravity', (() => { const c = h('input', { id: 'sim-gravity', type: 'checkbox', checked: true }); this.el['sim-gravity'] = c; return c; })()),
       ),
@@ -157,6 +158,7 @@ export class SimPanel {
     return {
       structure: this.design.snapshot(),
       robots: n('sim-robots', 1), stations: n('sim-stations', 1),
+      layout: (this.el['sim-layout'] as HTMLSelectElement).value as 'design' | 'default',
       sequence: (this.el['sim-sequence'] as HTMLSelectElement).value as 'manhattan' | 'rank',
       gravity: (this.el['sim-gravity'] as HTMLInputElement).checked,
       // Keys are the core's MotionType names (src/core/robot/primitives.ts).
@@ -293,6 +295,7 @@ export class SimPanel {
     const ended = t >= this.replay.makespan;
     this.el['sim-time'].textContent = `t = ${(t / 60).toFixed(2)} / ${(this.replay.makespan / 60).toFixed(2)} min · ${placed.size}/${this.replay.sequence.length} placed${ended ? ' · done' : ''}`;
     this.el['sim-time'].dataset.ended = String(ended);
+    this.renderLive(t, placed.size);
     this.gantt.draw(t);
     const m = moments[this.selected], f = frames[this.selected];
     if (m && f) {
@@ -343,6 +346,16 @@ export class SimPanel {
     this.legend.replaceChildren(`${what}: `, swatch(0), '0 … ', swatch(max), String(Math.max(0, max)));
   }
 
+  /** The statistics rows that follow the timeline: motions finished and voxels placed by time t. */
+  private renderLive(t: number, placed: number): void {
+    let done = 0;
+    for (const m of this.plan!.motions) if (m.t1 <= t) done++;
+    const cell = (k: string) => this.el['sim-stats'].querySelector<HTMLElement>(`td[data-stat="${k}"]`);
+    const d = cell('motions done'), v = cell('voxels placed');
+    if (d) d.textContent = `${done} of ${this.plan!.motions.length}`;
+    if (v) v.textContent = `${placed} of ${this.replay!.sequence.length}`;
+  }
+
   /** Table II columns (voxels, motions, build time, robots) plus makespan over the lower bound. */
   private renderStats(): void {
     const p = this.plan!, r = this.replay!;
@@ -358,6 +371,8 @@ export class SimPanel {
       ['makespan / lower bound', lb ? `${(r.makespan / lb).toFixed(2)} (bound ${(lb / 60).toFixed(2)} min)` : 'bound not given by planner'],
       ['utilisation', busy],
       ['planning time', this.planningMs ? `${(this.planningMs / 1000).toFixed(2)} s` : '—'],
+      ['motions done', ''],
+      ['voxels placed', ''],
     ];
     this.el['sim-stats'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', { 'data-stat': k }, v))));
   }

@@ -7,8 +7,8 @@ import type { Planner } from './worker-protocol.ts';
 /**
  * Adapts a PlanRequest to the core planners, the same code as the CLI: one robot and one station →
  * the single-robot simulation (algorithm 1 or 2 ordering); otherwise planMulti (algorithm 2 build
- * groups, space-time scheduling). The design's own seed and stations are used when it has both;
- * otherwise the core's default layout. An unbuildable structure or an unfinished schedule throws one
+ * groups, space-time scheduling). The design's own seed and stations are used when asked and it has
+ * both; otherwise the core's default layout. An unbuildable structure or an unfinished schedule throws one
  * line naming why.
  */
 export const planForRequest: Planner = (req, hooks) => {
@@ -16,7 +16,7 @@ export const planForRequest: Planner = (req, hooks) => {
   const target = s.voxels;
   if (target.length === 0) throw new Error('the design is empty');
   const timing = req.timing as TimingTable;
-  const own = s.seed.length > 0 && s.stations.length > 0;
+  const own = req.layout === 'design' && s.seed.length > 0 && s.stations.length > 0;
   hooks.progress(0, target.length, 'planning');
   if (req.robots === 1 && (own ? s.stations.length === 1 : req.stations === 1)) {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultSeedsAndStations(target, 1);

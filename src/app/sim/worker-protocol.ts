@@ -6,7 +6,10 @@ import type { ReplayPlan } from './replay.ts';
 export interface PlanRequest {
   structure: DesignSnapshot;
   robots: number;
+  /** Default stations (1–4) when the layout is 'default' or the design has no seed and stations. */
   stations: number;
+  /** Use the design's own seed and stations (when it has both), or the core's default seed pads. */
+  layout: 'design' | 'default';
   sequence: 'manhattan' | 'rank';
   gravity: boolean;
   /** Seconds per motion type (defaults from Table II when a type is missing). */
@@ -29,6 +32,7 @@ const toWorkerSchema = z.object({
     structure: z.object({ pitch_mm: z.number().positive(), voxels: z.array(cell), seed: z.array(cell), stations: z.array(z.object({ id: z.string(), supply: cell })) }),
     robots: z.number().int().min(1).max(64),
     stations: z.number().int().min(1).max(16),
+    layout: z.enum(['design', 'default']),
     sequence: z.enum(['manhattan', 'rank']),
     gravity: z.boolean(),
     timing: z.record(z.string(), z.number().positive()),
