@@ -1,6 +1,6 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
+import { loadPreset, openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
 
 const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
 const has = (page: Page, c: number[]) => page.evaluate((q) => (window as any).__latticework.doc.has(...q) as boolean, c);
@@ -93,9 +93,7 @@ describe('design view in Chromium', () => {
 
   it('loads a preset with its seed and stations and reports a bad parameter inline', async () => {
     const { page } = app;
-    await page.selectOption('#preset', 'plate');
-    await page.fill('#preset-arg', '4x3');
-    await page.click('#preset-load');
+    await loadPreset(page, 'plate', '4x3');
     const snap = await page.evaluate(() => (window as any).__latticework.doc.snapshot());
     expect(snap.voxels).toHaveLength(12);
     expect(snap.seed.length).toBeGreaterThan(0);
@@ -127,9 +125,7 @@ describe('design view in Chromium', () => {
 
   it('hides the layers above the slicer and draws them again at the top position', async () => {
     const { page } = app;
-    await page.selectOption('#preset', 'pyramid');
-    await page.fill('#preset-arg', '3');
-    await page.click('#preset-load');
+    await loadPreset(page, 'pyramid', '3');
     const faces = () => page.evaluate(() => (window as any).__latticework.viewer.drawnFaces as number);
     const all = await faces();
     await page.fill('#slice', '0');

@@ -71,3 +71,11 @@ export async function screenOf(page: Page, p: [number, number, number]): Promise
   const s = await page.evaluate((q) => (window as any).__latticework.viewer.project(q), p);
   return { x: box.x + s.x, y: box.y + s.y };
 }
+
+/** Loads a preset from the design tab (switching to it), e.g. loadPreset(page, 'plate', '3x3'). */
+export async function loadPreset(page: Page, name: string, arg: string): Promise<void> {
+  await page.click('[data-tab=design]');
+  await page.selectOption('#preset', name);
+  await page.fill('#preset-arg', arg);
+  await page.click('#preset-load');
+}

@@ -1,6 +1,6 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
-import { openApp, pixelCensus, screenshot, settled, type AppPage } from './harness.ts';
+import { loadPreset, openApp, pixelCensus, screenshot, settled, type AppPage } from './harness.ts';
 
 // The example plan of contracts/plan.md.
 const examplePlan = readFileSync('tests/fixtures/plan-contract-example.json');
@@ -42,10 +42,7 @@ describe('simulate tab in Chromium', () => {
 
   it('plans a small structure in the worker and plays the build to the end with every voxel placed', async () => {
     const { page } = app;
-    await page.click('[data-tab=design]');
-    await page.selectOption('#preset', 'beam');
-    await page.fill('#preset-arg', '3');
-    await page.click('#preset-load');
+    await loadPreset(page, 'beam', '3');
     await page.click('[data-tab=simulate]');
     await page.click('#sim-plan');
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 20_000 });
@@ -66,10 +63,7 @@ describe('simulate tab in Chromium', () => {
 
   it('cancels a running plan and stays ready for the next one', async () => {
     const { page } = app;
-    await page.click('[data-tab=design]');
-    await page.selectOption('#preset', 'cube');
-    await page.fill('#preset-arg', '8');
-    await page.click('#preset-load');
+    await loadPreset(page, 'cube', '8');
     await page.click('[data-tab=simulate]');
     await page.fill('#sim-robots', '3');
     await page.selectOption('#sim-layout', 'default');
