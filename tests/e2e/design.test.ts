@@ -1,3 +1,4 @@
+import { mkdirSync, readFileSync } from 'node:fs';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
 import { loadPreset, openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
@@ -138,5 +139,23 @@ describe('design view in Chromium', () => {
     await page.fill('#slice', max!);
     expect(await page.textContent('#slice-out')).toBe('all');
     expect(await faces()).toBe(all);
+  });
+
+  it('exports the design as .vox and imports it back, and names the problem of a malformed file inline', async () => {
+    const { page } = app;
+    const before = await page.evaluate(() => (window as any).__latticework.doc.snapshot());
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export-vox')]);
+    mkdirSync('artifacts', { recursive: true });
+    const path = 'artifacts/exported.vox';
+    await download.saveAs(path);
+    await page.click('#clear');
+    expect(await count(page)).toBe(0);
+    await page.setInputFiles('#import', { name: 'structure.vox', mimeType: 'application/octet-stream', buffer: readFileSync(path) });
+    await page.waitForFunction((n) => (window as any).__latticework.doc.count === n, before.voxels.length);
+    expect(await page.evaluate(() => (window as any).__latticework.doc.snapshot())).toEqual(before);
+    await page.setInputFiles('#import', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/structure","version":1,"voxels":[[0,0,"a"]]}') });
+    await page.waitForSelector('#file-error:not([hidden])');
+    expect(await page.textContent('#file-error')).toMatch(/^bad\.json: .*voxels\[0\]\[2\]/);
+    expect(await count(page)).toBe(before.voxels.length);
   });
 });
