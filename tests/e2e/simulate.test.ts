@@ -18,7 +18,9 @@ describe('simulate tab in Chromium', () => {
     expect(await page.textContent('#sim-stats td[data-stat=motions]')).toBe('3');
     expect(await page.textContent('#sim-stats td[data-stat="build time"]')).toBe('0.50 min');
     await page.selectOption('#sim-speed', '60');
-    await page.click('#sim-play');
+    // Space plays once the focus has left the form fields (the view has it after a click).
+    await page.click('#canvas', { position: { x: 5, y: 5 } });
+    await page.keyboard.press(' ');
     await page.waitForFunction(() => (window as any).__latticework.sim.time > 12);
     await screenshot(page, 'simulate-mid');
     await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 10_000 });
