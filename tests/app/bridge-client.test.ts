@@ -1,5 +1,5 @@
-import { describe, expect, it } from 'vitest';
-import { BridgeClient, type SocketLike } from '../../src/app/drive/bridge-client.ts';
+import { afterEach, describe, expect, it, vi } from 'vitest';
+import { BridgeClient, PING_MS, type SocketLike } from '../../src/app/drive/bridge-client.ts';
 import { BRIDGE_PROTOCOL, BRIDGE_VERSION } from '../../src/core/protocol/index.ts';
 
 class FakeSocket implements SocketLike {
@@ -99,5 +99,46 @@ describe('BridgeClient', () => {
     expect(c.state).toBe('offline');
     expect(c.reason).toBe('the bridge refused the connection: this server speaks version 2');
     expect(sock.closed).toBe(true);
+  });
+
+  describe('when the link goes away', () => {
+    afterEach(() => { vi.useRealTimers(); });
+
+    it('reconnects with growing delays after an established connection drops, until disconnect()', () => {
+      vi.useFakeTimers();
+      const sockets: FakeSocket[] = [];
+      const c = new BridgeClient(() => { const s = new FakeSocket(); sockets.push(s); return s; });
+      c.connect('ws://x/ws');
+      sockets[0].open();
+      sockets[0].serve({ op: 'ack', id: sockets[0].sent[0].id, stage: 'done' });
+      sockets[0].onclose?.({ code: 1006, reason: '' });
+      expect(c.reason).toBe('connection lost (code 1006); reconnecting in 1 s');
+      vi.advanceTimersByTime(1000);
+      expect(sockets).toHaveLength(2);
+      sockets[1].onclose?.({ code: 1006, reason: '' });
+      expect(c.reason).toMatch(/reconnecting in 2 s$/);
+      c.disconnect();
+      vi.advanceTimersByTime(60_000);
+      expect(sockets).toHaveLength(2);
+      expect(c.state).toBe('offline');
+    });
+
+    it('pings on a period and treats a server that stops answering as a lost connection', () => {
+      vi.useFakeTimers();
+      let now = 0;
+      const sockets: FakeSocket[] = [];
+      const c = new BridgeClient(() => { const s = new FakeSocket(); sockets.push(s); return s; }, () => now);
+      c.connect('ws://x/ws');
+      sockets[0].open();
+      sockets[0].serve({ op: 'ack', id: sockets[0].sent[0].id, stage: 'done' });
+      now += PING_MS; vi.advanceTimersByTime(PING_MS);
+      expect(sockets[0].sent.at(-1)).toMatchObject({ op: 'ping' });
+      now += 3 * PING_MS; vi.advanceTimersByTime(3 * PING_MS);
+      // The silent socket was closed and a new one opened in its place.
+      expect(sockets[0].closed).toBe(true);
+      expect(sockets).toHaveLength(2);
+      expect(c.state).toBe('connecting');
+      c.disconnect();
+    });
   });
 });

@@ -61,14 +61,28 @@ export class BridgeClient {
   private lastPong = 0;
   private pingTimer: ReturnType<typeof setInterval> | null = null;
   private listeners: (() => void)[] = [];
+  private url = '';
+  private retryTimer: ReturnType<typeof setTimeout> | null = null;
+  /** Consecutive failed reconnects since the link was last up (backoff 1 s, 2 s, 4 s … 15 s). */
+  private retries = 0;
 
   constructor(private readonly open: (url: string) => SocketLike, private readonly now: () => number = () => Date.now(), private readonly logLimit = 200) {}
 
   onChange(fn: () => void): void { this.listeners.push(fn); }
   private changed(): void { for (const l of this.listeners) l(); }
 
+  /**
+   * Opens the connection. Once it has been up, losing it (server restart, network) reconnects with
+   * backoff until disconnect() is called; a server that was never reachable is reported, not retried.
+   */
   connect(url: string): void {
     this.disconnect('');
+    this.url = url;
+    this.open_();
+  }
+
+  private open_(): void {
+    const url = this.url;
     this.state = 'connecting';
     this.reason = '';
     let ws: SocketLike;
@@ -91,8 +105,13 @@ export class BridgeClient {
       this.stopHeartbeat();
       this.socket = null;
       this.state = 'offline';
-      this.reason = opened ? `connection closed${e.reason ? `: ${e.reason}` : ''} (code ${e.code})`
-        : `bridge not reachable at ${url}; design and simulation keep working (start it with: latticework serve --app dist)`;
+      if (opened || this.retries > 0) {
+        const delay = Math.min(15_000, 1000 * 2 ** this.retries++);
+        this.reason = `connection lost${e.reason ? `: ${e.reason}` : ''} (code ${e.code}); reconnecting in ${delay / 1000} s`;
+        this.retryTimer = setTimeout(() => { this.retryTimer = null; this.open_(); }, delay);
+      } else {
+        this.reason = `bridge not reachable at ${url}; design and simulation keep working (start it with: latticework serve --app dist)`;
+      }
       this.changed();
     };
     this.changed();
@@ -100,6 +119,9 @@ export class BridgeClient {
 
   disconnect(reason = 'disconnected'): void {
     this.stopHeartbeat();
+    if (this.retryTimer) clearTimeout(this.retryTimer);
+    this.retryTimer = null;
+    this.retries = 0;
     const ws = this.socket;
     this.socket = null;
     if (ws) { ws.onclose = null; ws.close(); }
@@ -163,7 +185,7 @@ export class BridgeClient {
       case 'ack': {
         const e = this.entry(m.id);
         if (e) e.stage = m.stage;
-        if (m.id === this.helloId && m.stage === 'done') { this.state = 'connected'; this.startHeartbeat(); }
+        if (m.id === this.helloId && m.stage === 'done') { this.state = 'connected'; this.retries = 0; this.startHeartbeat(); }
         return;
       }
       case 'error': {
@@ -197,7 +219,13 @@ export class BridgeClient {
   private startHeartbeat(): void {
     this.lastPong = this.now();
     this.pingTimer = setInterval(() => {
-      if (this.now() - this.lastPong > 2 * PING_MS + 1000) { this.disconnect('the bridge stopped answering pings'); return; }
+      const ws = this.socket;
+      if (ws && this.now() - this.lastPong > 2 * PING_MS + 1000) {
+        // A silent link counts as lost: go through the close path (and its reconnect) now, not when TCP notices.
+        ws.onclose?.({ code: 4001, reason: 'the bridge stopped answering pings' });
+        ws.close();
+        return;
+      }
       if (this.socket?.readyState === OPEN) this.socket.send(JSON.stringify({ op: 'ping', id: this.nextId++ }));
     }, PING_MS);
   }
