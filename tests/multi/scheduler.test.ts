@@ -100,8 +100,10 @@ describe('multi-robot construction: limits and statuses', () => {
     for (const prob of verifyPlan(planDocOf(p.header, p.log)).problems) expect(formatProblem(prob)).toMatch(/^rule 6 /);
   });
 
-  it('refuses a seed without room for the robots, naming the count', () => {
-    expect(() => planMulti(spec('beam:6'), { robots: 3 })).toThrow(/room for 1 robots, not 3/);
+  it('replaces a seed without room for every robot by default pads, and says so', () => {
+    const { report, problems } = planAndVerify(spec('beam:6'), { robots: 3 });
+    expect(report.layout).toMatch(/default pads \(the seed has room for 1 robots, not 3\)/);
+    expect(problems).toEqual([]);
   });
 });
 

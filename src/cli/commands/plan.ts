@@ -1,6 +1,7 @@
 import { createWriteStream, readFileSync, statSync } from 'node:fs';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { planMultiCli } from './plan-multi.ts';
 import { shapeFromSpec, ShapeError } from '../../core/lattice/shapes.ts';
 import { parseStructureJson, StructureError, type StructureDoc } from '../../core/lattice/structure-file.ts';
 import { readVox, structureFromVox, VoxError } from '../../core/lattice/vox.ts';
@@ -63,7 +64,7 @@ export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: numb
 }
 
 /** Writes text chunks to a file or stdout, waiting for the stream to drain (plans can be gigabytes). */
-function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void> } {
+export function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void> } {
   const stream = path ? createWriteStream(path) : process.stdout;
   let failed: Error | null = null;
   stream.on('error', (e: Error) => { failed = e; });
@@ -96,7 +97,10 @@ export function registerPlan(program: Command): void {
       if (o.sequence !== 'manhattan' && o.sequence !== 'rank') throw new CliError(`plan: --sequence must be manhattan or rank, got ${JSON.stringify(o.sequence)}`, 2);
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       const doc = loadStructure(o);
-      if (robots > 1) throw new CliError('multi-robot planning: see issue 5 (plan with --robots 1 for now)');
+      if (robots > 1) {
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, out: o.out, stats: o.stats });
+        return;
+      }
       const spec = buildSpecOf(doc, o.gravity === 'on', stations);
       let result;
       try { result = simulateSingle(spec, { sequence: o.sequence }); } catch (e) {

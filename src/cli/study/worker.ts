@@ -12,7 +12,7 @@ export function runStudyJob(run: StudyRun, maxMs: number): StudyRow {
   const doc = shapeFromSpec(`cube:${run.size}`, { maxVoxels: 1_000_000 });
   const { report } = planMulti({ pitch_mm: doc.pitch_mm ?? 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] },
     { robots: run.robots, stations: run.stations, strategy: run.strategy, maxMs });
-  const { robots: _r, stations: _s, strategy: _t, ...rest } = report;
+  const { robots: _r, stations: _s, strategy: _t, layout: _l, ...rest } = report;
   return { ...run, ...rest };
 }
 

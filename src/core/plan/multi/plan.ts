@@ -4,7 +4,7 @@ import { sequenceRanks } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
-import { defaultLayout, placeRobots } from './layout.ts';
+import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiStatus, type Strategy } from './scheduler.ts';
 
 export interface MultiOptions {
@@ -28,6 +28,8 @@ export interface MultiReport {
   status: MultiStatus;
   reason: string;
   strategy: Strategy;
+  /** Where the robots start: 'structure seed', or 'default pads' (and why). */
+  layout: string;
   voxels: number;
   placed: number;
   robots: number;
@@ -49,21 +51,28 @@ export interface MultiPlan { header: PlanHeader; log: MotionLog; report: MultiRe
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
  * groups from algorithm 2's ranks (sequence.ts), then the space-time scheduler. Never throws for a
  * structure it cannot finish: the report's status and reason say where it stopped, and the plan up to
- * there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations, a seed
- * without room for the robots).
+ * there is valid. When the structure's seed has no room for every robot, default pads replace it (the
+ * report's `layout` says so). Throws RangeError for malformed input (no robots, more than 4 default stations).
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const R = opts.robots;
   if (!Number.isInteger(R) || R < 1) throw new RangeError(`robots must be a whole number ≥ 1, got ${R}`);
   let seed = spec.seed, stations = spec.stations;
   let robots: RobotStart[];
+  let layout = 'structure seed';
   if (opts.stations !== undefined || spec.stations.length === 0) {
     const lay = defaultLayout(spec.target, opts.stations ?? 1, R);
     seed = lay.seed; stations = lay.stations; robots = lay.robots;
+    layout = 'default pads';
   } else {
     const placed = placeRobots(seed, spec.target, stations, R, spec.gravity);
-    if (typeof placed === 'string') throw new RangeError(`${placed}; use --stations N for default seed pads with room for every robot`);
-    robots = placed;
+    if (typeof placed === 'string') {
+      // The structure's own seed is too small (the default three-voxel rows hold one robot each):
+      // lay out as many default pads as it has stations, each with room for its robots.
+      const lay = defaultLayout(spec.target, Math.min(MAX_DEFAULT_STATIONS, stations.length), R);
+      seed = lay.seed; stations = lay.stations; robots = lay.robots;
+      layout = `default pads (${placed})`;
+    } else robots = placed;
   }
   const seq = sequenceRanks({ target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
   const groups = seq.rank ?? new Int32Array(spec.target.length);
@@ -80,7 +89,7 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const reason = seq.status === 'stuck' && res.status !== 'complete'
     ? `${res.reason}; ${seq.stuck.length} target cells have no rank (unsupported or disconnected)` : res.reason;
   const report: MultiReport = {
-    status: res.status, reason, strategy: opts.strategy ?? 'sipp',
+    status: res.status, reason, strategy: opts.strategy ?? 'sipp', layout,
     voxels: spec.target.length, placed: res.placed, robots: R, stations: stations.length,
     makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
     lower_bound_s: bound.bound_s,

@@ -1,0 +1,27 @@
+import { CliError } from '../errors.ts';
+import { writePlanStream } from '../../core/plan/planfile.ts';
+import { planMulti } from '../../core/plan/multi/plan.ts';
+import type { BuildSpec } from '../../core/plan/spec.ts';
+import { sink } from './plan.ts';
+
+/**
+ * `plan --robots N` with N > 1: the multi-robot scheduler. `--stations N` lays out N default station pads
+ * (with room for every robot); without it the structure's own seed and stations are used. Writes the plan
+ * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
+ * partial plan has been written.
+ */
+export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; out?: string; stats?: boolean }): Promise<void> {
+  let result;
+  try { result = planMulti(spec, { robots: o.robots, stations: o.stations }); } catch (e) {
+    if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
+    throw e;
+  }
+  if (o.out || !o.stats) {
+    const s = sink(o.out);
+    await writePlanStream(result.header, result.log, s.write);
+    if (!o.out) await s.write('\n');
+    await s.close();
+  }
+  if (o.stats) process.stdout.write(JSON.stringify(result.report) + '\n');
+  if (result.report.status !== 'complete') throw new CliError(`plan: ${result.report.status}: ${result.report.reason}`);
+}
