@@ -57,7 +57,7 @@ export interface MultiResult {
 
 const PICK = 'pick', PLACE = 'place';
 /** Poses a reachability check may visit before it gives up and answers "unknown". */
-const ACCESS_BUDGET = 40_000;
+const ACCESS_BUDGET = 6_000;
 
 /**
  * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
