@@ -84,11 +84,7 @@ export class RobotWorld implements SpaceTimeWorld {
    * when the budget ran out first (unknown). A breadth-first search over the move graph.
    */
   reaches(from: ArrayLike<number>, fromCount: number, goals: (pose: number) => boolean, maxPoses: number): boolean | null {
-    const n = this.occ.cells.length * ORIENTS;
-    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
-    const stamp = this.stamp;
-    if (++this.stampGen === 0xffffffff) { stamp.fill(0); this.stampGen = 1; }
-    const gen = this.stampGen;
+    const gen = this.nextGeneration(), stamp = this.stamp!;
     let head = 0, tail = 0;
     const push = (p: number) => {
       if (stamp[p] === gen) return;
@@ -109,6 +105,14 @@ export class RobotWorld implements SpaceTimeWorld {
 
   private parent = new Int32Array(1024);
 
+  /** Starts a new search over the visited stamps (one Uint32 per pose, cleared only on wrap-around). */
+  private nextGeneration(): number {
+    const n = this.occ.cells.length * ORIENTS;
+    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
+    if (++this.stampGen === 0xffffffff) { this.stamp.fill(0); this.stampGen = 1; }
+    return this.stampGen;
+  }
+
   /**
    * Like `reaches` from one pose, with memory: `good` holds poses known to reach a goal and `bad` poses
    * known not to (both valid for one occupancy and one goal set; the caller clears them when either
@@ -118,11 +122,7 @@ export class RobotWorld implements SpaceTimeWorld {
   reachesCached(from: number, goals: (pose: number) => boolean, good: Set<number>, bad: Set<number>, maxPoses: number): boolean | null {
     if (good.has(from)) return true;
     if (bad.has(from)) return false;
-    const n = this.occ.cells.length * ORIENTS;
-    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
-    const stamp = this.stamp;
-    if (++this.stampGen === 0xffffffff) { stamp.fill(0); this.stampGen = 1; }
-    const gen = this.stampGen;
+    const gen = this.nextGeneration(), stamp = this.stamp!;
     let head = 0, tail = 0;
     const push = (p: number, par: number) => {
       if (stamp[p] === gen || bad.has(p)) return;
