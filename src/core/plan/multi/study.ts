@@ -128,6 +128,10 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
     config: { font: 'Helvetica, Arial, sans-serif', axis: { labelFontSize: 11, titleFontSize: 12, grid: true }, legend: { labelFontSize: 11, titleFontSize: 12 }, view: { stroke: null } },
   };
   const charts: ChartSpec[] = [];
+  // Robot counts often double (1, 2, 4, … 16): a log₂ axis spaces them evenly.
+  const rs = done.map((d) => d.robots);
+  const robotScale = rs.length && Math.max(...rs) >= 8 * Math.min(...rs) ? { type: 'log', base: 2 } : { type: 'linear' };
+  const ordinal = { scheme: 'viridis' };
   const distinct = (k: 'robots' | 'stations' | 'side') => new Set(done.map((d) => d[k])).size;
   const facet = distinct('side') > 1 ? { column: { field: 'size', type: 'ordinal', title: 'cube', sort: { field: 'side' } } } : {};
   const strategyDash = new Set(done.map((d) => d.strategy)).size > 1 ? { strokeDash: { field: 'strategy', type: 'nominal', title: 'scheduler' } } : {};
@@ -135,10 +139,10 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
     charts.push({ name: 'build_time_vs_robots', spec: { ...base, data: { values: done }, width: 220, height: 180,
       mark: { type: 'line', point: true },
       encoding: {
-        x: { field: 'robots', type: 'quantitative', title: 'robots', axis: { tickMinStep: 1 } },
+        x: { field: 'robots', type: 'quantitative', title: 'robots', axis: { tickMinStep: 1 }, scale: robotScale },
         y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: distinct('side') > 1 ? 'log' : 'linear' } },
-        color: { field: 'stations', type: 'ordinal', title: 'stations' }, ...strategyDash, ...facet,
-      } } });
+        color: { field: 'stations', type: 'ordinal', title: 'stations', scale: ordinal }, ...strategyDash, ...facet,
+      }, resolve: { scale: { y: 'independent' } } } });
   }
   if (distinct('stations') > 1) {
     charts.push({ name: 'build_time_vs_stations', spec: { ...base, data: { values: done }, width: 220, height: 180,
@@ -146,8 +150,8 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
       encoding: {
         x: { field: 'stations', type: 'quantitative', title: 'pickup stations', axis: { tickMinStep: 1 } },
         y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: distinct('side') > 1 ? 'log' : 'linear' } },
-        color: { field: 'robots', type: 'ordinal', title: 'robots' }, ...strategyDash, ...facet,
-      } } });
+        color: { field: 'robots', type: 'ordinal', title: 'robots', scale: ordinal }, ...strategyDash, ...facet,
+      }, resolve: { scale: { y: 'independent' } } } });
   }
   if (distinct('side') > 1) {
     charts.push({ name: 'build_time_vs_size', spec: { ...base, data: { values: done }, width: 320, height: 240,
@@ -155,7 +159,7 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
       encoding: {
         x: { field: 'voxels', type: 'quantitative', title: 'voxels (cube side³)', scale: { type: 'log' } },
         y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: 'log' } },
-        color: { field: 'robots', type: 'ordinal', title: 'robots' },
+        color: { field: 'robots', type: 'ordinal', title: 'robots', scale: ordinal },
         detail: { field: 'stations', type: 'ordinal' }, ...strategyDash,
       } } });
   }
@@ -163,9 +167,9 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
     charts.push({ name: 'ratio_to_lower_bound', spec: { ...base, data: { values: done }, width: 320, height: 200,
       mark: { type: 'point', filled: true },
       encoding: {
-        x: { field: 'robots', type: 'quantitative', title: 'robots', axis: { tickMinStep: 1 } },
+        x: { field: 'robots', type: 'quantitative', title: 'robots', axis: { tickMinStep: 1 }, scale: robotScale },
         y: { field: 'ratio', type: 'quantitative', title: 'makespan / lower bound', scale: { zero: false } },
-        color: { field: 'size', type: 'ordinal', title: 'cube', sort: { field: 'side' } },
+        color: { field: 'size', type: 'ordinal', title: 'cube', sort: { field: 'side' }, scale: ordinal },
         shape: { field: 'stations', type: 'nominal', title: 'stations' },
       } } });
   }
