@@ -1,26 +1,31 @@
 // Multi-robot scheduling: planning time and makespan over the lower bound for solid cubes on default
 // station pads. Targets (2-core machine): 25³ with 4 robots planned in under 30 s, 50³ with 16 robots in
 // under 10 minutes, makespan within 1.3× the lower bound at 10³ with 4 robots.
-// MULTI_BENCH_SIZES (default 10,25,50), MULTI_BENCH_ROBOTS (default 4,16), MULTI_BENCH_MAX_S (per run, default 600).
+// MULTI_BENCH_SIZES (default 10,25,50), MULTI_BENCH_ROBOTS (default 4,16), MULTI_BENCH_STATIONS (default 4),
+// MULTI_BENCH_MAX_S (per run, default 600). Plans of 10³ and smaller are also checked by the verifier.
 import { shapeFromSpec } from '../src/core/lattice/shapes.ts';
 import { planMulti } from '../src/core/plan/multi/plan.ts';
+import { planDocOf } from '../src/core/plan/planfile.ts';
+import { verifyPlan } from '../src/core/plan/verify.ts';
 
 const list = (v: string | undefined, d: number[]) => (v ? v.split(',').map(Number) : d);
 
 export default async function (): Promise<void> {
   const sizes = list(process.env.MULTI_BENCH_SIZES, [10, 25, 50]);
   const robotCounts = list(process.env.MULTI_BENCH_ROBOTS, [4, 16]);
+  const stationCounts = list(process.env.MULTI_BENCH_STATIONS, [4]);
   const maxMs = 1000 * Number(process.env.MULTI_BENCH_MAX_S ?? 600);
-  console.log('size  robots stations  status     placed/voxels  planning_s  makespan_h  bound_h  ratio  searches  expansions');
+  console.log('size  robots stations  status     placed/voxels  planning_s  makespan_h  bound_h  ratio  searches  expansions  verified');
   for (const size of sizes) {
     const doc = shapeFromSpec(`cube:${size}`, { maxVoxels: 1_000_000 });
-    for (const robots of robotCounts) {
+    for (const robots of robotCounts) for (const stations of stationCounts) {
       const t0 = performance.now();
-      const { report: r } = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations: 4, maxMs });
+      const { report: r, header, log } = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations, maxMs });
       const s = (performance.now() - t0) / 1000;
+      const verified = size <= 10 ? (verifyPlan(planDocOf(header, log)).ok ? 'yes' : 'NO') : '-';
       console.log(`${`${size}³`.padEnd(6)}${String(robots).padStart(6)}${String(r.stations).padStart(9)}  ${r.status.padEnd(9)} ${`${r.placed}/${r.voxels}`.padStart(14)}` +
         `${s.toFixed(1).padStart(12)}${(r.makespan_s / 3600).toFixed(1).padStart(12)}${(r.lower_bound_s / 3600).toFixed(1).padStart(9)}` +
-        `${r.ratio_to_lower_bound.toFixed(2).padStart(7)}${String(r.searches).padStart(10)}${String(r.expansions).padStart(12)}`);
+        `${r.ratio_to_lower_bound.toFixed(2).padStart(7)}${String(r.searches).padStart(10)}${String(r.expansions).padStart(12)}${verified.padStart(10)}`);
       if (r.status !== 'complete') console.log(`      stopped: ${r.reason}`);
     }
   }

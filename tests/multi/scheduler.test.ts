@@ -74,6 +74,12 @@ describe('multi-robot construction: cubes', () => {
     });
   }
 
+  it('4 robots and 4 stations build a 10³ cube, and the plan verifies (the other 10³ cases are in bench/multi.bench.ts)', () => {
+    const { report, problems } = planAndVerify(spec('cube:10'), { robots: 4, stations: 4 });
+    expect(problems).toEqual([]);
+    expect(report.placed).toBe(1000);
+  });
+
   it('more robots build a 5³ cube sooner than one robot, and more stations sooner than one', () => {
     const one = planMulti(spec('cube:5'), { robots: 1, stations: 1 }).report;
     const robots4 = planMulti(spec('cube:5'), { robots: 4, stations: 4 }).report;
@@ -84,7 +90,7 @@ describe('multi-robot construction: cubes', () => {
 
   it('the paper\'s wait-at-start scheduler and SIPP both give valid plans for the same instance', () => {
     for (const strategy of ['wait', 'sipp'] as const) {
-      const { report, problems } = planAndVerify(spec('cube:5'), { robots: 4, stations: 2, strategy });
+      const { report, problems } = planAndVerify(spec('cube:5'), { robots: 4, stations: 4, strategy });
       expect(problems).toEqual([]);
       expect(report.strategy).toBe(strategy);
     }

@@ -1,13 +1,19 @@
-import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
+import { run } from '../../src/cli/main.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRow } from '../../src/core/plan/multi/study.ts';
 import { parsePlan } from '../../src/core/plan/planfile.ts';
 import { verifyPlan } from '../../src/core/plan/verify.ts';
 
-const bin = (...args: string[]) => spawnSync('node', ['bin/latticework.js', ...args], { encoding: 'utf8' });
+/** The CLI in-process (a process per call costs seconds here), stdout and stderr captured. */
+async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
+  let stdout = '', stderr = '';
+  const o = vi.spyOn(process.stdout, 'write').mockImplementation((c) => { stdout += String(c); return true; });
+  const e = vi.spyOn(process.stderr, 'write').mockImplementation((c) => { stderr += String(c); return true; });
+  try { return { status: await run(args), stdout, stderr }; } finally { o.mockRestore(); e.mockRestore(); }
+}
 
 function row(size: number, robots: number, stations: number, makespan: number, extra: Partial<StudyRow> = {}): StudyRow {
   return { size, robots, stations, strategy: 'sipp', status: 'complete', reason: '', voxels: size ** 3, placed: size ** 3,
@@ -61,9 +67,9 @@ describe('study sweep description', () => {
 });
 
 describe('latticework study', () => {
-  it('runs a small sweep on worker threads and writes CSV, JSON and SVG plots, printing the findings', () => {
+  it('runs a small sweep on worker threads and writes CSV, JSON and SVG plots, printing the findings', async () => {
     const dir = mkdtempSync(join(tmpdir(), 'lw-study-'));
-    const r = bin('study', '--sizes', '3', '--robots', '1-2', '--stations', '1-2', '--workers', '2', '--out-dir', dir, '--no-progress');
+    const r = await cli('study', '--sizes', '3', '--robots', '1-2', '--stations', '1-2', '--workers', '2', '--out-dir', dir, '--no-progress');
     expect(r.stderr).toBe('');
     expect(r.status).toBe(0);
     expect(r.stdout).toMatch(/robots cut build time by/);
@@ -80,8 +86,8 @@ describe('latticework study', () => {
     }
   });
 
-  it('refuses a bad flag with exit code 2 and one line', () => {
-    const r = bin('study', '--robots', '4-1');
+  it('refuses a bad flag with exit code 2 and one line', async () => {
+    const r = await cli('study', '--robots', '4-1');
     expect(r.status).toBe(2);
     expect(r.stderr.trim().split('\n')).toHaveLength(1);
     expect(r.stderr).toMatch(/--robots: range 4-1 runs backwards/);
@@ -89,10 +95,10 @@ describe('latticework study', () => {
 });
 
 describe('latticework plan --robots N', () => {
-  it('plans the branching structure with two robots into a plan file that verifies', () => {
+  it('plans the branching structure with two robots into a plan file that verifies', async () => {
     const dir = mkdtempSync(join(tmpdir(), 'lw-multi-'));
     const out = join(dir, 'branch.json');
-    const r = bin('plan', '--shape', 'branch', '--robots', '2', '--out', out, '--stats');
+    const r = await cli('plan', '--shape', 'branch', '--robots', '2', '--out', out, '--stats');
     expect(r.status).toBe(0);
     const stats = JSON.parse(r.stdout);
     expect(stats.status).toBe('complete');
