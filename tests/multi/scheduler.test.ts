@@ -41,14 +41,11 @@ describe('multi-robot construction: the paper\'s demonstrations', () => {
     expect(robotsUsed(doc)).toBe(2);
   });
 
-  it('on the pyramid\'s own off-centre seed rows the top voxel is out of every robot\'s reach: it stops with a reason, and what it planned is valid', () => {
+  it('two robots build the 35-voxel pyramid from its own seed rows (they continue its middle row), and the plan verifies', () => {
     const { report, problems } = planAndVerify(spec('pyramid:5'), { robots: 2 });
-    expect(report.status).toBe('deadlock');
-    expect(report.reason).toMatch(/voxels placed/);
-    expect(report.placed).toBeLessThan(35);
-    // Only the end-state rule fails: the cells never filled (and perhaps a voxel still carried).
-    expect(problems.length).toBeGreaterThan(0);
-    for (const p of problems) expect(p).toMatch(/^rule 6 /);
+    expect(problems).toEqual([]);
+    expect(report.status).toBe('complete');
+    expect(report.placed).toBe(35);
   });
 });
 
@@ -74,6 +71,12 @@ describe('multi-robot construction: cubes', () => {
     });
   }
 
+  it('4 robots and 4 stations build a 10³ cube, and the plan verifies (the other 10³ cases are in bench/multi.bench.ts)', () => {
+    const { report, problems } = planAndVerify(spec('cube:10'), { robots: 4, stations: 4 });
+    expect(problems).toEqual([]);
+    expect(report.placed).toBe(1000);
+  });
+
   it('more robots build a 5³ cube sooner than one robot, and more stations sooner than one', () => {
     const one = planMulti(spec('cube:5'), { robots: 1, stations: 1 }).report;
     const robots4 = planMulti(spec('cube:5'), { robots: 4, stations: 4 }).report;
@@ -84,7 +87,7 @@ describe('multi-robot construction: cubes', () => {
 
   it('the paper\'s wait-at-start scheduler and SIPP both give valid plans for the same instance', () => {
     for (const strategy of ['wait', 'sipp'] as const) {
-      const { report, problems } = planAndVerify(spec('cube:5'), { robots: 4, stations: 2, strategy });
+      const { report, problems } = planAndVerify(spec('cube:5'), { robots: 4, stations: 4, strategy });
       expect(problems).toEqual([]);
       expect(report.strategy).toBe(strategy);
     }
@@ -100,8 +103,10 @@ describe('multi-robot construction: limits and statuses', () => {
     for (const prob of verifyPlan(planDocOf(p.header, p.log)).problems) expect(formatProblem(prob)).toMatch(/^rule 6 /);
   });
 
-  it('refuses a seed without room for the robots, naming the count', () => {
-    expect(() => planMulti(spec('beam:6'), { robots: 3 })).toThrow(/room for 1 robots, not 3/);
+  it('replaces a seed without room for every robot by default pads, and says so', () => {
+    const { report, problems } = planAndVerify(spec('beam:6'), { robots: 3 });
+    expect(report.layout).toMatch(/default pads \(the seed has room for 1 robots, not 3\)/);
+    expect(problems).toEqual([]);
   });
 });
 
