@@ -207,6 +207,10 @@ export function idToPose(box: Occupancy, id: number): Pose {
   return makePose(box.cellOf((id - o) / ORIENTS), o);
 }
 
+// Imported constants as module locals for expand(): under tsx each read of an import is a getter call,
+// which made the planner's searches three times slower (profiled in the single-robot planner).
+const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NM = MOVE_COUNT;
+
 const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta, newOrient
 
 /**
@@ -244,9 +248,6 @@ export class MoveTable {
    * MOVE_TYPES) and outPoses (new pose ids); returns how many. Both outputs need room for MOVE_COUNT.
    */
   expand(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array): number {
-    // Imported constants copied to locals: under tsx each read of an import is a getter call, which
-    // made this loop three times slower (profiled in the single-robot planner).
-    const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NM = MOVE_COUNT;
     const o = id % NO, back = (id - o) / NO;
     const rec = this.rec;
     let n = 0;
