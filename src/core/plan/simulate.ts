@@ -447,15 +447,15 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     if (!(floodB.has(pose) && walkBackAlong(floodB, S))) {
       // A* home, guided by flood B: the way back from p is about the way out to p with the feet swapped
       // (most moves reverse that way: steps, corners, step up/down, the front/back turns), so B's
-      // distance to swap(p), less the two motions that turning round at the station can save, is a
-      // near-exact estimate. Not guaranteed admissible (turn_180 has no swapped twin), so a path may be
-      // a motion or two longer than the shortest; the Manhattan bound is used where B says nothing.
+      // distance to swap(p) is a near-exact estimate. Weighted by 1.5 (weighted A*: a return is at most
+      // 1.5× its shortest where the estimate were admissible; turn_180 has no swapped twin, so it is not
+      // quite): on a 25³ cube's first 8 layers it cut the expansions 25× for 0.4 % more motions.
       report.return_searches++;
       const pickGoals: number[] = [];
       geo.posesReaching(cells, supplyIdx[station], pickGoals);
       const home = pickGoals.includes(S) ? [S] : pickGoals;
       const fB = floodB;
-      const guide = (id: number): number => { const q = geo.swap(id); return fB.has(q) ? Math.max(0, fB.distance(q) - 2) : 0; };
+      const guide = (id: number): number => { const q = geo.swap(id); return fB.has(q) ? Math.ceil(1.5 * fB.distance(q)) : 0; };
       if (!walk(supplyIdx[station], home, guide) && !walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
       S = pose;
     }
