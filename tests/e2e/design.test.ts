@@ -56,13 +56,21 @@ describe('design view in Chromium', () => {
     expect(await count(page)).toBe(8);
   });
 
-  it('renders nothing while idle', async () => {
+  it('renders nothing while idle or while the pointer moves within one cell, and redraws when the hovered cell changes', async () => {
     const { page } = app;
+    const frames = () => page.evaluate(() => (window as any).__latticework.viewer.frames as number);
+    const p = await screenOf(page, [1, 0, 0.5]);
+    await page.mouse.move(p.x, p.y);
     await settled(page);
-    const f0 = await page.evaluate(() => (window as any).__latticework.viewer.frames);
+    const f0 = await frames();
     await page.waitForTimeout(300);
-    const f1 = await page.evaluate(() => (window as any).__latticework.viewer.frames);
-    expect(f1).toBe(f0);
+    await page.mouse.move(p.x + 1, p.y);
+    await settled(page);
+    expect(await frames()).toBe(f0);
+    const q = await screenOf(page, [-3, 3, -0.5]);
+    await page.mouse.move(q.x, q.y);
+    await settled(page);
+    expect(await frames()).toBeGreaterThan(f0);
   });
 
   it('previews an f-rep typed in the editor, shows an error with a caret at the column for a bad one, and applies as one undoable edit', async () => {

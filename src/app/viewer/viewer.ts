@@ -285,12 +285,14 @@ export class Viewer {
     return { x: (v.x + 1) / 2 * this.canvas.clientWidth, y: (1 - v.y) / 2 * this.canvas.clientHeight };
   }
 
-  /** Shows the hover cursor on a cell, or hides it with null. */
+  /** Shows the hover cursor on a cell, or hides it with null; draws only when that changes something. */
   setCursor(cell: Vec3 | null, colour = 0xffffff): void {
-    const was = this.cursor.visible ? this.cursor.position.toArray().join() : '';
+    const mat = this.cursor.material as THREE.LineBasicMaterial;
+    const key = (): string => (this.cursor.visible ? `${this.cursor.position.toArray().join()}/${mat.color.getHex()}` : '');
+    const was = key();
     this.cursor.visible = cell !== null;
-    if (cell) { this.cursor.position.set(...cell); (this.cursor.material as THREE.LineBasicMaterial).color.setHex(colour); }
-    if ((this.cursor.visible ? this.cursor.position.toArray().join() : '') !== was || cell) this.requestRender();
+    if (cell) { this.cursor.position.set(...cell); mat.color.setHex(colour); }
+    if (key() !== was) this.requestRender();
   }
 
   /** Outlines the box between two corners (box tool), or hides it. */
