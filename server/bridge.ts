@@ -15,6 +15,7 @@ import type { LineLink } from './link.ts';
 import { RadioHost, type RadioHostOptions } from './radio-host.ts';
 import { PlanRun } from './plan-run.ts';
 import { readPlanMotions } from './plan-motions.ts';
+import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
 
 export interface BridgeOptions {
@@ -58,7 +59,13 @@ const LOCAL_HOSTS = new Set(['localhost', '127.0.0.1', '[::1]']);
 /** Radio error events per second at most; a babbling radio must not flood the clients. */
 const RADIO_EVENTS_PER_S = 20;
 
+/**
+ * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
+ * Every client frame is size-checked and schema-validated; a bad one costs an error reply, never the
+ * server. Commands are answered on the requesting socket; telemetry is broadcast to greeted clients.
+ */
 export class Bridge {
+  /** The radio side, exposed for composition (serve logs link changes) and tests. */
   readonly radio: RadioHost;
   private readonly http: Server;
   private readonly wss: WebSocketServer;
@@ -239,6 +246,7 @@ export class Bridge {
         return;
       case 'motion': {
         if (this.run?.active && this.run.uses(msg.robot)) { this.error(c, msg.id, 'run_active', `robot ${msg.robot} is executing ${this.run.id}`); return; }
+        try { decodeMotion(msg.motion); } catch (e) { this.error(c, msg.id, 'bad_message', `motion: ${(e as Error).message}`); return; }
         const robot = msg.robot;
         void this.radio.send(robot, msg.motion, (stage, seq) => this.send(c, { op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}) }))
           .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));

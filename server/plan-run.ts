@@ -45,6 +45,12 @@ function countBelow(a: Float64Array, x: number, strict: boolean): number {
   return lo;
 }
 
+/**
+ * One run of a plan. `start()` begins; `status()` is a snapshot (plain data, as sent to clients);
+ * `finished` resolves once nothing more will happen. It never rejects, and it cannot deadlock: the
+ * dependencies point strictly forward in t0, and while the link is up every motion ends in done or a
+ * failure (retransmissions are bounded). While the link is down or the run is paused it waits.
+ */
 export class PlanRun {
   private state: RunStatus['state'] = 'running';
   private reason: string | undefined;
