@@ -143,7 +143,9 @@ export class SimPanel {
         ...DEFAULT_ROBOT, pitch_mm: this.plan?.pitch_mm ?? this.design.pitch_mm,
         a1_mm: numberOf(this.el['sim-a1'] as HTMLInputElement, DEFAULT_ROBOT.a1_mm), a2_mm: numberOf(this.el['sim-a2'] as HTMLInputElement, DEFAULT_ROBOT.a2_mm),
       });
-      const problem = checkRobot(d);
+      const same = d.a1_mm === this.description.a1_mm && d.a2_mm === this.description.a2_mm && d.pitch_mm === this.description.pitch_mm;
+      // checkRobot samples every primitive (~0.2 s), so an unchanged geometry is not checked again.
+      const problem = same ? null : checkRobot(d);
       if (problem) { msg.textContent = `robot geometry refused: ${problem}`; msg.className = 'error'; }
       else { this.description = d; msg.textContent = ''; msg.className = 'note'; }
     } catch (e) {
