@@ -75,4 +75,14 @@ describe('simulate tab in Chromium', () => {
     expect(await page.isDisabled('#sim-plan')).toBe(false);
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
   });
+
+  it('refuses leg links too short for the primitives with the reason inline and keeps the last good robot', async () => {
+    const { page } = app;
+    await page.fill('#sim-a1', '30');
+    await page.waitForSelector('#sim-geometry.error');
+    expect(await page.textContent('#sim-geometry')).toMatch(/^robot geometry refused: \w+ cannot be done: .*out of reach/);
+    await page.fill('#sim-a1', '72');
+    await page.waitForFunction(() => document.querySelector('#sim-geometry')?.className === 'note');
+    expect(await page.textContent('#sim-geometry')).toBe('');
+  });
 });

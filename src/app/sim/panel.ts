@@ -112,7 +112,14 @@ export class SimPanel {
     this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
     this.el['sim-load'].addEventListener('change', () => void this.loadFile());
-    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('change', () => { this.readGeometry(); this.render(); });
+    // checkRobot takes ~0.2 s, so typing is debounced rather than checked on every key.
+    let geometryTimer: ReturnType<typeof setTimeout> | null = null;
+    for (const id of ['sim-a1', 'sim-a2']) {
+      this.el[id].addEventListener('input', () => {
+        if (geometryTimer) clearTimeout(geometryTimer);
+        geometryTimer = setTimeout(() => { this.readGeometry(); this.render(); }, 300);
+      });
+    }
     this.syncButtons();
   }
 
