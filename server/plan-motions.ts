@@ -2,11 +2,13 @@
  * The part of a plan file (contracts/plan.md) the bridge executes: each robot's motions in time order,
  * each turned into the motion string its radio line carries (src/core/robot/motion-string.ts).
  *
- * The plan is read with the core's plan-file schema. To encode a pick or place the robot needs the index
+ * The plan is read with the core's plan-file schema and must pass the verifier (robots never execute a
+ * plan that collides or breaks a rule of the contract). To encode a pick or place the robot needs the index
  * of the reach cell it uses, so each robot's pose is followed from its start through its moves. A plan
  * may add `foot: "back" | "front"` to grip/ungrip motions (manual sequences; planners never emit them).
  */
 import { PlanFileError, parsePlan, type PlanDoc, type Pose } from '../src/core/plan/planfile.ts';
+import { formatProblem, verifyPlan } from '../src/core/plan/verify.ts';
 import { encodeMotion, MotionStringError, type Motion } from '../src/core/robot/motion-string.ts';
 import { isMotionType, PRIMITIVES, reachCells } from '../src/core/robot/primitives.ts';
 
@@ -34,6 +36,11 @@ export function readPlanMotions(input: unknown): PlanRead {
     return { ok: false, message: e instanceof PlanFileError ? e.message : `plan file: ${(e as Error).message}` };
   }
   if (plan.motions.length > MAX_RUN_MOTIONS) return { ok: false, message: `plan has ${plan.motions.length} motions, more than ${MAX_RUN_MOTIONS} per run` };
+  const verdict = verifyPlan(plan);
+  if (!verdict.ok) {
+    const more = verdict.problems.length > 1 ? ` (and ${verdict.problems.length - 1} more problems)` : '';
+    return { ok: false, message: `plan is not valid: ${formatProblem(verdict.problems[0])}${more}` };
+  }
   const pose = new Map<string, Pose>(plan.robots.map((r) => [r.id, r.start]));
   const carrying = new Map<string, boolean>();
   const supply = new Map(plan.stations.map((s) => [s.id, s.supply]));

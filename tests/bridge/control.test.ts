@@ -74,19 +74,26 @@ describe('run control', () => {
     expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'run_active' });
     expect(await c.request({ op: 'motion', robot: 'R2', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
+  it('refuses a plan the verifier rejects, naming the rule, and moves no robot', async () => {
+    const { c, executed } = await setup();
+    const base = realPlan('beam:3', 2);
+    const lastPlace = base.motions.map((m) => m.type).lastIndexOf('place');
+    const broken = { ...base, motions: base.motions.filter((_, i) => i !== lastPlace) };
+    expect(await c.request({ op: 'run', plan: broken })).toMatchObject({ op: 'error', code: 'bad_plan', message: expect.stringMatching(/^plan is not valid: rule 6 at start or end: target cell/) });
+    expect(executed).toEqual([]);
+  });
 });
 
 describe('run scheduling', () => {
   it('finishes a plan whose robots have zero-length motions at the same instant', async () => {
     const { c, executed } = await setup();
-    // A hand-made manual sequence (grip/ungrip name their foot), not a build: the header of a real plan.
+    // A real plan whose first motion of each robot is made instantaneous (still a valid plan).
     const base = realPlan('beam:3', 2);
-    const motions = ['R1', 'R2'].flatMap((robot) => [
-      { robot, type: 'grip', foot: 'front', t0: 0, t1: 0 }, { robot, type: 'ungrip', foot: 'front', t0: 0, t1: 0 }, { robot, type: 'grip', foot: 'back', t0: 0, t1: 10 },
-    ]);
-    expect(await c.request({ op: 'run', plan: { ...base, motions, stats: { makespan_s: 10, motions: 6 } } }, 5000)).toMatchObject({ op: 'ack', stage: 'done' });
-    const expected = [mv('grip', { foot: 'front', duration_ms: 1 }), mv('ungrip', { foot: 'front', duration_ms: 1 }), mv('grip', { foot: 'back' })];
-    expect(executed.filter((e) => e.outcome === 'done').map((e) => e.motion).sort()).toEqual([...expected, ...expected].sort());
+    const first = new Set(['R1', 'R2'].map((r) => base.motions.findIndex((m) => m.robot === r)));
+    const plan = { ...base, motions: base.motions.map((m, i) => (first.has(i) ? { ...m, t0: 0, t1: 0 } : m)) };
+    expect(plan.motions.filter((m) => m.t0 === 0 && m.t1 === 0)).toHaveLength(2);
+    expect(await c.request({ op: 'run', plan }, 10_000)).toMatchObject({ op: 'ack', stage: 'done' });
+    expectExactlyOnce(executed, plan);
   });
 
   it('refuses motions beyond the per-robot queue with busy and runs the rest in order', async () => {
