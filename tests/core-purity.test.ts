@@ -3,9 +3,10 @@ import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 
 // src/core runs in Node, the browser and a worker: it may import only itself and pure libraries.
-const FORBIDDEN = /(?:from\s+|import\s*\(\s*)['"](three(?:\/[^'"]*)?|ws|serialport|@serialport\/[^'"]+|node:[^'"]+|fs|path|os|child_process|worker_threads|url)['"]/;
+// `from 'x'`, side-effect `import 'x'` and dynamic `import('x')`, with subpaths (`fs/promises`, `three/addons/…`).
+const FORBIDDEN = /(?:from\s*|import\s*\(?\s*)['"](three|ws|serialport|@serialport|node:[^'"]+|fs|path|os|child_process|worker_threads|url)(?:[\/'"])/;
 const DOM = /\b(?:document|window|localStorage|navigator)\.[A-Za-z]/;
-const OUTWARD = /from\s+['"](?:\.\.\/)+(?:app|cli|io|server)\//;
+const OUTWARD = /(?:from\s*|import\s*\(?\s*)['"](?:\.\.\/)+(?:app|cli|io|server)\//;
 
 function sources(dir: string): string[] {
   return readdirSync(dir).flatMap((name) => {
@@ -32,6 +33,11 @@ describe('src/core', () => {
     expect(FORBIDDEN.test(`import { readFile } from 'node:fs';`)).toBe(true);
     expect(OUTWARD.test(`import { x } from '../../app/viewer.ts';`)).toBe(true);
     expect(FORBIDDEN.test(`import { VoxelGrid } from './grid.ts';`)).toBe(false);
+    expect(FORBIDDEN.test(`import 'ws';`)).toBe(true);
+    expect(FORBIDDEN.test(`import { readFile } from 'fs/promises';`)).toBe(true);
+    expect(FORBIDDEN.test(`const m = await import('three/addons/x.js');`)).toBe(true);
+    expect(FORBIDDEN.test(`import { x } from './three-ish.ts';`)).toBe(false);
+    expect(OUTWARD.test(`await import('../../server/bridge.ts')`)).toBe(true);
     expect(DOM.test('const el = document.createElement("div");')).toBe(true);
     expect(DOM.test('a structure file or document. The message')).toBe(false);
   });

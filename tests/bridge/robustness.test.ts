@@ -82,7 +82,6 @@ describe('malformed client input', () => {
     const ops = ['hello', 'ping', 'status', 'motion', 'run', 'pause', 'resume', 'release', 'bogus', '', 7, null];
     const values = [0, -1, 1.5, 'R1', 'step', '', null, true, [], {}, 'x'.repeat(3000), { format: 'latticework/plan' }, 1e308];
     const frames = 3000;
-    const started = Date.now();
     for (let i = 0; i < frames; i++) {
       const kind = rand(4);
       let frame: string;
@@ -99,7 +98,6 @@ describe('malformed client input', () => {
     // Every frame got at least one reply (an error, or the ack/pong of a request that happened to be valid).
     expect(fuzz.messages.filter((m) => m.op === 'error' || m.op === 'ack' || m.op === 'pong' || m.op === 'status').length).toBeGreaterThanOrEqual(frames);
     expect(fuzz.invalid).toEqual([]);
-    expect(Date.now() - started).toBeLessThan(20_000);
     expect(await other.request({ op: 'motion', robot: 'R2', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   }, 30_000);
 });

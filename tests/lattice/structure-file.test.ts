@@ -76,6 +76,8 @@ describe('structure file (latticework/structure v1)', () => {
     expect(errorOf('{"format":"latticework/structure","version":1}')).toBe('voxels: missing; expected an array of cells [x, y, z]');
     expect(errorOf('{"format":"latticework/structure",\n "version": 1,}')).toMatch(/^structure: not JSON \(.* at line 2 column 15\)$/);
     expect(errorOf('')).toMatch(/^structure: not JSON/);
+    // V8 quotes the input in some messages; the quote (which may hold a newline) is not repeated.
+    expect(errorOf('not json\n')).toBe("structure: not JSON (Unexpected token 'o')");
     expect(errorOf('[1,2]')).toBe('structure: expected a JSON object, got [1,2]');
   });
 

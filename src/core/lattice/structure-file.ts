@@ -307,9 +307,13 @@ export function describe(v: unknown): string {
   return s.length > 40 ? `${s.slice(0, 37)}...` : s;
 }
 
-/** Line and column of a JSON.parse failure, from the position V8 reports. */
-function jsonErrorWhere(text: string, err: unknown): string {
-  const msg = err instanceof Error ? err.message : String(err);
+/**
+ * One line for a JSON.parse failure: V8's reason with line and column from the position it reports.
+ * V8 sometimes quotes the input instead ("…", "not json\n" is not valid JSON); the quote may hold a
+ * newline, so it is dropped.
+ */
+export function jsonErrorWhere(text: string, err: unknown): string {
+  const msg = (err instanceof Error ? err.message : String(err)).replace(/,\s*"[\s\S]*" is not valid JSON$/, '');
   const m = /position (\d+)/.exec(msg);
   const reason = msg.replace(/\s*in JSON at position \d+.*$/, '').replace(/\s*\(line \d+ column \d+\)$/, '');
   if (!m) return msg.includes('Unexpected end') ? `${reason} at the end` : reason;

@@ -6,6 +6,7 @@
  * are kept packed in a `MotionLog` and streamed out as JSON text in chunks, never as one object per
  * motion or one giant string.
  */
+import { jsonErrorWhere } from '../lattice/structure-file.ts';
 import { z } from 'zod';
 import { FACES, FACE_DIR, type Face, type Vec3 } from '../lattice/faces.ts';
 
@@ -90,7 +91,7 @@ export function parsePlan(input: string | unknown): PlanDoc {
   let value: unknown = input;
   if (typeof input === 'string') {
     try { value = JSON.parse(input); } catch (e) {
-      throw new PlanFileError(`plan file is not JSON: ${(e as Error).message.split('\n')[0]}`);
+      throw new PlanFileError(`plan file is not JSON: ${jsonErrorWhere(input, e)}`);
     }
   }
   if (value && typeof value === 'object' && 'format' in value && (value as { format: unknown }).format !== PLAN_FORMAT) {
