@@ -142,6 +142,9 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
     const front = r.pose.front.cell;
     const frontBody = bodyOf(front, r.pose.front.face);
     const inReach = (c: Cell): boolean => cheb(c, front) <= 1 || cheb(c, frontBody) <= 1;
+    // A motion without a pose (pick, place, grip) does not move the robot: while it lasts the robot fills
+    // only its current cells, not those it left with its previous move.
+    if (!m.pose) r.prevBody = r.body;
 
     if (m.type === 'pick') {
       const s = m.station === undefined ? undefined : stations.get(m.station);
