@@ -22,7 +22,9 @@ export default async function (): Promise<void> {
       const t0 = performance.now();
       const { report: r, header, log } = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations, maxMs });
       const s = (performance.now() - t0) / 1000;
-      const verified = size <= 10 ? (verifyPlan(planDocOf(header, log)).ok ? 'yes' : 'NO') : '-';
+      // 'partial': a plan that stopped early breaks only rule 6 (cells never filled).
+      const problems = size <= 10 ? verifyPlan(planDocOf(header, log)).problems : null;
+      const verified = !problems ? '-' : problems.length === 0 ? 'yes' : problems.every((p) => p.rule === 6) ? 'partial' : 'NO';
       console.log(`${`${size}³`.padEnd(6)}${String(robots).padStart(6)}${String(r.stations).padStart(9)}  ${r.status.padEnd(9)} ${`${r.placed}/${r.voxels}`.padStart(14)}` +
         `${s.toFixed(1).padStart(12)}${(r.makespan_s / 3600).toFixed(1).padStart(12)}${(r.lower_bound_s / 3600).toFixed(1).padStart(9)}` +
         `${r.ratio_to_lower_bound.toFixed(2).padStart(7)}${String(r.searches).padStart(10)}${String(r.expansions).padStart(12)}${verified.padStart(10)}`);
