@@ -33,12 +33,14 @@ describe('planForRequest', () => {
     expect(() => planForRequest(request([], 1), noHooks)).toThrow('the design is empty');
   });
 
-  it("refuses more robots than the design's seed holds, naming why, and plans them on default pads", () => {
-    const plate = shapeFromSpec('plate:3x3');
-    const req = { ...request(plate.voxels, 3), structure: { pitch_mm: 101.6, voxels: plate.voxels, seed: plate.seed ?? [], stations: plate.stations ?? [] } };
-    expect(() => planForRequest(req, noHooks)).toThrow(/seed has room for \d robots?, not 3/);
-    const plan = planForRequest({ ...req, layout: 'default' }, noHooks) as unknown as PlanDoc;
-    expect(plan.robots).toHaveLength(3);
-    expect(verifyPlan(plan).problems).toEqual([]);
+  it("plans more robots than the design's seed holds on the core's default pads, with either layout choice", () => {
+    // A three-voxel seed row in line with a beam: room for one robot only.
+    const voxels: [number, number, number][] = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]];
+    const req = { ...request(voxels, 3), structure: { pitch_mm: 101.6, voxels, seed: [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]] as [number, number, number][], stations: [{ id: 'S1', supply: [-4, 0, 0] as [number, number, number] }] } };
+    for (const layout of ['design', 'default'] as const) {
+      const plan = planForRequest({ ...req, layout }, noHooks) as unknown as PlanDoc;
+      expect(plan.robots).toHaveLength(3);
+      expect(verifyPlan(plan).problems).toEqual([]);
+    }
   });
 });
