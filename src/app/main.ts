@@ -80,12 +80,17 @@ function refresh(): void {
     m.position.set(s.supply[0], s.supply[1], s.supply[2]);
     stationMarkers.add(m);
   }
+  renderStatus();
+}
+
+function renderUndoButtons(): void {
   $<HTMLButtonElement>('#undo').disabled = !history.canUndo;
   $<HTMLButtonElement>('#redo').disabled = !history.canRedo;
   $('#undo').title = history.undoLabel ? `Undo ${history.undoLabel} (Ctrl+Z)` : 'Nothing to undo';
   $('#redo').title = history.redoLabel ? `Redo ${history.redoLabel} (Ctrl+Shift+Z)` : 'Nothing to redo';
-  renderStatus();
 }
+history.onChange(renderUndoButtons);
+renderUndoButtons();
 
 const previewDoc = new DesignDocument();
 const design = new DesignPanel($('#tab-design'), history, {

@@ -73,6 +73,17 @@ describe('EditVoxels with History', () => {
     expect(doc.revision).toBe(2);
   });
 
+  it('tells its listeners after the stacks changed, so canUndo/canRedo are already current', () => {
+    const doc = new DesignDocument();
+    const h = new History(doc);
+    const seen: [boolean, boolean][] = [];
+    h.onChange(() => seen.push([h.canUndo, h.canRedo]));
+    h.execute(new EditVoxels('a', [[0, 0, 0]]));
+    h.undo();
+    h.redo();
+    expect(seen).toEqual([[true, false], [false, true], [true, false]]);
+  });
+
   it('forgets the oldest commands beyond its limit but keeps undoing the newer ones', () => {
     const doc = new DesignDocument();
     const h = new History(doc, 3);

@@ -103,6 +103,9 @@ describe('design view in Chromium', () => {
   it('loads a preset with its seed and stations and reports a bad parameter inline', async () => {
     const { page } = app;
     await loadPreset(page, 'plate', '4x3');
+    // Right after an edit: undo offered, nothing to redo (the f-rep test left a redo behind).
+    expect(await page.isDisabled('#undo')).toBe(false);
+    expect(await page.isDisabled('#redo')).toBe(true);
     const snap = await page.evaluate(() => (window as any).__latticework.doc.snapshot());
     expect(snap.voxels).toHaveLength(12);
     expect(snap.seed.length).toBeGreaterThan(0);

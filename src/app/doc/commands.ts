@@ -69,13 +69,22 @@ export class ReplaceDesign implements Command {
 export class History {
   private done: Command[] = [];
   private undone: Command[] = [];
+  private listeners: (() => void)[] = [];
   constructor(readonly doc: DesignDocument, private readonly limit = 500) {}
+
+  /**
+   * Called after the stacks change. Document listeners run inside do/undo, before the stacks are
+   * updated, so anything showing canUndo/canRedo listens here.
+   */
+  onChange(fn: () => void): void { this.listeners.push(fn); }
+  private changed(): void { for (const l of this.listeners) l(); }
 
   execute(cmd: Command): void {
     cmd.do(this.doc);
     this.done.push(cmd);
     if (this.done.length > this.limit) this.done.shift();
     this.undone = [];
+    this.changed();
   }
 
   undo(): Command | null {
@@ -83,6 +92,7 @@ export class History {
     if (!cmd) return null;
     cmd.undo(this.doc);
     this.undone.push(cmd);
+    this.changed();
     return cmd;
   }
 
@@ -91,6 +101,7 @@ export class History {
     if (!cmd) return null;
     cmd.do(this.doc);
     this.done.push(cmd);
+    this.changed();
     return cmd;
   }
 
