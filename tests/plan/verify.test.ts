@@ -69,13 +69,41 @@ describe('verifyPlan', () => {
     const p = example();
     p.motions.splice(1, 0, { robot: 'R1', t0: 10, t1: 10, type: 'pick', station: 'S1' });
     p.stats.motions = 4;
-    expect(rulesAt(p)).toContain('4@1');
+    expect(rulesAt(p)).toEqual(['4@1']);
+  });
+
+  it('reports rule 4 when a robot places while carrying nothing', () => {
+    const p = example();
+    p.motions.shift();
+    p.stats.motions = 2;
+    expect(rulesAt(p)).toEqual(['4@1']);
+  });
+
+  it('reports rule 4 when a station serves two picks at overlapping times, and accepts them one after the other', () => {
+    const p = example();
+    p.seed.push([-1, 1, 0], [-1, 2, 0]);
+    p.target.push([-2, 1, 0]);
+    p.robots.push({ id: 'R2', start: { back: { cell: [-1, 2, 0], face: '+z' }, front: { cell: [-1, 1, 0], face: '+z' } } });
+    p.motions.splice(1, 0, { robot: 'R2', t0: 5, t1: 15, type: 'pick', station: 'S1' });
+    p.motions.push({ robot: 'R2', t0: 15, t1: 25, type: 'place', cell: [-2, 1, 0] });
+    p.stats.motions = 5;
+    expect(rulesAt(p)).toEqual(['4@1']);
+    Object.assign(p.motions[1], { t0: 10, t1: 20 });
+    Object.assign(p.motions[4], { t0: 20, t1: 30 });
+    expect(rulesAt(p)).toEqual([]);
   });
 
   it('reports rule 5 for a place touching nothing', () => {
     const p = example();
     p.target = [[3, 0, 1]];
     p.motions[2].cell = [3, 0, 1];
+    expect(rulesAt(p)).toEqual(['5@2']);
+  });
+
+  it('reports rule 5 for a place two cells from both the front foot\'s voxel and the cell in front of it', () => {
+    const p = example();
+    p.target = [[4, 0, 0]];
+    p.motions[2].cell = [4, 0, 0];
     expect(rulesAt(p)).toEqual(['5@2']);
   });
 
@@ -92,6 +120,19 @@ describe('verifyPlan', () => {
     p.target = [[2, 0, 1]];
     p.motions[2].cell = [2, 0, 1];
     expect(rulesAt(p)).toContain('5@2');
+  });
+
+  it('accepts a place into a cell another robot has left, while that robot does a motion that does not move it', () => {
+    const p = example();
+    p.seed.push([0, 1, 0], [0, 2, 0]);
+    p.target.push([0, 0, 1]);
+    p.robots.push({ id: 'R2', start: { back: { cell: [0, 2, 0], face: '+z' }, front: { cell: [0, 1, 0], face: '+z' } } });
+    // R1's turn_180 leaves [0,0,1] at 20 s; R2 fills it during R1's place (20..30 s).
+    p.motions.push({ robot: 'R2', t0: 10, t1: 15, type: 'pick', station: 'S1' }, { robot: 'R2', t0: 22, t1: 25, type: 'place', cell: [0, 0, 1] });
+    p.stats.motions = 5;
+    expect(rulesAt(p)).toEqual([]);
+    p.motions[4].t0 = 17;
+    expect(rulesAt(p)).toEqual(['5@4']);
   });
 
   it('reports rule 6 when a target cell is never filled and a voxel is still carried', () => {
@@ -112,5 +153,97 @@ describe('verifyPlan', () => {
     p.motions[1].t0 = 5;
     p.stats.makespan_s = 31;
     expect(rulesAt(p)).toEqual(['0@1', '0@null']);
+  });
+
+  it('reports rule 0 for a motion that moves the robot without a pose, and does not take it as standing still', () => {
+    const p = example();
+    delete p.motions[1].pose;
+    // R1 stays on [0,0,0], so the place is out of reach as well.
+    expect(rulesAt(p)).toEqual(['0@1', '5@2']);
+  });
+
+  it('reports rule 0 for an unknown motion type, and accepts grip, ungrip and wait without a pose', () => {
+    const p = example();
+    p.motions[1].type = 'teleport';
+    expect(rulesAt(p)).toEqual(['0@1']);
+    p.motions[1].type = 'turn_180';
+    p.motions.push({ robot: 'R1', t0: 30, t1: 31, type: 'ungrip' }, { robot: 'R1', t0: 31, t1: 32, type: 'wait' },
+      { robot: 'R1', t0: 32, t1: 33, type: 'grip' });
+    p.stats = { motions: 6, makespan_s: 33 };
+    expect(rulesAt(p)).toEqual([]);
+  });
+
+  it('reports rule 0 for a pick whose pose would move the robot', () => {
+    const p = example();
+    p.motions[0].pose = { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } };
+    expect(rulesAt(p)).toEqual(['0@0']);
+  });
+
+  it('reports each robot that fills a shared cell, also a third one entering after the first has left', () => {
+    const p: PlanDoc = {
+      format: 'latticework/plan', version: 1, pitch_mm: 101.6, gravity: true,
+      seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0], [4, 0, 0], [2, 1, 0], [2, 2, 0]], target: [], stations: [],
+      robots: [
+        { id: 'R1', start: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } } },
+        { id: 'R2', start: { back: { cell: [4, 0, 0], face: '+z' }, front: { cell: [3, 0, 0], face: '+z' } } },
+        { id: 'R3', start: { back: { cell: [2, 2, 0], face: '+z' }, front: { cell: [2, 1, 0], face: '+z' } } }],
+      motions: [
+        // R2 comes into [2,0,1], R1's body cell; R1 leaves it at 30 s; R3 comes into it while R2 is still there.
+        { robot: 'R2', t0: 10, t1: 20, type: 'step_forward', pose: { back: { cell: [3, 0, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } } },
+        { robot: 'R1', t0: 20, t1: 30, type: 'step_back', pose: { back: { cell: [0, 0, 0], face: '+z' }, front: { cell: [1, 0, 0], face: '+z' } } },
+        { robot: 'R3', t0: 40, t1: 50, type: 'step_forward', pose: { back: { cell: [2, 1, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } } }],
+      stats: { motions: 3, makespan_s: 50 },
+    };
+    expect(rulesAt(p)).toEqual(['2@0', '2@2']);
+    expect(verifyPlan(p).problems[1].message).toMatch(/^R3 and R2 fill the cell \[2,0,1\]/);
+    // R3 coming in before R1 has left meets both of them.
+    Object.assign(p.motions[2], { t0: 25, t1: 35 });
+    p.stats.makespan_s = 35;
+    expect(rulesAt(p)).toEqual(['2@0', '2@2', '2@2']);
+  });
+});
+
+describe('verifyPlan timing of placed voxels (rule 1 and 5)', () => {
+  /** R1 places [3,0,0] during 20..30 s; R2 stands on [5,0,0] and [4,0,0], facing it; `extra` adds R2's motions. */
+  const arriving = (extra: PlanDoc['motions']): PlanDoc => parsePlan({
+    format: 'latticework/plan', version: 1, pitch_mm: 101.6, gravity: true,
+    seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [4, 0, 0], [5, 0, 0]], target: [[3, 0, 0]], stations: [{ id: 'S1', supply: [-1, 0, 0] }],
+    robots: [{ id: 'R1', start: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [0, 0, 0], face: '+z' } } },
+      { id: 'R2', start: { back: { cell: [5, 0, 0], face: '+z' }, front: { cell: [4, 0, 0], face: '+z' } } }],
+    motions: [{ robot: 'R1', t0: 0, t1: 10, type: 'pick', station: 'S1' },
+      { robot: 'R1', t0: 10, t1: 20, type: 'turn_180', pose: { back: { cell: [1, 0, 0], face: '+z' }, front: { cell: [2, 0, 0], face: '+z' } } },
+      { robot: 'R1', t0: 20, t1: 30, type: 'place', cell: [3, 0, 0] }, ...extra],
+    stats: { motions: 3 + extra.length, makespan_s: Math.max(30, ...extra.map((m) => m.t1)) },
+  });
+  const stepOnto = (t0: number): PlanDoc['motions'][number] => ({ robot: 'R2', t0, t1: t0 + 1, type: 'step_forward',
+    pose: { back: { cell: [4, 0, 0], face: '+z' }, front: { cell: [3, 0, 0], face: '+z' } } });
+
+  it('reports rule 1 when a foot steps onto a voxel that is still being placed, and accepts it once the place has ended', () => {
+    expect(rulesAt(arriving([stepOnto(21)]))).toEqual(['1@3']);
+    expect(verifyPlan(arriving([stepOnto(21)])).problems[0].message).toMatch(/still being placed until 30 s/);
+    expect(rulesAt(arriving([stepOnto(29)]))).toEqual(['1@3']);
+    expect(rulesAt(arriving([stepOnto(30)]))).toEqual([]);
+  });
+
+  it('reports rule 1 when a foot grips a face that a voxel still being placed already covers', () => {
+    const p = arriving([{ robot: 'R2', t0: 21, t1: 22, type: 'turn_90',
+      pose: { back: { cell: [5, 0, 0], face: '+z' }, front: { cell: [4, 0, 0], face: '-x' } } }]);
+    expect(rulesAt(p)).toEqual(['1@3']);
+    expect(verifyPlan(p).problems[0].message).toMatch(/covered by the voxel \[3,0,0\]/);
+  });
+
+  it('reports rule 5 for a place that touches only a voxel still being placed, and accepts it once that place has ended', () => {
+    const p = arriving([]);
+    p.seed.push([4, 1, 0], [5, 1, 0]);
+    p.seed = p.seed.filter((c) => c[1] !== 0 || c[0] < 4);
+    p.target.push([3, 0, 1]);
+    p.stations.push({ id: 'S2', supply: [5, 2, 0] });
+    p.robots[1].start = { back: { cell: [5, 1, 0], face: '+z' }, front: { cell: [4, 1, 0], face: '+z' } };
+    p.motions.push({ robot: 'R2', t0: 0, t1: 10, type: 'pick', station: 'S2' }, { robot: 'R2', t0: 25, t1: 35, type: 'place', cell: [3, 0, 1] });
+    p.stats = { motions: 5, makespan_s: 35 };
+    expect(rulesAt(p)).toEqual(['5@4']);
+    Object.assign(p.motions[4], { t0: 30, t1: 40 });
+    p.stats.makespan_s = 40;
+    expect(rulesAt(p)).toEqual([]);
   });
 });

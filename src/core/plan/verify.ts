@@ -6,14 +6,19 @@
  * Reading of the rules used here (the contract's words made precise):
  * - "within one cell" is Chebyshev distance ≤ 1;
  * - a foot's body cell is the gripped voxel + the gripped face's normal;
+ * - a placed voxel fills (blocks) its cell from the start (t0) of its place, but holds a foot and counts
+ *   as structure only from its end (t1);
+ * - a move's feet may land at any moment of it, so its end pose must hold from the move's t0 on, and a
+ *   place touches only voxels that are there at its t0;
  * - a foot moves from face centre to face centre (cell + normal / 2), at most 2.25 pitches;
  * - "the cell in front of" the front foot's voxel is its body cell;
  * - during a motion a robot fills the body cells of both its start and end poses; between motions
  *   those of its current pose; from t = 0 on and after its last motion, forever;
  * - a station supply cell holds a part, so no body may fill it;
  * - intervals that only touch (one ends at t, the other starts at t) do not overlap.
- * Problems that break no numbered rule but make the plan ill-formed (unknown robot, t1 < t0, a robot's
- * motions overlapping in time, wrong stats) are reported as rule 0.
+ * Problems that break no numbered rule but make the plan ill-formed (unknown robot, unknown motion type,
+ * a moving motion without `pose`, t1 < t0, a robot's motions overlapping in time, wrong stats) are
+ * reported as rule 0.
  */
 import type { Cell, PlanDoc, Pose } from './planfile.ts';
 
@@ -30,6 +35,17 @@ export interface VerifyOptions {
   maxProblems?: number;
 }
 
+/**
+ * The motion types that move the robot (each must carry `pose`), written out here rather than taken from
+ * the planner's primitive table so that the verifier judges plans independently.
+ */
+const MOVING_TYPES: ReadonlySet<string> = new Set([
+  'step_forward', 'step_back', 'turn_90', 'turn_180', 'turn_270', 'turn_front_90', 'turn_front_270',
+  'step_up', 'step_down', 'corner_concave', 'corner_convex',
+]);
+/** The motion types that leave the robot where it is (no `pose` needed). */
+const STANDING_TYPES: ReadonlySet<string> = new Set(['pick', 'place', 'grip', 'ungrip', 'wait']);
+
 const NORMAL: Record<string, Cell> = {
   '+x': [1, 0, 0], '-x': [-1, 0, 0], '+y': [0, 1, 0], '-y': [0, -1, 0], '+z': [0, 0, 1], '-z': [0, 0, -1],
 };
@@ -37,6 +53,7 @@ const K = 1 << 17, OFF = 1 << 16;
 /** Exact integer key of a cell (coordinates within ±65 535). */
 const key = (x: number, y: number, z: number): number => ((x + OFF) * K + (y + OFF)) * K + (z + OFF);
 const keyOf = (c: Cell): number => key(c[0], c[1], c[2]);
+const cellOfKey = (k: number): Cell => [Math.floor(k / (K * K)) - OFF, (Math.floor(k / K) % K) - OFF, (k % K) - OFF];
 const fmt = (c: Cell): string => `[${c[0]},${c[1]},${c[2]}]`;
 const cheb = (a: Cell, b: Cell): number => Math.max(Math.abs(a[0] - b[0]), Math.abs(a[1] - b[1]), Math.abs(a[2] - b[2]));
 const bodyOf = (cell: Cell, face: string): Cell => {
@@ -53,11 +70,18 @@ function footTravel(a: { cell: Cell; face: string }, b: { cell: Cell; face: stri
 }
 /** Tolerance for the 2.25-pitch foot travel limit (floating point on exact half-integers). */
 const TRAVEL_LIMIT = 2.25 + 1e-9;
+const samePose = (a: Pose, b: Pose): boolean =>
+  a.back.face === b.back.face && a.front.face === b.front.face && cheb(a.back.cell, b.back.cell) === 0 && cheb(a.front.cell, b.front.cell) === 0;
 
 interface RobotState {
-  id: string; pose: Pose; body: [number, number]; prevBody: [number, number];
-  /** End of the robot's latest motion (s); its start-pose cells stay filled until then. */
-  busyUntil: number; carrying: boolean;
+  id: string; index: number; pose: Pose; body: [number, number]; prevBody: [number, number];
+  /** End of the robot's latest motion (s). */
+  busyUntil: number;
+  /** End of the robot's latest pose-changing motion (s); the cells of the pose before it stay filled until then. */
+  movedUntil: number;
+  carrying: boolean;
+  /** The body cells the robot fills now: cell key → [time it came to fill it, index of that motion or -1]. */
+  open: Map<number, [number, number]>;
 }
 
 /**
@@ -72,12 +96,18 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
     if (problems.length < maxProblems) problems.push({ rule, motionIndex, message }); else dropped++;
   };
   const gravity = plan.gravity;
-  const voxels = new Set<number>();
+  /**
+   * Every filled cell → the time from which its voxel is there to hold a foot or touch a place (seed:
+   * −∞; placed: the place's t1). A cell is filled (blocked) from its place's t0, when it enters this map.
+   */
+  const voxels = new Map<number, number>();
   const target = new Set<number>();
   for (const c of plan.seed) {
     if (gravity && c[2] < 0) report(0, null, `seed voxel ${fmt(c)} is below the ground`);
-    voxels.add(keyOf(c));
+    voxels.set(keyOf(c), -Infinity);
   }
+  /** A voxel holds (a foot, a place touching it) at time t. */
+  const holds = (k: number, t: number): boolean => (voxels.get(k) ?? Infinity) <= t;
   for (const c of plan.target) {
     const k = keyOf(c);
     if (target.has(k)) report(0, null, `target cell ${fmt(c)} is listed twice`);
@@ -95,13 +125,15 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
     supplyKeys.add(k);
   }
 
-  /** Rule 1 (and 2 for supply cells) for a pose standing on the current structure. */
-  const checkStanding = (r: string, pose: Pose, at: number | null): void => {
+  /** Rule 1 (and 2 for supply cells) for a pose standing on the structure from time t on. */
+  const checkStanding = (r: string, pose: Pose, at: number | null, t: number): void => {
     for (const which of ['back', 'front'] as const) {
       const f = pose[which];
       if (!NORMAL[f.face]) { report(0, at, `${r} ${which} foot has no valid face`); continue; }
       const b = bodyOf(f.cell, f.face);
-      if (!voxels.has(keyOf(f.cell))) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} but no voxel is there`);
+      const since = voxels.get(keyOf(f.cell));
+      if (since === undefined) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} but no voxel is there`);
+      else if (since > t) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} from ${t} s, but that voxel is still being placed until ${since} s`);
       else if (voxels.has(keyOf(b))) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face covered by the voxel ${fmt(b)}`);
       else if (gravity && b[2] < 0) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face against the ground`);
       if (supplyKeys.has(keyOf(b))) report(2, at, `${r} ${which} foot's body fills the station supply cell ${fmt(b)}`);
@@ -111,17 +143,23 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
     [keyOf(bodyOf(pose.back.cell, pose.back.face)), keyOf(bodyOf(pose.front.cell, pose.front.face))];
 
   const multi = plan.robots.length > 1;
-  // Body-cell fill intervals for the rule-2 sweep between robots: [time, kind (0 release, 1 fill), robot, cell, motion].
-  const events: number[][] = [];
+  /** Body-cell fill intervals for the rule-2 check between robots: cell → flat [start, end, robot, motion (-1: start)]. */
+  const fills = new Map<number, number[]>();
+  const closeFill = (r: RobotState, k: number, end: number): void => {
+    const [start, mi] = r.open.get(k)!;
+    r.open.delete(k);
+    if (!multi) return;
+    let list = fills.get(k);
+    if (!list) fills.set(k, (list = []));
+    list.push(start, end, r.index, mi);
+  };
   const robots = new Map<string, RobotState>();
-  const robotIndex = new Map<string, number>();
   plan.robots.forEach((r, ri) => {
     if (robots.has(r.id)) report(0, null, `robot id ${r.id} is used twice`);
-    checkStanding(r.id, r.start, null);
+    checkStanding(r.id, r.start, null, 0);
     const body = bodyKeys(r.start);
-    robots.set(r.id, { id: r.id, pose: r.start, body, prevBody: body, busyUntil: 0, carrying: false });
-    robotIndex.set(r.id, ri);
-    if (multi) for (const k of new Set(body)) events.push([0, 1, ri, k, -1]);
+    const open = new Map<number, [number, number]>(body.map((k) => [k, [0, -1]]));
+    robots.set(r.id, { id: r.id, index: ri, pose: r.start, body, prevBody: body, busyUntil: 0, movedUntil: 0, carrying: false, open });
   });
 
   // Replay in time order (ties: file order). Plans written by one robot are usually sorted already.
@@ -139,6 +177,14 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
     if (!r) { report(0, i, `motion names the unknown robot ${JSON.stringify(m.robot)}`); continue; }
     if (m.t1 < m.t0) report(0, i, `${r.id} ${m.type} ends (t1 = ${m.t1}) before it starts (t0 = ${m.t0})`);
     if (m.t0 < r.busyUntil) report(0, i, `${r.id} ${m.type} starts at ${m.t0} s, before its previous motion ends at ${r.busyUntil} s`);
+    const moving = MOVING_TYPES.has(m.type);
+    if (!moving && !STANDING_TYPES.has(m.type)) {
+      report(0, i, `${r.id} motion has the unknown type ${JSON.stringify(m.type)}`);
+    } else if (moving && !m.pose) {
+      report(0, i, `${r.id} ${m.type} moves the robot but carries no pose`);
+    } else if (!moving && m.pose && !samePose(m.pose, r.pose)) {
+      report(0, i, `${r.id} ${m.type} does not move the robot, but its pose differs from the robot's pose`);
+    }
     const front = r.pose.front.cell;
     const frontBody = bodyOf(front, r.pose.front.face);
     const inReach = (c: Cell): boolean => cheb(c, front) <= 1 || cheb(c, frontBody) <= 1;
@@ -161,48 +207,40 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
       if (!target.has(k)) report(6, i, `${r.id} places ${fmt(c)}, which is not a target cell`);
       if (voxels.has(k)) report(5, i, `${r.id} places ${fmt(c)}, which is already filled`);
       if (!inReach(c)) report(5, i, `${r.id} places ${fmt(c)}, out of reach of its front foot on ${fmt(front)}`);
-      let touching = gravity && c[2] === 0;
-      for (const n of Object.values(NORMAL)) if (voxels.has(key(c[0] + n[0], c[1] + n[1], c[2] + n[2]))) touching = true;
-      if (!touching) report(5, i, `${r.id} places ${fmt(c)}, touching neither the structure nor the ground`);
+      let touching = gravity && c[2] === 0, arriving = false;
+      for (const n of Object.values(NORMAL)) {
+        const nk = key(c[0] + n[0], c[1] + n[1], c[2] + n[2]);
+        if (holds(nk, m.t0)) touching = true; else if (voxels.has(nk)) arriving = true;
+      }
+      if (!touching) {
+        report(5, i, `${r.id} places ${fmt(c)}, touching neither the structure nor the ground${arriving ? ' (only voxels still being placed)' : ''}`);
+      }
       if (gravity && c[2] < 0) report(5, i, `${r.id} places ${fmt(c)} below the ground`);
       if (gravity && voxels.has(key(c[0], c[1], c[2] + 1))) report(5, i, `${r.id} places ${fmt(c)} under the voxel above it (an under-hang)`);
       if (supplyKeys.has(k)) report(5, i, `${r.id} places ${fmt(c)} into a station supply cell`);
       for (const q of robots.values()) {
-        const filled = q.busyUntil > m.t0 ? [...q.body, ...q.prevBody] : q.body;
+        const filled = q.movedUntil > m.t0 ? [...q.body, ...q.prevBody] : q.body;
         if (filled.includes(k)) report(5, i, `${r.id} places ${fmt(c)}, a cell that ${q.id}'s body fills`);
       }
-      voxels.add(k);
+      voxels.set(k, m.t1);
       r.carrying = false;
-    } else if (m.pose) {
+    } else if (m.pose && (moving || !STANDING_TYPES.has(m.type))) {
       const p = m.pose;
       for (const which of ['back', 'front'] as const) {
         const d = footTravel(r.pose[which], p[which]);
         if (!(d <= TRAVEL_LIMIT)) report(3, i, `${r.id} ${m.type} moves its ${which} foot ${d.toFixed(3)} pitches (more than 2.25)`);
       }
-      checkStanding(r.id, p, i);
+      checkStanding(r.id, p, i, m.t0);
       const body = bodyKeys(p);
-      if (multi) {
-        const ri = robotIndex.get(r.id)!;
-        for (const kk of new Set(body)) if (!r.body.includes(kk)) events.push([m.t0, 1, ri, kk, i]);
-        for (const kk of new Set(r.body)) if (!body.includes(kk)) events.push([m.t1, 0, ri, kk, i]);
-      }
+      for (const kk of body) if (!r.open.has(kk)) r.open.set(kk, [m.t0, i]);
+      for (const kk of [...r.open.keys()]) if (!body.includes(kk)) closeFill(r, kk, m.t1);
       r.prevBody = r.body; r.body = body; r.pose = p;
+      r.movedUntil = Math.max(r.movedUntil, m.t1);
     }
     r.busyUntil = Math.max(r.busyUntil, m.t1);
   }
-
-  if (multi) {
-    events.sort((a, b) => a[0] - b[0] || a[1] - b[1] || a[4] - b[4]);
-    const holder = new Map<number, number>();
-    for (const [, kind, ri, k, mi] of events) {
-      const h = holder.get(k);
-      if (kind === 0) { if (h === ri) holder.delete(k); continue; }
-      if (h !== undefined && h !== ri) {
-        const cell: Cell = [Math.floor(k / (K * K)) - OFF, (Math.floor(k / K) % K) - OFF, (k % K) - OFF];
-        report(2, mi < 0 ? null : mi, `${plan.robots[ri].id} and ${plan.robots[h].id} fill the cell ${fmt(cell)} at the same time`);
-      } else holder.set(k, ri);
-    }
-  }
+  for (const r of robots.values()) for (const k of [...r.open.keys()]) closeFill(r, k, Infinity);
+  reportSharedCells(plan, fills, report);
 
   for (const c of plan.target) if (!voxels.has(keyOf(c))) report(6, null, `target cell ${fmt(c)} is never filled`);
   for (const r of robots.values()) if (r.carrying) report(6, null, `${r.id} still carries a voxel at the end`);
@@ -210,6 +248,30 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
   if (Math.abs(plan.stats.makespan_s - makespan) > 1e-6) report(0, null, `stats.makespan_s is ${plan.stats.makespan_s}, but the last motion ends at ${makespan} s`);
   if (dropped > 0) problems.push({ rule: 0, motionIndex: null, message: `${dropped} more problems not listed` });
   return { ok: problems.length === 0, problems };
+}
+
+/**
+ * Rule 2 between robots: every pair of fill intervals of one cell by two robots that overlap in time,
+ * reported at the motion that starts the later one (ties: the later in the file), in time order.
+ */
+function reportSharedCells(plan: PlanDoc, fills: Map<number, number[]>, report: (rule: number, motionIndex: number | null, message: string) => void): void {
+  const found: { t: number; mi: number; message: string }[] = [];
+  for (const [k, a] of fills) {
+    const n = a.length / 4;
+    if (n < 2) continue;
+    const order = Array.from({ length: n }, (_, j) => 4 * j).sort((p, q) => a[p] - a[q] || a[p + 3] - a[q + 3]);
+    let active: number[] = [];
+    for (const j of order) {
+      active = active.filter((o) => a[o + 1] > a[j]);
+      for (const o of active) {
+        if (a[o + 2] === a[j + 2] || !(a[o] < a[j + 1])) continue;
+        found.push({ t: a[j], mi: a[j + 3], message: `${plan.robots[a[j + 2]].id} and ${plan.robots[a[o + 2]].id} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${a[j]} s)` });
+      }
+      active.push(j);
+    }
+  }
+  found.sort((p, q) => p.t - q.t || p.mi - q.mi);
+  for (const f of found) report(2, f.mi < 0 ? null : f.mi, f.message);
 }
 
 /** One line per problem: `rule N at motion M: …` (or `at start/end`). */
