@@ -38,6 +38,9 @@ describe('run control', () => {
     // Every 'started' sent before the pause arrived before its ack (one socket, in order).
     const startedAtPause = progress(c, 'started').length;
     await until('motions in flight to finish', 5000, () => progress(c, 'done').length === startedAtPause);
+    const paused = await c.request({ op: 'status' });
+    expect(paused.op === 'status' && paused.run?.state).toBe('paused');
+    // A motion wrongly started now would show within a few of the robots' 20 ms motions.
     await new Promise((r) => setTimeout(r, 150));
     expect(progress(c, 'started').length).toBe(startedAtPause);
     expect(await c.request({ op: 'resume' })).toMatchObject({ op: 'ack', stage: 'done' });
