@@ -112,7 +112,14 @@ export class SimPanel {
     this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
     this.el['sim-load'].addEventListener('change', () => void this.loadFile());
-    for (const id of ['sim-a1', 'sim-a2']) this.el[id].addEventListener('change', () => { this.readGeometry(); this.render(); });
+    // checkRobot takes ~0.2 s, so typing is debounced rather than checked on every key.
+    let geometryTimer: ReturnType<typeof setTimeout> | null = null;
+    for (const id of ['sim-a1', 'sim-a2']) {
+      this.el[id].addEventListener('input', () => {
+        if (geometryTimer) clearTimeout(geometryTimer);
+        geometryTimer = setTimeout(() => { this.readGeometry(); this.render(); }, 300);
+      });
+    }
     this.syncButtons();
   }
 
@@ -143,7 +150,9 @@ export class SimPanel {
         ...DEFAULT_ROBOT, pitch_mm: this.plan?.pitch_mm ?? this.design.pitch_mm,
         a1_mm: numberOf(this.el['sim-a1'] as HTMLInputElement, DEFAULT_ROBOT.a1_mm), a2_mm: numberOf(this.el['sim-a2'] as HTMLInputElement, DEFAULT_ROBOT.a2_mm),
       });
-      const problem = checkRobot(d);
+      const same = d.a1_mm === this.description.a1_mm && d.a2_mm === this.description.a2_mm && d.pitch_mm === this.description.pitch_mm;
+      // checkRobot samples every primitive (~0.2 s), so an unchanged geometry is not checked again.
+      const problem = same ? null : checkRobot(d);
       if (problem) { msg.textContent = `robot geometry refused: ${problem}`; msg.className = 'error'; }
       else { this.description = d; msg.textContent = ''; msg.className = 'note'; }
     } catch (e) {
