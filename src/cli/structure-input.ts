@@ -99,7 +99,9 @@ function parseScale(cmd: string, text: string): { cellsAlongLongest: number } | 
 /** Runs fn, turning the library's one-line input errors into CliErrors (exit 1), prefixed with the file. */
 function guard<T>(cmd: string, fn: () => T, file?: string): T {
   try { return fn(); } catch (e) {
-    if (e instanceof StructureError || e instanceof VoxError || e instanceof FrepError || e instanceof ShapeError) {
+    // A preset spec that names no shape (or one over the limit) is a usage error; bad file or f-rep content is bad input.
+    if (e instanceof ShapeError) throw new CliError(`${cmd}: ${e.message}`, 2);
+    if (e instanceof StructureError || e instanceof VoxError || e instanceof FrepError) {
       throw new CliError(`${cmd}: ${file ? `${file}: ` : ''}${e.message}`);
     }
     throw e;

@@ -7,7 +7,7 @@ import { run } from '../../src/cli/main.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-plan-'));
 /** The real binary, as a user runs it (slow: a process per call, so used sparingly). */
-const bin = (...args: string[]) => spawnSync('node', ['bin/latticework.js', ...args], { encoding: 'utf8' });
+const bin = (...args: string[]) => spawnSync('node', ['bin/latticework.js', ...args], { encoding: 'utf8', timeout: 60_000 });
 /** The same CLI in-process, with stdout and stderr captured. */
 async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
   let stdout = '', stderr = '';
@@ -93,6 +93,21 @@ describe('latticework plan / verify', () => {
     const r = await cli('plan', '--shape', 'cube:101');
     expect(r.status).toBe(2);
     expect(r.stderr).toMatch(/exceed the limit/);
+  });
+
+  it('says in one line that it cannot write the plan where --out points, and exits 1', async () => {
+    const r = await cli('plan', '--shape', 'beam:3', '--out', join(dir, 'no-such-dir', 'plan.json'));
+    expect(r.status).toBe(1);
+    expect(r.stderr).toMatch(/^latticework: plan: cannot write .*no-such-dir.*ENOENT[^\n]*\n$/);
+  });
+
+  it('plans an f-rep given with --shape frep:EXPR and --bounds, and the plan verifies', async () => {
+    const out = join(dir, 'frep-plan.json');
+    const r = await cli('plan', '--shape', 'frep:max(abs(x-1),abs(y-1))-1', '--bounds', '0,0,0,2,2,0', '--out', out);
+    expect(r.status).toBe(0);
+    const plan = JSON.parse(readFileSync(out, 'utf8'));
+    expect(plan.target).toHaveLength(9);
+    expect((await cli('verify', out)).status).toBe(0);
   });
 
   it('treats bad flags as usage errors', async () => {

@@ -1,10 +1,10 @@
-import { createWriteStream, readFileSync, statSync } from 'node:fs';
+import { createWriteStream } from 'node:fs';
+import { finished } from 'node:stream/promises';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { readStructureSpec } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
-import { shapeFromSpec, ShapeError } from '../../core/lattice/shapes.ts';
-import { parseStructureJson, StructureError, type StructureDoc } from '../../core/lattice/structure-file.ts';
-import { readVox, structureFromVox, VoxError } from '../../core/lattice/vox.ts';
+import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream } from '../../core/plan/planfile.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
 import { defaultSeedsAndStations, MAX_DEFAULT_STATIONS, type BuildSpec } from '../../core/plan/spec.ts';
@@ -13,33 +13,8 @@ import { defaultSeedsAndStations, MAX_DEFAULT_STATIONS, type BuildSpec } from '.
 export const PLAN_MAX_VOXELS = 1_000_000;
 
 interface PlanOptions {
-  shape?: string; structure?: string; robots: string; stations?: string; sequence: string; gravity: string;
+  shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence: string; gravity: string;
   out?: string; stats?: boolean;
-}
-
-const readError = (path: string, e: unknown): CliError => {
-  if (e instanceof StructureError || e instanceof VoxError) return new CliError(`${path}: ${e.message}`);
-  return new CliError(`cannot read ${path}: ${(e as Error).message.split('\n')[0]}`);
-};
-
-/** Reads a structure from a .json or .vox file; one-line CliError on any problem. */
-function readStructure(path: string): StructureDoc {
-  try { statSync(path); } catch { throw new CliError(`cannot read ${path}: no such file`); }
-  try {
-    if (path.toLowerCase().endsWith('.vox')) return structureFromVox(readVox(new Uint8Array(readFileSync(path)), { maxVoxels: PLAN_MAX_VOXELS }), { maxVoxels: PLAN_MAX_VOXELS });
-    return parseStructureJson(readFileSync(path, 'utf8'), { maxVoxels: PLAN_MAX_VOXELS });
-  } catch (e) { throw readError(path, e); }
-}
-
-function loadStructure(o: PlanOptions): StructureDoc {
-  if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
-  if (o.structure !== undefined) return readStructure(o.structure);
-  const spec = o.shape!;
-  if (/\.(json|vox)$/i.test(spec)) return readStructure(spec);
-  try { return shapeFromSpec(spec, { maxVoxels: PLAN_MAX_VOXELS }); } catch (e) {
-    if (e instanceof ShapeError) throw new CliError(e.message, 2);
-    throw e;
-  }
 }
 
 function positiveInt(name: string, text: string): number {
@@ -47,44 +22,58 @@ function positiveInt(name: string, text: string): number {
   return Number(text);
 }
 
-/** The build problem for a structure and the flags: its own seed/stations, or the defaults. */
+/**
+ * The build problem for a structure and the flags: its own seed and stations, or defaults. `--stations N`
+ * different from the structure's own count places N default stations (and their seed rows) around it.
+ */
 export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): BuildSpec {
   let seed = doc.seed ?? [], st = doc.stations ?? [];
-  if (st.length === 0 || seed.length === 0) {
+  const own = st.length > 0 && seed.length > 0;
+  if (!own || (stations !== undefined && stations !== st.length)) {
     const n = stations ?? 1;
     if (n > MAX_DEFAULT_STATIONS) throw new CliError(`plan: at most ${MAX_DEFAULT_STATIONS} default stations, got --stations ${n}`, 2);
-    const d = defaultSeedsAndStations(doc.voxels, n);
-    if (seed.length === 0) seed = d.seed;
-    if (st.length === 0) st = d.stations;
-  } else if (stations !== undefined) {
-    if (stations > st.length) throw new CliError(`plan: --stations ${stations}, but the structure has ${st.length} stations`, 2);
-    st = st.slice(0, stations);
+    ({ seed, stations: st } = defaultSeedsAndStations(doc.voxels, n));
   }
   return { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed, stations: st };
 }
 
-/** Writes text chunks to a file or stdout, waiting for the stream to drain (plans can be gigabytes). */
+/**
+ * Writes text chunks to a file or stdout, waiting for the stream to drain (plans can be gigabytes). A
+ * write or close failure (a path that cannot be created, a full disk) becomes a one-line CliError; a
+ * reader that goes away (EPIPE, e.g. `| head`) ends the output quietly, as Unix tools do.
+ */
 export function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void> } {
   const stream = path ? createWriteStream(path) : process.stdout;
   let failed: Error | null = null;
+  const fail = (e: Error): CliError | null => {
+    if ((e as NodeJS.ErrnoException).code === 'EPIPE') return null;
+    return new CliError(`plan: cannot write ${path ?? 'stdout'}: ${e.message.split('\n')[0]}`);
+  };
   stream.on('error', (e: Error) => { failed = e; });
   return {
     write: (s) => new Promise((resolve, reject) => {
-      if (failed) { reject(failed); return; }
-      if (stream.write(s)) resolve(); else stream.once('drain', () => resolve());
+      if (failed) { const e = fail(failed); if (e) reject(e); else resolve(); return; }
+      if (stream.write(s)) { resolve(); return; }
+      const onError = (e: Error) => { stream.off('drain', onDrain); const err = fail(e); if (err) reject(err); else resolve(); };
+      const onDrain = () => { stream.off('error', onError); resolve(); };
+      stream.once('drain', onDrain).once('error', onError);
     }),
-    close: () => new Promise((resolve, reject) => {
-      if (!path) { resolve(); return; }
-      (stream as ReturnType<typeof createWriteStream>).end(() => (failed ? reject(failed) : resolve()));
-    }),
+    close: async () => {
+      if (!path) return;
+      stream.end();
+      try { await finished(stream); } catch (e) { const err = fail(e as Error); if (err) throw err; }
+      if (failed) { const err = fail(failed); if (err) throw err; }
+    },
   };
 }
 
 export function registerPlan(program: Command): void {
   program.command('plan')
     .description('plan the whole build and write the plan file (contracts/plan.md); --stats prints a JSON summary instead')
-    .option('--shape <spec>', 'preset (beam:6, plate:3x3, cube:5, enclosure:3x3x3, pyramid:5, branch, stairs:4) or a .json/.vox file')
+    .option('--shape <spec>', 'preset (beam:6, plate:3x3, cube:5, enclosure:3x3x3, pyramid:5, branch, stairs:4), frep:EXPR, or a .json/.vox/.stl file')
     .option('--structure <file>', 'structure file (latticework/structure JSON or MagicaVoxel .vox)')
+    .option('--bounds <x0,y0,z0,x1,y1,z1>', 'inclusive cell bounds for frep: specs')
+    .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
     .option('--robots <n>', 'number of robots', '1')
     .option('--stations <n>', 'number of stations (default: those of the structure, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1) or rank (algorithm 2)', 'manhattan')
@@ -96,7 +85,9 @@ export function registerPlan(program: Command): void {
       const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations);
       if (o.sequence !== 'manhattan' && o.sequence !== 'rank') throw new CliError(`plan: --sequence must be manhattan or rank, got ${JSON.stringify(o.sequence)}`, 2);
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
-      const doc = loadStructure(o);
+      if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
+      if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
+      const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
       if (robots > 1) {
         await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, out: o.out, stats: o.stats });
         return;
@@ -107,7 +98,7 @@ export function registerPlan(program: Command): void {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
         throw e;
       }
-      if (result.status !== 'ok') throw new CliError(`unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
+      if (result.status !== 'ok') throw new CliError(`plan: unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
       if (o.out || !o.stats) {
         const s = sink(o.out);
         await writePlanStream(result.header, result.log, s.write);
