@@ -1,4 +1,4 @@
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { DesignDocument } from '../../src/app/doc/document.ts';
 import { EditVoxels, History } from '../../src/app/doc/commands.ts';
 import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
@@ -16,7 +16,7 @@ describe('autosave', () => {
     const a = attachAutosave(doc, store, () => {}, 1);
     expect(a.restored).toBe(false);
     new History(doc).execute(new EditVoxels('a', [[1, 2, 0], [1, 2, 1]]));
-    await new Promise((r) => setTimeout(r, 10));
+    await vi.waitFor(() => expect(store.getItem(AUTOSAVE_KEY)).not.toBeNull());
     const doc2 = new DesignDocument();
     expect(attachAutosave(doc2, store, () => {}).restored).toBe(true);
     expect(doc2.snapshot()).toEqual(doc.snapshot());

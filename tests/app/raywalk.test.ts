@@ -29,12 +29,10 @@ describe('walkRay', () => {
     expect(walkRay([0, 0, 5], [1, 0, 0], solidSet([[0, 0, 0]]), [0, 0, 0], [0, 0, 0], true)).toBeNull();
   });
 
-  it('finds the nearest of many voxels along a diagonal through a 50³ box quickly', () => {
+  // Its speed is measured in bench/app.bench.ts; a timing assertion here would flake on a loaded machine.
+  it('finds the nearest of many voxels along a diagonal through a 50³ box', () => {
     const solid = (x: number, y: number, z: number) => x >= 0 && y >= 0 && z >= 0 && x < 50 && y < 50 && z < 50 && x + y + z > 120;
-    const t = performance.now();
-    let hit;
-    for (let i = 0; i < 1000; i++) hit = walkRay([-10, -10, -10], [1, 1, 1], solid, [0, 0, 0], [49, 49, 49], false);
-    expect(performance.now() - t).toBeLessThan(500);
+    const hit = walkRay([-10, -10, -10], [1, 1, 1], solid, [0, 0, 0], [49, 49, 49], false);
     expect(hit!.kind).toBe('voxel');
     const c = hit!.cell;
     expect(c[0] + c[1] + c[2]).toBeGreaterThan(120);

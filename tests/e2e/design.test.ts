@@ -49,7 +49,8 @@ describe('design view in Chromium', () => {
 
   it('keeps the design across a reload through autosave', async () => {
     const { page } = app;
-    await page.evaluate(() => new Promise((r) => setTimeout(r, 400)));
+    // Wait until the autosave holds the voxel added above, then reload.
+    await page.waitForFunction(() => localStorage.getItem('latticework.design')?.includes('[1,1,2]'), undefined, { timeout: 10_000 });
     await page.reload();
     await waitReady(page);
     expect(await has(page, [1, 1, 2])).toBe(true);

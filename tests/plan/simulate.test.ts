@@ -53,6 +53,8 @@ describe('simulateSingle', () => {
   it('takes durations from the timing table', () => {
     const slow = simulateSingle(spec(box(4, 1, 1)), { timing: { pick: 30, place: 20 } });
     const plain = simulateSingle(spec(box(4, 1, 1)));
+    // Longer motions must not make robots or stations overlap in time: both plans verify.
+    for (const r of [slow, plain]) expect(verifyPlan(planDocOf(r.header, r.log)).problems.map(formatProblem)).toEqual([]);
     expect(slow.report.total_motions).toBe(plain.report.total_motions);
     expect(slow.report.makespan_s - plain.report.makespan_s).toBe(4 * 20 + 4 * 10);
   });
@@ -74,7 +76,7 @@ describe('simulateSingle', () => {
   });
 
   it('streams the same plan it materializes', async () => {
-    const r = simulateSingle(spec(enclosure));
+    const { r } = planAndVerify(enclosure);
     let text = '';
     await writePlanStream(r.header, r.log, (c) => { text += c; }, 256);
     expect(parsePlan(text)).toEqual(parsePlan(writePlan(planDocOf(r.header, r.log))));
