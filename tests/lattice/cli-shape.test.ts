@@ -35,7 +35,7 @@ describe('latticework shape (spawned CLI)', () => {
 
   it('converts a real .vox file to .json and back to .vox by the --out extension', async () => {
     const json = join(dir, 'knight.json'), vox = join(dir, 'knight.vox');
-    const a = await cli('shape', '/work/shared/data/vox/chr_knight.vox', '--out', json);
+    const a = await cli('shape', 'tests/fixtures/vox/chr_knight.vox', '--out', json);
     expect(a.code).toBe(0);
     expect(a.stderr).toBe(`shape: wrote 398 voxels to ${json}\n`);
     const b = await cli('shape', json, '--out', vox);

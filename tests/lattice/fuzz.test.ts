@@ -13,7 +13,7 @@ function outcome(fn: () => unknown, errorClass: new (...a: never[]) => Error): b
   }
 }
 
-const cat = new Uint8Array(readFileSync('/work/shared/data/vox/chr_cat.vox'));
+const cat = new Uint8Array(readFileSync('tests/fixtures/vox/chr_cat.vox'));
 
 describe('fuzzing the readers', () => {
   it('a .vox file with random bytes overwritten or cut short is read or refused with a VoxError', () => {

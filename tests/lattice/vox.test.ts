@@ -6,7 +6,7 @@ import {
 } from '../../src/core/lattice/vox.ts';
 import { parseStructureJson, type StructureDoc } from '../../src/core/lattice/structure-file.ts';
 
-const DIR = '/work/shared/data/vox';
+const DIR = 'tests/fixtures/vox';
 const REAL: [string, [number, number, number], number][] = [
   ['chr_knight.vox', [20, 21, 20], 398],
   ['chr_cat.vox', [20, 20, 20], 563],
