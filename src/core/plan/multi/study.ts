@@ -134,6 +134,8 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
   const ordinal = { scheme: 'viridis' };
   const distinct = (k: 'robots' | 'stations' | 'side') => new Set(done.map((d) => d[k])).size;
   const facet = distinct('side') > 1 ? { column: { field: 'size', type: 'ordinal', title: 'cube', sort: { field: 'side' } } } : {};
+  // Each cube its own y range when there are panels (5³ and 50³ differ a thousandfold).
+  const perCube = distinct('side') > 1 ? { resolve: { scale: { y: 'independent' } } } : {};
   const strategyDash = new Set(done.map((d) => d.strategy)).size > 1 ? { strokeDash: { field: 'strategy', type: 'nominal', title: 'scheduler' } } : {};
   if (distinct('robots') > 1) {
     charts.push({ name: 'build_time_vs_robots', spec: { ...base, data: { values: done }, width: 220, height: 180,
@@ -142,7 +144,7 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
         x: { field: 'robots', type: 'quantitative', title: 'robots', axis: { tickMinStep: 1 }, scale: robotScale },
         y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: distinct('side') > 1 ? 'log' : 'linear' } },
         color: { field: 'stations', type: 'ordinal', title: 'stations', scale: ordinal }, ...strategyDash, ...facet,
-      }, resolve: { scale: { y: 'independent' } } } });
+      }, ...perCube } });
   }
   if (distinct('stations') > 1) {
     charts.push({ name: 'build_time_vs_stations', spec: { ...base, data: { values: done }, width: 220, height: 180,
@@ -151,7 +153,7 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
         x: { field: 'stations', type: 'quantitative', title: 'pickup stations', axis: { tickMinStep: 1 } },
         y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: distinct('side') > 1 ? 'log' : 'linear' } },
         color: { field: 'robots', type: 'ordinal', title: 'robots', scale: ordinal }, ...strategyDash, ...facet,
-      }, resolve: { scale: { y: 'independent' } } } });
+      }, ...perCube } });
   }
   if (distinct('side') > 1) {
     charts.push({ name: 'build_time_vs_size', spec: { ...base, data: { values: done }, width: 320, height: 240,
