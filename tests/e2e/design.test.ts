@@ -1,6 +1,7 @@
+import { mkdirSync, readFileSync } from 'node:fs';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
+import { loadPreset, openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
 
 const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
 const has = (page: Page, c: number[]) => page.evaluate((q) => (window as any).__latticework.doc.has(...q) as boolean, c);
@@ -93,9 +94,7 @@ describe('design view in Chromium', () => {
 
   it('loads a preset with its seed and stations and reports a bad parameter inline', async () => {
     const { page } = app;
-    await page.selectOption('#preset', 'plate');
-    await page.fill('#preset-arg', '4x3');
-    await page.click('#preset-load');
+    await loadPreset(page, 'plate', '4x3');
     const snap = await page.evaluate(() => (window as any).__latticework.doc.snapshot());
     expect(snap.voxels).toHaveLength(12);
     expect(snap.seed.length).toBeGreaterThan(0);
@@ -106,5 +105,57 @@ describe('design view in Chromium', () => {
     await page.click('#preset-load');
     expect(await page.textContent('#preset-error')).toMatch(/size "0"/);
     expect(await count(page)).toBe(12);
+  });
+
+  it('fills a box between two clicked corners on the table as one command, chosen with the B shortcut', async () => {
+    const { page } = app;
+    const before = await count(page);
+    await page.keyboard.press('b');
+    expect(await page.evaluate(() => (window as any).__latticework.tools.tool)).toBe('box');
+    const a = await screenOf(page, [-3, -4, -0.5]);
+    const b = await screenOf(page, [-2, -3, -0.5]);
+    await page.mouse.click(a.x, a.y);
+    await page.mouse.click(b.x, b.y);
+    expect(await count(page)).toBe(before + 4);
+    expect(await has(page, [-3, -4, 0])).toBe(true);
+    expect(await has(page, [-2, -3, 0])).toBe(true);
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(before);
+    await page.keyboard.press('a');
+  });
+
+  it('hides the layers above the slicer and draws them again at the top position', async () => {
+    const { page } = app;
+    await loadPreset(page, 'pyramid', '3');
+    const faces = () => page.evaluate(() => (window as any).__latticework.viewer.drawnFaces as number);
+    const all = await faces();
+    await page.fill('#slice', '0');
+    expect(await page.textContent('#slice-out')).toBe('0');
+    const bottom = await faces();
+    expect(bottom).toBeLessThan(all);
+    await settled(page);
+    await screenshot(page, 'slicer-layer0');
+    const max = await page.getAttribute('#slice', 'max');
+    await page.fill('#slice', max!);
+    expect(await page.textContent('#slice-out')).toBe('all');
+    expect(await faces()).toBe(all);
+  });
+
+  it('exports the design as .vox and imports it back, and names the problem of a malformed file inline', async () => {
+    const { page } = app;
+    const before = await page.evaluate(() => (window as any).__latticework.doc.snapshot());
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export-vox')]);
+    mkdirSync('artifacts', { recursive: true });
+    const path = 'artifacts/exported.vox';
+    await download.saveAs(path);
+    await page.click('#clear');
+    expect(await count(page)).toBe(0);
+    await page.setInputFiles('#import', { name: 'structure.vox', mimeType: 'application/octet-stream', buffer: readFileSync(path) });
+    await page.waitForFunction((n) => (window as any).__latticework.doc.count === n, before.voxels.length);
+    expect(await page.evaluate(() => (window as any).__latticework.doc.snapshot())).toEqual(before);
+    await page.setInputFiles('#import', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/structure","version":1,"voxels":[[0,0,"a"]]}') });
+    await page.waitForSelector('#file-error:not([hidden])');
+    expect(await page.textContent('#file-error')).toMatch(/^bad\.json: .*voxels\[0\]\[2\]/);
+    expect(await count(page)).toBe(before.voxels.length);
   });
 });

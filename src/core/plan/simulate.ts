@@ -11,6 +11,7 @@
  * remaining voxel can be placed, the build is unbuildable and those cells are named.
  */
 import { FACE_DIR } from '../lattice/faces.ts';
+import { DEFAULT_ROBOT } from '../robot/description.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, localToWorld, orientOf, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, REACH, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
@@ -22,14 +23,17 @@ import { sequenceManhattan, sequenceRanks } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
-const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length;
+const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length, HEAD = HEADING;
 
 /** Face id of +z (lattice/faces.ts order +x -x +y -y +z -z). */
 const UP_FACE = 4;
 
-/** Seconds per motion when the timing table does not say (the paper's Table II: about 10 s). */
+/**
+ * Seconds for a motion type that no timing table names (the paper's Table II: about 10 s a motion).
+ * The single-robot planner's defaults are the robot description's `durations_s` (robot/description.ts).
+ */
 export const DEFAULT_MOTION_S = 10;
-/** Seconds per primitive; missing types take DEFAULT_MOTION_S. */
+/** Seconds per primitive; missing types take the robot description's duration. */
 export type TimingTable = Partial<Record<MotionType, number>>;
 
 export interface SimOptions {
@@ -37,6 +41,12 @@ export interface SimOptions {
   timing?: TimingTable;
   /** A* expansion limit per path (default 2 000 000). */
   maxExpansions?: number;
+  /**
+   * Within a layer, try the voxels whose pose to place from is farthest from the station first (the
+   * robot retreats towards the way out instead of walling it up). Default: the sequence's own order,
+   * and when that dead-ends the build is planned again with this on (reported as `farthest_first`).
+   */
+  farthestFirst?: boolean;
   /** Wall-clock budget in ms (default: none); when it runs out the result has status 'limit'. */
   maxMs?: number;
   /** Start pose; default: a pose on the seed that can pick from the first station. */
@@ -64,6 +74,8 @@ export interface SimReport {
   deferrals: number;
   /** Placements that had to break the keep-reachable rule (see the loop in simulateSingle). */
   forced: number;
+  /** True when the sequence's own order dead-ended and the plan was made farthest-first (SimOptions). */
+  farthest_first: boolean;
   /** Returns to the station that needed A* (the reversed outbound path had a move that does not reverse). */
   return_searches: number;
   lower_bound_s: number;
@@ -91,6 +103,9 @@ class PoseGeometry {
   readonly front = new Int32Array(ORIENTS);
   readonly normal = new Int32Array(ORIENTS);
   readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
+  /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
+  readonly clear = new Int32Array(ORIENTS * REACH.length * 2);
+  readonly clearCount = new Uint8Array(ORIENTS * REACH.length);
   /** Orientation with the same normal and the opposite heading. */
   readonly flip = new Uint8Array(ORIENTS);
   constructor(occ: Occupancy) {
@@ -101,7 +116,13 @@ class PoseGeometry {
       this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
       this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
       this.flip[o] = orientOf(n, h ^ 1);
-      REACH.forEach((r, k) => { this.reachToBack[o * REACH.length + k] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2])); });
+      REACH.forEach((r, k) => {
+        const i = o * REACH.length + k;
+        this.reachToBack[i] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2]));
+        if (r.clear.length > 2) throw new Error('primitive table: a reach cell sweeps more than two cells');
+        this.clearCount[i] = r.clear.length;
+        r.clear.forEach((c, j) => { this.clear[2 * i + j] = d(localToWorld(o, c[0], c[1], c[2])); });
+      });
     }
   }
 
@@ -117,12 +138,20 @@ class PoseGeometry {
     return cells[back] === VOX && cells[f] === VOX && cells[back + n] === EMP && cells[f + n] === EMP;
   }
 
-  /** Pose ids standing on `cells` that can reach cell index `c`, appended to `out`; returns the count. */
+  /**
+   * Pose ids standing on `cells` that can pick from or place into cell index `c` (c a reach cell, and
+   * the cells the pick/place sweeps empty: REACH[k].clear), written to `out`; returns the count.
+   */
   posesReaching(cells: Uint8Array, c: number, out: number[]): number {
     out.length = 0;
     for (let o = 0; o < NO; o++) for (let k = 0; k < NR; k++) {
-      const back = c + this.reachToBack[o * NR + k];
-      if (back >= 0 && back < cells.length && this.stands(cells, back, o)) out.push(back * NO + o);
+      const i = o * NR + k;
+      const back = c + this.reachToBack[i];
+      if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
+      const nc = this.clearCount[i];
+      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
+      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
+      out.push(back * NO + o);
     }
     return out.length;
   }
@@ -134,10 +163,19 @@ class PoseGeometry {
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
+  const first = simulateOnce(spec, opts);
+  const dynamic = first.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
+  if (first.status !== 'unbuildable' || !dynamic || opts.farthestFirst !== undefined) return first;
+  const again = simulateOnce(spec, { ...opts, farthestFirst: true, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - first.report.planning_ms) });
+  again.report.planning_ms += first.report.planning_ms;
+  return again.status === 'ok' ? again : first;
+}
+
+function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const now = opts.now ?? Date.now;
   const t0ms = now();
   if (spec.stations.length === 0) throw new RangeError('a build needs at least one station');
-  const timing = (type: MotionType): number => opts.timing?.[type] ?? DEFAULT_MOTION_S;
+  const timing = (type: MotionType): number => opts.timing?.[type] ?? DEFAULT_ROBOT.durations_s[type] ?? DEFAULT_MOTION_S;
   const supplies = spec.stations.map((s) => s.supply);
   const occ = Occupancy.around(spec.seed, { gravity: spec.gravity, blocked: supplies, include: spec.target });
   const cells = occ.cells;
@@ -149,7 +187,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
     voxels: spec.target.length, placed: 0, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
-    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0,
+    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false,
     lower_bound_s: 0, ratio_to_lower_bound: 0, planning_ms: 0, sequence: seqName,
   };
   const fail = (problems: BuildProblem[]): SimResult => {
@@ -192,8 +230,8 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   header.robots = [{ id: 'R1', start: startPose }];
 
   const poseArg = (id: number): number => {
-    const o = id % ORIENTS;
-    return ((id - o) / ORIENTS) * 36 + (o >> 2) * 6 + HEADING[o];
+    const o = id % NO;
+    return ((id - o) / NO) * 36 + (o >> 2) * 6 + HEAD[o];
   };
   const typeIds = MOVE_TYPES.map((t) => log.typeId(t));
   const pickType = log.typeId('pick'), placeType = log.typeId('place');
@@ -219,11 +257,11 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const pendingTarget = new Uint8Array(cells.length);
   for (const i of tIdx) pendingTarget[i] = 1;
   const placeable = (c: number, z: number): boolean => {
-    if (cells[c] !== EMPTY) return false;
-    if (spec.gravity && (cells[c + nxy] === VOXEL || pendingTarget[c - nxy] === 1)) return false;
+    if (cells[c] !== EMP) return false;
+    if (spec.gravity && (cells[c + nxy] === VOX || pendingTarget[c - nxy] === 1)) return false;
     if (spec.gravity && z === 0) return true;
-    return cells[c + 1] === VOXEL || cells[c - 1] === VOXEL || cells[c + occ.nx] === VOXEL || cells[c - occ.nx] === VOXEL ||
-      cells[c + nxy] === VOXEL || cells[c - nxy] === VOXEL;
+    return cells[c + 1] === VOX || cells[c - 1] === VOX || cells[c + occ.nx] === VOX || cells[c - occ.nx] === VOX ||
+      cells[c + nxy] === VOX || cells[c - nxy] === VOX;
   };
 
   // The loop. The robot works from one pick pose S per station. Per voxel, standing at S with a part:
@@ -331,6 +369,11 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       if (seq.layer[tgt] !== layerNow) break;
       if (!done[tgt] && !isDeferred[tgt]) candidates.push(tgt);
     }
+    if (opts.farthestFirst) {
+      const far = new Map<number, number>();
+      for (const tgt of candidates) { geo.posesReaching(cells, tIdx[tgt], place); const p = floodA.nearest(place); far.set(tgt, p < 0 ? -1 : floodA.distance(p)); }
+      candidates.sort((a, b) => far.get(b)! - far.get(a)!);
+    }
     let chosen = -1, forced = -1, weak = -1, lastFlooded = -1;
     let guarded: number[] | null = null;
     for (const tgt of candidates) {
@@ -351,7 +394,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
         if (anyIn(goals, floodA)) nearby.push(r);
       }
       const lost = removedFrom(floodA, c);
-      cells[c] = VOXEL;
+      cells[c] = VOX;
       floodB.flood(cells, S, floodA); lastFlooded = tgt;
       let safe = anyIn(place, floodB);
       const uncut = floodB.overlap === floodA.count - lost;
@@ -363,10 +406,10 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
       // last reachable pose to place from. Checked over the whole layer, so only when needed.
       if (safe && !uncut && weak < 0) {
         if (!guarded) {
-          cells[c] = EMPTY;
+          cells[c] = EMP;
           guarded = [];
           for (const r of candidates) { geo.posesReaching(cells, tIdx[r], goals); if (anyIn(goals, floodA)) guarded.push(r); }
-          cells[c] = VOXEL;
+          cells[c] = VOX;
         }
         let keeps = true;
         for (const r of guarded) {
@@ -376,7 +419,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
         }
         if (keeps) weak = tgt;
       }
-      cells[c] = EMPTY;
+      cells[c] = EMP;
       if (safe && uncut) { chosen = tgt; break; }
     }
     if (chosen < 0 && weak >= 0) chosen = weak;
@@ -397,7 +440,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     if (out.moves.length > 0) logMoves(out.moves, out.poses);
     log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
     t += timing('place'); carrying = false;
-    cells[c] = VOXEL; pendingTarget[c] = 0; done[chosen] = 1;
+    cells[c] = VOX; pendingTarget[c] = 0; done[chosen] = 1;
     if (placedCount === pending.length - 1) break;
     // The way back: flood B must describe the structure as it now stands, from S.
     if (floodB.start !== S || chosen !== lastFlooded) floodB.flood(cells, S);
@@ -420,6 +463,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     floodValid = floodA.start === S;
   }
   if (outOfTime) {
+    report.path_motions_mean = report.paths ? pathSum / report.paths : 0;
     report.planning_ms = now() - t0ms;
     header.stats = { makespan_s: t, motions: log.length };
     return { status: 'limit', problems: [], header, log, report };
@@ -437,22 +481,45 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   report.placed = spec.target.length;
 
   // Report.
-  const n = log.length;
-  const byType: Record<string, number> = {};
-  for (let i = 0; i < n; i++) { const name = log.types[log.type[i]]; byType[name] = (byType[name] ?? 0) + 1; }
   const bound = lowerBound({
     target: spec.target, supplies, robots: 1,
     moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
   });
-  Object.assign(report, {
-    motion_types: Object.keys(byType).length, total_motions: n, avg_motion_s: n ? t / n : 0,
-    build_time_min: t / 60, time_per_voxel_min: spec.target.length ? t / 60 / spec.target.length : 0, makespan_s: t,
-    motions_by_type: byType, path_motions_mean: report.paths ? pathSum / report.paths : 0,
-    lower_bound_s: bound.bound_s, ratio_to_lower_bound: bound.bound_s > 0 ? t / bound.bound_s : 1,
+  Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {
+    path_motions_mean: report.paths ? pathSum / report.paths : 0,
   });
+  const n = log.length;
   header.stats = { makespan_s: t, motions: n };
   report.planning_ms = now() - t0ms;
   return { status: 'ok', problems: [], header, log, report };
+}
+
+/** The paper's Table II columns of a plan's motions, plus the lower bound ratio (times in seconds). */
+export interface TableII {
+  voxels: number; motion_types: number; total_motions: number; avg_motion_s: number;
+  build_time_min: number; time_per_voxel_min: number; makespan_s: number; motions_by_type: Record<string, number>;
+  lower_bound_s: number; ratio_to_lower_bound: number;
+}
+
+/**
+ * Table II of a packed plan: build time is the makespan (last motion's end), the average motion time
+ * is over the motions' own durations (waits excluded), so it also fits multi-robot plans.
+ */
+export function tableII(log: MotionLog, voxels: number, lowerBoundS: number): TableII {
+  const n = log.length;
+  const byType: Record<string, number> = {};
+  let busy = 0, makespan = 0;
+  for (let i = 0; i < n; i++) {
+    const name = log.types[log.type[i]];
+    byType[name] = (byType[name] ?? 0) + 1;
+    busy += log.dur[i];
+    makespan = Math.max(makespan, log.t1(i));
+  }
+  return {
+    voxels, motion_types: Object.keys(byType).length, total_motions: n, avg_motion_s: n ? busy / n : 0,
+    build_time_min: makespan / 60, time_per_voxel_min: voxels ? makespan / 60 / voxels : 0, makespan_s: makespan,
+    motions_by_type: byType, lower_bound_s: lowerBoundS, ratio_to_lower_bound: lowerBoundS > 0 ? makespan / lowerBoundS : 1,
+  };
 }
 
 /** Target indices not yet done, in sequence order. */

@@ -1,5 +1,6 @@
-import { type RobotDescription, SERVO_COUNT, S_BACK_KEY, S_FRONT_KEY, S_MOUNT_KEY } from './description.ts';
+import { type RobotDescription, SERVO_COUNT, S_BACK_KEY, S_FRONT_KEY, S_MOUNT_KEY, parseRobot } from './description.ts';
 import { IK_KNEE_X, IK_KNEE_Y, IK_SIZE, IK_THETA1, IkStatus, ikStatusMessage, solveLeg } from './kinematics.ts';
+import { localToWorld, poseOrient, type Pose } from './pose.ts';
 import { MOTION_TYPES, PRIMITIVES, REACH, type LocalCell, type MotionType } from './primitives.ts';
 
 /**
@@ -134,6 +135,12 @@ class Builder {
     return this.push((s) => { const km = s[Q_KM]; s.set(state); s[Q_KM] = km; }, weight);
   }
 
+  /** Changes the start state before any phase (a grip starts from an open key). */
+  startWith(index: number, value: number): this {
+    this.start[index] = value; this.cur[index] = value;
+    return this;
+  }
+
   /** Sets whether the carried voxel is on the mount from the next phase on. */
   carry(on: boolean): this { this.carried = on; return this; }
 
@@ -231,8 +238,9 @@ export function compileMotion(d: RobotDescription, type: MotionType, opts: Motio
       break;
     }
     case 'grip': case 'ungrip': {
-      const k = type === 'grip' ? L : O;
-      if ((opts.foot ?? 'front') === 'back') b.keys(k); else b.keys(undefined, k);
+      const q = (opts.foot ?? 'front') === 'back' ? Q_KB : Q_KF;
+      b.startWith(q, type === 'grip' ? O : L);
+      if (q === Q_KB) b.keys(type === 'grip' ? L : O); else b.keys(undefined, type === 'grip' ? L : O);
       break;
     }
   }
@@ -300,10 +308,15 @@ export class Sampler {
   private readonly ik = new Float64Array(IK_SIZE * 2);
   /** Sagittal points (a, c) mm, as pairs: back sole, back ankle, back knee, hip, front knee, front ankle, front sole, carried voxel. */
   readonly points = new Float64Array(16);
-  /** The last failure: servo index and message, when sampleInto returned false. */
+  /** The last failure as one line, when servoAngles returned false. */
   failure = '';
+  private readonly min_deg: Float64Array;
+  private readonly max_deg: Float64Array;
 
-  constructor(readonly d: RobotDescription) {}
+  constructor(readonly d: RobotDescription) {
+    this.min_deg = Float64Array.from(d.servos, (s) => s.min_deg - 1e-9);
+    this.max_deg = Float64Array.from(d.servos, (s) => s.max_deg + 1e-9);
+  }
 
   /** Evaluates the state of a program at time t_s (clamped to [0, duration]) into `this.state`; returns the phase index. */
   evaluate(prog: Program, t_s: number): number {
@@ -366,14 +379,56 @@ export class Sampler {
     const toe = st[Q_FD] + 90, arm = d.mount_mm + d.pitch_mm / 2;
     pts[14] = pts[10] + arm * cosd(toe); pts[15] = pts[11] + arm * sind(toe);
     for (let i = 0; i < SERVO_COUNT; i++) {
-      const v = out[offset + i], s = d.servos[i];
-      if (v < s.min_deg - 1e-9 || v > s.max_deg + 1e-9) {
+      const v = out[offset + i];
+      if (v < this.min_deg[i] || v > this.max_deg[i]) {
+        const s = d.servos[i];
         this.failure = `${s.name} at ${v.toFixed(2)}° is outside its limits [${s.min_deg}, ${s.max_deg}]°`;
         return false;
       }
     }
     return true;
   }
+}
+
+/**
+ * The foot a primitive puts down last: the last foot whose key turns from open to locked (its two tactile
+ * sensors must engage before it locks, III.I), or null when no foot is put down (ungrip).
+ */
+export function placedFoot(d: RobotDescription, type: MotionType, opts: MotionOptions = {}): 'back' | 'front' | null {
+  const prog = compileMotion(d, type, opts);
+  let foot: 'back' | 'front' | null = null;
+  let prev = prog.start;
+  for (const ph of prog.phases) {
+    if (prev[Q_KB] === d.keyOpen_deg && ph.end[Q_KB] === d.keyLock_deg) foot = 'back';
+    if (prev[Q_KF] === d.keyOpen_deg && ph.end[Q_KF] === d.keyLock_deg) foot = 'front';
+    prev = ph.end;
+  }
+  return foot;
+}
+
+/** Number of robot points `worldPoints` writes (x, y, z each). */
+export const POINT_COUNT = 8;
+
+/**
+ * The robot's points in world mm for the state last evaluated and solved by `sampler` (evaluate, then
+ * servoAngles), as the motion starts from standing `pose`: back sole, back ankle, back knee, hip, front
+ * knee, front ankle, front sole, carried voxel centre (x, y, z each) into `out` (POINT_COUNT * 3 numbers).
+ * Lattice cell [i, j, k] has its centre at (i, j, k) · pitch. For viewers and tests; throws when the pose
+ * is not standing.
+ */
+export function worldPoints(sampler: Sampler, prog: Program, pose: Pose, out = new Float64Array(POINT_COUNT * 3)): Float64Array {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') throw new Error(`not a standing pose: ${orient}`);
+  const P = sampler.d.pitch_mm, st = sampler.state, pts = sampler.points;
+  const A = localToWorld(orient, 1, 0, 0), B = localToWorld(orient, 0, 1, 0), C = localToWorld(orient, 0, 0, 1);
+  const yaw = st[Q_YAW] * Math.PI / 180, cy = Math.cos(yaw), sy = Math.sin(yaw);
+  const pivotA = st[prog.pivot === 0 ? Q_BA : Q_FA];
+  for (let k = 0; k < POINT_COUNT; k++) {
+    const r = pts[2 * k] - pivotA;
+    const a = pivotA + r * cy, b = r * sy, c = pts[2 * k + 1];
+    for (let i = 0; i < 3; i++) out[3 * k + i] = pose.back.cell[i] * P + a * A[i] + b * B[i] + c * C[i];
+  }
+  return out;
 }
 
 /** Number of keyframes `sampleMotion` writes for a program. */
@@ -436,6 +491,17 @@ export function checkRobot(d: RobotDescription): string | null {
     }
   }
   return null;
+}
+
+/**
+ * Parses a description (shape and ranges, see parseRobot) and refuses one that cannot do its own primitives
+ * (checkRobot). Returns the description or throws an Error with one line.
+ */
+export function loadRobot(value: unknown): RobotDescription {
+  const d = parseRobot(value);
+  const problem = checkRobot(d);
+  if (problem) throw new Error(`robot description: ${problem}`);
+  return d;
 }
 
 /**
