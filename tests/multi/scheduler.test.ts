@@ -103,8 +103,9 @@ describe('multi-robot construction: limits and statuses', () => {
     for (const prob of verifyPlan(planDocOf(p.header, p.log)).problems) expect(formatProblem(prob)).toMatch(/^rule 6 /);
   });
 
-  it('replaces a seed without room for every robot by default pads, and says so', () => {
-    const { report, problems } = planAndVerify(spec('beam:6'), { robots: 3 });
+  it('refuses a seed without room for every robot, naming the room, unless asked to use default pads', () => {
+    expect(() => planMulti(spec('beam:6'), { robots: 3 })).toThrow(/the seed has room for 1 robots, not 3/);
+    const { report, problems } = planAndVerify(spec('beam:6'), { robots: 3, padsWhenSeedTooSmall: true });
     expect(report.layout).toMatch(/default pads \(the seed has room for 1 robots, not 3\)/);
     expect(problems).toEqual([]);
   });

@@ -6,13 +6,14 @@ import { sink } from './plan.ts';
 
 /**
  * `plan --robots N` with N > 1: the multi-robot scheduler. `--stations N` lays out N default station pads
- * (with room for every robot); without it the structure's own seed and stations are used. Writes the plan
+ * (with room for every robot); without it the structure's own seed and stations are used, or default pads
+ * when that seed has no room for every robot (the --stats report's `layout` says which). Writes the plan
  * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
  * partial plan has been written.
  */
 export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; out?: string; stats?: boolean }): Promise<void> {
   let result;
-  try { result = planMulti(spec, { robots: o.robots, stations: o.stations }); } catch (e) {
+  try { result = planMulti(spec, { robots: o.robots, stations: o.stations, padsWhenSeedTooSmall: true }); } catch (e) {
     if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
     throw e;
   }

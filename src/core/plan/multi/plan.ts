@@ -16,6 +16,11 @@ export interface MultiOptions {
   stations?: number;
   strategy?: Strategy;
   timing?: TimingTable;
+  /**
+   * When the structure's own seed has no room for every robot: false (default) throws a RangeError
+   * naming the room there is; true lays out default pads instead (the report's `layout` says so).
+   */
+  padsWhenSeedTooSmall?: boolean;
   /** Wall-clock budget for the whole plan, ms (default 60 000). */
   maxMs?: number;
   /** Node expansions per path search (default 200 000). */
@@ -51,8 +56,8 @@ export interface MultiPlan { header: PlanHeader; log: MotionLog; report: MultiRe
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
  * groups from algorithm 2's ranks (sequence.ts), then the space-time scheduler. Never throws for a
  * structure it cannot finish: the report's status and reason say where it stopped, and the plan up to
- * there is valid. When the structure's seed has no room for every robot, default pads replace it (the
- * report's `layout` says so). Throws RangeError for malformed input (no robots, more than 4 default stations).
+ * there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
+ * a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const R = opts.robots;
@@ -66,6 +71,9 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     layout = 'default pads';
   } else {
     const placed = placeRobots(seed, spec.target, stations, R, spec.gravity);
+    if (typeof placed === 'string' && !opts.padsWhenSeedTooSmall) {
+      throw new RangeError(`${placed}; use default station pads (--stations N) for room for every robot`);
+    }
     if (typeof placed === 'string') {
       // The structure's own seed is too small (the default three-voxel rows hold one robot each):
       // lay out as many default pads as it has stations, each with room for its robots.
