@@ -99,7 +99,11 @@ describe('multi-robot construction: limits and statuses', () => {
     let clock = 0;
     const p = planMulti(spec('cube:5'), { robots: 2, stations: 2, maxMs: 200, now: () => (clock += 1) });
     expect(p.report.status).toBe('deadline');
+    expect(p.report.reason).toMatch(/planning time ran out with \d+ of 125 voxels placed/);
     expect(p.report.placed).toBeLessThan(125);
+    // The state reached: where each robot stands (on a voxel's exposed face) and what it carries.
+    expect(p.robots.map((r) => r.id)).toEqual(['R1', 'R2']);
+    for (const r of p.robots) expect(typeof r.carrying).toBe('boolean');
     for (const prob of verifyPlan(planDocOf(p.header, p.log)).problems) expect(formatProblem(prob)).toMatch(/^rule 6 /);
   });
 

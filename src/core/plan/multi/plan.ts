@@ -5,7 +5,7 @@ import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
-import { scheduleMulti, type MultiStatus, type Strategy } from './scheduler.ts';
+import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
 
 export interface MultiOptions {
   robots: number;
@@ -50,7 +50,11 @@ export interface MultiReport {
   planning_ms: number;
 }
 
-export interface MultiPlan { header: PlanHeader; log: MotionLog; report: MultiReport }
+export interface MultiPlan {
+  header: PlanHeader; log: MotionLog; report: MultiReport;
+  /** The state reached: each robot's pose at the end of its plan and whether it still carries a voxel. */
+  robots: MultiResult['robots'];
+}
 
 /**
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
@@ -105,5 +109,5 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     searches: res.searches, expansions: res.expansions, planning_ms: res.planningMs,
   };
   res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status };
-  return { header: res.header, log: res.log, report };
+  return { header: res.header, log: res.log, report, robots: res.robots };
 }
