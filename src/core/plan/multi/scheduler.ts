@@ -114,6 +114,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
   const failed = new Uint8Array(R);
   const lastTry = new Float64Array(R).fill(-1);
+  /** Counts every committed leg and completed voxel; a robot that failed at the current epoch need not search again. */
+  let epoch = 0, searchLimited = false;
+  const failEpoch = new Float64Array(R).fill(-1);
   const result = (status: MultiStatus, reason: string): MultiResult => {
     let makespan = 0;
     for (let i = 0; i < log.length; i++) makespan = Math.max(makespan, log.t1(i));
@@ -151,12 +154,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const pending: { cell: number; t1: number }[] = [];
   const applyPending = (t: number) => {
     for (let k = pending.length - 1; k >= 0; k--) {
-      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; }
+      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; epoch++; }
     }
   };
 
   const cellBuf = new Int32Array(8), cellBuf2 = new Int32Array(8);
   const commitPath = (r: number, from: number, steps: SpaceTimeResult['steps']) => {
+    epoch++;
     table.release(r, from);
     let pose = poseOf[r], t = from;
     for (const s of steps) {
@@ -183,6 +187,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       ? planner.plan(r, poseOf[r], t, goal, limits())
       : planWaitingAtStart(planner, r, poseOf[r], t, goal, limits(), world.minMoveS, 60);
     expansions += res.expansions;
+    if (res.status === 'limit') searchLimited = true;
     return res;
   };
 
@@ -376,7 +381,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (t === Infinity) return result('deadlock', `every robot is parked with ${N - placed} voxels left that none can place`);
     applyPending(t);
     let ok = false;
-    if (!carrying[r] && N - placed - carriers() <= 0) {
+    searchLimited = false;
+    if (failEpoch[r] === epoch) {
+      // Nothing was planned or built since this robot last found no way (and searched to the end): a
+      // search from a later start could only wait longer, so it fails again without searching.
+    } else if (!carrying[r] && N - placed - carriers() <= 0) {
       // Nothing left to fetch: park out of the others' way, then stop planning this robot.
       if (parking.has(poseOf[r])) { freeT[r] = Infinity; continue; }
       const res = run(r, t, parkGoal());
@@ -447,6 +456,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const p of pending) if (p.t1 > t && p.t1 < next) next = p.t1;
     if (next === Infinity) next = t; // everyone else waits too: the deadlock count above ends this
     failed[r] = 1;
+    if (!searchLimited) failEpoch[r] = epoch;
     freeT[r] = next;
   }
   return result('complete', '');
