@@ -28,7 +28,8 @@ export const planForRequest: Planner = (req, hooks) => {
   }
   const m = planMulti(
     { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] },
-    { robots: req.robots, ...(own ? {} : { stations: req.stations }), timing },
+    // A design seed without room for every robot gets default pads, as on the command line.
+    { robots: req.robots, ...(own ? {} : { stations: req.stations }), timing, padsWhenSeedTooSmall: true },
   );
   if (m.report.status !== 'complete') throw new Error(`schedule ${m.report.status} after ${m.report.placed}/${target.length} voxels: ${m.report.reason}`);
   return planDocOf(m.header, m.log);
