@@ -1,8 +1,7 @@
 import { CliError } from '../errors.ts';
-import { writePlanStream } from '../../core/plan/planfile.ts';
 import { planMulti } from '../../core/plan/multi/plan.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
-import { sink } from './plan.ts';
+import { emitPlan } from './plan.ts';
 
 /**
  * `plan --robots N` with N > 1: the multi-robot scheduler. `--stations N` lays out N default station pads
@@ -17,12 +16,6 @@ export async function planMultiCli(spec: BuildSpec, o: { robots: number; station
     if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
     throw e;
   }
-  if (o.out || !o.stats) {
-    const s = sink(o.out);
-    await writePlanStream(result.header, result.log, s.write);
-    if (!o.out) await s.write('\n');
-    await s.close();
-  }
-  if (o.stats) process.stdout.write(JSON.stringify(result.report) + '\n');
+  await emitPlan(result, o);
   if (result.report.status !== 'complete') throw new CliError(`plan: ${result.report.status}: ${result.report.reason}`);
 }

@@ -5,7 +5,7 @@ import { CliError } from '../errors.ts';
 import { readStructureSpec } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
-import { writePlanStream } from '../../core/plan/planfile.ts';
+import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
 import { defaultSeedsAndStations, MAX_DEFAULT_STATIONS, type BuildSpec } from '../../core/plan/spec.ts';
 
@@ -67,6 +67,17 @@ export function sink(path?: string): { write: (s: string) => Promise<void>; clos
   };
 }
 
+/** Writes a plan to --out or stdout (unless only --stats is asked for) and the report with --stats. */
+export async function emitPlan(result: { header: PlanHeader; log: MotionLog; report: object }, o: { out?: string; stats?: boolean }): Promise<void> {
+  if (o.out || !o.stats) {
+    const s = sink(o.out);
+    await writePlanStream(result.header, result.log, s.write);
+    if (!o.out) await s.write('\n');
+    await s.close();
+  }
+  if (o.stats) process.stdout.write(JSON.stringify(result.report) + '\n');
+}
+
 export function registerPlan(program: Command): void {
   program.command('plan')
     .description('plan the whole build and write the plan file (contracts/plan.md); --stats prints a JSON summary instead')
@@ -99,12 +110,6 @@ export function registerPlan(program: Command): void {
         throw e;
       }
       if (result.status !== 'ok') throw new CliError(`plan: unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
-      if (o.out || !o.stats) {
-        const s = sink(o.out);
-        await writePlanStream(result.header, result.log, s.write);
-        if (!o.out) await s.write('\n');
-        await s.close();
-      }
-      if (o.stats) process.stdout.write(JSON.stringify(result.report) + '\n');
+      await emitPlan(result, o);
     });
 }
