@@ -70,6 +70,7 @@ export interface SimReport {
   paths: number;
   path_motions_mean: number;
   path_motions_max: number;
+  /** A* expansions only (return trips that could not retrace the outbound path); walks read off the BFS flood count none. */
   expansions: number;
   deferrals: number;
   /** Placements that had to break the keep-reachable rule (see the loop in simulateSingle). */
