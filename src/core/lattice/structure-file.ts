@@ -6,7 +6,7 @@
  *
  * Reading validates with a zod schema and reports the first problem as one line that names what and where,
  * for example `voxels[12][1]: expected an integer, got 1.5`. Unknown top-level fields are allowed (the
- * contract lets producers add fields) and dropped from the returned document.
+ * contract lets producers add fields) and left out of the result.
  */
 import { z } from 'zod';
 import type { Vec3 } from './faces.ts';
