@@ -14,12 +14,12 @@
 import { HEADING, ORIENTS } from '../robot/pose.ts';
 import { MOVE_COUNT, type MoveTable } from '../robot/primitives.ts';
 import { FACE_DIR } from '../lattice/faces.ts';
-import { TypedHeap } from './heap.ts';
+import { IdHeap } from './heap.ts';
 
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
 const NO = ORIENTS;
 
-/** Largest g (motions) a search may reach; keys pack f and g below 2^16 each. */
+/** Largest g (motions) a search may reach: a bound on path length, so a search cannot run away. */
 const MAX_DEPTH = 65_535;
 
 export type SearchStatus = 'found' | 'no-path' | 'limit';
@@ -68,7 +68,7 @@ export class PoseSearch {
   private readonly g: Int32Array; private readonly parent: Int32Array; private readonly via: Uint8Array;
   private readonly seen: Uint32Array; private readonly closed: Uint32Array; private readonly goalMark: Uint32Array;
   private gen = 0;
-  private readonly heap = new TypedHeap(4096);
+  private readonly heap = new IdHeap();
   private readonly outTypes = new Uint8Array(MOVE_COUNT);
   private readonly outPoses = new Int32Array(MOVE_COUNT);
   /** World delta (x, y, z) of each orientation's heading, to find the front foot. */
@@ -108,12 +108,12 @@ export class PoseSearch {
     const gz = Math.floor(q.goalCell / this.nxy), gr = q.goalCell - gz * this.nxy, gy = Math.floor(gr / this.nx), gx = gr - gy * this.nx;
     for (let i = 0; i < q.goals.length; i++) goalMark[q.goals[i]] = gen;
     const h = q.heuristic ?? ((id: number): number => Math.ceil(Math.max(0, this.frontDist(id, gx, gy, gz) - slack) / 3));
-    const key = (f: number, gg: number): number => f * 65536 + (MAX_DEPTH - gg);
     heap.clear();
     g[q.start] = 0; parent[q.start] = -1; seen[q.start] = gen;
-    heap.push(q.start, key(h(q.start), 0));
+    // Equal f pops the larger g first (ANCHORS: 5× fewer expansions), then the smaller id.
+    heap.push(q.start, h(q.start), 0);
     let expansions = 0;
-    while (heap.length > 0) {
+    while (heap.size > 0) {
       const u = heap.pop();
       if (closed[u] === gen) continue;
       closed[u] = gen;
@@ -129,7 +129,7 @@ export class PoseSearch {
         if (seen[v] === gen && g[v] <= gu) continue;
         if (q.edgeOk && !q.edgeOk(u, outTypes[k], v, gu - 1)) continue;
         seen[v] = gen; g[v] = gu; parent[v] = u; via[v] = outTypes[k];
-        heap.push(v, key(gu + h(v), gu));
+        heap.push(v, gu + h(v), gu);
       }
     }
     return { status: 'no-path', moves: new Uint8Array(0), poses: new Int32Array(0), goal: -1, expansions };

@@ -1,55 +1,59 @@
 /**
- * A binary min-heap of (int32 value, float64 key) pairs on growable typed arrays: no per-item
- * objects, no allocation once grown. Equal keys pop in no particular order, so callers that need
- * determinism fold their tie-break into the key (it is exact up to 2^53).
+ * A binary min-heap of integer ids keyed by a float priority, on typed arrays that grow by doubling and are
+ * reused between searches (`clear`). Ties on the key are broken by a second key, larger first (A* prefers
+ * the deeper node on equal f: ANCHORS.md measured 5× fewer expansions), then by smaller id, so the pop
+ * order is deterministic.
  */
-export class TypedHeap {
-  private keys: Float64Array;
-  private vals: Int32Array;
-  length = 0;
+export class IdHeap {
+  private ids = new Int32Array(256);
+  private keys = new Float64Array(256);
+  private ties = new Float64Array(256);
+  size = 0;
 
-  constructor(capacity = 1024) {
-    this.keys = new Float64Array(capacity);
-    this.vals = new Int32Array(capacity);
-  }
+  clear(): void { this.size = 0; }
 
-  clear(): void { this.length = 0; }
-
-  push(value: number, key: number): void {
-    if (this.length === this.keys.length) {
-      const k = new Float64Array(this.length * 2); k.set(this.keys); this.keys = k;
-      const v = new Int32Array(this.length * 2); v.set(this.vals); this.vals = v;
-    }
-    const keys = this.keys, vals = this.vals;
-    let i = this.length++;
+  push(id: number, key: number, tie: number): void {
+    if (this.size === this.ids.length) this.grow();
+    let i = this.size++;
+    const { ids, keys, ties } = this;
     while (i > 0) {
       const p = (i - 1) >> 1;
-      if (keys[p] <= key) break;
-      keys[i] = keys[p]; vals[i] = vals[p]; i = p;
+      if (!this.less(key, tie, id, keys[p], ties[p], ids[p])) break;
+      ids[i] = ids[p]; keys[i] = keys[p]; ties[i] = ties[p];
+      i = p;
     }
-    keys[i] = key; vals[i] = value;
+    ids[i] = id; keys[i] = key; ties[i] = tie;
   }
 
-  /** Key of the smallest item; undefined behaviour on an empty heap (check `length`). */
-  peekKey(): number { return this.keys[0]; }
-
-  /** Removes and returns the value with the smallest key; the heap must not be empty. */
+  /** Removes and returns the id with the smallest key; the caller checks `size > 0` first. */
   pop(): number {
-    const keys = this.keys, vals = this.vals;
-    const top = vals[0];
-    const n = --this.length;
+    const { ids, keys, ties } = this;
+    const top = ids[0];
+    const n = --this.size;
     if (n > 0) {
-      const key = keys[n], val = vals[n];
+      const id = ids[n], key = keys[n], tie = ties[n];
       let i = 0;
       for (;;) {
         let c = 2 * i + 1;
         if (c >= n) break;
-        if (c + 1 < n && keys[c + 1] < keys[c]) c++;
-        if (keys[c] >= key) break;
-        keys[i] = keys[c]; vals[i] = vals[c]; i = c;
+        if (c + 1 < n && this.less(keys[c + 1], ties[c + 1], ids[c + 1], keys[c], ties[c], ids[c])) c++;
+        if (!this.less(keys[c], ties[c], ids[c], key, tie, id)) break;
+        ids[i] = ids[c]; keys[i] = keys[c]; ties[i] = ties[c];
+        i = c;
       }
-      keys[i] = key; vals[i] = val;
+      ids[i] = id; keys[i] = key; ties[i] = tie;
     }
     return top;
+  }
+
+  private less(k1: number, t1: number, i1: number, k2: number, t2: number, i2: number): boolean {
+    return k1 < k2 || (k1 === k2 && (t1 > t2 || (t1 === t2 && i1 < i2)));
+  }
+
+  private grow(): void {
+    const n = this.ids.length * 2;
+    const ids = new Int32Array(n); ids.set(this.ids); this.ids = ids;
+    const keys = new Float64Array(n); keys.set(this.keys); this.keys = keys;
+    const ties = new Float64Array(n); ties.set(this.ties); this.ties = ties;
   }
 }

@@ -13,7 +13,7 @@
  * simulator's business (simulate.ts defers a voxel when it cannot, and says so in its report).
  */
 import type { Cell } from './planfile.ts';
-import { TypedHeap } from './heap.ts';
+import { IdHeap } from './heap.ts';
 import { CellSpace, manhattan } from './spec.ts';
 
 export interface SequenceInput {
@@ -131,7 +131,7 @@ function zeroGFallback(input: SequenceInput, run: (input: SequenceInput, s: Setu
 function manhattanIn(input: SequenceInput, s: Setup): Sequence {
   const { space, off, cellIdx, targetAt, built, layer, layers } = s;
   const order: number[] = [];
-  const heap = new TypedHeap(64);
+  const heap = new IdHeap();
   const sortedHere = new Uint8Array(input.target.length);
   for (let L = 0; L < layers.length; L++) {
     const cells = layers[L] ?? [];
@@ -151,12 +151,12 @@ function manhattanIn(input: SequenceInput, s: Setup): Sequence {
         sortedHere[t] = 1; built[cellIdx[t]] = 1; order.push(t); remaining--;
         for (let f = 0; f < 6; f++) {
           const j = cellIdx[t] + off[f], u = targetAt[j];
-          if (u >= 0 && layer[u] === L && !sortedHere[u]) heap.push(u, manhattan(input.target[u], ref) * space.size + j);
+          if (u >= 0 && layer[u] === L && !sortedHere[u]) heap.push(u, manhattan(input.target[u], ref), -j); // ties: smaller cell index first
         }
       };
       add(best);
       // Reference = that voxel: grow by the closest voxel with a sorted neighbour.
-      while (heap.length > 0) {
+      while (heap.size > 0) {
         const t = heap.pop();
         if (!sortedHere[t]) add(t);
       }
@@ -189,7 +189,7 @@ function ranksIn(input: SequenceInput, s: Setup): Sequence {
   const raw = new Int32Array(n).fill(-1);
   const best = new Int32Array(n);
   const order: number[] = [];
-  const heap = new TypedHeap(64);
+  const heap = new IdHeap();
   const queue = new Int32Array(n);
   let base = 0;
   for (let L = 0; L < layers.length; L++) {
@@ -237,13 +237,14 @@ function ranksIn(input: SequenceInput, s: Setup): Sequence {
     }
     // Settle ranks from the supported cells outwards.
     heap.clear();
-    const key = (r: number, t: number): number => (r * (space.size + 1) + manhattan(input.target[t], input.pickup)) * (space.size + 1) + cellIdx[t];
+    // Order: rank, then distance to the pickup, then (tie, larger first) the negated cell index.
+    const key = (r: number, t: number): number => r * (space.size + 1) + manhattan(input.target[t], input.pickup);
     for (const t of cells) {
       best[t] = 0x7fffffff;
-      if (raw[t] >= 0 && anchored(s, cellIdx[t], input.gravity, L === 0)) { best[t] = raw[t]; heap.push(t, key(raw[t], t)); }
+      if (raw[t] >= 0 && anchored(s, cellIdx[t], input.gravity, L === 0)) { best[t] = raw[t]; heap.push(t, key(raw[t], t), -cellIdx[t]); }
     }
     let top = -1;
-    while (heap.length > 0) {
+    while (heap.size > 0) {
       const t = heap.pop();
       if (rank[t] >= 0) continue;
       const r = best[t];
@@ -253,7 +254,7 @@ function ranksIn(input: SequenceInput, s: Setup): Sequence {
         const u = inLayer(cellIdx[t] + off[f]);
         if (u < 0 || rank[u] >= 0) continue;
         const cand = Math.max(raw[u], r + 1);
-        if (cand < best[u]) { best[u] = cand; heap.push(u, key(cand, u)); }
+        if (cand < best[u]) { best[u] = cand; heap.push(u, key(cand, u), -cellIdx[u]); }
       }
     }
     if (cells.some((t) => rank[t] < 0)) return finish(s, order, rank);

@@ -1,4 +1,4 @@
-import { IdHeap } from './heap.ts';
+import { IdHeap } from '../heap.ts';
 import type { ReservationTable } from './reservation.ts';
 
 /**
