@@ -10,11 +10,10 @@
  * never placed over a target cell still waiting below it. The report counts deferrals. When no
  * remaining voxel can be placed, the build is unbuildable and those cells are named.
  */
-import { FACE_DIR } from '../lattice/faces.ts';
 import { DEFAULT_ROBOT } from '../robot/description.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
-import { HEADING, ORIENTS, localToWorld, orientOf, type Pose } from '../robot/pose.ts';
-import { MOVE_TYPES, MoveTable, REACH, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
+import { HEADING, ORIENTS, type Pose } from '../robot/pose.ts';
+import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
 import { PoseFlood, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
 import { lowerBound } from './bounds.ts';
@@ -23,7 +22,7 @@ import { sequenceManhattan, sequenceRanks } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
-const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NR = REACH.length, HEAD = HEADING;
+const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, HEAD = HEADING;
 
 /** Face id of +z (lattice/faces.ts order +x -x +y -y +z -z). */
 const UP_FACE = 4;
@@ -95,68 +94,6 @@ export interface SimResult {
   report: SimReport;
 }
 
-/**
- * Where a pose can stand and act, compiled for one occupancy box: for each orientation the index
- * deltas of the front voxel and both body cells, and for each (orientation, reach cell) the delta from
- * the reach cell back to the back voxel.
- */
-class PoseGeometry {
-  readonly front = new Int32Array(ORIENTS);
-  readonly normal = new Int32Array(ORIENTS);
-  readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
-  /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
-  readonly clear = new Int32Array(ORIENTS * REACH.length * 2);
-  readonly clearCount = new Uint8Array(ORIENTS * REACH.length);
-  /** Orientation with the same normal and the opposite heading. */
-  readonly flip = new Uint8Array(ORIENTS);
-  constructor(occ: Occupancy) {
-    const nx = occ.nx, nxy = occ.nx * occ.ny;
-    const d = (v: readonly number[]) => v[0] + nx * v[1] + nxy * v[2];
-    for (let o = 0; o < ORIENTS; o++) {
-      const h = HEADING[o], n = o >> 2;
-      this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
-      this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
-      this.flip[o] = orientOf(n, h ^ 1);
-      REACH.forEach((r, k) => {
-        const i = o * REACH.length + k;
-        this.reachToBack[i] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2]));
-        if (r.clear.length > 2) throw new Error('primitive table: a reach cell sweeps more than two cells');
-        this.clearCount[i] = r.clear.length;
-        r.clear.forEach((c, j) => { this.clear[2 * i + j] = d(localToWorld(o, c[0], c[1], c[2])); });
-      });
-    }
-  }
-
-  /** The pose with its feet swapped (front becomes back, heading reversed). */
-  swap(id: number): number {
-    const o = id % NO, back = (id - o) / NO;
-    return (back + this.front[o]) * NO + this.flip[o];
-  }
-
-  /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
-  stands(cells: Uint8Array, back: number, o: number): boolean {
-    const f = back + this.front[o], n = this.normal[o];
-    return cells[back] === VOX && cells[f] === VOX && cells[back + n] === EMP && cells[f + n] === EMP;
-  }
-
-  /**
-   * Pose ids standing on `cells` that can pick from or place into cell index `c` (c a reach cell, and
-   * the cells the pick/place sweeps empty: REACH[k].clear), written to `out`; returns the count.
-   */
-  posesReaching(cells: Uint8Array, c: number, out: number[]): number {
-    out.length = 0;
-    for (let o = 0; o < NO; o++) for (let k = 0; k < NR; k++) {
-      const i = o * NR + k;
-      const back = c + this.reachToBack[i];
-      if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
-      const nc = this.clearCount[i];
-      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
-      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
-      out.push(back * NO + o);
-    }
-    return out.length;
-  }
-}
 
 /**
  * Plans and simulates the build with one robot. Runs the static buildability check first; an
@@ -207,7 +144,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
 
   const table = new MoveTable(occ);
   const search = new PoseSearch(table);
-  const geo = new PoseGeometry(occ);
+  const geo = new ReachTable(occ);
   const supplyIdx = supplies.map((s) => occ.index(s[0], s[1], s[2]));
   const goals: number[] = [];
 

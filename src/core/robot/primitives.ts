@@ -1,6 +1,6 @@
-import { faceOfVec, type Vec3 } from '../lattice/faces.ts';
+import { FACE_DIR, faceOfVec, type Vec3 } from '../lattice/faces.ts';
 import { EMPTY, VOXEL, type Occupancy } from './occupancy.ts';
-import { ORIENTS, localToWorld, makePose, orientOf, poseOrient, type Pose } from './pose.ts';
+import { HEADING, ORIENTS, localToWorld, makePose, orientOf, poseOrient, type Pose } from './pose.ts';
 
 /**
  * The primitive motions of the robot (the paper's Table I) as data: one table drives the planner, the
@@ -263,5 +263,81 @@ export class MoveTable {
       n++;
     }
     return n;
+  }
+}
+
+/**
+ * Where a pose can stand and act, compiled for one occupancy box: for each orientation the index
+ * deltas of the front voxel and both body cells, and for each (orientation, reach cell) the delta from
+ * the reach cell back to the back voxel and the cells a pick/place sweeps (REACH[k].clear). Shared by
+ * the single-robot simulation and the multi-robot world, so both place from the same poses.
+ */
+export class ReachTable {
+  readonly front = new Int32Array(ORIENTS);
+  readonly normal = new Int32Array(ORIENTS);
+  readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
+  /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
+  readonly clear = new Int32Array(ORIENTS * REACH.length * 2);
+  readonly clearCount = new Uint8Array(ORIENTS * REACH.length);
+  /** Orientation with the same normal and the opposite heading. */
+  readonly flip = new Uint8Array(ORIENTS);
+  private readonly scratch = new Int32Array(ORIENTS * REACH.length);
+  constructor(occ: { nx: number; ny: number }) {
+    const nx = occ.nx, nxy = occ.nx * occ.ny;
+    const d = (v: readonly number[]) => v[0] + nx * v[1] + nxy * v[2];
+    for (let o = 0; o < ORIENTS; o++) {
+      const h = HEADING[o], n = o >> 2;
+      this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
+      this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
+      this.flip[o] = orientOf(n, h ^ 1);
+      REACH.forEach((r, k) => {
+        const i = o * REACH.length + k;
+        this.reachToBack[i] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2]));
+        if (r.clear.length > 2) throw new Error('primitive table: a reach cell sweeps more than two cells');
+        this.clearCount[i] = r.clear.length;
+        r.clear.forEach((c, j) => { this.clear[2 * i + j] = d(localToWorld(o, c[0], c[1], c[2])); });
+      });
+    }
+  }
+
+  /** The pose with its feet swapped (front becomes back, heading reversed). */
+  swap(id: number): number {
+    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    return (back + this.front[o]) * ORIENTS + this.flip[o];
+  }
+
+  /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
+  stands(cells: Uint8Array, back: number, o: number): boolean {
+    const f = back + this.front[o], n = this.normal[o];
+    return cells[back] === VOXEL && cells[f] === VOXEL && cells[back + n] === EMPTY && cells[f + n] === EMPTY;
+  }
+
+  /**
+   * Pose ids standing on `cells` that can pick from or place into cell index `c` (c a reach cell, and
+   * the cells the pick/place sweeps empty: REACH[k].clear), written to `out`; returns the count.
+   */
+  posesReaching(cells: Uint8Array, c: number, out: number[]): number {
+    out.length = 0;
+    const n = this.posesReachingInto(cells, c, this.scratch);
+    for (let i = 0; i < n; i++) out.push(this.scratch[i]);
+    return n;
+  }
+
+  /**
+   * As posesReaching, into a typed array with room for 24 × 6 ids; returns the count. `sweep` false skips
+   * the REACH[k].clear check (only the multi-robot scheduler, see RobotWorld.posesReaching).
+   */
+  posesReachingInto(cells: Uint8Array, c: number, out: Int32Array, sweep = true): number {
+    let count = 0;
+    for (let o = 0; o < ORIENTS; o++) for (let k = 0; k < REACH.length; k++) {
+      const i = o * REACH.length + k;
+      const back = c + this.reachToBack[i];
+      if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
+      const nc = sweep ? this.clearCount[i] : 0;
+      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMPTY) continue;
+      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMPTY) continue;
+      out[count++] = back * ORIENTS + o;
+    }
+    return count;
   }
 }

@@ -1,7 +1,7 @@
-import { FACE_DIR, type Vec3 } from '../../lattice/faces.ts';
+import { FACE_DIR } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
-import { HEADING, ORIENTS as POSE_ORIENTS, localToWorld } from '../../robot/pose.ts';
-import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH } from '../../robot/primitives.ts';
+import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, ReachTable } from '../../robot/primitives.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
@@ -27,8 +27,8 @@ export class RobotWorld implements SpaceTimeWorld {
   /** Index delta of each orientation's heading and normal. */
   readonly headDelta: Int32Array;
   readonly normalDelta: Int32Array;
-  /** Index delta of each REACH cell from the back cell, per orientation: reachDelta[orient * 6 + k]. */
-  readonly reachDelta: Int32Array;
+  /** Which poses can pick or place a cell (shared with the single-robot simulation). */
+  readonly reach: ReachTable;
 
   constructor(readonly occ: Occupancy, timing: TimingTable = {}) {
     this.moves = new MoveTable(occ);
@@ -38,14 +38,7 @@ export class RobotWorld implements SpaceTimeWorld {
     this.faceDelta = Int32Array.from({ length: 6 }, (_, f) => FACE_DIR[3 * f] + nx * FACE_DIR[3 * f + 1] + nxy * FACE_DIR[3 * f + 2]);
     this.headDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[HEADING[o]]);
     this.normalDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[o >> 2]);
-    this.reachDelta = new Int32Array(ORIENTS * REACH.length);
-    const d: Vec3 = [0, 0, 0];
-    for (let o = 0; o < ORIENTS; o++) {
-      REACH.forEach((r, k) => {
-        localToWorld(o, r.cell[0], r.cell[1], r.cell[2], d);
-        this.reachDelta[o * REACH.length + k] = d[0] + nx * d[1] + nxy * d[2];
-      });
-    }
+    this.reach = new ReachTable(occ);
   }
 
   cells(state: number, out: Int32Array): number {
@@ -150,20 +143,12 @@ export class RobotWorld implements SpaceTimeWorld {
   }
 
   /**
-   * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index
-   * `cell`; returns how many (at most 24 × 6).
+   * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index `cell`;
+   * returns how many (at most 24 × 6). Known gap: unlike the single-robot simulation this does not yet
+   * require the cells a pick/place sweeps (REACH[k].clear) to be empty; with that check the scheduler
+   * deadlocks on 5³ cubes with one station, so it waits for the scheduler's access rules to learn it.
    */
   posesReaching(cell: number, out: Int32Array): number {
-    let n = 0;
-    const R = REACH.length, size = this.occ.cells.length;
-    for (let o = 0; o < ORIENTS; o++) {
-      for (let k = 0; k < R; k++) {
-        const back = cell - this.reachDelta[o * R + k];
-        if (back < 0 || back >= size) continue;
-        const id = back * ORIENTS + o;
-        if (this.canStand(id)) out[n++] = id;
-      }
-    }
-    return n;
+    return this.reach.posesReachingInto(this.occ.cells, cell, out, false);
   }
 }
