@@ -1,9 +1,9 @@
 import type { Vec3 } from '../../core/lattice/faces.ts';
 import { FACE_DIR, faceId } from '../../core/lattice/faces.ts';
 import type { RobotDescription } from '../../core/robot/description.ts';
-import { HEADING, poseOrient } from '../../core/robot/pose.ts';
+import { poseOrient } from '../../core/robot/pose.ts';
 import { isMotionType, reachCells } from '../../core/robot/primitives.ts';
-import { compileMotion, Q_BA, Q_FA, Q_YAW, Sampler, standingState, type Program } from '../../core/robot/trajectory.ts';
+import { compileMotion, orientedPoints, POINT_COUNT, Sampler, standingState, type Program } from '../../core/robot/trajectory.ts';
 import type { ReplayFoot, ReplayPlan, RobotMoment } from './replay.ts';
 
 export type P3 = [number, number, number];
@@ -20,7 +20,6 @@ export interface RobotFrame {
   failure: string;
 }
 
-const add = (a: P3, b: number[], s: number): P3 => [a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s];
 const faceVec = (f: number): number[] => [FACE_DIR[3 * f], FACE_DIR[3 * f + 1], FACE_DIR[3 * f + 2]];
 const sameCell = (a: Vec3, b: Vec3) => a[0] === b[0] && a[1] === b[1] && a[2] === b[2];
 
@@ -32,14 +31,14 @@ export function footCentre(f: ReplayFoot): P3 {
 
 /**
  * Turns replay moments into joint positions by sampling the core's compiled primitives (the same
- * trajectories that become motion strings): the sagittal (a, c) points of the Sampler, yawed about the
- * pivot sole, mapped into the start pose's frame (a = heading, b = left, c = normal, origin at the back
- * voxel's centre). Programs are compiled once per (type, reach, carrying) and reused.
+ * trajectories that become motion strings) and placing them with the core's `orientedPoints` in the
+ * start pose's frame, in lattice units. Programs are compiled once per (type, reach, carrying) and reused.
  */
 export class RobotFrames {
   private sampler: Sampler;
   private programs = new Map<string, Program>();
   private angles = new Float64Array(9);
+  private points = new Float64Array(POINT_COUNT * 3);
 
   constructor(readonly d: RobotDescription, private readonly plan: ReplayPlan) {
     this.sampler = new Sampler(d);
@@ -94,17 +93,9 @@ export class RobotFrames {
     const o = poseOrient(m.from);
     if (typeof o === 'string') failure ||= o;
     const orient = typeof o === 'string' ? 16 : o; // +z heading +x when the pose is not flat
-    const h = faceVec(HEADING[orient]), l = faceVec(HEADING[(orient & ~3) | ((orient + 1) & 3)]), n = faceVec(orient >> 2);
-    const origin: P3 = [m.from.back.cell[0], m.from.back.cell[1], m.from.back.cell[2]];
-    const P = this.d.pitch_mm, pts = this.sampler.points;
-    const yaw = (st[Q_YAW] * Math.PI) / 180, cy = Math.cos(yaw), sy = Math.sin(yaw);
-    const pivotA = st[pivot === 0 ? Q_BA : Q_FA] / P;
+    const flat = orientedPoints(this.sampler, pivot, orient, m.from.back.cell, this.d.pitch_mm, this.points);
     const points: P3[] = [];
-    for (let i = 0; i < 8; i++) {
-      const r = pts[2 * i] / P - pivotA;
-      const a = pivotA + r * cy, b = r * sy, c = pts[2 * i + 1] / P;
-      points.push(add(add(add(origin, h, a), l, b), n, c));
-    }
+    for (let i = 0; i < POINT_COUNT; i++) points.push([flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]]);
     return { points, angles: this.angles.slice(), carrying, failure };
   }
 }

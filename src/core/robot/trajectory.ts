@@ -1,3 +1,4 @@
+import type { Vec3 } from '../lattice/faces.ts';
 import { type RobotDescription, SERVO_COUNT, S_BACK_KEY, S_FRONT_KEY, S_MOUNT_KEY, parseRobot } from './description.ts';
 import { IK_KNEE_X, IK_KNEE_Y, IK_SIZE, IK_THETA1, IkStatus, ikStatusMessage, solveLeg } from './kinematics.ts';
 import { localToWorld, poseOrient, type Pose } from './pose.ts';
@@ -419,14 +420,23 @@ export const POINT_COUNT = 8;
 export function worldPoints(sampler: Sampler, prog: Program, pose: Pose, out = new Float64Array(POINT_COUNT * 3)): Float64Array {
   const orient = poseOrient(pose);
   if (typeof orient === 'string') throw new Error(`not a standing pose: ${orient}`);
+  return orientedPoints(sampler, prog.pivot, orient, pose.back.cell, 1, out);
+}
+
+/**
+ * `worldPoints` for an orientation and back cell given directly, in units of `unit` mm (the pitch gives
+ * lattice units, 1 gives mm): the sagittal (a, c) points of the sampler yawed about the pivot sole and
+ * mapped into the frame a = heading, b = left, c = normal with its origin at the back voxel's centre.
+ */
+export function orientedPoints(sampler: Sampler, pivot: 0 | 1, orient: number, backCell: Vec3, unit: number, out = new Float64Array(POINT_COUNT * 3)): Float64Array {
   const P = sampler.d.pitch_mm, st = sampler.state, pts = sampler.points;
   const A = localToWorld(orient, 1, 0, 0), B = localToWorld(orient, 0, 1, 0), C = localToWorld(orient, 0, 0, 1);
   const yaw = st[Q_YAW] * Math.PI / 180, cy = Math.cos(yaw), sy = Math.sin(yaw);
-  const pivotA = st[prog.pivot === 0 ? Q_BA : Q_FA];
+  const pivotA = st[pivot === 0 ? Q_BA : Q_FA];
   for (let k = 0; k < POINT_COUNT; k++) {
     const r = pts[2 * k] - pivotA;
     const a = pivotA + r * cy, b = r * sy, c = pts[2 * k + 1];
-    for (let i = 0; i < 3; i++) out[3 * k + i] = pose.back.cell[i] * P + a * A[i] + b * B[i] + c * C[i];
+    for (let i = 0; i < 3; i++) out[3 * k + i] = (backCell[i] * P + a * A[i] + b * B[i] + c * C[i]) / unit;
   }
   return out;
 }
