@@ -20,7 +20,7 @@
  * a moving motion without `pose`, t1 < t0, a robot's motions overlapping in time, wrong stats) are
  * reported as rule 0.
  */
-import type { Cell, PlanDoc, Pose } from './planfile.ts';
+import type { Cell, Motion, PlanDoc, PlanHeader, PlanStats, Pose } from './planfile.ts';
 
 export interface Problem {
   /** Contract rule 1–6, or 0 for an ill-formed plan. */
@@ -70,6 +70,8 @@ function footTravel(a: { cell: Cell; face: string }, b: { cell: Cell; face: stri
 }
 /** Tolerance for the 2.25-pitch foot travel limit (floating point on exact half-integers). */
 const TRAVEL_LIMIT = 2.25 + 1e-9;
+const bodyKeys = (pose: Pose): [number, number] =>
+  [keyOf(bodyOf(pose.back.cell, pose.back.face)), keyOf(bodyOf(pose.front.cell, pose.front.face))];
 const samePose = (a: Pose, b: Pose): boolean =>
   a.back.face === b.back.face && a.front.face === b.front.face && cheb(a.back.cell, b.back.cell) === 0 && cheb(a.front.cell, b.front.cell) === 0;
 
@@ -84,106 +86,132 @@ interface RobotState {
   open: Map<number, [number, number]>;
 }
 
+/** What the verifier needs of a plan before its motions: the plan header without `stats` (which files write last). */
+export type PlanHead = Pick<PlanHeader, 'gravity' | 'seed' | 'target' | 'stations' | 'robots'>;
+
 /**
- * Checks every rule of the contract and lists every problem found (up to `maxProblems`).
- * Assumes the document has the plan file's shape (use `parsePlan` first); never throws on a bad plan.
+ * The replay order the verifier needs: by start time `t0`, ties in file order. True when motion
+ * (t0, index) comes after (prevT0, prevIndex). Files need not be in this order (a multi-robot plan is
+ * written in planning order); readers restore it (`verifyPlan` sorts, the CLI reorders while streaming).
  */
-export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResult {
-  const maxProblems = opts.maxProblems ?? 10_000;
-  const problems: Problem[] = [];
-  let dropped = 0;
-  const report = (rule: number, motionIndex: number | null, message: string): void => {
-    if (problems.length < maxProblems) problems.push({ rule, motionIndex, message }); else dropped++;
-  };
-  const gravity = plan.gravity;
+export const replaysAfter = (prevT0: number, prevIndex: number, t0: number, index: number): boolean =>
+  t0 > prevT0 || (t0 === prevT0 && index > prevIndex);
+
+/**
+ * Incremental plan verifier: `new PlanVerifier(head)`, then `motion(m, i)` for every motion in replay
+ * order (`replaysAfter`), then `finish(stats)` for the problems. Its memory grows with the cells of the
+ * plan (seed, target, voxels, body cells), not with the number of motions, except in plans with more than
+ * one robot, where the rule-2 check keeps each body-cell fill interval (4 numbers per cell a robot enters).
+ * Assumes values of the plan file's shape (the zod schema of planfile.ts); never throws on a bad plan,
+ * only on motions given out of replay order (a caller bug, `RangeError`).
+ */
+export class PlanVerifier {
+  private readonly maxProblems: number;
+  private readonly problems: Problem[] = [];
+  private dropped = 0;
+  private readonly gravity: boolean;
   /**
    * Every filled cell → the time from which its voxel is there to hold a foot or touch a place (seed:
    * −∞; placed: the place's t1). A cell is filled (blocked) from its place's t0, when it enters this map.
    */
-  const voxels = new Map<number, number>();
-  const target = new Set<number>();
-  for (const c of plan.seed) {
-    if (gravity && c[2] < 0) report(0, null, `seed voxel ${fmt(c)} is below the ground`);
-    voxels.set(keyOf(c), -Infinity);
+  private readonly voxels = new Map<number, number>();
+  private readonly target = new Set<number>();
+  private readonly stations = new Map<string, { supply: Cell; busyUntil: number }>();
+  private readonly supplyKeys = new Set<number>();
+  private readonly robots = new Map<string, RobotState>();
+  private readonly robotIds: string[];
+  private readonly multi: boolean;
+  /** Body-cell fill intervals for the rule-2 check between robots: cell → flat [start, end, robot, motion (-1: start)]. */
+  private readonly fills = new Map<number, number[]>();
+  private makespan = 0;
+  private count = 0;
+  private lastT0 = -Infinity;
+  private lastIndex = -Infinity;
+
+  constructor(private readonly head: PlanHead, opts: VerifyOptions = {}) {
+    this.maxProblems = opts.maxProblems ?? 10_000;
+    this.gravity = head.gravity;
+    for (const c of head.seed) {
+      if (this.gravity && c[2] < 0) this.report(0, null, `seed voxel ${fmt(c)} is below the ground`);
+      this.voxels.set(keyOf(c), -Infinity);
+    }
+    for (const c of head.target) {
+      const k = keyOf(c);
+      if (this.target.has(k)) this.report(0, null, `target cell ${fmt(c)} is listed twice`);
+      if (this.voxels.has(k)) this.report(0, null, `target cell ${fmt(c)} is already a seed voxel`);
+      if (this.gravity && c[2] < 0) this.report(0, null, `target cell ${fmt(c)} is below the ground`);
+      this.target.add(k);
+    }
+    for (const s of head.stations) {
+      if (this.stations.has(s.id)) this.report(0, null, `station id ${s.id} is used twice`);
+      const k = keyOf(s.supply);
+      if (this.voxels.has(k) || this.target.has(k)) this.report(0, null, `station ${s.id} supply cell ${fmt(s.supply)} is a voxel or target cell`);
+      this.stations.set(s.id, { supply: s.supply, busyUntil: -Infinity });
+      this.supplyKeys.add(k);
+    }
+    this.multi = head.robots.length > 1;
+    this.robotIds = head.robots.map((r) => r.id);
+    head.robots.forEach((r, ri) => {
+      if (this.robots.has(r.id)) this.report(0, null, `robot id ${r.id} is used twice`);
+      this.checkStanding(r.id, r.start, null, 0);
+      const body = bodyKeys(r.start);
+      const open = new Map<number, [number, number]>(body.map((k) => [k, [0, -1]]));
+      this.robots.set(r.id, { id: r.id, index: ri, pose: r.start, body, prevBody: body, busyUntil: 0, movedUntil: 0, carrying: false, open });
+    });
   }
+
+  private report(rule: number, motionIndex: number | null, message: string): void {
+    if (this.problems.length < this.maxProblems) this.problems.push({ rule, motionIndex, message }); else this.dropped++;
+  }
+
   /** A voxel holds (a foot, a place touching it) at time t. */
-  const holds = (k: number, t: number): boolean => (voxels.get(k) ?? Infinity) <= t;
-  for (const c of plan.target) {
-    const k = keyOf(c);
-    if (target.has(k)) report(0, null, `target cell ${fmt(c)} is listed twice`);
-    if (voxels.has(k)) report(0, null, `target cell ${fmt(c)} is already a seed voxel`);
-    if (gravity && c[2] < 0) report(0, null, `target cell ${fmt(c)} is below the ground`);
-    target.add(k);
-  }
-  const stations = new Map<string, { supply: Cell; busyUntil: number }>();
-  const supplyKeys = new Set<number>();
-  for (const s of plan.stations) {
-    if (stations.has(s.id)) report(0, null, `station id ${s.id} is used twice`);
-    const k = keyOf(s.supply);
-    if (voxels.has(k) || target.has(k)) report(0, null, `station ${s.id} supply cell ${fmt(s.supply)} is a voxel or target cell`);
-    stations.set(s.id, { supply: s.supply, busyUntil: -Infinity });
-    supplyKeys.add(k);
-  }
+  private holds(k: number, t: number): boolean { return (this.voxels.get(k) ?? Infinity) <= t; }
 
   /** Rule 1 (and 2 for supply cells) for a pose standing on the structure from time t on. */
-  const checkStanding = (r: string, pose: Pose, at: number | null, t: number): void => {
+  private checkStanding(r: string, pose: Pose, at: number | null, t: number): void {
     for (const which of ['back', 'front'] as const) {
       const f = pose[which];
-      if (!NORMAL[f.face]) { report(0, at, `${r} ${which} foot has no valid face`); continue; }
+      if (!NORMAL[f.face]) { this.report(0, at, `${r} ${which} foot has no valid face`); continue; }
       const b = bodyOf(f.cell, f.face);
-      const since = voxels.get(keyOf(f.cell));
-      if (since === undefined) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} but no voxel is there`);
-      else if (since > t) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} from ${t} s, but that voxel is still being placed until ${since} s`);
-      else if (voxels.has(keyOf(b))) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face covered by the voxel ${fmt(b)}`);
-      else if (gravity && b[2] < 0) report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face against the ground`);
-      if (supplyKeys.has(keyOf(b))) report(2, at, `${r} ${which} foot's body fills the station supply cell ${fmt(b)}`);
+      const since = this.voxels.get(keyOf(f.cell));
+      if (since === undefined) this.report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} but no voxel is there`);
+      else if (since > t) this.report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face} from ${t} s, but that voxel is still being placed until ${since} s`);
+      else if (this.voxels.has(keyOf(b))) this.report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face covered by the voxel ${fmt(b)}`);
+      else if (this.gravity && b[2] < 0) this.report(1, at, `${r} ${which} foot grips ${fmt(f.cell)} ${f.face}, a face against the ground`);
+      if (this.supplyKeys.has(keyOf(b))) this.report(2, at, `${r} ${which} foot's body fills the station supply cell ${fmt(b)}`);
     }
-  };
-  const bodyKeys = (pose: Pose): [number, number] =>
-    [keyOf(bodyOf(pose.back.cell, pose.back.face)), keyOf(bodyOf(pose.front.cell, pose.front.face))];
+  }
 
-  const multi = plan.robots.length > 1;
-  /** Body-cell fill intervals for the rule-2 check between robots: cell → flat [start, end, robot, motion (-1: start)]. */
-  const fills = new Map<number, number[]>();
-  const closeFill = (r: RobotState, k: number, end: number): void => {
+  private closeFill(r: RobotState, k: number, end: number): void {
     const [start, mi] = r.open.get(k)!;
     r.open.delete(k);
-    if (!multi) return;
-    let list = fills.get(k);
-    if (!list) fills.set(k, (list = []));
+    if (!this.multi) return;
+    let list = this.fills.get(k);
+    if (!list) this.fills.set(k, (list = []));
     list.push(start, end, r.index, mi);
-  };
-  const robots = new Map<string, RobotState>();
-  plan.robots.forEach((r, ri) => {
-    if (robots.has(r.id)) report(0, null, `robot id ${r.id} is used twice`);
-    checkStanding(r.id, r.start, null, 0);
-    const body = bodyKeys(r.start);
-    const open = new Map<number, [number, number]>(body.map((k) => [k, [0, -1]]));
-    robots.set(r.id, { id: r.id, index: ri, pose: r.start, body, prevBody: body, busyUntil: 0, movedUntil: 0, carrying: false, open });
-  });
+  }
 
-  // Replay in time order (ties: file order). Plans written by one robot are usually sorted already.
-  const motions = plan.motions;
-  const order = Array.from(motions.keys());
-  let sorted = true;
-  for (let i = 1; i < motions.length && sorted; i++) if (motions[i].t0 < motions[i - 1].t0) sorted = false;
-  if (!sorted) order.sort((a, b) => motions[a].t0 - motions[b].t0 || a - b);
-
-  let makespan = 0;
-  for (const i of order) {
-    const m = motions[i];
-    if (m.t1 > makespan) makespan = m.t1;
-    const r = robots.get(m.robot);
-    if (!r) { report(0, i, `motion names the unknown robot ${JSON.stringify(m.robot)}`); continue; }
-    if (m.t1 < m.t0) report(0, i, `${r.id} ${m.type} ends (t1 = ${m.t1}) before it starts (t0 = ${m.t0})`);
-    if (m.t0 < r.busyUntil) report(0, i, `${r.id} ${m.type} starts at ${m.t0} s, before its previous motion ends at ${r.busyUntil} s`);
+  /**
+   * Replays motion `i` of the file (`m` of the plan file's motion shape). Motions must come in replay
+   * order (`replaysAfter`); one out of order throws a `RangeError`.
+   */
+  motion(m: Motion, i: number): void {
+    if (!replaysAfter(this.lastT0, this.lastIndex, m.t0, i)) {
+      throw new RangeError(`motion ${i} (t0 = ${m.t0} s) comes after motion ${this.lastIndex} (t0 = ${this.lastT0} s) in replay order`);
+    }
+    this.lastT0 = m.t0; this.lastIndex = i; this.count++;
+    if (m.t1 > this.makespan) this.makespan = m.t1;
+    const r = this.robots.get(m.robot);
+    if (!r) { this.report(0, i, `motion names the unknown robot ${JSON.stringify(m.robot)}`); return; }
+    if (m.t1 < m.t0) this.report(0, i, `${r.id} ${m.type} ends (t1 = ${m.t1}) before it starts (t0 = ${m.t0})`);
+    if (m.t0 < r.busyUntil) this.report(0, i, `${r.id} ${m.type} starts at ${m.t0} s, before its previous motion ends at ${r.busyUntil} s`);
     const moving = MOVING_TYPES.has(m.type);
     if (!moving && !STANDING_TYPES.has(m.type)) {
-      report(0, i, `${r.id} motion has the unknown type ${JSON.stringify(m.type)}`);
+      this.report(0, i, `${r.id} motion has the unknown type ${JSON.stringify(m.type)}`);
     } else if (moving && !m.pose) {
-      report(0, i, `${r.id} ${m.type} moves the robot but carries no pose`);
+      this.report(0, i, `${r.id} ${m.type} moves the robot but carries no pose`);
     } else if (!moving && m.pose && !samePose(m.pose, r.pose)) {
-      report(0, i, `${r.id} ${m.type} does not move the robot, but its pose differs from the robot's pose`);
+      this.report(0, i, `${r.id} ${m.type} does not move the robot, but its pose differs from the robot's pose`);
     }
     const front = r.pose.front.cell;
     const frontBody = bodyOf(front, r.pose.front.face);
@@ -193,71 +221,94 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
     if (!m.pose) r.prevBody = r.body;
 
     if (m.type === 'pick') {
-      const s = m.station === undefined ? undefined : stations.get(m.station);
-      if (!s) report(4, i, `${r.id} picks from the unknown station ${JSON.stringify(m.station)}`);
+      const s = m.station === undefined ? undefined : this.stations.get(m.station);
+      if (!s) this.report(4, i, `${r.id} picks from the unknown station ${JSON.stringify(m.station)}`);
       else {
-        if (!inReach(s.supply)) report(4, i, `${r.id} picks from ${m.station} at ${fmt(s.supply)}, out of reach of its front foot on ${fmt(front)}`);
-        if (m.t0 < s.busyUntil) report(4, i, `${r.id} picks from ${m.station} while it serves another pick (until ${s.busyUntil} s)`);
+        if (!inReach(s.supply)) this.report(4, i, `${r.id} picks from ${m.station} at ${fmt(s.supply)}, out of reach of its front foot on ${fmt(front)}`);
+        if (m.t0 < s.busyUntil) this.report(4, i, `${r.id} picks from ${m.station} while it serves another pick (until ${s.busyUntil} s)`);
         s.busyUntil = Math.max(s.busyUntil, m.t1);
       }
-      if (r.carrying) report(4, i, `${r.id} picks a second voxel while carrying one`);
+      if (r.carrying) this.report(4, i, `${r.id} picks a second voxel while carrying one`);
       r.carrying = true;
     } else if (m.type === 'place') {
       const c = m.cell;
-      if (!c) { report(0, i, `${r.id} place names no cell`); continue; }
+      if (!c) { this.report(0, i, `${r.id} place names no cell`); return; }
       const k = keyOf(c);
-      if (!r.carrying) report(4, i, `${r.id} places ${fmt(c)} without carrying a voxel`);
-      if (!target.has(k)) report(6, i, `${r.id} places ${fmt(c)}, which is not a target cell`);
-      if (voxels.has(k)) report(5, i, `${r.id} places ${fmt(c)}, which is already filled`);
-      if (!inReach(c)) report(5, i, `${r.id} places ${fmt(c)}, out of reach of its front foot on ${fmt(front)}`);
-      let touching = gravity && c[2] === 0, arriving = false;
+      if (!r.carrying) this.report(4, i, `${r.id} places ${fmt(c)} without carrying a voxel`);
+      if (!this.target.has(k)) this.report(6, i, `${r.id} places ${fmt(c)}, which is not a target cell`);
+      if (this.voxels.has(k)) this.report(5, i, `${r.id} places ${fmt(c)}, which is already filled`);
+      if (!inReach(c)) this.report(5, i, `${r.id} places ${fmt(c)}, out of reach of its front foot on ${fmt(front)}`);
+      let touching = this.gravity && c[2] === 0, arriving = false;
       for (const n of Object.values(NORMAL)) {
         const nk = key(c[0] + n[0], c[1] + n[1], c[2] + n[2]);
-        if (holds(nk, m.t0)) touching = true; else if (voxels.has(nk)) arriving = true;
+        if (this.holds(nk, m.t0)) touching = true; else if (this.voxels.has(nk)) arriving = true;
       }
       if (!touching) {
-        report(5, i, `${r.id} places ${fmt(c)}, touching neither the structure nor the ground${arriving ? ' (only voxels still being placed)' : ''}`);
+        this.report(5, i, `${r.id} places ${fmt(c)}, touching neither the structure nor the ground${arriving ? ' (only voxels still being placed)' : ''}`);
       }
-      if (gravity && c[2] < 0) report(5, i, `${r.id} places ${fmt(c)} below the ground`);
-      if (gravity && voxels.has(key(c[0], c[1], c[2] + 1))) report(5, i, `${r.id} places ${fmt(c)} under the voxel above it (an under-hang)`);
-      if (supplyKeys.has(k)) report(5, i, `${r.id} places ${fmt(c)} into a station supply cell`);
-      for (const q of robots.values()) {
+      if (this.gravity && c[2] < 0) this.report(5, i, `${r.id} places ${fmt(c)} below the ground`);
+      if (this.gravity && this.voxels.has(key(c[0], c[1], c[2] + 1))) this.report(5, i, `${r.id} places ${fmt(c)} under the voxel above it (an under-hang)`);
+      if (this.supplyKeys.has(k)) this.report(5, i, `${r.id} places ${fmt(c)} into a station supply cell`);
+      for (const q of this.robots.values()) {
         const filled = q.movedUntil > m.t0 ? [...q.body, ...q.prevBody] : q.body;
-        if (filled.includes(k)) report(5, i, `${r.id} places ${fmt(c)}, a cell that ${q.id}'s body fills`);
+        if (filled.includes(k)) this.report(5, i, `${r.id} places ${fmt(c)}, a cell that ${q.id}'s body fills`);
       }
-      voxels.set(k, m.t1);
+      this.voxels.set(k, m.t1);
       r.carrying = false;
     } else if (m.pose && (moving || !STANDING_TYPES.has(m.type))) {
       const p = m.pose;
       for (const which of ['back', 'front'] as const) {
         const d = footTravel(r.pose[which], p[which]);
-        if (!(d <= TRAVEL_LIMIT)) report(3, i, `${r.id} ${m.type} moves its ${which} foot ${d.toFixed(3)} pitches (more than 2.25)`);
+        if (!(d <= TRAVEL_LIMIT)) this.report(3, i, `${r.id} ${m.type} moves its ${which} foot ${d.toFixed(3)} pitches (more than 2.25)`);
       }
-      checkStanding(r.id, p, i, m.t0);
+      this.checkStanding(r.id, p, i, m.t0);
       const body = bodyKeys(p);
       for (const kk of body) if (!r.open.has(kk)) r.open.set(kk, [m.t0, i]);
-      for (const kk of [...r.open.keys()]) if (!body.includes(kk)) closeFill(r, kk, m.t1);
+      for (const kk of [...r.open.keys()]) if (!body.includes(kk)) this.closeFill(r, kk, m.t1);
       r.prevBody = r.body; r.body = body; r.pose = p;
       r.movedUntil = Math.max(r.movedUntil, m.t1);
     }
     r.busyUntil = Math.max(r.busyUntil, m.t1);
   }
-  for (const r of robots.values()) for (const k of [...r.open.keys()]) closeFill(r, k, Infinity);
-  reportSharedCells(plan, fills, report);
 
-  for (const c of plan.target) if (!voxels.has(keyOf(c))) report(6, null, `target cell ${fmt(c)} is never filled`);
-  for (const r of robots.values()) if (r.carrying) report(6, null, `${r.id} still carries a voxel at the end`);
-  if (plan.stats.motions !== motions.length) report(0, null, `stats.motions is ${plan.stats.motions}, but ${motions.length} motions are listed`);
-  if (Math.abs(plan.stats.makespan_s - makespan) > 1e-6) report(0, null, `stats.makespan_s is ${plan.stats.makespan_s}, but the last motion ends at ${makespan} s`);
-  if (dropped > 0) problems.push({ rule: 0, motionIndex: null, message: `${dropped} more problems not listed` });
-  return { ok: problems.length === 0, problems };
+  /**
+   * Ends the replay: the end-state rules (6), the rule-2 check between robots, and `stats` against the
+   * motions replayed. Call once; the verifier is spent afterwards.
+   */
+  finish(stats: PlanStats): VerifyResult {
+    for (const r of this.robots.values()) for (const k of [...r.open.keys()]) this.closeFill(r, k, Infinity);
+    reportSharedCells(this.robotIds, this.fills, (rule, mi, message) => this.report(rule, mi, message));
+    for (const c of this.head.target) if (!this.voxels.has(keyOf(c))) this.report(6, null, `target cell ${fmt(c)} is never filled`);
+    for (const r of this.robots.values()) if (r.carrying) this.report(6, null, `${r.id} still carries a voxel at the end`);
+    if (stats.motions !== this.count) this.report(0, null, `stats.motions is ${stats.motions}, but ${this.count} motions are listed`);
+    if (Math.abs(stats.makespan_s - this.makespan) > 1e-6) this.report(0, null, `stats.makespan_s is ${stats.makespan_s}, but the last motion ends at ${this.makespan} s`);
+    const problems = this.problems;
+    if (this.dropped > 0) problems.push({ rule: 0, motionIndex: null, message: `${this.dropped} more problems not listed` });
+    return { ok: problems.length === 0, problems };
+  }
+}
+
+/**
+ * Checks every rule of the contract and lists every problem found (up to `maxProblems`): the motions
+ * sorted into replay order and fed to one `PlanVerifier`.
+ * Assumes the document has the plan file's shape (use `parsePlan` first); never throws on a bad plan.
+ */
+export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResult {
+  const v = new PlanVerifier(plan, opts);
+  const motions = plan.motions;
+  const order = Array.from(motions.keys());
+  let sorted = true;
+  for (let i = 1; i < motions.length && sorted; i++) if (motions[i].t0 < motions[i - 1].t0) sorted = false;
+  if (!sorted) order.sort((a, b) => motions[a].t0 - motions[b].t0 || a - b);
+  for (const i of order) v.motion(motions[i], i);
+  return v.finish(plan.stats);
 }
 
 /**
  * Rule 2 between robots: every pair of fill intervals of one cell by two robots that overlap in time,
  * reported at the motion that starts the later one (ties: the later in the file), in time order.
  */
-function reportSharedCells(plan: PlanDoc, fills: Map<number, number[]>, report: (rule: number, motionIndex: number | null, message: string) => void): void {
+function reportSharedCells(robotIds: readonly string[], fills: Map<number, number[]>, report: (rule: number, motionIndex: number | null, message: string) => void): void {
   const found: { t: number; mi: number; message: string }[] = [];
   for (const [k, a] of fills) {
     const n = a.length / 4;
@@ -268,7 +319,7 @@ function reportSharedCells(plan: PlanDoc, fills: Map<number, number[]>, report: 
       active = active.filter((o) => a[o + 1] > a[j]);
       for (const o of active) {
         if (a[o + 2] === a[j + 2] || !(a[o] < a[j + 1])) continue;
-        found.push({ t: a[j], mi: a[j + 3], message: `${plan.robots[a[j + 2]].id} and ${plan.robots[a[o + 2]].id} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${a[j]} s)` });
+        found.push({ t: a[j], mi: a[j + 3], message: `${robotIds[a[j + 2]]} and ${robotIds[a[o + 2]]} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${a[j]} s)` });
       }
       active.push(j);
     }
