@@ -1,32 +1,66 @@
-import { readFileSync, statSync } from 'node:fs';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { parsePlan, PlanFileError } from '../../core/plan/planfile.ts';
-import { formatProblem, verifyPlan } from '../../core/plan/verify.ts';
+import { streamPlanFile } from '../plan-stream.ts';
+import { parsePlanHeader, PlanFileError, type Motion, type PlanHeader } from '../../core/plan/planfile.ts';
+import { BlockMinima, ReplayReorder } from '../../core/plan/replay-order.ts';
+import { formatProblem, PlanVerifier, replaysAfter, type VerifyResult } from '../../core/plan/verify.ts';
 
-/** Largest plan file read into memory (V8's string limit is about 512 MiB). */
-const MAX_PLAN_BYTES = 500 * 1024 * 1024;
+/** What verifying a plan file found, and what it cost. */
+export interface FileVerdict extends VerifyResult {
+  header: PlanHeader;
+  motions: number;
+  bytes: number;
+  /** 1 when the file was in replay order with its header first, 2 when a second pass had to reorder it. */
+  passes: 1 | 2;
+  /** Most motions held at once to restore replay order (0 in one pass). */
+  peakHeld: number;
+}
 
-/** Reads and parses a plan file; every failure is a one-line `CliError`. */
-export function readPlanFile(path: string): ReturnType<typeof parsePlan> {
-  let size: number;
-  try { size = statSync(path).size; } catch { throw new CliError(`cannot read ${path}: no such file`); }
-  if (size > MAX_PLAN_BYTES) throw new CliError(`${path}: ${(size / 2 ** 20).toFixed(0)} MiB is over the ${MAX_PLAN_BYTES / 2 ** 20} MiB a plan file may have here`);
-  try { return parsePlan(readFileSync(path, 'utf8')); } catch (e) {
+/**
+ * Verifies the plan file at `path` streaming, in memory that does not grow with the number of motions of
+ * a single robot. One pass when the motions are in replay order (by t0, as single-robot plans are
+ * written) and the header comes first; otherwise a second pass restores replay order (replay-order.ts).
+ * Every failure to read the file is a one-line `CliError`.
+ */
+export async function verifyPlanFile(path: string): Promise<FileVerdict> {
+  try {
+    const minima = new BlockMinima();
+    let v: PlanVerifier | null = null;
+    let lastT0 = -Infinity, lastIndex = -1;
+    const first = await streamPlanFile(path, {
+      onHead: (fields, complete) => { if (complete) v = new PlanVerifier(parsePlanHeader(fields, false)); },
+      onMotion: (m, i) => {
+        minima.add(m.t0);
+        if (v && !replaysAfter(lastT0, lastIndex, m.t0, i)) v = null;
+        lastT0 = m.t0; lastIndex = i;
+        v?.motion(m, i);
+      },
+    });
+    const header = parsePlanHeader(first.header);
+    const done = (r: VerifyResult, passes: 1 | 2, peakHeld: number): FileVerdict =>
+      ({ ...r, header, motions: first.motions, bytes: first.bytes, passes, peakHeld });
+    if (v) return done((v as PlanVerifier).finish(header.stats), 1, 0);
+    const again = new PlanVerifier(header);
+    const reorder = new ReplayReorder<Motion>(minima.suffix(), (m, i) => again.motion(m, i));
+    await streamPlanFile(path, { onMotion: (m, i) => reorder.push(m, i) }, { validate: false });
+    reorder.end();
+    return done(again.finish(header.stats), 2, reorder.peakHeld);
+  } catch (e) {
     if (e instanceof PlanFileError) throw new CliError(`${path}: ${e.message}`);
-    throw new CliError(`cannot read ${path}: ${(e as Error).message.split('\n')[0]}`);
+    const err = e as NodeJS.ErrnoException;
+    if (err.code === 'ENOENT') throw new CliError(`cannot read ${path}: no such file`);
+    throw new CliError(`cannot read ${path}: ${err.message.split('\n')[0]}`);
   }
 }
 
 export function registerVerify(program: Command): void {
   program.command('verify')
     .description('check a plan file against every validity rule of contracts/plan.md; exit 0 valid, 1 invalid (every problem on stdout)')
-    .argument('<plan>', 'plan file (latticework/plan JSON)')
-    .action((path: string) => {
-      const plan = readPlanFile(path);
-      const { ok, problems } = verifyPlan(plan);
+    .argument('<plan>', 'plan file (latticework/plan JSON, read streaming: any size)')
+    .action(async (path: string) => {
+      const { ok, problems, header, motions } = await verifyPlanFile(path);
       if (ok) {
-        process.stdout.write(`valid: ${plan.motions.length} motions, ${plan.robots.length} robots, makespan ${plan.stats.makespan_s} s\n`);
+        process.stdout.write(`valid: ${motions} motions, ${header.robots.length} robots, makespan ${header.stats.makespan_s} s\n`);
         return;
       }
       process.stdout.write(problems.map(formatProblem).join('\n') + '\n');

@@ -25,6 +25,9 @@ export class IdHeap {
     ids[i] = id; keys[i] = key; ties[i] = tie;
   }
 
+  /** The smallest key in the heap; the caller checks `size > 0` first. */
+  peekKey(): number { return this.keys[0]; }
+
   /** Removes and returns the id with the smallest key; the caller checks `size > 0` first. */
   pop(): number {
     const { ids, keys, ties } = this;

@@ -33,12 +33,14 @@ export interface Motion {
   pose?: Pose; station?: string; cell?: Cell;
 }
 export interface PlanStats { makespan_s: number; motions: number; [k: string]: unknown }
-/** Everything of a plan file except its motions (a packed plan keeps those in a `MotionLog`). */
-export interface PlanHeader {
+/** The fields of a plan file that come before its motions (`stats` is written after them). */
+export interface PlanHead {
   format: typeof PLAN_FORMAT; version: typeof PLAN_VERSION; pitch_mm: number; gravity: boolean;
   seed: Cell[]; target: Cell[]; stations: Station[]; robots: RobotStart[];
-  stats: PlanStats; [k: string]: unknown;
+  [k: string]: unknown;
 }
+/** Everything of a plan file except its motions (a packed plan keeps those in a `MotionLog`). */
+export interface PlanHeader extends PlanHead { stats: PlanStats }
 export interface PlanDoc extends PlanHeader { motions: Motion[] }
 
 const coord = z.number().int().min(-MAX_COORD).max(MAX_COORD);
@@ -47,7 +49,8 @@ const faceSchema = z.enum(FACES as [Face, ...Face[]]);
 const footSchema = z.looseObject({ cell: cellSchema, face: faceSchema });
 const poseSchema = z.looseObject({ back: footSchema, front: footSchema });
 const time = z.number().finite().min(0);
-const motionSchema = z.looseObject({
+/** zod schema of one motion (streamed readers validate motions one at a time: `parseMotion`). */
+export const motionSchema = z.looseObject({
   robot: z.string(), t0: time, t1: time, type: z.string().min(1),
   pose: poseSchema.optional(), station: z.string().optional(), cell: cellSchema.optional(),
 });
@@ -76,11 +79,24 @@ export function formatPath(path: readonly PropertyKey[]): string {
   return s === '' ? '(top level)' : s;
 }
 
-/** One line for the first problem of a failed zod parse. */
-export function firstIssue(err: z.ZodError): string {
+/** One line for the first problem of a failed zod parse of the value at path `at` (default: the top level). */
+export function firstIssue(err: z.ZodError, at: readonly PropertyKey[] = []): string {
   const issue = err.issues[0];
   const more = err.issues.length > 1 ? ` (and ${err.issues.length - 1} more problems)` : '';
-  return `${formatPath(issue.path)}: ${issue.message}${more}`;
+  return `${formatPath([...at, ...issue.path])}: ${issue.message}${more}`;
+}
+
+/**
+ * Throws the `PlanFileError` for a value whose `format` or `version` says it is no plan file of this
+ * version (checked before the schema so that the line names the real cause).
+ */
+export function checkPlanFormat(value: unknown): void {
+  if (value && typeof value === 'object' && 'format' in value && (value as { format: unknown }).format !== PLAN_FORMAT) {
+    throw new PlanFileError(`plan file: format is ${JSON.stringify((value as { format: unknown }).format)}, expected "${PLAN_FORMAT}"`);
+  }
+  if (value && typeof value === 'object' && 'version' in value && (value as { version: unknown }).version !== PLAN_VERSION) {
+    throw new PlanFileError(`plan file: version ${JSON.stringify((value as { version: unknown }).version)} is not supported (expected ${PLAN_VERSION})`);
+  }
 }
 
 /**
@@ -94,15 +110,34 @@ export function parsePlan(input: string | unknown): PlanDoc {
       throw new PlanFileError(`plan file is not JSON: ${jsonErrorWhere(input, e)}`);
     }
   }
-  if (value && typeof value === 'object' && 'format' in value && (value as { format: unknown }).format !== PLAN_FORMAT) {
-    throw new PlanFileError(`plan file: format is ${JSON.stringify((value as { format: unknown }).format)}, expected "${PLAN_FORMAT}"`);
-  }
-  if (value && typeof value === 'object' && 'version' in value && (value as { version: unknown }).version !== PLAN_VERSION) {
-    throw new PlanFileError(`plan file: version ${JSON.stringify((value as { version: unknown }).version)} is not supported (expected ${PLAN_VERSION})`);
-  }
+  checkPlanFormat(value);
   const r = planSchema.safeParse(value);
   if (!r.success) throw new PlanFileError(`plan file: ${firstIssue(r.error)}`);
   return r.data as PlanDoc;
+}
+
+const headerSchema = planSchema.omit({ motions: true });
+const headerSchemaWithoutStats = headerSchema.omit({ stats: true });
+
+/**
+ * Parses the fields of a plan file other than `motions` (a streamed reader gets them apart from the
+ * motions); without `stats` when `withStats` is false (files write it after the motions).
+ * Throws `PlanFileError` with one line naming the field.
+ */
+export function parsePlanHeader(value: unknown): PlanHeader;
+export function parsePlanHeader(value: unknown, withStats: false): PlanHead;
+export function parsePlanHeader(value: unknown, withStats = true): PlanHead {
+  checkPlanFormat(value);
+  const r = (withStats ? headerSchema : headerSchemaWithoutStats).safeParse(value);
+  if (!r.success) throw new PlanFileError(`plan file: ${firstIssue(r.error)}`);
+  return r.data as PlanHead;
+}
+
+/** Parses motion `index` of a plan file; throws `PlanFileError` (`plan file: motions[index].t1: …`). */
+export function parseMotion(value: unknown, index: number): Motion {
+  const r = motionSchema.safeParse(value);
+  if (!r.success) throw new PlanFileError(`plan file: ${firstIssue(r.error, ['motions', index])}`);
+  return r.data as Motion;
 }
 
 /** The plan as JSON text (small plans; large ones go through `writePlanStream`). */

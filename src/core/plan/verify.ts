@@ -20,7 +20,7 @@
  * a moving motion without `pose`, t1 < t0, a robot's motions overlapping in time, wrong stats) are
  * reported as rule 0.
  */
-import type { Cell, Motion, PlanDoc, PlanHeader, PlanStats, Pose } from './planfile.ts';
+import type { Cell, Motion, PlanDoc, PlanHead, PlanStats, Pose } from './planfile.ts';
 
 export interface Problem {
   /** Contract rule 1–6, or 0 for an ill-formed plan. */
@@ -86,8 +86,8 @@ interface RobotState {
   open: Map<number, [number, number]>;
 }
 
-/** What the verifier needs of a plan before its motions: the plan header without `stats` (which files write last). */
-export type PlanHead = Pick<PlanHeader, 'gravity' | 'seed' | 'target' | 'stations' | 'robots'>;
+/** What the verifier needs of a plan before its motions. */
+type VerifierHead = Pick<PlanHead, 'gravity' | 'seed' | 'target' | 'stations' | 'robots'>;
 
 /**
  * The replay order the verifier needs: by start time `t0`, ties in file order. True when motion
@@ -128,7 +128,7 @@ export class PlanVerifier {
   private lastT0 = -Infinity;
   private lastIndex = -Infinity;
 
-  constructor(private readonly head: PlanHead, opts: VerifyOptions = {}) {
+  constructor(private readonly head: VerifierHead, opts: VerifyOptions = {}) {
     this.maxProblems = opts.maxProblems ?? 10_000;
     this.gravity = head.gravity;
     for (const c of head.seed) {
