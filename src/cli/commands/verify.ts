@@ -1,6 +1,6 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { streamPlanFile } from '../plan-stream.ts';
+import { PLAN_CHUNK_BYTES, streamPlanFile } from '../plan-stream.ts';
 import { parsePlanHeader, PlanFileError, type Motion, type PlanHeader } from '../../core/plan/planfile.ts';
 import { BlockMinima, ReplayReorder } from '../../core/plan/replay-order.ts';
 import { formatProblem, PlanVerifier, replaysAfter, type VerifyResult } from '../../core/plan/verify.ts';
@@ -20,9 +20,9 @@ export interface FileVerdict extends VerifyResult {
  * Verifies the plan file at `path` streaming, in memory that does not grow with the number of motions of
  * a single robot. One pass when the motions are in replay order (by t0, as single-robot plans are
  * written) and the header comes first; otherwise a second pass restores replay order (replay-order.ts).
- * Every failure to read the file is a one-line `CliError`.
+ * Every failure to read the file is a one-line `CliError`. `chunkBytes`: bytes parsed at a time.
  */
-export async function verifyPlanFile(path: string): Promise<FileVerdict> {
+export async function verifyPlanFile(path: string, chunkBytes = PLAN_CHUNK_BYTES): Promise<FileVerdict> {
   try {
     const minima = new BlockMinima();
     let v: PlanVerifier | null = null;
@@ -35,14 +35,14 @@ export async function verifyPlanFile(path: string): Promise<FileVerdict> {
         lastT0 = m.t0; lastIndex = i;
         v?.motion(m, i);
       },
-    });
+    }, { chunkBytes });
     const header = parsePlanHeader(first.header);
     const done = (r: VerifyResult, passes: 1 | 2, peakHeld: number): FileVerdict =>
       ({ ...r, header, motions: first.motions, bytes: first.bytes, passes, peakHeld });
     if (v) return done((v as PlanVerifier).finish(header.stats), 1, 0);
     const again = new PlanVerifier(header);
     const reorder = new ReplayReorder<Motion>(minima.suffix(), (m, i) => again.motion(m, i));
-    await streamPlanFile(path, { onMotion: (m, i) => reorder.push(m, i) }, { validate: false });
+    await streamPlanFile(path, { onMotion: (m, i) => reorder.push(m, i) }, { validate: false, chunkBytes });
     reorder.end();
     return done(again.finish(header.stats), 2, reorder.peakHeld);
   } catch (e) {
