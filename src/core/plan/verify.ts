@@ -100,8 +100,8 @@ export const replaysAfter = (prevT0: number, prevIndex: number, t0: number, inde
 /**
  * Incremental plan verifier: `new PlanVerifier(head)`, then `motion(m, i)` for every motion in replay
  * order (`replaysAfter`), then `finish(stats)` for the problems. Its memory grows with the cells of the
- * plan (seed, target, voxels, body cells), not with the number of motions, except in plans with more than
- * one robot, where the rule-2 check keeps each body-cell fill interval (4 numbers per cell a robot enters).
+ * plan (seed, target, voxels, body cells) and the problems found, not with the number of motions: with
+ * several robots the rule-2 check keeps, per body cell, only the fills that can still meet another.
  * Assumes values of the plan file's shape (the zod schema of planfile.ts); never throws on a bad plan,
  * only on motions given out of replay order (a caller bug, `RangeError`).
  */
@@ -121,8 +121,12 @@ export class PlanVerifier {
   private readonly robots = new Map<string, RobotState>();
   private readonly robotIds: string[];
   private readonly multi: boolean;
-  /** Body-cell fill intervals for the rule-2 check between robots: cell → flat [start, end, robot, motion (-1: start)]. */
+  /** Ended body-cell fills still needed for the rule-2 check between robots: cell → flat [start, end, robot, motion (-1: start)]. */
   private readonly fills = new Map<number, number[]>();
+  /** How many robots fill each cell now (several robots only). */
+  private readonly openCount = new Map<number, number>();
+  /** Rule-2 problems between robots, reported at the end by time, then motion, then cell. */
+  private readonly shared: { t: number; mi: number; k: number; message: string }[] = [];
   private makespan = 0;
   private count = 0;
   private lastT0 = -Infinity;
@@ -155,8 +159,9 @@ export class PlanVerifier {
       if (this.robots.has(r.id)) this.report(0, null, `robot id ${r.id} is used twice`);
       this.checkStanding(r.id, r.start, null, 0);
       const body = bodyKeys(r.start);
-      const open = new Map<number, [number, number]>(body.map((k) => [k, [0, -1]]));
-      this.robots.set(r.id, { id: r.id, index: ri, pose: r.start, body, prevBody: body, busyUntil: 0, movedUntil: 0, carrying: false, open });
+      const state: RobotState = { id: r.id, index: ri, pose: r.start, body, prevBody: body, busyUntil: 0, movedUntil: 0, carrying: false, open: new Map() };
+      for (const k of body) if (!state.open.has(k)) this.openFill(state, k, 0, -1);
+      this.robots.set(r.id, state);
     });
   }
 
@@ -182,13 +187,41 @@ export class PlanVerifier {
     }
   }
 
+  /** Robot r comes to fill cell k at `start` (s) with motion `mi` (-1: its start pose). */
+  private openFill(r: RobotState, k: number, start: number, mi: number): void {
+    r.open.set(k, [start, mi]);
+    if (this.multi) this.openCount.set(k, (this.openCount.get(k) ?? 0) + 1);
+  }
+
+  /**
+   * Ends robot r's fill of cell k at `end` (s). With several robots, rule 2: the fill is checked against the
+   * other robots' ended fills of k, so each pair is checked when the second of the two ends. Once no robot
+   * fills k, the fills of k that ended by the current replay time can meet no later fill and are dropped,
+   * which keeps this per-cell state from growing with the number of motions.
+   */
   private closeFill(r: RobotState, k: number, end: number): void {
     const [start, mi] = r.open.get(k)!;
     r.open.delete(k);
     if (!this.multi) return;
-    let list = this.fills.get(k);
-    if (!list) this.fills.set(k, (list = []));
-    list.push(start, end, r.index, mi);
+    const stillOpen = this.openCount.get(k)! - 1;
+    if (stillOpen === 0) this.openCount.delete(k); else this.openCount.set(k, stillOpen);
+    let a = this.fills.get(k);
+    if (!a) this.fills.set(k, (a = []));
+    let kept = 0;
+    for (let o = 0; o < a.length; o += 4) {
+      if (a[o + 2] !== r.index && a[o] < end && start < a[o + 1]) {
+        // Reported at the later of the two fills by (start, motion); on a tie, at the one ending now.
+        const newLater = start > a[o] || (start === a[o] && mi >= a[o + 3]);
+        const [t, at, later, earlier] = newLater ? [start, mi, r.index, a[o + 2]] : [a[o], a[o + 3], a[o + 2], r.index];
+        this.shared.push({ t, mi: at, k, message: `${this.robotIds[later]} and ${this.robotIds[earlier]} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${t} s)` });
+      }
+      if (stillOpen > 0 || a[o + 1] > this.lastT0) {
+        for (let j = 0; j < 4; j++) a[kept + j] = a[o + j];
+        kept += 4;
+      }
+    }
+    a.length = kept;
+    a.push(start, end, r.index, mi);
   }
 
   /**
@@ -263,7 +296,7 @@ export class PlanVerifier {
       }
       this.checkStanding(r.id, p, i, m.t0);
       const body = bodyKeys(p);
-      for (const kk of body) if (!r.open.has(kk)) r.open.set(kk, [m.t0, i]);
+      for (const kk of body) if (!r.open.has(kk)) this.openFill(r, kk, m.t0, i);
       for (const kk of [...r.open.keys()]) if (!body.includes(kk)) this.closeFill(r, kk, m.t1);
       r.prevBody = r.body; r.body = body; r.pose = p;
       r.movedUntil = Math.max(r.movedUntil, m.t1);
@@ -277,7 +310,8 @@ export class PlanVerifier {
    */
   finish(stats: PlanStats): VerifyResult {
     for (const r of this.robots.values()) for (const k of [...r.open.keys()]) this.closeFill(r, k, Infinity);
-    reportSharedCells(this.robotIds, this.fills, (rule, mi, message) => this.report(rule, mi, message));
+    this.shared.sort((p, q) => p.t - q.t || p.mi - q.mi || p.k - q.k);
+    for (const f of this.shared) this.report(2, f.mi < 0 ? null : f.mi, f.message);
     for (const c of this.head.target) if (!this.voxels.has(keyOf(c))) this.report(6, null, `target cell ${fmt(c)} is never filled`);
     for (const r of this.robots.values()) if (r.carrying) this.report(6, null, `${r.id} still carries a voxel at the end`);
     if (stats.motions !== this.count) this.report(0, null, `stats.motions is ${stats.motions}, but ${this.count} motions are listed`);
@@ -302,30 +336,6 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
   if (!sorted) order.sort((a, b) => motions[a].t0 - motions[b].t0 || a - b);
   for (const i of order) v.motion(motions[i], i);
   return v.finish(plan.stats);
-}
-
-/**
- * Rule 2 between robots: every pair of fill intervals of one cell by two robots that overlap in time,
- * reported at the motion that starts the later one (ties: the later in the file), in time order.
- */
-function reportSharedCells(robotIds: readonly string[], fills: Map<number, number[]>, report: (rule: number, motionIndex: number | null, message: string) => void): void {
-  const found: { t: number; mi: number; message: string }[] = [];
-  for (const [k, a] of fills) {
-    const n = a.length / 4;
-    if (n < 2) continue;
-    const order = Array.from({ length: n }, (_, j) => 4 * j).sort((p, q) => a[p] - a[q] || a[p + 3] - a[q + 3]);
-    let active: number[] = [];
-    for (const j of order) {
-      active = active.filter((o) => a[o + 1] > a[j]);
-      for (const o of active) {
-        if (a[o + 2] === a[j + 2] || !(a[o] < a[j + 1])) continue;
-        found.push({ t: a[j], mi: a[j + 3], message: `${robotIds[a[j + 2]]} and ${robotIds[a[o + 2]]} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${a[j]} s)` });
-      }
-      active.push(j);
-    }
-  }
-  found.sort((p, q) => p.t - q.t || p.mi - q.mi);
-  for (const f of found) report(2, f.mi < 0 ? null : f.mi, f.message);
 }
 
 /** One line per problem: `rule N at motion M: …` (or `at start/end`). */
