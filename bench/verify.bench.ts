@@ -20,13 +20,18 @@ export default async function (): Promise<void> {
     const timed = existsSync('/usr/bin/time');
     const args = ['bin/latticework.js', 'verify', file];
     const t0 = performance.now();
-    const r = timed ? spawnSync('/usr/bin/time', ['-f', 'maxrss_kb %M', process.execPath, ...args], { encoding: 'utf8' })
+    const r = timed ? spawnSync('/usr/bin/time', ['-f', 'maxrss_kb %M cpu_s %U %S', process.execPath, ...args], { encoding: 'utf8' })
       : spawnSync(process.execPath, args, { encoding: 'utf8' });
     const streamS = (performance.now() - t0) / 1000;
     const motions = Number(/valid: (\d+) motions/.exec(r.stdout)?.[1] ?? NaN);
-    const rss = /maxrss_kb (\d+)/.exec(r.stderr)?.[1];
+    const usage = /maxrss_kb (\d+) cpu_s ([\d.]+) ([\d.]+)/.exec(r.stderr);
     console.log(`verify streaming (CLI, incl. start-up) ${streamS.toFixed(1).padStart(6)} s  ${(mib / streamS).toFixed(1)} MiB/s  ` +
-      `${(motions / streamS / 1e3).toFixed(0)} k motions/s${rss ? `  peak RSS ${(Number(rss) / 1024).toFixed(0)} MiB` : ''}  ${r.stdout.trim()}`);
+      `${(motions / streamS / 1e3).toFixed(0)} k motions/s  ${r.stdout.trim()}`);
+    if (usage) {
+      const cpuS = Number(usage[2]) + Number(usage[3]);
+      console.log(`  per CPU second (less load-dependent)  ${cpuS.toFixed(1).padStart(6)} s  ${(mib / cpuS).toFixed(1)} MiB/s  ` +
+        `${(motions / cpuS / 1e3).toFixed(0)} k motions/s  peak RSS ${(Number(usage[1]) / 1024).toFixed(0)} MiB`);
+    }
 
     const t1 = performance.now();
     const whole = verifyPlan(parsePlan(readFileSync(file, 'utf8')));
