@@ -138,6 +138,24 @@ describe('verify streaming a plan file', () => {
     expect(same).toEqual(whole);
   });
 
+  it('lists the earliest collisions of a plan full of them and counts the rest, as with no limit', () => {
+    const doc = plan('cube:5, 3 robots, 2 stations');
+    // Every robot starts where R1 does and, two seconds late, makes R1's moves too: collisions all along.
+    const r1 = doc.motions.filter((m) => m.robot === 'R1' && m.pose);
+    doc.robots = doc.robots.map((r) => ({ ...r, start: doc.robots[0].start }));
+    doc.motions = doc.motions.filter((m) => m.robot === 'R1');
+    for (const r of doc.robots.slice(1)) for (const m of r1) doc.motions.push({ ...m, robot: r.id, t0: m.t0 + 2, t1: m.t1 + 2 });
+    const listed = verifyPlan(doc).problems;
+    const collisions = listed.filter((p) => p.rule === 2).length;
+    // Room for every other problem and the first 5 collisions: the rest must be trimmed and counted.
+    const limit = listed.length - collisions + 5;
+    expect(collisions).toBeGreaterThan(2 * limit);
+    const few = verifyPlan(doc, { maxProblems: limit }).problems;
+    expect(few.slice(0, limit)).toEqual(listed.slice(0, limit));
+    expect(few[limit - 1].rule).toBe(2);
+    expect(few[limit].message).toBe(`${listed.length - limit} more problems not listed`);
+  });
+
   it('answers a truncated plan file with one line saying it ends early, exit 1', async () => {
     const text = plans.get('plate:3x3')!;
     const path = file(text.slice(0, Math.floor(text.length / 2)));

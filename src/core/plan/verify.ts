@@ -100,8 +100,9 @@ export const replaysAfter = (prevT0: number, prevIndex: number, t0: number, inde
 /**
  * Incremental plan verifier: `new PlanVerifier(head)`, then `motion(m, i)` for every motion in replay
  * order (`replaysAfter`), then `finish(stats)` for the problems. Its memory grows with the cells of the
- * plan (seed, target, voxels, body cells) and the problems found, not with the number of motions: with
- * several robots the rule-2 check keeps, per body cell, only the fills that can still meet another.
+ * plan (seed, target, voxels, body cells), not with the number of motions or problems: with several
+ * robots the rule-2 check keeps, per body cell, only the fills that can still meet another, and at most
+ * 2 × `maxProblems` collisions before it trims them to the earliest.
  * Assumes values of the plan file's shape (the zod schema of planfile.ts); never throws on a bad plan,
  * only on motions given out of replay order (a caller bug, `RangeError`).
  */
@@ -214,6 +215,7 @@ export class PlanVerifier {
         const newLater = start > a[o] || (start === a[o] && mi >= a[o + 3]);
         const [t, at, later, earlier] = newLater ? [start, mi, r.index, a[o + 2]] : [a[o], a[o + 3], a[o + 2], r.index];
         this.shared.push({ t, mi: at, k, message: `${this.robotIds[later]} and ${this.robotIds[earlier]} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${t} s)` });
+        if (this.shared.length >= 2 * this.maxProblems) this.trimShared();
       }
       if (stillOpen > 0 || a[o + 1] > this.lastT0) {
         for (let j = 0; j < 4; j++) a[kept + j] = a[o + j];
@@ -222,6 +224,17 @@ export class PlanVerifier {
     }
     a.length = kept;
     a.push(start, end, r.index, mi);
+  }
+
+  /**
+   * Keeps the earliest `maxProblems` rule-2 conflicts between robots (no more can be listed) and counts
+   * the rest as not listed, so a plan full of collisions does not fill memory.
+   */
+  private trimShared(): void {
+    this.shared.sort((p, q) => p.t - q.t || p.mi - q.mi || p.k - q.k);
+    if (this.shared.length <= this.maxProblems) return;
+    this.dropped += this.shared.length - this.maxProblems;
+    this.shared.length = this.maxProblems;
   }
 
   /**
@@ -310,7 +323,7 @@ export class PlanVerifier {
    */
   finish(stats: PlanStats): VerifyResult {
     for (const r of this.robots.values()) for (const k of [...r.open.keys()]) this.closeFill(r, k, Infinity);
-    this.shared.sort((p, q) => p.t - q.t || p.mi - q.mi || p.k - q.k);
+    this.trimShared();
     for (const f of this.shared) this.report(2, f.mi < 0 ? null : f.mi, f.message);
     for (const c of this.head.target) if (!this.voxels.has(keyOf(c))) this.report(6, null, `target cell ${fmt(c)} is never filled`);
     for (const r of this.robots.values()) if (r.carrying) this.report(6, null, `${r.id} still carries a voxel at the end`);
