@@ -106,7 +106,7 @@ describe('robot descriptions', () => {
     expect(bad({ a1_mm: -3 })).toThrow(/^robot description: a1_mm: must be > 0$/);
     expect(bad({ pitch_mm: 'x' })).toThrow(/^robot description: pitch_mm: must be a number$/);
     expect(bad({ servos: DEFAULT_ROBOT.servos.slice(0, 8) })).toThrow(/^robot description: servos: must list exactly 9 servos$/);
-    expect(bad({ servos: [...DEFAULT_ROBOT.servos.slice(1), DEFAULT_ROBOT.servos[0]] })).toThrow(/servos\.0: expected the back hip/);
+    expect(bad({ servos: [...DEFAULT_ROBOT.servos.slice(1), DEFAULT_ROBOT.servos[0]] })).toThrow(/servos\[0\]: expected the back hip/);
     expect(bad({ durations_s: { ...DEFAULT_ROBOT.durations_s, pick: 0 } })).toThrow(/^robot description: durations_s\.pick: must be > 0$/);
     expect(bad({ margin_mm: 60 })).toThrow(/margin_mm must be below half the pitch/);
     expect(() => parseRobot(null)).toThrow(/^robot description: description:/);

@@ -1,3 +1,4 @@
+import { firstIssue } from '../../core/schema-issue.ts';
 import { z } from 'zod';
 import type { DesignSnapshot } from '../doc/document.ts';
 import type { ReplayPlan } from './replay.ts';
@@ -55,8 +56,7 @@ export function createWorkerHandler(planner: Planner, post: (m: FromWorker) => v
     const parsed = toWorkerSchema.safeParse(data);
     if (!parsed.success) {
       const id = typeof (data as { id?: unknown })?.id === 'number' ? (data as { id: number }).id : -1;
-      const issue = parsed.error.issues[0];
-      post({ type: 'error', id, message: `bad request: ${issue.path.join('.') || '(message)'}: ${issue.message}` });
+      post({ type: 'error', id, message: `bad request: ${firstIssue(parsed.error, [], '(message)')}` });
       return;
     }
     const { id, request } = parsed.data;

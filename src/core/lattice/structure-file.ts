@@ -9,6 +9,7 @@
  * contract lets producers add fields) and left out of the result.
  */
 import { z } from 'zod';
+import { formatPath } from '../schema-issue.ts';
 import type { Vec3 } from './faces.ts';
 
 export const STRUCTURE_FORMAT = 'latticework/structure';
@@ -259,16 +260,7 @@ type Issue = z.core.$ZodIssue & { input?: unknown };
 function formatIssues(issues: readonly Issue[]): string {
   const first = issues[0];
   const more = issues.length > 1 ? ` (and ${issues.length - 1} more problem${issues.length > 2 ? 's' : ''})` : '';
-  return `${formatPath(first.path)}: ${issueText(first)}${more}`;
-}
-
-export function formatPath(path: readonly PropertyKey[]): string {
-  let s = '';
-  for (const p of path) {
-    if (typeof p === 'number') s += `[${p}]`;
-    else s += s ? `.${String(p)}` : String(p);
-  }
-  return s || 'structure';
+  return `${formatPath(first.path, 'structure')}: ${issueText(first)}${more}`;
 }
 
 /** Messages for the issues the schema's built-in checks raise (cells report their own, as custom issues). */

@@ -7,6 +7,7 @@
  * motion or one giant string.
  */
 import { jsonErrorWhere } from '../lattice/structure-file.ts';
+import { firstIssue } from '../schema-issue.ts';
 import { z } from 'zod';
 import { FACES, FACE_DIR, type Face, type Vec3 } from '../lattice/faces.ts';
 
@@ -71,20 +72,6 @@ export const planSchema = z.looseObject({
 
 /** A file that is not a valid plan; `message` is one line naming where. */
 export class PlanFileError extends Error {}
-
-/** Formats a zod issue path as JSON-ish text: `motions[3].pose.back.face`. */
-export function formatPath(path: readonly PropertyKey[]): string {
-  let s = '';
-  for (const p of path) s += typeof p === 'number' ? `[${p}]` : s === '' ? String(p) : `.${String(p)}`;
-  return s === '' ? '(top level)' : s;
-}
-
-/** One line for the first problem of a failed zod parse of the value at path `at` (default: the top level). */
-export function firstIssue(err: z.ZodError, at: readonly PropertyKey[] = []): string {
-  const issue = err.issues[0];
-  const more = err.issues.length > 1 ? ` (and ${err.issues.length - 1} more problems)` : '';
-  return `${formatPath([...at, ...issue.path])}: ${issue.message}${more}`;
-}
 
 /**
  * Throws the `PlanFileError` for a value whose `format` or `version` says it is no plan file of this

@@ -4,6 +4,7 @@
  * every client message and the browser client validates every server message with the same schemas.
  */
 import { z } from 'zod';
+import { firstIssue } from '../schema-issue.ts';
 import { MOTION, ROBOT_ID } from './radio.ts';
 
 /** Name and version of the WebSocket protocol; a client's `hello` must name this version. */
@@ -134,12 +135,6 @@ export type Parsed<T> =
   | { ok: true; msg: T }
   | { ok: false; code: ErrorCode; message: string; id: RequestId | null };
 
-function firstIssue(err: z.ZodError): string {
-  const issue = err.issues[0];
-  const path = issue?.path.length ? issue.path.join('.') : 'message';
-  return `${path}: ${issue?.message ?? 'invalid'}`;
-}
-
 /**
  * Parses and validates a client frame. Never throws: invalid JSON gives `bad_json`, an op not in
  * the protocol `unknown_op`, anything else wrong `bad_message`; the request id is kept when readable.
@@ -157,7 +152,7 @@ export function parseClientMessage(text: string): Parsed<ClientMessage> {
     return { ok: false, code: 'unknown_op', message: `unknown op ${JSON.stringify(op)}; expected one of ${CLIENT_OPS.join(' ')}`.slice(0, 200), id };
   }
   const r = ClientMessage.safeParse(raw);
-  return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: `${op}: ${firstIssue(r.error)}`, id };
+  return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: `${op}: ${firstIssue(r.error, [], 'message')}`, id };
 }
 
 /** Parses and validates a server frame (the browser client's side). Never throws. */
@@ -165,5 +160,5 @@ export function parseServerMessage(text: string): Parsed<ServerMessage> {
   let raw: unknown;
   try { raw = JSON.parse(text); } catch { return { ok: false, code: 'bad_json', message: 'frame is not valid JSON', id: null }; }
   const r = ServerMessage.safeParse(raw);
-  return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: firstIssue(r.error), id: null };
+  return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: firstIssue(r.error, [], 'message'), id: null };
 }

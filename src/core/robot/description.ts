@@ -1,4 +1,5 @@
 import { z } from 'zod';
+import { firstIssue } from '../schema-issue.ts';
 import { MOTION_TYPES, type MotionType } from './primitives.ts';
 
 /**
@@ -140,14 +141,12 @@ const schema = z.object({
 export function parseRobot(value: unknown): RobotDescription {
   const r = schema.safeParse(value);
   if (!r.success) {
-    const issue = r.error.issues[0];
-    const at = issue.path.length ? issue.path.join('.') : 'description';
-    throw new Error(`robot description: ${at}: ${issue.message}`);
+    throw new Error(`robot description: ${firstIssue(r.error, [], 'description')}`);
   }
   const d = r.data as RobotDescription;
   d.servos.forEach((s, i) => {
     const [role, part] = SERVO_LAYOUT[i];
-    if (s.role !== role || s.part !== part) throw new Error(`robot description: servos.${i}: expected the ${part} ${role}, got the ${s.part} ${s.role}`);
+    if (s.role !== role || s.part !== part) throw new Error(`robot description: servos[${i}]: expected the ${part} ${role}, got the ${s.part} ${s.role}`);
   });
   if (d.margin_mm * 2 >= d.pitch_mm) throw new Error('robot description: margin_mm must be below half the pitch');
   if (d.keyLock_deg === d.keyOpen_deg) throw new Error('robot description: keyLock_deg and keyOpen_deg must differ');
