@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { planForRequest } from '../../src/app/sim/planner.ts';
 import type { PlanRequest } from '../../src/app/sim/worker-protocol.ts';
-import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { planProblems } from '../plan/helpers.ts';
 import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 
@@ -14,7 +14,7 @@ const noHooks = { progress: () => {} };
 describe('planForRequest', () => {
   it('plans a 3-voxel beam with one robot into a plan the verifier accepts, with a lower bound', () => {
     const plan = planForRequest(request([[0, 0, 0], [1, 0, 0], [2, 0, 0]], 1), noHooks) as unknown as PlanDoc;
-    expect(verifyPlan(plan).problems).toEqual([]);
+    expect(planProblems(plan)).toEqual([]);
     expect(plan.robots).toHaveLength(1);
     expect(plan.motions.filter((m) => m.type === 'place')).toHaveLength(3);
     expect(plan.stats.lower_bound_s).toBeGreaterThan(0);
@@ -24,7 +24,7 @@ describe('planForRequest', () => {
   it('schedules two robots on a 3×3 plate into a valid plan', () => {
     const plate = shapeFromSpec('plate:3x3').voxels;
     const plan = planForRequest(request(plate, 2, 1), noHooks) as unknown as PlanDoc;
-    expect(verifyPlan(plan).problems).toEqual([]);
+    expect(planProblems(plan)).toEqual([]);
     expect(plan.robots).toHaveLength(2);
   });
 
@@ -40,7 +40,7 @@ describe('planForRequest', () => {
     for (const layout of ['design', 'default'] as const) {
       const plan = planForRequest({ ...req, layout }, noHooks) as unknown as PlanDoc;
       expect(plan.robots).toHaveLength(3);
-      expect(verifyPlan(plan).problems).toEqual([]);
+      expect(planProblems(plan)).toEqual([]);
     }
   });
 });

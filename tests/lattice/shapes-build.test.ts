@@ -4,7 +4,7 @@ import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { checkBuildability } from '../../src/core/plan/buildability.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { planDocOf } from '../../src/core/plan/planfile.ts';
-import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { planProblems } from '../plan/helpers.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 
 describe('presets against the planners', () => {
@@ -19,8 +19,7 @@ describe('presets against the planners', () => {
     const r = simulateSingle({ pitch_mm: d.pitch_mm, gravity: true, target: d.voxels, seed: d.seed!, stations: d.stations! });
     expect(r.problems.map((p) => p.message)).toEqual([]);
     expect(r.status).toBe('ok');
-    const v = verifyPlan(planDocOf(r.header, r.log));
-    expect(v.problems).toEqual([]);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
   });
 
   it.each([['branch', 23], ['pyramid:5', 35], ['pyramid:3', 10]])('two robots build %s, one from each seed and station, and the plan verifies', (spec, n) => {
@@ -29,6 +28,6 @@ describe('presets against the planners', () => {
     expect(r.report.reason).toBe('');
     expect(r.report.status).toBe('complete');
     expect(r.report.placed).toBe(n);
-    expect(verifyPlan(planDocOf(r.header, r.log)).problems).toEqual([]);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
   });
 });

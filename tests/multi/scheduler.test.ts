@@ -6,6 +6,7 @@ import { planMulti, type MultiOptions } from '../../src/core/plan/multi/plan.ts'
 import { planDocOf } from '../../src/core/plan/planfile.ts';
 import type { BuildSpec } from '../../src/core/plan/spec.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
+import { planProblems } from '../plan/helpers.ts';
 
 function spec(shape: string): BuildSpec {
   const doc = shapeFromSpec(shape);
@@ -16,8 +17,7 @@ function spec(shape: string): BuildSpec {
 function planAndVerify(s: BuildSpec, opts: MultiOptions) {
   const p = planMulti(s, { maxMs: 60_000, ...opts });
   const doc = planDocOf(p.header, p.log);
-  const v = verifyPlan(doc);
-  return { report: p.report, doc, problems: v.problems.map(formatProblem) };
+  return { report: p.report, doc, problems: planProblems(doc) };
 }
 
 /** Per robot, the time intervals of its motions never overlap and every robot starts on its own cells. */

@@ -5,7 +5,7 @@ import { describe, expect, it, vi } from 'vitest';
 import { run } from '../../src/cli/main.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRow } from '../../src/core/plan/multi/study.ts';
 import { parsePlan } from '../../src/core/plan/planfile.ts';
-import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { planProblems } from '../plan/helpers.ts';
 
 /** The CLI in-process (a process per call costs seconds here), stdout and stderr captured. */
 async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
@@ -104,6 +104,6 @@ describe('latticework plan --robots N', () => {
     expect(stats.status).toBe('complete');
     const plan = parsePlan(readFileSync(out, 'utf8'));
     expect(plan.robots).toHaveLength(2);
-    expect(verifyPlan(plan).problems).toEqual([]);
+    expect(planProblems(plan)).toEqual([]);
   });
 });

@@ -1,5 +1,8 @@
-import type { Cell, Station } from '../../src/core/plan/planfile.ts';
+import { lowerBound } from '../../src/core/plan/bounds.ts';
+import type { Cell, PlanDoc, Station } from '../../src/core/plan/planfile.ts';
 import type { BuildSpec } from '../../src/core/plan/spec.ts';
+import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
+import { MOVE_TYPES } from '../../src/core/robot/primitives.ts';
 
 /** Cells of a w × d × h box at the origin, filtered by `keep`. */
 export function box(w: number, d: number, h: number, keep: (x: number, y: number, z: number) => boolean = () => true): Cell[] {
@@ -17,3 +20,33 @@ export function spec(target: Cell[], gravity = true): BuildSpec {
 }
 
 export const key = (c: readonly number[]): string => c.join(',');
+
+/**
+ * The lower bound (plan/bounds.ts) of a plan at its own durations: the quickest move, pick and place it
+ * contains, its robots' start poses, its seed, stations and gravity.
+ */
+export function planLowerBound(doc: PlanDoc): number {
+  const quickest = (types: (t: string) => boolean): number => {
+    const d = doc.motions.filter((m) => types(m.type)).map((m) => m.t1 - m.t0);
+    return d.length ? Math.min(...d) : 0;
+  };
+  return lowerBound({
+    target: doc.target, seed: doc.seed, supplies: doc.stations.map((s) => s.supply), gravity: doc.gravity,
+    robots: doc.robots.length, starts: doc.robots.map((r) => r.start),
+    moveS: quickest((t) => (MOVE_TYPES as readonly string[]).includes(t)), pickS: quickest((t) => t === 'pick'), placeS: quickest((t) => t === 'place'),
+  }).bound_s;
+}
+
+/**
+ * Everything wrong with a plan, one line each: the verifier's problems and, for a plan that places its
+ * whole target, a makespan below the lower bound (which would prove the bound wrong). Empty when valid.
+ */
+export function planProblems(doc: PlanDoc): string[] {
+  const lines = verifyPlan(doc).problems.map(formatProblem);
+  const complete = doc.motions.filter((m) => m.type === 'place').length === doc.target.length;
+  if (lines.length === 0 && complete && doc.target.length > 0) {
+    const b = planLowerBound(doc);
+    if (doc.stats.makespan_s < b - 1e-6) lines.push(`makespan ${doc.stats.makespan_s} s is below the lower bound ${b} s`);
+  }
+  return lines;
+}

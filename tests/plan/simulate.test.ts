@@ -3,9 +3,8 @@ import { lowerBound } from '../../src/core/plan/bounds.ts';
 import { planDocOf, parsePlan, writePlan, writePlanStream } from '../../src/core/plan/planfile.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { defaultSeedAndStations } from '../../src/core/plan/spec.ts';
-import { verifyPlan, formatProblem } from '../../src/core/plan/verify.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
-import { box, key, spec } from './helpers.ts';
+import { SEED, box, key, planProblems, spec } from './helpers.ts';
 import { REACH } from '../../src/core/robot/primitives.ts';
 import { localToWorld, poseOrient } from '../../src/core/robot/pose.ts';
 
@@ -16,7 +15,7 @@ function planAndVerify(target: Cell[], sequence: 'manhattan' | 'rank' = 'manhatt
   const r = simulateSingle(spec(target, gravity), { sequence });
   expect(r.problems).toEqual([]);
   const doc = planDocOf(r.header, r.log);
-  expect(verifyPlan(doc).problems.map(formatProblem)).toEqual([]);
+  expect(planProblems(doc)).toEqual([]);
   return { r, doc };
 }
 
@@ -54,7 +53,7 @@ describe('simulateSingle', () => {
     const slow = simulateSingle(spec(box(4, 1, 1)), { timing: { pick: 30, place: 20 } });
     const plain = simulateSingle(spec(box(4, 1, 1)));
     // Longer motions must not make robots or stations overlap in time: both plans verify.
-    for (const r of [slow, plain]) expect(verifyPlan(planDocOf(r.header, r.log)).problems.map(formatProblem)).toEqual([]);
+    for (const r of [slow, plain]) expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
     expect(slow.report.total_motions).toBe(plain.report.total_motions);
     expect(slow.report.makespan_s - plain.report.makespan_s).toBe(4 * 20 + 4 * 10);
   });
@@ -117,15 +116,16 @@ describe('simulateSingle', () => {
 });
 
 describe('lowerBound', () => {
-  it('never exceeds the makespan of a plan, and drops with more robots and stations', () => {
+  it('never exceeds the makespan of a plan, is what the report states, and drops with more robots and stations', () => {
     const target = box(4, 4, 2);
     const r = simulateSingle(spec(target));
-    const b1 = lowerBound({ target, supplies: [[-4, 0, 0]], robots: 1, moveS: 10, pickS: 10, placeS: 10 });
+    const input = { target, seed: SEED, supplies: [[-4, 0, 0]] as Cell[], gravity: true, moveS: 10, pickS: 10, placeS: 10 };
+    const b1 = lowerBound({ ...input, robots: 1, starts: [r.header.robots[0].start] });
     expect(b1.bound_s).toBeLessThanOrEqual(r.report.makespan_s);
     expect(b1.bound_s).toBe(r.report.lower_bound_s);
-    const b4 = lowerBound({ target, supplies: [[-4, 0, 0]], robots: 4, moveS: 10, pickS: 10, placeS: 10 });
+    const b4 = lowerBound({ ...input, robots: 4 });
     expect(b4.bound_s).toBeLessThan(b1.bound_s);
-    const s4 = lowerBound({ target, supplies: [[-4, 0, 0], [8, 0, 0], [0, 8, 0], [8, 8, 0]], robots: 4, moveS: 10, pickS: 10, placeS: 10 });
+    const s4 = lowerBound({ ...input, robots: 4, supplies: [[-4, 0, 0], [8, 0, 0], [0, 8, 0], [8, 8, 0]] });
     expect(s4.bound_s).toBeLessThanOrEqual(b4.bound_s);
   });
 });
@@ -137,6 +137,6 @@ describe('defaultSeedAndStations', () => {
     expect(seed.map(key)).toEqual(['-3,2,0', '-2,2,0', '-1,2,0']);
     expect(stations).toEqual([{ id: 'S1', supply: [-4, 2, 0] }]);
     const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed, stations });
-    expect(verifyPlan(planDocOf(r.header, r.log)).ok).toBe(true);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
   });
 });

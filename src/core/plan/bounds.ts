@@ -1,48 +1,167 @@
 /**
- * Lower bound on build time (DESIGN §2.7, ANCHORS "Lower bound"). For voxel v, d(v) is a lower bound
- * on the moves from its nearest station to a pose that can place it: the front foot starts within
- * Manhattan distance 2 of the supply cell (a reach cell) and ends within 2 of v, and no move shifts a
- * foot by more than 3, so d(v) = ⌈max(0, |v − supply|₁ − 4) / 3⌉. With R robots, S stations, move
- * time c_m, pick time c_p and place time c_d (seconds):
+ * Lower bound on build time (DESIGN §2.7): every voxel needs a pick, a walk to a pose that can place it,
+ * the place, and (unless it is a robot's last) a walk back to a station; R robots share the walking and
+ * S stations share the picks.
  *
- *   T ≥ max( (Σ_v [2·d(v)·c_m + c_p + c_d] − c_m · Σ of the R largest d(v)) / R,  ⌈N/S⌉·c_p + c_m·min d + c_d ).
+ * The walks are measured in a relaxation of the real problem whose optimum is cheap: the robot moves by
+ * the primitive table (robot/primitives.ts) in the "may" world, where a cell counts as able to hold a
+ * voxel when it ever can (seed ∪ target) and as able to be empty when it ever can (everything but the
+ * seed, the table below z = 0 and the supply cells). Every move a real plan makes at any moment needs
+ * voxels that exist then (a subset of seed ∪ target) and empty cells that are empty then, so it is an
+ * edge of the may-world graph too: may-world distances never exceed real ones. A pose can pick or
+ * place when the cell is one of its REACH cells; the cells a pick/place sweeps are not required empty
+ * (the multi-robot scheduler does not require them yet, and the bound must hold for its plans). Two breadth-first
+ * searches over flat pose ids give, for every pose q, out(q) = fewest moves from a pose that can pick
+ * (from any station) to q, and back(q) = fewest moves from q to a pose that can pick (over reversed
+ * edges, since not every move reverses: turn_180 has no twin). For target voxel v, over the poses q that
+ * can place v:
+ *
+ *   round(v) = min_q out(q) + back(q),   last(v) = min_q out(q),   saving(v) = round(v) − last(v).
+ *
+ * With move time c_m (the quickest move), pick c_p, place c_d (seconds), N voxels, robot r's start
+ * distance s_r = back(start_r) (0 when the starts are not given) and k the number of robots that place
+ * anything (unknown, so every k is tried):
+ *
+ *   T ≥ min_k (N·(c_p + c_d) + c_m·(Σ_v round(v) − [k largest saving(v)] + [k smallest s_r])) / k   (work)
+ *   T ≥ c_m·(min_r s_r + max_v last(v)) + c_p + c_d                                                    (trip)
+ *   T ≥ c_m·min_r s_r + ⌈N/S⌉·c_p + c_m·min_v last(v) + c_d                                             (station)
+ *
+ * (work: each robot's motions are its own, so the busiest robot has at least the average of the
+ * robots that work; a robot's last voxel needs no walk back; its first walk starts from its start pose.
+ * station: the busiest of the S stations that have a pose to pick from serves ⌈N/S⌉ picks one after
+ * another.) The bound holds for every plan made of the primitive table's motions with these durations,
+ * which is what the planners emit; the plan contract's verifier is looser (any foot move up to 2.25
+ * pitches, reach anywhere within one cell), so a hand-written plan could undercut it.
  */
-import type { Cell } from './planfile.ts';
-import { manhattan } from './spec.ts';
+import { BLOCKED, Occupancy, VOXEL } from '../robot/occupancy.ts';
+import { ORIENTS } from '../robot/pose.ts';
+import { MAY_EMPTY, MAY_VOXEL, MOVE_COUNT, MoveTable, REACH, ReachTable, poseToId } from '../robot/primitives.ts';
+import type { Cell, Pose } from './planfile.ts';
 
 export interface BoundInput {
   target: readonly Cell[];
+  /** Voxels there before the build (never removed). */
+  seed: readonly Cell[];
   supplies: readonly Cell[];
+  gravity: boolean;
   robots: number;
+  /**
+   * Where the robots start (one flat pose each, on the seed). When absent, each robot's first walk to a
+   * station counts as 0 moves (still a lower bound).
+   */
+  starts?: readonly Pose[];
   /** Seconds: the quickest move, a pick, a place. */
   moveS: number; pickS: number; placeS: number;
 }
 
 export interface Bound {
-  /** Lower bound on the makespan (s). */
+  /** Lower bound on the makespan (s): the largest of the three terms. */
   bound_s: number;
-  /** Σ d(v), moves. */
-  sum_d: number;
-  max_d: number;
+  work_s: number; trip_s: number; station_s: number;
+  /** Σ_v round(v): moves. */
+  sum_round: number;
+  /** max_v last(v): moves. */
+  max_last: number;
+  /** Target cells that no pose reachable from a station can place, even in the may world (no plan can build them; left out of the sums). */
+  unreachable: number;
 }
 
-/** The bound above; 0 for an empty target. Throws for robots < 1 or no station. */
+const UNSEEN = -1;
+
+/**
+ * The bound above; all zeros for an empty target. Throws RangeError for robots < 1 or no station.
+ * Malformed specs (seed and target overlapping, cells below the table) are not rejected here: the
+ * seed wins a shared cell and the planners report such specs themselves. Time and memory are linear in
+ * the padded box around seed, target and supplies (24 poses a cell, 9 bytes a pose).
+ */
 export function lowerBound(inp: BoundInput): Bound {
   if (inp.robots < 1 || inp.supplies.length === 0) throw new RangeError('lower bound needs at least one robot and one station');
   const n = inp.target.length;
-  if (n === 0) return { bound_s: 0, sum_d: 0, max_d: 0 };
-  const d = new Float64Array(n);
-  let sum = 0, min = Infinity;
-  for (let i = 0; i < n; i++) {
-    let m = Infinity;
-    for (const s of inp.supplies) m = Math.min(m, manhattan(inp.target[i], s));
-    d[i] = Math.ceil(Math.max(0, m - 4) / 3);
-    sum += d[i]; min = Math.min(min, d[i]);
+  if (n === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0 };
+
+  const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
+  const may = new Uint8Array(occ.cells.length);
+  for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
+  const tIdx = inp.target.map((c) => occ.index(c[0], c[1], c[2]));
+  for (const i of tIdx) if (may[i] === MAY_VOXEL) may[i] = MAY_VOXEL | MAY_EMPTY;
+  for (const c of inp.seed) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL;
+
+  const table = new MoveTable(occ), geo = new ReachTable(occ);
+  const nPoses = may.length * ORIENTS;
+  const buf = new Int32Array(ORIENTS * Math.max(REACH.length, MOVE_COUNT));
+  const pick: number[] = [];
+  let stations = 0;
+  for (const s of inp.supplies) {
+    const k = geo.posesMayReachInto(may, occ.index(s[0], s[1], s[2]), buf);
+    if (k > 0) stations++;
+    for (let i = 0; i < k; i++) pick.push(buf[i]);
   }
-  d.sort();
-  let largest = 0;
-  for (let k = 0; k < Math.min(inp.robots, n); k++) largest += d[n - 1 - k];
-  const travel = (2 * sum * inp.moveS + n * (inp.pickS + inp.placeS) - inp.moveS * largest) / inp.robots;
-  const picks = Math.ceil(n / inp.supplies.length) * inp.pickS + inp.moveS * min + inp.placeS;
-  return { bound_s: Math.max(travel, picks), sum_d: sum, max_d: d[n - 1] };
+  const out = new Int32Array(nPoses).fill(UNSEEN), back = new Int32Array(nPoses).fill(UNSEEN);
+  const queue = new Int32Array(nPoses);
+  const stands = (id: number): boolean => geo.mayStand(may, (id / ORIENTS) | 0, id % ORIENTS);
+  flood(pick, out, queue, buf, stands, (id, to) => table.expandMay(may, id, to));
+  flood(pick, back, queue, buf, stands, (id, to) => table.predecessorsMay(may, id, to));
+
+  let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
+  const savings: number[] = [];
+  for (const c of tIdx) {
+    const k = geo.posesMayReachInto(may, c, buf);
+    let round = Infinity, last = Infinity;
+    for (let i = 0; i < k; i++) {
+      const q = buf[i];
+      if (out[q] === UNSEEN) continue;
+      last = Math.min(last, out[q]);
+      if (back[q] !== UNSEEN) round = Math.min(round, out[q] + back[q]);
+    }
+    if (last === Infinity) { unreachable++; continue; }
+    // A voxel whose place poses have no way back can only be some robot's last: it adds last(v) and saves nothing.
+    if (round === Infinity) round = last;
+    sumRound += round; savings.push(round - last);
+    maxLast = Math.max(maxLast, last); minLast = Math.min(minLast, last);
+  }
+  const placed = n - unreachable;
+  if (placed === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable };
+
+  // Start distances of the robots that can reach a station at all (the others can place nothing).
+  let starts: number[];
+  if (inp.starts) {
+    starts = [];
+    for (const p of inp.starts) {
+      const id = poseToId(occ, p);
+      if (id >= 0 && back[id] !== UNSEEN) starts.push(back[id]);
+    }
+    if (starts.length === 0) starts = [0]; // no robot can work: no plan exists, any bound holds
+  } else starts = new Array<number>(inp.robots).fill(0);
+  starts.sort((a, b) => a - b);
+  savings.sort((a, b) => b - a);
+
+  const { moveS: cm, pickS: cp, placeS: cd } = inp;
+  const base = placed * (cp + cd) + cm * sumRound;
+  let work = Infinity, saved = 0, walked = 0;
+  for (let k = 1; k <= Math.min(inp.robots, starts.length, placed); k++) {
+    saved += savings[k - 1]; walked += starts[k - 1];
+    work = Math.min(work, (base - cm * saved + cm * walked) / k);
+  }
+  const trip = cm * (starts[0] + maxLast) + cp + cd;
+  const station = cm * starts[0] + Math.ceil(placed / Math.max(1, stations)) * cp + cm * minLast + cd;
+  return { bound_s: Math.max(work, trip, station), work_s: work, trip_s: trip, station_s: station, sum_round: sumRound, max_last: maxLast, unreachable };
+}
+
+/**
+ * Multi-source breadth-first search: dist[id] = fewest edges from a source, over poses that may stand;
+ * `next` writes the neighbours of a pose (successors, or predecessors for the reversed graph) into its
+ * second argument and returns how many.
+ */
+function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, buf: Int32Array,
+  stands: (id: number) => boolean, next: (id: number, out: Int32Array) => number): void {
+  let head = 0, tail = 0;
+  for (const s of sources) if (dist[s] === UNSEEN) { dist[s] = 0; queue[tail++] = s; }
+  while (head < tail) {
+    const u = queue[head++], du = dist[u] + 1;
+    const k = next(u, buf);
+    for (let i = 0; i < k; i++) {
+      const v = buf[i];
+      if (dist[v] === UNSEEN && stands(v)) { dist[v] = du; queue[tail++] = v; }
+    }
+  }
 }

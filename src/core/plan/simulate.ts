@@ -420,7 +420,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
 
   // Report.
   const bound = lowerBound({
-    target: spec.target, supplies, robots: 1,
+    target: spec.target, seed: spec.seed, supplies, gravity: spec.gravity, robots: 1, starts: [startPose],
     moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
   });
   Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {

@@ -207,9 +207,16 @@ export function idToPose(box: Occupancy, id: number): Pose {
   return makePose(box.cellOf((id - o) / ORIENTS), o);
 }
 
+/**
+ * Cell bits of a "may" world, the union of every world a build passes through (plan/bounds.ts):
+ * MAY_VOXEL when the cell holds a voxel at some moment, MAY_EMPTY when it is empty at some moment. A
+ * seed cell is MAY_VOXEL, a target cell both, a free cell MAY_EMPTY, a blocked cell (table, supply) neither.
+ */
+export const MAY_VOXEL = 1, MAY_EMPTY = 2;
+
 // Imported constants as module locals for expand(): under tsx each read of an import is a getter call,
 // which made the planner's searches three times slower (profiled in the single-robot planner).
-const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NM = MOVE_COUNT;
+const VOX = VOXEL, EMP = EMPTY, NO = ORIENTS, NM = MOVE_COUNT, MAY_V = MAY_VOXEL, MAY_E = MAY_EMPTY;
 
 const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta, newOrient
 
@@ -220,6 +227,9 @@ const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta
  */
 export class MoveTable {
   private readonly rec: Int32Array;
+  /** Per end orientation: the record offsets of the (orientation, move) pairs that end in it, for predecessorsMay. */
+  private readonly into: Int32Array;
+  private readonly intoStart = new Int32Array(ORIENTS + 1);
   readonly nx: number; readonly ny: number; readonly nz: number;
 
   constructor(box: { nx: number; ny: number; nz: number }) {
@@ -241,6 +251,12 @@ export class MoveTable {
         this.rec[r + 9] = res.orient;
       });
     }
+    const pairs = ORIENTS * MOVE_COUNT;
+    this.into = new Int32Array(pairs);
+    for (let r = 0; r < pairs; r++) this.intoStart[this.rec[r * REC + 9] + 1]++;
+    for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] += this.intoStart[o];
+    const fill = this.intoStart.slice(0, ORIENTS);
+    for (let r = 0; r < pairs; r++) this.into[fill[this.rec[r * REC + 9]]++] = r * REC;
   }
 
   /**
@@ -263,6 +279,48 @@ export class MoveTable {
       n++;
     }
     return n;
+  }
+
+  /**
+   * The moves from pose `id` that are legal in SOME world of the kind `may` describes (MAY_VOXEL /
+   * MAY_EMPTY bits per cell): every cell the move needs filled may hold a voxel and every cell it needs
+   * empty may be empty. Writes the new pose ids to `outPoses` (room for MOVE_COUNT); returns how many.
+   * The pose itself is not checked (see ReachTable.mayStand).
+   */
+  expandMay(may: Uint8Array, id: number, outPoses: Int32Array): number {
+    const o = id % NO, back = (id - o) / NO;
+    let n = 0;
+    for (let r = o * NM * REC, end = r + NM * REC; r < end; r += REC) {
+      if (this.mayMove(may, back, r)) outPoses[n++] = (back + this.rec[r + 8]) * NO + this.rec[r + 9];
+    }
+    return n;
+  }
+
+  /**
+   * The poses from which one move, legal in some world of the kind `may` describes (as expandMay), ends
+   * in pose `id`: the reverse edges of expandMay's graph. Writes them to `outPoses` (room for
+   * ORIENTS × MOVE_COUNT); returns how many. The predecessors themselves are not checked to stand, and
+   * a predecessor's back cell may lie outside the box (its index is then < 0 or ≥ may.length and it is
+   * left out) when `id` is not a pose on cells that may hold voxels.
+   */
+  predecessorsMay(may: Uint8Array, id: number, outPoses: Int32Array): number {
+    const o2 = id % NO, back2 = (id - o2) / NO;
+    let n = 0;
+    for (let k = this.intoStart[o2], end = this.intoStart[o2 + 1]; k < end; k++) {
+      const r = this.into[k];
+      const back = back2 - this.rec[r + 8];
+      if (back < 0 || back >= may.length || !this.mayMove(may, back, r)) continue;
+      outPoses[n++] = back * NO + (r / REC / NM | 0);
+    }
+    return n;
+  }
+
+  /** Record r's voxel cells may hold voxels and its empty cells may be empty, from back cell `back`. */
+  private mayMove(may: Uint8Array, back: number, r: number): boolean {
+    const rec = this.rec;
+    if ((may[back + rec[r + 1]] & MAY_V) === 0 || (rec[r] > 1 && (may[back + rec[r + 2]] & MAY_V) === 0)) return false;
+    for (let k = 0, ne = rec[r + 3]; k < ne; k++) if ((may[back + rec[r + 4 + k]] & MAY_E) === 0) return false;
+    return true;
   }
 }
 
@@ -310,6 +368,25 @@ export class ReachTable {
   stands(cells: Uint8Array, back: number, o: number): boolean {
     const f = back + this.front[o], n = this.normal[o];
     return cells[back] === VOXEL && cells[f] === VOXEL && cells[back + n] === EMPTY && cells[f + n] === EMPTY;
+  }
+
+  /** True when pose (back cell index, orient) stands in some world of the kind `may` describes (MAY_VOXEL / MAY_EMPTY bits). */
+  mayStand(may: Uint8Array, back: number, o: number): boolean {
+    const f = back + this.front[o], n = this.normal[o];
+    return (may[back] & MAY_V) !== 0 && (may[f] & MAY_V) !== 0 && (may[back + n] & MAY_E) !== 0 && (may[f + n] & MAY_E) !== 0;
+  }
+
+  /**
+   * As posesReachingInto without `sweep`, in some world of the kind `may` describes: the poses that may
+   * stand and have cell index `c` in reach, into `out` (room for 24 × 6 ids); returns the count.
+   */
+  posesMayReachInto(may: Uint8Array, c: number, out: Int32Array): number {
+    let count = 0;
+    for (let i = 0; i < ORIENTS * REACH.length; i++) {
+      const o = (i / REACH.length) | 0, back = c + this.reachToBack[i];
+      if (back >= 0 && back < may.length && this.mayStand(may, back, o)) out[count++] = back * ORIENTS + o;
+    }
+    return count;
   }
 
   /**

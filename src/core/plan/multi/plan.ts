@@ -95,7 +95,7 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   });
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
   const bound = lowerBound({
-    target: spec.target, supplies: stations.map((s) => s.supply), robots: R,
+    target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
     moveS, pickS: timing.pick ?? DEFAULT_MOTION_S, placeS: timing.place ?? DEFAULT_MOTION_S,
   });
   const reason = seq.status === 'stuck' && res.status !== 'complete'
