@@ -4,7 +4,7 @@ import { FACE_DIR, FACES, type Vec3 } from '../../src/core/lattice/faces.ts';
 import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { HEADING, ORIENTS, bodyCells, localToWorld, makePose, poseOrient, type Pose } from '../../src/core/robot/pose.ts';
 import {
-  MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, idToPose, legalMoves, poseProblem, poseToId, reachCells, type MotionType,
+  MAY_EMPTY, MAY_VOXEL, MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, ReachTable, idToPose, legalMoves, poseProblem, poseToId, reachCells, type MotionType,
 } from '../../src/core/robot/primitives.ts';
 
 const flat = (back: Vec3, front: Vec3, face: Pose['back']['face'] = '+z'): Pose => ({ back: { cell: back, face }, front: { cell: front, face } });
@@ -210,5 +210,84 @@ describe('MoveTable', () => {
   it('refuses voxels too close to the side of the occupancy box', () => {
     const w = Occupancy.around([[0, 0, 0]]);
     expect(() => w.set(w.ox, 0, 0, VOXEL)).toThrow(/within 3 cells/);
+  });
+});
+
+describe('MoveTable over may worlds (the lower bound\'s relaxation)', () => {
+  /** A world over a 4³ region: per cell 0 free, 1 seed voxel, 2 target (voxel or empty), 3 blocked. */
+  const world = (kinds: number[], gravity: boolean) => {
+    const cells: Vec3[] = [], both: Vec3[] = [], blocked: Vec3[] = [];
+    kinds.forEach((k, i) => {
+      const c: Vec3 = [i % 4, (i >> 2) % 4, i >> 4];
+      if (k === 1) cells.push(c); else if (k === 2) both.push(c); else if (k === 3) blocked.push(c);
+    });
+    const occ = Occupancy.around([...cells, ...both], { gravity, blocked, include: [[0, 0, 0], [3, 3, 3]] });
+    const may = Uint8Array.from(occ.cells, (v) => (v === VOXEL ? MAY_VOXEL : v === EMPTY ? MAY_EMPTY : 0));
+    for (const c of both) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL | MAY_EMPTY;
+    return { occ, may, both };
+  };
+  const kinds = fc.array(fc.constantFrom(0, 0, 1, 2, 2, 3), { minLength: 64, maxLength: 64 });
+  const mayPoses = (may: Uint8Array, geo: ReachTable): number[] => {
+    const out: number[] = [];
+    for (let b = 0; b < may.length; b++) for (let o = 0; o < ORIENTS; o++) if (geo.mayStand(may, b, o)) out.push(b * ORIENTS + o);
+    return out;
+  };
+
+  it('allows every move that any one world it stands for allows, from every pose that stands there', () => {
+    fc.assert(fc.property(kinds, fc.array(fc.boolean(), { minLength: 64, maxLength: 64 }), fc.boolean(), (k, pick, gravity) => {
+      const { occ, may, both } = world(k, gravity);
+      const exact = occ.clone();
+      both.forEach((c, i) => exact.set(c[0], c[1], c[2], pick[i] ? VOXEL : EMPTY));
+      const table = new MoveTable(occ), geo = new ReachTable(occ);
+      const t = new Uint8Array(MOVE_COUNT), p = new Int32Array(MOVE_COUNT), q = new Int32Array(MOVE_COUNT);
+      for (let b = 0; b < may.length; b++) for (let o = 0; o < ORIENTS; o++) {
+        if (!geo.stands(exact.cells, b, o)) continue;
+        expect(geo.mayStand(may, b, o)).toBe(true);
+        const n = table.expand(exact.cells, b * ORIENTS + o, t, p), m = table.expandMay(may, b * ORIENTS + o, q);
+        const relaxed = Array.from(q.subarray(0, m));
+        for (let i = 0; i < n; i++) expect(relaxed).toContain(p[i]);
+      }
+    }), { numRuns: 60, seed: 11 });
+  });
+
+  it('matches expand exactly where every cell is one thing, and ends every move in a pose that may stand', () => {
+    fc.assert(fc.property(kinds, fc.boolean(), (k0, gravity) => {
+      const { occ, may } = world(k0.map((k) => (k === 2 ? 1 : k)), gravity);
+      const table = new MoveTable(occ), geo = new ReachTable(occ);
+      const t = new Uint8Array(MOVE_COUNT), p = new Int32Array(MOVE_COUNT), q = new Int32Array(MOVE_COUNT);
+      for (const id of mayPoses(may, geo)) {
+        const n = table.expand(occ.cells, id, t, p), m = table.expandMay(may, id, q);
+        expect(Array.from(q.subarray(0, m))).toEqual(Array.from(p.subarray(0, n)));
+      }
+      const mixed = world(k0, gravity);
+      const mTable = new MoveTable(mixed.occ), mGeo = new ReachTable(mixed.occ);
+      for (const id of mayPoses(mixed.may, mGeo)) {
+        const m = mTable.expandMay(mixed.may, id, q);
+        for (let i = 0; i < m; i++) expect(mGeo.mayStand(mixed.may, (q[i] - (q[i] % ORIENTS)) / ORIENTS, q[i] % ORIENTS)).toBe(true);
+      }
+    }), { numRuns: 60, seed: 12 });
+  });
+
+  it('lists as predecessors of a pose exactly the standing poses whose moves reach it', () => {
+    fc.assert(fc.property(kinds, fc.boolean(), (k, gravity) => {
+      const { occ, may } = world(k, gravity);
+      const table = new MoveTable(occ), geo = new ReachTable(occ);
+      const fwd = new Int32Array(MOVE_COUNT), rev = new Int32Array(ORIENTS * MOVE_COUNT);
+      const standing = mayPoses(may, geo);
+      const edges = new Set<string>();
+      for (const id of standing) {
+        const m = table.expandMay(may, id, fwd);
+        for (let i = 0; i < m; i++) edges.add(`${id}>${fwd[i]}`);
+      }
+      const reversed = new Set<string>();
+      for (const id of standing) {
+        const m = table.predecessorsMay(may, id, rev);
+        for (let i = 0; i < m; i++) {
+          const o = rev[i] % ORIENTS;
+          if (geo.mayStand(may, (rev[i] - o) / ORIENTS, o)) reversed.add(`${rev[i]}>${id}`);
+        }
+      }
+      expect([...reversed].sort()).toEqual([...edges].sort());
+    }), { numRuns: 60, seed: 13 });
   });
 });

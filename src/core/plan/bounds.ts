@@ -64,9 +64,13 @@ export interface Bound {
   max_last: number;
   /** Target cells that no pose reachable from a station can place, even in the may world (no plan can build them; left out of the sums). */
   unreachable: number;
+  /** Poses the search out of the stations reached (its size; the search back is about as large). */
+  poses: number;
 }
 
 const UNSEEN = -1;
+// Imported constants as module locals: under tsx every read of an import is a getter call (profiled in simulate.ts).
+const NO = ORIENTS;
 
 /**
  * The bound above; all zeros for an empty target. Throws RangeError for robots < 1 or no station.
@@ -77,7 +81,7 @@ const UNSEEN = -1;
 export function lowerBound(inp: BoundInput): Bound {
   if (inp.robots < 1 || inp.supplies.length === 0) throw new RangeError('lower bound needs at least one robot and one station');
   const n = inp.target.length;
-  if (n === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0 };
+  if (n === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, poses: 0 };
 
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
@@ -98,9 +102,8 @@ export function lowerBound(inp: BoundInput): Bound {
   }
   const out = new Int32Array(nPoses).fill(UNSEEN), back = new Int32Array(nPoses).fill(UNSEEN);
   const queue = new Int32Array(nPoses);
-  const stands = (id: number): boolean => geo.mayStand(may, (id / ORIENTS) | 0, id % ORIENTS);
-  flood(pick, out, queue, buf, stands, (id, to) => table.expandMay(may, id, to));
-  flood(pick, back, queue, buf, stands, (id, to) => table.predecessorsMay(may, id, to));
+  const poses = flood(pick, out, queue, buf, may, table, geo, false);
+  flood(pick, back, queue, buf, may, table, geo, true);
 
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
   const savings: number[] = [];
@@ -120,7 +123,7 @@ export function lowerBound(inp: BoundInput): Bound {
     maxLast = Math.max(maxLast, last); minLast = Math.min(minLast, last);
   }
   const placed = n - unreachable;
-  if (placed === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable };
+  if (placed === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable, poses };
 
   // Start distances of the robots that can reach a station at all (the others can place nothing).
   let starts: number[];
@@ -144,24 +147,28 @@ export function lowerBound(inp: BoundInput): Bound {
   }
   const trip = cm * (starts[0] + maxLast) + cp + cd;
   const station = cm * starts[0] + Math.ceil(placed / Math.max(1, stations)) * cp + cm * minLast + cd;
-  return { bound_s: Math.max(work, trip, station), work_s: work, trip_s: trip, station_s: station, sum_round: sumRound, max_last: maxLast, unreachable };
+  return { bound_s: Math.max(work, trip, station), work_s: work, trip_s: trip, station_s: station, sum_round: sumRound, max_last: maxLast, unreachable, poses };
 }
 
 /**
- * Multi-source breadth-first search: dist[id] = fewest edges from a source, over poses that may stand;
- * `next` writes the neighbours of a pose (successors, or predecessors for the reversed graph) into its
- * second argument and returns how many.
+ * Multi-source breadth-first search over the may world: dist[id] = fewest moves from a source pose
+ * (`reverse` false) or to one (true, over predecessors). A move from a pose that may stand ends in one
+ * that may stand (its new feet and body cells are among its required voxels and empty cells or the old
+ * ones: tests/robot/primitives.test.ts), so only predecessors are checked. Returns the poses reached.
  */
 function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, buf: Int32Array,
-  stands: (id: number) => boolean, next: (id: number, out: Int32Array) => number): void {
+  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean): number {
   let head = 0, tail = 0;
   for (const s of sources) if (dist[s] === UNSEEN) { dist[s] = 0; queue[tail++] = s; }
   while (head < tail) {
     const u = queue[head++], du = dist[u] + 1;
-    const k = next(u, buf);
+    const k = reverse ? table.predecessorsMay(may, u, buf) : table.expandMay(may, u, buf);
     for (let i = 0; i < k; i++) {
       const v = buf[i];
-      if (dist[v] === UNSEEN && stands(v)) { dist[v] = du; queue[tail++] = v; }
+      if (dist[v] !== UNSEEN) continue;
+      if (reverse) { const o = v % NO; if (!geo.mayStand(may, (v - o) / NO, o)) continue; }
+      dist[v] = du; queue[tail++] = v;
     }
   }
+  return tail;
 }
