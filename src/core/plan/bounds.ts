@@ -76,7 +76,7 @@ const NO = ORIENTS;
  * The bound above; all zeros for an empty target. Throws RangeError for robots < 1 or no station.
  * Malformed specs (seed and target overlapping, cells below the table) are not rejected here: the
  * seed wins a shared cell and the planners report such specs themselves. Time and memory are linear in
- * the padded box around seed, target and supplies (24 poses a cell, 9 bytes a pose).
+ * the padded box around seed, target and supplies (24 poses a cell, 12 bytes a pose: 54 MB at 50³).
  */
 export function lowerBound(inp: BoundInput): Bound {
   if (inp.robots < 1 || inp.supplies.length === 0) throw new RangeError('lower bound needs at least one robot and one station');
