@@ -10,8 +10,9 @@
  * voxels that exist then (a subset of seed ∪ target) and empty cells that are empty then, so it is an
  * edge of the may-world graph too: may-world distances never exceed real ones. A pose can pick or
  * place when the cell is one of its REACH cells; the cells a pick/place sweeps are not required empty
- * (the multi-robot scheduler does not require them yet, and the bound must hold for its plans). Two breadth-first
- * searches over flat pose ids give, for every pose q, out(q) = fewest moves from a pose that can pick
+ * (the multi-robot scheduler does not require them yet, and the bound must hold for its plans).
+ *
+ * Two breadth-first searches over flat pose ids give, for every pose q, out(q) = fewest moves from a pose that can pick
  * (from any station) to q, and back(q) = fewest moves from q to a pose that can pick (over reversed
  * edges, since not every move reverses: turn_180 has no twin). For target voxel v, over the poses q that
  * can place v:
