@@ -69,7 +69,8 @@ export interface Bound {
   poses: number;
 }
 
-const UNSEEN = -1;
+/** Search distances are stored as moves + 1, so that a fresh (zeroed) array means "not reached" without a fill. */
+const UNSEEN = 0;
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled in simulate.ts).
 const NO = ORIENTS;
 
@@ -101,21 +102,25 @@ export function lowerBound(inp: BoundInput): Bound {
     if (k > 0) stations++;
     for (let i = 0; i < k; i++) pick.push(buf[i]);
   }
-  const out = new Int32Array(nPoses).fill(UNSEEN), back = new Int32Array(nPoses).fill(UNSEEN);
+  const out = new Int32Array(nPoses), back = new Int32Array(nPoses);
   const queue = new Int32Array(nPoses);
   const poses = flood(pick, out, queue, buf, may, table, geo, false);
   flood(pick, back, queue, buf, may, table, geo, true);
 
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
   const savings: number[] = [];
+  // The poses that can place v and were reached: every reached pose may stand (the searches start from
+  // standing poses and keep to them), so the reach offsets alone find them (REACH order, as posesMayReachInto).
+  const reachToBack = geo.reachToBack, nr = reachToBack.length, NR = REACH.length;
   for (const c of tIdx) {
-    const k = geo.posesMayReachInto(may, c, buf);
     let round = Infinity, last = Infinity;
-    for (let i = 0; i < k; i++) {
-      const q = buf[i];
-      if (out[q] === UNSEEN) continue;
-      last = Math.min(last, out[q]);
-      if (back[q] !== UNSEEN) round = Math.min(round, out[q] + back[q]);
+    for (let i = 0; i < nr; i++) {
+      const b = c + reachToBack[i];
+      if (b < 0 || b >= may.length) continue;
+      const q = b * NO + ((i / NR) | 0), dq = out[q] - 1, bq = back[q] - 1;
+      if (dq < 0) continue;
+      if (dq < last) last = dq;
+      if (bq >= 0 && dq + bq < round) round = dq + bq;
     }
     if (last === Infinity) { unreachable++; continue; }
     // A voxel whose place poses have no way back can only be some robot's last: it adds last(v) and saves nothing.
@@ -132,7 +137,7 @@ export function lowerBound(inp: BoundInput): Bound {
     starts = [];
     for (const p of inp.starts) {
       const id = poseToId(occ, p);
-      if (id >= 0 && back[id] !== UNSEEN) starts.push(back[id]);
+      if (id >= 0 && back[id] !== UNSEEN) starts.push(back[id] - 1);
     }
     if (starts.length === 0) starts = [0]; // no robot can work: no plan exists, any bound holds
   } else starts = new Array<number>(inp.robots).fill(0);
@@ -152,7 +157,7 @@ export function lowerBound(inp: BoundInput): Bound {
 }
 
 /**
- * Multi-source breadth-first search over the may world: dist[id] = fewest moves from a source pose
+ * Multi-source breadth-first search over the may world: dist[id] − 1 = fewest moves from a source pose
  * (`reverse` false) or to one (true, over predecessors). A move from a pose that may stand ends in one
  * that may stand (its new feet and body cells are among its required voxels and empty cells or the old
  * ones: tests/robot/primitives.test.ts), so only predecessors are checked. Returns the poses reached.
@@ -160,7 +165,7 @@ export function lowerBound(inp: BoundInput): Bound {
 function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, buf: Int32Array,
   may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean): number {
   let head = 0, tail = 0;
-  for (const s of sources) if (dist[s] === UNSEEN) { dist[s] = 0; queue[tail++] = s; }
+  for (const s of sources) if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; }
   while (head < tail) {
     const u = queue[head++], du = dist[u] + 1;
     const k = reverse ? table.predecessorsMay(may, u, buf) : table.expandMay(may, u, buf);
