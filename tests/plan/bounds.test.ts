@@ -47,6 +47,15 @@ describe('lowerBound against the exact single-robot optimum', () => {
     expect(Math.max(...bounds)).toBeGreaterThan(bound1(target, atStation));
   });
 
+  it('never exceeds the optimum when a second station beside the build shortens the later trips', () => {
+    // Loose here (the optimum is 1.6× it): the bound lets every trip use S2, which only the built beam reaches.
+    const stations: Station[] = [...STATIONS, { id: 'S2', supply: [2, 1, 0] }];
+    const target = box(5, 1, 1);
+    const b = bound1(target, atStation, SEED, stations);
+    expect(b).toBeLessThanOrEqual(optimum(target, atStation, SEED, stations));
+    expect(b).toBeLessThan(bound1(target, atStation));
+  });
+
   it('never exceeds the optimum without gravity either', () => {
     const target: Cell[] = [[0, 0, 0], [1, 0, 0], [1, 0, 1]];
     const opt = optimum(target, atStation, SEED, STATIONS, false);
