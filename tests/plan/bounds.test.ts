@@ -1,10 +1,11 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import { lowerBound, type BoundInput } from '../../src/core/plan/bounds.ts';
-import type { Cell, Pose, Station } from '../../src/core/plan/planfile.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 import { optimalSingle, seedPoses } from './exact.ts';
-import { SEED, STATIONS, box } from './helpers.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf, type Cell, type Pose, type Station } from '../../src/core/plan/planfile.ts';
+import { SEED, STATIONS, box, planProblems } from './helpers.ts';
 
 /** The bound for a single robot at the exhaustive search's timing (every motion 10 s). */
 const bound1 = (target: Cell[], start: Pose, seed: Cell[] = SEED, stations: Station[] = STATIONS, gravity = true): number =>
@@ -86,6 +87,22 @@ describe('lowerBound against the exact single-robot optimum', () => {
       return bound1(target, poses[p]) <= r.plan!.stats.makespan_s;
     }), { seed: 20261212, numRuns: 40 });
     expect(checked).toBeGreaterThan(30);
+  });
+});
+
+describe('lowerBound against multi-robot plans', () => {
+  it('is never beaten by a complete two- or three-robot plan of a random small structure', () => {
+    let complete = 0;
+    fc.assert(fc.property(fc.integer({ min: 2, max: 4 }), fc.integer({ min: 1, max: 3 }), fc.integer({ min: 1, max: 2 }), fc.integer({ min: 2, max: 3 }), fc.integer({ min: 1, max: 2 }),
+      (w, d, h, robots, stations) => {
+        const p = planMulti({ pitch_mm: 101.6, gravity: true, target: box(w, d, h), seed: [], stations: [] }, { robots, stations, maxMs: 5000 });
+        if (p.report.status !== 'complete') return true;
+        complete++;
+        const doc = planDocOf(p.header, p.log);
+        expect(planProblems(doc)).toEqual([]);
+        return p.report.makespan_s >= p.report.lower_bound_s;
+      }), { seed: 5, numRuns: 12 });
+    expect(complete).toBeGreaterThan(6);
   });
 });
 
