@@ -227,8 +227,9 @@ const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta
  */
 export class MoveTable {
   private readonly rec: Int32Array;
-  /** Record offsets of the (orientation, move) pairs that end in each orientation: `into[intoStart[o] .. intoStart[o + 1])`. */
-  private readonly into: Int32Array; private readonly intoStart: Int32Array;
+  /** Per end orientation: the record offsets of the (orientation, move) pairs that end in it, for predecessorsMay. */
+  private readonly into: Int32Array;
+  private readonly intoStart = new Int32Array(ORIENTS + 1);
   readonly nx: number; readonly ny: number; readonly nz: number;
 
   constructor(box: { nx: number; ny: number; nz: number }) {
@@ -250,11 +251,12 @@ export class MoveTable {
         this.rec[r + 9] = res.orient;
       });
     }
-    const into: number[][] = Array.from({ length: ORIENTS }, () => []);
-    for (let r = 0; r < ORIENTS * MOVE_COUNT * REC; r += REC) into[this.rec[r + 9]].push(r);
-    this.intoStart = new Int32Array(ORIENTS + 1);
-    for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] = this.intoStart[o] + into[o].length;
-    this.into = Int32Array.from(into.flat());
+    const pairs = ORIENTS * MOVE_COUNT;
+    this.into = new Int32Array(pairs);
+    for (let r = 0; r < pairs; r++) this.intoStart[this.rec[r * REC + 9] + 1]++;
+    for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] += this.intoStart[o];
+    const fill = this.intoStart.slice(0, ORIENTS);
+    for (let r = 0; r < pairs; r++) this.into[fill[this.rec[r * REC + 9]]++] = r * REC;
   }
 
   /**
