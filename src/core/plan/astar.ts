@@ -168,71 +168,230 @@ export class PoseSearch {
   }
 }
 
+/** Distance of a pose the field does not reach. */
+const UNREACHED = 0x7fffffff;
+
 /**
- * Breadth-first search over all poses reachable from a start on the structure as it stands (no time,
- * no reservations): exact motion counts and a shortest-path tree from the start to every pose it
- * reaches. Own buffers, so a planner can keep two floods (before and after a tentative placement) next
- * to a PoseSearch; generation counters mean nothing is ever cleared.
+ * Exact breadth-first distances (motions) between one root pose and every pose on the structure as it
+ * stands (no time, no reservations): from the root to each pose, or with `towards` from each pose to the
+ * root (moves are directed: a step up is undone by turning round and stepping down). Kept up to date as
+ * single cells change instead of flooded again: a placed voxel changes few distances (on a 25³ cube about
+ * 10 of the ~5 300 poses reachable from the station, measured), so an update costs about what it changes.
+ *
+ * `update` is dynamic BFS on the pose graph in the manner of Ramalingam and Reps: the moves a cell
+ * change can remove or add are exactly MoveTable.touching; a pose whose every shortest-path move
+ * into it is gone (found level by level, nearest first) loses its distance; those poses and the heads
+ * of the new moves are then settled Dijkstra-style from their still-exact neighbours. The result equals
+ * a fresh `reset` on the new cells (tests/plan/astar.test.ts checks it on random structures). The last
+ * update can be undone, which is how the simulator tries a placement.
+ *
+ * Flat typed arrays sized for the box (five per pose), generation stamps instead of clearing.
  */
-export class PoseFlood {
-  private readonly mark: Uint32Array;
-  private readonly queue: Int32Array;
+export class PoseField {
   private readonly dist: Int32Array;
-  private readonly parent: Int32Array;
-  private readonly via: Uint8Array;
-  private gen = 0;
+  /** Per pose: its distance before the last update (valid where stamp equals gen). */
+  private readonly prev: Int32Array;
+  private readonly stamp: Uint32Array;
+  /** Per pose, within one update: 4·gen + 1 checked and kept, + 2 lost its shortest paths, + 3 settled. */
+  private readonly mark: Uint32Array;
+  private gen = 1;
+  private readonly queue: Int32Array;
+  /** Poses whose distance the last update changed (in order of first change). */
+  private changed = new Int32Array(1024);
+  private changedCount = 0;
+  private lost = new Int32Array(1024);
+  private readonly heap = new IdHeap();
   private readonly outTypes = new Uint8Array(MOVE_COUNT);
   private readonly outPoses = new Int32Array(MOVE_COUNT);
-  /** Start pose of the last flood (−1 before the first). */
+  private readonly inTypes: Uint8Array; private readonly inPoses: Int32Array;
+  private readonly touchFrom: Int32Array; private readonly touchMove: Uint8Array;
+  private readonly was: Int32Array; private readonly now: Int32Array;
+  private readonly nPoses: number;
+  /** Root pose of the field (−1 before the first reset). */
   start = -1;
-  /** Poses reached by the last flood. */
-  count = 0;
-  /** Of those, how many the `other` flood passed to `flood` had reached too. */
-  overlap = 0;
 
-  constructor(readonly table: MoveTable) {
-    const n = table.nx * table.ny * table.nz * ORIENTS;
-    this.mark = new Uint32Array(n); this.queue = new Int32Array(n);
-    this.dist = new Int32Array(n); this.parent = new Int32Array(n); this.via = new Uint8Array(n);
+  /** `towards`: distances from every pose to the root instead of from the root. */
+  constructor(readonly table: MoveTable, readonly towards = false) {
+    const n = this.nPoses = table.nx * table.ny * table.nz * ORIENTS;
+    this.dist = new Int32Array(n).fill(UNREACHED); this.prev = new Int32Array(n);
+    this.stamp = new Uint32Array(n); this.mark = new Uint32Array(n); this.queue = new Int32Array(n);
+    this.inTypes = new Uint8Array(table.intoMax); this.inPoses = new Int32Array(table.intoMax);
+    this.touchFrom = new Int32Array(table.touchCount); this.touchMove = new Uint8Array(table.touchCount);
+    this.was = new Int32Array(table.touchCount); this.now = new Int32Array(table.touchCount);
   }
 
-  /** Floods from `start` on `cells`; counts in `overlap` the poses `other` (if given) also reached. */
-  flood(cells: Uint8Array, start: number, other?: PoseFlood): void {
-    if (++this.gen === 0xffffffff) { this.mark.fill(0); this.gen = 1; }
-    const { mark, queue, dist, parent, via, table, outTypes, outPoses, gen } = this;
-    let head = 0, tail = 0, overlap = 0;
-    queue[tail++] = start; mark[start] = gen; dist[start] = 0; parent[start] = -1;
+  /** The field's own edges: legal moves out of id (into id when `towards`). */
+  private succ(cells: Uint8Array, id: number, types: Uint8Array, poses: Int32Array): number {
+    return this.towards ? this.table.expandInto(cells, id, types, poses) : this.table.expand(cells, id, types, poses);
+  }
+
+  private pred(cells: Uint8Array, id: number, types: Uint8Array, poses: Int32Array): number {
+    return this.towards ? this.table.expand(cells, id, types, poses) : this.table.expandInto(cells, id, types, poses);
+  }
+
+  private nextGen(): void {
+    if (++this.gen === 0x3fffffff) { this.stamp.fill(0); this.mark.fill(0); this.gen = 1; }
+  }
+
+  /** Floods from root `start` on `cells` (breadth-first over every pose it connects to); forgets any update. */
+  reset(cells: Uint8Array, start: number): void {
+    this.nextGen(); this.changedCount = 0;
+    const { dist, queue, inTypes: outTypes, inPoses: outPoses } = this;
+    dist.fill(UNREACHED);
+    let head = 0, tail = 0;
+    queue[tail++] = start; dist[start] = 0;
     while (head < tail) {
       const u = queue[head++];
-      if (other && other.has(u)) overlap++;
-      const n = table.expand(cells, u, outTypes, outPoses);
+      const n = this.succ(cells, u, outTypes, outPoses);
       const du = dist[u] + 1;
       for (let k = 0; k < n; k++) {
         const v = outPoses[k];
-        if (mark[v] !== gen) { mark[v] = gen; dist[v] = du; parent[v] = u; via[v] = outTypes[k]; queue[tail++] = v; }
+        if (dist[v] === UNREACHED) { dist[v] = du; queue[tail++] = v; }
       }
     }
-    this.start = start; this.count = tail; this.overlap = overlap;
+    this.start = start;
   }
 
-  /** True when the last flood reached pose id. */
-  has(id: number): boolean { return this.mark[id] === this.gen; }
+  private set(id: number, d: number): void {
+    if (this.stamp[id] !== this.gen) {
+      this.stamp[id] = this.gen; this.prev[id] = this.dist[id];
+      if (this.changedCount === this.changed.length) { const b = new Int32Array(2 * this.changed.length); b.set(this.changed); this.changed = b; }
+      this.changed[this.changedCount++] = id;
+    }
+    this.dist[id] = d;
+  }
+
+  /**
+   * Brings the field up to date after cell index c of `cells` changed from state `was` to its current
+   * state. Replaces the undo record with this change. The start pose keeps distance 0 whatever the cell.
+   */
+  update(cells: Uint8Array, c: number, was: number): void {
+    this.nextGen(); this.changedCount = 0;
+    const { dist, mark, heap, table, touchFrom, touchMove, outTypes, outPoses, inTypes, inPoses, towards } = this;
+    const base = 4 * this.gen, KEPT = base + 1, LOST = base + 2, SETTLED = base + 3;
+    const n = table.touching(c, cells.length, touchFrom, touchMove);
+    // Moves whose legality reads c, before and after (the pose they lead to, or −1). From the root a
+    // move out of an unreached pose cannot matter; towards the root it can (it may lead to the root).
+    const now = cells[c];
+    cells[c] = was;
+    for (let i = 0; i < n; i++) this.was[i] = !towards && dist[touchFrom[i]] === UNREACHED ? -1 : table.moveTo(cells, touchFrom[i], touchMove[i]);
+    cells[c] = now;
+    for (let i = 0; i < n; i++) this.now[i] = !towards && dist[touchFrom[i]] === UNREACHED ? -1 : table.moveTo(cells, touchFrom[i], touchMove[i]);
+    // Level by level from the root: the head of a vanished edge that was one motion beyond its tail may
+    // have lost every shortest path; it has when no edge into it comes from a kept pose one nearer.
+    heap.clear();
+    for (let i = 0; i < n; i++) {
+      if (this.was[i] < 0 || this.now[i] >= 0) continue;
+      const from = towards ? this.was[i] : touchFrom[i], v = towards ? touchFrom[i] : this.was[i];
+      if (v !== this.start && dist[from] !== UNREACHED && dist[v] === dist[from] + 1) heap.push(v, dist[v], 0);
+    }
+    let lostCount = 0;
+    while (heap.size > 0) {
+      const v = heap.pop();
+      if (mark[v] === KEPT || mark[v] === LOST) continue;
+      const dv = dist[v];
+      let kept = false;
+      const k = this.pred(cells, v, inTypes, inPoses);
+      for (let j = 0; j < k && !kept; j++) { const u = inPoses[j]; kept = dist[u] === dv - 1 && mark[u] !== LOST; }
+      if (kept) { mark[v] = KEPT; continue; }
+      mark[v] = LOST;
+      if (lostCount === this.lost.length) { const b = new Int32Array(2 * lostCount); b.set(this.lost); this.lost = b; }
+      this.lost[lostCount++] = v;
+      const m = this.succ(cells, v, outTypes, outPoses);
+      for (let j = 0; j < m; j++) { const w = outPoses[j]; if (dist[w] === dv + 1 && mark[w] !== LOST && w !== this.start) heap.push(w, dv + 1, 0); }
+    }
+    // Settle: the lost poses from their kept neighbours, the heads of new moves, then outwards.
+    for (let i = 0; i < lostCount; i++) this.set(this.lost[i], UNREACHED);
+    heap.clear();
+    for (let i = 0; i < lostCount; i++) {
+      const v = this.lost[i];
+      let best = UNREACHED;
+      const k = this.pred(cells, v, inTypes, inPoses);
+      for (let j = 0; j < k; j++) { const du = dist[inPoses[j]]; if (du !== UNREACHED && du + 1 < best) best = du + 1; }
+      if (best !== UNREACHED) { this.set(v, best); heap.push(v, best, 0); }
+    }
+    for (let i = 0; i < n; i++) {
+      if (this.now[i] < 0 || this.was[i] >= 0) continue;
+      const u = towards ? this.now[i] : touchFrom[i], v = towards ? touchFrom[i] : this.now[i];
+      if (dist[u] === UNREACHED || dist[u] + 1 >= dist[v]) continue;
+      this.set(v, dist[u] + 1); heap.push(v, dist[v], 0);
+    }
+    while (heap.size > 0) {
+      const v = heap.pop();
+      if (mark[v] === SETTLED) continue;
+      mark[v] = SETTLED;
+      const dv = dist[v] + 1;
+      const m = this.succ(cells, v, outTypes, outPoses);
+      for (let j = 0; j < m; j++) { const w = outPoses[j]; if (dv < dist[w]) { this.set(w, dv); heap.push(w, dv, 0); } }
+    }
+  }
+
+  /** Restores the distances from before the last update (the caller restores the cell). */
+  undo(): void {
+    for (let i = 0; i < this.changedCount; i++) { const id = this.changed[i]; this.dist[id] = this.prev[id]; }
+    this.changedCount = 0;
+    this.nextGen();
+  }
+
+  /** Number of poses whose distance the last update changed; `changedAt(i)` names them. */
+  get changes(): number { return this.changedCount; }
+  changedAt(i: number): number { return this.changed[i]; }
+
+  /** True when the field reaches pose id. */
+  has(id: number): boolean { return this.dist[id] !== UNREACHED; }
 
   /** Motions from the start to a reached pose id. */
   distance(id: number): number { return this.dist[id]; }
 
-  /** The reached pose of `ids` nearest the start (first on ties), or −1 when none was reached. */
-  nearest(ids: ArrayLike<number>): number {
-    let best = -1;
-    for (let i = 0; i < ids.length; i++) if (this.has(ids[i]) && (best < 0 || this.dist[ids[i]] < this.dist[best])) best = ids[i];
+  /** True when the field reached pose id before the last update. */
+  hadBefore(id: number): boolean { return this.before(id) !== UNREACHED; }
+
+  private before(id: number): number { return this.stamp[id] === this.gen ? this.prev[id] : this.dist[id]; }
+
+  /** The reached pose of `ids` nearest the start (first on ties), or −1; `before`: as before the last update. */
+  nearest(ids: ArrayLike<number>, before = false): number {
+    let best = -1, bestD = UNREACHED;
+    for (let i = 0; i < ids.length; i++) {
+      const d = before ? this.before(ids[i]) : this.dist[ids[i]];
+      if (d < bestD) { best = ids[i]; bestD = d; }
+    }
     return best;
   }
 
-  /** The shortest path from the start to reached pose `goal`: moves (MOVE_TYPES index) and poses after each. */
-  path(goal: number): { moves: Uint8Array; poses: Int32Array } {
-    const len = this.dist[goal];
+  /**
+   * A field from the root: a shortest path from the root to reached pose `goal` on `cells`, as moves
+   * (MOVE_TYPES index) and the poses after each. `before`: on the distances before the last update (pass
+   * the cells as they were).
+   */
+  path(cells: Uint8Array, goal: number, before = false): { moves: Uint8Array; poses: Int32Array } {
+    const len = before ? this.before(goal) : this.dist[goal];
     const moves = new Uint8Array(len), poses = new Int32Array(len);
-    for (let v = goal, i = len - 1; i >= 0; v = this.parent[v], i--) { moves[i] = this.via[v]; poses[i] = v; }
+    const { table, inTypes, inPoses } = this;
+    for (let v = goal, i = len - 1; i >= 0; i--) {
+      const k = table.expandInto(cells, v, inTypes, inPoses);
+      let j = 0;
+      while (j < k && (before ? this.before(inPoses[j]) : this.dist[inPoses[j]]) !== i) j++;
+      if (j === k) throw new Error('internal: pose field has no shortest path move');
+      moves[i] = inTypes[j]; poses[i] = v; v = inPoses[j];
+    }
     return { moves, poses };
+  }
+
+  /**
+   * A field towards the root: a shortest path from reached pose `from` to the root, each move to a pose
+   * one motion nearer (first in move order). Writes the moves and the poses after each into the outputs
+   * (room for distance(from)) and returns the count.
+   */
+  descend(cells: Uint8Array, from: number, outMoves: Uint8Array, outPoses: Int32Array): number {
+    const { table, outTypes, outPoses: next } = this;
+    let n = 0;
+    for (let v = from; this.dist[v] > 0; n++) {
+      const k = table.expand(cells, v, outTypes, next);
+      let j = 0;
+      while (j < k && this.dist[next[j]] !== this.dist[v] - 1) j++;
+      if (j === k) throw new Error('internal: pose field has no shortest path move');
+      outMoves[n] = outTypes[j]; outPoses[n] = next[j]; v = next[j];
+    }
+    return n;
   }
 }

@@ -14,7 +14,7 @@ import { DEFAULT_ROBOT } from '../robot/description.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
-import { PoseFlood, PoseSearch } from './astar.ts';
+import { PoseField, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
 import { lowerBound } from './bounds.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader } from './planfile.ts';
@@ -203,19 +203,17 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   };
 
   // The loop. The robot works from one pick pose S per station. Per voxel, standing at S with a part:
-  // - flood A: every pose reachable from S now (exact BFS distances and paths);
+  // - the field: exact BFS distances from S to every pose reachable now (A), kept up to date per cell;
   // - candidates: deferred voxels first, then the sequence, within the current layer;
-  // - a candidate c is safe when placing it cuts nothing off: after a tentative placement, flood B from S
-  //   must reach every pose of A that still stands (counted as an overlap), and every pending voxel near c
+  // - a candidate c is safe when placing it cuts nothing off: after a tentative placement (the field
+  //   updated to B), every pose of A that still stands must stay reachable, and every pending voxel near c
   //   (Chebyshev ≤ 3, where c can take away a pose to place from) that had a pose in A keeps one in B.
   //   A nearest-first order would otherwise wall the robot in, e.g. cover the cell over the first voxel
   //   next to the seed, the only way onto the structure. When no candidate is safe, the first placeable
-  //   one is taken anyway and counted as forced;
-  // - walk to c along A's shortest path, place c, and walk back along B's path reversed (each reversed
-  //   step checked to be a legal move; A* when one is not); then B is the next voxel's A.
-  const floodA0 = new PoseFlood(table), floodB0 = new PoseFlood(table);
-  let floodA = floodA0, floodB = floodB0;
-  let floodValid = false;
+  //   one is taken anyway and counted as forced; a rejected candidate's update is undone;
+  // - walk to c along A's shortest path, place c, and walk back along a shortest path to S, read off a
+  //   second field of distances towards S; B is then the next voxel's A.
+  const field = new PoseField(table), home = new PoseField(table, true);
   const pending = Array.from(seq.order);
   const done = new Uint8Array(spec.target.length);
   const isDeferred = new Uint8Array(spec.target.length);
@@ -226,8 +224,8 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const candidates: number[] = [];
   const place: number[] = [];
   const nearby: number[] = [];
-  const anyIn = (list: readonly number[], f: PoseFlood): boolean => { for (const id of list) if (f.has(id)) return true; return false; };
-  const outTypes = new Uint8Array(MOVE_TYPES.length), outPoses = new Int32Array(MOVE_TYPES.length);
+  const anyIn = (list: readonly number[]): boolean => { for (const id of list) if (field.has(id)) return true; return false; };
+  let backMoves = new Uint8Array(256), backPoses = new Int32Array(256);
   const logMoves = (moves: ArrayLike<number>, poses: ArrayLike<number>): void => {
     for (let i = 0; i < moves.length; i++) {
       const m = moves[i];
@@ -238,35 +236,17 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     report.paths++; pathSum += moves.length;
     report.path_motions_max = Math.max(report.path_motions_max, moves.length);
   };
-  /** Walks back from the current pose to `home` along `f`'s path to here reversed; false if a step is not a legal move. */
-  const walkBackAlong = (f: PoseFlood, home: number): boolean => {
-    const fwd = f.path(pose);
-    const n = fwd.moves.length;
-    const moves = new Uint8Array(n), poses = new Int32Array(n);
-    let at = pose;
-    for (let i = n - 1; i >= 0; i--) {
-      const to = i > 0 ? fwd.poses[i - 1] : home;
-      const k = table.expand(cells, at, outTypes, outPoses);
-      let m = -1;
-      for (let j = 0; j < k; j++) if (outPoses[j] === to) { m = outTypes[j]; break; }
-      if (m < 0) return false;
-      moves[n - 1 - i] = m; poses[n - 1 - i] = to; at = to;
-    }
-    logMoves(moves, poses);
-    return true;
-  };
   /** Chebyshev radius around a placed cell within which a pose to place from can lose a body cell. */
   const R = 3;
-  const removedFrom = (f: PoseFlood, c: number): number => {
-    // Poses whose body cell is c: a foot on a neighbour u of c gripping the face towards c.
-    let n = 0;
-    for (let o = 0; o < NO; o++) {
-      const u = c - geo.normal[o];
-      if (f.has(u * NO + o)) n++;                       // back foot on u
-      const b = u - geo.front[o];
-      if (b >= 0 && f.has(b * NO + o)) n++;             // front foot on u
+  /** After a tentative placement of c: true when the field lost a pose other than those whose body cell is c. */
+  const cutOff = (c: number): boolean => {
+    for (let i = 0; i < field.changes; i++) {
+      const id = field.changedAt(i);
+      if (field.has(id) || !field.hadBefore(id)) continue;
+      const o = id % NO, b = (id - o) / NO;
+      if (b + geo.normal[o] !== c && b + geo.front[o] + geo.normal[o] !== c) return true;
     }
-    return n;
+    return false;
   };
   let carrying = false;
   let stuck: number[] | null = null;
@@ -290,14 +270,13 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
         if (pickGoals.includes(pose) || walk(supplyIdx[k], pickGoals)) { s = k; reached = true; break; }
       }
       if (!reached) { stuck = remainingOf(pending, done); break; }
-      if (pose !== S) floodValid = false;
       S = pose; station = s;
     }
     if (!carrying) {
       log.push(0, pickType, t, timing('pick'), ArgKind.Station, s);
       t += timing('pick'); carrying = true;
     }
-    if (!floodValid || floodA.start !== S) floodA.flood(cells, S);
+    if (field.start !== S) { field.reset(cells, S); home.reset(cells, S); }
     // Candidates: the deferred, then the sequence, all in the layer of the first.
     candidates.length = 0;
     const layerNow = seq.layer[next];
@@ -309,16 +288,16 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     }
     if (opts.farthestFirst) {
       const far = new Map<number, number>();
-      for (const tgt of candidates) { geo.posesReaching(cells, tIdx[tgt], place); const p = floodA.nearest(place); far.set(tgt, p < 0 ? -1 : floodA.distance(p)); }
+      for (const tgt of candidates) { geo.posesReaching(cells, tIdx[tgt], place); const p = field.nearest(place); far.set(tgt, p < 0 ? -1 : field.distance(p)); }
       candidates.sort((a, b) => far.get(b)! - far.get(a)!);
     }
-    let chosen = -1, forced = -1, weak = -1, lastFlooded = -1;
+    let chosen = -1, forced = -1, weak = -1;
     let guarded: number[] | null = null;
     for (const tgt of candidates) {
       const c = tIdx[tgt];
       if (!placeable(c, spec.target[tgt][2])) continue;
       geo.posesReaching(cells, c, place);
-      if (!anyIn(place, floodA)) continue;
+      if (!anyIn(place)) continue;
       if (forced < 0) forced = tgt;
       // Pending voxels near c that have a reachable pose to place from now.
       nearby.length = 0;
@@ -329,16 +308,15 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
         const r = targetAt[c + dx + occ.nx * dy + nxy * dz];
         if (r < 0 || r === tgt || done[r] || seq.layer[r] !== layerNow) continue;
         geo.posesReaching(cells, tIdx[r], goals);
-        if (anyIn(goals, floodA)) nearby.push(r);
+        if (anyIn(goals)) nearby.push(r);
       }
-      const lost = removedFrom(floodA, c);
       cells[c] = VOX;
-      floodB.flood(cells, S, floodA); lastFlooded = tgt;
-      let safe = anyIn(place, floodB);
-      const uncut = floodB.overlap === floodA.count - lost;
+      field.update(cells, c, EMP);
+      let safe = anyIn(place);
+      const uncut = !cutOff(c);
       for (let k = 0; k < nearby.length && safe; k++) {
         geo.posesReaching(cells, tIdx[nearby[k]], goals);
-        if (!anyIn(goals, floodB)) safe = false;
+        if (!anyIn(goals)) safe = false;
       }
       // Some poses were cut off (a nook, say): still fine if no pending voxel of the layer loses its
       // last reachable pose to place from. Checked over the whole layer, so only when needed.
@@ -346,19 +324,20 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
         if (!guarded) {
           cells[c] = EMP;
           guarded = [];
-          for (const r of candidates) { geo.posesReaching(cells, tIdx[r], goals); if (anyIn(goals, floodA)) guarded.push(r); }
+          for (const r of candidates) { geo.posesReaching(cells, tIdx[r], goals); if (goals.some((id) => field.hadBefore(id))) guarded.push(r); }
           cells[c] = VOX;
         }
         let keeps = true;
         for (const r of guarded) {
           if (r === tgt) continue;
           geo.posesReaching(cells, tIdx[r], goals);
-          if (!anyIn(goals, floodB)) { keeps = false; break; }
+          if (!anyIn(goals)) { keeps = false; break; }
         }
         if (keeps) weak = tgt;
       }
-      cells[c] = EMP;
       if (safe && uncut) { chosen = tgt; break; }
+      cells[c] = EMP;
+      field.undo();
     }
     if (chosen < 0 && weak >= 0) chosen = weak;
     if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
@@ -370,35 +349,34 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     }
     if (isDeferred[chosen]) { isDeferred[chosen] = 0; deferred.splice(deferred.indexOf(chosen), 1); }
     const c = tIdx[chosen];
+    if (cells[c] !== VOX) { cells[c] = VOX; field.update(cells, c, EMP); }
+    // The way out, on the structure before the placement (A); prefer a pose to place from that is
+    // reachable after the placement too (so the way back exists).
+    cells[c] = EMP;
     geo.posesReaching(cells, c, place);
-    // Prefer a pose to place from that is reachable after the placement too (so the way back exists).
-    const both = place.filter((id) => floodA.has(id) && floodB.has(id));
-    const goal = floodA.nearest(both.length ? both : place);
-    const out = floodA.path(goal);
+    const both = place.filter((id) => field.hadBefore(id) && field.has(id));
+    const out = field.path(cells, field.nearest(both.length ? both : place, true), true);
+    cells[c] = VOX;
     if (out.moves.length > 0) logMoves(out.moves, out.poses);
     log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
     t += timing('place'); carrying = false;
-    cells[c] = VOX; pendingTarget[c] = 0; done[chosen] = 1;
+    pendingTarget[c] = 0; done[chosen] = 1;
     if (placedCount === pending.length - 1) break;
-    // The way back: flood B must describe the structure as it now stands, from S.
-    if (floodB.start !== S || chosen !== lastFlooded) floodB.flood(cells, S);
-    if (!(floodB.has(pose) && walkBackAlong(floodB, S))) {
-      // A* home, guided by flood B: the way back from p is about the way out to p with the feet swapped
-      // (most moves reverse that way: steps, corners, step up/down, the front/back turns), so B's
-      // distance to swap(p) is a near-exact estimate. Weighted by 1.5 (weighted A*: a return is at most
-      // 1.5× its shortest where the estimate were admissible; turn_180 has no swapped twin, so it is not
-      // quite): on a 25³ cube's first 8 layers it cut the expansions 25× for 0.4 % more motions.
+    // The way back: down the distances to S as the structure now stands.
+    home.update(cells, c, EMP);
+    if (home.has(pose)) {
+      const d = home.distance(pose);
+      if (d > backMoves.length) { backMoves = new Uint8Array(2 * d); backPoses = new Int32Array(2 * d); }
+      const n = home.descend(cells, pose, backMoves, backPoses);
+      logMoves(backMoves.subarray(0, n), backPoses.subarray(0, n));
+    } else {
+      // S cannot be reached from here any more (a forced placement): A* to another pose that can pick.
       report.return_searches++;
       const pickGoals: number[] = [];
       geo.posesReaching(cells, supplyIdx[station], pickGoals);
-      const home = pickGoals.includes(S) ? [S] : pickGoals;
-      const fB = floodB;
-      const guide = (id: number): number => { const q = geo.swap(id); return fB.has(q) ? Math.ceil(1.5 * fB.distance(q)) : 0; };
-      if (!walk(supplyIdx[station], home, guide) && !walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
+      if (!walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
       S = pose;
     }
-    [floodA, floodB] = [floodB, floodA];
-    floodValid = floodA.start === S;
   }
   if (outOfTime) {
     report.path_motions_mean = report.paths ? pathSum / report.paths : 0;

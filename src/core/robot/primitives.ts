@@ -221,6 +221,14 @@ const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta
 export class MoveTable {
   private readonly rec: Int32Array;
   readonly nx: number; readonly ny: number; readonly nz: number;
+  /** Record offsets of the (orientation, move) pairs that end in each orientation: `into[intoStart[o] .. intoStart[o + 1])`. */
+  private readonly into: Int32Array; private readonly intoStart: Int32Array;
+  /** Every cell a move reads, as (orientation, move, index delta from the back voxel): see `touching`. */
+  private readonly touchOrient: Uint8Array; private readonly touchMove: Uint8Array; private readonly touchDelta: Int32Array;
+  /** How many (pose, move) pairs `touching` can return: the room its outputs need. */
+  readonly touchCount: number;
+  /** Most moves that can end in one pose: the room `expandInto`'s outputs need. */
+  readonly intoMax: number;
 
   constructor(box: { nx: number; ny: number; nz: number }) {
     this.nx = box.nx; this.ny = box.ny; this.nz = box.nz;
@@ -241,6 +249,70 @@ export class MoveTable {
         this.rec[r + 9] = res.orient;
       });
     }
+    const into: number[][] = Array.from({ length: ORIENTS }, () => []);
+    const touch: number[] = [];
+    for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
+      const r = (o * MOVE_COUNT + j) * REC;
+      into[this.rec[r + 9]].push(r);
+      for (let k = 0; k < this.rec[r]; k++) touch.push(o, j, this.rec[r + 1 + k]);
+      for (let k = 0; k < this.rec[r + 3]; k++) touch.push(o, j, this.rec[r + 4 + k]);
+    }
+    this.intoStart = new Int32Array(ORIENTS + 1);
+    for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] = this.intoStart[o] + into[o].length;
+    this.into = Int32Array.from(into.flat());
+    this.intoMax = Math.max(...into.map((l) => l.length));
+    this.touchCount = touch.length / 3;
+    this.touchOrient = new Uint8Array(this.touchCount); this.touchMove = new Uint8Array(this.touchCount); this.touchDelta = new Int32Array(this.touchCount);
+    for (let i = 0; i < this.touchCount; i++) { this.touchOrient[i] = touch[3 * i]; this.touchMove[i] = touch[3 * i + 1]; this.touchDelta[i] = touch[3 * i + 2]; }
+  }
+
+  /** True when record r's voxel cells hold voxels and its empty cells are EMPTY, for a pose with back voxel `back`. */
+  private legal(cells: Uint8Array, back: number, r: number): boolean {
+    const rec = this.rec;
+    if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) return false;
+    for (let k = 0, ne = rec[r + 3]; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMP) return false;
+    return true;
+  }
+
+  /** The pose after move j (MOVE_TYPES index) from pose id when that move is legal on `cells`, else −1. */
+  moveTo(cells: Uint8Array, id: number, j: number): number {
+    const o = id % NO, back = (id - o) / NO, r = (o * NM + j) * REC;
+    return this.legal(cells, back, r) ? (back + this.rec[r + 8]) * NO + this.rec[r + 9] : -1;
+  }
+
+  /**
+   * The reverse of `expand`: writes the legal moves that end in pose id (the move's index and the pose
+   * it starts from) and returns how many, at most `intoMax` (the room the outputs need). Starting
+   * poses whose back voxel would lie outside the box are skipped.
+   */
+  expandInto(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array): number {
+    const o = id % NO, back = (id - o) / NO;
+    const rec = this.rec, into = this.into;
+    let n = 0;
+    for (let i = this.intoStart[o], end = this.intoStart[o + 1]; i < end; i++) {
+      const r = into[i], from = back - rec[r + 8];
+      if (from < 0 || from >= cells.length || !this.legal(cells, from, r)) continue;
+      const j = (r / REC) % NM;
+      outTypes[n] = j;
+      outPoses[n] = from * NO + (r / REC - j) / NM;
+      n++;
+    }
+    return n;
+  }
+
+  /**
+   * The (pose, move) pairs whose legality reads cell index c (c is one of the move's voxel or empty
+   * cells): the only moves that can appear or vanish when c changes. Writes up to `touchCount` pairs
+   * (starting pose id, MOVE_TYPES index) and returns how many; poses outside the box are skipped.
+   */
+  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array): number {
+    let n = 0;
+    for (let i = 0; i < this.touchCount; i++) {
+      const back = c - this.touchDelta[i];
+      if (back < 0 || back >= cellCount) continue;
+      outFrom[n] = back * NO + this.touchOrient[i]; outMove[n] = this.touchMove[i]; n++;
+    }
+    return n;
   }
 
   /**
@@ -252,18 +324,14 @@ export class MoveTable {
     const rec = this.rec;
     let n = 0;
     for (let j = 0, r = o * NM * REC; j < NM; j++, r += REC) {
-      const nv = rec[r];
-      if (cells[back + rec[r + 1]] !== VOX || (nv > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
-      const ne = rec[r + 3];
-      let free = true;
-      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMP) { free = false; break; }
-      if (!free) continue;
+      if (!this.legal(cells, back, r)) continue;
       outTypes[n] = j;
       outPoses[n] = (back + rec[r + 8]) * NO + rec[r + 9];
       n++;
     }
     return n;
   }
+
 }
 
 /**
@@ -275,17 +343,17 @@ export class MoveTable {
 export class ReachTable {
   readonly front = new Int32Array(ORIENTS);
   readonly normal = new Int32Array(ORIENTS);
-  readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
+  readonly reachToBack = new Int32Array(NO * REACH.length);
   /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
-  readonly clear = new Int32Array(ORIENTS * REACH.length * 2);
-  readonly clearCount = new Uint8Array(ORIENTS * REACH.length);
+  readonly clear = new Int32Array(NO * REACH.length * 2);
+  readonly clearCount = new Uint8Array(NO * REACH.length);
   /** Orientation with the same normal and the opposite heading. */
   readonly flip = new Uint8Array(ORIENTS);
-  private readonly scratch = new Int32Array(ORIENTS * REACH.length);
+  private readonly scratch = new Int32Array(NO * REACH.length);
   constructor(occ: { nx: number; ny: number }) {
     const nx = occ.nx, nxy = occ.nx * occ.ny;
     const d = (v: readonly number[]) => v[0] + nx * v[1] + nxy * v[2];
-    for (let o = 0; o < ORIENTS; o++) {
+    for (let o = 0; o < NO; o++) {
       const h = HEADING[o], n = o >> 2;
       this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
       this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
@@ -302,14 +370,14 @@ export class ReachTable {
 
   /** The pose with its feet swapped (front becomes back, heading reversed). */
   swap(id: number): number {
-    const o = id % ORIENTS, back = (id - o) / ORIENTS;
-    return (back + this.front[o]) * ORIENTS + this.flip[o];
+    const o = id % NO, back = (id - o) / NO;
+    return (back + this.front[o]) * NO + this.flip[o];
   }
 
   /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
   stands(cells: Uint8Array, back: number, o: number): boolean {
     const f = back + this.front[o], n = this.normal[o];
-    return cells[back] === VOXEL && cells[f] === VOXEL && cells[back + n] === EMPTY && cells[f + n] === EMPTY;
+    return cells[back] === VOX && cells[f] === VOX && cells[back + n] === EMP && cells[f + n] === EMP;
   }
 
   /**
@@ -329,14 +397,14 @@ export class ReachTable {
    */
   posesReachingInto(cells: Uint8Array, c: number, out: Int32Array, sweep = true): number {
     let count = 0;
-    for (let o = 0; o < ORIENTS; o++) for (let k = 0; k < REACH.length; k++) {
+    for (let o = 0; o < NO; o++) for (let k = 0; k < REACH.length; k++) {
       const i = o * REACH.length + k;
       const back = c + this.reachToBack[i];
       if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
       const nc = sweep ? this.clearCount[i] : 0;
-      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMPTY) continue;
-      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMPTY) continue;
-      out[count++] = back * ORIENTS + o;
+      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
+      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
+      out[count++] = back * NO + o;
     }
     return count;
   }
