@@ -1,0 +1,146 @@
+import fc from 'fast-check';
+import { describe, expect, it } from 'vitest';
+import { PoseField } from '../../src/core/plan/astar.ts';
+import { EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
+import { ORIENTS } from '../../src/core/robot/pose.ts';
+import { MOVE_COUNT, MoveTable, ReachTable } from '../../src/core/robot/primitives.ts';
+
+const W = 5, D = 4, H = 4;
+
+/** A random world: a full floor (so poses exist) and random voxels above it, in a padded box. */
+function world(bits: boolean[]): Occupancy {
+  const occ = new Occupancy([-3, -3, -3], [W + 6, D + 6, H + 6]);
+  for (let z = 0; z < H; z++) for (let y = 0; y < D; y++) for (let x = 0; x < W; x++) {
+    if (z === 0 || bits[x + W * (y + D * (z - 1))]) occ.set(x, y, z, VOXEL);
+  }
+  return occ;
+}
+
+/** Index of the k-th cell (mod the count) of the part of the box a change may touch (above the floor). */
+function changeCell(occ: Occupancy, k: number): number {
+  const n = W * D * (H - 1), i = k % n;
+  return occ.index(i % W, Math.floor(i / W) % D, 1 + Math.floor(i / (W * D)));
+}
+
+/** The first standing pose in id order at or after the k-th voxel, or −1. */
+function standingPose(occ: Occupancy, k: number): number {
+  const geo = new ReachTable(occ);
+  for (let j = 0; j < occ.cells.length; j++) {
+    const b = (k * 7919 + j) % occ.cells.length;
+    for (let o = 0; o < ORIENTS; o++) if (occ.cells[b] === VOXEL && geo.stands(occ.cells, b, o)) return b * ORIENTS + o;
+  }
+  return -1;
+}
+
+function expectSameField(a: PoseField, b: PoseField, nPoses: number): void {
+  const diff: string[] = [];
+  for (let id = 0; id < nPoses && diff.length < 5; id++) {
+    if (a.has(id) !== b.has(id) || (a.has(id) && a.distance(id) !== b.distance(id))) {
+      diff.push(`pose ${id}: ${a.has(id) ? a.distance(id) : '-'} vs ${b.has(id) ? b.distance(id) : '-'}`);
+    }
+  }
+  expect(diff).toEqual([]);
+}
+
+const worldArb = fc.array(fc.boolean(), { minLength: W * D * (H - 1), maxLength: W * D * (H - 1) });
+
+describe('MoveTable.expandInto and touching', () => {
+  it('lists exactly the moves into a pose that expand lists out of their starting poses', () => {
+    fc.assert(fc.property(worldArb, (bits) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const t = new Uint8Array(MOVE_COUNT), p = new Int32Array(MOVE_COUNT);
+      const ti = new Uint8Array(table.intoMax), pi = new Int32Array(table.intoMax);
+      const forward = new Set<string>(), backward = new Set<string>();
+      for (let u = 0; u < n; u++) {
+        if (!occ.isInterior(...occ.cellOf(Math.floor(u / ORIENTS)))) continue;
+        const k = table.expand(occ.cells, u, t, p);
+        for (let j = 0; j < k; j++) forward.add(`${u} ${t[j]} ${p[j]}`);
+      }
+      for (const e of forward) {
+        const [u, j, v] = e.split(' ').map(Number);
+        const k = table.expandInto(occ.cells, v, ti, pi);
+        for (let i = 0; i < k; i++) if (pi[i] === u && ti[i] === j) backward.add(e);
+        expect(table.moveTo(occ.cells, u, j)).toBe(v);
+      }
+      expect(backward.size).toBe(forward.size);
+    }), { numRuns: 10 });
+  });
+
+  it('names every move whose legality changes when one cell changes', () => {
+    fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const c = changeCell(occ, k);
+      const from = new Int32Array(table.touchCount), move = new Uint8Array(table.touchCount);
+      const m = table.touching(c, occ.cells.length, from, move);
+      const named = new Set<number>();
+      for (let i = 0; i < m; i++) named.add(from[i] * MOVE_COUNT + move[i]);
+      const before = new Int32Array(n * MOVE_COUNT);
+      for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) before[u * MOVE_COUNT + j] = table.moveTo(occ.cells, u, j);
+      occ.cells[c] = occ.cells[c] === VOXEL ? EMPTY : VOXEL;
+      for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) {
+        if (table.moveTo(occ.cells, u, j) !== before[u * MOVE_COUNT + j]) expect(named.has(u * MOVE_COUNT + j)).toBe(true);
+      }
+    }), { numRuns: 10 });
+  });
+});
+
+describe('PoseField', () => {
+  for (const towards of [false, true]) {
+    const dir = towards ? 'towards the root' : 'from the root';
+    it(`keeps its distances ${dir} equal to a fresh flood while cells change one at a time, and undoes the last change exactly`, () => {
+      fc.assert(fc.property(worldArb, fc.nat(), fc.array(fc.nat(), { minLength: 1, maxLength: 12 }), fc.array(fc.boolean(), { minLength: 12, maxLength: 12 }),
+        (bits, k, changes, undos) => {
+          const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+          const root = standingPose(occ, k);
+          expect(root).toBeGreaterThanOrEqual(0);
+          const live = new PoseField(table, towards), fresh = new PoseField(table, towards);
+          live.reset(occ.cells, root);
+          changes.forEach((ch, i) => {
+            const c = changeCell(occ, ch), was = occ.cells[c];
+            occ.cells[c] = was === VOXEL ? EMPTY : VOXEL;
+            live.update(occ.cells, c, was);
+            fresh.reset(occ.cells, root);
+            expectSameField(live, fresh, n);
+            if (undos[i]) {
+              occ.cells[c] = was;
+              live.undo();
+              fresh.reset(occ.cells, root);
+              expectSameField(live, fresh, n);
+            }
+          });
+        }), { numRuns: 40 });
+    });
+  }
+
+  it('reads shortest paths of legal moves off the field from the root and the field towards it', () => {
+    fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const root = standingPose(occ, k);
+      const from = new PoseField(table), to = new PoseField(table, true);
+      from.reset(occ.cells, root); to.reset(occ.cells, root);
+      const t = new Uint8Array(MOVE_COUNT), p = new Int32Array(MOVE_COUNT);
+      const legal = (u: number, j: number, v: number): boolean => {
+        const m = table.expand(occ.cells, u, t, p);
+        for (let i = 0; i < m; i++) if (t[i] === j && p[i] === v) return true;
+        return false;
+      };
+      const moves = new Uint8Array(n), poses = new Int32Array(n);
+      for (let id = 0; id < n; id++) {
+        if (from.has(id)) {
+          const path = from.path(occ.cells, id);
+          expect(path.moves.length).toBe(from.distance(id));
+          let at = root;
+          path.moves.forEach((j, i) => { expect(legal(at, j, path.poses[i])).toBe(true); at = path.poses[i]; });
+          expect(at).toBe(id);
+        }
+        if (from.has(id) && to.has(id)) {
+          const len = to.descend(occ.cells, id, moves, poses);
+          expect(len).toBe(to.distance(id));
+          let at = id;
+          for (let i = 0; i < len; i++) { expect(legal(at, moves[i], poses[i])).toBe(true); at = poses[i]; }
+          expect(at).toBe(root);
+        }
+      }
+    }), { numRuns: 10 });
+  });
+});
