@@ -71,7 +71,7 @@ describe('MoveTable.expandInto and touching', () => {
       const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
       const c = changeCell(occ, k);
       const from = new Int32Array(table.touchCount), move = new Uint8Array(table.touchCount);
-      const m = table.touching(c, occ.cells.length, from, move);
+      const m = table.touching(c, occ.cells.length, from, move, new Uint8Array(table.touchCount));
       const named = new Set<number>();
       for (let i = 0; i < m; i++) named.add(from[i] * MOVE_COUNT + move[i]);
       const before = new Int32Array(n * MOVE_COUNT);

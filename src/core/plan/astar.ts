@@ -204,7 +204,7 @@ export class PoseField {
   private readonly outTypes = new Uint8Array(MOVE_COUNT);
   private readonly outPoses = new Int32Array(MOVE_COUNT);
   private readonly inTypes: Uint8Array; private readonly inPoses: Int32Array;
-  private readonly touchFrom: Int32Array; private readonly touchMove: Uint8Array;
+  private readonly touchFrom: Int32Array; private readonly touchMove: Uint8Array; private readonly touchNeeds: Uint8Array;
   private readonly was: Int32Array; private readonly now: Int32Array;
   private readonly nPoses: number;
   /** Root pose of the field (−1 before the first reset). */
@@ -216,7 +216,7 @@ export class PoseField {
     this.dist = new Int32Array(n).fill(UNREACHED); this.prev = new Int32Array(n);
     this.stamp = new Uint32Array(n); this.mark = new Uint32Array(n); this.queue = new Int32Array(n);
     this.inTypes = new Uint8Array(table.intoMax); this.inPoses = new Int32Array(table.intoMax);
-    this.touchFrom = new Int32Array(table.touchCount); this.touchMove = new Uint8Array(table.touchCount);
+    this.touchFrom = new Int32Array(table.touchCount); this.touchMove = new Uint8Array(table.touchCount); this.touchNeeds = new Uint8Array(table.touchCount);
     this.was = new Int32Array(table.touchCount); this.now = new Int32Array(table.touchCount);
   }
 
@@ -267,16 +267,23 @@ export class PoseField {
    */
   update(cells: Uint8Array, c: number, was: number): void {
     this.nextGen(); this.changedCount = 0;
-    const { dist, mark, heap, table, touchFrom, touchMove, outTypes, outPoses, inTypes, inPoses, towards } = this;
+    const { dist, mark, heap, table, touchFrom, touchMove, touchNeeds, outTypes, outPoses, inTypes, inPoses, towards } = this;
     const base = 4 * this.gen, KEPT = base + 1, LOST = base + 2, SETTLED = base + 3;
-    const n = table.touching(c, cells.length, touchFrom, touchMove);
-    // Moves whose legality reads c, before and after (the pose they lead to, or −1). From the root a
-    // move out of an unreached pose cannot matter; towards the root it can (it may lead to the root).
+    const n = table.touching(c, cells.length, touchFrom, touchMove, touchNeeds);
+    // Moves whose legality reads c, before and after (the pose they lead to, or −1). Only a move whose
+    // need on c was met before or after but not both can change, and only in the state that meets it.
+    // From the root a move out of an unreached pose cannot matter; towards the root it can (it may lead
+    // to the root).
     const now = cells[c];
-    cells[c] = was;
-    for (let i = 0; i < n; i++) this.was[i] = !towards && dist[touchFrom[i]] === UNREACHED ? -1 : table.moveTo(cells, touchFrom[i], touchMove[i]);
+    for (let pass = 0; pass < 2; pass++) {
+      const state = pass === 0 ? was : now, out = pass === 0 ? this.was : this.now;
+      cells[c] = state;
+      for (let i = 0; i < n; i++) {
+        const need = touchNeeds[i];
+        out[i] = (need === was) === (need === now) || need !== state || (!towards && dist[touchFrom[i]] === UNREACHED) ? -1 : table.moveTo(cells, touchFrom[i], touchMove[i]);
+      }
+    }
     cells[c] = now;
-    for (let i = 0; i < n; i++) this.now[i] = !towards && dist[touchFrom[i]] === UNREACHED ? -1 : table.moveTo(cells, touchFrom[i], touchMove[i]);
     // Level by level from the root: the head of a vanished edge that was one motion beyond its tail may
     // have lost every shortest path; it has when no edge into it comes from a kept pose one nearer.
     heap.clear();

@@ -225,6 +225,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const place: number[] = [];
   const nearby: number[] = [];
   const anyIn = (list: readonly number[]): boolean => { for (const id of list) if (field.has(id)) return true; return false; };
+  const reached = (id: number): boolean => field.has(id), reachedBefore = (id: number): boolean => field.hadBefore(id);
   let backMoves = new Uint8Array(256), backPoses = new Int32Array(256);
   const logMoves = (moves: ArrayLike<number>, poses: ArrayLike<number>): void => {
     for (let i = 0; i < moves.length; i++) {
@@ -277,23 +278,30 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
       t += timing('pick'); carrying = true;
     }
     if (field.start !== S) { field.reset(cells, S); home.reset(cells, S); }
-    // Candidates: the deferred, then the sequence, all in the layer of the first.
+    // Candidates: the deferred, then the sequence, all in the layer of the first; listed as far as
+    // they are tried (a layer of a large cube has thousands, and the first is nearly always taken).
     candidates.length = 0;
     const layerNow = seq.layer[next];
     for (const d of deferred) candidates.push(d);
-    for (let k = head; k < pending.length; k++) {
-      const tgt = pending[k];
-      if (seq.layer[tgt] !== layerNow) break;
-      if (!done[tgt] && !isDeferred[tgt]) candidates.push(tgt);
-    }
+    let scan = head;
+    const more = (): boolean => {
+      for (; scan < pending.length; scan++) {
+        const tgt = pending[scan];
+        if (seq.layer[tgt] !== layerNow) { scan = pending.length; break; }
+        if (!done[tgt] && !isDeferred[tgt]) { candidates.push(tgt); scan++; return true; }
+      }
+      return false;
+    };
     if (opts.farthestFirst) {
+      while (more());
       const far = new Map<number, number>();
       for (const tgt of candidates) { geo.posesReaching(cells, tIdx[tgt], place); const p = field.nearest(place); far.set(tgt, p < 0 ? -1 : field.distance(p)); }
       candidates.sort((a, b) => far.get(b)! - far.get(a)!);
     }
     let chosen = -1, forced = -1, weak = -1;
     let guarded: number[] | null = null;
-    for (const tgt of candidates) {
+    for (let ci = 0; ci < candidates.length || more(); ci++) {
+      const tgt = candidates[ci];
       const c = tIdx[tgt];
       if (!placeable(c, spec.target[tgt][2])) continue;
       geo.posesReaching(cells, c, place);
@@ -307,31 +315,27 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
         if (x < 0 || y < 0 || z < 0 || x >= occ.nx || y >= occ.ny || z >= occ.nz) continue;
         const r = targetAt[c + dx + occ.nx * dy + nxy * dz];
         if (r < 0 || r === tgt || done[r] || seq.layer[r] !== layerNow) continue;
-        geo.posesReaching(cells, tIdx[r], goals);
-        if (anyIn(goals)) nearby.push(r);
+        if (geo.someReaching(cells, tIdx[r], reached)) nearby.push(r);
       }
       cells[c] = VOX;
       field.update(cells, c, EMP);
       let safe = anyIn(place);
       const uncut = !cutOff(c);
-      for (let k = 0; k < nearby.length && safe; k++) {
-        geo.posesReaching(cells, tIdx[nearby[k]], goals);
-        if (!anyIn(goals)) safe = false;
-      }
+      for (let k = 0; k < nearby.length && safe; k++) safe = geo.someReaching(cells, tIdx[nearby[k]], reached);
       // Some poses were cut off (a nook, say): still fine if no pending voxel of the layer loses its
       // last reachable pose to place from. Checked over the whole layer, so only when needed.
       if (safe && !uncut && weak < 0) {
         if (!guarded) {
           cells[c] = EMP;
           guarded = [];
-          for (const r of candidates) { geo.posesReaching(cells, tIdx[r], goals); if (goals.some((id) => field.hadBefore(id))) guarded.push(r); }
+          while (more());
+          for (const r of candidates) if (geo.someReaching(cells, tIdx[r], reachedBefore)) guarded.push(r);
           cells[c] = VOX;
         }
         let keeps = true;
         for (const r of guarded) {
           if (r === tgt) continue;
-          geo.posesReaching(cells, tIdx[r], goals);
-          if (!anyIn(goals)) { keeps = false; break; }
+          if (!geo.someReaching(cells, tIdx[r], reached)) { keeps = false; break; }
         }
         if (keeps) weak = tgt;
       }

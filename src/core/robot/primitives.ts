@@ -223,8 +223,9 @@ export class MoveTable {
   readonly nx: number; readonly ny: number; readonly nz: number;
   /** Record offsets of the (orientation, move) pairs that end in each orientation: `into[intoStart[o] .. intoStart[o + 1])`. */
   private readonly into: Int32Array; private readonly intoStart: Int32Array;
-  /** Every cell a move reads, as (orientation, move, index delta from the back voxel): see `touching`. */
+  /** Every cell a move reads, as (orientation, move, index delta from the back voxel, state it needs): see `touching`. */
   private readonly touchOrient: Uint8Array; private readonly touchMove: Uint8Array; private readonly touchDelta: Int32Array;
+  private readonly touchNeeds: Uint8Array;
   /** How many (pose, move) pairs `touching` can return: the room its outputs need. */
   readonly touchCount: number;
   /** Most moves that can end in one pose: the room `expandInto`'s outputs need. */
@@ -254,16 +255,18 @@ export class MoveTable {
     for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
       const r = (o * MOVE_COUNT + j) * REC;
       into[this.rec[r + 9]].push(r);
-      for (let k = 0; k < this.rec[r]; k++) touch.push(o, j, this.rec[r + 1 + k]);
-      for (let k = 0; k < this.rec[r + 3]; k++) touch.push(o, j, this.rec[r + 4 + k]);
+      for (let k = 0; k < this.rec[r]; k++) touch.push(o, j, this.rec[r + 1 + k], VOX);
+      for (let k = 0; k < this.rec[r + 3]; k++) touch.push(o, j, this.rec[r + 4 + k], EMP);
     }
     this.intoStart = new Int32Array(ORIENTS + 1);
     for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] = this.intoStart[o] + into[o].length;
     this.into = Int32Array.from(into.flat());
     this.intoMax = Math.max(...into.map((l) => l.length));
-    this.touchCount = touch.length / 3;
-    this.touchOrient = new Uint8Array(this.touchCount); this.touchMove = new Uint8Array(this.touchCount); this.touchDelta = new Int32Array(this.touchCount);
-    for (let i = 0; i < this.touchCount; i++) { this.touchOrient[i] = touch[3 * i]; this.touchMove[i] = touch[3 * i + 1]; this.touchDelta[i] = touch[3 * i + 2]; }
+    const n = this.touchCount = touch.length / 4;
+    this.touchOrient = new Uint8Array(n); this.touchMove = new Uint8Array(n); this.touchDelta = new Int32Array(n); this.touchNeeds = new Uint8Array(n);
+    for (let i = 0; i < n; i++) {
+      this.touchOrient[i] = touch[4 * i]; this.touchMove[i] = touch[4 * i + 1]; this.touchDelta[i] = touch[4 * i + 2]; this.touchNeeds[i] = touch[4 * i + 3];
+    }
   }
 
   /** True when record r's voxel cells hold voxels and its empty cells are EMPTY, for a pose with back voxel `back`. */
@@ -302,15 +305,16 @@ export class MoveTable {
 
   /**
    * The (pose, move) pairs whose legality reads cell index c (c is one of the move's voxel or empty
-   * cells): the only moves that can appear or vanish when c changes. Writes up to `touchCount` pairs
-   * (starting pose id, MOVE_TYPES index) and returns how many; poses outside the box are skipped.
+   * cells): the only moves that can appear or vanish when c changes. Writes up to `touchCount` entries
+   * (starting pose id, MOVE_TYPES index, the state VOXEL or EMPTY the move needs in c) and returns how
+   * many; poses outside the box are skipped.
    */
-  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array): number {
+  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array, outNeeds: Uint8Array): number {
     let n = 0;
     for (let i = 0; i < this.touchCount; i++) {
       const back = c - this.touchDelta[i];
       if (back < 0 || back >= cellCount) continue;
-      outFrom[n] = back * NO + this.touchOrient[i]; outMove[n] = this.touchMove[i]; n++;
+      outFrom[n] = back * NO + this.touchOrient[i]; outMove[n] = this.touchMove[i]; outNeeds[n] = this.touchNeeds[i]; n++;
     }
     return n;
   }
@@ -396,6 +400,15 @@ export class ReachTable {
    * the REACH[k].clear check (only the multi-robot scheduler, see RobotWorld.posesReaching).
    */
   posesReachingInto(cells: Uint8Array, c: number, out: Int32Array, sweep = true): number {
+    return this.reaching(cells, c, sweep, out, null);
+  }
+
+  /** Whether some pose of posesReaching(cells, c) passes `accept`; stops at the first that does. */
+  someReaching(cells: Uint8Array, c: number, accept: (id: number) => boolean): boolean {
+    return this.reaching(cells, c, true, null, accept) > 0;
+  }
+
+  private reaching(cells: Uint8Array, c: number, sweep: boolean, out: Int32Array | null, accept: ((id: number) => boolean) | null): number {
     let count = 0;
     for (let o = 0; o < NO; o++) for (let k = 0; k < REACH.length; k++) {
       const i = o * REACH.length + k;
@@ -404,8 +417,10 @@ export class ReachTable {
       const nc = sweep ? this.clearCount[i] : 0;
       if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
       if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
-      out[count++] = back * NO + o;
+      const id = back * NO + o;
+      if (accept) { if (accept(id)) return 1; } else out![count++] = id;
     }
     return count;
   }
+
 }
