@@ -48,12 +48,6 @@ export interface SearchQuery {
   goals: ArrayLike<number>;
   /** Cell index (in the same box) the heuristic measures to, and the reach slack (default 2). */
   goalCell: number; slack?: number;
-  /**
-   * Replaces the Manhattan heuristic (motions still to go from pose id). The caller answers for its
-   * admissibility; the simulator passes a distance field from a flood, which is near exact and makes
-   * a search expand little more than its path.
-   */
-  heuristic?: (id: number) => number;
   /** Expansion limit (default 2 000 000): the search stops with status 'limit'. */
   maxExpansions?: number;
   edgeOk?: EdgeFilter;
@@ -107,7 +101,7 @@ export class PoseSearch {
     const maxExp = q.maxExpansions ?? 2_000_000;
     const gz = Math.floor(q.goalCell / this.nxy), gr = q.goalCell - gz * this.nxy, gy = Math.floor(gr / this.nx), gx = gr - gy * this.nx;
     for (let i = 0; i < q.goals.length; i++) goalMark[q.goals[i]] = gen;
-    const h = q.heuristic ?? ((id: number): number => Math.ceil(Math.max(0, this.frontDist(id, gx, gy, gz) - slack) / 3));
+    const h = (id: number): number => Math.ceil(Math.max(0, this.frontDist(id, gx, gy, gz) - slack) / 3);
     heap.clear();
     g[q.start] = 0; parent[q.start] = -1; seen[q.start] = gen;
     // Equal f pops the larger g first (ANCHORS: 5× fewer expansions), then the smaller id.

@@ -69,14 +69,14 @@ export interface SimReport {
   paths: number;
   path_motions_mean: number;
   path_motions_max: number;
-  /** A* expansions only (return trips that could not retrace the outbound path); walks read off the BFS flood count none. */
+  /** A* expansions only (walks to a station, returns to another pick pose); walks read off the pose fields count none. */
   expansions: number;
   deferrals: number;
   /** Placements that had to break the keep-reachable rule (see the loop in simulateSingle). */
   forced: number;
   /** True when the sequence's own order dead-ended and the plan was made farthest-first (SimOptions). */
   farthest_first: boolean;
-  /** Returns to the station that needed A* (the reversed outbound path had a move that does not reverse). */
+  /** Returns to the station that needed A* (the station pose S could no longer be reached, after a forced placement). */
   return_searches: number;
   lower_bound_s: number;
   ratio_to_lower_bound: number;
@@ -175,8 +175,8 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const pickType = log.typeId('pick'), placeType = log.typeId('place');
   const moveTime = MOVE_TYPES.map((t) => timing(t));
   let t = 0, pathSum = 0;
-  const walk = (goalCell: number, list: number[], heuristic?: (id: number) => number): boolean => {
-    const r = search.search({ cells, start: pose, goals: list, goalCell, maxExpansions: opts.maxExpansions, heuristic });
+  const walk = (goalCell: number, list: number[]): boolean => {
+    const r = search.search({ cells, start: pose, goals: list, goalCell, maxExpansions: opts.maxExpansions });
     report.expansions += r.expansions;
     if (r.status !== 'found') return false;
     for (let i = 0; i < r.moves.length; i++) {

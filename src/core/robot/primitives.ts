@@ -351,8 +351,6 @@ export class ReachTable {
   /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
   readonly clear = new Int32Array(NO * REACH.length * 2);
   readonly clearCount = new Uint8Array(NO * REACH.length);
-  /** Orientation with the same normal and the opposite heading. */
-  readonly flip = new Uint8Array(ORIENTS);
   private readonly scratch = new Int32Array(NO * REACH.length);
   constructor(occ: { nx: number; ny: number }) {
     const nx = occ.nx, nxy = occ.nx * occ.ny;
@@ -361,7 +359,6 @@ export class ReachTable {
       const h = HEADING[o], n = o >> 2;
       this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
       this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
-      this.flip[o] = orientOf(n, h ^ 1);
       REACH.forEach((r, k) => {
         const i = o * REACH.length + k;
         this.reachToBack[i] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2]));
@@ -370,12 +367,6 @@ export class ReachTable {
         r.clear.forEach((c, j) => { this.clear[2 * i + j] = d(localToWorld(o, c[0], c[1], c[2])); });
       });
     }
-  }
-
-  /** The pose with its feet swapped (front becomes back, heading reversed). */
-  swap(id: number): number {
-    const o = id % NO, back = (id - o) / NO;
-    return (back + this.front[o]) * NO + this.flip[o];
   }
 
   /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
