@@ -66,22 +66,25 @@ describe('MoveTable.expandInto and touching', () => {
     }), { numRuns: 10 });
   });
 
-  it('names every move whose legality changes when one cell changes', () => {
-    fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
-      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
-      const c = changeCell(occ, k);
-      const from = new Int32Array(table.touchCount), move = new Uint8Array(table.touchCount);
-      const m = table.touching(c, occ.cells.length, from, move, new Uint8Array(table.touchCount));
-      const named = new Set<number>();
-      for (let i = 0; i < m; i++) named.add(from[i] * MOVE_COUNT + move[i]);
-      const before = new Int32Array(n * MOVE_COUNT);
-      for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) before[u * MOVE_COUNT + j] = table.moveTo(occ.cells, u, j);
-      occ.cells[c] = occ.cells[c] === VOXEL ? EMPTY : VOXEL;
-      for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) {
-        if (table.moveTo(occ.cells, u, j) !== before[u * MOVE_COUNT + j]) expect(named.has(u * MOVE_COUNT + j)).toBe(true);
-      }
-    }), { numRuns: 10 });
-  });
+  for (const standing of [false, true]) {
+    it(`names every move whose legality${standing ? ' from a standing pose' : ''} changes when one cell changes`, () => {
+      fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
+        const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+        const c = changeCell(occ, k);
+        const from = new Int32Array(table.touchCount), move = new Uint8Array(table.touchCount), needs = new Uint8Array(table.touchCount);
+        const m = table.touching(c, occ.cells.length, from, move, needs, standing);
+        const named = new Set<number>();
+        for (let i = 0; i < m; i++) named.add(from[i] * MOVE_COUNT + move[i]);
+        const edge = (u: number, j: number): number => (standing && !table.stands(occ.cells, u) ? -1 : table.moveTo(occ.cells, u, j));
+        const before = new Int32Array(n * MOVE_COUNT);
+        for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) before[u * MOVE_COUNT + j] = edge(u, j);
+        occ.cells[c] = occ.cells[c] === VOXEL ? EMPTY : VOXEL;
+        for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) {
+          if (edge(u, j) !== before[u * MOVE_COUNT + j]) expect(named.has(u * MOVE_COUNT + j)).toBe(true);
+        }
+      }), { numRuns: 10 });
+    });
+  }
 });
 
 describe('PoseField', () => {
@@ -133,6 +136,7 @@ describe('PoseField', () => {
           path.moves.forEach((j, i) => { expect(legal(at, j, path.poses[i])).toBe(true); at = path.poses[i]; });
           expect(at).toBe(id);
         }
+        if (to.has(id)) expect(table.stands(occ.cells, id)).toBe(true);
         if (from.has(id) && to.has(id)) {
           const len = to.descend(occ.cells, id, moves, poses);
           expect(len).toBe(to.distance(id));

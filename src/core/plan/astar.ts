@@ -214,13 +214,17 @@ export class PoseField {
     this.was = new Int32Array(table.touchCount); this.now = new Int32Array(table.touchCount);
   }
 
-  /** The field's own edges: legal moves out of id (into id when `towards`). */
+  /**
+   * The field's own edges: legal moves out of id (into id from standing poses when `towards`: the
+   * moves into a pose also come from poses that do not stand, which a robot never holds).
+   */
   private succ(cells: Uint8Array, id: number, types: Uint8Array, poses: Int32Array): number {
-    return this.towards ? this.table.expandInto(cells, id, types, poses) : this.table.expand(cells, id, types, poses);
+    return this.towards ? this.table.expandInto(cells, id, types, poses, true) : this.table.expand(cells, id, types, poses);
   }
 
   private pred(cells: Uint8Array, id: number, types: Uint8Array, poses: Int32Array): number {
-    return this.towards ? this.table.expand(cells, id, types, poses) : this.table.expandInto(cells, id, types, poses);
+    if (!this.towards) return this.table.expandInto(cells, id, types, poses);
+    return this.table.stands(cells, id) ? this.table.expand(cells, id, types, poses) : 0;
   }
 
   private nextGen(): void {
@@ -263,18 +267,19 @@ export class PoseField {
     this.nextGen(); this.changedCount = 0;
     const { dist, mark, heap, table, touchFrom, touchMove, touchNeeds, outTypes, outPoses, inTypes, inPoses, towards } = this;
     const base = 4 * this.gen, KEPT = base + 1, LOST = base + 2, SETTLED = base + 3;
-    const n = table.touching(c, cells.length, touchFrom, touchMove, touchNeeds);
+    const n = table.touching(c, cells.length, touchFrom, touchMove, touchNeeds, towards);
     // Moves whose legality reads c, before and after (the pose they lead to, or −1). Only a move whose
     // need on c was met before or after but not both can change, and only in the state that meets it.
     // From the root a move out of an unreached pose cannot matter; towards the root it can (it may lead
-    // to the root).
+    // to the root), and counts only from a pose that stands (so c may also change it by changing that).
     const now = cells[c];
     for (let pass = 0; pass < 2; pass++) {
       const state = pass === 0 ? was : now, out = pass === 0 ? this.was : this.now;
       cells[c] = state;
       for (let i = 0; i < n; i++) {
         const need = touchNeeds[i];
-        out[i] = (need === was) === (need === now) || need !== state || (!towards && dist[touchFrom[i]] === UNREACHED) ? -1 : table.moveTo(cells, touchFrom[i], touchMove[i]);
+        const from = touchFrom[i];
+        out[i] = (need === was) === (need === now) || need !== state || (towards ? !table.stands(cells, from) : dist[from] === UNREACHED) ? -1 : table.moveTo(cells, from, touchMove[i]);
       }
     }
     cells[c] = now;

@@ -226,8 +226,11 @@ export class MoveTable {
   /** Every cell a move reads, as (orientation, move, index delta from the back voxel, state it needs): see `touching`. */
   private readonly touchOrient: Uint8Array; private readonly touchMove: Uint8Array; private readonly touchDelta: Int32Array;
   private readonly touchNeeds: Uint8Array;
+  /** Of those, the first `moveTouches` are the cells moves read; the rest the cells a starting pose stands on. */
+  private readonly moveTouches: number;
   /** How many (pose, move) pairs `touching` can return: the room its outputs need. */
   readonly touchCount: number;
+  private readonly reach: ReachTable;
   /** Most moves that can end in one pose: the room `expandInto`'s outputs need. */
   readonly intoMax: number;
 
@@ -258,6 +261,12 @@ export class MoveTable {
       for (let k = 0; k < this.rec[r]; k++) touch.push(o, j, this.rec[r + 1 + k], VOX);
       for (let k = 0; k < this.rec[r + 3]; k++) touch.push(o, j, this.rec[r + 4 + k], EMP);
     }
+    this.moveTouches = touch.length / 4;
+    const geo = this.reach = new ReachTable(box);
+    for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
+      const f = geo.front[o], n = geo.normal[o];
+      touch.push(o, j, 0, VOX, o, j, f, VOX, o, j, n, EMP, o, j, f + n, EMP);
+    }
     this.intoStart = new Int32Array(ORIENTS + 1);
     for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] = this.intoStart[o] + into[o].length;
     this.into = Int32Array.from(into.flat());
@@ -283,21 +292,29 @@ export class MoveTable {
     return this.legal(cells, back, r) ? (back + this.rec[r + 8]) * NO + this.rec[r + 9] : -1;
   }
 
+  /** True when pose id stands on `cells` (ReachTable.stands). */
+  stands(cells: Uint8Array, id: number): boolean {
+    const o = id % NO;
+    return this.reach.stands(cells, (id - o) / NO, o);
+  }
+
   /**
    * The reverse of `expand`: writes the legal moves that end in pose id (the move's index and the pose
    * it starts from) and returns how many, at most `intoMax` (the room the outputs need). Starting
-   * poses whose back voxel would lie outside the box are skipped.
+   * poses whose back voxel would lie outside the box are skipped, and with `standing` those that do
+   * not stand (expand does not ask whether its pose stands; from a standing pose every move ends standing).
    */
-  expandInto(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array): number {
+  expandInto(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array, standing = false): number {
     const o = id % NO, back = (id - o) / NO;
     const rec = this.rec, into = this.into;
     let n = 0;
     for (let i = this.intoStart[o], end = this.intoStart[o + 1]; i < end; i++) {
       const r = into[i], from = back - rec[r + 8];
       if (from < 0 || from >= cells.length || !this.legal(cells, from, r)) continue;
-      const j = (r / REC) % NM;
+      const j = (r / REC) % NM, fo = (r / REC - j) / NM;
+      if (standing && !this.reach.stands(cells, from, fo)) continue;
       outTypes[n] = j;
-      outPoses[n] = from * NO + (r / REC - j) / NM;
+      outPoses[n] = from * NO + fo;
       n++;
     }
     return n;
@@ -305,13 +322,14 @@ export class MoveTable {
 
   /**
    * The (pose, move) pairs whose legality reads cell index c (c is one of the move's voxel or empty
-   * cells): the only moves that can appear or vanish when c changes. Writes up to `touchCount` entries
-   * (starting pose id, MOVE_TYPES index, the state VOXEL or EMPTY the move needs in c) and returns how
-   * many; poses outside the box are skipped.
+   * cells): the only moves that can appear or vanish when c changes. With `standing`, also every move
+   * of the poses whose standing reads c (for a graph of standing poses only). Writes up to `touchCount`
+   * entries (starting pose id, MOVE_TYPES index, the state VOXEL or EMPTY the move needs in c) and
+   * returns how many; poses outside the box are skipped. A pair may be listed more than once.
    */
-  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array, outNeeds: Uint8Array): number {
+  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array, outNeeds: Uint8Array, standing = false): number {
     let n = 0;
-    for (let i = 0; i < this.touchCount; i++) {
+    for (let i = 0, end = standing ? this.touchCount : this.moveTouches; i < end; i++) {
       const back = c - this.touchDelta[i];
       if (back < 0 || back >= cellCount) continue;
       outFrom[n] = back * NO + this.touchOrient[i]; outMove[n] = this.touchMove[i]; outNeeds[n] = this.touchNeeds[i]; n++;
