@@ -354,11 +354,12 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     if (isDeferred[chosen]) { isDeferred[chosen] = 0; deferred.splice(deferred.indexOf(chosen), 1); }
     const c = tIdx[chosen];
     if (cells[c] !== VOX) { cells[c] = VOX; field.update(cells, c, EMP); }
-    // The way out, on the structure before the placement (A); prefer a pose to place from that is
-    // reachable after the placement too (so the way back exists).
+    home.update(cells, c, EMP);
+    // The way out, on the structure before the placement (A); prefer a pose to place from that can
+    // still get back to S after the placement.
     cells[c] = EMP;
     geo.posesReaching(cells, c, place);
-    const both = place.filter((id) => field.hadBefore(id) && field.has(id));
+    const both = place.filter((id) => field.hadBefore(id) && home.has(id));
     const out = field.path(cells, field.nearest(both.length ? both : place, true), true);
     cells[c] = VOX;
     if (out.moves.length > 0) logMoves(out.moves, out.poses);
@@ -367,7 +368,6 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     pendingTarget[c] = 0; done[chosen] = 1;
     if (placedCount === pending.length - 1) break;
     // The way back: down the distances to S as the structure now stands.
-    home.update(cells, c, EMP);
     if (home.has(pose)) {
       const d = home.distance(pose);
       if (d > backMoves.length) { backMoves = new Uint8Array(2 * d); backPoses = new Int32Array(2 * d); }
