@@ -273,14 +273,13 @@ export class PoseField {
     // From the root a move out of an unreached pose cannot matter; towards the root it can (it may lead
     // to the root), and counts only from a pose that stands (so c may also change it by changing that).
     const now = cells[c];
-    for (let pass = 0; pass < 2; pass++) {
-      const state = pass === 0 ? was : now, out = pass === 0 ? this.was : this.now;
-      cells[c] = state;
-      for (let i = 0; i < n; i++) {
-        const need = touchNeeds[i];
-        const from = touchFrom[i];
-        out[i] = (need === was) === (need === now) || need !== state || (towards ? !table.stands(cells, from) : dist[from] === UNREACHED) ? -1 : table.moveTo(cells, from, touchMove[i]);
-      }
+    for (let i = 0; i < n; i++) {
+      const need = touchNeeds[i], from = touchFrom[i];
+      this.was[i] = this.now[i] = -1;
+      if ((need === was) === (need === now) || (!towards && dist[from] === UNREACHED)) continue;
+      cells[c] = need;
+      const to = towards && !table.stands(cells, from) ? -1 : table.moveTo(cells, from, touchMove[i]);
+      if (need === was) this.was[i] = to; else this.now[i] = to;
     }
     cells[c] = now;
     // Level by level from the root: the head of a vanished edge that was one motion beyond its tail may
