@@ -6,7 +6,10 @@ import { defaultSeedAndStations } from '../../src/core/plan/spec.ts';
 import { verifyPlan, formatProblem } from '../../src/core/plan/verify.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { box, key, spec } from './helpers.ts';
-import { REACH } from '../../src/core/robot/primitives.ts';
+import { MoveTable, REACH, poseToId } from '../../src/core/robot/primitives.ts';
+import { PoseSearch } from '../../src/core/plan/astar.ts';
+import { Occupancy, BLOCKED, VOXEL } from '../../src/core/robot/occupancy.ts';
+import type { Pose } from '../../src/core/robot/pose.ts';
 import { localToWorld, poseOrient } from '../../src/core/robot/pose.ts';
 
 const enclosure = box(3, 3, 3, (x, y) => x === 0 || y === 0 || x === 2 || y === 2);
@@ -107,6 +110,25 @@ describe('simulateSingle', () => {
     expect(r.status).toBe('limit');
     expect(r.report.placed).toBeGreaterThan(0);
     expect(r.report.placed).toBeLessThan(16);
+  });
+
+  it('walks back from every placement to the station pose along a shortest path (checked by its own BFS)', () => {
+    const target = box(4, 4, 2);
+    const { r, doc } = planAndVerify(target);
+    expect(r.report.return_searches).toBe(0);
+    const occ = Occupancy.around([...doc.seed, ...target], { gravity: true, blocked: doc.stations.map((st) => st.supply) });
+    for (const c of target) occ.set(c[0], c[1], c[2], 0);
+    for (const st of doc.stations) occ.set(st.supply[0], st.supply[1], st.supply[2], BLOCKED);
+    const search = new PoseSearch(new MoveTable(occ));
+    let pose: Pose = doc.robots[0].start, placedAt: Pose | null = null, walked = 0, checked = 0;
+    for (const m of doc.motions) {
+      if (m.type === 'place') { occ.set(m.cell![0], m.cell![1], m.cell![2], VOXEL); placedAt = pose; walked = 0; }
+      else if (m.type === 'pick') {
+        if (placedAt) { expect(walked).toBe(search.reachable(occ.cells, poseToId(occ, placedAt), [poseToId(occ, pose)])); checked++; }
+        placedAt = null;
+      } else if (m.pose) { pose = m.pose; walked++; }
+    }
+    expect(checked).toBe(target.length - 1);
   });
 
   it('is deterministic', () => {
