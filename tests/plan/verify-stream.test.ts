@@ -168,7 +168,8 @@ describe('verify streaming a plan file', () => {
 
   it('names the byte, line and column of invalid JSON in the middle of a plan file, beyond the first chunk', async () => {
     const lines = JSON.stringify(plan('cube:8'), null, 1).split('\n');
-    const bad = Math.floor(lines.length * 0.8);
+    let bad = Math.floor(lines.length * 0.8);
+    while (!lines[bad].includes('"')) bad++; // a line with a quote to break (not a bare number or bracket)
     const col = lines[bad].indexOf('"') + 1;
     lines[bad] = lines[bad].replace('"', '@');
     const text = lines.join('\n');
