@@ -227,10 +227,19 @@ const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta
  */
 export class MoveTable {
   private readonly rec: Int32Array;
-  /** Per end orientation: the record offsets of the (orientation, move) pairs that end in it, for predecessorsMay. */
-  private readonly into: Int32Array;
-  private readonly intoStart = new Int32Array(ORIENTS + 1);
   readonly nx: number; readonly ny: number; readonly nz: number;
+  /** Record offsets of the (orientation, move) pairs that end in each orientation: `into[intoStart[o] .. intoStart[o + 1])`. */
+  private readonly into: Int32Array; private readonly intoStart: Int32Array;
+  /** Every cell a move reads, as (orientation, move, index delta from the back voxel, state it needs): see `touching`. */
+  private readonly touchOrient: Uint8Array; private readonly touchMove: Uint8Array; private readonly touchDelta: Int32Array;
+  private readonly touchNeeds: Uint8Array;
+  /** Of those, the first `moveTouches` are the cells moves read; the rest the cells a starting pose stands on. */
+  private readonly moveTouches: number;
+  /** How many (pose, move) pairs `touching` can return: the room its outputs need. */
+  readonly touchCount: number;
+  private readonly reach: ReachTable;
+  /** Most moves that can end in one pose: the room `expandInto`'s outputs need. */
+  readonly intoMax: number;
 
   constructor(box: { nx: number; ny: number; nz: number }) {
     this.nx = box.nx; this.ny = box.ny; this.nz = box.nz;
@@ -251,12 +260,88 @@ export class MoveTable {
         this.rec[r + 9] = res.orient;
       });
     }
-    const pairs = ORIENTS * MOVE_COUNT;
-    this.into = new Int32Array(pairs);
-    for (let r = 0; r < pairs; r++) this.intoStart[this.rec[r * REC + 9] + 1]++;
-    for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] += this.intoStart[o];
-    const fill = this.intoStart.slice(0, ORIENTS);
-    for (let r = 0; r < pairs; r++) this.into[fill[this.rec[r * REC + 9]]++] = r * REC;
+    const into: number[][] = Array.from({ length: ORIENTS }, () => []);
+    const touch: number[] = [];
+    for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
+      const r = (o * MOVE_COUNT + j) * REC;
+      into[this.rec[r + 9]].push(r);
+      for (let k = 0; k < this.rec[r]; k++) touch.push(o, j, this.rec[r + 1 + k], VOX);
+      for (let k = 0; k < this.rec[r + 3]; k++) touch.push(o, j, this.rec[r + 4 + k], EMP);
+    }
+    this.moveTouches = touch.length / 4;
+    const geo = this.reach = new ReachTable(box);
+    for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
+      const f = geo.front[o], n = geo.normal[o];
+      touch.push(o, j, 0, VOX, o, j, f, VOX, o, j, n, EMP, o, j, f + n, EMP);
+    }
+    this.intoStart = new Int32Array(ORIENTS + 1);
+    for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] = this.intoStart[o] + into[o].length;
+    this.into = Int32Array.from(into.flat());
+    this.intoMax = Math.max(...into.map((l) => l.length));
+    const n = this.touchCount = touch.length / 4;
+    this.touchOrient = new Uint8Array(n); this.touchMove = new Uint8Array(n); this.touchDelta = new Int32Array(n); this.touchNeeds = new Uint8Array(n);
+    for (let i = 0; i < n; i++) {
+      this.touchOrient[i] = touch[4 * i]; this.touchMove[i] = touch[4 * i + 1]; this.touchDelta[i] = touch[4 * i + 2]; this.touchNeeds[i] = touch[4 * i + 3];
+    }
+  }
+
+  /** True when record r's voxel cells hold voxels and its empty cells are EMPTY, for a pose with back voxel `back`. */
+  private legal(cells: Uint8Array, back: number, r: number): boolean {
+    const rec = this.rec;
+    if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) return false;
+    for (let k = 0, ne = rec[r + 3]; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMP) return false;
+    return true;
+  }
+
+  /** The pose after move j (MOVE_TYPES index) from pose id when that move is legal on `cells`, else −1. */
+  moveTo(cells: Uint8Array, id: number, j: number): number {
+    const o = id % NO, back = (id - o) / NO, r = (o * NM + j) * REC;
+    return this.legal(cells, back, r) ? (back + this.rec[r + 8]) * NO + this.rec[r + 9] : -1;
+  }
+
+  /** True when pose id stands on `cells` (ReachTable.stands). */
+  stands(cells: Uint8Array, id: number): boolean {
+    const o = id % NO;
+    return this.reach.stands(cells, (id - o) / NO, o);
+  }
+
+  /**
+   * The reverse of `expand`: writes the legal moves that end in pose id (the move's index and the pose
+   * it starts from) and returns how many, at most `intoMax` (the room the outputs need). Starting
+   * poses whose back voxel would lie outside the box are skipped, and with `standing` those that do
+   * not stand (expand does not ask whether its pose stands; from a standing pose every move ends standing).
+   */
+  expandInto(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array, standing = false): number {
+    const o = id % NO, back = (id - o) / NO;
+    const rec = this.rec, into = this.into;
+    let n = 0;
+    for (let i = this.intoStart[o], end = this.intoStart[o + 1]; i < end; i++) {
+      const r = into[i], from = back - rec[r + 8];
+      if (from < 0 || from >= cells.length || !this.legal(cells, from, r)) continue;
+      const j = (r / REC) % NM, fo = (r / REC - j) / NM;
+      if (standing && !this.reach.stands(cells, from, fo)) continue;
+      outTypes[n] = j;
+      outPoses[n] = from * NO + fo;
+      n++;
+    }
+    return n;
+  }
+
+  /**
+   * The (pose, move) pairs whose legality reads cell index c (c is one of the move's voxel or empty
+   * cells): the only moves that can appear or vanish when c changes. With `standing`, also every move
+   * of the poses whose standing reads c (for a graph of standing poses only). Writes up to `touchCount`
+   * entries (starting pose id, MOVE_TYPES index, the state VOXEL or EMPTY the move needs in c) and
+   * returns how many; poses outside the box are skipped. A pair may be listed more than once.
+   */
+  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array, outNeeds: Uint8Array, standing = false): number {
+    let n = 0;
+    for (let i = 0, end = standing ? this.touchCount : this.moveTouches; i < end; i++) {
+      const back = c - this.touchDelta[i];
+      if (back < 0 || back >= cellCount) continue;
+      outFrom[n] = back * NO + this.touchOrient[i]; outMove[n] = this.touchMove[i]; outNeeds[n] = this.touchNeeds[i]; n++;
+    }
+    return n;
   }
 
   /**
@@ -268,12 +353,7 @@ export class MoveTable {
     const rec = this.rec;
     let n = 0;
     for (let j = 0, r = o * NM * REC; j < NM; j++, r += REC) {
-      const nv = rec[r];
-      if (cells[back + rec[r + 1]] !== VOX || (nv > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
-      const ne = rec[r + 3];
-      let free = true;
-      for (let k = 0; k < ne; k++) if (cells[back + rec[r + 4 + k]] !== EMP) { free = false; break; }
-      if (!free) continue;
+      if (!this.legal(cells, back, r)) continue;
       outTypes[n] = j;
       outPoses[n] = (back + rec[r + 8]) * NO + rec[r + 9];
       n++;
@@ -333,21 +413,18 @@ export class MoveTable {
 export class ReachTable {
   readonly front = new Int32Array(ORIENTS);
   readonly normal = new Int32Array(ORIENTS);
-  readonly reachToBack = new Int32Array(ORIENTS * REACH.length);
+  readonly reachToBack = new Int32Array(NO * REACH.length);
   /** Per (orientation, reach cell): up to two cells (deltas from the back voxel) a pick/place sweeps; 0 = none. */
-  readonly clear = new Int32Array(ORIENTS * REACH.length * 2);
-  readonly clearCount = new Uint8Array(ORIENTS * REACH.length);
-  /** Orientation with the same normal and the opposite heading. */
-  readonly flip = new Uint8Array(ORIENTS);
-  private readonly scratch = new Int32Array(ORIENTS * REACH.length);
+  readonly clear = new Int32Array(NO * REACH.length * 2);
+  readonly clearCount = new Uint8Array(NO * REACH.length);
+  private readonly scratch = new Int32Array(NO * REACH.length);
   constructor(occ: { nx: number; ny: number }) {
     const nx = occ.nx, nxy = occ.nx * occ.ny;
     const d = (v: readonly number[]) => v[0] + nx * v[1] + nxy * v[2];
-    for (let o = 0; o < ORIENTS; o++) {
+    for (let o = 0; o < NO; o++) {
       const h = HEADING[o], n = o >> 2;
       this.front[o] = d([FACE_DIR[3 * h], FACE_DIR[3 * h + 1], FACE_DIR[3 * h + 2]]);
       this.normal[o] = d([FACE_DIR[3 * n], FACE_DIR[3 * n + 1], FACE_DIR[3 * n + 2]]);
-      this.flip[o] = orientOf(n, h ^ 1);
       REACH.forEach((r, k) => {
         const i = o * REACH.length + k;
         this.reachToBack[i] = -d(localToWorld(o, r.cell[0], r.cell[1], r.cell[2]));
@@ -358,16 +435,10 @@ export class ReachTable {
     }
   }
 
-  /** The pose with its feet swapped (front becomes back, heading reversed). */
-  swap(id: number): number {
-    const o = id % ORIENTS, back = (id - o) / ORIENTS;
-    return (back + this.front[o]) * ORIENTS + this.flip[o];
-  }
-
   /** True when pose (back cell index, orient) stands on `cells`: both voxels there, both faces exposed. */
   stands(cells: Uint8Array, back: number, o: number): boolean {
     const f = back + this.front[o], n = this.normal[o];
-    return cells[back] === VOXEL && cells[f] === VOXEL && cells[back + n] === EMPTY && cells[f + n] === EMPTY;
+    return cells[back] === VOX && cells[f] === VOX && cells[back + n] === EMP && cells[f + n] === EMP;
   }
 
   /** True when pose (back cell index, orient) stands in some world of the kind `may` describes (MAY_VOXEL / MAY_EMPTY bits). */
@@ -405,16 +476,27 @@ export class ReachTable {
    * the REACH[k].clear check (only the multi-robot scheduler, see RobotWorld.posesReaching).
    */
   posesReachingInto(cells: Uint8Array, c: number, out: Int32Array, sweep = true): number {
+    return this.reaching(cells, c, sweep, out, null);
+  }
+
+  /** Whether some pose of posesReaching(cells, c) passes `accept`; stops at the first that does. */
+  someReaching(cells: Uint8Array, c: number, accept: (id: number) => boolean): boolean {
+    return this.reaching(cells, c, true, null, accept) > 0;
+  }
+
+  private reaching(cells: Uint8Array, c: number, sweep: boolean, out: Int32Array | null, accept: ((id: number) => boolean) | null): number {
     let count = 0;
-    for (let o = 0; o < ORIENTS; o++) for (let k = 0; k < REACH.length; k++) {
+    for (let o = 0; o < NO; o++) for (let k = 0; k < REACH.length; k++) {
       const i = o * REACH.length + k;
       const back = c + this.reachToBack[i];
       if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
       const nc = sweep ? this.clearCount[i] : 0;
-      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMPTY) continue;
-      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMPTY) continue;
-      out[count++] = back * ORIENTS + o;
+      if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
+      if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
+      const id = back * NO + o;
+      if (accept) { if (accept(id)) return 1; } else out![count++] = id;
     }
     return count;
   }
+
 }
