@@ -61,22 +61,6 @@ describe('multi-robot construction: one-voxel-wide beams, where robots cannot pa
 });
 
 describe('multi-robot construction: cubes', () => {
-  const cases: [number, number][] = [[2, 1], [2, 2], [2, 3], [2, 4], [4, 1], [4, 2], [4, 3], [4, 4], [8, 1], [8, 3], [8, 4]];
-  for (const [robots, stations] of cases) {
-    it(`${robots} robots and ${stations} station${stations > 1 ? 's' : ''} build a 5³ cube, and the plan verifies`, () => {
-      const { report, problems } = planAndVerify(spec('cube:5'), { robots, stations });
-      expect(problems).toEqual([]);
-      expect(report.placed).toBe(125);
-      expect(report.ratio_to_lower_bound).toBeGreaterThanOrEqual(1);
-    });
-  }
-
-  it('4 robots and 4 stations build a 10³ cube, and the plan verifies (the other 10³ cases are in bench/multi.bench.ts)', () => {
-    const { report, problems } = planAndVerify(spec('cube:10'), { robots: 4, stations: 4 });
-    expect(problems).toEqual([]);
-    expect(report.placed).toBe(1000);
-  });
-
   it('more robots build a 5³ cube sooner than one robot, and more stations sooner than one', () => {
     const one = planMulti(spec('cube:5'), { robots: 1, stations: 1 }).report;
     const robots4 = planMulti(spec('cube:5'), { robots: 4, stations: 4 }).report;

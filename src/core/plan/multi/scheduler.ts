@@ -1,5 +1,5 @@
 import type { Vec3 } from '../../lattice/faces.ts';
-import { BLOCKED, Occupancy, VOXEL as VOXEL_CELL } from '../../robot/occupancy.ts';
+import { BLOCKED, EMPTY, Occupancy, VOXEL as VOXEL_CELL } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
 import { MOVE_TYPES, idToPose, poseToId, poseProblem } from '../../robot/primitives.ts';
 import type { Pose } from '../../robot/pose.ts';
@@ -58,6 +58,8 @@ export interface MultiResult {
 const PICK = 'pick', PLACE = 'place';
 /** Poses a reachability check may visit before it gives up and answers "unknown". */
 const ACCESS_BUDGET = 6_000;
+/** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
+const NEAR_CELLS = 4;
 
 /**
  * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
@@ -244,12 +246,26 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return placePoses.size === 0 || world.reachesCached(pose, (p) => placePoses.has(p), toPlace.good, toPlace.bad, ACCESS_BUDGET) !== false;
   };
 
+  /**
+   * Parking: the robots' start poses, next to the stations and off the structure. There are as many as
+   * robots, so one is always free; the search takes the nearest one nobody else holds. Every leg ends
+   * where the robot can still get back to one (on the structure as it stands, other robots ignored).
+   */
+  const parking = new Map<number, number>();
+  for (let q = 0; q < R; q++) parking.set(home[q], q);
+  const toPark = { good: new Set<number>(), bad: new Set<number>(), version: -1 };
+  /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
+  const leadsToParking = (pose: number): boolean => {
+    if (toPark.version !== version) { toPark.good.clear(); toPark.bad.clear(); toPark.version = version; }
+    return world.reachesCached(pose, (p) => parking.has(p), toPark.good, toPark.bad, ACCESS_BUDGET) !== false;
+  };
+
   /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
   const pickGoal = (): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
-      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k])) stationOf.set(goalBuf[k], s);
+      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
     return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS)), stationOf };
   };
@@ -269,11 +285,12 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const readyBefore = (g: number) => { let t = 0; for (let q = 0; q < g; q++) t = Math.max(t, groupDone[q]); return t; };
   const accessBuf = new Int32Array(24 * 6 * Math.max(1, S));
   /**
-   * Whether robot r can reach a placement of voxel v, and placing it keeps the build going (ignoring the
-   * other robots): from the
-   * stations' pick poses some placement of another remaining voxel (of v's layer, or else of the next
-   * group) is reachable, and from v's placement poses a pick pose is. Voxels under construction count as
-   * built. Unknown (search budget spent) counts as yes.
+   * The poses from which robot r may place voxel v: poses it can reach that keep the build going with v
+   * in place (voxels under construction count as built). From the pose, r can get back to parking past
+   * the other robots where they stand; every other robot can still get to parking, also past r standing
+   * there when they are close; and from the stations' pick poses some placement of another remaining
+   * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
+   * as yes. Empty when v should not be placed now.
    */
   const accessPoses = (r: number, v: number, g: number): number[] => {
     const cell = targetIdx[v];
@@ -286,10 +303,17 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     occ.cells[cell] = VOXEL;
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
-    const isPick = new Set(accessBuf.subarray(0, np));
-    // The robot must get from where it places v back to a station, with v in place.
+    // The robot must get from where it places v back to parking, with v in place and past the other
+    // robots where they stand (two robots that each need the other's way out, in a one-wide lane, never leave).
+    const walled: number[] = [];
+    for (let q = 0; q < R; q++) {
+      if (q === r) continue;
+      const n = world.cells(poseOf[q], cellBuf);
+      for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
+    }
+    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => parking.has(q), new Set(), new Set(), ACCESS_BUDGET) !== false);
+    for (const c of walled) occ.cells[c] = EMPTY;
     const good = new Set<number>(), bad = new Set<number>();
-    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => isPick.has(q), good, bad, ACCESS_BUDGET) !== false);
     const others = new Set<number>();
     const z = input.target[v][2];
     for (let q = g; q < G; q++) {
@@ -304,10 +328,21 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       }
       if (placesOther.size === 0 || world.reaches(accessBuf, np, (p) => placesOther.has(p), ACCESS_BUDGET) === false) ok = [];
     }
-    // No other robot may be walled in where it stands at the end of its plan (it will need a station).
+    // No other robot may be walled in where it stands at the end of its plan (it will need parking).
+    // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
     for (let q = 0; q < R && ok.length > 0; q++) {
-      if (q === r || isPick.has(poseOf[q])) continue;
-      if (world.reachesCached(poseOf[q], (p) => isPick.has(p), good, bad, ACCESS_BUDGET) === false) ok = [];
+      if (q === r || parking.has(poseOf[q])) continue;
+      if (world.reachesCached(poseOf[q], (p) => parking.has(p), good, bad, ACCESS_BUDGET) === false) { ok = []; break; }
+      const qBack = Math.floor(poseOf[q] / ORIENTS);
+      ok = ok.filter((p) => {
+        if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
+        const n = world.cells(p, cellBuf);
+        let k = 0;
+        for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
+        const free = world.reaches([poseOf[q]], 1, (x) => parking.has(x), ACCESS_BUDGET) !== false;
+        for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
+        return free;
+      });
     }
     occ.cells[cell] = 0;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
@@ -357,12 +392,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return { goal, voxelOf };
   };
 
-  /**
-   * Parking: the robots' start poses, next to the stations and off the structure. There are as many as
-   * robots, so one is always free; the search takes the nearest one nobody else holds.
-   */
-  const parking = new Map<number, number>();
-  for (let q = 0; q < R; q++) parking.set(home[q], q);
   const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
 
   const maxEvents = 200 * (N + R) + 1000;

@@ -1,0 +1,28 @@
+import { describe, expect, it } from 'vitest';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf } from '../../src/core/plan/planfile.ts';
+import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
+
+// Issue 5's "done means": 5³ and 10³ cubes with 2, 4 and 8 robots and 1–4 stations all complete and
+// verify. One file, so that the 10³ runs (seconds each) share one worker while the other files run.
+const cubes: Record<number, ReturnType<typeof shapeFromSpec>> = {};
+const cube = (side: number) => (cubes[side] ??= shapeFromSpec(`cube:${side}`));
+
+describe('multi-robot construction: every cube case of issue 5 finishes', () => {
+  for (const side of [5, 10]) {
+    for (const robots of [2, 4, 8]) {
+      for (const stations of [1, 2, 3, 4]) {
+        it(`${robots} robots and ${stations} station${stations > 1 ? 's' : ''} build a ${side}³ cube, and the plan verifies`, () => {
+          const doc = cube(side);
+          const p = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations, maxMs: 120_000 });
+          expect(p.report.reason).toBe('');
+          expect(p.report.status).toBe('complete');
+          expect(p.report.placed).toBe(side ** 3);
+          expect(verifyPlan(planDocOf(p.header, p.log)).problems.map(formatProblem)).toEqual([]);
+          expect(p.report.ratio_to_lower_bound).toBeGreaterThanOrEqual(1);
+        }, 180_000);
+      }
+    }
+  }
+});
