@@ -40,7 +40,9 @@ describe('latticework plan / verify', () => {
     const path = structure([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]);
     const plan = JSON.parse((await cli('plan', '--structure', path, '--sequence', 'rank')).stdout);
     expect(plan.format).toBe('latticework/plan');
-    expect(plan.seed).toHaveLength(3);
+    // The default layout's one-robot pad: 3 wide, 5 long, against the structure's −x side.
+    expect(plan.seed).toHaveLength(15);
+    expect(plan.seed.every((c: number[]) => c[0] < 0 && c[2] === 0)).toBe(true);
     expect(plan.stations).toHaveLength(1);
     const file = join(dir, 'bare.json');
     writeFileSync(file, JSON.stringify(plan));

@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { lowerBound } from '../../src/core/plan/bounds.ts';
 import { planDocOf, parsePlan, writePlan, writePlanStream } from '../../src/core/plan/planfile.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
-import { defaultSeedAndStations } from '../../src/core/plan/spec.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { verifyPlan, formatProblem } from '../../src/core/plan/verify.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { box, key, spec } from './helpers.ts';
@@ -130,13 +130,17 @@ describe('lowerBound', () => {
   });
 });
 
-describe('defaultSeedAndStations', () => {
-  it('puts a seed row of three against the structure and the supply in line beyond it', () => {
+describe('the default layout for one robot and one station', () => {
+  it('puts a seed pad against the structure\'s −x side with the supply beside its near end, and the single-robot plans verify', () => {
     const target = box(3, 5, 2);
-    const { seed, stations } = defaultSeedAndStations(target);
-    expect(seed.map(key)).toEqual(['-3,2,0', '-2,2,0', '-1,2,0']);
-    expect(stations).toEqual([{ id: 'S1', supply: [-4, 2, 0] }]);
-    const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed, stations });
-    expect(verifyPlan(planDocOf(r.header, r.log)).ok).toBe(true);
+    const { seed, stations } = defaultLayout(target, 1, 1);
+    // A 3-wide pad along −x from the middle of the side, 5 long for one robot; the supply beside its first cells.
+    expect(seed.map(key).sort()).toEqual(box(5, 3, 1).map(([x, y]) => key([-1 - x, 1 + y, 0])).sort());
+    expect(stations).toEqual([{ id: 'S1', supply: [-1, 4, 0] }]);
+    for (const sequence of ['manhattan', 'rank'] as const) {
+      const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed, stations }, { sequence });
+      expect(r.problems).toEqual([]);
+      expect(verifyPlan(planDocOf(r.header, r.log)).problems.map(formatProblem)).toEqual([]);
+    }
   });
 });

@@ -1,6 +1,6 @@
 import { planDocOf } from '../../core/plan/planfile.ts';
 import { simulateSingle, type TimingTable } from '../../core/plan/simulate.ts';
-import { defaultSeedsAndStations } from '../../core/plan/spec.ts';
+import { defaultLayout } from '../../core/plan/multi/layout.ts';
 import { planMulti } from '../../core/plan/multi/plan.ts';
 import type { Planner } from './worker-protocol.ts';
 
@@ -19,7 +19,7 @@ export const planForRequest: Planner = (req, hooks) => {
   const own = req.layout === 'design' && s.seed.length > 0 && s.stations.length > 0;
   hooks.progress(0, target.length, 'planning');
   if (req.robots === 1 && (own ? s.stations.length === 1 : req.stations === 1)) {
-    const layout = own ? { seed: s.seed, stations: s.stations } : defaultSeedsAndStations(target, 1);
+    const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
     if (r.status !== 'ok') throw new Error(r.problems.map((p) => p.message).join('; ') || 'unbuildable');
     const plan = planDocOf(r.header, r.log);

@@ -7,7 +7,8 @@ import { planMultiCli } from './plan-multi.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
-import { defaultSeedsAndStations, MAX_DEFAULT_STATIONS, type BuildSpec } from '../../core/plan/spec.ts';
+import { defaultLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
+import type { BuildSpec } from '../../core/plan/spec.ts';
 
 /** Most target voxels `plan` accepts (a 100³ cube); larger structures are refused before planning. */
 export const PLAN_MAX_VOXELS = 1_000_000;
@@ -24,7 +25,7 @@ function positiveInt(name: string, text: string): number {
 
 /**
  * The build problem for a structure and the flags: its own seed and stations, or defaults. `--stations N`
- * different from the structure's own count places N default stations (and their seed rows) around it.
+ * different from the structure's own count places N default stations (and their seed pads) around it.
  */
 export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): BuildSpec {
   let seed = doc.seed ?? [], st = doc.stations ?? [];
@@ -32,7 +33,8 @@ export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: numb
   if (!own || (stations !== undefined && stations !== st.length)) {
     const n = stations ?? 1;
     if (n > MAX_DEFAULT_STATIONS) throw new CliError(`plan: at most ${MAX_DEFAULT_STATIONS} default stations, got --stations ${n}`, 2);
-    ({ seed, stations: st } = defaultSeedsAndStations(doc.voxels, n));
+    if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
+    ({ seed, stations: st } = defaultLayout(doc.voxels, n, 1));
   }
   return { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed, stations: st };
 }

@@ -19,7 +19,9 @@ export const MAX_DEFAULT_STATIONS = SIDES.length;
  * (−x, +x, −y, +y), each on a seed "pad" of voxels on the bottom layer's plane, three wide, running
  * outwards from the middle of that side. The robots are dealt round-robin to the pads and start on their
  * pad's −e row, facing the structure, so the middle row and the station's side stay free for traffic.
- * The supply cell is beside the far end of the pad on its +e side. A pad holding m robots is 2m + 3 long.
+ * The supply cell is beside the pad's end at the structure, on its +e side, where robots pass anyway;
+ * the start poses, which are also the parking endpoints, are further out. A pad holding m robots is
+ * 2m + 3 long.
  * Throws a RangeError for 0 or more than 4 stations, or 0 robots.
  */
 export function defaultLayout(target: readonly Vec3[], stations: number, robots: number): MultiLayout {
@@ -52,7 +54,13 @@ export function defaultLayout(target: readonly Vec3[], stations: number, robots:
         if (!taken.has(c.join(','))) { seed.push(c); taken.add(c.join(',')); }
       }
     }
-    const supply = add(add(c0, d, len - 1), e, 2);
+    // The supply sits beside the pad's end at the structure, so a robot picks on its way in and out
+    // (beside the far end, every voxel cost the pad's length twice in walking); further out only when
+    // the structure itself takes that cell.
+    let i = 0;
+    while (i < len - 1 && taken.has(add(add(c0, d, i), e, 2).join(','))) i++;
+    const supply = add(add(c0, d, i), e, 2);
+    taken.add(supply.join(','));
     out.push({ id: `S${s + 1}`, supply });
     const heading = faceId(vecFace([-d[0], -d[1], -d[2]]));
     const orient = orientOf(faceId('+z'), heading);

@@ -311,7 +311,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const n = world.cells(poseOf[q], cellBuf);
       for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
     }
-    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => parking.has(q), new Set(), new Set(), ACCESS_BUDGET) !== false);
+    const exitGood = new Set<number>(), exitBad = new Set<number>();
+    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => parking.has(q), exitGood, exitBad, ACCESS_BUDGET) !== false);
     for (const c of walled) occ.cells[c] = EMPTY;
     const good = new Set<number>(), bad = new Set<number>();
     const others = new Set<number>();
