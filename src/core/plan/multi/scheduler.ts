@@ -224,24 +224,25 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * with its next leg on the structure as it stands. Answers are memoized per structure version.
    */
   const leadBuf = new Int32Array(24 * 6);
-  const toPlace = { good: new Set<number>(), bad: new Set<number>(), version: -1 };
-  let version = 0;
-  let placePoses = new Set<number>();
+  const toPlace = world.reachMemo();
+  let toPlaceVersion = -1, version = 0;
+  /** Cells of the voxels still to place that some standing pose can place now (their count in placeCount). */
+  const placeCells = world.cellGoal();
+  let placeCount = 0;
   /** A pick leg's end pose must lead to a placement of some voxel still to be placed. */
   const leadsToPlace = (pose: number): boolean => {
-    if (toPlace.version !== version) {
-      toPlace.good.clear(); toPlace.bad.clear(); toPlace.version = version;
-      placePoses = new Set<number>();
+    if (toPlaceVersion !== version) {
+      toPlace.good.clear(); toPlace.bad.clear(); toPlaceVersion = version;
+      placeCells.clear(); placeCount = 0;
       while (group < G && groupAssigned[group] === groupSize[group]) group++;
       for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
         for (const w of members[g]) {
-          if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
-          const n = world.posesReaching(targetIdx[w], leadBuf);
-          for (let k = 0; k < n; k++) placePoses.add(leadBuf[k]);
+          if (assigned[w] || !touchesStructure(targetIdx[w]) || world.posesReaching(targetIdx[w], leadBuf) === 0) continue;
+          placeCells.add(targetIdx[w]); placeCount++;
         }
       }
     }
-    return placePoses.size === 0 || world.reachesCached(pose, (p) => placePoses.has(p), toPlace.good, toPlace.bad, ACCESS_BUDGET) !== false;
+    return placeCount === 0 || world.reachesCached(pose, placeCells, toPlace, ACCESS_BUDGET) !== false;
   };
 
   /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
@@ -275,43 +276,56 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * group) is reachable, and from v's placement poses a pick pose is. Voxels under construction count as
    * built. Unknown (search budget spent) counts as yes.
    */
+  const ownCell = world.cellGoal(), pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  for (let s = 0; s < S; s++) pickCells.add(supplyIdx[s]);
+  const access = world.reachMemo();
+  /**
+   * The unassigned voxels (ids in `others`, cells in otherCells) from group `otherGroup` to the end of its
+   * layer, or up to the next group with any when that is all; built once per structure version and group.
+   */
+  const others: number[] = [];
+  let otherVersion = -1, otherGroup = -1;
   const accessPoses = (r: number, v: number, g: number): number[] => {
     const cell = targetIdx[v];
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
     for (let k = 0; k < nOwn; k++) own.push(goalBuf[k]);
-    if (own.length === 0 || world.reaches([poseOf[r]], 1, (p) => own.includes(p), ACCESS_BUDGET) === false) return [];
+    ownCell.clear(); ownCell.add(cell);
+    if (own.length === 0 || world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET) === false) return [];
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     occ.cells[cell] = VOXEL;
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
-    const isPick = new Set(accessBuf.subarray(0, np));
     // The robot must get from where it places v back to a station, with v in place.
-    const good = new Set<number>(), bad = new Set<number>();
-    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => isPick.has(q), good, bad, ACCESS_BUDGET) !== false);
-    const others = new Set<number>();
+    access.good.clear(); access.bad.clear();
+    let ok: number[] = own.filter((p) => world.reachesCached(p, pickCells, access, ACCESS_BUDGET) !== false);
     const z = input.target[v][2];
-    for (let q = g; q < G; q++) {
-      if (layerOf(q) !== z && others.size > 0) break;
-      for (const w of members[q]) if (!assigned[w] && w !== v) others.add(w);
-    }
-    if (ok.length > 0 && others.size > 0) {
-      const placesOther = new Set<number>();
-      for (const w of others) {
-        const n = world.posesReaching(targetIdx[w], goalBuf);
-        for (let k = 0; k < n; k++) placesOther.add(goalBuf[k]);
+    if (otherVersion !== version || otherGroup !== g) {
+      // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
+      otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
+      for (let q = g; q < G; q++) {
+        if (layerOf(q) !== z && others.length > 1) break;
+        for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
-      if (placesOther.size === 0 || world.reaches(accessBuf, np, (p) => placesOther.has(p), ACCESS_BUDGET) === false) ok = [];
+    }
+    if (ok.length > 0 && others.length > 1) {
+      const found = world.reaches(accessBuf, np, otherCells, ACCESS_BUDGET, cell);
+      if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
     // No other robot may be walled in where it stands at the end of its plan (it will need a station).
     for (let q = 0; q < R && ok.length > 0; q++) {
-      if (q === r || isPick.has(poseOf[q])) continue;
-      if (world.reachesCached(poseOf[q], (p) => isPick.has(p), good, bad, ACCESS_BUDGET) === false) ok = [];
+      if (q === r || world.reachesCell(poseOf[q], pickCells)) continue;
+      if (world.reachesCached(poseOf[q], pickCells, access, ACCESS_BUDGET) === false) ok = [];
     }
     occ.cells[cell] = 0;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
+  };
+  /** Whether some standing pose can place a voxel of otherCells other than v's (a search that ran out of budget cannot say). */
+  const someOtherPlaceable = (v: number): boolean => {
+    for (const w of others) if (w !== v && world.posesReaching(targetIdx[w], goalBuf) > 0) return true;
+    return false;
   };
 
   /**

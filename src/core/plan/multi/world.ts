@@ -1,13 +1,86 @@
 import { FACE_DIR } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
-import { MOVE_COUNT, MOVE_TYPES, MoveTable, ReachTable } from '../../robot/primitives.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, ReachTable } from '../../robot/primitives.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
+import { IdHeap } from '../heap.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
-const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL;
+const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL, REACH_N = REACH.length;
 
+/**
+ * A set of integers in [0, size) (pose ids, cell indices) on one generation stamp per element, so
+ * clearing is O(1) and a search allocates nothing. Out-of-range ids are never members.
+ */
+export class StampSet {
+  private readonly stamp: Uint32Array;
+  private gen = 1;
+  constructor(readonly size: number) { this.stamp = new Uint32Array(size); }
+  has(i: number): boolean { return this.stamp[i] === this.gen; }
+  add(i: number): void { this.stamp[i] = this.gen; }
+  clear(): void {
+    if (++this.gen === 0xffffffff) { this.stamp.fill(0); this.gen = 1; }
+  }
+}
+
+/** Goal cells whose distances a CellGoal keeps one by one; beyond that, only their bounding box. */
+const GOAL_LISTED = 8;
+
+/**
+ * The cells a reachability search must be able to pick from or place into (occupancy indices), with a
+ * distance estimate for a best-first search: Manhattan distance (cells) to the nearest of the first few
+ * cells added, or to the bounding box of all of them when there are more.
+ */
+export class CellGoal {
+  readonly cells: StampSet;
+  private readonly nx: number;
+  private readonly nxy: number;
+  private readonly xyz = new Int32Array(3 * GOAL_LISTED);
+  private count = 0;
+  private readonly lo = new Int32Array(3);
+  private readonly hi = new Int32Array(3);
+
+  constructor(box: { nx: number; ny: number; cells: Uint8Array }) {
+    this.cells = new StampSet(box.cells.length);
+    this.nx = box.nx; this.nxy = box.nx * box.ny;
+  }
+
+  clear(): void { this.cells.clear(); this.count = 0; }
+
+  add(cell: number): void {
+    if (this.cells.has(cell)) return;
+    this.cells.add(cell);
+    const z = Math.floor(cell / this.nxy), r = cell - z * this.nxy, y = Math.floor(r / this.nx), x = r - y * this.nx;
+    if (this.count < GOAL_LISTED) { this.xyz[3 * this.count] = x; this.xyz[3 * this.count + 1] = y; this.xyz[3 * this.count + 2] = z; }
+    if (this.count === 0) { this.lo[0] = this.hi[0] = x; this.lo[1] = this.hi[1] = y; this.lo[2] = this.hi[2] = z; }
+    else {
+      if (x < this.lo[0]) this.lo[0] = x; else if (x > this.hi[0]) this.hi[0] = x;
+      if (y < this.lo[1]) this.lo[1] = y; else if (y > this.hi[1]) this.hi[1] = y;
+      if (z < this.lo[2]) this.lo[2] = z; else if (z > this.hi[2]) this.hi[2] = z;
+    }
+    this.count++;
+  }
+
+  /** Estimated cells from occupancy index `cell` to the goal cells (0 when there are none). */
+  distance(cell: number): number {
+    const z = Math.floor(cell / this.nxy), r = cell - z * this.nxy, y = Math.floor(r / this.nx), x = r - y * this.nx;
+    if (this.count > GOAL_LISTED) {
+      const lo = this.lo, hi = this.hi;
+      return (x < lo[0] ? lo[0] - x : x > hi[0] ? x - hi[0] : 0) + (y < lo[1] ? lo[1] - y : y > hi[1] ? y - hi[1] : 0) +
+        (z < lo[2] ? lo[2] - z : z > hi[2] ? z - hi[2] : 0);
+    }
+    let best = this.count === 0 ? 0 : Infinity;
+    for (let i = 0; i < 3 * this.count; i += 3) {
+      const d = Math.abs(x - this.xyz[i]) + Math.abs(y - this.xyz[i + 1]) + Math.abs(z - this.xyz[i + 2]);
+      if (d < best) best = d;
+    }
+    return best;
+  }
+}
+
+/** What `RobotWorld.reachesCached` has learnt for one occupancy and one goal set. */
+export interface ReachMemo { readonly good: StampSet; readonly bad: StampSet }
 
 /**
  * The inchworm robot on a changing structure as a `SpaceTimeWorld`: states are packed pose ids
@@ -39,6 +112,8 @@ export class RobotWorld implements SpaceTimeWorld {
     this.headDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[HEADING[o]]);
     this.normalDelta = Int32Array.from({ length: ORIENTS }, (_, o) => this.faceDelta[o >> 2]);
     this.reach = new ReachTable(occ);
+    this.reachDelta = Int32Array.from(this.reach.reachToBack, (d) => -d);
+    this.visited = this.poseSet();
   }
 
   cells(state: number, out: Int32Array): number {
@@ -67,80 +142,115 @@ export class RobotWorld implements SpaceTimeWorld {
     return c[back] === VOXEL && c[front] === VOXEL && c[back + n] === EMPTY && c[front + n] === EMPTY;
   }
 
-  private stamp: Uint32Array | null = null;
-  private stampGen = 0;
+  private readonly visited: StampSet;
+  private readonly open = new IdHeap();
   private queue = new Int32Array(1024);
+  private parent = new Int32Array(1024);
+  /** Per orientation × REACH cell, the index delta from the back voxel to the reach cell. */
+  private readonly reachDelta: Int32Array;
 
   /**
-   * Static reachability on the occupancy as it is (no other robots): true when some pose of `goals` can
-   * be reached from some pose of `from` (a pose in both counts), within `maxPoses` visited poses; `null`
-   * when the budget ran out first (unknown). A breadth-first search over the move graph.
+   * True when pose `id` stands on the occupancy as it is and a pick/place from it reaches a cell of
+   * `goal` other than `except` (the same poses as `posesReaching` of those cells).
    */
-  reaches(from: ArrayLike<number>, fromCount: number, goals: (pose: number) => boolean, maxPoses: number): boolean | null {
-    const gen = this.nextGeneration(), stamp = this.stamp!;
-    let head = 0, tail = 0;
-    const push = (p: number) => {
-      if (stamp[p] === gen) return;
-      stamp[p] = gen;
-      if (tail === this.queue.length) { const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q; }
-      this.queue[tail++] = p;
-    };
-    for (let i = 0; i < fromCount; i++) push(from[i]);
-    while (head < tail) {
-      const p = this.queue[head++];
-      if (goals(p)) return true;
-      if (head > maxPoses) return null;
-      const k = this.moves.expand(this.occ.cells, p, this.types, this.poses);
-      for (let i = 0; i < k; i++) push(this.poses[i]);
+  reachesCell(id: number, goal: CellGoal, except = -1): boolean {
+    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    const c = this.occ.cells;
+    const front = back + this.headDelta[o], n = this.normalDelta[o];
+    if (c[back] !== VOXEL || c[front] !== VOXEL || c[back + n] !== EMPTY || c[front + n] !== EMPTY) return false;
+    const cells = goal.cells;
+    for (let k = 0, i = o * REACH_N; k < REACH_N; k++, i++) {
+      const cell = back + this.reachDelta[i];
+      if (cell !== except && cells.has(cell)) return true;
     }
     return false;
   }
 
-  private parent = new Int32Array(1024);
-
-  /** Starts a new search over the visited stamps (one Uint32 per pose, cleared only on wrap-around). */
-  private nextGeneration(): number {
-    const n = this.occ.cells.length * ORIENTS;
-    if (!this.stamp || this.stamp.length < n) this.stamp = new Uint32Array(n);
-    if (++this.stampGen === 0xffffffff) { this.stamp.fill(0); this.stampGen = 1; }
-    return this.stampGen;
+  /**
+   * Static reachability on the occupancy as it is (no other robots): true when from some pose of `from`
+   * a pose that reaches a cell of `goal` (other than `except`, see `reachesCell`) can be reached, within
+   * `maxPoses` visited poses; `null` when the budget ran out first (unknown). The answer does not depend
+   * on the order poses are visited in (a goal is found, or the whole reachable set is visited, or the
+   * budget ends), so the search goes best-first towards the goal (`CellGoal.distance`): a reachable goal
+   * costs about the length of the way to it, not a flood of everything nearer.
+   */
+  reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1): boolean | null {
+    const visited = this.visited, open = this.open;
+    visited.clear(); open.clear();
+    let tail = 0;
+    for (let i = 0; i < fromCount; i++) {
+      const p = from[i];
+      if (visited.has(p)) continue;
+      visited.add(p);
+      tail = this.enqueue(tail, p, -1, goal);
+    }
+    const cells = this.occ.cells, types = this.types, poses = this.poses;
+    for (let popped = 1; open.size > 0; popped++) {
+      const at = open.pop(), p = this.queue[at];
+      if (this.reachesCell(p, goal, except)) return true;
+      if (popped > maxPoses) return null;
+      const k = this.moves.expand(cells, p, types, poses);
+      for (let i = 0; i < k; i++) {
+        const q = poses[i];
+        if (visited.has(q)) continue;
+        visited.add(q);
+        tail = this.enqueue(tail, q, at, goal);
+      }
+    }
+    return false;
   }
 
   /**
-   * Like `reaches` from one pose, with memory: `good` holds poses known to reach a goal and `bad` poses
-   * known not to (both valid for one occupancy and one goal set; the caller clears them when either
-   * changes). On success every pose on the path found joins `good`; when the search runs dry every pose
-   * visited joins `bad`. Returns null when `maxPoses` ran out first.
+   * Like `reaches` from one pose, with memory: `memo.good` holds poses known to reach a goal and
+   * `memo.bad` poses known not to (both valid for one occupancy and one goal set; the caller clears them
+   * when either changes). On success every pose on the path found joins `good`; when the search runs dry
+   * every pose visited joins `bad`. Returns null when `maxPoses` ran out first.
    */
-  reachesCached(from: number, goals: (pose: number) => boolean, good: Set<number>, bad: Set<number>, maxPoses: number): boolean | null {
+  reachesCached(from: number, goal: CellGoal, memo: ReachMemo, maxPoses: number): boolean | null {
+    const good = memo.good, bad = memo.bad;
     if (good.has(from)) return true;
     if (bad.has(from)) return false;
-    const gen = this.nextGeneration(), stamp = this.stamp!;
-    let head = 0, tail = 0;
-    const push = (p: number, par: number) => {
-      if (stamp[p] === gen || bad.has(p)) return;
-      stamp[p] = gen;
-      if (tail === this.queue.length) {
-        const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
-        const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
-      }
-      this.queue[tail] = p; this.parent[tail] = par; tail++;
-    };
-    push(from, -1);
-    while (head < tail) {
-      const at = head++;
-      const p = this.queue[at];
-      if (good.has(p) || goals(p)) {
+    const visited = this.visited, open = this.open;
+    visited.clear(); open.clear();
+    visited.add(from);
+    let tail = this.enqueue(0, from, -1, goal);
+    const cells = this.occ.cells, types = this.types, poses = this.poses;
+    for (let popped = 1; open.size > 0; popped++) {
+      const at = open.pop(), p = this.queue[at];
+      if (good.has(p) || this.reachesCell(p, goal)) {
         for (let k = at; k >= 0; k = this.parent[k]) good.add(this.queue[k]);
         return true;
       }
-      if (head > maxPoses) return null;
-      const k = this.moves.expand(this.occ.cells, p, this.types, this.poses);
-      for (let i = 0; i < k; i++) push(this.poses[i], at);
+      if (popped > maxPoses) return null;
+      const k = this.moves.expand(cells, p, types, poses);
+      for (let i = 0; i < k; i++) {
+        const q = poses[i];
+        if (visited.has(q) || bad.has(q)) continue;
+        visited.add(q);
+        tail = this.enqueue(tail, q, at, goal);
+      }
     }
     for (let k = 0; k < tail; k++) bad.add(this.queue[k]);
     return false;
   }
+
+  /** Appends pose `p` (found from queue slot `par`) to the search queue and the open heap; returns the new tail. */
+  private enqueue(tail: number, p: number, par: number, goal: CellGoal): number {
+    if (tail === this.queue.length) {
+      const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
+      const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
+    }
+    this.queue[tail] = p; this.parent[tail] = par;
+    this.open.push(tail, goal.distance((p - p % ORIENTS) / ORIENTS), 0);
+    return tail + 1;
+  }
+
+  /** A set over this world's pose ids (24 per cell). */
+  poseSet(): StampSet { return new StampSet(this.occ.cells.length * ORIENTS); }
+  /** An empty set of goal cells for the reachability searches. */
+  cellGoal(): CellGoal { return new CellGoal(this.occ); }
+  /** Known-good and known-bad poses for `reachesCached`. */
+  reachMemo(): ReachMemo { return { good: this.poseSet(), bad: this.poseSet() }; }
 
   /**
    * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index `cell`;
