@@ -7,6 +7,9 @@ import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
 
+/** Candidate voxels per placement tried by successive schedules of one plan (see planMulti). */
+const CANDIDATES = [4, 8, 2];
+
 export interface MultiOptions {
   robots: number;
   /**
@@ -58,9 +61,10 @@ export interface MultiPlan {
 
 /**
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
- * groups from algorithm 2's ranks (sequence.ts), then the space-time scheduler. Never throws for a
- * structure it cannot finish: the report's status and reason say where it stopped, and the plan up to
- * there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
+ * groups from algorithm 2's ranks (sequence.ts), then the space-time scheduler (again with other
+ * candidate counts when a schedule gets stuck; searches, expansions and planning time count every
+ * schedule made). Never throws for a structure it cannot finish: the report's status and reason say
+ * where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
  * a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
@@ -89,10 +93,21 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const seq = sequenceRanks({ target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
   const groups = seq.rank ?? new Int32Array(spec.target.length);
   const timing = opts.timing ?? {};
-  const res = scheduleMulti({
-    target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
-    timing, strategy: opts.strategy, maxMs: opts.maxMs, maxExpansions: opts.maxExpansions, now: opts.now,
-  });
+  // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
+  // cannot foresee every combination of the robots' positions: when a schedule gets stuck, schedule
+  // again with a different number of candidate voxels per placement (which changes the order the
+  // voxels go in), within the same time budget. The first that completes wins; else the last one's state.
+  const now = opts.now ?? (() => performance.now());
+  const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
+  let res!: MultiResult, searches = 0, expansions = 0;
+  for (const candidates of CANDIDATES) {
+    res = scheduleMulti({
+      target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
+      timing, strategy: opts.strategy, candidates, maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
+    });
+    searches += res.searches; expansions += res.expansions;
+    if (res.status === 'complete' || res.status === 'deadline') break;
+  }
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
   const bound = lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
@@ -106,7 +121,7 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
     lower_bound_s: bound.bound_s,
     ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
-    searches: res.searches, expansions: res.expansions, planning_ms: res.planningMs,
+    searches, expansions, planning_ms: now() - startMs,
   };
   res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status };
   return { header: res.header, log: res.log, report, robots: res.robots };
