@@ -10,7 +10,7 @@ describe('the bridge over a faulty serial line', () => {
   it('completes a two-robot plan of over 200 motions with 10% of packets lost and 5% duplicated, every motion executed exactly once', async () => {
     const { robots, bridge } = await rig(defer, ['--drop', '0.1', '--dup', '0.05', '--seed', '7']);
     const c = await client(defer, bridge.urls.ws);
-    const plan = realPlan('plate:5x4', 2);
+    const plan = realPlan('plate:7x6', 2);
     expect(plan.motions.length).toBeGreaterThanOrEqual(200);
     const reply = await c.request({ op: 'run', plan }, 50_000);
     expect(reply).toMatchObject({ op: 'ack', stage: 'done' });
