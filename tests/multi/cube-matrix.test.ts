@@ -5,13 +5,14 @@ import { planDocOf } from '../../src/core/plan/planfile.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 
 // Issue 5's "done means": 5³ and 10³ cubes with 2, 4 and 8 robots and 1–4 stations all complete and
-// verify. One file, so that the 10³ runs (seconds each) share one worker while the other files run.
+// verify (and 5³ with 1 and 3 robots, as the study sweeps). One file, so that the 10³ runs (seconds each) share one worker while the other files run.
 const cubes: Record<number, ReturnType<typeof shapeFromSpec>> = {};
 const cube = (side: number) => (cubes[side] ??= shapeFromSpec(`cube:${side}`));
 
 describe('multi-robot construction: every cube case of issue 5 finishes', () => {
   for (const side of [5, 10]) {
-    for (const robots of [2, 4, 8]) {
+    // 1 and 3 robots at 5³ too: the study sweeps them (3 robots at 4 stations needs a second schedule).
+    for (const robots of side === 5 ? [1, 2, 3, 4, 8] : [2, 4, 8]) {
       for (const stations of [1, 2, 3, 4]) {
         it(`${robots} robots and ${stations} station${stations > 1 ? 's' : ''} build a ${side}³ cube, and the plan verifies`, () => {
           const doc = cube(side);

@@ -111,6 +111,14 @@ describe('default station pads', () => {
     const seed = new Set(lay.seed.map((c) => c.join(',')));
     for (const b of bodies) expect(seed.has(b)).toBe(true);
     for (const t of target) expect(seed.has(t.join(','))).toBe(false);
+    // Each supply is beside a pad cell that touches the structure, where robots pass on their way in.
+    const structure = new Set(target.map((c) => c.join(',')));
+    const near = (c: readonly number[]) => [[1, 0], [-1, 0], [0, 1], [0, -1]].map(([dx, dy]) => [c[0] + dx, c[1] + dy, c[2]].join(','));
+    for (const st of lay.stations) {
+      expect(seed.has(st.supply.join(','))).toBe(false);
+      const pads = near(st.supply).filter((k) => seed.has(k));
+      expect(pads.some((k) => near(k.split(',').map(Number)).some((n) => structure.has(n)))).toBe(true);
+    }
     expect(() => defaultLayout(target, 5, 1)).toThrow(/1 to 4 stations/);
   });
 });
