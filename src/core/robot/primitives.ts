@@ -227,9 +227,11 @@ const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta
  */
 export class MoveTable {
   private readonly rec: Int32Array;
-  /** Per end orientation: the record offsets of the (orientation, move) pairs that end in it, for predecessorsMay. */
+  /** Per end orientation: the record offsets of the (orientation, move) pairs that end in it, for the predecessors. */
   private readonly into: Int32Array;
   private readonly intoStart = new Int32Array(ORIENTS + 1);
+  /** The orientation each record of `into` starts from. */
+  private readonly intoOrient: Int32Array;
   readonly nx: number; readonly ny: number; readonly nz: number;
 
   constructor(box: { nx: number; ny: number; nz: number }) {
@@ -257,6 +259,7 @@ export class MoveTable {
     for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] += this.intoStart[o];
     const fill = this.intoStart.slice(0, ORIENTS);
     for (let r = 0; r < pairs; r++) this.into[fill[this.rec[r * REC + 9]]++] = r * REC;
+    this.intoOrient = Int32Array.from(this.into, (r) => Math.floor(r / REC / MOVE_COUNT));
   }
 
   /**
@@ -310,7 +313,28 @@ export class MoveTable {
       const r = this.into[k];
       const back = back2 - this.rec[r + 8];
       if (back < 0 || back >= may.length || !this.mayMove(may, back, r)) continue;
-      outPoses[n++] = back * NO + (r / REC / NM | 0);
+      outPoses[n++] = back * NO + this.intoOrient[k];
+    }
+    return n;
+  }
+
+  /**
+   * The poses from which one move legal on occupancy `cells` ends in pose `id` (the reverse edges of
+   * `expand`, for searches backwards from goals). Writes them to `outPoses` (room for ORIENTS ×
+   * MOVE_COUNT); returns how many. The predecessors themselves are not checked to stand.
+   */
+  predecessors(cells: Uint8Array, id: number, outPoses: Int32Array): number {
+    const o2 = id % NO, back2 = (id - o2) / NO;
+    const rec = this.rec;
+    let n = 0;
+    for (let k = this.intoStart[o2], end = this.intoStart[o2 + 1]; k < end; k++) {
+      const r = this.into[k];
+      const back = back2 - rec[r + 8];
+      if (back < 0 || back >= cells.length) continue;
+      if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
+      let free = true;
+      for (let i = 0, ne = rec[r + 3]; i < ne; i++) if (cells[back + rec[r + 4 + i]] !== EMP) { free = false; break; }
+      if (free) outPoses[n++] = back * NO + this.intoOrient[k];
     }
     return n;
   }

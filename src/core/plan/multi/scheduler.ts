@@ -193,28 +193,20 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return res;
   };
 
-  // Heuristic helpers: coordinates of an occupancy index, and a lower bound on moves between back cells
-  // (no primitive moves a foot more than 3 cells in Manhattan distance or 2 along one axis).
   const nx = occ.nx, nxy = occ.nx * occ.ny;
-  const lbMoves = (a: number, b: number): number => {
-    const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
-    const ar = a - az * nxy, br = b - bz * nxy;
-    const ay = Math.floor(ar / nx), by = Math.floor(br / nx);
-    const dx = Math.abs(ar - ay * nx - (br - by * nx)), dy = Math.abs(ay - by), dz = Math.abs(az - bz);
-    return Math.max(Math.ceil((dx + dy + dz) / 3), Math.ceil(Math.max(dx, dy, dz) / 2));
-  };
   const goalBuf = new Int32Array(24 * 6);
-  const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number): SpaceTimeGoal => {
-    const backs = [...new Set([...goalPoses.keys()].map((p) => Math.floor(p / ORIENTS)))];
+  // Heuristic: fewest moves to the goal poses on the structure as it stands (exact for uniform timing);
+  // pick legs share one field per structure version and goal set, other legs reuse another.
+  const pickField = world.distanceField(), legField = world.distanceField();
+  const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number,
+    field = legField): SpaceTimeGoal => {
+    const goals = [...goalPoses.keys()];
+    field.use(goals, field === legField ? NaN : version);
+    const moveS = world.minMoveS;
     return {
-      goals: [...goalPoses.keys()],
+      goals,
       isGoal: (s) => goalPoses.has(s),
-      h: (s) => {
-        const b = Math.floor(s / ORIENTS);
-        let best = Infinity;
-        for (const g of backs) { const m = lbMoves(b, g); if (m < best) best = m; }
-        return best * world.minMoveS;
-      },
+      h: (s) => field.moves(s) * moveS,
       actionS,
       earliestAction: earliest,
     };
@@ -271,7 +263,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
       for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
-    return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS)), stationOf };
+    return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField), stationOf };
   };
 
   const touchesStructure = (cell: number): boolean => {

@@ -18,7 +18,10 @@ export interface SpaceTimeWorld {
 /** Where a search must end and what the robot then does there. */
 export interface SpaceTimeGoal {
   isGoal(state: number): boolean;
-  /** Admissible lower bound, in seconds, on the travel time from `state` to any goal state. */
+  /**
+   * Admissible lower bound, in seconds, on the travel time from `state` to any goal state; Infinity when
+   * no goal can be reached from it (the search then never enters it).
+   */
   h(state: number): number;
   /** Duration of the action at the goal (pick or place), seconds. */
   actionS: number;
@@ -55,9 +58,8 @@ export interface SpaceTimeResult {
 }
 
 const MAX_CELLS = 8, MAX_SUCC = 64;
-/** Safe intervals per state beyond which later ones are ignored (keeps the node key a small integer). */
+/** Safe intervals per state beyond which later ones are ignored. */
 const MAX_INTERVALS = 64;
-const MAX_INTERVALS_KEY = MAX_INTERVALS + 1;
 
 /**
  * Safe-interval path planning (Phillips & Likhachev 2011) for one robot against a reservation table.
@@ -79,13 +81,23 @@ export class SippPlanner {
   private nDep = new Float64Array(1024);
   private nParent = new Int32Array(1024);
   private nType = new Int32Array(1024);
+  /** 1 for a terminal node: a goal node's copy whose g is the end of its action (its parent is the goal node). */
+  private nTerminal = new Uint8Array(1024);
   private nCount = 0;
-  private readonly best = new Map<number, number>();
-  private readonly closed = new Set<number>();
-  private readonly ivIndex = new Map<number, number>();
+  // Per state, valid for the current search when stateGen[state] === gen: its first slot (safe interval
+  // i of the state is slot first + i), its interval count and its heuristic. Grown to the largest state seen.
+  private stateGen = new Uint32Array(1024);
+  private stateSlot = new Int32Array(1024);
+  private stateIvs = new Uint8Array(1024);
+  private stateH = new Float64Array(1024);
+  private gen = 0;
+  // Per slot (state, safe interval): its interval in ivStore (2 × slot), the best node reaching it, whether closed.
   private ivStore = new Float64Array(4096);
-  private ivUsed = 0;
+  private slotBest = new Int32Array(2048);
+  private slotClosed = new Uint8Array(2048);
+  private slots = 0;
   private ivCount = 0;
+  private goal: SpaceTimeGoal | null = null;
   private readonly cellBuf = new Int32Array(MAX_CELLS);
   private readonly succ = new Int32Array(MAX_SUCC);
   private readonly succDur = new Float64Array(MAX_SUCC);
@@ -97,12 +109,13 @@ export class SippPlanner {
 
   /**
    * Safe intervals of `state` for robot `self` after time `from`, as (start, end) pairs in `ivStore`
-   * from the returned offset; their count is left in `ivCount`. Memoized per search in one flat store,
-   * so a search allocates nothing per state.
+   * from 2 × the returned slot; their count is left in `ivCount`, and the state's heuristic (for the
+   * current goal) in `stateH`. Memoized per search in flat per-state and per-slot arrays, so a search
+   * allocates nothing per state.
    */
   intervals(state: number, from: number, self: number): number {
-    const hit = this.ivIndex.get(state);
-    if (hit !== undefined) { this.ivCount = hit % MAX_INTERVALS_KEY; return (hit - this.ivCount) / MAX_INTERVALS_KEY; }
+    if (state >= this.stateGen.length) this.growStates(state);
+    if (this.stateGen[state] === this.gen) { this.ivCount = this.stateIvs[state]; return this.stateSlot[state]; }
     const n = this.world.cells(state, this.cellBuf);
     let total = 1;
     for (let i = 0; i < n; i++) total += this.table.count(this.cellBuf[i]);
@@ -111,23 +124,25 @@ export class SippPlanner {
       this.ivScratch = new Float64Array(4 * total);
     }
     const k = Math.min(MAX_INTERVALS, this.table.freeIntervals(this.cellBuf, n, from, self, this.ivOut, this.ivScratch));
-    if (this.ivUsed + 2 * k > this.ivStore.length) {
-      const grown = new Float64Array(Math.max(2 * this.ivStore.length, this.ivUsed + 2 * k));
-      grown.set(this.ivStore.subarray(0, this.ivUsed)); this.ivStore = grown;
-    }
-    const off = this.ivUsed;
-    this.ivStore.set(this.ivOut.subarray(0, 2 * k), off);
-    this.ivUsed += 2 * k;
-    this.ivIndex.set(state, off * MAX_INTERVALS_KEY + k);
+    const first = this.slots;
+    if (first + k > this.slotBest.length) this.growSlots(first + k);
+    this.ivStore.set(this.ivOut.subarray(0, 2 * k), 2 * first);
+    this.slotBest.fill(-1, first, first + k);
+    this.slotClosed.fill(0, first, first + k);
+    this.slots += k;
+    this.stateGen[state] = this.gen;
+    this.stateSlot[state] = first;
+    this.stateIvs[state] = k;
+    this.stateH[state] = this.goal ? this.goal.h(state) : 0;
     this.ivCount = k;
-    return off;
+    return first;
   }
 
   /** True when some goal state is free of everyone but `self` from some time on, for ever. */
   private someGoalFreeForever(goals: ArrayLike<number>, t0: number, self: number): boolean {
     for (let g = 0; g < goals.length; g++) {
       const o = this.intervals(goals[g], t0, self);
-      if (this.ivCount > 0 && this.ivStore[o + 2 * this.ivCount - 1] === Infinity) return true;
+      if (this.ivCount > 0 && this.ivStore[2 * (o + this.ivCount) - 1] === Infinity) return true;
     }
     return false;
   }
@@ -145,62 +160,63 @@ export class SippPlanner {
    */
   plan(self: number, start: number, t0: number, goal: SpaceTimeGoal, limits: SearchLimits, waitAnywhere = true): SpaceTimeResult {
     const now = limits.now ?? (() => performance.now());
-    this.heap.clear(); this.best.clear(); this.closed.clear(); this.ivIndex.clear(); this.ivUsed = 0;
-    this.nCount = 0;
+    this.heap.clear();
+    if (++this.gen === 0xffffffff) { this.stateGen.fill(0); this.gen = 1; }
+    this.slots = 0; this.nCount = 0; this.goal = goal;
     const fail = (status: 'no_path' | 'limit', expansions: number): SpaceTimeResult =>
       ({ status, steps: [], goal: -1, actionT0: NaN, expansions });
 
     if (goal.goals && !this.someGoalFreeForever(goal.goals, t0, self)) return fail('no_path', 0);
     const so = this.intervals(start, t0, self), sn = this.ivCount;
     let si = -1;
-    for (let i = 0; i < sn; i++) if (this.ivStore[so + 2 * i] <= t0 && this.ivStore[so + 2 * i + 1] > t0) { si = i; break; }
-    if (si < 0) return fail('no_path', 0);
+    for (let i = 0; i < sn; i++) if (this.ivStore[2 * (so + i)] <= t0 && this.ivStore[2 * (so + i) + 1] > t0) { si = i; break; }
+    if (si < 0 || this.stateH[start] === Infinity) return fail('no_path', 0);
     const root = this.addNode(start, si, t0, t0, -1, -1);
-    this.best.set(start * MAX_INTERVALS + si, root);
-    this.heap.push(root, t0 + goal.h(start), t0);
-    // A terminal node is a goal node's copy whose g is the end of its action; popping one ends the search.
-    const terminalOf = new Map<number, number>();
+    this.slotBest[so + si] = root;
+    this.heap.push(root, t0 + this.stateH[start], t0);
     let expansions = 0;
     while (this.heap.size > 0) {
       const id = this.heap.pop();
-      if (terminalOf.has(id)) return this.extract(terminalOf.get(id)!, this.nDep[id], expansions);
+      if (this.nTerminal[id]) return this.extract(this.nParent[id], this.nDep[id], expansions);
       const pose = this.nPose[id], iv = this.nIv[id];
-      const key = pose * MAX_INTERVALS + iv;
-      if (this.closed.has(key)) continue;
-      this.closed.add(key);
+      const io = this.intervals(pose, t0, self);
+      const slot = io + iv;
+      if (this.slotClosed[slot]) continue;
+      this.slotClosed[slot] = 1;
       if (++expansions > limits.maxExpansions || ((expansions & 255) === 0 && now() > limits.deadlineMs)) {
         return fail('limit', expansions);
       }
       const ta = this.nG[id];
-      const io = this.intervals(pose, t0, self);
-      const ivStart = this.ivStore[io + 2 * iv], ivEnd = this.ivStore[io + 2 * iv + 1];
+      const ivStart = this.ivStore[2 * slot], ivEnd = this.ivStore[2 * slot + 1];
       if (goal.isGoal(pose) && ivEnd === Infinity) {
         const tAct = goal.earliestAction(pose, Math.max(ta, ivStart));
         if (tAct < Infinity) {
           const term = this.addNode(pose, iv, tAct + goal.actionS, tAct, id, -1);
-          terminalOf.set(term, id);
+          this.nTerminal[term] = 1;
           this.heap.push(term, tAct + goal.actionS, Infinity);
         }
       }
       const ns = this.world.expand(pose, this.succ, this.succDur, this.succType);
       for (let s = 0; s < ns; s++) {
         const next = this.succ[s], dur = this.succDur[s];
-        const no = this.intervals(next, t0, self), nn = 2 * this.ivCount;
-        for (let j = 0; j < nn; j += 2) {
-          const bs = this.ivStore[no + j], be = this.ivStore[no + j + 1];
+        const no = this.intervals(next, t0, self), nn = this.ivCount;
+        const h = this.stateH[next];
+        if (h === Infinity) continue; // the goal cannot be reached from there at all
+        for (let j = 0; j < nn; j++) {
+          const bs = this.ivStore[2 * (no + j)], be = this.ivStore[2 * (no + j) + 1];
           // Depart at t: we stay in `pose` until t + dur and must already be free in `next` at t.
           const depart = Math.max(ta, bs);
           if (!waitAnywhere && depart > ta) continue;
           if (depart + dur > ivEnd) break; // later intervals only start later
           if (depart + dur >= be) continue;
           const arrive = depart + dur;
-          const nkey = next * MAX_INTERVALS + (j >> 1);
-          if (this.closed.has(nkey)) continue;
-          const prev = this.best.get(nkey);
-          if (prev !== undefined && this.nG[prev] <= arrive) continue;
-          const child = this.addNode(next, j >> 1, arrive, depart, id, this.succType[s]);
-          this.best.set(nkey, child);
-          this.heap.push(child, arrive + goal.h(next), arrive);
+          const nslot = no + j;
+          if (this.slotClosed[nslot]) continue;
+          const prev = this.slotBest[nslot];
+          if (prev >= 0 && this.nG[prev] <= arrive) continue;
+          const child = this.addNode(next, j, arrive, depart, id, this.succType[s]);
+          this.slotBest[nslot] = child;
+          this.heap.push(child, arrive + h, arrive);
         }
       }
     }
@@ -220,7 +236,7 @@ export class SippPlanner {
     if (this.nCount === this.nPose.length) this.growNodes();
     const id = this.nCount++;
     this.nPose[id] = pose; this.nIv[id] = iv; this.nG[id] = g; this.nDep[id] = dep;
-    this.nParent[id] = parent; this.nType[id] = type;
+    this.nParent[id] = parent; this.nType[id] = type; this.nTerminal[id] = 0;
     return id;
   }
 
@@ -230,6 +246,22 @@ export class SippPlanner {
     const gf = (a: Float64Array) => { const b = new Float64Array(n); b.set(a); return b; };
     this.nPose = gi(this.nPose); this.nIv = gi(this.nIv); this.nParent = gi(this.nParent); this.nType = gi(this.nType);
     this.nG = gf(this.nG); this.nDep = gf(this.nDep);
+    const t = new Uint8Array(n); t.set(this.nTerminal); this.nTerminal = t;
+  }
+
+  private growStates(state: number): void {
+    const n = Math.max(2 * this.stateGen.length, state + 1);
+    const g = new Uint32Array(n); g.set(this.stateGen); this.stateGen = g;
+    const f = new Int32Array(n); f.set(this.stateSlot); this.stateSlot = f;
+    const c = new Uint8Array(n); c.set(this.stateIvs); this.stateIvs = c;
+    const h = new Float64Array(n); h.set(this.stateH); this.stateH = h;
+  }
+
+  private growSlots(need: number): void {
+    const n = Math.max(2 * this.slotBest.length, need);
+    const iv = new Float64Array(2 * n); iv.set(this.ivStore.subarray(0, 2 * this.slots)); this.ivStore = iv;
+    const b = new Int32Array(n); b.set(this.slotBest.subarray(0, this.slots)); this.slotBest = b;
+    const c = new Uint8Array(n); c.set(this.slotClosed.subarray(0, this.slots)); this.slotClosed = c;
   }
 }
 

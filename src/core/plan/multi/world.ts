@@ -260,6 +260,9 @@ export class RobotWorld implements SpaceTimeWorld {
     return tail + 1;
   }
 
+  /** A field of fewest moves to a goal set on this world's structure (see DistanceField). */
+  distanceField(): DistanceField { return new DistanceField(this); }
+
   /** A set over this world's pose ids (24 per cell). */
   poseSet(): StampSet { return new StampSet(this.occ.cells.length * ORIENTS); }
   /** An empty set of goal cells for the reachability searches. */
@@ -275,5 +278,67 @@ export class RobotWorld implements SpaceTimeWorld {
    */
   posesReaching(cell: number, out: Int32Array): number {
     return this.reach.posesReachingInto(this.occ.cells, cell, out, false);
+  }
+}
+
+/**
+ * Fewest moves from any pose to a set of goal poses on the structure as it stands (other robots ignored):
+ * an exact heuristic for space-time searches towards those goals, and a proof that a pose cannot reach
+ * them at all. A breadth-first search backwards from the goals (MoveTable.predecessors), resumed only as
+ * far as the poses asked about need ("reverse resumable A*"), so a search that stays near the way from
+ * its start to the goals pays for little more than that way. Valid for one occupancy: `reset` when the
+ * structure or the goals change. Memory: two 32-bit numbers per pose id of the box.
+ */
+export class DistanceField {
+  private readonly seen: StampSet;
+  private readonly dist: Int32Array;
+  private queue = new Int32Array(1024);
+  private head = 0;
+  private tail = 0;
+  private readonly pred = new Int32Array(ORIENTS * MOVE_COUNT);
+
+  constructor(private readonly world: RobotWorld) {
+    this.seen = world.poseSet();
+    this.dist = new Int32Array(this.seen.size);
+  }
+
+  private goals: readonly number[] = [];
+  private version = NaN;
+
+  /**
+   * Makes this the field of `goals` on the structure at `version` (a number the caller changes whenever
+   * the occupancy changes): what was explored is kept when both are the same as last time.
+   */
+  use(goals: readonly number[], version: number): void {
+    if (version === this.version && goals.length === this.goals.length && goals.every((g, i) => g === this.goals[i])) return;
+    this.goals = goals; this.version = version;
+    this.seen.clear();
+    this.head = this.tail = 0;
+    for (const g of goals) if (!this.seen.has(g)) this.discover(g, 0);
+  }
+
+  /** Fewest moves from pose `id` to a goal; Infinity when no sequence of moves gets there. */
+  moves(id: number): number {
+    const seen = this.seen;
+    if (seen.has(id)) return this.dist[id];
+    const world = this.world, cells = world.occ.cells, moves = world.moves, pred = this.pred;
+    while (this.head < this.tail) {
+      const q = this.queue[this.head++];
+      const d = this.dist[q] + 1;
+      const n = moves.predecessors(cells, q, pred);
+      for (let i = 0; i < n; i++) {
+        const p = pred[i];
+        if (!seen.has(p) && world.canStand(p)) this.discover(p, d);
+      }
+      if (seen.has(id)) return this.dist[id];
+    }
+    return Infinity;
+  }
+
+  private discover(p: number, d: number): void {
+    this.seen.add(p);
+    this.dist[p] = d;
+    if (this.tail === this.queue.length) { const q = new Int32Array(this.tail * 2); q.set(this.queue); this.queue = q; }
+    this.queue[this.tail++] = p;
   }
 }
