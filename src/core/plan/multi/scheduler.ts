@@ -195,13 +195,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
 
   const nx = occ.nx, nxy = occ.nx * occ.ny;
   const goalBuf = new Int32Array(24 * 6);
-  // Heuristic: fewest moves to the goal poses on the structure as it stands (exact for uniform timing);
-  // pick legs share one field per structure version and goal set, other legs reuse another.
+  // Heuristic: fewest moves to the goal poses on the structure as it stands (exact for uniform timing).
+  // A field is kept while the structure version and goal set stay the same: pick legs keep one, place
+  // and park legs another.
   const pickField = world.distanceField(), legField = world.distanceField();
   const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number,
     field = legField): SpaceTimeGoal => {
     const goals = [...goalPoses.keys()];
-    field.use(goals, field === legField ? NaN : version);
+    field.use(goals, version);
     const moveS = world.minMoveS;
     return {
       goals,

@@ -1,0 +1,106 @@
+import fc from 'fast-check';
+import { describe, expect, it } from 'vitest';
+import type { Vec3 } from '../../src/core/lattice/faces.ts';
+import { Occupancy } from '../../src/core/robot/occupancy.ts';
+import { ORIENTS } from '../../src/core/robot/pose.ts';
+import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
+import { RobotWorld } from '../../src/core/plan/multi/world.ts';
+
+/** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
+const structures = fc.array(fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 })), { minLength: 4, maxLength: 40 });
+const runs = { numRuns: 60, seed: 5 };
+
+function worldOf(cells: [number, number, number][]): { world: RobotWorld; standing: number[] } {
+  const occ = Occupancy.around(cells as Vec3[], { gravity: true, include: [[0, 0, 0], [4, 4, 2]] });
+  const world = new RobotWorld(occ);
+  const standing: number[] = [];
+  for (let id = 0; id < occ.cells.length * ORIENTS; id++) if (world.canStand(id)) standing.push(id);
+  return { world, standing };
+}
+
+/** Plain breadth-first search forwards: fewest moves from `from` to a pose of `goal`, or Infinity. */
+function forwardMoves(world: RobotWorld, from: number, goal: (p: number) => boolean): number {
+  const dist = new Map([[from, 0]]);
+  const queue = [from];
+  const types = new Uint8Array(MOVE_COUNT), poses = new Int32Array(MOVE_COUNT);
+  for (let i = 0; i < queue.length; i++) {
+    const p = queue[i];
+    if (goal(p)) return dist.get(p)!;
+    const k = world.moves.expand(world.occ.cells, p, types, poses);
+    for (let j = 0; j < k; j++) if (!dist.has(poses[j])) { dist.set(poses[j], dist.get(p)! + 1); queue.push(poses[j]); }
+  }
+  return Infinity;
+}
+
+describe('the multi-robot world: reachability and distances on the structure as it stands', () => {
+  it('a best-first reachability search answers exactly as a breadth-first search over the moves', () => {
+    fc.assert(fc.property(structures, fc.nat(), fc.nat(), (cells, a, b) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length === 0) return;
+      const from = standing[a % standing.length];
+      const target = cells[b % cells.length];
+      const goal = world.cellGoal();
+      const cell = world.occ.index(target[0] + 1, target[1], target[2] + 1);
+      goal.add(cell);
+      const buf = new Int32Array(24 * 6);
+      const n = world.posesReaching(cell, buf);
+      const goals = new Set(buf.subarray(0, n));
+      const expected = forwardMoves(world, from, (p) => goals.has(p)) < Infinity;
+      expect(world.reaches([from], 1, goal, 1e9)).toBe(expected);
+      expect(world.reachesCached(from, goal, world.reachMemo(), 1e9)).toBe(expected);
+    }), runs);
+  });
+
+  it('a reachability search that runs out of budget before it can tell says so (null), never a wrong answer', () => {
+    const cells: [number, number, number][] = [];
+    for (let x = 0; x < 12; x++) for (let y = 0; y < 12; y++) cells.push([x, y, 0]);
+    const { world, standing } = worldOf(cells);
+    const goal = world.cellGoal();
+    goal.add(world.occ.index(11, 11, 1));
+    const corner = standing.find((p) => world.occ.cellOf((p - (p % ORIENTS)) / ORIENTS)[0] === 0)!;
+    expect(world.reaches([corner], 1, goal, 3)).toBeNull();
+    expect(world.reaches([corner], 1, goal, 1e9)).toBe(true);
+  });
+
+  it('the distance field gives every pose the fewest moves to the goal poses, and Infinity where none leads there', () => {
+    fc.assert(fc.property(structures, fc.nat(), fc.array(fc.nat(), { minLength: 1, maxLength: 3 }), (cells, a, g) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length === 0) return;
+      const goals = [...new Set(g.map((i) => standing[i % standing.length]))];
+      const field = world.distanceField();
+      field.use(goals, 0);
+      const goalSet = new Set(goals);
+      // Ask in an arbitrary order: the answers must not depend on how far the field had to be explored.
+      for (let k = 0; k < standing.length; k += 1 + (a % 3)) {
+        const p = standing[(k * 7 + a) % standing.length];
+        expect(field.moves(p)).toBe(forwardMoves(world, p, (q) => goalSet.has(q)));
+      }
+    }), runs);
+  });
+
+  it('the distance field keeps what it explored while the structure version and goals stay, and starts again when either changes', () => {
+    const cells: [number, number, number][] = [];
+    for (let x = 0; x < 6; x++) cells.push([x, 0, 0], [x, 1, 0]);
+    const { world, standing } = worldOf(cells);
+    const field = world.distanceField();
+    // Poses on the top face (normal +z, face id 4) at the two ends of the beam.
+    const onTopAt = (x: number) => standing.find((s) => (s % ORIENTS) >> 2 === 4 && world.occ.cellOf((s - (s % ORIENTS)) / ORIENTS)[0] === x)!;
+    const [p, q] = [onTopAt(0), onTopAt(5)];
+    field.use([q], 1);
+    const d = field.moves(p);
+    expect(d).toBe(forwardMoves(world, p, (s) => s === q));
+    expect(d).toBeGreaterThan(0);
+    expect(d).toBeLessThan(Infinity);
+    field.use([p], 1);
+    expect(field.moves(p)).toBe(0);
+    // Cut the beam in two: the same version and goals keep the old answer, a new version sees the cut.
+    field.use([q], 1);
+    expect(field.moves(p)).toBe(d);
+    world.occ.cells[world.occ.index(2, 0, 0)] = 0;
+    world.occ.cells[world.occ.index(2, 1, 0)] = 0;
+    field.use([q], 1);
+    expect(field.moves(p)).toBe(d);
+    field.use([q], 2);
+    expect(field.moves(p)).toBe(Infinity);
+  });
+});
