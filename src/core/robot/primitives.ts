@@ -230,8 +230,10 @@ export class MoveTable {
   /** Per end orientation: the record offsets of the (orientation, move) pairs that end in it, for the predecessors. */
   private readonly into: Int32Array;
   private readonly intoStart = new Int32Array(ORIENTS + 1);
-  /** The orientation each record of `into` starts from. */
+  /** The orientation each record of `into` starts from, and that pose's front-voxel and normal index deltas. */
   private readonly intoOrient: Int32Array;
+  private readonly intoFront: Int32Array;
+  private readonly intoNormal: Int32Array;
   readonly nx: number; readonly ny: number; readonly nz: number;
 
   constructor(box: { nx: number; ny: number; nz: number }) {
@@ -260,6 +262,9 @@ export class MoveTable {
     const fill = this.intoStart.slice(0, ORIENTS);
     for (let r = 0; r < pairs; r++) this.into[fill[this.rec[r * REC + 9]]++] = r * REC;
     this.intoOrient = Int32Array.from(this.into, (r) => Math.floor(r / REC / MOVE_COUNT));
+    const faceDelta = (f: number) => FACE_DIR[3 * f] + nx * FACE_DIR[3 * f + 1] + nxy * FACE_DIR[3 * f + 2];
+    this.intoFront = Int32Array.from(this.intoOrient, (o) => faceDelta(HEADING[o]));
+    this.intoNormal = Int32Array.from(this.intoOrient, (o) => faceDelta(o >> 2));
   }
 
   /**
@@ -321,9 +326,10 @@ export class MoveTable {
   /**
    * The poses from which one move legal on occupancy `cells` ends in pose `id` (the reverse edges of
    * `expand`, for searches backwards from goals). Writes them to `outPoses` (room for ORIENTS ×
-   * MOVE_COUNT); returns how many. The predecessors themselves are not checked to stand.
+   * MOVE_COUNT); returns how many. With `standing` only predecessors that stand on `cells` (both feet
+   * on voxels, both body cells empty) are written, else they are not checked.
    */
-  predecessors(cells: Uint8Array, id: number, outPoses: Int32Array): number {
+  predecessors(cells: Uint8Array, id: number, outPoses: Int32Array, standing = false): number {
     const o2 = id % NO, back2 = (id - o2) / NO;
     const rec = this.rec;
     let n = 0;
@@ -334,7 +340,12 @@ export class MoveTable {
       if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
       let free = true;
       for (let i = 0, ne = rec[r + 3]; i < ne; i++) if (cells[back + rec[r + 4 + i]] !== EMP) { free = false; break; }
-      if (free) outPoses[n++] = back * NO + this.intoOrient[k];
+      if (!free) continue;
+      if (standing) {
+        const f = back + this.intoFront[k], nz = this.intoNormal[k];
+        if (cells[back] !== VOX || cells[f] !== VOX || cells[back + nz] !== EMP || cells[f + nz] !== EMP) continue;
+      }
+      outPoses[n++] = back * NO + this.intoOrient[k];
     }
     return n;
   }

@@ -323,15 +323,12 @@ export class DistanceField {
   moves(id: number): number {
     const seen = this.seen;
     if (seen.has(id)) return this.dist[id];
-    const world = this.world, cells = world.occ.cells, moves = world.moves, pred = this.pred;
+    const cells = this.world.occ.cells, moves = this.world.moves, pred = this.pred;
     while (this.head < this.tail) {
       const q = this.queue[this.head++];
       const d = this.dist[q] + 1;
-      const n = moves.predecessors(cells, q, pred);
-      for (let i = 0; i < n; i++) {
-        const p = pred[i];
-        if (!seen.has(p) && world.canStand(p)) this.discover(p, d);
-      }
+      const n = moves.predecessors(cells, q, pred, true);
+      for (let i = 0; i < n; i++) if (!seen.has(pred[i])) this.discover(pred[i], d);
       if (seen.has(id)) return this.dist[id];
     }
     return Infinity;
