@@ -78,6 +78,23 @@ describe('the multi-robot world: reachability and distances on the structure as 
     }), runs);
   });
 
+  it('a distance field bound from what is explored never exceeds the fewest moves, and is exact for the poses explored', () => {
+    fc.assert(fc.property(structures, fc.nat(), fc.nat(), (cells, a, b) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length === 0) return;
+      const goal = standing[a % standing.length], start = standing[b % standing.length];
+      const field = world.distanceField();
+      field.use([goal], 0);
+      const exact = (p: number) => forwardMoves(world, p, (q) => q === goal);
+      expect(field.moves(start)).toBe(exact(start));
+      for (const p of standing) {
+        const bound = field.atLeast(p);
+        expect(bound).toBeLessThanOrEqual(exact(p));
+        if (exact(p) <= exact(start) && exact(start) < Infinity) expect(bound).toBe(exact(p));
+      }
+    }), runs);
+  });
+
   it('the distance field keeps what it explored while the structure version and goals stay, and starts again when either changes', () => {
     const cells: [number, number, number][] = [];
     for (let x = 0; x < 6; x++) cells.push([x, 0, 0], [x, 1, 0]);

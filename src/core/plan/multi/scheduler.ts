@@ -195,7 +195,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
 
   const nx = occ.nx, nxy = occ.nx * occ.ny;
   const goalBuf = new Int32Array(24 * 6);
-  // Heuristic: fewest moves to the goal poses on the structure as it stands (exact for uniform timing).
+  // Heuristic: fewest moves to the goal poses on the structure as it stands (exact for uniform timing)
+  // out to the search's start, a lower bound beyond.
   // A field is kept while the structure version and goal set stay the same: pick legs keep one, place
   // and park legs another.
   const pickField = world.distanceField(), legField = world.distanceField();
@@ -207,7 +208,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return {
       goals,
       isGoal: (s) => goalPoses.has(s),
-      h: (s) => field.moves(s) * moveS,
+      prepare: (start) => { field.moves(start); },
+      h: (s) => field.atLeast(s) * moveS,
       actionS,
       earliestAction: earliest,
     };

@@ -23,6 +23,11 @@ export interface SpaceTimeGoal {
    * no goal can be reached from it (the search then never enters it).
    */
   h(state: number): number;
+  /**
+   * Called once at the start of each search with its start state, before any `h` (lets a lazy heuristic
+   * work out the start's value exactly and answer the others from what that explored).
+   */
+  prepare?(start: number): void;
   /** Duration of the action at the goal (pick or place), seconds. */
   actionS: number;
   /** The goal states, when the caller knows them: lets a search give up at once when all are held for ever. */
@@ -163,6 +168,7 @@ export class SippPlanner {
     this.heap.clear();
     if (++this.gen === 0xffffffff) { this.stateGen.fill(0); this.gen = 1; }
     this.slots = 0; this.nCount = 0; this.goal = goal;
+    goal.prepare?.(start);
     const fail = (status: 'no_path' | 'limit', expansions: number): SpaceTimeResult =>
       ({ status, steps: [], goal: -1, actionT0: NaN, expansions });
 

@@ -287,8 +287,9 @@ export class RobotWorld implements SpaceTimeWorld {
  * Fewest moves from any pose to a set of goal poses on the structure as it stands (other robots ignored):
  * an exact heuristic for space-time searches towards those goals, and a proof that a pose cannot reach
  * them at all. A breadth-first search backwards from the goals (MoveTable.predecessors), resumed only as
- * far as the poses asked about need ("reverse resumable A*"), so a search that stays near the way from
- * its start to the goals pays for little more than that way. Valid for one occupancy: `reset` when the
+ * far as the poses asked about with `moves` need (after "reverse resumable A*"); `atLeast` answers from
+ * what is explored, so a search that asks `moves` of its start and `atLeast` of the rest explores a ball
+ * around the goals out to the start and no further. Valid for one occupancy: `reset` when the
  * structure or the goals change. Memory: two 32-bit numbers per pose id of the box.
  */
 export class DistanceField {
@@ -317,6 +318,17 @@ export class DistanceField {
     this.seen.clear();
     this.head = this.tail = 0;
     for (const g of goals) if (!this.seen.has(g)) this.discover(g, 0);
+  }
+
+  /**
+   * A lower bound on `moves(id)` from what has been explored so far, without exploring further: exact
+   * for the poses found, one more than the distance of the last pose expanded for the others (every pose
+   * nearer than that has been found), Infinity once everything reachable has been explored.
+   */
+  atLeast(id: number): number {
+    if (this.seen.has(id)) return this.dist[id];
+    if (this.head === this.tail) return Infinity;
+    return this.head === 0 ? 1 : this.dist[this.queue[this.head - 1]] + 1;
   }
 
   /** Fewest moves from pose `id` to a goal; Infinity when no sequence of moves gets there. */
