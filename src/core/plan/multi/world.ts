@@ -11,16 +11,18 @@ const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL, REACH_N = 
 
 /**
  * A set of integers in [0, size) (pose ids, cell indices) on one generation stamp per element, so
- * clearing is O(1) and a search allocates nothing. Out-of-range ids are never members.
+ * clearing is O(1) (amortized: one fill every 255 clears) and a search allocates nothing. Out-of-range
+ * ids are never members. One byte per element: the searches are bound by cache misses on these sets
+ * (profiled at 15³, a quarter of all time with 32-bit stamps), so smaller is faster.
  */
 export class StampSet {
-  private readonly stamp: Uint32Array;
+  private readonly stamp: Uint8Array;
   private gen = 1;
-  constructor(readonly size: number) { this.stamp = new Uint32Array(size); }
+  constructor(readonly size: number) { this.stamp = new Uint8Array(size); }
   has(i: number): boolean { return this.stamp[i] === this.gen; }
   add(i: number): void { this.stamp[i] = this.gen; }
   clear(): void {
-    if (++this.gen === 0xffffffff) { this.stamp.fill(0); this.gen = 1; }
+    if (++this.gen === 256) { this.stamp.fill(0); this.gen = 1; }
   }
 }
 
@@ -260,6 +262,9 @@ export class RobotWorld implements SpaceTimeWorld {
     return tail + 1;
   }
 
+  /** A field of fewest moves to a goal set on this world's structure (see DistanceField). */
+  distanceField(): DistanceField { return new DistanceField(this); }
+
   /** A set over this world's pose ids (24 per cell). */
   poseSet(): StampSet { return new StampSet(this.occ.cells.length * ORIENTS); }
   /** An empty set of goal cells for the reachability searches. */
@@ -275,5 +280,76 @@ export class RobotWorld implements SpaceTimeWorld {
    */
   posesReaching(cell: number, out: Int32Array): number {
     return this.reach.posesReachingInto(this.occ.cells, cell, out, false);
+  }
+}
+
+/**
+ * Fewest moves from any pose to a set of goal poses on the structure as it stands (other robots ignored):
+ * an exact heuristic for space-time searches towards those goals, and a proof that a pose cannot reach
+ * them at all. A breadth-first search backwards from the goals (MoveTable.predecessors), resumed only as
+ * far as the poses asked about with `moves` need (after "reverse resumable A*"); `atLeast` answers from
+ * what is explored, so a search that asks `moves` of its start and `atLeast` of the rest explores a ball
+ * around the goals out to the start and no further. Valid for one occupancy: `reset` when the
+ * structure or the goals change. Memory: two 32-bit numbers per pose id of the box.
+ */
+export class DistanceField {
+  private readonly seen: StampSet;
+  private readonly dist: Int32Array;
+  private queue = new Int32Array(1024);
+  private head = 0;
+  private tail = 0;
+  private readonly pred = new Int32Array(ORIENTS * MOVE_COUNT);
+
+  constructor(private readonly world: RobotWorld) {
+    this.seen = world.poseSet();
+    this.dist = new Int32Array(this.seen.size);
+  }
+
+  private goals: readonly number[] = [];
+  private version = NaN;
+
+  /**
+   * Makes this the field of `goals` on the structure at `version` (a number the caller changes whenever
+   * the occupancy changes): what was explored is kept when both are the same as last time.
+   */
+  use(goals: readonly number[], version: number): void {
+    if (version === this.version && goals.length === this.goals.length && goals.every((g, i) => g === this.goals[i])) return;
+    this.goals = goals; this.version = version;
+    this.seen.clear();
+    this.head = this.tail = 0;
+    for (const g of goals) if (!this.seen.has(g)) this.discover(g, 0);
+  }
+
+  /**
+   * A lower bound on `moves(id)` from what has been explored so far, without exploring further: exact
+   * for the poses found, one more than the distance of the last pose expanded for the others (every pose
+   * nearer than that has been found), Infinity once everything reachable has been explored.
+   */
+  atLeast(id: number): number {
+    if (this.seen.has(id)) return this.dist[id];
+    if (this.head === this.tail) return Infinity;
+    return this.head === 0 ? 1 : this.dist[this.queue[this.head - 1]] + 1;
+  }
+
+  /** Fewest moves from pose `id` to a goal; Infinity when no sequence of moves gets there. */
+  moves(id: number): number {
+    const seen = this.seen;
+    if (seen.has(id)) return this.dist[id];
+    const cells = this.world.occ.cells, moves = this.world.moves, pred = this.pred;
+    while (this.head < this.tail) {
+      const q = this.queue[this.head++];
+      const d = this.dist[q] + 1;
+      const n = moves.predecessors(cells, q, pred, true);
+      for (let i = 0; i < n; i++) if (!seen.has(pred[i])) this.discover(pred[i], d);
+      if (seen.has(id)) return this.dist[id];
+    }
+    return Infinity;
+  }
+
+  private discover(p: number, d: number): void {
+    this.seen.add(p);
+    this.dist[p] = d;
+    if (this.tail === this.queue.length) { const q = new Int32Array(this.tail * 2); q.set(this.queue); this.queue = q; }
+    this.queue[this.tail++] = p;
   }
 }
