@@ -11,18 +11,19 @@ const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL, REACH_N = 
 
 /**
  * A set of integers in [0, size) (pose ids, cell indices) on one generation stamp per element, so
- * clearing is O(1) (amortized: one fill every 255 clears) and a search allocates nothing. Out-of-range
- * ids are never members. One byte per element: the searches are bound by cache misses on these sets
- * (profiled at 15³, a quarter of all time with 32-bit stamps), so smaller is faster.
+ * clearing is O(1) (amortized: one fill every 65 535 clears) and a search allocates nothing. Out-of-range
+ * ids are never members. Two bytes per element: the searches are bound by cache misses on these sets
+ * (profiled at 15³: a quarter of all time with 32-bit stamps), while one byte made the refills cost 5%
+ * at 50³ (6 M pose ids, a refill every 255 searches).
  */
 export class StampSet {
-  private readonly stamp: Uint8Array;
+  private readonly stamp: Uint16Array;
   private gen = 1;
-  constructor(readonly size: number) { this.stamp = new Uint8Array(size); }
+  constructor(readonly size: number) { this.stamp = new Uint16Array(size); }
   has(i: number): boolean { return this.stamp[i] === this.gen; }
   add(i: number): void { this.stamp[i] = this.gen; }
   clear(): void {
-    if (++this.gen === 256) { this.stamp.fill(0); this.gen = 1; }
+    if (++this.gen === 0x10000) { this.stamp.fill(0); this.gen = 1; }
   }
 }
 
