@@ -337,15 +337,14 @@ export class MoveTable {
       const r = this.into[k];
       const back = back2 - rec[r + 8];
       if (back < 0 || back >= cells.length) continue;
-      if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
-      let free = true;
-      for (let i = 0, ne = rec[r + 3]; i < ne; i++) if (cells[back + rec[r + 4 + i]] !== EMP) { free = false; break; }
-      if (!free) continue;
-      if (standing) {
+      if (standing) { // first: most candidate back cells hold no voxel
         const f = back + this.intoFront[k], nz = this.intoNormal[k];
         if (cells[back] !== VOX || cells[f] !== VOX || cells[back + nz] !== EMP || cells[f + nz] !== EMP) continue;
       }
-      outPoses[n++] = back * NO + this.intoOrient[k];
+      if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
+      let free = true;
+      for (let i = 0, ne = rec[r + 3]; i < ne; i++) if (cells[back + rec[r + 4 + i]] !== EMP) { free = false; break; }
+      if (free) outPoses[n++] = back * NO + this.intoOrient[k];
     }
     return n;
   }

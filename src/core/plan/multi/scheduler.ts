@@ -223,23 +223,30 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const leadBuf = new Int32Array(24 * 6);
   const toPlace = world.reachMemo();
   let toPlaceVersion = -1, version = 0;
-  /** Cells of the voxels still to place that some standing pose can place now (their count in placeCount). */
+  /**
+   * Cells of the voxels still to place that touch the structure (`placeList`); whether some standing pose
+   * can place one of them (`placeable`: 1 yes, 0 no, -1 not known yet) is only worked out when a search
+   * finds none, as a cell no pose reaches is never a search's goal anyway.
+   */
   const placeCells = world.cellGoal();
-  let placeCount = 0;
+  const placeList: number[] = [];
+  let placeable = -1;
   /** A pick leg's end pose must lead to a placement of some voxel still to be placed. */
   const leadsToPlace = (pose: number): boolean => {
     if (toPlaceVersion !== version) {
       toPlace.good.clear(); toPlace.bad.clear(); toPlaceVersion = version;
-      placeCells.clear(); placeCount = 0;
+      placeCells.clear(); placeList.length = 0; placeable = -1;
       while (group < G && groupAssigned[group] === groupSize[group]) group++;
       for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
         for (const w of members[g]) {
-          if (assigned[w] || !touchesStructure(targetIdx[w]) || world.posesReaching(targetIdx[w], leadBuf) === 0) continue;
-          placeCells.add(targetIdx[w]); placeCount++;
+          if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+          placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
     }
-    return placeCount === 0 || world.reachesCached(pose, placeCells, toPlace, ACCESS_BUDGET) !== false;
+    if (world.reachesCached(pose, placeCells, toPlace, ACCESS_BUDGET) !== false) return true;
+    if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
+    return placeable === 0;
   };
 
   /**
