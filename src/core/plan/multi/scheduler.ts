@@ -1,5 +1,5 @@
 import type { Vec3 } from '../../lattice/faces.ts';
-import { BLOCKED, Occupancy, VOXEL as VOXEL_CELL } from '../../robot/occupancy.ts';
+import { BLOCKED, EMPTY, Occupancy, VOXEL as VOXEL_CELL } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
 import { MOVE_TYPES, idToPose, poseToId, poseProblem } from '../../robot/primitives.ts';
 import type { Pose } from '../../robot/pose.ts';
@@ -58,6 +58,8 @@ export interface MultiResult {
 const PICK = 'pick', PLACE = 'place';
 /** Poses a reachability check may visit before it gives up and answers "unknown". */
 const ACCESS_BUDGET = 6_000;
+/** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
+const NEAR_CELLS = 4;
 
 /**
  * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
@@ -191,28 +193,23 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return res;
   };
 
-  // Heuristic helpers: coordinates of an occupancy index, and a lower bound on moves between back cells
-  // (no primitive moves a foot more than 3 cells in Manhattan distance or 2 along one axis).
   const nx = occ.nx, nxy = occ.nx * occ.ny;
-  const lbMoves = (a: number, b: number): number => {
-    const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
-    const ar = a - az * nxy, br = b - bz * nxy;
-    const ay = Math.floor(ar / nx), by = Math.floor(br / nx);
-    const dx = Math.abs(ar - ay * nx - (br - by * nx)), dy = Math.abs(ay - by), dz = Math.abs(az - bz);
-    return Math.max(Math.ceil((dx + dy + dz) / 3), Math.ceil(Math.max(dx, dy, dz) / 2));
-  };
   const goalBuf = new Int32Array(24 * 6);
-  const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number): SpaceTimeGoal => {
-    const backs = [...new Set([...goalPoses.keys()].map((p) => Math.floor(p / ORIENTS)))];
+  // Heuristic: fewest moves to the goal poses on the structure as it stands (exact for uniform timing)
+  // out to the search's start, a lower bound beyond.
+  // A field is kept while the structure version and goal set stay the same: pick legs keep one, place
+  // and park legs another.
+  const pickField = world.distanceField(), legField = world.distanceField();
+  const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number,
+    field = legField): SpaceTimeGoal => {
+    const goals = [...goalPoses.keys()];
+    field.use(goals, version);
+    const moveS = world.minMoveS;
     return {
-      goals: [...goalPoses.keys()],
+      goals,
       isGoal: (s) => goalPoses.has(s),
-      h: (s) => {
-        const b = Math.floor(s / ORIENTS);
-        let best = Infinity;
-        for (const g of backs) { const m = lbMoves(b, g); if (m < best) best = m; }
-        return best * world.minMoveS;
-      },
+      prepare: (start) => { field.moves(start); },
+      h: (s) => field.atLeast(s) * moveS,
       actionS,
       earliestAction: earliest,
     };
@@ -224,24 +221,49 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * with its next leg on the structure as it stands. Answers are memoized per structure version.
    */
   const leadBuf = new Int32Array(24 * 6);
-  const toPlace = { good: new Set<number>(), bad: new Set<number>(), version: -1 };
-  let version = 0;
-  let placePoses = new Set<number>();
+  const toPlace = world.reachMemo();
+  let toPlaceVersion = -1, version = 0;
+  /**
+   * Cells of the voxels still to place that touch the structure (`placeList`); whether some standing pose
+   * can place one of them (`placeable`: 1 yes, 0 no, -1 not known yet) is only worked out when a search
+   * finds none, as a cell no pose reaches is never a search's goal anyway.
+   */
+  const placeCells = world.cellGoal();
+  const placeList: number[] = [];
+  let placeable = -1;
   /** A pick leg's end pose must lead to a placement of some voxel still to be placed. */
   const leadsToPlace = (pose: number): boolean => {
-    if (toPlace.version !== version) {
-      toPlace.good.clear(); toPlace.bad.clear(); toPlace.version = version;
-      placePoses = new Set<number>();
+    if (toPlaceVersion !== version) {
+      toPlace.good.clear(); toPlace.bad.clear(); toPlaceVersion = version;
+      placeCells.clear(); placeList.length = 0; placeable = -1;
       while (group < G && groupAssigned[group] === groupSize[group]) group++;
       for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
         for (const w of members[g]) {
           if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
-          const n = world.posesReaching(targetIdx[w], leadBuf);
-          for (let k = 0; k < n; k++) placePoses.add(leadBuf[k]);
+          placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
     }
-    return placePoses.size === 0 || world.reachesCached(pose, (p) => placePoses.has(p), toPlace.good, toPlace.bad, ACCESS_BUDGET) !== false;
+    if (world.reachesCached(pose, placeCells, toPlace, ACCESS_BUDGET) !== false) return true;
+    if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
+    return placeable === 0;
+  };
+
+  /**
+   * Parking: the robots' start poses, next to the stations and off the structure. There are as many as
+   * robots, so one is always free; the search takes the nearest one nobody else holds. Every leg ends
+   * where the robot can still get back to one (on the structure as it stands, other robots ignored).
+   */
+  const parking = new Map<number, number>();
+  for (let q = 0; q < R; q++) parking.set(home[q], q);
+  const parkGoalCells = world.cellGoal();
+  for (let q = 0; q < R; q++) parkGoalCells.addPose(home[q]);
+  const toPark = world.reachMemo();
+  let toParkVersion = -1;
+  /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
+  const leadsToParking = (pose: number): boolean => {
+    if (toParkVersion !== version) { toPark.good.clear(); toPark.bad.clear(); toParkVersion = version; }
+    return world.reachesCached(pose, parkGoalCells, toPark, ACCESS_BUDGET) !== false;
   };
 
   /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
@@ -249,9 +271,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const stationOf = new Map<number, number>();
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
-      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k])) stationOf.set(goalBuf[k], s);
+      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
-    return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS)), stationOf };
+    return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField), stationOf };
   };
 
   const touchesStructure = (cell: number): boolean => {
@@ -269,49 +291,83 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const readyBefore = (g: number) => { let t = 0; for (let q = 0; q < g; q++) t = Math.max(t, groupDone[q]); return t; };
   const accessBuf = new Int32Array(24 * 6 * Math.max(1, S));
   /**
-   * Whether robot r can reach a placement of voxel v, and placing it keeps the build going (ignoring the
-   * other robots): from the
-   * stations' pick poses some placement of another remaining voxel (of v's layer, or else of the next
-   * group) is reachable, and from v's placement poses a pick pose is. Voxels under construction count as
-   * built. Unknown (search budget spent) counts as yes.
+   * The poses from which robot r may place voxel v: poses it can reach that keep the build going with v
+   * in place (voxels under construction count as built). From the pose, r can get back to parking past
+   * the other robots where they stand; every other robot can still get to parking, also past r standing
+   * there when they are close; and from the stations' pick poses some placement of another remaining
+   * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
+   * as yes. Empty when v should not be placed now.
    */
+  const ownCell = world.cellGoal(), pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  for (let s = 0; s < S; s++) pickCells.add(supplyIdx[s]);
+  const access = world.reachMemo();
+  /**
+   * The unassigned voxels (ids in `others`, cells in otherCells) from group `otherGroup` to the end of its
+   * layer, or up to the next group with any when that is all; built once per structure version and group.
+   */
+  const others: number[] = [];
+  let otherVersion = -1, otherGroup = -1;
   const accessPoses = (r: number, v: number, g: number): number[] => {
     const cell = targetIdx[v];
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
     for (let k = 0; k < nOwn; k++) own.push(goalBuf[k]);
-    if (own.length === 0 || world.reaches([poseOf[r]], 1, (p) => own.includes(p), ACCESS_BUDGET) === false) return [];
+    ownCell.clear(); ownCell.add(cell);
+    if (own.length === 0 || world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET) === false) return [];
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     occ.cells[cell] = VOXEL;
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
-    const isPick = new Set(accessBuf.subarray(0, np));
-    // The robot must get from where it places v back to a station, with v in place.
-    const good = new Set<number>(), bad = new Set<number>();
-    let ok: number[] = own.filter((p) => world.reachesCached(p, (q) => isPick.has(q), good, bad, ACCESS_BUDGET) !== false);
-    const others = new Set<number>();
+    // The robot must get from where it places v back to parking, with v in place and past the other
+    // robots where they stand (two robots that each need the other's way out, in a one-wide lane, never leave).
+    const walled: number[] = [];
+    for (let q = 0; q < R; q++) {
+      if (q === r) continue;
+      const n = world.cells(poseOf[q], cellBuf);
+      for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
+    }
+    access.good.clear(); access.bad.clear();
+    let ok: number[] = own.filter((p) => world.reachesCached(p, parkGoalCells, access, ACCESS_BUDGET) !== false);
+    for (const c of walled) occ.cells[c] = EMPTY;
     const z = input.target[v][2];
-    for (let q = g; q < G; q++) {
-      if (layerOf(q) !== z && others.size > 0) break;
-      for (const w of members[q]) if (!assigned[w] && w !== v) others.add(w);
-    }
-    if (ok.length > 0 && others.size > 0) {
-      const placesOther = new Set<number>();
-      for (const w of others) {
-        const n = world.posesReaching(targetIdx[w], goalBuf);
-        for (let k = 0; k < n; k++) placesOther.add(goalBuf[k]);
+    if (otherVersion !== version || otherGroup !== g) {
+      // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
+      otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
+      for (let q = g; q < G; q++) {
+        if (layerOf(q) !== z && others.length > 1) break;
+        for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
-      if (placesOther.size === 0 || world.reaches(accessBuf, np, (p) => placesOther.has(p), ACCESS_BUDGET) === false) ok = [];
     }
-    // No other robot may be walled in where it stands at the end of its plan (it will need a station).
+    if (ok.length > 0 && others.length > 1) {
+      const found = world.reaches(accessBuf, np, otherCells, ACCESS_BUDGET, cell);
+      if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
+    }
+    // No other robot may be walled in where it stands at the end of its plan (it will need parking).
+    // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
+    access.good.clear(); access.bad.clear();
     for (let q = 0; q < R && ok.length > 0; q++) {
-      if (q === r || isPick.has(poseOf[q])) continue;
-      if (world.reachesCached(poseOf[q], (p) => isPick.has(p), good, bad, ACCESS_BUDGET) === false) ok = [];
+      if (q === r || parking.has(poseOf[q])) continue;
+      if (world.reachesCached(poseOf[q], parkGoalCells, access, ACCESS_BUDGET) === false) { ok = []; break; }
+      const qBack = Math.floor(poseOf[q] / ORIENTS);
+      ok = ok.filter((p) => {
+        if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
+        const n = world.cells(p, cellBuf);
+        let k = 0;
+        for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
+        const free = world.reaches(poseOf.subarray(q, q + 1), 1, parkGoalCells, ACCESS_BUDGET) !== false;
+        for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
+        return free;
+      });
     }
     occ.cells[cell] = 0;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
+  };
+  /** Whether some standing pose can place a voxel of otherCells other than v's (a search that ran out of budget cannot say). */
+  const someOtherPlaceable = (v: number): boolean => {
+    for (const w of others) if (w !== v && world.posesReaching(targetIdx[w], goalBuf) > 0) return true;
+    return false;
   };
 
   /**
@@ -357,12 +413,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return { goal, voxelOf };
   };
 
-  /**
-   * Parking: the robots' start poses, next to the stations and off the structure. There are as many as
-   * robots, so one is always free; the search takes the nearest one nobody else holds.
-   */
-  const parking = new Map<number, number>();
-  for (let q = 0; q < R; q++) parking.set(home[q], q);
   const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
 
   const maxEvents = 200 * (N + R) + 1000;
