@@ -139,11 +139,11 @@ describe('verify streaming a plan file', () => {
   });
 
   it('lists the earliest collisions of a plan full of them and counts the rest, as with no limit', () => {
-    const doc = plan('cube:5, 3 robots, 2 stations');
-    // Every robot starts where R1 does and, two seconds late, makes R1's moves too: collisions all along.
+    const doc = plan('pyramid:3');
+    // Two more robots start where the single builder R1 does and, two seconds late, make its moves too:
+    // collisions all along, and (R1 placing every voxel they stand on) few problems of other kinds.
     const r1 = doc.motions.filter((m) => m.robot === 'R1' && m.pose);
-    doc.robots = doc.robots.map((r) => ({ ...r, start: doc.robots[0].start }));
-    doc.motions = doc.motions.filter((m) => m.robot === 'R1');
+    doc.robots = ['R1', 'R2', 'R3'].map((id) => ({ id, start: doc.robots[0].start }));
     for (const r of doc.robots.slice(1)) for (const m of r1) doc.motions.push({ ...m, robot: r.id, t0: m.t0 + 2, t1: m.t1 + 2 });
     const listed = verifyPlan(doc).problems;
     const collisions = listed.filter((p) => p.rule === 2).length;
