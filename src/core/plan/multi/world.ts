@@ -3,7 +3,6 @@ import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
 import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, ReachTable } from '../../robot/primitives.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
-import { IdHeap } from '../heap.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
@@ -37,16 +36,16 @@ const GOAL_LISTED = 8;
  */
 export class CellGoal {
   readonly cells: StampSet;
-  private readonly nx: number;
-  private readonly nxy: number;
+  /** Lattice coordinates (box-relative) of each cell: x, y, z at 3 × index. */
+  private readonly coords: Int16Array;
   private readonly xyz = new Int32Array(3 * GOAL_LISTED);
   private count = 0;
   private readonly lo = new Int32Array(3);
   private readonly hi = new Int32Array(3);
 
-  constructor(box: { nx: number; ny: number; cells: Uint8Array }) {
-    this.cells = new StampSet(box.cells.length);
-    this.nx = box.nx; this.nxy = box.nx * box.ny;
+  constructor(coords: Int16Array) {
+    this.cells = new StampSet(coords.length / 3);
+    this.coords = coords;
   }
 
   clear(): void { this.cells.clear(); this.poses?.clear(); this.count = 0; }
@@ -67,7 +66,7 @@ export class CellGoal {
   hasPose(id: number): boolean { return this.poses !== null && this.poses.has(id); }
 
   private addPoint(cell: number): void {
-    const z = Math.floor(cell / this.nxy), r = cell - z * this.nxy, y = Math.floor(r / this.nx), x = r - y * this.nx;
+    const x = this.coords[3 * cell], y = this.coords[3 * cell + 1], z = this.coords[3 * cell + 2];
     if (this.count < GOAL_LISTED) { this.xyz[3 * this.count] = x; this.xyz[3 * this.count + 1] = y; this.xyz[3 * this.count + 2] = z; }
     if (this.count === 0) { this.lo[0] = this.hi[0] = x; this.lo[1] = this.hi[1] = y; this.lo[2] = this.hi[2] = z; }
     else {
@@ -80,7 +79,7 @@ export class CellGoal {
 
   /** Estimated cells from occupancy index `cell` to the goal cells (0 when there are none). */
   distance(cell: number): number {
-    const z = Math.floor(cell / this.nxy), r = cell - z * this.nxy, y = Math.floor(r / this.nx), x = r - y * this.nx;
+    const x = this.coords[3 * cell], y = this.coords[3 * cell + 1], z = this.coords[3 * cell + 2];
     if (this.count > GOAL_LISTED) {
       const lo = this.lo, hi = this.hi;
       return (x < lo[0] ? lo[0] - x : x > hi[0] ? x - hi[0] : 0) + (y < lo[1] ? lo[1] - y : y > hi[1] ? y - hi[1] : 0) +
@@ -130,6 +129,11 @@ export class RobotWorld implements SpaceTimeWorld {
     this.reach = new ReachTable(occ);
     this.reachDelta = Int32Array.from(this.reach.reachToBack, (d) => -d);
     this.visited = this.poseSet();
+    this.coords = new Int16Array(3 * occ.cells.length);
+    for (let z = 0, i = 0; z < occ.nz; z++) for (let y = 0; y < occ.ny; y++) for (let x = 0; x < occ.nx; x++, i += 3) {
+      this.coords[i] = x; this.coords[i + 1] = y; this.coords[i + 2] = z;
+    }
+    this.bucketHead = new Int32Array(occ.nx + occ.ny + occ.nz + 1).fill(-1);
   }
 
   cells(state: number, out: Int32Array): number {
@@ -159,7 +163,14 @@ export class RobotWorld implements SpaceTimeWorld {
   }
 
   private readonly visited: StampSet;
-  private readonly open = new IdHeap();
+  /** Lattice coordinates (box-relative) of each cell: x, y, z at 3 × index. */
+  private readonly coords: Int16Array;
+  // The searches' open list: a bucket queue on the integer goal distance (CellGoal.distance), each bucket
+  // a stack of queue slots linked through `slotNext`; `bucketMin` is a lower bound on the least non-empty one.
+  private readonly bucketHead: Int32Array;
+  private slotNext = new Int32Array(1024);
+  private bucketMin = 0;
+  private bucketMax = -1;
   private queue = new Int32Array(1024);
   private parent = new Int32Array(1024);
   /** Per orientation × REACH cell, the index delta from the back voxel to the reach cell. */
@@ -187,14 +198,14 @@ export class RobotWorld implements SpaceTimeWorld {
   /**
    * Static reachability on the occupancy as it is (no other robots): true when from some pose of `from`
    * a pose that reaches a cell of `goal` (other than `except`, see `reachesCell`) can be reached, within
-   * `maxPoses` visited poses; `null` when the budget ran out first (unknown). The answer does not depend
-   * on the order poses are visited in (a goal is found, or the whole reachable set is visited, or the
-   * budget ends), so the search goes best-first towards the goal (`CellGoal.distance`): a reachable goal
-   * costs about the length of the way to it, not a flood of everything nearer.
+   * `maxPoses` visited poses; `null` when the budget ran out first (unknown). Whether it says false does
+   * not depend on the order poses are visited in (false needs the whole reachable set, within the
+   * budget), so the search goes best-first towards the goal (`CellGoal.distance`, a bucket queue): a
+   * reachable goal costs about the length of the way to it, not a flood of everything nearer.
    */
   reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1): boolean | null {
-    const visited = this.visited, open = this.open;
-    visited.clear(); open.clear();
+    const visited = this.visited;
+    visited.clear(); this.openClear();
     let tail = 0;
     for (let i = 0; i < fromCount; i++) {
       const p = from[i];
@@ -203,8 +214,8 @@ export class RobotWorld implements SpaceTimeWorld {
       tail = this.enqueue(tail, p, -1, goal);
     }
     const cells = this.occ.cells, types = this.types, poses = this.poses;
-    for (let popped = 1; open.size > 0; popped++) {
-      const at = open.pop(), p = this.queue[at];
+    for (let popped = 1, at = this.openPop(); at >= 0; popped++, at = this.openPop()) {
+      const p = this.queue[at];
       if (this.reachesCell(p, goal, except)) return true;
       if (popped > maxPoses) return null;
       const k = this.moves.expand(cells, p, types, poses);
@@ -228,13 +239,13 @@ export class RobotWorld implements SpaceTimeWorld {
     const good = memo.good, bad = memo.bad;
     if (good.has(from)) return true;
     if (bad.has(from)) return false;
-    const visited = this.visited, open = this.open;
-    visited.clear(); open.clear();
+    const visited = this.visited;
+    visited.clear(); this.openClear();
     visited.add(from);
     let tail = this.enqueue(0, from, -1, goal);
     const cells = this.occ.cells, types = this.types, poses = this.poses;
-    for (let popped = 1; open.size > 0; popped++) {
-      const at = open.pop(), p = this.queue[at];
+    for (let popped = 1, at = this.openPop(); at >= 0; popped++, at = this.openPop()) {
+      const p = this.queue[at];
       if (good.has(p) || this.reachesCell(p, goal)) {
         for (let k = at; k >= 0; k = this.parent[k]) good.add(this.queue[k]);
         return true;
@@ -252,15 +263,35 @@ export class RobotWorld implements SpaceTimeWorld {
     return false;
   }
 
-  /** Appends pose `p` (found from queue slot `par`) to the search queue and the open heap; returns the new tail. */
+  /** Appends pose `p` (found from queue slot `par`) to the search queue and the open list; returns the new tail. */
   private enqueue(tail: number, p: number, par: number, goal: CellGoal): number {
     if (tail === this.queue.length) {
       const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
       const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
+      const sn = new Int32Array(tail * 2); sn.set(this.slotNext); this.slotNext = sn;
     }
     this.queue[tail] = p; this.parent[tail] = par;
-    this.open.push(tail, goal.distance((p - p % ORIENTS) / ORIENTS), 0);
+    const d = goal.distance((p - p % ORIENTS) / ORIENTS);
+    this.slotNext[tail] = this.bucketHead[d]; this.bucketHead[d] = tail;
+    if (d < this.bucketMin) this.bucketMin = d;
+    if (d > this.bucketMax) this.bucketMax = d;
     return tail + 1;
+  }
+
+  /** The open queue slot nearest the goal (the latest found among equals), or -1 when none is left. */
+  private openPop(): number {
+    const head = this.bucketHead;
+    while (this.bucketMin <= this.bucketMax) {
+      const at = head[this.bucketMin];
+      if (at >= 0) { head[this.bucketMin] = this.slotNext[at]; return at; }
+      this.bucketMin++;
+    }
+    return -1;
+  }
+
+  private openClear(): void {
+    if (this.bucketMax >= 0) this.bucketHead.fill(-1, 0, this.bucketMax + 1);
+    this.bucketMin = this.bucketHead.length; this.bucketMax = -1;
   }
 
   /** A field of fewest moves to a goal set on this world's structure (see DistanceField). */
@@ -269,7 +300,7 @@ export class RobotWorld implements SpaceTimeWorld {
   /** A set over this world's pose ids (24 per cell). */
   poseSet(): StampSet { return new StampSet(this.occ.cells.length * ORIENTS); }
   /** An empty set of goal cells for the reachability searches. */
-  cellGoal(): CellGoal { return new CellGoal(this.occ); }
+  cellGoal(): CellGoal { return new CellGoal(this.coords); }
   /** Known-good and known-bad poses for `reachesCached`. */
   reachMemo(): ReachMemo { return { good: this.poseSet(), bad: this.poseSet() }; }
 
