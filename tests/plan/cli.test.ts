@@ -49,6 +49,25 @@ describe('latticework plan / verify', () => {
     expect((await cli('verify', file)).status).toBe(0);
   });
 
+  it('stops at --max-seconds, writes the partial plan (only rule 6 broken) and exits 1 with one line; refuses a budget of 0', async () => {
+    const out = join(dir, 'partial.json');
+    const r = bin('plan', '--shape', 'cube:30', '--max-seconds', '1', '--out', out);
+    expect(r.status).toBe(1);
+    expect(r.stderr.trim().split('\n')).toHaveLength(1);
+    const m = /limit: planning time ran out with (\d+) of 27000 voxels placed/.exec(r.stderr);
+    expect(m).not.toBeNull();
+    const plan = JSON.parse(readFileSync(out, 'utf8'));
+    expect(plan.motions.filter((x: { type: string }) => x.type === 'place')).toHaveLength(Number(m![1]));
+    const v = await cli('verify', out);
+    expect(v.status).toBe(1);
+    expect(v.stderr).toMatch(new RegExp(`invalid plan, ${27000 - Number(m![1])} problems, 10000 listed`));
+    const others = v.stdout.trim().split('\n').filter((l) => !l.startsWith('rule 6 '));
+    expect(others).toEqual([`rule 0 at start or end: ${27000 - Number(m![1]) - 10000} more problems not listed`]);
+    const zero = await cli('plan', '--shape', 'beam:6', '--max-seconds', '0');
+    expect(zero.status).toBe(2);
+    expect(zero.stderr).toMatch(/--max-seconds must be a whole number/);
+  });
+
   it('exits 1 naming the cells of an unbuildable structure', async () => {
     const floating = await cli('plan', '--structure', structure([[0, 0, 0], [1, 0, 0], [5, 5, 3]]));
     expect(floating.status).toBe(1);

@@ -4,6 +4,7 @@ import { planDocOf, parsePlan, writePlan, writePlanStream } from '../../src/core
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
+import { verifyPlan } from '../../src/core/plan/verify.ts';
 import { SEED, box, key, planProblems, spec } from './helpers.ts';
 import { MoveTable, REACH, poseToId } from '../../src/core/robot/primitives.ts';
 import { PoseSearch } from '../../src/core/plan/astar.ts';
@@ -109,6 +110,12 @@ describe('simulateSingle', () => {
     expect(r.status).toBe('limit');
     expect(r.report.placed).toBeGreaterThan(0);
     expect(r.report.placed).toBeLessThan(16);
+    // The partial plan holds exactly the voxels the report says, and breaks only rule 6 (cells never filled).
+    const doc = planDocOf(r.header, r.log);
+    expect(doc.motions.filter((m) => m.type === 'place')).toHaveLength(r.report.placed);
+    const problems = verifyPlan(doc).problems;
+    expect(problems).toHaveLength(16 - r.report.placed);
+    expect(problems.every((p) => p.rule === 6)).toBe(true);
   });
 
   it('walks back from every placement to the station pose along a shortest path (checked by its own BFS)', () => {

@@ -27,7 +27,7 @@ async function cli(...args: string[]): Promise<{ status: number; stdout: string;
 async function bothVerdicts(text: string, chunkBytes?: number) {
   const whole = verifyPlan(parsePlan(text));
   const streamed = await verifyPlanFile(file(text), chunkBytes);
-  return { whole, streamed, same: { ok: streamed.ok, problems: streamed.problems } };
+  return { whole, streamed, same: { ok: streamed.ok, problems: streamed.problems, total: streamed.total } };
 }
 const notInTimeOrder = (doc: PlanDoc): boolean => doc.motions.some((m, i) => i > 0 && m.t0 < doc.motions[i - 1].t0);
 

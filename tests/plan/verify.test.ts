@@ -8,7 +8,7 @@ const rulesAt = (plan: PlanDoc): string[] => verifyPlan(plan).problems.map((p) =
 
 describe('verifyPlan', () => {
   it('accepts the contract example plan', () => {
-    expect(verifyPlan(example())).toEqual({ ok: true, problems: [] });
+    expect(verifyPlan(example())).toEqual({ ok: true, problems: [], total: 0 });
   });
 
   it('reports rule 1 when a foot grips a voxel that is not there', () => {

@@ -10,9 +10,9 @@ import { emitPlan } from './plan.ts';
  * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
  * partial plan has been written.
  */
-export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; out?: string; stats?: boolean }): Promise<void> {
+export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
   let result;
-  try { result = planMulti(spec, { robots: o.robots, stations: o.stations, padsWhenSeedTooSmall: true }); } catch (e) {
+  try { result = planMulti(spec, { robots: o.robots, stations: o.stations, padsWhenSeedTooSmall: true, maxMs: o.maxMs }); } catch (e) {
     if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
     throw e;
   }

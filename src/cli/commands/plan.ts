@@ -15,8 +15,11 @@ export const PLAN_MAX_VOXELS = 1_000_000;
 
 interface PlanOptions {
   shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence: string; gravity: string;
-  out?: string; stats?: boolean;
+  out?: string; stats?: boolean; maxSeconds: string;
 }
+
+/** Default planning budget (s): enough for a 50³ single-robot build and a 25³ build with 16 robots here. */
+const DEFAULT_MAX_SECONDS = 600;
 
 function positiveInt(name: string, text: string): number {
   if (!/^\d+$/.test(text) || Number(text) < 1) throw new CliError(`plan: ${name} must be a whole number ≥ 1, got ${JSON.stringify(text)}`, 2);
@@ -93,6 +96,7 @@ export function registerPlan(program: Command): void {
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')
+    .option('--max-seconds <s>', 'planning time budget; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
     .action(async (o: PlanOptions) => {
       const robots = positiveInt('--robots', o.robots);
       const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations);
@@ -100,16 +104,22 @@ export function registerPlan(program: Command): void {
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
       if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
+      const maxSeconds = positiveInt('--max-seconds', o.maxSeconds);
       const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, out: o.out, stats: o.stats });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
       const spec = buildSpecOf(doc, o.gravity === 'on', stations);
       let result;
-      try { result = simulateSingle(spec, { sequence: o.sequence }); } catch (e) {
+      try { result = simulateSingle(spec, { sequence: o.sequence, maxMs: 1000 * maxSeconds }); } catch (e) {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
         throw e;
+      }
+      if (result.status === 'limit') {
+        // As for several robots: the partial plan is written (it breaks only rule 6), then the one-line failure.
+        await emitPlan(result, o);
+        throw new CliError(`plan: limit: planning time ran out with ${result.report.placed} of ${result.report.voxels} voxels placed (raise --max-seconds)`);
       }
       if (result.status !== 'ok') throw new CliError(`plan: unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
       await emitPlan(result, o);

@@ -58,12 +58,13 @@ export function registerVerify(program: Command): void {
     .description('check a plan file against every validity rule of contracts/plan.md; exit 0 valid, 1 invalid (every problem on stdout)')
     .argument('<plan>', 'plan file (latticework/plan JSON, read streaming: any size)')
     .action(async (path: string) => {
-      const { ok, problems, header, motions } = await verifyPlanFile(path);
+      const { ok, problems, total, header, motions } = await verifyPlanFile(path);
       if (ok) {
         process.stdout.write(`valid: ${motions} motions, ${header.robots.length} robots, makespan ${header.stats.makespan_s} s\n`);
         return;
       }
       process.stdout.write(problems.map(formatProblem).join('\n') + '\n');
-      throw new CliError(`${path}: invalid plan, ${problems.length} problem${problems.length === 1 ? '' : 's'} (first: ${formatProblem(problems[0])})`);
+      const listed = total > problems.length ? `, ${problems.length - 1} listed` : '';
+      throw new CliError(`${path}: invalid plan, ${total} problem${total === 1 ? '' : 's'}${listed} (first: ${formatProblem(problems[0])})`);
     });
 }

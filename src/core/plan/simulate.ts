@@ -254,8 +254,8 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   let S = -1, station = -1;
   let outOfTime = false;
   for (let placedCount = 0; placedCount < pending.length; placedCount++) {
-    if (opts.maxMs !== undefined && now() - t0ms > opts.maxMs) { outOfTime = true; break; }
     report.placed = placedCount;
+    if (opts.maxMs !== undefined && now() - t0ms > opts.maxMs) { outOfTime = true; break; }
     while (head < pending.length && done[pending[head]]) head++;
     const next = deferred.length > 0 ? deferred[0] : pending[head];
     // The station nearest the next voxel that the robot can reach (another station's seed may not be

@@ -29,7 +29,12 @@ export interface Problem {
   motionIndex: number | null;
   message: string;
 }
-export interface VerifyResult { ok: boolean; problems: Problem[] }
+export interface VerifyResult {
+  ok: boolean;
+  problems: Problem[];
+  /** Problems found in all: those listed (without the closing "not listed" line) and those left out. */
+  total: number;
+}
 export interface VerifyOptions {
   /** Stop listing after this many problems (a final rule-0 line says how many were left out). Default 10 000. */
   maxProblems?: number;
@@ -329,9 +334,9 @@ export class PlanVerifier {
     for (const r of this.robots.values()) if (r.carrying) this.report(6, null, `${r.id} still carries a voxel at the end`);
     if (stats.motions !== this.count) this.report(0, null, `stats.motions is ${stats.motions}, but ${this.count} motions are listed`);
     if (Math.abs(stats.makespan_s - this.makespan) > 1e-6) this.report(0, null, `stats.makespan_s is ${stats.makespan_s}, but the last motion ends at ${this.makespan} s`);
-    const problems = this.problems;
+    const problems = this.problems, total = problems.length + this.dropped;
     if (this.dropped > 0) problems.push({ rule: 0, motionIndex: null, message: `${this.dropped} more problems not listed` });
-    return { ok: problems.length === 0, problems };
+    return { ok: problems.length === 0, problems, total };
   }
 }
 
