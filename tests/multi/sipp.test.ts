@@ -73,6 +73,25 @@ describe('safe-interval path planning', () => {
     expect(p.plan(0, 0, 0, goalAt(5, 23), { maxExpansions: 3, deadlineMs: Infinity }).status).toBe('limit');
   });
 
+  it('with a charge for what follows each goal, ends at the goal that minimises arrival plus that charge', () => {
+    // Goals 2 (two moves away) and 6 (six moves away) on a 7-cell beam; what follows costs 80 s from 2, 0 s from 6.
+    const goals = new Set([2, 6]);
+    const goal = (afterS?: (s: number) => number): SpaceTimeGoal => ({
+      isGoal: (s) => goals.has(s),
+      h: (s) => 10 * Math.min(Math.abs(s - 2), Math.abs(s - 6)),
+      actionS: 10,
+      earliestAction: (_s, t) => t,
+      afterS,
+    });
+    const planner = new SippPlanner(gridWorld(7, 1), new ReservationTable(7));
+    expect(planner.plan(0, 0, 0, goal(), limits).goal).toBe(2);
+    const charged = planner.plan(0, 0, 0, goal((s) => (s === 2 ? 80 : 0)), limits);
+    expect(charged.goal).toBe(6);
+    expect(charged.actionT0).toBe(60);
+    // A charge smaller than the extra walk does not change the choice.
+    expect(planner.plan(0, 0, 0, goal((s) => (s === 2 ? 30 : 0)), limits).goal).toBe(2);
+  });
+
   it('without waiting on the way, the paper\'s scheme waits at the start for the corridor to clear', () => {
     const w = 5;
     const walls = new Set([5, 6, 8, 9]);

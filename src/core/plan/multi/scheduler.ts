@@ -69,7 +69,9 @@ const NEAR_CELLS = 4;
  * reserved cells in space and time. Each robot's last pose is held until it plans again (token passing's
  * endpoint rule: a leg may only end where no one else's path goes later), so plans never need repair.
  * - A robot at a station takes the voxel of the current group closest to the station (paper, III.E);
- *   group g + 1 is placed only after group g is complete (Fig. 10 C).
+ *   group g + 1 is placed only after group g is complete (Fig. 10 C). An empty-handed robot picks
+ *   where the pick and the walk on to the current group's nearest placement take least time together
+ *   (station and pick pose chosen for the trip, not for the arrival alone).
  * - Start/end conflicts and crossings (Fig. 10 A, B, D) are excluded by the table: a motion fills the body
  *   cells of both its poses, a placed voxel fills its cell for ever from the start of the place, a station
  *   serves one pick at a time.
@@ -266,6 +268,29 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return world.reachesCached(pose, parkGoalCells, toPark, ACCESS_BUDGET) !== false;
   };
 
+  /**
+   * Fewest moves from a pose to one that places a voxel of the current group now (touching the
+   * structure, not assigned yet), on the structure as it stands (a backward field from those placement
+   * poses, rebuilt when the structure or the group changes): what a pick pose leaves for the next leg.
+   */
+  const nextField = world.distanceField();
+  let nextVersion = -1, nextGroup = -1;
+  const nextGoals: number[] = [];
+  const toPlaceMoves = (pose: number): number => {
+    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    if (nextVersion !== version || nextGroup !== group) {
+      nextVersion = version; nextGroup = group; nextGoals.length = 0;
+      for (const w of group < G ? members[group] : []) {
+        if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+        const n = world.posesReaching(targetIdx[w], goalBuf);
+        for (let k = 0; k < n; k++) nextGoals.push(goalBuf[k]);
+      }
+      // A fresh array: the field compares goal lists to decide whether to start again.
+      nextField.use(nextGoals.slice(), version * (G + 1) + group);
+    }
+    return nextField.moves(pose);
+  };
+
   /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
   const pickGoal = (): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
@@ -273,7 +298,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
       for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
-    return { goal: makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField), stationOf };
+    const goal = makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField);
+    // Station and pick pose for the whole trip (issue 5): charge each pick pose with the walk it leaves
+    // to the next placement, less the smallest such walk (the same choice, but the search stops sooner
+    // once it has found a goal). A pose whose walk is unknown (it reaches only later groups) is not charged.
+    let least = Infinity;
+    for (const p of stationOf.keys()) least = Math.min(least, toPlaceMoves(p));
+    goal.afterS = (pose) => { const m = toPlaceMoves(pose); return m === Infinity ? 0 : (m - least) * world.minMoveS; };
+    return { goal, stationOf };
   };
 
   const touchesStructure = (cell: number): boolean => {

@@ -38,6 +38,11 @@ export interface SpaceTimeGoal {
    * must be complete); Infinity when never.
    */
   earliestAction(state: number, t: number): number;
+  /**
+   * Seconds charged for ending at goal `state` on top of the action's end (what the robot's next leg will
+   * cost from there, at least 0); the search then minimises action end + this. Absent: 0.
+   */
+  afterS?(state: number): number;
 }
 
 export interface SearchLimits {
@@ -199,7 +204,7 @@ export class SippPlanner {
         if (tAct < Infinity) {
           const term = this.addNode(pose, iv, tAct + goal.actionS, tAct, id, -1);
           this.nTerminal[term] = 1;
-          this.heap.push(term, tAct + goal.actionS, Infinity);
+          this.heap.push(term, tAct + goal.actionS + (goal.afterS ? goal.afterS(pose) : 0), Infinity);
         }
       }
       const ns = this.world.expand(pose, this.succ, this.succDur, this.succType);
