@@ -58,6 +58,12 @@ export interface MultiResult {
 const PICK = 'pick', PLACE = 'place';
 /** Poses a reachability check may visit before it gives up and answers "unknown". */
 const ACCESS_BUDGET = 6_000;
+/**
+ * Largest build (voxels) whose pick legs are charged with the walk to the next placement (pickGoal):
+ * 10³ with 4 robots and 4 stations 1.83× → 1.76× the bound, 15³ 1.95× → 1.93×, 25³ no shorter but 65 %
+ * longer to plan (docs/multi-robot.md).
+ */
+const CHARGE_MAX_VOXELS = 5_000;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
 const NEAR_CELLS = 4;
 
@@ -302,6 +308,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Station and pick pose for the whole trip (issue 5): charge each pick pose with the walk it leaves
     // to the next placement, less the smallest such walk (the same choice, but the search stops sooner
     // once it has found a goal). A pose whose walk is unknown (it reaches only later groups) is not charged.
+    // Only on builds up to CHARGE_MAX_VOXELS: the charges' spread makes SIPP expand about twice as many
+    // nodes (15³: 0.79 M against 0.40 M), and from 25³ up the builds were no shorter for it.
+    if (N > CHARGE_MAX_VOXELS) return { goal, stationOf };
     let least = Infinity;
     for (const p of stationOf.keys()) least = Math.min(least, toPlaceMoves(p));
     goal.afterS = (pose) => { const m = toPlaceMoves(pose); return m === Infinity ? 0 : (m - least) * world.minMoveS; };
