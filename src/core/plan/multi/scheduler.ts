@@ -291,7 +291,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         const n = world.posesReaching(targetIdx[w], goalBuf);
         for (let k = 0; k < n; k++) nextGoals.push(goalBuf[k]);
       }
-      // A fresh array: the field compares goal lists to decide whether to start again.
+      // A copy: the field keeps the list it was given, and nextGoals is refilled in place.
       nextField.use(nextGoals.slice(), version * (G + 1) + group);
     }
     return nextField.moves(pose);
