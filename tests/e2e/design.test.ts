@@ -94,6 +94,10 @@ describe('design view in Chromium', () => {
     expect(await count(page)).toBe(8);
 
     await page.fill('#frep', 'sqrt(x^2+y^2+(z-2)^2)-2');
+    // Wait for the preview to replace the error box: hiding it moves the Apply button (a click racing
+    // that layout shift once missed under load).
+    await page.waitForSelector('#frep-error[hidden]', { state: 'attached' });
+    await page.waitForFunction(() => document.querySelector('#frep-info')?.textContent?.startsWith('preview:'));
     await page.click('#frep-apply');
     expect(await count(page)).toBe(n);
     await page.keyboard.press('Control+z');
