@@ -298,7 +298,25 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
    * as yes. Empty when v should not be placed now.
    */
-  const ownCell = world.cellGoal(), pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  const pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  /**
+   * Whether robot r may get to a pose placing `cell` (`own`, its poses) on the structure as it stands:
+   * `reaches` within ACCESS_BUDGET, not false. Its answers other than true are kept per pose and
+   * structure version, so most candidates of a placement are answered without a search: after false
+   * the poses visited are all the robot can reach, and after null (budget spent) that set is too large
+   * to ever answer false.
+   */
+  const ownCell = world.cellGoal(), reachable = world.poseSet();
+  let reachPose = -1, reachVersion = -1, reachKnown: 'all' | 'large' | null = null;
+  const mayReach = (r: number, cell: number, own: readonly number[]): boolean => {
+    if (reachPose !== poseOf[r] || reachVersion !== version) { reachPose = poseOf[r]; reachVersion = version; reachKnown = null; }
+    if (reachKnown === 'large') return true;
+    if (reachKnown === 'all') return own.some((p) => reachable.has(p));
+    ownCell.clear(); ownCell.add(cell);
+    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET, -1, reachable);
+    if (found === null) reachKnown = 'large'; else if (!found) reachKnown = 'all';
+    return found !== false;
+  };
   for (let s = 0; s < S; s++) pickCells.add(supplyIdx[s]);
   const access = world.reachMemo();
   /**
@@ -312,8 +330,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
     for (let k = 0; k < nOwn; k++) own.push(goalBuf[k]);
-    ownCell.clear(); ownCell.add(cell);
-    if (own.length === 0 || world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET) === false) return [];
+    if (own.length === 0 || !mayReach(r, cell, own)) return [];
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     occ.cells[cell] = VOXEL;

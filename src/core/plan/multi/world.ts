@@ -201,10 +201,10 @@ export class RobotWorld implements SpaceTimeWorld {
    * `maxPoses` visited poses; `null` when the budget ran out first (unknown). Whether it says false does
    * not depend on the order poses are visited in (false needs the whole reachable set, within the
    * budget), so the search goes best-first towards the goal (`CellGoal.distance`, a bucket queue): a
-   * reachable goal costs about the length of the way to it, not a flood of everything nearer.
+   * reachable goal costs about the length of the way to it, not a flood of everything nearer. The poses
+   * visited are left in `visited`: after false, the whole set reachable from `from`.
    */
-  reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1): boolean | null {
-    const visited = this.visited;
+  reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1, visited = this.visited): boolean | null {
     visited.clear(); this.openClear();
     let tail = 0;
     for (let i = 0; i < fromCount; i++) {
@@ -263,13 +263,16 @@ export class RobotWorld implements SpaceTimeWorld {
     return false;
   }
 
+  private growQueue(): void {
+    const n = this.queue.length * 2;
+    const q = new Int32Array(n); q.set(this.queue); this.queue = q;
+    const pa = new Int32Array(n); pa.set(this.parent); this.parent = pa;
+    const sn = new Int32Array(n); sn.set(this.slotNext); this.slotNext = sn;
+  }
+
   /** Appends pose `p` (found from queue slot `par`) to the search queue and the open list; returns the new tail. */
   private enqueue(tail: number, p: number, par: number, goal: CellGoal): number {
-    if (tail === this.queue.length) {
-      const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
-      const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
-      const sn = new Int32Array(tail * 2); sn.set(this.slotNext); this.slotNext = sn;
-    }
+    if (tail === this.queue.length) this.growQueue();
     this.queue[tail] = p; this.parent[tail] = par;
     const d = goal.distance((p - p % ORIENTS) / ORIENTS);
     this.slotNext[tail] = this.bucketHead[d]; this.bucketHead[d] = tail;
