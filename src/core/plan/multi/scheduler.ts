@@ -7,7 +7,7 @@ import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type P
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
-import { RobotWorld } from './world.ts';
+import { KeptWays, RobotWorld } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;
@@ -259,6 +259,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const parkGoalCells = world.cellGoal();
   for (let q = 0; q < R; q++) parkGoalCells.addPose(home[q]);
   const toPark = world.reachMemo();
+  const waysToPark = new KeptWays(world, R, parkGoalCells, ACCESS_BUDGET);
   let toParkVersion = -1;
   /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
   const leadsToParking = (pose: number): boolean => {
@@ -362,17 +363,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    access.good.clear(); access.bad.clear();
     for (let q = 0; q < R && ok.length > 0; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
-      if (world.reachesCached(poseOf[q], parkGoalCells, access, ACCESS_BUDGET) === false) { ok = []; break; }
+      if (!waysToPark.mayReach(q, poseOf[q])) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
       ok = ok.filter((p) => {
         if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
         const n = world.cells(p, cellBuf);
         let k = 0;
         for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
-        const free = world.reaches(poseOf.subarray(q, q + 1), 1, parkGoalCells, ACCESS_BUDGET) !== false;
+        const free = waysToPark.mayReach(q, poseOf[q]);
         for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
         return free;
       });

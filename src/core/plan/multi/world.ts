@@ -216,7 +216,7 @@ export class RobotWorld implements SpaceTimeWorld {
     const cells = this.occ.cells, types = this.types, poses = this.poses;
     for (let popped = 1, at = this.openPop(); at >= 0; popped++, at = this.openPop()) {
       const p = this.queue[at];
-      if (this.reachesCell(p, goal, except)) return true;
+      if (this.reachesCell(p, goal, except)) { this.foundAt = at; return true; }
       if (popped > maxPoses) return null;
       const k = this.moves.expand(cells, p, types, poses);
       for (let i = 0; i < k; i++) {
@@ -268,6 +268,41 @@ export class RobotWorld implements SpaceTimeWorld {
     const q = new Int32Array(n); q.set(this.queue); this.queue = q;
     const pa = new Int32Array(n); pa.set(this.parent); this.parent = pa;
     const sn = new Int32Array(n); sn.set(this.slotNext); this.slotNext = sn;
+  }
+
+  /** Queue slot of the goal pose the last `reaches` that said true found. */
+  private foundAt = -1;
+
+  /**
+   * Writes the way the last `reaches` that said true found (its poses, from a start pose to the goal pose)
+   * into `out`, grown when too short; returns `out` and leaves the pose count in `pathLength`. Valid until
+   * the next search.
+   */
+  lastPath(out: Int32Array): Int32Array {
+    let n = 0;
+    for (let k = this.foundAt; k >= 0; k = this.parent[k]) n++;
+    if (n > out.length) out = new Int32Array(2 * n);
+    this.pathLength = n;
+    for (let k = this.foundAt, i = n - 1; k >= 0; k = this.parent[k], i--) out[i] = this.queue[k];
+    return out;
+  }
+  pathLength = 0;
+
+  /**
+   * True when the `n` poses of `path` are still a way to `goal` on the occupancy as it is: each pose
+   * after the first is one move from the one before, and the last reaches a goal cell (`reachesCell`).
+   * Then `reaches` from path[0] would not say false; costs one move expansion per pose.
+   */
+  pathHolds(path: Int32Array, n: number, goal: CellGoal): boolean {
+    if (n === 0 || !this.reachesCell(path[n - 1], goal)) return false;
+    const cells = this.occ.cells, types = this.types, poses = this.poses;
+    for (let i = 0; i + 1 < n; i++) {
+      const k = this.moves.expand(cells, path[i], types, poses);
+      let j = 0;
+      while (j < k && poses[j] !== path[i + 1]) j++;
+      if (j === k) return false;
+    }
+    return true;
   }
 
   /** Appends pose `p` (found from queue slot `par`) to the search queue and the open list; returns the new tail. */
@@ -386,5 +421,34 @@ export class DistanceField {
     this.dist[p] = d;
     if (this.tail === this.queue.length) { const q = new Int32Array(this.tail * 2); q.set(this.queue); this.queue = q; }
     this.queue[this.tail++] = p;
+  }
+}
+
+/**
+ * One way per robot to a fixed goal (the poses `reaches` found), checked again before searching anew:
+ * whether a robot may still get to the goal is asked after every small change of the structure (a voxel
+ * in place, a cell walled by another robot), and the way found last time mostly still holds.
+ */
+export class KeptWays {
+  private readonly paths: Int32Array[];
+  private readonly lengths: Int32Array;
+  private readonly from = new Int32Array(1);
+
+  constructor(private readonly world: RobotWorld, robots: number, private readonly goal: CellGoal, private readonly maxPoses: number) {
+    this.paths = Array.from({ length: robots }, () => new Int32Array(64));
+    this.lengths = new Int32Array(robots);
+  }
+
+  /**
+   * Whether robot `k` in pose `from` may get to the goal on the occupancy as it is (`reaches` within
+   * `maxPoses` would not say false): true at once while its kept way holds, else a new search.
+   */
+  mayReach(k: number, from: number): boolean {
+    const n = this.lengths[k];
+    if (n > 0 && this.paths[k][0] === from && this.world.pathHolds(this.paths[k], n, this.goal)) return true;
+    this.from[0] = from;
+    const found = this.world.reaches(this.from, 1, this.goal, this.maxPoses);
+    if (found) { this.paths[k] = this.world.lastPath(this.paths[k]); this.lengths[k] = this.world.pathLength; }
+    return found !== false;
   }
 }
