@@ -1,10 +1,10 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
-import { Occupancy } from '../../src/core/robot/occupancy.ts';
+import { EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
-import { RobotWorld } from '../../src/core/plan/multi/world.ts';
+import { KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
 
 /** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
 const structures = fc.array(fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 })), { minLength: 4, maxLength: 40 });
@@ -119,5 +119,26 @@ describe('the multi-robot world: reachability and distances on the structure as 
     expect(field.moves(p)).toBe(d);
     field.use([q], 2);
     expect(field.moves(p)).toBe(Infinity);
+  });
+
+  it('a kept way answers as a fresh search would while the structure changes cell by cell, and a search that says false leaves every reachable pose in its visited set', () => {
+    const change = fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 }));
+    fc.assert(fc.property(structures, fc.nat(), fc.nat(), fc.array(change, { minLength: 1, maxLength: 12 }), (cells, a, b, changes) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length < 2) return;
+      const from = standing[a % standing.length], to = standing[(a + 1 + b) % standing.length];
+      const goal = world.cellGoal();
+      goal.addPose(to);
+      const ways = new KeptWays(world, 1, goal, 1e9);
+      const visited = world.poseSet();
+      for (const [x, y, z] of changes) {
+        const c = world.occ.index(x + 1, y + 1, z + 1);
+        world.occ.cells[c] = world.occ.cells[c] === EMPTY ? VOXEL : EMPTY;
+        const expected = forwardMoves(world, from, (p) => p === to && world.canStand(p)) < Infinity;
+        expect(ways.mayReach(0, from)).toBe(expected);
+        expect(world.reaches([from], 1, goal, 1e9, -1, visited)).toBe(expected);
+        if (!expected) for (const p of standing) if (forwardMoves(world, from, (q) => q === p) < Infinity) expect(visited.has(p)).toBe(true);
+      }
+    }), runs);
   });
 });
