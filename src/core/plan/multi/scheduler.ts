@@ -154,6 +154,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
 
   // Voxels placed but not complete yet are BLOCKED in the occupancy until their place motion ends.
   const pending: { cell: number; t1: number }[] = [];
+  /** Cells of the voxels placed so far, in the order placed. */
+  const placedCells: number[] = [];
   const applyPending = (t: number) => {
     for (let k = pending.length - 1; k >= 0; k--) {
       if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; epoch++; }
@@ -302,20 +304,31 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const pickCells = world.cellGoal(), otherCells = world.cellGoal();
   /**
    * Whether robot r may get to a pose placing `cell` (`own`, its poses) on the structure as it stands:
-   * `reaches` within ACCESS_BUDGET, not false. Its answers other than true are kept per pose and
-   * structure version, so most candidates of a placement are answered without a search: after false
-   * the poses visited are all the robot can reach, and after null (budget spent) that set is too large
-   * to ever answer false.
+   * `reaches` within ACCESS_BUDGET, not false. Answers other than true are kept, so most candidates are
+   * answered without a search: after false the poses visited are all the robot can reach (valid for one
+   * structure version); after null (budget spent) no search from that pose can say false until a voxel
+   * is placed within the bounds of what it visited (world.visitedBounds).
    */
   const ownCell = world.cellGoal(), reachable = world.poseSet();
-  let reachPose = -1, reachVersion = -1, reachKnown: 'all' | 'large' | null = null;
+  let allPose = -1, allVersion = -1;
+  const large = new Map<number, { box: Int32Array; placedAt: number }>();
   const mayReach = (r: number, cell: number, own: readonly number[]): boolean => {
-    if (reachPose !== poseOf[r] || reachVersion !== version) { reachPose = poseOf[r]; reachVersion = version; reachKnown = null; }
-    if (reachKnown === 'large') return true;
-    if (reachKnown === 'all') return own.some((p) => reachable.has(p));
+    const pose = poseOf[r];
+    if (pose === allPose && version === allVersion) return own.some((p) => reachable.has(p));
+    const known = large.get(pose);
+    if (known) {
+      while (known.placedAt < placedCells.length && !world.inBox(known.box, placedCells[known.placedAt])) known.placedAt++;
+      if (known.placedAt === placedCells.length) return true;
+      large.delete(pose);
+    }
     ownCell.clear(); ownCell.add(cell);
+    allPose = -1; // the search overwrites `reachable`
     const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET, -1, reachable);
-    if (found === null) reachKnown = 'large'; else if (!found) reachKnown = 'all';
+    if (found === null) {
+      const box = new Int32Array(6);
+      world.visitedBounds(box);
+      large.set(pose, { box, placedAt: placedCells.length });
+    } else if (!found) { allPose = pose; allVersion = version; }
     return found !== false;
   };
   for (let s = 0; s < S; s++) pickCells.add(supplyIdx[s]);
@@ -485,6 +498,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           occ.cells[cell] = BLOCKED;
           version++;
+          placedCells.push(cell);
           pending.push({ cell, t1: res.actionT0 + placeS });
           log.push(r, placeType, res.actionT0, placeS, ArgKind.Cell, cell);
           hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);

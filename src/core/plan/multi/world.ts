@@ -1,12 +1,14 @@
 import { FACE_DIR } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
-import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, ReachTable } from '../../robot/primitives.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, REACH, ReachTable } from '../../robot/primitives.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL, REACH_N = REACH.length;
+/** Farthest (cells, along any axis) from a pose's back cell that the legality of a move from it reads. */
+const MOVE_RADIUS = Math.max(...Object.values(PRIMITIVES).flatMap((m) => [...m.voxels, ...m.empty].flatMap((c) => c.map(Math.abs))));
 
 /**
  * A set of integers in [0, size) (pose ids, cell indices) on one generation stamp per element, so
@@ -217,7 +219,7 @@ export class RobotWorld implements SpaceTimeWorld {
     for (let popped = 1, at = this.openPop(); at >= 0; popped++, at = this.openPop()) {
       const p = this.queue[at];
       if (this.reachesCell(p, goal, except)) { this.foundAt = at; return true; }
-      if (popped > maxPoses) return null;
+      if (popped > maxPoses) { this.lastTail = tail; return null; }
       const k = this.moves.expand(cells, p, types, poses);
       for (let i = 0; i < k; i++) {
         const q = poses[i];
@@ -272,6 +274,35 @@ export class RobotWorld implements SpaceTimeWorld {
 
   /** Queue slot of the goal pose the last `reaches` that said true found. */
   private foundAt = -1;
+  /** Poses the last `reaches` that said null had queued. */
+  private lastTail = 0;
+
+  /**
+   * After a `reaches` that said null: writes into `box` (lo x, y, z, hi x, y, z, box-relative cells) the
+   * bounds of the back cells of every pose it visited, grown by how far a move reads. A later change of
+   * the structure outside the box, or one that only turns a cell into a voxel (moves need cells to be
+   * voxels or empty, never anything else), leaves every move it made legal: a search from the same start
+   * would still visit more than its budget, so it would not say false.
+   */
+  visitedBounds(box: Int32Array): void {
+    box.fill(0x7fffffff, 0, 3); box.fill(-0x7fffffff, 3, 6);
+    for (let k = 0; k < this.lastTail; k++) {
+      const p = this.queue[k], c = 3 * ((p - p % ORIENTS) / ORIENTS);
+      for (let a = 0; a < 3; a++) {
+        const v = this.coords[c + a];
+        if (v < box[a]) box[a] = v;
+        if (v > box[3 + a]) box[3 + a] = v;
+      }
+    }
+    for (let a = 0; a < 3; a++) { box[a] -= MOVE_RADIUS; box[3 + a] += MOVE_RADIUS; }
+  }
+
+  /** Whether occupancy index `cell` lies in `box` (as visitedBounds writes it). */
+  inBox(box: Int32Array, cell: number): boolean {
+    const c = 3 * cell;
+    for (let a = 0; a < 3; a++) if (this.coords[c + a] < box[a] || this.coords[c + a] > box[3 + a]) return false;
+    return true;
+  }
 
   /**
    * Writes the way the last `reaches` that said true found (its poses, from a start pose to the goal pose)
