@@ -320,20 +320,22 @@ export class RobotWorld implements SpaceTimeWorld {
   pathLength = 0;
 
   /**
-   * True when the `n` poses of `path` are still a way to `goal` on the occupancy as it is: each pose
-   * after the first is one move from the one before, and the last reaches a goal cell (`reachesCell`).
-   * Then `reaches` from path[0] would not say false; costs one move expansion per pose.
+   * Where the `n` poses of `path` still are a way to `goal` on the occupancy as it is: the least j such
+   * that each pose of path[j..n) after the first is one move from the one before and the last reaches a
+   * goal cell (`reachesCell`); n when the last no longer does. 0: the whole path holds, and `reaches`
+   * from path[0] would not say false. Costs one move expansion per pose checked.
    */
-  pathHolds(path: Int32Array, n: number, goal: CellGoal): boolean {
-    if (n === 0 || !this.reachesCell(path[n - 1], goal)) return false;
+  pathHoldsFrom(path: Int32Array, n: number, goal: CellGoal): number {
+    if (n === 0 || !this.reachesCell(path[n - 1], goal)) return n;
     const cells = this.occ.cells, types = this.types, poses = this.poses;
-    for (let i = 0; i + 1 < n; i++) {
-      const k = this.moves.expand(cells, path[i], types, poses);
-      let j = 0;
-      while (j < k && poses[j] !== path[i + 1]) j++;
-      if (j === k) return false;
+    let j = n - 1;
+    for (; j > 0; j--) {
+      const k = this.moves.expand(cells, path[j - 1], types, poses);
+      let i = 0;
+      while (i < k && poses[i] !== path[j]) i++;
+      if (i === k) break;
     }
-    return true;
+    return j;
   }
 
   /** Appends pose `p` (found from queue slot `par`) to the search queue and the open list; returns the new tail. */
@@ -464,22 +466,46 @@ export class KeptWays {
   private readonly paths: Int32Array[];
   private readonly lengths: Int32Array;
   private readonly from = new Int32Array(1);
+  /** The part of a broken way that still holds, as a goal to join it again. */
+  private readonly rest: CellGoal;
+  private spare: Int32Array = new Int32Array(64);
 
   constructor(private readonly world: RobotWorld, robots: number, private readonly goal: CellGoal, private readonly maxPoses: number) {
     this.paths = Array.from({ length: robots }, () => new Int32Array(64));
     this.lengths = new Int32Array(robots);
+    this.rest = world.cellGoal();
   }
 
   /**
    * Whether robot `k` in pose `from` may get to the goal on the occupancy as it is (`reaches` within
-   * `maxPoses` would not say false): true at once while its kept way holds, else a new search.
+   * `maxPoses` would not say false): true at once while its kept way holds; when only its end holds, a
+   * search for a way to join that end (usually a short detour); else a new search for the goal.
    */
   mayReach(k: number, from: number): boolean {
-    const n = this.lengths[k];
-    if (n > 0 && this.paths[k][0] === from && this.world.pathHolds(this.paths[k], n, this.goal)) return true;
+    const world = this.world, n = this.lengths[k];
+    let path = this.paths[k];
     this.from[0] = from;
-    const found = this.world.reaches(this.from, 1, this.goal, this.maxPoses);
-    if (found) { this.paths[k] = this.world.lastPath(this.paths[k]); this.lengths[k] = this.world.pathLength; }
+    if (n > 0 && path[0] === from) {
+      const j = world.pathHoldsFrom(path, n, this.goal);
+      if (j === 0) return true;
+      if (j < n) {
+        this.rest.clear();
+        for (let i = j; i < n; i++) this.rest.addPose(path[i]);
+        if (world.reaches(this.from, 1, this.rest, this.maxPoses)) {
+          // The detour found, then the kept way from the pose where it joins.
+          const head = this.spare = world.lastPath(this.spare), m = world.pathLength;
+          let at = j;
+          while (path[at] !== head[m - 1]) at++;
+          const total = m + n - at - 1;
+          if (total > head.length) { const g = new Int32Array(2 * total); g.set(head.subarray(0, m)); this.spare = g; }
+          this.spare.set(path.subarray(at + 1, n), m);
+          this.paths[k] = this.spare; this.spare = path; this.lengths[k] = total;
+          return true;
+        }
+      }
+    }
+    const found = world.reaches(this.from, 1, this.goal, this.maxPoses);
+    if (found) { path = this.paths[k] = world.lastPath(path); this.lengths[k] = world.pathLength; }
     return found !== false;
   }
 }
