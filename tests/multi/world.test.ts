@@ -1,7 +1,7 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
-import { EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
+import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
 import { KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
@@ -141,4 +141,29 @@ describe('the multi-robot world: reachability and distances on the structure as 
       }
     }), runs);
   });
+
+  it('a search that spent its budget still cannot say false after the structure changes outside the bounds of what it visited', () => {
+    const cells: [number, number, number][] = [];
+    for (let x = 0; x < 12; x++) for (let y = 0; y < 12; y++) cells.push([x, y, 0]);
+    const { world, standing } = worldOf(cells);
+    const goal = world.cellGoal();
+    goal.add(world.occ.index(11, 11, 1));
+    const corner = standing.find((p) => world.occ.cellOf((p - (p % ORIENTS)) / ORIENTS)[0] === 0)!;
+    expect(world.reaches([corner], 1, goal, 20)).toBeNull();
+    const box = new Int32Array(6);
+    world.visitedBounds(box);
+    expect(world.inBox(box, (corner - (corner % ORIENTS)) / ORIENTS)).toBe(true);
+    let outside = 0;
+    for (let c = 0; c < world.occ.cells.length; c++) {
+      if (world.inBox(box, c)) continue;
+      world.occ.cells[c] = BLOCKED;
+      outside++;
+    }
+    expect(outside).toBeGreaterThan(0);
+    expect(world.reaches([corner], 1, goal, 20)).not.toBe(false);
+    // Blocking inside the bounds can make it say false: the floor under the corner gone.
+    for (let c = 0; c < world.occ.cells.length; c++) if (world.occ.cells[c] === VOXEL) world.occ.cells[c] = BLOCKED;
+    expect(world.reaches([corner], 1, goal, 20)).toBe(false);
+  });
 });
+
