@@ -1,10 +1,10 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
-import { Occupancy } from '../../src/core/robot/occupancy.ts';
+import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
-import { RobotWorld } from '../../src/core/plan/multi/world.ts';
+import { KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
 
 /** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
 const structures = fc.array(fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 })), { minLength: 4, maxLength: 40 });
@@ -120,4 +120,50 @@ describe('the multi-robot world: reachability and distances on the structure as 
     field.use([q], 2);
     expect(field.moves(p)).toBe(Infinity);
   });
+
+  it('a kept way answers as a fresh search would while the structure changes cell by cell, and a search that says false leaves every reachable pose in its visited set', () => {
+    const change = fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 }));
+    fc.assert(fc.property(structures, fc.nat(), fc.nat(), fc.array(change, { minLength: 1, maxLength: 12 }), (cells, a, b, changes) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length < 2) return;
+      const from = standing[a % standing.length], to = standing[(a + 1 + b) % standing.length];
+      const goal = world.cellGoal();
+      goal.addPose(to);
+      const ways = new KeptWays(world, 1, goal, 1e9);
+      const visited = world.poseSet();
+      for (const [x, y, z] of changes) {
+        const c = world.occ.index(x + 1, y + 1, z + 1);
+        world.occ.cells[c] = world.occ.cells[c] === EMPTY ? VOXEL : EMPTY;
+        const expected = forwardMoves(world, from, (p) => p === to && world.canStand(p)) < Infinity;
+        expect(ways.mayReach(0, from)).toBe(expected);
+        expect(world.reaches([from], 1, goal, 1e9, -1, visited)).toBe(expected);
+        if (!expected) for (const p of standing) if (forwardMoves(world, from, (q) => q === p) < Infinity) expect(visited.has(p)).toBe(true);
+      }
+    }), runs);
+  });
+
+  it('a search that spent its budget still cannot say false after the structure changes outside the bounds of what it visited', () => {
+    const cells: [number, number, number][] = [];
+    for (let x = 0; x < 12; x++) for (let y = 0; y < 12; y++) cells.push([x, y, 0]);
+    const { world, standing } = worldOf(cells);
+    const goal = world.cellGoal();
+    goal.add(world.occ.index(11, 11, 1));
+    const corner = standing.find((p) => world.occ.cellOf((p - (p % ORIENTS)) / ORIENTS)[0] === 0)!;
+    expect(world.reaches([corner], 1, goal, 20)).toBeNull();
+    const box = new Int32Array(6);
+    world.visitedBounds(box);
+    expect(world.inBox(box, (corner - (corner % ORIENTS)) / ORIENTS)).toBe(true);
+    let outside = 0;
+    for (let c = 0; c < world.occ.cells.length; c++) {
+      if (world.inBox(box, c)) continue;
+      world.occ.cells[c] = BLOCKED;
+      outside++;
+    }
+    expect(outside).toBeGreaterThan(0);
+    expect(world.reaches([corner], 1, goal, 20)).not.toBe(false);
+    // Blocking inside the bounds can make it say false: the floor under the corner gone.
+    for (let c = 0; c < world.occ.cells.length; c++) if (world.occ.cells[c] === VOXEL) world.occ.cells[c] = BLOCKED;
+    expect(world.reaches([corner], 1, goal, 20)).toBe(false);
+  });
 });
+

@@ -7,7 +7,7 @@ import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type P
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
-import { RobotWorld } from './world.ts';
+import { KeptWays, RobotWorld } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;
@@ -162,6 +162,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
 
   // Voxels placed but not complete yet are BLOCKED in the occupancy until their place motion ends.
   const pending: { cell: number; t1: number }[] = [];
+  /** Cells of the voxels placed so far, in the order placed. */
+  const placedCells: number[] = [];
   const applyPending = (t: number) => {
     for (let k = pending.length - 1; k >= 0; k--) {
       if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; epoch++; }
@@ -267,6 +269,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const parkGoalCells = world.cellGoal();
   for (let q = 0; q < R; q++) parkGoalCells.addPose(home[q]);
   const toPark = world.reachMemo();
+  const waysToPark = new KeptWays(world, R, parkGoalCells, ACCESS_BUDGET);
   let toParkVersion = -1;
   /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
   const leadsToParking = (pose: number): boolean => {
@@ -339,7 +342,36 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
    * as yes. Empty when v should not be placed now.
    */
-  const ownCell = world.cellGoal(), pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  const pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  /**
+   * Whether robot r may get to a pose placing `cell` (`own`, its poses) on the structure as it stands:
+   * `reaches` within ACCESS_BUDGET, not false. Answers other than true are kept, so most candidates are
+   * answered without a search: after false the poses visited are all the robot can reach (valid for one
+   * structure version); after null (budget spent) no search from that pose can say false until a voxel
+   * is placed within the bounds of what it visited (world.visitedBounds).
+   */
+  const ownCell = world.cellGoal(), reachable = world.poseSet();
+  let allPose = -1, allVersion = -1;
+  const large = new Map<number, { box: Int32Array; placedAt: number }>();
+  const mayReach = (r: number, cell: number, own: readonly number[]): boolean => {
+    const pose = poseOf[r];
+    if (pose === allPose && version === allVersion) return own.some((p) => reachable.has(p));
+    const known = large.get(pose);
+    if (known) {
+      while (known.placedAt < placedCells.length && !world.inBox(known.box, placedCells[known.placedAt])) known.placedAt++;
+      if (known.placedAt === placedCells.length) return true;
+      large.delete(pose);
+    }
+    ownCell.clear(); ownCell.add(cell);
+    allPose = -1; // the search overwrites `reachable`
+    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET, -1, reachable);
+    if (found === null) {
+      const box = new Int32Array(6);
+      world.visitedBounds(box);
+      large.set(pose, { box, placedAt: placedCells.length });
+    } else if (!found) { allPose = pose; allVersion = version; }
+    return found !== false;
+  };
   for (let s = 0; s < S; s++) pickCells.add(supplyIdx[s]);
   const access = world.reachMemo();
   /**
@@ -353,8 +385,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
     for (let k = 0; k < nOwn; k++) own.push(goalBuf[k]);
-    ownCell.clear(); ownCell.add(cell);
-    if (own.length === 0 || world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET) === false) return [];
+    if (own.length === 0 || !mayReach(r, cell, own)) return [];
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     occ.cells[cell] = VOXEL;
@@ -386,17 +417,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    access.good.clear(); access.bad.clear();
     for (let q = 0; q < R && ok.length > 0; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
-      if (world.reachesCached(poseOf[q], parkGoalCells, access, ACCESS_BUDGET) === false) { ok = []; break; }
+      if (!waysToPark.mayReach(q, poseOf[q])) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
       ok = ok.filter((p) => {
         if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
         const n = world.cells(p, cellBuf);
         let k = 0;
         for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
-        const free = world.reaches(poseOf.subarray(q, q + 1), 1, parkGoalCells, ACCESS_BUDGET) !== false;
+        const free = waysToPark.mayReach(q, poseOf[q]);
         for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
         return free;
       });
@@ -509,6 +539,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           occ.cells[cell] = BLOCKED;
           version++;
+          placedCells.push(cell);
           pending.push({ cell, t1: res.actionT0 + placeS });
           log.push(r, placeType, res.actionT0, placeS, ArgKind.Cell, cell);
           hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);

@@ -1,12 +1,14 @@
 import { FACE_DIR } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
-import { MOVE_COUNT, MOVE_TYPES, MoveTable, REACH, ReachTable } from '../../robot/primitives.ts';
+import { MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, REACH, ReachTable } from '../../robot/primitives.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL, EMPTY = EMPTY_CELL, REACH_N = REACH.length;
+/** Farthest (cells, along any axis) from a pose's back cell that the legality of a move from it reads. */
+const MOVE_RADIUS = Math.max(...Object.values(PRIMITIVES).flatMap((m) => [...m.voxels, ...m.empty].flatMap((c) => c.map(Math.abs))));
 
 /**
  * A set of integers in [0, size) (pose ids, cell indices) on one generation stamp per element, so
@@ -201,10 +203,10 @@ export class RobotWorld implements SpaceTimeWorld {
    * `maxPoses` visited poses; `null` when the budget ran out first (unknown). Whether it says false does
    * not depend on the order poses are visited in (false needs the whole reachable set, within the
    * budget), so the search goes best-first towards the goal (`CellGoal.distance`, a bucket queue): a
-   * reachable goal costs about the length of the way to it, not a flood of everything nearer.
+   * reachable goal costs about the length of the way to it, not a flood of everything nearer. The poses
+   * visited are left in `visited`: after false, the whole set reachable from `from`.
    */
-  reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1): boolean | null {
-    const visited = this.visited;
+  reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1, visited = this.visited): boolean | null {
     visited.clear(); this.openClear();
     let tail = 0;
     for (let i = 0; i < fromCount; i++) {
@@ -216,8 +218,8 @@ export class RobotWorld implements SpaceTimeWorld {
     const cells = this.occ.cells, types = this.types, poses = this.poses;
     for (let popped = 1, at = this.openPop(); at >= 0; popped++, at = this.openPop()) {
       const p = this.queue[at];
-      if (this.reachesCell(p, goal, except)) return true;
-      if (popped > maxPoses) return null;
+      if (this.reachesCell(p, goal, except)) { this.foundAt = at; return true; }
+      if (popped > maxPoses) { this.lastTail = tail; return null; }
       const k = this.moves.expand(cells, p, types, poses);
       for (let i = 0; i < k; i++) {
         const q = poses[i];
@@ -263,13 +265,82 @@ export class RobotWorld implements SpaceTimeWorld {
     return false;
   }
 
+  private growQueue(): void {
+    const n = this.queue.length * 2;
+    const q = new Int32Array(n); q.set(this.queue); this.queue = q;
+    const pa = new Int32Array(n); pa.set(this.parent); this.parent = pa;
+    const sn = new Int32Array(n); sn.set(this.slotNext); this.slotNext = sn;
+  }
+
+  /** Queue slot of the goal pose the last `reaches` that said true found. */
+  private foundAt = -1;
+  /** Poses the last `reaches` that said null had queued. */
+  private lastTail = 0;
+
+  /**
+   * After a `reaches` that said null: writes into `box` (lo x, y, z, hi x, y, z, box-relative cells) the
+   * bounds of the back cells of every pose it visited, grown by how far a move reads. A later change of
+   * the structure outside the box, or one that only turns a cell into a voxel (moves need cells to be
+   * voxels or empty, never anything else), leaves every move it made legal: a search from the same start
+   * would still visit more than its budget, so it would not say false.
+   */
+  visitedBounds(box: Int32Array): void {
+    box.fill(0x7fffffff, 0, 3); box.fill(-0x7fffffff, 3, 6);
+    for (let k = 0; k < this.lastTail; k++) {
+      const p = this.queue[k], c = 3 * ((p - p % ORIENTS) / ORIENTS);
+      for (let a = 0; a < 3; a++) {
+        const v = this.coords[c + a];
+        if (v < box[a]) box[a] = v;
+        if (v > box[3 + a]) box[3 + a] = v;
+      }
+    }
+    for (let a = 0; a < 3; a++) { box[a] -= MOVE_RADIUS; box[3 + a] += MOVE_RADIUS; }
+  }
+
+  /** Whether occupancy index `cell` lies in `box` (as visitedBounds writes it). */
+  inBox(box: Int32Array, cell: number): boolean {
+    const c = 3 * cell;
+    for (let a = 0; a < 3; a++) if (this.coords[c + a] < box[a] || this.coords[c + a] > box[3 + a]) return false;
+    return true;
+  }
+
+  /**
+   * Writes the way the last `reaches` that said true found (its poses, from a start pose to the goal pose)
+   * into `out`, grown when too short; returns `out` and leaves the pose count in `pathLength`. Valid until
+   * the next search.
+   */
+  lastPath(out: Int32Array): Int32Array {
+    let n = 0;
+    for (let k = this.foundAt; k >= 0; k = this.parent[k]) n++;
+    if (n > out.length) out = new Int32Array(2 * n);
+    this.pathLength = n;
+    for (let k = this.foundAt, i = n - 1; k >= 0; k = this.parent[k], i--) out[i] = this.queue[k];
+    return out;
+  }
+  pathLength = 0;
+
+  /**
+   * Where the `n` poses of `path` still are a way to `goal` on the occupancy as it is: the least j such
+   * that each pose of path[j..n) after the first is one move from the one before and the last reaches a
+   * goal cell (`reachesCell`); n when the last no longer does. 0: the whole path holds, and `reaches`
+   * from path[0] would not say false. Costs one move expansion per pose checked.
+   */
+  pathHoldsFrom(path: Int32Array, n: number, goal: CellGoal): number {
+    if (n === 0 || !this.reachesCell(path[n - 1], goal)) return n;
+    const cells = this.occ.cells, types = this.types, poses = this.poses;
+    let j = n - 1;
+    for (; j > 0; j--) {
+      const k = this.moves.expand(cells, path[j - 1], types, poses);
+      let i = 0;
+      while (i < k && poses[i] !== path[j]) i++;
+      if (i === k) break;
+    }
+    return j;
+  }
+
   /** Appends pose `p` (found from queue slot `par`) to the search queue and the open list; returns the new tail. */
   private enqueue(tail: number, p: number, par: number, goal: CellGoal): number {
-    if (tail === this.queue.length) {
-      const q = new Int32Array(tail * 2); q.set(this.queue); this.queue = q;
-      const pa = new Int32Array(tail * 2); pa.set(this.parent); this.parent = pa;
-      const sn = new Int32Array(tail * 2); sn.set(this.slotNext); this.slotNext = sn;
-    }
+    if (tail === this.queue.length) this.growQueue();
     this.queue[tail] = p; this.parent[tail] = par;
     const d = goal.distance((p - p % ORIENTS) / ORIENTS);
     this.slotNext[tail] = this.bucketHead[d]; this.bucketHead[d] = tail;
@@ -383,5 +454,58 @@ export class DistanceField {
     this.dist[p] = d;
     if (this.tail === this.queue.length) { const q = new Int32Array(this.tail * 2); q.set(this.queue); this.queue = q; }
     this.queue[this.tail++] = p;
+  }
+}
+
+/**
+ * One way per robot to a fixed goal (the poses `reaches` found), checked again before searching anew:
+ * whether a robot may still get to the goal is asked after every small change of the structure (a voxel
+ * in place, a cell walled by another robot), and the way found last time mostly still holds.
+ */
+export class KeptWays {
+  private readonly paths: Int32Array[];
+  private readonly lengths: Int32Array;
+  private readonly from = new Int32Array(1);
+  /** The part of a broken way that still holds, as a goal to join it again. */
+  private readonly rest: CellGoal;
+  private spare: Int32Array = new Int32Array(64);
+
+  constructor(private readonly world: RobotWorld, robots: number, private readonly goal: CellGoal, private readonly maxPoses: number) {
+    this.paths = Array.from({ length: robots }, () => new Int32Array(64));
+    this.lengths = new Int32Array(robots);
+    this.rest = world.cellGoal();
+  }
+
+  /**
+   * Whether robot `k` in pose `from` may get to the goal on the occupancy as it is (`reaches` within
+   * `maxPoses` would not say false): true at once while its kept way holds; when only its end holds, a
+   * search for a way to join that end (usually a short detour); else a new search for the goal.
+   */
+  mayReach(k: number, from: number): boolean {
+    const world = this.world, n = this.lengths[k];
+    let path = this.paths[k];
+    this.from[0] = from;
+    if (n > 0 && path[0] === from) {
+      const j = world.pathHoldsFrom(path, n, this.goal);
+      if (j === 0) return true;
+      if (j < n) {
+        this.rest.clear();
+        for (let i = j; i < n; i++) this.rest.addPose(path[i]);
+        if (world.reaches(this.from, 1, this.rest, this.maxPoses)) {
+          // The detour found, then the kept way from the pose where it joins.
+          const head = this.spare = world.lastPath(this.spare), m = world.pathLength;
+          let at = j;
+          while (path[at] !== head[m - 1]) at++;
+          const total = m + n - at - 1;
+          if (total > head.length) { const g = new Int32Array(2 * total); g.set(head.subarray(0, m)); this.spare = g; }
+          this.spare.set(path.subarray(at + 1, n), m);
+          this.paths[k] = this.spare; this.spare = path; this.lengths[k] = total;
+          return true;
+        }
+      }
+    }
+    const found = world.reaches(this.from, 1, this.goal, this.maxPoses);
+    if (found) { path = this.paths[k] = world.lastPath(path); this.lengths[k] = world.pathLength; }
+    return found !== false;
   }
 }
