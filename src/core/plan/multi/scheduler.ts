@@ -342,7 +342,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
    * as yes. Empty when v should not be placed now.
    */
-  const pickCells = world.cellGoal(), otherCells = world.cellGoal();
+  const otherCells = world.cellGoal();
   /**
    * Whether robot r may get to a pose placing `cell` (`own`, its poses) on the structure as it stands:
    * `reaches` within ACCESS_BUDGET, not false. Answers other than true are kept, so most candidates are
@@ -372,7 +372,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     } else if (!found) { allPose = pose; allVersion = version; }
     return found !== false;
   };
-  for (let s = 0; s < S; s++) pickCells.add(supplyIdx[s]);
   const access = world.reachMemo();
   /**
    * The unassigned voxels (ids in `others`, cells in otherCells) from group `otherGroup` to the end of its
