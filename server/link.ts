@@ -3,6 +3,7 @@
  * that reconnects when it vanishes, and an in-memory pair for built-in virtual robots.
  */
 import { EventEmitter } from 'node:events';
+import { realpathSync } from 'node:fs';
 import { SerialPort } from 'serialport';
 import { ReadlineParser } from '@serialport/parser-readline';
 import type { TransformCallback } from 'node:stream';
@@ -48,6 +49,18 @@ export interface SerialLinkOptions {
   /** First reconnect delay; doubles on each failure up to `maxBackoffMs`. */
   backoffMs?: number;
   maxBackoffMs?: number;
+  /**
+   * How often the open port's path is checked to still name the device that was opened (0: never). A
+   * PTY or USB adapter can vanish without the open descriptor ever reporting it (an idle reader of a
+   * PTY whose other side closed may get no hang-up event), or come back under the same name as a new
+   * device; either way the link reconnects.
+   */
+  watchMs?: number;
+}
+
+/** The device a path names now (symlinks followed), or null when it names nothing. */
+function deviceOf(path: string): string | null {
+  try { return realpathSync(path); } catch { return null; }
 }
 
 /**
@@ -60,12 +73,13 @@ export class SerialLink extends EventEmitter implements LineLink {
   private current: LinkStatus;
   private closed = false;
   private timer: NodeJS.Timeout | null = null;
+  private watch: NodeJS.Timeout | null = null;
   private delay: number;
   private readonly opts: Required<SerialLinkOptions>;
 
   constructor(opts: SerialLinkOptions) {
     super();
-    this.opts = { baudRate: 115200, backoffMs: 50, maxBackoffMs: 1000, ...opts };
+    this.opts = { baudRate: 115200, backoffMs: 50, maxBackoffMs: 1000, watchMs: 250, ...opts };
     this.delay = this.opts.backoffMs;
     this.current = { state: 'closed', path: opts.path };
   }
@@ -101,12 +115,32 @@ export class SerialLink extends EventEmitter implements LineLink {
         port.on('close', (e?: Error & { disconnected?: boolean }) => {
           if (this.port !== port) return;
           this.port = null;
+          this.stopWatch();
           if (!this.closed) this.retry(`${this.opts.path} ${e?.disconnected ? 'disconnected' : 'closed'}${e ? `: ${e.message}` : ''}`);
         });
+        this.startWatch(port, deviceOf(this.opts.path));
         this.setStatus({ state: 'open', path: this.opts.path });
         resolve();
       });
     });
+  }
+
+  private startWatch(port: SerialPort, device: string | null): void {
+    if (this.opts.watchMs <= 0 || device === null) return;
+    this.watch = setInterval(() => {
+      const now = deviceOf(this.opts.path);
+      if (now === device || this.port !== port) return;
+      this.stopWatch();
+      this.port = null;
+      port.close(() => undefined);
+      if (!this.closed) this.retry(`${this.opts.path} ${now === null ? 'vanished' : `now names another device (${now})`}`);
+    }, this.opts.watchMs);
+    this.watch.unref();
+  }
+
+  private stopWatch(): void {
+    if (this.watch) clearInterval(this.watch);
+    this.watch = null;
   }
 
   private retry(message: string): void {
@@ -129,6 +163,7 @@ export class SerialLink extends EventEmitter implements LineLink {
   async close(): Promise<void> {
     this.closed = true;
     if (this.timer) clearTimeout(this.timer);
+    this.stopWatch();
     const port = this.port;
     this.port = null;
     if (port?.isOpen) await new Promise<void>((r) => port.close(() => r()));
