@@ -28,12 +28,18 @@ async function setup(): Promise<{ bridge: Bridge; c: TestClient; executed: Execu
 
 const progress = (c: TestClient, stage: string) => c.messages.filter((m) => m.op === 'progress' && m.stage === stage);
 
+/** A two-robot beam:3 run on the in-memory rig, a few motions done. */
+async function runUnderway() {
+  const { c, executed } = await setup();
+  const plan = realPlan('beam:3', 2);
+  const runId = c.post({ op: 'run', plan });
+  await c.waitFor('a few motions', () => progress(c, 'done').length >= 4);
+  return { c, executed, plan, runId };
+}
+
 describe('run control', () => {
   it('pause lets motions in flight finish and starts no new one until resume', async () => {
-    const { c, executed } = await setup();
-    const plan = realPlan('beam:3', 2);
-    const runId = c.post({ op: 'run', plan });
-    await c.waitFor('a few motions', () => progress(c, 'done').length >= 4);
+    const { c, executed, plan, runId } = await runUnderway();
     expect(await c.request({ op: 'pause' })).toMatchObject({ op: 'ack', stage: 'done' });
     // Every 'started' sent before the pause arrived before its ack (one socket, in order).
     const startedAtPause = progress(c, 'started').length;
@@ -49,10 +55,7 @@ describe('run control', () => {
   });
 
   it('emergency stop aborts motions in flight, refuses motions until release, and a run can continue where it stopped', async () => {
-    const { c, executed } = await setup();
-    const plan = realPlan('beam:3', 2);
-    const runId = c.post({ op: 'run', plan });
-    await c.waitFor('a few motions', () => progress(c, 'done').length >= 4);
+    const { c, executed, plan, runId } = await runUnderway();
     expect(await c.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
     const final = await c.waitFor('run reply', (m) => 'id' in m && m.id === runId && m.op === 'error');
     expect(final).toMatchObject({ code: 'stopped' });

@@ -32,6 +32,17 @@ function forwardMoves(world: RobotWorld, from: number, goal: (p: number) => bool
   return Infinity;
 }
 
+/** A 12 × 12 plate, a goal cell above its far corner, and a standing pose on its x = 0 edge. */
+function plateWithFarGoal() {
+  const cells: [number, number, number][] = [];
+  for (let x = 0; x < 12; x++) for (let y = 0; y < 12; y++) cells.push([x, y, 0]);
+  const { world, standing } = worldOf(cells);
+  const goal = world.cellGoal();
+  goal.add(world.occ.index(11, 11, 1));
+  const corner = standing.find((p) => world.occ.cellOf((p - (p % ORIENTS)) / ORIENTS)[0] === 0)!;
+  return { world, standing, goal, corner };
+}
+
 describe('the multi-robot world: reachability and distances on the structure as it stands', () => {
   it('a best-first reachability search answers exactly as a breadth-first search over the moves', () => {
     fc.assert(fc.property(structures, fc.nat(), fc.nat(), (cells, a, b) => {
@@ -52,12 +63,7 @@ describe('the multi-robot world: reachability and distances on the structure as 
   });
 
   it('a reachability search that runs out of budget before it can tell says so (null), never a wrong answer', () => {
-    const cells: [number, number, number][] = [];
-    for (let x = 0; x < 12; x++) for (let y = 0; y < 12; y++) cells.push([x, y, 0]);
-    const { world, standing } = worldOf(cells);
-    const goal = world.cellGoal();
-    goal.add(world.occ.index(11, 11, 1));
-    const corner = standing.find((p) => world.occ.cellOf((p - (p % ORIENTS)) / ORIENTS)[0] === 0)!;
+    const { world, goal, corner } = plateWithFarGoal();
     expect(world.reaches([corner], 1, goal, 3)).toBeNull();
     expect(world.reaches([corner], 1, goal, 1e9)).toBe(true);
   });
@@ -143,12 +149,7 @@ describe('the multi-robot world: reachability and distances on the structure as 
   });
 
   it('a search that spent its budget still cannot say false after the structure changes outside the bounds of what it visited', () => {
-    const cells: [number, number, number][] = [];
-    for (let x = 0; x < 12; x++) for (let y = 0; y < 12; y++) cells.push([x, y, 0]);
-    const { world, standing } = worldOf(cells);
-    const goal = world.cellGoal();
-    goal.add(world.occ.index(11, 11, 1));
-    const corner = standing.find((p) => world.occ.cellOf((p - (p % ORIENTS)) / ORIENTS)[0] === 0)!;
+    const { world, goal, corner } = plateWithFarGoal();
     expect(world.reaches([corner], 1, goal, 20)).toBeNull();
     const box = new Int32Array(6);
     world.visitedBounds(box);

@@ -227,7 +227,7 @@ const REC = 10; // per (orient, move): nVox, vox×2, nEmpty, empty×4, backDelta
  */
 export class MoveTable {
   private readonly rec: Int32Array;
-  /** The orientation each record of `into` starts from, and that pose's front-voxel and normal index deltas (for `predecessors`). */
+  /** The orientation each record of `into` starts from, and that pose's front-voxel and normal index deltas (for `expandInto`). */
   private readonly intoOrient: Int32Array;
   private readonly intoFront: Int32Array;
   private readonly intoNormal: Int32Array;
@@ -314,23 +314,26 @@ export class MoveTable {
   }
 
   /**
-   * The reverse of `expand`: writes the legal moves that end in pose id (the move's index and the pose
-   * it starts from) and returns how many, at most `intoMax` (the room the outputs need). Starting
-   * poses whose back voxel would lie outside the box are skipped, and with `standing` those that do
-   * not stand (expand does not ask whether its pose stands; from a standing pose every move ends standing).
+   * The reverse of `expand`: writes the legal moves that end in pose id (the move's index into
+   * `outTypes` unless it is null, and the pose it starts from into `outPoses`) and returns how many, at
+   * most `intoMax` (the room the outputs need). Starting poses whose back voxel would lie outside the
+   * box are skipped, and with `standing` those that do not stand (expand does not ask whether its pose
+   * stands; from a standing pose every move ends standing). For searches backwards from goals.
    */
-  expandInto(cells: Uint8Array, id: number, outTypes: Uint8Array, outPoses: Int32Array, standing = false): number {
+  expandInto(cells: Uint8Array, id: number, outTypes: Uint8Array | null, outPoses: Int32Array, standing = false): number {
     const o = id % NO, back = (id - o) / NO;
     const rec = this.rec, into = this.into;
     let n = 0;
-    for (let i = this.intoStart[o], end = this.intoStart[o + 1]; i < end; i++) {
-      const r = into[i], from = back - rec[r + 8];
-      if (from < 0 || from >= cells.length || !this.legal(cells, from, r)) continue;
-      const j = (r / REC) % NM, fo = (r / REC - j) / NM;
-      if (standing && !this.reach.stands(cells, from, fo)) continue;
-      outTypes[n] = j;
-      outPoses[n] = from * NO + fo;
-      n++;
+    for (let k = this.intoStart[o], end = this.intoStart[o + 1]; k < end; k++) {
+      const r = into[k], from = back - rec[r + 8];
+      if (from < 0 || from >= cells.length) continue;
+      if (standing) { // first: most candidate back cells hold no voxel
+        const f = from + this.intoFront[k], nz = this.intoNormal[k];
+        if (cells[from] !== VOX || cells[f] !== VOX || cells[from + nz] !== EMP || cells[f + nz] !== EMP) continue;
+      }
+      if (!this.legal(cells, from, r)) continue;
+      if (outTypes) outTypes[n] = (r / REC) % NM;
+      outPoses[n++] = from * NO + this.intoOrient[k];
     }
     return n;
   }
@@ -399,32 +402,6 @@ export class MoveTable {
       const back = back2 - this.rec[r + 8];
       if (back < 0 || back >= may.length || !this.mayMove(may, back, r)) continue;
       outPoses[n++] = back * NO + this.intoOrient[k];
-    }
-    return n;
-  }
-
-  /**
-   * The poses from which one move legal on occupancy `cells` ends in pose `id` (the reverse edges of
-   * `expand`, for searches backwards from goals). Writes them to `outPoses` (room for ORIENTS ×
-   * MOVE_COUNT); returns how many. With `standing` only predecessors that stand on `cells` (both feet
-   * on voxels, both body cells empty) are written, else they are not checked.
-   */
-  predecessors(cells: Uint8Array, id: number, outPoses: Int32Array, standing = false): number {
-    const o2 = id % NO, back2 = (id - o2) / NO;
-    const rec = this.rec;
-    let n = 0;
-    for (let k = this.intoStart[o2], end = this.intoStart[o2 + 1]; k < end; k++) {
-      const r = this.into[k];
-      const back = back2 - rec[r + 8];
-      if (back < 0 || back >= cells.length) continue;
-      if (standing) { // first: most candidate back cells hold no voxel
-        const f = back + this.intoFront[k], nz = this.intoNormal[k];
-        if (cells[back] !== VOX || cells[f] !== VOX || cells[back + nz] !== EMP || cells[f + nz] !== EMP) continue;
-      }
-      if (cells[back + rec[r + 1]] !== VOX || (rec[r] > 1 && cells[back + rec[r + 2]] !== VOX)) continue;
-      let free = true;
-      for (let i = 0, ne = rec[r + 3]; i < ne; i++) if (cells[back + rec[r + 4 + i]] !== EMP) { free = false; break; }
-      if (free) outPoses[n++] = back * NO + this.intoOrient[k];
     }
     return n;
   }

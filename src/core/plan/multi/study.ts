@@ -137,24 +137,19 @@ export function chartSpecs(rows: readonly StudyRow[]): ChartSpec[] {
   // Each cube its own y range when there are panels (5³ and 50³ differ a thousandfold).
   const perCube = distinct('side') > 1 ? { resolve: { scale: { y: 'independent' } } } : {};
   const strategyDash = new Set(done.map((d) => d.strategy)).size > 1 ? { strokeDash: { field: 'strategy', type: 'nominal', title: 'scheduler' } } : {};
-  if (distinct('robots') > 1) {
-    charts.push({ name: 'build_time_vs_robots', spec: { ...base, data: { values: done }, width: 220, height: 180,
+  // Build time against one factor, the other in colour (Fig. 15a's two panels).
+  const vsFactor = (x: 'robots' | 'stations', xTitle: string, xScale: object, colour: 'robots' | 'stations') => {
+    if (distinct(x) < 2) return;
+    charts.push({ name: `build_time_vs_${x}`, spec: { ...base, data: { values: done }, width: 220, height: 180,
       mark: { type: 'line', point: true },
       encoding: {
-        x: { field: 'robots', type: 'quantitative', title: 'robots', axis: { tickMinStep: 1 }, scale: robotScale },
+        x: { field: x, type: 'quantitative', title: xTitle, axis: { tickMinStep: 1 }, ...xScale },
         y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: distinct('side') > 1 ? 'log' : 'linear' } },
-        color: { field: 'stations', type: 'ordinal', title: 'stations', scale: ordinal }, ...strategyDash, ...facet,
+        color: { field: colour, type: 'ordinal', title: colour, scale: ordinal }, ...strategyDash, ...facet,
       }, ...perCube } });
-  }
-  if (distinct('stations') > 1) {
-    charts.push({ name: 'build_time_vs_stations', spec: { ...base, data: { values: done }, width: 220, height: 180,
-      mark: { type: 'line', point: true },
-      encoding: {
-        x: { field: 'stations', type: 'quantitative', title: 'pickup stations', axis: { tickMinStep: 1 } },
-        y: { field: 'build_time_h', type: 'quantitative', title: 'build time (h)', scale: { type: distinct('side') > 1 ? 'log' : 'linear' } },
-        color: { field: 'robots', type: 'ordinal', title: 'robots', scale: ordinal }, ...strategyDash, ...facet,
-      }, ...perCube } });
-  }
+  };
+  vsFactor('robots', 'robots', { scale: robotScale }, 'stations');
+  vsFactor('stations', 'pickup stations', {}, 'robots');
   if (distinct('side') > 1) {
     charts.push({ name: 'build_time_vs_size', spec: { ...base, data: { values: done }, width: 320, height: 240,
       mark: { type: 'line', point: true },

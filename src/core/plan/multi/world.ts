@@ -389,7 +389,7 @@ export class RobotWorld implements SpaceTimeWorld {
 /**
  * Fewest moves from any pose to a set of goal poses on the structure as it stands (other robots ignored):
  * an exact heuristic for space-time searches towards those goals, and a proof that a pose cannot reach
- * them at all. A breadth-first search backwards from the goals (MoveTable.predecessors), resumed only as
+ * them at all. A breadth-first search backwards from the goals (MoveTable.expandInto), resumed only as
  * far as the poses asked about with `moves` need (after "reverse resumable A*"); `atLeast` answers from
  * what is explored, so a search that asks `moves` of its start and `atLeast` of the rest explores a ball
  * around the goals out to the start and no further. Valid for one occupancy: `reset` when the
@@ -442,7 +442,7 @@ export class DistanceField {
     while (this.head < this.tail) {
       const q = this.queue[this.head++];
       const d = this.dist[q] + 1;
-      const n = moves.predecessors(cells, q, pred, true);
+      const n = moves.expandInto(cells, q, null, pred, true);
       for (let i = 0; i < n; i++) if (!seen.has(pred[i])) this.discover(pred[i], d);
       if (seen.has(id)) return this.dist[id];
     }
