@@ -5,6 +5,21 @@ import { verifyPlan } from '../../src/core/plan/verify.ts';
 
 const example = (): PlanDoc => parsePlan(readFileSync('tests/fixtures/plan-contract-example.json', 'utf8'));
 const rulesAt = (plan: PlanDoc): string[] => verifyPlan(plan).problems.map((p) => `${p.rule}@${p.motionIndex}`);
+/**
+ * The example placing [2,1,0] instead: from [1,0,0]→[2,0,0] facing +x that is the reach cell left on
+ * plane, and the voxel swings in over [1,1,1] and [2,1,1]. With `r2Back`, a robot R2 on the row of
+ * voxels [1,1..3,0], its back foot on [1,r2Back,0] and its front foot one cell towards y = 0.
+ */
+function sidePlace(r2Back?: number): PlanDoc {
+  const p = example();
+  p.target = [[2, 1, 0]];
+  p.motions[2].cell = [2, 1, 0];
+  if (r2Back !== undefined) {
+    p.seed.push([1, 1, 0], [1, 2, 0], [1, 3, 0]);
+    p.robots.push({ id: 'R2', start: { back: { cell: [1, r2Back, 0], face: '+z' }, front: { cell: [1, r2Back - 1, 0], face: '+z' } } });
+  }
+  return p;
+}
 
 describe('verifyPlan', () => {
   it('accepts the contract example plan', () => {
@@ -87,7 +102,9 @@ describe('verifyPlan', () => {
     p.motions.splice(1, 0, { robot: 'R2', t0: 5, t1: 15, type: 'pick', station: 'S1' });
     p.motions.push({ robot: 'R2', t0: 15, t1: 25, type: 'place', cell: [-2, 1, 0] });
     p.stats.motions = 5;
-    expect(rulesAt(p)).toEqual(['4@1']);
+    // Both pick the supply ahead of them, so their carried voxels also pass [-1,0,1] together (rule 5).
+    expect(rulesAt(p)).toEqual(['4@1', '5@1']);
+    expect(verifyPlan(p).problems[1].message).toBe("R2's pick and R1's pick sweep the cell [-1,0,1] at the same time (from 5 s)");
     Object.assign(p.motions[1], { t0: 10, t1: 20 });
     Object.assign(p.motions[4], { t0: 20, t1: 30 });
     expect(rulesAt(p)).toEqual([]);
@@ -109,8 +126,12 @@ describe('verifyPlan', () => {
 
   it('reports rule 5 for an under-hang with gravity and accepts it without gravity', () => {
     const p = example();
-    p.seed.push([3, 0, 1]);
+    // Above plane ahead, [3,0,1] sweeps no cell, so the voxel over it at [3,0,2] breaks only the under-hang rule.
+    p.seed.push([3, 0, 0], [3, 0, 2]);
+    p.target = [[3, 0, 1]];
+    p.motions[2].cell = [3, 0, 1];
     expect(rulesAt(p)).toEqual(['5@2']);
+    expect(verifyPlan(p).problems[0].message).toMatch(/under-hang/);
     p.gravity = false;
     expect(rulesAt(p)).toEqual([]);
   });
@@ -133,6 +154,44 @@ describe('verifyPlan', () => {
     expect(rulesAt(p)).toEqual([]);
     p.motions[4].t0 = 17;
     expect(rulesAt(p)).toEqual(['5@4']);
+  });
+
+  it('reports rule 5 for a place whose carried voxel sweeps through a voxel, naming that cell', () => {
+    const p = sidePlace();
+    expect(rulesAt(p)).toEqual([]);
+    p.seed.push([1, 1, 1]);
+    expect(rulesAt(p)).toEqual(['5@2']);
+    expect(verifyPlan(p).problems[0].message).toBe('R1 places [2,1,0], sweeping the carried voxel through [1,1,1], which a voxel fills');
+  });
+
+  it('reports rule 5 for a pick whose carried voxel sweeps through a voxel', () => {
+    const p = example();
+    p.seed.push([-1, 0, 1]);
+    expect(rulesAt(p)).toEqual(['5@0']);
+    expect(verifyPlan(p).problems[0].message).toMatch(/^R1 picks from \[-1,0,0\], sweeping the carried voxel through \[-1,0,1\]/);
+  });
+
+  it('reports rule 5 for a place whose carried voxel sweeps through another robot\'s body, and accepts it once that robot has left', () => {
+    const p = sidePlace(2); // R2's front body cell is [1,1,1], which the place sweeps.
+    expect(rulesAt(p)).toEqual(['5@2']);
+    expect(verifyPlan(p).problems[0].message).toBe("R1's place sweeps the cell [1,1,1] while R2's body fills it (from 20 s)");
+    // R2 steps back out of [1,1,1] just as the place starts: fine; a second later: not.
+    p.motions.push({ robot: 'R2', t0: 10, t1: 20, type: 'step_back', pose: { back: { cell: [1, 3, 0], face: '+z' }, front: { cell: [1, 2, 0], face: '+z' } } });
+    p.stats.motions = 4;
+    expect(rulesAt(p)).toEqual([]);
+    Object.assign(p.motions[3], { t0: 11, t1: 21 });
+    expect(rulesAt(p)).toEqual(['5@2']);
+  });
+
+  it('reports rule 5 for a robot stepping into a cell that another robot\'s place is sweeping', () => {
+    const p = sidePlace(3);
+    p.motions.push({ robot: 'R2', t0: 25, t1: 35, type: 'step_forward', pose: { back: { cell: [1, 2, 0], face: '+z' }, front: { cell: [1, 1, 0], face: '+z' } } });
+    p.stats = { motions: 4, makespan_s: 35 };
+    expect(rulesAt(p)).toEqual(['5@3']);
+    expect(verifyPlan(p).problems[0].message).toBe("R1's place sweeps the cell [1,1,1] while R2's body fills it (from 25 s)");
+    Object.assign(p.motions[3], { t0: 30, t1: 40 });
+    p.stats.makespan_s = 40;
+    expect(rulesAt(p)).toEqual([]);
   });
 
   it('reports rule 6 when a target cell is never filled and a voxel is still carried', () => {
@@ -219,9 +278,10 @@ describe('verifyPlan timing of placed voxels (rule 1 and 5)', () => {
     pose: { back: { cell: [4, 0, 0], face: '+z' }, front: { cell: [3, 0, 0], face: '+z' } } });
 
   it('reports rule 1 when a foot steps onto a voxel that is still being placed, and accepts it once the place has ended', () => {
-    expect(rulesAt(arriving([stepOnto(21)]))).toEqual(['1@3']);
+    // Its front body then also fills [3,0,1], which the place sweeps until 30 s (rule 5).
+    expect(rulesAt(arriving([stepOnto(21)]))).toEqual(['1@3', '5@3']);
     expect(verifyPlan(arriving([stepOnto(21)])).problems[0].message).toMatch(/still being placed until 30 s/);
-    expect(rulesAt(arriving([stepOnto(29)]))).toEqual(['1@3']);
+    expect(rulesAt(arriving([stepOnto(29)]))).toEqual(['1@3', '5@3']);
     expect(rulesAt(arriving([stepOnto(30)]))).toEqual([]);
   });
 
@@ -241,7 +301,10 @@ describe('verifyPlan timing of placed voxels (rule 1 and 5)', () => {
     p.robots[1].start = { back: { cell: [5, 1, 0], face: '+z' }, front: { cell: [4, 1, 0], face: '+z' } };
     p.motions.push({ robot: 'R2', t0: 0, t1: 10, type: 'pick', station: 'S2' }, { robot: 'R2', t0: 25, t1: 35, type: 'place', cell: [3, 0, 1] });
     p.stats = { motions: 5, makespan_s: 35 };
-    expect(rulesAt(p)).toEqual(['5@4']);
+    // [3,0,1] is also the cell R1's place sweeps until 30 s.
+    expect(verifyPlan(p).problems.map((q) => `${q.rule}@${q.motionIndex} ${q.message}`)).toEqual([
+      '5@4 R2 places [3,0,1], touching neither the structure nor the ground (only voxels still being placed)',
+      "5@4 R2 places [3,0,1], a cell that R1's place sweeps until 30 s"]);
     Object.assign(p.motions[4], { t0: 30, t1: 40 });
     p.stats.makespan_s = 40;
     expect(rulesAt(p)).toEqual([]);

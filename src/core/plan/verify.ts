@@ -1,7 +1,8 @@
 /**
  * Plan verifier: checks a plan file against the validity rules 1–6 of contracts/plan.md with its own
- * occupancy replay. It deliberately imports nothing of the planner (no primitive table, no A*): a plan
- * is judged only by what the contract says, so a planner bug cannot hide itself.
+ * occupancy replay. It deliberately imports nothing of the planner (no move table, no A*): a plan is
+ * judged only by what the contract says, so a planner bug cannot hide itself. Of the robot it takes only
+ * the geometry the contract refers to: which cells a pick or place sweeps (robot/primitives.ts REACH).
  *
  * Reading of the rules used here (the contract's words made precise):
  * - "within one cell" is Chebyshev distance ≤ 1;
@@ -14,12 +15,18 @@
  * - "the cell in front of" the front foot's voxel is its body cell;
  * - during a motion a robot fills the body cells of both its start and end poses; between motions
  *   those of its current pose; from t = 0 on and after its last motion, forever;
- * - a station supply cell holds a part, so no body may fill it;
+ * - a station supply cell holds a part, so no body may fill it and no pick or place sweep through it;
+ * - a pick or place sweeps the cells REACH[k].clear of the reach cell it acts on, from the robot's pose
+ *   (`sweptCells`) for its whole time [t0, t1): none may hold a voxel at t0 (one still being placed
+ *   counts), none may be filled by another robot's body or sweep meanwhile, and no voxel may be placed
+ *   into one meanwhile. A pose that is not flat, or a cell allowed by the contract's "within one cell"
+ *   that is none of the six reach cells, sweeps nothing known, so nothing is checked for it;
  * - intervals that only touch (one ends at t, the other starts at t) do not overlap.
  * Problems that break no numbered rule but make the plan ill-formed (unknown robot, unknown motion type,
  * a moving motion without `pose`, t1 < t0, a robot's motions overlapping in time, wrong stats) are
  * reported as rule 0.
  */
+import { sweptCells } from '../robot/primitives.ts';
 import type { Cell, Motion, PlanDoc, PlanHead, PlanStats, Pose } from './planfile.ts';
 
 export interface Problem {
@@ -94,6 +101,11 @@ interface RobotState {
 /** What the verifier needs of a plan before its motions. */
 type VerifierHead = Pick<PlanHead, 'gravity' | 'seed' | 'target' | 'stations' | 'robots'>;
 
+/** What fills a cell in the rule-2/5 record of fills: a robot's body, or the carried voxel of its pick or place. */
+const BODY = 0, PICK_SWEEP = 1, PLACE_SWEEP = 2;
+const FILL = 5; // per fill: start, end, robot, motion (-1: start pose), kind
+const sweepName = (kind: number): string => (kind === PICK_SWEEP ? 'pick' : 'place');
+
 /**
  * The replay order the verifier needs: by start time `t0`, ties in file order. True when motion
  * (t0, index) comes after (prevT0, prevIndex). Files need not be in this order (a multi-robot plan is
@@ -127,12 +139,15 @@ export class PlanVerifier {
   private readonly robots = new Map<string, RobotState>();
   private readonly robotIds: string[];
   private readonly multi: boolean;
-  /** Ended body-cell fills still needed for the rule-2 check between robots: cell → flat [start, end, robot, motion (-1: start)]. */
+  /**
+   * Ended fills still needed for the checks between robots (rule 2 for bodies, 5 for sweeps): cell → flat
+   * [start, end, robot, motion (-1: start), kind (BODY, PICK_SWEEP, PLACE_SWEEP)].
+   */
   private readonly fills = new Map<number, number[]>();
-  /** How many robots fill each cell now (several robots only). */
+  /** How many robots' bodies fill each cell now (several robots only). */
   private readonly openCount = new Map<number, number>();
-  /** Rule-2 problems between robots, reported at the end by time, then motion, then cell. */
-  private readonly shared: { t: number; mi: number; k: number; message: string }[] = [];
+  /** Problems between robots (rule 2, or 5 for a sweep), reported at the end by time, then motion, then cell. */
+  private readonly shared: { rule: number; t: number; mi: number; k: number; message: string }[] = [];
   private makespan = 0;
   private count = 0;
   private lastT0 = -Infinity;
@@ -201,9 +216,7 @@ export class PlanVerifier {
 
   /**
    * Ends robot r's fill of cell k at `end` (s). With several robots, rule 2: the fill is checked against the
-   * other robots' ended fills of k, so each pair is checked when the second of the two ends. Once no robot
-   * fills k, the fills of k that ended by the current replay time can meet no later fill and are dropped,
-   * which keeps this per-cell state from growing with the number of motions.
+   * other robots' ended fills of k (settleFill), so each pair is checked when the second of the two ends.
    */
   private closeFill(r: RobotState, k: number, end: number): void {
     const [start, mi] = r.open.get(k)!;
@@ -211,24 +224,59 @@ export class PlanVerifier {
     if (!this.multi) return;
     const stillOpen = this.openCount.get(k)! - 1;
     if (stillOpen === 0) this.openCount.delete(k); else this.openCount.set(k, stillOpen);
+    this.settleFill(k, start, end, r.index, mi, BODY, stillOpen > 0);
+  }
+
+  /**
+   * Records an ended fill of cell k (a body's, or a sweep's, which ends as it is replayed) after checking
+   * it against the other robots' ended fills of k: two bodies break rule 2, a sweep and anything rule 5.
+   * While no body fills k (`open` false), the fills of k that ended by the current replay time can meet no
+   * later fill and are dropped, which keeps this per-cell state from growing with the number of motions.
+   */
+  private settleFill(k: number, start: number, end: number, robot: number, mi: number, kind: number, open: boolean): void {
     let a = this.fills.get(k);
     if (!a) this.fills.set(k, (a = []));
     let kept = 0;
-    for (let o = 0; o < a.length; o += 4) {
-      if (a[o + 2] !== r.index && a[o] < end && start < a[o + 1]) {
+    for (let o = 0; o < a.length; o += FILL) {
+      if (a[o + 2] !== robot && a[o] < end && start < a[o + 1]) {
         // Reported at the later of the two fills by (start, motion); on a tie, at the one ending now.
         const newLater = start > a[o] || (start === a[o] && mi >= a[o + 3]);
-        const [t, at, later, earlier] = newLater ? [start, mi, r.index, a[o + 2]] : [a[o], a[o + 3], a[o + 2], r.index];
-        this.shared.push({ t, mi: at, k, message: `${this.robotIds[later]} and ${this.robotIds[earlier]} fill the cell ${fmt(cellOfKey(k))} at the same time (from ${t} s)` });
+        const [t, at] = newLater ? [start, mi] : [a[o], a[o + 3]];
+        const [later, lk, earlier, ek] = newLater ? [robot, kind, a[o + 2], a[o + 4]] : [a[o + 2], a[o + 4], robot, kind];
+        this.shared.push({ rule: lk === BODY && ek === BODY ? 2 : 5, t, mi: at, k, message: this.clash(later, lk, earlier, ek, k, t) });
         if (this.shared.length >= 2 * this.maxProblems) this.trimShared();
       }
-      if (stillOpen > 0 || a[o + 1] > this.lastT0) {
-        for (let j = 0; j < 4; j++) a[kept + j] = a[o + j];
-        kept += 4;
+      if (open || a[o + 1] > this.lastT0) {
+        for (let j = 0; j < FILL; j++) a[kept + j] = a[o + j];
+        kept += FILL;
       }
     }
     a.length = kept;
-    a.push(start, end, r.index, mi);
+    a.push(start, end, robot, mi, kind);
+  }
+
+  /** The message for two robots' fills (kinds BODY, PICK_SWEEP, PLACE_SWEEP) of cell k meeting from time t. */
+  private clash(a: number, ak: number, b: number, bk: number, k: number, t: number): string {
+    const ids = this.robotIds, cell = fmt(cellOfKey(k));
+    if (ak === BODY && bk === BODY) return `${ids[a]} and ${ids[b]} fill the cell ${cell} at the same time (from ${t} s)`;
+    if (ak !== BODY && bk !== BODY) return `${ids[a]}'s ${sweepName(ak)} and ${ids[b]}'s ${sweepName(bk)} sweep the cell ${cell} at the same time (from ${t} s)`;
+    const [sw, sk, body] = ak === BODY ? [b, bk, a] : [a, ak, b];
+    return `${ids[sw]}'s ${sweepName(sk)} sweeps the cell ${cell} while ${ids[body]}'s body fills it (from ${t} s)`;
+  }
+
+  /**
+   * Rule 5 for the cells a pick or place of robot r from its pose into `cell` sweeps (sweptCells) over
+   * [t0, t1): a voxel or a station's part there, or (several robots) another robot's body or sweep
+   * meanwhile, which settleFill finds now or when that body's fill ends.
+   */
+  private checkSweep(r: RobotState, kind: number, cell: Cell, t0: number, t1: number, i: number): void {
+    const what = `${r.id} ${kind === PICK_SWEEP ? 'picks from' : 'places'} ${fmt(cell)}`;
+    for (const w of sweptCells(r.pose, cell) ?? []) {
+      const k = keyOf(w);
+      if (this.voxels.has(k)) this.report(5, i, `${what}, sweeping the carried voxel through ${fmt(w)}, which a voxel fills`);
+      if (this.supplyKeys.has(k)) this.report(5, i, `${what}, sweeping the carried voxel through the station supply cell ${fmt(w)}`);
+      if (this.multi) this.settleFill(k, t0, t1, r.index, i, kind, this.openCount.has(k));
+    }
   }
 
   /**
@@ -278,6 +326,7 @@ export class PlanVerifier {
         if (!inReach(s.supply)) this.report(4, i, `${r.id} picks from ${m.station} at ${fmt(s.supply)}, out of reach of its front foot on ${fmt(front)}`);
         if (m.t0 < s.busyUntil) this.report(4, i, `${r.id} picks from ${m.station} while it serves another pick (until ${s.busyUntil} s)`);
         s.busyUntil = Math.max(s.busyUntil, m.t1);
+        this.checkSweep(r, PICK_SWEEP, s.supply, m.t0, m.t1, i);
       }
       if (r.carrying) this.report(4, i, `${r.id} picks a second voxel while carrying one`);
       r.carrying = true;
@@ -304,6 +353,13 @@ export class PlanVerifier {
         const filled = q.movedUntil > m.t0 ? [...q.body, ...q.prevBody] : q.body;
         if (filled.includes(k)) this.report(5, i, `${r.id} places ${fmt(c)}, a cell that ${q.id}'s body fills`);
       }
+      const fills = this.fills.get(k) ?? [];
+      for (let o = 0; o < fills.length; o += FILL) {
+        if (fills[o + 4] !== BODY && fills[o + 2] !== r.index && fills[o + 1] > m.t0) {
+          this.report(5, i, `${r.id} places ${fmt(c)}, a cell that ${this.robotIds[fills[o + 2]]}'s ${sweepName(fills[o + 4])} sweeps until ${fills[o + 1]} s`);
+        }
+      }
+      this.checkSweep(r, PLACE_SWEEP, c, m.t0, m.t1, i);
       this.voxels.set(k, m.t1);
       r.carrying = false;
     } else if (m.pose && (moving || !STANDING_TYPES.has(m.type))) {
@@ -329,7 +385,7 @@ export class PlanVerifier {
   finish(stats: PlanStats): VerifyResult {
     for (const r of this.robots.values()) for (const k of [...r.open.keys()]) this.closeFill(r, k, Infinity);
     this.trimShared();
-    for (const f of this.shared) this.report(2, f.mi < 0 ? null : f.mi, f.message);
+    for (const f of this.shared) this.report(f.rule, f.mi < 0 ? null : f.mi, f.message);
     for (const c of this.head.target) if (!this.voxels.has(keyOf(c))) this.report(6, null, `target cell ${fmt(c)} is never filled`);
     for (const r of this.robots.values()) if (r.carrying) this.report(6, null, `${r.id} still carries a voxel at the end`);
     if (stats.motions !== this.count) this.report(0, null, `stats.motions is ${stats.motions}, but ${this.count} motions are listed`);

@@ -171,7 +171,7 @@ export const REACH: readonly {
    * Cells besides the body cells that the legs and the carried voxel pass through, which must be empty
    * for the pick/place (proven by tests/robot/collision.test.ts): an on-plane cell is reached from the cell
    * above it; a side cell by a 45° swing about the back foot that crosses the corner of the cell beside the
-   * back body cell. Planner and verifier should require them empty.
+   * back body cell. The planners and the plan verifier require them empty (sweptCells).
    */
   readonly clear: readonly LocalCell[];
 }[] = [
@@ -192,6 +192,27 @@ export function reachCells(pose: Pose): Vec3[] {
     const d = localToWorld(orient, cell[0], cell[1], cell[2]);
     return [x + d[0], y + d[1], z + d[2]] as Vec3;
   });
+}
+
+/**
+ * The world cells a pick from or place into `cell` sweeps from a pose (REACH[k].clear of the reach cell
+ * `cell` is): they must be empty while it lasts. Null when the pose is not flat or `cell` is none of its
+ * reach cells (never throws: the plan verifier asks it of any pose a file gives).
+ */
+export function sweptCells(pose: Pose, cell: readonly number[]): Vec3[] | null {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') return null;
+  const [x, y, z] = pose.back.cell;
+  const d: Vec3 = [0, 0, 0];
+  for (const r of REACH) {
+    localToWorld(orient, r.cell[0], r.cell[1], r.cell[2], d);
+    if (x + d[0] !== cell[0] || y + d[1] !== cell[1] || z + d[2] !== cell[2]) continue;
+    return r.clear.map((c) => {
+      localToWorld(orient, c[0], c[1], c[2], d);
+      return [x + d[0], y + d[1], z + d[2]] as Vec3;
+    });
+  }
+  return null;
 }
 
 /** Packs a flat pose into `backIndex * 24 + orient` for an occupancy box, or -1 when it is not flat or outside. */
@@ -459,8 +480,9 @@ export class ReachTable {
   }
 
   /**
-   * As posesReachingInto without `sweep`, in some world of the kind `may` describes: the poses that may
-   * stand and have cell index `c` in reach, into `out` (room for 24 × 6 ids); returns the count.
+   * As posesReachingInto without the sweep check, in some world of the kind `may` describes: the poses that
+   * may stand and have cell index `c` in reach, into `out` (room for 24 × 6 ids); returns the count (a
+   * relaxation, for the lower bound).
    */
   posesMayReachInto(may: Uint8Array, c: number, out: Int32Array): number {
     let count = 0;
@@ -482,26 +504,23 @@ export class ReachTable {
     return n;
   }
 
-  /**
-   * As posesReaching, into a typed array with room for 24 × 6 ids; returns the count. `sweep` false skips
-   * the REACH[k].clear check (only the multi-robot scheduler, see RobotWorld.posesReaching).
-   */
-  posesReachingInto(cells: Uint8Array, c: number, out: Int32Array, sweep = true): number {
-    return this.reaching(cells, c, sweep, out, null);
+  /** As posesReaching, into a typed array with room for 24 × 6 ids; returns the count. */
+  posesReachingInto(cells: Uint8Array, c: number, out: Int32Array): number {
+    return this.reaching(cells, c, out, null);
   }
 
   /** Whether some pose of posesReaching(cells, c) passes `accept`; stops at the first that does. */
   someReaching(cells: Uint8Array, c: number, accept: (id: number) => boolean): boolean {
-    return this.reaching(cells, c, true, null, accept) > 0;
+    return this.reaching(cells, c, null, accept) > 0;
   }
 
-  private reaching(cells: Uint8Array, c: number, sweep: boolean, out: Int32Array | null, accept: ((id: number) => boolean) | null): number {
+  private reaching(cells: Uint8Array, c: number, out: Int32Array | null, accept: ((id: number) => boolean) | null): number {
     let count = 0;
     for (let o = 0; o < NO; o++) for (let k = 0; k < REACH.length; k++) {
       const i = o * REACH.length + k;
       const back = c + this.reachToBack[i];
       if (back < 0 || back >= cells.length || !this.stands(cells, back, o)) continue;
-      const nc = sweep ? this.clearCount[i] : 0;
+      const nc = this.clearCount[i];
       if (nc > 0 && cells[back + this.clear[2 * i]] !== EMP) continue;
       if (nc > 1 && cells[back + this.clear[2 * i + 1]] !== EMP) continue;
       const id = back * NO + o;

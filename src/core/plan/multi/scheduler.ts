@@ -300,14 +300,40 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return nextField.moves(pose);
   };
 
-  /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
-  const pickGoal = (): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
+  /**
+   * Earliest start ≥ t of robot r's pick or place of `durS` seconds at `cell` from `pose`: the first time
+   * `ready` allows (the station's queue, the placed cell free for ever) at which no one else holds the
+   * cells the motion sweeps (world.sweptCells) meanwhile, so that the carried voxel never passes through
+   * another robot. Infinity when never.
+   */
+  const sweepBuf = new Int32Array(2);
+  const actionStart = (r: number, pose: number, cell: number, t: number, durS: number, ready: (t: number) => number): number => {
+    const n = world.sweptCells(pose, cell, sweepBuf);
+    for (;;) {
+      const start = ready(t);
+      let next = start;
+      for (let i = 0; i < n && next < Infinity; i++) next = table.earliestFree(sweepBuf[i], next, durS, r);
+      if (next === start || next === Infinity) return next;
+      t = next;
+    }
+  };
+  /** Reserves the cells robot r's pick or place at `cell` from `pose` sweeps over [t0, t1). */
+  const reserveSweep = (r: number, pose: number, cell: number, t0: number, t1: number) => {
+    const n = world.sweptCells(pose, cell, sweepBuf);
+    for (let i = 0; i < n; i++) table.reserve(sweepBuf[i], t0, t1, r);
+  };
+
+  /** Goal of robot r's pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
+  const pickGoal = (r: number): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
       for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
-    const goal = makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField);
+    const goal = makeGoal(stationOf, pickS, (pose, t) => {
+      const s = stationOf.get(pose)!;
+      return actionStart(r, pose, supplyIdx[s], t, pickS, (u) => table.earliestFree(size + s, u, pickS));
+    }, pickField);
     // Station and pick pose for the whole trip (issue 5): charge each pick pose with the walk it leaves
     // to the next placement, less the smallest such walk (the same choice, but the search stops sooner
     // once it has found a goal). A pose whose walk is unknown (it reaches only later groups) is not charged.
@@ -334,6 +360,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const layerOf = (g: number) => input.target[members[g][0]][2];
   const readyBefore = (g: number) => { let t = 0; for (let q = 0; q < g; q++) t = Math.max(t, groupDone[q]); return t; };
   const accessBuf = new Int32Array(24 * 6 * Math.max(1, S));
+  /** The target voxel of each occupancy cell, or -1. */
+  const voxelAt = new Int32Array(size).fill(-1);
+  targetIdx.forEach((c, v) => { voxelAt[c] = v; });
   /**
    * The poses from which robot r may place voxel v: poses it can reach that keep the build going with v
    * in place (voxels under construction count as built). From the pose, r can get back to parking past
@@ -387,6 +416,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (own.length === 0 || !mayReach(r, cell, own)) return [];
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
+    neighbourPoses(v);
     occ.cells[cell] = VOXEL;
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
@@ -414,6 +444,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const found = world.reaches(accessBuf, np, otherCells, ACCESS_BUDGET, cell);
       if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
+    if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
     for (let q = 0; q < R && ok.length > 0; q++) {
@@ -433,6 +464,42 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     occ.cells[cell] = 0;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
+  };
+  /**
+   * Placing a voxel takes placing poses from the voxels beside it in its layer: it fills a cell one of
+   * their picks/places would sweep (a side placement one level up swings the voxel across the cell beside
+   * the robot's back body cell) or a robot's body would fill. Like the single-robot planner, a voxel v is
+   * only placed when every unassigned voxel beside it (same layer, Chebyshev distance 1) that loses poses,
+   * and whose placing poses could be reached from the parking endpoints before, still has one that can.
+   * Without this, a 3³ cube's top layer built centre first leaves the middles of its edges placeable only
+   * through the centre voxel (as they were before picks and places had to keep their sweeps empty).
+   * `neighbourPoses(v)` counts their poses with v not in place, `cutsOffNeighbour(v)` decides with v in place.
+   */
+  const near: number[] = [], nearCount: number[] = [];
+  const nearBuf = new Int32Array(24 * 6), nearGoal = world.cellGoal();
+  const neighbourPoses = (v: number) => {
+    near.length = nearCount.length = 0;
+    const c = targetIdx[v];
+    for (let dy = -1; dy <= 1; dy++) for (let dx = -1; dx <= 1; dx++) {
+      const w = voxelAt[c + dx + nx * dy];
+      if (w < 0 || w === v || assigned[w]) continue;
+      near.push(w); nearCount.push(world.posesReaching(targetIdx[w], nearBuf));
+    }
+  };
+  const cutsOffNeighbour = (v: number): boolean => {
+    const cell = targetIdx[v];
+    for (let i = 0; i < near.length; i++) {
+      const w = targetIdx[near[i]];
+      if (world.posesReaching(w, nearBuf) >= nearCount[i]) continue;
+      nearGoal.clear(); nearGoal.add(w);
+      if (world.reaches(home, R, nearGoal, ACCESS_BUDGET) !== false) continue;
+      // Out of reach now: v is to blame only when it was within reach without v.
+      occ.cells[cell] = EMPTY;
+      const before = world.reaches(home, R, nearGoal, ACCESS_BUDGET);
+      occ.cells[cell] = VOXEL;
+      if (before !== false) return true;
+    }
+    return false;
   };
   /** Whether some standing pose can place a voxel of otherCells other than v's (a search that ran out of budget cannot say). */
   const someOtherPlaceable = (v: number): boolean => {
@@ -477,8 +544,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const ready = readyBefore(group);
     const goal = makeGoal(voxelOf, placeS, (pose, t) => {
       const cell = targetIdx[voxelOf.get(pose)!];
-      const start = Math.max(t, ready);
-      return table.isFree(cell, start, Infinity) ? start : table.earliestFree(cell, start, Infinity);
+      return actionStart(r, pose, cell, Math.max(t, ready), placeS,
+        (u) => (table.isFree(cell, u, Infinity) ? u : table.earliestFree(cell, u, Infinity)));
     });
     return { goal, voxelOf };
   };
@@ -515,12 +582,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         continue;
       }
     } else if (!carrying[r]) {
-      const pg = pickGoal();
+      const pg = pickGoal(r);
       const res = run(r, t, pg.goal);
       if (res.status === 'found') {
         commitPath(r, t, res.steps);
         const s = pg.stationOf.get(res.goal)!;
         table.reserve(size + s, res.actionT0, res.actionT0 + pickS, r);
+        reserveSweep(r, res.goal, supplyIdx[s], res.actionT0, res.actionT0 + pickS);
         log.push(r, pickType, res.actionT0, pickS, ArgKind.Station, s);
         hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);
         freeT[r] = res.actionT0 + pickS;
@@ -536,6 +604,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const v = pg.voxelOf.get(res.goal)!;
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
+          reserveSweep(r, res.goal, cell, res.actionT0, res.actionT0 + placeS);
           occ.cells[cell] = BLOCKED;
           version++;
           placedCells.push(cell);

@@ -180,8 +180,8 @@ export class RobotWorld implements SpaceTimeWorld {
 
   /**
    * True when pose `id` stands on the occupancy as it is and a pick/place from it reaches a cell of
-   * `goal` other than `except` (the same poses as `posesReaching` of those cells), or it is one of the
-   * goal's own poses.
+   * `goal` other than `except` with the cells it sweeps empty (the same poses as `posesReaching` of those
+   * cells), or it is one of the goal's own poses.
    */
   reachesCell(id: number, goal: CellGoal, except = -1): boolean {
     const o = id % ORIENTS, back = (id - o) / ORIENTS;
@@ -189,10 +189,13 @@ export class RobotWorld implements SpaceTimeWorld {
     const front = back + this.headDelta[o], n = this.normalDelta[o];
     if (c[back] !== VOXEL || c[front] !== VOXEL || c[back + n] !== EMPTY || c[front + n] !== EMPTY) return false;
     if (goal.hasPose(id)) return true;
-    const cells = goal.cells;
+    const cells = goal.cells, clear = this.reach.clear, clearCount = this.reach.clearCount;
     for (let k = 0, i = o * REACH_N; k < REACH_N; k++, i++) {
       const cell = back + this.reachDelta[i];
-      if (cell !== except && cells.has(cell)) return true;
+      if (cell === except || !cells.has(cell)) continue;
+      const nc = clearCount[i];
+      if ((nc > 0 && c[back + clear[2 * i]] !== EMPTY) || (nc > 1 && c[back + clear[2 * i + 1]] !== EMPTY)) continue;
+      return true;
     }
     return false;
   }
@@ -376,13 +379,27 @@ export class RobotWorld implements SpaceTimeWorld {
   reachMemo(): ReachMemo { return { good: this.poseSet(), bad: this.poseSet() }; }
 
   /**
-   * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index `cell`;
-   * returns how many (at most 24 × 6). Known gap: unlike the single-robot simulation this does not yet
-   * require the cells a pick/place sweeps (REACH[k].clear) to be empty; with that check the scheduler
-   * deadlocks on 5³ cubes with one station, so it waits for the scheduler's access rules to learn it.
+   * Writes into `out` every standing pose whose pick/place reach (REACH) contains occupancy index `cell`
+   * with the cells that pick/place sweeps (REACH[k].clear) empty, as the single-robot simulation asks;
+   * returns how many (at most 24 × 6).
    */
   posesReaching(cell: number, out: Int32Array): number {
-    return this.reach.posesReachingInto(this.occ.cells, cell, out, false);
+    return this.reach.posesReachingInto(this.occ.cells, cell, out);
+  }
+
+  /**
+   * Writes into `out` (room for 2) the occupancy indices of the cells a pick from or place into `cell`
+   * sweeps from pose `id` (REACH[k].clear); returns how many, 0 also when `cell` is out of its reach.
+   */
+  sweptCells(id: number, cell: number, out: Int32Array): number {
+    const o = id % ORIENTS, back = (id - o) / ORIENTS;
+    for (let i = o * REACH_N, end = i + REACH_N; i < end; i++) {
+      if (back + this.reachDelta[i] !== cell) continue;
+      const n = this.reach.clearCount[i];
+      for (let j = 0; j < n; j++) out[j] = back + this.reach.clear[2 * i + j];
+      return n;
+    }
+    return 0;
   }
 }
 
