@@ -69,6 +69,14 @@ describe('multi-robot construction: cubes', () => {
     expect(stations4.makespan_s).toBeLessThan(one.makespan_s);
   });
 
+  it('one robot at two stations builds a 3³ cube whose top layer cannot go centre first without sweeping through the centre, and the plan verifies', () => {
+    // Centre first, the middles of the top layer's edges could then only be placed from the layer below
+    // by swinging the voxel across the centre; the scheduler instead keeps a placing pose for each of them.
+    const { report, problems } = planAndVerify(spec('cube:3'), { robots: 1, stations: 2 });
+    expect(report.status).toBe('complete');
+    expect(problems).toEqual([]);
+  });
+
   it('the paper\'s wait-at-start scheduler and SIPP both give valid plans for the same instance', () => {
     for (const strategy of ['wait', 'sipp'] as const) {
       const { report, problems } = planAndVerify(spec('cube:5'), { robots: 4, stations: 4, strategy });

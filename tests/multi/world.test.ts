@@ -3,7 +3,7 @@ import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
-import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
+import { MOVE_COUNT, idToPose, poseToId, reachCells, sweptCells } from '../../src/core/robot/primitives.ts';
 import { KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
 
 /** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
@@ -44,6 +44,34 @@ function plateWithFarGoal() {
 }
 
 describe('the multi-robot world: reachability and distances on the structure as it stands', () => {
+  it('names the cells a pick or place sweeps as the robot model does, in every orientation', () => {
+    const { world } = worldOf([[2, 2, 1]]);
+    const occ = world.occ, out = new Int32Array(2);
+    for (let o = 0; o < ORIENTS; o++) {
+      const id = occ.index(2, 2, 1) * ORIENTS + o, pose = idToPose(occ, id);
+      for (const c of reachCells(pose)) {
+        const n = world.sweptCells(id, occ.index(c[0], c[1], c[2]), out);
+        expect(Array.from(out.subarray(0, n), (k) => occ.cellOf(k))).toEqual(sweptCells(pose, c));
+      }
+      expect(world.sweptCells(id, occ.index(2, 2, 1), out)).toBe(0);
+    }
+  });
+
+  it('places from a pose only while the cells its pick or place sweeps are empty', () => {
+    const { world } = worldOf([[0, 0, 0], [1, 0, 0], [2, 0, 0], [1, 1, 0]]);
+    const occ = world.occ;
+    // Back foot [0,0,0], front [1,0,0] facing +x: [1,1,1] is the cell beside the front body cell, swept over [0,1,1].
+    const pose = poseToId(occ, { back: { cell: [0, 0, 0], face: '+z' }, front: { cell: [1, 0, 0], face: '+z' } });
+    const target = occ.index(1, 1, 1), goal = world.cellGoal(), out = new Int32Array(24 * 6);
+    goal.add(target);
+    const reaching = () => Array.from(out.subarray(0, world.posesReaching(target, out)));
+    expect(world.reachesCell(pose, goal)).toBe(true);
+    expect(reaching()).toContain(pose);
+    occ.cells[occ.index(0, 1, 1)] = BLOCKED;
+    expect(world.reachesCell(pose, goal)).toBe(false);
+    expect(reaching()).not.toContain(pose);
+  });
+
   it('a best-first reachability search answers exactly as a breadth-first search over the moves', () => {
     fc.assert(fc.property(structures, fc.nat(), fc.nat(), (cells, a, b) => {
       const { world, standing } = worldOf(cells);

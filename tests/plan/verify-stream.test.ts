@@ -8,6 +8,7 @@ import { run } from '../../src/cli/main.ts';
 import { PLAN_CHUNK_BYTES } from '../../src/cli/plan-stream.ts';
 import { parsePlan, type PlanDoc } from '../../src/core/plan/planfile.ts';
 import { verifyPlan } from '../../src/core/plan/verify.ts';
+import { sweptCells } from '../../src/core/robot/primitives.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-vstream-'));
 let n = 0;
@@ -136,6 +137,37 @@ describe('verify streaming a plan file', () => {
     const { whole, same } = await bothVerdicts(JSON.stringify(doc));
     expect(whole.problems.map((p) => p.rule)).toContain(rule);
     expect(same).toEqual(whole);
+  });
+
+  it('rejects on the command line a real plan whose place sweeps its voxel through a voxel, naming the cell', async () => {
+    const doc = plan('plate:3x3');
+    // The first place whose voxel passes through a cell: from R1's pose then, which cell.
+    let pose = doc.robots[0].start, at = -1, swept: number[] = [];
+    for (const [i, m] of doc.motions.entries()) {
+      if (m.pose) pose = m.pose;
+      if (m.type === 'place' && (sweptCells(pose, m.cell!) ?? []).length > 0) { at = i; swept = sweptCells(pose, m.cell!)![0]; break; }
+    }
+    expect(at).toBeGreaterThanOrEqual(0);
+    doc.seed.push([swept[0], swept[1], swept[2]]);
+    const { whole, same } = await bothVerdicts(JSON.stringify(doc));
+    expect(same).toEqual(whole);
+    const r = await cli('verify', file(JSON.stringify(doc)));
+    expect(r.status).toBe(1);
+    expect(r.stdout).toContain(`rule 5 at motion ${at}: R1 places [${doc.motions[at].cell!.join(',')}], sweeping the carried voxel through [${swept.join(',')}], which a voxel fills`);
+  });
+
+  it('rejects on the command line a plan whose place sweeps its voxel through another robot\'s body', async () => {
+    // The contract example placing [2,1,0] (left of the front voxel, swept over [1,1,1]) while R2 stands with its front body there.
+    const doc = plan('contract example');
+    doc.target = [[2, 1, 0]];
+    doc.motions[2].cell = [2, 1, 0];
+    doc.seed.push([1, 1, 0], [1, 2, 0]);
+    doc.robots.push({ id: 'R2', start: { back: { cell: [1, 2, 0], face: '+z' }, front: { cell: [1, 1, 0], face: '+z' } } });
+    const { whole, same } = await bothVerdicts(JSON.stringify(doc));
+    expect(same).toEqual(whole);
+    const r = await cli('verify', file(JSON.stringify(doc)));
+    expect(r.status).toBe(1);
+    expect(r.stdout.trim()).toBe("rule 5 at motion 2: R1's place sweeps the cell [1,1,1] while R2's body fills it (from 20 s)");
   });
 
   it('lists the earliest collisions of a plan full of them and counts the rest, as with no limit', () => {

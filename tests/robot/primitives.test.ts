@@ -4,7 +4,7 @@ import { FACE_DIR, FACES, type Vec3 } from '../../src/core/lattice/faces.ts';
 import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { HEADING, ORIENTS, bodyCells, localToWorld, makePose, poseOrient, type Pose } from '../../src/core/robot/pose.ts';
 import {
-  MAY_EMPTY, MAY_VOXEL, MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, ReachTable, idToPose, legalMoves, poseProblem, poseToId, reachCells, type MotionType,
+  MAY_EMPTY, MAY_VOXEL, MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, ReachTable, idToPose, legalMoves, poseProblem, poseToId, reachCells, sweptCells, type MotionType,
 } from '../../src/core/robot/primitives.ts';
 
 const flat = (back: Vec3, front: Vec3, face: Pose['back']['face'] = '+z'): Pose => ({ back: { cell: back, face }, front: { cell: front, face } });
@@ -144,6 +144,22 @@ describe('legal moves on tiny structures', () => {
     // on a wall facing -x, walking up: ahead is up, "above plane" is towards -x
     expect(reachCells(flat([2, 0, 1], [2, 0, 2], '-x'))[0]).toEqual([2, 0, 3]);
     expect(reachCells(flat([2, 0, 1], [2, 0, 2], '-x'))[3]).toEqual([1, 0, 3]);
+  });
+
+  it('names the cells a pick or place sweeps: over an on-plane cell, beside the back body cell for a side cell, none ahead one level up', () => {
+    const pose = flat([0, 0, 0], [1, 0, 0]);
+    expect(sweptCells(pose, [2, 0, 0])).toEqual([[2, 0, 1]]);
+    expect(sweptCells(pose, [1, 1, 0])).toEqual([[1, 1, 1], [0, 1, 1]]);
+    expect(sweptCells(pose, [1, -1, 1])).toEqual([[0, -1, 1]]);
+    expect(sweptCells(pose, [2, 0, 1])).toEqual([]);
+    // on a wall facing -x, walking up: the cell ahead on plane is swept from beside the wall
+    expect(sweptCells(flat([2, 0, 1], [2, 0, 2], '-x'), [2, 0, 3])).toEqual([[1, 0, 3]]);
+  });
+
+  it('sweeps nothing known for a cell out of reach or a pose that is not flat, without throwing', () => {
+    expect(sweptCells(flat([0, 0, 0], [1, 0, 0]), [3, 0, 0])).toBeNull();
+    expect(sweptCells(flat([0, 0, 0], [2, 0, 0]), [3, 0, 0])).toBeNull();
+    expect(sweptCells({ back: { cell: [0, 0, 0], face: '+z' }, front: { cell: [1, 0, 0], face: '+x' } }, [2, 0, 0])).toBeNull();
   });
 
   it('keeps every reach cell within one cell of the front voxel or its body cell (contract rules 4–5)', () => {
