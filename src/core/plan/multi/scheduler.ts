@@ -317,6 +317,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       t = next;
     }
   };
+  /**
+   * Whether robot r's pick or place at `cell` from `pose` can ever sweep from its free time on: not when
+   * another robot holds a swept cell for ever (it stands there until it plans again, after this leg is
+   * committed). Such poses are left out of a leg's goals, so that its search, and its heuristic (the
+   * fewest moves to any goal), is not drawn to poses where it could never act.
+   */
+  const canSweep = (r: number, pose: number, cell: number, durS: number): boolean =>
+    actionStart(r, pose, cell, freeT[r], durS, (u) => u) < Infinity;
   /** Reserves the cells robot r's pick or place at `cell` from `pose` sweeps over [t0, t1). */
   const reserveSweep = (r: number, pose: number, cell: number, t0: number, t1: number) => {
     const n = world.sweptCells(pose, cell, sweepBuf);
@@ -328,7 +336,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const stationOf = new Map<number, number>();
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
-      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
+      for (let k = 0; k < n; k++) {
+        const p = goalBuf[k];
+        if (!stationOf.has(p) && canSweep(r, p, supplyIdx[s], pickS) && leadsToPlace(p) && leadsToParking(p)) stationOf.set(p, s);
+      }
     }
     const goal = makeGoal(stationOf, pickS, (pose, t) => {
       const s = stationOf.get(pose)!;
@@ -367,9 +378,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * The poses from which robot r may place voxel v: poses it can reach that keep the build going with v
    * in place (voxels under construction count as built). From the pose, r can get back to parking past
    * the other robots where they stand; every other robot can still get to parking, also past r standing
-   * there when they are close; and from the stations' pick poses some placement of another remaining
-   * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
-   * as yes. Empty when v should not be placed now.
+   * there when they are close; from the stations' pick poses some placement of another remaining
+   * voxel (of v's layer, or else of the next group) is reachable; and no voxel beside v loses its last
+   * reachable placing pose to it (cutsOffNeighbour). Unknown (search budget spent) counts as yes. Empty
+   * when v should not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -532,12 +544,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       }
     }
     const voxelOf = new Map<number, number>();
-    for (const v of chosen) for (const p of posesOf.get(v)!) if (!voxelOf.has(p)) voxelOf.set(p, v);
+    const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
+    for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
     // When no voxel keeps access, try the closest ones anyway: the robots may still untangle.
     if (chosen.length === 0) {
       for (const v of fallback) {
         const n = world.posesReaching(targetIdx[v], goalBuf);
-        for (let k = 0; k < n; k++) if (!voxelOf.has(goalBuf[k])) voxelOf.set(goalBuf[k], v);
+        for (let k = 0; k < n; k++) take(goalBuf[k], v);
       }
     }
     if (voxelOf.size === 0) return null;
