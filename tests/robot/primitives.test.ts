@@ -160,6 +160,8 @@ describe('legal moves on tiny structures', () => {
     expect(sweptCells(flat([0, 0, 0], [1, 0, 0]), [3, 0, 0])).toBeNull();
     expect(sweptCells(flat([0, 0, 0], [2, 0, 0]), [3, 0, 0])).toBeNull();
     expect(sweptCells({ back: { cell: [0, 0, 0], face: '+z' }, front: { cell: [1, 0, 0], face: '+x' } }, [2, 0, 0])).toBeNull();
+    const unknownFace = { cell: [0, 0, 0], face: 'up' } as unknown as Pose['back'];
+    expect(sweptCells({ back: unknownFace, front: { ...unknownFace, cell: [1, 0, 0] } }, [2, 0, 0])).toBeNull();
   });
 
   it('keeps every reach cell within one cell of the front voxel or its body cell (contract rules 4–5)', () => {

@@ -1,4 +1,4 @@
-import { FACE_DIR, faceOfVec, type Vec3 } from '../lattice/faces.ts';
+import { FACE_DIR, FACES, faceOfVec, type Vec3 } from '../lattice/faces.ts';
 import { EMPTY, VOXEL, type Occupancy } from './occupancy.ts';
 import { HEADING, ORIENTS, localToWorld, makePose, orientOf, poseOrient, type Pose } from './pose.ts';
 
@@ -200,6 +200,7 @@ export function reachCells(pose: Pose): Vec3[] {
  * reach cells (never throws: the plan verifier asks it of any pose a file gives).
  */
 export function sweptCells(pose: Pose, cell: readonly number[]): Vec3[] | null {
+  if (!FACES.includes(pose.back.face) || !FACES.includes(pose.front.face)) return null;
   const orient = poseOrient(pose);
   if (typeof orient === 'string') return null;
   const [x, y, z] = pose.back.cell;
