@@ -26,4 +26,12 @@ describe('multi-robot construction: every cube case of issue 5 finishes', () => 
       }
     }
   }
+
+  it('16 robots at one station build a 10³ cube, untangling their queue at the station by parking, and the plan verifies', () => {
+    // Beyond the issue's cases: with the sweeps, robots queued beside the supply block each other's
+    // picks for longer than the no-progress count allowed while the ones in the way parked.
+    const p = planMulti({ pitch_mm: 101.6, gravity: true, target: cube(10).voxels, seed: [], stations: [] }, { robots: 16, stations: 1, maxMs: 120_000 });
+    expect(p.report.status).toBe('complete');
+    expect(verifyPlan(planDocOf(p.header, p.log)).problems.map(formatProblem)).toEqual([]);
+  }, 180_000);
 });

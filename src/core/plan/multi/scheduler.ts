@@ -645,6 +645,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         const end = res.steps[res.steps.length - 1].t1;
         hold(r, end);
         freeT[r] = end; failed[r] = 0;
+        // A robot that parks may free the way for the others: they get a full count of turns again (still
+        // in parking mode). Bounded: a parked robot parks again only after a leg of progress.
+        sinceProgress = Math.min(sinceProgress, R + 1);
         continue;
       }
     }
