@@ -318,13 +318,17 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
   };
   /**
-   * Whether robot r's pick or place at `cell` from `pose` can ever sweep from its free time on: not when
-   * another robot holds a swept cell for ever (it stands there until it plans again, after this leg is
-   * committed). Such poses are left out of a leg's goals, so that its search, and its heuristic (the
-   * fewest moves to any goal), is not drawn to poses where it could never act.
+   * Whether robot r's pick or place at `cell` from `pose` can sweep at a time the robot could be there:
+   * not when another robot holds a swept cell for ever (until it plans again, after this leg is committed)
+   * from before the earliest the robot could arrive (a move shifts the back cell by at most 3 cells,
+   * Manhattan). Such poses are left out of a leg's goals, so that its search, and its heuristic (the
+   * fewest moves to any goal), is not drawn to poses where it could never act: a search that finds no
+   * goal it can act at explores all it can reach first.
    */
-  const canSweep = (r: number, pose: number, cell: number, durS: number): boolean =>
-    actionStart(r, pose, cell, freeT[r], durS, (u) => u) < Infinity;
+  const canSweep = (r: number, pose: number, cell: number, durS: number): boolean => {
+    const moves = Math.ceil(cellDist(Math.floor(pose / ORIENTS), Math.floor(poseOf[r] / ORIENTS)) / 3);
+    return actionStart(r, pose, cell, freeT[r] + moves * world.minMoveS, durS, (u) => u) < Infinity;
+  };
   /** Reserves the cells robot r's pick or place at `cell` from `pose` sweeps over [t0, t1). */
   const reserveSweep = (r: number, pose: number, cell: number, t0: number, t1: number) => {
     const n = world.sweptCells(pose, cell, sweepBuf);
