@@ -1,5 +1,6 @@
 import { CliError } from '../errors.ts';
 import { planMulti } from '../../core/plan/multi/plan.ts';
+import type { SequenceName } from '../../core/plan/sequence.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
 import { emitPlan } from './plan.ts';
 
@@ -10,9 +11,9 @@ import { emitPlan } from './plan.ts';
  * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
  * partial plan has been written.
  */
-export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
+export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; sequence?: SequenceName; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
   let result;
-  try { result = planMulti(spec, { robots: o.robots, stations: o.stations, padsWhenSeedTooSmall: true, maxMs: o.maxMs }); } catch (e) {
+  try { result = planMulti(spec, { robots: o.robots, stations: o.stations, sequence: o.sequence, padsWhenSeedTooSmall: true, maxMs: o.maxMs }); } catch (e) {
     if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
     throw e;
   }

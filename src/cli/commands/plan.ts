@@ -6,6 +6,7 @@ import { readStructureSpec } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
+import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
@@ -14,7 +15,7 @@ import type { BuildSpec } from '../../core/plan/spec.ts';
 export const PLAN_MAX_VOXELS = 1_000_000;
 
 interface PlanOptions {
-  shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence: string; gravity: string;
+  shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence?: string; gravity: string;
   out?: string; stats?: boolean; maxSeconds: string;
 }
 
@@ -92,7 +93,7 @@ export function registerPlan(program: Command): void {
     .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
     .option('--robots <n>', 'number of robots', '1')
     .option('--stations <n>', 'number of stations (default: those of the structure, or 1)')
-    .option('--sequence <name>', 'build sequence: manhattan (algorithm 1) or rank (algorithm 2)', 'manhattan')
+    .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2) or stepped (a stepped front); default manhattan for one robot, stepped for several')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')
@@ -100,19 +101,22 @@ export function registerPlan(program: Command): void {
     .action(async (o: PlanOptions) => {
       const robots = positiveInt('--robots', o.robots);
       const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations);
-      if (o.sequence !== 'manhattan' && o.sequence !== 'rank') throw new CliError(`plan: --sequence must be manhattan or rank, got ${JSON.stringify(o.sequence)}`, 2);
+      if (o.sequence !== undefined && !(SEQUENCES as readonly string[]).includes(o.sequence)) {
+        throw new CliError(`plan: --sequence must be ${SEQUENCES.join(', ')}, got ${JSON.stringify(o.sequence)}`, 2);
+      }
+      const sequence = o.sequence as SequenceName | undefined;
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
       if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
       const maxSeconds = positiveInt('--max-seconds', o.maxSeconds);
       const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, sequence, out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
       const spec = buildSpecOf(doc, o.gravity === 'on', stations);
       let result;
-      try { result = simulateSingle(spec, { sequence: o.sequence, maxMs: 1000 * maxSeconds }); } catch (e) {
+      try { result = simulateSingle(spec, { sequence, maxMs: 1000 * maxSeconds }); } catch (e) {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
         throw e;
       }

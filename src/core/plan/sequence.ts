@@ -262,3 +262,93 @@ function ranksIn(input: SequenceInput, s: Setup): Sequence {
   }
   return finish(s, order, rank);
 }
+
+/**
+ * A stepped build order (not in the paper): columns grow bottom-up, but not layer by layer. Layer 0 grows
+ * outwards from the seed as in algorithm 2. Above it, a voxel at height z whose column is d columns from
+ * the seed (8-neighbour steps over the structure's footprint, from the columns beside a seed column) gets
+ * the raw rank run·z − d: far columns rise first, so the front is a ramp that climbs one level every
+ * `run` columns away from each seed pad. With run = 2 its treads are two cells deep, what `step_up`
+ * climbs (two cells ahead, one up, in one move) where a flat wall costs a move per level; the robots come
+ * in at the bottom of the ramp, the low end by their own pad is built last. The contract allows any such
+ * order (plan.md rule 5: touch the structure, never go under a voxel), not only whole layers.
+ *
+ * Ranks are settled Dijkstra-style, so that every rank is buildable once the ranks before it are built:
+ * a voxel over a target cell gets at least that cell's rank + 1 (columns grow bottom-up, so nothing is
+ * placed under a voxel), any other (layer 0, an overhang) at least the rank + 1 of the first built
+ * neighbour that anchors it (the seed counts as built). Ranks are consecutive from 0; within a rank the
+ * order is by Manhattan distance to the pickup. `layer` is what the single-robot simulator takes its
+ * candidates from: 0 for all of layer 0, the rank above it. Footprint columns that no seed column reaches count as
+ * beside one. Without gravity there is no "under": algorithm 2 (sequenceRanks). Throws RangeError when
+ * `run` is not a whole number ≥ 1.
+ */
+export function sequenceStepped(input: SequenceInput, run = STEPPED_RUN): Sequence {
+  if (!Number.isInteger(run) || run < 1) throw new RangeError(`a stepped front needs a whole run of columns per level ≥ 1, got ${run}`);
+  if (!input.gravity) return sequenceRanks(input);
+  const s = setup(input, false);
+  const { space, off, cellIdx, targetAt, built, layer } = s;
+  const n = input.target.length, nxy = space.nxy;
+  // Column distance from the seed: BFS over the footprint, 8 neighbours (square rings round each pad).
+  const foot = new Uint8Array(nxy), seedCol = new Uint8Array(nxy);
+  for (const i of cellIdx) foot[i % nxy] = 1;
+  for (const c of input.seed) seedCol[space.indexOf(c) % nxy] = 1;
+  const dist = new Int32Array(nxy).fill(-1), queue = new Int32Array(nxy);
+  let qh = 0, qt = 0;
+  for (let col = 0; col < nxy; col++) {
+    if (!foot[col]) continue;
+    for (let f = 0; f < 4; f++) if (seedCol[col + off[f]]) { dist[col] = 0; queue[qt++] = col; break; }
+  }
+  const ring = [off[0], off[1], off[2], off[3], off[0] + off[2], off[0] + off[3], off[1] + off[2], off[1] + off[3]];
+  let far = 0;
+  while (qh < qt) {
+    const col = queue[qh++];
+    far = dist[col];
+    for (const d of ring) if (foot[col + d] && dist[col + d] < 0) { dist[col + d] = dist[col] + 1; queue[qt++] = col + d; }
+  }
+  // Layer 0 first (raw 0: its ranks are the distance from the seed, below n0, its size); then the ramp.
+  let n0 = 0;
+  for (let t = 0; t < n; t++) if (layer[t] === 0) n0++;
+  const raw = (t: number): number => layer[t] === 0 ? 0 : n0 + run * layer[t] + far - Math.max(0, dist[cellIdx[t] % nxy]);
+  const key = (r: number, t: number): number => r * (space.size + 1) + manhattan(input.target[t], input.pickup);
+  const overTarget = (t: number): boolean => targetAt[cellIdx[t] - nxy] >= 0;
+  const heap = new IdHeap();
+  const settled = new Int32Array(n).fill(-1), rank = new Int32Array(n).fill(-1);
+  const push = (t: number, r: number): void => { settled[t] = r; heap.push(t, key(r, t), -cellIdx[t]); };
+  for (let t = 0; t < n; t++) {
+    if (layer[t] < 0 || overTarget(t)) continue;
+    for (let f = 0; f < 6; f++) if (built[cellIdx[t] + off[f]]) { push(t, raw(t)); break; }
+  }
+  const order: number[] = [];
+  let lastRaw = -1, next = -1;
+  while (heap.size > 0) {
+    const t = heap.pop();
+    if (rank[t] >= 0) continue;
+    const r = settled[t];
+    if (r !== lastRaw) { lastRaw = r; next++; }
+    rank[t] = next; built[cellIdx[t]] = 1; order.push(t);
+    for (let f = 0; f < 6; f++) {
+      const u = targetAt[cellIdx[t] + off[f]];
+      if (u < 0 || rank[u] >= 0 || layer[u] < 0) continue;
+      // The voxel above waits for this one; a side neighbour over a target cell waits for that cell.
+      if (off[f] !== nxy && overTarget(u)) continue;
+      // Keys never fall (every push is above the rank popped), so the first push of a cell is its best.
+      if (settled[u] < 0) push(u, Math.max(raw(u), r + 1));
+    }
+  }
+  // The simulator's windows: layer 0 whole (it grows from every seed pad, and one robot can only reach
+  // its own), then one rank at a time (from layer 1 up no rank holds a layer-0 cell).
+  const window = rank.map((r, t) => layer[t] === 0 ? 0 : r);
+  return { ...finish(s, order, rank), layer: window };
+}
+
+/** Columns per level of the stepped front the planners use (docs/multi-robot.md, "Where the makespan goes"). */
+export const STEPPED_RUN = 2;
+
+/** The build sequences by name: algorithm 1, algorithm 2, and the stepped front. */
+export const SEQUENCES = ['manhattan', 'rank', 'stepped'] as const;
+export type SequenceName = (typeof SEQUENCES)[number];
+
+/** The named build sequence of a structure (`run` only for 'stepped'). */
+export function sequenceOf(name: SequenceName, input: SequenceInput, run = STEPPED_RUN): Sequence {
+  return name === 'rank' ? sequenceRanks(input) : name === 'stepped' ? sequenceStepped(input, run) : sequenceManhattan(input);
+}

@@ -18,7 +18,7 @@ import { PoseField, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
 import { lowerBound } from './bounds.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader } from './planfile.ts';
-import { sequenceManhattan, sequenceRanks } from './sequence.ts';
+import { sequenceOf, type SequenceName } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
@@ -36,7 +36,8 @@ export const DEFAULT_MOTION_S = 10;
 export type TimingTable = Partial<Record<MotionType, number>>;
 
 export interface SimOptions {
-  sequence?: 'manhattan' | 'rank';
+  /** Build order (sequence.ts; default 'manhattan', algorithm 1). */
+  sequence?: SequenceName;
   timing?: TimingTable;
   /** A* expansion limit per path (default 2 000 000). */
   maxExpansions?: number;
@@ -136,7 +137,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const stat = checkBuildability(spec);
   if (!stat.ok) return fail(stat.problems);
   const seqInput = { target: spec.target, seed: spec.seed, pickup: supplies[0], gravity: spec.gravity };
-  const seq = seqName === 'rank' ? sequenceRanks(seqInput) : sequenceManhattan(seqInput);
+  const seq = sequenceOf(seqName, seqInput);
   if (seq.status !== 'ok') {
     const stuck = Array.from(seq.stuck, (t) => spec.target[t]);
     return fail([{ rule: 'unsupported', cells: stuck, message: `the build sequence cannot order ${stuck.length} cells (nothing built to start them from)` }]);

@@ -1,6 +1,6 @@
 import { lowerBound } from '../bounds.ts';
 import type { MotionLog, PlanHeader, RobotStart } from '../planfile.ts';
-import { sequenceRanks } from '../sequence.ts';
+import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
@@ -18,6 +18,11 @@ export interface MultiOptions {
    */
   stations?: number;
   strategy?: Strategy;
+  /**
+   * Build order (sequence.ts): 'stepped' (default: ranks of a stepped front), 'rank' (algorithm 2's
+   * ranks, the paper's) or 'manhattan' (algorithm 1: one group per layer, any voxel of it in any order).
+   */
+  sequence?: SequenceName;
   timing?: TimingTable;
   /**
    * When the structure's own seed has no room for every robot: false (default) throws a RangeError
@@ -90,8 +95,10 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
       layout = `default pads (${placed})`;
     } else robots = placed;
   }
-  const seq = sequenceRanks({ target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
-  const groups = seq.rank ?? new Int32Array(spec.target.length);
+  const seq = sequenceOf(opts.sequence ?? 'stepped', { target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
+  // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
+  // way; the scheduler then stops with the reason below.
+  const groups = seq.rank ?? seq.layer;
   const timing = opts.timing ?? {};
   // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
   // cannot foresee every combination of the robots' positions: when a schedule gets stuck, schedule

@@ -159,6 +159,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let v = 0; v < N; v++) members[input.groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
+  /** With gravity, the target index of the cell under each target cell, or −1. */
+  const below = new Int32Array(N).fill(-1);
+  if (input.gravity) {
+    const at = new Map<number, number>();
+    input.target.forEach((c, v) => at.set(occ.index(c[0], c[1], c[2]), v));
+    input.target.forEach((c, v) => { below[v] = at.get(occ.index(c[0], c[1], c[2] - 1)) ?? -1; });
+  }
 
   // Voxels placed but not complete yet are BLOCKED in the occupancy until their place motion ends.
   const pending: { cell: number; t1: number }[] = [];
@@ -249,7 +256,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       while (group < G && groupAssigned[group] === groupSize[group]) group++;
       for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
         for (const w of members[g]) {
-          if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+          if (!placeableNow(w)) continue;
           placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
@@ -290,7 +297,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (nextVersion !== version || nextGroup !== group) {
       nextVersion = version; nextGroup = group; nextGoals.length = 0;
       for (const w of group < G ? members[group] : []) {
-        if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+        if (!placeableNow(w)) continue;
         const n = world.posesReaching(targetIdx[w], goalBuf);
         for (let k = 0; k < n; k++) nextGoals.push(goalBuf[k]);
       }
@@ -324,6 +331,18 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (input.gravity && Math.floor(cell / nxy) + occ.oz === 0) return true;
     for (let f = 0; f < 6; f++) if (occ.cells[cell + world.faceDelta[f]] === VOXEL) return true;
     return false;
+  };
+  /**
+   * Voxel v may be taken now: not assigned, touching the structure, and (with gravity) not over a target
+   * cell still to be built, unless that cell's voxel goes in within an earlier group (whose end every
+   * placement of the current group waits for). Never a voxel under one already there (plan.md rule 5),
+   * also for build orders that are not layer by layer (sequence.ts, stepped) and the later groups a
+   * robot may fall back to.
+   */
+  const placeableNow = (v: number): boolean => {
+    if (assigned[v] || !touchesStructure(targetIdx[v])) return false;
+    const b = below[v];
+    return b < 0 || occ.cells[targetIdx[b]] === VOXEL || (assigned[b] === 1 && input.groups[b] < group);
   };
   const cellDist = (a: number, b: number): number => {
     const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
@@ -455,7 +474,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     let fallback: number[] = [];
     const z = layerOf(group);
     for (let g = group; g < G && layerOf(g) === z && chosen.length === 0; g++) {
-      const cand = members[g].filter((v) => !assigned[v] && touchesStructure(targetIdx[v]));
+      const cand = members[g].filter(placeableNow);
       cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
       if (g === group) fallback = cand.slice(0, K);
       for (const v of cand) {
