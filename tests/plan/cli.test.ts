@@ -131,6 +131,17 @@ describe('latticework plan / verify', () => {
     expect((await cli('verify', out)).status).toBe(0);
   });
 
+  it('takes --sequence for one robot and for several (stepped by default there), and names the choices when it is wrong', async () => {
+    const stats = async (...args: string[]) => JSON.parse((await cli('plan', '--shape', 'cube:3', '--stats', ...args)).stdout);
+    expect((await stats('--sequence', 'stepped')).sequence).toBe('stepped');
+    expect((await stats('--robots', '2', '--stations', '2')).sequence).toBe('stepped');
+    const rank = await stats('--robots', '2', '--stations', '2', '--sequence', 'rank');
+    expect(rank.sequence).toBe('rank');
+    expect(rank.status).toBe('complete');
+    const bad = await cli('plan', '--shape', 'beam:3', '--sequence', 'spiral');
+    expect(bad.stderr.trim()).toBe('latticework: plan: --sequence must be manhattan, rank, stepped, got "spiral"');
+  });
+
   it('treats bad flags as usage errors', async () => {
     expect((await cli('plan', '--shape', 'beam:3', '--sequence', 'spiral')).status).toBe(2);
     expect((await cli('plan', '--shape', 'beam:3', '--gravity', 'maybe')).status).toBe(2);

@@ -1,6 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { sequenceManhattan, sequenceRanks, type SequenceInput } from '../../src/core/plan/sequence.ts';
+import { sequenceManhattan, sequenceRanks, sequenceStepped, type SequenceInput } from '../../src/core/plan/sequence.ts';
 import { manhattan } from '../../src/core/plan/spec.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { box, key, SEED, STATIONS } from './helpers.ts';
@@ -103,5 +103,74 @@ describe('algorithm 2 (ranks)', () => {
       }
       for (const [z, r] of lo) if (hi.has(z - 1)) expect(hi.get(z - 1)!).toBeLessThan(r);
     }));
+  });
+});
+
+/** Random structures with gravity: height maps on a 4×4 footprint touching [0,0,0], some columns with a hole under an overhang-free top. */
+const bigHeightMaps = fc.array(fc.integer({ min: 0, max: 4 }), { minLength: 16, maxLength: 16 }).map((h) => {
+  const cells: Cell[] = [];
+  h.forEach((height, i) => { for (let z = 0; z < Math.max(height, i === 0 ? 1 : 0); z++) cells.push([i % 4, Math.floor(i / 4), z]); });
+  return cells;
+});
+
+describe('the stepped front', () => {
+  it('keeps every voxel anchored, every column bottom-up and every rank buildable once the ranks before it are', () => {
+    fc.assert(fc.property(bigHeightMaps, (target) => {
+      const s = sequenceStepped(input(target));
+      const buildable = sequenceManhattan(input(target)).status;
+      expect(s.status).toBe(buildable);
+      if (s.status !== 'ok') return;
+      expect(s.order.length).toBe(target.length);
+      expect(touchesEarlier(target, s.order)).toBe(true);
+      const ranks = Array.from(s.order, (t) => s.rank![t]);
+      expect(ranks).toEqual([...ranks].sort((a, b) => a - b));
+      expect(new Set(ranks).size).toBe(Math.max(...ranks) + 1);
+      const rankAt = new Map(target.map((c, t) => [key(c), s.rank![t]]));
+      const seed = new Set(SEED.map(key));
+      for (const [t, c] of target.entries()) {
+        const [x, y, z] = c, r = s.rank![t];
+        // Nothing is ever placed under a voxel: the cell below (a target) comes in an earlier rank.
+        if (rankAt.has(key([x, y, z - 1]))) expect(rankAt.get(key([x, y, z - 1]))!).toBeLessThan(r);
+        // Anchored by the seed or a voxel of an earlier rank.
+        const nbrs = [[x + 1, y, z], [x - 1, y, z], [x, y + 1, z], [x, y - 1, z], [x, y, z - 1], [x, y, z + 1]].map(key);
+        expect(nbrs.some((n) => seed.has(n) || (rankAt.get(n) ?? Infinity) < r)).toBe(true);
+      }
+    }));
+  });
+
+  it('raises the columns far from the seed first, in treads two columns deep, so the front is a ramp down to the pad', () => {
+    // A 6×6×6 cube with the seed row along −x at y = 0: column distance from the seed is max(x, y) here.
+    const target = box(6, 6, 6);
+    const s = sequenceStepped(input(target));
+    const top = Math.max(...s.rank!);
+    for (let r = 0; r <= top; r++) {
+      const h = new Map<string, number>();
+      target.forEach((c, t) => { if (s.rank![t] <= r) h.set(key([c[0], c[1]]), Math.max(h.get(key([c[0], c[1]])) ?? 0, c[2] + 1)); });
+      const at = (x: number, y: number) => h.get(key([x, y])) ?? 0;
+      for (let x = 0; x < 6; x++) for (let y = 0; y < 6; y++) {
+        // Adjacent columns differ by at most one level (one step_up), the farther one never lower once layer 0 is done.
+        if (x < 5) expect(Math.abs(at(x + 1, y) - at(x, y))).toBeLessThanOrEqual(1);
+        if (y < 5) expect(Math.abs(at(x, y + 1) - at(x, y))).toBeLessThanOrEqual(1);
+      }
+    }
+    // The far corner, 5 columns from the seed, stands ⌊5/2⌋ to ⌈5/2⌉ levels above the column by the seed
+    // while it rises from 3 to 5 levels: two columns per level.
+    let seen = 0;
+    for (let r = 0; r <= top; r++) {
+      const height = (x: number, y: number) => Math.max(0, ...target.filter((c, t) => s.rank![t] <= r && c[0] === x && c[1] === y).map((c) => c[2] + 1));
+      const far = height(5, 5);
+      if (far < 3 || far > 5) continue;
+      seen++;
+      expect(far - height(0, 0)).toBeGreaterThanOrEqual(2);
+      expect(far - height(0, 0)).toBeLessThanOrEqual(3);
+    }
+    expect(seen).toBeGreaterThan(0);
+  });
+
+  it('is algorithm 2 without gravity, and refuses a run of columns per level that is not a whole number ≥ 1', () => {
+    const target = box(3, 3, 2);
+    expect(sequenceStepped(input(target, false))).toEqual(sequenceRanks(input(target, false)));
+    expect(() => sequenceStepped(input(target), 0)).toThrow(RangeError);
+    expect(() => sequenceStepped(input(target), 1.5)).toThrow(/whole run/);
   });
 });

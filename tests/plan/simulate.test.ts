@@ -2,6 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { lowerBound } from '../../src/core/plan/bounds.ts';
 import { planDocOf, parsePlan, writePlan, writePlanStream } from '../../src/core/plan/planfile.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { SEQUENCES, type SequenceName } from '../../src/core/plan/sequence.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { verifyPlan } from '../../src/core/plan/verify.ts';
@@ -15,7 +16,7 @@ import { localToWorld, poseOrient } from '../../src/core/robot/pose.ts';
 const enclosure = box(3, 3, 3, (x, y) => x === 0 || y === 0 || x === 2 || y === 2);
 
 /** Plans, verifies, and returns the result; fails the test with the verifier's lines. */
-function planAndVerify(target: Cell[], sequence: 'manhattan' | 'rank' = 'manhattan', gravity = true) {
+function planAndVerify(target: Cell[], sequence: SequenceName = 'manhattan', gravity = true) {
   const r = simulateSingle(spec(target, gravity), { sequence });
   expect(r.problems).toEqual([]);
   const doc = planDocOf(r.header, r.log);
@@ -27,13 +28,31 @@ describe('simulateSingle', () => {
   it.each([
     ['a beam of 6', box(6, 1, 1)], ['a 3×3 plate', box(3, 3, 1)], ['a 3×3×3 enclosure', enclosure], ['a 4×4×4 cube', box(4, 4, 4)],
     ['stairs', box(3, 2, 3, (x, _y, z) => z <= x)],
-  ])('plans %s with both sequences into plans the verifier accepts', (_name, target) => {
-    for (const seq of ['manhattan', 'rank'] as const) {
+  ])('plans %s with every sequence into plans the verifier accepts', (_name, target) => {
+    for (const seq of SEQUENCES) {
       const { r, doc } = planAndVerify(target, seq);
       expect(doc.motions.filter((m) => m.type === 'place').map((m) => key(m.cell!)).sort()).toEqual(target.map(key).sort());
       expect(r.report.total_motions).toBe(doc.motions.length);
     }
   });
+
+  it('builds a 3×3×3 enclosure by algorithm 1, and says so, where the stepped order leaves its top corner by the seed out of one robot\'s reach', () => {
+    const { r } = planAndVerify(enclosure, 'stepped');
+    expect(r.report.sequence).toBe('manhattan (the stepped order dead-ended)');
+    expect(planAndVerify(box(4, 4, 4), 'stepped').r.report.sequence).toBe('stepped');
+  });
+
+  it('walks a 10³ cube with one robot in fewer motions on the stepped front than layer by layer', () => {
+    const target = box(10, 10, 10);
+    const seed: Cell[] = [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]];
+    const motions = (sequence: SequenceName) => {
+      const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed, stations: [{ id: 'S1', supply: [-4, 0, 0] }] }, { sequence });
+      expect(r.report.sequence).toBe(sequence);
+      expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+      return r.report.total_motions;
+    };
+    expect(motions('stepped')).toBeLessThan(0.95 * motions('manhattan'));
+  }, 60_000);
 
   it('plans without gravity (layers by face distance from the seed) into a valid zero-g plan', () => {
     const { doc } = planAndVerify(box(3, 3, 2), 'manhattan', false);
@@ -166,7 +185,7 @@ describe('the default layout for one robot and one station', () => {
     // A 3-wide pad along −x from the middle of the side, 5 long for one robot; the supply beside its first cells.
     expect(seed.map(key).sort()).toEqual(box(5, 3, 1).map(([x, y]) => key([-1 - x, 1 + y, 0])).sort());
     expect(stations).toEqual([{ id: 'S1', supply: [-1, 4, 0] }]);
-    for (const sequence of ['manhattan', 'rank'] as const) {
+    for (const sequence of SEQUENCES) {
       const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed, stations }, { sequence });
       expect(r.problems).toEqual([]);
       expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);

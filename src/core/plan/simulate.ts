@@ -82,6 +82,7 @@ export interface SimReport {
   lower_bound_s: number;
   ratio_to_lower_bound: number;
   planning_ms: number;
+  /** The build order used: the one asked for, or algorithm 1 when the stepped order dead-ended (said so). */
   sequence: string;
 }
 
@@ -102,9 +103,22 @@ export interface SimResult {
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
+  const res = simulateOrdered(spec, opts);
+  if (opts.sequence !== 'stepped' || !deadEnded(res)) return res;
+  // The stepped front can leave the last voxels by the seed where one robot cannot get at them (a thin
+  // wall's top corner, say: its simulator window is one rank): algorithm 1 then, said in the report.
+  const again = simulateOrdered(spec, { ...opts, sequence: 'manhattan', maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - res.report.planning_ms) });
+  again.report.planning_ms += res.report.planning_ms;
+  again.report.sequence = 'manhattan (the stepped order dead-ended)';
+  return again.status === 'ok' ? again : res;
+}
+
+/** Unbuildable for want of a reachable pose (a dead end of the order), not by the static rules. */
+const deadEnded = (r: SimResult): boolean => r.status === 'unbuildable' && r.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
+
+function simulateOrdered(spec: BuildSpec, opts: SimOptions): SimResult {
   const first = simulateOnce(spec, opts);
-  const dynamic = first.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
-  if (first.status !== 'unbuildable' || !dynamic || opts.farthestFirst !== undefined) return first;
+  if (!deadEnded(first) || opts.farthestFirst !== undefined) return first;
   const again = simulateOnce(spec, { ...opts, farthestFirst: true, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - first.report.planning_ms) });
   again.report.planning_ms += first.report.planning_ms;
   return again.status === 'ok' ? again : first;

@@ -41,6 +41,8 @@ export interface MultiReport {
   status: MultiStatus;
   reason: string;
   strategy: Strategy;
+  /** The build order the groups come from (MultiOptions.sequence). */
+  sequence: SequenceName;
   /** Where the robots start: 'structure seed', or 'default pads' (and why). */
   layout: string;
   voxels: number;
@@ -66,7 +68,7 @@ export interface MultiPlan {
 
 /**
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
- * groups from algorithm 2's ranks (sequence.ts), then the space-time scheduler (again with other
+ * groups from the ranks of a build order (sequence.ts: the stepped front by default), then the space-time scheduler (again with other
  * candidate counts when a schedule gets stuck; searches, expansions and planning time count every
  * schedule made). Never throws for a structure it cannot finish: the report's status and reason say
  * where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
@@ -95,7 +97,8 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
       layout = `default pads (${placed})`;
     } else robots = placed;
   }
-  const seq = sequenceOf(opts.sequence ?? 'stepped', { target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
+  const sequence = opts.sequence ?? 'stepped';
+  const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
   // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
   // way; the scheduler then stops with the reason below.
   const groups = seq.rank ?? seq.layer;
@@ -123,7 +126,7 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const reason = seq.status === 'stuck' && res.status !== 'complete'
     ? `${res.reason}; ${seq.stuck.length} target cells have no rank (unsupported or disconnected)` : res.reason;
   const report: MultiReport = {
-    status: res.status, reason, strategy: opts.strategy ?? 'sipp', layout,
+    status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout,
     voxels: spec.target.length, placed: res.placed, robots: R, stations: stations.length,
     makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
     lower_bound_s: bound.bound_s,
