@@ -13,7 +13,7 @@ function build(shape: string, robots: number, stations: number, sequence?: Seque
   const p = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations, sequence, maxMs: 120_000 });
   expect(p.report.reason).toBe('');
   expect(p.report.status).toBe('complete');
-  expect(p.report.sequence).toBe(sequence ?? 'stepped');
+  if (sequence) expect(p.report.sequence).toBe(sequence);
   expect(planProblems(planDocOf(p.header, p.log))).toEqual([]);
   return p;
 }
@@ -30,14 +30,25 @@ function movesPerVoxel(p: ReturnType<typeof build>): number {
 
 describe('multi-robot builds in a stepped order', () => {
   it('walk fewer moves per voxel on the stepped front than by algorithm 2\'s ranks on a 10³ cube with 4 robots at 4 stations', () => {
-    const stepped = build('cube:10', 4, 4);
+    const stepped = build('cube:10', 4, 4, 'stepped');
     const ranks = build('cube:10', 4, 4, 'rank');
     expect(movesPerVoxel(stepped)).toBeLessThan(0.97 * movesPerVoxel(ranks));
     expect(stepped.report.makespan_s).toBeLessThan(ranks.report.makespan_s);
   }, 60_000);
 
   it('build thin-walled shapes with 2 robots at 2 stations, and the plans verify', () => {
-    for (const shape of ['enclosure:3x3x3', 'enclosure:4x4x3', 'stairs:4']) build(shape, 2, 2);
+    for (const shape of ['enclosure:3x3x3', 'enclosure:4x4x3', 'stairs:4']) build(shape, 2, 2, 'stepped');
+  });
+
+  it('keep by default the shorter of the stepped and the ranked schedule on small builds', () => {
+    for (const [robots, stations] of [[4, 4], [1, 1]]) {
+      const auto = build('cube:5', robots, stations);
+      const both = (['stepped', 'rank'] as const).map((q) => build('cube:5', robots, stations, q).report);
+      const winner = both.reduce((a, b) => (b.makespan_s < a.makespan_s ? b : a));
+      expect(auto.report.sequence).toBe(winner.sequence);
+      expect(auto.report.makespan_s).toBe(winner.makespan_s);
+      expect(auto.report.searches).toBe(both[0].searches + both[1].searches);
+    }
   });
 
   it('take algorithm 1\'s layers as groups when asked for the Manhattan order', () => {

@@ -131,10 +131,11 @@ describe('latticework plan / verify', () => {
     expect((await cli('verify', out)).status).toBe(0);
   });
 
-  it('takes --sequence for one robot and for several (stepped by default there), and names the choices when it is wrong', async () => {
+  it('takes --sequence for one robot and for several (by default there the better of stepped and rank), and names the choices when it is wrong', async () => {
     const stats = async (...args: string[]) => JSON.parse((await cli('plan', '--shape', 'cube:3', '--stats', ...args)).stdout);
     expect((await stats('--sequence', 'stepped')).sequence).toBe('stepped');
-    expect((await stats('--robots', '2', '--stations', '2')).sequence).toBe('stepped');
+    expect(['stepped', 'rank']).toContain((await stats('--robots', '2', '--stations', '2')).sequence);
+    expect((await stats('--robots', '2', '--stations', '2', '--sequence', 'stepped')).sequence).toBe('stepped');
     const rank = await stats('--robots', '2', '--stations', '2', '--sequence', 'rank');
     expect(rank.sequence).toBe('rank');
     expect(rank.status).toBe('complete');

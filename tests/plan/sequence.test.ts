@@ -106,17 +106,17 @@ describe('algorithm 2 (ranks)', () => {
   });
 });
 
-/** Random structures with gravity: height maps on a 4×4 footprint touching [0,0,0], some columns with a hole under an overhang-free top. */
-const bigHeightMaps = fc.array(fc.integer({ min: 0, max: 4 }), { minLength: 16, maxLength: 16 }).map((h) => {
+/** Random height maps on a 6×6 footprint touching [0,0,0], some columns empty (areas the seed may not reach). */
+const bigHeightMaps = fc.array(fc.integer({ min: 0, max: 3 }), { minLength: 36, maxLength: 36 }).map((h) => {
   const cells: Cell[] = [];
-  h.forEach((height, i) => { for (let z = 0; z < Math.max(height, i === 0 ? 1 : 0); z++) cells.push([i % 4, Math.floor(i / 4), z]); });
+  h.forEach((height, i) => { for (let z = 0; z < Math.max(height, i === 0 ? 1 : 0); z++) cells.push([i % 6, Math.floor(i / 6), z]); });
   return cells;
 });
 
 describe('the stepped front', () => {
   it('keeps every voxel anchored, every column bottom-up and every rank buildable once the ranks before it are', () => {
-    fc.assert(fc.property(bigHeightMaps, (target) => {
-      const s = sequenceStepped(input(target));
+    fc.assert(fc.property(bigHeightMaps, fc.integer({ min: 1, max: 3 }), (target, run) => {
+      const s = sequenceStepped(input(target), run);
       const buildable = sequenceManhattan(input(target)).status;
       expect(s.status).toBe(buildable);
       if (s.status !== 'ok') return;

@@ -9,6 +9,20 @@ import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from
 
 /** Candidate voxels per placement tried by successive schedules of one plan (see planMulti). */
 const CANDIDATES = [4, 8, 2];
+/**
+ * Largest build (voxels) the default plan schedules in two build orders, the stepped front and
+ * algorithm 2's ranks, keeping the better: over the 32 cubes of tests/multi/cube-matrix.test.ts 1.930×
+ * the bound (geometric mean) against 2.001× stepped alone and 2.034× ranks alone; 10³ plans in about
+ * 1 s, so twice is cheap there, and from 15³ up the stepped front was the better in every case tried.
+ */
+const PORTFOLIO_MAX_VOXELS = 5_000;
+
+/** Whether schedule a beats b: complete first, then the shorter makespan, then more voxels placed. */
+function better(a: MultiResult, b: MultiResult): boolean {
+  const ac = a.status === 'complete', bc = b.status === 'complete';
+  if (ac !== bc) return ac;
+  return ac ? a.makespanS < b.makespanS : a.placed > b.placed;
+}
 
 export interface MultiOptions {
   robots: number;
@@ -19,8 +33,10 @@ export interface MultiOptions {
   stations?: number;
   strategy?: Strategy;
   /**
-   * Build order (sequence.ts): 'stepped' (default: ranks of a stepped front), 'rank' (algorithm 2's
-   * ranks, the paper's) or 'manhattan' (algorithm 1: one group per layer, any voxel of it in any order).
+   * Build order (sequence.ts): 'stepped' (ranks of a stepped front), 'rank' (algorithm 2's ranks, the
+   * paper's) or 'manhattan' (algorithm 1: one group per layer, any voxel of it in any order). Default:
+   * the stepped front, and on builds up to PORTFOLIO_MAX_VOXELS also the ranks, keeping the better
+   * schedule (the report's `sequence` says which).
    */
   sequence?: SequenceName;
   timing?: TimingTable;
@@ -68,9 +84,9 @@ export interface MultiPlan {
 
 /**
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
- * groups from the ranks of a build order (sequence.ts: the stepped front by default), then the space-time scheduler (again with other
- * candidate counts when a schedule gets stuck; searches, expansions and planning time count every
- * schedule made). Never throws for a structure it cannot finish: the report's status and reason say
+ * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
+ * scheduler (again with other candidate counts when a schedule gets stuck, and in a second build order
+ * by default; searches, expansions and planning time count every schedule made). Never throws for a structure it cannot finish: the report's status and reason say
  * where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
  * a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
@@ -97,34 +113,42 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
       layout = `default pads (${placed})`;
     } else robots = placed;
   }
-  const sequence = opts.sequence ?? 'stepped';
-  const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
-  // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
-  // way; the scheduler then stops with the reason below.
-  const groups = seq.rank ?? seq.layer;
   const timing = opts.timing ?? {};
-  // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
-  // cannot foresee every combination of the robots' positions: when a schedule gets stuck, schedule
-  // again with a different number of candidate voxels per placement (which changes the order the
-  // voxels go in), within the same time budget. The first that completes wins; else the last one's state.
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
-  let res!: MultiResult, searches = 0, expansions = 0;
-  for (const candidates of CANDIDATES) {
-    res = scheduleMulti({
-      target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
-      timing, strategy: opts.strategy, candidates, maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
-    });
-    searches += res.searches; expansions += res.expansions;
-    if (res.status === 'complete' || res.status === 'deadline') break;
+  // The build orders to schedule: the one asked for, or by default the stepped front and, on builds
+  // small enough to plan twice, algorithm 2's ranks too (the shorter complete schedule wins).
+  const orders: SequenceName[] = opts.sequence ? [opts.sequence] : spec.target.length <= PORTFOLIO_MAX_VOXELS ? ['stepped', 'rank'] : ['stepped'];
+  let best: { res: MultiResult; sequence: SequenceName; stuck: number } | null = null, searches = 0, expansions = 0;
+  for (const sequence of orders) {
+    const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
+    // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
+    // way; the scheduler then stops with the reason below.
+    const groups = seq.rank ?? seq.layer;
+    // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
+    // cannot foresee every combination of the robots' positions: when a schedule gets stuck, schedule
+    // again with a different number of candidate voxels per placement (which changes the order the
+    // voxels go in), within the same time budget. The first that completes counts; else the last one's state.
+    let res!: MultiResult;
+    for (const candidates of CANDIDATES) {
+      res = scheduleMulti({
+        target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
+        timing, strategy: opts.strategy, candidates, maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
+      });
+      searches += res.searches; expansions += res.expansions;
+      if (res.status === 'complete' || res.status === 'deadline') break;
+    }
+    if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0 };
+    if (res.status === 'deadline') break;
   }
+  const { res, sequence, stuck } = best!;
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
   const bound = lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
     moveS, pickS: timing.pick ?? DEFAULT_MOTION_S, placeS: timing.place ?? DEFAULT_MOTION_S,
   });
-  const reason = seq.status === 'stuck' && res.status !== 'complete'
-    ? `${res.reason}; ${seq.stuck.length} target cells have no rank (unsupported or disconnected)` : res.reason;
+  const reason = stuck > 0 && res.status !== 'complete'
+    ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
   const report: MultiReport = {
     status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout,
     voxels: spec.target.length, placed: res.placed, robots: R, stations: stations.length,
