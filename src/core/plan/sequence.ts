@@ -278,9 +278,9 @@ function ranksIn(input: SequenceInput, s: Setup): Sequence {
  * placed under a voxel), any other (layer 0, an overhang) at least the rank + 1 of the first built
  * neighbour that anchors it (the seed counts as built). Ranks are consecutive from 0; within a rank the
  * order is by Manhattan distance to the pickup. `layer` is what the single-robot simulator takes its
- * candidates from: 0 for all of layer 0, the rank above it. Footprint columns that no seed column reaches count as
- * beside one. Without gravity there is no "under": algorithm 2 (sequenceRanks). Throws RangeError when
- * `run` is not a whole number ≥ 1.
+ * candidates from: 0 for all of layer 0, the rank above it. Footprint columns that no seed column
+ * reaches count as beside one. Without gravity there is no "under": algorithm 2 (sequenceRanks).
+ * Throws RangeError when `run` is not a whole number ≥ 1.
  */
 export function sequenceStepped(input: SequenceInput, run = STEPPED_RUN): Sequence {
   if (!Number.isInteger(run) || run < 1) throw new RangeError(`a stepped front needs a whole run of columns per level ≥ 1, got ${run}`);
@@ -341,14 +341,18 @@ export function sequenceStepped(input: SequenceInput, run = STEPPED_RUN): Sequen
   return { ...finish(s, order, rank), layer: window };
 }
 
-/** Columns per level of the stepped front the planners use (docs/multi-robot.md, "Where the makespan goes"). */
-export const STEPPED_RUN = 2;
+/**
+ * Columns per level of the stepped front the planners use: two-deep treads, what step_up climbs (three:
+ * 2.044× the bound over the 32 cube cases against 2.001×; one: unclimbable, 29 of 32 deadlock;
+ * docs/multi-robot.md, "Where the makespan goes").
+ */
+const STEPPED_RUN = 2;
 
 /** The build sequences by name: algorithm 1, algorithm 2, and the stepped front. */
 export const SEQUENCES = ['manhattan', 'rank', 'stepped'] as const;
 export type SequenceName = (typeof SEQUENCES)[number];
 
-/** The named build sequence of a structure (`run` only for 'stepped'). */
-export function sequenceOf(name: SequenceName, input: SequenceInput, run = STEPPED_RUN): Sequence {
-  return name === 'rank' ? sequenceRanks(input) : name === 'stepped' ? sequenceStepped(input, run) : sequenceManhattan(input);
+/** The named build sequence of a structure (the stepped front at its default run). */
+export function sequenceOf(name: SequenceName, input: SequenceInput): Sequence {
+  return name === 'rank' ? sequenceRanks(input) : name === 'stepped' ? sequenceStepped(input) : sequenceManhattan(input);
 }
