@@ -28,6 +28,33 @@ describe('planForRequest', () => {
     expect(plan.robots).toHaveLength(2);
   });
 
+  it('plans two robots in the build order asked for and names it, as plan --sequence does', () => {
+    const cube = shapeFromSpec('cube:3').voxels;
+    for (const sequence of ['stepped', 'rank', 'manhattan'] as const) {
+      const plan = planForRequest({ ...request(cube, 2), sequence }, noHooks) as unknown as PlanDoc;
+      expect(planProblems(plan)).toEqual([]);
+      expect(plan.stats.sequence).toBe(sequence);
+    }
+  });
+
+  it('picks the better of the stepped front and algorithm 2 for two robots when no order is asked for', () => {
+    const { sequence: _, ...noOrder } = request(shapeFromSpec('cube:3').voxels, 2);
+    const plan = planForRequest(noOrder, noHooks) as unknown as PlanDoc;
+    expect(planProblems(plan)).toEqual([]);
+    expect(['stepped', 'rank']).toContain(plan.stats.sequence);
+    const other = planForRequest({ ...noOrder, sequence: plan.stats.sequence === 'stepped' ? 'rank' : 'stepped' }, noHooks) as unknown as PlanDoc;
+    expect(plan.stats.makespan_s).toBeLessThanOrEqual(other.stats.makespan_s);
+  });
+
+  it('names the order of a one-robot plan, algorithm 1 by default', () => {
+    const beam: [number, number, number][] = [[0, 0, 0], [1, 0, 0], [2, 0, 0]];
+    const { sequence: _, ...noOrder } = request(beam, 1);
+    expect((planForRequest(noOrder, noHooks) as unknown as PlanDoc).stats.sequence).toBe('manhattan');
+    const stepped = planForRequest({ ...noOrder, sequence: 'stepped' }, noHooks) as unknown as PlanDoc;
+    expect(planProblems(stepped)).toEqual([]);
+    expect(stepped.stats.sequence).toMatch(/^(stepped|manhattan \(the stepped order dead-ended\))$/);
+  });
+
   it('throws one line naming the problem for a structure that cannot be built', () => {
     expect(() => planForRequest(request([[0, 0, 3]], 1), noHooks)).toThrow(/./);
     expect(() => planForRequest(request([], 1), noHooks)).toThrow('the design is empty');

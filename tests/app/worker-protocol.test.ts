@@ -24,6 +24,24 @@ describe('worker handler', () => {
     expect(out[1]).toMatchObject({ type: 'error', id: -1 });
   });
 
+  it('hands the planner each named build order, and no order when the request leaves it out', () => {
+    const seen: (string | undefined)[] = [];
+    const handle = createWorkerHandler((req) => { seen.push(req.sequence); return tinyPlan; }, () => {});
+    for (const sequence of ['manhattan', 'rank', 'stepped'] as const) handle({ type: 'plan', id: 1, request: { ...request(), sequence } });
+    const { sequence: _, ...withoutOrder } = request();
+    handle({ type: 'plan', id: 2, request: withoutOrder });
+    expect(seen).toEqual(['manhattan', 'rank', 'stepped', undefined]);
+  });
+
+  it('refuses an unknown build order with one line naming the field and the choices', () => {
+    const out: FromWorker[] = [];
+    const planner = () => { throw new Error('the planner must not run'); };
+    createWorkerHandler(planner, (m) => out.push(m))({ type: 'plan', id: 4, request: { ...request(), sequence: 'zigzag' } });
+    expect(out).toHaveLength(1);
+    expect(out[0]).toMatchObject({ type: 'error', id: 4, message: expect.stringMatching(/^bad request: request\.sequence: .*"manhattan".*"rank".*"stepped"/) });
+    expect((out[0] as { message: string }).message).not.toContain('\n');
+  });
+
   it('turns a planner exception into one error line', () => {
     const out: FromWorker[] = [];
     createWorkerHandler(() => { throw new Error('cell [3,0,0] cannot be built: under-hang\nstack'); }, (m) => out.push(m))({ type: 'plan', id: 1, request: request() });

@@ -1,6 +1,8 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { loadPreset, openApp, pixelCensus, screenshot, settled, type AppPage } from './harness.ts';
+import { planProblems } from '../plan/helpers.ts';
+import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 
 // The example plan of contracts/plan.md.
 const examplePlan = readFileSync('tests/fixtures/plan-contract-example.json');
@@ -49,6 +51,8 @@ describe('simulate tab in Chromium', () => {
     await page.click('#sim-plan');
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 20_000 });
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
+    // One robot without a chosen order: algorithm 1, as `plan` without --sequence.
+    expect(await page.textContent('#sim-stats td[data-stat="build order"]')).toBe('manhattan');
     expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound/);
     await page.selectOption('#sim-speed', '1000');
     await page.click('#sim-play');
@@ -58,7 +62,7 @@ describe('simulate tab in Chromium', () => {
     expect(await page.textContent('#sim-stats td[data-stat="motions done"]')).toBe(`${motions} of ${motions}`);
     await screenshot(page, 'simulate-planned-end');
     await page.selectOption('#sim-colour', 'rank');
-    expect(await page.textContent('#legend')).toMatch(/^rank \(algorithm 2\)/);
+    expect(await page.textContent('#legend')).toMatch(/^layer \(algorithm 1: Manhattan\)/);
     expect(await page.isVisible('#legend')).toBe(true);
     expect(app.errors).toEqual([]);
   });
@@ -74,6 +78,29 @@ describe('simulate tab in Chromium', () => {
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled');
     expect(await page.isDisabled('#sim-plan')).toBe(false);
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
+  });
+
+  it('plans a 3×3×3 cube with two robots in the stepped front, into a plan the verifier accepts, and names that order', async () => {
+    const { page } = app;
+    await loadPreset(page, 'cube', '3');
+    await page.click('[data-tab=simulate]');
+    await page.fill('#sim-robots', '2');
+    await page.selectOption('#sim-layout', 'default');
+    await page.selectOption('#sim-sequence', 'stepped');
+    await page.click('#sim-plan');
+    // Ends with "planned in …" or an error line; the error's text is then in the failure below.
+    await page.waitForFunction(() => { const m = document.querySelector('#sim-message'); return m?.className === 'error' || m?.textContent?.startsWith('planned in'); }, null, { timeout: 20_000 });
+    expect(await page.textContent('#sim-message')).toMatch(/^planned in/);
+    expect(await page.textContent('#sim-stats td[data-stat=robots]')).toBe('2');
+    // Left to choose, the planner keeps algorithm 2 on this cube (1250 s against 1290 s), so this
+    // shows the selection reached it.
+    expect(await page.textContent('#sim-stats td[data-stat="build order"]')).toBe('stepped');
+    const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
+    expect(plan.target).toHaveLength(27);
+    expect(planProblems(plan)).toEqual([]);
+    await page.selectOption('#sim-colour', 'rank');
+    expect(await page.textContent('#legend')).toMatch(/^rank \(stepped front\)/);
+    expect(app.errors).toEqual([]);
   });
 
   it('refuses leg links too short for the primitives with the reason inline and keeps the last good robot', async () => {

@@ -11,7 +11,7 @@ import type { PlanClient, PlanRequest } from './worker-protocol.ts';
 import { GanttChart, UtilisationChart } from './charts.ts';
 import { orderColour, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
-import { sequenceRanks } from '../../core/plan/sequence.ts';
+import { SEQUENCES, sequenceOf, type SequenceName } from '../../core/plan/sequence.ts';
 import { cellKey } from '../doc/document.ts';
 
 export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
@@ -23,6 +23,20 @@ export interface SceneHooks {
 }
 
 const SPEEDS = [1, 10, 60, 300, 1000];
+/** The build orders as the sequence select and the rank legend name them. */
+const ORDER_LABELS: Record<SequenceName, string> = { manhattan: 'algorithm 1: Manhattan', rank: 'algorithm 2: distance rank', stepped: 'stepped front' };
+/** The sequence select's value for "no --sequence": the planners' own default, as on the command line. */
+const DEFAULT_ORDER = 'default';
+
+/**
+ * The build order a plan was made in, from its `stats.sequence` (the planner's report: a name, or a
+ * name and why, like "manhattan (the stepped order dead-ended)"); null when the plan names none.
+ */
+export function plannedOrder(stats: Record<string, unknown>): SequenceName | null {
+  const s = stats.sequence;
+  if (typeof s !== 'string') return null;
+  return SEQUENCES.find((n) => s === n || s.startsWith(`${n} `)) ?? null;
+}
 const fmtPose = (p: ReplayPose) => `back ${p.back.cell.join(',')} ${p.back.face} · front ${p.front.cell.join(',')} ${p.front.face}`;
 
 /**
@@ -70,7 +84,7 @@ export class SimPanel {
         row('robots', num('sim-robots', 1, 1, 16)),
         row('stations', num('sim-stations', 1, 1, 8)),
         row('layout', sel('sim-layout', [['design', "design's seed and stations"], ['default', 'default seed pads']])),
-        row('sequence', sel('sim-sequence', [['manhattan', 'algorithm 1: Manhattan'], ['rank', 'algorithm 2: distance rank']])),
+        row('sequence', sel('sim-sequence', [[DEFAULT_ORDER, 'default: algorithm 1 for one robot, best of stepped and rank for several'], ...SEQUENCES.map((n): [string, string] => [n, ORDER_LABELS[n]])])),
         row('gravity', (() => { const c = h('input', { id: 'sim-gravity', type: 'checkbox', checked: true }); this.el['sim-gravity'] = c; return c; })()),
       ),
       fieldset('Robot',
@@ -89,7 +103,7 @@ export class SimPanel {
         h('div', { class: 'row' }, btn('sim-play', 'Play', 'Play/pause (Space)'), btn('sim-back', '◀', 'Previous event (,)'), btn('sim-fwd', '▶', 'Next event (.)'),
           sel('sim-speed', SPEEDS.map((s) => [String(s), `${s}×`])), btn('sim-export', 'Export plan')),
         (() => { const r = h('input', { id: 'sim-scrub', type: 'range', min: 0, max: 1, step: 'any', value: 0, style: 'width:100%' }); this.el['sim-scrub'] = r; return r; })(),
-        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'sequence index'], ['rank', 'layer rank (alg. 2)'], ['none', 'plain']])),
+        h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'sequence index'], ['rank', 'rank in the order planned'], ['none', 'plain']])),
       ),
       fieldset('Statistics', (() => { const t = h('table', { id: 'sim-stats', class: 'stats' }); this.el['sim-stats'] = t; return t; })()),
       fieldset('Robot utilisation', (() => { const d = h('div', { id: 'sim-util' }); this.el['sim-util'] = d; return d; })()),
@@ -164,11 +178,12 @@ export class SimPanel {
   request(): PlanRequest {
     const n = (id: string, d: number) => numberOf(this.el[id] as HTMLInputElement, d);
     const step = n('sim-t-step', 10), turn = n('sim-t-turn', 10), pick = n('sim-t-pick', 10);
+    const order = (this.el['sim-sequence'] as HTMLSelectElement).value;
     return {
       structure: this.design.snapshot(),
       robots: n('sim-robots', 1), stations: n('sim-stations', 1),
       layout: (this.el['sim-layout'] as HTMLSelectElement).value as 'design' | 'default',
-      sequence: (this.el['sim-sequence'] as HTMLSelectElement).value as 'manhattan' | 'rank',
+      ...(order === DEFAULT_ORDER ? {} : { sequence: order as SequenceName }),
       gravity: (this.el['sim-gravity'] as HTMLInputElement).checked,
       // Keys are the core's MotionType names (src/core/robot/primitives.ts).
       timing: {
@@ -327,8 +342,9 @@ export class SimPanel {
   }
 
   /**
-   * Fig. 8 colours: the plan's placement order (sequence index), or algorithm 2's ranks (per layer,
-   * distance to the closest edge; core/plan/sequence.ts), or none.
+   * Fig. 8 colours: the plan's placement order (sequence index), or the ranks of the build order it
+   * was planned in (core/plan/sequence.ts; algorithm 1 has none, so its layers; a plan that names no
+   * order gets algorithm 2's, and the legend says so), or none.
    */
   private colouring(): OrderColouring | null {
     const r = this.replay!, p = this.plan!;
@@ -338,12 +354,17 @@ export class SimPanel {
       return { order: r.sequenceIndex(), max: Math.max(1, r.sequence.length - 1) };
     }
     if (this.colourMode !== 'rank') return null;
+    const planned = plannedOrder(p.stats), name = planned ?? 'rank';
     const pickup = p.stations[0]?.supply ?? [0, 0, 0];
-    const ranks = sequenceRanks({ target: p.target, seed: p.seed, pickup, gravity: (p as { gravity?: boolean }).gravity ?? true }).rank;
+    let seq;
+    // The planners' own input check: a loaded plan whose target repeats a cell or overlaps the seed.
+    try { seq = sequenceOf(name, { target: p.target, seed: p.seed, pickup, gravity: (p as { gravity?: boolean }).gravity ?? true }); }
+    catch (e) { this.say(`cannot rank this plan: ${(e as Error).message}`, true); return null; }
+    const groups = seq.rank ?? seq.layer;
     const order = new Map<number, number>();
     let max = 1;
-    p.target.forEach((c, i) => { const r = ranks?.[i] ?? 0; order.set(cellKey(c[0], c[1], c[2]), r); max = Math.max(max, r); });
-    this.setLegend('rank (algorithm 2)', max);
+    p.target.forEach((c, i) => { const r = Math.max(0, groups[i]); order.set(cellKey(c[0], c[1], c[2]), r); max = Math.max(max, r); });
+    this.setLegend(`${seq.rank ? 'rank' : 'layer'} (${ORDER_LABELS[name]}${planned ? '' : '; the plan names no order'})`, max);
     return { order, max };
   }
 
@@ -373,6 +394,7 @@ export class SimPanel {
     const rows: [string, string][] = [
       ['voxels', String(p.target.length)],
       ['robots', String(p.robots.length)],
+      ['build order', typeof p.stats.sequence === 'string' ? p.stats.sequence : 'not named by the plan'],
       ['stations', String(p.stations.length)],
       ['motions', String(p.motions.length)],
       ['build time', `${(r.makespan / 60).toFixed(2)} min`],

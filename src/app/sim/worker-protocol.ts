@@ -2,6 +2,7 @@ import { firstIssue } from '../../core/schema-issue.ts';
 import { z } from 'zod';
 import type { DesignSnapshot } from '../doc/document.ts';
 import type { ReplayPlan } from './replay.ts';
+import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 
 /** What the simulate tab asks the planner for. Times in seconds, lengths in mm. */
 export interface PlanRequest {
@@ -11,7 +12,11 @@ export interface PlanRequest {
   stations: number;
   /** Use the design's own seed and stations (when it has both), or the core's default seed pads. */
   layout: 'design' | 'default';
-  sequence: 'manhattan' | 'rank';
+  /**
+   * Build order (core/plan/sequence.ts), as `plan --sequence`; absent: the CLI's default, algorithm 1
+   * for one robot, for several the better plan of the stepped front and algorithm 2.
+   */
+  sequence?: SequenceName;
   gravity: boolean;
   /** Seconds per motion type (defaults from Table II when a type is missing). */
   timing: Record<string, number>;
@@ -34,7 +39,7 @@ const toWorkerSchema = z.object({
     robots: z.number().int().min(1).max(64),
     stations: z.number().int().min(1).max(16),
     layout: z.enum(['design', 'default']),
-    sequence: z.enum(['manhattan', 'rank']),
+    sequence: z.enum(SEQUENCES).optional(),
     gravity: z.boolean(),
     timing: z.record(z.string(), z.number().positive()),
     geometry: z.object({ a1_mm: z.number().positive(), a2_mm: z.number().positive() }),
