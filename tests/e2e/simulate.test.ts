@@ -48,6 +48,7 @@ describe('simulate tab in Chromium', () => {
     const { page } = app;
     await loadPreset(page, 'beam', '3');
     await page.click('[data-tab=simulate]');
+    expect(await page.textContent('#sim-sequence option[value=default]')).toBe('default: algorithm 1');
     await page.click('#sim-plan');
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 20_000 });
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
@@ -86,6 +87,7 @@ describe('simulate tab in Chromium', () => {
     await page.click('[data-tab=simulate]');
     await page.fill('#sim-robots', '2');
     await page.selectOption('#sim-layout', 'default');
+    expect(await page.textContent('#sim-sequence option[value=default]')).toBe('default: best of stepped, rank');
     await page.selectOption('#sim-sequence', 'stepped');
     await page.click('#sim-plan');
     // Ends with "planned in …" or an error line; the error's text is then in the failure below.
@@ -100,6 +102,7 @@ describe('simulate tab in Chromium', () => {
     expect(planProblems(plan)).toEqual([]);
     await page.selectOption('#sim-colour', 'rank');
     expect(await page.textContent('#legend')).toMatch(/^rank \(stepped front\)/);
+    await screenshot(page, 'simulate-stepped-two-robots');
     expect(app.errors).toEqual([]);
   });
 

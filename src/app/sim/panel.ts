@@ -7,7 +7,7 @@ import { Replay, utilisation, type ReplayPlan, type ReplayPose } from './replay.
 import { footCentre, RobotFrames, type P3 } from './robot-frames.ts';
 import { DEFAULT_ROBOT, parseRobot, type RobotDescription } from '../../core/robot/description.ts';
 import { checkRobot } from '../../core/robot/trajectory.ts';
-import type { PlanClient, PlanRequest } from './worker-protocol.ts';
+import { plansSingle, type PlanClient, type PlanRequest } from './worker-protocol.ts';
 import { GanttChart, UtilisationChart } from './charts.ts';
 import { orderColour, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
@@ -84,7 +84,7 @@ export class SimPanel {
         row('robots', num('sim-robots', 1, 1, 16)),
         row('stations', num('sim-stations', 1, 1, 8)),
         row('layout', sel('sim-layout', [['design', "design's seed and stations"], ['default', 'default seed pads']])),
-        row('sequence', sel('sim-sequence', [[DEFAULT_ORDER, 'default: algorithm 1 for one robot, best of stepped and rank for several'], ...SEQUENCES.map((n): [string, string] => [n, ORDER_LABELS[n]])])),
+        row('sequence', sel('sim-sequence', [[DEFAULT_ORDER, 'default'], ...SEQUENCES.map((n): [string, string] => [n, ORDER_LABELS[n]])])),
         row('gravity', (() => { const c = h('input', { id: 'sim-gravity', type: 'checkbox', checked: true }); this.el['sim-gravity'] = c; return c; })()),
       ),
       fieldset('Robot',
@@ -126,6 +126,9 @@ export class SimPanel {
     this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
     this.el['sim-load'].addEventListener('change', () => void this.loadFile());
+    for (const id of ['sim-robots', 'sim-stations', 'sim-layout']) this.el[id].addEventListener('input', () => this.syncDefaultOrder());
+    design.onChange(() => this.syncDefaultOrder());
+    this.syncDefaultOrder();
     // checkRobot takes ~0.2 s, so typing is debounced rather than checked on every key.
     let geometryTimer: ReturnType<typeof setTimeout> | null = null;
     for (const id of ['sim-a1', 'sim-a2']) {
@@ -145,6 +148,15 @@ export class SimPanel {
     if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
     this.shownPlaced = -1;
     this.render();
+  }
+
+  /** Names what the default order is for the planner these inputs go to (as `plan` without --sequence). */
+  private syncDefaultOrder(): void {
+    const n = (id: string) => numberOf(this.el[id] as HTMLInputElement, 1);
+    const layout = (this.el['sim-layout'] as HTMLSelectElement).value as PlanRequest['layout'];
+    const single = plansSingle({ robots: n('sim-robots'), stations: n('sim-stations'), layout }, this.design.seed.size, this.design.stations.length);
+    const option = (this.el['sim-sequence'] as HTMLSelectElement).querySelector(`option[value="${DEFAULT_ORDER}"]`)!;
+    option.textContent = `default: ${single ? 'algorithm 1' : 'best of stepped, rank'}`;
   }
 
   private say(msg: string, bad = false): void {

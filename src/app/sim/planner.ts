@@ -2,7 +2,7 @@ import { planDocOf } from '../../core/plan/planfile.ts';
 import { simulateSingle, type TimingTable } from '../../core/plan/simulate.ts';
 import { defaultLayout } from '../../core/plan/multi/layout.ts';
 import { planMulti } from '../../core/plan/multi/plan.ts';
-import type { Planner } from './worker-protocol.ts';
+import { ownLayout, plansSingle, type Planner } from './worker-protocol.ts';
 
 /**
  * Adapts a PlanRequest to the core planners, the same code as the CLI: one robot and one station →
@@ -17,9 +17,9 @@ export const planForRequest: Planner = (req, hooks) => {
   const target = s.voxels;
   if (target.length === 0) throw new Error('the design is empty');
   const timing = req.timing as TimingTable;
-  const own = req.layout === 'design' && s.seed.length > 0 && s.stations.length > 0;
+  const own = ownLayout(req.layout, s.seed.length, s.stations.length);
   hooks.progress(0, target.length, 'planning');
-  if (req.robots === 1 && (own ? s.stations.length === 1 : req.stations === 1)) {
+  if (plansSingle(req, s.seed.length, s.stations.length)) {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
     if (r.status !== 'ok') throw new Error(r.problems.map((p) => p.message).join('; ') || 'unbuildable');

@@ -30,6 +30,19 @@ export type FromWorker =
   | { type: 'result'; id: number; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
   | { type: 'error'; id: number; message: string };
 
+/** Whether a request plans in the design's own seed and stations (asked for, and it has both). */
+export function ownLayout(layout: PlanRequest['layout'], seedCells: number, designStations: number): boolean {
+  return layout === 'design' && seedCells > 0 && designStations > 0;
+}
+
+/**
+ * Whether a request goes to the single-robot simulation (one robot at one station, as on the command
+ * line) rather than planMulti; `seedCells` and `designStations` count the design's own.
+ */
+export function plansSingle(req: Pick<PlanRequest, 'robots' | 'stations' | 'layout'>, seedCells: number, designStations: number): boolean {
+  return req.robots === 1 && (ownLayout(req.layout, seedCells, designStations) ? designStations === 1 : req.stations === 1);
+}
+
 const cell = z.tuple([z.number().int(), z.number().int(), z.number().int()]);
 const toWorkerSchema = z.object({
   type: z.literal('plan'),
