@@ -14,6 +14,8 @@ function build(shape: string, robots: number, stations: number, sequence?: Seque
   expect(p.report.reason).toBe('');
   expect(p.report.status).toBe('complete');
   if (sequence) expect(p.report.sequence).toBe(sequence);
+  // The plan file names the order too, so a plan loaded later says how it was made.
+  expect(p.header.stats.sequence).toBe(p.report.sequence);
   expect(planProblems(planDocOf(p.header, p.log))).toEqual([]);
   return p;
 }

@@ -36,10 +36,12 @@ describe('simulateSingle', () => {
     }
   });
 
-  it('builds a 3×3×3 enclosure by algorithm 1, and says so, where the stepped order leaves its top corner by the seed out of one robot\'s reach', () => {
-    const { r } = planAndVerify(enclosure, 'stepped');
+  it('builds a 3×3×3 enclosure by algorithm 1, and says so in the report and the plan file, where the stepped order leaves its top corner by the seed out of one robot\'s reach', () => {
+    const { r, doc } = planAndVerify(enclosure, 'stepped');
     expect(r.report.sequence).toBe('manhattan (the stepped order dead-ended)');
-    expect(planAndVerify(box(4, 4, 4), 'stepped').r.report.sequence).toBe('stepped');
+    expect(doc.stats.sequence).toBe(r.report.sequence);
+    expect(doc.stats.lower_bound_s).toBe(r.report.lower_bound_s);
+    expect(planAndVerify(box(4, 4, 4), 'stepped').doc.stats.sequence).toBe('stepped');
   });
 
   it('walks a 10³ cube with one robot in fewer motions on the stepped front than layer by layer', () => {

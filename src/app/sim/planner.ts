@@ -8,7 +8,7 @@ import { ownLayout, plansSingle, type Planner } from './worker-protocol.ts';
  * Adapts a PlanRequest to the core planners, the same code as the CLI: one robot and one station →
  * the single-robot simulation; otherwise planMulti (build groups from the order's ranks, space-time
  * scheduling). The request's sequence goes to either (absent: each one's default, as on the command
- * line), and the plan's `stats.sequence` names the order used (the planner's report). The design's own seed and stations are used when asked and it has
+ * line), and the plan's `stats.sequence` names the order used (the planners write it). The design's own seed and stations are used when asked and it has
  * both; otherwise the core's default layout. An unbuildable structure or an unfinished schedule throws one
  * line naming why.
  */
@@ -23,9 +23,7 @@ export const planForRequest: Planner = (req, hooks) => {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
     if (r.status !== 'ok') throw new Error(r.problems.map((p) => p.message).join('; ') || 'unbuildable');
-    const plan = planDocOf(r.header, r.log);
-    plan.stats = { ...plan.stats, lower_bound_s: r.report.lower_bound_s, sequence: r.report.sequence };
-    return plan;
+    return planDocOf(r.header, r.log);
   }
   const m = planMulti(
     { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] },
@@ -33,7 +31,5 @@ export const planForRequest: Planner = (req, hooks) => {
     { robots: req.robots, ...(own ? {} : { stations: req.stations }), sequence: req.sequence, timing, padsWhenSeedTooSmall: true },
   );
   if (m.report.status !== 'complete') throw new Error(`schedule ${m.report.status} after ${m.report.placed}/${target.length} voxels: ${m.report.reason}`);
-  const plan = planDocOf(m.header, m.log);
-  plan.stats = { ...plan.stats, sequence: m.report.sequence };
-  return plan;
+  return planDocOf(m.header, m.log);
 };

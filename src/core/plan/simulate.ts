@@ -103,14 +103,20 @@ export interface SimResult {
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
-  const res = simulateOrdered(spec, opts);
+  const res = named(simulateOrdered(spec, opts));
   if (opts.sequence !== 'stepped' || !deadEnded(res)) return res;
   // The stepped front can leave the last voxels by the seed where one robot cannot get at them (a thin
   // wall's top corner, say: its simulator window is one rank): algorithm 1 then, said in the report.
   const again = simulateOrdered(spec, { ...opts, sequence: 'manhattan', maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - res.report.planning_ms) });
   again.report.planning_ms += res.report.planning_ms;
   again.report.sequence = 'manhattan (the stepped order dead-ended)';
-  return again.status === 'ok' ? again : res;
+  return again.status === 'ok' ? named(again) : res;
+}
+
+/** The plan file's stats name the build order and the lower bound, as the report does (a loaded plan says how it was made). */
+function named(res: SimResult): SimResult {
+  res.header.stats = { ...res.header.stats, lower_bound_s: res.report.lower_bound_s, sequence: res.report.sequence };
+  return res;
 }
 
 /** Unbuildable for want of a reachable pose (a dead end of the order), not by the static rules. */

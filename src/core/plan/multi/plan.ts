@@ -157,6 +157,6 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
     searches, expansions, planning_ms: now() - startMs,
   };
-  res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status };
+  res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence };
   return { header: res.header, log: res.log, report, robots: res.robots };
 }
