@@ -115,6 +115,32 @@ describe('PoseField', () => {
     });
   }
 
+  it('with several roots keeps the distance to the nearest root, equal to a fresh flood while cells change one at a time', () => {
+    fc.assert(fc.property(worldArb, fc.array(fc.nat(), { minLength: 2, maxLength: 4 }), fc.array(fc.nat(), { minLength: 1, maxLength: 8 }),
+      (bits, ks, changes) => {
+        const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+        const roots = ks.map((k) => standingPose(occ, k));
+        const live = new PoseField(table, true), fresh = new PoseField(table, true), one = new PoseField(table, true);
+        live.resetRoots(occ.cells, roots);
+        for (const ch of changes) {
+          const c = changeCell(occ, ch), was = occ.cells[c];
+          occ.cells[c] = was === VOXEL ? EMPTY : VOXEL;
+          live.update(occ.cells, c, was);
+          fresh.resetRoots(occ.cells, roots);
+          expectSameField(live, fresh, n);
+        }
+        // The nearest root's distance, from one single-root field per root.
+        const best = new Int32Array(n).fill(-1);
+        for (const root of roots) {
+          one.reset(occ.cells, root);
+          for (let id = 0; id < n; id++) if (one.has(id) && (best[id] < 0 || one.distance(id) < best[id])) best[id] = one.distance(id);
+        }
+        const wrong: number[] = [];
+        for (let id = 0; id < n && wrong.length < 5; id++) if ((live.has(id) ? live.distance(id) : -1) !== best[id]) wrong.push(id);
+        expect(wrong).toEqual([]);
+      }), { numRuns: 30 });
+  });
+
   it('reads shortest paths of legal moves off the field from the root and the field towards it', () => {
     fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
       const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;

@@ -233,11 +233,20 @@ export class PoseField {
 
   /** Floods from root `start` on `cells` (breadth-first over every pose it connects to); forgets any update. */
   reset(cells: Uint8Array, start: number): void {
+    this.resetRoots(cells, [start]);
+  }
+
+  /**
+   * Like `reset` with several roots at distance 0 (a field towards the nearest of them, e.g. every
+   * parking endpoint); `start` is the first. Roots keep distance 0 through every update.
+   */
+  resetRoots(cells: Uint8Array, roots: ArrayLike<number>): void {
     this.nextGen(); this.changedCount = 0;
     const { dist, queue, inTypes: outTypes, inPoses: outPoses } = this;
     dist.fill(UNREACHED);
     let head = 0, tail = 0;
-    queue[tail++] = start; dist[start] = 0;
+    for (let i = 0; i < roots.length; i++) if (dist[roots[i]] !== 0) { queue[tail++] = roots[i]; dist[roots[i]] = 0; }
+    const start = roots[0];
     while (head < tail) {
       const u = queue[head++];
       const n = this.succ(cells, u, outTypes, outPoses);
@@ -261,7 +270,8 @@ export class PoseField {
 
   /**
    * Brings the field up to date after cell index c of `cells` changed from state `was` to its current
-   * state. Replaces the undo record with this change. The start pose keeps distance 0 whatever the cell.
+   * state. Replaces the undo record with this change. The roots keep distance 0 whatever the cell (only
+   * they have distance 0, so the checks below never take one for lost).
    */
   update(cells: Uint8Array, c: number, was: number): void {
     this.nextGen(); this.changedCount = 0;
@@ -288,7 +298,7 @@ export class PoseField {
     for (let i = 0; i < n; i++) {
       if (this.was[i] < 0 || this.now[i] >= 0) continue;
       const from = towards ? this.was[i] : touchFrom[i], v = towards ? touchFrom[i] : this.was[i];
-      if (v !== this.start && dist[from] !== UNREACHED && dist[v] === dist[from] + 1) heap.push(v, dist[v], 0);
+      if (dist[v] !== 0 && dist[from] !== UNREACHED && dist[v] === dist[from] + 1) heap.push(v, dist[v], 0);
     }
     let lostCount = 0;
     while (heap.size > 0) {
@@ -303,7 +313,7 @@ export class PoseField {
       if (lostCount === this.lost.length) { const b = new Int32Array(2 * lostCount); b.set(this.lost); this.lost = b; }
       this.lost[lostCount++] = v;
       const m = this.succ(cells, v, outTypes, outPoses);
-      for (let j = 0; j < m; j++) { const w = outPoses[j]; if (dist[w] === dv + 1 && mark[w] !== LOST && w !== this.start) heap.push(w, dv + 1, 0); }
+      for (let j = 0; j < m; j++) { const w = outPoses[j]; if (dist[w] === dv + 1 && mark[w] !== LOST) heap.push(w, dv + 1, 0); }
     }
     // Settle: the lost poses from their kept neighbours, the heads of new moves, then outwards.
     for (let i = 0; i < lostCount; i++) this.set(this.lost[i], UNREACHED);

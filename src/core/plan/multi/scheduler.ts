@@ -7,6 +7,7 @@ import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type P
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
+import { PoseField } from '../astar.ts';
 import { KeptWays, RobotWorld } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
@@ -270,11 +271,27 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let q = 0; q < R; q++) parkGoalCells.addPose(home[q]);
   const toPark = world.reachMemo();
   const waysToPark = new KeptWays(world, R, parkGoalCells, ACCESS_BUDGET);
+  /**
+   * Exact answer to "can a robot get back to parking" on the committed structure (`built`: every voxel
+   * placed so far, those still being placed counted as built; other robots ignored): fewest moves to
+   * the nearest parking endpoint, kept up to date placement by placement (PoseField.update costs about
+   * what a placement changes). The bounded floods below answer "unknown" once the reachable part of the
+   * structure holds more poses than their budget (the top of a 50³ cube alone has 10 000), and counting
+   * that as "yes" let placements through that cut every robot on the top off from the pads (issue 5's
+   * collapse at 50³, docs/multi-robot.md). A pose the field does not reach cannot get to parking with
+   * other robots in the way either, so the floods run only for poses it reaches, and their "unknown"
+   * stands for what the field cannot see: other robots.
+   */
+  const built = occ.cells.slice();
+  const toParkField = new PoseField(world.moves, true);
+  toParkField.resetRoots(built, home);
+  parkGoalCells.guide = toParkField;
   let toParkVersion = -1;
   /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
   const leadsToParking = (pose: number): boolean => {
     if (toParkVersion !== version) { toPark.good.clear(); toPark.bad.clear(); toParkVersion = version; }
-    return world.reachesCached(pose, parkGoalCells, toPark, ACCESS_BUDGET) !== false;
+    const found = world.reachesCached(pose, parkGoalCells, toPark, ACCESS_BUDGET);
+    return found === null ? toParkField.has(pose) : found;
   };
 
   /**
@@ -388,6 +405,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     occ.cells[cell] = VOXEL;
+    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
     // The robot must get from where it places v back to parking, with v in place and past the other
@@ -399,7 +417,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
     }
     access.good.clear(); access.bad.clear();
-    let ok: number[] = own.filter((p) => world.reachesCached(p, parkGoalCells, access, ACCESS_BUDGET) !== false);
+    // The field first: a pose it does not reach cannot get to parking past other robots either.
+    let ok: number[] = own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, ACCESS_BUDGET) !== false);
     for (const c of walled) occ.cells[c] = EMPTY;
     const z = input.target[v][2];
     if (otherVersion !== version || otherGroup !== g) {
@@ -418,19 +437,22 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
     for (let q = 0; q < R && ok.length > 0; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
-      if (!waysToPark.mayReach(q, poseOf[q])) { ok = []; break; }
+      const way = waysToPark.mayReach(q, poseOf[q]);
+      if (way === false || (way === null && !toParkField.has(poseOf[q]))) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
       ok = ok.filter((p) => {
         if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
         const n = world.cells(p, cellBuf);
         let k = 0;
         for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
-        const free = waysToPark.mayReach(q, poseOf[q]);
+        // Unknown counts as free: q reaches parking with r elsewhere (above), and only a flood sees r.
+        const free = waysToPark.mayReach(q, poseOf[q]) !== false;
         for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
         return free;
       });
     }
     occ.cells[cell] = 0;
+    toParkField.undo(); built[cell] = EMPTY;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
   };
@@ -537,6 +559,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           occ.cells[cell] = BLOCKED;
+          built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
           version++;
           placedCells.push(cell);
           pending.push({ cell, t1: res.actionT0 + placeS });

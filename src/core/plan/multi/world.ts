@@ -52,6 +52,13 @@ export class CellGoal {
 
   clear(): void { this.cells.clear(); this.poses?.clear(); this.count = 0; }
 
+  /**
+   * Exact moves to the goal for the poses a field reaches, when the caller keeps one (PoseField towards
+   * the goal poses): the searches then go best-first on it instead of on cell distance, so a way that
+   * exists costs about its length in poses even when it leads far round. Poses it does not reach come last.
+   */
+  guide: { has(id: number): boolean; distance(id: number): number } | null = null;
+
   add(cell: number): void {
     if (this.cells.has(cell)) return;
     this.cells.add(cell);
@@ -169,7 +176,7 @@ export class RobotWorld implements SpaceTimeWorld {
   private readonly coords: Int16Array;
   // The searches' open list: a bucket queue on the integer goal distance (CellGoal.distance), each bucket
   // a stack of queue slots linked through `slotNext`; `bucketMin` is a lower bound on the least non-empty one.
-  private readonly bucketHead: Int32Array;
+  private bucketHead: Int32Array;
   private slotNext = new Int32Array(1024);
   private bucketMin = 0;
   private bucketMax = -1;
@@ -342,7 +349,14 @@ export class RobotWorld implements SpaceTimeWorld {
   private enqueue(tail: number, p: number, par: number, goal: CellGoal): number {
     if (tail === this.queue.length) this.growQueue();
     this.queue[tail] = p; this.parent[tail] = par;
-    const d = goal.distance((p - p % ORIENTS) / ORIENTS);
+    const guide = goal.guide;
+    let d: number;
+    if (guide === null) d = goal.distance((p - p % ORIENTS) / ORIENTS);
+    else {
+      // The last bucket holds the poses the field does not reach; field distances stay below it.
+      if (!guide.has(p)) d = this.bucketHead.length - 1;
+      else if ((d = guide.distance(p)) >= this.bucketHead.length - 1) this.growBuckets(d + 2);
+    }
     this.slotNext[tail] = this.bucketHead[d]; this.bucketHead[d] = tail;
     if (d < this.bucketMin) this.bucketMin = d;
     if (d > this.bucketMax) this.bucketMax = d;
@@ -358,6 +372,11 @@ export class RobotWorld implements SpaceTimeWorld {
       this.bucketMin++;
     }
     return -1;
+  }
+
+  private growBuckets(n: number): void {
+    const b = new Int32Array(Math.max(n, 2 * this.bucketHead.length)).fill(-1);
+    b.set(this.bucketHead); this.bucketHead = b;
   }
 
   private openClear(): void {
@@ -477,11 +496,12 @@ export class KeptWays {
   }
 
   /**
-   * Whether robot `k` in pose `from` may get to the goal on the occupancy as it is (`reaches` within
-   * `maxPoses` would not say false): true at once while its kept way holds; when only its end holds, a
-   * search for a way to join that end (usually a short detour); else a new search for the goal.
+   * Whether robot `k` in pose `from` can get to the goal on the occupancy as it is, as `reaches` within
+   * `maxPoses` answers it (null: unknown, the budget ran out): true at once while its kept way holds;
+   * when only its end holds, a search for a way to join that end (usually a short detour); else a new
+   * search for the goal.
    */
-  mayReach(k: number, from: number): boolean {
+  mayReach(k: number, from: number): boolean | null {
     const world = this.world, n = this.lengths[k];
     let path = this.paths[k];
     this.from[0] = from;
@@ -506,6 +526,6 @@ export class KeptWays {
     }
     const found = world.reaches(this.from, 1, this.goal, this.maxPoses);
     if (found) { path = this.paths[k] = world.lastPath(path); this.lengths[k] = world.pathLength; }
-    return found !== false;
+    return found;
   }
 }
