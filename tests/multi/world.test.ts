@@ -5,6 +5,7 @@ import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy
 import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
 import { KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
+import { PoseField } from '../../src/core/plan/astar.ts';
 
 /** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
 const structures = fc.array(fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 })), { minLength: 4, maxLength: 40 });
@@ -125,6 +126,23 @@ describe('the multi-robot world: reachability and distances on the structure as 
     expect(field.moves(p)).toBe(d);
     field.use([q], 2);
     expect(field.moves(p)).toBe(Infinity);
+  });
+
+  it('a search guided by a field towards its goal answers as the unguided one, and walks straight down the field', () => {
+    fc.assert(fc.property(structures, fc.nat(), fc.nat(), (cells, a, b) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length < 2) return;
+      const from = standing[a % standing.length], to = standing[(a + 1 + b) % standing.length];
+      const goal = world.cellGoal();
+      goal.addPose(to);
+      const expected = world.reaches([from], 1, goal, 1e9);
+      const field = new PoseField(world.moves, true);
+      field.reset(world.occ.cells, to);
+      goal.guide = field;
+      expect(world.reaches([from], 1, goal, 1e9)).toBe(expected);
+      // Best-first on exact distances pops one pose per move of the way (and the goal itself).
+      if (expected) expect(world.reaches([from], 1, goal, field.distance(from) + 1)).toBe(true);
+    }), runs);
   });
 
   it('a kept way answers as a fresh search would while the structure changes cell by cell, and a search that says false leaves every reachable pose in its visited set', () => {

@@ -34,6 +34,8 @@ export interface MultiInput {
   maxExpansions?: number;
   /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
   maxMs?: number;
+  /** Poses a static reachability check (access rules) may visit before it answers "unknown". Default 6 000. */
+  accessBudget?: number;
   /** Clock in ms (default performance.now), for deterministic tests of the deadline. */
   now?: () => number;
 }
@@ -57,8 +59,6 @@ export interface MultiResult {
 }
 
 const PICK = 'pick', PLACE = 'place';
-/** Poses a reachability check may visit before it gives up and answers "unknown". */
-const ACCESS_BUDGET = 6_000;
 /**
  * Largest build (voxels) whose pick legs are charged with the walk to the next placement (pickGoal):
  * 10³ with 4 robots and 4 stations 1.83× → 1.76× the bound, 15³ 1.95× → 1.93×, 25³ no shorter but 65 %
@@ -95,6 +95,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const deadlineMs = t0ms + (input.maxMs ?? 60_000);
   const strategy = input.strategy ?? 'sipp';
   const K = Math.max(1, input.candidates ?? 4);
+  const accessBudget = input.accessBudget ?? 6_000;
   const timing = input.timing ?? {};
   const pickS = timing.pick ?? DEFAULT_MOTION_S, placeS = timing.place ?? DEFAULT_MOTION_S;
   const R = input.robots.length, S = input.stations.length, N = input.target.length;
@@ -255,7 +256,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         }
       }
     }
-    if (world.reachesCached(pose, placeCells, toPlace, ACCESS_BUDGET) !== false) return true;
+    if (world.reachesCached(pose, placeCells, toPlace, accessBudget) !== false) return true;
     if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
     return placeable === 0;
   };
@@ -270,7 +271,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const parkGoalCells = world.cellGoal();
   for (let q = 0; q < R; q++) parkGoalCells.addPose(home[q]);
   const toPark = world.reachMemo();
-  const waysToPark = new KeptWays(world, R, parkGoalCells, ACCESS_BUDGET);
+  const waysToPark = new KeptWays(world, R, parkGoalCells, accessBudget);
   /**
    * Exact answer to "can a robot get back to parking" on the committed structure (`built`: every voxel
    * placed so far, those still being placed counted as built; other robots ignored): fewest moves to
@@ -290,7 +291,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
   const leadsToParking = (pose: number): boolean => {
     if (toParkVersion !== version) { toPark.good.clear(); toPark.bad.clear(); toParkVersion = version; }
-    const found = world.reachesCached(pose, parkGoalCells, toPark, ACCESS_BUDGET);
+    const found = world.reachesCached(pose, parkGoalCells, toPark, accessBudget);
     return found === null ? toParkField.has(pose) : found;
   };
 
@@ -362,7 +363,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const otherCells = world.cellGoal();
   /**
    * Whether robot r may get to a pose placing `cell` (`own`, its poses) on the structure as it stands:
-   * `reaches` within ACCESS_BUDGET, not false. Answers other than true are kept, so most candidates are
+   * `reaches` within accessBudget, not false. Answers other than true are kept, so most candidates are
    * answered without a search: after false the poses visited are all the robot can reach (valid for one
    * structure version); after null (budget spent) no search from that pose can say false until a voxel
    * is placed within the bounds of what it visited (world.visitedBounds).
@@ -381,7 +382,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     ownCell.clear(); ownCell.add(cell);
     allPose = -1; // the search overwrites `reachable`
-    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET, -1, reachable);
+    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, accessBudget, -1, reachable);
     if (found === null) {
       const box = new Int32Array(6);
       world.visitedBounds(box);
@@ -418,7 +419,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     access.good.clear(); access.bad.clear();
     // The field first: a pose it does not reach cannot get to parking past other robots either.
-    let ok: number[] = own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, ACCESS_BUDGET) !== false);
+    let ok: number[] = own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
     for (const c of walled) occ.cells[c] = EMPTY;
     const z = input.target[v][2];
     if (otherVersion !== version || otherGroup !== g) {
@@ -430,7 +431,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       }
     }
     if (ok.length > 0 && others.length > 1) {
-      const found = world.reaches(accessBuf, np, otherCells, ACCESS_BUDGET, cell);
+      const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
       if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
