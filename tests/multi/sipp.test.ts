@@ -92,6 +92,20 @@ describe('safe-interval path planning', () => {
     expect(planner.plan(0, 0, 0, goal((s) => (s === 2 ? 30 : 0)), limits).goal).toBe(2);
   });
 
+  it('when the action must wait for a station anyway, a bound on its start gives the same action time for a fraction of the expansions', () => {
+    // A 20 × 20 grid, goal in the far corner (38 moves), a station busy until 1 000 s.
+    const busy = (t: number) => Math.max(t, 1000);
+    const goal = (bound: boolean): SpaceTimeGoal => ({ ...goalAt(20, 399), earliestAction: (_s, t) => busy(t), actionBound: bound ? busy : undefined });
+    const planner = new SippPlanner(gridWorld(20, 20), new ReservationTable(400));
+    const plain = planner.plan(0, 0, 0, goal(false), limits);
+    const bounded = planner.plan(0, 0, 0, goal(true), limits);
+    expect(plain.actionT0).toBe(1000);
+    expect(bounded.status).toBe('found');
+    expect(bounded.actionT0).toBe(1000);
+    expect(bounded.steps.length).toBe(38);
+    expect(bounded.expansions).toBeLessThan(plain.expansions / 5);
+  });
+
   it('without waiting on the way, the paper\'s scheme waits at the start for the corridor to clear', () => {
     const w = 5;
     const walls = new Set([5, 6, 8, 9]);

@@ -326,6 +326,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
     }
     const goal = makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField);
+    // No pick starts before the first of its stations is free (a queue of robots at 16 robots per 4 stations).
+    const used = [...new Set(stationOf.values())];
+    goal.actionBound = (t0) => Math.min(...used.map((st) => table.earliestFree(size + st, t0, pickS)));
     // Station and pick pose for the whole trip (issue 5): charge each pick pose with the walk it leaves
     // to the next placement, less the smallest such walk (the same choice, but the search stops sooner
     // once it has found a goal). A pose whose walk is unknown (it reaches only later groups) is not charged.
@@ -503,6 +506,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const start = Math.max(t, ready);
       return table.isFree(cell, start, Infinity) ? start : table.earliestFree(cell, start, Infinity);
     });
+    goal.actionBound = (t0) => Math.max(t0, ready);
     return { goal, voxelOf };
   };
 

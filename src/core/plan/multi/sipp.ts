@@ -39,6 +39,12 @@ export interface SpaceTimeGoal {
    */
   earliestAction(state: number, t: number): number;
   /**
+   * A lower bound on `earliestAction` at any goal state for a search that starts at `t0` (the earliest a
+   * station is free, a group's ready time), when known: while a robot must wait for it anyway, every way
+   * that arrives in time is as good, and the search need not expand every state it could visit meanwhile.
+   */
+  actionBound?(t0: number): number;
+  /**
    * Seconds charged for ending at goal `state` on top of the action's end (what the robot's next leg will
    * cost from there, at least 0); the search then minimises action end + this. Absent: 0.
    */
@@ -184,7 +190,13 @@ export class SippPlanner {
     if (si < 0 || this.stateH[start] === Infinity) return fail('no_path', 0);
     const root = this.addNode(start, si, t0, t0, -1, -1);
     this.slotBest[so + si] = root;
-    this.heap.push(root, t0 + this.stateH[start], t0);
+    // Keys bound the terminal's key (action end, plus afterS ≥ 0) from below: arrival + heuristic, or the
+    // action bound when later, plus the action. Ties go to the state nearest the goal (least h; for equal
+    // arrival + h that is the later arrival), so while the bound holds every key down the search walks
+    // straight to the goal instead of expanding everything it could visit before the station is free,
+    // and a terminal that starts its action at the bound ends it at once.
+    const bound = goal.actionBound ? goal.actionBound(t0) : -Infinity, actS = goal.actionS;
+    this.heap.push(root, Math.max(t0 + this.stateH[start], bound) + actS, -this.stateH[start]);
     let expansions = 0;
     while (this.heap.size > 0) {
       const id = this.heap.pop();
@@ -227,7 +239,7 @@ export class SippPlanner {
           if (prev >= 0 && this.nG[prev] <= arrive) continue;
           const child = this.addNode(next, j, arrive, depart, id, this.succType[s]);
           this.slotBest[nslot] = child;
-          this.heap.push(child, arrive + h, arrive);
+          this.heap.push(child, Math.max(arrive + h, bound) + actS, -h);
         }
       }
     }
