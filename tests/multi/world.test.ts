@@ -4,7 +4,7 @@ import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { MOVE_COUNT } from '../../src/core/robot/primitives.ts';
-import { KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
+import { KeptField, KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
 import { PoseField } from '../../src/core/plan/astar.ts';
 
 /** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
@@ -142,6 +142,25 @@ describe('the multi-robot world: reachability and distances on the structure as 
       expect(world.reaches([from], 1, goal, 1e9)).toBe(expected);
       // Best-first on exact distances pops one pose per move of the way (and the goal itself).
       if (expected) expect(world.reaches([from], 1, goal, field.distance(from) + 1)).toBe(true);
+    }), runs);
+  });
+
+  it('a kept field gives the distance field\'s fewest moves while the structure changes cell by cell', () => {
+    const change = fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 }));
+    fc.assert(fc.property(structures, fc.nat(), fc.array(change, { minLength: 1, maxLength: 10 }), (cells, a, changes) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length < 3) return;
+      const goals = [standing[a % standing.length], standing[(a + 1) % standing.length]];
+      const kept = new KeptField(world), fresh = world.distanceField();
+      kept.use(goals);
+      changes.forEach(([x, y, z], version) => {
+        const c = world.occ.index(x + 1, y + 1, z + 1), was = world.occ.cells[c];
+        world.occ.cells[c] = was === EMPTY ? VOXEL : EMPTY;
+        kept.changed(c, was);
+        kept.use(goals);
+        fresh.use(goals, version);
+        for (const p of standing) expect(kept.moves(p)).toBe(fresh.moves(p));
+      });
     }), runs);
   });
 

@@ -238,7 +238,8 @@ export class PoseField {
 
   /**
    * Like `reset` with several roots at distance 0 (a field towards the nearest of them, e.g. every
-   * parking endpoint); `start` is the first. Roots keep distance 0 through every update.
+   * parking endpoint); `start` is the first (−1 for none: then no pose is reached). Roots keep distance
+   * 0 through every update.
    */
   resetRoots(cells: Uint8Array, roots: ArrayLike<number>): void {
     this.nextGen(); this.changedCount = 0;
@@ -246,7 +247,7 @@ export class PoseField {
     dist.fill(UNREACHED);
     let head = 0, tail = 0;
     for (let i = 0; i < roots.length; i++) if (dist[roots[i]] !== 0) { queue[tail++] = roots[i]; dist[roots[i]] = 0; }
-    const start = roots[0];
+    const start = roots.length > 0 ? roots[0] : -1;
     while (head < tail) {
       const u = queue[head++];
       const n = this.succ(cells, u, outTypes, outPoses);

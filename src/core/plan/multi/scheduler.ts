@@ -8,7 +8,7 @@ import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import { PoseField } from '../astar.ts';
-import { KeptWays, RobotWorld } from './world.ts';
+import { KeptField, KeptWays, RobotWorld, type GoalField } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;
@@ -168,7 +168,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placedCells: number[] = [];
   const applyPending = (t: number) => {
     for (let k = pending.length - 1; k >= 0; k--) {
-      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; epoch++; }
+      if (pending[k].t1 <= t) {
+        occ.cells[pending[k].cell] = VOXEL; pickField.changed(pending[k].cell, BLOCKED);
+        pending.splice(k, 1); version++; epoch++;
+      }
     }
   };
 
@@ -211,9 +214,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   // out to the search's start, a lower bound beyond.
   // A field is kept while the structure version and goal set stay the same: pick legs keep one, place
   // and park legs another.
-  const pickField = world.distanceField(), legField = world.distanceField();
+  // The pick poses seldom change, so their field is kept up to date cell by cell (every change of the
+  // occupancy is reported to it) instead of explored again after every placement.
+  const pickField = new KeptField(world), legField = world.distanceField();
   const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number,
-    field = legField): SpaceTimeGoal => {
+    field: GoalField = legField): SpaceTimeGoal => {
     const goals = [...goalPoses.keys()];
     field.use(goals, version);
     const moveS = world.minMoveS;
@@ -563,7 +568,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const v = pg.voxelOf.get(res.goal)!;
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
-          occ.cells[cell] = BLOCKED;
+          occ.cells[cell] = BLOCKED; pickField.changed(cell, EMPTY);
           built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
           version++;
           placedCells.push(cell);

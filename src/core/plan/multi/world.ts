@@ -2,6 +2,7 @@ import { FACE_DIR } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
 import { MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, REACH, ReachTable } from '../../robot/primitives.ts';
+import { PoseField } from '../astar.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
@@ -414,7 +415,7 @@ export class RobotWorld implements SpaceTimeWorld {
  * around the goals out to the start and no further. Valid for one occupancy: `reset` when the
  * structure or the goals change. Memory: two 32-bit numbers per pose id of the box.
  */
-export class DistanceField {
+export class DistanceField implements GoalField {
   private readonly seen: StampSet;
   private readonly dist: Int32Array;
   private queue = new Int32Array(1024);
@@ -474,6 +475,46 @@ export class DistanceField {
     if (this.tail === this.queue.length) { const q = new Int32Array(this.tail * 2); q.set(this.queue); this.queue = q; }
     this.queue[this.tail++] = p;
   }
+}
+
+/** Fewest moves to a goal set, as a space-time search's heuristic reads it (DistanceField, KeptField). */
+export interface GoalField {
+  /** Makes this the field of `goals` on the structure at `version` (see DistanceField.use). */
+  use(goals: readonly number[], version: number): void;
+  /** Fewest moves from pose `id` to a goal; Infinity when none can be reached. */
+  moves(id: number): number;
+  /** A lower bound on `moves(id)` from what is known without exploring further. */
+  atLeast(id: number): number;
+}
+
+/**
+ * Fewest moves to a goal set that seldom changes (the stations' pick poses), for the whole structure,
+ * kept up to date as single cells change (`changed`, PoseField.update: about what a placement changes)
+ * where a DistanceField is explored again after every placement. The same distances as a DistanceField
+ * of the same goals on the same occupancy; `use` floods anew only when the goals change (the version
+ * is not needed: the caller reports every change of the occupancy).
+ */
+export class KeptField implements GoalField {
+  private readonly field: PoseField;
+  private goals: number[] = [];
+  private valid = false;
+
+  constructor(private readonly world: RobotWorld) { this.field = new PoseField(world.moves, true); }
+
+  use(goals: readonly number[]): void {
+    if (this.valid && goals.length === this.goals.length && goals.every((g, i) => g === this.goals[i])) return;
+    this.goals = goals.slice();
+    this.field.resetRoots(this.world.occ.cells, this.goals);
+    this.valid = true;
+  }
+
+  /** Brings the field up to date after occupancy index `cell` changed from state `was` to what it is now. */
+  changed(cell: number, was: number): void {
+    if (this.valid) this.field.update(this.world.occ.cells, cell, was);
+  }
+
+  moves(id: number): number { return this.field.has(id) ? this.field.distance(id) : Infinity; }
+  atLeast(id: number): number { return this.moves(id); }
 }
 
 /**
