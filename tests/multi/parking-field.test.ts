@@ -16,12 +16,12 @@ function slab(W: number, H: number, robots: number, accessBudget: number) {
 }
 
 describe('multi-robot access rules when the structure outgrows the reachability checks\' budget', () => {
-  // The top of a 16 × 16 slab holds 1 024 standing poses: with a budget of 600 a flood over it that
+  // The top of a 16 × 16 slab holds 1 024 standing poses: with a budget of 400 a flood over it that
   // finds no way ends "unknown", as the floods over a 50³ cube's 10 000-pose top did. Counting that as
   // "a way exists" let placements cut the robots on the top off from the pads (this one deadlocked at
-  // 708 of 1 280 voxels); the way-to-parking field refuses them.
+  // 706 of 1 280 voxels); the way-to-parking field refuses them.
   it('a 16 × 16 × 5 slab with 16 robots completes and verifies although no flood over its top can finish', () => {
-    const res = slab(16, 5, 16, 600);
+    const res = slab(16, 5, 16, 400);
     expect(res.reason).toBe('');
     expect(res.status).toBe('complete');
     expect(planProblems(planDocOf(res.header, res.log))).toEqual([]);

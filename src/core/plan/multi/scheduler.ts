@@ -511,7 +511,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const start = Math.max(t, ready);
       return table.isFree(cell, start, Infinity) ? start : table.earliestFree(cell, start, Infinity);
     });
-    goal.actionBound = (t0) => Math.max(t0, ready);
     return { goal, voxelOf };
   };
 

@@ -190,13 +190,17 @@ export class SippPlanner {
     if (si < 0 || this.stateH[start] === Infinity) return fail('no_path', 0);
     const root = this.addNode(start, si, t0, t0, -1, -1);
     this.slotBest[so + si] = root;
-    // Keys bound the terminal's key (action end, plus afterS ≥ 0) from below: arrival + heuristic, or the
-    // action bound when later, plus the action. Ties go to the state nearest the goal (least h; for equal
-    // arrival + h that is the later arrival), so while the bound holds every key down the search walks
-    // straight to the goal instead of expanding everything it could visit before the station is free,
-    // and a terminal that starts its action at the bound ends it at once.
-    const bound = goal.actionBound ? goal.actionBound(t0) : -Infinity, actS = goal.actionS;
-    this.heap.push(root, Math.max(t0 + this.stateH[start], bound) + actS, -this.stateH[start]);
+    // With an action bound, keys bound the terminal's key (action end, plus afterS ≥ 0) from below:
+    // arrival + heuristic, or the bound when later, plus the action. Ties go to the state nearest the goal
+    // (least h; for equal arrival + h that is the later arrival), so while the bound holds every key down
+    // the search walks straight to the goal instead of expanding everything it could visit before the
+    // station is free, and a terminal that starts its action at the bound ends it at once. Without one,
+    // arrival + heuristic, ties to the later arrival (the same order for the keys that are not held down;
+    // on place legs the bounded keys changed which of several equal ways was taken, and a 50 × 50 slab's
+    // first schedule then deadlocked at the end of its first layer).
+    const bounded = goal.actionBound !== undefined;
+    const bound = bounded ? goal.actionBound!(t0) : -Infinity, actS = bounded ? goal.actionS : 0;
+    this.heap.push(root, Math.max(t0 + this.stateH[start], bound) + actS, bounded ? -this.stateH[start] : t0);
     let expansions = 0;
     while (this.heap.size > 0) {
       const id = this.heap.pop();
@@ -239,7 +243,7 @@ export class SippPlanner {
           if (prev >= 0 && this.nG[prev] <= arrive) continue;
           const child = this.addNode(next, j, arrive, depart, id, this.succType[s]);
           this.slotBest[nslot] = child;
-          this.heap.push(child, Math.max(arrive + h, bound) + actS, -h);
+          this.heap.push(child, Math.max(arrive + h, bound) + actS, bounded ? -h : arrive);
         }
       }
     }
