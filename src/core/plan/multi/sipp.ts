@@ -39,9 +39,10 @@ export interface SpaceTimeGoal {
    */
   earliestAction(state: number, t: number): number;
   /**
-   * A lower bound on `earliestAction` at any goal state for a search that starts at `t0` (the earliest a
-   * station is free, a group's ready time), when known: while a robot must wait for it anyway, every way
-   * that arrives in time is as good, and the search need not expand every state it could visit meanwhile.
+   * A lower bound on `earliestAction` at any goal state for a search that starts at `t0` (e.g. the
+   * earliest a station is free), when known: while a robot must wait for it anyway, every way that
+   * arrives in time is as good, and the search need not expand every state it could visit meanwhile.
+   * Changes the search's order (see `plan`), so which of several equally early ways it takes.
    */
   actionBound?(t0: number): number;
   /**
