@@ -18,7 +18,7 @@ import { PoseField, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
 import { lowerBound } from './bounds.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader } from './planfile.ts';
-import { sequenceManhattan, sequenceRanks } from './sequence.ts';
+import { sequenceOf, type SequenceName } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled).
@@ -36,7 +36,8 @@ export const DEFAULT_MOTION_S = 10;
 export type TimingTable = Partial<Record<MotionType, number>>;
 
 export interface SimOptions {
-  sequence?: 'manhattan' | 'rank';
+  /** Build order (sequence.ts; default 'manhattan', algorithm 1). */
+  sequence?: SequenceName;
   timing?: TimingTable;
   /** A* expansion limit per path (default 2 000 000). */
   maxExpansions?: number;
@@ -81,6 +82,7 @@ export interface SimReport {
   lower_bound_s: number;
   ratio_to_lower_bound: number;
   planning_ms: number;
+  /** The build order used: the one asked for, or algorithm 1 when the stepped order dead-ended (said so). */
   sequence: string;
 }
 
@@ -101,9 +103,22 @@ export interface SimResult {
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
+  const res = simulateOrdered(spec, opts);
+  if (opts.sequence !== 'stepped' || !deadEnded(res)) return res;
+  // The stepped front can leave the last voxels by the seed where one robot cannot get at them (a thin
+  // wall's top corner, say: its simulator window is one rank): algorithm 1 then, said in the report.
+  const again = simulateOrdered(spec, { ...opts, sequence: 'manhattan', maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - res.report.planning_ms) });
+  again.report.planning_ms += res.report.planning_ms;
+  again.report.sequence = 'manhattan (the stepped order dead-ended)';
+  return again.status === 'ok' ? again : res;
+}
+
+/** Unbuildable for want of a reachable pose (a dead end of the order), not by the static rules. */
+const deadEnded = (r: SimResult): boolean => r.status === 'unbuildable' && r.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
+
+function simulateOrdered(spec: BuildSpec, opts: SimOptions): SimResult {
   const first = simulateOnce(spec, opts);
-  const dynamic = first.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
-  if (first.status !== 'unbuildable' || !dynamic || opts.farthestFirst !== undefined) return first;
+  if (!deadEnded(first) || opts.farthestFirst !== undefined) return first;
   const again = simulateOnce(spec, { ...opts, farthestFirst: true, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - first.report.planning_ms) });
   again.report.planning_ms += first.report.planning_ms;
   return again.status === 'ok' ? again : first;
@@ -136,7 +151,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const stat = checkBuildability(spec);
   if (!stat.ok) return fail(stat.problems);
   const seqInput = { target: spec.target, seed: spec.seed, pickup: supplies[0], gravity: spec.gravity };
-  const seq = seqName === 'rank' ? sequenceRanks(seqInput) : sequenceManhattan(seqInput);
+  const seq = sequenceOf(seqName, seqInput);
   if (seq.status !== 'ok') {
     const stuck = Array.from(seq.stuck, (t) => spec.target[t]);
     return fail([{ rule: 'unsupported', cells: stuck, message: `the build sequence cannot order ${stuck.length} cells (nothing built to start them from)` }]);

@@ -161,6 +161,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let v = 0; v < N; v++) members[input.groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
+  /** With gravity, the target index of the cell under each target cell, or −1. */
+  const below = new Int32Array(N).fill(-1);
+  if (input.gravity) {
+    const at = new Map<number, number>();
+    input.target.forEach((c, v) => at.set(occ.index(c[0], c[1], c[2]), v));
+    input.target.forEach((c, v) => { below[v] = at.get(occ.index(c[0], c[1], c[2] - 1)) ?? -1; });
+  }
 
   // Voxels placed but not complete yet are BLOCKED in the occupancy until their place motion ends.
   const pending: { cell: number; t1: number }[] = [];
@@ -256,7 +263,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       while (group < G && groupAssigned[group] === groupSize[group]) group++;
       for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
         for (const w of members[g]) {
-          if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+          if (!placeableNow(w)) continue;
           placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
@@ -313,7 +320,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (nextVersion !== version || nextGroup !== group) {
       nextVersion = version; nextGroup = group; nextGoals.length = 0;
       for (const w of group < G ? members[group] : []) {
-        if (assigned[w] || !touchesStructure(targetIdx[w])) continue;
+        if (!placeableNow(w)) continue;
         const n = world.posesReaching(targetIdx[w], goalBuf);
         for (let k = 0; k < n; k++) nextGoals.push(goalBuf[k]);
       }
@@ -323,14 +330,55 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return nextField.moves(pose);
   };
 
-  /** Goal of a pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
-  const pickGoal = (): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
+  /**
+   * Earliest start ≥ t of robot r's pick or place of `durS` seconds at `cell` from `pose`: the first time
+   * `ready` allows (the station's queue, the placed cell free for ever) at which no one else holds the
+   * cells the motion sweeps (world.sweptCells) meanwhile, so that the carried voxel never passes through
+   * another robot. Infinity when never.
+   */
+  const sweepBuf = new Int32Array(2);
+  const actionStart = (r: number, pose: number, cell: number, t: number, durS: number, ready: (t: number) => number): number => {
+    const n = world.sweptCells(pose, cell, sweepBuf);
+    for (;;) {
+      const start = ready(t);
+      let next = start;
+      for (let i = 0; i < n && next < Infinity; i++) next = table.earliestFree(sweepBuf[i], next, durS, r);
+      if (next === start || next === Infinity) return next;
+      t = next;
+    }
+  };
+  /**
+   * Whether robot r's pick or place at `cell` from `pose` can sweep at a time the robot could be there:
+   * not when another robot holds a swept cell for ever (until it plans again, after this leg is committed)
+   * from before the earliest the robot could arrive (a move shifts the back cell by at most 3 cells,
+   * Manhattan). Such poses are left out of a leg's goals, so that its search, and its heuristic (the
+   * fewest moves to any goal), is not drawn to poses where it could never act: a search that finds no
+   * goal it can act at explores all it can reach first.
+   */
+  const canSweep = (r: number, pose: number, cell: number, durS: number): boolean => {
+    const moves = Math.ceil(cellDist(Math.floor(pose / ORIENTS), Math.floor(poseOf[r] / ORIENTS)) / 3);
+    return actionStart(r, pose, cell, freeT[r] + moves * world.minMoveS, durS, (u) => u) < Infinity;
+  };
+  /** Reserves the cells robot r's pick or place at `cell` from `pose` sweeps over [t0, t1). */
+  const reserveSweep = (r: number, pose: number, cell: number, t0: number, t1: number) => {
+    const n = world.sweptCells(pose, cell, sweepBuf);
+    for (let i = 0; i < n; i++) table.reserve(sweepBuf[i], t0, t1, r);
+  };
+
+  /** Goal of robot r's pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
+  const pickGoal = (r: number): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
-      for (let k = 0; k < n; k++) if (!stationOf.has(goalBuf[k]) && leadsToPlace(goalBuf[k]) && leadsToParking(goalBuf[k])) stationOf.set(goalBuf[k], s);
+      for (let k = 0; k < n; k++) {
+        const p = goalBuf[k];
+        if (!stationOf.has(p) && canSweep(r, p, supplyIdx[s], pickS) && leadsToPlace(p) && leadsToParking(p)) stationOf.set(p, s);
+      }
     }
-    const goal = makeGoal(stationOf, pickS, (pose, t) => table.earliestFree(size + stationOf.get(pose)!, t, pickS), pickField);
+    const goal = makeGoal(stationOf, pickS, (pose, t) => {
+      const s = stationOf.get(pose)!;
+      return actionStart(r, pose, supplyIdx[s], t, pickS, (u) => table.earliestFree(size + s, u, pickS));
+    }, pickField);
     // No pick starts before the first of its stations is free (a queue of robots at 16 robots per 4 stations).
     const used = [...new Set(stationOf.values())];
     goal.actionBound = (t0) => Math.min(...used.map((st) => table.earliestFree(size + st, t0, pickS)));
@@ -351,6 +399,18 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (let f = 0; f < 6; f++) if (occ.cells[cell + world.faceDelta[f]] === VOXEL) return true;
     return false;
   };
+  /**
+   * Voxel v may be taken now: not assigned, touching the structure, and (with gravity) not over a target
+   * cell still to be built, unless that cell's voxel goes in within an earlier group (whose end every
+   * placement of the current group waits for). Never a voxel under one already there (plan.md rule 5),
+   * also for build orders that are not layer by layer (sequence.ts, stepped) and the later groups a
+   * robot may fall back to.
+   */
+  const placeableNow = (v: number): boolean => {
+    if (assigned[v] || !touchesStructure(targetIdx[v])) return false;
+    const b = below[v];
+    return b < 0 || occ.cells[targetIdx[b]] === VOXEL || (assigned[b] === 1 && input.groups[b] < group);
+  };
   const cellDist = (a: number, b: number): number => {
     const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
     const ar = a - az * nxy, br = b - bz * nxy;
@@ -360,13 +420,17 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const layerOf = (g: number) => input.target[members[g][0]][2];
   const readyBefore = (g: number) => { let t = 0; for (let q = 0; q < g; q++) t = Math.max(t, groupDone[q]); return t; };
   const accessBuf = new Int32Array(24 * 6 * Math.max(1, S));
+  /** The target voxel of each occupancy cell, or -1. */
+  const voxelAt = new Int32Array(size).fill(-1);
+  targetIdx.forEach((c, v) => { voxelAt[c] = v; });
   /**
    * The poses from which robot r may place voxel v: poses it can reach that keep the build going with v
    * in place (voxels under construction count as built). From the pose, r can get back to parking past
    * the other robots where they stand; every other robot can still get to parking, also past r standing
-   * there when they are close; and from the stations' pick poses some placement of another remaining
-   * voxel (of v's layer, or else of the next group) is reachable. Unknown (search budget spent) counts
-   * as yes. Empty when v should not be placed now.
+   * there when they are close; from the stations' pick poses some placement of another remaining
+   * voxel (of v's layer, or else of the next group) is reachable; and no voxel beside v loses its last
+   * reachable placing pose to it (cutsOffNeighbour). Unknown (search budget spent) counts as yes. Empty
+   * when v should not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -413,6 +477,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (own.length === 0 || !mayReach(r, cell, own)) return [];
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
+    neighbourPoses(v);
     occ.cells[cell] = VOXEL;
     built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
     let np = 0;
@@ -442,6 +507,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
       if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
+    if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
     for (let q = 0; q < R && ok.length > 0; q++) {
@@ -465,6 +531,42 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
   };
+  /**
+   * Placing a voxel takes placing poses from the voxels beside it in its layer: it fills a cell one of
+   * their picks/places would sweep (a side placement one level up swings the voxel across the cell beside
+   * the robot's back body cell) or a robot's body would fill. Like the single-robot planner, a voxel v is
+   * only placed when every unassigned voxel beside it (same layer, Chebyshev distance 1) that loses poses,
+   * and whose placing poses could be reached from the parking endpoints before, still has one that can.
+   * Without this, a 3³ cube's top layer built centre first leaves the middles of its edges placeable only
+   * through the centre voxel (as they were before picks and places had to keep their sweeps empty).
+   * `neighbourPoses(v)` counts their poses with v not in place, `cutsOffNeighbour(v)` decides with v in place.
+   */
+  const near: number[] = [], nearCount: number[] = [];
+  const nearBuf = new Int32Array(24 * 6), nearGoal = world.cellGoal();
+  const neighbourPoses = (v: number) => {
+    near.length = nearCount.length = 0;
+    const c = targetIdx[v];
+    for (let dy = -1; dy <= 1; dy++) for (let dx = -1; dx <= 1; dx++) {
+      const w = voxelAt[c + dx + nx * dy];
+      if (w < 0 || w === v || assigned[w]) continue;
+      near.push(w); nearCount.push(world.posesReaching(targetIdx[w], nearBuf));
+    }
+  };
+  const cutsOffNeighbour = (v: number): boolean => {
+    const cell = targetIdx[v];
+    for (let i = 0; i < near.length; i++) {
+      const w = targetIdx[near[i]];
+      if (world.posesReaching(w, nearBuf) >= nearCount[i]) continue;
+      nearGoal.clear(); nearGoal.add(w);
+      if (world.reaches(home, R, nearGoal, accessBudget) !== false) continue;
+      // Out of reach now: v is to blame only when it was within reach without v.
+      occ.cells[cell] = EMPTY;
+      const before = world.reaches(home, R, nearGoal, accessBudget);
+      occ.cells[cell] = VOXEL;
+      if (before !== false) return true;
+    }
+    return false;
+  };
   /** Whether some standing pose can place a voxel of otherCells other than v's (a search that ran out of budget cannot say). */
   const someOtherPlaceable = (v: number): boolean => {
     for (const w of others) if (w !== v && world.posesReaching(targetIdx[w], goalBuf) > 0) return true;
@@ -486,7 +588,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     let fallback: number[] = [];
     const z = layerOf(group);
     for (let g = group; g < G && layerOf(g) === z && chosen.length === 0; g++) {
-      const cand = members[g].filter((v) => !assigned[v] && touchesStructure(targetIdx[v]));
+      const cand = members[g].filter(placeableNow);
       cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
       if (g === group) fallback = cand.slice(0, K);
       for (const v of cand) {
@@ -496,20 +598,21 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       }
     }
     const voxelOf = new Map<number, number>();
-    for (const v of chosen) for (const p of posesOf.get(v)!) if (!voxelOf.has(p)) voxelOf.set(p, v);
+    const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
+    for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
     // When no voxel keeps access, try the closest ones anyway: the robots may still untangle.
     if (chosen.length === 0) {
       for (const v of fallback) {
         const n = world.posesReaching(targetIdx[v], goalBuf);
-        for (let k = 0; k < n; k++) if (!voxelOf.has(goalBuf[k])) voxelOf.set(goalBuf[k], v);
+        for (let k = 0; k < n; k++) take(goalBuf[k], v);
       }
     }
     if (voxelOf.size === 0) return null;
     const ready = readyBefore(group);
     const goal = makeGoal(voxelOf, placeS, (pose, t) => {
       const cell = targetIdx[voxelOf.get(pose)!];
-      const start = Math.max(t, ready);
-      return table.isFree(cell, start, Infinity) ? start : table.earliestFree(cell, start, Infinity);
+      return actionStart(r, pose, cell, Math.max(t, ready), placeS,
+        (u) => (table.isFree(cell, u, Infinity) ? u : table.earliestFree(cell, u, Infinity)));
     });
     return { goal, voxelOf };
   };
@@ -546,12 +649,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         continue;
       }
     } else if (!carrying[r]) {
-      const pg = pickGoal();
+      const pg = pickGoal(r);
       const res = run(r, t, pg.goal);
       if (res.status === 'found') {
         commitPath(r, t, res.steps);
         const s = pg.stationOf.get(res.goal)!;
         table.reserve(size + s, res.actionT0, res.actionT0 + pickS, r);
+        reserveSweep(r, res.goal, supplyIdx[s], res.actionT0, res.actionT0 + pickS);
         log.push(r, pickType, res.actionT0, pickS, ArgKind.Station, s);
         hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);
         freeT[r] = res.actionT0 + pickS;
@@ -567,6 +671,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const v = pg.voxelOf.get(res.goal)!;
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
+          reserveSweep(r, res.goal, cell, res.actionT0, res.actionT0 + placeS);
           occ.cells[cell] = BLOCKED; pickField.changed(cell, EMPTY);
           built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
           version++;
@@ -595,6 +700,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         const end = res.steps[res.steps.length - 1].t1;
         hold(r, end);
         freeT[r] = end; failed[r] = 0;
+        // A robot that parks may free the way for the others: they get a full count of turns again (still
+        // in parking mode). Bounded: a parked robot parks again only after a leg of progress.
+        sinceProgress = Math.min(sinceProgress, R + 1);
         continue;
       }
     }
