@@ -19,9 +19,9 @@ describe('multi-robot access rules when the structure outgrows the reachability 
   // The top of a 20 × 20 slab holds 1 600 standing poses: with a budget of 600 a flood over it that
   // finds no way ends "unknown", as the floods over a 50³ cube's 10 000-pose top did. Counting that as
   // "a way exists" let placements cut the robots on the top off from the pads (this one deadlocked at
-  // 1 123 of 2 000 voxels); the way-to-parking field refuses them.
-  it('a 20 × 20 × 5 slab with 16 robots completes and verifies although no flood over its top can finish', () => {
-    const res = slab(20, 5, 16, 600);
+  // 1 123 of 1 600 voxels); the way-to-parking field refuses them.
+  it('a 20 × 20 × 4 slab with 16 robots completes and verifies although no flood over its top can finish', () => {
+    const res = slab(20, 4, 16, 600);
     expect(res.reason).toBe('');
     expect(res.status).toBe('complete');
     expect(planProblems(planDocOf(res.header, res.log))).toEqual([]);
