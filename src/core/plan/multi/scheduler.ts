@@ -7,7 +7,8 @@ import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, DEFAULT_PITCH_MM, type P
 import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
-import { KeptWays, RobotWorld } from './world.ts';
+import { PoseField } from '../astar.ts';
+import { KeptField, KeptWays, RobotWorld, type GoalField } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;
@@ -33,6 +34,8 @@ export interface MultiInput {
   maxExpansions?: number;
   /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
   maxMs?: number;
+  /** Poses a static reachability check (access rules) may visit before it answers "unknown". Default 6 000. */
+  accessBudget?: number;
   /** Clock in ms (default performance.now), for deterministic tests of the deadline. */
   now?: () => number;
 }
@@ -56,8 +59,6 @@ export interface MultiResult {
 }
 
 const PICK = 'pick', PLACE = 'place';
-/** Poses a reachability check may visit before it gives up and answers "unknown". */
-const ACCESS_BUDGET = 6_000;
 /**
  * Largest build (voxels) whose pick legs are charged with the walk to the next placement (pickGoal):
  * 10³ with 4 robots and 4 stations 1.83× → 1.76× the bound, 15³ 1.95× → 1.93×, 25³ no shorter but 65 %
@@ -94,6 +95,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const deadlineMs = t0ms + (input.maxMs ?? 60_000);
   const strategy = input.strategy ?? 'sipp';
   const K = Math.max(1, input.candidates ?? 4);
+  const accessBudget = input.accessBudget ?? 6_000;
   const timing = input.timing ?? {};
   const pickS = timing.pick ?? DEFAULT_MOTION_S, placeS = timing.place ?? DEFAULT_MOTION_S;
   const R = input.robots.length, S = input.stations.length, N = input.target.length;
@@ -173,7 +175,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placedCells: number[] = [];
   const applyPending = (t: number) => {
     for (let k = pending.length - 1; k >= 0; k--) {
-      if (pending[k].t1 <= t) { occ.cells[pending[k].cell] = VOXEL; pending.splice(k, 1); version++; epoch++; }
+      if (pending[k].t1 <= t) {
+        occ.cells[pending[k].cell] = VOXEL; pickField.changed(pending[k].cell, BLOCKED);
+        pending.splice(k, 1); version++; epoch++;
+      }
     }
   };
 
@@ -216,9 +221,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   // out to the search's start, a lower bound beyond.
   // A field is kept while the structure version and goal set stay the same: pick legs keep one, place
   // and park legs another.
-  const pickField = world.distanceField(), legField = world.distanceField();
+  // The pick poses seldom change, so their field is kept up to date cell by cell (every change of the
+  // occupancy is reported to it) instead of explored again after every placement.
+  const pickField = new KeptField(world), legField = world.distanceField();
   const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number,
-    field = legField): SpaceTimeGoal => {
+    field: GoalField = legField): SpaceTimeGoal => {
     const goals = [...goalPoses.keys()];
     field.use(goals, version);
     const moveS = world.minMoveS;
@@ -261,7 +268,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         }
       }
     }
-    if (world.reachesCached(pose, placeCells, toPlace, ACCESS_BUDGET) !== false) return true;
+    if (world.reachesCached(pose, placeCells, toPlace, accessBudget) !== false) return true;
     if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
     return placeable === 0;
   };
@@ -276,12 +283,28 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const parkGoalCells = world.cellGoal();
   for (let q = 0; q < R; q++) parkGoalCells.addPose(home[q]);
   const toPark = world.reachMemo();
-  const waysToPark = new KeptWays(world, R, parkGoalCells, ACCESS_BUDGET);
+  const waysToPark = new KeptWays(world, R, parkGoalCells, accessBudget);
+  /**
+   * Exact answer to "can a robot get back to parking" on the committed structure (`built`: every voxel
+   * placed so far, those still being placed counted as built; other robots ignored): fewest moves to
+   * the nearest parking endpoint, kept up to date placement by placement (PoseField.update costs about
+   * what a placement changes). The bounded floods below answer "unknown" once the reachable part of the
+   * structure holds more poses than their budget (the top of a 50³ cube alone has 10 000), and counting
+   * that as "yes" let placements through that cut every robot on the top off from the pads (issue 5's
+   * collapse at 50³, docs/multi-robot.md). A pose the field does not reach cannot get to parking with
+   * other robots in the way either, so the floods run only for poses it reaches, and their "unknown"
+   * stands for what the field cannot see: other robots.
+   */
+  const built = occ.cells.slice();
+  const toParkField = new PoseField(world.moves, true);
+  toParkField.resetRoots(built, home);
+  parkGoalCells.guide = toParkField;
   let toParkVersion = -1;
   /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
   const leadsToParking = (pose: number): boolean => {
     if (toParkVersion !== version) { toPark.good.clear(); toPark.bad.clear(); toParkVersion = version; }
-    return world.reachesCached(pose, parkGoalCells, toPark, ACCESS_BUDGET) !== false;
+    const found = world.reachesCached(pose, parkGoalCells, toPark, accessBudget);
+    return found === null ? toParkField.has(pose) : found;
   };
 
   /**
@@ -356,6 +379,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const s = stationOf.get(pose)!;
       return actionStart(r, pose, supplyIdx[s], t, pickS, (u) => table.earliestFree(size + s, u, pickS));
     }, pickField);
+    // No pick starts before the first of its stations is free (a queue of robots at 16 robots per 4 stations).
+    const used = [...new Set(stationOf.values())];
+    goal.actionBound = (t0) => Math.min(...used.map((st) => table.earliestFree(size + st, t0, pickS)));
     // Station and pick pose for the whole trip (issue 5): charge each pick pose with the walk it leaves
     // to the next placement, less the smallest such walk (the same choice, but the search stops sooner
     // once it has found a goal). A pose whose walk is unknown (it reaches only later groups) is not charged.
@@ -409,7 +435,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const otherCells = world.cellGoal();
   /**
    * Whether robot r may get to a pose placing `cell` (`own`, its poses) on the structure as it stands:
-   * `reaches` within ACCESS_BUDGET, not false. Answers other than true are kept, so most candidates are
+   * `reaches` within accessBudget, not false. Answers other than true are kept, so most candidates are
    * answered without a search: after false the poses visited are all the robot can reach (valid for one
    * structure version); after null (budget spent) no search from that pose can say false until a voxel
    * is placed within the bounds of what it visited (world.visitedBounds).
@@ -428,7 +454,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     ownCell.clear(); ownCell.add(cell);
     allPose = -1; // the search overwrites `reachable`
-    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, ACCESS_BUDGET, -1, reachable);
+    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, accessBudget, -1, reachable);
     if (found === null) {
       const box = new Int32Array(6);
       world.visitedBounds(box);
@@ -453,6 +479,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     neighbourPoses(v);
     occ.cells[cell] = VOXEL;
+    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
     // The robot must get from where it places v back to parking, with v in place and past the other
@@ -464,7 +491,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
     }
     access.good.clear(); access.bad.clear();
-    let ok: number[] = own.filter((p) => world.reachesCached(p, parkGoalCells, access, ACCESS_BUDGET) !== false);
+    // The field first: a pose it does not reach cannot get to parking past other robots either.
+    let ok: number[] = own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
     for (const c of walled) occ.cells[c] = EMPTY;
     const z = input.target[v][2];
     if (otherVersion !== version || otherGroup !== g) {
@@ -476,7 +504,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       }
     }
     if (ok.length > 0 && others.length > 1) {
-      const found = world.reaches(accessBuf, np, otherCells, ACCESS_BUDGET, cell);
+      const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
       if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
     if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
@@ -484,19 +512,22 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
     for (let q = 0; q < R && ok.length > 0; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
-      if (!waysToPark.mayReach(q, poseOf[q])) { ok = []; break; }
+      const way = waysToPark.mayReach(q, poseOf[q]);
+      if (way === false || (way === null && !toParkField.has(poseOf[q]))) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
       ok = ok.filter((p) => {
         if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
         const n = world.cells(p, cellBuf);
         let k = 0;
         for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
-        const free = waysToPark.mayReach(q, poseOf[q]);
+        // Unknown counts as free: q reaches parking with r elsewhere (above), and only a flood sees r.
+        const free = waysToPark.mayReach(q, poseOf[q]) !== false;
         for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
         return free;
       });
     }
     occ.cells[cell] = 0;
+    toParkField.undo(); built[cell] = EMPTY;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
   };
@@ -527,10 +558,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const w = targetIdx[near[i]];
       if (world.posesReaching(w, nearBuf) >= nearCount[i]) continue;
       nearGoal.clear(); nearGoal.add(w);
-      if (world.reaches(home, R, nearGoal, ACCESS_BUDGET) !== false) continue;
+      if (world.reaches(home, R, nearGoal, accessBudget) !== false) continue;
       // Out of reach now: v is to blame only when it was within reach without v.
       occ.cells[cell] = EMPTY;
-      const before = world.reaches(home, R, nearGoal, ACCESS_BUDGET);
+      const before = world.reaches(home, R, nearGoal, accessBudget);
       occ.cells[cell] = VOXEL;
       if (before !== false) return true;
     }
@@ -641,7 +672,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           reserveSweep(r, res.goal, cell, res.actionT0, res.actionT0 + placeS);
-          occ.cells[cell] = BLOCKED;
+          occ.cells[cell] = BLOCKED; pickField.changed(cell, EMPTY);
+          built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
           version++;
           placedCells.push(cell);
           pending.push({ cell, t1: res.actionT0 + placeS });

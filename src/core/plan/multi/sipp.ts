@@ -39,6 +39,13 @@ export interface SpaceTimeGoal {
    */
   earliestAction(state: number, t: number): number;
   /**
+   * A lower bound on `earliestAction` at any goal state for a search that starts at `t0` (e.g. the
+   * earliest a station is free), when known: while a robot must wait for it anyway, every way that
+   * arrives in time is as good, and the search need not expand every state it could visit meanwhile.
+   * Changes the search's order (see `plan`), so which of several equally early ways it takes.
+   */
+  actionBound?(t0: number): number;
+  /**
    * Seconds charged for ending at goal `state` on top of the action's end (what the robot's next leg will
    * cost from there, at least 0); the search then minimises action end + this. Absent: 0.
    */
@@ -184,7 +191,17 @@ export class SippPlanner {
     if (si < 0 || this.stateH[start] === Infinity) return fail('no_path', 0);
     const root = this.addNode(start, si, t0, t0, -1, -1);
     this.slotBest[so + si] = root;
-    this.heap.push(root, t0 + this.stateH[start], t0);
+    // With an action bound, keys bound the terminal's key (action end, plus afterS ≥ 0) from below:
+    // arrival + heuristic, or the bound when later, plus the action. Ties go to the state nearest the goal
+    // (least h; for equal arrival + h that is the later arrival), so while the bound holds every key down
+    // the search walks straight to the goal instead of expanding everything it could visit before the
+    // station is free, and a terminal that starts its action at the bound ends it at once. Without one,
+    // arrival + heuristic, ties to the later arrival (the same order for the keys that are not held down;
+    // on place legs the bounded keys changed which of several equal ways was taken, and a 50 × 50 slab's
+    // first schedule then deadlocked at the end of its first layer).
+    const bounded = goal.actionBound !== undefined;
+    const bound = bounded ? goal.actionBound!(t0) : -Infinity, actS = bounded ? goal.actionS : 0;
+    this.heap.push(root, Math.max(t0 + this.stateH[start], bound) + actS, bounded ? -this.stateH[start] : t0);
     let expansions = 0;
     while (this.heap.size > 0) {
       const id = this.heap.pop();
@@ -227,7 +244,7 @@ export class SippPlanner {
           if (prev >= 0 && this.nG[prev] <= arrive) continue;
           const child = this.addNode(next, j, arrive, depart, id, this.succType[s]);
           this.slotBest[nslot] = child;
-          this.heap.push(child, arrive + h, arrive);
+          this.heap.push(child, Math.max(arrive + h, bound) + actS, bounded ? -h : arrive);
         }
       }
     }

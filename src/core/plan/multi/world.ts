@@ -2,6 +2,7 @@ import { FACE_DIR } from '../../lattice/faces.ts';
 import { EMPTY as EMPTY_CELL, VOXEL as VOXEL_CELL, type Occupancy } from '../../robot/occupancy.ts';
 import { HEADING, ORIENTS as POSE_ORIENTS } from '../../robot/pose.ts';
 import { MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, REACH, ReachTable } from '../../robot/primitives.ts';
+import { PoseField } from '../astar.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { SpaceTimeWorld } from './sipp.ts';
 
@@ -51,6 +52,13 @@ export class CellGoal {
   }
 
   clear(): void { this.cells.clear(); this.poses?.clear(); this.count = 0; }
+
+  /**
+   * Exact moves to the goal for the poses a field reaches, when the caller keeps one (PoseField towards
+   * the goal poses): the searches then go best-first on it instead of on cell distance, so a way that
+   * exists costs about its length in poses even when it leads far round. Poses it does not reach come last.
+   */
+  guide: { has(id: number): boolean; distance(id: number): number } | null = null;
 
   add(cell: number): void {
     if (this.cells.has(cell)) return;
@@ -169,7 +177,7 @@ export class RobotWorld implements SpaceTimeWorld {
   private readonly coords: Int16Array;
   // The searches' open list: a bucket queue on the integer goal distance (CellGoal.distance), each bucket
   // a stack of queue slots linked through `slotNext`; `bucketMin` is a lower bound on the least non-empty one.
-  private readonly bucketHead: Int32Array;
+  private bucketHead: Int32Array;
   private slotNext = new Int32Array(1024);
   private bucketMin = 0;
   private bucketMax = -1;
@@ -345,7 +353,14 @@ export class RobotWorld implements SpaceTimeWorld {
   private enqueue(tail: number, p: number, par: number, goal: CellGoal): number {
     if (tail === this.queue.length) this.growQueue();
     this.queue[tail] = p; this.parent[tail] = par;
-    const d = goal.distance((p - p % ORIENTS) / ORIENTS);
+    const guide = goal.guide;
+    let d: number;
+    if (guide === null) d = goal.distance((p - p % ORIENTS) / ORIENTS);
+    else {
+      // The last bucket holds the poses the field does not reach; field distances stay below it.
+      if (!guide.has(p)) d = this.bucketHead.length - 1;
+      else if ((d = guide.distance(p)) >= this.bucketHead.length - 1) this.growBuckets(d + 2);
+    }
     this.slotNext[tail] = this.bucketHead[d]; this.bucketHead[d] = tail;
     if (d < this.bucketMin) this.bucketMin = d;
     if (d > this.bucketMax) this.bucketMax = d;
@@ -361,6 +376,11 @@ export class RobotWorld implements SpaceTimeWorld {
       this.bucketMin++;
     }
     return -1;
+  }
+
+  private growBuckets(n: number): void {
+    const b = new Int32Array(Math.max(n, 2 * this.bucketHead.length)).fill(-1);
+    b.set(this.bucketHead); this.bucketHead = b;
   }
 
   private openClear(): void {
@@ -412,7 +432,7 @@ export class RobotWorld implements SpaceTimeWorld {
  * around the goals out to the start and no further. Valid for one occupancy: `reset` when the
  * structure or the goals change. Memory: two 32-bit numbers per pose id of the box.
  */
-export class DistanceField {
+export class DistanceField implements GoalField {
   private readonly seen: StampSet;
   private readonly dist: Int32Array;
   private queue = new Int32Array(1024);
@@ -474,6 +494,46 @@ export class DistanceField {
   }
 }
 
+/** Fewest moves to a goal set, as a space-time search's heuristic reads it (DistanceField, KeptField). */
+export interface GoalField {
+  /** Makes this the field of `goals` on the structure at `version` (see DistanceField.use). */
+  use(goals: readonly number[], version: number): void;
+  /** Fewest moves from pose `id` to a goal; Infinity when none can be reached. */
+  moves(id: number): number;
+  /** A lower bound on `moves(id)` from what is known without exploring further. */
+  atLeast(id: number): number;
+}
+
+/**
+ * Fewest moves to a goal set that seldom changes (the stations' pick poses), for the whole structure,
+ * kept up to date as single cells change (`changed`, PoseField.update: about what a placement changes)
+ * where a DistanceField is explored again after every placement. The same distances as a DistanceField
+ * of the same goals on the same occupancy; `use` floods anew only when the goals change (the version
+ * is not needed: the caller reports every change of the occupancy).
+ */
+export class KeptField implements GoalField {
+  private readonly field: PoseField;
+  private goals: number[] = [];
+  private valid = false;
+
+  constructor(private readonly world: RobotWorld) { this.field = new PoseField(world.moves, true); }
+
+  use(goals: readonly number[]): void {
+    if (this.valid && goals.length === this.goals.length && goals.every((g, i) => g === this.goals[i])) return;
+    this.goals = goals.slice();
+    this.field.resetRoots(this.world.occ.cells, this.goals);
+    this.valid = true;
+  }
+
+  /** Brings the field up to date after occupancy index `cell` changed from state `was` to what it is now. */
+  changed(cell: number, was: number): void {
+    if (this.valid) this.field.update(this.world.occ.cells, cell, was);
+  }
+
+  moves(id: number): number { return this.field.has(id) ? this.field.distance(id) : Infinity; }
+  atLeast(id: number): number { return this.moves(id); }
+}
+
 /**
  * One way per robot to a fixed goal (the poses `reaches` found), checked again before searching anew:
  * whether a robot may still get to the goal is asked after every small change of the structure (a voxel
@@ -494,11 +554,12 @@ export class KeptWays {
   }
 
   /**
-   * Whether robot `k` in pose `from` may get to the goal on the occupancy as it is (`reaches` within
-   * `maxPoses` would not say false): true at once while its kept way holds; when only its end holds, a
-   * search for a way to join that end (usually a short detour); else a new search for the goal.
+   * Whether robot `k` in pose `from` can get to the goal on the occupancy as it is, as `reaches` within
+   * `maxPoses` answers it (null: unknown, the budget ran out): true at once while its kept way holds;
+   * when only its end holds, a search for a way to join that end (usually a short detour); else a new
+   * search for the goal.
    */
-  mayReach(k: number, from: number): boolean {
+  mayReach(k: number, from: number): boolean | null {
     const world = this.world, n = this.lengths[k];
     let path = this.paths[k];
     this.from[0] = from;
@@ -523,6 +584,6 @@ export class KeptWays {
     }
     const found = world.reaches(this.from, 1, this.goal, this.maxPoses);
     if (found) { path = this.paths[k] = world.lastPath(path); this.lengths[k] = world.pathLength; }
-    return found !== false;
+    return found;
   }
 }
