@@ -130,3 +130,19 @@ describe('default station pads', () => {
     expect(() => defaultLayout(target, 5, 1)).toThrow(/1 to 4 stations/);
   });
 });
+
+describe('multi-robot construction: the apex of a pyramid with one-deep treads (issue 5)', () => {
+  // pyramid:7's 3×3 layer is reachable only through a gap in it (its one-deep treads cannot be climbed),
+  // so the apex must go in before the 3×3's last corner, and a robot carrying a voxel must not be cut
+  // off from the last voxels by another's placement (both orders stopped one voxel short before).
+  it.each(['rank', 'stepped'] as const)('4 robots at 4 stations build pyramid:7 in the %s order, placing the apex before the gap closes, and the plan verifies', (sequence) => {
+    const { report, doc, problems } = planAndVerify(spec('pyramid:7'), { robots: 4, stations: 4, sequence });
+    expect(report.reason).toBe('');
+    expect(report.status).toBe('complete');
+    expect(report.placed).toBe(84);
+    expect(problems).toEqual([]);
+    const placeOrder = doc.motions.filter((m) => m.type === 'place').sort((a, b) => a.t0 - b.t0).map((m) => (m.cell as number[]).join(','));
+    const layer2 = placeOrder.map((c, i) => (c.endsWith(',2') ? i : -1)).filter((i) => i >= 0);
+    expect(placeOrder.indexOf('3,3,3')).toBeLessThan(Math.max(...layer2));
+  });
+});

@@ -470,7 +470,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (otherVersion !== version || otherGroup !== g) {
       // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
       otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
-      for (let q = g; q < G; q++) {
+      for (let q = group; q < G; q++) {
         if (layerOf(q) !== z && others.length > 1) break;
         for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
@@ -480,6 +480,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
     if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
+    // Every other robot that carries a voxel must still reach a placement of another remaining one: a
+    // carrier cannot put its voxel down anywhere else (pyramid:7's apex cut a carrier off the last corner).
+    for (let q = 0; q < R && ok.length > 0; q++) {
+      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, ACCESS_BUDGET, cell) === false) ok = [];
+    }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
     for (let q = 0; q < R && ok.length > 0; q++) {
@@ -556,7 +561,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
     const z = layerOf(group);
-    for (let g = group; g < G && layerOf(g) === z && chosen.length === 0; g++) {
+    for (let g = group; g < G && layerOf(g) <= z + 1 && chosen.length === 0; g++) {
       const cand = members[g].filter(placeableNow);
       cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
       if (g === group) fallback = cand.slice(0, K);
