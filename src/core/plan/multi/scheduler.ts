@@ -403,8 +403,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * the other robots where they stand; every other robot can still get to parking, also past r standing
    * there when they are close; from the stations' pick poses some placement of another remaining
    * voxel (of v's layer, or else of the next group) is reachable; and no voxel beside v loses its last
-   * reachable placing pose to it (cutsOffNeighbour). Unknown (search budget spent) counts as yes. Empty
-   * when v should not be placed now.
+   * reachable placing pose to it (cutsOffNeighbour); and every other carrier still reaches a placement of
+   * another remaining voxel. Unknown (search budget spent) counts as yes. With `alone`, the other robots'
+   * positions are ignored (no walls of their bodies, no check of their ways to parking). Empty when v
+   * should not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -438,12 +440,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
   const access = world.reachMemo();
   /**
-   * The unassigned voxels (ids in `others`, cells in otherCells) from group `otherGroup` to the end of its
-   * layer, or up to the next group with any when that is all; built once per structure version and group.
+   * The unassigned voxels (ids in `others`, cells in otherCells) from the current group to the end of
+   * group `otherGroup`'s layer, or up to the next group with any when that is all (so a voxel taken from a
+   * later group never cuts off an earlier one); built once per structure version and group.
    */
   const others: number[] = [];
   let otherVersion = -1, otherGroup = -1;
-  const accessPoses = (r: number, v: number, g: number): number[] => {
+  const accessPoses = (r: number, v: number, g: number, alone = false): number[] => {
     const cell = targetIdx[v];
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
@@ -458,7 +461,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // The robot must get from where it places v back to parking, with v in place and past the other
     // robots where they stand (two robots that each need the other's way out, in a one-wide lane, never leave).
     const walled: number[] = [];
-    for (let q = 0; q < R; q++) {
+    for (let q = 0; q < R && !alone; q++) {
       if (q === r) continue;
       const n = world.cells(poseOf[q], cellBuf);
       for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
@@ -487,7 +490,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    for (let q = 0; q < R && ok.length > 0; q++) {
+    for (let q = 0; q < R && ok.length > 0 && !alone; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
       if (!waysToPark.mayReach(q, poseOf[q])) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
@@ -550,8 +553,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /**
    * Goal of a place leg: the placement poses of up to K voxels of the current group, closest to the
    * robot's station first, that touch the structure and keep access open. When no voxel of the current
-   * group keeps access, voxels of later groups of the same layer are taken (the paper's rank order cannot
-   * always hold for this robot, whose climbing needs free lanes). Null when nothing can be placed now.
+   * group keeps access, voxels of later groups of the same layer and then of the next layer are taken
+   * (the paper's rank order cannot always hold for this robot, whose climbing needs free lanes; a layer
+   * reached only through a gap in the one below needs its voxels before that gap closes). Null when
+   * nothing can be placed now.
    */
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
@@ -574,11 +579,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const voxelOf = new Map<number, number>();
     const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
-    // When no voxel keeps access, try the closest ones anyway: the robots may still untangle.
+    // When no voxel keeps access, try the closest ones whose placement keeps it with the other robots
+    // ignored where they stand (they may still untangle), but never one that walls a robot in or cuts
+    // the stations off the voxels left (pyramid:8's last 4×4 voxel, placed regardless, did both).
     if (chosen.length === 0) {
-      for (const v of fallback) {
-        const n = world.posesReaching(targetIdx[v], goalBuf);
-        for (let k = 0; k < n; k++) take(goalBuf[k], v);
+      for (const v of fallback) for (const p of accessPoses(r, v, group, true)) take(p, v);
+      if (voxelOf.size === 0) {
+        for (const v of fallback) {
+          const n = world.posesReaching(targetIdx[v], goalBuf);
+          for (let k = 0; k < n; k++) take(goalBuf[k], v);
+        }
       }
     }
     if (voxelOf.size === 0) return null;
