@@ -145,4 +145,11 @@ describe('multi-robot construction: the apex of a pyramid with one-deep treads (
     const layer2 = placeOrder.map((c, i) => (c.endsWith(',2') ? i : -1)).filter((i) => i >= 0);
     expect(placeOrder.indexOf('3,3,3')).toBeLessThan(Math.max(...layer2));
   });
+
+  it('8 robots at one station finish the 3×3×3 enclosure (19 of 24 before the access rules of branch pyr7), and the plan verifies', () => {
+    const { report, problems } = planAndVerify(spec('enclosure:3x3x3'), { robots: 8, stations: 1 });
+    expect(report.reason).toBe('');
+    expect(report.placed).toBe(24);
+    expect(problems).toEqual([]);
+  });
 });
