@@ -429,8 +429,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * the other robots where they stand; every other robot can still get to parking, also past r standing
    * there when they are close; from the stations' pick poses some placement of another remaining
    * voxel (of v's layer, or else of the next group) is reachable; and no voxel beside v loses its last
-   * reachable placing pose to it (cutsOffNeighbour). Unknown (search budget spent) counts as yes. Empty
-   * when v should not be placed now.
+   * reachable placing pose to it (cutsOffNeighbour); and every other carrier still reaches a placement of
+   * another remaining voxel. Unknown (search budget spent) counts as yes. With `alone`, the other robots'
+   * positions are ignored (no walls of their bodies, no check of their ways to parking). Empty when v
+   * should not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -464,12 +466,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
   const access = world.reachMemo();
   /**
-   * The unassigned voxels (ids in `others`, cells in otherCells) from group `otherGroup` to the end of its
-   * layer, or up to the next group with any when that is all; built once per structure version and group.
+   * The unassigned voxels (ids in `others`, cells in otherCells) from the current group to the end of
+   * group `otherGroup`'s layer, or up to the next group with any when that is all (so a voxel taken from a
+   * later group never cuts off an earlier one); built once per structure version and group.
    */
   const others: number[] = [];
   let otherVersion = -1, otherGroup = -1;
-  const accessPoses = (r: number, v: number, g: number): number[] => {
+  const accessPoses = (r: number, v: number, g: number, alone = false): number[] => {
     const cell = targetIdx[v];
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
@@ -485,7 +488,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // The robot must get from where it places v back to parking, with v in place and past the other
     // robots where they stand (two robots that each need the other's way out, in a one-wide lane, never leave).
     const walled: number[] = [];
-    for (let q = 0; q < R; q++) {
+    for (let q = 0; q < R && !alone; q++) {
       if (q === r) continue;
       const n = world.cells(poseOf[q], cellBuf);
       for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; walled.push(cellBuf[i]); }
@@ -498,7 +501,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (otherVersion !== version || otherGroup !== g) {
       // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
       otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
-      for (let q = g; q < G; q++) {
+      for (let q = group; q < G; q++) {
         if (layerOf(q) !== z && others.length > 1) break;
         for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
@@ -508,9 +511,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
     }
     if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
+    // Every other robot that carries a voxel must still reach a placement of another remaining one: a
+    // carrier cannot put its voxel down anywhere else (pyramid:7's apex cut a carrier off the last corner).
+    for (let q = 0; q < R && ok.length > 0; q++) {
+      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, ACCESS_BUDGET, cell) === false) ok = [];
+    }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    for (let q = 0; q < R && ok.length > 0; q++) {
+    for (let q = 0; q < R && ok.length > 0 && !alone; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
       const way = waysToPark.mayReach(q, poseOf[q]);
       if (way === false || (way === null && !toParkField.has(poseOf[q]))) { ok = []; break; }
@@ -576,8 +584,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /**
    * Goal of a place leg: the placement poses of up to K voxels of the current group, closest to the
    * robot's station first, that touch the structure and keep access open. When no voxel of the current
-   * group keeps access, voxels of later groups of the same layer are taken (the paper's rank order cannot
-   * always hold for this robot, whose climbing needs free lanes). Null when nothing can be placed now.
+   * group keeps access, voxels of later groups of the same layer and then of the next layer are taken
+   * (the paper's rank order cannot always hold for this robot, whose climbing needs free lanes; a layer
+   * reached only through a gap in the one below needs its voxels before that gap closes). Null when
+   * nothing can be placed now.
    */
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
@@ -587,7 +597,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
     const z = layerOf(group);
-    for (let g = group; g < G && layerOf(g) === z && chosen.length === 0; g++) {
+    for (let g = group; g < G && layerOf(g) <= z + 1 && chosen.length === 0; g++) {
       const cand = members[g].filter(placeableNow);
       cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
       if (g === group) fallback = cand.slice(0, K);
@@ -600,11 +610,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const voxelOf = new Map<number, number>();
     const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
-    // When no voxel keeps access, try the closest ones anyway: the robots may still untangle.
+    // When no voxel keeps access, try the closest ones whose placement keeps it with the other robots
+    // ignored where they stand (they may still untangle), but never one that walls a robot in or cuts
+    // the stations off the voxels left (pyramid:8's last 4×4 voxel, placed regardless, did both).
     if (chosen.length === 0) {
-      for (const v of fallback) {
-        const n = world.posesReaching(targetIdx[v], goalBuf);
-        for (let k = 0; k < n; k++) take(goalBuf[k], v);
+      for (const v of fallback) for (const p of accessPoses(r, v, group, true)) take(p, v);
+      if (voxelOf.size === 0) {
+        for (const v of fallback) {
+          const n = world.posesReaching(targetIdx[v], goalBuf);
+          for (let k = 0; k < n; k++) take(goalBuf[k], v);
+        }
       }
     }
     if (voxelOf.size === 0) return null;
