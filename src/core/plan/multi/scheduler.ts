@@ -514,7 +514,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Every other robot that carries a voxel must still reach a placement of another remaining one: a
     // carrier cannot put its voxel down anywhere else (pyramid:7's apex cut a carrier off the last corner).
     for (let q = 0; q < R && ok.length > 0; q++) {
-      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, ACCESS_BUDGET, cell) === false) ok = [];
+      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, accessBudget, cell) === false) ok = [];
     }
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
