@@ -225,9 +225,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   // occupancy is reported to it) instead of explored again after every placement.
   const pickField = new KeptField(world), legField = world.distanceField();
   const makeGoal = (goalPoses: Map<number, number>, actionS: number, earliest: (pose: number, t: number) => number,
-    field: GoalField = legField): SpaceTimeGoal => {
+    field: GoalField = legField, roots?: readonly number[]): SpaceTimeGoal => {
     const goals = [...goalPoses.keys()];
-    field.use(goals, version);
+    // `roots`, a superset of the goals, still gives an admissible heuristic, and one that stays the same
+    // while the goals are filtered per robot and moment (pick legs: sweeps, access checks).
+    field.use(roots ?? goals, version);
     const moveS = world.minMoveS;
     return {
       goals,
@@ -368,17 +370,19 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /** Goal of robot r's pick leg: any pose that reaches a supply cell; `stationOf` maps such a pose to its station. */
   const pickGoal = (r: number): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
+    const pickRoots: number[] = [];
     for (let s = 0; s < S; s++) {
       const n = world.posesReaching(supplyIdx[s], goalBuf);
       for (let k = 0; k < n; k++) {
         const p = goalBuf[k];
+        pickRoots.push(p);
         if (!stationOf.has(p) && canSweep(r, p, supplyIdx[s], pickS) && leadsToPlace(p) && leadsToParking(p)) stationOf.set(p, s);
       }
     }
     const goal = makeGoal(stationOf, pickS, (pose, t) => {
       const s = stationOf.get(pose)!;
       return actionStart(r, pose, supplyIdx[s], t, pickS, (u) => table.earliestFree(size + s, u, pickS));
-    }, pickField);
+    }, pickField, pickRoots);
     // No pick starts before the first of its stations is free (a queue of robots at 16 robots per 4 stations).
     const used = [...new Set(stationOf.values())];
     goal.actionBound = (t0) => Math.min(...used.map((st) => table.earliestFree(size + st, t0, pickS)));
