@@ -86,6 +86,26 @@ describe('latticework study', () => {
     }
   });
 
+  it('reports each finished run on a line of its own off a terminal, with its row already on disk', async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'lw-study-'));
+    const onDisk: number[] = [];
+    let stderr = '';
+    const o = vi.spyOn(process.stdout, 'write').mockImplementation(() => true);
+    const e = vi.spyOn(process.stderr, 'write').mockImplementation((c) => {
+      stderr += String(c);
+      onDisk.push(JSON.parse(readFileSync(join(dir, 'study.json'), 'utf8')).rows.length);
+      return true;
+    });
+    let status: number;
+    try { status = await run(['study', '--sizes', '3', '--robots', '1-2', '--stations', '1', '--workers', '1', '--out-dir', dir]); } finally { o.mockRestore(); e.mockRestore(); }
+    expect(status).toBe(0);
+    const lines = stderr.trim().split('\n');
+    expect(lines).toHaveLength(2);
+    expect(lines[0]).toMatch(/^study: 1\/2 runs · 3³ [12]R 1S sipp: complete [\d.]+ h · [\d.]+ s planning$/);
+    expect(lines[1]).toMatch(/^study: 2\/2 runs · /);
+    expect(onDisk).toEqual([1, 2]);
+  });
+
   it('refuses a bad flag with exit code 2 and one line', async () => {
     const r = await cli('study', '--robots', '4-1');
     expect(r.status).toBe(2);

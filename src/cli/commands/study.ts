@@ -4,7 +4,7 @@ import { join } from 'node:path';
 import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRun } from '../../core/plan/multi/study.ts';
+import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
 
@@ -46,14 +46,21 @@ export function registerStudy(program: Command): void {
       try { mkdirSync(flags.outDir, { recursive: true }); } catch (e) {
         throw new CliError(`study: cannot create ${flags.outDir}: ${(e as Error).message.split('\n')[0]}`);
       }
-      const bar = flags.progress ? new cliProgress.SingleBar({ format: 'study |{bar}| {value}/{total} runs | {last}', stream: process.stderr, hideCursor: true }, cliProgress.Presets.shades_classic) : null;
+      // A bar on a terminal; a line per finished run in a log (cli-progress prints nothing off a TTY).
+      const bar = flags.progress && process.stderr.isTTY ? new cliProgress.SingleBar({ format: 'study |{bar}| {value}/{total} runs | {last}', stream: process.stderr, hideCursor: true }, cliProgress.Presets.shades_classic) : null;
+      const lines = flags.progress && bar === null;
       bar?.start(runs.length, 0, { last: '' });
-      const rows = await runPool(runs, workers, maxS * 1000, (row, done) => {
-        bar?.update(done, { last: `${row.size}³ ${row.robots}R ${row.stations}S ${row.strategy}: ${row.status} ${(row.makespan_s / 3600).toFixed(1)} h` });
+      // Finished runs go to disk as they come (in sweep order), so a sweep stopped part-way keeps them.
+      const finished: StudyRow[] = new Array(runs.length);
+      const rows = await runPool(runs, workers, maxS * 1000, (row, done, id) => {
+        finished[id] = row;
+        writeTables(flags.outDir, finished.filter(Boolean));
+        const last = `${row.size}³ ${row.robots}R ${row.stations}S ${row.strategy}: ${row.status} ${(row.makespan_s / 3600).toFixed(1)} h`;
+        bar?.update(done, { last });
+        if (lines) process.stderr.write(`study: ${done}/${runs.length} runs · ${last} · ${(row.planning_ms / 1000).toFixed(1)} s planning\n`);
       });
       bar?.stop();
-      writeFileSync(join(flags.outDir, 'study.csv'), toCsv(rows));
-      writeFileSync(join(flags.outDir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
+      writeTables(flags.outDir, rows);
       const written = ['study.csv', 'study.json'];
       for (const chart of chartSpecs(rows)) {
         writeFileSync(join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
@@ -64,4 +71,10 @@ export function registerStudy(program: Command): void {
       process.stdout.write(['size robots stations scheduler status build-time ratio planning', ...table, '', ...findings(rows), '',
         `wrote ${written.map((f) => join(flags.outDir, f)).join(', ')}`].join('\n') + '\n');
     });
+}
+
+/** study.csv and study.json for the rows given (format latticework/study, version 1). */
+function writeTables(dir: string, rows: readonly StudyRow[]): void {
+  writeFileSync(join(dir, 'study.csv'), toCsv(rows));
+  writeFileSync(join(dir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
 }

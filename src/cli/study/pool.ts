@@ -7,7 +7,7 @@ import type { WorkerJob, WorkerReply } from './worker.ts';
  * largest first so the long ones do not end up last. Calls `onDone` after each run; resolves with the
  * rows in the order of `runs`. A run that throws becomes a row with status 'deadlock' and its message.
  */
-export async function runPool(runs: readonly StudyRun[], workers: number, maxMs: number, onDone: (row: StudyRow, done: number) => void): Promise<StudyRow[]> {
+export async function runPool(runs: readonly StudyRun[], workers: number, maxMs: number, onDone: (row: StudyRow, done: number, id: number) => void): Promise<StudyRow[]> {
   const rows: StudyRow[] = new Array(runs.length);
   const order = runs.map((_, i) => i).sort((a, b) => runs[b].size ** 3 * runs[b].robots - runs[a].size ** 3 * runs[a].robots || a - b);
   let next = 0, done = 0;
@@ -25,7 +25,7 @@ export async function runPool(runs: readonly StudyRun[], workers: number, maxMs:
       w.on('message', (msg: WorkerReply) => {
         const run = runs[msg.id];
         rows[msg.id] = 'row' in msg ? msg.row : failedRow(run, msg.error);
-        onDone(rows[msg.id], ++done);
+        onDone(rows[msg.id], ++done, msg.id);
         feed();
       });
       w.on('error', reject);
