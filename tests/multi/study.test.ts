@@ -1,9 +1,9 @@
-import { mkdtempSync, readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import { run } from '../../src/cli/main.ts';
-import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRow } from '../../src/core/plan/multi/study.ts';
+import { chartSpecs, findings, parseIntList, reusableRows, studyRuns, toCsv, type StudyRow } from '../../src/core/plan/multi/study.ts';
 import { parsePlan } from '../../src/core/plan/planfile.ts';
 import { planProblems } from '../plan/helpers.ts';
 
@@ -55,6 +55,17 @@ describe('study sweep description', () => {
     expect(flipped).toMatch(/more stations help more than more robots/);
   });
 
+  it('reuses only the complete rows of an earlier study that belong to the sweep, and names a malformed file\'s first problem', () => {
+    const runs = studyRuns([5], [1, 2, 3], [4], ['sipp']);
+    const text = JSON.stringify({ format: 'latticework/study', version: 1,
+      rows: [row(5, 1, 4, 100), row(5, 2, 4, 50, { status: 'deadline' }), row(10, 3, 4, 9)] });
+    const reused = reusableRows(runs, text);
+    expect(reused.map((r) => r?.makespan_s)).toEqual([100, undefined, undefined]);
+    expect(() => reusableRows(runs, '{"format":"latticework/study","version":1,"rows":[{"size":"5"}]}'))
+      .toThrow(/^not a latticework\/study file: rows\.0\.size: /);
+    expect(() => reusableRows(runs, '{"rows": [')).toThrow(/^not JSON/);
+  });
+
   it('draws build time against robots and stations, and against size on log axes only when sizes vary', () => {
     const one = chartSpecs([row(5, 1, 1, 1000), row(5, 2, 1, 600), row(5, 1, 2, 800), row(5, 2, 2, 500)]).map((c) => c.name);
     expect(one).toEqual(['build_time_vs_robots', 'build_time_vs_stations', 'ratio_to_lower_bound']);
@@ -104,6 +115,24 @@ describe('latticework study', () => {
     expect(lines[0]).toMatch(/^study: 1\/2 runs · 3³ [12]R 1S sipp: complete [\d.]+ h · [\d.]+ s planning$/);
     expect(lines[1]).toMatch(/^study: 2\/2 runs · /);
     expect(onDisk).toEqual([1, 2]);
+  });
+
+  it('resumes a sweep: the complete runs already in --out-dir are kept as they are and only the others are made', async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'lw-study-'));
+    expect((await cli('study', '--sizes', '3', '--robots', '1', '--stations', '1', '--out-dir', dir, '--no-progress')).status).toBe(0);
+    const first = JSON.parse(readFileSync(join(dir, 'study.json'), 'utf8')).rows[0];
+    const r = await cli('study', '--sizes', '3', '--robots', '1-2', '--stations', '1', '--workers', '1', '--out-dir', dir, '--resume');
+    expect(r.status).toBe(0);
+    expect(r.stderr.split('\n')[0]).toBe(`study: reusing 1 complete runs of ${join(dir, 'study.json')}, 1 to make`);
+    const rows = JSON.parse(readFileSync(join(dir, 'study.json'), 'utf8')).rows;
+    expect(rows.map((x: StudyRow) => x.robots)).toEqual([1, 2]);
+    expect(rows[0]).toEqual(first);
+    expect(rows[1].status).toBe('complete');
+    writeFileSync(join(dir, 'study.json'), '{"format":"latticework/study","version":2,"rows":[]}');
+    const bad = await cli('study', '--sizes', '3', '--robots', '1', '--stations', '1', '--out-dir', dir, '--resume');
+    expect(bad.status).toBe(1);
+    expect(bad.stderr.trim().split('\n')).toHaveLength(1);
+    expect(bad.stderr).toMatch(/study: --resume: .*study\.json: not a latticework\/study file: version: /);
   });
 
   it('refuses a bad flag with exit code 2 and one line', async () => {

@@ -1,16 +1,16 @@
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { availableParallelism } from 'node:os';
 import { join } from 'node:path';
 import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { chartSpecs, findings, parseIntList, studyRuns, toCsv, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
+import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
 
 interface StudyFlags {
   sizes: string; robots: string; stations: string; strategy: string;
-  outDir: string; maxSeconds: string; workers?: string; progress: boolean;
+  outDir: string; maxSeconds: string; workers?: string; progress: boolean; resume?: boolean;
 }
 
 /** `latticework study`: the paper's Fig. 15 sweep (cubes × robots × stations), CSV/JSON/SVG out, findings on stdout. */
@@ -25,6 +25,7 @@ export function registerStudy(program: Command): void {
     .option('--max-seconds <s>', 'planning time limit per run (s)', '600')
     .option('--workers <n>', 'parallel runs (default: all cores)')
     .option('--no-progress', 'no progress bar on stderr')
+    .option('--resume', 'keep the complete runs of --out-dir\'s study.json and make only the others')
     .action(async (flags: StudyFlags) => {
       let runs: StudyRun[];
       let maxS: number, workers: number;
@@ -46,19 +47,22 @@ export function registerStudy(program: Command): void {
       try { mkdirSync(flags.outDir, { recursive: true }); } catch (e) {
         throw new CliError(`study: cannot create ${flags.outDir}: ${(e as Error).message.split('\n')[0]}`);
       }
+      // Finished runs go to disk as they come (in sweep order), so a sweep stopped part-way keeps them.
+      const finished: (StudyRow | undefined)[] = flags.resume ? previousRows(runs, flags.outDir) : new Array(runs.length);
+      const todo = runs.map((_, i) => i).filter((i) => finished[i] === undefined);
+      if (flags.resume && flags.progress) process.stderr.write(`study: reusing ${runs.length - todo.length} complete runs of ${join(flags.outDir, 'study.json')}, ${todo.length} to make\n`);
       // A bar on a terminal; a line per finished run in a log (cli-progress prints nothing off a TTY).
       const bar = flags.progress && process.stderr.isTTY ? new cliProgress.SingleBar({ format: 'study |{bar}| {value}/{total} runs | {last}', stream: process.stderr, hideCursor: true }, cliProgress.Presets.shades_classic) : null;
       const lines = flags.progress && bar === null;
-      bar?.start(runs.length, 0, { last: '' });
-      // Finished runs go to disk as they come (in sweep order), so a sweep stopped part-way keeps them.
-      const finished: StudyRow[] = new Array(runs.length);
-      const rows = await runPool(runs, workers, maxS * 1000, (row, done, id) => {
-        finished[id] = row;
-        writeTables(flags.outDir, finished.filter(Boolean));
+      bar?.start(todo.length, 0, { last: '' });
+      await runPool(todo.map((i) => runs[i]), workers, maxS * 1000, (row, done, id) => {
+        finished[todo[id]] = row;
+        writeTables(flags.outDir, finished.filter((r) => r !== undefined));
         const last = `${row.size}³ ${row.robots}R ${row.stations}S ${row.strategy}: ${row.status} ${(row.makespan_s / 3600).toFixed(1)} h`;
         bar?.update(done, { last });
-        if (lines) process.stderr.write(`study: ${done}/${runs.length} runs · ${last} · ${(row.planning_ms / 1000).toFixed(1)} s planning\n`);
+        if (lines) process.stderr.write(`study: ${done}/${todo.length} runs · ${last} · ${(row.planning_ms / 1000).toFixed(1)} s planning\n`);
       });
+      const rows = finished as StudyRow[];
       bar?.stop();
       writeTables(flags.outDir, rows);
       const written = ['study.csv', 'study.json'];
@@ -77,4 +81,13 @@ export function registerStudy(program: Command): void {
 function writeTables(dir: string, rows: readonly StudyRow[]): void {
   writeFileSync(join(dir, 'study.csv'), toCsv(rows));
   writeFileSync(join(dir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
+}
+
+/** The complete runs of the sweep found in dir/study.json (none when there is no such file). */
+function previousRows(runs: readonly StudyRun[], dir: string): (StudyRow | undefined)[] {
+  const file = join(dir, 'study.json');
+  if (!existsSync(file)) return new Array(runs.length);
+  try { return reusableRows(runs, readFileSync(file, 'utf8')); } catch (e) {
+    throw new CliError(`study: --resume: ${file}: ${(e as Error).message.split('\n')[0]}`);
+  }
 }

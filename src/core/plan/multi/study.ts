@@ -2,6 +2,7 @@
  * The scaling study of the paper's Fig. 15, as plain data: which runs to make, how to tabulate them
  * (CSV), what they show (findings as sentences) and the charts (Vega-Lite specs, rendered elsewhere).
  */
+import { z } from 'zod';
 import type { MultiReport } from './plan.ts';
 
 /** One run of the sweep: a solid cube of side `size` built by `robots` robots from `stations` stations. */
@@ -31,6 +32,34 @@ export function studyRuns(sizes: number[], robots: number[], stations: number[],
   const runs: StudyRun[] = [];
   for (const size of sizes) for (const r of robots) for (const s of stations) for (const strategy of strategies) runs.push({ size, robots: r, stations: s, strategy });
   return runs;
+}
+
+const num = z.number();
+/** What a row of a study.json must hold to be reused; the other fields are carried over as they are. */
+const reusableRow = z.looseObject({
+  size: num, robots: num, stations: num, strategy: z.enum(['sipp', 'wait']), status: z.string(),
+  voxels: num, placed: num, makespan_s: num, lower_bound_s: num, planning_ms: num,
+});
+const studyFile = z.object({ format: z.literal('latticework/study'), version: z.literal(1), rows: z.array(reusableRow) });
+
+/**
+ * The rows of an earlier study.json (its text) that finished a run of this sweep, by run index
+ * (undefined where the run is still to do). Only complete rows are reused: a run that stopped on its
+ * deadline or got stuck is made again. Throws RangeError (one line, naming the first problem) when
+ * the text is not a study file.
+ */
+export function reusableRows(runs: readonly StudyRun[], text: string): (StudyRow | undefined)[] {
+  let data: unknown;
+  try { data = JSON.parse(text); } catch (e) { throw new RangeError(`not JSON (${(e as Error).message})`); }
+  const parsed = studyFile.safeParse(data);
+  if (!parsed.success) {
+    const issue = parsed.error.issues[0];
+    throw new RangeError(`not a latticework/study file: ${issue.path.join('.') || 'top level'}: ${issue.message}`);
+  }
+  const key = (r: StudyRun) => `${r.size}/${r.robots}/${r.stations}/${r.strategy}`;
+  const done = new Map<string, StudyRow>();
+  for (const r of parsed.data.rows) if (r.status === 'complete') done.set(key(r), r as unknown as StudyRow);
+  return runs.map((r) => done.get(key(r)));
 }
 
 export const CSV_COLUMNS = ['size', 'voxels', 'robots', 'stations', 'strategy', 'status', 'placed', 'makespan_s', 'build_time_min',
