@@ -140,6 +140,37 @@ describe('reservation table', () => {
     expect(t.count(1)).toBe(0);
   });
 
+  it('finds the earliest free span among thousands of reservations as a scan from the first one does, also after holds are released and old ones pruned', () => {
+    const t = new ReservationTable(2);
+    // Cell 0: a station's queue, one 10 s pick per robot in turn with gaps; cell 1: held for ever from 20 000 s.
+    for (let i = 0; i < 3000; i++) t.reserve(0, 25 * i, 25 * i + 10 + (i % 3) * 5, i % 16);
+    t.reserve(1, 20_000, Infinity, 3);
+    const scan = (t0: number, dur: number, self: number): number => {
+      let start = t0;
+      for (let i = 0; i < 3000; i++) {
+        const a = 25 * i, b = 25 * i + 10 + (i % 3) * 5;
+        if (i % 16 === self || b <= start) continue;
+        if (a >= start + dur) break;
+        start = b;
+      }
+      return start;
+    };
+    for (const [t0, dur, self] of [[0, 10, -2], [12, 10, -2], [12, 5, -2], [40_000, 10, 5], [51_234, 12, 2], [74_990, 10, -2], [80_000, 10, -2]]) {
+      expect(t.earliestFree(0, t0, dur, self)).toBe(scan(t0, dur, self));
+    }
+    expect(t.earliestFree(1, 100, 10)).toBe(100);
+    expect(t.earliestFree(1, 19_995, 10)).toBe(Infinity);
+    t.release(3, 30_000);
+    expect(t.earliestFree(1, 29_000, 10)).toBe(30_000);
+    expect(t.isFree(1, 30_000, Infinity)).toBe(true);
+    t.prune(60_000);
+    expect(t.count(0)).toBe(3000 - 2400);
+    expect(t.earliestFree(0, 60_000, 10)).toBe(scan(60_000, 10, -2));
+    t.prune(1e9);
+    expect(t.isFree(0, 0, Infinity)).toBe(true);
+    expect(t.earliestFree(0, 5, 10)).toBe(5);
+  });
+
   it('lists the free spans of a set of cells as the complement of their union', () => {
     const t = new ReservationTable(2);
     t.reserve(0, 10, 20, 1); t.reserve(1, 15, 30, 2); t.reserve(0, 50, Infinity, 3);

@@ -173,4 +173,49 @@ describe('PoseField', () => {
       }
     }), { numRuns: 10 });
   });
+
+  it('says a pose still descends to a root after one cell changes only when a fresh flood on the new cells reaches it, and says so for most poses', () => {
+    let proved = 0, reached = 0;
+    fc.assert(fc.property(worldArb, fc.array(fc.nat(), { minLength: 1, maxLength: 3 }), fc.nat(), (bits, ks, ch) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const roots = ks.map((k) => standingPose(occ, k));
+      const field = new PoseField(table, true), fresh = new PoseField(table, true);
+      field.resetRoots(occ.cells, roots);
+      const c = changeCell(occ, ch);
+      occ.cells[c] = occ.cells[c] === VOXEL ? EMPTY : VOXEL;
+      fresh.resetRoots(occ.cells, roots);
+      field.beginDescents();
+      // Asked in two orders, so that the second half also meets poses an earlier answer proved.
+      for (const id of [...Array(n).keys()].filter((i) => i % 2 === 0).concat([...Array(n).keys()].filter((i) => i % 2 === 1))) {
+        if (!field.descends(occ.cells, id)) continue;
+        expect(fresh.has(id)).toBe(true);
+        proved++;
+      }
+      for (let id = 0; id < n; id++) if (fresh.has(id)) reached++;
+    }), { numRuns: 20 });
+    // Not a vacuous check: one change leaves most ways to the roots as they were.
+    expect(proved).toBeGreaterThan(reached / 2);
+  });
+
+  it('answers whether a pose reaches a root after a few cells change exactly as a fresh flood does, or not at all within a small budget', () => {
+    let unknown = 0, asked = 0;
+    fc.assert(fc.property(worldArb, fc.array(fc.nat(), { minLength: 1, maxLength: 3 }), fc.array(fc.nat(), { minLength: 1, maxLength: 4 }), (bits, ks, chs) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const roots = ks.map((k) => standingPose(occ, k));
+      const field = new PoseField(table, true), fresh = new PoseField(table, true);
+      field.resetRoots(occ.cells, roots);
+      // Several changes not reported to the field, as between two placements tried in a row.
+      for (const ch of chs) { const c = changeCell(occ, ch); occ.cells[c] = occ.cells[c] === VOXEL ? EMPTY : VOXEL; }
+      fresh.resetRoots(occ.cells, roots);
+      field.beginDescents();
+      for (let id = 0; id < n; id += 5) {
+        expect(field.reachesRoot(occ.cells, id, n)).toBe(fresh.has(id));
+        const small = field.reachesRoot(occ.cells, id, 3);
+        asked++;
+        if (small === null) unknown++; else expect(small).toBe(fresh.has(id));
+      }
+    }), { numRuns: 10 });
+    expect(unknown).toBeGreaterThan(0);
+    expect(unknown).toBeLessThan(asked);
+  });
 });

@@ -201,6 +201,13 @@ export class PoseField {
   private readonly touchFrom: Int32Array; private readonly touchMove: Uint8Array; private readonly touchNeeds: Uint8Array;
   private readonly was: Int32Array; private readonly now: Int32Array;
   private readonly nPoses: number;
+  /** Per pose: the `beginDescents` generation in which `descends` proved it (allocated on first use). */
+  private verified: Uint32Array | null = null;
+  private checkGen = 1;
+  private chain = new Int32Array(64);
+  /** Per pose: the `reachesRoot` call that visited it (allocated on first use). */
+  private visited: Uint32Array | null = null;
+  private visitGen = 0;
   /** Root pose of the field (−1 before the first reset). */
   start = -1;
 
@@ -340,6 +347,75 @@ export class PoseField {
       const m = this.succ(cells, v, outTypes, outPoses);
       for (let j = 0; j < m; j++) { const w = outPoses[j]; if (dv < dist[w]) { this.set(w, dv); heap.push(w, dv, 0); } }
     }
+  }
+
+  /**
+   * A field towards the root: true when, on `cells` (the field's cells with changes not yet reported by
+   * `update`), pose `from` stands and a chain of legal moves, each to a pose the field puts one motion
+   * nearer, leads to a root. Then `from` reaches a root on those cells, and `has(from)` after `update`
+   * would be true; false says nothing (a detour may remain, or a pose not reached may now be): ask
+   * `update`. Costs a move expansion per pose of the chain, far less than an update when a change lies
+   * off most shortest paths; what one call proves (every pose of its chain) answers later calls at once,
+   * until `beginDescents`, which the caller calls whenever `cells` change.
+   */
+  descends(cells: Uint8Array, from: number): boolean {
+    const dist = this.dist, table = this.table, types = this.outTypes, next = this.outPoses;
+    if (!this.verified) this.verified = new Uint32Array(this.nPoses);
+    const verified = this.verified, gen = this.checkGen;
+    if (verified[from] === gen) return true;
+    if (dist[from] === UNREACHED || !table.stands(cells, from)) return false;
+    // From a pose that stands every legal move ends standing (MoveTable.expand), so the chain is a way.
+    let n = 0;
+    for (let v = from; dist[v] > 0;) {
+      if (n === this.chain.length) { const b = new Int32Array(2 * n); b.set(this.chain); this.chain = b; }
+      this.chain[n++] = v;
+      const k = table.expand(cells, v, types, next), d = dist[v] - 1;
+      let w = -1;
+      for (let j = 0; j < k; j++) {
+        if (dist[next[j]] !== d) continue;
+        if (verified[next[j]] === gen) { w = -2; break; }
+        if (w < 0) w = next[j];
+      }
+      if (w === -1) return false;
+      if (w === -2) break;
+      v = w;
+    }
+    for (let i = 0; i < n; i++) verified[this.chain[i]] = gen;
+    return true;
+  }
+
+  /**
+   * A field towards the root: whether pose `from` reaches a root on `cells` (the field's cells with
+   * changes not yet reported by `update`), as `has(from)` would answer after `update`, or null when that
+   * takes more than `maxPoses` poses. First `descends`; else a flood over the legal moves from `from`
+   * that stops at a root or a pose that `descends`, and says false once it has visited everything
+   * `from` can reach. Either way it looks only round `from`, where an update changes every distance a
+   * change alters (a pose walled in before stays so after most placements, and a detour round the
+   * change joins a way that still holds).
+   */
+  reachesRoot(cells: Uint8Array, from: number, maxPoses: number): boolean | null {
+    const dist = this.dist, table = this.table;
+    if (dist[from] === 0 || this.descends(cells, from)) return true;
+    if (!table.stands(cells, from)) return false;
+    if (!this.visited) this.visited = new Uint32Array(this.nPoses);
+    if (++this.visitGen === 0xffffffff) { this.visited.fill(0); this.visitGen = 1; }
+    const visited = this.visited, gen = this.visitGen, queue = this.queue, types = this.inTypes, next = this.inPoses;
+    let head = 0, tail = 0;
+    queue[tail++] = from; visited[from] = gen;
+    // From a pose that stands every legal move ends standing (MoveTable.expand): the flood stays on the field's graph.
+    while (head < tail) {
+      const u = queue[head++];
+      if (u !== from && (dist[u] === 0 || (dist[u] !== UNREACHED && this.descends(cells, u)))) return true;
+      if (head > maxPoses) return null;
+      const k = table.expand(cells, u, types, next);
+      for (let j = 0; j < k; j++) if (visited[next[j]] !== gen) { visited[next[j]] = gen; queue[tail++] = next[j]; }
+    }
+    return false;
+  }
+
+  /** Forgets what `descends` proved (the cells it was asked about changed). */
+  beginDescents(): void {
+    if (++this.checkGen === 0xffffffff) { this.verified?.fill(0); this.checkGen = 1; }
   }
 
   /** Restores the distances from before the last update (the caller restores the cell). */

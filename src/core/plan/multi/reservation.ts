@@ -16,12 +16,19 @@ export const VOXEL_OWNER = -1;
 export class ReservationTable {
   private readonly data: (Float64Array | undefined)[] = [];
   private readonly len: Int32Array;
+  /**
+   * Per cell, the end of its last reservation (the latest end: they are sorted and disjoint), −Infinity
+   * for none: most cells a search asks about hold nothing after its start, and this answers them from
+   * one flat array instead of the cell's own array (a search's safe-interval lookups were cache misses).
+   */
+  private readonly lastEnd: Float64Array;
   /** Per owner (robot), the cells it holds up to Infinity, so a new plan can release them in O(cells). */
   private readonly open = new Map<number, number[]>();
 
   /** `cellCount` is the number of distinct cell keys (0 ≤ key < cellCount). */
   constructor(readonly cellCount: number) {
     this.len = new Int32Array(cellCount);
+    this.lastEnd = new Float64Array(cellCount).fill(-Infinity);
   }
 
   /** Number of reservations on a cell. */
@@ -33,6 +40,11 @@ export class ReservationTable {
    */
   reserve(cell: number, t0: number, t1: number, owner: number): void {
     if (!(t1 > t0)) return;
+    this.insert(cell, t0, t1, owner);
+    this.sync(cell);
+  }
+
+  private insert(cell: number, t0: number, t1: number, owner: number): void {
     let arr = this.data[cell];
     let n = this.len[cell];
     if (!arr) { arr = new Float64Array(12); this.data[cell] = arr; }
@@ -71,6 +83,7 @@ export class ReservationTable {
 
   /** True when no owner other than `self` holds any instant of [t0, t1) of `cell`. */
   isFree(cell: number, t0: number, t1: number, self = -2): boolean {
+    if (this.lastEnd[cell] <= t0) return true;
     const arr = this.data[cell];
     const n = this.len[cell];
     for (let i = n - 3; i >= 0; i -= 3) {
@@ -85,13 +98,18 @@ export class ReservationTable {
    * (Infinity when the cell is held forever from some time on before such a span opens).
    */
   earliestFree(cell: number, t: number, durS: number, self = -2): number {
-    const arr = this.data[cell];
+    if (this.lastEnd[cell] <= t) return t;
+    const arr = this.data[cell]!;
     const n = this.len[cell];
     let start = t;
-    for (let i = 0; i < n; i += 3) {
-      if (arr![i + 2] === self || arr![i + 1] <= start) continue;
-      if (arr![i] >= start + durS) break;
-      start = arr![i + 1];
+    // The first reservation that ends after t, by bisection (sorted by start and disjoint, so also by
+    // end): a station's resource holds one pick per voxel it supplied, tens of thousands at 50³.
+    let lo = 0, hi = n / 3;
+    while (lo < hi) { const mid = (lo + hi) >> 1; if (arr[3 * mid + 1] <= t) lo = mid + 1; else hi = mid; }
+    for (let i = 3 * lo; i < n; i += 3) {
+      if (arr[i + 2] === self || arr[i + 1] <= start) continue;
+      if (arr[i] >= start + durS) break;
+      start = arr[i + 1];
       if (start === Infinity) return Infinity;
     }
     return start;
@@ -112,6 +130,7 @@ export class ReservationTable {
         if (arr[i] >= t) { arr.copyWithin(i, i + 3, n); this.len[cell] = n - 3; } else arr[i + 1] = t;
         break;
       }
+      this.sync(cell);
     }
     this.open.delete(owner);
   }
@@ -126,8 +145,8 @@ export class ReservationTable {
     let m = 0;
     for (let c = 0; c < cellCount; c++) {
       const cell = cells[c];
-      const arr = this.data[cell];
-      if (!arr) continue;
+      if (this.lastEnd[cell] <= from) continue;
+      const arr = this.data[cell]!;
       const n = this.len[cell];
       for (let i = n - 3; i >= 0; i -= 3) {
         if (arr[i + 1] <= from) break;
@@ -153,16 +172,32 @@ export class ReservationTable {
     return k / 2;
   }
 
-  /** Drops every reservation that ends at or before `t` (nobody plans before it any more). */
+  /**
+   * Drops every reservation that ends at or before `t`: no query about times from `t` on sees them, so
+   * when nobody plans before `t` any more the answers stay the same and the table holds only what is
+   * still ahead (a cell's storage shrinks when a quarter of it is left in use).
+   */
   prune(t: number): void {
     for (let cell = 0; cell < this.cellCount; cell++) {
-      const arr = this.data[cell];
-      if (!arr) continue;
+      if (this.lastEnd[cell] === -Infinity) continue;
+      let arr = this.data[cell]!;
       const n = this.len[cell];
       let drop = 0;
       while (drop < n && arr[drop + 1] <= t) drop += 3;
-      if (drop > 0) { arr.copyWithin(0, drop, n); this.len[cell] = n - drop; }
+      if (drop === 0) continue;
+      if (4 * (n - drop) <= arr.length && arr.length > 12) {
+        const kept = new Float64Array(Math.max(12, 2 * (n - drop)));
+        kept.set(arr.subarray(drop, n));
+        arr = kept; this.data[cell] = arr;
+      } else arr.copyWithin(0, drop, n);
+      this.len[cell] = n - drop;
+      this.sync(cell);
     }
+  }
+
+  private sync(cell: number): void {
+    const n = this.len[cell];
+    this.lastEnd[cell] = n > 0 ? this.data[cell]![n - 2] : -Infinity;
   }
 
   private markOpen(owner: number, cell: number): void {

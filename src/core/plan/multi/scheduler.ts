@@ -65,6 +65,14 @@ const PICK = 'pick', PLACE = 'place';
  * longer to plan (docs/multi-robot.md).
  */
 const CHARGE_MAX_VOXELS = 5_000;
+/**
+ * Placements between two prunings of the reservation table (everything that ended before the earliest
+ * free robot's clock): without it the table keeps every motion's reservations, 24 bytes each, several
+ * hundred MB at 50³.
+ */
+const PRUNE_EVERY = 256;
+/** Poses a check of the way to parking with a candidate voxel in place may visit before the field is updated instead. */
+const PARK_CHECK_POSES = 1_000;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
 const NEAR_CELLS = 4;
 
@@ -486,7 +494,20 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     neighbourPoses(v);
     occ.cells[cell] = VOXEL;
-    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
+    built[cell] = VOXEL;
+    // With v in place, does a pose still get to parking (robots ignored)? The field answers round the
+    // pose (`reachesRoot`: its way still holds, a detour joins one, or it stays walled in); only when
+    // that takes more than PARK_CHECK_POSES poses is the field updated (and undone below).
+    let updated = false;
+    toParkField.beginDescents();
+    const parks = (p: number): boolean => {
+      if (!updated) {
+        const known = toParkField.reachesRoot(built, p, PARK_CHECK_POSES);
+        if (known !== null) return known;
+        toParkField.update(built, cell, EMPTY); updated = true;
+      }
+      return toParkField.has(p);
+    };
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
     // The robot must get from where it places v back to parking, with v in place and past the other
@@ -499,7 +520,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     access.good.clear(); access.bad.clear();
     // The field first: a pose it does not reach cannot get to parking past other robots either.
-    let ok: number[] = own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
+    let ok: number[] = own.filter((p) => parks(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
     for (const c of walled) occ.cells[c] = EMPTY;
     const z = input.target[v][2];
     if (otherVersion !== version || otherGroup !== g) {
@@ -525,7 +546,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (let q = 0; q < R && ok.length > 0 && !alone; q++) {
       if (q === r || parking.has(poseOf[q])) continue;
       const way = waysToPark.mayReach(q, poseOf[q]);
-      if (way === false || (way === null && !toParkField.has(poseOf[q]))) { ok = []; break; }
+      if (way === false || (way === null && !parks(poseOf[q]))) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
       ok = ok.filter((p) => {
         if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
@@ -539,7 +560,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       });
     }
     occ.cells[cell] = 0;
-    toParkField.undo(); built[cell] = EMPTY;
+    if (updated) toParkField.undo();
+    built[cell] = EMPTY;
     pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
     return ok;
   };
@@ -639,7 +661,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
 
   const maxEvents = 200 * (N + R) + 1000;
-  let sinceProgress = 0;
+  let sinceProgress = 0, prunedAt = 0;
   for (let event = 0; placed < N; event++) {
     if (event > maxEvents) return result('limit', `stopped after ${maxEvents} planning events with ${placed} of ${N} voxels placed`);
     if (now() > deadlineMs) return result('deadline', `planning time ran out with ${placed} of ${N} voxels placed`);
@@ -653,6 +675,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const t = freeT[r];
     if (t === Infinity) return result('deadlock', `every robot is parked with ${N - placed} voxels left that none can place`);
     applyPending(t);
+    // Robots plan in order of their free time, so nobody asks the table about times before t any more.
+    if (placed >= prunedAt + PRUNE_EVERY) { table.prune(t); prunedAt = placed; }
     let ok = false;
     searchLimited = false;
     if (failEpoch[r] === epoch) {

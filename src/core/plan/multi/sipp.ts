@@ -101,17 +101,20 @@ export class SippPlanner {
   /** 1 for a terminal node: a goal node's copy whose g is the end of its action (its parent is the goal node). */
   private nTerminal = new Uint8Array(1024);
   private nCount = 0;
-  // Per state, valid for the current search when stateGen[state] === gen: its first slot (safe interval
-  // i of the state is slot first + i), its interval count and its heuristic. Grown to the largest state seen.
-  private stateGen = new Uint32Array(1024);
-  private stateSlot = new Int32Array(1024);
-  private stateIvs = new Uint8Array(1024);
-  private stateH = new Float64Array(1024);
+  // Per state, valid for the current search when stateMeta[2 · state] === gen: its first slot (safe
+  // interval i of the state is slot first + i) at 2 · state + 1, −1 when it has none. One array, so a
+  // lookup is one cache miss (states are spread over the box's millions of pose ids). Grown to the
+  // largest state seen.
+  private stateMeta = new Int32Array(2048);
   private gen = 0;
-  // Per slot (state, safe interval): its interval in ivStore (2 × slot), the best node reaching it, whether closed.
+  // Per slot (state, safe interval): its interval in ivStore (2 × slot), the best node reaching it, whether
+  // closed; at a state's first slot also its interval count and its heuristic. Slots are allocated in
+  // order, so what a search touches lies together.
   private ivStore = new Float64Array(4096);
   private slotBest = new Int32Array(2048);
   private slotClosed = new Uint8Array(2048);
+  private slotIvs = new Uint8Array(2048);
+  private slotH = new Float64Array(2048);
   private slots = 0;
   private ivCount = 0;
   private goal: SpaceTimeGoal | null = null;
@@ -126,13 +129,19 @@ export class SippPlanner {
 
   /**
    * Safe intervals of `state` for robot `self` after time `from`, as (start, end) pairs in `ivStore`
-   * from 2 × the returned slot; their count is left in `ivCount`, and the state's heuristic (for the
-   * current goal) in `stateH`. Memoized per search in flat per-state and per-slot arrays, so a search
-   * allocates nothing per state.
+   * from 2 × the returned slot; their count is left in `ivCount`, and when there are any, the state's
+   * heuristic (for the current goal) in `slotH` at the returned slot. Memoized per search in flat
+   * per-state and per-slot arrays, so a search allocates nothing per state.
    */
   intervals(state: number, from: number, self: number): number {
-    if (state >= this.stateGen.length) this.growStates(state);
-    if (this.stateGen[state] === this.gen) { this.ivCount = this.stateIvs[state]; return this.stateSlot[state]; }
+    if (2 * state >= this.stateMeta.length) this.growStates(state);
+    const meta = this.stateMeta;
+    if (meta[2 * state] === this.gen) {
+      const first = meta[2 * state + 1];
+      this.ivCount = first < 0 ? 0 : this.slotIvs[first];
+      return first;
+    }
+    meta[2 * state] = this.gen;
     const n = this.world.cells(state, this.cellBuf);
     let total = 1;
     for (let i = 0; i < n; i++) total += this.table.count(this.cellBuf[i]);
@@ -141,17 +150,20 @@ export class SippPlanner {
       this.ivScratch = new Float64Array(4 * total);
     }
     const k = Math.min(MAX_INTERVALS, this.table.freeIntervals(this.cellBuf, n, from, self, this.ivOut, this.ivScratch));
+    this.ivCount = k;
+    // A state with no safe interval is never entered, so its heuristic is not needed.
+    if (k === 0) { meta[2 * state + 1] = -1; return -1; }
     const first = this.slots;
     if (first + k > this.slotBest.length) this.growSlots(first + k);
-    this.ivStore.set(this.ivOut.subarray(0, 2 * k), 2 * first);
-    this.slotBest.fill(-1, first, first + k);
-    this.slotClosed.fill(0, first, first + k);
+    const out = this.ivOut, store = this.ivStore;
+    for (let i = 0; i < k; i++) {
+      store[2 * (first + i)] = out[2 * i]; store[2 * (first + i) + 1] = out[2 * i + 1];
+      this.slotBest[first + i] = -1; this.slotClosed[first + i] = 0;
+    }
     this.slots += k;
-    this.stateGen[state] = this.gen;
-    this.stateSlot[state] = first;
-    this.stateIvs[state] = k;
-    this.stateH[state] = this.goal ? this.goal.h(state) : 0;
-    this.ivCount = k;
+    meta[2 * state + 1] = first;
+    this.slotIvs[first] = k;
+    this.slotH[first] = this.goal ? this.goal.h(state) : 0;
     return first;
   }
 
@@ -178,7 +190,7 @@ export class SippPlanner {
   plan(self: number, start: number, t0: number, goal: SpaceTimeGoal, limits: SearchLimits, waitAnywhere = true): SpaceTimeResult {
     const now = limits.now ?? (() => performance.now());
     this.heap.clear();
-    if (++this.gen === 0xffffffff) { this.stateGen.fill(0); this.gen = 1; }
+    if (++this.gen === 0x7fffffff) { this.stateMeta.fill(0); this.gen = 1; }
     this.slots = 0; this.nCount = 0; this.goal = goal;
     goal.prepare?.(start);
     const fail = (status: 'no_path' | 'limit', expansions: number): SpaceTimeResult =>
@@ -188,7 +200,7 @@ export class SippPlanner {
     const so = this.intervals(start, t0, self), sn = this.ivCount;
     let si = -1;
     for (let i = 0; i < sn; i++) if (this.ivStore[2 * (so + i)] <= t0 && this.ivStore[2 * (so + i) + 1] > t0) { si = i; break; }
-    if (si < 0 || this.stateH[start] === Infinity) return fail('no_path', 0);
+    if (si < 0 || this.slotH[so] === Infinity) return fail('no_path', 0);
     const root = this.addNode(start, si, t0, t0, -1, -1);
     this.slotBest[so + si] = root;
     // With an action bound, keys bound the terminal's key (action end, plus afterS ≥ 0) from below:
@@ -201,7 +213,8 @@ export class SippPlanner {
     // first schedule then deadlocked at the end of its first layer).
     const bounded = goal.actionBound !== undefined;
     const bound = bounded ? goal.actionBound!(t0) : -Infinity, actS = bounded ? goal.actionS : 0;
-    this.heap.push(root, Math.max(t0 + this.stateH[start], bound) + actS, bounded ? -this.stateH[start] : t0);
+    const hStart = this.slotH[so];
+    this.heap.push(root, Math.max(t0 + hStart, bound) + actS, bounded ? -hStart : t0);
     let expansions = 0;
     while (this.heap.size > 0) {
       const id = this.heap.pop();
@@ -228,7 +241,8 @@ export class SippPlanner {
       for (let s = 0; s < ns; s++) {
         const next = this.succ[s], dur = this.succDur[s];
         const no = this.intervals(next, t0, self), nn = this.ivCount;
-        const h = this.stateH[next];
+        if (nn === 0) continue;
+        const h = this.slotH[no];
         if (h === Infinity) continue; // the goal cannot be reached from there at all
         for (let j = 0; j < nn; j++) {
           const bs = this.ivStore[2 * (no + j)], be = this.ivStore[2 * (no + j) + 1];
@@ -278,11 +292,7 @@ export class SippPlanner {
   }
 
   private growStates(state: number): void {
-    const n = Math.max(2 * this.stateGen.length, state + 1);
-    const g = new Uint32Array(n); g.set(this.stateGen); this.stateGen = g;
-    const f = new Int32Array(n); f.set(this.stateSlot); this.stateSlot = f;
-    const c = new Uint8Array(n); c.set(this.stateIvs); this.stateIvs = c;
-    const h = new Float64Array(n); h.set(this.stateH); this.stateH = h;
+    const m = new Int32Array(Math.max(2 * this.stateMeta.length, 2 * state + 2)); m.set(this.stateMeta); this.stateMeta = m;
   }
 
   private growSlots(need: number): void {
@@ -290,6 +300,8 @@ export class SippPlanner {
     const iv = new Float64Array(2 * n); iv.set(this.ivStore.subarray(0, 2 * this.slots)); this.ivStore = iv;
     const b = new Int32Array(n); b.set(this.slotBest.subarray(0, this.slots)); this.slotBest = b;
     const c = new Uint8Array(n); c.set(this.slotClosed.subarray(0, this.slots)); this.slotClosed = c;
+    const v = new Uint8Array(n); v.set(this.slotIvs.subarray(0, this.slots)); this.slotIvs = v;
+    const h = new Float64Array(n); h.set(this.slotH.subarray(0, this.slots)); this.slotH = h;
   }
 }
 
