@@ -7,7 +7,11 @@ import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
 
-/** Candidate voxels per placement tried by successive schedules of one plan (see planMulti). */
+/**
+ * Candidate voxels per placement: a schedule starts with the first count and carries on from where it gets
+ * stuck with the next (MultiInput.candidates); a schedule stuck with all of them is made again from nothing
+ * starting with the next count ([8, 2, 4], then [2, 4, 8]).
+ */
 const CANDIDATES = [4, 8, 2];
 /**
  * Largest build (voxels) the default plan schedules in two build orders, the stepped front and
@@ -85,8 +89,8 @@ export interface MultiPlan {
 /**
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
  * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
- * scheduler (again with other candidate counts when a schedule gets stuck, and in a second build order
- * by default; searches, expansions and planning time count every schedule made). Never throws for a structure it cannot finish: the report's status and reason say
+ * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
+ * nothing; and in a second build order by default; searches, expansions and planning time count every schedule made). Never throws for a structure it cannot finish: the report's status and reason say
  * where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
  * a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
@@ -126,17 +130,22 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     // way; the scheduler then stops with the reason below.
     const groups = seq.rank ?? seq.layer;
     // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
-    // cannot foresee every combination of the robots' positions: when a schedule gets stuck, schedule
-    // again with a different number of candidate voxels per placement (which changes the order the
-    // voxels go in), within the same time budget. The first that completes counts; else the last one's state.
+    // cannot foresee every combination of the robots' positions. When a schedule gets stuck it first
+    // carries on from the state reached with another number of candidate voxels per placement (which
+    // changes the order the rest goes in): that keeps what was planned, minutes of it at 50³. A state
+    // where no count helps (on small shapes nearly always: a gap sealed long before, see
+    // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
+    // within the same time budget. The first that completes counts; else the one that placed most.
     let res!: MultiResult;
-    for (const candidates of CANDIDATES) {
-      res = scheduleMulti({
+    for (let first = 0; first < CANDIDATES.length; first++) {
+      const next = scheduleMulti({
         target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
-        timing, strategy: opts.strategy, candidates, maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
+        timing, strategy: opts.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
+        maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
       });
-      searches += res.searches; expansions += res.expansions;
-      if (res.status === 'complete' || res.status === 'deadline') break;
+      searches += next.searches; expansions += next.expansions;
+      if (!res || better(next, res)) res = next;
+      if (next.status === 'complete' || next.status === 'deadline') break;
     }
     if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0 };
     if (res.status === 'deadline') break;

@@ -28,8 +28,13 @@ export interface MultiInput {
   /** Seconds per motion type (default 10 s each). */
   timing?: TimingTable;
   strategy?: Strategy;
-  /** Candidate voxels of the current group tried per placement (closest to the robot's station first). Default 4. */
-  candidates?: number;
+  /**
+   * Candidate voxels of the current group tried per placement (closest to the robot's station first), in
+   * turn: the schedule starts with the first count and, each time no robot can make progress, carries on
+   * from the state reached with the next (a different order of the voxels still to place). Default (and
+   * when empty) [4]; counts below 1 count as 1.
+   */
+  candidates?: readonly number[];
   /** Node expansions per search. Default 200 000. */
   maxExpansions?: number;
   /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
@@ -50,6 +55,8 @@ export interface MultiResult {
   log: MotionLog;
   /** Voxels placed, of target.length. */
   placed: number;
+  /** Voxels placed when the schedule moved on from each candidate count to the next (MultiInput.candidates). */
+  advancedAt: number[];
   makespanS: number;
   searches: number;
   expansions: number;
@@ -94,7 +101,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const t0ms = now();
   const deadlineMs = t0ms + (input.maxMs ?? 60_000);
   const strategy = input.strategy ?? 'sipp';
-  const K = Math.max(1, input.candidates ?? 4);
+  const Ks = (input.candidates?.length ? input.candidates : [4]).map((k) => Math.max(1, Math.floor(k) || 1));
+  let stage = 0, K = Ks[0];
+  const advancedAt: number[] = [];
   const accessBudget = input.accessBudget ?? 6_000;
   const timing = input.timing ?? {};
   const pickS = timing.pick ?? DEFAULT_MOTION_S, placeS = timing.place ?? DEFAULT_MOTION_S;
@@ -129,12 +138,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /** Counts every committed leg and completed voxel; a robot that failed at the current epoch need not search again. */
   let epoch = 0, searchLimited = false;
   const failEpoch = new Float64Array(R).fill(-1);
+  /** The epoch of each robot's last turn without progress (searched to the end or not). */
+  const stuckEpoch = new Float64Array(R).fill(-1);
   const result = (status: MultiStatus, reason: string): MultiResult => {
     let makespan = 0;
     for (let i = 0; i < log.length; i++) makespan = Math.max(makespan, log.t1(i));
     header.stats = { makespan_s: makespan, motions: log.length };
     const robots = input.robots.map((rb, q) => ({ id: rb.id, pose: idToPose(occ, poseOf[q]), carrying: carrying[q] === 1, freeS: freeT[q] }));
-    return { status, reason, header, log, placed, makespanS: makespan, searches, expansions, planningMs: now() - t0ms, robots };
+    return { status, reason, header, log, placed, advancedAt, makespanS: makespan, searches, expansions, planningMs: now() - t0ms, robots };
   };
   let placed = 0, searches = 0, expansions = 0;
 
@@ -596,14 +607,12 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
     if (group >= G) return null;
-    const from = station[r] >= 0 ? supplyIdx[station[r]] : Math.floor(poseOf[r] / ORIENTS);
     const chosen: number[] = [];
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
     const z = layerOf(group);
     for (let g = group; g < G && layerOf(g) <= z + 1 && chosen.length === 0; g++) {
-      const cand = members[g].filter(placeableNow);
-      cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
+      const cand = closestFirst(r, members[g].filter(placeableNow));
       if (g === group) fallback = cand.slice(0, K);
       for (const v of cand) {
         if (chosen.length === K) break;
@@ -634,6 +643,12 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         (u) => (table.isFree(cell, u, Infinity) ? u : table.earliestFree(cell, u, Infinity)));
     });
     return { goal, voxelOf };
+  };
+
+  /** Sorts voxel ids in place, closest (Manhattan) to robot r's station first, or to the robot when it has none. */
+  const closestFirst = (r: number, voxels: number[]): number[] => {
+    const from = station[r] >= 0 ? supplyIdx[station[r]] : Math.floor(poseOf[r] / ORIENTS);
+    return voxels.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
   };
 
   const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
@@ -712,6 +727,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
 
     // Stuck: try to park once nobody has progressed for a round, else wait for the next event.
     sinceProgress++;
+    stuckEpoch[r] = epoch;
     if (sinceProgress > R && !parking.has(poseOf[r])) {
       const res = run(r, t, parkGoal());
       if (res.status === 'found' && res.steps.length > 0) {
@@ -725,8 +741,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         continue;
       }
     }
-    if (sinceProgress > 4 * R + 4) {
-      return result('deadlock', `no robot can make progress at t = ${t} s (${placed} of ${N} voxels placed; robot ${input.robots[r].id} ${carrying[r] ? 'cannot reach a placement' : 'cannot reach a station'})`);
+    if (sinceProgress > 4 * R + 4 && nobodyCanMove()) {
+      if (stage + 1 < Ks.length) {
+        // Carry on from the state reached with the next candidate count (another choice of voxels):
+        // planning again from nothing would throw away every leg planned so far (at 50³, minutes).
+        K = Ks[++stage]; advancedAt.push(placed);
+        sinceProgress = 0; epoch++;
+        continue;
+      }
+      const tried = Ks.length > 1 ? `, with ${Ks.join(', ')} candidates per placement in turn` : '';
+      return result('deadlock', `no robot can make progress at t = ${t} s (${placed} of ${N} voxels placed${tried}; robot ${input.robots[r].id} ${carrying[r] ? 'carries a voxel and cannot reach a placement' : 'cannot reach a station'}; left in the current group: ${closestLeft(r)})`);
     }
     // Retry at the next event that can change the picture: another robot's turn or a voxel completing.
     let next = Infinity;
@@ -741,6 +765,26 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   }
   return result('complete', '');
 
+  /** The cells of up to K voxels of the current group still to place, closest to robot r's station first (for a reason). */
+  function closestLeft(r: number): string {
+    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    if (group >= G) return 'any voxel';
+    const left = closestFirst(r, members[group].filter((w) => !assigned[w]));
+    const cells = left.slice(0, K).map((w) => `(${input.target[w].join(', ')})`).join(', ');
+    return left.length > K ? `${cells} and ${left.length - K} more` : cells;
+  }
+  /**
+   * Whether every robot still planning has had a turn without progress since the last change (a leg
+   * committed, a voxel completed) and no voxel is still to complete. The no-progress count alone is not
+   * enough: robots that wait with nothing new to try (parked, failed at this epoch) use up its turns
+   * within one instant, and with 16 robots at one station it ran out before the carriers, free a few
+   * seconds later, had theirs (a 6³ cube by ranks stopped at 205 of 216).
+   */
+  function nobodyCanMove(): boolean {
+    if (pending.length > 0) return false;
+    for (let q = 0; q < R; q++) if (freeT[q] < Infinity && stuckEpoch[q] !== epoch) return false;
+    return true;
+  }
   function carriers(): number {
     let n = 0;
     for (let q = 0; q < R; q++) n += carrying[q];

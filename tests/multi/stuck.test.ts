@@ -1,0 +1,49 @@
+import { describe, expect, it } from 'vitest';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { scheduleMulti } from '../../src/core/plan/multi/scheduler.ts';
+import { planDocOf } from '../../src/core/plan/planfile.ts';
+import { sequenceRanks } from '../../src/core/plan/sequence.ts';
+import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
+import { planProblems } from '../plan/helpers.ts';
+
+/** Schedules a named shape by algorithm 2's ranks on default pads with the given candidate counts. */
+function schedule(shape: string, robots: number, stations: number, candidates: number[]) {
+  const target = shapeFromSpec(shape).voxels;
+  const lay = defaultLayout(target, stations, robots);
+  const groups = sequenceRanks({ target, seed: lay.seed, pickup: lay.stations[0].supply, gravity: true }).rank!;
+  return scheduleMulti({ target, seed: lay.seed, stations: lay.stations, robots: lay.robots, gravity: true, groups, candidates, maxMs: 60_000 });
+}
+
+describe('multi-robot schedules that get stuck', () => {
+  // 13 robots parked by the station with nothing new to try used up the no-progress count within one
+  // instant, before the three carriers on the cube's wall, free seconds later, had their turns: the
+  // schedule stopped at 205 of 216 voxels although each carrier could still reach its placements.
+  it('16 robots at one station build a 6³ cube by ranks: no deadlock is declared while a robot has yet to try since the last change', () => {
+    const res = schedule('cube:6', 16, 1, [4]);
+    expect(res.reason).toBe('');
+    expect(res.status).toBe('complete');
+    expect(res.advancedAt).toEqual([]);
+    expect(planProblems(planDocOf(res.header, res.log))).toEqual([]);
+  });
+
+  it('a stuck schedule carries on from the state it reached with the next candidate count, keeping its plan motion for motion', () => {
+    // Thin walls by ranks: stuck after 11 of 24 voxels with 4 candidates (the stepped front, the default,
+    // builds it); every count stays stuck there, which is what the result must then say.
+    const stuck = schedule('enclosure:3x3x3', 2, 1, [4]);
+    const carried = schedule('enclosure:3x3x3', 2, 1, [4, 8, 2]);
+    expect(stuck.status).toBe('deadlock');
+    expect(carried.advancedAt).toEqual([stuck.placed, carried.placed]);
+    expect(carried.log.length).toBeGreaterThanOrEqual(stuck.log.length);
+    for (let i = 0; i < stuck.log.length; i++) {
+      const a = [stuck.log.robot[i], stuck.log.type[i], stuck.log.t0[i], stuck.log.arg[i]];
+      expect([carried.log.robot[i], carried.log.type[i], carried.log.t0[i], carried.log.arg[i]]).toEqual(a);
+    }
+    expect(carried.status).toBe('deadlock');
+    expect(carried.reason).toMatch(/with 4, 8, 2 candidates per placement in turn; robot R\d+ (cannot reach a station|carries a voxel and cannot reach a placement); left in the current group: \(\d+, \d+, \d+\)/);
+    // The plan up to there is valid: only the cells never filled (rule 6) are missing.
+    const problems = verifyPlan(planDocOf(carried.header, carried.log)).problems;
+    expect(problems.filter((p) => p.rule !== 6).map(formatProblem)).toEqual([]);
+    expect(problems.length).toBeGreaterThan(0);
+  });
+});
