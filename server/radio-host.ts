@@ -38,6 +38,8 @@ interface InFlight extends Pending {
   acked: boolean;
   /** When the robot first said it was running this motion since the link (re)opened. */
   busySince: number;
+  /** Busy answers (A) since then that came after the motion's expected end. */
+  overdue: number;
   timer: NodeJS.Timeout | null;
 }
 
@@ -126,7 +128,7 @@ export class RadioHost extends EventEmitter {
     c.seq += 1;
     const f: InFlight = {
       ...next, seq: c.seq, line: encodeRadio({ t: 'M', robot: c.robot, seq: c.seq, motion: next.motion }),
-      misses: 0, acked: false, busySince: 0, timer: null,
+      misses: 0, acked: false, busySince: 0, overdue: 0, timer: null,
     };
     c.inflight = f;
     if (this.link.write(f.line)) f.onStage('written', f.seq);
@@ -194,7 +196,11 @@ export class RadioHost extends EventEmitter {
       f.misses = 0;
       const expected = this.opts.expectedMs(f.motion);
       const busy = now - f.busySince;
-      if (busy > expected * 3 + this.opts.ackTimeoutMs * (this.opts.maxRetries + 1)) {
+      if (busy > expected) f.overdue++;
+      // Both the time and the count: a host that was not scheduled for a while (a loaded machine) sees
+      // the time pass at once, and its first re-ask after that can still find the robot a moment before
+      // its `D`; a robot that is really stuck answers busy to every re-ask, one per ack timeout.
+      if (busy > expected * 3 + this.opts.ackTimeoutMs * (this.opts.maxRetries + 1) && f.overdue > this.opts.maxRetries) {
         this.settle(c, { ok: false, robot: c.robot, seq: f.seq, code: 'no_reply', message: `robot ${c.robot} still busy with motion ${f.seq} after ${busy} ms` });
         return;
       }
@@ -247,6 +253,7 @@ export class RadioHost extends EventEmitter {
       if (!f) { this.pump(c); continue; }
       f.misses = 0;
       f.busySince = 0;
+      f.overdue = 0;
       if (this.link.write(f.line) && !f.acked) f.onStage('written', f.seq);
       this.arm(c, this.opts.ackTimeoutMs);
     }
