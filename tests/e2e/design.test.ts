@@ -1,15 +1,13 @@
 import { mkdirSync, readFileSync } from 'node:fs';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { loadPreset, openApp, pixelCensus, screenOf, screenshot, settled, waitReady, type AppPage } from './harness.ts';
+import { appPerSuite, loadPreset, pixelCensus, screenOf, screenshot, settled, waitReady } from './harness.ts';
 
 const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
 const has = (page: Page, c: number[]) => page.evaluate((q) => (window as any).__latticework.doc.has(...q) as boolean, c);
 
 describe('design view in Chromium', () => {
-  let app: AppPage;
-  beforeAll(async () => { app = await openApp(); });
-  afterAll(async () => { await app.page.context().close(); });
+  const app = appPerSuite();
 
   it('loads without console errors and draws the starting structure as struts on the table', async () => {
     const px = await pixelCensus(app.page);

@@ -1,6 +1,6 @@
 import { mkdirSync } from 'node:fs';
 import { chromium, type Browser, type Page } from 'playwright-core';
-import { inject } from 'vitest';
+import { afterAll, beforeAll, inject } from 'vitest';
 
 export interface AppPage { page: Page; errors: string[] }
 
@@ -25,6 +25,17 @@ export async function openApp(url = inject('appUrl'), viewport = { width: 1280, 
   await page.goto(url);
   await waitReady(page);
   return { page, errors };
+}
+
+/**
+ * The app for every test of the enclosing describe block: opened (openApp, at `url()` when given) before
+ * them and its context closed after them. The returned object is filled in when the block starts.
+ */
+export function appPerSuite(url?: () => string): AppPage {
+  const app = {} as AppPage;
+  beforeAll(async () => { Object.assign(app, await openApp(url?.())); });
+  afterAll(async () => { await app.page?.context().close(); });
+  return app;
 }
 
 export async function waitReady(page: Page): Promise<void> {
@@ -78,4 +89,19 @@ export async function loadPreset(page: Page, name: string, arg: string): Promise
   await page.selectOption('#preset', name);
   await page.fill('#preset-arg', arg);
   await page.click('#preset-load');
+}
+
+/** Waits until the simulate tab's playback has reached the end of the plan. */
+export async function playedToEnd(page: Page, timeoutMs: number): Promise<void> {
+  await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: timeoutMs });
+}
+
+/**
+ * Plans in the simulate tab (its Plan button) and waits until the message says "planned in …" or shows
+ * an error; returns the message, so that a failed plan's reason is in the test's failure.
+ */
+export async function planInSimulate(page: Page): Promise<string | null> {
+  await page.click('#sim-plan');
+  await page.waitForFunction(() => { const m = document.querySelector('#sim-message'); return m?.className === 'error' || m?.textContent?.startsWith('planned in'); }, null, { timeout: 20_000 });
+  return page.textContent('#sim-message');
 }

@@ -1,6 +1,6 @@
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
-import { loadPreset, openApp, pixelCensus, screenshot, settled, type AppPage } from './harness.ts';
+import { appPerSuite, loadPreset, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 
@@ -8,9 +8,7 @@ import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 const examplePlan = readFileSync('tests/fixtures/plan-contract-example.json');
 
 describe('simulate tab in Chromium', () => {
-  let app: AppPage;
-  beforeAll(async () => { app = await openApp(); });
-  afterAll(async () => { await app.page.context().close(); });
+  const app = appPerSuite();
 
   it('loads a plan file, plays the timeline to the end and shows the statistics and robot outputs', async () => {
     const { page } = app;
@@ -25,7 +23,7 @@ describe('simulate tab in Chromium', () => {
     await page.keyboard.press(' ');
     await page.waitForFunction(() => (window as any).__latticework.sim.time > 12);
     await screenshot(page, 'simulate-mid');
-    await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 10_000 });
+    await playedToEnd(page, 10_000);
     expect(await page.textContent('#sim-time')).toContain('1/1 placed');
     expect(await page.textContent('#sim-outputs')).toContain('step number3 of 3');
     expect(await page.textContent('#sim-play')).toBe('Play');
@@ -49,15 +47,14 @@ describe('simulate tab in Chromium', () => {
     await loadPreset(page, 'beam', '3');
     await page.click('[data-tab=simulate]');
     expect(await page.textContent('#sim-sequence option[value=default]')).toBe('default: algorithm 1');
-    await page.click('#sim-plan');
-    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 20_000 });
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
     // One robot without a chosen order: algorithm 1, as `plan` without --sequence.
     expect(await page.textContent('#sim-stats td[data-stat="build order"]')).toBe('manhattan');
     expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound/);
     await page.selectOption('#sim-speed', '1000');
     await page.click('#sim-play');
-    await page.waitForFunction(() => document.querySelector('#sim-time')?.getAttribute('data-ended') === 'true', null, { timeout: 20_000 });
+    await playedToEnd(page, 20_000);
     expect(await page.textContent('#sim-time')).toContain('3/3 placed');
     const motions = await page.textContent('#sim-stats td[data-stat=motions]');
     expect(await page.textContent('#sim-stats td[data-stat="motions done"]')).toBe(`${motions} of ${motions}`);
@@ -89,10 +86,7 @@ describe('simulate tab in Chromium', () => {
     await page.selectOption('#sim-layout', 'default');
     expect(await page.textContent('#sim-sequence option[value=default]')).toBe('default: best of stepped, rank');
     await page.selectOption('#sim-sequence', 'stepped');
-    await page.click('#sim-plan');
-    // Ends with "planned in …" or an error line; the error's text is then in the failure below.
-    await page.waitForFunction(() => { const m = document.querySelector('#sim-message'); return m?.className === 'error' || m?.textContent?.startsWith('planned in'); }, null, { timeout: 20_000 });
-    expect(await page.textContent('#sim-message')).toMatch(/^planned in/);
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
     expect(await page.textContent('#sim-stats td[data-stat=robots]')).toBe('2');
     // Left to choose, the planner keeps algorithm 2 on this cube (1250 s against 1290 s), so this
     // shows the selection reached it.
