@@ -432,11 +432,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * in place (voxels under construction count as built). From the pose, r can get back to parking past
    * the other robots where they stand; every other robot can still get to parking, also past r standing
    * there when they are close; from the stations' pick poses some placement of another remaining
-   * voxel (of v's layer, or else of the next group) is reachable; and no voxel beside v loses its last
-   * reachable placing pose to it (cutsOffNeighbour); and every other carrier still reaches a placement of
-   * another remaining voxel. Unknown (search budget spent) counts as yes. With `alone`, the other robots'
-   * positions are ignored (no walls of their bodies, no check of their ways to parking). Empty when v
-   * should not be placed now.
+   * voxel (of v's layer, or else of the next group) is reachable, and of the layer above when one is now
+   * (stationsGoOn); no voxel beside v loses its last reachable placing pose to it (cutsOffNeighbour);
+   * and every other carrier still reaches a placement of another remaining voxel. The placements these
+   * reach must be ones the robot can get back to parking from (some climbs cannot be undone: a 5×5
+   * enclosure's two-high walls, a pyramid's one-deep treads). Unknown (search budget spent) counts as
+   * yes. With `alone`, the other robots' bodies do not wall r's own way back; with `last`, r need not get
+   * back, nor need the placements the checks reach (the last voxels, see placeGoal). Empty when v should
+   * not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -476,7 +479,67 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    */
   const others: number[] = [];
   let otherVersion = -1, otherGroup = -1;
-  const accessPoses = (r: number, v: number, g: number, alone = false): number[] => {
+  /**
+   * With v (and every voxel under construction) in place in the occupancy, and the `np` pick poses of the
+   * stations in accessBuf: whether from them some placement of another remaining voxel (the unassigned
+   * ones from the current group to the end of v's layer, or of the next group with any: `others`,
+   * otherCells) can still be reached, robots ignored, and of the layer above when they reach one now
+   * (aboveReached). True when v is the last one left; unknown (search budget spent) counts as yes when
+   * some pose can place another of them.
+   */
+  const stationsGoOn = (v: number, g: number, np: number): boolean => {
+    const z = input.target[v][2];
+    if (otherVersion !== version || otherGroup !== g) {
+      // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
+      otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
+      for (let q = group; q < G; q++) {
+        if (layerOf(q) !== z && others.length > 1) break;
+        for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
+      }
+    }
+    const cell = targetIdx[v];
+    if (others.length > 1) {
+      const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
+      if (found === false || (found === null && !someOtherPlaceable(v))) return false;
+    }
+    // Nor the layer above, when they reach it now (enclosure:5x5x3: its layer-1 walls, closed round
+    // before anything went on top, are two voxels high and one thick, which robots can climb but not
+    // come down from). Needs aboveReached(z) asked before v went in (accessPoses, keepsBuildGoing).
+    return aboveReached(z) !== true || world.reaches(accessBuf, np, aboveCells, accessBudget, cell) !== false;
+  };
+  /**
+   * Whether the stations' pick poses reach a placement of an unassigned voxel of layer z + 1 (aboveCells)
+   * from which the robot can get back to parking, on the structure as it stands (robots ignored; null:
+   * unknown), kept per structure version and layer. Asked before a candidate goes in.
+   */
+  const aboveCells = world.cellGoal(), aboveBuf = new Int32Array(24 * 6 * Math.max(1, S));
+  aboveCells.needs = toParkField;
+  let aboveVersion = -1, aboveZ = NaN, aboveKnown: boolean | null = false;
+  const aboveReached = (z: number): boolean | null => {
+    if (aboveVersion === version && aboveZ === z) return aboveKnown;
+    aboveVersion = version; aboveZ = z; aboveKnown = false; aboveCells.clear();
+    let any = false;
+    for (let w = 0; w < N; w++) if (!assigned[w] && input.target[w][2] === z + 1) { aboveCells.add(targetIdx[w]); any = true; }
+    if (any) {
+      let np = 0;
+      for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], aboveBuf.subarray(np));
+      aboveKnown = world.reaches(aboveBuf, np, aboveCells, accessBudget);
+    }
+    return aboveKnown;
+  };
+  /**
+   * With a voxel in `cell`: every robot but r that carries one still reaches a placement of another
+   * remaining voxel (otherCells, as stationsGoOn left them). A carrier cannot put its voxel down anywhere
+   * else (pyramid:7's apex cut a carrier off the last corner).
+   */
+  const carriersGoOn = (r: number, cell: number): boolean => {
+    for (let q = 0; q < R; q++) {
+      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, accessBudget, cell) === false) return false;
+    }
+    return true;
+  };
+  const stuckBefore = new Uint8Array(R);
+  const accessPoses = (r: number, v: number, g: number, alone = false, last = false): number[] => {
     const cell = targetIdx[v];
     const own: number[] = [];
     const nOwn = world.posesReaching(cell, goalBuf);
@@ -485,6 +548,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const saved = pending.map((p) => occ.cells[p.cell]);
     for (const p of pending) occ.cells[p.cell] = VOXEL;
     neighbourPoses(v);
+    aboveReached(input.target[v][2]);
+    // Robots left where they placed one of the last voxels cannot get back to parking anyway (below).
+    for (let q = 0; q < R; q++) stuckBefore[q] = toParkField.has(poseOf[q]) ? 0 : 1;
     occ.cells[cell] = VOXEL;
     built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
     let np = 0;
@@ -499,31 +565,17 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     access.good.clear(); access.bad.clear();
     // The field first: a pose it does not reach cannot get to parking past other robots either.
-    let ok: number[] = own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
+    // In the last placements (`last`) a robot may stay where it places: nothing is left for it to fetch.
+    let ok: number[] = last ? own : own.filter((p) => toParkField.has(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
+    otherCells.needs = nearGoal.needs = last ? null : toParkField;
     for (const c of walled) occ.cells[c] = EMPTY;
-    const z = input.target[v][2];
-    if (otherVersion !== version || otherGroup !== g) {
-      // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
-      otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
-      for (let q = group; q < G; q++) {
-        if (layerOf(q) !== z && others.length > 1) break;
-        for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
-      }
-    }
-    if (ok.length > 0 && others.length > 1) {
-      const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
-      if (found === false || (found === null && !someOtherPlaceable(v))) ok = [];
-    }
+    if (ok.length > 0 && !stationsGoOn(v, g, np)) ok = [];
     if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
-    // Every other robot that carries a voxel must still reach a placement of another remaining one: a
-    // carrier cannot put its voxel down anywhere else (pyramid:7's apex cut a carrier off the last corner).
-    for (let q = 0; q < R && ok.length > 0; q++) {
-      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, accessBudget, cell) === false) ok = [];
-    }
+    if (ok.length > 0 && !carriersGoOn(r, cell)) ok = [];
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    for (let q = 0; q < R && ok.length > 0 && !alone; q++) {
-      if (q === r || parking.has(poseOf[q])) continue;
+    for (let q = 0; q < R && ok.length > 0; q++) {
+      if (q === r || parking.has(poseOf[q]) || stuckBefore[q]) continue;
       const way = waysToPark.mayReach(q, poseOf[q]);
       if (way === false || (way === null && !toParkField.has(poseOf[q]))) { ok = []; break; }
       const qBack = Math.floor(poseOf[q] / ORIENTS);
@@ -572,9 +624,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       nearGoal.clear(); nearGoal.add(w);
       if (world.reaches(home, R, nearGoal, accessBudget) !== false) continue;
       // Out of reach now: v is to blame only when it was within reach without v.
-      occ.cells[cell] = EMPTY;
+      occ.cells[cell] = EMPTY; toParkField.undo(); built[cell] = EMPTY;
       const before = world.reaches(home, R, nearGoal, accessBudget);
-      occ.cells[cell] = VOXEL;
+      occ.cells[cell] = VOXEL; built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
       if (before !== false) return true;
     }
     return false;
@@ -586,12 +638,41 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
 
   /**
+   * The last resort's look-ahead: whether, with v (and every voxel under construction) in place, the
+   * stations still reach a placement of another remaining voxel and of the layer above (stationsGoOn),
+   * and every other carrier one of its own (carriersGoOn), robots ignored. A voxel that fails it ends the
+   * build whatever the robots do (pyramid:8's last 4×4 voxel, placed while two of the 2×2 above were
+   * left, cut the 4×4's top off from the pads), whereas waiting lets the robots untangle.
+   */
+  const keepsBuildGoing = (r: number, v: number): boolean => {
+    const cell = targetIdx[v];
+    const saved = pending.map((p) => occ.cells[p.cell]);
+    for (const p of pending) occ.cells[p.cell] = VOXEL;
+    aboveReached(input.target[v][2]);
+    occ.cells[cell] = VOXEL;
+    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
+    let np = 0;
+    for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
+    otherCells.needs = nearGoal.needs = toParkField;
+    const goOn = stationsGoOn(v, input.groups[v], np) && carriersGoOn(r, cell);
+    occ.cells[cell] = EMPTY;
+    toParkField.undo(); built[cell] = EMPTY;
+    pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
+    return goOn;
+  };
+  /** Robots other than r that can still get back to parking on the committed structure (other robots ignored). */
+  const freeRobots = (r: number): number => {
+    let n = 0;
+    for (let q = 0; q < R; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
+    return n;
+  };
+  /**
    * Goal of a place leg: the placement poses of up to K voxels of the current group, closest to the
    * robot's station first, that touch the structure and keep access open. When no voxel of the current
-   * group keeps access, voxels of later groups of the same layer and then of the next layer are taken
-   * (the paper's rank order cannot always hold for this robot, whose climbing needs free lanes; a layer
-   * reached only through a gap in the one below needs its voxels before that gap closes). Null when
-   * nothing can be placed now.
+   * group keeps access, voxels of later groups are taken, of any layer (the paper's rank order cannot
+   * always hold for this robot, whose climbing needs free lanes; a layer reached only through a gap in
+   * the one below needs its voxels before that gap closes: pyramid:9's apex, two layers up, before its
+   * 5×5's last gap). Null when nothing can be placed now.
    */
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
@@ -600,8 +681,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const chosen: number[] = [];
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
-    const z = layerOf(group);
-    for (let g = group; g < G && layerOf(g) <= z + 1 && chosen.length === 0; g++) {
+    for (let g = group; g < G && chosen.length === 0; g++) {
       const cand = members[g].filter(placeableNow);
       cand.sort((a, b) => cellDist(targetIdx[a], from) - cellDist(targetIdx[b], from) || a - b);
       if (g === group) fallback = cand.slice(0, K);
@@ -614,13 +694,21 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const voxelOf = new Map<number, number>();
     const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
-    // When no voxel keeps access, try the closest ones whose placement keeps it with the other robots
-    // ignored where they stand (they may still untangle), but never one that walls a robot in or cuts
-    // the stations off the voxels left (pyramid:8's last 4×4 voxel, placed regardless, did both).
-    if (chosen.length === 0) {
+    // When no voxel keeps access, the closest ones of the current group, in this order of tiers:
+    // - among the last voxels, from where the robot cannot get back (a pyramid's last gap, which cuts
+    //   the layers above off from the pads), as long as the robots that still can are enough for the rest;
+    // - with the other robots ignored where they stand for the robot's own way back (they may still
+    //   untangle), but never one that walls a robot in or cuts the stations off the voxels left;
+    // - regardless (a robot-position deadlock can still move), but never one that cuts the stations or a
+    //   carrier off every voxel left (keepsBuildGoing).
+    if (chosen.length === 0 && N - placed - 1 <= freeRobots(r)) {
+      for (const v of fallback) for (const p of accessPoses(r, v, group, false, true)) take(p, v);
+    }
+    if (voxelOf.size === 0 && chosen.length === 0) {
       for (const v of fallback) for (const p of accessPoses(r, v, group, true)) take(p, v);
       if (voxelOf.size === 0) {
         for (const v of fallback) {
+          if (!keepsBuildGoing(r, v)) continue;
           const n = world.posesReaching(targetIdx[v], goalBuf);
           for (let k = 0; k < n; k++) take(goalBuf[k], v);
         }

@@ -60,6 +60,12 @@ export class CellGoal {
    */
   guide: { has(id: number): boolean; distance(id: number): number } | null = null;
 
+  /**
+   * When set, only poses in it count as reaching a goal cell (the access checks: poses that can get back
+   * to parking, since some climbs cannot be undone).
+   */
+  needs: { has(id: number): boolean } | null = null;
+
   add(cell: number): void {
     if (this.cells.has(cell)) return;
     this.cells.add(cell);
@@ -197,6 +203,7 @@ export class RobotWorld implements SpaceTimeWorld {
     const front = back + this.headDelta[o], n = this.normalDelta[o];
     if (c[back] !== VOXEL || c[front] !== VOXEL || c[back + n] !== EMPTY || c[front + n] !== EMPTY) return false;
     if (goal.hasPose(id)) return true;
+    if (goal.needs !== null && !goal.needs.has(id)) return false;
     const cells = goal.cells, clear = this.reach.clear, clearCount = this.reach.clearCount;
     for (let k = 0, i = o * REACH_N; k < REACH_N; k++, i++) {
       const cell = back + this.reachDelta[i];
