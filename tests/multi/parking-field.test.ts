@@ -12,7 +12,9 @@ function slab(W: number, H: number, robots: number, accessBudget: number) {
   for (let z = 0; z < H; z++) for (let y = 0; y < W; y++) for (let x = 0; x < W; x++) target.push([x, y, z]);
   const lay = defaultLayout(target, 4, robots);
   const groups = sequenceRanks({ target, seed: lay.seed, pickup: lay.stations[0].supply, gravity: true }).rank!;
-  return scheduleMulti({ target, seed: lay.seed, stations: lay.stations, robots: lay.robots, gravity: true, groups, accessBudget, maxMs: 60_000 });
+  // The deadline (and the test's timeout) only a safety net: the 20 × 20 × 4 slab's 5 s of CPU took over
+  // 60 s of wall time beside the other multi-robot tests at load 10–13.
+  return scheduleMulti({ target, seed: lay.seed, stations: lay.stations, robots: lay.robots, gravity: true, groups, accessBudget, maxMs: 300_000 });
 }
 
 describe('multi-robot access rules when the structure outgrows the reachability checks\' budget', () => {
@@ -25,5 +27,5 @@ describe('multi-robot access rules when the structure outgrows the reachability 
     expect(res.reason).toBe('');
     expect(res.status).toBe('complete');
     expect(planProblems(planDocOf(res.header, res.log))).toEqual([]);
-  });
+  }, 300_000);
 });

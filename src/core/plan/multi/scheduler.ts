@@ -504,7 +504,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     // Nor the layer above, when they reach it now (enclosure:5x5x3: its layer-1 walls, closed round
     // before anything went on top, are two voxels high and one thick, which robots can climb but not
-    // come down from). Needs aboveReached(z) asked before v went in (accessPoses, keepsBuildGoing).
+    // come down from). Needs aboveReached(z) asked before v went in (putIn).
     return aboveReached(z) !== true || world.reaches(accessBuf, np, aboveCells, accessBudget, cell) !== false;
   };
   /**
@@ -538,6 +538,31 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     return true;
   };
+  /**
+   * Sets up the checks of a candidate voxel v: counts every voxel under construction as built in the
+   * occupancy, runs `withoutV` and aboveReached on that structure, then puts v in, in the occupancy and the
+   * way-to-parking field; writes the stations' pick poses into accessBuf and returns how many. takeOut(v)
+   * undoes it all.
+   */
+  const pendingWas: number[] = [];
+  const putIn = (v: number, withoutV?: () => void): number => {
+    const cell = targetIdx[v];
+    pendingWas.length = 0;
+    for (const p of pending) { pendingWas.push(occ.cells[p.cell]); occ.cells[p.cell] = VOXEL; }
+    withoutV?.();
+    aboveReached(input.target[v][2]);
+    occ.cells[cell] = VOXEL;
+    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
+    let np = 0;
+    for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
+    return np;
+  };
+  const takeOut = (v: number): void => {
+    const cell = targetIdx[v];
+    occ.cells[cell] = EMPTY;
+    toParkField.undo(); built[cell] = EMPTY;
+    pending.forEach((p, k) => { occ.cells[p.cell] = pendingWas[k]; });
+  };
   const stuckBefore = new Uint8Array(R);
   const accessPoses = (r: number, v: number, g: number, alone = false, last = false): number[] => {
     const cell = targetIdx[v];
@@ -545,16 +570,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const nOwn = world.posesReaching(cell, goalBuf);
     for (let k = 0; k < nOwn; k++) own.push(goalBuf[k]);
     if (own.length === 0 || !mayReach(r, cell, own)) return [];
-    const saved = pending.map((p) => occ.cells[p.cell]);
-    for (const p of pending) occ.cells[p.cell] = VOXEL;
-    neighbourPoses(v);
-    aboveReached(input.target[v][2]);
-    // Robots left where they placed one of the last voxels cannot get back to parking anyway (below).
-    for (let q = 0; q < R; q++) stuckBefore[q] = toParkField.has(poseOf[q]) ? 0 : 1;
-    occ.cells[cell] = VOXEL;
-    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
-    let np = 0;
-    for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
+    const np = putIn(v, () => {
+      neighbourPoses(v);
+      // Robots left where they placed one of the last voxels cannot get back to parking anyway (below).
+      for (let q = 0; q < R; q++) stuckBefore[q] = toParkField.has(poseOf[q]) ? 0 : 1;
+    });
     // The robot must get from where it places v back to parking, with v in place and past the other
     // robots where they stand (two robots that each need the other's way out, in a one-wide lane, never leave).
     const walled: number[] = [];
@@ -590,9 +610,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         return free;
       });
     }
-    occ.cells[cell] = 0;
-    toParkField.undo(); built[cell] = EMPTY;
-    pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
+    takeOut(v);
     return ok;
   };
   /**
@@ -645,19 +663,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * left, cut the 4×4's top off from the pads), whereas waiting lets the robots untangle.
    */
   const keepsBuildGoing = (r: number, v: number): boolean => {
-    const cell = targetIdx[v];
-    const saved = pending.map((p) => occ.cells[p.cell]);
-    for (const p of pending) occ.cells[p.cell] = VOXEL;
-    aboveReached(input.target[v][2]);
-    occ.cells[cell] = VOXEL;
-    built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
-    let np = 0;
-    for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
+    const np = putIn(v);
     otherCells.needs = nearGoal.needs = toParkField;
-    const goOn = stationsGoOn(v, input.groups[v], np) && carriersGoOn(r, cell);
-    occ.cells[cell] = EMPTY;
-    toParkField.undo(); built[cell] = EMPTY;
-    pending.forEach((p, k) => { occ.cells[p.cell] = saved[k]; });
+    const goOn = stationsGoOn(v, input.groups[v], np) && carriersGoOn(r, targetIdx[v]);
+    takeOut(v);
     return goOn;
   };
   /** Robots other than r that can still get back to parking on the committed structure (other robots ignored). */
