@@ -42,7 +42,7 @@ describe('multi-robot construction of small shapes that climbs cannot always be 
     expect(report.status).toBe('deadlock');
     expect(robots.map((r) => r.id)).toEqual(['R1', 'R2']);
     expect(robots.every((r) => Number.isFinite(r.freeS) && r.pose.back.cell.length === 3)).toBe(true);
-    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed; robot R\d cannot reach a (placement|station)\)$/);
+    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\)/);
     expect(report.placed).toBeLessThan(165);
     expect(problems.length).toBeGreaterThan(0);
     expect(problems.every((p) => p.startsWith('rule 6'))).toBe(true);

@@ -28,10 +28,10 @@ describe('multi-robot schedules that get stuck', () => {
   });
 
   it('a stuck schedule carries on from the state it reached with the next candidate count, keeping its plan motion for motion', () => {
-    // Thin walls by ranks: stuck after 11 of 24 voxels with 4 candidates (the stepped front, the default,
-    // builds it); every count stays stuck there, which is what the result must then say.
-    const stuck = schedule('enclosure:3x3x3', 2, 1, [4]);
-    const carried = schedule('enclosure:3x3x3', 2, 1, [4, 8, 2]);
+    // stairs:4 by ranks at one station: stuck 3 voxels short with 4 candidates (its last tread is needed
+    // before the top column: Known limits); every count stays stuck there, which the result must then say.
+    const stuck = schedule('stairs:4', 2, 1, [4]);
+    const carried = schedule('stairs:4', 2, 1, [4, 8, 2]);
     expect(stuck.status).toBe('deadlock');
     expect(carried.advancedAt).toEqual([stuck.placed, carried.placed]);
     expect(carried.log.length).toBeGreaterThanOrEqual(stuck.log.length);
