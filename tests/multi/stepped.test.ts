@@ -42,16 +42,28 @@ describe('multi-robot builds in a stepped order', () => {
     for (const shape of ['enclosure:3x3x3', 'enclosure:4x4x3', 'stairs:4']) build(shape, 2, 2, 'stepped');
   });
 
-  it('keep by default the shorter of the stepped and the ranked schedule on small builds', () => {
+  it('keep by default the shortest of the stepped, the ranked and (stations on four sides) the pyramid schedule on small builds', () => {
     for (const [robots, stations] of [[4, 4], [1, 1]]) {
       const auto = build('cube:5', robots, stations);
-      const both = (['stepped', 'rank'] as const).map((q) => build('cube:5', robots, stations, q).report);
-      const winner = both.reduce((a, b) => (b.makespan_s < a.makespan_s ? b : a));
+      const orders: SequenceName[] = stations === 4 ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'];
+      const all = orders.map((q) => build('cube:5', robots, stations, q).report);
+      const winner = all.reduce((a, b) => (b.makespan_s < a.makespan_s ? b : a));
       expect(auto.report.sequence).toBe(winner.sequence);
       expect(auto.report.makespan_s).toBe(winner.makespan_s);
-      expect(auto.report.searches).toBe(both[0].searches + both[1].searches);
+      expect(auto.report.searches).toBe(all.reduce((n, r) => n + r.searches, 0));
     }
   });
+
+  it('build a 10³ cube with 2 robots at 4 stations by default in the stepped pyramid, walking fewer moves per voxel than on the stepped front', () => {
+    const pyramid = build('cube:10', 2, 4);
+    expect(pyramid.report.sequence).toBe('pyramid');
+    const stepped = build('cube:10', 2, 4, 'stepped');
+    expect(movesPerVoxel(pyramid)).toBeLessThan(0.97 * movesPerVoxel(stepped));
+    // The risers are climbed: step_down goes two levels up a riser's face (on the stepped front it
+    // mostly comes down a tread).
+    const steps = (p: ReturnType<typeof build>) => { let n = 0; for (let i = 0; i < p.log.length; i++) if (p.log.types[p.log.type[i]] === 'step_down') n++; return n; };
+    expect(steps(pyramid)).toBeGreaterThan(1.3 * steps(stepped));
+  }, 60_000);
 
   it('take algorithm 1\'s layers as groups when asked for the Manhattan order', () => {
     const p = build('cube:5', 2, 2, 'manhattan');

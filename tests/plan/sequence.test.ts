@@ -1,6 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { sequenceManhattan, sequenceRanks, sequenceStepped, type SequenceInput } from '../../src/core/plan/sequence.ts';
+import { sequenceManhattan, sequencePyramid, sequenceRanks, sequenceStepped, type Sequence, type SequenceInput } from '../../src/core/plan/sequence.ts';
 import { manhattan } from '../../src/core/plan/spec.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { box, key, SEED, STATIONS } from './helpers.ts';
@@ -113,28 +113,35 @@ const bigHeightMaps = fc.array(fc.integer({ min: 0, max: 3 }), { minLength: 36, 
   return cells;
 });
 
+/**
+ * The rules every order of column ranks keeps (the stepped front, the pyramid): ok exactly when the
+ * structure is buildable, every voxel anchored by the seed or an earlier rank, never under a voxel,
+ * ranks consecutive from 0 in order.
+ */
+function expectColumnRanks(target: Cell[], s: Sequence): void {
+  expect(s.status).toBe(sequenceManhattan(input(target)).status);
+  if (s.status !== 'ok') return;
+  expect(s.order.length).toBe(target.length);
+  expect(touchesEarlier(target, s.order)).toBe(true);
+  const ranks = Array.from(s.order, (t) => s.rank![t]);
+  expect(ranks).toEqual([...ranks].sort((a, b) => a - b));
+  expect(new Set(ranks).size).toBe(Math.max(...ranks) + 1);
+  const rankAt = new Map(target.map((c, t) => [key(c), s.rank![t]]));
+  const seed = new Set(SEED.map(key));
+  for (const [t, c] of target.entries()) {
+    const [x, y, z] = c, r = s.rank![t];
+    // Nothing is ever placed under a voxel: the cell below (a target) comes in an earlier rank.
+    if (rankAt.has(key([x, y, z - 1]))) expect(rankAt.get(key([x, y, z - 1]))!).toBeLessThan(r);
+    // Anchored by the seed or a voxel of an earlier rank.
+    const nbrs = [[x + 1, y, z], [x - 1, y, z], [x, y + 1, z], [x, y - 1, z], [x, y, z - 1], [x, y, z + 1]].map(key);
+    expect(nbrs.some((n) => seed.has(n) || (rankAt.get(n) ?? Infinity) < r)).toBe(true);
+  }
+}
+
 describe('the stepped front', () => {
   it('keeps every voxel anchored, every column bottom-up and every rank buildable once the ranks before it are', () => {
     fc.assert(fc.property(bigHeightMaps, fc.integer({ min: 1, max: 3 }), (target, run) => {
-      const s = sequenceStepped(input(target), run);
-      const buildable = sequenceManhattan(input(target)).status;
-      expect(s.status).toBe(buildable);
-      if (s.status !== 'ok') return;
-      expect(s.order.length).toBe(target.length);
-      expect(touchesEarlier(target, s.order)).toBe(true);
-      const ranks = Array.from(s.order, (t) => s.rank![t]);
-      expect(ranks).toEqual([...ranks].sort((a, b) => a - b));
-      expect(new Set(ranks).size).toBe(Math.max(...ranks) + 1);
-      const rankAt = new Map(target.map((c, t) => [key(c), s.rank![t]]));
-      const seed = new Set(SEED.map(key));
-      for (const [t, c] of target.entries()) {
-        const [x, y, z] = c, r = s.rank![t];
-        // Nothing is ever placed under a voxel: the cell below (a target) comes in an earlier rank.
-        if (rankAt.has(key([x, y, z - 1]))) expect(rankAt.get(key([x, y, z - 1]))!).toBeLessThan(r);
-        // Anchored by the seed or a voxel of an earlier rank.
-        const nbrs = [[x + 1, y, z], [x - 1, y, z], [x, y + 1, z], [x, y - 1, z], [x, y, z - 1], [x, y, z + 1]].map(key);
-        expect(nbrs.some((n) => seed.has(n) || (rankAt.get(n) ?? Infinity) < r)).toBe(true);
-      }
+      expectColumnRanks(target, sequenceStepped(input(target), run));
     }));
   });
 
@@ -172,5 +179,40 @@ describe('the stepped front', () => {
     expect(sequenceStepped(input(target, false))).toEqual(sequenceRanks(input(target, false)));
     expect(() => sequenceStepped(input(target), 0)).toThrow(RangeError);
     expect(() => sequenceStepped(input(target), 1.5)).toThrow(/whole run/);
+  });
+});
+
+describe('the stepped pyramid', () => {
+  it('keeps every voxel anchored, every column bottom-up and every rank buildable once the ranks before it are', () => {
+    fc.assert(fc.property(bigHeightMaps, (target) => expectColumnRanks(target, sequencePyramid(input(target)))));
+  });
+
+  it('raises each ring two levels below the ring inside it, the inner ring first, and never leaves two columns of a ring one level over layer 0', () => {
+    // An 8×8×8 cube: rings 0–3 from the edge in (ring 3 the 2×2 top); the seed row is the one pad.
+    const target = box(8, 8, 8);
+    const s = sequencePyramid(input(target));
+    expect(s.status).toBe('ok');
+    const ringOf = (x: number, y: number) => Math.min(x, y, 7 - x, 7 - y);
+    const top = new Map<string, number>();
+    const at = (x: number, y: number) => top.get(key([x, y])) ?? -1;
+    for (const t of s.order) {
+      const [x, y, z] = target[t];
+      const k = ringOf(x, y);
+      // From z = 2 up, the columns of the next ring in beside this one already stand two levels higher
+      // (or full): a riser two high, what step_down climbs.
+      if (z >= 2 && k < 3) {
+        for (let dx = -1; dx <= 1; dx++) for (let dy = -1; dy <= 1; dy++) {
+          if (ringOf(x + dx, y + dy) === k + 1) expect(at(x + dx, y + dy)).toBeGreaterThanOrEqual(Math.min(7, z + 2));
+        }
+      }
+      top.set(key([x, y]), z);
+      const oneHigh = (ring: number) => [...top.entries()].filter(([c, h]) => h === 1 && ringOf(...(c.split(',').map(Number) as [number, number])) === ring).length;
+      expect(oneHigh(k)).toBeLessThanOrEqual(1);
+    }
+  });
+
+  it('is algorithm 2 without gravity', () => {
+    const target = box(3, 3, 2);
+    expect(sequencePyramid(input(target, false))).toEqual(sequenceRanks(input(target, false)));
   });
 });

@@ -24,7 +24,7 @@ export interface SceneHooks {
 
 const SPEEDS = [1, 10, 60, 300, 1000];
 /** The build orders as the sequence select and the rank legend name them. */
-const ORDER_LABELS: Record<SequenceName, string> = { manhattan: 'algorithm 1: Manhattan', rank: 'algorithm 2: distance rank', stepped: 'stepped front' };
+const ORDER_LABELS: Record<SequenceName, string> = { manhattan: 'algorithm 1: Manhattan', rank: 'algorithm 2: distance rank', stepped: 'stepped front', pyramid: 'stepped pyramid' };
 /** The sequence select's value for "no --sequence": the planners' own default, as on the command line. */
 const DEFAULT_ORDER = 'default';
 

@@ -21,6 +21,8 @@ export interface SequenceInput {
   seed: readonly Cell[];
   /** The pickup location (station supply cell) the order is measured from. */
   pickup: Cell;
+  /** Every station's supply cell, for orders that split the work between stations (sequencePyramid); default [pickup]. */
+  pickups?: readonly Cell[];
   gravity: boolean;
 }
 
@@ -286,11 +288,10 @@ export function sequenceStepped(input: SequenceInput, run = STEPPED_RUN): Sequen
   if (!Number.isInteger(run) || run < 1) throw new RangeError(`a stepped front needs a whole run of columns per level ≥ 1, got ${run}`);
   if (!input.gravity) return sequenceRanks(input);
   const s = setup(input, false);
-  const { space, off, cellIdx, targetAt, built, layer } = s;
-  const n = input.target.length, nxy = space.nxy;
+  const { space, off, cellIdx, layer } = s;
+  const nxy = space.nxy;
   // Column distance from the seed: BFS over the footprint, 8 neighbours (square rings round each pad).
-  const foot = new Uint8Array(nxy), seedCol = new Uint8Array(nxy);
-  for (const i of cellIdx) foot[i % nxy] = 1;
+  const foot = footprint(s), seedCol = new Uint8Array(nxy);
   for (const c of input.seed) seedCol[space.indexOf(c) % nxy] = 1;
   const dist = new Int32Array(nxy).fill(-1), queue = new Int32Array(nxy);
   let qh = 0, qt = 0;
@@ -298,17 +299,45 @@ export function sequenceStepped(input: SequenceInput, run = STEPPED_RUN): Sequen
     if (!foot[col]) continue;
     for (let f = 0; f < 4; f++) if (seedCol[col + off[f]]) { dist[col] = 0; queue[qt++] = col; break; }
   }
-  const ring = [off[0], off[1], off[2], off[3], off[0] + off[2], off[0] + off[3], off[1] + off[2], off[1] + off[3]];
   let far = 0;
   while (qh < qt) {
     const col = queue[qh++];
     far = dist[col];
-    for (const d of ring) if (foot[col + d] && dist[col + d] < 0) { dist[col + d] = dist[col] + 1; queue[qt++] = col + d; }
+    for (const d of planeRing(off)) if (foot[col + d] && dist[col + d] < 0) { dist[col + d] = dist[col] + 1; queue[qt++] = col + d; }
   }
   // Layer 0 first (raw 0: its ranks are the distance from the seed, below n0, its size); then the ramp.
+  const n0 = layerZeroSize(s);
+  return settleColumns(input, s, (t) => layer[t] === 0 ? 0 : n0 + run * layer[t] + far - Math.max(0, dist[cellIdx[t] % nxy]));
+}
+
+/** The footprint: 1 for each column (index mod nxy) that holds a target cell. */
+function footprint(s: Setup): Uint8Array {
+  const foot = new Uint8Array(s.space.nxy);
+  for (const i of s.cellIdx) foot[i % s.space.nxy] = 1;
+  return foot;
+}
+
+/** Index deltas of a column's 8 neighbours in its plane (square rings). */
+function planeRing(off: Int32Array): number[] {
+  return [off[0], off[1], off[2], off[3], off[0] + off[2], off[0] + off[3], off[1] + off[2], off[1] + off[3]];
+}
+
+/** How many target cells lie in layer 0: every rank settled there stays below it. */
+function layerZeroSize(s: Setup): number {
   let n0 = 0;
-  for (let t = 0; t < n; t++) if (layer[t] === 0) n0++;
-  const raw = (t: number): number => layer[t] === 0 ? 0 : n0 + run * layer[t] + far - Math.max(0, dist[cellIdx[t] % nxy]);
+  for (let t = 0; t < s.layer.length; t++) if (s.layer[t] === 0) n0++;
+  return n0;
+}
+
+/**
+ * Ranks for an order whose voxels above layer 0 are keyed by `raw` (whole numbers above layer 0's size,
+ * a column's voxel above another always keyed higher; layer 0 keyed 0), settled Dijkstra-style from the
+ * seed as sequenceStepped says: layer 0 grows outwards from the seed, a voxel over a target cell waits for
+ * it, ranks are consecutive from 0 in order of the settled keys. Gravity only.
+ */
+function settleColumns(input: SequenceInput, s: Setup, raw: (t: number) => number): Sequence {
+  const { space, off, cellIdx, targetAt, built, layer } = s;
+  const n = input.target.length, nxy = space.nxy;
   const key = (r: number, t: number): number => r * (space.size + 1) + manhattan(input.target[t], input.pickup);
   const overTarget = (t: number): boolean => targetAt[cellIdx[t] - nxy] >= 0;
   const heap = new IdHeap();
@@ -342,17 +371,98 @@ export function sequenceStepped(input: SequenceInput, run = STEPPED_RUN): Sequen
 }
 
 /**
+ * A stepped pyramid (not in the paper), for robots that climb two levels a move: columns are grouped in
+ * rings, ring k the columns k 8-neighbour steps in from the edge of the footprint (the innermost ring
+ * merged into the one around it when it has fewer than 4 columns, so the top is at least 2 wide). At
+ * stage s every ring k stands 2k + s high: risers two high on treads one deep, where `step_down` on the
+ * risers' faces goes two levels up and one column in per move (docs/multi-robot.md, "Where the makespan
+ * goes"). Stages go up from the first that raises the centre above layer 0; within a stage the inner rings
+ * rise first (an outer ring raised first would leave a one-high riser, which no move climbs). A ring never
+ * stands one level over layer 0 (nothing climbs that either): it goes from one level to three, and that
+ * jump goes cell by cell, each column's second and third voxel before the next column's second, nearest
+ * the seed first; cells that share a ring and a nearest seed component make one list, so each pad's
+ * robots work on their own. Layer 0 grows from the seed as in sequenceStepped, and the ranks are settled
+ * the same way. Without gravity: algorithm 2 (sequenceRanks).
+ */
+export function sequencePyramid(input: SequenceInput): Sequence {
+  if (!input.gravity) return sequenceRanks(input);
+  const s = setup(input, false);
+  const { space, off, cellIdx, layer } = s;
+  const nxy = space.nxy, nx = space.nx;
+  const foot = footprint(s);
+  // Rings: BFS over the footprint from the columns with an 8-neighbour outside it.
+  const ring = new Int32Array(nxy).fill(-1), queue = new Int32Array(nxy);
+  const around = planeRing(off);
+  let qh = 0, qt = 0;
+  for (let col = 0; col < nxy; col++) {
+    if (foot[col] && around.some((d) => !foot[col + d])) { ring[col] = 0; queue[qt++] = col; }
+  }
+  let deepest = 0;
+  while (qh < qt) {
+    const col = queue[qh++];
+    deepest = ring[col];
+    for (const d of around) if (foot[col + d] && ring[col + d] < 0) { ring[col + d] = ring[col] + 1; queue[qt++] = col + d; }
+  }
+  let inDeepest = 0;
+  for (let col = 0; col < nxy; col++) if (ring[col] === deepest) inDeepest++;
+  const top = deepest > 0 && inDeepest < 4 ? deepest - 1 : deepest;
+  // Each column's distance to the nearest seed cell and its nearest station (Manhattan in plan).
+  const pickups = input.pickups ?? [input.pickup];
+  const near = new Int32Array(nxy), region = new Int32Array(nxy);
+  for (let col = 0; col < nxy; col++) {
+    if (!foot[col]) continue;
+    const cx = space.x(col), cy = space.y(col);
+    const flat = (c: readonly number[]): number => Math.abs(c[0] - cx) + Math.abs(c[1] - cy);
+    near[col] = Math.min(...input.seed.map(flat));
+    let best = Infinity;
+    pickups.forEach((c, i) => { if (flat(c) < best) { best = flat(c); region[col] = i; } });
+  }
+  // Jump lists: per (ring, station), nearest the seed first, then by column index.
+  const lists = new Map<number, number[]>();
+  const ringOf = (col: number): number => Math.min(ring[col], top);
+  for (let col = 0; col < nxy; col++) {
+    if (!foot[col]) continue;
+    const k = ringOf(col) * pickups.length + region[col];
+    if (!lists.has(k)) lists.set(k, []);
+    lists.get(k)!.push(col);
+  }
+  const jumpAt = new Int32Array(nxy);
+  let longest = 0;
+  for (const cols of lists.values()) {
+    cols.sort((a, b) => near[a] - near[b] || a % nx - b % nx || a - b);
+    cols.forEach((col, i) => { jumpAt[col] = i; });
+    longest = Math.max(longest, cols.length);
+  }
+  const n0 = layerZeroSize(s);
+  // Key above layer 0: stage (from 0), then inner rings first, then the jump's place in its list, then
+  // the column's second voxel before its third.
+  return settleColumns(input, s, (t) => {
+    const z = layer[t];
+    if (z === 0) return 0;
+    const col = cellIdx[t] % nxy, k = ringOf(col);
+    const stage = Math.max(z, 2) - 2 * k + 2 * top;
+    const jump = z <= 2 ? jumpAt[col] : 0;
+    return n0 + 1 + 2 * (((stage * (top + 1)) + top - k) * longest + jump) + (z === 1 ? 0 : 1);
+  });
+}
+
+/**
  * Columns per level of the stepped front the planners use: two-deep treads, what step_up climbs (three:
  * 2.044× the bound over the 32 cube cases against 2.001×; one: unclimbable, 29 of 32 deadlock;
  * docs/multi-robot.md, "Where the makespan goes").
  */
 const STEPPED_RUN = 2;
 
-/** The build sequences by name: algorithm 1, algorithm 2, and the stepped front. */
-export const SEQUENCES = ['manhattan', 'rank', 'stepped'] as const;
+/** The build sequences by name: algorithm 1, algorithm 2, the stepped front and the stepped pyramid. */
+export const SEQUENCES = ['manhattan', 'rank', 'stepped', 'pyramid'] as const;
 export type SequenceName = (typeof SEQUENCES)[number];
 
 /** The named build sequence of a structure (the stepped front at its default run). */
 export function sequenceOf(name: SequenceName, input: SequenceInput): Sequence {
-  return name === 'rank' ? sequenceRanks(input) : name === 'stepped' ? sequenceStepped(input) : sequenceManhattan(input);
+  switch (name) {
+    case 'rank': return sequenceRanks(input);
+    case 'stepped': return sequenceStepped(input);
+    case 'pyramid': return sequencePyramid(input);
+    default: return sequenceManhattan(input);
+  }
 }

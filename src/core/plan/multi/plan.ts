@@ -10,12 +10,19 @@ import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from
 /** Candidate voxels per placement tried by successive schedules of one plan (see planMulti). */
 const CANDIDATES = [4, 8, 2];
 /**
- * Largest build (voxels) the default plan schedules in two build orders, the stepped front and
- * algorithm 2's ranks, keeping the better: over the 32 cubes of tests/multi/cube-matrix.test.ts 1.930×
- * the bound (geometric mean) against 2.001× stepped alone and 2.034× ranks alone; 10³ plans in about
- * 1 s, so twice is cheap there, and from 15³ up the stepped front was the better in every case tried.
+ * Largest build (voxels) the default plan schedules in every build order of its portfolio (the stepped
+ * front, algorithm 2's ranks and, with stations on all four sides, the stepped pyramid), keeping the
+ * best: over the 32 cubes of tests/multi/cube-matrix.test.ts the stepped front and the ranks gave
+ * 2.056× the bound (geometric mean) together against 2.12× and 2.19× alone; 10³ plans in a few seconds,
+ * so three times is cheap there.
  */
 const PORTFOLIO_MAX_VOXELS = 5_000;
+/**
+ * Most robots for which a build above PORTFOLIO_MAX_VOXELS is planned in the stepped pyramid first: the
+ * case measured (25³ with 4 robots); with 8 robots at 10³ the pyramid was the longer schedule (2.15×
+ * against 1.98×), and 16 were not tried.
+ */
+const PYRAMID_MAX_ROBOTS = 4;
 
 /** Whether schedule a beats b: complete first, then the shorter makespan, then more voxels placed. */
 function better(a: MultiResult, b: MultiResult): boolean {
@@ -33,10 +40,12 @@ export interface MultiOptions {
   stations?: number;
   strategy?: Strategy;
   /**
-   * Build order (sequence.ts): 'stepped' (ranks of a stepped front), 'rank' (algorithm 2's ranks, the
-   * paper's) or 'manhattan' (algorithm 1: one group per layer, any voxel of it in any order). Default:
-   * the stepped front, and on builds up to PORTFOLIO_MAX_VOXELS also the ranks, keeping the better
-   * schedule (the report's `sequence` says which).
+   * Build order (sequence.ts): 'stepped' (ranks of a stepped front), 'pyramid' (a stepped pyramid with
+   * two-high risers), 'rank' (algorithm 2's ranks, the paper's) or 'manhattan' (algorithm 1: one group
+   * per layer, any voxel of it in any order). Default: on builds up to PORTFOLIO_MAX_VOXELS the stepped
+   * front, the ranks and (stations on four sides) the pyramid, keeping the best schedule; above, the
+   * pyramid (four sides, up to PYRAMID_MAX_ROBOTS robots; the stepped front when it gets stuck) or the
+   * stepped front (the report's `sequence` says which).
    */
   sequence?: SequenceName;
   timing?: TimingTable;
@@ -116,12 +125,17 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const timing = opts.timing ?? {};
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
-  // The build orders to schedule: the one asked for, or by default the stepped front and, on builds
-  // small enough to plan twice, algorithm 2's ranks too (the shorter complete schedule wins).
-  const orders: SequenceName[] = opts.sequence ? [opts.sequence] : spec.target.length <= PORTFOLIO_MAX_VOXELS ? ['stepped', 'rank'] : ['stepped'];
+  // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
+  // times, the portfolio, keeping the shortest complete schedule; above that, with stations on all four
+  // sides and up to PYRAMID_MAX_ROBOTS robots the pyramid, with the stepped front only when it gets
+  // stuck (25³ with 4 robots: 1.668× the bound against 1.848×, no slower to plan); else the stepped front.
+  const small = spec.target.length <= PORTFOLIO_MAX_VOXELS, allSides = stations.length >= 4;
+  const orders: SequenceName[] = opts.sequence ? [opts.sequence]
+    : small ? (allSides ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'])
+      : allSides && R <= PYRAMID_MAX_ROBOTS ? ['pyramid', 'stepped'] : ['stepped'];
   let best: { res: MultiResult; sequence: SequenceName; stuck: number } | null = null, searches = 0, expansions = 0;
   for (const sequence of orders) {
-    const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, gravity: spec.gravity });
+    const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
     // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
     // way; the scheduler then stops with the reason below.
     const groups = seq.rank ?? seq.layer;
@@ -139,7 +153,7 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
       if (res.status === 'complete' || res.status === 'deadline') break;
     }
     if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0 };
-    if (res.status === 'deadline') break;
+    if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
   }
   const { res, sequence, stuck } = best!;
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
