@@ -13,16 +13,18 @@ const CANDIDATES = [4, 8, 2];
  * Largest build (voxels) the default plan schedules in every build order of its portfolio (the stepped
  * front, algorithm 2's ranks and, with stations on all four sides, the stepped pyramid), keeping the
  * best: over the 32 cubes of tests/multi/cube-matrix.test.ts the stepped front and the ranks gave
- * 2.056× the bound (geometric mean) together against 2.12× and 2.19× alone; 10³ plans in a few seconds,
- * so three times is cheap there.
+ * 2.056× the bound (geometric mean) together against 2.076× and 2.192× alone, 2.051× with the pyramid
+ * (at 10³ 2.005× → 1.993×; it wins 10³ with 2 robots at 4 stations, 1.656× → 1.538×); 10³ plans in a
+ * few seconds, so three times is cheap there.
  */
 const PORTFOLIO_MAX_VOXELS = 5_000;
 /**
- * Most robots for which a build above PORTFOLIO_MAX_VOXELS is planned in the stepped pyramid first: the
- * case measured (25³ with 4 robots); with 8 robots at 10³ the pyramid was the longer schedule (2.15×
- * against 1.98×), and 16 were not tried.
+ * Builds above PORTFOLIO_MAX_VOXELS with stations on four sides, up to this many robots and voxels, are
+ * planned in the stepped pyramid first: the cases measured (25³ with 2 and 4 robots: 1.653× and 1.668×
+ * the bound against 1.81× and 1.848× on the stepped front, no slower to plan); with 8 robots at 10³ the
+ * pyramid was the longer schedule (2.15× against 1.98×), and 16 robots or 50³ were not tried.
  */
-const PYRAMID_MAX_ROBOTS = 4;
+const PYRAMID_MAX_ROBOTS = 4, PYRAMID_MAX_VOXELS = 25 ** 3;
 
 /** Whether schedule a beats b: complete first, then the shorter makespan, then more voxels placed. */
 function better(a: MultiResult, b: MultiResult): boolean {
@@ -44,8 +46,8 @@ export interface MultiOptions {
    * two-high risers), 'rank' (algorithm 2's ranks, the paper's) or 'manhattan' (algorithm 1: one group
    * per layer, any voxel of it in any order). Default: on builds up to PORTFOLIO_MAX_VOXELS the stepped
    * front, the ranks and (stations on four sides) the pyramid, keeping the best schedule; above, the
-   * pyramid (four sides, up to PYRAMID_MAX_ROBOTS robots; the stepped front when it gets stuck) or the
-   * stepped front (the report's `sequence` says which).
+   * pyramid (four sides, up to PYRAMID_MAX_ROBOTS robots and PYRAMID_MAX_VOXELS voxels; the stepped
+   * front when it gets stuck) or the stepped front (the report's `sequence` says which).
    */
   sequence?: SequenceName;
   timing?: TimingTable;
@@ -126,13 +128,13 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
-  // times, the portfolio, keeping the shortest complete schedule; above that, with stations on all four
-  // sides and up to PYRAMID_MAX_ROBOTS robots the pyramid, with the stepped front only when it gets
-  // stuck (25³ with 4 robots: 1.668× the bound against 1.848×, no slower to plan); else the stepped front.
-  const small = spec.target.length <= PORTFOLIO_MAX_VOXELS, allSides = stations.length >= 4;
+  // times, the portfolio, keeping the shortest complete schedule; above that the pyramid where it was
+  // measured to pay (PYRAMID_MAX_ROBOTS), with the stepped front only when it gets stuck; else the
+  // stepped front.
+  const N = spec.target.length, small = N <= PORTFOLIO_MAX_VOXELS, allSides = stations.length >= 4;
   const orders: SequenceName[] = opts.sequence ? [opts.sequence]
     : small ? (allSides ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'])
-      : allSides && R <= PYRAMID_MAX_ROBOTS ? ['pyramid', 'stepped'] : ['stepped'];
+      : allSides && R <= PYRAMID_MAX_ROBOTS && N <= PYRAMID_MAX_VOXELS ? ['pyramid', 'stepped'] : ['stepped'];
   let best: { res: MultiResult; sequence: SequenceName; stuck: number } | null = null, searches = 0, expansions = 0;
   for (const sequence of orders) {
     const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
