@@ -140,7 +140,9 @@ describe('latticework plan / verify', () => {
     expect(rank.sequence).toBe('rank');
     expect(rank.status).toBe('complete');
     const bad = await cli('plan', '--shape', 'beam:3', '--sequence', 'spiral');
-    expect(bad.stderr.trim()).toBe('latticework: plan: --sequence must be manhattan, rank, stepped, got "spiral"');
+    expect(bad.stderr.trim()).toBe('latticework: plan: --sequence must be manhattan, rank, stepped, pyramid, got "spiral"');
+    const pyramid = await stats('--robots', '2', '--stations', '4', '--sequence', 'pyramid');
+    expect(pyramid.sequence).toBe('pyramid');
   });
 
   it('treats bad flags as usage errors', async () => {

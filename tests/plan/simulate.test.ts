@@ -44,6 +44,12 @@ describe('simulateSingle', () => {
     expect(planAndVerify(box(4, 4, 4), 'stepped').doc.stats.sequence).toBe('stepped');
   });
 
+  it('builds a 6³ cube by algorithm 1, and says so, where the pyramid\'s rings, risen around its centre from one seed row, leave cells no single robot can place from', () => {
+    const { r, doc } = planAndVerify(box(6, 6, 6), 'pyramid');
+    expect(r.report.sequence).toBe('manhattan (the pyramid order dead-ended)');
+    expect(doc.stats.sequence).toBe(r.report.sequence);
+  });
+
   it('walks a 10³ cube with one robot in fewer motions on the stepped front than layer by layer', () => {
     const target = box(10, 10, 10);
     const seed: Cell[] = [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]];

@@ -93,7 +93,7 @@ export function registerPlan(program: Command): void {
     .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
     .option('--robots <n>', 'number of robots', '1')
     .option('--stations <n>', 'number of stations (default: those of the structure, or 1)')
-    .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2) or stepped (a stepped front); default manhattan for one robot, for several the better of stepped and rank')
+    .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')

@@ -82,7 +82,7 @@ export interface SimReport {
   lower_bound_s: number;
   ratio_to_lower_bound: number;
   planning_ms: number;
-  /** The build order used: the one asked for, or algorithm 1 when the stepped order dead-ended (said so). */
+  /** The build order used: the one asked for, or algorithm 1 when the stepped or pyramid order dead-ended (said so). */
   sequence: string;
 }
 
@@ -104,12 +104,13 @@ export interface SimResult {
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
   const res = named(simulateOrdered(spec, opts));
-  if (opts.sequence !== 'stepped' || !deadEnded(res)) return res;
+  if ((opts.sequence !== 'stepped' && opts.sequence !== 'pyramid') || !deadEnded(res)) return res;
   // The stepped front can leave the last voxels by the seed where one robot cannot get at them (a thin
-  // wall's top corner, say: its simulator window is one rank): algorithm 1 then, said in the report.
+  // wall's top corner, say: its simulator window is one rank), and the pyramid's rings, risen from one
+  // pad, the voxels beyond them: algorithm 1 then, said in the report.
   const again = simulateOrdered(spec, { ...opts, sequence: 'manhattan', maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - res.report.planning_ms) });
   again.report.planning_ms += res.report.planning_ms;
-  again.report.sequence = 'manhattan (the stepped order dead-ended)';
+  again.report.sequence = `manhattan (the ${opts.sequence} order dead-ended)`;
   return again.status === 'ok' ? named(again) : res;
 }
 
