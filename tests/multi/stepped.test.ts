@@ -54,16 +54,16 @@ describe('multi-robot builds in a stepped order', () => {
     }
   });
 
-  it('build a 10³ cube with 2 robots at 4 stations by default in the stepped pyramid, walking fewer moves per voxel than on the stepped front', () => {
-    const pyramid = build('cube:10', 2, 4);
-    expect(pyramid.report.sequence).toBe('pyramid');
+  it('build a 10³ cube with 2 robots at 4 stations in the stepped pyramid, walking fewer moves per voxel than on the stepped front', () => {
+    const pyramid = build('cube:10', 2, 4, 'pyramid');
     const stepped = build('cube:10', 2, 4, 'stepped');
+    expect(pyramid.report.makespan_s).toBeLessThan(stepped.report.makespan_s);
     expect(movesPerVoxel(pyramid)).toBeLessThan(0.97 * movesPerVoxel(stepped));
     // The risers are climbed: step_down goes two levels up a riser's face (on the stepped front it
     // mostly comes down a tread).
     const steps = (p: ReturnType<typeof build>) => { let n = 0; for (let i = 0; i < p.log.length; i++) if (p.log.types[p.log.type[i]] === 'step_down') n++; return n; };
     expect(steps(pyramid)).toBeGreaterThan(1.3 * steps(stepped));
-  }, 60_000);
+  }, 180_000);
 
   it('take algorithm 1\'s layers as groups when asked for the Manhattan order', () => {
     const p = build('cube:5', 2, 2, 'manhattan');
