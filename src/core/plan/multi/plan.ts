@@ -20,9 +20,10 @@ const CANDIDATES = [4, 8, 2];
 const PORTFOLIO_MAX_VOXELS = 5_000;
 /**
  * Builds above PORTFOLIO_MAX_VOXELS with stations on four sides, up to this many robots and voxels, are
- * planned in the stepped pyramid first: the cases measured (25³ with 2 and 4 robots: 1.653× and 1.668×
- * the bound against 1.81× and 1.848× on the stepped front, no slower to plan); with 8 robots at 10³ the
- * pyramid was the longer schedule (2.15× against 1.98×), and 16 robots or 50³ were not tried.
+ * planned in the stepped pyramid first: the cases measured (25³ with 1, 2 and 4 robots: 1.659×, 1.653×
+ * and 1.668× the bound against 1.80×, 1.81× and 1.848× on the stepped front; 4 robots no slower to
+ * plan); with 8 robots at 10³ the pyramid was the longer schedule (2.15× against 1.98×), and 16 robots
+ * or 50³ were not tried.
  */
 const PYRAMID_MAX_ROBOTS = 4, PYRAMID_MAX_VOXELS = 25 ** 3;
 
