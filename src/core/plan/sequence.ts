@@ -378,11 +378,12 @@ function settleColumns(input: SequenceInput, s: Setup, raw: (t: number) => numbe
  * risers' faces goes two levels up and one column in per move (docs/multi-robot.md, "Where the makespan
  * goes"). Stages go up from the first that raises the centre above layer 0; within a stage the inner rings
  * rise first (an outer ring raised first would leave a one-high riser, which no move climbs). A ring never
- * stands one level over layer 0 (nothing climbs that either): it goes from one level to three, and that
- * jump goes cell by cell, each column's second and third voxel before the next column's second, nearest
- * the seed first; cells that share a ring and a nearest seed component make one list, so each pad's
- * robots work on their own. Layer 0 grows from the seed as in sequenceStepped, and the ranks are settled
- * the same way. Without gravity: algorithm 2 (sequenceRanks).
+ * stands one level over layer 0 (nothing climbs that either): it goes from one voxel high to three, and
+ * that jump goes cell by cell, each column's second and third voxel before the next column's second,
+ * nearest the seed first; the columns of a ring that share a nearest station (`pickups`, Manhattan in
+ * plan) make one list, so each station's robots jump their own part at once. Layer 0 grows from the
+ * seed as in sequenceStepped, and the ranks are settled the same way. Without gravity: algorithm 2
+ * (sequenceRanks).
  */
 export function sequencePyramid(input: SequenceInput): Sequence {
   if (!input.gravity) return sequenceRanks(input);
