@@ -497,7 +497,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * later group never cuts off an earlier one); built once per structure version and group.
    */
   const others: number[] = [];
-  let otherVersion = -1, otherGroup = -1;
+  let otherVersion = -1, otherGroup = -1, otherFrom = -1, otherZ = NaN;
   /**
    * With v (and every voxel under construction) in place in the occupancy, and the `np` pick poses of the
    * stations in accessBuf: whether from them some placement of another remaining voxel (the unassigned
@@ -508,9 +508,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    */
   const stationsGoOn = (v: number, g: number, np: number): boolean => {
     const z = input.target[v][2];
-    if (otherVersion !== version || otherGroup !== g) {
+    // The list runs from the current group to the end of v's layer: groups of the stepped orders mix
+    // layers, so it is kept per structure version, v's group, the current group and v's layer.
+    if (otherVersion !== version || otherGroup !== g || otherFrom !== group || otherZ !== z) {
       // v is one of them (unassigned, in group g), so "another voxel remains" is others.length > 1.
-      otherVersion = version; otherGroup = g; otherCells.clear(); others.length = 0;
+      otherVersion = version; otherGroup = g; otherFrom = group; otherZ = z; otherCells.clear(); others.length = 0;
       for (let q = group; q < G; q++) {
         if (layerOf(q) !== z && others.length > 1) break;
         for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
