@@ -3,6 +3,15 @@ import { readFileSync } from 'node:fs';
 import { appPerSuite, loadPreset, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
+import type { Page } from 'playwright-core';
+
+/** Loads the cube preset of the given side and sets up `robots` robots on default station pads in the simulate tab. */
+async function cubeWithRobots(page: Page, side: number, robots: number): Promise<void> {
+  await loadPreset(page, 'cube', String(side));
+  await page.click('[data-tab=simulate]');
+  await page.fill('#sim-robots', String(robots));
+  await page.selectOption('#sim-layout', 'default');
+}
 
 // The example plan of contracts/plan.md.
 const examplePlan = readFileSync('tests/fixtures/plan-contract-example.json');
@@ -67,10 +76,7 @@ describe('simulate tab in Chromium', () => {
 
   it('cancels a running plan and stays ready for the next one', async () => {
     const { page } = app;
-    await loadPreset(page, 'cube', '8');
-    await page.click('[data-tab=simulate]');
-    await page.fill('#sim-robots', '3');
-    await page.selectOption('#sim-layout', 'default');
+    await cubeWithRobots(page, 8, 3);
     await page.click('#sim-plan');
     await page.click('#sim-cancel');
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled');
@@ -80,10 +86,7 @@ describe('simulate tab in Chromium', () => {
 
   it('plans a 3×3×3 cube with two robots in the stepped front, into a plan the verifier accepts, and names that order', async () => {
     const { page } = app;
-    await loadPreset(page, 'cube', '3');
-    await page.click('[data-tab=simulate]');
-    await page.fill('#sim-robots', '2');
-    await page.selectOption('#sim-layout', 'default');
+    await cubeWithRobots(page, 3, 2);
     expect(await page.textContent('#sim-sequence option[value=default]')).toBe('default: best of stepped, rank');
     await page.selectOption('#sim-sequence', 'stepped');
     expect(await planInSimulate(page)).toMatch(/^planned in/);
