@@ -493,8 +493,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const access = world.reachMemo();
   /**
    * The unassigned voxels (ids in `others`, cells in otherCells) from the current group to the end of
-   * group `otherGroup`'s layer, or up to the next group with any when that is all (so a voxel taken from a
-   * later group never cuts off an earlier one); built once per structure version and group.
+   * the candidate's layer, or up to the next group with any when that is all (so a voxel taken from a
+   * later group never cuts off an earlier one); built by stationsGoOn.
    */
   const others: number[] = [];
   let otherVersion = -1, otherGroup = -1, otherFrom = -1, otherZ = NaN;
@@ -536,11 +536,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const aboveCells = world.cellGoal(), aboveBuf = new Int32Array(24 * 6 * Math.max(1, S));
   aboveCells.needs = toParkField;
   let aboveVersion = -1, aboveZ = NaN, aboveKnown: boolean | null = false;
+  // The target's voxels by layer, so that a layer's unassigned ones are found without a pass over all N.
+  const ofLayer = new Map<number, number[]>();
+  input.target.forEach((c, w) => { const l = ofLayer.get(c[2]); if (l) l.push(w); else ofLayer.set(c[2], [w]); });
   const aboveReached = (z: number): boolean | null => {
     if (aboveVersion === version && aboveZ === z) return aboveKnown;
     aboveVersion = version; aboveZ = z; aboveKnown = false; aboveCells.clear();
     let any = false;
-    for (let w = 0; w < N; w++) if (!assigned[w] && input.target[w][2] === z + 1) { aboveCells.add(targetIdx[w]); any = true; }
+    for (const w of ofLayer.get(z + 1) ?? []) if (!assigned[w]) { aboveCells.add(targetIdx[w]); any = true; }
     if (any) {
       let np = 0;
       for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], aboveBuf.subarray(np));
