@@ -4,12 +4,17 @@ import { lowerBound, type BoundInput } from '../../src/core/plan/bounds.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 import { optimalSingle, seedPoses } from './exact.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { planDocOf, type Cell, type Pose, type Station } from '../../src/core/plan/planfile.ts';
 import { SEED, STATIONS, box, planProblems } from './helpers.ts';
 
-/** The bound for a single robot at the exhaustive search's timing (every motion 10 s). */
+/**
+ * The bound for a single robot at the exhaustive search's timing (every motion 10 s): the column bound,
+ * which is never below bound_s (checked below), so every comparison with an optimum checks both.
+ */
 const bound1 = (target: Cell[], start: Pose, seed: Cell[] = SEED, stations: Station[] = STATIONS, gravity = true): number =>
-  lowerBound({ target, seed, supplies: stations.map((s) => s.supply), gravity, robots: 1, starts: [start], moveS: 10, pickS: 10, placeS: 10 }).bound_s;
+  lowerBound({ target, seed, supplies: stations.map((s) => s.supply), gravity, robots: 1, starts: [start], moveS: 10, pickS: 10, placeS: 10 }).column_s;
 
 /** The seed pose that picks from S1 without moving (the planner's default start). */
 const atStation = seedPoses(SEED, STATIONS, true).find((p) => p.back.cell[0] === -2 && p.front.cell[0] === -3 && p.back.face === '+z')!;
@@ -100,7 +105,7 @@ describe('lowerBound against multi-robot plans', () => {
         complete++;
         const doc = planDocOf(p.header, p.log);
         expect(planProblems(doc)).toEqual([]);
-        return p.report.makespan_s >= p.report.lower_bound_s;
+        return p.report.makespan_s >= p.report.lower_bound_column_s && p.report.lower_bound_column_s >= p.report.lower_bound_s;
       }), { seed: 5, numRuns: 12 });
     expect(complete).toBeGreaterThan(6);
   });
@@ -142,4 +147,37 @@ describe('lowerBound terms', () => {
     for (let i = 1; i < bs.length; i++) expect(bs[i]).toBeLessThanOrEqual(bs[i - 1]);
     expect(bs[3]).toBeGreaterThan(0);
   });
+});
+
+describe('the column bound', () => {
+  const cube = (side: number, robots: number) => {
+    const target = box(side, side, side), lay = defaultLayout(target, 4, robots);
+    return { target, lay, input: { target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true, robots, starts: lay.robots.map((r) => r.start), moveS: 10, pickS: 10, placeS: 10 } };
+  };
+
+  it('is never below the plain bound, and equals it without gravity', () => {
+    fc.assert(fc.property(fc.integer({ min: 1, max: 5 }), fc.integer({ min: 1, max: 4 }), fc.integer({ min: 1, max: 4 }), fc.integer({ min: 1, max: 4 }), fc.boolean(), (w, d, h, robots, gravity) => {
+      const b = lowerBound({ target: box(w, d, h), seed: SEED, supplies: [[-4, 0, 0]], gravity, robots, moveS: 10, pickS: 10, placeS: 10 });
+      return gravity ? b.column_s >= b.bound_s : b.column_s === b.bound_s;
+    }), { seed: 7, numRuns: 40 });
+  });
+
+  it('is above the plain bound on a 10³ cube, where the plain bound\'s robot climbs onto voxels over the cells its body fills', () => {
+    const b = lowerBound(cube(10, 4).input);
+    expect(b.column_s).toBeGreaterThan(1.005 * b.bound_s);
+  });
+
+  it('is not beaten by the complete plans of one robot at four stations on a 5³ cube, from the multi-robot scheduler and from algorithm 1', () => {
+    const { target, lay, input } = cube(5, 1);
+    const b = lowerBound(input);
+    expect(b.column_s).toBeGreaterThan(b.bound_s);
+    const multi = planMulti({ pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations }, { robots: 1, maxMs: 60_000 });
+    expect(multi.report.status).toBe('complete');
+    expect(planProblems(planDocOf(multi.header, multi.log))).toEqual([]);
+    expect(multi.report.makespan_s).toBeGreaterThanOrEqual(b.column_s);
+    const single = simulateSingle({ pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations }, { start: lay.robots[0].start });
+    expect(single.report.placed).toBe(target.length);
+    expect(planProblems(planDocOf(single.header, single.log))).toEqual([]);
+    expect(single.header.stats.makespan_s).toBeGreaterThanOrEqual(b.column_s);
+  }, 60_000);
 });

@@ -23,7 +23,8 @@ export const key = (c: readonly number[]): string => c.join(',');
 
 /**
  * The lower bound (plan/bounds.ts) of a plan at its own durations: the quickest move, pick and place it
- * contains, its robots' start poses, its seed, stations and gravity.
+ * contains, its robots' start poses, its seed, stations and gravity. The column bound, the tighter of
+ * the two (never below bound_s), so that every plan the tests make checks both.
  */
 export function planLowerBound(doc: PlanDoc): number {
   const quickest = (types: (t: string) => boolean): number => {
@@ -34,7 +35,7 @@ export function planLowerBound(doc: PlanDoc): number {
     target: doc.target, seed: doc.seed, supplies: doc.stations.map((s) => s.supply), gravity: doc.gravity,
     robots: doc.robots.length, starts: doc.robots.map((r) => r.start),
     moveS: quickest((t) => (MOVE_TYPES as readonly string[]).includes(t)), pickS: quickest((t) => t === 'pick'), placeS: quickest((t) => t === 'place'),
-  }).bound_s;
+  }).column_s;
 }
 
 /**

@@ -33,6 +33,13 @@
  * another.) The bound holds for every plan made of the primitive table's motions with these durations,
  * which is what the planners emit; the plan contract's verifier is looser (any foot move up to 2.25
  * pitches, reach anywhere within one cell), so a hand-written plan could undercut it.
+ *
+ * The column bound (`column_s`, with gravity) is the same three terms from searches that also leave out
+ * (a) every move that no complete plan makes (`Columns`: a foot over a cell the robot's body fills in
+ * the same column, target cells between) and (b) pick poses from which no placing pose can be reached
+ * (every pick is followed by a place, plan rule 6). Every move of a complete valid plan is still an
+ * edge and every pick pose it uses still a source, so the argument above holds word for word; it is
+ * never below bound_s (the larger is taken). docs/planning.md has the proof.
  */
 import { BLOCKED, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { ORIENTS } from '../robot/pose.ts';
@@ -58,6 +65,8 @@ export interface BoundInput {
 export interface Bound {
   /** Lower bound on the makespan (s): the largest of the three terms. */
   bound_s: number;
+  /** The column bound (s): the same terms without the moves no complete plan makes (module comment); never below bound_s. */
+  column_s: number;
   work_s: number; trip_s: number; station_s: number;
   /** Σ_v round(v): moves. */
   sum_round: number;
@@ -83,7 +92,7 @@ const NO = ORIENTS;
 export function lowerBound(inp: BoundInput): Bound {
   if (inp.robots < 1 || inp.supplies.length === 0) throw new RangeError('lower bound needs at least one robot and one station');
   const n = inp.target.length;
-  if (n === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, poses: 0 };
+  if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, poses: 0 };
 
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
@@ -106,19 +115,79 @@ export function lowerBound(inp: BoundInput): Bound {
   const queue = new Int32Array(nPoses);
   const poses = flood(pick, out, queue, buf, may, table, geo, false);
   flood(pick, back, queue, buf, may, table, geo, true);
+  const plain = walks(tIdx, out, back, geo, may.length);
+  const placed = n - plain.unreachable;
+  if (placed === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: plain.unreachable, poses };
 
+  const { moveS: cm, pickS: cp, placeS: cd } = inp;
+  /** The three terms from the walks and the searches back (for the start walks). */
+  const terms = (w: Walks, backDist: Int32Array): { work: number; trip: number; station: number } => {
+    // Start walks of the robots that can reach a station at all (the others can place nothing).
+    let starts: number[];
+    if (inp.starts) {
+      starts = [];
+      for (const p of inp.starts) {
+        const id = poseToId(occ, p);
+        if (id >= 0 && backDist[id] !== UNSEEN) starts.push(backDist[id] - 1);
+      }
+      if (starts.length === 0) starts = [0]; // no robot can work: no plan exists, any bound holds
+    } else starts = new Array<number>(inp.robots).fill(0);
+    starts.sort((a, b) => a - b);
+    const base = placed * (cp + cd) + cm * w.sumRound;
+    let work = Infinity, saved = 0, walked = 0;
+    for (let k = 1; k <= Math.min(inp.robots, starts.length, placed); k++) {
+      saved += w.savings[k - 1]; walked += starts[k - 1];
+      work = Math.min(work, (base - cm * saved + cm * walked) / k);
+    }
+    const trip = cm * (starts[0] + w.maxLast) + cp + cd;
+    const station = cm * starts[0] + Math.ceil(placed / Math.max(1, stations)) * cp + cm * w.minLast + cd;
+    return { work, trip, station };
+  };
+  const { work, trip, station } = terms(plain, back);
+  const bound = Math.max(work, trip, station);
+  // The column bound: the same searches without the moves no complete plan makes (Columns).
+  let column = bound;
+  if (inp.gravity) {
+    const cols = new Columns(tIdx, geo, occ.nx * occ.ny, may.length);
+    // Only pick poses with a way to some placing pose: every pick is followed by a place (plan rule 6).
+    const placing: number[] = [];
+    out.fill(UNSEEN);
+    for (const c of tIdx) {
+      const k = geo.posesMayReachInto(may, c, buf);
+      for (let i = 0; i < k; i++) if (out[buf[i]] === UNSEEN) { out[buf[i]] = 1; placing.push(buf[i]); }
+    }
+    out.fill(UNSEEN);
+    flood(placing, out, queue, buf, may, table, geo, true, cols);
+    const usable = pick.filter((p) => out[p] !== UNSEEN);
+    out.fill(UNSEEN); back.fill(UNSEEN);
+    flood(usable, out, queue, buf, may, table, geo, false, cols);
+    flood(usable, back, queue, buf, may, table, geo, true, cols);
+    const t = terms(walks(tIdx, out, back, geo, may.length), back);
+    column = Math.max(bound, t.work, t.trip, t.station);
+  }
+  return { bound_s: bound, column_s: column, work_s: work, trip_s: trip, station_s: station, sum_round: plain.sumRound, max_last: plain.maxLast, unreachable: plain.unreachable, poses };
+}
+
+/** Per-voxel walks of a bound: Σ round, the savings (largest first), the longest and shortest last trip. */
+interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast: number; unreachable: number }
+
+/**
+ * round(v) = min over the reached poses q that place v of out(q) + back(q), last(v) = min out(q) (dist
+ * arrays as flood leaves them). Every reached pose may stand (the searches start from standing
+ * poses and keep to them), so the reach offsets alone find them (REACH order, as posesMayReachInto).
+ */
+function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: ReachTable, cells: number): Walks {
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
   const savings: number[] = [];
-  // The poses that can place v and were reached: every reached pose may stand (the searches start from
-  // standing poses and keep to them), so the reach offsets alone find them (REACH order, as posesMayReachInto).
   const reachToBack = geo.reachToBack, nr = reachToBack.length, NR = REACH.length;
   for (const c of tIdx) {
     let round = Infinity, last = Infinity;
     for (let i = 0; i < nr; i++) {
       const b = c + reachToBack[i];
-      if (b < 0 || b >= may.length) continue;
-      const q = b * NO + ((i / NR) | 0), dq = out[q] - 1, bq = back[q] - 1;
-      if (dq < 0) continue;
+      if (b < 0 || b >= cells) continue;
+      const q = b * NO + ((i / NR) | 0);
+      if (out[q] === UNSEEN) continue;
+      const dq = out[q] - 1, bq = back[q] - 1;
       if (dq < last) last = dq;
       if (bq >= 0 && dq + bq < round) round = dq + bq;
     }
@@ -128,42 +197,19 @@ export function lowerBound(inp: BoundInput): Bound {
     sumRound += round; savings.push(round - last);
     maxLast = Math.max(maxLast, last); minLast = Math.min(minLast, last);
   }
-  const placed = n - unreachable;
-  if (placed === 0) return { bound_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable, poses };
-
-  // Start distances of the robots that can reach a station at all (the others can place nothing).
-  let starts: number[];
-  if (inp.starts) {
-    starts = [];
-    for (const p of inp.starts) {
-      const id = poseToId(occ, p);
-      if (id >= 0 && back[id] !== UNSEEN) starts.push(back[id] - 1);
-    }
-    if (starts.length === 0) starts = [0]; // no robot can work: no plan exists, any bound holds
-  } else starts = new Array<number>(inp.robots).fill(0);
-  starts.sort((a, b) => a - b);
   savings.sort((a, b) => b - a);
-
-  const { moveS: cm, pickS: cp, placeS: cd } = inp;
-  const base = placed * (cp + cd) + cm * sumRound;
-  let work = Infinity, saved = 0, walked = 0;
-  for (let k = 1; k <= Math.min(inp.robots, starts.length, placed); k++) {
-    saved += savings[k - 1]; walked += starts[k - 1];
-    work = Math.min(work, (base - cm * saved + cm * walked) / k);
-  }
-  const trip = cm * (starts[0] + maxLast) + cp + cd;
-  const station = cm * starts[0] + Math.ceil(placed / Math.max(1, stations)) * cp + cm * minLast + cd;
-  return { bound_s: Math.max(work, trip, station), work_s: work, trip_s: trip, station_s: station, sum_round: sumRound, max_last: maxLast, unreachable, poses };
+  return { sumRound, savings, maxLast, minLast, unreachable };
 }
 
 /**
  * Multi-source breadth-first search over the may world: dist[id] − 1 = fewest moves from a source pose
- * (`reverse` false) or to one (true, over predecessors). A move from a pose that may stand ends in one
- * that may stand (its new feet and body cells are among its required voxels and empty cells or the old
- * ones: tests/robot/primitives.test.ts), so only predecessors are checked. Returns the poses reached.
+ * (`reverse` false) or to one (true, over predecessors); with `cols`, without the moves the column rule
+ * leaves out. A move from a pose that may stand ends in one that may stand (its new feet and body cells
+ * are among its required voxels and empty cells or the old ones: tests/robot/primitives.test.ts), so
+ * only predecessors are checked. Returns the poses reached.
  */
 function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, buf: Int32Array,
-  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean): number {
+  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns): number {
   let head = 0, tail = 0;
   for (const s of sources) if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; }
   while (head < tail) {
@@ -173,8 +219,42 @@ function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, 
       const v = buf[i];
       if (dist[v] !== UNSEEN) continue;
       if (reverse) { const o = v % NO; if (!geo.mayStand(may, (v - o) / NO, o)) continue; }
+      if (cols && !(reverse ? cols.allows(v, u) : cols.allows(u, v))) continue;
       dist[v] = du; queue[tail++] = v;
     }
   }
   return tail;
+}
+
+/**
+ * The column rule of the column bound (docs/planning.md): with gravity, a move from pose u to pose v is
+ * left out when a body cell of u or v is a target cell with a foot cell of u or v above it in the same
+ * column and only target cells between. The robot fills both poses' body cells for the whole move, so
+ * nothing is placed there before the move ends, while the feet's voxels are there by then: the target
+ * cell under the lowest voxel above the body cell would be placed under a voxel already there (plan
+ * rule 5), or never, so no complete plan makes such a move.
+ */
+class Columns {
+  /** Per cell: how many target cells run upwards from it, itself included (0 when it is none). */
+  private readonly run: Uint16Array;
+  constructor(targetCells: readonly number[], private readonly geo: ReachTable, private readonly nxy: number, cells: number) {
+    this.run = new Uint16Array(cells);
+    const sorted = targetCells.slice().sort((a, b) => b - a); // top down, so the cell above is done first
+    for (const c of sorted) this.run[c] = 1 + (c + nxy < cells ? this.run[c + nxy] : 0);
+  }
+
+  allows(u: number, v: number): boolean {
+    const g = this.geo, ou = u % NO, ov = v % NO, bu = (u - ou) / NO, bv = (v - ov) / NO;
+    const feet = [bu, bu + g.front[ou], bv, bv + g.front[ov]];
+    const bodies = [bu + g.normal[ou], bu + g.front[ou] + g.normal[ou], bv + g.normal[ov], bv + g.front[ov] + g.normal[ov]];
+    for (const x of bodies) {
+      const run = this.run[x];
+      if (run === 0) continue;
+      for (const y of feet) {
+        const k = (y - x) / this.nxy;
+        if (k >= 1 && k <= run && Number.isInteger(k)) return false;
+      }
+    }
+    return true;
+  }
 }

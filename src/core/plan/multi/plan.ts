@@ -87,6 +87,9 @@ export interface MultiReport {
   lower_bound_s: number;
   /** makespan_s / lower_bound_s (Infinity when the bound is 0). */
   ratio_to_lower_bound: number;
+  /** The column bound (bounds.ts, Bound.column_s; never below lower_bound_s) and makespan_s over it. */
+  lower_bound_column_s: number;
+  ratio_to_column_bound: number;
   searches: number;
   expansions: number;
   planning_ms: number;
@@ -181,6 +184,7 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
     lower_bound_s: bound.bound_s,
     ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
+    lower_bound_column_s: bound.column_s, ratio_to_column_bound: bound.column_s > 0 ? res.makespanS / bound.column_s : Infinity,
     searches, expansions, planning_ms: now() - startMs,
   };
   res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence };
