@@ -22,6 +22,9 @@ describe('multi-robot construction: every cube case of issue 5 finishes', () => 
           expect(p.report.placed).toBe(side ** 3);
           expect(verifyPlan(planDocOf(p.header, p.log)).problems.map(formatProblem)).toEqual([]);
           expect(p.report.ratio_to_lower_bound).toBeGreaterThanOrEqual(1);
+          // The column bound is tighter and still a bound (bounds.ts): these 32 plans never beat it.
+          expect(p.report.lower_bound_column_s).toBeGreaterThanOrEqual(p.report.lower_bound_s);
+          expect(p.report.ratio_to_column_bound).toBeGreaterThanOrEqual(1);
         }, 180_000);
       }
     }

@@ -27,7 +27,7 @@ describe('latticework plan / verify', () => {
     const r = bin('plan', '--shape', 'beam:6', '--out', out, '--stats');
     expect(r.status).toBe(0);
     const stats = JSON.parse(r.stdout);
-    for (const k of ['voxels', 'motion_types', 'total_motions', 'avg_motion_s', 'build_time_min', 'time_per_voxel_min', 'ratio_to_lower_bound']) expect(stats).toHaveProperty(k);
+    for (const k of ['voxels', 'motion_types', 'total_motions', 'avg_motion_s', 'build_time_min', 'time_per_voxel_min', 'ratio_to_lower_bound', 'ratio_to_column_bound']) expect(stats).toHaveProperty(k);
     expect(stats.voxels).toBe(6);
     const plan = JSON.parse(readFileSync(out, 'utf8'));
     expect(plan.motions.length).toBe(stats.total_motions);

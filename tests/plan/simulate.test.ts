@@ -78,6 +78,9 @@ describe('simulateSingle', () => {
     expect(rep.motion_types).toBe(new Set(doc.motions.map((m) => m.type)).size);
     expect(rep.motions_by_type.pick).toBe(9);
     expect(rep.ratio_to_lower_bound).toBeGreaterThanOrEqual(1);
+    expect(rep.lower_bound_column_s).toBeGreaterThanOrEqual(rep.lower_bound_s);
+    expect(rep.ratio_to_column_bound).toBeCloseTo(rep.makespan_s / rep.lower_bound_column_s, 9);
+    expect(rep.ratio_to_column_bound).toBeGreaterThanOrEqual(1);
   });
 
   it('takes durations from the timing table', () => {

@@ -81,6 +81,9 @@ export interface SimReport {
   return_searches: number;
   lower_bound_s: number;
   ratio_to_lower_bound: number;
+  /** The column bound (bounds.ts, Bound.column_s; never below lower_bound_s) and the makespan over it. */
+  lower_bound_column_s: number;
+  ratio_to_column_bound: number;
   planning_ms: number;
   /** The build order used: the one asked for, or algorithm 1 when the stepped or pyramid order dead-ended (said so). */
   sequence: string;
@@ -148,7 +151,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const report: SimReport = {
     voxels: spec.target.length, placed: 0, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
     makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false,
-    lower_bound_s: 0, ratio_to_lower_bound: 0, planning_ms: 0, sequence: seqName,
+    lower_bound_s: 0, ratio_to_lower_bound: 0, lower_bound_column_s: 0, ratio_to_column_bound: 0, planning_ms: 0, sequence: seqName,
   };
   const fail = (problems: BuildProblem[]): SimResult => {
     report.planning_ms = now() - t0ms;
@@ -429,6 +432,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   });
   Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {
     path_motions_mean: report.paths ? pathSum / report.paths : 0,
+    lower_bound_column_s: bound.column_s, ratio_to_column_bound: bound.column_s > 0 ? t / bound.column_s : 1,
   });
   const n = log.length;
   header.stats = { makespan_s: t, motions: n };
