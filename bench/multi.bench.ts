@@ -15,7 +15,7 @@ export default async function (): Promise<void> {
   const robotCounts = list(process.env.MULTI_BENCH_ROBOTS, [4, 16]);
   const stationCounts = list(process.env.MULTI_BENCH_STATIONS, [4]);
   const maxMs = 1000 * Number(process.env.MULTI_BENCH_MAX_S ?? 600);
-  console.log('size  robots stations  status     placed/voxels  planning_s  makespan_h  bound_h  ratio  searches  expansions  verified  sequence');
+  console.log('size  robots stations  status     placed/voxels  planning_s  makespan_h  bound_h  ratio  column_ratio  searches  expansions  verified  sequence');
   for (const size of sizes) {
     const doc = shapeFromSpec(`cube:${size}`, { maxVoxels: 1_000_000 });
     for (const robots of robotCounts) for (const stations of stationCounts) {
@@ -27,7 +27,7 @@ export default async function (): Promise<void> {
       const verified = !problems ? '-' : problems.length === 0 ? 'yes' : problems.every((p) => p.rule === 6) ? 'partial' : 'NO';
       console.log(`${`${size}³`.padEnd(6)}${String(robots).padStart(6)}${String(r.stations).padStart(9)}  ${r.status.padEnd(9)} ${`${r.placed}/${r.voxels}`.padStart(14)}` +
         `${s.toFixed(1).padStart(12)}${(r.makespan_s / 3600).toFixed(1).padStart(12)}${(r.lower_bound_s / 3600).toFixed(1).padStart(9)}` +
-        `${r.ratio_to_lower_bound.toFixed(2).padStart(7)}${String(r.searches).padStart(10)}${String(r.expansions).padStart(12)}${verified.padStart(10)}  ${r.sequence}`);
+        `${r.ratio_to_lower_bound.toFixed(2).padStart(7)}${r.ratio_to_column_bound.toFixed(2).padStart(14)}${String(r.searches).padStart(10)}${String(r.expansions).padStart(12)}${verified.padStart(10)}  ${r.sequence}`);
       if (r.status !== 'complete') console.log(`      stopped: ${r.reason}`);
     }
   }
