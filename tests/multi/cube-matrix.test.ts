@@ -36,5 +36,6 @@ describe('multi-robot construction: every cube case of issue 5 finishes', () => 
     const p = planMulti({ pitch_mm: 101.6, gravity: true, target: cube(10).voxels, seed: [], stations: [] }, { robots: 16, stations: 1, maxMs: 120_000 });
     expect(p.report.status).toBe('complete');
     expect(verifyPlan(planDocOf(p.header, p.log)).problems.map(formatProblem)).toEqual([]);
+    expect(p.report.ratio_to_column_bound).toBeGreaterThanOrEqual(1);
   }, 180_000);
 });
