@@ -87,7 +87,8 @@ const NO = ORIENTS;
  * The bound above; all zeros for an empty target. Throws RangeError for robots < 1 or no station.
  * Malformed specs (seed and target overlapping, cells below the table) are not rejected here: the
  * seed wins a shared cell and the planners report such specs themselves. Time and memory are linear in
- * the padded box around seed, target and supplies (24 poses a cell, 12 bytes a pose: 54 MB at 50³).
+ * the padded box around seed, target and supplies (24 poses a cell, 12 bytes a pose: 54 MB at 50³);
+ * with gravity the column bound's three more searches about double the time (50³: 3.0 s of CPU).
  */
 export function lowerBound(inp: BoundInput): Bound {
   if (inp.robots < 1 || inp.supplies.length === 0) throw new RangeError('lower bound needs at least one robot and one station');
@@ -150,14 +151,15 @@ export function lowerBound(inp: BoundInput): Bound {
   if (inp.gravity) {
     const cols = new Columns(tIdx, geo, occ.nx * occ.ny, may.length);
     // Only pick poses with a way to some placing pose: every pick is followed by a place (plan rule 6).
-    const placing: number[] = [];
+    // The placing poses, listed once each in `back` (free until its own search below).
+    let placing = 0;
     out.fill(UNSEEN);
     for (const c of tIdx) {
       const k = geo.posesMayReachInto(may, c, buf);
-      for (let i = 0; i < k; i++) if (out[buf[i]] === UNSEEN) { out[buf[i]] = 1; placing.push(buf[i]); }
+      for (let i = 0; i < k; i++) if (out[buf[i]] === UNSEEN) { out[buf[i]] = 1; back[placing++] = buf[i]; }
     }
     out.fill(UNSEEN);
-    flood(placing, out, queue, buf, may, table, geo, true, cols);
+    flood(back.subarray(0, placing), out, queue, buf, may, table, geo, true, cols);
     const usable = pick.filter((p) => out[p] !== UNSEEN);
     out.fill(UNSEEN); back.fill(UNSEEN);
     flood(usable, out, queue, buf, may, table, geo, false, cols);
@@ -208,10 +210,10 @@ function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: 
  * are among its required voxels and empty cells or the old ones: tests/robot/primitives.test.ts), so
  * only predecessors are checked. Returns the poses reached.
  */
-function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, buf: Int32Array,
+function flood(sources: ArrayLike<number>, dist: Int32Array, queue: Int32Array, buf: Int32Array,
   may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns): number {
   let head = 0, tail = 0;
-  for (const s of sources) if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; }
+  for (let i = 0; i < sources.length; i++) { const s = sources[i]; if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; } }
   while (head < tail) {
     const u = queue[head++], du = dist[u] + 1;
     const k = reverse ? table.predecessorsMay(may, u, buf) : table.expandMay(may, u, buf);
@@ -237,22 +239,25 @@ function flood(sources: readonly number[], dist: Int32Array, queue: Int32Array, 
 class Columns {
   /** Per cell: how many target cells run upwards from it, itself included (0 when it is none). */
   private readonly run: Uint16Array;
+  private readonly feet = new Int32Array(4);
+  private readonly bodies = new Int32Array(4);
   constructor(targetCells: readonly number[], private readonly geo: ReachTable, private readonly nxy: number, cells: number) {
     this.run = new Uint16Array(cells);
     const sorted = targetCells.slice().sort((a, b) => b - a); // top down, so the cell above is done first
     for (const c of sorted) this.run[c] = 1 + (c + nxy < cells ? this.run[c + nxy] : 0);
   }
 
+  /** Whether the move from pose id u to pose id v passes the rule (reused buffers: this is per edge). */
   allows(u: number, v: number): boolean {
-    const g = this.geo, ou = u % NO, ov = v % NO, bu = (u - ou) / NO, bv = (v - ov) / NO;
-    const feet = [bu, bu + g.front[ou], bv, bv + g.front[ov]];
-    const bodies = [bu + g.normal[ou], bu + g.front[ou] + g.normal[ou], bv + g.normal[ov], bv + g.front[ov] + g.normal[ov]];
-    for (const x of bodies) {
-      const run = this.run[x];
+    const g = this.geo, feet = this.feet, bodies = this.bodies, ou = u % NO, ov = v % NO, bu = (u - ou) / NO, bv = (v - ov) / NO;
+    feet[0] = bu; feet[1] = bu + g.front[ou]; feet[2] = bv; feet[3] = bv + g.front[ov];
+    for (let i = 0; i < 4; i++) bodies[i] = feet[i] + g.normal[i < 2 ? ou : ov];
+    for (let i = 0; i < 4; i++) {
+      const x = bodies[i], run = this.run[x];
       if (run === 0) continue;
-      for (const y of feet) {
-        const k = (y - x) / this.nxy;
-        if (k >= 1 && k <= run && Number.isInteger(k)) return false;
+      for (let j = 0; j < 4; j++) {
+        const d = feet[j] - x;
+        if (d > 0 && d % this.nxy === 0 && d / this.nxy <= run) return false;
       }
     }
     return true;
