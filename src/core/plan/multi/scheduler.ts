@@ -142,6 +142,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const freeT = new Float64Array(R);
   const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
   const failed = new Uint8Array(R);
+  /** Whether a robot stands where it walked to wait for its voxel in the end game (stageGoal): it does not park. */
+  const staged = new Uint8Array(R);
   const lastTry = new Float64Array(R).fill(-1);
   /** Counts every committed leg and completed voxel; a robot that failed at the current epoch need not search again. */
   let epoch = 0, searchLimited = false;
@@ -506,7 +508,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * (aboveReached). True when v is the last one left; unknown (search budget spent) counts as yes when
    * some pose can place another of them.
    */
-  const stationsGoOn = (v: number, g: number, np: number): boolean => {
+  const listOthers = (v: number, g: number): void => {
     const z = input.target[v][2];
     // The list runs from the current group to the end of v's layer: groups of the stepped orders mix
     // layers, so it is kept per structure version, v's group, the current group and v's layer.
@@ -518,6 +520,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
     }
+  };
+  const stationsGoOn = (v: number, g: number, np: number): boolean => {
+    const z = input.target[v][2];
+    listOthers(v, g);
     const cell = targetIdx[v];
     if (others.length > 1) {
       const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
@@ -603,6 +609,28 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     built[cell] = EMPTY; putCell = -1; fieldUpdated = false;
     pending.forEach((p, k) => { occ.cells[p.cell] = pendingWas[k]; });
   };
+  /**
+   * Whether every carrier but r still reaches a placement of a voxel left other than v, on the occupancy
+   * as it is (robots ignored unless blocked there), not counting voxels whose cell is taken (withBodyOf).
+   */
+  const handGoal = world.cellGoal();
+  const carriersReach = (r: number, v: number): boolean => {
+    handGoal.clear();
+    for (const w of others) if (w !== v && occ.cells[targetIdx[w]] === EMPTY) handGoal.add(targetIdx[w]);
+    for (let q = 0; q < R; q++) {
+      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, handGoal, accessBudget) === false) return false;
+    }
+    return true;
+  };
+  /** `check()` with the body cells of a robot at `pose` blocked in the occupancy. */
+  const withBodyOf = (pose: number, check: () => boolean): boolean => {
+    const n = world.cells(pose, cellBuf);
+    let k = 0;
+    for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
+    const yes = check();
+    for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
+    return yes;
+  };
   const stuckBefore = new Uint8Array(R);
   const accessPoses = (r: number, v: number, g: number, alone = false, last = false): number[] => {
     const cell = targetIdx[v];
@@ -631,12 +659,19 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const c of walled) occ.cells[c] = EMPTY;
     // The checks below read the whole field (and searches consult it through `needs`).
     if (ok.length > 0) fieldWithV();
-    if (ok.length > 0 && !stationsGoOn(v, g, np)) ok = [];
-    if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
+    // When every voxel left but v is already carried (the last ones: r places v and stays), the stations
+    // need reach none of them, nor the parking endpoints a neighbour's poses: the carriers must (below).
+    const inHand = last && N - placed - 1 <= carriers() - 1;
+    if (inHand) listOthers(v, g);
+    if (ok.length > 0 && !inHand && !stationsGoOn(v, g, np)) ok = [];
+    if (ok.length > 0 && !inHand && cutsOffNeighbour(v)) ok = [];
+    // In the end game the carriers must reach their voxels past r standing where it places v (it stays).
+    if (inHand) ok = ok.filter((p) => withBodyOf(p, () => carriersReach(r, v)));
     if (ok.length > 0 && !carriersGoOn(r, cell)) ok = [];
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    for (let q = 0; q < R && ok.length > 0; q++) {
+    // Not in the end game with every voxel in hand: nothing is left to fetch.
+    for (let q = 0; q < R && ok.length > 0 && !inHand; q++) {
       if (q === r || parking.has(poseOf[q]) || stuckBefore[q]) continue;
       const way = waysToPark.mayReach(q, poseOf[q]);
       if (way === false || (way === null && !parks(poseOf[q]))) { ok = []; break; }
@@ -751,7 +786,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     //   untangle), but never one that walls a robot in or cuts the stations off the voxels left;
     // - regardless (a robot-position deadlock can still move), but never one that cuts the stations or a
     //   carrier off every voxel left (keepsBuildGoing).
-    if (chosen.length === 0 && N - placed - 1 <= freeRobots(r)) {
+    if (chosen.length === 0 && (N - placed - 1 <= freeRobots(r) || N - placed <= carriers())) {
       for (const v of fallback) for (const p of accessPoses(r, v, group, false, true)) take(p, v);
     }
     if (voxelOf.size === 0 && chosen.length === 0) {
@@ -781,6 +816,43 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
 
   const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
+
+  /**
+   * Goal of a staging leg, in the end game with every voxel left carried: a voxel can seal the way to
+   * the others' placements (stairs:4's last tread: with either of its two voxels in, the other can be
+   * placed only from a side wall that only the gap between them leads to). A carrier that can place
+   * nothing then walks to a staging pose, one that places a voxel w left now and still will with any
+   * other voxel left in place, of a w no other robot stands ready for, and waits there: accessPoses lets
+   * a voxel in once every other voxel left is in the hands of a carrier that still reaches it. Null when
+   * r stands at such a pose already or there is none.
+   */
+  const stageBuf = new Int32Array(24 * 6), stageBuf2 = new Int32Array(24 * 6);
+  const stageGoal = (r: number): SpaceTimeGoal | null => {
+    const left: number[] = [];
+    for (let v = 0; v < N; v++) if (!assigned[v]) left.push(v);
+    const stages = new Map<number, number>();
+    const survives = (w: number, p: number): boolean => {
+      for (const u of left) {
+        const c = targetIdx[u];
+        if (u === w || occ.cells[c] !== EMPTY) continue;
+        occ.cells[c] = VOXEL;
+        const m = world.posesReaching(targetIdx[w], stageBuf2);
+        occ.cells[c] = EMPTY;
+        if (!stageBuf2.subarray(0, m).includes(p)) return false;
+      }
+      return true;
+    };
+    for (const w of left) {
+      if (!placeableNow(w)) continue;
+      const n = world.posesReaching(targetIdx[w], stageBuf);
+      const poses = Array.from(stageBuf.subarray(0, n)).filter((p) => survives(w, p));
+      if (poses.includes(poseOf[r])) return null;
+      let ready = false;
+      for (let q = 0; q < R && !ready; q++) ready = q !== r && carrying[q] === 1 && poses.includes(poseOf[q]);
+      if (!ready) for (const p of poses) if (!stages.has(p)) stages.set(p, w);
+    }
+    return stages.size === 0 ? null : makeGoal(stages, 0, (_p, t) => t);
+  };
 
   const maxEvents = 200 * (N + R) + 1000;
   let sinceProgress = 0, prunedAt = 0;
@@ -849,8 +921,18 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const g = input.groups[v];
           groupAssigned[g]++;
           groupDone[g] = Math.max(groupDone[g], res.actionT0 + placeS);
-          carrying[r] = 0; placed++;
+          carrying[r] = 0; staged[r] = 0; placed++;
           ok = true;
+        }
+      } else if (N - placed <= carriers()) {
+        const sg = stageGoal(r);
+        const res = sg ? run(r, t, sg) : null;
+        if (res?.status === 'found' && res.steps.length > 0) {
+          // Not progress (the no-progress count runs on): staging robots could otherwise take turns for ever.
+          const end = commitPath(r, t, res.steps);
+          hold(r, end);
+          freeT[r] = end; failed[r] = 0; staged[r] = 1;
+          continue;
         }
       }
     }
@@ -859,7 +941,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Stuck: try to park once nobody has progressed for a round, else wait for the next event.
     sinceProgress++;
     stuckEpoch[r] = epoch;
-    if (sinceProgress > R && !parking.has(poseOf[r])) {
+    if (sinceProgress > R && !parking.has(poseOf[r]) && !staged[r]) {
       const res = run(r, t, parkGoal());
       if (res.status === 'found' && res.steps.length > 0) {
         commitPath(r, t, res.steps);
