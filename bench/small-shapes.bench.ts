@@ -41,10 +41,10 @@ export default async function (): Promise<void> {
       broken += wrong > 0 ? 1 : 0;
       if (r.status === 'complete') ratios.push(r.ratio_to_lower_bound);
       else failing.get(shape)![i]++;
-      rows.push({ shape, robots, stations, status: r.status, placed: r.placed, voxels: r.voxels, sequence: r.sequence,
+      rows.push({ shape, robots, active: r.active_robots, stations, status: r.status, placed: r.placed, voxels: r.voxels, sequence: r.sequence,
         makespan_s: r.makespan_s, ratio: +r.ratio_to_lower_bound.toFixed(4), cpu_ms: cpuMs, problems_not_rule6: wrong, reason: r.reason });
       if (r.status !== 'complete' || wrong > 0) {
-        console.log(`${shape} ${robots} robots ${stations} st: ${r.status} ${r.placed}/${r.voxels}${wrong ? ` (${wrong} problems beyond rule 6)` : ''}: ${r.reason}`);
+        console.log(`${shape} ${robots} robots ${stations} st: ${r.status} ${r.placed}/${r.voxels} (${r.active_robots} building)${wrong ? ` (${wrong} problems beyond rule 6)` : ''}: ${r.reason}`);
       }
     }
   }

@@ -80,6 +80,8 @@ export interface MultiReport {
   voxels: number;
   placed: number;
   robots: number;
+  /** Robots that build (the others stay at their starts): fewer than `robots` when only that completed. */
+  active_robots: number;
   stations: number;
   makespan_s: number;
   build_time_min: number;
@@ -140,7 +142,14 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const orders: SequenceName[] = opts.sequence ? [opts.sequence]
     : small ? (allSides ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'])
       : allSides && R <= PYRAMID_MAX_ROBOTS && N <= PYRAMID_MAX_VOXELS ? ['pyramid', 'stepped'] : ['stepped'];
-  let best: { res: MultiResult; sequence: SequenceName; stuck: number } | null = null, searches = 0, expansions = 0;
+  let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
+  // Small builds that no order completes with every robot are planned again with fewer robots building
+  // (the others stay parked at their starts): where the front is small, robots that cannot help wall in
+  // the few placements left (pyramid:8's last 4×4 voxels with 4 or 8 robots). Halving, down to one.
+  const actives = [R];
+  if (small) for (let a = Math.ceil(R / 2); a < actives[actives.length - 1]; a = Math.max(1, Math.ceil(a / 2))) actives.push(a);
+  for (const active of actives) {
+  if (best && (best.res.status === 'complete' || best.res.status === 'deadline')) break;
   for (const sequence of orders) {
     const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
     // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
@@ -157,27 +166,29 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
     for (let first = 0; first < CANDIDATES.length; first++) {
       const next = scheduleMulti({
         target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
-        timing, strategy: opts.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
+        timing, strategy: opts.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
         maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
       });
       searches += next.searches; expansions += next.expansions;
       if (!res || better(next, res)) res = next;
       if (next.status === 'complete' || next.status === 'deadline') break;
     }
-    if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0 };
+    if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0, active };
     if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
   }
-  const { res, sequence, stuck } = best!;
+  }
+  const { res, sequence, stuck, active } = best!;
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
   const bound = lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
     moveS, pickS: timing.pick ?? DEFAULT_MOTION_S, placeS: timing.place ?? DEFAULT_MOTION_S,
   });
-  const reason = stuck > 0 && res.status !== 'complete'
+  let reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
+  if (res.status !== 'complete' && actives.length > 1) reason += `; tried with ${actives.join(', ')} robots building in turn`;
   const report: MultiReport = {
     status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout,
-    voxels: spec.target.length, placed: res.placed, robots: R, stations: stations.length,
+    voxels: spec.target.length, placed: res.placed, robots: R, active_robots: active, stations: stations.length,
     makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
     lower_bound_s: bound.bound_s,
     ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
