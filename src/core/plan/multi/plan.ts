@@ -150,7 +150,11 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   if (small) for (let a = Math.ceil(R / 2); a < actives[actives.length - 1]; a = Math.max(1, Math.ceil(a / 2))) actives.push(a);
   for (const active of actives) {
   if (best && (best.res.status === 'complete' || best.res.status === 'deadline')) break;
-  for (const sequence of orders) {
+  // On small builds with stations on fewer sides, the stepped pyramid only when neither order completes:
+  // pyramid:9 at one station completes in it (its two-high risers leave other ways up), in neither other.
+  const lastOrders: SequenceName[] = small && !opts.sequence && !allSides ? [...orders, 'pyramid'] : orders;
+  for (const sequence of lastOrders) {
+    if (!orders.includes(sequence) && best?.res.status === 'complete') break;
     const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
     // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
     // way; the scheduler then stops with the reason below.
