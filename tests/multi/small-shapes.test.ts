@@ -6,11 +6,13 @@ import { planDocOf } from '../../src/core/plan/planfile.ts';
 import { planProblems } from '../plan/helpers.ts';
 
 // Small shapes whose schedules used to stop short (issue 5, docs/multi-robot.md "Known limits"),
-// planned in one build order (the stepped front) to stay fast.
-function plan(shape: string, robots: number, stations: number, sequence: SequenceName) {
+// planned in one build order (mostly the stepped front) to stay fast; `sequence` undefined is the
+// default portfolio. bench/small-shapes.bench.ts sweeps them all.
+function plan(shape: string, robots: number, stations: number, sequence: SequenceName | undefined) {
   const doc = shapeFromSpec(shape);
   const p = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations, sequence, maxMs: 60_000 });
-  return { report: p.report, robots: p.robots, problems: planProblems(planDocOf(p.header, p.log)) };
+  const doc2 = planDocOf(p.header, p.log);
+  return { report: p.report, robots: p.robots, problems: planProblems(doc2), movers: new Set(doc2.motions.map((m) => m.robot)) };
 }
 
 describe('multi-robot construction of small shapes that climbs cannot always be undone on', () => {
@@ -35,16 +37,58 @@ describe('multi-robot construction of small shapes that climbs cannot always be 
     });
   }
 
-  it('stops short of pyramid:9 with a reason and the state reached, and the partial plan breaks no rule but the end state', () => {
-    // A known limit: its last three voxels each cut the 5×5's top off, so they need three carriers up
-    // there at once.
-    const { report, robots, problems } = plan('pyramid:9', 2, 1, 'stepped');
+  it('stops short of pyramid:9 with two robots at two stations with a reason and the state reached, and the partial plan breaks no rule but the end state', () => {
+    // A known limit: in the stepped front and the ranks its last three voxels each cut the 5×5's top
+    // off, and the one-wide ring up there has no room for three carriers to wait; the stepped pyramid
+    // gets stuck too with stations on two sides. Default portfolio, every count of robots building.
+    const { report, robots, problems } = plan('pyramid:9', 2, 2, undefined);
     expect(report.status).toBe('deadlock');
     expect(robots.map((r) => r.id)).toEqual(['R1', 'R2']);
     expect(robots.every((r) => Number.isFinite(r.freeS) && r.pose.back.cell.length === 3)).toBe(true);
-    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\)/);
+    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\).*; tried with 2, 1 robots building in turn$/);
     expect(report.placed).toBeLessThan(165);
     expect(problems.length).toBeGreaterThan(0);
     expect(problems.every((p) => p.startsWith('rule 6'))).toBe(true);
+  });
+});
+
+describe('multi-robot construction of small shapes whose last voxels seal each other off', () => {
+  // The last voxels of these shapes each leave the others placeable only from poses that are reached
+  // through the gaps they fill: carriers wait at such poses before the first of them goes in.
+  const cases: { title: string; shape: string; robots: number; stations: number; voxels: number; was: string }[] = [
+    // With either voxel of the last tread in, the other is placeable only from a side wall that only
+    // the gap between them leads to.
+    { title: 'two robots at one station finish stairs:4, placing the last tread\'s first voxel while the other carrier still reaches the second (from a side wall)', shape: 'stairs:4', robots: 2, stations: 1, voxels: 20, was: '18' },
+    { title: 'four robots at one station finish stairs:4 the same way', shape: 'stairs:4', robots: 4, stations: 1, voxels: 20, was: '18' },
+    // Here carriers that can place nothing walk to poses that will still place their voxel and wait.
+    { title: 'three robots at three stations finish pyramid:8, carriers waiting on its top for the last voxels', shape: 'pyramid:8', robots: 3, stations: 3, voxels: 120, was: '118' },
+  ];
+  for (const c of cases) {
+    it(`${c.title} (${c.was} of ${c.voxels} before), and the plan verifies`, () => {
+      const { report, problems } = plan(c.shape, c.robots, c.stations, 'stepped');
+      expect(report.reason).toBe('');
+      expect(report.placed).toBe(c.voxels);
+      expect(report.active_robots).toBe(c.robots);
+      expect(problems).toEqual([]);
+    });
+  }
+
+  it('four robots at four stations finish pyramid:8 with one of them building while the others stay parked at their starts (118 of 120 before), and the plan verifies', () => {
+    // Every robot building ends in congestion on the 4×4's top, whatever the order; fewer do not.
+    const { report, problems, movers } = plan('pyramid:8', 4, 4, 'stepped');
+    expect(report.reason).toBe('');
+    expect(report.placed).toBe(120);
+    expect(report.robots).toBe(4);
+    expect(report.active_robots).toBe(1);
+    expect([...movers]).toEqual(['R1']);
+    expect(problems).toEqual([]);
+  });
+
+  it('the default plan finishes pyramid:9 with two robots at one station in the stepped pyramid, which the stepped front and the ranks cannot (162 of 165 before), and the plan verifies', () => {
+    const { report, problems } = plan('pyramid:9', 2, 1, undefined);
+    expect(report.reason).toBe('');
+    expect(report.placed).toBe(165);
+    expect(report.sequence).toBe('pyramid');
+    expect(problems).toEqual([]);
   });
 });
