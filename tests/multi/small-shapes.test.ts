@@ -55,17 +55,18 @@ describe('multi-robot construction of small shapes that climbs cannot always be 
 describe('multi-robot construction of small shapes whose last voxels seal each other off', () => {
   // The last voxels of these shapes each leave the others placeable only from poses that are reached
   // through the gaps they fill: carriers wait at such poses before the first of them goes in.
-  const cases: { title: string; shape: string; robots: number; stations: number; voxels: number; was: string }[] = [
+  const cases: { title: string; shape: string; robots: number; stations: number; voxels: number; was: string; sequence?: SequenceName }[] = [
     // With either voxel of the last tread in, the other is placeable only from a side wall that only
     // the gap between them leads to.
     { title: 'two robots at one station finish stairs:4, placing the last tread\'s first voxel while the other carrier still reaches the second (from a side wall)', shape: 'stairs:4', robots: 2, stations: 1, voxels: 20, was: '18' },
     { title: 'four robots at one station finish stairs:4 the same way', shape: 'stairs:4', robots: 4, stations: 1, voxels: 20, was: '18' },
-    // Here carriers that can place nothing walk to poses that will still place their voxel and wait.
-    { title: 'three robots at three stations finish pyramid:8, carriers waiting on its top for the last voxels', shape: 'pyramid:8', robots: 3, stations: 3, voxels: 120, was: '118' },
+    // Here two carriers that can place nothing walk to poses that will still place their voxel with
+    // the other in place (the tread's first from its -y end, the top column's from the +x wall), and wait.
+    { title: 'three robots at one station finish stairs:4 by ranks, carriers waiting where they will still place their voxels', shape: 'stairs:4', robots: 3, stations: 1, voxels: 20, was: '18', sequence: 'rank' },
   ];
   for (const c of cases) {
     it(`${c.title} (${c.was} of ${c.voxels} before), and the plan verifies`, () => {
-      const { report, problems } = plan(c.shape, c.robots, c.stations, 'stepped');
+      const { report, problems } = plan(c.shape, c.robots, c.stations, c.sequence ?? 'stepped');
       expect(report.reason).toBe('');
       expect(report.placed).toBe(c.voxels);
       expect(report.active_robots).toBe(c.robots);
@@ -73,7 +74,7 @@ describe('multi-robot construction of small shapes whose last voxels seal each o
     });
   }
 
-  it('four robots at four stations finish pyramid:8 with one of them building while the others stay parked at their starts (118 of 120 before), and the plan verifies', () => {
+  it('four robots at four stations finish pyramid:8 with one of them building while the others stay parked at their starts (114 of 120 before in the stepped front), and the plan verifies', () => {
     // Every robot building ends in congestion on the 4×4's top, whatever the order; fewer do not.
     const { report, problems, movers } = plan('pyramid:8', 4, 4, 'stepped');
     expect(report.reason).toBe('');

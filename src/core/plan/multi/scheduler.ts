@@ -777,7 +777,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     let fallback: number[] = [];
     for (let g = group; g < G && chosen.length === 0; g++) {
       const cand = closestFirst(r, members[g].filter(placeableNow));
-      if (g === group) fallback = cand.slice(0, K);
+      // The tiers below take the K closest of the current group, then of the later groups: the last
+      // voxels of a group may all wait for a later group's (pyramid:9's 7×7 ring at two stations).
+      if (fallback.length < K) fallback.push(...cand.slice(0, K - fallback.length));
       for (const v of cand) {
         if (chosen.length === K) break;
         const ok = accessPoses(r, v, g);
@@ -787,7 +789,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const voxelOf = new Map<number, number>();
     const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
-    // When no voxel keeps access, the closest ones of the current group, in this order of tiers:
+    // When no voxel keeps access, the closest ones (of the current group, then later ones), in tiers:
     // - among the last voxels, from where the robot cannot get back (a pyramid's last gap, which cuts
     //   the layers above off from the pads), as long as the robots that still can are enough for the rest;
     // - with the other robots ignored where they stand for the robot's own way back (they may still
