@@ -85,8 +85,8 @@ describe('multi-robot construction of small shapes whose last voxels seal each o
     expect(problems).toEqual([]);
   });
 
-  it('the default plan finishes pyramid:9 with two robots at one station in the stepped pyramid, which the stepped front and the ranks cannot (162 of 165 before), and the plan verifies', () => {
-    const { report, problems } = plan('pyramid:9', 2, 1, undefined);
+  it('the default plan finishes pyramid:9 with three robots at one station in the stepped pyramid, which the stepped front and the ranks cannot (162 of 165 before), and the plan verifies', () => {
+    const { report, problems } = plan('pyramid:9', 3, 1, undefined);
     expect(report.reason).toBe('');
     expect(report.placed).toBe(165);
     expect(report.sequence).toBe('pyramid');

@@ -775,11 +775,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const chosen: number[] = [];
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
+    const later: number[] = [];
     for (let g = group; g < G && chosen.length === 0; g++) {
       const cand = closestFirst(r, members[g].filter(placeableNow));
-      // The tiers below take the K closest of the current group, then of the later groups: the last
-      // voxels of a group may all wait for a later group's (pyramid:9's 7×7 ring at two stations).
-      if (fallback.length < K) fallback.push(...cand.slice(0, K - fallback.length));
+      if (g === group) fallback = cand.slice(0, K);
+      else if (later.length < K) later.push(...cand.slice(0, K - later.length));
       for (const v of cand) {
         if (chosen.length === K) break;
         const ok = accessPoses(r, v, g);
@@ -789,26 +789,32 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const voxelOf = new Map<number, number>();
     const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
-    // When no voxel keeps access, the closest ones (of the current group, then later ones), in tiers:
+    // When no voxel keeps access, the closest ones of the current group, in tiers:
     // - among the last voxels, from where the robot cannot get back (a pyramid's last gap, which cuts
     //   the layers above off from the pads), as long as the robots that still can are enough for the rest;
     // - with the other robots ignored where they stand for the robot's own way back (they may still
     //   untangle), but never one that walls a robot in or cuts the stations off the voxels left;
     // - regardless (a robot-position deadlock can still move), but never one that cuts the stations or a
     //   carrier off every voxel left (keepsBuildGoing).
-    if (chosen.length === 0 && (N - placed - 1 <= freeRobots(r) || N - placed <= carriers())) {
-      for (const v of fallback) for (const p of accessPoses(r, v, group, false, true)) take(p, v);
-    }
-    if (voxelOf.size === 0 && chosen.length === 0) {
-      for (const v of fallback) for (const p of accessPoses(r, v, group, true)) take(p, v);
-      if (voxelOf.size === 0) {
-        for (const v of fallback) {
-          if (!keepsBuildGoing(r, v)) continue;
-          const n = world.posesReaching(targetIdx[v], goalBuf);
-          for (let k = 0; k < n; k++) take(goalBuf[k], v);
-        }
+    // Then, when none of those passes, the closest of later groups in the same tiers: a group's last
+    // voxels may all have to wait for a later group's (pyramid:9's 7×7 ring at two stations). Only then,
+    // as voxels of later groups are nearer to hand at the end of each group, and taking them before the
+    // current group's last resorts deadlocked a 20 × 20 × 4 slab with 16 robots.
+    const tiers = (voxels: readonly number[]) => {
+      if (N - placed - 1 <= freeRobots(r) || N - placed <= carriers()) {
+        for (const v of voxels) for (const p of accessPoses(r, v, group, false, true)) take(p, v);
       }
-    }
+      if (voxelOf.size > 0) return;
+      for (const v of voxels) for (const p of accessPoses(r, v, group, true)) take(p, v);
+      if (voxelOf.size > 0) return;
+      for (const v of voxels) {
+        if (!keepsBuildGoing(r, v)) continue;
+        const n = world.posesReaching(targetIdx[v], goalBuf);
+        for (let k = 0; k < n; k++) take(goalBuf[k], v);
+      }
+    };
+    if (chosen.length === 0) tiers(fallback);
+    if (chosen.length === 0 && voxelOf.size === 0) tiers(later);
     if (voxelOf.size === 0) return null;
     const ready = readyBefore(group);
     const goal = makeGoal(voxelOf, placeS, (pose, t) => {
