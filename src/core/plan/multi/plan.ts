@@ -104,7 +104,7 @@ export interface MultiPlan {
  * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
  * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
  * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
- * nothing; and in a second build order by default; searches, expansions and planning time count every schedule made). Never throws for a structure it cannot finish: the report's status and reason say
+ * nothing; and in a second build order by default; on small builds that none completes, in the stepped pyramid last and then with fewer robots building, `report.active_robots`; searches, expansions and planning time count every schedule made). Never throws for a structure it cannot finish: the report's status and reason say
  * where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
  * a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
@@ -142,6 +142,9 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const orders: SequenceName[] = opts.sequence ? [opts.sequence]
     : small ? (allSides ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'])
       : allSides && R <= PYRAMID_MAX_ROBOTS && N <= PYRAMID_MAX_VOXELS ? ['pyramid', 'stepped'] : ['stepped'];
+  // On small builds with stations on fewer sides, the stepped pyramid only when neither order completes:
+  // pyramid:9 at one station completes in it (its two-high risers leave other ways up), in neither other.
+  const lastOrders: SequenceName[] = small && !opts.sequence && !allSides ? [...orders, 'pyramid'] : orders;
   let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
   // Small builds that no order completes with every robot are planned again with fewer robots building
   // (the others stay parked at their starts): where the front is small, robots that cannot help wall in
@@ -149,37 +152,34 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const actives = [R];
   if (small) for (let a = Math.ceil(R / 2); a < actives[actives.length - 1]; a = Math.max(1, Math.ceil(a / 2))) actives.push(a);
   for (const active of actives) {
-  if (best && (best.res.status === 'complete' || best.res.status === 'deadline')) break;
-  // On small builds with stations on fewer sides, the stepped pyramid only when neither order completes:
-  // pyramid:9 at one station completes in it (its two-high risers leave other ways up), in neither other.
-  const lastOrders: SequenceName[] = small && !opts.sequence && !allSides ? [...orders, 'pyramid'] : orders;
-  for (const sequence of lastOrders) {
-    if (!orders.includes(sequence) && best?.res.status === 'complete') break;
-    const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
-    // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
-    // way; the scheduler then stops with the reason below.
-    const groups = seq.rank ?? seq.layer;
-    // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
-    // cannot foresee every combination of the robots' positions. When a schedule gets stuck it first
-    // carries on from the state reached with another number of candidate voxels per placement (which
-    // changes the order the rest goes in): that keeps what was planned, minutes of it at 50³. A state
-    // where no count helps (on small shapes nearly always: a gap sealed long before, see
-    // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
-    // within the same time budget. The first that completes counts; else the one that placed most.
-    let res!: MultiResult;
-    for (let first = 0; first < CANDIDATES.length; first++) {
-      const next = scheduleMulti({
-        target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
-        timing, strategy: opts.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
-        maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
-      });
-      searches += next.searches; expansions += next.expansions;
-      if (!res || better(next, res)) res = next;
-      if (next.status === 'complete' || next.status === 'deadline') break;
+    if (best && (best.res.status === 'complete' || best.res.status === 'deadline')) break;
+    for (const sequence of lastOrders) {
+      if (!orders.includes(sequence) && best?.res.status === 'complete') break;
+      const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
+      // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
+      // way; the scheduler then stops with the reason below.
+      const groups = seq.rank ?? seq.layer;
+      // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
+      // cannot foresee every combination of the robots' positions. When a schedule gets stuck it first
+      // carries on from the state reached with another number of candidate voxels per placement (which
+      // changes the order the rest goes in): that keeps what was planned, minutes of it at 50³. A state
+      // where no count helps (on small shapes nearly always: a gap sealed long before, see
+      // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
+      // within the same time budget. The first that completes counts; else the one that placed most.
+      let res!: MultiResult;
+      for (let first = 0; first < CANDIDATES.length; first++) {
+        const next = scheduleMulti({
+          target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
+          timing, strategy: opts.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
+          maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
+        });
+        searches += next.searches; expansions += next.expansions;
+        if (!res || better(next, res)) res = next;
+        if (next.status === 'complete' || next.status === 'deadline') break;
+      }
+      if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0, active };
+      if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
     }
-    if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0, active };
-    if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
-  }
   }
   const { res, sequence, stuck, active } = best!;
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
