@@ -467,8 +467,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * reach must be ones the robot can get back to parking from (some climbs cannot be undone: a 5×5
    * enclosure's two-high walls, a pyramid's one-deep treads). Unknown (search budget spent) counts as
    * yes. With `alone`, the other robots' bodies do not wall r's own way back; with `last`, r need not get
-   * back, nor need the placements the checks reach (the last voxels, see placeGoal). Empty when v should
-   * not be placed now.
+   * back, nor need the placements the checks reach (the last voxels, see placeGoal), and when every
+   * voxel left but v is carried already (in hand), only every other carrier's reach of another one counts,
+   * past r standing where it places v. Empty when v should not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -791,7 +792,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
     // When no voxel keeps access, the closest ones of the current group, in tiers:
     // - among the last voxels, from where the robot cannot get back (a pyramid's last gap, which cuts
-    //   the layers above off from the pads), as long as the robots that still can are enough for the rest;
+    //   the layers above off from the pads), as long as the robots that still can are enough for the rest
+    //   or every voxel left is carried already (accessPoses' in-hand rule);
     // - with the other robots ignored where they stand for the robot's own way back (they may still
     //   untangle), but never one that walls a robot in or cuts the stations off the voxels left;
     // - regardless (a robot-position deadlock can still move), but never one that cuts the stations or a
