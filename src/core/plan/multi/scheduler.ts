@@ -35,6 +35,12 @@ export interface MultiInput {
    * when empty) [4]; counts below 1 count as 1.
    */
   candidates?: readonly number[];
+  /**
+   * Robots that build: the first `active` of `robots` (default all); the others stay where they start
+   * for the whole plan, like robots parked there (planMulti's last resort on small shapes, where robots
+   * that cannot help block the few placements left).
+   */
+  active?: number;
   /** Node expansions per search. Default 200 000. */
   maxExpansions?: number;
   /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
@@ -140,8 +146,12 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const supplyIdx = Int32Array.from(input.stations, (s) => occ.index(s.supply[0], s.supply[1], s.supply[2]));
   const poseOf = new Int32Array(R), home = new Int32Array(R);
   const freeT = new Float64Array(R);
+  const active = Math.min(R, input.active ?? R);
+  freeT.fill(Infinity, active);
   const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
   const failed = new Uint8Array(R);
+  /** Whether a robot stands where it walked to wait for its voxel in the end game (stageGoal): it does not park. */
+  const staged = new Uint8Array(R);
   const lastTry = new Float64Array(R).fill(-1);
   /** Counts every committed leg and completed voxel; a robot that failed at the current epoch need not search again. */
   let epoch = 0, searchLimited = false;
@@ -457,8 +467,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * reach must be ones the robot can get back to parking from (some climbs cannot be undone: a 5×5
    * enclosure's two-high walls, a pyramid's one-deep treads). Unknown (search budget spent) counts as
    * yes. With `alone`, the other robots' bodies do not wall r's own way back; with `last`, r need not get
-   * back, nor need the placements the checks reach (the last voxels, see placeGoal). Empty when v should
-   * not be placed now.
+   * back, nor need the placements the checks reach (the last voxels, see placeGoal), and when every
+   * voxel left but v is carried already (in hand), only every other carrier's reach of another one counts,
+   * past r standing where it places v. Empty when v should not be placed now.
    */
   const otherCells = world.cellGoal();
   /**
@@ -506,7 +517,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * (aboveReached). True when v is the last one left; unknown (search budget spent) counts as yes when
    * some pose can place another of them.
    */
-  const stationsGoOn = (v: number, g: number, np: number): boolean => {
+  const listOthers = (v: number, g: number): void => {
     const z = input.target[v][2];
     // The list runs from the current group to the end of v's layer: groups of the stepped orders mix
     // layers, so it is kept per structure version, v's group, the current group and v's layer.
@@ -518,6 +529,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
     }
+  };
+  const stationsGoOn = (v: number, g: number, np: number): boolean => {
+    const z = input.target[v][2];
+    listOthers(v, g);
     const cell = targetIdx[v];
     if (others.length > 1) {
       const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
@@ -603,6 +618,28 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     built[cell] = EMPTY; putCell = -1; fieldUpdated = false;
     pending.forEach((p, k) => { occ.cells[p.cell] = pendingWas[k]; });
   };
+  /**
+   * Whether every carrier but r still reaches a placement of a voxel left other than v, on the occupancy
+   * as it is (robots ignored unless blocked there), not counting voxels whose cell is taken (withBodyOf).
+   */
+  const handGoal = world.cellGoal();
+  const carriersReach = (r: number, v: number): boolean => {
+    handGoal.clear();
+    for (const w of others) if (w !== v && occ.cells[targetIdx[w]] === EMPTY) handGoal.add(targetIdx[w]);
+    for (let q = 0; q < R; q++) {
+      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, handGoal, accessBudget) === false) return false;
+    }
+    return true;
+  };
+  /** `check()` with the body cells of a robot at `pose` blocked in the occupancy. */
+  const withBodyOf = (pose: number, check: () => boolean): boolean => {
+    const n = world.cells(pose, cellBuf);
+    let k = 0;
+    for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
+    const yes = check();
+    for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
+    return yes;
+  };
   const stuckBefore = new Uint8Array(R);
   const accessPoses = (r: number, v: number, g: number, alone = false, last = false): number[] => {
     const cell = targetIdx[v];
@@ -631,12 +668,19 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const c of walled) occ.cells[c] = EMPTY;
     // The checks below read the whole field (and searches consult it through `needs`).
     if (ok.length > 0) fieldWithV();
-    if (ok.length > 0 && !stationsGoOn(v, g, np)) ok = [];
-    if (ok.length > 0 && cutsOffNeighbour(v)) ok = [];
+    // When every voxel left but v is already carried (the last ones: r places v and stays), the stations
+    // need reach none of them, nor the parking endpoints a neighbour's poses: the carriers must (below).
+    const inHand = last && N - placed - 1 <= carriers() - 1;
+    if (inHand) listOthers(v, g);
+    if (ok.length > 0 && !inHand && !stationsGoOn(v, g, np)) ok = [];
+    if (ok.length > 0 && !inHand && cutsOffNeighbour(v)) ok = [];
+    // In the end game the carriers must reach their voxels past r standing where it places v (it stays).
+    if (inHand) ok = ok.filter((p) => withBodyOf(p, () => carriersReach(r, v)));
     if (ok.length > 0 && !carriersGoOn(r, cell)) ok = [];
     // No other robot may be walled in where it stands at the end of its plan (it will need parking).
     // Nor by this robot standing at its placement pose, when it stands close enough to be in the way.
-    for (let q = 0; q < R && ok.length > 0; q++) {
+    // Not in the end game with every voxel in hand: nothing is left to fetch.
+    for (let q = 0; q < R && ok.length > 0 && !inHand; q++) {
       if (q === r || parking.has(poseOf[q]) || stuckBefore[q]) continue;
       const way = waysToPark.mayReach(q, poseOf[q]);
       if (way === false || (way === null && !parks(poseOf[q]))) { ok = []; break; }
@@ -712,10 +756,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     takeOut(v);
     return goOn;
   };
-  /** Robots other than r that can still get back to parking on the committed structure (other robots ignored). */
+  /** Building robots other than r that can still get back to parking on the committed structure (other robots ignored). */
   const freeRobots = (r: number): number => {
     let n = 0;
-    for (let q = 0; q < R; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
+    for (let q = 0; q < active; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
     return n;
   };
   /**
@@ -732,9 +776,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const chosen: number[] = [];
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
+    const later: number[] = [];
     for (let g = group; g < G && chosen.length === 0; g++) {
       const cand = closestFirst(r, members[g].filter(placeableNow));
       if (g === group) fallback = cand.slice(0, K);
+      else if (later.length < K) later.push(...cand.slice(0, K - later.length));
       for (const v of cand) {
         if (chosen.length === K) break;
         const ok = accessPoses(r, v, g);
@@ -744,26 +790,33 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const voxelOf = new Map<number, number>();
     const take = (p: number, v: number) => { if (!voxelOf.has(p) && canSweep(r, p, targetIdx[v], placeS)) voxelOf.set(p, v); };
     for (const v of chosen) for (const p of posesOf.get(v)!) take(p, v);
-    // When no voxel keeps access, the closest ones of the current group, in this order of tiers:
+    // When no voxel keeps access, the closest ones of the current group, in tiers:
     // - among the last voxels, from where the robot cannot get back (a pyramid's last gap, which cuts
-    //   the layers above off from the pads), as long as the robots that still can are enough for the rest;
+    //   the layers above off from the pads), as long as the robots that still can are enough for the rest
+    //   or every voxel left is carried already (accessPoses' in-hand rule);
     // - with the other robots ignored where they stand for the robot's own way back (they may still
     //   untangle), but never one that walls a robot in or cuts the stations off the voxels left;
     // - regardless (a robot-position deadlock can still move), but never one that cuts the stations or a
     //   carrier off every voxel left (keepsBuildGoing).
-    if (chosen.length === 0 && N - placed - 1 <= freeRobots(r)) {
-      for (const v of fallback) for (const p of accessPoses(r, v, group, false, true)) take(p, v);
-    }
-    if (voxelOf.size === 0 && chosen.length === 0) {
-      for (const v of fallback) for (const p of accessPoses(r, v, group, true)) take(p, v);
-      if (voxelOf.size === 0) {
-        for (const v of fallback) {
-          if (!keepsBuildGoing(r, v)) continue;
-          const n = world.posesReaching(targetIdx[v], goalBuf);
-          for (let k = 0; k < n; k++) take(goalBuf[k], v);
-        }
+    // Then, when none of those passes, the closest of later groups in the same tiers: a group's last
+    // voxels may all have to wait for a later group's (pyramid:9's 7×7 ring at two stations). Only then,
+    // as voxels of later groups are nearer to hand at the end of each group, and taking them before the
+    // current group's last resorts deadlocked a 20 × 20 × 4 slab with 16 robots.
+    const tiers = (voxels: readonly number[]) => {
+      if (N - placed - 1 <= freeRobots(r) || N - placed <= carriers()) {
+        for (const v of voxels) for (const p of accessPoses(r, v, group, false, true)) take(p, v);
       }
-    }
+      if (voxelOf.size > 0) return;
+      for (const v of voxels) for (const p of accessPoses(r, v, group, true)) take(p, v);
+      if (voxelOf.size > 0) return;
+      for (const v of voxels) {
+        if (!keepsBuildGoing(r, v)) continue;
+        const n = world.posesReaching(targetIdx[v], goalBuf);
+        for (let k = 0; k < n; k++) take(goalBuf[k], v);
+      }
+    };
+    if (chosen.length === 0) tiers(fallback);
+    if (chosen.length === 0 && voxelOf.size === 0) tiers(later);
     if (voxelOf.size === 0) return null;
     const ready = readyBefore(group);
     const goal = makeGoal(voxelOf, placeS, (pose, t) => {
@@ -781,6 +834,43 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
 
   const parkGoal = (): SpaceTimeGoal => makeGoal(parking, 0, (_p, t) => t);
+
+  /**
+   * Goal of a staging leg, in the end game with every voxel left carried: a voxel can seal the way to
+   * the others' placements (stairs:4's last tread: with either of its two voxels in, the other can be
+   * placed only from a side wall that only the gap between them leads to). A carrier that can place
+   * nothing then walks to a staging pose, one that places a voxel w left now and still will with any
+   * other voxel left in place, of a w no other robot stands ready for, and waits there: accessPoses lets
+   * a voxel in once every other voxel left is in the hands of a carrier that still reaches it. Null when
+   * r stands at such a pose already or there is none.
+   */
+  const stageBuf = new Int32Array(24 * 6), stageBuf2 = new Int32Array(24 * 6);
+  const stageGoal = (r: number): SpaceTimeGoal | null => {
+    const left: number[] = [];
+    for (let v = 0; v < N; v++) if (!assigned[v]) left.push(v);
+    const stages = new Map<number, number>();
+    const survives = (w: number, p: number): boolean => {
+      for (const u of left) {
+        const c = targetIdx[u];
+        if (u === w || occ.cells[c] !== EMPTY) continue;
+        occ.cells[c] = VOXEL;
+        const m = world.posesReaching(targetIdx[w], stageBuf2);
+        occ.cells[c] = EMPTY;
+        if (!stageBuf2.subarray(0, m).includes(p)) return false;
+      }
+      return true;
+    };
+    for (const w of left) {
+      if (!placeableNow(w)) continue;
+      const n = world.posesReaching(targetIdx[w], stageBuf);
+      const poses = Array.from(stageBuf.subarray(0, n)).filter((p) => survives(w, p));
+      if (poses.includes(poseOf[r])) return null;
+      let ready = false;
+      for (let q = 0; q < R && !ready; q++) ready = q !== r && carrying[q] === 1 && poses.includes(poseOf[q]);
+      if (!ready) for (const p of poses) if (!stages.has(p)) stages.set(p, w);
+    }
+    return stages.size === 0 ? null : makeGoal(stages, 0, (_p, t) => t);
+  };
 
   const maxEvents = 200 * (N + R) + 1000;
   let sinceProgress = 0, prunedAt = 0;
@@ -849,8 +939,18 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const g = input.groups[v];
           groupAssigned[g]++;
           groupDone[g] = Math.max(groupDone[g], res.actionT0 + placeS);
-          carrying[r] = 0; placed++;
+          carrying[r] = 0; staged[r] = 0; placed++;
           ok = true;
+        }
+      } else if (N - placed <= carriers()) {
+        const sg = stageGoal(r);
+        const res = sg ? run(r, t, sg) : null;
+        if (res?.status === 'found' && res.steps.length > 0) {
+          // Not progress (the no-progress count runs on): staging robots could otherwise take turns for ever.
+          const end = commitPath(r, t, res.steps);
+          hold(r, end);
+          freeT[r] = end; failed[r] = 0; staged[r] = 1;
+          continue;
         }
       }
     }
@@ -859,7 +959,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Stuck: try to park once nobody has progressed for a round, else wait for the next event.
     sinceProgress++;
     stuckEpoch[r] = epoch;
-    if (sinceProgress > R && !parking.has(poseOf[r])) {
+    if (sinceProgress > R && !parking.has(poseOf[r]) && !staged[r]) {
       const res = run(r, t, parkGoal());
       if (res.status === 'found' && res.steps.length > 0) {
         commitPath(r, t, res.steps);
