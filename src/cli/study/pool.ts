@@ -3,15 +3,14 @@ import type { StudyRow, StudyRun } from '../../core/plan/multi/study.ts';
 import type { WorkerJob, WorkerReply } from './worker.ts';
 
 /**
- * Runs the study's runs on `workers` worker threads (independent runs, one at a time per worker),
- * largest first so the long ones do not end up last. Calls `onDone` after each run; resolves with the
- * rows in the order of `runs`. A run that throws becomes a row with status 'deadlock' and its message.
+ * Runs jobs 0 … n − 1 on `workers` worker threads (worker.ts), one at a time per worker, in the order
+ * given. `message(i)` is made when job i starts, so it can carry the time left then. Calls `onReply`
+ * with each reply as it comes and resolves when every job has replied; rejects when a worker thread
+ * itself fails. The threads are ended either way.
  */
-export async function runPool(runs: readonly StudyRun[], workers: number, maxMs: number, onDone: (row: StudyRow, done: number, id: number) => void): Promise<StudyRow[]> {
-  const rows: StudyRow[] = new Array(runs.length);
-  const order = runs.map((_, i) => i).sort((a, b) => runs[b].size ** 3 * runs[b].robots - runs[a].size ** 3 * runs[a].robots || a - b);
+export async function runWorkers(order: readonly number[], workers: number, message: (i: number) => WorkerJob, onReply: (i: number, reply: WorkerReply, done: number) => void): Promise<void> {
   let next = 0, done = 0;
-  const n = Math.max(1, Math.min(workers, runs.length));
+  const n = Math.max(1, Math.min(workers, order.length));
   // The worker is TypeScript: worker-entry.mjs registers the tsx loader first (workers do not inherit it).
   const url = new URL('./worker-entry.mjs', import.meta.url);
   const pool = Array.from({ length: n }, () => new Worker(url));
@@ -20,12 +19,10 @@ export async function runPool(runs: readonly StudyRun[], workers: number, maxMs:
       const feed = () => {
         if (next >= order.length) { resolve(); return; }
         const id = order[next++];
-        w.postMessage({ id, run: runs[id], maxMs } satisfies WorkerJob);
+        w.postMessage({ ...message(id), id } satisfies WorkerJob);
       };
       w.on('message', (msg: WorkerReply) => {
-        const run = runs[msg.id];
-        rows[msg.id] = 'row' in msg ? msg.row : failedRow(run, msg.error);
-        onDone(rows[msg.id], ++done, msg.id);
+        onReply(msg.id, msg, ++done);
         feed();
       });
       w.on('error', reject);
@@ -34,6 +31,20 @@ export async function runPool(runs: readonly StudyRun[], workers: number, maxMs:
   } finally {
     await Promise.all(pool.map((w) => w.terminate()));
   }
+}
+
+/**
+ * Runs the study's runs on `workers` worker threads (independent runs), largest first so the long ones
+ * do not end up last. Calls `onDone` after each run; resolves with the rows in the order of `runs`. A
+ * run that throws becomes a row with status 'deadlock' and its message.
+ */
+export async function runPool(runs: readonly StudyRun[], workers: number, maxMs: number, onDone: (row: StudyRow, done: number, id: number) => void): Promise<StudyRow[]> {
+  const rows: StudyRow[] = new Array(runs.length);
+  const order = runs.map((_, i) => i).sort((a, b) => runs[b].size ** 3 * runs[b].robots - runs[a].size ** 3 * runs[a].robots || a - b);
+  await runWorkers(order, workers, (i) => ({ id: i, kind: 'study', run: runs[i], maxMs }), (i, msg, done) => {
+    rows[i] = 'row' in msg ? msg.row : failedRow(runs[i], 'error' in msg ? msg.error : 'the worker answered with a region');
+    onDone(rows[i], done, i);
+  });
   return rows;
 }
 

@@ -1,11 +1,13 @@
+import type { Vec3 } from '../../lattice/faces.ts';
 import { lowerBound } from '../bounds.ts';
-import type { MotionLog, PlanHeader, RobotStart } from '../planfile.ts';
+import { PLAN_FORMAT, PLAN_VERSION, type MotionLog, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
+import { mergeLogs, regionAt, splitBuild, type LogData, type Pinwheel } from './split.ts';
 
 /**
  * Candidate voxels per placement: a schedule starts with the first count and carries on from where it gets
@@ -66,6 +68,12 @@ export interface MultiOptions {
   /** Node expansions per path search (default 200 000). */
   maxExpansions?: number;
   now?: () => number;
+  /**
+   * Split the build among its four stations (split.ts): true or false forces it (a build that cannot be
+   * split is planned whole, the report's `split` says why); by default only above SPLIT_ABOVE_VOXELS
+   * voxels with SPLIT_MIN_ROBOTS robots or more.
+   */
+  split?: boolean;
 }
 
 /** Summary of a multi-robot plan; times in seconds unless named. */
@@ -77,6 +85,8 @@ export interface MultiReport {
   sequence: SequenceName;
   /** Where the robots start: 'structure seed', or 'default pads' (and why). */
   layout: string;
+  /** Whether the build was split among its stations: 'N regions' (and what happened), or 'no (why)'. */
+  split: string;
   voxels: number;
   placed: number;
   robots: number;
@@ -90,6 +100,8 @@ export interface MultiReport {
   searches: number;
   expansions: number;
   planning_ms: number;
+  /** A split build's regions: station, robots, voxels, placed, status, build order, makespan (s) and planning time (ms) of each. */
+  regions?: { station: string; robots: number; voxels: number; placed: number; status: MultiStatus; sequence: SequenceName; makespan_s: number; planning_ms: number }[];
 }
 
 export interface MultiPlan {
@@ -99,14 +111,117 @@ export interface MultiPlan {
 }
 
 /**
- * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
- * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
- * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
- * nothing; and in a second build order by default; searches, expansions and planning time count every schedule made). Never throws for a structure it cannot finish: the report's status and reason say
- * where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no robots, more than 4 default stations) and for
- * a seed without room for every robot unless `padsWhenSeedTooSmall`.
+ * Builds split among their stations by default (split.ts): stations on four sides, more than
+ * SPLIT_ABOVE_VOXELS voxels and at least SPLIT_MIN_ROBOTS robots. At 25³ with 16 robots the split
+ * plans in half the wall time on two cores but its makespan is 2.70× the bound against 2.50× whole; at
+ * 50³ with 16 robots the whole build does not finish in 10 minutes and the split does (docs/multi-robot.md,
+ * "Splitting the build among stations").
  */
-export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
+const SPLIT_ABOVE_VOXELS = 25 ** 3, SPLIT_MIN_ROBOTS = 8;
+
+/** A build as the scheduler sees it: cells, layout and the columns its robots must keep out of. */
+interface Build {
+  target: readonly Vec3[]; seed: readonly Vec3[]; stations: readonly Station[]; robots: readonly RobotStart[];
+  gravity: boolean; pitch_mm: number; keepOut?: (x: number, y: number) => boolean;
+}
+/** How to schedule: the MultiOptions that reach the scheduler. */
+type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & { timing: TimingTable };
+
+/** The best schedule of a build over its build orders, and what making them all cost. */
+interface Scheduled { res: MultiResult; sequence: SequenceName; stuck: number; searches: number; expansions: number }
+
+/**
+ * Schedules a build in the build orders MultiOptions.sequence describes, within the clock's `endMs`, and
+ * keeps the best schedule.
+ */
+function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => number): Scheduled {
+  const R = b.robots.length;
+  // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
+  // times, the portfolio, keeping the shortest complete schedule; above that the pyramid where it was
+  // measured to pay (PYRAMID_MAX_ROBOTS), with the stepped front only when it gets stuck; else the
+  // stepped front.
+  const N = b.target.length, small = N <= PORTFOLIO_MAX_VOXELS, allSides = b.stations.length >= 4;
+  const orders: SequenceName[] = o.sequence ? [o.sequence]
+    : small ? (allSides ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'])
+      : allSides && R <= PYRAMID_MAX_ROBOTS && N <= PYRAMID_MAX_VOXELS ? ['pyramid', 'stepped'] : ['stepped'];
+  let best: { res: MultiResult; sequence: SequenceName; stuck: number } | null = null, searches = 0, expansions = 0;
+  for (const sequence of orders) {
+    const seq = sequenceOf(sequence, { target: b.target, seed: b.seed, pickup: b.stations[0].supply, pickups: b.stations.map((s) => s.supply), gravity: b.gravity });
+    // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
+    // way; the scheduler then stops with the reason below.
+    const groups = seq.rank ?? seq.layer;
+    // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
+    // cannot foresee every combination of the robots' positions. When a schedule gets stuck it first
+    // carries on from the state reached with another number of candidate voxels per placement (which
+    // changes the order the rest goes in): that keeps what was planned, minutes of it at 50³. A state
+    // where no count helps (on small shapes nearly always: a gap sealed long before, see
+    // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
+    // within the same time budget. The first that completes counts; else the one that placed most.
+    let res!: MultiResult;
+    for (let first = 0; first < CANDIDATES.length; first++) {
+      const next = scheduleMulti({
+        target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
+        timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
+        maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut,
+      });
+      searches += next.searches; expansions += next.expansions;
+      if (!res || better(next, res)) res = next;
+      if (next.status === 'complete' || next.status === 'deadline') break;
+    }
+    if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0 };
+    if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
+  }
+  return { ...best!, searches, expansions };
+}
+
+/**
+ * One region of a split build, as plain data (it crosses to a worker thread): the region's cells, seed,
+ * station and robots (with the whole plan's ids), the pinwheel that says which columns are its own, and
+ * how to schedule.
+ */
+export interface RegionJob {
+  region: number; pinwheel: Pinwheel;
+  target: Vec3[]; seed: Vec3[]; stations: Station[]; robots: RobotStart[]; gravity: boolean; pitch_mm: number;
+  scheduling: Scheduling;
+}
+
+/** What scheduling a region gave (plain data: `log` is a MotionLog's fields). */
+export interface RegionResult {
+  status: MultiStatus; reason: string; sequence: SequenceName; stuck: number; placed: number; makespanS: number;
+  searches: number; expansions: number; planningMs: number; log: LogData; robots: MultiResult['robots'];
+}
+
+/**
+ * Schedules one region of a split build within `maxMs` (ms of `now`'s clock), its robots kept inside
+ * its columns (MultiInput.keepOut). Never throws for a region it cannot finish; the result says why.
+ */
+export function planRegion(job: RegionJob, maxMs: number, now: () => number = () => performance.now()): RegionResult {
+  const t0 = now();
+  const { pinwheel, region } = job;
+  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(pinwheel, x, y) !== region }, job.scheduling, t0 + maxMs, now);
+  const r = got.res;
+  return {
+    status: r.status, reason: r.reason, sequence: got.sequence, stuck: got.stuck, placed: r.placed, makespanS: r.makespanS,
+    searches: got.searches, expansions: got.expansions, planningMs: now() - t0, log: r.log, robots: r.robots,
+  };
+}
+
+/** A multi-robot plan made ready: the layout, the clock and budget, and the regions when it is split. */
+export interface MultiSetup {
+  spec: BuildSpec; opts: MultiOptions; layout: string; seed: Vec3[]; stations: Station[]; robots: RobotStart[];
+  now: () => number; startMs: number; endMs: number;
+  /** The regions to plan (one job each), or null when the build is planned whole. */
+  jobs: RegionJob[] | null;
+  /** Why the build is or is not split (MultiReport.split). */
+  split: string;
+}
+
+/**
+ * The first half of `planMulti`: validates the options, lays out the build and decides whether to split
+ * it among its stations (MultiOptions.split; the jobs go to `planRegion`, here or on worker threads,
+ * then to `finishMulti`). Throws as `planMulti` does.
+ */
+export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const R = opts.robots;
   if (!Number.isInteger(R) || R < 1) throw new RangeError(`robots must be a whole number ≥ 1, got ${R}`);
   let seed = spec.seed, stations = spec.stations;
@@ -129,45 +244,56 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
       layout = `default pads (${placed})`;
     } else robots = placed;
   }
-  const timing = opts.timing ?? {};
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
-  // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
-  // times, the portfolio, keeping the shortest complete schedule; above that the pyramid where it was
-  // measured to pay (PYRAMID_MAX_ROBOTS), with the stepped front only when it gets stuck; else the
-  // stepped front.
-  const N = spec.target.length, small = N <= PORTFOLIO_MAX_VOXELS, allSides = stations.length >= 4;
-  const orders: SequenceName[] = opts.sequence ? [opts.sequence]
-    : small ? (allSides ? ['stepped', 'rank', 'pyramid'] : ['stepped', 'rank'])
-      : allSides && R <= PYRAMID_MAX_ROBOTS && N <= PYRAMID_MAX_VOXELS ? ['pyramid', 'stepped'] : ['stepped'];
-  let best: { res: MultiResult; sequence: SequenceName; stuck: number } | null = null, searches = 0, expansions = 0;
-  for (const sequence of orders) {
-    const seq = sequenceOf(sequence, { target: spec.target, seed, pickup: stations[0].supply, pickups: stations.map((s) => s.supply), gravity: spec.gravity });
-    // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
-    // way; the scheduler then stops with the reason below.
-    const groups = seq.rank ?? seq.layer;
-    // Which voxels a robot may take is decided greedily, one placement at a time, and the access rules
-    // cannot foresee every combination of the robots' positions. When a schedule gets stuck it first
-    // carries on from the state reached with another number of candidate voxels per placement (which
-    // changes the order the rest goes in): that keeps what was planned, minutes of it at 50³. A state
-    // where no count helps (on small shapes nearly always: a gap sealed long before, see
-    // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
-    // within the same time budget. The first that completes counts; else the one that placed most.
-    let res!: MultiResult;
-    for (let first = 0; first < CANDIDATES.length; first++) {
-      const next = scheduleMulti({
-        target: spec.target, seed, stations, robots, gravity: spec.gravity, groups, pitch_mm: spec.pitch_mm,
-        timing, strategy: opts.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
-        maxMs: endMs - now(), maxExpansions: opts.maxExpansions, now,
-      });
-      searches += next.searches; expansions += next.expansions;
-      if (!res || better(next, res)) res = next;
-      if (next.status === 'complete' || next.status === 'deadline') break;
+  const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
+  const wanted = opts.split ?? (stations.length === 4 && spec.target.length > SPLIT_ABOVE_VOXELS && R >= SPLIT_MIN_ROBOTS);
+  let jobs: RegionJob[] | null = null, split = `no (by default only with stations on four sides, over ${SPLIT_ABOVE_VOXELS} voxels and at least ${SPLIT_MIN_ROBOTS} robots)`;
+  if (opts.split === false) split = 'no (not asked for)';
+  if (wanted) {
+    const got = splitBuild({ target: spec.target, seed, stations, robots, gravity: spec.gravity });
+    if (typeof got === 'string') split = `no (${got})`;
+    else {
+      jobs = got.regions.map((g) => ({
+        region: g.station, pinwheel: got.pinwheel, target: g.target.map((v) => spec.target[v]), seed: g.seed,
+        stations: [stations[g.station]], robots: g.robots.map((r) => robots[r]), gravity: spec.gravity, pitch_mm: spec.pitch_mm, scheduling,
+      }));
+      split = `${jobs.length} regions`;
     }
-    if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0 };
-    if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
   }
-  const { res, sequence, stuck } = best!;
+  return { spec, opts, layout, seed, stations, robots, now, startMs, endMs, jobs, split };
+}
+
+/**
+ * The second half of `planMulti`: the whole build scheduled (no regions), or the regions' results merged
+ * into one plan; when a region did not complete and time is left, the whole build is scheduled too
+ * within the rest of the budget and the better plan kept (the report's `split` says which). Adds the
+ * lower bound of the whole build and the report.
+ */
+export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] | null): MultiPlan {
+  const { spec, opts, seed, stations, robots, now, startMs, endMs } = setup;
+  const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
+  const whole: Build = { target: spec.target, seed, stations, robots, gravity: spec.gravity, pitch_mm: spec.pitch_mm };
+  let got: Scheduled, split = setup.split, regions: MultiReport['regions'];
+  if (setup.jobs && results) {
+    got = mergeRegions(whole, setup.jobs, results);
+    regions = setup.jobs.map((j, k) => ({
+      station: j.stations[0].id, robots: j.robots.length, voxels: j.target.length, placed: results[k].placed,
+      status: results[k].status, sequence: results[k].sequence, makespan_s: results[k].makespanS, planning_ms: results[k].planningMs,
+    }));
+    const stuck = results.findIndex((r) => r.status !== 'complete');
+    if (stuck >= 0 && endMs - now() > 0 && got.res.status !== 'deadline') {
+      const j = setup.jobs[stuck];
+      const alone = scheduleOrders(whole, scheduling, endMs, now);
+      alone.searches += got.searches; alone.expansions += got.expansions;
+      const fell = better(alone.res, got.res);
+      split = `${setup.jobs.length} regions; region ${j.stations[0].id} ${results[stuck].status}, ${fell ? 'planned whole instead' : 'planning it whole did no better'}`;
+      if (fell) got = alone; else { got.searches = alone.searches; got.expansions = alone.expansions; }
+    }
+  } else got = scheduleOrders(whole, scheduling, endMs, now);
+  const { res, sequence, stuck, searches, expansions } = got;
+  const timing = scheduling.timing;
+  const R = robots.length;
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
   const bound = lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
@@ -176,13 +302,71 @@ export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
   const report: MultiReport = {
-    status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout,
+    status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout: setup.layout, split,
     voxels: spec.target.length, placed: res.placed, robots: R, stations: stations.length,
     makespan_s: res.makespanS, build_time_min: res.makespanS / 60, total_motions: res.log.length,
     lower_bound_s: bound.bound_s,
     ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
     searches, expansions, planning_ms: now() - startMs,
+    ...(regions ? { regions } : {}),
   };
   res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence };
   return { header: res.header, log: res.log, report, robots: res.robots };
+}
+
+/**
+ * The regions' schedules as one: motions merged (split.ts), the status of the first region that did not
+ * complete (with its station in the reason), voxels, searches and expansions summed; the build order
+ * is the regions' when they agree, else theirs joined with '+'.
+ */
+function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonly RegionResult[]): Scheduled {
+  const robotIndex = new Map(whole.robots.map((r, i) => [r.id, i]));
+  const stationIndex = new Map(whole.stations.map((s, i) => [s.id, i]));
+  const robotOf = jobs.map((j) => j.robots.map((r) => robotIndex.get(r.id)!));
+  const stationOf = jobs.map((j) => stationIndex.get(j.stations[0].id)!);
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const { log: { box: b } } of results) {
+    const o = [b.ox, b.oy, b.oz], n = [b.nx, b.ny, b.nz];
+    for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], o[a]); hi[a] = Math.max(hi[a], o[a] + n[a]); }
+  }
+  const box = { ox: lo[0], oy: lo[1], oz: lo[2], nx: hi[0] - lo[0], ny: hi[1] - lo[1], nz: hi[2] - lo[2] };
+  const log = mergeLogs(results.map((r) => r.log), robotOf, stationOf, box);
+  let makespanS = 0;
+  for (let i = 0; i < log.length; i++) makespanS = Math.max(makespanS, log.t1(i));
+  const k = results.findIndex((r) => r.status !== 'complete');
+  const status = k < 0 ? 'complete' : results[k].status;
+  const reason = k < 0 ? '' : `region of station ${jobs[k].stations[0].id}: ${results[k].reason}`;
+  const endOf = new Map(results.flatMap((r) => r.robots.map((q) => [q.id, q])));
+  const sequences = [...new Set(results.map((r) => r.sequence))];
+  const header: PlanHeader = {
+    format: PLAN_FORMAT, version: PLAN_VERSION, pitch_mm: whole.pitch_mm, gravity: whole.gravity,
+    seed: whole.seed.map((c) => [c[0], c[1], c[2]]), target: whole.target.map((c) => [c[0], c[1], c[2]]),
+    stations: whole.stations.map((s) => ({ id: s.id, supply: [s.supply[0], s.supply[1], s.supply[2]] })),
+    robots: whole.robots.map((r) => ({ id: r.id, start: r.start })),
+    stats: { makespan_s: makespanS, motions: log.length },
+  };
+  const sum = (f: (r: RegionResult) => number) => results.reduce((a, r) => a + f(r), 0);
+  const res: MultiResult = {
+    status, reason, header, log, placed: sum((r) => r.placed), advancedAt: [], makespanS,
+    searches: sum((r) => r.searches), expansions: sum((r) => r.expansions), planningMs: sum((r) => r.planningMs),
+    robots: whole.robots.map((r) => endOf.get(r.id)!),
+  };
+  return { res, sequence: sequences.join('+') as SequenceName, stuck: sum((r) => r.stuck), searches: res.searches, expansions: res.expansions };
+}
+
+/**
+ * Plans a build with several robots: layout (the spec's seed and stations, or default pads), build
+ * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
+ * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
+ * nothing; and in a second build order by default; searches, expansions and planning time count every
+ * schedule made). Large builds with stations on four sides are split among the stations (split.ts) and
+ * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
+ * with the same result. Never throws for a structure it cannot finish: the report's status and reason
+ * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
+ * robots, more than 4 default stations) and for a seed without room for every robot unless
+ * `padsWhenSeedTooSmall`.
+ */
+export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
+  const setup = prepareMulti(spec, opts);
+  return finishMulti(setup, setup.jobs && setup.jobs.map((j) => planRegion(j, setup.endMs - setup.now(), setup.now)));
 }

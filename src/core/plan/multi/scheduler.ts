@@ -43,6 +43,11 @@ export interface MultiInput {
   accessBudget?: number;
   /** Clock in ms (default performance.now), for deterministic tests of the deadline. */
   now?: () => number;
+  /**
+   * Columns (x, y) the robots must stay out of: all their cells are BLOCKED, like a station's part, so
+   * no foot, body or swept cell goes there (another station's region of a split build, split.ts).
+   */
+  keepOut?: (x: number, y: number) => boolean;
 }
 
 export type MultiStatus = 'complete' | 'deadlock' | 'limit' | 'deadline';
@@ -120,6 +125,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const occ = Occupancy.around(input.seed, {
     gravity: input.gravity, blocked: input.stations.map((s) => s.supply), include: input.target, extra: 2,
   });
+  if (input.keepOut) {
+    const nxy = occ.nx * occ.ny;
+    for (let i = 0; i < nxy; i++) if (input.keepOut(occ.ox + i % occ.nx, occ.oy + Math.floor(i / occ.nx))) for (let j = i; j < occ.cells.length; j += nxy) occ.cells[j] = BLOCKED;
+  }
   const world = new RobotWorld(occ, timing);
   const size = occ.cells.length;
   const table = new ReservationTable(size + S);

@@ -7,7 +7,7 @@ import type { MultiReport } from './plan.ts';
 
 /** One run of the sweep: a solid cube of side `size` built by `robots` robots from `stations` stations. */
 export interface StudyRun { size: number; robots: number; stations: number; strategy: 'sipp' | 'wait' }
-export type StudyRow = StudyRun & Omit<MultiReport, 'robots' | 'stations' | 'strategy' | 'layout' | 'sequence'>;
+export type StudyRow = StudyRun & Omit<MultiReport, 'robots' | 'stations' | 'strategy' | 'layout' | 'sequence' | 'split' | 'regions'>;
 
 /**
  * Parses a list of whole numbers: `4`, `1,2,4`, `1-4`, `1-4,8,16`. Throws RangeError (one line) on

@@ -1,0 +1,186 @@
+/**
+ * Splitting a multi-robot build among its stations (issue #5): each station gets a region of xy columns
+ * (a pinwheel, below), its robots build only the target cells in those columns and never put a foot,
+ * body or swept cell outside them. The regions' schedules are then independent (no robot of one fills,
+ * sweeps or places into a cell of another, and a column's voxels are all built by one region), so each
+ * is scheduled alone, on another thread if there is one, and the plans are merged into one.
+ */
+import type { Vec3 } from '../../lattice/faces.ts';
+import { checkBuildability } from '../buildability.ts';
+import { ArgKind, MotionLog, type CellBox, type RobotStart, type Station } from '../planfile.ts';
+import { manhattan } from '../spec.ts';
+
+/**
+ * A pinwheel of four regions over the plane, for stations on the four sides in the default layout's
+ * order (−x, +x, −y, +y): region 0 is x < xa, y < yb (the −x side's lower part, reaching past its
+ * middle); 1 is x ≥ xb, y ≥ ya; 2 is x ≥ xa, y < ya; 3 is x < xb, y ≥ yb; the centre square
+ * [xa, xb) × [ya, yb) goes to region `centre`. Nearest-station (Voronoi) regions would be triangles
+ * meeting in the middle, where a robot has no room to turn; each pinwheel arm is a rectangle at least
+ * as wide as the centre. Lattice cells; plain data so that it crosses to a worker thread.
+ */
+export interface Pinwheel { xa: number; xb: number; ya: number; yb: number; centre: number }
+
+/** Region (0–3) of column (x, y). */
+export function regionAt(p: Pinwheel, x: number, y: number): number {
+  if (x < p.xa && y < p.yb) return 0;
+  if (x >= p.xb && y >= p.ya) return 1;
+  if (x >= p.xa && y < p.ya) return 2;
+  if (x < p.xb && y >= p.yb) return 3;
+  return p.centre;
+}
+
+/** Fewest columns across a pinwheel arm (robots need room to turn and pass). */
+const MIN_ARM = 2;
+/** Free columns kept round each pad, supply and start pose inside its own region, so robots can turn there. */
+const PAD_MARGIN = 1;
+
+/** One region of a split build: its station, robots and the part of the build in its columns. */
+export interface Region {
+  /** Index of the region's station in the layout's stations (also its pinwheel region). */
+  station: number;
+  /** Indices of the region's robots in the layout's robots. */
+  robots: number[];
+  /** Indices of the region's target cells in the whole target. */
+  target: number[];
+  seed: Vec3[];
+}
+
+export interface Split { pinwheel: Pinwheel; regions: Region[] }
+
+export interface SplitInput {
+  target: readonly Vec3[]; seed: readonly Vec3[]; stations: readonly Station[]; robots: readonly RobotStart[]; gravity: boolean;
+}
+
+/**
+ * The pinwheel split of a build among four stations on its four sides, or a reason (one line) why it
+ * cannot be split: not four stations; a station's pad, supply or robots not inside its own region with
+ * PAD_MARGIN free columns round them; a region without target cells or robots; or a region's part that
+ * cannot be built alone (buildability.ts on the region's cells and seed: e.g. a layer-0 area that only
+ * touches another region's pad, or a voxel whose support is in another region's columns; under-hangs
+ * never cross regions since columns are whole). Stations are taken in the default layout's side order
+ * (S1 −x, S2 +x, S3 −y, S4 +y), which `defaultLayout` guarantees; the checks refuse any other.
+ */
+export function splitBuild(input: SplitInput): Split | string {
+  const { target, stations, robots } = input;
+  if (stations.length !== 4) return `a split needs stations on four sides, not ${stations.length}`;
+  if (target.length === 0) return 'the structure is empty';
+  let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+  for (const c of target) { x0 = Math.min(x0, c[0]); x1 = Math.max(x1, c[0]); y0 = Math.min(y0, c[1]); y1 = Math.max(y1, c[1]); }
+  const W = x1 - x0 + 1, H = y1 - y0 + 1;
+  // Each seed cell belongs to the pad of its nearest station (the default layout's pads run outwards
+  // from their supply's end); a station's pad and supply must fit inside its own arm.
+  const cols: Vec3[][] = stations.map((s) => [s.supply]);
+  for (const c of input.seed) cols[nearestStation(stations, c)].push(c);
+  const ys0 = cols[0].map((c) => c[1]), ys1 = cols[1].map((c) => c[1]), xs2 = cols[2].map((c) => c[0]), xs3 = cols[3].map((c) => c[0]);
+  const crew = [0, 0, 0, 0];
+  for (const r of robots) crew[nearestStation(stations, r.start.back.cell)]++;
+  const p = balancedPinwheel(input.target, stations, crew, { x0, x1, y0, y1 }, {
+    xa: [x0 + MIN_ARM, Math.min(...xs2) - PAD_MARGIN], xb: [Math.max(...xs3) + 1 + PAD_MARGIN, x1 + 1 - MIN_ARM],
+    ya: [y0 + MIN_ARM, Math.min(...ys1) - PAD_MARGIN], yb: [Math.max(...ys0) + 1 + PAD_MARGIN, y1 + 1 - MIN_ARM],
+  });
+  if (!p) return `the structure's ${W} × ${H} columns leave no pinwheel arm ${MIN_ARM} wide that clears the pads`;
+
+  const regions: Region[] = stations.map((_, s) => ({ station: s, robots: [], target: [], seed: [] }));
+  const owns = (s: number, c: Vec3, m: number): boolean => {
+    for (let dx = -m; dx <= m; dx++) for (let dy = -m; dy <= m; dy++) if (regionAt(p, c[0] + dx, c[1] + dy) !== s) return false;
+    return true;
+  };
+  for (let s = 0; s < 4; s++) {
+    const bad = cols[s].find((c) => !owns(s, c, PAD_MARGIN));
+    if (bad) return `station ${stations[s].id}'s pad has no room at [${bad.join(',')}] inside its region`;
+  }
+  for (let r = 0; r < robots.length; r++) {
+    const { back, front } = robots[r].start;
+    const s = regionAt(p, back.cell[0], back.cell[1]);
+    if (!owns(s, back.cell, PAD_MARGIN) || !owns(s, front.cell, PAD_MARGIN)) return `robot ${robots[r].id} starts on a region's edge`;
+    regions[s].robots.push(r);
+  }
+  target.forEach((c, v) => regions[regionAt(p, c[0], c[1])].target.push(v));
+  for (const c of input.seed) regions[regionAt(p, c[0], c[1])].seed.push(c);
+  for (const g of regions) {
+    const id = stations[g.station].id;
+    if (g.target.length === 0) return `station ${id}'s region holds no target cells`;
+    if (g.robots.length === 0) return `station ${id}'s region has no robots`;
+    const b = checkBuildability({ target: g.target.map((v) => target[v]), seed: g.seed, stations: [stations[g.station]], gravity: input.gravity });
+    if (!b.ok) return `station ${id}'s region cannot be built alone: ${b.problems[0].message.split(':')[0]}`;
+  }
+  return { pinwheel: p, regions };
+}
+
+function nearestStation(stations: readonly Station[], c: Vec3): number {
+  let best = 0;
+  for (let s = 1; s < stations.length; s++) if (manhattan(c, stations[s].supply) < manhattan(c, stations[best].supply)) best = s;
+  return best;
+}
+
+/**
+ * The pinwheel whose busiest region has the least work, within the ranges given for its edges
+ * (inclusive), or null when a range is empty. A region's work is a lower-bound-like estimate: over its
+ * voxels, twice the Manhattan distance (cells) from its station's supply plus 2 (the pick and the
+ * place), divided by its robots (`crew`); every region's sum comes from a 2D prefix sum per station, so
+ * each candidate costs O(1). Ties go to the first candidate in the order of the loops (deterministic).
+ */
+function balancedPinwheel(target: readonly Vec3[], stations: readonly Station[], crew: readonly number[],
+  box: { x0: number; x1: number; y0: number; y1: number }, range: Record<'xa' | 'xb' | 'ya' | 'yb', [number, number]>): Pinwheel | null {
+  const { x0, y0 } = box, W = box.x1 - x0 + 1, H = box.y1 - y0 + 1, W1 = W + 1;
+  // sums[s][(x+1) + W1 (y+1)] = work for station s over columns [x0, x0+x] × [y0, y0+y].
+  const sums = stations.map(() => new Float64Array(W1 * (H + 1)));
+  for (const c of target) {
+    for (let s = 0; s < 4; s++) sums[s][(c[0] - x0 + 1) + W1 * (c[1] - y0 + 1)] += (2 * manhattan(c, stations[s].supply) + 2) / Math.max(1, crew[s]);
+  }
+  for (const P of sums) for (let y = 1; y <= H; y++) for (let x = 1; x <= W; x++) P[x + W1 * y] += P[x - 1 + W1 * y] + P[x + W1 * (y - 1)] - P[x - 1 + W1 * (y - 1)];
+  /** Work of station s over columns [xl, xh) × [yl, yh) (lattice x, y; clipped to the box). */
+  const rect = (s: number, xl: number, xh: number, yl: number, yh: number): number => {
+    const a = Math.max(0, xl - x0), b = Math.min(W, xh - x0), c = Math.max(0, yl - y0), d = Math.min(H, yh - y0);
+    if (a >= b || c >= d) return 0;
+    const P = sums[s];
+    return P[b + W1 * d] - P[a + W1 * d] - P[b + W1 * c] + P[a + W1 * c];
+  };
+  const X1 = box.x1 + 1, Y1 = box.y1 + 1;
+  let best: Pinwheel | null = null, bestWork = Infinity;
+  for (let xa = range.xa[0]; xa <= range.xa[1]; xa++) for (let xb = Math.max(xa, range.xb[0]); xb <= range.xb[1]; xb++) {
+    for (let ya = range.ya[0]; ya <= range.ya[1]; ya++) for (let yb = Math.max(ya, range.yb[0]); yb <= range.yb[1]; yb++) {
+      const arms = [rect(0, x0, xa, y0, yb), rect(1, xb, X1, ya, Y1), rect(2, xa, X1, y0, ya), rect(3, x0, xb, yb, Y1)];
+      for (let centre = 0; centre < 4; centre++) {
+        const work = Math.max(...arms.map((w, s) => s === centre ? w + rect(s, xa, xb, ya, yb) : w));
+        if (work < bestWork) { bestWork = work; best = { xa, xb, ya, yb, centre }; }
+      }
+    }
+  }
+  return best;
+}
+
+/** The packed motions of one region's plan: a `MotionLog`'s fields (a copy of one from a worker thread has no methods). */
+export type LogData = Pick<MotionLog, 'box' | 'types' | 'length' | 'robot' | 'type' | 'kind' | 't0' | 'dur' | 'arg'>;
+
+/**
+ * One log of the whole build from the regions' logs: robot and station indices mapped to the whole
+ * plan's (`robotOf[k][i]` for robot i of region k, `stationOf[k]`), cells repacked into `box`, motions
+ * in order of start time (ties: region order, then each log's own order, which the verifier keeps).
+ */
+export function mergeLogs(logs: readonly LogData[], robotOf: readonly (readonly number[])[], stationOf: readonly number[], box: CellBox): MotionLog {
+  let total = 0;
+  for (const l of logs) total += l.length;
+  const out = new MotionLog(box, Math.max(1, total));
+  const at = new Int32Array(logs.length);
+  const typeMap = logs.map((l) => l.types.map((t) => out.typeId(t)));
+  const cell: Vec3 = [0, 0, 0];
+  const repack = (l: LogData, i: number): number => {
+    const b = l.box, nxy = b.nx * b.ny;
+    const z = Math.floor(i / nxy), r = i - z * nxy, y = Math.floor(r / b.nx);
+    cell[0] = r - y * b.nx + b.ox; cell[1] = y + b.oy; cell[2] = z + b.oz;
+    return out.cellIndex(cell);
+  };
+  for (let n = 0; n < total; n++) {
+    let k = -1;
+    for (let j = 0; j < logs.length; j++) if (at[j] < logs[j].length && (k < 0 || logs[j].t0[at[j]] < logs[k].t0[at[k]])) k = j;
+    const l = logs[k], i = at[k]++;
+    const kind = l.kind[i] as ArgKind;
+    let arg = l.arg[i];
+    if (kind === ArgKind.Pose) { const o = arg % 36; arg = repack(l, (arg - o) / 36) * 36 + o; }
+    else if (kind === ArgKind.Cell) arg = repack(l, arg);
+    else if (kind === ArgKind.Station) arg = stationOf[k];
+    out.push(robotOf[k][l.robot[i]], typeMap[k][l.type[i]], l.t0[i], l.dur[i], kind, arg);
+  }
+  return out;
+}
