@@ -117,6 +117,12 @@ export interface MultiPlan {
  * 50³ with 16 robots the whole build does not finish in 10 minutes and the split does (docs/multi-robot.md,
  * "Splitting the build among stations").
  */
+/**
+ * The build order of a region when none is asked for: the stepped front alone, with its ramp down to
+ * the region's one pad (algorithm 2's ranks gave 2.62× a 25³ region's bound against 2.09×, and 3.36–3.44×
+ * against 3.15–3.22× for 10³'s regions with 4 robots each; the portfolio would plan small regions twice).
+ */
+const REGION_SEQUENCE: SequenceName = 'stepped';
 const SPLIT_ABOVE_VOXELS = 25 ** 3, SPLIT_MIN_ROBOTS = 8;
 
 /** A build as the scheduler sees it: cells, layout and the columns its robots must keep out of. */
@@ -256,7 +262,8 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
     else {
       jobs = got.regions.map((g) => ({
         region: g.station, pinwheel: got.pinwheel, target: g.target.map((v) => spec.target[v]), seed: g.seed,
-        stations: [stations[g.station]], robots: g.robots.map((r) => robots[r]), gravity: spec.gravity, pitch_mm: spec.pitch_mm, scheduling,
+        stations: [stations[g.station]], robots: g.robots.map((r) => robots[r]), gravity: spec.gravity, pitch_mm: spec.pitch_mm,
+        scheduling: { ...scheduling, sequence: opts.sequence ?? REGION_SEQUENCE },
       }));
       split = `${jobs.length} regions`;
     }

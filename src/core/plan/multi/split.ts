@@ -12,13 +12,15 @@ import { manhattan } from '../spec.ts';
 
 /**
  * A pinwheel of four regions over the plane, for stations on the four sides in the default layout's
- * order (−x, +x, −y, +y): region 0 is x < xa, y < yb (the −x side's lower part, reaching past its
- * middle); 1 is x ≥ xb, y ≥ ya; 2 is x ≥ xa, y < ya; 3 is x < xb, y ≥ yb; the centre square
- * [xa, xb) × [ya, yb) goes to region `centre`. Nearest-station (Voronoi) regions would be triangles
- * meeting in the middle, where a robot has no room to turn; each pinwheel arm is a rectangle at least
- * as wide as the centre. Lattice cells; plain data so that it crosses to a worker thread.
+ * order (−x, +x, −y, +y): arm 0 is x < xa, y < yb (the −x side's lower part, reaching past its
+ * middle); arm 1 is x ≥ xb, y ≥ ya; arm 2 is x ≥ xa, y < ya; arm 3 is x < xb, y ≥ yb. The centre
+ * [xa, xb) × [ya, yb) is cut at (xm, ym) into four quarters, each going to the arm along whose side it
+ * lies (lower left to 0, lower right to 2, upper right to 1, upper left to 3), so every region is
+ * connected and made of rectangles joined along whole sides. Nearest-station (Voronoi) regions would be
+ * triangles meeting in the middle, where a robot has no room to turn. Lattice cells; plain data so that
+ * it crosses to a worker thread.
  */
-export interface Pinwheel { xa: number; xb: number; ya: number; yb: number; centre: number }
+export interface Pinwheel { xa: number; xb: number; ya: number; yb: number; xm: number; ym: number }
 
 /** Region (0–3) of column (x, y). */
 export function regionAt(p: Pinwheel, x: number, y: number): number {
@@ -26,12 +28,18 @@ export function regionAt(p: Pinwheel, x: number, y: number): number {
   if (x >= p.xb && y >= p.ya) return 1;
   if (x >= p.xa && y < p.ya) return 2;
   if (x < p.xb && y >= p.yb) return 3;
-  return p.centre;
+  return x < p.xm ? (y < p.ym ? 0 : 3) : (y < p.ym ? 2 : 1);
 }
 
-/** Fewest columns across a pinwheel arm (robots need room to turn and pass). */
+/** Fewest columns across a pinwheel arm. */
 const MIN_ARM = 2;
-/** Free columns kept round each pad, supply and start pose inside its own region, so robots can turn there. */
+/**
+ * Free columns kept between a station's pad or supply and its region's edge, tried in turn (the first
+ * that leaves a pinwheel): at 25³ with 16 robots, 1 free column beyond the supply made those regions'
+ * makespans 2.61× their bound against 2.15× with 3 (robots queueing for the supply had no lane).
+ */
+const SUPPLY_ROOM = [3, 2, 1];
+/** Free columns round each pad cell, supply and start pose that must be their own region's. */
 const PAD_MARGIN = 1;
 
 /** One region of a split build: its station, robots and the part of the build in its columns. */
@@ -74,10 +82,13 @@ export function splitBuild(input: SplitInput): Split | string {
   const ys0 = cols[0].map((c) => c[1]), ys1 = cols[1].map((c) => c[1]), xs2 = cols[2].map((c) => c[0]), xs3 = cols[3].map((c) => c[0]);
   const crew = [0, 0, 0, 0];
   for (const r of robots) crew[nearestStation(stations, r.start.back.cell)]++;
-  const p = balancedPinwheel(input.target, stations, crew, { x0, x1, y0, y1 }, {
-    xa: [x0 + MIN_ARM, Math.min(...xs2) - PAD_MARGIN], xb: [Math.max(...xs3) + 1 + PAD_MARGIN, x1 + 1 - MIN_ARM],
-    ya: [y0 + MIN_ARM, Math.min(...ys1) - PAD_MARGIN], yb: [Math.max(...ys0) + 1 + PAD_MARGIN, y1 + 1 - MIN_ARM],
-  });
+  let p: Pinwheel | null = null;
+  for (const m of SUPPLY_ROOM) {
+    p ??= balancedPinwheel(input.target, stations, crew, { x0, x1, y0, y1 }, {
+      xa: [x0 + MIN_ARM, Math.min(...xs2) - m], xb: [Math.max(...xs3) + 1 + m, x1 + 1 - MIN_ARM],
+      ya: [y0 + MIN_ARM, Math.min(...ys1) - m], yb: [Math.max(...ys0) + 1 + m, y1 + 1 - MIN_ARM],
+    });
+  }
   if (!p) return `the structure's ${W} × ${H} columns leave no pinwheel arm ${MIN_ARM} wide that clears the pads`;
 
   const regions: Region[] = stations.map((_, s) => ({ station: s, robots: [], target: [], seed: [] }));
@@ -114,11 +125,12 @@ function nearestStation(stations: readonly Station[], c: Vec3): number {
 }
 
 /**
- * The pinwheel whose busiest region has the least work, within the ranges given for its edges
+ * The pinwheel whose busiest region has the least work, within the ranges given for its arms' edges
  * (inclusive), or null when a range is empty. A region's work is a lower-bound-like estimate: over its
  * voxels, twice the Manhattan distance (cells) from its station's supply plus 2 (the pick and the
  * place), divided by its robots (`crew`); every region's sum comes from a 2D prefix sum per station, so
- * each candidate costs O(1). Ties go to the first candidate in the order of the loops (deterministic).
+ * each candidate costs O(1). The arms' edges are chosen with the centre cut in its middle, then the cut
+ * for those edges. Ties go to the first candidate in the order of the loops (deterministic).
  */
 function balancedPinwheel(target: readonly Vec3[], stations: readonly Station[], crew: readonly number[],
   box: { x0: number; x1: number; y0: number; y1: number }, range: Record<'xa' | 'xb' | 'ya' | 'yb', [number, number]>): Pinwheel | null {
@@ -137,19 +149,22 @@ function balancedPinwheel(target: readonly Vec3[], stations: readonly Station[],
     return P[b + W1 * d] - P[a + W1 * d] - P[b + W1 * c] + P[a + W1 * c];
   };
   const X1 = box.x1 + 1, Y1 = box.y1 + 1;
+  const busiest = (p: Pinwheel): number => Math.max(
+    rect(0, x0, p.xa, y0, p.yb) + rect(0, p.xa, p.xm, p.ya, p.ym), rect(1, p.xb, X1, p.ya, Y1) + rect(1, p.xm, p.xb, p.ym, p.yb),
+    rect(2, p.xa, X1, y0, p.ya) + rect(2, p.xm, p.xb, p.ya, p.ym), rect(3, x0, p.xb, p.yb, Y1) + rect(3, p.xa, p.xm, p.ym, p.yb));
   let best: Pinwheel | null = null, bestWork = Infinity;
+  const consider = (p: Pinwheel) => { const w = busiest(p); if (w < bestWork) { bestWork = w; best = p; } };
   for (let xa = range.xa[0]; xa <= range.xa[1]; xa++) for (let xb = Math.max(xa, range.xb[0]); xb <= range.xb[1]; xb++) {
     for (let ya = range.ya[0]; ya <= range.ya[1]; ya++) for (let yb = Math.max(ya, range.yb[0]); yb <= range.yb[1]; yb++) {
-      const arms = [rect(0, x0, xa, y0, yb), rect(1, xb, X1, ya, Y1), rect(2, xa, X1, y0, ya), rect(3, x0, xb, yb, Y1)];
-      for (let centre = 0; centre < 4; centre++) {
-        const work = Math.max(...arms.map((w, s) => s === centre ? w + rect(s, xa, xb, ya, yb) : w));
-        if (work < bestWork) { bestWork = work; best = { xa, xb, ya, yb, centre }; }
-      }
+      consider({ xa, xb, ya, yb, xm: (xa + xb) >> 1, ym: (ya + yb) >> 1 });
     }
   }
+  const edges: Pinwheel | null = best;
+  if (edges === null) return null;
+  const { xa, xb, ya, yb } = edges;
+  for (let xm = xa; xm <= xb; xm++) for (let ym = ya; ym <= yb; ym++) consider({ xa, xb, ya, yb, xm, ym });
   return best;
 }
-
 /** The packed motions of one region's plan: a `MotionLog`'s fields (a copy of one from a worker thread has no methods). */
 export type LogData = Pick<MotionLog, 'box' | 'types' | 'length' | 'robot' | 'type' | 'kind' | 't0' | 'dur' | 'arg'>;
 
