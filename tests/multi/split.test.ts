@@ -91,8 +91,8 @@ describe('splitting a multi-robot build among its stations', () => {
   });
 
   it('plans small builds whole by default and says why in the report', () => {
-    const p = planMulti(cubeSpec(4), { robots: 8, stations: 4, maxMs: 30_000 });
-    expect(p.report.split).toMatch(/^no \(by default only with stations on four sides, over 15625 voxels and at least 8 robots\)$/);
+    const p = planMulti(cubeSpec(4), { robots: 16, stations: 4, maxMs: 30_000 });
+    expect(p.report.split).toBe('no (by default only with stations on four sides, 8000 voxels and 16 robots or more)');
     expect(p.report.regions).toBeUndefined();
   });
 });

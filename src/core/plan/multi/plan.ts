@@ -70,8 +70,8 @@ export interface MultiOptions {
   now?: () => number;
   /**
    * Split the build among its four stations (split.ts): true or false forces it (a build that cannot be
-   * split is planned whole, the report's `split` says why); by default only above SPLIT_ABOVE_VOXELS
-   * voxels with SPLIT_MIN_ROBOTS robots or more.
+   * split is planned whole, the report's `split` says why); by default only from SPLIT_MIN_VOXELS voxels
+   * and SPLIT_MIN_ROBOTS robots.
    */
   split?: boolean;
 }
@@ -111,19 +111,20 @@ export interface MultiPlan {
 }
 
 /**
- * Builds split among their stations by default (split.ts): stations on four sides, more than
- * SPLIT_ABOVE_VOXELS voxels and at least SPLIT_MIN_ROBOTS robots. At 25³ with 16 robots the split
- * plans in half the wall time on two cores but its makespan is 2.70× the bound against 2.50× whole; at
- * 50³ with 16 robots the whole build does not finish in 10 minutes and the split does (docs/multi-robot.md,
- * "Splitting the build among stations").
+ * Builds split among their stations by default (split.ts): stations on four sides, at least
+ * SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS robots. Measured on cubes (bench/multi.bench.ts, split
+ * against whole, makespan / bound and planning CPU): 16 robots at 20³ 2.36× / 25 s against 2.60× / 39 s,
+ * at 25³ 2.37× / 45 s against 2.50× / 99 s, and at 50³ only the split finishes in 10 minutes; but 16
+ * robots at 10³ 3.77× against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06×
+ * against 1.67× (docs/multi-robot.md, "Splitting the build among stations").
  */
+const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS = 16;
 /**
  * The build order of a region when none is asked for: the stepped front alone, with its ramp down to
  * the region's one pad (algorithm 2's ranks gave 2.62× a 25³ region's bound against 2.09×, and 3.36–3.44×
  * against 3.15–3.22× for 10³'s regions with 4 robots each; the portfolio would plan small regions twice).
  */
 const REGION_SEQUENCE: SequenceName = 'stepped';
-const SPLIT_ABOVE_VOXELS = 25 ** 3, SPLIT_MIN_ROBOTS = 8;
 
 /** A build as the scheduler sees it: cells, layout and the columns its robots must keep out of. */
 interface Build {
@@ -253,8 +254,8 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
-  const wanted = opts.split ?? (stations.length === 4 && spec.target.length > SPLIT_ABOVE_VOXELS && R >= SPLIT_MIN_ROBOTS);
-  let jobs: RegionJob[] | null = null, split = `no (by default only with stations on four sides, over ${SPLIT_ABOVE_VOXELS} voxels and at least ${SPLIT_MIN_ROBOTS} robots)`;
+  const wanted = opts.split ?? (stations.length === 4 && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS);
+  let jobs: RegionJob[] | null = null, split = `no (by default only with stations on four sides, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS} robots or more)`;
   if (opts.split === false) split = 'no (not asked for)';
   if (wanted) {
     const got = splitBuild({ target: spec.target, seed, stations, robots, gravity: spec.gravity });
