@@ -90,6 +90,15 @@ describe('splitting a multi-robot build among its stations', () => {
     expect(setup.split).toMatch(/^no \(station S3's region cannot be built alone: an unconnected area of \d+ cells in layer 2 has nothing below\)$/);
   });
 
+  it('plans the whole build too when a region gets stuck, keeps the better plan and says so', () => {
+    // One expansion per search: no robot of any region can leave its pad, nor of the whole build.
+    const p = planMulti(cubeSpec(10), { ...OPTS, maxExpansions: 1 });
+    expect(p.report.regions!.every((g) => g.status === 'deadlock')).toBe(true);
+    expect(p.report.split).toBe('4 regions; region S1 deadlock, planning it whole did no better');
+    expect(p.report.status).toBe('deadlock');
+    expect(p.report.reason).toMatch(/^region of station S1: no robot can make progress/);
+  });
+
   it('plans small builds whole by default and says why in the report', () => {
     const p = planMulti(cubeSpec(4), { robots: 16, stations: 4, maxMs: 30_000 });
     expect(p.report.split).toBe('no (by default only with stations on four sides, 8000 voxels and 16 robots or more)');
