@@ -20,7 +20,7 @@ export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, wo
   const order = jobs.map((_, i) => i).sort((a, b) => jobs[b].target.length - jobs[a].target.length || a - b);
   await runWorkers(order, workers, (i) => ({ id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()) }), (i, msg) => {
     results[i] = 'region' in msg ? msg.region : {
-      status: 'deadlock', reason: `its worker thread failed: ${'error' in msg ? msg.error : 'no region in the reply'}`, sequence: 'stepped', stuck: 0, placed: 0, makespanS: 0,
+      status: 'deadlock', reason: `its worker thread failed: ${'error' in msg ? msg.error : 'no region in the reply'}`, sequence: jobs[i].scheduling.sequence, stuck: 0, placed: 0, makespanS: 0,
       searches: 0, expansions: 0, planningMs: 0, log: new MotionLog({ ox: 0, oy: 0, oz: 0, nx: 1, ny: 1, nz: 1 }, 1), robots: jobs[i].robots.map((r) => ({ id: r.id, pose: r.start, carrying: false, freeS: 0 })),
     };
   });

@@ -189,7 +189,8 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
 export interface RegionJob {
   region: number; pinwheel: Pinwheel;
   target: Vec3[]; seed: Vec3[]; stations: Station[]; robots: RobotStart[]; gravity: boolean; pitch_mm: number;
-  scheduling: Scheduling;
+  /** How to schedule the region; always in one build order. */
+  scheduling: Scheduling & { sequence: SequenceName };
 }
 
 /** What scheduling a region gave (plain data: `log` is a MotionLog's fields). */
@@ -325,7 +326,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
 /**
  * The regions' schedules as one: motions merged (split.ts), the status of the first region that did not
  * complete (with its station in the reason), voxels, searches and expansions summed; the build order
- * is the regions' when they agree, else theirs joined with '+'.
+ * is the regions' (all are scheduled in the same one).
  */
 function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonly RegionResult[]): Scheduled {
   const robotIndex = new Map(whole.robots.map((r, i) => [r.id, i]));
@@ -345,7 +346,6 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
   const status = k < 0 ? 'complete' : results[k].status;
   const reason = k < 0 ? '' : `region of station ${jobs[k].stations[0].id}: ${results[k].reason}`;
   const endOf = new Map(results.flatMap((r) => r.robots.map((q) => [q.id, q])));
-  const sequences = [...new Set(results.map((r) => r.sequence))];
   const header: PlanHeader = {
     format: PLAN_FORMAT, version: PLAN_VERSION, pitch_mm: whole.pitch_mm, gravity: whole.gravity,
     seed: whole.seed.map((c) => [c[0], c[1], c[2]]), target: whole.target.map((c) => [c[0], c[1], c[2]]),
@@ -359,7 +359,7 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
     searches: sum((r) => r.searches), expansions: sum((r) => r.expansions), planningMs: sum((r) => r.planningMs),
     robots: whole.robots.map((r) => endOf.get(r.id)!),
   };
-  return { res, sequence: sequences.join('+') as SequenceName, stuck: sum((r) => r.stuck), searches: res.searches, expansions: res.expansions };
+  return { res, sequence: jobs[0].scheduling.sequence, stuck: sum((r) => r.stuck), searches: res.searches, expansions: res.expansions };
 }
 
 /**
