@@ -79,14 +79,15 @@ export function splitBuild(input: SplitInput): Split | string {
   // from their supply's end); a station's pad and supply must fit inside its own arm.
   const cols: Vec3[][] = stations.map((s) => [s.supply]);
   for (const c of input.seed) cols[nearestStation(stations, c)].push(c);
-  const ys0 = cols[0].map((c) => c[1]), ys1 = cols[1].map((c) => c[1]), xs2 = cols[2].map((c) => c[0]), xs3 = cols[3].map((c) => c[0]);
+  const lo = (s: number, a: number) => cols[s].reduce((m, c) => Math.min(m, c[a]), Infinity);
+  const hi = (s: number, a: number) => cols[s].reduce((m, c) => Math.max(m, c[a]), -Infinity);
   const crew = [0, 0, 0, 0];
   for (const r of robots) crew[nearestStation(stations, r.start.back.cell)]++;
   let p: Pinwheel | null = null;
   for (const m of SUPPLY_ROOM) {
     p ??= balancedPinwheel(input.target, stations, crew, { x0, x1, y0, y1 }, {
-      xa: [x0 + MIN_ARM, Math.min(...xs2) - m], xb: [Math.max(...xs3) + 1 + m, x1 + 1 - MIN_ARM],
-      ya: [y0 + MIN_ARM, Math.min(...ys1) - m], yb: [Math.max(...ys0) + 1 + m, y1 + 1 - MIN_ARM],
+      xa: [x0 + MIN_ARM, lo(2, 0) - m], xb: [hi(3, 0) + 1 + m, x1 + 1 - MIN_ARM],
+      ya: [y0 + MIN_ARM, lo(1, 1) - m], yb: [hi(0, 1) + 1 + m, y1 + 1 - MIN_ARM],
     });
   }
   if (!p) return `the structure's ${W} × ${H} columns leave no pinwheel arm ${MIN_ARM} wide that clears the pads`;
