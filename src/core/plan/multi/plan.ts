@@ -132,7 +132,7 @@ interface Build {
   gravity: boolean; pitch_mm: number; keepOut?: (x: number, y: number) => boolean;
 }
 /** How to schedule: the MultiOptions that reach the scheduler. */
-type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & { timing: TimingTable };
+export type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & { timing: TimingTable };
 
 /** The best schedule of a build over its build orders, and what making them all cost. */
 interface Scheduled { res: MultiResult; sequence: SequenceName; stuck: number; searches: number; expansions: number }
@@ -217,7 +217,7 @@ export function planRegion(job: RegionJob, maxMs: number, now: () => number = ()
 /** A multi-robot plan made ready: the layout, the clock and budget, and the regions when it is split. */
 export interface MultiSetup {
   spec: BuildSpec; opts: MultiOptions; layout: string; seed: Vec3[]; stations: Station[]; robots: RobotStart[];
-  now: () => number; startMs: number; endMs: number;
+  now: () => number; startMs: number; endMs: number; scheduling: Scheduling;
   /** The regions to plan (one job each), or null when the build is planned whole. */
   jobs: RegionJob[] | null;
   /** Why the build is or is not split (MultiReport.split). */
@@ -270,7 +270,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
       split = `${jobs.length} regions`;
     }
   }
-  return { spec, opts, layout, seed, stations, robots, now, startMs, endMs, jobs, split };
+  return { spec, opts, layout, seed, stations, robots, now, startMs, endMs, scheduling, jobs, split };
 }
 
 /**
@@ -280,8 +280,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
  * lower bound of the whole build and the report.
  */
 export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] | null): MultiPlan {
-  const { spec, opts, seed, stations, robots, now, startMs, endMs } = setup;
-  const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
+  const { spec, opts, seed, stations, robots, now, startMs, endMs, scheduling } = setup;
   const whole: Build = { target: spec.target, seed, stations, robots, gravity: spec.gravity, pitch_mm: spec.pitch_mm };
   let got: Scheduled, split = setup.split, regions: MultiReport['regions'];
   if (setup.jobs && results) {
