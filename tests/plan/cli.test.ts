@@ -145,6 +145,22 @@ describe('latticework plan / verify', () => {
     expect(pyramid.sequence).toBe('pyramid');
   });
 
+  it('splits a build among its stations with --split on (the merged plan verifies), plans it whole with --split off, and refuses --split for one robot or a value other than on/off', async () => {
+    const out = join(dir, 'split.json');
+    const on = await cli('plan', '--shape', 'cube:10', '--robots', '8', '--stations', '4', '--split', 'on', '--out', out, '--stats');
+    expect(on.status).toBe(0);
+    const stats = JSON.parse(on.stdout);
+    expect(stats.split).toBe('4 regions');
+    expect(stats.regions.map((g: { robots: number }) => g.robots)).toEqual([2, 2, 2, 2]);
+    expect((await cli('verify', out)).status).toBe(0);
+    const off = JSON.parse((await cli('plan', '--shape', 'cube:3', '--robots', '2', '--stations', '4', '--split', 'off', '--stats')).stdout);
+    expect(off.split).toBe('no (not asked for)');
+    const bad = await cli('plan', '--shape', 'cube:3', '--robots', '2', '--split', 'maybe');
+    expect([bad.status, bad.stderr.trim()]).toEqual([2, 'latticework: plan: --split must be on or off, got "maybe"']);
+    const one = await cli('plan', '--shape', 'cube:3', '--split', 'on');
+    expect([one.status, one.stderr.trim()]).toEqual([2, 'latticework: plan: --split needs --robots 2 or more (one robot builds alone)']);
+  }, 120_000);
+
   it('treats bad flags as usage errors', async () => {
     expect((await cli('plan', '--shape', 'beam:3', '--sequence', 'spiral')).status).toBe(2);
     expect((await cli('plan', '--shape', 'beam:3', '--gravity', 'maybe')).status).toBe(2);

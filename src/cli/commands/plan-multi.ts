@@ -8,13 +8,14 @@ import { emitPlan } from './plan.ts';
  * `plan --robots N` with N > 1: the multi-robot scheduler. `--stations N` lays out N default station pads
  * (with room for every robot); without it the structure's own seed and stations are used, or default pads
  * when that seed has no room for every robot (the --stats report's `layout` says which). A large build is
- * split among its stations and the regions planned on worker threads (the report's `split`). Writes the plan
+ * split among its stations (`--split on|off` forces it either way) and the regions planned on worker threads
+ * (the report's `split`). Writes the plan
  * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
  * partial plan has been written.
  */
-export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; sequence?: SequenceName; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
+export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; sequence?: SequenceName; split?: boolean; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
   let result;
-  try { result = await planMultiOnWorkers(spec, { robots: o.robots, stations: o.stations, sequence: o.sequence, padsWhenSeedTooSmall: true, maxMs: o.maxMs }); } catch (e) {
+  try { result = await planMultiOnWorkers(spec, { robots: o.robots, stations: o.stations, sequence: o.sequence, split: o.split, padsWhenSeedTooSmall: true, maxMs: o.maxMs }); } catch (e) {
     if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
     throw e;
   }

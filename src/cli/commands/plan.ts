@@ -15,7 +15,7 @@ import type { BuildSpec } from '../../core/plan/spec.ts';
 export const PLAN_MAX_VOXELS = 1_000_000;
 
 interface PlanOptions {
-  shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence?: string; gravity: string;
+  shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence?: string; split?: string; gravity: string;
   out?: string; stats?: boolean; maxSeconds: string;
 }
 
@@ -94,6 +94,7 @@ export function registerPlan(program: Command): void {
     .option('--robots <n>', 'number of robots', '1')
     .option('--stations <n>', 'number of stations (default: those of the structure, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
+    .option('--split <on|off>', 'several robots: split the build among its four stations, each station\'s robots building a region of columns alone (default: with stations on four sides, 8000 voxels and 16 robots or more)')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')
@@ -105,13 +106,15 @@ export function registerPlan(program: Command): void {
         throw new CliError(`plan: --sequence must be ${SEQUENCES.join(', ')}, got ${JSON.stringify(o.sequence)}`, 2);
       }
       const sequence = o.sequence as SequenceName | undefined;
+      if (o.split !== undefined && o.split !== 'on' && o.split !== 'off') throw new CliError(`plan: --split must be on or off, got ${JSON.stringify(o.split)}`, 2);
+      if (o.split !== undefined && robots === 1) throw new CliError('plan: --split needs --robots 2 or more (one robot builds alone)', 2);
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
       if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
       const maxSeconds = positiveInt('--max-seconds', o.maxSeconds);
       const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, sequence, out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
       const spec = buildSpecOf(doc, o.gravity === 'on', stations);
