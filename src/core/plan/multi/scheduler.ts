@@ -696,13 +696,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const qBack = Math.floor(poseOf[q] / ORIENTS);
       ok = ok.filter((p) => {
         if (cellDist(Math.floor(p / ORIENTS), qBack) > NEAR_CELLS) return true;
-        const n = world.cells(p, cellBuf);
-        let k = 0;
-        for (let i = 0; i < n; i++) if (occ.cells[cellBuf[i]] === EMPTY) { occ.cells[cellBuf[i]] = BLOCKED; cellBuf2[k++] = cellBuf[i]; }
         // Unknown counts as free: q reaches parking with r elsewhere (above), and only a flood sees r.
-        const free = waysToPark.mayReach(q, poseOf[q]) !== false;
-        for (let i = 0; i < k; i++) occ.cells[cellBuf2[i]] = EMPTY;
-        return free;
+        return withBodyOf(p, () => waysToPark.mayReach(q, poseOf[q]) !== false);
       });
     }
     takeOut(v);
