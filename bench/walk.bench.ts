@@ -1,52 +1,106 @@
 // Where the makespan goes (docs/multi-robot.md): moves per voxel, out from its pick and back to the
-// next, by layer and by ring (ring 0 the outer wall) of a solid cube, the robots' idle share, and the
-// makespan over both lower bounds. Issue 5's lab: one robot at 4 stations in each build order (no
-// interference), then the default plan with 4 robots. `npm run bench walk`; WALK_BENCH_SIDE (default 10).
+// next, by layer and by ring (ring 0 the outer wall) of a solid cube, the mix of moves, the robots' idle
+// share, and the makespan over both lower bounds; beside them the same for the lower bound's own optimal
+// trips. Issue 5's lab: one robot at 4 stations in each build order (no interference), then the default
+// plan with 4 robots. `npm run bench walk`; WALK_BENCH_SIDE (default 10).
 import { loadavg } from 'node:os';
 import { shapeFromSpec } from '../src/core/lattice/shapes.ts';
+import { boundTrip, maySearches } from '../src/core/plan/bounds.ts';
+import { defaultLayout } from '../src/core/plan/multi/layout.ts';
 import { planMulti, type MultiPlan } from '../src/core/plan/multi/plan.ts';
+import type { Cell } from '../src/core/plan/planfile.ts';
 import type { SequenceName } from '../src/core/plan/sequence.ts';
+import { HEADING, ORIENTS } from '../src/core/robot/pose.ts';
 
-/** Walk (moves) per voxel by layer and by ring, and the idle share of the robots' time. */
-function walks(p: MultiPlan, side: number): { byZ: string; byRing: string; mean: number; idle: number } {
-  const log = p.log, rings = Math.ceil(side / 2);
-  const z = new Float64Array(side), zn = new Float64Array(side), ring = new Float64Array(rings), rn = new Float64Array(rings);
+/** Move kinds, the primitive families the mix is counted in. */
+const KINDS = ['step', 'turn', 'up/down', 'corner'] as const;
+type Kind = (typeof KINDS)[number];
+const kindOfType = (t: string): Kind => t.startsWith('turn') ? 'turn' : t.startsWith('corner') ? 'corner' : t === 'step_up' || t === 'step_down' ? 'up/down' : 'step';
+
+/** Per-voxel sums by layer, by ring and by move kind. */
+class Tally {
+  private readonly z: Float64Array; private readonly zn: Float64Array;
+  private readonly ring: Float64Array; private readonly rn: Float64Array;
+  private readonly kinds = new Map<Kind, number>();
+  private moves = 0; private count = 0;
+  constructor(private readonly side: number) {
+    this.z = new Float64Array(side); this.zn = new Float64Array(side);
+    this.ring = new Float64Array(Math.ceil(side / 2)); this.rn = new Float64Array(this.ring.length);
+  }
+  /** One voxel's round trip: its cell and the kinds of its moves. */
+  add(cell: readonly number[], kinds: readonly Kind[]): void {
+    const s = this.side, k = Math.min(cell[0], cell[1], s - 1 - cell[0], s - 1 - cell[1]);
+    this.z[cell[2]] += kinds.length; this.zn[cell[2]]++; this.ring[k] += kinds.length; this.rn[k]++;
+    for (const kind of kinds) this.kinds.set(kind, (this.kinds.get(kind) ?? 0) + 1);
+    this.moves += kinds.length; this.count++;
+  }
+  get mean(): number { return this.moves / this.count; }
+  lines(): string[] {
+    const row = (a: Float64Array, n: Float64Array) => Array.from(a, (v, i) => (v / Math.max(1, n[i])).toFixed(1).padStart(5)).join('');
+    const mix = KINDS.map((k) => `${k} ${((this.kinds.get(k) ?? 0) / this.count).toFixed(2)}`).join(', ');
+    return [`  by z    ${row(this.z, this.zn)}`, `  by ring ${row(this.ring, this.rn)}`, `  moves   ${mix}`];
+  }
+}
+
+/** A plan's walks (each robot's moves from a pick to the next) and the idle share of the robots' time. */
+function walks(p: MultiPlan, side: number): { tally: Tally; idle: number } {
+  const log = p.log, tally = new Tally(side);
   const byRobot: number[][] = [];
   for (let i = 0; i < log.length; i++) (byRobot[log.robot[i]] ??= []).push(i);
   let idle = 0, busy = 0;
   for (const list of byRobot) {
     list.sort((a, b) => log.t0[a] - log.t0[b]);
-    let moves = 0, cell: number[] | null = null, t = 0;
-    const close = (): void => {
-      if (!cell) return;
-      const k = Math.min(cell[0], cell[1], side - 1 - cell[0], side - 1 - cell[1]);
-      z[cell[2]] += moves; zn[cell[2]]++; ring[k] += moves; rn[k]++;
-    };
+    let kinds: Kind[] = [], cell: number[] | null = null, t = 0;
     for (const i of list) {
       idle += Math.max(0, log.t0[i] - t); busy += log.dur[i]; t = log.t1(i);
       const type = log.types[log.type[i]];
       if (type === 'place') cell = log.cellAt(log.arg[i]);
-      else if (type === 'pick') { close(); moves = 0; cell = null; } else moves++;
+      else if (type === 'pick') { if (cell) tally.add(cell, kinds); kinds = []; cell = null; } else kinds.push(kindOfType(type));
     }
-    close();
+    if (cell) tally.add(cell, kinds);
   }
-  const row = (a: Float64Array, n: Float64Array) => Array.from(a, (v, i) => (v / Math.max(1, n[i])).toFixed(1).padStart(5)).join('');
-  const total = z.reduce((s, v) => s + v, 0), count = zn.reduce((s, v) => s + v, 0);
-  return { byZ: row(z, zn), byRing: row(ring, rn), mean: total / count, idle: idle / (idle + busy) };
+  return { tally, idle: idle / (idle + busy) };
+}
+
+/**
+ * The lower bound's optimal round trips (bounds.ts `boundTrip`, the plain bound), one per voxel, with
+ * the pads of one robot per station (the trips keep near the supplies). A move's kind from its two
+ * poses: a new face normal is a corner, a new heading a turn, one cell along the heading a step.
+ */
+function boundWalks(target: Cell[], side: number, stations: number): Tally {
+  const lay = defaultLayout(target, stations, stations);
+  const m = maySearches({ target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true });
+  const tally = new Tally(side), NO = ORIENTS, front = m.geo.front;
+  const kind = (u: number, v: number): Kind => {
+    const ou = u % NO, ov = v % NO;
+    if (ou >> 2 !== ov >> 2) return 'corner';
+    if (HEADING[ou] !== HEADING[ov]) return 'turn';
+    return Math.abs((v - ov) / NO - (u - ou) / NO) === Math.abs(front[ou]) ? 'step' : 'up/down';
+  };
+  target.forEach((cell, t) => {
+    const way = boundTrip(m, t);
+    if (!way) return;
+    const kinds: Kind[] = [];
+    for (let i = 1; i < way.length; i++) kinds.push(kind(way[i - 1], way[i]));
+    tally.add(cell, kinds);
+  });
+  return tally;
 }
 
 export default async function (): Promise<void> {
   const side = Number(process.env.WALK_BENCH_SIDE ?? 10);
   const doc = shapeFromSpec(`cube:${side}`);
   console.log(`load average ${loadavg().map((l) => l.toFixed(2)).join(' ')}; cube ${side}³, 4 stations`);
+  const b = boundWalks(doc.voxels, side, 4);
+  console.log(`\nthe lower bound's optimal trips: ${b.mean.toFixed(2)} moves a voxel`);
+  for (const l of b.lines()) console.log(l);
   const cases: [number, SequenceName | undefined][] = [[1, 'stepped'], [1, 'rank'], [1, 'pyramid'], [4, undefined]];
   for (const [robots, sequence] of cases) {
     const c0 = process.cpuUsage().user;
     const p = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations: 4, sequence, maxMs: 600_000 });
     const r = p.report, w = walks(p, side), cpu = (process.cpuUsage().user - c0) / 1e6;
     console.log(`\n${robots} robot${robots > 1 ? 's' : ''}, ${r.sequence}${sequence ? '' : ' (default)'}: ${r.status}, ${r.ratio_to_lower_bound.toFixed(3)}× the bound, ` +
-      `${r.ratio_to_column_bound.toFixed(3)}× the column bound, ${w.mean.toFixed(2)} moves a voxel, idle ${(100 * w.idle).toFixed(1)} %, ${cpu.toFixed(1)} s CPU`);
-    console.log(`  by z    ${w.byZ}`);
-    console.log(`  by ring ${w.byRing}`);
+      `${r.ratio_to_column_bound.toFixed(3)}× the column bound, ${w.tally.mean.toFixed(2)} moves a voxel, idle ${(100 * w.idle).toFixed(1)} %, ${cpu.toFixed(1)} s CPU`);
+    for (const l of w.tally.lines()) console.log(l);
   }
 }

@@ -1,6 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { lowerBound, type BoundInput } from '../../src/core/plan/bounds.ts';
+import { boundTrip, lowerBound, maySearches, type BoundInput } from '../../src/core/plan/bounds.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 import { optimalSingle, seedPoses } from './exact.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
@@ -146,6 +146,36 @@ describe('lowerBound terms', () => {
     const bs = [1, 2, 4, 8].map((r) => lowerBound(input(target, r)).bound_s);
     for (let i = 1; i < bs.length; i++) expect(bs[i]).toBeLessThanOrEqual(bs[i - 1]);
     expect(bs[3]).toBeGreaterThan(0);
+  });
+});
+
+describe("the bound's optimal trips (boundTrip)", () => {
+  it('go from a pick pose by may-world moves through a pose that places the voxel back to a pick pose, and their lengths sum to the bound\'s Σ round', () => {
+    const target = box(4, 4, 3);
+    const lay = defaultLayout(target, 2, 2);
+    const inp = { target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true };
+    const m = maySearches(inp);
+    const picks = new Set(m.pick), buf = new Int32Array(24 * 16);
+    let sum = 0;
+    target.forEach((_c, t) => {
+      const way = boundTrip(m, t)!;
+      expect(picks.has(way[0]) && picks.has(way[way.length - 1])).toBe(true);
+      for (let i = 1; i < way.length; i++) {
+        const k = m.table.expandMay(m.may, way[i - 1], buf);
+        expect(Array.from(buf.subarray(0, k))).toContain(way[i]);
+      }
+      const k = m.geo.posesMayReachInto(m.may, m.tIdx[t], buf);
+      const placing = new Set(buf.subarray(0, k));
+      expect(Array.from(way).some((q) => placing.has(q))).toBe(true);
+      sum += way.length - 1;
+    });
+    expect(sum).toBe(lowerBound({ ...inp, robots: 2, moveS: 10, pickS: 10, placeS: 10 }).sum_round);
+  });
+
+  it('is null for a target cell that no pose reachable from a station can place', () => {
+    const m = maySearches({ target: [...box(2, 1, 1), [20, 20, 0]], seed: SEED, supplies: [[-4, 0, 0]], gravity: true });
+    expect(boundTrip(m, 0)).not.toBeNull();
+    expect(boundTrip(m, 2)).toBeNull();
   });
 });
 

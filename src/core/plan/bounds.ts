@@ -95,27 +95,7 @@ export function lowerBound(inp: BoundInput): Bound {
   const n = inp.target.length;
   if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, poses: 0 };
 
-  const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
-  const may = new Uint8Array(occ.cells.length);
-  for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
-  const tIdx = inp.target.map((c) => occ.index(c[0], c[1], c[2]));
-  for (const i of tIdx) if (may[i] === MAY_VOXEL) may[i] = MAY_VOXEL | MAY_EMPTY;
-  for (const c of inp.seed) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL;
-
-  const table = new MoveTable(occ), geo = new ReachTable(occ);
-  const nPoses = may.length * ORIENTS;
-  const buf = new Int32Array(ORIENTS * Math.max(REACH.length, MOVE_COUNT));
-  const pick: number[] = [];
-  let stations = 0;
-  for (const s of inp.supplies) {
-    const k = geo.posesMayReachInto(may, occ.index(s[0], s[1], s[2]), buf);
-    if (k > 0) stations++;
-    for (let i = 0; i < k; i++) pick.push(buf[i]);
-  }
-  const out = new Int32Array(nPoses), back = new Int32Array(nPoses);
-  const queue = new Int32Array(nPoses);
-  const poses = flood(pick, out, queue, buf, may, table, geo, false);
-  flood(pick, back, queue, buf, may, table, geo, true);
+  const { occ, may, table, geo, pick, stations, tIdx, out, back, poses, queue, buf } = maySearches(inp);
   const plain = walks(tIdx, out, back, geo, may.length);
   const placed = n - plain.unreachable;
   if (placed === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: plain.unreachable, poses };
@@ -168,6 +148,88 @@ export function lowerBound(inp: BoundInput): Bound {
     column = Math.max(bound, t.work, t.trip, t.station);
   }
   return { bound_s: bound, column_s: column, work_s: work, trip_s: trip, station_s: station, sum_round: plain.sumRound, max_last: plain.maxLast, unreachable: plain.unreachable, poses };
+}
+
+/** The may world of a build and the bound's two searches over it (lowerBound; bench/walk.bench.ts reads the optimal trips from them). */
+export interface MaySearches {
+  occ: Occupancy;
+  /** MAY_VOXEL / MAY_EMPTY bits per cell of `occ`. */
+  may: Uint8Array;
+  table: MoveTable; geo: ReachTable;
+  /** Pose ids that can pick from some station; `stations` how many stations have one. */
+  pick: number[]; stations: number;
+  /** The target's cell indices in `occ`. */
+  tIdx: number[];
+  /** Per pose id, fewest moves + 1 from a pick pose (`out`) and to one (`back`); 0 = not reached. */
+  out: Int32Array; back: Int32Array;
+  /** Poses the search out reached. */
+  poses: number;
+  /** Scratch the searches used (a pose queue, a move buffer), free for reuse. */
+  queue: Int32Array; buf: Int32Array;
+}
+
+/** Builds the may world (module comment) and runs the searches out of and back to the pick poses. */
+export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>): MaySearches {
+  const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
+  const may = new Uint8Array(occ.cells.length);
+  for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
+  const tIdx = inp.target.map((c) => occ.index(c[0], c[1], c[2]));
+  for (const i of tIdx) if (may[i] === MAY_VOXEL) may[i] = MAY_VOXEL | MAY_EMPTY;
+  for (const c of inp.seed) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL;
+
+  const table = new MoveTable(occ), geo = new ReachTable(occ);
+  const nPoses = may.length * ORIENTS;
+  const buf = new Int32Array(ORIENTS * Math.max(REACH.length, MOVE_COUNT));
+  const pick: number[] = [];
+  let stations = 0;
+  for (const s of inp.supplies) {
+    const k = geo.posesMayReachInto(may, occ.index(s[0], s[1], s[2]), buf);
+    if (k > 0) stations++;
+    for (let i = 0; i < k; i++) pick.push(buf[i]);
+  }
+  const out = new Int32Array(nPoses), back = new Int32Array(nPoses);
+  const queue = new Int32Array(nPoses);
+  const poses = flood(pick, out, queue, buf, may, table, geo, false);
+  flood(pick, back, queue, buf, may, table, geo, true);
+  return { occ, may, table, geo, pick, stations, tIdx, out, back, poses, queue, buf };
+}
+
+/**
+ * The plain bound's optimal round trip for target index t (an index into the `target` maySearches was
+ * given): the pose ids from a pick pose to the placing pose with the least out + back and on to a pick
+ * pose, each step one move of the may world; for a voxel whose placing poses have no way back (it can
+ * only be a robot's last) the way out alone. Its length − 1 is round(v) as the bound sums it. Null when no
+ * pose reachable from a station places it. For reading where the bound is loose (bench/walk.bench.ts).
+ */
+export function boundTrip(m: MaySearches, t: number): Int32Array | null {
+  const { may, table, geo, out, back, buf } = m, c = m.tIdx[t];
+  let round = Infinity, last = Infinity, q = -1, qLast = -1;
+  for (let i = 0; i < geo.reachToBack.length; i++) {
+    const b = c + geo.reachToBack[i], id = b * NO + ((i / REACH.length) | 0);
+    if (b < 0 || b >= may.length || out[id] === UNSEEN) continue;
+    if (out[id] < last) { last = out[id]; qLast = id; }
+    if (back[id] !== UNSEEN && out[id] + back[id] < round) { round = out[id] + back[id]; q = id; }
+  }
+  if (q < 0) q = qLast;
+  if (q < 0) return null;
+  const way: number[] = [q];
+  // Back along the search out (predecessors one move nearer a pick pose), then on along the search back.
+  for (let v = q; out[v] > 1;) {
+    const k = table.predecessorsMay(may, v, buf);
+    let u = -1;
+    for (let i = 0; i < k && u < 0; i++) if (out[buf[i]] === out[v] - 1) u = buf[i];
+    way.push(u); v = u;
+  }
+  way.reverse();
+  if (back[q] !== UNSEEN) {
+    for (let u = q; back[u] > 1;) {
+      const k = table.expandMay(may, u, buf);
+      let v = -1;
+      for (let i = 0; i < k && v < 0; i++) if (back[buf[i]] === back[u] - 1) v = buf[i];
+      way.push(v); u = v;
+    }
+  }
+  return Int32Array.from(way);
 }
 
 /** Per-voxel walks of a bound: Σ round, the savings (largest first), the longest and shortest last trip. */
