@@ -43,7 +43,7 @@ class Tally {
 }
 
 /** A plan's walks (each robot's moves from a pick to the next) and the idle share of the robots' time. */
-function walks(p: MultiPlan, side: number): { tally: Tally; idle: number } {
+export function walks(p: MultiPlan, side: number): { tally: Tally; idle: number } {
   const log = p.log, tally = new Tally(side);
   const byRobot: number[][] = [];
   for (let i = 0; i < log.length; i++) (byRobot[log.robot[i]] ??= []).push(i);
