@@ -4,6 +4,7 @@
 // trips. Issue 5's lab: one robot at 4 stations in each build order (no interference), then the default
 // plan with 4 robots. `npm run bench walk`; WALK_BENCH_SIDE (default 10).
 import { loadavg } from 'node:os';
+import { faceId } from '../src/core/lattice/faces.ts';
 import { shapeFromSpec } from '../src/core/lattice/shapes.ts';
 import { boundTrip, maySearches } from '../src/core/plan/bounds.ts';
 import { defaultLayout } from '../src/core/plan/multi/layout.ts';
@@ -12,32 +13,34 @@ import type { Cell } from '../src/core/plan/planfile.ts';
 import type { SequenceName } from '../src/core/plan/sequence.ts';
 import { HEADING, ORIENTS } from '../src/core/robot/pose.ts';
 
-/** Move kinds, the primitive families the mix is counted in. */
+/** Move kinds, the primitive families the mix is counted in; a move is 2·kind + 1 when it starts on a wall (any face but +z). */
 const KINDS = ['step', 'turn', 'up/down', 'corner'] as const;
-type Kind = (typeof KINDS)[number];
-const kindOfType = (t: string): Kind => t.startsWith('turn') ? 'turn' : t.startsWith('corner') ? 'corner' : t === 'step_up' || t === 'step_down' ? 'up/down' : 'step';
+const UP = faceId('+z');
+const kindOfType = (t: string, wall: boolean): number =>
+  2 * (t.startsWith('turn') ? 1 : t === 'step_up' || t === 'step_down' ? 2 : t.startsWith('corner') ? 3 : 0) + (wall ? 1 : 0);
 
 /** Per-voxel sums by layer, by ring and by move kind. */
 class Tally {
   private readonly z: Float64Array; private readonly zn: Float64Array;
   private readonly ring: Float64Array; private readonly rn: Float64Array;
-  private readonly kinds = new Map<Kind, number>();
+  private readonly kinds = new Float64Array(2 * KINDS.length);
   private moves = 0; private count = 0;
   constructor(private readonly side: number) {
     this.z = new Float64Array(side); this.zn = new Float64Array(side);
     this.ring = new Float64Array(Math.ceil(side / 2)); this.rn = new Float64Array(this.ring.length);
   }
-  /** One voxel's round trip: its cell and the kinds of its moves. */
-  add(cell: readonly number[], kinds: readonly Kind[]): void {
+  /** One voxel's round trip: its cell and its moves (kindOfType). */
+  add(cell: readonly number[], kinds: readonly number[]): void {
     const s = this.side, k = Math.min(cell[0], cell[1], s - 1 - cell[0], s - 1 - cell[1]);
     this.z[cell[2]] += kinds.length; this.zn[cell[2]]++; this.ring[k] += kinds.length; this.rn[k]++;
-    for (const kind of kinds) this.kinds.set(kind, (this.kinds.get(kind) ?? 0) + 1);
+    for (const kind of kinds) this.kinds[kind]++;
     this.moves += kinds.length; this.count++;
   }
   get mean(): number { return this.moves / this.count; }
   lines(): string[] {
     const row = (a: Float64Array, n: Float64Array) => Array.from(a, (v, i) => (v / Math.max(1, n[i])).toFixed(1).padStart(5)).join('');
-    const mix = KINDS.map((k) => `${k} ${((this.kinds.get(k) ?? 0) / this.count).toFixed(2)}`).join(', ');
+    const per = (v: number) => (v / this.count).toFixed(2);
+    const mix = KINDS.map((k, i) => `${k} ${per(this.kinds[2 * i] + this.kinds[2 * i + 1])} (on walls ${per(this.kinds[2 * i + 1])})`).join(', ');
     return [`  by z    ${row(this.z, this.zn)}`, `  by ring ${row(this.ring, this.rn)}`, `  moves   ${mix}`];
   }
 }
@@ -50,12 +53,15 @@ export function walks(p: MultiPlan, side: number): { tally: Tally; idle: number 
   let idle = 0, busy = 0;
   for (const list of byRobot) {
     list.sort((a, b) => log.t0[a] - log.t0[b]);
-    let kinds: Kind[] = [], cell: number[] | null = null, t = 0;
+    let kinds: number[] = [], cell: number[] | null = null, t = 0, wall = false; // robots start on their pads
     for (const i of list) {
       idle += Math.max(0, log.t0[i] - t); busy += log.dur[i]; t = log.t1(i);
       const type = log.types[log.type[i]];
       if (type === 'place') cell = log.cellAt(log.arg[i]);
-      else if (type === 'pick') { if (cell) tally.add(cell, kinds); kinds = []; cell = null; } else kinds.push(kindOfType(type));
+      else if (type === 'pick') { if (cell) tally.add(cell, kinds); kinds = []; cell = null; } else {
+        kinds.push(kindOfType(type, wall));
+        wall = log.unpackPose(log.arg[i]).back.face !== '+z';
+      }
     }
     if (cell) tally.add(cell, kinds);
   }
@@ -71,16 +77,16 @@ function boundWalks(target: Cell[], side: number, stations: number): Tally {
   const lay = defaultLayout(target, stations, stations);
   const m = maySearches({ target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true });
   const tally = new Tally(side), NO = ORIENTS, front = m.geo.front;
-  const kind = (u: number, v: number): Kind => {
-    const ou = u % NO, ov = v % NO;
-    if (ou >> 2 !== ov >> 2) return 'corner';
-    if (HEADING[ou] !== HEADING[ov]) return 'turn';
-    return Math.abs((v - ov) / NO - (u - ou) / NO) === Math.abs(front[ou]) ? 'step' : 'up/down';
+  const kind = (u: number, v: number): number => {
+    const ou = u % NO, ov = v % NO, wall = ou >> 2 !== UP;
+    if (ou >> 2 !== ov >> 2) return kindOfType('corner', wall);
+    if (HEADING[ou] !== HEADING[ov]) return kindOfType('turn', wall);
+    return kindOfType(Math.abs((v - ov) / NO - (u - ou) / NO) === Math.abs(front[ou]) ? 'step' : 'step_up', wall);
   };
   target.forEach((cell, t) => {
     const way = boundTrip(m, t);
     if (!way) return;
-    const kinds: Kind[] = [];
+    const kinds: number[] = [];
     for (let i = 1; i < way.length; i++) kinds.push(kind(way[i - 1], way[i]));
     tally.add(cell, kinds);
   });
