@@ -6,7 +6,7 @@
 import { loadavg } from 'node:os';
 import { faceId } from '../src/core/lattice/faces.ts';
 import { shapeFromSpec } from '../src/core/lattice/shapes.ts';
-import { boundTrip, maySearches } from '../src/core/plan/bounds.ts';
+import { boundTrip, columnSearches, maySearches } from '../src/core/plan/bounds.ts';
 import { defaultLayout } from '../src/core/plan/multi/layout.ts';
 import { planMulti, type MultiPlan } from '../src/core/plan/multi/plan.ts';
 import type { Cell } from '../src/core/plan/planfile.ts';
@@ -69,13 +69,14 @@ export function walks(p: MultiPlan, side: number): { tally: Tally; idle: number 
 }
 
 /**
- * The lower bound's optimal round trips (bounds.ts `boundTrip`, the plain bound), one per voxel, with
+ * The lower bound's optimal round trips (bounds.ts `boundTrip`; the column bound's with `column`), one per voxel, with
  * the pads of one robot per station (the trips keep near the supplies). A move's kind from its two
  * poses: a new face normal is a corner, a new heading a turn, one cell along the heading a step.
  */
-function boundWalks(target: Cell[], side: number, stations: number): Tally {
+function boundWalks(target: Cell[], side: number, stations: number, column: boolean): Tally {
   const lay = defaultLayout(target, stations, stations);
   const m = maySearches({ target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true });
+  if (column) columnSearches(m);
   const tally = new Tally(side), NO = ORIENTS, front = m.geo.front;
   const kind = (u: number, v: number): number => {
     const ou = u % NO, ov = v % NO, wall = ou >> 2 !== UP;
@@ -84,7 +85,7 @@ function boundWalks(target: Cell[], side: number, stations: number): Tally {
     return kindOfType(Math.abs((v - ov) / NO - (u - ou) / NO) === Math.abs(front[ou]) ? 'step' : 'step_up', wall);
   };
   target.forEach((cell, t) => {
-    const way = boundTrip(m, t);
+    const way = boundTrip(m, t)?.way;
     if (!way) return;
     const kinds: number[] = [];
     for (let i = 1; i < way.length; i++) kinds.push(kind(way[i - 1], way[i]));
@@ -97,9 +98,11 @@ export default async function (): Promise<void> {
   const side = Number(process.env.WALK_BENCH_SIDE ?? 10);
   const doc = shapeFromSpec(`cube:${side}`);
   console.log(`load average ${loadavg().map((l) => l.toFixed(2)).join(' ')}; cube ${side}³, 4 stations`);
-  const b = boundWalks(doc.voxels, side, 4);
-  console.log(`\nthe lower bound's optimal trips: ${b.mean.toFixed(2)} moves a voxel`);
-  for (const l of b.lines()) console.log(l);
+  for (const column of [false, true]) {
+    const b = boundWalks(doc.voxels, side, 4, column);
+    console.log(`\nthe ${column ? 'column' : 'lower'} bound's optimal trips: ${b.mean.toFixed(2)} moves a voxel`);
+    for (const l of b.lines()) console.log(l);
+  }
   const cases: [number, SequenceName | undefined][] = [[1, 'stepped'], [1, 'rank'], [1, 'pyramid'], [4, undefined]];
   for (const [robots, sequence] of cases) {
     const c0 = process.cpuUsage().user;

@@ -1,6 +1,8 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { boundTrip, lowerBound, maySearches, type BoundInput } from '../../src/core/plan/bounds.ts';
+import { boundTrip, columnSearches, lowerBound, maySearches, type BoundInput } from '../../src/core/plan/bounds.ts';
+import { FACE_DIR, faceId } from '../../src/core/lattice/faces.ts';
+import { idToPose } from '../../src/core/robot/primitives.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 import { optimalSingle, seedPoses } from './exact.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
@@ -158,18 +160,45 @@ describe("the bound's optimal trips (boundTrip)", () => {
     const picks = new Set(m.pick), buf = new Int32Array(24 * 16);
     let sum = 0;
     target.forEach((_c, t) => {
-      const way = boundTrip(m, t)!;
+      const { way, place } = boundTrip(m, t)!;
       expect(picks.has(way[0]) && picks.has(way[way.length - 1])).toBe(true);
       for (let i = 1; i < way.length; i++) {
         const k = m.table.expandMay(m.may, way[i - 1], buf);
         expect(Array.from(buf.subarray(0, k))).toContain(way[i]);
       }
       const k = m.geo.posesMayReachInto(m.may, m.tIdx[t], buf);
-      const placing = new Set(buf.subarray(0, k));
-      expect(Array.from(way).some((q) => placing.has(q))).toBe(true);
+      expect(Array.from(buf.subarray(0, k))).toContain(way[place]);
       sum += way.length - 1;
     });
     expect(sum).toBe(lowerBound({ ...inp, robots: 2, moveS: 10, pickS: 10, placeS: 10 }).sum_round);
+  });
+
+  it('keep to the column rule after columnSearches, never place over the robot\'s own body (the plain trips do), and are never shorter than the plain trips, some longer on a 5³ cube', () => {
+    const target = box(5, 5, 5);
+    const lay = defaultLayout(target, 4, 4);
+    const inp = { target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true };
+    const plain = maySearches(inp), col = maySearches(inp);
+    columnSearches(col);
+    // Whether the placing pose's body fills a cell of the voxel's own column below it (a solid cube: all
+    // target cells between).
+    const overBody = (m: typeof plain, q: number, c: Cell): boolean => {
+      const p = idToPose(m.occ, q);
+      return [p.back, p.front].some((f) => {
+        const d = FACE_DIR.slice(3 * faceId(f.face), 3 * faceId(f.face) + 3);
+        return f.cell[0] + d[0] === c[0] && f.cell[1] + d[1] === c[1] && f.cell[2] + d[2] < c[2];
+      });
+    };
+    let longer = 0, plainOver = 0;
+    target.forEach((c, t) => {
+      const a = boundTrip(plain, t)!, b = boundTrip(col, t)!;
+      for (let i = 1; i < b.way.length; i++) expect(col.rule!.allows(b.way[i - 1], b.way[i])).toBe(true);
+      expect(overBody(col, b.way[b.place], c)).toBe(false);
+      if (overBody(plain, a.way[a.place], c)) plainOver++;
+      expect(b.way.length).toBeGreaterThanOrEqual(a.way.length);
+      if (b.way.length > a.way.length) longer++;
+    });
+    expect(longer).toBeGreaterThan(0);
+    expect(plainOver).toBeGreaterThan(0);
   });
 
   it('is null for a target cell that no pose reachable from a station can place', () => {

@@ -36,10 +36,12 @@
  *
  * The column bound (`column_s`, with gravity) is the same three terms from searches that also leave out
  * (a) every move that no complete plan makes (`Columns`: a foot over a cell the robot's body fills in
- * the same column, target cells between) and (b) pick poses from which no placing pose can be reached
- * (every pick is followed by a place, plan rule 6). Every move of a complete valid plan is still an
- * edge and every pick pose it uses still a source, so the argument above holds word for word; it is
- * never below bound_s (the larger is taken). docs/planning.md has the proof.
+ * the same column, target cells between), (b) pick poses from which no placing pose can be reached
+ * (every pick is followed by a place, plan rule 6) and (c) placing poses whose body fills a cell under
+ * the voxel in its column, target cells between (`Columns.placesOver`). Every move of a complete valid
+ * plan is still an edge, every pick pose it uses still a source and every placing pose still counted,
+ * so the argument above holds word for word; it is never below bound_s (the larger is taken).
+ * docs/planning.md has the proofs.
  */
 import { BLOCKED, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { ORIENTS } from '../robot/pose.ts';
@@ -95,7 +97,8 @@ export function lowerBound(inp: BoundInput): Bound {
   const n = inp.target.length;
   if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, poses: 0 };
 
-  const { occ, may, table, geo, pick, stations, tIdx, out, back, poses, queue, buf } = maySearches(inp);
+  const m = maySearches(inp);
+  const { occ, may, geo, stations, tIdx, out, back, poses } = m;
   const plain = walks(tIdx, out, back, geo, may.length);
   const placed = n - plain.unreachable;
   if (placed === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: plain.unreachable, poses };
@@ -129,22 +132,8 @@ export function lowerBound(inp: BoundInput): Bound {
   // The column bound: the same searches without the moves no complete plan makes (Columns).
   let column = bound;
   if (inp.gravity) {
-    const cols = new Columns(tIdx, geo, occ.nx * occ.ny, may.length);
-    // Only pick poses with a way to some placing pose: every pick is followed by a place (plan rule 6).
-    // The placing poses, listed once each in `back` (free until its own search below).
-    let placing = 0;
-    out.fill(UNSEEN);
-    for (const c of tIdx) {
-      const k = geo.posesMayReachInto(may, c, buf);
-      for (let i = 0; i < k; i++) if (out[buf[i]] === UNSEEN) { out[buf[i]] = 1; back[placing++] = buf[i]; }
-    }
-    out.fill(UNSEEN);
-    flood(back.subarray(0, placing), out, queue, buf, may, table, geo, true, cols);
-    const usable = pick.filter((p) => out[p] !== UNSEEN);
-    out.fill(UNSEEN); back.fill(UNSEEN);
-    flood(usable, out, queue, buf, may, table, geo, false, cols);
-    flood(usable, back, queue, buf, may, table, geo, true, cols);
-    const t = terms(walks(tIdx, out, back, geo, may.length), back);
+    columnSearches(m);
+    const t = terms(walks(tIdx, m.out, m.back, geo, may.length, m.rule), m.back);
     column = Math.max(bound, t.work, t.trip, t.station);
   }
   return { bound_s: bound, column_s: column, work_s: work, trip_s: trip, station_s: station, sum_round: plain.sumRound, max_last: plain.maxLast, unreachable: plain.unreachable, poses };
@@ -162,6 +151,8 @@ export interface MaySearches {
   tIdx: number[];
   /** Per pose id, fewest moves + 1 from a pick pose (`out`) and to one (`back`); 0 = not reached. */
   out: Int32Array; back: Int32Array;
+  /** The column rule the searches kept to (columnSearches); absent for the plain bound's. */
+  rule?: Columns;
   /** Poses the search out reached. */
   poses: number;
   /** Scratch the searches used (a pose queue, a move buffer), free for reuse. */
@@ -195,18 +186,44 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
 }
 
 /**
- * The plain bound's optimal round trip for target index t (an index into the `target` maySearches was
+ * Replaces the searches of `m` (built with gravity) by the column bound's (module comment): the pick poses
+ * kept are those with a way to some placing pose (every pick is followed by a place, plan rule 6), and
+ * no search makes a move the column rule leaves out (`Columns`). `m.out`, `m.back` and `m.pick` are
+ * overwritten and `m.rule` set.
+ */
+export function columnSearches(m: MaySearches): void {
+  const { occ, may, table, geo, tIdx, out, back, queue, buf } = m;
+  const cols = new Columns(tIdx, geo, occ.nx * occ.ny, may.length);
+  // The placing poses, listed once each in `back` (free until its own search below).
+  let placing = 0;
+  out.fill(UNSEEN);
+  for (const c of tIdx) {
+    const k = geo.posesMayReachInto(may, c, buf);
+    for (let i = 0; i < k; i++) if (out[buf[i]] === UNSEEN) { out[buf[i]] = 1; back[placing++] = buf[i]; }
+  }
+  out.fill(UNSEEN);
+  flood(back.subarray(0, placing), out, queue, buf, may, table, geo, true, cols);
+  m.pick = m.pick.filter((p) => out[p] !== UNSEEN);
+  out.fill(UNSEEN); back.fill(UNSEEN);
+  flood(m.pick, out, queue, buf, may, table, geo, false, cols);
+  flood(m.pick, back, queue, buf, may, table, geo, true, cols);
+  m.rule = cols;
+}
+
+/**
+ * The bound's optimal round trip for target index t (the column bound's after columnSearches) (an index into the `target` maySearches was
  * given): the pose ids from a pick pose to the placing pose with the least out + back and on to a pick
  * pose, each step one move of the may world; for a voxel whose placing poses have no way back (it can
- * only be a robot's last) the way out alone. Its length − 1 is round(v) as the bound sums it. Null when no
- * pose reachable from a station places it. For reading where the bound is loose (bench/walk.bench.ts).
+ * only be a robot's last) the way out alone. `way.length − 1` is round(v) as the bound sums it; `way[place]`
+ * the placing pose. Null when no pose reachable from a station places it. For reading where the bound is
+ * loose (bench/walk.bench.ts).
  */
-export function boundTrip(m: MaySearches, t: number): Int32Array | null {
-  const { may, table, geo, out, back, buf } = m, c = m.tIdx[t];
+export function boundTrip(m: MaySearches, t: number): { way: Int32Array; place: number } | null {
+  const { may, table, geo, out, back, buf, rule } = m, c = m.tIdx[t];
   let round = Infinity, last = Infinity, q = -1, qLast = -1;
   for (let i = 0; i < geo.reachToBack.length; i++) {
     const b = c + geo.reachToBack[i], id = b * NO + ((i / REACH.length) | 0);
-    if (b < 0 || b >= may.length || out[id] === UNSEEN) continue;
+    if (b < 0 || b >= may.length || out[id] === UNSEEN || rule?.placesOver(id, c)) continue;
     if (out[id] < last) { last = out[id]; qLast = id; }
     if (back[id] !== UNSEEN && out[id] + back[id] < round) { round = out[id] + back[id]; q = id; }
   }
@@ -217,19 +234,20 @@ export function boundTrip(m: MaySearches, t: number): Int32Array | null {
   for (let v = q; out[v] > 1;) {
     const k = table.predecessorsMay(may, v, buf);
     let u = -1;
-    for (let i = 0; i < k && u < 0; i++) if (out[buf[i]] === out[v] - 1) u = buf[i];
+    for (let i = 0; i < k && u < 0; i++) if (out[buf[i]] === out[v] - 1 && (!rule || rule.allows(buf[i], v))) u = buf[i];
     way.push(u); v = u;
   }
   way.reverse();
+  const place = way.length - 1;
   if (back[q] !== UNSEEN) {
     for (let u = q; back[u] > 1;) {
       const k = table.expandMay(may, u, buf);
       let v = -1;
-      for (let i = 0; i < k && v < 0; i++) if (back[buf[i]] === back[u] - 1) v = buf[i];
+      for (let i = 0; i < k && v < 0; i++) if (back[buf[i]] === back[u] - 1 && (!rule || rule.allows(u, buf[i]))) v = buf[i];
       way.push(v); u = v;
     }
   }
-  return Int32Array.from(way);
+  return { way: Int32Array.from(way), place };
 }
 
 /** Per-voxel walks of a bound: Σ round, the savings (largest first), the longest and shortest last trip. */
@@ -240,7 +258,7 @@ interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast:
  * arrays as flood leaves them). Every reached pose may stand (the searches start from standing
  * poses and keep to them), so the reach offsets alone find them (REACH order, as posesMayReachInto).
  */
-function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: ReachTable, cells: number): Walks {
+function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: ReachTable, cells: number, cols?: Columns): Walks {
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
   const savings: number[] = [];
   const reachToBack = geo.reachToBack, nr = reachToBack.length, NR = REACH.length;
@@ -250,7 +268,7 @@ function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: 
       const b = c + reachToBack[i];
       if (b < 0 || b >= cells) continue;
       const q = b * NO + ((i / NR) | 0);
-      if (out[q] === UNSEEN) continue;
+      if (out[q] === UNSEEN || cols?.placesOver(q, c)) continue;
       const dq = out[q] - 1, bq = back[q] - 1;
       if (dq < last) last = dq;
       if (bq >= 0 && dq + bq < round) round = dq + bq;
@@ -323,5 +341,20 @@ class Columns {
       }
     }
     return true;
+  }
+
+  /**
+   * Whether pose id q would place into cell c over its own body: a body cell of q is a target cell under
+   * c in c's column, with only target cells from it up to c. No complete plan places so (the body cell,
+   * empty while it stands there, or a target cell above it, would end up under a voxel: the column
+   * rule's proof).
+   */
+  placesOver(q: number, c: number): boolean {
+    const g = this.geo, o = q % NO, b = (q - o) / NO, n = g.normal[o];
+    for (const x of [b + n, b + g.front[o] + n]) {
+      const d = c - x, run = this.run[x];
+      if (run > 0 && d > 0 && d % this.nxy === 0 && d / this.nxy <= run) return true;
+    }
+    return false;
   }
 }
