@@ -129,7 +129,7 @@ export function lowerBound(inp: BoundInput): Bound {
   };
   const { work, trip, station } = terms(plain, back);
   const bound = Math.max(work, trip, station);
-  // The column bound: the same searches without the moves no complete plan makes (Columns).
+  // The column bound: the same terms without the moves and placements no complete plan makes (Columns).
   let column = bound;
   if (inp.gravity) {
     columnSearches(m);
@@ -189,7 +189,9 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
  * Replaces the searches of `m` (built with gravity) by the column bound's (module comment): the pick poses
  * kept are those with a way to some placing pose (every pick is followed by a place, plan rule 6), and
  * no search makes a move the column rule leaves out (`Columns`). `m.out`, `m.back` and `m.pick` are
- * overwritten and `m.rule` set.
+ * overwritten and `m.rule` set, with which the walks and `boundTrip` also leave out placing poses over
+ * the robot's own body (`Columns.placesOver`). The placing poses that decide which picks are kept are
+ * all of them: more sources only weaken the bound.
  */
 export function columnSearches(m: MaySearches): void {
   const { occ, may, table, geo, tIdx, out, back, queue, buf } = m;
