@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { checkBuildability } from '../../src/core/plan/buildability.ts';
+import { checkBuildability, reachProblems } from '../../src/core/plan/buildability.ts';
+import { lowerBound } from '../../src/core/plan/bounds.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { box, key, SEED, STATIONS } from './helpers.ts';
 
@@ -55,5 +56,38 @@ describe('checkBuildability', () => {
   it('refuses target cells that are seed or station cells', () => {
     const r = check([[-1, 0, 0], [0, 0, 0], [-4, 0, 0]]);
     expect(r.problems.map((p) => [p.rule, p.cells.map(key)])).toEqual([['overlap', ['-1,0,0', '-4,0,0']]]);
+  });
+
+  it('names target cells right under a seed voxel, where nothing can be placed', () => {
+    const seed: Cell[] = [...SEED, [0, 0, 1], [-1, 0, 1]];
+    const r = checkBuildability({ target: [[0, 0, 0], [1, 0, 0]], seed, stations: STATIONS, gravity: true });
+    expect(r.problems.map((p) => [p.rule, p.cells.map(key)])).toEqual([['under-hang', ['0,0,0']]]);
+    expect(checkBuildability({ target: [[0, 0, 0], [1, 0, 0]], seed, stations: STATIONS, gravity: false }).ok).toBe(true);
+  });
+
+  it('counts a seed voxel beside an area above the table as its support', () => {
+    // A seed step at z = 1 with a voxel beside it over empty space: touching the seed, so placeable.
+    const seed: Cell[] = [...SEED, [-1, 0, 1], [-2, 0, 1]];
+    expect(checkBuildability({ target: [[0, 0, 1]], seed, stations: STATIONS, gravity: true }).ok).toBe(true);
+    expect(check([[0, 0, 1]]).problems.map((p) => p.rule)).toEqual(['unsupported']);
+  });
+});
+
+describe('reachProblems', () => {
+  const bound = (target: Cell[], supply: Cell) =>
+    lowerBound({ target, seed: SEED, supplies: [supply], gravity: true, robots: 1, moveS: 10, pickS: 10, placeS: 10 });
+
+  it('finds no problem where a station reaches every cell', () => {
+    const target = box(3, 2, 2);
+    expect(reachProblems(target, bound(target, STATIONS[0].supply).unplaceable)).toEqual([]);
+  });
+
+  it('names every cell, in one line, when no pose can pick from the station', () => {
+    // The supply floats far from anything a foot could grip: no pose can ever pick, so nothing is placed.
+    const target = box(3, 1, 1);
+    const got = reachProblems(target, bound(target, [-8, 6, 5]).unplaceable);
+    expect(got.map((p) => [p.rule, p.cells.map(key)])).toEqual([['unreachable', ['0,0,0', '1,0,0', '2,0,0']]]);
+    expect(got[0].message).toMatch(/^3 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\] \[2,0,0\]$/);
+    expect(got[0].message).not.toMatch(/\n/);
   });
 });

@@ -75,9 +75,19 @@ describe('latticework plan / verify', () => {
     const underHang = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [1, 0, 2], [2, 0, 2], [2, 0, 1]]));
     expect(underHang.status).toBe(1);
     expect(underHang.stderr).toMatch(/under-hang.*\[2,0,1\]/);
-    const pillar = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]]));
+    const seed = [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]];
+    const noPick = await cli('plan', '--structure', structure([[0, 0, 0], [1, 0, 0]], { seed, stations: [{ id: 'S1', supply: [-8, 6, 5] }] }));
+    expect(noPick.status).toBe(1);
+    expect(noPick.stderr).toMatch(/unbuildable: unreachable: 2 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\]/);
+    expect(noPick.stderr.trim().split('\n')).toHaveLength(1);
+  });
+
+  it('exits 1 saying how far it got, not "unbuildable", when its orders dead-end', async () => {
+    const seed = [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]], stations = [{ id: 'S1', supply: [-4, 0, 0] }];
+    const pillar = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]], { seed, stations }));
     expect(pillar.status).toBe(1);
-    expect(pillar.stderr).toMatch(/unbuildable: .*\[0,0,3\]/);
+    expect(pillar.stderr).toMatch(/^latticework: plan: stuck after 2 of 4 voxels .*\[0,0,3\]/);
+    expect(pillar.stderr).not.toMatch(/unbuildable/);
     expect(pillar.stderr.trim().split('\n')).toHaveLength(1);
   });
 

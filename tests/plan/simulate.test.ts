@@ -4,6 +4,7 @@ import { planDocOf, parsePlan, writePlan, writePlanStream } from '../../src/core
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { SEQUENCES, type SequenceName } from '../../src/core/plan/sequence.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import type { Cell } from '../../src/core/plan/planfile.ts';
 import { verifyPlan } from '../../src/core/plan/verify.ts';
 import { SEED, box, key, planProblems, spec } from './helpers.ts';
@@ -98,14 +99,35 @@ describe('simulateSingle', () => {
     expect(r.problems.flatMap((p) => p.cells.map(key))).toEqual(['1,3,1']);
   });
 
-  it('names a cell that no pose can place from', () => {
-    // A tall thin pillar on a one-voxel base: the robot cannot climb a single column (it needs two voxels
-    // side by side), so the upper cells have no reachable pose.
+  it('stops as stuck, not unbuildable, naming the cells left, where its orders dead-end', () => {
+    // A tall thin pillar on a one-voxel base: built bottom-up, the robot finds no reachable pose for the
+    // upper cells; the may world of the reach rule has ways up its sides, so this is no proof.
     const target: Cell[] = [[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]];
     const r = simulateSingle(spec(target));
-    expect(r.status).toBe('unbuildable');
+    expect(r.status).toBe('stuck');
+    expect(r.report.placed).toBeLessThan(4);
     expect(r.problems.map((p) => p.rule).every((rule) => rule === 'unreachable' || rule === 'no-place-pose')).toBe(true);
     expect(r.problems.flatMap((p) => p.cells.map(key))).toContain('0,0,3');
+    expect(verifyPlan(planDocOf(r.header, r.log)).problems.every((p) => p.rule === 6)).toBe(true);
+  });
+
+  it('calls a build unbuildable by the reach rule when no pose can ever pick from its station', () => {
+    const r = simulateSingle({ ...spec(box(3, 1, 1)), stations: [{ id: 'S1', supply: [-8, 6, 5] }] });
+    expect(r.status).toBe('unbuildable');
+    expect(r.problems.map((p) => [p.rule, p.cells.map(key)])).toEqual([['unreachable', ['0,0,0', '1,0,0', '2,0,0']]]);
+  });
+
+  it.each(['pyramid:7', 'pyramid:8'])('builds %s from one default pad, where layer by layer the ring\'s last voxel walls in the way up, by placing the layer above first', (shape) => {
+    const doc = shapeFromSpec(shape);
+    const { seed, stations } = defaultLayout(doc.voxels, 1, 1);
+    const r = simulateSingle({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed, stations });
+    expect(r.status).toBe('ok');
+    expect(r.report.lookahead).toBe(true);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+    // Without lookahead every order dead-ends.
+    for (const farthestFirst of [false, true]) {
+      expect(simulateSingle({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed, stations }, { lookahead: false, farthestFirst }).status).toBe('stuck');
+    }
   });
 
   it('streams the same plan it materializes', async () => {

@@ -128,7 +128,9 @@ export function registerPlan(program: Command): void {
         await emitPlan(result, o);
         throw new CliError(`plan: limit: planning time ran out with ${result.report.placed} of ${result.report.voxels} voxels placed (raise --max-seconds)`);
       }
-      if (result.status !== 'ok') throw new CliError(`plan: unbuildable: ${result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
+      const why = result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ');
+      if (result.status === 'stuck') throw new CliError(`plan: stuck after ${result.report.placed} of ${result.report.voxels} voxels (no order this planner tries gets further; not proof the build is impossible): ${why}`);
+      if (result.status !== 'ok') throw new CliError(`plan: unbuildable: ${why}`);
       await emitPlan(result, o);
     });
 }

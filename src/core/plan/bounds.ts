@@ -74,6 +74,12 @@ export interface Bound {
   max_last: number;
   /** Target cells that no pose reachable from a station can place, even in the may world (no plan can build them; left out of the sums). */
   unreachable: number;
+  /**
+   * Target indices that no complete plan can place (so no planner can finish the build): no pose that
+   * can place them is reached by the searches of the column bound with gravity (the column rule and the
+   * usable pick poses), of the plain bound without. A superset of the `unreachable` cells.
+   */
+  unplaceable: number[];
   /** Poses the search out of the stations reached (its size; the search back is about as large). */
   poses: number;
 }
@@ -93,7 +99,7 @@ const NO = ORIENTS;
 export function lowerBound(inp: BoundInput): Bound {
   if (inp.robots < 1 || inp.supplies.length === 0) throw new RangeError('lower bound needs at least one robot and one station');
   const n = inp.target.length;
-  if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, poses: 0 };
+  if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, unplaceable: [], poses: 0 };
 
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
@@ -118,7 +124,9 @@ export function lowerBound(inp: BoundInput): Bound {
   flood(pick, back, queue, buf, may, table, geo, true);
   const plain = walks(tIdx, out, back, geo, may.length);
   const placed = n - plain.unreachable;
-  if (placed === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: plain.unreachable, poses };
+  if (placed === 0) {
+    return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: plain.unreachable, unplaceable: plain.unplaceable, poses };
+  }
 
   const { moveS: cm, pickS: cp, placeS: cd } = inp;
   /** The three terms from the walks and the searches back (for the start walks). */
@@ -147,7 +155,7 @@ export function lowerBound(inp: BoundInput): Bound {
   const { work, trip, station } = terms(plain, back);
   const bound = Math.max(work, trip, station);
   // The column bound: the same searches without the moves no complete plan makes (Columns).
-  let column = bound;
+  let column = bound, unplaceable = plain.unplaceable;
   if (inp.gravity) {
     const cols = new Columns(tIdx, geo, occ.nx * occ.ny, may.length);
     // Only pick poses with a way to some placing pose: every pick is followed by a place (plan rule 6).
@@ -164,14 +172,16 @@ export function lowerBound(inp: BoundInput): Bound {
     out.fill(UNSEEN); back.fill(UNSEEN);
     flood(usable, out, queue, buf, may, table, geo, false, cols);
     flood(usable, back, queue, buf, may, table, geo, true, cols);
-    const t = terms(walks(tIdx, out, back, geo, may.length), back);
+    const w = walks(tIdx, out, back, geo, may.length);
+    const t = terms(w, back);
     column = Math.max(bound, t.work, t.trip, t.station);
+    unplaceable = w.unplaceable;
   }
-  return { bound_s: bound, column_s: column, work_s: work, trip_s: trip, station_s: station, sum_round: plain.sumRound, max_last: plain.maxLast, unreachable: plain.unreachable, poses };
+  return { bound_s: bound, column_s: column, work_s: work, trip_s: trip, station_s: station, sum_round: plain.sumRound, max_last: plain.maxLast, unreachable: plain.unreachable, unplaceable, poses };
 }
 
 /** Per-voxel walks of a bound: Σ round, the savings (largest first), the longest and shortest last trip. */
-interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast: number; unreachable: number }
+interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast: number; unreachable: number; unplaceable: number[] }
 
 /**
  * round(v) = min over the reached poses q that place v of out(q) + back(q), last(v) = min out(q) (dist
@@ -180,9 +190,10 @@ interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast:
  */
 function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: ReachTable, cells: number): Walks {
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
-  const savings: number[] = [];
+  const savings: number[] = [], unplaceable: number[] = [];
   const reachToBack = geo.reachToBack, nr = reachToBack.length, NR = REACH.length;
-  for (const c of tIdx) {
+  for (let t = 0; t < tIdx.length; t++) {
+    const c = tIdx[t];
     let round = Infinity, last = Infinity;
     for (let i = 0; i < nr; i++) {
       const b = c + reachToBack[i];
@@ -193,14 +204,14 @@ function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: 
       if (dq < last) last = dq;
       if (bq >= 0 && dq + bq < round) round = dq + bq;
     }
-    if (last === Infinity) { unreachable++; continue; }
+    if (last === Infinity) { unreachable++; unplaceable.push(t); continue; }
     // A voxel whose place poses have no way back can only be some robot's last: it adds last(v) and saves nothing.
     if (round === Infinity) round = last;
     sumRound += round; savings.push(round - last);
     maxLast = Math.max(maxLast, last); minLast = Math.min(minLast, last);
   }
   savings.sort((a, b) => b - a);
-  return { sumRound, savings, maxLast, minLast, unreachable };
+  return { sumRound, savings, maxLast, minLast, unreachable, unplaceable };
 }
 
 /**

@@ -4,15 +4,21 @@
  *
  * Static rules, checked here on the cells alone:
  * - with gravity, nothing goes below the table (`below-ground`);
- * - with gravity, each connected area of a layer needs at least one voxel over the layer below (or, in
- *   layer 0, touching the seed, since the robot only places next to what it stands on). An area that
- *   fails and touches the layer above hangs from it (`under-hang`); one that does not is
- *   `unsupported` (an unconnected area with nothing below);
+ * - with gravity, each connected area of a layer needs at least one voxel over the layer below or
+ *   beside a seed voxel (in layer 0 that is the only way, since the robot only places next to what it
+ *   stands on). An area that fails and touches the layer above hangs from it (`under-hang`); one that
+ *   does not is `unsupported` (an unconnected area with nothing below);
+ * - with gravity, no target cell lies right under a seed voxel (`under-hang`: nothing is placed under
+ *   a voxel already there);
  * - without gravity, every cell must be face-connected to the seed (`not-connected`);
  * - cells that clash with the seed or a station supply cell (`overlap`).
- * Pose rules (a pose to place from exists at that moment, `no-place-pose`; the robot can walk to it,
- * `unreachable`) depend on the order and the robot, and are found by the simulator, which reports
- * them with the same `BuildProblem` shape.
+ * The reach rule (`reachProblems`, `unreachable`): cells that no pose reachable from a station can place
+ * in the relaxed world of the lower bound (bounds.ts: every cell that ever may hold a voxel or be empty
+ * is taken as either, as each move needs; with gravity, without the moves no complete plan makes), so
+ * that no plan of the robot's primitives, in any order and with any number of robots, places them.
+ * These rules are proofs: a build they pass may still defeat a planner's order, which the planner then
+ * reports as stuck (simulate.ts, with the same `BuildProblem` shape: `no-place-pose`, `unreachable` as
+ * the structure stood when it stopped), never as unbuildable.
  */
 import type { Cell, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
@@ -37,6 +43,16 @@ export interface Buildability {
 /** Cells as `[x,y,z] [x,y,z] …`, at most `most` of them and a count of the rest. */
 export const fmtCells = (cells: readonly Cell[], most = 40): string =>
   cells.slice(0, most).map((c) => `[${c.join(',')}]`).join(' ') + (cells.length > most ? ` and ${cells.length - most} more` : '');
+
+/**
+ * The reach rule's problem for the target indices `unplaceable` (Bound.unplaceable of bounds.ts, which
+ * makes the searches): none when the list is empty.
+ */
+export function reachProblems(target: readonly Cell[], unplaceable: readonly number[]): BuildProblem[] {
+  if (unplaceable.length === 0) return [];
+  const cells = unplaceable.map((t) => target[t]);
+  return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: no pose that places them can be reached from a station, whatever is built when: ${fmtCells(cells)}` }];
+}
 
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */
 export function checkBuildability(input: BuildabilityInput): Buildability {
@@ -72,6 +88,8 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     return { ok: problems.length === 0, problems, support };
   }
 
+  const underSeed = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && kind[i + space.nxy] === 1; });
+  if (underSeed.length) problems.push({ rule: 'under-hang', cells: underSeed, message: `${underSeed.length} target cells lie right under a seed voxel, where nothing can be placed: ${fmtCells(underSeed)}` });
   // Gravity: flood each layer's areas (4-neighbourhood in the layer).
   const area = new Int32Array(space.size).fill(-1);
   let areas = 0;
@@ -83,8 +101,8 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     for (let k = 0; k < members.length; k++) {
       const i = members[k];
       const z = space.z(i);
-      if (z === 0) { for (let f = 0; f < 4; f++) if (kind[i + off[f]] === 1) supported = true; }
-      else if (kind[i - space.nxy] !== 0) supported = true;
+      for (let f = 0; f < 4; f++) if (kind[i + off[f]] === 1) supported = true;
+      if (z > 0 && kind[i - space.nxy] !== 0) supported = true;
       if (kind[i + space.nxy] === 2) hangs = true;
       for (let f = 0; f < 4; f++) {
         const j = i + off[f];

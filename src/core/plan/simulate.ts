@@ -15,8 +15,8 @@ import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
 import { PoseField, PoseSearch } from './astar.ts';
-import { checkBuildability, fmtCells as fmt, type BuildProblem } from './buildability.ts';
-import { lowerBound } from './bounds.ts';
+import { checkBuildability, fmtCells as fmt, reachProblems, type BuildProblem } from './buildability.ts';
+import { lowerBound, type Bound } from './bounds.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader } from './planfile.ts';
 import { sequenceOf, type SequenceName } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
@@ -47,6 +47,15 @@ export interface SimOptions {
    * and when that dead-ends the build is planned again with this on (reported as `farthest_first`).
    */
   farthestFirst?: boolean;
+  /**
+   * When no voxel of the layer can be placed without cutting a pose off, first one that cuts off no
+   * pose to place a voxel of a later layer (one that could be placed now) from, then a voxel of a later
+   * layer over what is built that harms nothing, and only then one that cuts later layers off. Without
+   * it, the last voxel of a pyramid's ring walls in the only way up to the rings above. Default: off,
+   * and when every order without it dead-ends (also farthest-first, and algorithm 1 after the stepped
+   * or pyramid order) they are tried again with it on (reported as `lookahead`).
+   */
+  lookahead?: boolean;
   /** Wall-clock budget in ms (default: none); when it runs out the result has status 'limit'. */
   maxMs?: number;
   /** Start pose; default: a pose on the seed that can pick from the first station. */
@@ -77,6 +86,8 @@ export interface SimReport {
   forced: number;
   /** True when the sequence's own order dead-ended and the plan was made farthest-first (SimOptions). */
   farthest_first: boolean;
+  /** True when the plan was made with SimOptions.lookahead (the orders without it dead-ended). */
+  lookahead: boolean;
   /** Returns to the station that needed A* (the station pose S could no longer be reached, after a forced placement). */
   return_searches: number;
   lower_bound_s: number;
@@ -90,8 +101,13 @@ export interface SimReport {
 }
 
 export interface SimResult {
-  /** 'limit': the time budget ran out; the motions so far are in `log` (the build is incomplete). */
-  status: 'ok' | 'unbuildable' | 'limit';
+  /**
+   * 'unbuildable': no plan can complete the build (the static rules of buildability.ts, cells no pose
+   * can place in any order, or no pose on the seed); 'stuck': this planner's orders dead-ended (another
+   * planner, order or robot count may still build it), the problems name the cells left and why;
+   * 'limit': the time budget ran out. The motions so far are in `log` (the build is incomplete).
+   */
+  status: 'ok' | 'unbuildable' | 'stuck' | 'limit';
   problems: BuildProblem[];
   /** The plan without its motions; `log` holds them (planDocOf / writePlanStream). */
   header: PlanHeader;
@@ -101,20 +117,36 @@ export interface SimResult {
 
 
 /**
- * Plans and simulates the build with one robot. Runs the static buildability check first; an
- * unbuildable structure returns status 'unbuildable' with every offending cell, never throws for it.
+ * Plans and simulates the build with one robot. Runs the buildability checks first (buildability.ts:
+ * the static rules and the reach rule); an unbuildable structure returns status 'unbuildable' with every
+ * offending cell, a build whose orders all dead-end 'stuck', never throws for either.
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */
 export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResult {
-  const res = named(simulateOrdered(spec, opts));
-  if ((opts.sequence !== 'stepped' && opts.sequence !== 'pyramid') || !deadEnded(res)) return res;
+  const cache: BoundCache = {};
+  const seq = opts.sequence ?? 'manhattan';
   // The stepped front can leave the last voxels by the seed where one robot cannot get at them (a thin
   // wall's top corner, say: its simulator window is one rank), and the pyramid's rings, risen from one
-  // pad, the voxels beyond them: algorithm 1 then, said in the report.
-  const again = simulateOrdered(spec, { ...opts, sequence: 'manhattan', maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - res.report.planning_ms) });
-  again.report.planning_ms += res.report.planning_ms;
-  again.report.sequence = `manhattan (the ${opts.sequence} order dead-ended)`;
-  return again.status === 'ok' ? named(again) : res;
+  // pad, the voxels beyond them: algorithm 1 then, said in the report. Lookahead comes after those, so
+  // that every build they complete keeps its plan.
+  const orders: SequenceName[] = seq === 'stepped' || seq === 'pyramid' ? [seq, 'manhattan'] : [seq];
+  const attempts: SimOptions[] = [];
+  for (const lookahead of opts.lookahead === undefined ? [false, true] : [opts.lookahead]) {
+    for (const sequence of orders) {
+      for (const farthestFirst of opts.farthestFirst === undefined ? [false, true] : [opts.farthestFirst]) attempts.push({ ...opts, sequence, lookahead, farthestFirst });
+    }
+  }
+  const start = (opts.now ?? Date.now)();
+  let best: SimResult | null = null;
+  for (const a of attempts) {
+    const spent = (opts.now ?? Date.now)() - start;
+    const res = simulateOnce(spec, { ...a, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - spent) }, cache);
+    if (a.sequence !== seq) res.report.sequence = `manhattan (the ${seq} order dead-ended)`;
+    if (!best || (res.status === 'stuck' && res.report.placed > best.report.placed) || res.status !== 'stuck') best = res;
+    best.report.planning_ms = (opts.now ?? Date.now)() - start;
+    if (res.status !== 'stuck') break;
+  }
+  return named(best!);
 }
 
 /** The plan file's stats name the build order and the lower bound, as the report does (a loaded plan says how it was made). */
@@ -123,18 +155,10 @@ function named(res: SimResult): SimResult {
   return res;
 }
 
-/** Unbuildable for want of a reachable pose (a dead end of the order), not by the static rules. */
-const deadEnded = (r: SimResult): boolean => r.status === 'unbuildable' && r.problems.some((p) => p.rule === 'unreachable' || p.rule === 'no-place-pose');
+/** The lower bound of a build, made once for all the orders tried (it is the same for each). */
+interface BoundCache { bound?: Bound }
 
-function simulateOrdered(spec: BuildSpec, opts: SimOptions): SimResult {
-  const first = simulateOnce(spec, opts);
-  if (!deadEnded(first) || opts.farthestFirst !== undefined) return first;
-  const again = simulateOnce(spec, { ...opts, farthestFirst: true, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - first.report.planning_ms) });
-  again.report.planning_ms += first.report.planning_ms;
-  return again.status === 'ok' ? again : first;
-}
-
-function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
+function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): SimResult {
   const now = opts.now ?? Date.now;
   const t0ms = now();
   if (spec.stations.length === 0) throw new RangeError('a build needs at least one station');
@@ -150,12 +174,12 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
     voxels: spec.target.length, placed: 0, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
-    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false,
+    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false, lookahead: opts.lookahead ?? false,
     lower_bound_s: 0, ratio_to_lower_bound: 0, lower_bound_column_s: 0, ratio_to_column_bound: 0, planning_ms: 0, sequence: seqName,
   };
-  const fail = (problems: BuildProblem[]): SimResult => {
+  const fail = (problems: BuildProblem[], status: 'unbuildable' | 'stuck' = 'unbuildable'): SimResult => {
     report.planning_ms = now() - t0ms;
-    return { status: 'unbuildable', problems, header, log, report };
+    return { status, problems, header, log, report };
   };
 
   const stat = checkBuildability(spec);
@@ -164,7 +188,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   const seq = sequenceOf(seqName, seqInput);
   if (seq.status !== 'ok') {
     const stuck = Array.from(seq.stuck, (t) => spec.target[t]);
-    return fail([{ rule: 'unsupported', cells: stuck, message: `the build sequence cannot order ${stuck.length} cells (nothing built to start them from)` }]);
+    return fail([{ rule: 'unsupported', cells: stuck, message: `the build sequence cannot order ${stuck.length} cells (nothing built to start them from): ${fmt(stuck)}` }], 'stuck');
   }
 
   const table = new MoveTable(occ);
@@ -191,6 +215,14 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   }
   const startPose = idToPose(occ, pose);
   header.robots = [{ id: 'R1', start: startPose }];
+  const moveTime = MOVE_TYPES.map((t) => timing(t));
+  // The bound's searches also find the cells no plan can place (the reach rule); the report reuses it.
+  const bound = cache.bound ??= lowerBound({
+    target: spec.target, seed: spec.seed, supplies, gravity: spec.gravity, robots: 1, starts: [startPose],
+    moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
+  });
+  const never = reachProblems(spec.target, bound.unplaceable);
+  if (never.length) return fail(never);
 
   const poseArg = (id: number): number => {
     const o = id % NO;
@@ -198,7 +230,6 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
   };
   const typeIds = MOVE_TYPES.map((t) => log.typeId(t));
   const pickType = log.typeId('pick'), placeType = log.typeId('place');
-  const moveTime = MOVE_TYPES.map((t) => timing(t));
   let t = 0, pathSum = 0;
   const walk = (goalCell: number, list: number[]): boolean => {
     const r = search.search({ cells, start: pose, goals: list, goalCell, maxExpansions: opts.maxExpansions });
@@ -274,6 +305,26 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     }
     return false;
   };
+  /**
+   * Lists in `nearby` the pending voxels near c (Chebyshev ≤ R, where placing c can take away a pose to
+   * place from) that have a reachable pose to place from now: of layer `layer`, or of any (−1).
+   */
+  const listNearby = (c: number, tgt: number, layer: number): void => {
+    nearby.length = 0;
+    const cx = c % occ.nx, cy = Math.floor(c / occ.nx) % occ.ny, cz = Math.floor(c / nxy);
+    for (let dz = -R; dz <= R; dz++) for (let dy = -R; dy <= R; dy++) for (let dx = -R; dx <= R; dx++) {
+      const x = cx + dx, y = cy + dy, z = cz + dz;
+      if (x < 0 || y < 0 || z < 0 || x >= occ.nx || y >= occ.ny || z >= occ.nz) continue;
+      const r = targetAt[c + dx + occ.nx * dy + nxy * dz];
+      if (r < 0 || r === tgt || done[r] || (layer >= 0 && seq.layer[r] !== layer)) continue;
+      if (geo.someReaching(cells, tIdx[r], reached)) nearby.push(r);
+    }
+  };
+  /** After a tentative placement: every voxel of `nearby` still has a reachable pose to place from. */
+  const keepsNearby = (): boolean => {
+    for (const r of nearby) if (!geo.someReaching(cells, tIdx[r], reached)) return false;
+    return true;
+  };
   let carrying = false;
   let stuck: number[] | null = null;
   let S = -1, station = -1;
@@ -323,8 +374,55 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
       for (const tgt of candidates) { geo.posesReaching(cells, tIdx[tgt], place); const p = field.nearest(place); far.set(tgt, p < 0 ? -1 : field.distance(p)); }
       candidates.sort((a, b) => far.get(b)! - far.get(a)!);
     }
-    let chosen = -1, forced = -1, weak = -1;
-    let guarded: number[] | null = null;
+    let chosen = -1, forced = -1, weak = -1, weakAll = -1;
+    // Pending voxels with a reachable pose to place from before the tentative placement: the layer's
+    // (the first layerGuards), then those of later layers that could be placed now.
+    let guarded: number[] | null = null, layerGuards = 0;
+    /** Lists the guarded voxels; `had` tells the poses reachable before the tentative placement. */
+    const guard = (had: (id: number) => boolean): void => {
+      guarded = [];
+      while (more());
+      for (const r of candidates) if (geo.someReaching(cells, tIdx[r], had)) guarded.push(r);
+      layerGuards = guarded.length;
+      if (opts.lookahead) for (let k = head; k < pending.length; k++) {
+        const r = pending[k];
+        if (!done[r] && seq.layer[r] > layerNow && placeable(tIdx[r], spec.target[r][2]) && geo.someReaching(cells, tIdx[r], had)) guarded.push(r);
+      }
+    };
+    /** After a tentative placement of tgt: how many of the guarded voxels, in order, keep a reachable pose to place from. */
+    const guardsKept = (tgt: number): number => {
+      const g = guarded!;
+      for (let k = 0; k < g.length; k++) if (g[k] !== tgt && !geo.someReaching(cells, tIdx[g[k]], reached)) return k;
+      return g.length;
+    };
+    /**
+     * The first pending voxel of a later layer, in sequence order, that can be placed now without harm:
+     * no pending voxel near it of any layer loses its last pose to place from, and it cuts no pose off
+     * or no guarded voxel loses its last one. Left placed in `cells` and `field`; −1 when none.
+     */
+    const ahead = (): number => {
+      for (let k = head; k < pending.length; k++) {
+        const tgt = pending[k];
+        if (done[tgt] || seq.layer[tgt] <= layerNow) continue;
+        const c = tIdx[tgt];
+        if (!placeable(c, spec.target[tgt][2])) continue;
+        geo.posesReaching(cells, c, place);
+        if (!anyIn(place)) continue;
+        if (!guarded) guard(reached);
+        listNearby(c, tgt, -1);
+        cells[c] = VOX;
+        field.update(cells, c, EMP);
+        home.update(cells, c, EMP);
+        // The robot must get back from the pose it places from; that pose itself may be cut off once c
+        // is placed (the ring round a pyramid's top, whose turns sweep over it, behind the last voxel).
+        let back = false;
+        for (const id of place) if (field.hadBefore(id) && home.has(id)) { back = true; break; }
+        if (back && keepsNearby() && (!cutOff(c) || guardsKept(tgt) === guarded!.length)) { home.undo(); return tgt; }
+        cells[c] = EMP;
+        field.undo(); home.undo();
+      }
+      return -1;
+    };
     for (let ci = 0; ci < candidates.length || more(); ci++) {
       const tgt = candidates[ci];
       const c = tIdx[tgt];
@@ -332,43 +430,30 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
       geo.posesReaching(cells, c, place);
       if (!anyIn(place)) continue;
       if (forced < 0) forced = tgt;
-      // Pending voxels near c that have a reachable pose to place from now.
-      nearby.length = 0;
-      const cx = c % occ.nx, cy = Math.floor(c / occ.nx) % occ.ny, cz = Math.floor(c / nxy);
-      for (let dz = -R; dz <= R; dz++) for (let dy = -R; dy <= R; dy++) for (let dx = -R; dx <= R; dx++) {
-        const x = cx + dx, y = cy + dy, z = cz + dz;
-        if (x < 0 || y < 0 || z < 0 || x >= occ.nx || y >= occ.ny || z >= occ.nz) continue;
-        const r = targetAt[c + dx + occ.nx * dy + nxy * dz];
-        if (r < 0 || r === tgt || done[r] || seq.layer[r] !== layerNow) continue;
-        if (geo.someReaching(cells, tIdx[r], reached)) nearby.push(r);
-      }
+      listNearby(c, tgt, layerNow);
       cells[c] = VOX;
       field.update(cells, c, EMP);
-      let safe = anyIn(place);
+      let safe = anyIn(place) && keepsNearby();
       const uncut = !cutOff(c);
-      for (let k = 0; k < nearby.length && safe; k++) safe = geo.someReaching(cells, tIdx[nearby[k]], reached);
       // Some poses were cut off (a nook, say): still fine if no pending voxel of the layer loses its
-      // last reachable pose to place from. Checked over the whole layer, so only when needed.
-      if (safe && !uncut && weak < 0) {
-        if (!guarded) {
-          cells[c] = EMP;
-          guarded = [];
-          while (more());
-          for (const r of candidates) if (geo.someReaching(cells, tIdx[r], reachedBefore)) guarded.push(r);
-          cells[c] = VOX;
-        }
-        let keeps = true;
-        for (const r of guarded) {
-          if (r === tgt) continue;
-          if (!geo.someReaching(cells, tIdx[r], reached)) { keeps = false; break; }
-        }
-        if (keeps) weak = tgt;
+      // last reachable pose to place from (`weak`), better if no voxel of a later layer that could be
+      // placed now loses its last one either (`weakAll`). Checked over the whole layer and the voxels
+      // over it, so only when needed.
+      if (safe && !uncut && (opts.lookahead ? weakAll < 0 : weak < 0)) {
+        if (!guarded) { cells[c] = EMP; guard(reachedBefore); cells[c] = VOX; }
+        const keeps = guardsKept(tgt);
+        if (keeps >= layerGuards && weak < 0) weak = tgt;
+        if (keeps === guarded!.length) weakAll = tgt;
       }
       if (safe && uncut) { chosen = tgt; break; }
       cells[c] = EMP;
       field.undo();
     }
-    if (chosen < 0 && weak >= 0) chosen = weak;
+    // No voxel of the layer can be placed without cutting something off (the last one of a pyramid's
+    // ring, say, walls in the only way up): a voxel of a later layer that cuts nothing off goes first,
+    // over what is built (the way a stepped front or the multi-robot ranks leave a notch to climb).
+    if (chosen < 0 && opts.lookahead) chosen = weakAll >= 0 ? weakAll : ahead();
+    if (chosen < 0) chosen = weak;
     if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
     if (chosen < 0) { stuck = remainingOf(pending, done); break; }
     if (chosen !== next) report.deferrals++;
@@ -417,19 +502,17 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions): SimResult {
     const cellsOf = stuck.map((k) => spec.target[k]);
     const noPose = cellsOf.filter((_, k) => geo.posesReaching(cells, tIdx[stuck![k]], goals) === 0);
     const problems: BuildProblem[] = [];
-    if (noPose.length) problems.push({ rule: 'no-place-pose', cells: noPose, message: `${noPose.length} cells have no pose to place them from once the rest is built: ${fmt(noPose)}` });
+    if (noPose.length) problems.push({ rule: 'no-place-pose', cells: noPose, message: `${noPose.length} cells have no pose to place them from as the structure stands: ${fmt(noPose)}` });
     const rest = cellsOf.filter((c) => !noPose.includes(c));
-    if (rest.length) problems.push({ rule: 'unreachable', cells: rest, message: `the robot cannot reach a pose to place ${rest.length} cells: ${fmt(rest)}` });
-    return fail(problems);
+    if (rest.length) problems.push({ rule: 'unreachable', cells: rest, message: `the robot cannot reach a pose to place ${rest.length} cells as the structure stands: ${fmt(rest)}` });
+    // The plan so far is valid but for rule 6 (as with a time limit).
+    header.stats = { makespan_s: t, motions: log.length };
+    return fail(problems, 'stuck');
   }
   if (carrying) throw new Error('internal: the robot ends carrying a voxel');
   report.placed = spec.target.length;
 
   // Report.
-  const bound = lowerBound({
-    target: spec.target, seed: spec.seed, supplies, gravity: spec.gravity, robots: 1, starts: [startPose],
-    moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
-  });
   Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {
     path_motions_mean: report.paths ? pathSum / report.paths : 0,
     lower_bound_column_s: bound.column_s, ratio_to_column_bound: bound.column_s > 0 ? t / bound.column_s : 1,

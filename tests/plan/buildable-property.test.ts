@@ -1,0 +1,61 @@
+import fc from 'fast-check';
+import { describe, expect, it } from 'vitest';
+import { checkBuildability } from '../../src/core/plan/buildability.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
+import { SEQUENCES, sequenceOf } from '../../src/core/plan/sequence.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { key, planProblems, spec } from './helpers.ts';
+
+/**
+ * Random small structures against the seed row: a height map (0–2) on a 4 × 3 footprint (the column
+ * at [0,0], which touches the seed, at least one high), then up to two cells added anywhere in the
+ * 5 × 3 × 4 box (overhangs, floating bits, under-hangs) and up to two taken away (holes, cut-off
+ * columns), so that some complete, some are statically unbuildable and some defeat the planners.
+ */
+const cell = fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 }), fc.integer({ min: 0, max: 3 }));
+const structures = fc.record({
+  heights: fc.array(fc.integer({ min: 0, max: 2 }), { minLength: 12, maxLength: 12 }),
+  add: fc.array(cell, { maxLength: 2 }),
+  remove: fc.array(cell, { maxLength: 2 }),
+}).map(({ heights, add, remove }) => {
+  const cells = new Map<string, Cell>();
+  heights.forEach((h, k) => { for (let z = 0; z < Math.max(h, k === 0 ? 1 : 0); z++) cells.set(key([k % 4, (k / 4) | 0, z]), [k % 4, (k / 4) | 0, z]); });
+  for (const c of add) cells.set(key(c), c);
+  for (const c of remove) if (key(c) !== '0,0,0') cells.delete(key(c));
+  return [...cells.values()];
+});
+/** Two that the single-robot planner called unbuildable (unreachable) before lookahead, found by this generator. */
+const FOUND: Cell[][] = [
+  [[0, 0, 0], [0, 0, 1], [1, 0, 0], [2, 0, 0], [2, 0, 1], [3, 0, 0], [3, 0, 1], [0, 1, 0], [3, 1, 0], [1, 2, 0], [1, 2, 1], [2, 2, 0], [2, 2, 1], [2, 2, 2], [3, 2, 0]],
+  [[0, 0, 0], [0, 0, 1], [2, 0, 0], [3, 0, 0], [0, 1, 0], [0, 1, 1], [3, 1, 0], [3, 1, 1], [3, 1, 2], [0, 2, 0], [0, 2, 1], [1, 2, 0], [1, 2, 1], [2, 2, 0], [2, 2, 1], [3, 2, 0], [3, 2, 1], [2, 0, 1]],
+];
+
+describe('buildability against the planners', () => {
+  it('never calls a build unbuildable that the multi-robot planner completes with one robot, and the single-robot plans it makes verify', () => {
+    const seen = { complete: 0, unbuildable: 0, singleOk: 0 };
+    fc.assert(fc.property(structures, (target) => {
+      const s = spec(target);
+      // A cell no build order can order is in no group of the multi-robot scheduler, which then cannot
+      // complete (multi/plan.ts; it currently throws there, reported to the lead), so it is not asked.
+      const orderable = SEQUENCES.every((name) => sequenceOf(name, { target, seed: s.seed, pickup: s.stations[0].supply, gravity: true }).status === 'ok');
+      const multi = orderable ? planMulti(s, { robots: 1, maxMs: 5_000 }) : null;
+      const built = multi !== null && multi.report.status === 'complete' && planProblems(planDocOf(multi.header, multi.log)).length === 0;
+      const stat = checkBuildability(s);
+      const single = simulateSingle(s, { maxMs: 5_000 });
+      if (single.status === 'unbuildable') seen.unbuildable++;
+      if (single.status === 'ok') {
+        seen.singleOk++;
+        expect(planProblems(planDocOf(single.header, single.log))).toEqual([]);
+      }
+      if (!built) return;
+      seen.complete++;
+      expect(stat.problems).toEqual([]);
+      expect(single.status, single.problems.map((p) => p.message).join('; ')).not.toBe('unbuildable');
+    }), { numRuns: 40, seed: 20261212, examples: FOUND.map((t) => [t]) });
+    // The property was exercised both ways.
+    expect(seen.complete).toBeGreaterThan(5);
+    expect(seen.unbuildable).toBeGreaterThan(5);
+    expect(seen.singleOk).toBeGreaterThan(5);
+  });
+});
