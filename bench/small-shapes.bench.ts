@@ -12,7 +12,7 @@ import { planDocOf } from '../src/core/plan/planfile.ts';
 import type { SequenceName } from '../src/core/plan/sequence.ts';
 import { verifyPlan } from '../src/core/plan/verify.ts';
 
-const SHAPES = ['pyramid:5', 'pyramid:6', 'pyramid:7', 'pyramid:8', 'pyramid:9', 'enclosure:3x3x3', 'enclosure:4x4x3',
+export const SHAPES = ['pyramid:5', 'pyramid:6', 'pyramid:7', 'pyramid:8', 'pyramid:9', 'enclosure:3x3x3', 'enclosure:4x4x3',
   'enclosure:5x5x3', 'enclosure:6x6x3', 'stairs:4', 'branch', 'plate:3x3', 'plate:5x5', 'beam:8', 'cube:3', 'cube:4', 'cube:5', 'cube:6'];
 const list = (v: string | undefined, d: number[]) => (v ? v.split(',').map(Number) : d);
 

@@ -22,7 +22,7 @@ export const planForRequest: Planner = (req, hooks) => {
   if (plansSingle(req, s.seed.length, s.stations.length)) {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
-    if (r.status !== 'ok') throw new Error(r.problems.map((p) => p.message).join('; ') || 'unbuildable');
+    if (r.status !== 'ok') throw new Error(`${r.status === 'stuck' ? `stuck after ${r.report.placed}/${target.length} voxels: ` : ''}${r.problems.map((p) => p.message).join('; ') || r.status}`);
     return planDocOf(r.header, r.log);
   }
   const m = planMulti(

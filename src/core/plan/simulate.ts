@@ -8,7 +8,9 @@
  * cannot be placed yet (no pose to place it from exists, or the robot cannot reach one), the voxel is
  * deferred and the next one tried; deferred voxels are retried first after every placement. A voxel is
  * never placed over a target cell still waiting below it. The report counts deferrals. When no
- * remaining voxel can be placed, the build is unbuildable and those cells are named.
+ * remaining voxel can be placed, the order is tried again in other modes (simulateSingle); when all
+ * dead-end the result is 'stuck' and the cells left are named. 'unbuildable' is kept for what
+ * buildability.ts proves (the static rules and the reach rule, checked before planning).
  */
 import { DEFAULT_ROBOT } from '../robot/description.ts';
 import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
