@@ -19,7 +19,7 @@ import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType 
 import { PoseField, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, reachProblems, type BuildProblem } from './buildability.ts';
 import { lowerBound, type Bound } from './bounds.ts';
-import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader } from './planfile.ts';
+import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type Cell, type PlanHeader } from './planfile.ts';
 import { sequenceOf, type SequenceName } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
 
@@ -329,6 +329,8 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
   };
   let carrying = false;
   let stuck: number[] | null = null;
+  /** The voxel after whose placement the robot found no way back to a station, when that stopped the build. */
+  let strandedAfter: Cell | null = null;
   let S = -1, station = -1;
   let outOfTime = false;
   for (let placedCount = 0; placedCount < pending.length; placedCount++) {
@@ -490,7 +492,11 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
       report.return_searches++;
       const pickGoals: number[] = [];
       geo.posesReaching(cells, supplyIdx[station], pickGoals);
-      if (!walk(supplyIdx[station], pickGoals)) { stuck = remainingOf(pending, done); break; }
+      if (!walk(supplyIdx[station], pickGoals)) {
+        stuck = remainingOf(pending, done); report.placed = placedCount + 1;
+        strandedAfter = spec.target[chosen];
+        break;
+      }
       S = pose;
     }
   }
@@ -501,14 +507,17 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
     return { status: 'limit', problems: [], header, log, report };
   }
   if (stuck) {
+    // The plan so far is valid but for rule 6 (as with a time limit).
+    header.stats = { makespan_s: t, motions: log.length };
     const cellsOf = stuck.map((k) => spec.target[k]);
+    if (strandedAfter) {
+      return fail([{ rule: 'unreachable', cells: cellsOf, message: `after placing ${fmt([strandedAfter])} the robot finds no way back to station ${spec.stations[station].id}; ${cellsOf.length} cells left: ${fmt(cellsOf)}` }], 'stuck');
+    }
     const noPose = cellsOf.filter((_, k) => geo.posesReaching(cells, tIdx[stuck![k]], goals) === 0);
     const problems: BuildProblem[] = [];
     if (noPose.length) problems.push({ rule: 'no-place-pose', cells: noPose, message: `${noPose.length} cells have no pose to place them from as the structure stands: ${fmt(noPose)}` });
     const rest = cellsOf.filter((c) => !noPose.includes(c));
     if (rest.length) problems.push({ rule: 'unreachable', cells: rest, message: `the robot cannot reach a pose to place ${rest.length} cells as the structure stands: ${fmt(rest)}` });
-    // The plan so far is valid but for rule 6 (as with a time limit).
-    header.stats = { makespan_s: t, motions: log.length };
     return fail(problems, 'stuck');
   }
   if (carrying) throw new Error('internal: the robot ends carrying a voxel');
