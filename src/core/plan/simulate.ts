@@ -453,9 +453,10 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
       cells[c] = EMP;
       field.undo();
     }
-    // No voxel of the layer can be placed without cutting something off (the last one of a pyramid's
-    // ring, say, walls in the only way up): a voxel of a later layer that cuts nothing off goes first,
-    // over what is built (the way a stepped front or the multi-robot ranks leave a notch to climb).
+    // No voxel of the layer can be placed without cutting something off. With lookahead, a weak one
+    // that leaves the later layers their poses, else a harmless voxel of a later layer over what is
+    // built (the last voxel of a pyramid's ring walls in the only way up; the notch a stepped front or
+    // the multi-robot ranks leave to climb), before a weak one that cuts later layers off.
     if (chosen < 0 && opts.lookahead) chosen = weakAll >= 0 ? weakAll : ahead();
     if (chosen < 0) chosen = weak;
     if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
