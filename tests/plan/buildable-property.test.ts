@@ -3,7 +3,6 @@ import { describe, expect, it } from 'vitest';
 import { checkBuildability } from '../../src/core/plan/buildability.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
-import { SEQUENCES, sequenceOf } from '../../src/core/plan/sequence.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { key, planProblems, spec } from './helpers.ts';
 
@@ -32,16 +31,20 @@ const FOUND: Cell[][] = [
 ];
 
 describe('buildability against the planners', () => {
-  it('never calls a build unbuildable that the multi-robot planner completes with one robot, and the single-robot plans it makes verify', () => {
+  it('never calls a build unbuildable that the multi-robot planner completes with one robot, the multi-robot planner refuses exactly what the static rules refuse, and the single-robot plans verify', () => {
     const seen = { complete: 0, unbuildable: 0, singleOk: 0 };
     fc.assert(fc.property(structures, (target) => {
       const s = spec(target);
-      // A cell no build order can order is in no group of the multi-robot scheduler, which then cannot
-      // complete (multi/plan.ts; it currently throws there, reported to the lead), so it is not asked.
-      const orderable = SEQUENCES.every((name) => sequenceOf(name, { target, seed: s.seed, pickup: s.stations[0].supply, gravity: true }).status === 'ok');
-      const multi = orderable ? planMulti(s, { robots: 1, maxMs: 5_000 }) : null;
-      const built = multi !== null && multi.report.status === 'complete' && planProblems(planDocOf(multi.header, multi.log)).length === 0;
       const stat = checkBuildability(s);
+      // The multi-robot planner refuses what the static rules refuse, with their reasons, and plans the rest.
+      let multi: ReturnType<typeof planMulti> | null = null;
+      try { multi = planMulti(s, { robots: 1, maxMs: 5_000 }); } catch (e) {
+        expect(e).toBeInstanceOf(RangeError);
+        expect(stat.ok).toBe(false);
+        expect((e as Error).message).toContain(stat.problems[0].message);
+      }
+      if (multi !== null) expect(stat.ok).toBe(true);
+      const built = multi !== null && multi.report.status === 'complete' && planProblems(planDocOf(multi.header, multi.log)).length === 0;
       const single = simulateSingle(s, { maxMs: 5_000 });
       if (single.status === 'unbuildable') seen.unbuildable++;
       if (single.status === 'ok') {

@@ -68,10 +68,13 @@ describe('latticework plan / verify', () => {
     expect(zero.stderr).toMatch(/--max-seconds must be a whole number/);
   });
 
-  it('exits 1 naming the cells of an unbuildable structure', async () => {
+  it('exits 1 naming the cells of an unbuildable structure, with one robot or several', async () => {
     const floating = await cli('plan', '--structure', structure([[0, 0, 0], [1, 0, 0], [5, 5, 3]]));
     expect(floating.status).toBe(1);
     expect(floating.stderr).toMatch(/unbuildable: .*\[5,5,3\]/);
+    const floatingMulti = await cli('plan', '--structure', structure([[0, 0, 0], [1, 0, 0], [5, 5, 3]]), '--robots', '2');
+    expect(floatingMulti.status).toBe(1);
+    expect(floatingMulti.stderr.trim()).toMatch(/^latticework: plan: unbuildable: unsupported: .*\[5,5,3\]$/);
     const underHang = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [1, 0, 2], [2, 0, 2], [2, 0, 1]]));
     expect(underHang.status).toBe(1);
     expect(underHang.stderr).toMatch(/under-hang.*\[2,0,1\]/);

@@ -1,5 +1,6 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { lowerBound } from '../bounds.ts';
+import { checkBuildability } from '../buildability.ts';
 import { PLAN_FORMAT, PLAN_VERSION, type MotionLog, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
@@ -275,6 +276,10 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
       layout = `default pads (${placed})`;
     } else robots = placed;
   }
+  // The static rules first: a cell no order can reach (e.g. an unconnected area with nothing below) has
+  // no build group, and the scheduler must not see it.
+  const built = checkBuildability({ target: spec.target, seed, stations, gravity: spec.gravity });
+  if (!built.ok) throw new RangeError(`unbuildable: ${built.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
@@ -396,8 +401,8 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
  * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
- * robots, more than 4 default stations) and for a seed without room for every robot unless
- * `padsWhenSeedTooSmall`.
+ * robots, more than 4 default stations), for a build the static buildability rules refuse ("unbuildable:
+ * …", buildability.ts) and for a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const setup = prepareMulti(spec, opts);
