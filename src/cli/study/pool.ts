@@ -5,31 +5,49 @@ import type { WorkerJob, WorkerReply } from './worker.ts';
 /**
  * Runs jobs 0 … n − 1 on `workers` worker threads (worker.ts), one at a time per worker, in the order
  * given. `message(i)` is made when job i starts, so it can carry the time left then. Calls `onReply`
- * with each reply as it comes and resolves when every job has replied; rejects when a worker thread
- * itself fails. The threads are ended either way.
+ * with each reply as it comes and resolves when every job has replied. A worker thread that dies with a
+ * job (an uncaught error, `process.exit`, running out of memory) replies for it with an `error` saying
+ * how, and a fresh thread takes the jobs left in its place. The threads are ended either way.
  */
 export async function runWorkers(order: readonly number[], workers: number, message: (i: number) => WorkerJob, onReply: (i: number, reply: WorkerReply, done: number) => void): Promise<void> {
   let next = 0, done = 0;
   const n = Math.max(1, Math.min(workers, order.length));
   // The worker is TypeScript: worker-entry.mjs registers the tsx loader first (workers do not inherit it).
   const url = new URL('./worker-entry.mjs', import.meta.url);
-  const pool = Array.from({ length: n }, () => new Worker(url));
-  try {
-    await Promise.all(pool.map((w) => new Promise<void>((resolve, reject) => {
+  const live = new Set<Worker>();
+  /** One worker's share of the jobs, on threads started one after another when one dies. */
+  const lane = () => new Promise<void>((resolve) => {
+    const start = () => {
+      const w = new Worker(url);
+      live.add(w);
+      let job = -1, crash = '';
       const feed = () => {
-        if (next >= order.length) { resolve(); return; }
-        const id = order[next++];
-        w.postMessage({ ...message(id), id } satisfies WorkerJob);
+        if (next >= order.length) { job = -1; resolve(); return; }
+        job = order[next++];
+        w.postMessage({ ...message(job), id: job } satisfies WorkerJob);
       };
       w.on('message', (msg: WorkerReply) => {
+        job = -1;
         onReply(msg.id, msg, ++done);
         feed();
       });
-      w.on('error', reject);
+      w.on('error', (e) => { crash = e.message.split('\n')[0]; });
+      w.on('exit', (code) => {
+        live.delete(w);
+        if (job < 0) return;
+        const id = job;
+        job = -1;
+        onReply(id, { id, error: crash ? `crashed: ${crash}` : `exited with code ${code}` }, ++done);
+        if (next < order.length) start(); else resolve();
+      });
       feed();
-    })));
+    };
+    start();
+  });
+  try {
+    await Promise.all(Array.from({ length: n }, lane));
   } finally {
-    await Promise.all(pool.map((w) => w.terminate()));
+    await Promise.all([...live].map((w) => w.terminate()));
   }
 }
 
@@ -42,7 +60,7 @@ export async function runPool(runs: readonly StudyRun[], workers: number, maxMs:
   const rows: StudyRow[] = new Array(runs.length);
   const order = runs.map((_, i) => i).sort((a, b) => runs[b].size ** 3 * runs[b].robots - runs[a].size ** 3 * runs[a].robots || a - b);
   await runWorkers(order, workers, (i) => ({ id: i, kind: 'study', run: runs[i], maxMs }), (i, msg, done) => {
-    rows[i] = 'row' in msg ? msg.row : failedRow(runs[i], 'error' in msg ? msg.error : 'the worker answered with a region');
+    rows[i] = 'row' in msg ? msg.row : failedRow(runs[i], `its worker thread ${'error' in msg ? msg.error : 'answered with a region'}`);
     onDone(rows[i], done, i);
   });
   return rows;

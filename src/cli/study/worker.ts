@@ -6,7 +6,14 @@ import { shapeFromSpec } from '../../core/lattice/shapes.ts';
 import { planMulti, planRegion, type RegionJob, type RegionResult } from '../../core/plan/multi/plan.ts';
 import type { StudyRow, StudyRun } from '../../core/plan/multi/study.ts';
 
-export type WorkerJob = { id: number; kind: 'study'; run: StudyRun; maxMs: number } | { id: number; kind: 'region'; job: RegionJob; maxMs: number };
+/**
+ * A job for a worker thread. `crash` (tests only) makes a region's job fail on purpose, to test what
+ * the pool and plan-workers.ts do when a worker fails: 'throw' throws inside the job (a reply with the
+ * error), 'uncaught' throws outside it (the thread dies with an error), 'exit' ends the thread.
+ */
+export type WorkerJob = { id: number; kind: 'study'; run: StudyRun; maxMs: number }
+  | { id: number; kind: 'region'; job: RegionJob; maxMs: number; crash?: 'throw' | 'uncaught' | 'exit' };
+/** A reply: the run's row, the region's plan, or how the job failed (`error` follows "its worker thread …": "threw: …", or from the pool "crashed: …", "exited with code N"). */
 export type WorkerReply = { id: number; row: StudyRow } | { id: number; region: RegionResult } | { id: number; error: string };
 
 /** Plans one study run (a solid cube on default station pads, gravity on). */
@@ -22,11 +29,14 @@ parentPort?.on('message', (job: WorkerJob) => {
   try {
     if (job.kind === 'study') parentPort!.postMessage({ id: job.id, row: runStudyJob(job.run, job.maxMs) } satisfies WorkerReply);
     else {
+      if (job.crash === 'exit') process.exit(3);
+      if (job.crash === 'uncaught') { setImmediate(() => { throw new Error(`test crash of region ${job.job.region}`); }); return; }
+      if (job.crash === 'throw') throw new Error(`test throw in region ${job.job.region}`);
       const region = planRegion(job.job, job.maxMs);
       const l = region.log;
       parentPort!.postMessage({ id: job.id, region } satisfies WorkerReply, [l.robot, l.type, l.kind, l.t0, l.dur, l.arg].map((a) => a.buffer as ArrayBuffer));
     }
   } catch (e) {
-    parentPort!.postMessage({ id: job.id, error: (e as Error).message.split('\n')[0] } satisfies WorkerReply);
+    parentPort!.postMessage({ id: job.id, error: `threw: ${(e as Error).message.split('\n')[0]}` } satisfies WorkerReply);
   }
 });

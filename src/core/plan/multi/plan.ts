@@ -7,7 +7,7 @@ import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
-import { mergeLogs, regionAt, splitBuild, type LogData, type Pinwheel } from './split.ts';
+import { mergeLogs, regionAt, splitBuild, type LogData, type Partition } from './split.ts';
 
 /**
  * Candidate voxels per placement: a schedule starts with the first count and carries on from where it gets
@@ -105,8 +105,11 @@ export interface MultiReport {
   searches: number;
   expansions: number;
   planning_ms: number;
-  /** A split build's regions: station, robots, voxels, placed, status, build order, makespan (s) and planning time (ms) of each. */
-  regions?: { station: string; robots: number; voxels: number; placed: number; status: MultiStatus; sequence: SequenceName; makespan_s: number; planning_ms: number }[];
+  /**
+   * A split build's regions: station, robots, voxels, placed, status, why it stopped ('' when complete),
+   * build order, makespan (s) and planning time (ms) of each.
+   */
+  regions?: { station: string; robots: number; voxels: number; placed: number; status: MultiStatus; reason: string; sequence: SequenceName; makespan_s: number; planning_ms: number }[];
 }
 
 export interface MultiPlan {
@@ -204,11 +207,11 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
 
 /**
  * One region of a split build, as plain data (it crosses to a worker thread): the region's cells, seed,
- * station and robots (with the whole plan's ids), the pinwheel that says which columns are its own, and
- * how to schedule.
+ * station and robots (with the whole plan's ids), the partition that says which columns are its own
+ * (`region`: its station's index in the whole layout), and how to schedule.
  */
 export interface RegionJob {
-  region: number; pinwheel: Pinwheel;
+  region: number; partition: Partition;
   target: Vec3[]; seed: Vec3[]; stations: Station[]; robots: RobotStart[]; gravity: boolean; pitch_mm: number;
   /** How to schedule the region; always in one build order. */
   scheduling: Scheduling & { sequence: SequenceName };
@@ -228,8 +231,8 @@ export interface RegionResult {
  */
 export function planRegion(job: RegionJob, maxMs: number, now: () => number = () => performance.now()): RegionResult {
   const t0 = now();
-  const { pinwheel, region } = job;
-  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(pinwheel, x, y) !== region }, job.scheduling, t0 + maxMs, now);
+  const { partition, region } = job;
+  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(partition, x, y) !== region }, job.scheduling, t0 + maxMs, now);
   const r = got.res;
   return {
     status: r.status, reason: r.reason, sequence: got.sequence, stuck: got.stuck, placed: r.placed, makespanS: r.makespanS, active: got.active,
@@ -286,7 +289,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
     if (typeof got === 'string') split = `no (${got})`;
     else {
       jobs = got.regions.map((g) => ({
-        region: g.station, pinwheel: got.pinwheel, target: g.target.map((v) => spec.target[v]), seed: g.seed,
+        region: g.station, partition: got.partition, target: g.target.map((v) => spec.target[v]), seed: g.seed,
         stations: [stations[g.station]], robots: g.robots.map((r) => robots[r]), gravity: spec.gravity, pitch_mm: spec.pitch_mm,
         scheduling: { ...scheduling, sequence: opts.sequence ?? REGION_SEQUENCE },
       }));
@@ -310,10 +313,13 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     got = mergeRegions(whole, setup.jobs, results);
     regions = setup.jobs.map((j, k) => ({
       station: j.stations[0].id, robots: j.robots.length, voxels: j.target.length, placed: results[k].placed,
-      status: results[k].status, sequence: results[k].sequence, makespan_s: results[k].makespanS, planning_ms: results[k].planningMs,
+      status: results[k].status, reason: results[k].reason, sequence: results[k].sequence, makespan_s: results[k].makespanS, planning_ms: results[k].planningMs,
     }));
-    const stuck = results.findIndex((r) => r.status !== 'complete');
-    if (stuck >= 0 && endMs - now() > 0 && got.res.status !== 'deadline') {
+    const stuck = results.findIndex((r) => r.status !== 'complete'), failed = results.findIndex((r) => r.status === 'failed');
+    // A region whose worker thread failed is not planned again, whole or alone: what ended the thread
+    // (memory, a bug) would likely end this one too, and the plan keeps the other regions' work.
+    if (failed >= 0) split = `${setup.jobs.length} regions; region ${setup.jobs[failed].stations[0].id} failed (${results[failed].reason})`;
+    else if (stuck >= 0 && endMs - now() > 0 && got.res.status !== 'deadline') {
       const j = setup.jobs[stuck];
       const alone = scheduleOrders(whole, scheduling, endMs, now);
       alone.searches += got.searches; alone.expansions += got.expansions;
@@ -343,13 +349,16 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     searches, expansions, planning_ms: now() - startMs,
     ...(regions ? { regions } : {}),
   };
-  res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence };
+  res.header.stats = {
+    ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence,
+    ...(res.status === 'complete' ? {} : { reason }), ...(setup.jobs ? { split } : {}),
+  };
   return { header: res.header, log: res.log, report, robots: res.robots };
 }
 
 /**
- * The regions' schedules as one: motions merged (split.ts), the status of the first region that did not
- * complete (with its station in the reason), voxels, searches and expansions summed; the build order
+ * The regions' schedules as one: motions merged (split.ts), the status of the first region that failed
+ * (its worker thread), else of the first that did not complete (with its station in the reason), voxels, searches and expansions summed; the build order
  * is the regions' (all are scheduled in the same one).
  */
 function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonly RegionResult[]): Scheduled {
@@ -366,7 +375,8 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
   const log = mergeLogs(results.map((r) => r.log), robotOf, stationOf, box);
   let makespanS = 0;
   for (let i = 0; i < log.length; i++) makespanS = Math.max(makespanS, log.t1(i));
-  const k = results.findIndex((r) => r.status !== 'complete');
+  const failed = results.findIndex((r) => r.status === 'failed');
+  const k = failed >= 0 ? failed : results.findIndex((r) => r.status !== 'complete');
   const status = k < 0 ? 'complete' : results[k].status;
   const reason = k < 0 ? '' : `region of station ${jobs[k].stations[0].id}: ${results[k].reason}`;
   const endOf = new Map(results.flatMap((r) => r.robots.map((q) => [q.id, q])));

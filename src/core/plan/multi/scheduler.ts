@@ -56,7 +56,8 @@ export interface MultiInput {
   keepOut?: (x: number, y: number) => boolean;
 }
 
-export type MultiStatus = 'complete' | 'deadlock' | 'limit' | 'deadline';
+/** How a schedule ended; 'failed' only for a split build's region whose worker thread threw or died (src/cli/plan-workers.ts). */
+export type MultiStatus = 'complete' | 'deadlock' | 'limit' | 'deadline' | 'failed';
 
 export interface MultiResult {
   status: MultiStatus;

@@ -1,50 +1,49 @@
 /**
  * Splitting a multi-robot build among its stations (issue #5): each station gets a region of xy columns
- * (a pinwheel, below), its robots build only the target cells in those columns and never put a foot,
- * body or swept cell outside them. The regions' schedules are then independent (no robot of one fills,
- * sweeps or places into a cell of another, and a column's voxels are all built by one region), so each
- * is scheduled alone, on another thread if there is one, and the plans are merged into one.
+ * (a partition of the plane, below), its robots build only the target cells in those columns and never
+ * put a foot, body or swept cell outside them. The regions' schedules are then independent (no robot of
+ * one fills, sweeps or places into a cell of another, and a column's voxels are all built by one
+ * region), so each is scheduled alone, on another thread if there is one, and the plans are merged into
+ * one.
  */
 import type { Vec3 } from '../../lattice/faces.ts';
 import { checkBuildability } from '../buildability.ts';
 import { ArgKind, MotionLog, type CellBox, type RobotStart, type Station } from '../planfile.ts';
 import { manhattan } from '../spec.ts';
 
-/**
- * A pinwheel of four regions over the plane, for stations on the four sides in the default layout's
- * order (−x, +x, −y, +y): arm 0 is x < xa, y < yb (the −x side's lower part, reaching past its
- * middle); arm 1 is x ≥ xb, y ≥ ya; arm 2 is x ≥ xa, y < ya; arm 3 is x < xb, y ≥ yb. The centre
- * [xa, xb) × [ya, yb) is cut at (xm, ym) into four quarters, each going to the arm along whose side it
- * lies (lower left to 0, lower right to 2, upper right to 1, upper left to 3), so every region is
- * connected and made of rectangles joined along whole sides. Nearest-station (Voronoi) regions would be
- * triangles meeting in the middle, where a robot has no room to turn. Lattice cells; plain data so that
- * it crosses to a worker thread.
- */
-export interface Pinwheel { xa: number; xb: number; ya: number; yb: number; xm: number; ym: number }
+/** The columns [x0, x1) × [y0, y1) (lattice cells; ±Infinity for a side open to the outside) of station `region`'s region. */
+export interface Block { x0: number; x1: number; y0: number; y1: number; region: number }
 
-/** Region (0–3) of column (x, y). */
-export function regionAt(p: Pinwheel, x: number, y: number): number {
-  if (x < p.xa && y < p.yb) return 0;
-  if (x >= p.xb && y >= p.ya) return 1;
-  if (x >= p.xa && y < p.ya) return 2;
-  if (x < p.xb && y >= p.yb) return 3;
-  return x < p.xm ? (y < p.ym ? 0 : 3) : (y < p.ym ? 2 : 1);
+/**
+ * A partition of the plane's columns among the stations (a region per station index), as disjoint
+ * blocks that cover the plane; each region is connected and made of rectangles joined along whole
+ * sides. `kind` says how it was made: 'pinwheel' (four stations on four sides) or 'cuts' (any number,
+ * anywhere). Plain data, so that it crosses to a worker thread.
+ */
+export interface Partition { kind: 'pinwheel' | 'cuts'; blocks: Block[] }
+
+/** Region (station index) of column (x, y); −1 for none (never for a partition splitBuild made). */
+export function regionAt(p: Partition, x: number, y: number): number {
+  for (const b of p.blocks) if (x >= b.x0 && x < b.x1 && y >= b.y0 && y < b.y1) return b.region;
+  return -1;
 }
 
-/** Fewest columns across a pinwheel arm. */
+/** Fewest columns of the footprint across a pinwheel arm or between two cuts. */
 const MIN_ARM = 2;
 /**
  * Free columns kept between a station's pad or supply and its region's edge, tried in turn (the first
- * that leaves a pinwheel): at 25³ with 16 robots, 1 free column beyond the supply made those regions'
+ * that leaves a partition): at 25³ with 16 robots, 1 free column beyond the supply made those regions'
  * makespans 2.61× their bound against 2.15× with 3 (robots queueing for the supply had no lane).
  */
 const SUPPLY_ROOM = [3, 2, 1];
 /** Free columns round each pad cell, supply and start pose that must be their own region's. */
 const PAD_MARGIN = 1;
+/** Most cut trees `cutPartition` tries before it gives up (it backtracks only when a side has no valid cut). */
+const MAX_CUT_TRIES = 10_000;
 
 /** One region of a split build: its station, robots and the part of the build in its columns. */
 export interface Region {
-  /** Index of the region's station in the layout's stations (also its pinwheel region). */
+  /** Index of the region's station in the layout's stations (also its label in the partition). */
   station: number;
   /** Indices of the region's robots in the layout's robots. */
   robots: number[];
@@ -53,52 +52,71 @@ export interface Region {
   seed: Vec3[];
 }
 
-export interface Split { pinwheel: Pinwheel; regions: Region[] }
+export interface Split { partition: Partition; regions: Region[] }
 
 export interface SplitInput {
   target: readonly Vec3[]; seed: readonly Vec3[]; stations: readonly Station[]; robots: readonly RobotStart[]; gravity: boolean;
 }
 
+/** The footprint's bounding box of columns, inclusive. */
+interface Footprint { x0: number; x1: number; y0: number; y1: number }
+
 /**
- * The pinwheel split of a build among four stations on its four sides, or a reason (one line) why it
- * cannot be split: not four stations; a station's pad, supply or robots not inside its own region with
- * PAD_MARGIN free columns round them; a region without target cells or robots; or a region's part that
- * cannot be built alone (buildability.ts on the region's cells and seed: e.g. a layer-0 area that only
- * touches another region's pad, or a voxel whose support is in another region's columns; under-hangs
- * never cross regions since columns are whole). Stations are taken in the default layout's side order
- * (S1 −x, S2 +x, S3 −y, S4 +y), which `defaultLayout` guarantees; the checks refuse any other.
+ * The split of a build among S ≥ 2 stations standing anywhere round it, or a reason (one line) why it
+ * cannot be split. Each station owns its supply, the seed cells nearest it (its pad) and the robots
+ * starting nearest it. Two partitions are made where they can be and the one whose busiest region has
+ * the least estimated work is kept (the other tried when the first fails the checks): the pinwheel, for
+ * four stations on the footprint's four sides (in any order), and guillotine cuts, for any S. Refused:
+ * fewer than two stations; no partition whose regions are MIN_ARM wide and clear the pads by a free
+ * column; a station's pad, supply or robots not inside its own region with PAD_MARGIN free columns round
+ * them; a region without target cells or robots; or a region's part that cannot be built alone
+ * (buildability.ts on the region's cells and seed: e.g. a layer-0 area that only touches another
+ * region's pad, or a voxel whose support is in another region's columns; under-hangs never cross
+ * regions since columns are whole).
  */
 export function splitBuild(input: SplitInput): Split | string {
   const { target, stations, robots } = input;
-  if (stations.length !== 4) return `a split needs stations on four sides, not ${stations.length}`;
+  const S = stations.length;
+  if (S < 2) return `a split needs two stations or more, not ${S}`;
   if (target.length === 0) return 'the structure is empty';
-  let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
-  for (const c of target) { x0 = Math.min(x0, c[0]); x1 = Math.max(x1, c[0]); y0 = Math.min(y0, c[1]); y1 = Math.max(y1, c[1]); }
-  const W = x1 - x0 + 1, H = y1 - y0 + 1;
+  const box: Footprint = { x0: Infinity, x1: -Infinity, y0: Infinity, y1: -Infinity };
+  for (const c of target) { box.x0 = Math.min(box.x0, c[0]); box.x1 = Math.max(box.x1, c[0]); box.y0 = Math.min(box.y0, c[1]); box.y1 = Math.max(box.y1, c[1]); }
   // Each seed cell belongs to the pad of its nearest station (the default layout's pads run outwards
-  // from their supply's end); a station's pad and supply must fit inside its own arm.
-  const cols: Vec3[][] = stations.map((s) => [s.supply]);
-  for (const c of input.seed) cols[nearestStation(stations, c)].push(c);
-  const lo = (s: number, a: number) => cols[s].reduce((m, c) => Math.min(m, c[a]), Infinity);
-  const hi = (s: number, a: number) => cols[s].reduce((m, c) => Math.max(m, c[a]), -Infinity);
-  const crew = [0, 0, 0, 0];
+  // from their supply's end); a station's pad and supply must fit inside its own region.
+  const own: Vec3[][] = stations.map((s) => [s.supply]);
+  for (const c of input.seed) own[nearestStation(stations, c)].push(c);
+  const crew = stations.map(() => 0);
   for (const r of robots) crew[nearestStation(stations, r.start.back.cell)]++;
-  let p: Pinwheel | null = null;
-  for (const m of SUPPLY_ROOM) {
-    p ??= balancedPinwheel(input.target, stations, crew, { x0, x1, y0, y1 }, {
-      xa: [x0 + MIN_ARM, lo(2, 0) - m], xb: [hi(3, 0) + 1 + m, x1 + 1 - MIN_ARM],
-      ya: [y0 + MIN_ARM, lo(1, 1) - m], yb: [hi(0, 1) + 1 + m, y1 + 1 - MIN_ARM],
-    });
+  const work = new WorkSums(target, stations, crew, box);
+  const made: Partition[] = [];
+  const arms = pinwheelArms(stations, box);
+  if (arms) {
+    const p = SUPPLY_ROOM.reduce<Partition | null>((got, m) => got ?? balancedPinwheel(work, own, arms, box, m), null);
+    if (p) made.push(p);
   }
-  if (!p) return `the structure's ${W} × ${H} columns leave no pinwheel arm ${MIN_ARM} wide that clears the pads`;
+  const cuts = SUPPLY_ROOM.reduce<Partition | null>((got, m) => got ?? cutPartition(work, own, box, m), null);
+  if (cuts) made.push(cuts);
+  if (made.length === 0) return `the structure's ${box.x1 - box.x0 + 1} × ${box.y1 - box.y0 + 1} columns leave no regions ${MIN_ARM} wide that clear the pads`;
+  made.sort((a, b) => work.busiest(a) - work.busiest(b));
+  let why = '';
+  for (const p of made) {
+    const got = regionsOf(input, p, own);
+    if (typeof got !== 'string') return { partition: p, regions: got };
+    why ||= got;
+  }
+  return why;
+}
 
+/** The regions of a partition, or why it does not work (the checks of `splitBuild`). */
+function regionsOf(input: SplitInput, p: Partition, own: readonly Vec3[][]): Region[] | string {
+  const { target, stations, robots } = input;
   const regions: Region[] = stations.map((_, s) => ({ station: s, robots: [], target: [], seed: [] }));
   const owns = (s: number, c: Vec3, m: number): boolean => {
     for (let dx = -m; dx <= m; dx++) for (let dy = -m; dy <= m; dy++) if (regionAt(p, c[0] + dx, c[1] + dy) !== s) return false;
     return true;
   };
-  for (let s = 0; s < 4; s++) {
-    const bad = cols[s].find((c) => !owns(s, c, PAD_MARGIN));
+  for (let s = 0; s < stations.length; s++) {
+    const bad = own[s].find((c) => !owns(s, c, PAD_MARGIN));
     if (bad) return `station ${stations[s].id}'s pad has no room at [${bad.join(',')}] inside its region`;
   }
   for (let r = 0; r < robots.length; r++) {
@@ -116,7 +134,7 @@ export function splitBuild(input: SplitInput): Split | string {
     const b = checkBuildability({ target: g.target.map((v) => target[v]), seed: g.seed, stations: [stations[g.station]], gravity: input.gravity });
     if (!b.ok) return `station ${id}'s region cannot be built alone: ${b.problems[0].message.split(':')[0]}`;
   }
-  return { pinwheel: p, regions };
+  return regions;
 }
 
 function nearestStation(stations: readonly Station[], c: Vec3): number {
@@ -126,46 +144,214 @@ function nearestStation(stations: readonly Station[], c: Vec3): number {
 }
 
 /**
- * The pinwheel whose busiest region has the least work, within the ranges given for its arms' edges
- * (inclusive), or null when a range is empty. A region's work is a lower-bound-like estimate: over its
- * voxels, twice the Manhattan distance (cells) from its station's supply plus 2 (the pick and the
- * place), divided by its robots (`crew`); every region's sum comes from a 2D prefix sum per station, so
- * each candidate costs O(1). The arms' edges are chosen with the centre cut in its middle, then the cut
- * for those edges. Ties go to the first candidate in the order of the loops (deterministic).
+ * Estimated work of the regions, a lower-bound-like figure: over a region's voxels, twice the Manhattan
+ * distance (cells) from its station's supply plus 2 (the pick and the place), divided by its robots. For
+ * a set of stations sharing columns (a side of a cut still to be divided), each voxel counts from its
+ * nearest station of the set, over the set's robots. One 2D prefix sum per set over the footprint, made
+ * when first asked for, so a rectangle's work costs O(1).
  */
-function balancedPinwheel(target: readonly Vec3[], stations: readonly Station[], crew: readonly number[],
-  box: { x0: number; x1: number; y0: number; y1: number }, range: Record<'xa' | 'xb' | 'ya' | 'yb', [number, number]>): Pinwheel | null {
-  const { x0, y0 } = box, W = box.x1 - x0 + 1, H = box.y1 - y0 + 1, W1 = W + 1;
-  // sums[s][(x+1) + W1 (y+1)] = work for station s over columns [x0, x0+x] × [y0, y0+y].
-  const sums = stations.map(() => new Float64Array(W1 * (H + 1)));
-  for (const c of target) {
-    for (let s = 0; s < 4; s++) sums[s][(c[0] - x0 + 1) + W1 * (c[1] - y0 + 1)] += (2 * manhattan(c, stations[s].supply) + 2) / Math.max(1, crew[s]);
+class WorkSums {
+  private readonly fields = new Map<string, Float64Array>();
+  private readonly W: number;
+  private readonly H: number;
+  constructor(private readonly target: readonly Vec3[], private readonly stations: readonly Station[], private readonly crew: readonly number[], private readonly box: Footprint) {
+    this.W = box.x1 - box.x0 + 1; this.H = box.y1 - box.y0 + 1;
   }
-  for (const P of sums) for (let y = 1; y <= H; y++) for (let x = 1; x <= W; x++) P[x + W1 * y] += P[x - 1 + W1 * y] + P[x + W1 * (y - 1)] - P[x - 1 + W1 * (y - 1)];
-  /** Work of station s over columns [xl, xh) × [yl, yh) (lattice x, y; clipped to the box). */
-  const rect = (s: number, xl: number, xh: number, yl: number, yh: number): number => {
-    const a = Math.max(0, xl - x0), b = Math.min(W, xh - x0), c = Math.max(0, yl - y0), d = Math.min(H, yh - y0);
+
+  /** The prefix sums of the work of station set `set`: P[(x+1) + (W+1)(y+1)] over columns [x0, x0+x] × [y0, y0+y]. */
+  field(set: readonly number[]): Float64Array {
+    const key = set.join(' ');
+    let P = this.fields.get(key);
+    if (P) return P;
+    const { box, W, H } = this, W1 = W + 1;
+    P = new Float64Array(W1 * (H + 1));
+    const robots = Math.max(1, set.reduce((a, s) => a + this.crew[s], 0));
+    for (const c of this.target) {
+      let d = Infinity;
+      for (const s of set) d = Math.min(d, manhattan(c, this.stations[s].supply));
+      P[(c[0] - box.x0 + 1) + W1 * (c[1] - box.y0 + 1)] += (2 * d + 2) / robots;
+    }
+    for (let y = 1; y <= H; y++) for (let x = 1; x <= W; x++) P[x + W1 * y] += P[x - 1 + W1 * y] + P[x + W1 * (y - 1)] - P[x - 1 + W1 * (y - 1)];
+    this.fields.set(key, P);
+    return P;
+  }
+
+  /** The sum of prefix sums P (`field`) over columns [xl, xh) × [yl, yh) (lattice x, y; clipped to the footprint, so ±Infinity is fine). */
+  rect(P: Float64Array, xl: number, xh: number, yl: number, yh: number): number {
+    const { box, W, H } = this, W1 = W + 1;
+    const a = Math.max(0, xl - box.x0), b = Math.min(W, xh - box.x0), c = Math.max(0, yl - box.y0), d = Math.min(H, yh - box.y0);
     if (a >= b || c >= d) return 0;
-    const P = sums[s];
     return P[b + W1 * d] - P[a + W1 * d] - P[b + W1 * c] + P[a + W1 * c];
+  }
+
+  /** The work of a partition's busiest region. */
+  busiest(p: Partition): number {
+    const per = new Float64Array(this.stations.length);
+    for (const b of p.blocks) per[b.region] += this.rect(this.field([b.region]), b.x0, b.x1, b.y0, b.y1);
+    return Math.max(...per);
+  }
+}
+
+/** Where own cells lie: the least and greatest coordinate along `axis` (0 x, 1 y) of each station's. */
+const lowest = (own: readonly Vec3[][], axis: number) => own.map((cs) => cs.reduce((m, c) => Math.min(m, c[axis]), Infinity));
+const highest = (own: readonly Vec3[][], axis: number) => own.map((cs) => cs.reduce((m, c) => Math.max(m, c[axis]), -Infinity));
+
+/**
+ * The station on each side of the footprint, in the pinwheel's arm order (−x, +x, −y, +y), or null
+ * unless there are four stations, one on each side. A station's side is the one its supply is furthest
+ * beyond, measured in half-widths of the footprint from its centre.
+ */
+function pinwheelArms(stations: readonly Station[], box: Footprint): number[] | null {
+  if (stations.length !== 4) return null;
+  const cx = (box.x0 + box.x1) / 2, cy = (box.y0 + box.y1) / 2, hx = (box.x1 - box.x0 + 1) / 2, hy = (box.y1 - box.y0 + 1) / 2;
+  const arms = [-1, -1, -1, -1];
+  stations.forEach((s, i) => {
+    const u = (s.supply[0] - cx) / hx, v = (s.supply[1] - cy) / hy;
+    const side = Math.abs(u) > Math.abs(v) ? (u < 0 ? 0 : 1) : (v < 0 ? 2 : 3);
+    if (arms[side] < 0) arms[side] = i;
+  });
+  return arms.includes(-1) ? null : arms;
+}
+
+/**
+ * A pinwheel of four regions for four stations on the footprint's four sides (`arms[k]`: the station of
+ * arm k): arm 0 (−x) is x < xa, y < yb (the −x side's lower part, reaching past its middle); arm 1 (+x)
+ * is x ≥ xb, y ≥ ya; arm 2 (−y) is x ≥ xa, y < ya; arm 3 (+y) is x < xb, y ≥ yb. The centre [xa, xb) ×
+ * [ya, yb) is cut at (xm, ym) into four quarters, each going to the arm along whose side it lies (lower
+ * left to 0, lower right to 2, upper right to 1, upper left to 3). Nearest-station (Voronoi) regions
+ * would be triangles meeting in the middle, where a robot has no room to turn.
+ *
+ * Of the pinwheels with arms at least MIN_ARM wide whose arms keep `room` free columns between their
+ * station's own cells and the next arm, the one whose busiest region has the least work (WorkSums); the
+ * arms' edges are chosen with the centre cut in its middle, then the cut for those edges. Ties go to the
+ * first candidate in the order of the loops (deterministic). Null when no pinwheel fits.
+ */
+function balancedPinwheel(work: WorkSums, own: readonly Vec3[][], arms: readonly number[], box: Footprint, room: number): Partition | null {
+  const { x0, y0 } = box, X1 = box.x1 + 1, Y1 = box.y1 + 1;
+  const loX = lowest(own, 0), hiX = highest(own, 0), loY = lowest(own, 1), hiY = highest(own, 1);
+  const range = {
+    xa: [x0 + MIN_ARM, loX[arms[2]] - room], xb: [hiX[arms[3]] + 1 + room, X1 - MIN_ARM],
+    ya: [y0 + MIN_ARM, loY[arms[1]] - room], yb: [hiY[arms[0]] + 1 + room, Y1 - MIN_ARM],
   };
-  const X1 = box.x1 + 1, Y1 = box.y1 + 1;
-  const busiest = (p: Pinwheel): number => Math.max(
-    rect(0, x0, p.xa, y0, p.yb) + rect(0, p.xa, p.xm, p.ya, p.ym), rect(1, p.xb, X1, p.ya, Y1) + rect(1, p.xm, p.xb, p.ym, p.yb),
-    rect(2, p.xa, X1, y0, p.ya) + rect(2, p.xm, p.xb, p.ya, p.ym), rect(3, x0, p.xb, p.yb, Y1) + rect(3, p.xa, p.xm, p.ym, p.yb));
-  let best: Pinwheel | null = null, bestWork = Infinity;
-  const consider = (p: Pinwheel) => { const w = busiest(p); if (w < bestWork) { bestWork = w; best = p; } };
+  const [P0, P1, P2, P3] = arms.map((s) => work.field([s]));
+  const rect = work.rect.bind(work);
+  const busiest = (xa: number, xb: number, ya: number, yb: number, xm: number, ym: number): number => Math.max(
+    rect(P0, x0, xa, y0, yb) + rect(P0, xa, xm, ya, ym), rect(P1, xb, X1, ya, Y1) + rect(P1, xm, xb, ym, yb),
+    rect(P2, xa, X1, y0, ya) + rect(P2, xm, xb, ya, ym), rect(P3, x0, xb, yb, Y1) + rect(P3, xa, xm, ym, yb));
+  // (Assigned in `consider`: declared through `as` so that TypeScript does not narrow it to null here.)
+  let best = null as number[] | null, bestWork = Infinity;
+  const consider = (...p: number[]) => { const w = busiest(p[0], p[1], p[2], p[3], p[4], p[5]); if (w < bestWork) { bestWork = w; best = p; } };
   for (let xa = range.xa[0]; xa <= range.xa[1]; xa++) for (let xb = Math.max(xa, range.xb[0]); xb <= range.xb[1]; xb++) {
     for (let ya = range.ya[0]; ya <= range.ya[1]; ya++) for (let yb = Math.max(ya, range.yb[0]); yb <= range.yb[1]; yb++) {
-      consider({ xa, xb, ya, yb, xm: (xa + xb) >> 1, ym: (ya + yb) >> 1 });
+      consider(xa, xb, ya, yb, (xa + xb) >> 1, (ya + yb) >> 1);
     }
   }
-  const edges: Pinwheel | null = best;
-  if (edges === null) return null;
-  const { xa, xb, ya, yb } = edges;
-  for (let xm = xa; xm <= xb; xm++) for (let ym = ya; ym <= yb; ym++) consider({ xa, xb, ya, yb, xm, ym });
-  return best;
+  if (best === null) return null;
+  const [xa, xb, ya, yb] = best;
+  for (let xm = xa; xm <= xb; xm++) for (let ym = ya; ym <= yb; ym++) consider(xa, xb, ya, yb, xm, ym);
+  const [, , , , xm, ym] = best;
+  const I = Infinity, [a0, a1, a2, a3] = arms;
+  return {
+    kind: 'pinwheel', blocks: [
+      { x0: -I, x1: xa, y0: -I, y1: yb, region: a0 }, { x0: xb, x1: I, y0: ya, y1: I, region: a1 },
+      { x0: xa, x1: I, y0: -I, y1: ya, region: a2 }, { x0: -I, x1: xb, y0: yb, y1: I, region: a3 },
+      { x0: xa, x1: xm, y0: ya, y1: ym, region: a0 }, { x0: xm, x1: xb, y0: ym, y1: yb, region: a1 },
+      { x0: xm, x1: xb, y0: ya, y1: ym, region: a2 }, { x0: xa, x1: xm, y0: ym, y1: yb, region: a3 },
+    ],
+  };
 }
+
+/** Columns [x0, x1) × [y0, y1), ±Infinity for a side open to the outside. */
+type Span = Omit<Block, 'region'>;
+/** A guillotine partition: a leaf is one station's region; a cut at `at` on `axis` (0 x, 1 y) puts `lo` below it, `hi` from it on. */
+type CutTree = { station: number } | { axis: 0 | 1; at: number; lo: CutTree; hi: CutTree };
+
+/**
+ * Guillotine cuts for any number of stations anywhere round the footprint: the plane is cut by a line
+ * x = c or y = c into two sides, each holding some stations' own cells whole with `room` free columns
+ * to the line and at least MIN_ARM of the footprint's columns, and each side is cut again until every
+ * region has one station. Every region is then a rectangle (open to the outside where it reaches it),
+ * so there is no tip without room to turn. The cuts are chosen greedily, the side whose stations share
+ * their work (WorkSums over a set) the worse of the two being the one to minimise, trying the next cut
+ * when a side cannot be cut further (at most MAX_CUT_TRIES times); then each cut's position is moved in
+ * turn to where the busiest region's work is least, until no move helps. Deterministic (stable order,
+ * ties to the lowest position). Null when no such cuts exist.
+ */
+function cutPartition(work: WorkSums, own: readonly Vec3[][], box: Footprint, room: number): Partition | null {
+  const lo = [lowest(own, 0), lowest(own, 1)], hi = [highest(own, 0), highest(own, 1)];
+  const foot = [[box.x0, box.x1 + 1], [box.y0, box.y1 + 1]];
+  const halves = (span: Span, axis: 0 | 1, at: number): [Span, Span] =>
+    axis === 0 ? [{ ...span, x1: at }, { ...span, x0: at }] : [{ ...span, y1: at }, { ...span, y0: at }];
+  /** The positions [from, to] a cut on `axis` across `span` may take with stations `below` under it and `above` over it. */
+  const positions = (span: Span, axis: 0 | 1, below: readonly number[], above: readonly number[]): [number, number] => {
+    const s0 = axis === 0 ? span.x0 : span.y0, s1 = axis === 0 ? span.x1 : span.y1;
+    let from = Math.max(s0, foot[axis][0]) + MIN_ARM, to = Math.min(s1, foot[axis][1]) - MIN_ARM;
+    for (const s of below) from = Math.max(from, hi[axis][s] + 1 + room);
+    for (const s of above) to = Math.min(to, lo[axis][s] - room);
+    return [from, to];
+  };
+  const shared = (set: readonly number[], s: Span) => work.rect(work.field(set), s.x0, s.x1, s.y0, s.y1);
+  let tries = 0;
+  const grow = (span: Span, set: readonly number[]): CutTree | null => {
+    if (set.length === 1) return { station: set[0] };
+    // Per way of parting the set (a prefix of it in order along an axis: sides separable by a line),
+    // the best position; those ways best first.
+    const ways: { axis: 0 | 1; at: number; below: number[]; above: number[]; score: number }[] = [];
+    for (const axis of [0, 1] as const) {
+      const order = [...set].sort((a, b) => lo[axis][a] - lo[axis][b] || a - b);
+      for (let k = 1; k < order.length; k++) {
+        const below = order.slice(0, k), above = order.slice(k);
+        const [from, to] = positions(span, axis, below, above);
+        let at = NaN, score = Infinity;
+        for (let c = from; c <= to; c++) {
+          const [sb, sa] = halves(span, axis, c);
+          const w = Math.max(shared(below, sb), shared(above, sa));
+          if (w < score) { score = w; at = c; }
+        }
+        if (score < Infinity) ways.push({ axis, at, below, above, score });
+      }
+    }
+    ways.sort((a, b) => a.score - b.score);
+    for (const w of ways) {
+      if (++tries > MAX_CUT_TRIES) return null;
+      const [sb, sa] = halves(span, w.axis, w.at);
+      const l = grow(sb, w.below), h = l && grow(sa, w.above);
+      if (h) return { axis: w.axis, at: w.at, lo: l, hi: h };
+    }
+    return null;
+  };
+  const I = Infinity, plane: Span = { x0: -I, x1: I, y0: -I, y1: I };
+  const tree = grow(plane, own.map((_, s) => s));
+  if (!tree) return null;
+  const stationsOf = (t: CutTree): number[] => ('station' in t ? [t.station] : [...stationsOf(t.lo), ...stationsOf(t.hi)]);
+  /** The tree's blocks, or null when a cut has left its positions (moving an outer cut shrinks the inner sides). */
+  const blocksOf = (t: CutTree, span: Span, out: Block[]): Block[] | null => {
+    if ('station' in t) { out.push({ ...span, region: t.station }); return out; }
+    const [from, to] = positions(span, t.axis, stationsOf(t.lo), stationsOf(t.hi));
+    if (t.at < from || t.at > to) return null;
+    const [sb, sa] = halves(span, t.axis, t.at);
+    return blocksOf(t.lo, sb, out) && blocksOf(t.hi, sa, out);
+  };
+  const cuts: Extract<CutTree, { at: number }>[] = [];
+  const collect = (t: CutTree) => { if (!('station' in t)) { cuts.push(t); collect(t.lo); collect(t.hi); } };
+  collect(tree);
+  const scoreOf = () => { const b = blocksOf(tree, plane, []); return b ? work.busiest({ kind: 'cuts', blocks: b }) : Infinity; };
+  let best = scoreOf();
+  for (let moved = true; moved;) {
+    moved = false;
+    for (const cut of cuts) {
+      let at = cut.at;
+      for (let c = foot[cut.axis][0]; c <= foot[cut.axis][1]; c++) {
+        cut.at = c;
+        const w = scoreOf();
+        if (w < best) { best = w; at = c; moved = true; }
+      }
+      cut.at = at;
+    }
+  }
+  return { kind: 'cuts', blocks: blocksOf(tree, plane, [])! };
+}
+
 /** The packed motions of one region's plan: a `MotionLog`'s fields (a copy of one from a worker thread has no methods). */
 export type LogData = Pick<MotionLog, 'box' | 'types' | 'length' | 'robot' | 'type' | 'kind' | 't0' | 'dur' | 'arg'>;
 
