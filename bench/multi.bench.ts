@@ -32,7 +32,7 @@ export default async function (): Promise<void> {
       console.log(`${`${size}³`.padEnd(6)}${String(robots).padStart(6)}${String(r.stations).padStart(9)}  ${r.status.padEnd(9)} ${`${r.placed}/${r.voxels}`.padStart(14)}` +
         `${s.toFixed(1).padStart(12)}${cpu.toFixed(1).padStart(7)}${(r.makespan_s / 3600).toFixed(1).padStart(12)}${(r.lower_bound_s / 3600).toFixed(1).padStart(9)}` +
         `${r.ratio_to_lower_bound.toFixed(2).padStart(7)}${r.ratio_to_column_bound.toFixed(2).padStart(14)}${String(r.searches).padStart(10)}${String(r.expansions).padStart(12)}${verified.padStart(10)}  ${r.sequence}  ${r.split}`);
-      for (const g of r.regions ?? []) console.log(`      region ${g.station}: ${g.robots} robots, ${g.status} ${g.placed}/${g.voxels}, ${(g.planning_ms / 1000).toFixed(1)} s, ${g.sequence}`);
+      for (const g of r.regions ?? []) console.log(`      region ${g.station}: ${g.robots} robots, ${g.status} ${g.placed}/${g.voxels}, ${(g.planning_ms / 1000).toFixed(1)} s, ${g.sequence}, makespan ${(g.makespan_s / 3600).toFixed(1)} h${g.reason ? ` (${g.reason})` : ''}`);
       if (r.status !== 'complete') console.log(`      stopped: ${r.reason}`);
     }
   }

@@ -69,9 +69,9 @@ export interface MultiOptions {
   maxExpansions?: number;
   now?: () => number;
   /**
-   * Split the build among its four stations (split.ts): true or false forces it (a build that cannot be
+   * Split the build among its stations (split.ts): true or false forces it (a build that cannot be
    * split is planned whole, the report's `split` says why); by default only from SPLIT_MIN_VOXELS voxels
-   * and SPLIT_MIN_ROBOTS robots.
+   * with two stations or more and SPLIT_MIN_ROBOTS_PER_STATION robots per station.
    */
   split?: boolean;
 }
@@ -119,14 +119,21 @@ export interface MultiPlan {
 }
 
 /**
- * Builds split among their stations by default (split.ts): stations on four sides, at least
- * SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS robots. Measured on cubes (bench/multi.bench.ts, split
- * against whole, makespan / bound and planning CPU): 16 robots at 20³ 2.36× / 25 s against 2.60× / 39 s,
- * at 25³ 2.37× / 45 s against 2.50× / 99 s, and at 50³ only the split finishes in 10 minutes; but 16
- * robots at 10³ 3.77× against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06×
- * against 1.67× (docs/multi-robot.md, "Splitting the build among stations").
+ * Builds split among their stations by default (split.ts): two stations or more, at least
+ * SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS_PER_STATION robots per station. Measured on cubes
+ * (bench/multi.bench.ts, split against whole, makespan / bound and planning CPU). Four stations: 16
+ * robots at 20³ 2.29× / 18 s (2.36× / 25 s with the pinwheel) against 2.60× / 39 s, at 25³ 2.37× / 45 s
+ * against 2.50× / 99 s, and at 50³ only the split finishes in 10 minutes; but 16 robots at 10³ 3.77×
+ * against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06× against 1.67×. Two
+ * stations at 25³: 8 robots 2.11× / 33 s against 2.28× / 71 s, 16 robots 3.26× / 61 s against 3.68× /
+ * 142 s. Three stations at 25³: 8 robots 2.06× / 33 s against 2.09× / 38 s (not split by default: too
+ * close to call), 16 robots 3.52× / 50 s against 2.87× / 169 s (split by default all the same: the
+ * rule is one figure per station, and planning it whole cost 3.4× the CPU). At 50³ with 16 robots at
+ * two and three stations neither finished in 10 minutes on a loaded machine (split: 34 295 and 29 698
+ * of 125 000 voxels). docs/multi-robot.md,
+ * "Splitting the build among stations".
  */
-const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS = 16;
+const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS_PER_STATION = 4;
 /**
  * The build order of a region when none is asked for: the stepped front alone, with its ramp down to
  * the region's one pad (algorithm 2's ranks gave 2.62× a 25³ region's bound against 2.09×, and 3.36–3.44×
@@ -281,8 +288,10 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
-  const wanted = opts.split ?? (stations.length === 4 && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS);
-  let jobs: RegionJob[] | null = null, split = `no (by default only with stations on four sides, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS} robots or more)`;
+  const S = stations.length;
+  const wanted = opts.split ?? (S >= 2 && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS_PER_STATION * S);
+  let jobs: RegionJob[] | null = null;
+  let split = `no (by default only with two stations or more, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS_PER_STATION} robots per station or more)`;
   if (opts.split === false) split = 'no (not asked for)';
   if (wanted) {
     const got = splitBuild({ target: spec.target, seed, stations, robots, gravity: spec.gravity });
@@ -402,7 +411,7 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
  * nothing; and in a second build order by default; on small builds that none completes, in the stepped
  * pyramid last and then with fewer robots building, `report.active_robots`; searches, expansions and
- * planning time count every schedule made). Large builds with stations on four sides are split among the stations (split.ts) and
+ * planning time count every schedule made). Large builds with enough robots per station are split among the stations (split.ts) and
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
  * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
