@@ -149,7 +149,7 @@ describe('splitting a multi-robot build among its stations', () => {
     for (let y = -12; y < 22; y++) for (let x = -12; x < 22; x++) expect(order[regionAt(a, x, y)]).toBe(regionAt(b, x, y));
   });
 
-  it('splits two stations given as cells on the ±y sides by a cut across y, and refuses one station with a reason', () => {
+  it('splits two stations given as cells on the ±y sides by a cut across y, and refuses one station, or two whose pads no line parts, with a reason', () => {
     const target = cubeSpec(10).target;
     const lay = defaultLayout(target, 4, 8);
     const seed = lay.seed.filter((c) => c[1] < 0 || c[1] > 9);
@@ -160,6 +160,12 @@ describe('splitting a multi-robot build among its stations', () => {
     const one = prepareMulti({ pitch_mm: 101.6, gravity: true, target, seed: seed.filter((c) => c[1] < 0), stations: [lay.stations[2]] }, { robots: 2, split: true });
     expect(one.jobs).toBeNull();
     expect(one.split).toBe('no (a split needs two stations or more, not 1)');
+    // A second station beside the first's supply: no line parts their pads.
+    const [s1] = lay.stations, near = { id: 'S9', supply: [s1.supply[0] - 1, s1.supply[1], s1.supply[2]] as Vec3 };
+    const pads = lay.seed.filter((c) => c[0] < 0);
+    const close = prepareMulti({ pitch_mm: 101.6, gravity: true, target, seed: pads, stations: [s1, near] }, { robots: 2, split: true });
+    expect(close.jobs).toBeNull();
+    expect(close.split).toBe('no (the structure\'s 10 × 10 columns leave no regions 2 wide that clear the pads)');
   });
 
   it('gives a region whose worker thread throws, crashes or exits a failed status and why; the others complete and the plan and report name it', async () => {
