@@ -8,7 +8,7 @@ import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
-import { mergeLogs, regionAt, splitBuild, type LogData, type Pinwheel } from './split.ts';
+import { mergeLogs, regionAt, splitBuild, type LogData, type Partition } from './split.ts';
 
 /**
  * Candidate voxels per placement: a schedule starts with the first count and carries on from where it gets
@@ -70,9 +70,9 @@ export interface MultiOptions {
   maxExpansions?: number;
   now?: () => number;
   /**
-   * Split the build among its four stations (split.ts): true or false forces it (a build that cannot be
+   * Split the build among its stations (split.ts): true or false forces it (a build that cannot be
    * split is planned whole, the report's `split` says why); by default only from SPLIT_MIN_VOXELS voxels
-   * and SPLIT_MIN_ROBOTS robots.
+   * with two stations or more and SPLIT_MIN_ROBOTS_PER_STATION robots per station.
    */
   split?: boolean;
 }
@@ -106,8 +106,11 @@ export interface MultiReport {
   searches: number;
   expansions: number;
   planning_ms: number;
-  /** A split build's regions: station, robots, voxels, placed, status, build order, makespan (s) and planning time (ms) of each. */
-  regions?: { station: string; robots: number; voxels: number; placed: number; status: MultiStatus; sequence: SequenceName; makespan_s: number; planning_ms: number }[];
+  /**
+   * A split build's regions: station, robots, voxels, placed, status, why it stopped ('' when complete),
+   * build order, makespan (s) and planning time (ms) of each.
+   */
+  regions?: { station: string; robots: number; voxels: number; placed: number; status: MultiStatus; reason: string; sequence: SequenceName; makespan_s: number; planning_ms: number }[];
 }
 
 export interface MultiPlan {
@@ -117,14 +120,21 @@ export interface MultiPlan {
 }
 
 /**
- * Builds split among their stations by default (split.ts): stations on four sides, at least
- * SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS robots. Measured on cubes (bench/multi.bench.ts, split
- * against whole, makespan / bound and planning CPU): 16 robots at 20³ 2.36× / 25 s against 2.60× / 39 s,
- * at 25³ 2.37× / 45 s against 2.50× / 99 s, and at 50³ only the split finishes in 10 minutes; but 16
- * robots at 10³ 3.77× against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06×
- * against 1.67× (docs/multi-robot.md, "Splitting the build among stations").
+ * Builds split among their stations by default (split.ts): two stations or more, at least
+ * SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS_PER_STATION robots per station. Measured on cubes
+ * (bench/multi.bench.ts, split against whole, makespan / bound and planning CPU). Four stations: 16
+ * robots at 20³ 2.29× / 18 s (2.36× / 25 s with the pinwheel) against 2.60× / 39 s, at 25³ 2.37× / 45 s
+ * against 2.50× / 99 s, and at 50³ only the split finishes in 10 minutes; but 16 robots at 10³ 3.77×
+ * against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06× against 1.67×. Two
+ * stations at 25³: 8 robots 2.11× / 33 s against 2.28× / 71 s, 16 robots 3.26× / 61 s against 3.68× /
+ * 142 s. Three stations at 25³: 8 robots 2.06× / 33 s against 2.09× / 38 s (not split by default: too
+ * close to call), 16 robots 3.52× / 50 s against 2.87× / 169 s (split by default all the same: the
+ * rule is one figure per station, and planning it whole cost 3.4× the CPU). At 50³ with 16 robots at
+ * two and three stations neither finished in 10 minutes on a loaded machine (split: 34 295 and 29 698
+ * of 125 000 voxels). docs/multi-robot.md,
+ * "Splitting the build among stations".
  */
-const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS = 16;
+const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS_PER_STATION = 4;
 /**
  * The build order of a region when none is asked for: the stepped front alone, with its ramp down to
  * the region's one pad (algorithm 2's ranks gave 2.62× a 25³ region's bound against 2.09×, and 3.36–3.44×
@@ -205,11 +215,11 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
 
 /**
  * One region of a split build, as plain data (it crosses to a worker thread): the region's cells, seed,
- * station and robots (with the whole plan's ids), the pinwheel that says which columns are its own, and
- * how to schedule.
+ * station and robots (with the whole plan's ids), the partition that says which columns are its own
+ * (`region`: its station's index in the whole layout), and how to schedule.
  */
 export interface RegionJob {
-  region: number; pinwheel: Pinwheel;
+  region: number; partition: Partition;
   target: Vec3[]; seed: Vec3[]; stations: Station[]; robots: RobotStart[]; gravity: boolean; pitch_mm: number;
   /** How to schedule the region; always in one build order. */
   scheduling: Scheduling & { sequence: SequenceName };
@@ -229,8 +239,8 @@ export interface RegionResult {
  */
 export function planRegion(job: RegionJob, maxMs: number, now: () => number = () => performance.now()): RegionResult {
   const t0 = now();
-  const { pinwheel, region } = job;
-  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(pinwheel, x, y) !== region }, job.scheduling, t0 + maxMs, now);
+  const { partition, region } = job;
+  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(partition, x, y) !== region }, job.scheduling, t0 + maxMs, now);
   const r = got.res;
   return {
     status: r.status, reason: r.reason, sequence: got.sequence, stuck: got.stuck, placed: r.placed, makespanS: r.makespanS, active: got.active,
@@ -283,15 +293,17 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
-  const wanted = opts.split ?? (stations.length === 4 && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS);
-  let jobs: RegionJob[] | null = null, split = `no (by default only with stations on four sides, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS} robots or more)`;
+  const S = stations.length;
+  const wanted = opts.split ?? (S >= 2 && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS_PER_STATION * S);
+  let jobs: RegionJob[] | null = null;
+  let split = `no (by default only with two stations or more, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS_PER_STATION} robots per station or more)`;
   if (opts.split === false) split = 'no (not asked for)';
   if (wanted) {
     const got = splitBuild({ target: spec.target, seed, stations, robots, gravity: spec.gravity });
     if (typeof got === 'string') split = `no (${got})`;
     else {
       jobs = got.regions.map((g) => ({
-        region: g.station, pinwheel: got.pinwheel, target: g.target.map((v) => spec.target[v]), seed: g.seed,
+        region: g.station, partition: got.partition, target: g.target.map((v) => spec.target[v]), seed: g.seed,
         stations: [stations[g.station]], robots: g.robots.map((r) => robots[r]), gravity: spec.gravity, pitch_mm: spec.pitch_mm,
         scheduling: { ...scheduling, sequence: opts.sequence ?? REGION_SEQUENCE },
       }));
@@ -315,10 +327,13 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     got = mergeRegions(whole, setup.jobs, results);
     regions = setup.jobs.map((j, k) => ({
       station: j.stations[0].id, robots: j.robots.length, voxels: j.target.length, placed: results[k].placed,
-      status: results[k].status, sequence: results[k].sequence, makespan_s: results[k].makespanS, planning_ms: results[k].planningMs,
+      status: results[k].status, reason: results[k].reason, sequence: results[k].sequence, makespan_s: results[k].makespanS, planning_ms: results[k].planningMs,
     }));
-    const stuck = results.findIndex((r) => r.status !== 'complete');
-    if (stuck >= 0 && endMs - now() > 0 && got.res.status !== 'deadline') {
+    const stuck = results.findIndex((r) => r.status !== 'complete'), failed = results.findIndex((r) => r.status === 'failed');
+    // A region whose worker thread failed is not planned again, whole or alone: what ended the thread
+    // (memory, a bug) would likely end this one too, and the plan keeps the other regions' work.
+    if (failed >= 0) split = `${setup.jobs.length} regions; region ${setup.jobs[failed].stations[0].id} failed (${results[failed].reason})`;
+    else if (stuck >= 0 && endMs - now() > 0 && got.res.status !== 'deadline') {
       const j = setup.jobs[stuck];
       const alone = scheduleOrders(whole, scheduling, endMs, now);
       alone.searches += got.searches; alone.expansions += got.expansions;
@@ -348,13 +363,16 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     searches, expansions, planning_ms: now() - startMs,
     ...(regions ? { regions } : {}),
   };
-  res.header.stats = { ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence };
+  res.header.stats = {
+    ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence,
+    ...(res.status === 'complete' ? {} : { reason }), ...(setup.jobs ? { split } : {}),
+  };
   return { header: res.header, log: res.log, report, robots: res.robots };
 }
 
 /**
- * The regions' schedules as one: motions merged (split.ts), the status of the first region that did not
- * complete (with its station in the reason), voxels, searches and expansions summed; the build order
+ * The regions' schedules as one: motions merged (split.ts), the status of the first region that failed
+ * (its worker thread), else of the first that did not complete (with its station in the reason), voxels, searches and expansions summed; the build order
  * is the regions' (all are scheduled in the same one).
  */
 function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonly RegionResult[]): Scheduled {
@@ -371,7 +389,8 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
   const log = mergeLogs(results.map((r) => r.log), robotOf, stationOf, box);
   let makespanS = 0;
   for (let i = 0; i < log.length; i++) makespanS = Math.max(makespanS, log.t1(i));
-  const k = results.findIndex((r) => r.status !== 'complete');
+  const failed = results.findIndex((r) => r.status === 'failed');
+  const k = failed >= 0 ? failed : results.findIndex((r) => r.status !== 'complete');
   const status = k < 0 ? 'complete' : results[k].status;
   const reason = k < 0 ? '' : `region of station ${jobs[k].stations[0].id}: ${results[k].reason}`;
   const endOf = new Map(results.flatMap((r) => r.robots.map((q) => [q.id, q])));
@@ -397,7 +416,7 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
  * nothing; and in a second build order by default; on small builds that none completes, in the stepped
  * pyramid last and then with fewer robots building, `report.active_robots`; searches, expansions and
- * planning time count every schedule made). Large builds with stations on four sides are split among the stations (split.ts) and
+ * planning time count every schedule made). Large builds with enough robots per station are split among the stations (split.ts) and
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
  * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
