@@ -682,7 +682,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const inHand = last && N - placed - 1 <= carriers() - 1;
     if (inHand) listOthers(v, g);
     if (ok.length > 0 && !inHand && !stationsGoOn(v, g, np)) ok = [];
-    if (ok.length > 0 && !inHand && cutsOffNeighbour(v)) ok = [];
+    // In the end game (no more voxels left after v than robots that can still get back to parking, r
+    // among them), a neighbour may keep only poses its placer cannot leave: each voxel left can have a
+    // robot of its own (pyramid:9's 7×7 ring at two stations: (5,7,1) first leaves (4,7,1) placeable only
+    // from the ring's top, and (7,7,1) from the pad's side).
+    if (ok.length > 0 && !inHand && cutsOffNeighbour(v, N - placed - 1 <= freeRobots(r) + 1)) ok = [];
     // In the end game the carriers must reach their voxels past r standing where it places v (it stays).
     if (inHand) ok = ok.filter((p) => withBodyOf(p, () => carriersReach(r, v)));
     if (ok.length > 0 && !carriersGoOn(r, cell)) ok = [];
@@ -701,8 +705,17 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       });
     }
     takeOut(v);
+    // mayReach found some pose placing v within r's reach; when the checks left only some of them, one of
+    // those must be (pyramid:9's 7×7 ring: the one pose of (4,7,1) that gets back to parking, on the
+    // ring's top, is reached by no robot; the one that is reached, at the other end, is left for the last tier).
+    if (ok.length > 0 && ok.length < own.length) {
+      okGoal.clear();
+      for (const p of ok) okGoal.addPose(p);
+      if (world.reaches(poseOf.subarray(r, r + 1), 1, okGoal, accessBudget) === false) ok = [];
+    }
     return ok;
   };
+  const okGoal = world.cellGoal();
   /**
    * Placing a voxel takes placing poses from the voxels beside it in its layer: it fills a cell one of
    * their picks/places would sweep (a side placement one level up swings the voxel across the cell beside
@@ -711,7 +724,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * and whose placing poses could be reached from the parking endpoints before, still has one that can.
    * Without this, a 3³ cube's top layer built centre first leaves the middles of its edges placeable only
    * through the centre voxel (as they were before picks and places had to keep their sweeps empty).
-   * `neighbourPoses(v)` counts their poses with v not in place, `cutsOffNeighbour(v)` decides with v in place.
+   * `neighbourPoses(v)` counts their poses with v not in place, `cutsOffNeighbour(v, strandable)` decides with
+   * v in place; with `strandable` a neighbour that keeps only poses its placer cannot get back from counts as kept.
    */
   const near: number[] = [], nearCount: number[] = [];
   const nearBuf = new Int32Array(24 * 6), nearGoal = world.cellGoal();
@@ -724,13 +738,20 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       near.push(w); nearCount.push(world.posesReaching(targetIdx[w], nearBuf));
     }
   };
-  const cutsOffNeighbour = (v: number): boolean => {
+  const cutsOffNeighbour = (v: number, strandable: boolean): boolean => {
     const cell = targetIdx[v];
     for (let i = 0; i < near.length; i++) {
       const w = targetIdx[near[i]];
       if (world.posesReaching(w, nearBuf) >= nearCount[i]) continue;
       nearGoal.clear(); nearGoal.add(w);
       if (world.reaches(home, R, nearGoal, accessBudget) !== false) continue;
+      if (strandable && nearGoal.needs !== null) {
+        const needs = nearGoal.needs;
+        nearGoal.needs = null;
+        const any = world.reaches(home, R, nearGoal, accessBudget);
+        nearGoal.needs = needs;
+        if (any !== false) continue;
+      }
       // Out of reach now: v is to blame only when it was within reach without v.
       occ.cells[cell] = EMPTY; toParkField.undo(); built[cell] = EMPTY;
       const before = world.reaches(home, R, nearGoal, accessBudget);
