@@ -36,20 +36,6 @@ describe('multi-robot construction of small shapes that climbs cannot always be 
       expect(problems).toEqual([]);
     });
   }
-
-  it('stops short of pyramid:9 with two robots at two stations with a reason and the state reached, and the partial plan breaks no rule but the end state', () => {
-    // A known limit: in the stepped front and the ranks its last three voxels each cut the 5×5's top
-    // off, and the one-wide ring up there has no room for three carriers to wait; the stepped pyramid
-    // gets stuck too with stations on two sides. Default portfolio, every count of robots building.
-    const { report, robots, problems } = plan('pyramid:9', 2, 2, undefined);
-    expect(report.status).toBe('deadlock');
-    expect(robots.map((r) => r.id)).toEqual(['R1', 'R2']);
-    expect(robots.every((r) => Number.isFinite(r.freeS) && r.pose.back.cell.length === 3)).toBe(true);
-    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\).*; tried with 2, 1 robots building in turn$/);
-    expect(report.placed).toBeLessThan(165);
-    expect(problems.length).toBeGreaterThan(0);
-    expect(problems.every((p) => p.startsWith('rule 6'))).toBe(true);
-  });
 });
 
 describe('multi-robot construction of small shapes whose last voxels seal each other off', () => {
@@ -75,7 +61,8 @@ describe('multi-robot construction of small shapes whose last voxels seal each o
   }
 
   it('four robots at four stations finish pyramid:8 with one of them building while the others stay parked at their starts (114 of 120 before in the stepped front), and the plan verifies', () => {
-    // Every robot building ends in congestion on the 4×4's top, whatever the order; fewer do not.
+    // In the stepped front every robot building ends in congestion on the 4×4's top; fewer do not (the
+    // default plan now finishes it with all four in the stepped pyramid).
     const { report, problems, movers } = plan('pyramid:8', 4, 4, 'stepped');
     expect(report.reason).toBe('');
     expect(report.placed).toBe(120);
@@ -91,5 +78,49 @@ describe('multi-robot construction of small shapes whose last voxels seal each o
     expect(report.placed).toBe(165);
     expect(report.sequence).toBe('pyramid');
     expect(problems).toEqual([]);
+  });
+});
+
+describe('multi-robot construction of pyramid:9, whose one-deep 7×7 ring closes its sides off from each other at the end', () => {
+  // Each stopped one to three voxels short before the end-game rules of scheduler.ts (voxels placed
+  // before in `was`): a placement pose must be one the robot can reach, a neighbour may keep only poses
+  // its placer cannot leave when every voxel left can have a robot of its own, and with twelve voxels
+  // or fewer left no voxel may leave another without a reachable pose (sealWatch) nor the build with
+  // fewer than two robots that can still build (keepsBuilders). Planned in the build order the default
+  // plan completes them in, to stay fast.
+  const cases: { robots: number; stations: number; sequence: SequenceName; was: number; building: number }[] = [
+    { robots: 2, stations: 1, sequence: 'pyramid', was: 163, building: 2 },
+    { robots: 2, stations: 2, sequence: 'pyramid', was: 163, building: 2 },
+    { robots: 2, stations: 3, sequence: 'stepped', was: 162, building: 2 },
+    { robots: 3, stations: 2, sequence: 'pyramid', was: 163, building: 3 },
+    { robots: 4, stations: 2, sequence: 'pyramid', was: 162, building: 4 },
+    { robots: 4, stations: 3, sequence: 'pyramid', was: 163, building: 4 },
+    // With all eight building the schedule still stops short; with four (planMulti's fallback) it finishes.
+    { robots: 8, stations: 2, sequence: 'pyramid', was: 163, building: 4 },
+  ];
+  for (const c of cases) {
+    const who = c.building === c.robots ? 'every robot building' : `${c.building} of them building`;
+    it(`${c.robots} robots at ${c.stations} station${c.stations > 1 ? 's' : ''} finish pyramid:9 in the ${c.sequence} order with ${who} (${c.was} of 165 before), and the plan verifies`, () => {
+      const { report, problems, movers } = plan('pyramid:9', c.robots, c.stations, c.sequence);
+      expect(report.reason).toBe('');
+      expect(report.placed).toBe(165);
+      expect(report.active_robots).toBe(c.building);
+      expect(movers.size).toBe(c.building);
+      expect(problems).toEqual([]);
+    });
+  }
+
+  it('in algorithm 2\'s ranks alone, two robots at two stations still stop short of pyramid:9 with a reason and the state reached, and the partial plan breaks no rule but the end state', () => {
+    // A known limit of that order: its last voxels (the 5×5's gap and the 3×3's last) each cut the 5×5's
+    // top off, and the one-wide ring up there has no room for the carriers to wait. The default plan
+    // finishes it in the stepped pyramid (above).
+    const { report, robots, problems } = plan('pyramid:9', 2, 2, 'rank');
+    expect(report.status).toBe('deadlock');
+    expect(robots.map((r) => r.id)).toEqual(['R1', 'R2']);
+    expect(robots.every((r) => Number.isFinite(r.freeS) && r.pose.back.cell.length === 3)).toBe(true);
+    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\).*; tried with 2, 1 robots building in turn$/);
+    expect(report.placed).toBeLessThan(165);
+    expect(problems.length).toBeGreaterThan(0);
+    expect(problems.every((p) => p.startsWith('rule 6'))).toBe(true);
   });
 });

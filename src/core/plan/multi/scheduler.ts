@@ -91,6 +91,11 @@ const CHARGE_MAX_VOXELS = 5_000;
 const PRUNE_EVERY = 256;
 /** Poses a check of the way to parking with a candidate voxel in place may visit before the field is updated instead. */
 const PARK_CHECK_POSES = 1_000;
+/**
+ * Voxels left from which the access checks keep every voxel left that the stations reach within their
+ * reach, and two robots that can still build (sealWatch).
+ */
+const SEAL_WATCH = 12;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
 const NEAR_CELLS = 4;
 
@@ -550,7 +555,67 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // Nor the layer above, when they reach it now (enclosure:5x5x3: its layer-1 walls, closed round
     // before anything went on top, are two voxels high and one thick, which robots can climb but not
     // come down from). Needs aboveReached(z) asked before v went in (putIn).
-    return aboveReached(z) !== true || world.reaches(accessBuf, np, aboveCells, accessBudget, cell) !== false;
+    if (aboveReached(z) === true && world.reaches(accessBuf, np, aboveCells, accessBudget, cell) === false) return false;
+    // In the end game, nor any voxel left that they reach a placement of now (sealWatch).
+    for (const w of watched) {
+      if (w === v) continue;
+      oneCell.clear(); oneCell.add(targetIdx[w]);
+      if (world.reaches(accessBuf, np, oneCell, accessBudget) === false) return false;
+    }
+    return true;
+  };
+  /**
+   * In the end game (SEAL_WATCH voxels left or fewer): the unassigned voxels whose placement the stations'
+   * pick poses reach now (`watched`; robots ignored, any pose, unknown counts as no) and the robots that
+   * can still build (`builders`, see `builds`), kept while nothing is committed or completed (epoch) and
+   * asked before a candidate goes in (putIn). A voxel that leaves a watched one no pose within reach ends
+   * the build unless a carrier stands ready (pyramid:9 at two stations: (4,7,1) on the 7×7's +y side cut
+   * off the last two of its −y side); one that leaves a single builder makes it place all the rest but
+   * the last from poses it can get back from (keepsBuilders).
+   */
+  const watched: number[] = [], oneCell = world.cellGoal(), leftCells = world.cellGoal();
+  const leftBuf = new Int32Array(24 * 6 * Math.max(1, S));
+  let leftEpoch = -1, builders = 0;
+  const sealWatch = (): void => {
+    if (leftEpoch === epoch || N - placed > SEAL_WATCH) return;
+    leftEpoch = epoch; leftCells.clear(); watched.length = 0;
+    for (let w = 0; w < N; w++) if (!assigned[w]) leftCells.add(targetIdx[w]);
+    let np = 0;
+    for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], leftBuf.subarray(np));
+    for (let w = 0; w < N; w++) {
+      if (assigned[w]) continue;
+      oneCell.clear(); oneCell.add(targetIdx[w]);
+      if (world.reaches(leftBuf, np, oneCell, accessBudget) === true) watched.push(w);
+    }
+    builders = 0;
+    for (let q = 0; q < active; q++) if (builds(q, poseOf[q], -1)) builders++;
+  };
+  /**
+   * Whether robot q at `pose` can still build: it reaches a placement of a voxel left but `except` (robots
+   * ignored, unknown counts as yes) and can get back to parking or carries a voxel (one it can still place).
+   */
+  const builds = (q: number, pose: number, except: number): boolean =>
+    (carrying[q] === 1 || toParkField.has(pose)) && world.reaches([pose], 1, leftCells, accessBudget, except) !== false;
+  /**
+   * With v in place, in the end game: the poses of `ok` from which robot r placing v leaves as many robots
+   * that can still build (`builds`) as there were, up to two (and the voxels left after v). pyramid:9 at
+   * two stations: with three voxels of the 7×7's ring left, one robot placed (4,1,1) from a wall it could
+   * not leave, and the other, alone, had to place (4,7,1) from the ring's top, where it stays too, before
+   * (7,7,1), which then nobody could place.
+   */
+  const keepsBuilders = (r: number, v: number, ok: number[]): number[] => {
+    const need = Math.min(2, builders, N - placed - 1);
+    const cell = targetIdx[v];
+    let n = 0;
+    for (let q = 0; q < active && n < need; q++) if (q !== r && builds(q, poseOf[q], cell)) n++;
+    if (n >= need) return ok;
+    if (n + 1 < need) return [];
+    // r has placed its voxel: it builds on only from a pose it can get back to parking from.
+    const was = carrying[r];
+    carrying[r] = 0;
+    const kept = ok.filter((p) => builds(r, p, cell));
+    carrying[r] = was;
+    return kept;
   };
   /**
    * Whether the stations' pick poses reach a placement of an unassigned voxel of layer z + 1 (aboveCells)
@@ -602,6 +667,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     for (const p of pending) { pendingWas.push(occ.cells[p.cell]); occ.cells[p.cell] = VOXEL; }
     withoutV?.();
     aboveReached(input.target[v][2]);
+    sealWatch();
     occ.cells[cell] = VOXEL;
     built[cell] = VOXEL; putCell = cell; fieldUpdated = false;
     toParkField.beginDescents();
@@ -682,6 +748,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const inHand = last && N - placed - 1 <= carriers() - 1;
     if (inHand) listOthers(v, g);
     if (ok.length > 0 && !inHand && !stationsGoOn(v, g, np)) ok = [];
+    if (ok.length > 0 && !inHand && N - placed <= SEAL_WATCH) ok = keepsBuilders(r, v, ok);
     // In the end game (no more voxels left after v than robots that can still get back to parking, r
     // among them), a neighbour may keep only poses its placer cannot leave: each voxel left can have a
     // robot of its own (pyramid:9's 7×7 ring at two stations: (5,7,1) first leaves (4,7,1) placeable only
@@ -767,19 +834,22 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
 
   /**
-   * The last resort's look-ahead: whether, with v (and every voxel under construction) in place, the
-   * stations still reach a placement of another remaining voxel and of the layer above (stationsGoOn),
-   * and every other carrier one of its own (carriersGoOn), robots ignored. A voxel that fails it ends the
+   * The last resort's look-ahead: the poses placing v (none when it fails) when, with v (and every voxel
+   * under construction) in place, the stations still reach a placement of another remaining voxel and of
+   * the layer above (stationsGoOn), and every other carrier one of its own (carriersGoOn), robots ignored. A voxel that fails it ends the
    * build whatever the robots do (pyramid:8's last 4×4 voxel, placed while two of the 2×2 above were
-   * left, cut the 4×4's top off from the pads), whereas waiting lets the robots untangle.
+   * left, cut the 4×4's top off from the pads), whereas waiting lets the robots untangle. In the end game
+   * only the poses that keep the builders (keepsBuilders).
    */
-  const keepsBuildGoing = (r: number, v: number): boolean => {
+  const keepsBuildGoing = (r: number, v: number): number[] => {
+    let poses = Array.from(goalBuf.subarray(0, world.posesReaching(targetIdx[v], goalBuf)));
     const np = putIn(v);
     fieldWithV();
     otherCells.needs = nearGoal.needs = toParkField;
-    const goOn = stationsGoOn(v, input.groups[v], np) && carriersGoOn(r, targetIdx[v]);
+    if (!stationsGoOn(v, input.groups[v], np) || !carriersGoOn(r, targetIdx[v])) poses = [];
+    else if (N - placed <= SEAL_WATCH) poses = keepsBuilders(r, v, poses);
     takeOut(v);
-    return goOn;
+    return poses;
   };
   /** Building robots other than r that can still get back to parking on the committed structure (other robots ignored). */
   const freeRobots = (r: number): number => {
@@ -834,11 +904,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       if (voxelOf.size > 0) return;
       for (const v of voxels) for (const p of accessPoses(r, v, group, true)) take(p, v);
       if (voxelOf.size > 0) return;
-      for (const v of voxels) {
-        if (!keepsBuildGoing(r, v)) continue;
-        const n = world.posesReaching(targetIdx[v], goalBuf);
-        for (let k = 0; k < n; k++) take(goalBuf[k], v);
-      }
+      for (const v of voxels) for (const p of keepsBuildGoing(r, v)) take(p, v);
     };
     if (chosen.length === 0) tiers(fallback);
     if (chosen.length === 0 && voxelOf.size === 0) tiers(later);
