@@ -164,15 +164,12 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
   // pyramid:9 at one station completes in it (its two-high risers leave other ways up), in neither other.
   const lastOrders: SequenceName[] = small && !o.sequence && !allSides ? [...orders, 'pyramid'] : orders;
   let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
-  // Small builds that no order completes with every robot are planned again with fewer robots building
-  // (the others stay parked at their starts): where the front is small, robots that cannot help wall in
-  // the few placements left (pyramid:8's last 4×4 voxels with 4 or 8 robots). Halving, down to one.
-  const actives = [R];
-  if (small) for (let a = Math.ceil(R / 2); a < actives[actives.length - 1]; a = Math.max(1, Math.ceil(a / 2))) actives.push(a);
-  for (const active of actives) {
-    if (best && (best.res.status === 'complete' || best.res.status === 'deadline')) break;
+  /** Schedules the build with the first `active` robots building, in each build order in turn; the best of them. */
+  const withActive = (active: number): MultiResult => {
+    let mine: MultiResult | null = null;
+    actives.push(active);
     for (const sequence of lastOrders) {
-      if (!orders.includes(sequence) && best?.res.status === 'complete') break;
+      if (!orders.includes(sequence) && mine?.status === 'complete') break;
       const seq = sequenceOf(sequence, { target: b.target, seed: b.seed, pickup: b.stations[0].supply, pickups: b.stations.map((s) => s.supply), gravity: b.gravity });
       // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
       // way; the scheduler then stops with the reason below.
@@ -195,8 +192,31 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
         if (!res || better(next, res)) res = next;
         if (next.status === 'complete' || next.status === 'deadline') break;
       }
+      if (!mine || better(res, mine)) mine = res;
       if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0, active };
       if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
+    }
+    return mine!;
+  };
+  // Small builds that no order completes with every robot are planned again with fewer robots building
+  // (the others stay parked at their starts): where the front is small, robots that cannot help wall in
+  // the few placements left (pyramid:8's last 4×4 voxels in the stepped front with 4 robots). Halving
+  // down to one until a count completes, then halving the gap to the smallest count that did not, for
+  // the most robots that complete (more share the walking; the shortest complete schedule is kept).
+  const actives: number[] = [];
+  let got = withActive(R);
+  if (small && got.status !== 'complete' && got.status !== 'deadline') {
+    let fail = R, ok = 0;
+    for (let a = Math.ceil(R / 2); a < fail; a = Math.max(1, Math.ceil(a / 2))) {
+      got = withActive(a);
+      if (got.status === 'complete') ok = a;
+      if (got.status === 'complete' || got.status === 'deadline') break;
+      fail = a;
+    }
+    while (ok > 0 && fail - ok > 1 && got.status !== 'deadline') {
+      const a = Math.floor((ok + fail) / 2);
+      got = withActive(a);
+      if (got.status === 'complete') ok = a; else fail = a;
     }
   }
   return { ...best!, searches, expansions, actives };
