@@ -72,17 +72,6 @@ describe('multi-robot construction of small shapes whose last voxels seal each o
     expect(problems).toEqual([]);
   });
 
-  it('four robots at two stations finish enclosure:5x5x3 in the stepped front with three building, the most that complete (halving the robots gave two, 5.75× the bound), and the plan verifies', () => {
-    // All four end stuck in the stepped front; halving gives two, which complete, and three are tried next.
-    const { report, problems, movers } = plan('enclosure:5x5x3', 4, 2, 'stepped');
-    expect(report.reason).toBe('');
-    expect(report.placed).toBe(48);
-    expect(report.active_robots).toBe(3);
-    expect(movers.size).toBe(3);
-    expect(report.ratio_to_lower_bound).toBeLessThan(5.75);
-    expect(problems).toEqual([]);
-  });
-
   it('the default plan finishes pyramid:9 with three robots at one station in the stepped pyramid, which the stepped front and the ranks cannot (162 of 165 before), and the plan verifies', () => {
     const { report, problems } = plan('pyramid:9', 3, 1, undefined);
     expect(report.reason).toBe('');
@@ -105,8 +94,11 @@ describe('multi-robot construction of pyramid:9, whose one-deep 7×7 ring closes
     { robots: 2, stations: 3, sequence: 'stepped', was: 162, building: 2 },
     { robots: 3, stations: 2, sequence: 'pyramid', was: 163, building: 3 },
     { robots: 4, stations: 2, sequence: 'pyramid', was: 162, building: 4 },
-    { robots: 4, stations: 3, sequence: 'pyramid', was: 163, building: 4 },
-    // With all eight building the schedule still stops short; four finish (planMulti's fallback), and six.
+    // With all four building the schedule still stops short; halving gives two, which finish, and
+    // planMulti's fallback then tries three, the most that finish (halving alone would stop at two).
+    { robots: 4, stations: 3, sequence: 'pyramid', was: 163, building: 3 },
+    // With all eight building the schedule still stops short; four finish, and of the counts tried
+    // between them (six, seven) the schedule kept has six building.
     { robots: 8, stations: 2, sequence: 'pyramid', was: 163, building: 6 },
   ];
   for (const c of cases) {

@@ -28,10 +28,11 @@ describe('multi-robot schedules that get stuck', () => {
   });
 
   it('a stuck schedule carries on from the state it reached with the next candidate count, keeping its plan motion for motion', () => {
-    // stairs:4 by ranks at one station: stuck 3 voxels short with 4 candidates (its last tread is needed
-    // before the top column: Known limits); every count stays stuck there, which the result must then say.
-    const stuck = schedule('stairs:4', 2, 1, [4]);
-    const carried = schedule('stairs:4', 2, 1, [4, 8, 2]);
+    // pyramid:9 by ranks at two stations: stuck 6 voxels short with 4 candidates (its last way up is a
+    // one-wide ring: docs/multi-robot.md, Known limits); every count stays stuck there, which the result
+    // must then say. (stairs:4 with two robots at one station, used here before, now completes.)
+    const stuck = schedule('pyramid:9', 2, 2, [4]);
+    const carried = schedule('pyramid:9', 2, 2, [4, 8, 2]);
     expect(stuck.status).toBe('deadlock');
     expect(carried.advancedAt).toEqual([stuck.placed, carried.placed]);
     expect(carried.log.length).toBeGreaterThanOrEqual(stuck.log.length);

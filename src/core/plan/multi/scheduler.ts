@@ -753,7 +753,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     // among them), a neighbour may keep only poses its placer cannot leave: each voxel left can have a
     // robot of its own (pyramid:9's 7×7 ring at two stations: (5,7,1) first leaves (4,7,1) placeable only
     // from the ring's top, and (7,7,1) from the pad's side).
-    if (ok.length > 0 && !inHand && cutsOffNeighbour(v, N - placed - 1 <= freeRobots(r) + 1)) ok = [];
+    const strandable = N - placed - 1 <= freeRobots(r) + 1;
+    if (ok.length > 0 && !inHand && cutsOffNeighbour(v, strandable)) ok = [];
     // In the end game the carriers must reach their voxels past r standing where it places v (it stays).
     if (inHand) ok = ok.filter((p) => withBodyOf(p, () => carriersReach(r, v)));
     if (ok.length > 0 && !carriersGoOn(r, cell)) ok = [];
@@ -772,10 +773,12 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       });
     }
     takeOut(v);
-    // mayReach found some pose placing v within r's reach; when the checks left only some of them, one of
-    // those must be (pyramid:9's 7×7 ring: the one pose of (4,7,1) that gets back to parking, on the
-    // ring's top, is reached by no robot; the one that is reached, at the other end, is left for the last tier).
-    if (ok.length > 0 && ok.length < own.length) {
+    // mayReach found some pose placing v within r's reach; when the checks left only some of them, in the
+    // end game one of those must be (pyramid:9's 7×7 ring: the one pose of (4,7,1) that gets back to
+    // parking, on the ring's top, is reached by no robot; the one that is reached, at the other end, is
+    // left for the last tier). Earlier the robot waits instead, as the structure may open a way there
+    // (stairs:4 by ranks with 4 robots at one station: a side wall's poses, reached later).
+    if (ok.length > 0 && ok.length < own.length && strandable) {
       okGoal.clear();
       for (const p of ok) okGoal.addPose(p);
       if (world.reaches(poseOf.subarray(r, r + 1), 1, okGoal, accessBudget) === false) ok = [];
