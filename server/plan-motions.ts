@@ -7,6 +7,7 @@
  * of the reach cell it uses, so each robot's pose is followed from its start through its moves. A plan
  * may add `foot: "back" | "front"` to grip/ungrip motions (manual sequences; planners never emit them).
  */
+import { describe } from '../src/core/lattice/structure-file.ts';
 import { PlanFileError, parsePlan, type PlanDoc, type Pose } from '../src/core/plan/planfile.ts';
 import { formatProblem, verifyPlan } from '../src/core/plan/verify.ts';
 import { encodeMotion, MotionStringError, type Motion } from '../src/core/robot/motion-string.ts';
@@ -49,14 +50,14 @@ export function readPlanMotions(input: unknown): PlanRead {
   for (const { m, i } of order) {
     const where = `plan motions[${i}] (${m.robot} at t0=${m.t0})`;
     if (m.t1 < m.t0) return { ok: false, message: `${where} ends before it starts (t1=${m.t1})` };
-    if (!isMotionType(m.type)) return { ok: false, message: `${where}: unknown motion type ${JSON.stringify(m.type)}` };
+    if (!isMotionType(m.type)) return { ok: false, message: `${where}: unknown motion type ${describe(m.type)}` };
     const at = pose.get(m.robot);
-    if (!at) return { ok: false, message: `${where}: robot ${JSON.stringify(m.robot)} is not among the plan's robots` };
+    if (!at) return { ok: false, message: `${where}: robot ${describe(m.robot)} is not among the plan's robots` };
     const motion: Motion = { type: m.type, duration_ms: Math.max(1, Math.round((m.t1 - m.t0) * 1000)) };
     const kind = PRIMITIVES[m.type].kind;
     if (kind === 'pick' || kind === 'place') {
       const cell = kind === 'pick' ? supply.get(m.station ?? '') : m.cell;
-      if (!cell) return { ok: false, message: `${where}: ${kind === 'pick' ? `unknown station ${JSON.stringify(m.station)}` : 'place without a cell'}` };
+      if (!cell) return { ok: false, message: `${where}: ${kind === 'pick' ? `unknown station ${describe(m.station)}` : 'place without a cell'}` };
       const reach = reachCells(at).findIndex((c) => sameCell(c, cell));
       if (reach < 0) return { ok: false, message: `${where}: [${cell.join(',')}] is out of the robot's reach` };
       motion.reach = reach;

@@ -16,8 +16,29 @@ export function buildProgram(): Command {
   for (const register of [registerShape, registerPlan, registerVerify, registerIk, registerStudy, registerServe]) {
     register(program);
   }
-  for (const cmd of program.commands) cmd.exitOverride();
+  for (const cmd of program.commands) {
+    cmd.exitOverride();
+    refuseConflictingRepeats(cmd);
+  }
   return program;
+}
+
+/**
+ * Commander keeps the last of a repeated option; a flag given twice with different values
+ * (`--robots 2 … --robots 3`) is more likely a slip than a choice, so it is a usage error naming both.
+ * Options that collect their repeats (a default that is a list) are left alone.
+ */
+function refuseConflictingRepeats(cmd: Command): void {
+  for (const opt of cmd.options) {
+    if (opt.variadic || Array.isArray(opt.defaultValue)) continue;
+    let first: { value: unknown } | null = null;
+    cmd.on(`option:${opt.name()}`, (value: unknown) => {
+      if (first && first.value !== value) {
+        throw new CliError(`${cmd.name()}: ${opt.long} given twice (${JSON.stringify(first.value)}, then ${JSON.stringify(value)}); give it once`, 2);
+      }
+      first ??= { value };
+    });
+  }
 }
 
 /** Runs the CLI and returns the exit code; every failure is one line on stderr. */

@@ -9,9 +9,16 @@ import { TokenParser, Tokenizer, TokenType, type ParsedElementInfo } from '@stre
 import { z } from 'zod';
 import { checkPlanFormat, parseMotion, PlanFileError, planSchema, type Motion } from '../core/plan/planfile.ts';
 import { firstIssue } from '../core/schema-issue.ts';
+import { describe } from '../core/lattice/structure-file.ts';
 
 /** Bytes read and parsed at a time. */
 export const PLAN_CHUNK_BYTES = 1 << 20;
+
+/**
+ * Deepest nesting read. A plan nests six deep (motions[i].pose.back.cell[k]); added fields may nest more,
+ * but not this much.
+ */
+export const MAX_PLAN_DEPTH = 64;
 
 /** The fields of a plan file the reader hands over whole (everything the verifier needs but the motions). */
 const HEADER_KEYS = ['format', 'version', 'pitch_mm', 'gravity', 'seed', 'target', 'stations', 'robots', 'stats'] as const;
@@ -69,10 +76,13 @@ export async function streamPlanFile(path: string, handlers: PlanStreamHandlers,
     if (depth === 1) {
       if (prev === TokenType.COLON) { if (key1 === 'motions') motionsToken = tok; } else if (tok === TokenType.STRING) key1 = t.value;
     }
-    if (tok === TokenType.LEFT_BRACE || tok === TokenType.LEFT_BRACKET) depth++;
-    else if (tok === TokenType.RIGHT_BRACE || tok === TokenType.RIGHT_BRACKET) depth--;
+    if (tok === TokenType.LEFT_BRACE || tok === TokenType.LEFT_BRACKET) {
+      if (++depth > MAX_PLAN_DEPTH) failure ??= new PlanFileError(`plan file: nested deeper than ${MAX_PLAN_DEPTH} levels at byte ${t.offset}`);
+    } else if (tok === TokenType.RIGHT_BRACE || tok === TokenType.RIGHT_BRACKET) depth--;
     prev = tok;
-    parser.write(t);
+    // Once the file is known to be bad the rest of the chunk is only tokenized: the parser's cost per
+    // token grows with the nesting, so 200 000 brackets took 35 s of CPU to refuse.
+    if (!failure) parser.write(t);
   };
   tokenizer.onError = (e) => { failure ??= e; };
   parser.onError = (e) => { failure ??= e; };
@@ -129,5 +139,5 @@ function asPlanFileError(e: Error, chunk: Buffer, chunkStart: number, lines: num
   for (let i = chunk.indexOf(10); i >= 0 && chunkStart + i < at; i = chunk.indexOf(10, i + 1)) { lines++; lineStart = chunkStart + i + 1; }
   const what = /^Unexpected "(.*)" at chunk/.exec(e.message)?.[1] ?? /^Unexpected (\w+)/.exec(e.message)?.[1];
   const where = at >= chunkStart ? `at byte ${at} (line ${lines}, column ${at - lineStart + 1})` : `at byte ${at}`;
-  return new PlanFileError(`plan file is not JSON: ${what === undefined ? 'bad JSON' : `unexpected ${JSON.stringify(what)}`} ${where}`);
+  return new PlanFileError(`plan file is not JSON: ${what === undefined ? 'bad JSON' : `unexpected ${describe(what)}`} ${where}`);
 }

@@ -8,9 +8,10 @@
  *
  * Every problem becomes a CliError: exit 2 for malformed flags, exit 1 for bad input.
  */
-import { readFileSync, writeFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { extname } from 'node:path';
 import { CliError } from './errors.ts';
+import { writeFileWhole } from './out-file.ts';
 import { frepToGrid, FrepError, DEFAULT_FREP_MAX_CELLS } from '../core/lattice/frep/index.ts';
 import type { Bounds } from '../core/lattice/grid.ts';
 import { ShapeError, shapeFromSpec } from '../core/lattice/shapes.ts';
@@ -43,6 +44,8 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
   if (spec.startsWith('frep:')) {
     const bounds = opts.bounds === undefined ? DEFAULT_FREP_BOUNDS : parseBounds(cmd, opts.bounds);
     const grid = guard(cmd, () => frepToGrid(spec.slice(5), bounds, { maxCells: opts.maxCells ?? DEFAULT_FREP_MAX_CELLS }));
+    // An empty result is almost always a sign error or bounds that miss the shape; say so instead of writing no voxels.
+    if (grid.count === 0) throw new CliError(`${cmd}: f-rep: no cell inside the bounds ${[...bounds.min, ...bounds.max].join(',')} has f ≤ 0`);
     if (grid.count > maxVoxels) throw new CliError(`${cmd}: the f-rep fills ${grid.count} cells, over the limit of ${maxVoxels} voxels (--max-voxels)`);
     return { pitch_mm, voxels: grid.cells() };
   }
@@ -51,7 +54,8 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
   if (ext === '.json' || ext === '.vox' || ext === '.stl') {
     let bytes: Buffer;
     try { bytes = readFileSync(spec); } catch (e) {
-      throw new CliError(`${cmd}: cannot read ${spec}: ${(e as NodeJS.ErrnoException).code === 'ENOENT' ? 'no such file' : (e as Error).message}`);
+      const code = (e as NodeJS.ErrnoException).code;
+      throw new CliError(`${cmd}: cannot read ${spec}: ${code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'it is a directory' : (e as Error).message.split('\n')[0]}`);
     }
     if (ext === '.json') return guard(cmd, () => parseStructureJson(bytes.toString('utf8'), { maxVoxels }), spec);
     if (ext === '.vox') return guard(cmd, () => structureFromVox(readVox(bytes, { maxVoxels }), { maxVoxels }), spec);
@@ -76,7 +80,7 @@ export function writeStructure(cmd: string, doc: StructureDoc, out?: string): vo
   const ext = extname(out).toLowerCase();
   if (ext !== '.json' && ext !== '.vox') throw new CliError(`${cmd}: --out ${out}: expected a .json or .vox file name`, 2);
   const data = ext === '.json' ? stringifyStructure(doc) : guard(cmd, () => writeVox(voxFromStructure(doc)));
-  try { writeFileSync(out, data); } catch (e) { throw new CliError(`${cmd}: cannot write ${out}: ${(e as Error).message}`); }
+  writeFileWhole(cmd, out, data);
 }
 
 /** `x0,y0,z0,x1,y1,z1` → inclusive bounds; malformed text is a usage error. */

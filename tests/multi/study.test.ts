@@ -6,14 +6,8 @@ import { run } from '../../src/cli/main.ts';
 import { chartSpecs, findings, parseIntList, reusableRows, studyRuns, toCsv, type StudyRow } from '../../src/core/plan/multi/study.ts';
 import { parsePlan } from '../../src/core/plan/planfile.ts';
 import { planProblems } from '../plan/helpers.ts';
+import { cli } from '../cli-run.ts';
 
-/** The CLI in-process (a process per call costs seconds here), stdout and stderr captured. */
-async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
-  let stdout = '', stderr = '';
-  const o = vi.spyOn(process.stdout, 'write').mockImplementation((c) => { stdout += String(c); return true; });
-  const e = vi.spyOn(process.stderr, 'write').mockImplementation((c) => { stderr += String(c); return true; });
-  try { return { status: await run(args), stdout, stderr }; } finally { o.mockRestore(); e.mockRestore(); }
-}
 
 function row(size: number, robots: number, stations: number, makespan: number, extra: Partial<StudyRow> = {}): StudyRow {
   return { size, robots, stations, strategy: 'sipp', status: 'complete', reason: '', voxels: size ** 3, placed: size ** 3,

@@ -2,19 +2,12 @@ import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { describe, expect, it, vi } from 'vitest';
-import { run } from '../../src/cli/main.ts';
+import { describe, expect, it } from 'vitest';
+import { cli } from '../cli-run.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-plan-'));
 /** The real binary, as a user runs it (slow: a process per call, so used sparingly). */
 const bin = (...args: string[]) => spawnSync('node', ['bin/latticework.js', ...args], { encoding: 'utf8', timeout: 60_000 });
-/** The same CLI in-process, with stdout and stderr captured. */
-async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
-  let stdout = '', stderr = '';
-  const o = vi.spyOn(process.stdout, 'write').mockImplementation((c) => { stdout += String(c); return true; });
-  const e = vi.spyOn(process.stderr, 'write').mockImplementation((c) => { stderr += String(c); return true; });
-  try { return { status: await run(args), stdout, stderr }; } finally { o.mockRestore(); e.mockRestore(); }
-}
 const structure = (voxels: number[][], extra: object = {}) => {
   const path = join(dir, `s${Math.random().toString(36).slice(2)}.json`);
   writeFileSync(path, JSON.stringify({ format: 'latticework/structure', version: 1, voxels, ...extra }));

@@ -1,10 +1,10 @@
 import { mkdtempSync, readFileSync, statSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { beforeAll, describe, expect, it, vi } from 'vitest';
+import { beforeAll, describe, expect, it } from 'vitest';
 import { verifyPlanFile } from '../../src/cli/commands/verify.ts';
 import { CliError } from '../../src/cli/errors.ts';
-import { run } from '../../src/cli/main.ts';
+import { cli } from '../cli-run.ts';
 import { PLAN_CHUNK_BYTES } from '../../src/cli/plan-stream.ts';
 import { parsePlan, type PlanDoc } from '../../src/core/plan/planfile.ts';
 import { verifyPlan } from '../../src/core/plan/verify.ts';
@@ -17,13 +17,6 @@ const file = (text: string): string => {
   writeFileSync(path, text);
   return path;
 };
-/** Runs the CLI in-process with stdout and stderr captured. */
-async function cli(...args: string[]): Promise<{ status: number; stdout: string; stderr: string }> {
-  let stdout = '', stderr = '';
-  const o = vi.spyOn(process.stdout, 'write').mockImplementation((c) => { stdout += String(c); return true; });
-  const e = vi.spyOn(process.stderr, 'write').mockImplementation((c) => { stderr += String(c); return true; });
-  try { return { status: await run(args), stdout, stderr }; } finally { o.mockRestore(); e.mockRestore(); }
-}
 /** The whole-file verdict (JSON.parse + verifyPlan) and the streamed one for the same text. */
 async function bothVerdicts(text: string, chunkBytes?: number) {
   const whole = verifyPlan(parsePlan(text));

@@ -1,10 +1,10 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { IkError, legIk } from '../../core/robot/kinematics.ts';
+import { IkError, IkStatus, legIk } from '../../core/robot/kinematics.ts';
 
-/** A finite number from a flag, or a usage error (exit 2) naming the flag. */
+/** A finite decimal number from a flag (not hex, not Infinity), or a usage error (exit 2) naming the flag. */
 function num(flag: string, value: string): number {
-  const v = value.trim() === '' ? NaN : Number(value);
+  const v = /^\s*[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?\s*$/i.test(value) ? Number(value) : NaN;
   if (!Number.isFinite(v)) throw new CliError(`ik: --${flag} must be a number, got ${JSON.stringify(value)}`, 2);
   return v;
 }
@@ -28,7 +28,8 @@ export function registerIk(program: Command): void {
       try {
         process.stdout.write(`${JSON.stringify(legIk(a1, a2, x, y, tilt))}\n`);
       } catch (err) {
-        if (err instanceof IkError) throw new CliError(`ik: ${err.message}`, 1);
+        // Bad numbers are usage errors (2); a target the leg cannot reach is a failure (1).
+        if (err instanceof IkError) throw new CliError(`ik: ${err.message}`, err.status === IkStatus.BAD_INPUT ? 2 : 1);
         throw err;
       }
     });

@@ -1,7 +1,6 @@
-import { createWriteStream } from 'node:fs';
-import { finished } from 'node:stream/promises';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { checkWritable, fileProblem, openWhole } from '../out-file.ts';
 import { readStructureSpec } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
@@ -22,8 +21,17 @@ interface PlanOptions {
 /** Default planning budget (s): enough for a 50³ single-robot build and a 25³ build with 16 robots here. */
 const DEFAULT_MAX_SECONDS = 600;
 
-function positiveInt(name: string, text: string): number {
-  if (!/^\d+$/.test(text) || Number(text) < 1) throw new CliError(`plan: ${name} must be a whole number ≥ 1, got ${JSON.stringify(text)}`, 2);
+/**
+ * Most robots `plan` accepts. The scheduler's set-up grows with the square of the robot count before its
+ * time budget applies (10⁵ robots ran for minutes and 10²¹ exhausted memory); the studies use up to 16.
+ */
+export const PLAN_MAX_ROBOTS = 1024;
+
+/** Most seconds of `--max-seconds` (a week): beyond it a timer cannot hold the budget. */
+const MAX_SECONDS = 7 * 24 * 3600;
+
+function positiveInt(name: string, text: string, max: number): number {
+  if (!/^\d+$/.test(text) || Number(text) < 1 || Number(text) > max) throw new CliError(`plan: ${name} must be a whole number from 1 to ${max}, got ${JSON.stringify(text)}`, 2);
   return Number(text);
 }
 
@@ -44,16 +52,18 @@ export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: numb
 }
 
 /**
- * Writes text chunks to a file or stdout, waiting for the stream to drain (plans can be gigabytes). A
- * write or close failure (a path that cannot be created, a full disk) becomes a one-line CliError; a
- * reader that goes away (EPIPE, e.g. `| head`) ends the output quietly, as Unix tools do.
+ * Writes text chunks to a file (whole or not at all: out-file.ts) or stdout, waiting for the stream to
+ * drain (plans can be gigabytes). A write or close failure (a path that cannot be created, a full disk)
+ * becomes a one-line CliError and leaves any earlier file in place; a reader that goes away (EPIPE,
+ * e.g. `| head`) ends the output quietly, as Unix tools do.
  */
-export function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void> } {
-  const stream = path ? createWriteStream(path) : process.stdout;
+export function sink(path?: string): { write: (s: string) => Promise<void>; close: () => Promise<void>; abort: () => void } {
+  const out = path ? openWhole('plan', path) : null;
+  const stream = out ? out.stream : process.stdout;
   let failed: Error | null = null;
   const fail = (e: Error): CliError | null => {
     if ((e as NodeJS.ErrnoException).code === 'EPIPE') return null;
-    return new CliError(`plan: cannot write ${path ?? 'stdout'}: ${e.message.split('\n')[0]}`);
+    return new CliError(`plan: cannot write ${path ?? 'stdout'}: ${fileProblem(e, path ?? 'stdout')}`);
   };
   stream.on('error', (e: Error) => { failed = e; });
   return {
@@ -65,11 +75,11 @@ export function sink(path?: string): { write: (s: string) => Promise<void>; clos
       stream.once('drain', onDrain).once('error', onError);
     }),
     close: async () => {
-      if (!path) return;
-      stream.end();
-      try { await finished(stream); } catch (e) { const err = fail(e as Error); if (err) throw err; }
-      if (failed) { const err = fail(failed); if (err) throw err; }
+      if (!out) return;
+      if (failed) { out.abort(); const err = fail(failed); if (err) throw err; return; }
+      await out.commit();
     },
+    abort: () => out?.abort(),
   };
 }
 
@@ -77,9 +87,11 @@ export function sink(path?: string): { write: (s: string) => Promise<void>; clos
 export async function emitPlan(result: { header: PlanHeader; log: MotionLog; report: object }, o: { out?: string; stats?: boolean }): Promise<void> {
   if (o.out || !o.stats) {
     const s = sink(o.out);
-    await writePlanStream(result.header, result.log, s.write);
-    if (!o.out) await s.write('\n');
-    await s.close();
+    try {
+      await writePlanStream(result.header, result.log, s.write);
+      if (!o.out) await s.write('\n');
+      await s.close();
+    } catch (e) { s.abort(); throw e; }
   }
   if (o.stats) process.stdout.write(JSON.stringify(result.report) + '\n');
 }
@@ -100,8 +112,8 @@ export function registerPlan(program: Command): void {
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')
     .option('--max-seconds <s>', 'planning time budget; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
     .action(async (o: PlanOptions) => {
-      const robots = positiveInt('--robots', o.robots);
-      const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations);
+      const robots = positiveInt('--robots', o.robots, PLAN_MAX_ROBOTS);
+      const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations, PLAN_MAX_ROBOTS);
       if (o.sequence !== undefined && !(SEQUENCES as readonly string[]).includes(o.sequence)) {
         throw new CliError(`plan: --sequence must be ${SEQUENCES.join(', ')}, got ${JSON.stringify(o.sequence)}`, 2);
       }
@@ -111,7 +123,10 @@ export function registerPlan(program: Command): void {
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
       if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
-      const maxSeconds = positiveInt('--max-seconds', o.maxSeconds);
+      const maxSeconds = positiveInt('--max-seconds', o.maxSeconds, MAX_SECONDS);
+      if (o.out === '') throw new CliError('plan: --out needs a file name (leave it out to write to stdout)', 2);
+      // Before planning, which can take minutes: a plan made for a place it cannot go is lost work.
+      if (o.out !== undefined) checkWritable('plan', o.out);
       const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
       if (robots > 1) {
         await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });

@@ -1,9 +1,10 @@
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { availableParallelism } from 'node:os';
 import { join } from 'node:path';
 import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { writeFileWhole } from '../out-file.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
@@ -67,7 +68,7 @@ export function registerStudy(program: Command): void {
       writeTables(flags.outDir, rows);
       const written = ['study.csv', 'study.json'];
       for (const chart of chartSpecs(rows)) {
-        writeFileSync(join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
+        writeFileWhole('study', join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
         written.push(`${chart.name}.svg`);
       }
       const table = rows.map((r) => `${`${r.size}³`.padStart(5)} ${String(r.robots).padStart(3)}R ${String(r.stations).padStart(2)}S ${r.strategy.padEnd(4)} ` +
@@ -77,10 +78,13 @@ export function registerStudy(program: Command): void {
     });
 }
 
-/** study.csv and study.json for the rows given (format latticework/study, version 1). */
+/**
+ * study.csv and study.json for the rows given (format latticework/study, version 1), each replaced whole so
+ * that a sweep stopped while writing leaves the previous table for --resume.
+ */
 function writeTables(dir: string, rows: readonly StudyRow[]): void {
-  writeFileSync(join(dir, 'study.csv'), toCsv(rows));
-  writeFileSync(join(dir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
+  writeFileWhole('study', join(dir, 'study.csv'), toCsv(rows));
+  writeFileWhole('study', join(dir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
 }
 
 /** The complete runs of the sweep found in dir/study.json (none when there is no such file). */

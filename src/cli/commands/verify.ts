@@ -49,6 +49,7 @@ export async function verifyPlanFile(path: string, chunkBytes = PLAN_CHUNK_BYTES
     if (e instanceof PlanFileError) throw new CliError(`${path}: ${e.message}`);
     const err = e as NodeJS.ErrnoException;
     if (err.code === 'ENOENT') throw new CliError(`cannot read ${path}: no such file`);
+    if (err.code === 'EISDIR') throw new CliError(`cannot read ${path}: it is a directory`);
     throw new CliError(`cannot read ${path}: ${err.message.split('\n')[0]}`);
   }
 }
@@ -60,7 +61,8 @@ export function registerVerify(program: Command): void {
     .action(async (path: string) => {
       const { ok, problems, total, header, motions } = await verifyPlanFile(path);
       if (ok) {
-        process.stdout.write(`valid: ${motions} motions, ${header.robots.length} robots, makespan ${header.stats.makespan_s} s\n`);
+        const n = header.robots.length;
+        process.stdout.write(`valid: ${motions} motion${motions === 1 ? '' : 's'}, ${n} robot${n === 1 ? '' : 's'}, makespan ${header.stats.makespan_s} s\n`);
         return;
       }
       process.stdout.write(problems.map(formatProblem).join('\n') + '\n');

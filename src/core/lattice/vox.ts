@@ -10,7 +10,7 @@
  * voxel (x, y, z) becomes cell [x, y, z] (plus an origin, see structureFromVox).
  */
 import type { Vec3 } from './faces.ts';
-import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, validateStructureDoc, type StructureDoc } from './structure-file.ts';
+import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, printable, validateStructureDoc, type StructureDoc } from './structure-file.ts';
 
 /** One model: its box size (each 1..256) and voxels as (x, y, z, colour index) byte quadruples. */
 export interface VoxModel { size: Vec3; xyzi: Uint8Array }
@@ -208,9 +208,10 @@ interface ChunkHeader { id: string; contentBytes: number; contentStart: number; 
 function readHeader(view: DataView, p: number, limit: number): ChunkHeader {
   if (p + 12 > limit) throw new VoxError(`vox: truncated chunk header at byte ${p}`);
   const id = String.fromCharCode(view.getUint8(p), view.getUint8(p + 1), view.getUint8(p + 2), view.getUint8(p + 3));
-  const n = view.getInt32(p + 4, true), m = view.getInt32(p + 8, true);
-  if (n < 0 || m < 0 || p + 12 + n + m > limit) {
-    throw new VoxError(`vox: chunk ${JSON.stringify(id)} at byte ${p} claims ${n} + ${m} bytes, past the end of its parent at byte ${limit}`);
+  // Sizes are unsigned: 0xFFFFFFFF is 4 GiB past the end, not -1.
+  const n = view.getUint32(p + 4, true), m = view.getUint32(p + 8, true);
+  if (p + 12 + n + m > limit) {
+    throw new VoxError(`vox: chunk ${printable(JSON.stringify(id))} at byte ${p} claims ${n} + ${m} bytes, past the end of its parent at byte ${limit}`);
   }
   return { id, contentBytes: n, contentStart: p + 12, childStart: p + 12 + n, end: p + 12 + n + m };
 }

@@ -44,7 +44,7 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
   const support: Cell[] = [];
   const { gravity } = input;
   const below = gravity ? input.target.filter((c) => c[2] < 0) : [];
-  if (below.length) problems.push({ rule: 'below-ground', cells: below, message: `${below.length} cells below the table: ${fmtCells(below)}` });
+  if (below.length) problems.push({ rule: 'below-ground', cells: below, message: `${below.length} cell${below.length === 1 ? '' : 's'} below the table: ${fmtCells(below)}` });
   const target = gravity ? input.target.filter((c) => c[2] >= 0) : input.target.slice();
   const space = CellSpace.around([target, input.seed, input.stations.map((s) => s.supply)], 1);
   const off = space.offsets();

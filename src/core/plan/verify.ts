@@ -28,6 +28,7 @@
  */
 import { sweptCells } from '../robot/primitives.ts';
 import type { Cell, Motion, PlanDoc, PlanHead, PlanStats, Pose } from './planfile.ts';
+import { describe } from '../lattice/structure-file.ts';
 
 export interface Problem {
   /** Contract rule 1–6, or 0 for an ill-formed plan. */
@@ -301,12 +302,12 @@ export class PlanVerifier {
     this.lastT0 = m.t0; this.lastIndex = i; this.count++;
     if (m.t1 > this.makespan) this.makespan = m.t1;
     const r = this.robots.get(m.robot);
-    if (!r) { this.report(0, i, `motion names the unknown robot ${JSON.stringify(m.robot)}`); return; }
+    if (!r) { this.report(0, i, `motion names the unknown robot ${describe(m.robot)}`); return; }
     if (m.t1 < m.t0) this.report(0, i, `${r.id} ${m.type} ends (t1 = ${m.t1}) before it starts (t0 = ${m.t0})`);
     if (m.t0 < r.busyUntil) this.report(0, i, `${r.id} ${m.type} starts at ${m.t0} s, before its previous motion ends at ${r.busyUntil} s`);
     const moving = MOVING_TYPES.has(m.type);
     if (!moving && !STANDING_TYPES.has(m.type)) {
-      this.report(0, i, `${r.id} motion has the unknown type ${JSON.stringify(m.type)}`);
+      this.report(0, i, `${r.id} motion has the unknown type ${describe(m.type)}`);
     } else if (moving && !m.pose) {
       this.report(0, i, `${r.id} ${m.type} moves the robot but carries no pose`);
     } else if (!moving && m.pose && !samePose(m.pose, r.pose)) {
@@ -321,7 +322,7 @@ export class PlanVerifier {
 
     if (m.type === 'pick') {
       const s = m.station === undefined ? undefined : this.stations.get(m.station);
-      if (!s) this.report(4, i, `${r.id} picks from the unknown station ${JSON.stringify(m.station)}`);
+      if (!s) this.report(4, i, `${r.id} picks from the unknown station ${describe(m.station)}`);
       else {
         if (!inReach(s.supply)) this.report(4, i, `${r.id} picks from ${m.station} at ${fmt(s.supply)}, out of reach of its front foot on ${fmt(front)}`);
         if (m.t0 < s.busyUntil) this.report(4, i, `${r.id} picks from ${m.station} while it serves another pick (until ${s.busyUntil} s)`);

@@ -87,12 +87,16 @@ function variadic(op: number, usage: string): Entry {
 /** Euclidean length of the offsets (regs), with squares as POWI 2 (tight intervals). */
 const length = (e: Emitter, regs: number[]) => e.sqrt(e.fold(OP.ADD, regs.map((r) => e.sq(r))));
 
-/** The shape argument (last) compiled in a frame made by `frame` from the other arguments. */
-function transform(usage: string[], arity: number[], frame: (e: Emitter, p: number[], f: Frame) => Frame, after?: (e: Emitter, p: number[], v: number) => number): Entry {
+/**
+ * The shape argument (last) compiled in a frame made by `frame` from the other arguments. `divides`: the
+ * transform divides by its parameters, so a parameter that is the constant 0 is an error at its column.
+ */
+function transform(usage: string[], arity: number[], frame: (e: Emitter, p: number[], f: Frame) => Frame, after?: (e: Emitter, p: number[], v: number) => number, divides?: string): Entry {
   return {
     arity, usage: usage.join(' or '),
     emit: (c, a, f) => {
       const params = all(c, a.slice(0, -1), f);
+      if (divides) params.forEach((r, i) => { if (c.e.isConst(r) && c.e.value(r) === 0) throw new FrepError(divides, a[i].col); });
       const v = c.compile(a[a.length - 1], frame(c.e, params, f));
       return after ? after(c.e, params, v) : v;
     },
@@ -183,7 +187,7 @@ const NAMES = new Map<string, Entry | { constant: number } | { coord: 0 | 1 | 2 
     })],
   ['scale', transform(['scale(s, shape) (distances scale too)', 'scale(sx, sy, sz, shape)'], [2, 4],
     (e, p, f) => (p.length === 1 ? [e.div(f[0], p[0]), e.div(f[1], p[0]), e.div(f[2], p[0])] : [e.div(f[0], p[0]), e.div(f[1], p[1]), e.div(f[2], p[2])]),
-    (e, p, v) => (p.length === 1 ? e.mul(v, p[0]) : v))],
+    (e, p, v) => (p.length === 1 ? e.mul(v, p[0]) : v), 'scale by 0 (it flattens the shape to nothing)')],
 ]);
 
 /** a ^ b: a whole constant exponent (|b| ≤ 1024) compiles to POWI, which has tight intervals. */
@@ -209,6 +213,8 @@ export function compileFrep(ast: FrepNode): FrepProgram {
       case 'neg': return e.neg(compile(n.arg, f));
       case 'bin': {
         const a = compile(n.left, f), b = compile(n.right, f);
+        // A divisor that is the constant 0 is a typo, not a shape (x/0 would be ±∞ or NaN at every cell).
+        if (n.op === '/' && e.isConst(b) && e.value(b) === 0) throw new FrepError('division by zero', n.right.col);
         return n.op === '^' ? power(e, a, b) : e.op(BIN[n.op], a, b);
       }
       case 'name': {

@@ -1,0 +1,162 @@
+// A hostile user's pass over the command line: every answer is one printable line with the right exit
+// code, nothing hangs, and no failure leaves half a file where a good one was.
+import { spawnSync } from 'node:child_process';
+import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { cli, type CliResult } from '../cli-run.ts';
+
+const dir = mkdtempSync(join(tmpdir(), 'lw-hostile-'));
+let n = 0;
+const file = (content: string | Buffer, ext = '.json') => {
+  const path = join(dir, `f${n++}${ext}`);
+  writeFileSync(path, content);
+  return path;
+};
+
+/** One line on stderr, printable ASCII and the usual typography only (no control characters), no stack. */
+function oneLine(r: CliResult): string {
+  const lines = r.stderr.trimEnd().split('\n');
+  expect(lines).toHaveLength(1);
+  expect(lines[0]).toMatch(/^latticework: [\x20-\x7e…→≤≥×³−]*$/u);
+  return lines[0];
+}
+
+describe('f-rep text', () => {
+  it('refuses division by the constant zero and a scale of 0 at the column of the zero, and still divides by a coordinate', async () => {
+    const b = ['--bounds', '0,0,0,2,2,2'];
+    const div = await cli('shape', 'frep:x/0', ...b);
+    expect([div.status, oneLine(div)]).toEqual([1, 'latticework: shape: f-rep: division by zero at column 3']);
+    const folded = await cli('shape', 'frep:x/(2-2)', ...b);
+    expect(oneLine(folded)).toMatch(/division by zero at column 4$/);
+    const scale = await cli('shape', 'frep:scale(1,0,1,sphere(3))', ...b);
+    expect(oneLine(scale)).toMatch(/scale by 0 .* at column 9$/);
+    const ok = await cli('shape', 'frep:x/(y+1)-1', ...b);
+    expect(ok.status).toBe(0);
+    expect(JSON.parse(ok.stdout).voxels.length).toBeGreaterThan(0);
+  });
+
+  it('says that an f-rep fills no cell of its bounds instead of writing an empty structure', async () => {
+    const r = await cli('shape', 'frep:sphere(2)', '--bounds', '10,10,10,12,12,12');
+    expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: shape: f-rep: no cell inside the bounds 10,10,10,12,12,12 has f ≤ 0']);
+  });
+});
+
+describe('flags', () => {
+  it('refuses a flag given twice with different values, naming both, and accepts a repeat of the same value', async () => {
+    const r = await cli('plan', '--shape', 'beam:2', '--robots', '2', '--robots', '3', '--stats');
+    expect([r.status, oneLine(r)]).toEqual([2, 'latticework: plan: --robots given twice ("2", then "3"); give it once']);
+    const same = await cli('plan', '--shape', 'beam:2', '--stats', '--stats', '--gravity', 'on', '--gravity=on');
+    expect(same.status).toBe(0);
+    // --seat-fail collects its repeats: the failure is the port, not the repeat.
+    const serve = await cli('serve', '--seat-fail', 'R1:2', '--seat-fail', 'R2:3', '--port', '70000');
+    expect(oneLine(serve)).toMatch(/--port must be an integer/);
+  });
+
+  it('refuses absurd robot counts and budgets at once instead of planning for minutes', async () => {
+    const t0 = Date.now();
+    for (const robots of ['100000', '999999999999999999999']) {
+      const r = await cli('plan', '--shape', 'beam:3', '--robots', robots, '--stats');
+      expect([r.status, oneLine(r)]).toEqual([2, `latticework: plan: --robots must be a whole number from 1 to 1024, got "${robots}"`]);
+    }
+    expect((await cli('plan', '--shape', 'beam:3', '--max-seconds', '99999999999')).status).toBe(2);
+    expect(Date.now() - t0).toBeLessThan(5000);
+  });
+
+  it('refuses an empty --out instead of writing the plan to stdout', async () => {
+    const r = await cli('plan', '--shape', 'beam:2', '--out', '');
+    expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);
+  });
+
+  it('answers ik lengths too large to compute and hex numbers as usage errors, never with null angles', async () => {
+    const huge = await cli('ik', '--a1', '1e308', '--a2', '1e308', '--x', '1e308', '--y', '1e308');
+    expect([huge.status, huge.stdout]).toEqual([2, '']);
+    expect(oneLine(huge)).toMatch(/at most 1000000000 mm/);
+    const hex = await cli('ik', '--a1', '0x10', '--a2', '60', '--x', '50', '--y', '-60');
+    expect([hex.status, oneLine(hex)]).toEqual([2, 'latticework: ik: --a1 must be a number, got "0x10"']);
+    const ok = await cli('ik', '--a1', '72', '--a2', '60', '--x', '.5e2', '--y', '-60');
+    expect(Object.values(JSON.parse(ok.stdout)).flat().every((v) => Number.isFinite(v))).toBe(true);
+  });
+});
+
+describe('input files', () => {
+  it('names a directory given as an input file', async () => {
+    const d = join(dir, 'd.json');
+    mkdirSync(d);
+    expect(oneLine(await cli('plan', '--structure', d))).toBe(`latticework: plan: cannot read ${d}: it is a directory`);
+    expect(oneLine(await cli('verify', d))).toBe(`latticework: cannot read ${d}: it is a directory`);
+  });
+
+  it('quotes no control characters from a binary file and says it looks binary', async () => {
+    const bytes = Buffer.from([0x9b, 0x32, 0x4a, 0x0a, 0x1b, 0x5b, 0x32, 0x4a, 0xff, 0x00]);
+    const s = await cli('shape', file(bytes));
+    expect(s.status).toBe(1);
+    expect(oneLine(s)).toMatch(/not JSON \(Unexpected token '\\ufffd': is it a binary file\?\)$/);
+    const v = await cli('verify', file(bytes));
+    expect(oneLine(v)).toMatch(/plan file is not JSON: unexpected "\\u009b" at byte 0 \(line 1, column 1\)$/);
+  });
+
+  it('refuses a plan nested 200 000 deep in a second, where it used to take half a minute', async () => {
+    const deep = file(`{"format":"latticework/plan","version":1,"x":${'['.repeat(200_000)}${']'.repeat(200_000)}}`);
+    const t0 = Date.now();
+    const r = await cli('verify', deep);
+    expect([r.status, oneLine(r)]).toEqual([1, `latticework: ${deep}: plan file: nested deeper than 64 levels at byte 108`]);
+    expect(Date.now() - t0).toBeLessThan(3000);
+  });
+
+  it('shortens a megabyte-long unknown robot name in the problems it lists', async () => {
+    const plan = JSON.parse(readFileSync('tests/fixtures/plan-contract-example.json', 'utf8'));
+    plan.motions[0].robot = 'R'.repeat(1 << 20);
+    const r = await cli('verify', file(JSON.stringify(plan)));
+    expect(r.status).toBe(1);
+    expect(r.stdout.split('\n')[0]).toMatch(/^rule 0 at motion 0: motion names the unknown robot "R{36}\.\.\.$/);
+    expect(oneLine(r).length).toBeLessThan(200);
+  });
+
+  it('reads a chunk size past 2 GiB in a .vox file as unsigned', async () => {
+    const vox = Buffer.from(readFileSync('tests/fixtures/vox/chr_cat.vox'));
+    vox.writeUInt32LE(0xffffffff, 16); // MAIN's children size
+    expect(oneLine(await cli('shape', file(vox, '.vox')))).toMatch(/chunk "MAIN" at byte 8 claims 0 \+ 4294967295 bytes, past the end/);
+  });
+});
+
+describe('--out', () => {
+  const example = readFileSync('tests/fixtures/plan-contract-example.json');
+
+  it('finds an unwritable --out before planning: the error is the path even when the structure cannot be built', async () => {
+    const unbuildable = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 5]] }));
+    const missing = await cli('plan', '--structure', unbuildable, '--out', join(dir, 'nowhere', 'plan.json'));
+    expect([missing.status, oneLine(missing)]).toEqual([1, `latticework: plan: cannot write ${join(dir, 'nowhere', 'plan.json')}: ENOENT: no such directory ${join(dir, 'nowhere')}`]);
+    const isDir = await cli('plan', '--structure', unbuildable, '--out', dir);
+    expect(oneLine(isDir)).toBe(`latticework: plan: cannot write ${dir}: it is a directory`);
+  });
+
+  it('reports a full device (written directly, not through a temporary file) with exit 1', async () => {
+    const r = await cli('plan', '--shape', 'beam:2', '--out', '/dev/full');
+    expect([r.status, oneLine(r)]).toEqual([1, 'latticework: plan: cannot write /dev/full: ENOSPC: no space left on device']);
+  });
+
+  it('leaves an existing plan byte for byte when writing the new one fails part-way, and no partial file beside it', () => {
+    const sub = mkdtempSync(join(dir, 'out-'));
+    const out = join(sub, 'plan.json');
+    copyFileSync('tests/fixtures/plan-contract-example.json', out);
+    // A file size limit of 1 KiB: the new plan of cube:3 (tens of KiB) fails while it is being written.
+    const r = spawnSync('sh', ['-c', `ulimit -f 1; exec "${process.execPath}" bin/latticework.js plan --shape cube:3 --out "${out}"`], { encoding: 'utf8', timeout: 60_000 });
+    expect(r.status).toBe(1);
+    expect(r.stderr).toBe(`latticework: plan: cannot write ${out}: EFBIG: file too large\n`);
+    expect(readFileSync(out).equals(example)).toBe(true);
+    expect(readdirSync(sub)).toEqual(['plan.json']);
+  });
+
+  it('replaces an existing plan and a structure file when the write succeeds', async () => {
+    const sub = mkdtempSync(join(dir, 'ok-'));
+    const out = join(sub, 'plan.json');
+    copyFileSync('tests/fixtures/plan-contract-example.json', out);
+    expect((await cli('plan', '--shape', 'beam:2', '--out', out)).status).toBe(0);
+    expect(JSON.parse(readFileSync(out, 'utf8')).target).toEqual([[0, 0, 0], [1, 0, 0]]);
+    expect((await cli('verify', out)).stdout).toMatch(/^valid: \d+ motions, 1 robot, makespan/);
+    expect((await cli('shape', 'beam:2', '--out', join(sub, 's.json'))).status).toBe(0);
+    expect(readdirSync(sub).sort()).toEqual(['plan.json', 's.json']);
+  });
+});
