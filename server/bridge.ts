@@ -39,6 +39,11 @@ export interface BridgeOptions {
   heartbeatMs?: number;
   /** A client with more than this many bytes unsent gets no telemetry until it catches up. */
   telemetryHighWaterBytes?: number;
+  /**
+   * A client with more than this many bytes of replies unsent is disconnected (its socket ended): one that
+   * sends requests without reading the answers would otherwise grow the server's memory without bound.
+   */
+  maxUnsentBytes?: number;
   /** Default extra attempts of a faulted plan motion. */
   retries?: number;
   radio?: RadioHostOptions;
@@ -81,7 +86,7 @@ export class Bridge {
   constructor(options: BridgeOptions) {
     this.opts = {
       host: '127.0.0.1', port: 0, allowedOrigins: [], maxMessageBytes: 8 << 20, heartbeatMs: 15_000,
-      telemetryHighWaterBytes: 256 << 10, retries: 1, name: 'latticework bridge', ...options,
+      telemetryHighWaterBytes: 256 << 10, maxUnsentBytes: 16 << 20, retries: 1, name: 'latticework bridge', ...options,
     };
     this.radio = new RadioHost(options.link, options.radio);
     const serveApp = options.appDir ? staticFiles(options.appDir) : null;
@@ -192,7 +197,13 @@ export class Bridge {
   }
 
   private send(c: Client, msg: ServerMessage): void {
-    if (c.ws.readyState === WebSocket.OPEN) c.ws.send(JSON.stringify(msg));
+    if (c.ws.readyState !== WebSocket.OPEN) return;
+    if (c.ws.bufferedAmount > this.opts.maxUnsentBytes) {
+      // close() would queue its frame behind the backlog the client does not read; end the socket now.
+      c.ws.terminate();
+      return;
+    }
+    c.ws.send(JSON.stringify(msg));
   }
 
   private error(c: Client, id: RequestId | null, code: ErrorCode, message: string): void {

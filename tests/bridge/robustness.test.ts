@@ -100,6 +100,22 @@ describe('malformed client input', () => {
     expect(fuzz.invalid).toEqual([]);
     expect(await other.request({ op: 'motion', robot: 'R2', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   }, 30_000);
+
+  it('disconnects a client that floods requests without reading the replies, instead of buffering them without bound', async () => {
+    const bridge = await virtualBridge({ maxUnsentBytes: 256 << 10 });
+    const flood = await connect(bridge.urls.ws);
+    const other = await connect(bridge.urls.ws);
+    // The client stops reading; its kernel buffers fill, then the server's unsent replies grow.
+    (flood.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket.pause();
+    const closed = new Promise<void>((r) => flood.ws.once('close', () => r()));
+    for (let round = 0; round < 40 && flood.ws.readyState === WebSocket.OPEN; round++) {
+      for (let i = 0; i < 1000; i++) flood.ws.send(JSON.stringify({ op: 'status', id: `s${round}.${i}` }));
+      await new Promise((r) => setTimeout(r, 10));
+    }
+    (flood.ws as unknown as { _socket: { resume(): void } })._socket.resume();
+    await closed;
+    expect(await other.request({ op: 'status' })).toMatchObject({ op: 'status' });
+  }, 30_000);
 });
 
 /** The HTTP status with which the server refuses a WebSocket upgrade. */
@@ -184,6 +200,20 @@ async function handDriven(): Promise<{ far: SerialPort; bridge: Bridge; c: TestC
 }
 
 describe('the radio side', () => {
+  it('joins a line that arrives a few bytes at a time, after a partial line of noise, into one packet', async () => {
+    const { far, c } = await handDriven();
+    const hello = encodeRadio({ t: 'H', robot: 'R5', version: 1, state: 'READY', last: 0 });
+    const text = `noise without end${'#'.repeat(100)}\n${hello}\n`;
+    for (let i = 0; i < text.length; i += 7) {
+      far.write(text.slice(i, i + 7));
+      await new Promise<void>((r) => far.drain(() => setTimeout(r, 2)));
+    }
+    await c.waitFor('R5 introduced', (m) => m.op === 'robot' && m.robot === 'R5');
+    const radio = c.messages.filter((m) => m.op === 'radio');
+    expect(radio).toHaveLength(1);
+    expect(radio[0]).toMatchObject({ line: expect.stringMatching(/^noise without end#+$/) });
+  });
+
   it('gives up on a robot that stops answering after a bounded number of identical retransmissions', async () => {
     const { far, c } = await handDriven();
     const heard: string[] = [];
