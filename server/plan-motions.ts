@@ -9,7 +9,7 @@
  */
 import { describe } from '../src/core/lattice/structure-file.ts';
 import { PlanFileError, parsePlan, type PlanDoc, type Pose } from '../src/core/plan/planfile.ts';
-import { formatProblem, verifyPlan } from '../src/core/plan/verify.ts';
+import { invalidPlanLine, verifyPlan } from '../src/core/plan/verify.ts';
 import { encodeMotion, MotionStringError, type Motion } from '../src/core/robot/motion-string.ts';
 import { isMotionType, PRIMITIVES, reachCells } from '../src/core/robot/primitives.ts';
 
@@ -38,10 +38,7 @@ export function readPlanMotions(input: unknown): PlanRead {
   }
   if (plan.motions.length > MAX_RUN_MOTIONS) return { ok: false, message: `plan has ${plan.motions.length} motions, more than ${MAX_RUN_MOTIONS} per run` };
   const verdict = verifyPlan(plan);
-  if (!verdict.ok) {
-    const more = verdict.problems.length > 1 ? ` (and ${verdict.problems.length - 1} more problems)` : '';
-    return { ok: false, message: `plan is not valid: ${formatProblem(verdict.problems[0])}${more}` };
-  }
+  if (!verdict.ok) return { ok: false, message: invalidPlanLine(verdict) };
   const pose = new Map<string, Pose>(plan.robots.map((r) => [r.id, r.start]));
   const carrying = new Map<string, boolean>();
   const supply = new Map(plan.stations.map((s) => [s.id, s.supply]));

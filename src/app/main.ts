@@ -149,6 +149,26 @@ function showTab(name: string): void {
 }
 tabButtons.forEach((b) => b.addEventListener('click', () => showTab(b.dataset.tab!)));
 
+// A file dropped anywhere on the page is imported (without this the browser would open it in place of
+// the app): a .vox or structure file into the design, a plan file into the simulate tab, which it names.
+window.addEventListener('dragover', (e) => { e.preventDefault(); if (e.dataTransfer) e.dataTransfer.dropEffect = 'copy'; });
+window.addEventListener('drop', (e) => {
+  e.preventDefault();
+  const files = e.dataTransfer?.files;
+  if (!files || files.length === 0) { say('drop a file: a .json structure or plan, or a .vox model', true); return; }
+  void dropped(files[0], files.length);
+});
+async function dropped(file: File, count: number): Promise<void> {
+  const name = file.name.toLowerCase();
+  if (!name.endsWith('.json') && !name.endsWith('.vox')) { say(`${file.name}: drop a .json structure or plan, or a .vox model`, true); return; }
+  // Plan files (ours, at least) name their format first; anything else is read as a structure.
+  const head = name.endsWith('.json') ? await file.slice(0, 4096).text().catch(() => '') : '';
+  const plan = /"format"\s*:\s*"latticework\/plan"/.test(head);
+  showTab(plan ? 'simulate' : 'design');
+  await (plan ? sim.loadFile(file) : design.importFile(file));
+  if (count > 1) say(`read ${file.name}; drop one file at a time (${count - 1} more ignored)`, true);
+}
+
 const autosave = attachAutosave(doc, localStorage, (m) => say(m, true));
 window.addEventListener('pagehide', () => autosave.flush());
 if (!autosave.restored) {

@@ -35,3 +35,19 @@ export function download(name: string, data: string | Uint8Array, type = 'applic
   a.click();
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
+
+/** Largest file the app reads (bytes); beyond it the browser's memory, not the file, is the problem. */
+export const MAX_FILE_BYTES = 256 << 20;
+
+/**
+ * The bytes of a file the user picked or dropped, or one line saying why not (too large, unreadable:
+ * a file deleted since it was picked, a folder dropped). Never rejects.
+ */
+export async function readFileBytes(file: File): Promise<{ ok: true; value: Uint8Array } | { ok: false; error: string }> {
+  if (file.size > MAX_FILE_BYTES) {
+    return { ok: false, error: `${file.name}: ${(file.size / 2 ** 20).toFixed(0)} MiB is more than the ${MAX_FILE_BYTES / 2 ** 20} MiB the app reads (latticework verify and plan on the command line read any size)` };
+  }
+  try { return { ok: true, value: new Uint8Array(await file.arrayBuffer()) }; } catch (e) {
+    return { ok: false, error: `${file.name}: cannot read the file (${(e as Error).message})` };
+  }
+}

@@ -140,5 +140,39 @@ describe('BridgeClient', () => {
       expect(c.state).toBe('connecting');
       c.disconnect();
     });
+
+    it('marks requests still waiting when the connection drops as lost, forgets the run and robot states, and asks for the status after reconnecting', () => {
+      vi.useFakeTimers();
+      const sockets: FakeSocket[] = [];
+      const c = new BridgeClient(() => { const s = new FakeSocket(); sockets.push(s); return s; });
+      c.connect('ws://x/ws');
+      sockets[0].open();
+      sockets[0].serve(hello);
+      sockets[0].serve({ op: 'ack', id: sockets[0].sent[0].id, stage: 'done' });
+      const status = sockets[0].sent.at(-1);
+      expect(status).toMatchObject({ op: 'status' });
+      const run = c.request({ op: 'run', plan: {} }, 'run simulated plan')!;
+      sockets[0].serve({ op: 'ack', id: run, stage: 'queued', run: 'run-1' });
+      sockets[0].serve({ op: 'run', seq: 1, run: 'run-1', state: 'running', robots: [{ robot: 'R1', done: 0, total: 3, state: 'running' }] });
+      const ping = c.request({ op: 'ping' })!;
+      expect(c.run?.state).toBe('running');
+      sockets[0].onclose?.({ code: 1006, reason: '' });
+      const entry = (id: number | string | null) => c.log.find((e) => e.id === id)!;
+      expect(entry(run)).toMatchObject({ stage: 'error', error: expect.stringMatching(/^connection lost before the bridge answered; it may still be running there/) });
+      expect(entry(ping)).toMatchObject({ stage: 'error', error: 'connection lost before the bridge answered' });
+      expect(c.run).toBeNull();
+      expect(c.link).toBeNull();
+      expect([...c.robots.values()].map((r) => r.state)).toEqual(['unknown', 'unknown']);
+      // The status request is not a log line of its own.
+      expect(c.log.some((e) => e.op === 'status')).toBe(false);
+      vi.advanceTimersByTime(1000);
+      sockets[1].open();
+      sockets[1].serve({ op: 'ack', id: sockets[1].sent[0].id, stage: 'done' });
+      expect(sockets[1].sent.at(-1)).toMatchObject({ op: 'status' });
+      sockets[1].serve({ op: 'status', id: sockets[1].sent.at(-1).id, link: { state: 'open', path: 'virtual:2' }, robots: [{ robot: 'R1', state: 'READY', seq: 0 }], run: null });
+      expect(c.link?.state).toBe('open');
+      expect(c.robots.get('R1')?.state).toBe('READY');
+      c.disconnect();
+    });
   });
 });

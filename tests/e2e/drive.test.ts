@@ -1,23 +1,5 @@
-import { spawn, type ChildProcess } from 'node:child_process';
-import { createInterface } from 'node:readline';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { openApp, screenshot, type AppPage } from './harness.ts';
-
-/** Starts `latticework serve --virtual 2 --app dist` on a free port; resolves with its URLs. */
-async function startBridge(): Promise<{ proc: ChildProcess; http: string; ws: string }> {
-  const proc = spawn(process.execPath, ['bin/latticework.js', 'serve', '--virtual', '2', '--app', 'dist', '--port', '0', '--time-scale', '0.05'], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let stderr = '';
-  proc.stderr!.on('data', (d) => { stderr += d; });
-  const lines: string[] = [];
-  const rl = createInterface({ input: proc.stdout! });
-  await new Promise<void>((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`serve did not print its URLs: ${stderr}`)), 20_000);
-    rl.on('line', (l) => { lines.push(l.trim()); if (lines.length === 2) { clearTimeout(timer); resolve(); } });
-    proc.on('exit', (code) => { clearTimeout(timer); reject(new Error(`serve exited ${code}: ${stderr}`)); });
-  });
-  const ws = lines.find((l) => l.startsWith('ws://'))!, http = lines.find((l) => l.startsWith('http://'))!;
-  return { proc, http, ws };
-}
+import { openApp, screenshot, startBridge, type AppPage } from './harness.ts';
 
 describe('drive tab against a running bridge with virtual robots', () => {
   let bridge: Awaited<ReturnType<typeof startBridge>>;

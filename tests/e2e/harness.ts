@@ -1,4 +1,6 @@
+import { spawn, type ChildProcess } from 'node:child_process';
 import { mkdirSync } from 'node:fs';
+import { createInterface } from 'node:readline';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { afterAll, beforeAll, inject } from 'vitest';
 
@@ -104,4 +106,23 @@ export async function planInSimulate(page: Page): Promise<string | null> {
   await page.click('#sim-plan');
   await page.waitForFunction(() => { const m = document.querySelector('#sim-message'); return m?.className === 'error' || m?.textContent?.startsWith('planned in'); }, null, { timeout: 20_000 });
   return page.textContent('#sim-message');
+}
+
+/**
+ * Starts `latticework serve --virtual 2 --app dist` on `port` (0: a free one) with robots at `timeScale`;
+ * resolves with the process and its URLs once it has printed them.
+ */
+export async function startBridge(port = 0, timeScale = 0.05): Promise<{ proc: ChildProcess; http: string; ws: string }> {
+  const proc = spawn(process.execPath, ['bin/latticework.js', 'serve', '--virtual', '2', '--app', 'dist', '--port', String(port), '--time-scale', String(timeScale)], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let stderr = '';
+  proc.stderr!.on('data', (d) => { stderr += d; });
+  const lines: string[] = [];
+  const rl = createInterface({ input: proc.stdout! });
+  await new Promise<void>((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`serve did not print its URLs: ${stderr}`)), 20_000);
+    rl.on('line', (l) => { lines.push(l.trim()); if (lines.length === 2) { clearTimeout(timer); resolve(); } });
+    proc.on('exit', (code) => { clearTimeout(timer); reject(new Error(`serve exited ${code}: ${stderr}`)); });
+  });
+  const ws = lines.find((l) => l.startsWith('ws://'))!, http = lines.find((l) => l.startsWith('http://'))!;
+  return { proc, http, ws };
 }

@@ -45,7 +45,7 @@ describe('simulate tab in Chromium', () => {
 
   it('says what is wrong with a malformed plan file and keeps the loaded plan', async () => {
     const { page } = app;
-    await page.setInputFiles('#sim-load', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/plan","seed":[],"target":[],"stations":[],"robots":[],"motions":[{"robot":"R1","t0":5,"t1":1}]}') });
+    await page.setInputFiles('#sim-load', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/plan","version":1,"gravity":true,"seed":[],"target":[],"stations":[],"robots":[],"motions":[{"robot":"R1","t0":"5","t1":1}],"stats":{"makespan_s":1,"motions":1}}') });
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.includes('motions[0]'));
     expect(await page.getAttribute('#sim-message', 'class')).toBe('error');
     expect(await page.textContent('#sim-stats td[data-stat=motions]')).toBe('3');

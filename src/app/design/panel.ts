@@ -4,7 +4,7 @@ import { compileFrepText, voxelizeFrep, FrepError } from '../../core/lattice/fre
 import { ReplaceDesign, type History } from '../doc/commands.ts';
 import { type DesignSnapshot } from '../doc/document.ts';
 import { designFromStructure, readStructureText, readVoxBytes, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
-import { download, fieldset, h, numberOf, row } from '../ui.ts';
+import { download, fieldset, h, numberOf, readFileBytes, row } from '../ui.ts';
 
 /** Largest f-rep preview evaluated on every keystroke; bigger bounds wait for Apply. */
 const LIVE_FREP_CELLS = 2_000_000;
@@ -83,7 +83,12 @@ export class DesignPanel {
     for (const id of ['frep-x0', 'frep-y0', 'frep-z0', 'frep-x1', 'frep-y1', 'frep-z1']) this.el[id].addEventListener('input', () => this.schedulePreview());
     this.el['frep'].addEventListener('focus', () => this.schedulePreview());
     this.el['frep-apply'].addEventListener('click', () => this.applyFrep());
-    this.el['import'].addEventListener('change', () => void this.importFile());
+    this.el['import'].addEventListener('change', () => {
+      const input = this.el['import'] as HTMLInputElement;
+      const file = input.files?.[0];
+      input.value = '';
+      if (file) void this.importFile(file);
+    });
     this.el['export-json'].addEventListener('click', () => download('structure.json', writeStructureText(this.history.doc.snapshot())));
     this.el['export-vox'].addEventListener('click', () => this.exportVox());
     this.el['clear'].addEventListener('click', () => {
@@ -160,12 +165,11 @@ export class DesignPanel {
     this.hooks.say(`f-rep applied: ${r.value.voxels.length} voxels`);
   }
 
-  private async importFile(): Promise<void> {
-    const input = this.el['import'] as HTMLInputElement;
-    const file = input.files?.[0];
-    if (!file) return;
-    input.value = '';
-    const bytes = new Uint8Array(await file.arrayBuffer());
+  /** Replaces the design with a structure file (.json) or MagicaVoxel file (.vox), picked or dropped. */
+  async importFile(file: File): Promise<void> {
+    const read = await readFileBytes(file);
+    if (!read.ok) { this.showError('file-error', read.error); return; }
+    const bytes = read.value;
     const r = file.name.toLowerCase().endsWith('.vox') ? readVoxBytes(bytes) : readStructureText(new TextDecoder().decode(bytes));
     if (!r.ok) { this.showError('file-error', `${file.name}: ${r.error}`); return; }
     this.showError('file-error', null);

@@ -105,6 +105,7 @@ export class BridgeClient {
       this.stopHeartbeat();
       this.socket = null;
       this.state = 'offline';
+      this.lost('connection lost');
       if (opened || this.retries > 0) {
         const delay = Math.min(15_000, 1000 * 2 ** this.retries++);
         this.reason = `connection lost${e.reason ? `: ${e.reason}` : ''} (code ${e.code}); reconnecting in ${delay / 1000} s`;
@@ -124,7 +125,7 @@ export class BridgeClient {
     this.retries = 0;
     const ws = this.socket;
     this.socket = null;
-    if (ws) { ws.onclose = null; ws.close(); }
+    if (ws) { ws.onclose = null; ws.close(); this.lost('disconnected'); }
     if (this.state !== 'offline' || reason) { this.state = 'offline'; this.reason = reason; this.changed(); }
   }
 
@@ -145,6 +146,22 @@ export class BridgeClient {
     this.addLog({ id, op: msg.op, summary, stage: 'sent', at: this.now() });
     this.socket?.send(JSON.stringify({ ...msg, id }));
     return id;
+  }
+
+  /**
+   * The connection is gone: a request still waiting for its outcome will never hear it on this socket, so
+   * it says so instead of showing `queued` for ever, and what the bridge last said about the radio, the
+   * robots and the run is no longer known (a reconnect asks again).
+   */
+  private lost(why: string): void {
+    for (const e of this.log) {
+      if (e.stage === 'done' || e.stage === 'error') continue;
+      e.stage = 'error';
+      e.error = `${why} before the bridge answered${e.op === 'run' || e.op === 'motion' ? '; it may still be running there (its state shows after reconnecting)' : ''}`;
+    }
+    this.link = null;
+    this.run = null;
+    for (const [id, r] of this.robots) this.robots.set(id, { ...r, state: 'unknown' });
   }
 
   private addLog(e: LogEntry): void {
@@ -185,7 +202,12 @@ export class BridgeClient {
       case 'ack': {
         const e = this.entry(m.id);
         if (e) e.stage = m.stage;
-        if (m.id === this.helloId && m.stage === 'done') { this.state = 'connected'; this.retries = 0; this.startHeartbeat(); }
+        if (m.id === this.helloId && m.stage === 'done') {
+          this.state = 'connected'; this.retries = 0; this.startHeartbeat();
+          // hello carries the link and robots, not the run: ask (unlogged), so a run that went on while
+          // the connection was down, or ended with a restarted bridge, shows as it is.
+          this.socket?.send(JSON.stringify({ op: 'status', id: this.nextId++ }));
+        }
         return;
       }
       case 'error': {

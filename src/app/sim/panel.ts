@@ -1,6 +1,6 @@
 import type { DesignDocument } from '../doc/document.ts';
 import { DesignDocument as Doc } from '../doc/document.ts';
-import { fieldset, h, numberOf, row, download } from '../ui.ts';
+import { fieldset, h, numberOf, readFileBytes, row, download } from '../ui.ts';
 import type { Viewer } from '../viewer/viewer.ts';
 import { RobotLayer } from '../viewer/robots.ts';
 import { Replay, utilisation, type ReplayPlan, type ReplayPose } from './replay.ts';
@@ -13,6 +13,8 @@ import { orderColour, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
 import { SEQUENCES, sequenceOf, type SequenceName } from '../../core/plan/sequence.ts';
 import { cellKey } from '../doc/document.ts';
+import { parsePlan, PlanFileError, type PlanDoc } from '../../core/plan/planfile.ts';
+import { invalidPlanLine, verifyPlan } from '../../core/plan/verify.ts';
 
 export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
 
@@ -125,7 +127,12 @@ export class SimPanel {
     this.el['sim-robot'].addEventListener('change', () => { this.selected = Number((this.el['sim-robot'] as HTMLSelectElement).value); this.updatePath(); this.render(); });
     this.el['sim-colour'].addEventListener('change', () => { this.colourMode = (this.el['sim-colour'] as HTMLSelectElement).value as 'sequence' | 'rank' | 'none'; this.shownPlaced = -1; this.render(); });
     this.el['sim-export'].addEventListener('click', () => { if (this.plan) download('plan.json', JSON.stringify(this.plan)); });
-    this.el['sim-load'].addEventListener('change', () => void this.loadFile());
+    this.el['sim-load'].addEventListener('change', () => {
+      const input = this.el['sim-load'] as HTMLInputElement;
+      const file = input.files?.[0];
+      input.value = '';
+      if (file) void this.loadFile(file);
+    });
     for (const id of ['sim-robots', 'sim-stations', 'sim-layout']) this.el[id].addEventListener('input', () => this.syncDefaultOrder());
     design.onChange(() => this.syncDefaultOrder());
     this.syncDefaultOrder();
@@ -226,13 +233,11 @@ export class SimPanel {
     this.say(`planned in ${(outcome.elapsed_ms / 1000).toFixed(2)} s`);
   }
 
-  private async loadFile(): Promise<void> {
-    const input = this.el['sim-load'] as HTMLInputElement;
-    const file = input.files?.[0];
-    if (!file) return;
-    const text = await file.text();
-    input.value = '';
-    const result = parsePlanText(text);
+  /** Loads a plan file (picked or dropped) for replay; a malformed or invalid one is refused with one line. */
+  async loadFile(file: File): Promise<void> {
+    const read = await readFileBytes(file);
+    if (!read.ok) { this.say(read.error, true); return; }
+    const result = parsePlanText(new TextDecoder().decode(read.value));
     if (!result.ok) { this.say(`${file.name}: ${result.error}`, true); return; }
     this.planningMs = 0;
     this.setPlan(result.value);
@@ -421,16 +426,18 @@ export class SimPanel {
   }
 }
 
-/** Reads a plan file the user picked; a message instead of an exception for anything malformed. */
+/**
+ * Reads a plan file the user picked: the contract's schema (src/core/plan/planfile.ts) and then the
+ * verifier, so that the replay only ever sees a plan it can show. A message instead of an exception for
+ * anything malformed or invalid.
+ */
 export function parsePlanText(text: string): { ok: true; value: LoadedPlan } | { ok: false; error: string } {
-  let v: unknown;
-  try { v = JSON.parse(text); } catch (e) { return { ok: false, error: `not JSON: ${(e as Error).message}` }; }
-  const o = v as Partial<LoadedPlan> & { format?: unknown };
-  if (!o || typeof o !== 'object' || o.format !== 'latticework/plan') return { ok: false, error: 'not a latticework/plan file' };
-  for (const k of ['seed', 'target', 'stations', 'robots', 'motions'] as const) {
-    if (!Array.isArray(o[k])) return { ok: false, error: `"${k}" must be a list` };
+  let plan: PlanDoc;
+  try { plan = parsePlan(text); } catch (e) {
+    if (e instanceof PlanFileError) return { ok: false, error: e.message };
+    throw e;
   }
-  const bad = o.motions!.findIndex((m) => typeof m?.robot !== 'string' || typeof m?.t0 !== 'number' || typeof m?.t1 !== 'number' || !(m.t1 >= m.t0));
-  if (bad >= 0) return { ok: false, error: `motions[${bad}] needs robot, t0 and t1 with t1 ≥ t0` };
-  return { ok: true, value: { ...(o as LoadedPlan), stats: (o.stats as Record<string, unknown>) ?? {} } };
+  const verdict = verifyPlan(plan);
+  if (!verdict.ok) return { ok: false, error: invalidPlanLine(verdict) };
+  return { ok: true, value: plan };
 }

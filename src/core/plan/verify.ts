@@ -417,3 +417,9 @@ export function verifyPlan(plan: PlanDoc, opts: VerifyOptions = {}): VerifyResul
 export function formatProblem(p: Problem): string {
   return `rule ${p.rule} at ${p.motionIndex === null ? 'start or end' : `motion ${p.motionIndex}`}: ${p.message}`;
 }
+
+/** One line for a plan that failed: its first problem and how many more (for places that show one line). */
+export function invalidPlanLine(r: VerifyResult): string {
+  const more = r.total > 1 ? ` (and ${r.total - 1} more problem${r.total > 2 ? 's' : ''})` : '';
+  return `plan is not valid: ${formatProblem(r.problems[0])}${more}`;
+}
