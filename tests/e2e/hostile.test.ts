@@ -1,5 +1,6 @@
 // A hostile user in the browser: typos, bad files picked or dropped, and the bridge going away mid-run.
 // Every problem is shown as one line where the user is looking; nothing throws in the page.
+import type { ChildProcess } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import type { Page } from 'playwright-core';
 import { afterAll, describe, expect, it } from 'vitest';
@@ -86,7 +87,7 @@ describe('bad input in the app', () => {
 });
 
 describe('the bridge going away mid-run', () => {
-  const started: { proc: { kill(s: string): boolean } }[] = [];
+  const started: { proc: ChildProcess }[] = [];
   afterAll(() => { for (const s of started) s.proc.kill('SIGKILL'); });
 
   it('marks the run it was waiting for as lost instead of queued for ever, says it is reconnecting, and shows the new bridge after a restart', async () => {

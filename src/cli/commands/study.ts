@@ -5,6 +5,7 @@ import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
 import { writeFileWhole } from '../out-file.ts';
+import { PLAN_MAX_ROBOTS, PLAN_MAX_VOXELS } from './plan.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
@@ -35,6 +36,10 @@ export function registerStudy(program: Command): void {
         const robots = parseIntList(flags.robots, '--robots');
         const stations = parseIntList(flags.stations, '--stations');
         if (stations.some((s) => s > 4)) throw new RangeError('--stations: default pads go on at most 4 sides');
+        // The limits of `plan`: 10⁵ robots per run took minutes and gigabytes before any run's budget applied.
+        const maxSide = Math.floor(Math.cbrt(PLAN_MAX_VOXELS) + 1e-9);
+        if (sizes.some((n) => n > maxSide)) throw new RangeError(`--sizes: at most ${maxSide} (a cube of ${PLAN_MAX_VOXELS} voxels), got ${Math.max(...sizes)}`);
+        if (robots.some((n) => n > PLAN_MAX_ROBOTS)) throw new RangeError(`--robots: at most ${PLAN_MAX_ROBOTS}, got ${Math.max(...robots)}`);
         const strategies = flags.strategy === 'both' ? ['sipp', 'wait'] as const : [flags.strategy];
         for (const s of strategies) if (s !== 'sipp' && s !== 'wait') throw new RangeError(`--strategy: expected sipp, wait or both, got ${s}`);
         runs = studyRuns(sizes, robots, stations, strategies as StudyRun['strategy'][]);
