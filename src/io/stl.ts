@@ -16,7 +16,7 @@ import { DoubleSide, Ray, Vector3 } from 'three';
 import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import { MeshBVH } from 'three-mesh-bvh';
 import { DEFAULT_MAX_CELLS } from '../core/lattice/grid.ts';
-import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, type StructureDoc } from '../core/lattice/structure-file.ts';
+import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, describe, type StructureDoc } from '../core/lattice/structure-file.ts';
 import type { Vec3 } from '../core/lattice/faces.ts';
 
 export interface StlVoxelizeOptions {
@@ -115,6 +115,7 @@ function parseStl(bytes: Uint8Array) {
         ? `stl: not an STL file (binary size ${bytes.length} does not match its triangle count, and it does not start with "solid")`
         : 'stl: not an STL file (too short for binary, and it does not start with "solid")');
     }
+    checkAsciiFacets(new TextDecoder().decode(bytes));
     // STLLoader reads a binary header before it looks for "solid"; pad short text with newlines.
     if (bytes.length < 84) {
       const padded = new Uint8Array(84).fill(10);
@@ -126,5 +127,32 @@ function parseStl(bytes: Uint8Array) {
     return new STLLoader().parse(buffer);
   } catch (e) {
     throw new StlError(`stl: cannot read the mesh (${(e instanceof Error ? e.message : String(e)).split('\n')[0]})`);
+  }
+}
+
+/** A number as STLLoader's ASCII parser reads it. */
+const STL_NUMBER = String.raw`[-+]?(?:[0-9]*\.)?[0-9]+(?:[eE][-+]?[0-9]+)?`;
+const VERTEX_LINE = new RegExp(`^vertex\\s+${STL_NUMBER}\\s+${STL_NUMBER}\\s+${STL_NUMBER}\\s*$`);
+
+/**
+ * Checks that every facet of an ASCII STL has three vertex lines of three numbers each. STLLoader would
+ * skip a vertex it cannot read (`nan`, a missing coordinate), log to the console and return a mesh of
+ * 2-vertex faces; this names the line instead.
+ */
+function checkAsciiFacets(text: string): void {
+  const lines = text.split('\n');
+  let inLoop = false, vertices = 0;
+  for (let i = 0; i < lines.length; i++) {
+    const line = lines[i].trim();
+    if (line.startsWith('outer')) { inLoop = true; vertices = 0; continue; }
+    if (line.startsWith('endloop')) {
+      if (vertices !== 3) throw new StlError(`stl: line ${i + 1}: a facet has ${vertices} vertices, not 3`);
+      inLoop = false;
+      continue;
+    }
+    if (inLoop && line.startsWith('vertex')) {
+      if (!VERTEX_LINE.test(line)) throw new StlError(`stl: line ${i + 1}: a vertex needs three numbers, got ${describe(line)}`);
+      vertices++;
+    }
   }
 }

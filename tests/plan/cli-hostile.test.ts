@@ -114,6 +114,14 @@ describe('input files', () => {
     expect(oneLine(r).length).toBeLessThan(200);
   });
 
+  it('names the line of an ASCII STL vertex it cannot read, with nothing else on stderr', async () => {
+    const facet = (v: string) => `facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n${v}\nendloop\nendfacet\n`;
+    const nan = await cli('shape', file(`solid x\n${facet('vertex 0 1 0')}${facet('vertex nan 1 0')}endsolid x\n`, '.stl'), '--scale', '4');
+    expect([nan.status, oneLine(nan)]).toEqual([1, expect.stringMatching(/stl: line 13: a vertex needs three numbers, got "vertex nan 1 0"$/)]);
+    const two = await cli('shape', file(`solid x\n${facet('')}endsolid x\n`, '.stl'), '--scale', '4');
+    expect(oneLine(two)).toMatch(/stl: line 7: a facet has 2 vertices, not 3$/);
+  });
+
   it('reads a chunk size past 2 GiB in a .vox file as unsigned', async () => {
     const vox = Buffer.from(readFileSync('tests/fixtures/vox/chr_cat.vox'));
     vox.writeUInt32LE(0xffffffff, 16); // MAIN's children size
