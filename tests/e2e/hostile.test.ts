@@ -36,6 +36,18 @@ describe('bad input in the app', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('skips the live preview of bounds over 2 M cells with a note, and Apply still evaluates them', async () => {
+    const { page } = app;
+    for (const [id, v] of [['frep-x0', '0'], ['frep-y0', '0'], ['frep-z0', '0'], ['frep-x1', '199'], ['frep-y1', '199'], ['frep-z1', '99']]) await page.fill(`#${id}`, v);
+    await page.fill('#frep', 'sphere(100,100,50,5)');
+    await page.waitForFunction(() => document.querySelector('#frep-info')?.textContent?.startsWith('4000000 cells: no live preview above 2000000'));
+    expect(await page.isHidden('#frep-error')).toBe(true);
+    await page.click('#frep-apply');
+    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('f-rep applied'));
+    expect(await count(page)).toBe(515);
+    expect(app.errors).toEqual([]);
+  });
+
   it('refuses a plan file whose robot has no start or whose motion has no pose with one line, and a plan the verifier rejects with its first problem', async () => {
     const { page } = app;
     await page.click('[data-tab=simulate]');

@@ -1,8 +1,9 @@
 import type { Vec3 } from '../../core/lattice/faces.ts';
 import { shapeFromSpec, ShapeError, SHAPE_FORMS } from '../../core/lattice/shapes.ts';
-import { compileFrepText, voxelizeFrep, FrepError } from '../../core/lattice/frep/index.ts';
+import { compileFrepText, voxelizeFrep, FrepError, DEFAULT_FREP_MAX_CELLS } from '../../core/lattice/frep/index.ts';
 import { ReplaceDesign, type History } from '../doc/commands.ts';
 import { type DesignSnapshot } from '../doc/document.ts';
+import { DEFAULT_MAX_VOXELS } from '../../core/lattice/structure-file.ts';
 import { designFromStructure, readStructureText, readVoxBytes, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
 import { download, fieldset, h, numberOf, readFileBytes, row } from '../ui.ts';
 
@@ -23,12 +24,13 @@ export interface DesignHooks {
 }
 
 /** Evaluates f-rep text over inclusive bounds into a design; errors point at the column. */
-export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, maxCells = LIVE_FREP_CELLS): Parsed<DesignSnapshot> & { column?: number } {
+export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, maxCells = DEFAULT_FREP_MAX_CELLS): Parsed<DesignSnapshot> & { column?: number } {
   if (text.trim() === '') return { ok: false, error: 'f-rep: type an expression, e.g. sqrt(x^2+y^2+z^2)-3' };
   try {
     const grid = voxelizeFrep(compileFrepText(text), { min: lo, max: hi }, { maxCells });
+    if (grid.count === 0) return { ok: false, error: 'f-rep: no cell inside the bounds has f ≤ 0' };
+    if (grid.count > DEFAULT_MAX_VOXELS) return { ok: false, error: `f-rep: fills ${grid.count} cells, more than the ${DEFAULT_MAX_VOXELS} voxels of a structure` };
     const voxels = grid.cells();
-    if (voxels.length === 0) return { ok: false, error: 'f-rep: no cell inside the bounds has f ≤ 0' };
     return designFromStructure({ pitch_mm, voxels });
   } catch (e) {
     if (e instanceof FrepError) return { ok: false, error: e.message, column: e.column };
@@ -126,13 +128,22 @@ export class DesignPanel {
 
   private schedulePreview(): void {
     if (this.previewTimer) clearTimeout(this.previewTimer);
-    this.previewTimer = setTimeout(() => this.preview(), 120);
+    this.previewTimer = setTimeout(() => this.preview(true), 120);
   }
 
-  /** Evaluates the f-rep and shows it, or shows the error with a caret under its column. */
-  preview(): Parsed<DesignSnapshot> {
+  /**
+   * Evaluates the f-rep and shows it, or shows the error with a caret under its column. `live` (while
+   * typing) skips bounds over LIVE_FREP_CELLS and says so; Apply evaluates up to the CLI's limit.
+   */
+  preview(live = false): Parsed<DesignSnapshot> {
     const text = (this.el['frep'] as HTMLTextAreaElement).value;
     const { lo, hi } = this.bounds();
+    const cells = [0, 1, 2].reduce((n, a) => n * Math.max(0, hi[a] - lo[a] + 1), 1);
+    if (live && cells > LIVE_FREP_CELLS && cells <= DEFAULT_FREP_MAX_CELLS) {
+      this.showError('frep-error', null);
+      this.el['frep-info'].textContent = `${cells} cells: no live preview above ${LIVE_FREP_CELLS}; Apply evaluates it`;
+      return { ok: false, error: 'preview skipped' };
+    }
     const r = frepDesign(text, lo, hi, this.history.doc.pitch_mm);
     if (!r.ok) {
       const caret = r.column !== undefined ? `\n${text.split('\n')[0]}\n${' '.repeat(Math.max(0, r.column - 1))}^` : '';
