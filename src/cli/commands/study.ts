@@ -1,9 +1,11 @@
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { availableParallelism } from 'node:os';
 import { join } from 'node:path';
 import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { writeFileWhole } from '../out-file.ts';
+import { PLAN_MAX_ROBOTS, PLAN_MAX_VOXELS } from './plan.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
@@ -34,6 +36,10 @@ export function registerStudy(program: Command): void {
         const robots = parseIntList(flags.robots, '--robots');
         const stations = parseIntList(flags.stations, '--stations');
         if (stations.some((s) => s > 4)) throw new RangeError('--stations: default pads go on at most 4 sides');
+        // The limits of `plan`: 10⁵ robots per run took minutes and gigabytes before any run's budget applied.
+        const maxSide = Math.floor(Math.cbrt(PLAN_MAX_VOXELS) + 1e-9);
+        if (sizes.some((n) => n > maxSide)) throw new RangeError(`--sizes: at most ${maxSide} (a cube of ${PLAN_MAX_VOXELS} voxels), got ${Math.max(...sizes)}`);
+        if (robots.some((n) => n > PLAN_MAX_ROBOTS)) throw new RangeError(`--robots: at most ${PLAN_MAX_ROBOTS}, got ${Math.max(...robots)}`);
         const strategies = flags.strategy === 'both' ? ['sipp', 'wait'] as const : [flags.strategy];
         for (const s of strategies) if (s !== 'sipp' && s !== 'wait') throw new RangeError(`--strategy: expected sipp, wait or both, got ${s}`);
         runs = studyRuns(sizes, robots, stations, strategies as StudyRun['strategy'][]);
@@ -67,7 +73,7 @@ export function registerStudy(program: Command): void {
       writeTables(flags.outDir, rows);
       const written = ['study.csv', 'study.json'];
       for (const chart of chartSpecs(rows)) {
-        writeFileSync(join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
+        writeFileWhole('study', join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
         written.push(`${chart.name}.svg`);
       }
       const table = rows.map((r) => `${`${r.size}³`.padStart(5)} ${String(r.robots).padStart(3)}R ${String(r.stations).padStart(2)}S ${r.strategy.padEnd(4)} ` +
@@ -77,10 +83,13 @@ export function registerStudy(program: Command): void {
     });
 }
 
-/** study.csv and study.json for the rows given (format latticework/study, version 1). */
+/**
+ * study.csv and study.json for the rows given (format latticework/study, version 1), each replaced whole so
+ * that a sweep stopped while writing leaves the previous table for --resume.
+ */
 function writeTables(dir: string, rows: readonly StudyRow[]): void {
-  writeFileSync(join(dir, 'study.csv'), toCsv(rows));
-  writeFileSync(join(dir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
+  writeFileWhole('study', join(dir, 'study.csv'), toCsv(rows));
+  writeFileWhole('study', join(dir, 'study.json'), JSON.stringify({ format: 'latticework/study', version: 1, rows }, null, 1) + '\n');
 }
 
 /** The complete runs of the sweep found in dir/study.json (none when there is no such file). */
