@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { countingBound } from '../../src/core/plan/bounds.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { planMulti, type MultiOptions } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf } from '../../src/core/plan/planfile.ts';
@@ -87,11 +88,15 @@ describe('multi-robot construction: cubes', () => {
 });
 
 describe('multi-robot construction: limits and statuses', () => {
-  it('stops at the deadline with status "deadline" and a plan valid as far as it goes', () => {
+  it('stops at the deadline with status "deadline", a plan valid as far as it goes and the counting bound', () => {
     let clock = 0;
     const p = planMulti(spec('cube:5'), { robots: 2, stations: 2, maxMs: 200, now: () => (clock += 1) });
     expect(p.report.status).toBe('deadline');
     expect(p.report.reason).toMatch(/planning time ran out with \d+ of 125 voxels placed/);
+    // No time left for the bound's pose searches: the counting bound (125 picks and places over 2 robots, 10 s each).
+    expect(p.report.reason).toMatch(/lower bound by counting picks and places only/);
+    expect(p.report.lower_bound_s).toBe(countingBound(125, 2, 2, 10, 10));
+    expect(p.report.lower_bound_s).toBe(1250);
     expect(p.report.placed).toBeLessThan(125);
     // The state reached: where each robot stands (on a voxel's exposed face) and what it carries.
     expect(p.robots.map((r) => r.id)).toEqual(['R1', 'R2']);

@@ -1,6 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { boundTrip, columnSearches, lowerBound, maySearches, type BoundInput } from '../../src/core/plan/bounds.ts';
+import { boundTrip, columnSearches, countingBound, lowerBound, maySearches, type BoundInput } from '../../src/core/plan/bounds.ts';
 import { FACE_DIR, faceId } from '../../src/core/lattice/faces.ts';
 import { idToPose } from '../../src/core/robot/primitives.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
@@ -141,6 +141,13 @@ describe('lowerBound terms', () => {
     const b = lowerBound(input(box(8, 1, 1), 50));
     expect(b.bound_s).toBe(b.trip_s);
     expect(b.trip_s).toBe(10 * b.max_last + 20);
+  });
+
+  it('is never below the counting bound (a pick and a place a voxel, one motion at a time, one pick at a time a station)', () => {
+    for (const [target, robots, pickS] of [[box(5, 5, 2), 1, 10], [box(5, 5, 2), 8, 10], [box(4, 4, 1), 16, 1000], [box(8, 1, 1), 50, 10]] as const) {
+      const b = lowerBound({ ...input(target, robots), pickS });
+      expect(b.bound_s).toBeGreaterThanOrEqual(countingBound(target.length, robots, 1, pickS, 10));
+    }
   });
 
   it('never grows as robots are added and stays above zero', () => {

@@ -86,6 +86,16 @@ export interface Bound {
   poses: number;
 }
 
+/**
+ * The counting bound (s): every voxel needs a pick and a place by some robot, one motion at a time, and a
+ * station serves one pick at a time. Far below `lowerBound` (no walking) but free: the multi-robot
+ * planner reports it for a run that ran out of time, where the pose searches would overshoot the budget
+ * (2 minutes at 100³).
+ */
+export function countingBound(voxels: number, robots: number, stations: number, pickS: number, placeS: number): number {
+  return Math.max((voxels * (pickS + placeS)) / robots, Math.ceil(voxels / stations) * pickS);
+}
+
 /** Search distances are stored as moves + 1, so that a fresh (zeroed) array means "not reached" without a fill. */
 const UNSEEN = 0;
 // Imported constants as module locals: under tsx every read of an import is a getter call (profiled in simulate.ts).

@@ -1,5 +1,5 @@
 import type { Vec3 } from '../../lattice/faces.ts';
-import { lowerBound } from '../bounds.ts';
+import { countingBound, lowerBound } from '../bounds.ts';
 import { checkBuildability } from '../buildability.ts';
 import { PLAN_FORMAT, PLAN_VERSION, type MotionLog, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
@@ -367,12 +367,17 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   const timing = scheduling.timing;
   const R = robots.length;
   const moveS = Math.min(...MOVE_TYPES.map((t) => timing[t] ?? DEFAULT_MOTION_S));
-  const bound = lowerBound({
+  const pickS = timing.pick ?? DEFAULT_MOTION_S, placeS = timing.place ?? DEFAULT_MOTION_S;
+  // Out of time, the pose searches of the bound would overshoot the budget (a flood over every pose):
+  // the counting bound instead, said in the reason.
+  const counted = res.status === 'deadline' ? countingBound(spec.target.length, R, stations.length, pickS, placeS) : -1;
+  const bound = counted >= 0 ? { bound_s: counted, column_s: counted } : lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
-    moveS, pickS: timing.pick ?? DEFAULT_MOTION_S, placeS: timing.place ?? DEFAULT_MOTION_S,
+    moveS, pickS, placeS,
   });
   let reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
+  if (counted >= 0) reason += '; lower bound by counting picks and places only (no time left for its pose searches)';
   if (res.status !== 'complete' && actives.length > 1) reason += `; tried with ${actives.join(', ')} robots building in turn`;
   const report: MultiReport = {
     status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout: setup.layout, split,
