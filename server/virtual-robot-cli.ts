@@ -16,10 +16,13 @@ function fail(message: string): never {
   process.exit(2);
 }
 
-function num(name: string, text: string | undefined, fallback: number, min: number, max: number): number {
+/** A flag's number in [min, max] (a whole number when `whole`), `fallback` when absent; exits 2 otherwise. */
+function num(name: string, text: string | undefined, fallback: number, min: number, max: number, whole = false): number {
   if (text === undefined) return fallback;
   const n = Number(text);
-  if (!Number.isFinite(n) || n < min || n > max) fail(`--${name} must be a number from ${min} to ${max}, not ${JSON.stringify(text)}`);
+  if (!Number.isFinite(n) || n < min || n > max || (whole && !Number.isInteger(n))) {
+    fail(`--${name} must be a ${whole ? 'whole number' : 'number'} from ${min} to ${max}, not ${JSON.stringify(text)}`);
+  }
   return n;
 }
 
@@ -37,16 +40,16 @@ try {
   fail(err instanceof Error ? err.message : String(err));
 }
 if (!args.serial) fail('--serial PATH is required');
-const count = num('robots', args.robots, 1, 1, 99);
+const count = num('robots', args.robots, 1, 1, 99, true);
 // --seat-fail R1:5 makes the 6th motion of R1 (after 5 completed) fail to seat on every attempt.
 const seatFails = parseSeatFail(args['seat-fail'] ?? []);
 if (!seatFails.ok) fail(seatFails.error);
 const faults: VirtualFaults = {
   drop: num('drop', args.drop, 0, 0, 0.9), dup: num('dup', args.dup, 0, 0, 0.9),
-  slowMs: num('slow', args.slow, 0, 0, 10_000), seed: num('seed', args.seed, 1, 0, 2 ** 32 - 1), seatFail: seatFails.seatFail,
+  slowMs: num('slow', args.slow, 0, 0, 10_000), seed: num('seed', args.seed, 1, 0, 2 ** 32 - 1, true), seatFail: seatFails.seatFail,
 };
 const log = args.log;
-const link = new SerialLink({ path: args.serial, baudRate: num('baud', args.baud, 115200, 50, 4_000_000), maxBackoffMs: 200 });
+const link = new SerialLink({ path: args.serial, baudRate: num('baud', args.baud, 115200, 50, 4_000_000, true), maxBackoffMs: 200 });
 const radio = new VirtualRadio(link, Array.from({ length: count }, (_, i) => `R${i + 1}`), {
   model: defaultMotionModel,
   timeScale: num('time-scale', args['time-scale'], 1, 1e-6, 100),

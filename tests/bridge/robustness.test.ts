@@ -1,5 +1,6 @@
 // Malformed input on both sides, fuzzing, origin and token checks, heartbeats.
 import { describe, expect, it } from 'vitest';
+import { spawnSync } from 'node:child_process';
 import { SerialPort } from 'serialport';
 import WebSocket from 'ws';
 import { Bridge } from '../../server/bridge.ts';
@@ -266,4 +267,14 @@ describe('the radio side', () => {
     });
     expect(await c.request({ op: 'motion', robot: 'R7', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'seat', message: expect.stringMatching(/not seated/) });
   });
+});
+
+describe('the virtual robot command line', () => {
+  it('refuses a robot count, baud rate or seed that is not a whole number with one line and exit 2', () => {
+    for (const [flag, value] of [['--robots', '2.5'], ['--baud', '9600.5'], ['--seed', '1e-3'], ['--robots', '0']]) {
+      const r = spawnSync(process.execPath, ['--import', 'tsx', 'server/virtual-robot-cli.ts', '--serial', '/dev/null', flag, value], { encoding: 'utf8', timeout: 30_000 });
+      expect(r.status).toBe(2);
+      expect(r.stderr.trim()).toBe(`virtual-robot: ${flag} must be a whole number from ${flag === '--robots' ? '1 to 99' : flag === '--baud' ? '50 to 4000000' : '0 to 4294967295'}, not "${value}"`);
+    }
+  }, 60_000);
 });
