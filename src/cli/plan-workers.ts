@@ -1,3 +1,4 @@
+import { availableParallelism } from 'node:os';
 import { finishMulti, prepareMulti, type MultiOptions, type MultiPlan, type RegionResult } from '../core/plan/multi/plan.ts';
 import { MotionLog } from '../core/plan/planfile.ts';
 import type { BuildSpec } from '../core/plan/spec.ts';
@@ -9,11 +10,12 @@ export type CrashHook = Readonly<Record<string, 'throw' | 'uncaught' | 'exit'>>;
 
 /**
  * `planMulti` with a split build's regions (split.ts) planned on `workers` worker threads, the largest
- * first, each given the time left of the whole budget when it starts. By default one thread per region,
- * whatever the cores: no region then waits for a thread and starts with only what the others left of
- * the budget (50³ with 16 robots at three stations on two threads: the third region started when the
- * first two had spent the 600 s, and placed nothing), and a region that finishes early leaves its core
- * to the others. A build
+ * first, each given the time left of the whole budget when it starts. By default one thread per core
+ * (at most one per region): 25³ with 16 robots at four stations took 45 s wall on two threads against
+ * 62 s on four (and 358 against 558 MB; lead, load 4–7), 50³ about the same either way (208 s on four,
+ * 215 s on two). A region that waits for a thread starts with what the others left of the budget (50³
+ * with 16 robots at three stations, split on request, on two threads: the third region started when the
+ * first two had spent the 600 s, and placed nothing; three stations are not split by default). A build
  * that is not split is planned here, in-process. The same plan as `planMulti` (the regions are
  * independent and each is planned deterministically), in less wall time. A region whose worker throws
  * or dies gets status 'failed' with how in its reason; the other regions still go on (a dead thread is
@@ -30,7 +32,7 @@ export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, wo
     id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()),
     ...(crash?.[jobs[i].stations[0].id] ? { crash: crash[jobs[i].stations[0].id] } : {}),
   });
-  await runWorkers(order, workers ?? jobs.length, message, (i, msg) => {
+  await runWorkers(order, workers ?? Math.min(jobs.length, availableParallelism()), message, (i, msg) => {
     results[i] = 'region' in msg ? msg.region : {
       status: 'failed', reason: `its worker thread ${'error' in msg ? msg.error : 'answered with no region'}`,
       sequence: jobs[i].scheduling.sequence, stuck: 0, placed: 0, makespanS: 0, active: 0, searches: 0, expansions: 0, planningMs: 0,
