@@ -130,6 +130,16 @@ describe('lowerBound terms', () => {
     expect(b.bound_s).toBe(lowerBound(input(box(2, 1, 1), 1)).bound_s);
   });
 
+  it('keeps the column bound a number at least the plain bound when its searches leave out more cells than the plain ones', () => {
+    // Statically unbuildable (the y = 2 cells and [1,1,0] do not touch the seed's area): the plain
+    // searches place 4 of the 6 cells, the column bound's 3, fewer than there are robots.
+    const target: Cell[] = [[0, 0, 0], [0, 2, 0], [0, 2, 1], [1, 1, 0], [1, 2, 0], [1, 2, 1]];
+    const b = lowerBound(input(target, 4));
+    expect(b.unplaceable.length).toBeGreaterThan(b.unreachable);
+    expect(Number.isFinite(b.column_s)).toBe(true);
+    expect(b.column_s).toBeGreaterThanOrEqual(b.bound_s);
+  });
+
   it('is bound by the busiest station when picks dominate: ⌈N/S⌉ picks one after another', () => {
     const target = box(4, 4, 1);
     const b = lowerBound({ ...input(target, 16), pickS: 1000 });

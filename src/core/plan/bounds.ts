@@ -137,7 +137,8 @@ export function lowerBound(inp: BoundInput): Bound {
     starts.sort((a, b) => a - b);
     const base = placed * (cp + cd) + cm * w.sumRound;
     let work = Infinity, saved = 0, walked = 0;
-    for (let k = 1; k <= Math.min(inp.robots, starts.length, placed); k++) {
+    // The column searches may place fewer cells than the plain ones (then no plan exists): k only up to those.
+    for (let k = 1; k <= Math.min(inp.robots, starts.length, w.savings.length); k++) {
       saved += w.savings[k - 1]; walked += starts[k - 1];
       work = Math.min(work, (base - cm * saved + cm * walked) / k);
     }
