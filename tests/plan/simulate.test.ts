@@ -130,6 +130,22 @@ describe('simulateSingle', () => {
     }
   });
 
+  it('keeps the plan of the order that got furthest, as out of time, when the budget runs out in a later order', () => {
+    const doc = shapeFromSpec('pyramid:9');
+    const s = { pitch_mm: 101.6, gravity: true, target: doc.voxels, ...defaultLayout(doc.voxels, 1, 1) };
+    // A clock that advances 1 ms a reading: the budget counts readings, so every run is the same.
+    const clock = (): (() => number) => { let t = 0; return () => t++; };
+    const first = simulateSingle(s, { lookahead: false, farthestFirst: false, maxMs: 1e9, now: clock() });
+    expect(first.status).toBe('stuck');
+    // The first order fits the budget; the next runs out a few readings in.
+    const r = simulateSingle(s, { maxMs: first.report.planning_ms + 5, now: clock() });
+    expect(r.status).toBe('limit');
+    expect(r.report.placed).toBe(first.report.placed);
+    const doc2 = planDocOf(r.header, r.log);
+    expect(doc2.motions.filter((m) => m.type === 'place')).toHaveLength(first.report.placed);
+    expect(verifyPlan(doc2).problems.every((p) => p.rule === 6)).toBe(true);
+  });
+
   it('streams the same plan it materializes', async () => {
     const { r } = planAndVerify(enclosure);
     let text = '';

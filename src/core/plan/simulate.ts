@@ -107,7 +107,8 @@ export interface SimResult {
    * 'unbuildable': no plan can complete the build (the static rules of buildability.ts, cells no pose
    * can place in any order, or no pose on the seed); 'stuck': this planner's orders dead-ended (another
    * planner, order or robot count may still build it), the problems name the cells left and why;
-   * 'limit': the time budget ran out. The motions so far are in `log` (the build is incomplete).
+   * 'limit': the time budget ran out (the plan of the order tried that placed the most). The motions so far
+   * are in `log` (the build is incomplete).
    */
   status: 'ok' | 'unbuildable' | 'stuck' | 'limit';
   problems: BuildProblem[];
@@ -144,7 +145,10 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     const spent = (opts.now ?? Date.now)() - start;
     const res = simulateOnce(spec, { ...a, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - spent) }, cache);
     if (a.sequence !== seq) res.report.sequence = `manhattan (the ${seq} order dead-ended)`;
-    if (!best || (res.status === 'stuck' && res.report.placed > best.report.placed) || res.status !== 'stuck') best = res;
+    // Out of time in a later order: the plan of the order that got furthest, said as out of time (some
+    // orders were not tried, so 'stuck' would claim too much).
+    if (res.status === 'limit' && best?.status === 'stuck' && best.report.placed >= res.report.placed) best = { status: 'limit', problems: [], header: best.header, log: best.log, report: best.report };
+    else if (!best || (res.status === 'stuck' && res.report.placed > best.report.placed) || res.status !== 'stuck') best = res;
     best.report.planning_ms = (opts.now ?? Date.now)() - start;
     if (res.status !== 'stuck') break;
   }
