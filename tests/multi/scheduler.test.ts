@@ -88,6 +88,13 @@ describe('multi-robot construction: cubes', () => {
 });
 
 describe('multi-robot construction: limits and statuses', () => {
+  it('says a build is unbuildable by the reach rule when it stops on cells no plan can place, as one robot\'s planner does', () => {
+    const p = planMulti({ pitch_mm: 101.6, gravity: true, target: [[0, 0, 0], [1, 0, 0]], seed: [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]], stations: [{ id: 'S1', supply: [-8, 6, 5] }] }, { robots: 1 });
+    expect(p.report.status).toBe('deadlock');
+    expect(p.report.reason).toMatch(/; unbuildable: 2 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\]$/);
+    expect(verifyPlan(planDocOf(p.header, p.log)).problems.every((q) => q.rule === 6)).toBe(true);
+  });
+
   it('stops at the deadline with status "deadline", a plan valid as far as it goes and the counting bound', () => {
     let clock = 0;
     const p = planMulti(spec('cube:5'), { robots: 2, stations: 2, maxMs: 200, now: () => (clock += 1) });

@@ -47,7 +47,8 @@ export function planProblems(doc: PlanDoc): string[] {
   const complete = doc.motions.filter((m) => m.type === 'place').length === doc.target.length;
   if (lines.length === 0 && complete && doc.target.length > 0) {
     const b = planLowerBound(doc);
-    if (doc.stats.makespan_s < b - 1e-6) lines.push(`makespan ${doc.stats.makespan_s} s is below the lower bound ${b} s`);
+    // Written so that a NaN bound fails too.
+    if (!(doc.stats.makespan_s >= b - 1e-6)) lines.push(`makespan ${doc.stats.makespan_s} s is below the lower bound ${b} s`);
   }
   return lines;
 }

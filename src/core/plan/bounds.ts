@@ -78,8 +78,9 @@ export interface Bound {
   unreachable: number;
   /**
    * Target indices that no complete plan can place (so no planner can finish the build): no pose that
-   * can place them is reached by the searches of the column bound with gravity (the column rule and the
-   * usable pick poses), of the plain bound without. A superset of the `unreachable` cells.
+   * can place them is reached by the searches of the column bound with gravity (the column rule, the
+   * usable pick poses, no placing over the robot's own body), of the plain bound without. A superset of
+   * the `unreachable` cells.
    */
   unplaceable: number[];
   /** Poses the search out of the stations reached (its size; the search back is about as large). */
@@ -90,7 +91,7 @@ export interface Bound {
  * The counting bound (s): every voxel needs a pick and a place by some robot, one motion at a time, and a
  * station serves one pick at a time. Far below `lowerBound` (no walking) but free: the multi-robot
  * planner reports it for a run that ran out of time, where the pose searches would overshoot the budget
- * (2 minutes at 100³).
+ * (2 minutes at 100³). Infinity for 0 robots or 0 stations (callers have at least one of each).
  */
 export function countingBound(voxels: number, robots: number, stations: number, pickS: number, placeS: number): number {
   return Math.max((voxels * (pickS + placeS)) / robots, Math.ceil(voxels / stations) * pickS);
@@ -357,12 +358,9 @@ class Columns {
     feet[0] = bu; feet[1] = bu + g.front[ou]; feet[2] = bv; feet[3] = bv + g.front[ov];
     for (let i = 0; i < 4; i++) bodies[i] = feet[i] + g.normal[i < 2 ? ou : ov];
     for (let i = 0; i < 4; i++) {
-      const x = bodies[i], run = this.run[x];
-      if (run === 0) continue;
-      for (let j = 0; j < 4; j++) {
-        const d = feet[j] - x;
-        if (d > 0 && d % this.nxy === 0 && d / this.nxy <= run) return false;
-      }
+      const x = bodies[i];
+      if (this.run[x] === 0) continue;
+      for (let j = 0; j < 4; j++) if (this.under(x, feet[j])) return false;
     }
     return true;
   }
@@ -375,10 +373,13 @@ class Columns {
    */
   placesOver(q: number, c: number): boolean {
     const g = this.geo, o = q % NO, b = (q - o) / NO, n = g.normal[o];
-    for (const x of [b + n, b + g.front[o] + n]) {
-      const d = c - x, run = this.run[x];
-      if (run > 0 && d > 0 && d % this.nxy === 0 && d / this.nxy <= run) return true;
-    }
-    return false;
+    // The two body cells, without an array: this runs for every placing pose of every target cell.
+    return this.under(b + n, c) || this.under(b + g.front[o] + n, c);
+  }
+
+  /** Whether cell c lies above body cell x in its column with only target cells from x up to c (c excluded). */
+  private under(x: number, c: number): boolean {
+    const d = c - x, run = this.run[x];
+    return run > 0 && d > 0 && d % this.nxy === 0 && d / this.nxy <= run;
   }
 }

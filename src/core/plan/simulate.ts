@@ -222,13 +222,13 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
   const startPose = idToPose(occ, pose);
   header.robots = [{ id: 'R1', start: startPose }];
   const moveTime = MOVE_TYPES.map((t) => timing(t));
-  // The bound's searches also find the cells no plan can place (the reach rule); the report reuses it.
-  const bound = cache.bound ??= lowerBound({
+  // The bound's searches also find the cells no plan can place (the reach rule). Made only when an order
+  // dead-ends (unbuildable or stuck?) or completes (the report), never for a run out of time: at 100³
+  // they take minutes, far past a small budget.
+  const boundOf = (): Bound => cache.bound ??= lowerBound({
     target: spec.target, seed: spec.seed, supplies, gravity: spec.gravity, robots: 1, starts: [startPose],
     moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
   });
-  const never = reachProblems(spec.target, bound.unplaceable);
-  if (never.length) return fail(never);
 
   const poseArg = (id: number): number => {
     const o = id % NO;
@@ -512,6 +512,8 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
     return { status: 'limit', problems: [], header, log, report };
   }
   if (stuck) {
+    const never = reachProblems(spec.target, boundOf().unplaceable);
+    if (never.length) return fail(never);
     // The plan so far is valid but for rule 6 (as with a time limit).
     header.stats = { makespan_s: t, motions: log.length };
     const cellsOf = stuck.map((k) => spec.target[k]);
@@ -529,6 +531,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
   report.placed = spec.target.length;
 
   // Report.
+  const bound = boundOf();
   Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {
     path_motions_mean: report.paths ? pathSum / report.paths : 0,
     lower_bound_column_s: bound.column_s, ratio_to_column_bound: bound.column_s > 0 ? t / bound.column_s : 1,

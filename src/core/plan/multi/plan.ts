@@ -1,6 +1,6 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
-import { checkBuildability } from '../buildability.ts';
+import { checkBuildability, reachProblems } from '../buildability.ts';
 import { PLAN_FORMAT, PLAN_VERSION, type MotionLog, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
@@ -378,6 +378,8 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   let reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
   if (counted >= 0) reason += '; lower bound by counting picks and places only (no time left for its pose searches)';
+  // The reach rule (buildability.ts), from the bound's searches: cells no plan can place, as one robot's plan says.
+  else if (res.status !== 'complete' && 'unplaceable' in bound) for (const p of reachProblems(spec.target, bound.unplaceable)) reason += `; unbuildable: ${p.message}`;
   if (res.status !== 'complete' && actives.length > 1) reason += `; tried with ${actives.join(', ')} robots building in turn`;
   const report: MultiReport = {
     status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout: setup.layout, split,
