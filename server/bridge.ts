@@ -14,7 +14,7 @@ import {
 import type { LineLink } from './link.ts';
 import { RadioHost, type RadioHostOptions } from './radio-host.ts';
 import { PlanRun } from './plan-run.ts';
-import { readPlanMotions } from './plan-motions.ts';
+import { PlanChecker, type CheckOutcome, type PlanCheckerOptions } from './plan-check.ts';
 import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
 
@@ -47,6 +47,8 @@ export interface BridgeOptions {
   /** Default extra attempts of a faulted plan motion. */
   retries?: number;
   radio?: RadioHostOptions;
+  /** Limits of the worker thread that checks `run` plans (plan-check.ts). */
+  planCheck?: PlanCheckerOptions;
   /** Server name in `hello`. */
   name?: string;
 }
@@ -57,12 +59,23 @@ interface Client {
   alive: boolean;
   /** Telemetry messages skipped because the client was too slow. */
   dropped: number;
+  /** The client's `run` whose plan is being checked: its request and how to drop the check. */
+  checking: { id: RequestId; cancel: () => void } | null;
+  /** Requests that arrived during the check, answered in order after it (replies keep their order). */
+  held: { msg: ClientMessage; frame: string }[];
 }
+
+/** A `run` request without its plan (the worker reads the plan from the frame text). */
+type RunRequest = Omit<Extract<ClientMessage, { op: 'run' }>, 'plan'>;
 
 const LOOPBACK = new Set(['127.0.0.1', '::1', '::ffff:127.0.0.1']);
 const LOCAL_HOSTS = new Set(['localhost', '127.0.0.1', '[::1]']);
 /** Radio error events per second at most; a babbling radio must not flood the clients. */
 const RADIO_EVENTS_PER_S = 20;
+/** Requests answered even while the client's run plan is being checked: they must never wait. */
+const AT_ONCE: ReadonlySet<ClientMessage['op']> = new Set(['ping', 'status', 'estop']);
+/** Requests held per client during its check at most; more get `busy`. */
+const MAX_HELD = 64;
 
 /**
  * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
@@ -72,11 +85,13 @@ const RADIO_EVENTS_PER_S = 20;
 export class Bridge {
   /** The radio side, exposed for composition (serve logs link changes) and tests. */
   readonly radio: RadioHost;
+  /** The worker thread that checks run plans, exposed for tests (its thread count). */
+  readonly checker: PlanChecker;
   private readonly http: Server;
   private readonly wss: WebSocketServer;
   private readonly clients = new Set<Client>();
   private readonly streams = new Map<TelemetryOp, number>();
-  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
+  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio' | 'planCheck'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
   private heartbeat: NodeJS.Timeout | null = null;
   private run: PlanRun | null = null;
   private runs = 0;
@@ -89,6 +104,7 @@ export class Bridge {
       telemetryHighWaterBytes: 256 << 10, maxUnsentBytes: 16 << 20, retries: 1, name: 'latticework bridge', ...options,
     };
     this.radio = new RadioHost(options.link, options.radio);
+    this.checker = new PlanChecker(options.planCheck);
     const serveApp = options.appDir ? staticFiles(options.appDir) : null;
     this.http = createServer((req, res) => {
       if (serveApp) { void serveApp(req, res); return; }
@@ -133,6 +149,7 @@ export class Bridge {
     if (this.heartbeat) clearInterval(this.heartbeat);
     this.run?.pause('bridge shutting down');
     for (const c of this.clients) c.ws.close(1001, 'server shutting down');
+    await this.checker.close();
     this.radio.dispose();
     await this.opts.link.close();
     await new Promise<void>((r) => { this.wss.close(() => r()); });
@@ -181,12 +198,18 @@ export class Bridge {
   }
 
   private connected(ws: WebSocket): void {
-    const c: Client = { ws, greeted: false, alive: true, dropped: 0 };
+    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [] };
     this.clients.add(c);
     ws.on('pong', () => { c.alive = true; });
     // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
     ws.on('error', () => undefined);
-    ws.on('close', () => this.clients.delete(c));
+    ws.on('close', () => {
+      this.clients.delete(c);
+      // Nobody is left to answer: drop its check (and the worker's time on it).
+      c.checking?.cancel();
+      c.checking = null;
+      c.held = [];
+    });
     ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
     this.send(c, {
       op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
@@ -227,19 +250,38 @@ export class Bridge {
     const buf = Buffer.isBuffer(data) ? data : Buffer.concat(Array.isArray(data) ? data : [Buffer.from(data)]);
     if (buf.length > this.opts.maxMessageBytes) { this.error(c, null, 'too_large', `frame of ${buf.length} bytes exceeds ${this.opts.maxMessageBytes}`); return; }
     if (isBinary) { this.error(c, null, 'bad_message', 'binary frames are not part of the protocol; send JSON text'); return; }
-    const parsed = parseClientMessage(buf.toString('utf8'));
+    const frame = buf.toString('utf8');
+    const parsed = parseClientMessage(frame);
     if (!parsed.ok) { this.error(c, parsed.id, parsed.code, parsed.message); return; }
     const msg = parsed.msg;
     if (!c.greeted && msg.op !== 'hello') { this.error(c, msg.id, 'hello_required', 'send hello with the protocol version first'); return; }
+    if (c.checking && !AT_ONCE.has(msg.op)) {
+      if (msg.op === 'run') { this.error(c, msg.id, 'run_active', `the plan of run request ${String(c.checking.id)} is still being checked`); return; }
+      if (c.held.length >= MAX_HELD) { this.error(c, msg.id, 'busy', `${MAX_HELD} requests already wait for the check of run request ${String(c.checking.id)}`); return; }
+      c.held.push({ msg, frame });
+      return;
+    }
+    this.handle(c, msg, frame);
+  }
+
+  /** Answers one request; a bug costs that request, not the server. */
+  private handle(c: Client, msg: ClientMessage, frame: string): void {
     try {
-      this.dispatch(c, msg);
+      this.dispatch(c, msg, frame);
     } catch (err) {
-      // A bug must cost one request, not the server.
       this.error(c, msg.id, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
     }
   }
 
-  private dispatch(c: Client, msg: ClientMessage): void {
+  /** Answers the requests held during a check, in order, until one starts another check. */
+  private drain(c: Client): void {
+    while (!c.checking && c.held.length) {
+      const { msg, frame } = c.held.shift()!;
+      this.handle(c, msg, frame);
+    }
+  }
+
+  private dispatch(c: Client, msg: ClientMessage, frame: string): void {
     const done = (extra: { robot?: string; seq?: number; run?: string } = {}) => this.send(c, { op: 'ack', id: msg.id, stage: 'done', ...extra });
     switch (msg.op) {
       case 'hello':
@@ -263,7 +305,7 @@ export class Bridge {
           .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));
         return;
       }
-      case 'run': this.startRun(c, msg); return;
+      case 'run': this.checkRun(c, msg, frame); return;
       case 'pause':
         if (!this.run?.active) { this.error(c, msg.id, 'no_run', 'no run to pause'); return; }
         this.run.pause('paused by a client');
@@ -279,6 +321,7 @@ export class Bridge {
       case 'estop': {
         const written = this.radio.estop();
         this.run?.abort('emergency stop');
+        for (const o of this.clients) this.dropCheck(o);
         if (written) done();
         else this.error(c, msg.id, 'link_down', 'radio link is down: the stop is held and sent as soon as it returns');
         return;
@@ -290,10 +333,45 @@ export class Bridge {
     }
   }
 
-  private startRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>): void {
-    if (this.run?.active) { this.error(c, msg.id, 'run_active', `${this.run.id} is still ${this.run.status().state}`); return; }
-    if (this.radio.stopped) { this.error(c, msg.id, 'stopped', 'emergency stop is active; release it first'); return; }
-    const plan = readPlanMotions(msg.plan);
+  /** An emergency stop ends a check: its run will not start, whatever the verdict. */
+  private dropCheck(c: Client): void {
+    if (!c.checking) return;
+    const { id, cancel } = c.checking;
+    cancel();
+    c.checking = null;
+    this.error(c, id, 'stopped', 'emergency stop while the plan was being checked; the run will not start');
+    this.drain(c);
+  }
+
+  /** Refuses a run at once when it cannot start; otherwise has its plan checked off the event loop. */
+  private checkRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>, frame: string): void {
+    if (!this.runAllowed(c, msg.id)) return;
+    const { plan: _plan, ...request } = msg;
+    const cancel = this.checker.check(frame, (outcome) => {
+      c.checking = null;
+      try {
+        this.startRun(c, request, outcome);
+      } catch (err) {
+        this.error(c, msg.id, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
+      }
+      this.drain(c);
+    });
+    if (!cancel) { this.error(c, msg.id, 'busy', `${this.checker.pending} run plans are being checked; try again when they are done`); return; }
+    c.checking = { id: msg.id, cancel };
+  }
+
+  /** True when a run can start now; otherwise replies with the reason and returns false. */
+  private runAllowed(c: Client, id: RequestId): boolean {
+    if (this.run?.active) { this.error(c, id, 'run_active', `${this.run.id} is still ${this.run.status().state}`); return false; }
+    if (this.radio.stopped) { this.error(c, id, 'stopped', 'emergency stop is active; release it first'); return false; }
+    return true;
+  }
+
+  /** Starts a checked run, unless the check failed or (for a run checked while another started) it cannot start now. */
+  private startRun(c: Client, msg: RunRequest, outcome: CheckOutcome): void {
+    if (!outcome.ok) { this.error(c, msg.id, 'internal', outcome.message); return; }
+    if (!this.runAllowed(c, msg.id)) return;
+    const plan = outcome.read;
     if (!plan.ok) { this.error(c, msg.id, 'bad_plan', plan.message); return; }
     const known = new Set(this.radio.robots().map((r) => r.robot));
     const missing = [...plan.robots.keys()].filter((r) => !known.has(r));

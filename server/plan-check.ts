@@ -1,0 +1,131 @@
+/**
+ * Plan checking off the bridge's event loop: `run` plans are read and verified (plan-motions.ts) in one
+ * worker thread, one plan at a time, so that while a large plan is checked the bridge still answers
+ * emergency stops, status and other clients at once.
+ */
+import { Worker } from 'node:worker_threads';
+import type { PlanRead } from './plan-motions.ts';
+import type { CheckJob, CheckReply } from './plan-check-worker.ts';
+
+export interface PlanCheckerOptions {
+  /** Plans waiting or being checked at most; `check` refuses more. Default 8. */
+  maxPending?: number;
+  /** An idle worker thread is ended after this many ms (the next check starts a fresh one). Default 30 000. */
+  idleMs?: number;
+  /** Heap limit of the worker thread, MB: a plan that needs more fails its check, not the bridge. Default 2048. */
+  memoryMb?: number;
+}
+
+/** Outcome of a check: the plan read (valid or with its one-line reason), or the worker's death. */
+export type CheckOutcome = { ok: true; read: PlanRead } | { ok: false; message: string };
+
+interface Job { id: number; frame: string; done: (o: CheckOutcome) => void }
+
+// The worker is TypeScript: plan-check-entry.mjs registers the tsx loader first.
+const ENTRY = new URL('./plan-check-entry.mjs', import.meta.url);
+
+/**
+ * A queue of plan checks served by one worker thread, started on demand. A check whose caller cancels it
+ * is dropped (the thread is ended if it is working on it, so a dropped 8 MiB plan does not keep a core
+ * busy); a thread that dies (an uncaught error, out of memory) fails its check with a one-line message,
+ * and a fresh thread takes the next.
+ */
+export class PlanChecker {
+  private readonly opts: Required<PlanCheckerOptions>;
+  private readonly queue: Job[] = [];
+  private current: Job | null = null;
+  private worker: Worker | null = null;
+  /** Threads not yet exited, including ones being terminated. */
+  private readonly live = new Set<Worker>();
+  private idle: NodeJS.Timeout | null = null;
+  private nextId = 1;
+  private closed = false;
+
+  constructor(options: PlanCheckerOptions = {}) {
+    this.opts = { maxPending: 8, idleMs: 30_000, memoryMb: 2048, ...options };
+  }
+
+  /** Worker threads alive now (0 when idle long enough, 1 while checking; briefly 2 after a cancel). */
+  get threads(): number { return this.live.size; }
+  /** Checks waiting or running. */
+  get pending(): number { return this.queue.length + (this.current ? 1 : 0); }
+
+  /**
+   * Queues the check of `frame`, the text of a `run` message (its `plan` is read). `done` is called once,
+   * later, unless the returned cancel function is called first. Returns null when `maxPending` checks
+   * are already pending or the checker is closed.
+   */
+  check(frame: string, done: (o: CheckOutcome) => void): (() => void) | null {
+    if (this.closed || this.pending >= this.opts.maxPending) return null;
+    const job: Job = { id: this.nextId++, frame, done };
+    this.queue.push(job);
+    this.pump();
+    return () => this.cancel(job);
+  }
+
+  /** Drops every check (their `done` is not called) and ends the threads. */
+  async close(): Promise<void> {
+    this.closed = true;
+    this.queue.length = 0;
+    this.current = null;
+    if (this.idle) clearTimeout(this.idle);
+    this.worker = null;
+    await Promise.all([...this.live].map((w) => w.terminate()));
+  }
+
+  private cancel(job: Job): void {
+    const i = this.queue.indexOf(job);
+    if (i >= 0) { this.queue.splice(i, 1); return; }
+    if (this.current !== job) return;
+    this.current = null;
+    this.retire();
+    this.pump();
+  }
+
+  /** Ends the current thread; its `exit` comes later and finds no job. */
+  private retire(): void {
+    const w = this.worker;
+    this.worker = null;
+    if (w) void w.terminate();
+  }
+
+  private pump(): void {
+    if (this.current || this.closed) return;
+    const job = this.queue.shift();
+    if (!job) {
+      if (this.worker && !this.idle) this.idle = setTimeout(() => { this.idle = null; if (!this.current) this.retire(); }, this.opts.idleMs);
+      this.idle?.unref();
+      return;
+    }
+    if (this.idle) { clearTimeout(this.idle); this.idle = null; }
+    this.current = job;
+    (this.worker ?? this.spawn()).postMessage({ id: job.id, frame: job.frame } satisfies CheckJob);
+  }
+
+  private spawn(): Worker {
+    const w = new Worker(ENTRY, { resourceLimits: { maxOldGenerationSizeMb: this.opts.memoryMb } });
+    this.worker = w;
+    this.live.add(w);
+    // The bridge's server keeps the process alive; an idle checker must not.
+    w.unref();
+    let crash = '';
+    w.on('message', (reply: CheckReply) => {
+      const job = this.current;
+      if (w !== this.worker || !job || job.id !== reply.id) return;
+      this.current = null;
+      job.done({ ok: true, read: reply.read });
+      this.pump();
+    });
+    w.on('error', (e) => { crash = e.message.split('\n')[0]; });
+    w.on('exit', (code) => {
+      this.live.delete(w);
+      if (w !== this.worker) return;
+      this.worker = null;
+      const job = this.current;
+      this.current = null;
+      job?.done({ ok: false, message: `the plan check's worker thread ${crash ? `crashed: ${crash}` : `exited with code ${code}`}` });
+      this.pump();
+    });
+    return w;
+  }
+}
