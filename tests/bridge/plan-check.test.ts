@@ -1,0 +1,127 @@
+// The bridge checks run plans in a worker thread: while a large plan (cube:9, 15 000 motions, 2 MB) is
+// being read and verified, other requests and other clients are answered at once.
+import { describe, expect, it } from 'vitest';
+import { Bridge, type BridgeOptions } from '../../server/bridge.ts';
+import { memoryLinkPair } from '../../server/link.ts';
+import { defaultMotionModel } from '../../server/motion-model.ts';
+import { readPlanMotions } from '../../server/plan-motions.ts';
+import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
+import type { ServerMessage } from '../../src/core/protocol/messages.ts';
+import { realPlan, robotsKnown, until, type TestClient } from './harness.ts';
+import { client, deferrals, expectExactlyOnce } from './rig.ts';
+
+const defer = deferrals();
+
+/** A reply to another client's request during a check must come within this bound, ms. */
+const PROMPT_MS = 100;
+
+/** Two in-process virtual robots whose 10 s motions take 20 ms, and two greeted clients. */
+async function setup(extra: Partial<BridgeOptions> = {}): Promise<{ bridge: Bridge; a: TestClient; b: TestClient; executed: ExecutedMotion[] }> {
+  const executed: ExecutedMotion[] = [];
+  const pair = memoryLinkPair();
+  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: 0.002, onExecuted: (e) => executed.push(e) });
+  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: (m) => defaultMotionModel.durationS(m) * 2 }, ...extra });
+  await bridge.start();
+  defer(async () => { radio.dispose(); await bridge.close(); });
+  await robotsKnown(bridge, ['R1', 'R2']);
+  return { bridge, a: await client(defer, bridge.urls.ws), b: await client(defer, bridge.urls.ws), executed };
+}
+
+/** Sends a request and resolves with its final reply and how long it took, ms. */
+async function timed(c: TestClient, msg: Record<string, unknown>): Promise<{ reply: ServerMessage; ms: number }> {
+  const t = performance.now();
+  const reply = await c.request(msg);
+  return { reply, ms: performance.now() - t };
+}
+
+/** Posts a run of `plan` from `c` and waits until the bridge has handed it to the checker. */
+async function checking(bridge: Bridge, c: TestClient, plan: unknown): Promise<string> {
+  const id = c.post({ op: 'run', plan });
+  await until('the plan check to start', 10_000, () => bridge.checker.pending === 1);
+  return id;
+}
+
+const big = () => realPlan('cube:9', 1);
+
+describe('plan checks off the event loop', () => {
+  it('answers another client\'s status, ping and emergency stop at once while a large plan is checked, and the stop keeps the run from starting', async () => {
+    const { bridge, a, b, executed } = await setup();
+    const runId = await checking(bridge, a, big());
+    const status = await timed(b, { op: 'status' });
+    const ping = await timed(b, { op: 'ping' });
+    // Still checking when the replies arrived: they did not wait for the verifier.
+    expect(bridge.checker.pending).toBe(1);
+    expect(status.reply).toMatchObject({ op: 'status', run: null });
+    expect(status.ms).toBeLessThan(PROMPT_MS);
+    expect(ping.ms).toBeLessThan(PROMPT_MS);
+    const stop = await timed(b, { op: 'estop' });
+    expect(stop.reply).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(stop.ms).toBeLessThan(PROMPT_MS);
+    await a.waitFor('the run\'s reply', (m) => 'id' in m && m.id === runId);
+    expect(a.repliesTo(runId)).toEqual([{ op: 'error', id: runId, code: 'stopped', message: expect.stringMatching(/being checked; the run will not start/) }]);
+    // The dropped check's thread is ended, not left verifying.
+    await until('the check thread to end', 5000, () => bridge.checker.threads === 0);
+    expect(a.messages.filter((m) => m.op === 'progress')).toEqual([]);
+    expect(executed).toEqual([]);
+    expect(await a.request({ op: 'status' })).toMatchObject({ op: 'status', run: null });
+  });
+
+  it('keeps one client\'s replies in order: a pause sent during its check pauses the run, its status is answered at once, a second run is refused', async () => {
+    const { bridge, a } = await setup();
+    const runId = await checking(bridge, a, big());
+    const pauseId = a.post({ op: 'pause' });
+    expect(await a.request({ op: 'run', plan: realPlan('beam:3', 2) })).toMatchObject({ op: 'error', code: 'run_active', message: expect.stringMatching(/still being checked/) });
+    expect(await a.request({ op: 'status' })).toMatchObject({ op: 'status', run: null });
+    expect(bridge.checker.pending).toBe(1);
+    await a.waitFor('the pause ack', (m) => 'id' in m && m.id === pauseId);
+    const order = a.messages.filter((m) => 'id' in m && (m.id === runId || m.id === pauseId)).map((m) => [m.id === runId ? 'run' : 'pause', m.op === 'ack' ? m.stage : m.op]);
+    expect(order).toEqual([['run', 'queued'], ['pause', 'done']]);
+    const status = await a.request({ op: 'status' });
+    expect(status.op === 'status' && status.run?.state).toBe('paused');
+  });
+
+  it('refuses a large plan the verifier rejects with the same one-line error, answering another client meanwhile', async () => {
+    const { bridge, a, b, executed } = await setup();
+    const base = big();
+    const lastPlace = base.motions.map((m) => m.type).lastIndexOf('place');
+    const broken = { ...base, motions: base.motions.filter((_, i) => i !== lastPlace) };
+    const direct = readPlanMotions(broken);
+    if (direct.ok) throw new Error('the broken plan passed');
+    const runId = await checking(bridge, a, broken);
+    const status = await timed(b, { op: 'status' });
+    expect(bridge.checker.pending).toBe(1);
+    expect(status.ms).toBeLessThan(PROMPT_MS);
+    await a.waitFor('the run\'s reply', (m) => 'id' in m && m.id === runId);
+    expect(a.repliesTo(runId)).toEqual([{ op: 'error', id: runId, code: 'bad_plan', message: direct.message }]);
+    expect(direct.message).toMatch(/^plan is not valid: rule 6/);
+    expect(executed).toEqual([]);
+  });
+
+  it('drops the check of a client that disconnects, ends idle threads, and checks the next plan in a fresh thread', async () => {
+    const { bridge, a, b, executed } = await setup({ planCheck: { idleMs: 100 } });
+    await checking(bridge, a, big());
+    expect(bridge.checker.threads).toBe(1);
+    a.close();
+    await until('the dropped check and its thread to go', 5000, () => bridge.checker.pending === 0 && bridge.checker.threads === 0);
+    const plan = realPlan('beam:3', 2);
+    expect(await b.request({ op: 'run', plan })).toMatchObject({ op: 'ack', stage: 'done' });
+    expectExactlyOnce(executed, plan);
+    await until('the idle thread to end', 5000, () => bridge.checker.threads === 0);
+  });
+
+  it('fails the run whose check thread dies (out of memory) with one line, and checks the next plan in a fresh thread', async () => {
+    const { bridge, a, executed } = await setup({ planCheck: { memoryMb: 16, idleMs: 100 } });
+    expect(await a.request({ op: 'run', plan: big() })).toEqual({ op: 'error', id: expect.anything(), code: 'internal', message: expect.stringMatching(/^the plan check's worker thread crashed: .*memory limit/) });
+    const plan = realPlan('beam:3', 2);
+    expect(await a.request({ op: 'run', plan })).toMatchObject({ op: 'ack', stage: 'done' });
+    expectExactlyOnce(executed, plan);
+    await until('the idle thread to end', 5000, () => bridge.checker.threads === 0);
+  });
+
+  it('refuses a run with busy when the checks waiting are at their limit', async () => {
+    const { bridge, a, b } = await setup({ planCheck: { maxPending: 1 } });
+    await checking(bridge, a, big());
+    expect(await b.request({ op: 'run', plan: realPlan('beam:3', 2) })).toMatchObject({ op: 'error', code: 'busy', message: expect.stringMatching(/being checked; try again/) });
+    expect(bridge.checker.pending).toBe(1);
+  });
+});
