@@ -4,7 +4,7 @@
  * emergency stops, status and other clients at once.
  */
 import { Worker } from 'node:worker_threads';
-import type { PlanRead } from './plan-motions.ts';
+import type { PlanRead, RunMotion } from './plan-motions.ts';
 import type { CheckJob, CheckReply } from './plan-check-worker.ts';
 
 export interface PlanCheckerOptions {
@@ -113,7 +113,7 @@ export class PlanChecker {
       const job = this.current;
       if (w !== this.worker || !job || job.id !== reply.id) return;
       this.current = null;
-      job.done({ ok: true, read: reply.read });
+      job.done({ ok: true, read: unpack(reply) });
       this.pump();
     });
     w.on('error', (e) => { crash = e.message.split('\n')[0]; });
@@ -128,4 +128,13 @@ export class PlanChecker {
     });
     return w;
   }
+}
+
+/** The worker's reply as plan-motions.ts reads it. */
+function unpack(reply: CheckReply): PlanRead {
+  if (!reply.ok) return { ok: false, message: reply.message };
+  return {
+    ok: true,
+    robots: new Map(reply.robots.map((r) => [r.robot, r.motions.map((motion, index): RunMotion => ({ robot: r.robot, index, t0: r.t0[index], t1: r.t1[index], motion }))])),
+  };
 }

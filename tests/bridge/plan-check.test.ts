@@ -74,7 +74,7 @@ describe('plan checks off the event loop', () => {
     expect(await a.request({ op: 'status' })).toMatchObject({ op: 'status', run: null });
     expect(bridge.checker.pending).toBe(1);
     await a.waitFor('the pause ack', (m) => 'id' in m && m.id === pauseId);
-    const order = a.messages.filter((m) => 'id' in m && (m.id === runId || m.id === pauseId)).map((m) => [m.id === runId ? 'run' : 'pause', m.op === 'ack' ? m.stage : m.op]);
+    const order = a.messages.flatMap((m) => ('id' in m && (m.id === runId || m.id === pauseId) ? [[m.id === runId ? 'run' : 'pause', m.op === 'ack' ? m.stage : m.op]] : []));
     expect(order).toEqual([['run', 'queued'], ['pause', 'done']]);
     const status = await a.request({ op: 'status' });
     expect(status.op === 'status' && status.run?.state).toBe('paused');
