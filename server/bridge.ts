@@ -15,6 +15,7 @@ import type { LineLink } from './link.ts';
 import { RadioHost, type RadioHostOptions } from './radio-host.ts';
 import { PlanRun } from './plan-run.ts';
 import { PlanChecker, type CheckOutcome, type PlanCheckerOptions } from './plan-check.ts';
+import type { PlanRead } from './plan-motions.ts';
 import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
 
@@ -59,10 +60,15 @@ interface Client {
   alive: boolean;
   /** Telemetry messages skipped because the client was too slow. */
   dropped: number;
-  /** The client's `run` whose plan is being checked: its request and how to drop the check. */
-  checking: { id: RequestId; cancel: () => void } | null;
-  /** Requests that arrived during the check, answered in order after it (replies keep their order). */
-  held: { msg: ClientMessage; frame: string }[];
+  /**
+   * The client's frame in the checker (a run, or a large frame not yet parsed): its request id once
+   * known, how to drop the check, and whether an emergency stop came before the id was known.
+   */
+  checking: { id: RequestId | null; cancel: () => void; stopped: boolean } | null;
+  /** Requests that arrived during the check, answered in order after it (replies keep their order); `msg` once parsed. */
+  held: { msg?: ClientMessage; frame: string }[];
+  /** Characters of the held frames. */
+  heldChars: number;
 }
 
 /** A `run` request without its plan (the worker reads the plan from the frame text). */
@@ -74,8 +80,10 @@ const LOCAL_HOSTS = new Set(['localhost', '127.0.0.1', '[::1]']);
 const RADIO_EVENTS_PER_S = 20;
 /** Requests answered even while the client's run plan is being checked: they must never wait. */
 const AT_ONCE: ReadonlySet<ClientMessage['op']> = new Set(['ping', 'status', 'estop']);
-/** Requests held per client during its check at most; more get `busy`. */
+/** Requests held per client during its check at most (and frames of maxMessageBytes in all); more get `busy`. */
 const MAX_HELD = 64;
+/** Frames larger than this are parsed in the checker's thread: JSON.parse of 2 MB holds the loop 40–60 ms. */
+const OFF_LOOP_CHARS = 64 << 10;
 
 /**
  * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
@@ -198,7 +206,7 @@ export class Bridge {
   }
 
   private connected(ws: WebSocket): void {
-    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [] };
+    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [], heldChars: 0 };
     this.clients.add(c);
     ws.on('pong', () => { c.alive = true; });
     // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
@@ -209,6 +217,7 @@ export class Bridge {
       c.checking?.cancel();
       c.checking = null;
       c.held = [];
+      c.heldChars = 0;
     });
     ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
     this.send(c, {
@@ -251,17 +260,31 @@ export class Bridge {
     if (buf.length > this.opts.maxMessageBytes) { this.error(c, null, 'too_large', `frame of ${buf.length} bytes exceeds ${this.opts.maxMessageBytes}`); return; }
     if (isBinary) { this.error(c, null, 'bad_message', 'binary frames are not part of the protocol; send JSON text'); return; }
     const frame = buf.toString('utf8');
+    if (c.greeted && frame.length > OFF_LOOP_CHARS) {
+      if (c.checking) this.hold(c, { frame });
+      else this.checkFrame(c, frame, null);
+      return;
+    }
     const parsed = parseClientMessage(frame);
     if (!parsed.ok) { this.error(c, parsed.id, parsed.code, parsed.message); return; }
     const msg = parsed.msg;
     if (!c.greeted && msg.op !== 'hello') { this.error(c, msg.id, 'hello_required', 'send hello with the protocol version first'); return; }
     if (c.checking && !AT_ONCE.has(msg.op)) {
-      if (msg.op === 'run') { this.error(c, msg.id, 'run_active', `the plan of run request ${String(c.checking.id)} is still being checked`); return; }
-      if (c.held.length >= MAX_HELD) { this.error(c, msg.id, 'busy', `${MAX_HELD} requests already wait for the check of run request ${String(c.checking.id)}`); return; }
-      c.held.push({ msg, frame });
+      if (msg.op === 'run') { this.error(c, msg.id, 'run_active', 'the plan of an earlier run request on this connection is still being checked'); return; }
+      this.hold(c, { msg, frame });
       return;
     }
     this.handle(c, msg, frame);
+  }
+
+  /** Keeps a request for after the client's check, or refuses it with `busy` when too much is held. */
+  private hold(c: Client, h: Client['held'][number]): void {
+    if (c.held.length >= MAX_HELD || c.heldChars + h.frame.length > this.opts.maxMessageBytes) {
+      this.error(c, h.msg?.id ?? null, 'busy', `too many requests wait for the check of an earlier run plan on this connection (${c.held.length})`);
+      return;
+    }
+    c.held.push(h);
+    c.heldChars += h.frame.length;
   }
 
   /** Answers one request; a bug costs that request, not the server. */
@@ -277,7 +300,9 @@ export class Bridge {
   private drain(c: Client): void {
     while (!c.checking && c.held.length) {
       const { msg, frame } = c.held.shift()!;
-      this.handle(c, msg, frame);
+      c.heldChars -= frame.length;
+      if (msg) this.handle(c, msg, frame);
+      else this.checkFrame(c, frame, null);
     }
   }
 
@@ -333,9 +358,13 @@ export class Bridge {
     }
   }
 
-  /** An emergency stop ends a check: its run will not start, whatever the verdict. */
+  /**
+   * An emergency stop ends a check: its run will not start, whatever the verdict. A large frame whose
+   * request id is not known yet is marked, and refused as soon as it is parsed, if it is a run.
+   */
   private dropCheck(c: Client): void {
     if (!c.checking) return;
+    if (c.checking.id === null) { c.checking.stopped = true; return; }
     const { id, cancel } = c.checking;
     cancel();
     c.checking = null;
@@ -345,19 +374,44 @@ export class Bridge {
 
   /** Refuses a run at once when it cannot start; otherwise has its plan checked off the event loop. */
   private checkRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>, frame: string): void {
-    if (!this.runAllowed(c, msg.id)) return;
-    const { plan: _plan, ...request } = msg;
-    const cancel = this.checker.check(frame, (outcome) => {
-      c.checking = null;
-      try {
-        this.startRun(c, request, outcome);
-      } catch (err) {
-        this.error(c, msg.id, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
-      }
-      this.drain(c);
+    if (this.runAllowed(c, msg.id)) this.checkFrame(c, frame, msg.id);
+  }
+
+  /** Hands `frame` (a run, or any large frame) to the checker; `id` is its request id when already parsed. */
+  private checkFrame(c: Client, frame: string, id: RequestId | null): void {
+    const cancel = this.checker.check(frame, {
+      parsed: (p) => {
+        if (!c.checking || !p.ok) return;
+        c.checking.id = p.msg.id;
+        if (c.checking.stopped) this.dropCheck(c);
+      },
+      done: (outcome) => {
+        const known = c.checking?.id ?? null;
+        c.checking = null;
+        try {
+          this.checked(c, known, frame, outcome);
+        } catch (err) {
+          this.error(c, known, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
+        }
+        this.drain(c);
+      },
     });
-    if (!cancel) { this.error(c, msg.id, 'busy', `${this.checker.pending} run plans are being checked; try again when they are done`); return; }
-    c.checking = { id: msg.id, cancel };
+    if (!cancel) { this.error(c, id, 'busy', `${this.checker.pending} frames are being checked; try again when they are done`); return; }
+    c.checking = { id, cancel, stopped: false };
+  }
+
+  /** Answers a checked frame: its parse error, the request it holds, or its run. */
+  private checked(c: Client, id: RequestId | null, frame: string, outcome: CheckOutcome): void {
+    if (!outcome.ok) {
+      // The thread died before it parsed the frame: parse it here once (rare), so the reply has its id.
+      const again = id === null ? parseClientMessage(frame) : null;
+      this.error(c, again ? (again.ok ? again.msg.id : again.id) : id, 'internal', outcome.message);
+      return;
+    }
+    const p = outcome.parsed;
+    if (!p.ok) { this.error(c, p.id, p.code, p.message); return; }
+    if (p.msg.op !== 'run' || !outcome.read) { this.handle(c, p.msg, frame); return; }
+    this.startRun(c, p.msg, outcome.read);
   }
 
   /** True when a run can start now; otherwise replies with the reason and returns false. */
@@ -367,11 +421,9 @@ export class Bridge {
     return true;
   }
 
-  /** Starts a checked run, unless the check failed or (for a run checked while another started) it cannot start now. */
-  private startRun(c: Client, msg: RunRequest, outcome: CheckOutcome): void {
-    if (!outcome.ok) { this.error(c, msg.id, 'internal', outcome.message); return; }
+  /** Starts a checked run, unless (for a run checked while another started, or a stop came) it cannot start now. */
+  private startRun(c: Client, msg: RunRequest, plan: PlanRead): void {
     if (!this.runAllowed(c, msg.id)) return;
-    const plan = outcome.read;
     if (!plan.ok) { this.error(c, msg.id, 'bad_plan', plan.message); return; }
     const known = new Set(this.radio.robots().map((r) => r.robot));
     const missing = [...plan.robots.keys()].filter((r) => !known.has(r));

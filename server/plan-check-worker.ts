@@ -1,22 +1,35 @@
-// The worker thread of plan-check.ts: reads and verifies one `run` plan at a time off the bridge's event
-// loop. It receives the client's frame as text and answers with each robot's motions in flat arrays
-// (times transferred, not copied): structured-cloning the parsed plan or 15 000 motion objects would
-// cost the event loop 30–100 ms of the time this thread is there to save.
+// The worker thread of plan-check.ts: parses one client frame at a time off the bridge's event loop and,
+// for a `run`, reads and verifies its plan. It receives the frame as text and answers in two steps: the
+// message (a run without its plan) as soon as it is parsed, so the bridge learns the request id, then the
+// plan's verdict with each robot's motions in flat arrays (times transferred, not copied): structured-
+// cloning the parsed plan or 15 000 motion objects would cost the event loop 30–100 ms of the time this
+// thread is there to save.
 import { parentPort } from 'node:worker_threads';
+import { parseClientMessage, type ClientMessage, type Parsed } from '../src/core/protocol/messages.ts';
 import { readPlanMotions } from './plan-motions.ts';
 
-/** A job: the text of a `run` frame the bridge has already parsed and validated once. */
+/** A job: the text of one client frame. */
 export interface CheckJob { id: number; frame: string }
 /** One robot's motions in time order: their motion strings and times (s). */
 export interface PackedRobot { robot: string; motions: string[]; t0: Float64Array; t1: Float64Array }
-/** The verdict: the robots' motions, or the one-line reason the plan is refused. */
-export type CheckReply = { id: number; ok: true; robots: PackedRobot[] } | { id: number; ok: false; message: string };
+/**
+ * `parsed`: the frame's message (a run's `plan` replaced by null) or why it is refused; the last reply
+ * unless it is a run. `read`: the run's plan verdict, its robots' motions or the one-line reason.
+ */
+export type CheckReply = { id: number; stage: 'parsed'; parsed: Parsed<ClientMessage> }
+  | { id: number; stage: 'read'; ok: true; robots: PackedRobot[] } | { id: number; stage: 'read'; ok: false; message: string };
+
+const post = (reply: CheckReply, transfer: ArrayBuffer[] = []) => parentPort!.postMessage(reply, transfer);
 
 parentPort?.on('message', (job: CheckJob) => {
-  const read = readPlanMotions((JSON.parse(job.frame) as { plan?: unknown }).plan);
-  if (!read.ok) { parentPort!.postMessage({ id: job.id, ok: false, message: read.message } satisfies CheckReply); return; }
+  const parsed = parseClientMessage(job.frame);
+  if (!parsed.ok || parsed.msg.op !== 'run') { post({ id: job.id, stage: 'parsed', parsed }); return; }
+  const { plan, ...request } = parsed.msg;
+  post({ id: job.id, stage: 'parsed', parsed: { ok: true, msg: { ...request, plan: null } } });
+  const read = readPlanMotions(plan);
+  if (!read.ok) { post({ id: job.id, stage: 'read', ok: false, message: read.message }); return; }
   const robots: PackedRobot[] = [...read.robots].map(([robot, ms]) => ({
     robot, motions: ms.map((m) => m.motion), t0: Float64Array.from(ms, (m) => m.t0), t1: Float64Array.from(ms, (m) => m.t1),
   }));
-  parentPort!.postMessage({ id: job.id, ok: true, robots } satisfies CheckReply, robots.flatMap((r) => [r.t0.buffer as ArrayBuffer, r.t1.buffer as ArrayBuffer]));
+  post({ id: job.id, stage: 'read', ok: true, robots }, robots.flatMap((r) => [r.t0.buffer as ArrayBuffer, r.t1.buffer as ArrayBuffer]));
 });

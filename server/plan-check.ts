@@ -1,9 +1,10 @@
 /**
- * Plan checking off the bridge's event loop: `run` plans are read and verified (plan-motions.ts) in one
- * worker thread, one plan at a time, so that while a large plan is checked the bridge still answers
- * emergency stops, status and other clients at once.
+ * Plan checking off the bridge's event loop: large client frames are parsed, and `run` plans read and
+ * verified (plan-motions.ts), in one worker thread, one frame at a time, so that while a large plan is
+ * checked the bridge still answers emergency stops, status and other clients at once.
  */
 import { Worker } from 'node:worker_threads';
+import type { ClientMessage, Parsed } from '../src/core/protocol/messages.ts';
 import type { PlanRead, RunMotion } from './plan-motions.ts';
 import type { CheckJob, CheckReply } from './plan-check-worker.ts';
 
@@ -16,10 +17,16 @@ export interface PlanCheckerOptions {
   memoryMb?: number;
 }
 
-/** Outcome of a check: the plan read (valid or with its one-line reason), or the worker's death. */
-export type CheckOutcome = { ok: true; read: PlanRead } | { ok: false; message: string };
+/**
+ * Outcome of a check: the frame's message (a run's `plan` is null) or why it is refused, with a run's
+ * plan read (valid or with its one-line reason); or the worker's death.
+ */
+export type CheckOutcome = { ok: true; parsed: Parsed<ClientMessage>; read?: PlanRead } | { ok: false; message: string };
 
-interface Job { id: number; frame: string; done: (o: CheckOutcome) => void }
+/** What a check reports: `parsed` as soon as the frame is (before a run's plan is verified), then `done`. */
+export interface CheckListener { parsed?: (p: Parsed<ClientMessage>) => void; done: (o: CheckOutcome) => void }
+
+interface Job { id: number; frame: string; on: CheckListener; parsed?: Parsed<ClientMessage> }
 
 // The worker is TypeScript: plan-check-entry.mjs registers the tsx loader first.
 const ENTRY = new URL('./plan-check-entry.mjs', import.meta.url);
@@ -51,13 +58,14 @@ export class PlanChecker {
   get pending(): number { return this.queue.length + (this.current ? 1 : 0); }
 
   /**
-   * Queues the check of `frame`, the text of a `run` message (its `plan` is read). `done` is called once,
-   * later, unless the returned cancel function is called first. Returns null when `maxPending` checks
-   * are already pending or the checker is closed.
+   * Queues the check of `frame`, the text of a client message (a run's `plan` is read and verified).
+   * The listener is called later (`parsed` at most once, then `done` once) unless the returned cancel
+   * function is called first. Returns null when `maxPending` checks are already pending or the checker
+   * is closed.
    */
-  check(frame: string, done: (o: CheckOutcome) => void): (() => void) | null {
+  check(frame: string, on: CheckListener): (() => void) | null {
     if (this.closed || this.pending >= this.opts.maxPending) return null;
-    const job: Job = { id: this.nextId++, frame, done };
+    const job: Job = { id: this.nextId++, frame, on };
     this.queue.push(job);
     this.pump();
     return () => this.cancel(job);
@@ -112,8 +120,12 @@ export class PlanChecker {
     w.on('message', (reply: CheckReply) => {
       const job = this.current;
       if (w !== this.worker || !job || job.id !== reply.id) return;
+      if (reply.stage === 'parsed') {
+        job.parsed = reply.parsed;
+        if (reply.parsed.ok && reply.parsed.msg.op === 'run') { job.on.parsed?.(reply.parsed); return; }
+      }
       this.current = null;
-      job.done({ ok: true, read: unpack(reply) });
+      job.on.done({ ok: true, parsed: job.parsed!, ...(reply.stage === 'read' ? { read: unpack(reply) } : {}) });
       this.pump();
     });
     w.on('error', (e) => { crash = e.message.split('\n')[0]; });
@@ -123,7 +135,7 @@ export class PlanChecker {
       this.worker = null;
       const job = this.current;
       this.current = null;
-      job?.done({ ok: false, message: `the plan check's worker thread ${crash ? `crashed: ${crash}` : `exited with code ${code}`}` });
+      job?.on.done({ ok: false, message: `the plan check's worker thread ${crash ? `crashed: ${crash}` : `exited with code ${code}`}` });
       this.pump();
     });
     return w;
@@ -131,7 +143,7 @@ export class PlanChecker {
 }
 
 /** The worker's reply as plan-motions.ts reads it. */
-function unpack(reply: CheckReply): PlanRead {
+function unpack(reply: Extract<CheckReply, { stage: 'read' }>): PlanRead {
   if (!reply.ok) return { ok: false, message: reply.message };
   return {
     ok: true,

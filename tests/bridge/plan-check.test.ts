@@ -66,6 +66,24 @@ describe('plan checks off the event loop', () => {
     expect(await a.request({ op: 'status' })).toMatchObject({ op: 'status', run: null });
   });
 
+  it('drops a small plan\'s check at once on an emergency stop, before any of its motions is sent', async () => {
+    const { bridge, a, b, executed } = await setup();
+    // A small frame is parsed on the event loop, so its request id is known and its check can be ended now.
+    const runId = await checking(bridge, a, realPlan('beam:3', 2));
+    expect(await b.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(a.repliesTo(runId)).toEqual([{ op: 'error', id: runId, code: 'stopped', message: expect.stringMatching(/being checked/) }]);
+    expect(bridge.checker.pending).toBe(0);
+    await until('the check thread to end', 5000, () => bridge.checker.threads === 0);
+    expect(executed).toEqual([]);
+  });
+
+  it('answers a large frame that is not a valid request with its error and request id', async () => {
+    const { a } = await setup();
+    const reply = await a.request({ op: 'status', pad: 'x'.repeat(200_000) });
+    expect(reply).toMatchObject({ op: 'error', code: 'bad_message', message: expect.stringMatching(/^status: /) });
+    expect(await a.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  });
+
   it('keeps one client\'s replies in order: a pause sent during its check pauses the run, its status is answered at once, a second run is refused', async () => {
     const { bridge, a } = await setup();
     const runId = await checking(bridge, a, big());
