@@ -66,9 +66,9 @@ interface Client {
    */
   checking: { id: RequestId | null; cancel: () => void; stopped: boolean } | null;
   /** Requests that arrived during the check, answered in order after it (replies keep their order); `msg` once parsed. */
-  held: { msg?: ClientMessage; frame: string }[];
-  /** Characters of the held frames. */
-  heldChars: number;
+  held: { msg?: ClientMessage; frame: Buffer }[];
+  /** Bytes of the held frames. */
+  heldBytes: number;
 }
 
 /** A `run` request without its plan (the worker reads the plan from the frame text). */
@@ -83,7 +83,7 @@ const AT_ONCE: ReadonlySet<ClientMessage['op']> = new Set(['ping', 'status', 'es
 /** Requests held per client during its check at most (and frames of maxMessageBytes in all); more get `busy`. */
 const MAX_HELD = 64;
 /** Frames larger than this are parsed in the checker's thread: JSON.parse of 2 MB holds the loop 40–60 ms. */
-const OFF_LOOP_CHARS = 64 << 10;
+const OFF_LOOP_BYTES = 64 << 10;
 
 /**
  * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
@@ -206,7 +206,7 @@ export class Bridge {
   }
 
   private connected(ws: WebSocket): void {
-    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [], heldChars: 0 };
+    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [], heldBytes: 0 };
     this.clients.add(c);
     ws.on('pong', () => { c.alive = true; });
     // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
@@ -217,7 +217,7 @@ export class Bridge {
       c.checking?.cancel();
       c.checking = null;
       c.held = [];
-      c.heldChars = 0;
+      c.heldBytes = 0;
     });
     ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
     this.send(c, {
@@ -259,36 +259,35 @@ export class Bridge {
     const buf = Buffer.isBuffer(data) ? data : Buffer.concat(Array.isArray(data) ? data : [Buffer.from(data)]);
     if (buf.length > this.opts.maxMessageBytes) { this.error(c, null, 'too_large', `frame of ${buf.length} bytes exceeds ${this.opts.maxMessageBytes}`); return; }
     if (isBinary) { this.error(c, null, 'bad_message', 'binary frames are not part of the protocol; send JSON text'); return; }
-    const frame = buf.toString('utf8');
-    if (c.greeted && frame.length > OFF_LOOP_CHARS) {
-      if (c.checking) this.hold(c, { frame });
-      else this.checkFrame(c, frame, null);
+    if (c.greeted && buf.length > OFF_LOOP_BYTES) {
+      if (c.checking) this.hold(c, { frame: buf });
+      else this.checkFrame(c, buf, null);
       return;
     }
-    const parsed = parseClientMessage(frame);
+    const parsed = parseClientMessage(buf.toString('utf8'));
     if (!parsed.ok) { this.error(c, parsed.id, parsed.code, parsed.message); return; }
     const msg = parsed.msg;
     if (!c.greeted && msg.op !== 'hello') { this.error(c, msg.id, 'hello_required', 'send hello with the protocol version first'); return; }
     if (c.checking && !AT_ONCE.has(msg.op)) {
       if (msg.op === 'run') { this.error(c, msg.id, 'run_active', 'the plan of an earlier run request on this connection is still being checked'); return; }
-      this.hold(c, { msg, frame });
+      this.hold(c, { msg, frame: buf });
       return;
     }
-    this.handle(c, msg, frame);
+    this.handle(c, msg, buf);
   }
 
   /** Keeps a request for after the client's check, or refuses it with `busy` when too much is held. */
   private hold(c: Client, h: Client['held'][number]): void {
-    if (c.held.length >= MAX_HELD || c.heldChars + h.frame.length > this.opts.maxMessageBytes) {
+    if (c.held.length >= MAX_HELD || c.heldBytes + h.frame.length > this.opts.maxMessageBytes) {
       this.error(c, h.msg?.id ?? null, 'busy', `too many requests wait for the check of an earlier run plan on this connection (${c.held.length})`);
       return;
     }
     c.held.push(h);
-    c.heldChars += h.frame.length;
+    c.heldBytes += h.frame.length;
   }
 
   /** Answers one request; a bug costs that request, not the server. */
-  private handle(c: Client, msg: ClientMessage, frame: string): void {
+  private handle(c: Client, msg: ClientMessage, frame: Buffer): void {
     try {
       this.dispatch(c, msg, frame);
     } catch (err) {
@@ -300,13 +299,13 @@ export class Bridge {
   private drain(c: Client): void {
     while (!c.checking && c.held.length) {
       const { msg, frame } = c.held.shift()!;
-      c.heldChars -= frame.length;
+      c.heldBytes -= frame.length;
       if (msg) this.handle(c, msg, frame);
       else this.checkFrame(c, frame, null);
     }
   }
 
-  private dispatch(c: Client, msg: ClientMessage, frame: string): void {
+  private dispatch(c: Client, msg: ClientMessage, frame: Buffer): void {
     const done = (extra: { robot?: string; seq?: number; run?: string } = {}) => this.send(c, { op: 'ack', id: msg.id, stage: 'done', ...extra });
     switch (msg.op) {
       case 'hello':
@@ -373,12 +372,12 @@ export class Bridge {
   }
 
   /** Refuses a run at once when it cannot start; otherwise has its plan checked off the event loop. */
-  private checkRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>, frame: string): void {
+  private checkRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>, frame: Buffer): void {
     if (this.runAllowed(c, msg.id)) this.checkFrame(c, frame, msg.id);
   }
 
   /** Hands `frame` (a run, or any large frame) to the checker; `id` is its request id when already parsed. */
-  private checkFrame(c: Client, frame: string, id: RequestId | null): void {
+  private checkFrame(c: Client, frame: Buffer, id: RequestId | null): void {
     const cancel = this.checker.check(frame, {
       parsed: (p) => {
         if (!c.checking || !p.ok) return;
@@ -401,10 +400,10 @@ export class Bridge {
   }
 
   /** Answers a checked frame: its parse error, the request it holds, or its run. */
-  private checked(c: Client, id: RequestId | null, frame: string, outcome: CheckOutcome): void {
+  private checked(c: Client, id: RequestId | null, frame: Buffer, outcome: CheckOutcome): void {
     if (!outcome.ok) {
       // The thread died before it parsed the frame: parse it here once (rare), so the reply has its id.
-      const again = id === null ? parseClientMessage(frame) : null;
+      const again = id === null ? parseClientMessage(frame.toString('utf8')) : null;
       this.error(c, again ? (again.ok ? again.msg.id : again.id) : id, 'internal', outcome.message);
       return;
     }

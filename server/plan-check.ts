@@ -26,7 +26,7 @@ export type CheckOutcome = { ok: true; parsed: Parsed<ClientMessage>; read?: Pla
 /** What a check reports: `parsed` as soon as the frame is (before a run's plan is verified), then `done`. */
 export interface CheckListener { parsed?: (p: Parsed<ClientMessage>) => void; done: (o: CheckOutcome) => void }
 
-interface Job { id: number; frame: string; on: CheckListener; parsed?: Parsed<ClientMessage> }
+interface Job { id: number; frame: Uint8Array; on: CheckListener; parsed?: Parsed<ClientMessage> }
 
 // The worker is TypeScript: plan-check-entry.mjs registers the tsx loader first.
 const ENTRY = new URL('./plan-check-entry.mjs', import.meta.url);
@@ -58,12 +58,13 @@ export class PlanChecker {
   get pending(): number { return this.queue.length + (this.current ? 1 : 0); }
 
   /**
-   * Queues the check of `frame`, the text of a client message (a run's `plan` is read and verified).
+   * Queues the check of `frame`, the UTF-8 text of a client message (a run's `plan` is read and verified;
+   * a copy is handed to the thread when the check starts).
    * The listener is called later (`parsed` at most once, then `done` once) unless the returned cancel
    * function is called first. Returns null when `maxPending` checks are already pending or the checker
    * is closed.
    */
-  check(frame: string, on: CheckListener): (() => void) | null {
+  check(frame: Uint8Array, on: CheckListener): (() => void) | null {
     if (this.closed || this.pending >= this.opts.maxPending) return null;
     const job: Job = { id: this.nextId++, frame, on };
     this.queue.push(job);
@@ -107,7 +108,8 @@ export class PlanChecker {
     }
     if (this.idle) { clearTimeout(this.idle); this.idle = null; }
     this.current = job;
-    (this.worker ?? this.spawn()).postMessage({ id: job.id, frame: job.frame } satisfies CheckJob);
+    const bytes = new Uint8Array(job.frame);
+    (this.worker ?? this.spawn()).postMessage({ id: job.id, frame: bytes } satisfies CheckJob, [bytes.buffer]);
   }
 
   private spawn(): Worker {
