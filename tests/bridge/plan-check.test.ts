@@ -8,7 +8,7 @@ import { readPlanMotions } from '../../server/plan-motions.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
 import type { ServerMessage } from '../../src/core/protocol/messages.ts';
 import { realPlan, robotsKnown, until, type TestClient } from './harness.ts';
-import { client, deferrals, expectExactlyOnce } from './rig.ts';
+import { client, deferrals, expectExactlyOnce, rig } from './rig.ts';
 
 const defer = deferrals();
 
@@ -134,6 +134,21 @@ describe('plan checks off the event loop', () => {
     expect(await a.request({ op: 'run', plan })).toMatchObject({ op: 'ack', stage: 'done' });
     expectExactlyOnce(executed, plan);
     await until('the idle thread to end', 5000, () => bridge.checker.threads === 0);
+  });
+
+  it('over the serial line, sends the robot process no motion of a plan stopped during its check, then runs the next plan', async () => {
+    const { bridge, robots } = await rig(defer, []);
+    const a = await client(defer, bridge.urls.ws);
+    const b = await client(defer, bridge.urls.ws);
+    const runId = await checking(bridge, a, big());
+    expect(await b.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await a.waitFor('the run\'s reply', (m) => 'id' in m && m.id === runId)).toMatchObject({ op: 'error', code: 'stopped' });
+    expect(await b.request({ op: 'release' })).toMatchObject({ op: 'ack', stage: 'done' });
+    const plan = realPlan('beam:3', 2);
+    expect(await b.request({ op: 'run', plan })).toMatchObject({ op: 'ack', stage: 'done' });
+    // The robots executed the second plan exactly, and nothing of the first.
+    expectExactlyOnce(robots.executed(), plan);
+    expect(robots.executed().filter((e) => e.outcome === 'done')).toHaveLength(plan.motions.length);
   });
 
   it('refuses a run with busy when the checks waiting are at their limit', async () => {
