@@ -14,7 +14,8 @@ import {
 import type { LineLink } from './link.ts';
 import { RadioHost, type RadioHostOptions } from './radio-host.ts';
 import { PlanRun } from './plan-run.ts';
-import { readPlanMotions } from './plan-motions.ts';
+import { PlanChecker, type CheckOutcome, type PlanCheckerOptions } from './plan-check.ts';
+import type { PlanRead } from './plan-motions.ts';
 import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
 
@@ -47,6 +48,8 @@ export interface BridgeOptions {
   /** Default extra attempts of a faulted plan motion. */
   retries?: number;
   radio?: RadioHostOptions;
+  /** Limits of the worker thread that checks `run` plans (plan-check.ts). */
+  planCheck?: PlanCheckerOptions;
   /** Server name in `hello`. */
   name?: string;
 }
@@ -57,12 +60,30 @@ interface Client {
   alive: boolean;
   /** Telemetry messages skipped because the client was too slow. */
   dropped: number;
+  /**
+   * The client's frame in the checker (a run, or a large frame not yet parsed): its request id once
+   * known, how to drop the check, and whether an emergency stop came before the id was known.
+   */
+  checking: { id: RequestId | null; cancel: () => void; stopped: boolean } | null;
+  /** Requests that arrived during the check, answered in order after it (replies keep their order); `msg` once parsed. */
+  held: { msg?: ClientMessage; frame: Buffer }[];
+  /** Bytes of the held frames. */
+  heldBytes: number;
 }
+
+/** A `run` request without its plan (the worker reads the plan from the frame text). */
+type RunRequest = Omit<Extract<ClientMessage, { op: 'run' }>, 'plan'>;
 
 const LOOPBACK = new Set(['127.0.0.1', '::1', '::ffff:127.0.0.1']);
 const LOCAL_HOSTS = new Set(['localhost', '127.0.0.1', '[::1]']);
 /** Radio error events per second at most; a babbling radio must not flood the clients. */
 const RADIO_EVENTS_PER_S = 20;
+/** Requests answered even while the client's run plan is being checked: they must never wait. */
+const AT_ONCE: ReadonlySet<ClientMessage['op']> = new Set(['ping', 'status', 'estop']);
+/** Requests held per client during its check at most (and frames of maxMessageBytes in all); more get `busy`. */
+const MAX_HELD = 64;
+/** Frames larger than this are parsed in the checker's thread: JSON.parse of 2 MB holds the loop 40–60 ms. */
+const OFF_LOOP_BYTES = 64 << 10;
 
 /**
  * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
@@ -72,11 +93,13 @@ const RADIO_EVENTS_PER_S = 20;
 export class Bridge {
   /** The radio side, exposed for composition (serve logs link changes) and tests. */
   readonly radio: RadioHost;
+  /** The worker thread that checks run plans, exposed for tests (its thread count). */
+  readonly checker: PlanChecker;
   private readonly http: Server;
   private readonly wss: WebSocketServer;
   private readonly clients = new Set<Client>();
   private readonly streams = new Map<TelemetryOp, number>();
-  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
+  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio' | 'planCheck'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
   private heartbeat: NodeJS.Timeout | null = null;
   private run: PlanRun | null = null;
   private runs = 0;
@@ -89,6 +112,7 @@ export class Bridge {
       telemetryHighWaterBytes: 256 << 10, maxUnsentBytes: 16 << 20, retries: 1, name: 'latticework bridge', ...options,
     };
     this.radio = new RadioHost(options.link, options.radio);
+    this.checker = new PlanChecker(options.planCheck);
     const serveApp = options.appDir ? staticFiles(options.appDir) : null;
     this.http = createServer((req, res) => {
       if (serveApp) { void serveApp(req, res); return; }
@@ -133,6 +157,7 @@ export class Bridge {
     if (this.heartbeat) clearInterval(this.heartbeat);
     this.run?.pause('bridge shutting down');
     for (const c of this.clients) c.ws.close(1001, 'server shutting down');
+    await this.checker.close();
     this.radio.dispose();
     await this.opts.link.close();
     await new Promise<void>((r) => { this.wss.close(() => r()); });
@@ -181,12 +206,19 @@ export class Bridge {
   }
 
   private connected(ws: WebSocket): void {
-    const c: Client = { ws, greeted: false, alive: true, dropped: 0 };
+    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [], heldBytes: 0 };
     this.clients.add(c);
     ws.on('pong', () => { c.alive = true; });
     // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
     ws.on('error', () => undefined);
-    ws.on('close', () => this.clients.delete(c));
+    ws.on('close', () => {
+      this.clients.delete(c);
+      // Nobody is left to answer: drop its check (and the worker's time on it).
+      c.checking?.cancel();
+      c.checking = null;
+      c.held = [];
+      c.heldBytes = 0;
+    });
     ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
     this.send(c, {
       op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
@@ -227,19 +259,53 @@ export class Bridge {
     const buf = Buffer.isBuffer(data) ? data : Buffer.concat(Array.isArray(data) ? data : [Buffer.from(data)]);
     if (buf.length > this.opts.maxMessageBytes) { this.error(c, null, 'too_large', `frame of ${buf.length} bytes exceeds ${this.opts.maxMessageBytes}`); return; }
     if (isBinary) { this.error(c, null, 'bad_message', 'binary frames are not part of the protocol; send JSON text'); return; }
+    if (c.greeted && buf.length > OFF_LOOP_BYTES) {
+      if (c.checking) this.hold(c, { frame: buf });
+      else this.checkFrame(c, buf, null);
+      return;
+    }
     const parsed = parseClientMessage(buf.toString('utf8'));
     if (!parsed.ok) { this.error(c, parsed.id, parsed.code, parsed.message); return; }
     const msg = parsed.msg;
     if (!c.greeted && msg.op !== 'hello') { this.error(c, msg.id, 'hello_required', 'send hello with the protocol version first'); return; }
+    if (c.checking && !AT_ONCE.has(msg.op)) {
+      if (msg.op === 'run') { this.error(c, msg.id, 'run_active', 'the plan of an earlier run request on this connection is still being checked'); return; }
+      this.hold(c, { msg, frame: buf });
+      return;
+    }
+    this.handle(c, msg, buf);
+  }
+
+  /** Keeps a request for after the client's check, or refuses it with `busy` when too much is held. */
+  private hold(c: Client, h: Client['held'][number]): void {
+    if (c.held.length >= MAX_HELD || c.heldBytes + h.frame.length > this.opts.maxMessageBytes) {
+      this.error(c, h.msg?.id ?? null, 'busy', `too many requests wait for the check of an earlier run plan on this connection (${c.held.length})`);
+      return;
+    }
+    c.held.push(h);
+    c.heldBytes += h.frame.length;
+  }
+
+  /** Answers one request; a bug costs that request, not the server. */
+  private handle(c: Client, msg: ClientMessage, frame: Buffer): void {
     try {
-      this.dispatch(c, msg);
+      this.dispatch(c, msg, frame);
     } catch (err) {
-      // A bug must cost one request, not the server.
       this.error(c, msg.id, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
     }
   }
 
-  private dispatch(c: Client, msg: ClientMessage): void {
+  /** Answers the requests held during a check, in order, until one starts another check. */
+  private drain(c: Client): void {
+    while (!c.checking && c.held.length) {
+      const { msg, frame } = c.held.shift()!;
+      c.heldBytes -= frame.length;
+      if (msg) this.handle(c, msg, frame);
+      else this.checkFrame(c, frame, null);
+    }
+  }
+
+  private dispatch(c: Client, msg: ClientMessage, frame: Buffer): void {
     const done = (extra: { robot?: string; seq?: number; run?: string } = {}) => this.send(c, { op: 'ack', id: msg.id, stage: 'done', ...extra });
     switch (msg.op) {
       case 'hello':
@@ -263,7 +329,7 @@ export class Bridge {
           .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));
         return;
       }
-      case 'run': this.startRun(c, msg); return;
+      case 'run': this.checkRun(c, msg, frame); return;
       case 'pause':
         if (!this.run?.active) { this.error(c, msg.id, 'no_run', 'no run to pause'); return; }
         this.run.pause('paused by a client');
@@ -279,6 +345,7 @@ export class Bridge {
       case 'estop': {
         const written = this.radio.estop();
         this.run?.abort('emergency stop');
+        for (const o of this.clients) this.dropCheck(o);
         if (written) done();
         else this.error(c, msg.id, 'link_down', 'radio link is down: the stop is held and sent as soon as it returns');
         return;
@@ -290,10 +357,72 @@ export class Bridge {
     }
   }
 
-  private startRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>): void {
-    if (this.run?.active) { this.error(c, msg.id, 'run_active', `${this.run.id} is still ${this.run.status().state}`); return; }
-    if (this.radio.stopped) { this.error(c, msg.id, 'stopped', 'emergency stop is active; release it first'); return; }
-    const plan = readPlanMotions(msg.plan);
+  /**
+   * An emergency stop ends a check: its run will not start, whatever the verdict. A large frame whose
+   * request id is not known yet is marked, and refused as soon as it is parsed, if it is a run.
+   */
+  private dropCheck(c: Client): void {
+    if (!c.checking) return;
+    if (c.checking.id === null) { c.checking.stopped = true; return; }
+    const { id, cancel } = c.checking;
+    cancel();
+    c.checking = null;
+    this.error(c, id, 'stopped', 'emergency stop while the plan was being checked; the run will not start');
+    this.drain(c);
+  }
+
+  /** Refuses a run at once when it cannot start; otherwise has its plan checked off the event loop. */
+  private checkRun(c: Client, msg: Extract<ClientMessage, { op: 'run' }>, frame: Buffer): void {
+    if (this.runAllowed(c, msg.id)) this.checkFrame(c, frame, msg.id);
+  }
+
+  /** Hands `frame` (a run, or any large frame) to the checker; `id` is its request id when already parsed. */
+  private checkFrame(c: Client, frame: Buffer, id: RequestId | null): void {
+    const cancel = this.checker.check(frame, {
+      parsed: (p) => {
+        if (!c.checking || !p.ok) return;
+        c.checking.id = p.msg.id;
+        if (c.checking.stopped) this.dropCheck(c);
+      },
+      done: (outcome) => {
+        const known = c.checking?.id ?? null;
+        c.checking = null;
+        try {
+          this.checked(c, known, frame, outcome);
+        } catch (err) {
+          this.error(c, known, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
+        }
+        this.drain(c);
+      },
+    });
+    if (!cancel) { this.error(c, id, 'busy', `${this.checker.pending} frames are being checked; try again when they are done`); return; }
+    c.checking = { id, cancel, stopped: false };
+  }
+
+  /** Answers a checked frame: its parse error, the request it holds, or its run. */
+  private checked(c: Client, id: RequestId | null, frame: Buffer, outcome: CheckOutcome): void {
+    if (!outcome.ok) {
+      // The thread died before it parsed the frame: parse it here once (rare), so the reply has its id.
+      const again = id === null ? parseClientMessage(frame.toString('utf8')) : null;
+      this.error(c, again ? (again.ok ? again.msg.id : again.id) : id, 'internal', outcome.message);
+      return;
+    }
+    const p = outcome.parsed;
+    if (!p.ok) { this.error(c, p.id, p.code, p.message); return; }
+    if (p.msg.op !== 'run' || !outcome.read) { this.handle(c, p.msg, frame); return; }
+    this.startRun(c, p.msg, outcome.read);
+  }
+
+  /** True when a run can start now; otherwise replies with the reason and returns false. */
+  private runAllowed(c: Client, id: RequestId): boolean {
+    if (this.run?.active) { this.error(c, id, 'run_active', `${this.run.id} is still ${this.run.status().state}`); return false; }
+    if (this.radio.stopped) { this.error(c, id, 'stopped', 'emergency stop is active; release it first'); return false; }
+    return true;
+  }
+
+  /** Starts a checked run, unless (for a run checked while another started, or a stop came) it cannot start now. */
+  private startRun(c: Client, msg: RunRequest, plan: PlanRead): void {
+    if (!this.runAllowed(c, msg.id)) return;
     if (!plan.ok) { this.error(c, msg.id, 'bad_plan', plan.message); return; }
     const known = new Set(this.radio.robots().map((r) => r.robot));
     const missing = [...plan.robots.keys()].filter((r) => !known.has(r));
