@@ -243,15 +243,9 @@ export function columnSearches(m: MaySearches): void {
  * loose (bench/walk.bench.ts).
  */
 export function boundTrip(m: MaySearches, t: number): { way: Int32Array; place: number } | null {
-  const { may, table, geo, out, back, buf, rule } = m, c = m.tIdx[t];
-  let round = Infinity, last = Infinity, q = -1, qLast = -1;
-  for (let i = 0; i < geo.reachToBack.length; i++) {
-    const b = c + geo.reachToBack[i], id = b * NO + ((i / REACH.length) | 0);
-    if (b < 0 || b >= may.length || out[id] === UNSEEN || rule?.placesOver(id, c)) continue;
-    if (out[id] < last) { last = out[id]; qLast = id; }
-    if (back[id] !== UNSEEN && out[id] + back[id] < round) { round = out[id] + back[id]; q = id; }
-  }
-  if (q < 0) q = qLast;
+  const { may, table, geo, out, back, buf, rule } = m;
+  const best = bestPlacing(m.tIdx[t], out, back, geo, may.length, rule, new Float64Array(4));
+  const q = best[3] >= 0 ? best[3] : best[2];
   if (q < 0) return null;
   const way: number[] = [q];
   // Back along the search out (predecessors one move nearer a pick pose), then on along the search back.
@@ -274,30 +268,41 @@ export function boundTrip(m: MaySearches, t: number): { way: Int32Array; place: 
   return { way: Int32Array.from(way), place };
 }
 
+/**
+ * The reached poses that place target cell c, scanned once (boundTrip and walks): into `best` go
+ * [last, round, pose of last, pose of round] with last = min out(q) and round = min out(q) + back(q) in
+ * moves (Infinity, and pose −1, when none). Every reached pose may stand (the searches start from
+ * standing poses and keep to them), so the reach offsets alone find them (REACH order, as
+ * posesMayReachInto); with `cols`, not the poses that place over their own body.
+ */
+function bestPlacing(c: number, out: Int32Array, back: Int32Array, geo: ReachTable, cells: number, cols: Columns | undefined, best: Float64Array): Float64Array {
+  let last = Infinity, round = Infinity, qLast = -1, qRound = -1;
+  const reachToBack = geo.reachToBack, nr = reachToBack.length, NR = REACH.length;
+  for (let i = 0; i < nr; i++) {
+    const b = c + reachToBack[i];
+    if (b < 0 || b >= cells) continue;
+    const q = b * NO + ((i / NR) | 0);
+    if (out[q] === UNSEEN || cols?.placesOver(q, c)) continue;
+    const dq = out[q] - 1, bq = back[q] - 1;
+    if (dq < last) { last = dq; qLast = q; }
+    if (bq >= 0 && dq + bq < round) { round = dq + bq; qRound = q; }
+  }
+  best[0] = last; best[1] = round; best[2] = qLast; best[3] = qRound;
+  return best;
+}
+
 /** Per-voxel walks of a bound: Σ round, the savings (largest first), the longest and shortest last trip. */
 interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast: number; unreachable: number; unplaceable: number[] }
 
-/**
- * round(v) = min over the reached poses q that place v of out(q) + back(q), last(v) = min out(q) (dist
- * arrays as flood leaves them). Every reached pose may stand (the searches start from standing
- * poses and keep to them), so the reach offsets alone find them (REACH order, as posesMayReachInto).
- */
+/** round(v) and last(v) of every target cell (bestPlacing, dist arrays as flood leaves them), summed. */
 function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: ReachTable, cells: number, cols?: Columns): Walks {
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
   const savings: number[] = [], unplaceable: number[] = [];
-  const reachToBack = geo.reachToBack, nr = reachToBack.length, NR = REACH.length;
+  const best = new Float64Array(4);
   for (let t = 0; t < tIdx.length; t++) {
-    const c = tIdx[t];
-    let round = Infinity, last = Infinity;
-    for (let i = 0; i < nr; i++) {
-      const b = c + reachToBack[i];
-      if (b < 0 || b >= cells) continue;
-      const q = b * NO + ((i / NR) | 0);
-      if (out[q] === UNSEEN || cols?.placesOver(q, c)) continue;
-      const dq = out[q] - 1, bq = back[q] - 1;
-      if (dq < last) last = dq;
-      if (bq >= 0 && dq + bq < round) round = dq + bq;
-    }
+    bestPlacing(tIdx[t], out, back, geo, cells, cols, best);
+    const last = best[0];
+    let round = best[1];
     if (last === Infinity) { unreachable++; unplaceable.push(t); continue; }
     // A voxel whose place poses have no way back can only be some robot's last: it adds last(v) and saves nothing.
     if (round === Infinity) round = last;
