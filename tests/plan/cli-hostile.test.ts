@@ -64,6 +64,18 @@ describe('flags', () => {
     expect(Date.now() - t0).toBeLessThan(5000);
   });
 
+  it('refuses more stations than the four sides default pads stand on as one usage line, for one robot, several robots and study', async () => {
+    const why = '(default station pads, one on each side of the structure; list more in a structure file)';
+    for (const [robots, stations] of [['1', '5'], ['2', '5'], ['2', '1024'], ['3', '999999999999999999999']]) {
+      const r = await cli('plan', '--shape', 'cube:2', '--robots', robots, '--stations', stations, '--stats');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', `latticework: plan: --stations must be a whole number from 1 to 4 ${why}, got "${stations}"`]);
+    }
+    expect((await cli('plan', '--shape', 'cube:2', '--robots', '2', '--stations', '4', '--stats')).status).toBe(0);
+    const study = await cli('study', '--sizes', '3', '--robots', '1', '--stations', '2-6', '--out-dir', join(dir, 'study-stations'));
+    expect([study.status, oneLine(study)]).toEqual([2, 'latticework: study: --stations: at most 4 (default station pads, one on each side of the cube), got 6']);
+    expect(readdirSync(dir)).not.toContain('study-stations');
+  });
+
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);

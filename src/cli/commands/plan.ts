@@ -27,11 +27,17 @@ const DEFAULT_MAX_SECONDS = 600;
  */
 export const PLAN_MAX_ROBOTS = 1024;
 
+/**
+ * Most `--stations`: the flag lays out default station pads, one on each side of the structure
+ * (multi/layout.ts), so a fifth has nowhere to stand; more stations are listed in a structure file.
+ */
+export const PLAN_MAX_STATIONS = MAX_DEFAULT_STATIONS;
+
 /** Most seconds of `--max-seconds` (a week): beyond it a timer cannot hold the budget. */
 const MAX_SECONDS = 7 * 24 * 3600;
 
-function positiveInt(name: string, text: string, max: number): number {
-  if (!/^\d+$/.test(text) || Number(text) < 1 || Number(text) > max) throw new CliError(`plan: ${name} must be a whole number from 1 to ${max}, got ${JSON.stringify(text)}`, 2);
+function positiveInt(name: string, text: string, max: number, why = ''): number {
+  if (!/^\d+$/.test(text) || Number(text) < 1 || Number(text) > max) throw new CliError(`plan: ${name} must be a whole number from 1 to ${max}${why}, got ${JSON.stringify(text)}`, 2);
   return Number(text);
 }
 
@@ -43,10 +49,8 @@ export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: numb
   let seed = doc.seed ?? [], st = doc.stations ?? [];
   const own = st.length > 0 && seed.length > 0;
   if (!own || (stations !== undefined && stations !== st.length)) {
-    const n = stations ?? 1;
-    if (n > MAX_DEFAULT_STATIONS) throw new CliError(`plan: at most ${MAX_DEFAULT_STATIONS} default stations, got --stations ${n}`, 2);
     if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
-    ({ seed, stations: st } = defaultLayout(doc.voxels, n, 1));
+    ({ seed, stations: st } = defaultLayout(doc.voxels, stations ?? 1, 1));
   }
   return { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed, stations: st };
 }
@@ -104,7 +108,7 @@ export function registerPlan(program: Command): void {
     .option('--bounds <x0,y0,z0,x1,y1,z1>', 'inclusive cell bounds for frep: specs')
     .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
     .option('--robots <n>', 'number of robots', '1')
-    .option('--stations <n>', 'number of stations (default: those of the structure, or 1)')
+    .option('--stations <n>', 'number of default station pads, 1-4, one on each side (default: the structure\'s own stations, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
     .option('--split <on|off>', 'several robots: split the build among its stations, each station\'s robots building a region of columns alone (default: with two or four stations, 8000 voxels and 4 robots per station or more)')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
@@ -113,7 +117,8 @@ export function registerPlan(program: Command): void {
     .option('--max-seconds <s>', 'planning time budget; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
     .action(async (o: PlanOptions) => {
       const robots = positiveInt('--robots', o.robots, PLAN_MAX_ROBOTS);
-      const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations, PLAN_MAX_ROBOTS);
+      const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations, PLAN_MAX_STATIONS,
+        ' (default station pads, one on each side of the structure; list more in a structure file)');
       if (o.sequence !== undefined && !(SEQUENCES as readonly string[]).includes(o.sequence)) {
         throw new CliError(`plan: --sequence must be ${SEQUENCES.join(', ')}, got ${JSON.stringify(o.sequence)}`, 2);
       }

@@ -5,7 +5,7 @@ import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
 import { writeFileWhole } from '../out-file.ts';
-import { PLAN_MAX_ROBOTS, PLAN_MAX_VOXELS } from './plan.ts';
+import { PLAN_MAX_ROBOTS, PLAN_MAX_STATIONS, PLAN_MAX_VOXELS } from './plan.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
@@ -35,7 +35,9 @@ export function registerStudy(program: Command): void {
         const sizes = parseIntList(flags.sizes, '--sizes', 2);
         const robots = parseIntList(flags.robots, '--robots');
         const stations = parseIntList(flags.stations, '--stations');
-        if (stations.some((s) => s > 4)) throw new RangeError('--stations: default pads go on at most 4 sides');
+        if (stations.some((s) => s > PLAN_MAX_STATIONS)) {
+          throw new RangeError(`--stations: at most ${PLAN_MAX_STATIONS} (default station pads, one on each side of the cube), got ${Math.max(...stations)}`);
+        }
         // The limits of `plan`: 10⁵ robots per run took minutes and gigabytes before any run's budget applied.
         const maxSide = Math.floor(Math.cbrt(PLAN_MAX_VOXELS) + 1e-9);
         if (sizes.some((n) => n > maxSide)) throw new RangeError(`--sizes: at most ${maxSide} (a cube of ${PLAN_MAX_VOXELS} voxels), got ${Math.max(...sizes)}`);
