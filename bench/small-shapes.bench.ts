@@ -8,13 +8,21 @@
 import { writeFileSync } from 'node:fs';
 import { shapeFromSpec } from '../src/core/lattice/shapes.ts';
 import { planMulti } from '../src/core/plan/multi/plan.ts';
-import { planDocOf } from '../src/core/plan/planfile.ts';
+import { planDocOf, type MotionLog, type PlanHeader } from '../src/core/plan/planfile.ts';
 import type { SequenceName } from '../src/core/plan/sequence.ts';
-import { verifyPlan } from '../src/core/plan/verify.ts';
+import { formatProblem, verifyPlan } from '../src/core/plan/verify.ts';
 
 export const SHAPES = ['pyramid:5', 'pyramid:6', 'pyramid:7', 'pyramid:8', 'pyramid:9', 'enclosure:3x3x3', 'enclosure:4x4x3',
   'enclosure:5x5x3', 'enclosure:6x6x3', 'stairs:4', 'branch', 'plate:3x3', 'plate:5x5', 'beam:8', 'cube:3', 'cube:4', 'cube:5', 'cube:6'];
 const list = (v: string | undefined, d: number[]) => (v ? v.split(',').map(Number) : d);
+
+/**
+ * The verifier's problems with a plan, one line each, leaving out rule 6 (the end state) for a plan that
+ * stopped short (`complete` false): such a plan is still a valid build up to where it stopped.
+ */
+export function planFaults(header: PlanHeader, log: MotionLog, complete: boolean): string[] {
+  return verifyPlan(planDocOf(header, log)).problems.filter((q) => complete || q.rule !== 6).map(formatProblem);
+}
 
 export default async function (): Promise<void> {
   const shapes = process.env.SMALL_BENCH_SHAPES?.split(',') ?? SHAPES;
@@ -36,8 +44,7 @@ export default async function (): Promise<void> {
       const p = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations, sequence, maxMs });
       const dc = process.cpuUsage(c0), cpuMs = Math.round((dc.user + dc.system) / 1000);
       const r = p.report;
-      const problems = verifyPlan(planDocOf(p.header, p.log)).problems;
-      const wrong = problems.filter((q) => q.rule !== 6).length;
+      const wrong = planFaults(p.header, p.log, r.status === 'complete').length;
       broken += wrong > 0 ? 1 : 0;
       if (r.status === 'complete') ratios.push(r.ratio_to_lower_bound);
       else failing.get(shape)![i]++;
