@@ -5,9 +5,6 @@ import type { BuildSpec } from '../core/plan/spec.ts';
 import { runWorkers } from './study/pool.ts';
 import type { WorkerJob } from './study/worker.ts';
 
-/** Tests only: regions (by their station's id) whose worker thread fails on purpose, and how (WorkerJob's `crash`). */
-export type CrashHook = Readonly<Record<string, 'throw' | 'uncaught' | 'exit'>>;
-
 /**
  * `planMulti` with a split build's regions (split.ts) planned on `workers` worker threads, the largest
  * first, each given the time left of the whole budget when it starts. By default one thread per core
@@ -20,24 +17,22 @@ export type CrashHook = Readonly<Record<string, 'throw' | 'uncaught' | 'exit'>>;
  * independent and each is planned deterministically), in less wall time. A region whose worker throws
  * or dies gets status 'failed' with how in its reason; the other regions still go on (a dead thread is
  * replaced), and the plan holds their motions (finishMulti: the report's `split` and the plan's `stats`
- * name the region). Throws as `planMulti` does for malformed input.
+ * name the region). Throws as `planMulti` does for malformed input. `entry`: the worker threads' script
+ * (runWorkers; tests give one that makes threads fail).
  */
-export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, workers?: number, crash?: CrashHook): Promise<MultiPlan> {
+export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, workers?: number, entry?: URL): Promise<MultiPlan> {
   const setup = prepareMulti(spec, opts);
   const jobs = setup.jobs;
   if (!jobs) return finishMulti(setup, null);
   const results: RegionResult[] = new Array(jobs.length);
   const order = jobs.map((_, i) => i).sort((a, b) => jobs[b].target.length - jobs[a].target.length || a - b);
-  const message = (i: number): WorkerJob => ({
-    id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()),
-    ...(crash?.[jobs[i].stations[0].id] ? { crash: crash[jobs[i].stations[0].id] } : {}),
-  });
+  const message = (i: number): WorkerJob => ({ id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()) });
   await runWorkers(order, workers ?? Math.min(jobs.length, availableParallelism()), message, (i, msg) => {
     results[i] = 'region' in msg ? msg.region : {
       status: 'failed', reason: `its worker thread ${'error' in msg ? msg.error : 'answered with no region'}`,
       sequence: jobs[i].scheduling.sequence, stuck: 0, placed: 0, makespanS: 0, active: 0, searches: 0, expansions: 0, planningMs: 0,
       log: new MotionLog({ ox: 0, oy: 0, oz: 0, nx: 1, ny: 1, nz: 1 }, 1), robots: jobs[i].robots.map((r) => ({ id: r.id, pose: r.start, carrying: false, freeS: 0 })),
     };
-  });
+  }, entry);
   return finishMulti(setup, results);
 }

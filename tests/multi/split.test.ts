@@ -169,17 +169,20 @@ describe('splitting a multi-robot build among its stations', () => {
   });
 
   it('gives a region whose worker thread throws, crashes or exits a failed status and why; the others complete and the plan and report name it', async () => {
-    // 10³ with one robot per station: S1 plans, S2–S4 fail each its own way (two worker threads,
-    // so the pool also replaces the threads that died).
-    const p = await planMultiOnWorkers(cubeSpec(10), { robots: 4, stations: 4, split: true, maxMs: 60_000 }, 2, { S2: 'throw', S3: 'uncaught', S4: 'exit' });
+    // 10³ with one robot per station: S1 plans, S2–S4 fail each its own way on the threads of
+    // failing-worker-entry.mjs (two of them, so the pool also replaces the threads that died).
+    const entry = new URL('./failing-worker-entry.mjs', import.meta.url);
+    const p = await planMultiOnWorkers(cubeSpec(10), { robots: 4, stations: 4, split: true, maxMs: 60_000 }, 2, entry);
     const byStation = new Map(p.report.regions!.map((g) => [g.station, g]));
+    const threw = byStation.get('S2')!.reason;
+    expect(threw).toMatch(/^its worker thread threw: target cell \[\d+,\d+,\d+\] is listed twice$/);
     expect(byStation.get('S1')).toMatchObject({ status: 'complete', placed: 250, reason: '' });
-    expect(byStation.get('S2')).toMatchObject({ status: 'failed', placed: 0, reason: 'its worker thread threw: test throw in region 1' });
+    expect(byStation.get('S2')).toMatchObject({ status: 'failed', placed: 0 });
     expect(byStation.get('S3')).toMatchObject({ status: 'failed', placed: 0, reason: 'its worker thread crashed: test crash of region 2' });
     expect(byStation.get('S4')).toMatchObject({ status: 'failed', placed: 0, reason: 'its worker thread exited with code 3' });
     expect(p.report.status).toBe('failed');
-    expect(p.report.reason).toBe('region of station S2: its worker thread threw: test throw in region 1');
-    expect(p.report.split).toBe('4 regions; region S2 failed (its worker thread threw: test throw in region 1)');
+    expect(p.report.reason).toBe(`region of station S2: ${threw}`);
+    expect(p.report.split).toBe(`4 regions; region S2 failed (${threw})`);
     expect(p.header.stats).toMatchObject({ status: 'failed', reason: p.report.reason, split: p.report.split });
     // The plan is S1's region built and nothing else: valid but for the cells never filled (rule 6).
     const d = planDocOf(p.header, p.log);

@@ -2,18 +2,21 @@ import { Worker } from 'node:worker_threads';
 import type { StudyRow, StudyRun } from '../../core/plan/multi/study.ts';
 import type { WorkerJob, WorkerReply } from './worker.ts';
 
+/** The worker threads' script. The worker is TypeScript: worker-entry.mjs registers the tsx loader first (workers do not inherit it). */
+const WORKER_ENTRY = new URL('./worker-entry.mjs', import.meta.url);
+
 /**
  * Runs jobs 0 … n − 1 on `workers` worker threads (worker.ts), one at a time per worker, in the order
  * given. `message(i)` is made when job i starts, so it can carry the time left then. Calls `onReply`
  * with each reply as it comes and resolves when every job has replied. A worker thread that dies with a
  * job (an uncaught error, `process.exit`, running out of memory) replies for it with an `error` saying
- * how, and a fresh thread takes the jobs left in its place. The threads are ended either way.
+ * how, and a fresh thread takes the jobs left in its place. The threads are ended either way. `url`:
+ * the threads' script (tests give one that wraps worker-entry.mjs's to make threads fail).
  */
-export async function runWorkers(order: readonly number[], workers: number, message: (i: number) => WorkerJob, onReply: (i: number, reply: WorkerReply, done: number) => void): Promise<void> {
+export async function runWorkers(order: readonly number[], workers: number, message: (i: number) => WorkerJob, onReply: (i: number, reply: WorkerReply, done: number) => void,
+  url: URL = WORKER_ENTRY): Promise<void> {
   let next = 0, done = 0;
   const n = Math.max(1, Math.min(workers, order.length));
-  // The worker is TypeScript: worker-entry.mjs registers the tsx loader first (workers do not inherit it).
-  const url = new URL('./worker-entry.mjs', import.meta.url);
   const live = new Set<Worker>();
   /** One worker's share of the jobs, on threads started one after another when one dies. */
   const lane = () => new Promise<void>((resolve) => {

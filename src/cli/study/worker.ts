@@ -6,13 +6,9 @@ import { shapeFromSpec } from '../../core/lattice/shapes.ts';
 import { planMulti, planRegion, type RegionJob, type RegionResult } from '../../core/plan/multi/plan.ts';
 import type { StudyRow, StudyRun } from '../../core/plan/multi/study.ts';
 
-/**
- * A job for a worker thread. `crash` (tests only) makes a region's job fail on purpose, to test what
- * the pool and plan-workers.ts do when a worker fails: 'throw' throws inside the job (a reply with the
- * error), 'uncaught' throws outside it (the thread dies with an error), 'exit' ends the thread.
- */
+/** A job for a worker thread: a study run, or a region of a split build. */
 export type WorkerJob = { id: number; kind: 'study'; run: StudyRun; maxMs: number }
-  | { id: number; kind: 'region'; job: RegionJob; maxMs: number; crash?: 'throw' | 'uncaught' | 'exit' };
+  | { id: number; kind: 'region'; job: RegionJob; maxMs: number };
 /** A reply: the run's row, the region's plan, or how the job failed (`error` follows "its worker thread …": "threw: …", or from the pool "crashed: …", "exited with code N"). */
 export type WorkerReply = { id: number; row: StudyRow } | { id: number; region: RegionResult } | { id: number; error: string };
 
@@ -25,18 +21,21 @@ export function runStudyJob(run: StudyRun, maxMs: number): StudyRow {
   return { ...run, ...rest };
 }
 
-parentPort?.on('message', (job: WorkerJob) => {
+/**
+ * Does one job on this worker thread and posts the reply to the pool: the study run's row, the region's
+ * plan (its motions' buffers transferred), or `error: "threw: …"` when the job throws. worker-entry.mjs
+ * feeds it the pool's messages (a test's entry can wrap it to make a thread fail).
+ */
+export function answer(job: WorkerJob): void {
+  const port = parentPort!;
   try {
-    if (job.kind === 'study') parentPort!.postMessage({ id: job.id, row: runStudyJob(job.run, job.maxMs) } satisfies WorkerReply);
+    if (job.kind === 'study') port.postMessage({ id: job.id, row: runStudyJob(job.run, job.maxMs) } satisfies WorkerReply);
     else {
-      if (job.crash === 'exit') process.exit(3);
-      if (job.crash === 'uncaught') { setImmediate(() => { throw new Error(`test crash of region ${job.job.region}`); }); return; }
-      if (job.crash === 'throw') throw new Error(`test throw in region ${job.job.region}`);
       const region = planRegion(job.job, job.maxMs);
       const l = region.log;
-      parentPort!.postMessage({ id: job.id, region } satisfies WorkerReply, [l.robot, l.type, l.kind, l.t0, l.dur, l.arg].map((a) => a.buffer as ArrayBuffer));
+      port.postMessage({ id: job.id, region } satisfies WorkerReply, [l.robot, l.type, l.kind, l.t0, l.dur, l.arg].map((a) => a.buffer as ArrayBuffer));
     }
   } catch (e) {
-    parentPort!.postMessage({ id: job.id, error: `threw: ${(e as Error).message.split('\n')[0]}` } satisfies WorkerReply);
+    port.postMessage({ id: job.id, error: `threw: ${(e as Error).message.split('\n')[0]}` } satisfies WorkerReply);
   }
-});
+}
