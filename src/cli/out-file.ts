@@ -4,13 +4,19 @@
  * the one that was there, and a place that cannot be written must be found before the work, not after.
  *
  * A regular file (or a new one) is written to a temporary file beside it, `.NAME.PID.partial`, renamed
- * over NAME only when complete and removed on failure. Anything else that exists (/dev/stdout, /dev/null,
- * a FIFO) is written directly: it cannot be replaced and holds nothing to lose.
+ * over NAME only when complete and removed on failure, on SIGINT, SIGTERM or SIGHUP (the process then
+ * dies of the signal as it would have) and on exit. An existing file keeps its permission bits (the
+ * temporary file never has more while it is written); a read-only one is refused, not replaced. A
+ * symbolic link is written through: the temporary file goes beside the file it resolves to, which is
+ * replaced, and the link stays; a link to nothing is refused (the file would appear wherever it points).
+ * Anything else that exists (/dev/stdout, /dev/null, a FIFO) is written directly: it cannot be replaced
+ * and holds nothing to lose. A directory, or a link to one, is refused.
  */
-import { closeSync, createWriteStream, openSync, renameSync, statSync, unlinkSync, writeFileSync, type WriteStream } from 'node:fs';
+import { accessSync, chmodSync, closeSync, constants, createWriteStream, lstatSync, openSync, readlinkSync, realpathSync, renameSync, statSync, unlinkSync, writeFileSync, type WriteStream } from 'node:fs';
 import { basename, dirname, join } from 'node:path';
 import { finished } from 'node:stream/promises';
 import { CliError } from './errors.ts';
+import { printable } from '../core/lattice/structure-file.ts';
 
 /**
  * One line for a file-system error writing `path`, naming `path` (not the temporary file beside it) and
@@ -26,37 +32,107 @@ export function fileProblem(e: unknown, path: string): string {
   return (e instanceof Error ? e.message : String(e)).split('\n')[0];
 }
 
-/** Where the data goes for `path`: a temporary file to rename, or the path itself. */
-function target(cmd: string, path: string): { direct: boolean; temp: string } {
-  let st;
-  try { st = statSync(path, { throwIfNoEntry: false }); } catch (e) { throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`); }
-  if (st?.isDirectory()) throw new CliError(`${cmd}: cannot write ${path}: it is a directory`);
-  const direct = st !== undefined && !st.isFile();
-  return { direct, temp: direct ? path : join(dirname(path), `.${basename(path)}.${process.pid}.partial`) };
+/**
+ * Where the data for `path` goes: `direct` (written in place), or a temporary file `temp` renamed over
+ * `dest` (the file a link resolves to, else `path`) and given `mode` (an existing file's permission bits).
+ */
+interface Target { direct: boolean; temp: string; dest: string; mode?: number }
+
+function target(cmd: string, path: string): Target {
+  const refuse = (why: string) => new CliError(`${cmd}: cannot write ${path}: ${why}`);
+  let dest = path, st;
+  try {
+    if (lstatSync(path, { throwIfNoEntry: false })?.isSymbolicLink()) {
+      const to = readlinkSync(path);
+      if (!statSync(path, { throwIfNoEntry: false })) throw refuse(`it is a symbolic link to ${printable(to)}, which does not exist`);
+      dest = realpathSync(path);
+    }
+    st = statSync(dest, { throwIfNoEntry: false });
+    if (st?.isFile() && (st.mode & 0o222) === 0) throw refuse(`it is read-only (mode ${(st.mode & 0o777).toString(8).padStart(4, '0')}); make it writable to replace it`);
+    if (st?.isFile()) accessSync(dest, constants.W_OK);
+  } catch (e) { throw e instanceof CliError ? e : refuse(fileProblem(e, path)); }
+  if (st?.isDirectory()) throw refuse('it is a directory');
+  if (st !== undefined && !st.isFile()) return { direct: true, temp: path, dest: path };
+  return { direct: false, temp: join(dirname(dest), `.${basename(dest)}.${process.pid}.partial`), dest, mode: st ? st.mode & 0o777 : undefined };
 }
 
 /**
- * Checks, before any work, that `path` can be written: it is not a directory and a file can be created
- * beside it. Throws a one-line CliError (exit 1) naming the path otherwise; leaves nothing behind.
+ * Temporary files being written, removed if the process is stopped by a signal or exits first. The
+ * handlers are there only while one is (a handler defers the signal to the event loop, which a long
+ * synchronous plan would hold for minutes), and go one turn of the loop after the last one, so a signal
+ * that came during a synchronous write is still handled (it would be lost with no handler).
+ */
+const partials = new Set<string>();
+const STOP_SIGNALS = ['SIGINT', 'SIGTERM', 'SIGHUP'] as const;
+let watching = false;
+function removePartials(): void {
+  for (const f of partials) try { unlinkSync(f); } catch { /* gone */ }
+  partials.clear();
+}
+function onSignal(sig: NodeJS.Signals): void {
+  removePartials();
+  unwatch();
+  // Die of the signal as the process would have without the handler, unless someone else handles it.
+  if (process.listenerCount(sig) === 0) process.kill(process.pid, sig);
+}
+function unwatch(): void {
+  if (!watching) return;
+  watching = false;
+  for (const sig of STOP_SIGNALS) process.off(sig, onSignal);
+  process.off('exit', removePartials);
+}
+function track(temp: string): void {
+  if (!watching) {
+    watching = true;
+    for (const sig of STOP_SIGNALS) process.on(sig, onSignal);
+    process.on('exit', removePartials);
+  }
+  partials.add(temp);
+}
+/**
+ * Removes `temp` if it is there and stops tracking it; the handlers go with the last one, one turn of the
+ * loop later, or at once with `now`, for a caller that runs long synchronous work next (planning) which
+ * the handlers would make deaf to Ctrl-C. A signal that came during its few system calls is then lost
+ * (Ctrl-C again stops the planning), never a file left behind.
+ */
+function drop(temp: string, now = false): void {
+  try { unlinkSync(temp); } catch { /* never created, or renamed */ }
+  partials.delete(temp);
+  if (partials.size > 0) return;
+  if (now) unwatch();
+  else setImmediate(() => { if (partials.size === 0) unwatch(); });
+}
+
+/**
+ * Checks, before any work, that `path` can be written (see the module comment): not a directory, not a
+ * read-only file, not a link to nothing, and a file can be created beside the file it names. Throws a
+ * one-line CliError (exit 1) naming the path otherwise; leaves nothing behind.
  */
 export function checkWritable(cmd: string, path: string): void {
   const { direct, temp } = target(cmd, path);
   if (direct) return;
-  try { closeSync(openSync(temp, 'wx')); unlinkSync(temp); } catch (e) {
+  track(temp);
+  try { closeSync(openSync(temp, 'wx')); } catch (e) {
     throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
-  }
+  } finally { drop(temp, true); }
 }
 
 /** Writes `data` to `path` whole or not at all (see the module comment); failures are one-line CliErrors. */
 export function writeFileWhole(cmd: string, path: string, data: string | Uint8Array): void {
-  const { direct, temp } = target(cmd, path);
+  const t = target(cmd, path);
+  if (!t.direct) track(t.temp);
   try {
-    writeFileSync(temp, data);
-    if (!direct) renameSync(temp, path);
+    writeFileSync(t.temp, data, { mode: t.mode });
+    if (!t.direct) place(t);
   } catch (e) {
-    if (!direct) try { unlinkSync(temp); } catch { /* never created */ }
     throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
-  }
+  } finally { if (!t.direct) drop(t.temp); }
+}
+
+/** Puts a complete temporary file in place: the old file's permission bits (the umask took some at creation), then the rename. */
+function place(t: Target): void {
+  if (t.mode !== undefined) chmodSync(t.temp, t.mode);
+  renameSync(t.temp, t.dest);
 }
 
 /** A stream to `path` that replaces it only on `commit`; `abort` (or a failed commit) removes the partial file. */
@@ -70,14 +146,15 @@ export interface OutStream {
 
 /** Opens `path` for writing whole or not at all. An error opening it surfaces on the stream. */
 export function openWhole(cmd: string, path: string): OutStream {
-  const { direct, temp } = target(cmd, path);
-  const stream = createWriteStream(temp);
+  const t = target(cmd, path);
+  if (!t.direct) track(t.temp);
+  const stream = createWriteStream(t.temp, { mode: t.mode });
   let settled = false;
   const abort = (): void => {
     if (settled) return;
     settled = true;
     stream.destroy();
-    if (!direct) try { unlinkSync(temp); } catch { /* never created */ }
+    if (!t.direct) drop(t.temp);
   };
   return {
     stream,
@@ -87,12 +164,10 @@ export function openWhole(cmd: string, path: string): OutStream {
       try { await finished(stream); } catch (e) { abort(); throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`); }
       if (settled) return;
       settled = true;
-      if (!direct) {
-        try { renameSync(temp, path); } catch (e) {
-          try { unlinkSync(temp); } catch { /* gone */ }
-          throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
-        }
-      }
+      if (t.direct) return;
+      try { place(t); } catch (e) {
+        throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
+      } finally { drop(t.temp); }
     },
   };
 }
