@@ -76,6 +76,16 @@ describe('flags', () => {
     expect(readdirSync(dir)).not.toContain('study-stations');
   });
 
+  it('refuses to plan a structure\'s six stations on four default pads when its seed has no room for the robots, instead of dropping two', async () => {
+    const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
+    const supplies = [[-4, 0, 0], [-4, 1, 0], [-4, -1, 0], [-3, 1, 0], [-3, -1, 0], [-2, 1, 0]];
+    const six = file(JSON.stringify({ ...c3, stations: supplies.map((supply, i) => ({ id: `S${i + 1}`, supply })) }));
+    const r = await cli('plan', '--structure', six, '--robots', '4', '--stats');
+    expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: plan: the seed has room for 1 robots, not 4, and default station pads go on at most 4 sides, ' +
+      'not the structure\'s 6 stations; give a seed with room for 4 robots']);
+    expect(JSON.parse((await cli('plan', '--structure', six, '--robots', '1', '--stats')).stdout).placed).toBe(27);
+  });
+
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);

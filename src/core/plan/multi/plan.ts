@@ -61,7 +61,8 @@ export interface MultiOptions {
   timing?: TimingTable;
   /**
    * When the structure's own seed has no room for every robot: false (default) throws a RangeError
-   * naming the room there is; true lays out default pads instead (the report's `layout` says so).
+   * naming the room there is; true lays out default pads instead, one per station (the report's `layout`
+   * says so), and still throws for more stations than pads (4).
    */
   padsWhenSeedTooSmall?: boolean;
   /** Wall-clock budget for the whole plan, ms (default 60 000). */
@@ -301,8 +302,12 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
     }
     if (typeof placed === 'string') {
       // The structure's own seed is too small (the default three-voxel rows hold one robot each):
-      // lay out as many default pads as it has stations, each with room for its robots.
-      const lay = defaultLayout(spec.target, Math.min(MAX_DEFAULT_STATIONS, stations.length), R);
+      // lay out as many default pads as it has stations, each with room for its robots; pads go on four
+      // sides, and fewer stations than asked for would be a different build.
+      if (stations.length > MAX_DEFAULT_STATIONS) {
+        throw new RangeError(`${placed}, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides, not the structure's ${stations.length} stations; give a seed with room for ${R} robots`);
+      }
+      const lay = defaultLayout(spec.target, stations.length, R);
       seed = lay.seed; stations = lay.stations; robots = lay.robots;
       layout = `default pads (${placed})`;
     } else robots = placed;
@@ -448,7 +453,7 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
  * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
- * robots, more than 4 default stations), for a build the static buildability rules refuse ("unbuildable:
+ * robots, more than 4 default stations, or pads for more than 4 stations), for a build the static buildability rules refuse ("unbuildable:
  * …", buildability.ts) and for a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
