@@ -94,7 +94,7 @@ const PRUNE_EVERY = 256;
 const PARK_CHECK_POSES = 1_000;
 /**
  * Voxels left from which the access checks keep every voxel left that the stations reach within their
- * reach, and two robots that can still build (sealWatch).
+ * reach, and two robots that can still build (sealWatch). 12 beat 6 and 24 on the small shapes (docs/multi-robot.md).
  */
 const SEAL_WATCH = 12;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
