@@ -9,8 +9,8 @@
  * temporary file never has more while it is written); a read-only one is refused, not replaced. A
  * symbolic link is written through: the temporary file goes beside the file it resolves to, which is
  * replaced, and the link stays; a link to nothing is refused (the file would appear wherever it points).
- * Anything else that exists (/dev/stdout, /dev/null, a FIFO) is written directly: it cannot be replaced
- * and holds nothing to lose. A directory, or a link to one, is refused.
+ * Anything else that exists (/dev/stdout, /dev/null, a FIFO, or a link to one) is written directly: it
+ * cannot be replaced and holds nothing to lose. A directory, or a link to one, is refused.
  */
 import { accessSync, chmodSync, closeSync, constants, createWriteStream, lstatSync, openSync, readlinkSync, realpathSync, renameSync, statSync, unlinkSync, writeFileSync, type WriteStream } from 'node:fs';
 import { basename, dirname, join } from 'node:path';
@@ -42,14 +42,15 @@ function target(cmd: string, path: string): Target {
   const refuse = (why: string) => new CliError(`${cmd}: cannot write ${path}: ${why}`);
   let dest = path, st;
   try {
-    if (lstatSync(path, { throwIfNoEntry: false })?.isSymbolicLink()) {
-      const to = readlinkSync(path);
-      if (!statSync(path, { throwIfNoEntry: false })) throw refuse(`it is a symbolic link to ${printable(to)}, which does not exist`);
-      dest = realpathSync(path);
+    st = statSync(path, { throwIfNoEntry: false });
+    const link = lstatSync(path, { throwIfNoEntry: false })?.isSymbolicLink() ?? false;
+    if (link && !st) throw refuse(`it is a symbolic link to ${printable(readlinkSync(path))}, which does not exist`);
+    if (st?.isFile()) {
+      // Only a regular file's link is resolved: /dev/stdout's leads to a pipe with no path.
+      if (link) dest = realpathSync(path);
+      if ((st.mode & 0o222) === 0) throw refuse(`it is read-only (mode ${(st.mode & 0o777).toString(8).padStart(4, '0')}); make it writable to replace it`);
+      accessSync(dest, constants.W_OK);
     }
-    st = statSync(dest, { throwIfNoEntry: false });
-    if (st?.isFile() && (st.mode & 0o222) === 0) throw refuse(`it is read-only (mode ${(st.mode & 0o777).toString(8).padStart(4, '0')}); make it writable to replace it`);
-    if (st?.isFile()) accessSync(dest, constants.W_OK);
   } catch (e) { throw e instanceof CliError ? e : refuse(fileProblem(e, path)); }
   if (st?.isDirectory()) throw refuse('it is a directory');
   if (st !== undefined && !st.isFile()) return { direct: true, temp: path, dest: path };

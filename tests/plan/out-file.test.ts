@@ -1,7 +1,7 @@
 // Output files (src/cli/out-file.ts) as a careful tool writes them: through symbolic links to the file
 // they name, keeping its permission bits, refusing read-only files, links to nothing and directories, and
 // never leaving a `.partial` file behind, not even when the process is stopped by a signal.
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { chmodSync, lstatSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, readlinkSync, rmSync, statSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -63,6 +63,13 @@ describe('--out FILE', () => {
     expect((await cli('shape', 'beam:2', '--out', dangling)).stderr).toBe(`latticework: shape: cannot write ${dangling}: it is a symbolic link to nowhere/plan.json, which does not exist\n`);
     expect([readFileSync(ro, 'utf8'), mode(ro), readlinkSync(dangling)]).toEqual([OLD, 0o444, 'nowhere/plan.json']);
     expect(readdirSync(d).sort()).toEqual(['dangling.json', 'dir.json', 'ro.json']);
+  });
+
+  it('writes /dev/stdout, a link to a pipe with no path, directly', () => {
+    // Through `| cat`: the CLI's stdout is then a real pipe (spawnSync's own is a socket, which cannot be opened by path).
+    const r = spawnSync('sh', ['-c', `"${process.execPath}" bin/latticework.js plan --shape beam:2 --out /dev/stdout | cat`], { encoding: 'utf8', timeout: 60_000 });
+    expect([r.status, r.stderr]).toEqual([0, '']);
+    expect(JSON.parse(r.stdout).target).toEqual([[0, 0, 0], [1, 0, 0]]);
   });
 
   for (const signal of ['SIGINT', 'SIGTERM'] as const) {
