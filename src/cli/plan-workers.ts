@@ -1,6 +1,5 @@
 import { availableParallelism } from 'node:os';
-import { finishMulti, prepareMulti, type MultiOptions, type MultiPlan, type RegionResult } from '../core/plan/multi/plan.ts';
-import { MotionLog } from '../core/plan/planfile.ts';
+import { finishMulti, prepareMulti, unplannedRegion, type MultiOptions, type MultiPlan, type RegionResult } from '../core/plan/multi/plan.ts';
 import type { BuildSpec } from '../core/plan/spec.ts';
 import { runWorkers } from './study/pool.ts';
 import type { WorkerJob } from './study/worker.ts';
@@ -8,21 +7,41 @@ import type { WorkerJob } from './study/worker.ts';
 /** Tests only: regions (by their station's id) whose worker thread fails on purpose, and how (WorkerJob's `crash`). */
 export type CrashHook = Readonly<Record<string, 'throw' | 'uncaught' | 'exit'>>;
 
+/** How much later (a ratio) the queue of regions on one thread per core may end than sharing the cores, before each region gets a thread. */
+const SHARE_GAIN = 1.1;
+
 /**
- * `planMulti` with a split build's regions (split.ts) planned on `workers` worker threads, the largest
- * first, each given the time left of the whole budget when it starts. By default one thread per core
- * (at most one per region): 25³ with 16 robots at four stations took 45 s wall on two threads against
- * 62 s on four (and 358 against 558 MB; lead, load 4–7), 50³ about the same either way (208 s on four,
- * 215 s on two). A region that waits for a thread starts with what the others left of the budget (50³
- * with 16 robots at three stations, split on request, on two threads: the third region started when the
- * first two had spent the 600 s, and placed nothing; three stations are not split by default). A build
- * that is not split is planned here, in-process. The same plan as `planMulti` (the regions are
- * independent and each is planned deterministically), in less wall time. A region whose worker throws
- * or dies gets status 'failed' with how in its reason; the other regions still go on (a dead thread is
- * replaced), and the plan holds their motions (finishMulti: the report's `split` and the plan's `stats`
- * name the region). Throws as `planMulti` does for malformed input.
+ * The regions' threads: one per region up to `cores`. With more regions than cores, one per core
+ * (a thread takes the next region, largest first, when its own is done) unless that queue would end
+ * more than SHARE_GAIN later than sharing the cores among all the regions at once, in estimated work
+ * (the regions' voxels): then one thread per region. 3 regions of about the same size on 2 cores end
+ * after 2 regions' time in the queue against 1.5 shared, and the third would start with only what the
+ * first two left of the deadline; 4 on 2 end after 2 either way, and the queue saves the memory of two
+ * worlds (25³ with 16 robots at four stations: 45 s wall and 358 MB on two threads against 62 s and
+ * 558 MB on four, lead, load 4–7).
  */
-export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, workers?: number, crash?: CrashHook): Promise<MultiPlan> {
+export function regionThreads(work: readonly number[], cores: number): number {
+  const n = work.length;
+  if (n <= cores) return n;
+  const lanes = new Float64Array(cores);
+  for (const w of [...work].sort((a, b) => b - a)) lanes[lanes.indexOf(Math.min(...lanes))] += w;
+  const shared = Math.max(...work, work.reduce((a, w) => a + w, 0) / cores);
+  return Math.max(...lanes) > SHARE_GAIN * shared ? n : cores;
+}
+
+/**
+ * `planMulti` with a split build's regions (split.ts) planned on worker threads, the largest first
+ * (`regionThreads` of `cores`, by default the machine's), every region to the one deadline of the
+ * whole budget: a region that starts when another is done gets what that one left (and on one thread
+ * per region, a region that is done leaves its core to those still running). A region that stops on
+ * the deadline is not planned again: no time is left. A build that is not split is planned here,
+ * in-process. The same plan as `planMulti` (the regions are independent and each is planned
+ * deterministically), in less wall time. A region whose worker throws or dies gets status 'failed'
+ * with how in its reason; the other regions still go on (a dead thread is replaced), and the plan holds
+ * their motions (finishMulti: the report's `split` and the plan's `stats` name the region). Throws as
+ * `planMulti` does for malformed input.
+ */
+export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, cores = availableParallelism(), crash?: CrashHook): Promise<MultiPlan> {
   const setup = prepareMulti(spec, opts);
   const jobs = setup.jobs;
   if (!jobs) return finishMulti(setup, null);
@@ -32,12 +51,9 @@ export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, wo
     id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()),
     ...(crash?.[jobs[i].stations[0].id] ? { crash: crash[jobs[i].stations[0].id] } : {}),
   });
-  await runWorkers(order, workers ?? Math.min(jobs.length, availableParallelism()), message, (i, msg) => {
-    results[i] = 'region' in msg ? msg.region : {
-      status: 'failed', reason: `its worker thread ${'error' in msg ? msg.error : 'answered with no region'}`,
-      sequence: jobs[i].scheduling.sequence, stuck: 0, placed: 0, makespanS: 0, active: 0, searches: 0, expansions: 0, planningMs: 0,
-      log: new MotionLog({ ox: 0, oy: 0, oz: 0, nx: 1, ny: 1, nz: 1 }, 1), robots: jobs[i].robots.map((r) => ({ id: r.id, pose: r.start, carrying: false, freeS: 0 })),
-    };
+  await runWorkers(order, regionThreads(jobs.map((j) => j.target.length), cores), message, (i, msg) => {
+    results[i] = 'region' in msg ? msg.region
+      : unplannedRegion(jobs[i], 'failed', `its worker thread ${'error' in msg ? msg.error : 'answered with no region'}`);
   });
   return finishMulti(setup, results);
 }

@@ -1,7 +1,7 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
 import { checkBuildability, reachProblems } from '../buildability.ts';
-import { PLAN_FORMAT, PLAN_VERSION, type MotionLog, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
+import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { BuildSpec } from '../spec.ts';
@@ -241,6 +241,8 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
  */
 export interface RegionJob {
   region: number; partition: Partition;
+  /** The region's estimated work (split.ts, Region.work). */
+  work: number;
   target: Vec3[]; seed: Vec3[]; stations: Station[]; robots: RobotStart[]; gravity: boolean; pitch_mm: number;
   /** How to schedule the region; always in one build order. */
   scheduling: Scheduling & { sequence: SequenceName };
@@ -259,6 +261,9 @@ export interface RegionResult {
  * its columns (MultiInput.keepOut). Never throws for a region it cannot finish; the result says why.
  */
 export function planRegion(job: RegionJob, maxMs: number, now: () => number = () => performance.now()): RegionResult {
+  // A region that starts after the shared deadline (regions one after another, the first ones having
+  // spent it) would only lay out its build order and world to stop at once.
+  if (!(maxMs > 0)) return unplannedRegion(job, 'deadline', 'planning time ran out before the region started');
   const t0 = now();
   const { partition, region } = job;
   const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(partition, x, y) !== region }, job.scheduling, t0 + maxMs, now);
@@ -266,6 +271,14 @@ export function planRegion(job: RegionJob, maxMs: number, now: () => number = ()
   return {
     status: r.status, reason: r.reason, sequence: got.sequence, stuck: got.stuck, placed: r.placed, makespanS: r.makespanS, active: got.active,
     searches: got.searches, expansions: got.expansions, planningMs: now() - t0, log: r.log, robots: r.robots,
+  };
+}
+
+/** A region's result when it was not planned (`status` and `reason` say why): nothing placed, its robots at their starts. */
+export function unplannedRegion(job: RegionJob, status: MultiStatus, reason: string): RegionResult {
+  return {
+    status, reason, sequence: job.scheduling.sequence, stuck: 0, placed: 0, makespanS: 0, active: 0, searches: 0, expansions: 0, planningMs: 0,
+    log: new MotionLog({ ox: 0, oy: 0, oz: 0, nx: 1, ny: 1, nz: 1 }, 1), robots: job.robots.map((r) => ({ id: r.id, pose: r.start, carrying: false, freeS: 0 })),
   };
 }
 
@@ -324,7 +337,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
     if (typeof got === 'string') split = `no (${got})`;
     else {
       jobs = got.regions.map((g) => ({
-        region: g.station, partition: got.partition, target: g.target.map((v) => spec.target[v]), seed: g.seed,
+        region: g.station, partition: got.partition, work: g.work, target: g.target.map((v) => spec.target[v]), seed: g.seed,
         stations: [stations[g.station]], robots: g.robots.map((r) => robots[r]), gravity: spec.gravity, pitch_mm: spec.pitch_mm,
         scheduling: { ...scheduling, sequence: opts.sequence ?? REGION_SEQUENCE },
       }));

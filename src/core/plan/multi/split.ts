@@ -13,6 +13,8 @@ import { manhattan } from '../spec.ts';
 
 /** The columns [x0, x1) × [y0, y1) (lattice cells; ±Infinity for a side open to the outside) of station `region`'s region. */
 export interface Block { x0: number; x1: number; y0: number; y1: number; region: number }
+/** Columns [x0, x1) × [y0, y1), ±Infinity for a side open to the outside. */
+type Span = Omit<Block, 'region'>;
 
 /**
  * A partition of the plane's columns among the stations (a region per station index), as disjoint
@@ -38,8 +40,10 @@ const MIN_ARM = 2;
 const SUPPLY_ROOM = [3, 2, 1];
 /** Free columns round each pad cell, supply and start pose that must be their own region's. */
 const PAD_MARGIN = 1;
-/** Most cut trees `cutPartition` tries before it gives up (it backtracks only when a side has no valid cut). */
+/** Most ways of parting a side `cutPartition` looks at before it gives up (it backtracks when a side has no valid cut). */
 const MAX_CUT_TRIES = 10_000;
+/** Most cut trees `cutPartition` refines and compares (all of them up to four stations: at most 6 × 4 × 2). */
+const MAX_CUT_TREES = 256;
 
 /** One region of a split build: its station, robots and the part of the build in its columns. */
 export interface Region {
@@ -50,6 +54,8 @@ export interface Region {
   /** Indices of the region's target cells in the whole target. */
   target: number[];
   seed: Vec3[];
+  /** The region's estimated work (WorkSums: motions of one of its robots), what the partition balances. */
+  work: number;
 }
 
 export interface Split { partition: Partition; regions: Region[] }
@@ -100,7 +106,7 @@ export function splitBuild(input: SplitInput): Split | string {
   made.sort((a, b) => work.busiest(a) - work.busiest(b));
   let why = '';
   for (const p of made) {
-    const got = regionsOf(input, p, own);
+    const got = regionsOf(input, p, own, work);
     if (typeof got !== 'string') return { partition: p, regions: got };
     why ||= got;
   }
@@ -108,9 +114,10 @@ export function splitBuild(input: SplitInput): Split | string {
 }
 
 /** The regions of a partition, or why it does not work (the checks of `splitBuild`). */
-function regionsOf(input: SplitInput, p: Partition, own: readonly Vec3[][]): Region[] | string {
+function regionsOf(input: SplitInput, p: Partition, own: readonly Vec3[][], work: WorkSums): Region[] | string {
   const { target, stations, robots } = input;
-  const regions: Region[] = stations.map((_, s) => ({ station: s, robots: [], target: [], seed: [] }));
+  const per = work.perRegion(p);
+  const regions: Region[] = stations.map((_, s) => ({ station: s, robots: [], target: [], seed: [], work: per[s] }));
   const owns = (s: number, c: Vec3, m: number): boolean => {
     for (let dx = -m; dx <= m; dx++) for (let dy = -m; dy <= m; dy++) if (regionAt(p, c[0] + dx, c[1] + dy) !== s) return false;
     return true;
@@ -144,11 +151,24 @@ function nearestStation(stations: readonly Station[], c: Vec3): number {
 }
 
 /**
- * Estimated work of the regions, a lower-bound-like figure: over a region's voxels, twice the Manhattan
- * distance (cells) from its station's supply plus 2 (the pick and the place), divided by its robots. For
- * a set of stations sharing columns (a side of a cut still to be divided), each voxel counts from its
- * nearest station of the set, over the set's robots. One 2D prefix sum per set over the footprint, made
- * when first asked for, so a rectangle's work costs O(1).
+ * How a region's walk and its station's queue make its work (WorkSums): (walk⁴ + (STATION_PER_VOXEL ·
+ * voxels / stations)⁴)^¼, in walk units (twice a voxel's Manhattan distance from the supply plus 2,
+ * over the robots). A station serves one pick at a time, and each robot's way in, pick and way out hold
+ * the next one back, so past some robots a region's makespan follows its voxels, not its walk. Fitted
+ * on the 18 regions of 25³'s split builds with 8 and 16 robots at 2, 3 and 4 stations (split.bench.ts;
+ * 2–8 robots a region): makespan = 0.72 motions per unit of this, every region within 4.3 % (standard
+ * deviation 2 %); the walk alone gave 0.72–1.19 motions per unit (2 robots a region to 8), so three
+ * stations' cuts, balanced by it, left −y's region 45 % short of −x's.
+ */
+const STATION_PER_VOXEL = 10.5, QUEUE_NORM = 4;
+
+/**
+ * Estimated work of the regions (STATION_PER_VOXEL): over a region's voxels, the walk, twice the
+ * Manhattan distance (cells) from its station's supply plus 2 (the pick and the place), divided by its
+ * robots, joined with its station's queue, STATION_PER_VOXEL a voxel. For a set of stations sharing
+ * columns (a side of a cut still to be divided), each voxel walks from its nearest station of the set,
+ * over the set's robots, and the set's stations share the queue. One 2D prefix sum per set over the
+ * footprint (and one of the voxels), made when first asked for, so a rectangle's work costs O(1).
  */
 class WorkSums {
   private readonly fields = new Map<string, Float64Array>();
@@ -158,18 +178,21 @@ class WorkSums {
     this.W = box.x1 - box.x0 + 1; this.H = box.y1 - box.y0 + 1;
   }
 
-  /** The prefix sums of the work of station set `set`: P[(x+1) + (W+1)(y+1)] over columns [x0, x0+x] × [y0, y0+y]. */
-  field(set: readonly number[]): Float64Array {
-    const key = set.join(' ');
+  /**
+   * The prefix sums of the walk of station set `set` (null: of the voxels, one each): P[(x+1) + (W+1)(y+1)]
+   * over columns [x0, x0+x] × [y0, y0+y].
+   */
+  field(set: readonly number[] | null): Float64Array {
+    const key = set ? set.join(' ') : 'voxels';
     let P = this.fields.get(key);
     if (P) return P;
     const { box, W, H } = this, W1 = W + 1;
     P = new Float64Array(W1 * (H + 1));
-    const robots = Math.max(1, set.reduce((a, s) => a + this.crew[s], 0));
+    const robots = set ? Math.max(1, set.reduce((a, s) => a + this.crew[s], 0)) : 1;
     for (const c of this.target) {
       let d = Infinity;
-      for (const s of set) d = Math.min(d, manhattan(c, this.stations[s].supply));
-      P[(c[0] - box.x0 + 1) + W1 * (c[1] - box.y0 + 1)] += (2 * d + 2) / robots;
+      if (set) for (const s of set) d = Math.min(d, manhattan(c, this.stations[s].supply));
+      P[(c[0] - box.x0 + 1) + W1 * (c[1] - box.y0 + 1)] += set ? (2 * d + 2) / robots : 1;
     }
     for (let y = 1; y <= H; y++) for (let x = 1; x <= W; x++) P[x + W1 * y] += P[x - 1 + W1 * y] + P[x + W1 * (y - 1)] - P[x - 1 + W1 * (y - 1)];
     this.fields.set(key, P);
@@ -184,11 +207,23 @@ class WorkSums {
     return P[b + W1 * d] - P[a + W1 * d] - P[b + W1 * c] + P[a + W1 * c];
   }
 
+  /** The work of station set `set` over the blocks `spans` (columns [x0, x1) × [y0, y1) each). */
+  work(set: readonly number[], ...spans: readonly Span[]): number {
+    const P = this.field(set), V = this.field(null);
+    let walk = 0, voxels = 0;
+    for (const s of spans) { walk += this.rect(P, s.x0, s.x1, s.y0, s.y1); voxels += this.rect(V, s.x0, s.x1, s.y0, s.y1); }
+    const queue = STATION_PER_VOXEL * voxels / set.length;
+    return (walk ** QUEUE_NORM + queue ** QUEUE_NORM) ** (1 / QUEUE_NORM);
+  }
+
+  /** The work of each region of a partition, by station index. */
+  perRegion(p: Partition): Float64Array {
+    return Float64Array.from(this.stations, (_, s) => this.work([s], ...p.blocks.filter((b) => b.region === s)));
+  }
+
   /** The work of a partition's busiest region. */
   busiest(p: Partition): number {
-    const per = new Float64Array(this.stations.length);
-    for (const b of p.blocks) per[b.region] += this.rect(this.field([b.region]), b.x0, b.x1, b.y0, b.y1);
-    return Math.max(...per);
+    return Math.max(...this.perRegion(p));
   }
 }
 
@@ -233,11 +268,11 @@ function balancedPinwheel(work: WorkSums, own: readonly Vec3[][], arms: readonly
     xa: [x0 + MIN_ARM, loX[arms[2]] - room], xb: [hiX[arms[3]] + 1 + room, X1 - MIN_ARM],
     ya: [y0 + MIN_ARM, loY[arms[1]] - room], yb: [hiY[arms[0]] + 1 + room, Y1 - MIN_ARM],
   };
-  const [P0, P1, P2, P3] = arms.map((s) => work.field([s]));
-  const rect = work.rect.bind(work);
+  const [s0, s1, s2, s3] = arms.map((s) => [s]);
+  const span = (sx0: number, sx1: number, sy0: number, sy1: number): Span => ({ x0: sx0, x1: sx1, y0: sy0, y1: sy1 });
   const busiest = (xa: number, xb: number, ya: number, yb: number, xm: number, ym: number): number => Math.max(
-    rect(P0, x0, xa, y0, yb) + rect(P0, xa, xm, ya, ym), rect(P1, xb, X1, ya, Y1) + rect(P1, xm, xb, ym, yb),
-    rect(P2, xa, X1, y0, ya) + rect(P2, xm, xb, ya, ym), rect(P3, x0, xb, yb, Y1) + rect(P3, xa, xm, ym, yb));
+    work.work(s0, span(x0, xa, y0, yb), span(xa, xm, ya, ym)), work.work(s1, span(xb, X1, ya, Y1), span(xm, xb, ym, yb)),
+    work.work(s2, span(xa, X1, y0, ya), span(xm, xb, ya, ym)), work.work(s3, span(x0, xb, yb, Y1), span(xa, xm, ym, yb)));
   // (Assigned in `consider`: declared through `as` so that TypeScript does not narrow it to null here.)
   let best = null as number[] | null, bestWork = Infinity;
   const consider = (...p: number[]) => { const w = busiest(p[0], p[1], p[2], p[3], p[4], p[5]); if (w < bestWork) { bestWork = w; best = p; } };
@@ -261,8 +296,6 @@ function balancedPinwheel(work: WorkSums, own: readonly Vec3[][], arms: readonly
   };
 }
 
-/** Columns [x0, x1) × [y0, y1), ±Infinity for a side open to the outside. */
-type Span = Omit<Block, 'region'>;
 /** A guillotine partition: a leaf is one station's region; a cut at `at` on `axis` (0 x, 1 y) puts `lo` below it, `hi` from it on. */
 type CutTree = { station: number } | { axis: 0 | 1; at: number; lo: CutTree; hi: CutTree };
 
@@ -271,11 +304,12 @@ type CutTree = { station: number } | { axis: 0 | 1; at: number; lo: CutTree; hi:
  * x = c or y = c into two sides, each holding some stations' own cells whole with `room` free columns
  * to the line and at least MIN_ARM of the footprint's columns, and each side is cut again until every
  * region has one station. Every region is then a rectangle (open to the outside where it reaches it),
- * so there is no tip without room to turn. The cuts are chosen greedily, the side whose stations share
- * their work (WorkSums over a set) the worse of the two being the one to minimise, trying the next cut
- * when a side cannot be cut further (at most MAX_CUT_TRIES times); then each cut's position is moved in
- * turn to where the busiest region's work is least, until no move helps. Deterministic (stable order,
- * ties to the lowest position). Null when no such cuts exist.
+ * so there is no tip without room to turn. Each tree of cuts (which stations a cut parts, in what
+ * order; at most MAX_CUT_TREES, and MAX_CUT_TRIES ways looked at) starts with each cut where the worse
+ * of its two sides' shared work (WorkSums over a set) is least; then each cut's position is moved in
+ * turn to where the busiest region's work is least, until no move helps; the tree whose busiest region
+ * has the least work is kept. Deterministic (stable order, ties to the first tree and the lowest
+ * position). Null when no such cuts exist.
  */
 function cutPartition(work: WorkSums, own: readonly Vec3[][], box: Footprint, room: number): Partition | null {
   const lo = [lowest(own, 0), lowest(own, 1)], hi = [highest(own, 0), highest(own, 1)];
@@ -290,10 +324,10 @@ function cutPartition(work: WorkSums, own: readonly Vec3[][], box: Footprint, ro
     for (const s of above) to = Math.min(to, lo[axis][s] - room);
     return [from, to];
   };
-  const shared = (set: readonly number[], s: Span) => work.rect(work.field(set), s.x0, s.x1, s.y0, s.y1);
   let tries = 0;
-  const grow = (span: Span, set: readonly number[]): CutTree | null => {
-    if (set.length === 1) return { station: set[0] };
+  /** Every way of cutting `span` among `set`, the parting whose worse side has the least shared work first, each side's ways in the same order. */
+  function* trees(span: Span, set: readonly number[]): Generator<CutTree> {
+    if (set.length === 1) { yield { station: set[0] }; return; }
     // Per way of parting the set (a prefix of it in order along an axis: sides separable by a line),
     // the best position; those ways best first.
     const ways: { axis: 0 | 1; at: number; below: number[]; above: number[]; score: number }[] = [];
@@ -305,7 +339,7 @@ function cutPartition(work: WorkSums, own: readonly Vec3[][], box: Footprint, ro
         let at = NaN, score = Infinity;
         for (let c = from; c <= to; c++) {
           const [sb, sa] = halves(span, axis, c);
-          const w = Math.max(shared(below, sb), shared(above, sa));
+          const w = Math.max(work.work(below, sb), work.work(above, sa));
           if (w < score) { score = w; at = c; }
         }
         if (score < Infinity) ways.push({ axis, at, below, above, score });
@@ -313,16 +347,12 @@ function cutPartition(work: WorkSums, own: readonly Vec3[][], box: Footprint, ro
     }
     ways.sort((a, b) => a.score - b.score);
     for (const w of ways) {
-      if (++tries > MAX_CUT_TRIES) return null;
+      if (++tries > MAX_CUT_TRIES) return;
       const [sb, sa] = halves(span, w.axis, w.at);
-      const l = grow(sb, w.below), h = l && grow(sa, w.above);
-      if (h) return { axis: w.axis, at: w.at, lo: l, hi: h };
+      for (const l of trees(sb, w.below)) for (const h of trees(sa, w.above)) yield { axis: w.axis, at: w.at, lo: l, hi: h };
     }
-    return null;
-  };
+  }
   const I = Infinity, plane: Span = { x0: -I, x1: I, y0: -I, y1: I };
-  const tree = grow(plane, own.map((_, s) => s));
-  if (!tree) return null;
   const stationsOf = (t: CutTree): number[] => ('station' in t ? [t.station] : [...stationsOf(t.lo), ...stationsOf(t.hi)]);
   /** The tree's blocks, or null when a cut has left its positions (moving an outer cut shrinks the inner sides). */
   const blocksOf = (t: CutTree, span: Span, out: Block[]): Block[] | null => {
@@ -332,24 +362,39 @@ function cutPartition(work: WorkSums, own: readonly Vec3[][], box: Footprint, ro
     const [sb, sa] = halves(span, t.axis, t.at);
     return blocksOf(t.lo, sb, out) && blocksOf(t.hi, sa, out);
   };
-  const cuts: Extract<CutTree, { at: number }>[] = [];
-  const collect = (t: CutTree) => { if (!('station' in t)) { cuts.push(t); collect(t.lo); collect(t.hi); } };
-  collect(tree);
-  const scoreOf = () => { const b = blocksOf(tree, plane, []); return b ? work.busiest({ kind: 'cuts', blocks: b }) : Infinity; };
-  let best = scoreOf();
-  for (let moved = true; moved;) {
-    moved = false;
-    for (const cut of cuts) {
-      let at = cut.at;
-      for (let c = foot[cut.axis][0]; c <= foot[cut.axis][1]; c++) {
-        cut.at = c;
-        const w = scoreOf();
-        if (w < best) { best = w; at = c; moved = true; }
+  const scoreOf = (tree: CutTree) => { const b = blocksOf(tree, plane, []); return b ? work.busiest({ kind: 'cuts', blocks: b }) : Infinity; };
+  /** A copy of the tree with each cut moved in turn to where the busiest region's work is least, until no move helps; and that work. */
+  const refined = (t: CutTree): [CutTree, number] => {
+    const copy = (u: CutTree): CutTree => ('station' in u ? u : { ...u, lo: copy(u.lo), hi: copy(u.hi) });
+    const tree = copy(t), cuts: Extract<CutTree, { at: number }>[] = [];
+    const collect = (u: CutTree) => { if (!('station' in u)) { cuts.push(u); collect(u.lo); collect(u.hi); } };
+    collect(tree);
+    let best = scoreOf(tree);
+    for (let moved = true; moved;) {
+      moved = false;
+      for (const cut of cuts) {
+        let at = cut.at;
+        for (let c = foot[cut.axis][0]; c <= foot[cut.axis][1]; c++) {
+          cut.at = c;
+          const w = scoreOf(tree);
+          if (w < best) { best = w; at = c; moved = true; }
+        }
+        cut.at = at;
       }
-      cut.at = at;
     }
+    return [tree, best];
+  };
+  // The greedy first tree can part the stations the wrong way round: with three stations on −x, +x and
+  // −y of 25³ and 16 robots, parting +x from the others first left −y a strip under −x's pad with half
+  // the others' work (3 400 voxels against 7 225); so every tree is refined and the best kept.
+  let best: CutTree | null = null, bestWork = Infinity, made = 0;
+  for (const t of trees(plane, own.map((_, s) => s))) {
+    const [tree, w] = refined(t);
+    if (w < bestWork) { best = tree; bestWork = w; }
+    if (++made >= MAX_CUT_TREES) break;
   }
-  return { kind: 'cuts', blocks: blocksOf(tree, plane, [])! };
+  if (!best) return null;
+  return { kind: 'cuts', blocks: blocksOf(best, plane, [])! };
 }
 
 /** The packed motions of one region's plan: a `MotionLog`'s fields (a copy of one from a worker thread has no methods). */
