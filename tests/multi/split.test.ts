@@ -136,6 +136,21 @@ describe('splitting a multi-robot build among its stations', () => {
     expect(planProblems(d)).toEqual([]);
   });
 
+  it('balances three stations on −x, +x and −y of 25³ with 16 robots as a T: −y under the full width, −x and +x with the same estimated work', () => {
+    const setup = prepareMulti(cubeSpec(25), { robots: 16, stations: 3, split: true });
+    const [s1, s2, s3] = setup.jobs!;
+    const { partition } = s1;
+    expect(partition.kind).toBe('cuts');
+    // −y's region (station index 2) holds every column below its cut, across the whole width.
+    const cut = Math.min(...s1.target.map((c) => c[1]));
+    for (let x = -5; x < 30; x++) for (let y = -5; y < 30; y++) expect(regionAt(partition, x, y) === 2).toBe(y < cut);
+    expect(s3.target.length).toBe(25 * 25 * cut);
+    // The greedy first cut parted +x from the rest and left −y a strip with 45 % of −x's makespan.
+    expect(Math.abs(s1.work - s2.work) / s1.work).toBeLessThan(0.01);
+    expect(s3.work).toBeLessThan(s1.work);
+    expect(s3.work).toBeGreaterThan(0.75 * s1.work);
+  });
+
   it('splits stations given as cells in any order: four on four sides get the pinwheel, each arm following its station\'s side', () => {
     const target = cubeSpec(10).target;
     const lay = defaultLayout(target, 4, 8);
@@ -192,7 +207,7 @@ describe('splitting a multi-robot build among its stations', () => {
 
   it('plans small builds whole by default and says why in the report', () => {
     const p = planMulti(cubeSpec(4), { robots: 16, stations: 4, maxMs: 30_000 });
-    expect(p.report.split).toBe('no (by default only with two or four stations, 8000 voxels and 4 robots per station or more)');
+    expect(p.report.split).toBe('no (by default only with two to 4 stations, 8000 voxels and 4 robots per station or more)');
     expect(p.report.regions).toBeUndefined();
   });
 });

@@ -106,7 +106,7 @@ export function registerPlan(program: Command): void {
     .option('--robots <n>', 'number of robots', '1')
     .option('--stations <n>', 'number of stations (default: those of the structure, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
-    .option('--split <on|off>', 'several robots: split the build among its stations, each station\'s robots building a region of columns alone (default: with two or four stations, 8000 voxels and 4 robots per station or more)')
+    .option('--split <on|off>', 'several robots: split the build among its stations, each station\'s robots building a region of columns alone (default: with two to four stations, 8000 voxels and 4 robots per station or more)')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')

@@ -72,7 +72,7 @@ export interface MultiOptions {
   /**
    * Split the build among its stations (split.ts): true or false forces it (a build that cannot be
    * split is planned whole, the report's `split` says why); by default only from SPLIT_MIN_VOXELS voxels
-   * with two or four stations and SPLIT_MIN_ROBOTS_PER_STATION robots per station.
+   * with two to four stations and SPLIT_MIN_ROBOTS_PER_STATION robots per station.
    */
   split?: boolean;
 }
@@ -120,22 +120,21 @@ export interface MultiPlan {
 }
 
 /**
- * Builds split among their stations by default (split.ts): two or four stations, at least
- * SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS_PER_STATION robots per station. Measured on cubes
+ * Builds split among their stations by default (split.ts): two to SPLIT_MAX_STATIONS stations, at
+ * least SPLIT_MIN_VOXELS voxels and SPLIT_MIN_ROBOTS_PER_STATION robots per station. Measured on cubes
  * (bench/multi.bench.ts, split against whole, makespan / bound and planning CPU). Four stations: 16
  * robots at 20³ 2.29× / 18 s (2.36× / 25 s with the pinwheel) against 2.60× / 39 s, at 25³ 2.37× / 45 s
  * against 2.50× / 99 s, and at 50³ only the split finishes in 10 minutes; but 16 robots at 10³ 3.77×
  * against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06× against 1.67×. Two
  * stations at 25³: 8 robots 2.11× / 33 s against 2.28× / 71 s, 16 robots 3.26× / 61 s against 3.68× /
- * 142 s. Three stations at 25³: 8 robots 2.06× / 33 s against 2.09× / 38 s (not split by default: too
- * close to call), 16 robots 3.52× / 50 s against 2.87× / 169 s (three stations' cuts leave unbalanced
- * strips, so three are not split by default: a 23 % longer build costs more than planning it whole at
- * 3.4× the CPU, still well inside the budget). At 50³ with 16 robots at
- * two and three stations neither finished in 10 minutes on a loaded machine (split: 34 295 and 29 698
- * of 125 000 voxels). docs/multi-robot.md,
- * "Splitting the build among stations".
+ * 142 s. Three stations at 25³, with cuts balanced by the station's queue too (split.ts,
+ * STATION_PER_VOXEL): 12 robots 2.31× / 41 s against 2.40× / 89 s, 16 robots 2.86× / 58 s against
+ * 2.87× / 169 s (the strips before: 3.52×); 8 robots (not split by default) 2.10× against 2.09×. At
+ * 50³ with 16 robots at two and three stations neither finished in 10 minutes on a loaded machine
+ * (split, before the queue: 34 295 and 29 698 of 125 000 voxels). Above four stations (structure files
+ * only) not measured. docs/multi-robot.md, "Splitting the build among stations".
  */
-const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS_PER_STATION = 4;
+const SPLIT_MIN_VOXELS = 20 ** 3, SPLIT_MIN_ROBOTS_PER_STATION = 4, SPLIT_MAX_STATIONS = 4;
 /**
  * The build order of a region when none is asked for: the stepped front alone, with its ramp down to
  * the region's one pad (algorithm 2's ranks gave 2.62× a 25³ region's bound against 2.09×, and 3.36–3.44×
@@ -328,9 +327,9 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
   const S = stations.length;
-  const wanted = opts.split ?? ((S === 2 || S === 4) && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS_PER_STATION * S);
+  const wanted = opts.split ?? (S >= 2 && S <= SPLIT_MAX_STATIONS && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS_PER_STATION * S);
   let jobs: RegionJob[] | null = null;
-  let split = `no (by default only with two or four stations, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS_PER_STATION} robots per station or more)`;
+  let split = `no (by default only with two to ${SPLIT_MAX_STATIONS} stations, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS_PER_STATION} robots per station or more)`;
   if (opts.split === false) split = 'no (not asked for)';
   if (wanted) {
     const got = splitBuild({ target: spec.target, seed, stations, robots, gravity: spec.gravity });

@@ -54,7 +54,7 @@ export interface Region {
   /** Indices of the region's target cells in the whole target. */
   target: number[];
   seed: Vec3[];
-  /** The region's estimated work (WorkSums: motions of one of its robots), what the partition balances. */
+  /** The region's estimated work (WorkSums, in walk units: its makespan came to about 0.72 motions a unit), what the partition balances. */
   work: number;
 }
 
@@ -157,8 +157,8 @@ function nearestStation(stations: readonly Station[], c: Vec3): number {
  * the next one back, so past some robots a region's makespan follows its voxels, not its walk. Fitted
  * on the 18 regions of 25³'s split builds with 8 and 16 robots at 2, 3 and 4 stations (split.bench.ts;
  * 2–8 robots a region): makespan = 0.72 motions per unit of this, every region within 4.3 % (standard
- * deviation 2 %); the walk alone gave 0.72–1.19 motions per unit (2 robots a region to 8), so three
- * stations' cuts, balanced by it, left −y's region 45 % short of −x's.
+ * deviation 2 %); the walk alone gave 0.72–1.19 motions per unit (2 robots a region to 8), and three
+ * stations' cuts balanced by it gave −y's region 45 % of −x's makespan (16 robots).
  */
 const STATION_PER_VOXEL = 10.5, QUEUE_NORM = 4;
 
