@@ -207,7 +207,7 @@ describe('splitting a multi-robot build among its stations', () => {
 
   it('plans small builds whole by default and says why in the report', () => {
     const p = planMulti(cubeSpec(4), { robots: 16, stations: 4, maxMs: 30_000 });
-    expect(p.report.split).toBe('no (by default only with two to 4 stations, 8000 voxels and 4 robots per station or more)');
+    expect(p.report.split).toBe('no (by default only with 2 to 4 stations, 8000 voxels and 4 robots per station or more)');
     expect(p.report.regions).toBeUndefined();
   });
 });

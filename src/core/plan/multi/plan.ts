@@ -129,7 +129,7 @@ export interface MultiPlan {
  * stations at 25³: 8 robots 2.11× / 33 s against 2.28× / 71 s, 16 robots 3.26× / 61 s against 3.68× /
  * 142 s. Three stations at 25³, with cuts balanced by the station's queue too (split.ts,
  * STATION_PER_VOXEL): 12 robots 2.31× / 41 s against 2.40× / 89 s, 16 robots 2.86× / 58 s against
- * 2.87× / 169 s (the strips before: 3.52×); 8 robots (not split by default) 2.10× against 2.09×. At
+ * 2.87× / 161 s (the strips before: 3.52×); 8 robots (not split by default) 2.10× against 2.09×. At
  * 50³ with 16 robots at two and three stations neither finished in 10 minutes on a loaded machine
  * (split, before the queue: 34 295 and 29 698 of 125 000 voxels). Above four stations (structure files
  * only) not measured. docs/multi-robot.md, "Splitting the build among stations".
@@ -329,7 +329,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const S = stations.length;
   const wanted = opts.split ?? (S >= 2 && S <= SPLIT_MAX_STATIONS && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS_PER_STATION * S);
   let jobs: RegionJob[] | null = null;
-  let split = `no (by default only with two to ${SPLIT_MAX_STATIONS} stations, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS_PER_STATION} robots per station or more)`;
+  let split = `no (by default only with 2 to ${SPLIT_MAX_STATIONS} stations, ${SPLIT_MIN_VOXELS} voxels and ${SPLIT_MIN_ROBOTS_PER_STATION} robots per station or more)`;
   if (opts.split === false) split = 'no (not asked for)';
   if (wanted) {
     const got = splitBuild({ target: spec.target, seed, stations, robots, gravity: spec.gravity });
