@@ -128,7 +128,8 @@ export interface MultiPlan {
  * against 3.31×, 8 robots at 25³ 2.17× against 1.91×, 4 robots at 25³ 2.06× against 1.67×. Two
  * stations at 25³: 8 robots 2.11× / 33 s against 2.28× / 71 s, 16 robots 3.26× / 61 s against 3.68× /
  * 142 s. Three stations at 25³, with cuts balanced by the station's queue too (split.ts,
- * STATION_PER_VOXEL): 12 robots 2.31× / 41 s against 2.40× / 89 s, 16 robots 2.86× / 58 s against
+ * STATION_PER_VOXEL): 12 robots 2.31× / 41 s against 2.40× / 89 s (at 20³ 2.51× / 35 s against
+ * 2.46× / 36 s), 16 robots 2.86× / 58 s against
  * 2.87× / 161 s (the strips before: 3.52×); 8 robots (not split by default) 2.10× against 2.09×. At
  * 50³ with 16 robots at two and three stations neither finished in 10 minutes on a loaded machine
  * (split, before the queue: 34 295 and 29 698 of 125 000 voxels). Above four stations (structure files
