@@ -115,8 +115,8 @@ export function lowerBound(inp: BoundInput): Bound {
   if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, unplaceable: [], poses: 0 };
 
   const m = maySearches(inp);
-  const { occ, may, geo, stations, tIdx, out, back, poses } = m;
-  const plain = walks(tIdx, out, back, geo, may.length);
+  const { occ, stations, back, poses } = m;
+  const plain = walks(m);
   const placed = n - plain.unreachable;
   if (placed === 0) {
     return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: plain.unreachable, unplaceable: plain.unplaceable, poses };
@@ -153,7 +153,7 @@ export function lowerBound(inp: BoundInput): Bound {
   let column = bound, unplaceable = plain.unplaceable;
   if (inp.gravity) {
     columnSearches(m);
-    const w = walks(tIdx, m.out, m.back, geo, may.length, m.rule);
+    const w = walks(m);
     const t = terms(w, m.back);
     column = Math.max(bound, t.work, t.trip, t.station);
     unplaceable = w.unplaceable;
@@ -294,20 +294,33 @@ function bestPlacing(c: number, out: Int32Array, back: Int32Array, geo: ReachTab
 /** Per-voxel walks of a bound: Σ round, the savings (largest first), the longest and shortest last trip. */
 interface Walks { sumRound: number; savings: number[]; maxLast: number; minLast: number; unreachable: number; unplaceable: number[] }
 
-/** round(v) and last(v) of every target cell (bestPlacing, dist arrays as flood leaves them), summed. */
-function walks(tIdx: readonly number[], out: Int32Array, back: Int32Array, geo: ReachTable, cells: number, cols?: Columns): Walks {
+/**
+ * round(v) and last(v) of every target index v in moves, as the bound sums them (bestPlacing over the
+ * searches of `m`: the column bound's after columnSearches): last(v) −1 for a cell that no reached pose
+ * places; round(v) = last(v) for one whose placing poses have no way back (it can only be a robot's
+ * last). Every complete plan's walk from a pick to v's place and on to the next pick is at least
+ * round(v) moves, its walk from a pick to v's place at least last(v) (the exact search's heuristic).
+ */
+export function voxelTrips(m: MaySearches): { round: Int32Array; last: Int32Array } {
+  const n = m.tIdx.length, round = new Int32Array(n), last = new Int32Array(n);
+  const best = new Float64Array(4);
+  for (let t = 0; t < n; t++) {
+    bestPlacing(m.tIdx[t], m.out, m.back, m.geo, m.may.length, m.rule, best);
+    last[t] = best[0] === Infinity ? -1 : best[0];
+    round[t] = best[0] === Infinity ? -1 : best[1] === Infinity ? best[0] : best[1];
+  }
+  return { round, last };
+}
+
+/** The per-voxel trips of `m` (voxelTrips) summed. */
+function walks(m: MaySearches): Walks {
+  const { round, last } = voxelTrips(m);
   let sumRound = 0, maxLast = 0, minLast = Infinity, unreachable = 0;
   const savings: number[] = [], unplaceable: number[] = [];
-  const best = new Float64Array(4);
-  for (let t = 0; t < tIdx.length; t++) {
-    bestPlacing(tIdx[t], out, back, geo, cells, cols, best);
-    const last = best[0];
-    let round = best[1];
-    if (last === Infinity) { unreachable++; unplaceable.push(t); continue; }
-    // A voxel whose place poses have no way back can only be some robot's last: it adds last(v) and saves nothing.
-    if (round === Infinity) round = last;
-    sumRound += round; savings.push(round - last);
-    maxLast = Math.max(maxLast, last); minLast = Math.min(minLast, last);
+  for (let t = 0; t < round.length; t++) {
+    if (last[t] < 0) { unreachable++; unplaceable.push(t); continue; }
+    sumRound += round[t]; savings.push(round[t] - last[t]);
+    maxLast = Math.max(maxLast, last[t]); minLast = Math.min(minLast, last[t]);
   }
   savings.sort((a, b) => b - a);
   return { sumRound, savings, maxLast, minLast, unreachable, unplaceable };
