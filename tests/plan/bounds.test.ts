@@ -2,6 +2,7 @@ import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import { boundTrip, columnSearches, countingBound, lowerBound, maySearches, type BoundInput } from '../../src/core/plan/bounds.ts';
 import { FACE_DIR, faceId } from '../../src/core/lattice/faces.ts';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { idToPose } from '../../src/core/robot/primitives.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 import { optimalSingle, seedPoses } from './exact.ts';
@@ -40,6 +41,18 @@ describe('lowerBound against the exact single-robot optimum', () => {
     const b = bound1(target, atStation);
     expect(b).toBeLessThanOrEqual(opt);
     expect(b).toBeGreaterThanOrEqual(0.85 * opt);
+  });
+
+  it.each([
+    ['a 2×2×2 cube', box(2, 2, 2), 1], ['a 2×2×2 cube', box(2, 2, 2), 4], ['a 2×3×2 block', box(2, 3, 2), 1],
+    ['pyramid:3', shapeFromSpec('pyramid:3').voxels, 1], ['a 2×2 plate', box(2, 2, 1), 4],
+  ])('never exceeds the optimum of %s on the default layout at %i station(s), the column bound within 20 %% of it', (_name, target, stations) => {
+    const lay = defaultLayout(target, stations, 1), start = lay.robots[0].start;
+    const opt = optimum(target, start, lay.seed, lay.stations);
+    const b = lowerBound({ target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true, robots: 1, starts: [start], moveS: 10, pickS: 10, placeS: 10 });
+    expect(b.bound_s).toBeLessThanOrEqual(b.column_s);
+    expect(b.column_s).toBeLessThanOrEqual(opt);
+    expect(b.column_s).toBeGreaterThanOrEqual(0.8 * opt);
   });
 
   it('counts the walk from a start pose away from the station, and stays below the optimum from every seed pose', () => {

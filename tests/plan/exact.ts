@@ -9,8 +9,10 @@ export interface ExactInput {
   target: Cell[]; seed: Cell[]; stations: Station[]; gravity: boolean; start: Pose;
   /** Limit on the search states stored (default 2 000 000); the search stops with status 'limit'. */
   maxStates?: number;
-  /** Wall-clock budget (ms, default none); the search stops with status 'limit'. */
+  /** Time budget (ms, default none) by `now`; the search stops with status 'limit'. */
   maxMs?: number;
+  /** The clock maxMs is measured by (ms; default Date.now; the bench passes process CPU time). */
+  now?: () => number;
   /**
    * The A* heuristic (both admissible): 'manhattan' (default; independent of bounds.ts, so that tests can
    * check the bound against the optimum it finds) or 'bound' (the lower bound's own per-voxel trips,
@@ -190,25 +192,26 @@ export function optimalSingle(inp: ExactInput): ExactResult {
   const st = new StateTable(1 << 12);
   const heap = new IdHeap();
   const limit = inp.maxStates ?? 2_000_000;
-  const deadline = inp.maxMs === undefined ? Infinity : Date.now() + inp.maxMs;
+  const now = inp.now ?? Date.now, deadline = inp.maxMs === undefined ? Infinity : now() + inp.maxMs;
   const fullLo = n >= HALF ? HALF_MASK : (1 << n) - 1, fullHi = n > HALF ? (1 << (n - HALF)) - 1 : 0;
-  const relax = (lo: number, hi: number, j: number, g: number, parent: number, v: number, q: number): void => {
+  /** A state reached with cost g; h is the heuristic of its placed set (0 for the goal). */
+  const relax = (lo: number, hi: number, j: number, g: number, h: number, parent: number, v: number, q: number): void => {
     const s = st.find(lo, hi, j);
     if (s >= 0 && st.g[s] <= g) return;
     const t = s >= 0 ? s : st.add(lo, hi, j);
-    st.g[t] = g; st.parent[t] = parent; st.viaV[t] = v; st.viaQ[t] = q; st.closed[t] = 0;
-    heap.push(t, g + (j === P ? 0 : heuristic(lo, hi)), g);
+    st.g[t] = g; st.h[t] = h; st.parent[t] = parent; st.viaV[t] = v; st.viaQ[t] = q; st.closed[t] = 0;
+    heap.push(t, g + h, g);
   };
 
   const fwd = new Uint8Array(U), qs = new Int32Array(NO * NR);
   show(0, 0);
   flood(start, fwd, 0, false);
-  for (let j = 0; j < P; j++) if (pickStation(j) >= 0 && fwd[compact[pickId[j]]] !== FAR) relax(0, 0, j, fwd[compact[pickId[j]]] + 1, -1, -1, -1);
+  for (let j = 0; j < P; j++) if (pickStation(j) >= 0 && fwd[compact[pickId[j]]] !== FAR) relax(0, 0, j, fwd[compact[pickId[j]]] + 1, heuristic(0, 0), -1, -1, -1);
   let expanded = 0, goal = -1;
   while (heap.size > 0) {
-    if (st.size > limit || ((expanded & 63) === 0 && Date.now() > deadline)) break;
+    if (st.size > limit || ((expanded & 63) === 0 && now() > deadline)) break;
     const f = heap.peekKey(), s = heap.pop();
-    if (st.closed[s] || f > st.g[s] + (st.pick[s] === P ? 0 : heuristic(st.lo[s], st.hi[s]))) continue; // stale entry
+    if (st.closed[s] || f > st.g[s] + st.h[s]) continue; // stale entry
     if (st.pick[s] === P) { goal = s; break; }
     st.closed[s] = 1; expanded++;
     const lo = st.lo[s], hi = st.hi[s], g = st.g[s];
@@ -224,10 +227,10 @@ export function optimalSingle(inp: ExactInput): ExactResult {
       if (lo2 === fullLo && hi2 === fullHi) {
         let best = FAR, bq = -1;
         for (let i = 0; i < m; i++) if (fwd[compact[qs[i]]] < best) { best = fwd[compact[qs[i]]]; bq = qs[i]; }
-        relax(lo2, hi2, P, g + best + 1, s, k, bq);
+        relax(lo2, hi2, P, g + best + 1, 0, s, k, bq);
         continue;
       }
-      const rows = towardsOf(lo2, hi2);
+      const rows = towardsOf(lo2, hi2), h2 = heuristic(lo2, hi2);
       show(lo, hi);
       for (let j = 0; j < P; j++) {
         let best = Infinity, bq = -1;
@@ -235,7 +238,7 @@ export function optimalSingle(inp: ExactInput): ExactResult {
           const c = compact[qs[i]], back = rows[j * U + c];
           if (back !== FAR && fwd[c] + back < best) { best = fwd[c] + back; bq = qs[i]; }
         }
-        if (bq >= 0) relax(lo2, hi2, j, g + best + 2, s, k, bq);
+        if (bq >= 0) relax(lo2, hi2, j, g + best + 2, h2, s, k, bq);
       }
     }
   }
@@ -290,7 +293,7 @@ export function optimalSingle(inp: ExactInput): ExactResult {
 /** Search states keyed by (lo, hi, pick) in an open-addressing hash table, all in growing typed arrays. */
 class StateTable {
   lo = new Int32Array(0); hi = new Int32Array(0); pick = new Int32Array(0);
-  g = new Int32Array(0); parent = new Int32Array(0); viaV = new Int32Array(0); viaQ = new Int32Array(0);
+  g = new Int32Array(0); h = new Int32Array(0); parent = new Int32Array(0); viaV = new Int32Array(0); viaQ = new Int32Array(0);
   closed = new Uint8Array(0);
   size = 0;
   private slots: Int32Array;
@@ -332,7 +335,7 @@ class StateTable {
   private resize(cap: number): void {
     const grow = <T extends Int32Array | Uint8Array>(a: T): T => { const b = new (a.constructor as new (n: number) => T)(cap); b.set(a); return b; };
     this.lo = grow(this.lo); this.hi = grow(this.hi); this.pick = grow(this.pick);
-    this.g = grow(this.g); this.parent = grow(this.parent); this.viaV = grow(this.viaV); this.viaQ = grow(this.viaQ);
+    this.g = grow(this.g); this.h = grow(this.h); this.parent = grow(this.parent); this.viaV = grow(this.viaV); this.viaQ = grow(this.viaQ);
     this.closed = grow(this.closed);
     if (this.slots.length < 2 * cap) {
       this.slots = new Int32Array(2 * cap).fill(-1);
