@@ -36,7 +36,7 @@ describe('lowerBound against the exact single-robot optimum', () => {
     ['a 2×2 plate', box(2, 2, 1)], ['a 2×3 plate', box(2, 3, 1)], ['a column of 2', box(1, 1, 2)],
     ['an L of three', [[0, 0, 0], [1, 0, 0], [1, 1, 0]] as Cell[]], ['a beam of 3 with a voxel on top', [...box(3, 1, 1), [2, 0, 1]] as Cell[]],
     ["a 3×3 plate (the paper's 2D demonstration)", box(3, 3, 1)],
-  ])('never exceeds the optimum and is within 15 %% of it for %s', (_name, target) => {
+  ])('never exceeds the optimum of %s and is within 15 percent of it', (_name, target) => {
     const opt = optimum(target, atStation);
     const b = bound1(target, atStation);
     expect(b).toBeLessThanOrEqual(opt);
@@ -44,9 +44,9 @@ describe('lowerBound against the exact single-robot optimum', () => {
   });
 
   it.each([
-    ['a 2×2×2 cube', box(2, 2, 2), 1], ['a 2×2×2 cube', box(2, 2, 2), 4], ['a 2×3×2 block', box(2, 3, 2), 1],
-    ['pyramid:3', shapeFromSpec('pyramid:3').voxels, 1], ['a 2×2 plate', box(2, 2, 1), 4],
-  ])('never exceeds the optimum of %s on the default layout at %i station(s), the column bound within 20 %% of it', (_name, target, stations) => {
+    ['a 2×2×2 cube', 1, box(2, 2, 2)], ['a 2×2×2 cube', 4, box(2, 2, 2)], ['a 2×3×2 block', 1, box(2, 3, 2)],
+    ['pyramid:3', 1, shapeFromSpec('pyramid:3').voxels], ['a 2×2 plate', 4, box(2, 2, 1)],
+  ])('never exceeds the optimum of %s on the default layout at %i station(s), the column bound within a fifth of it', (_name, stations, target) => {
     const lay = defaultLayout(target, stations, 1), start = lay.robots[0].start;
     const opt = optimum(target, start, lay.seed, lay.stations);
     const b = lowerBound({ target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true, robots: 1, starts: [start], moveS: 10, pickS: 10, placeS: 10 });

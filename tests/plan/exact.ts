@@ -16,7 +16,7 @@ export interface ExactInput {
   /**
    * The A* heuristic (both admissible): 'manhattan' (default; independent of bounds.ts, so that tests can
    * check the bound against the optimum it finds) or 'bound' (the lower bound's own per-voxel trips,
-   * the column bound's with gravity: far fewer states, optimal by that bound's proof).
+   * the column bound's with gravity: fewer states, optimal by that bound's proof).
    */
   heuristic?: 'manhattan' | 'bound';
 }
