@@ -119,7 +119,9 @@ export class Bridge {
       res.writeHead(404, { 'content-type': 'text/plain; charset=utf-8' });
       res.end('no app is served here; the WebSocket is at /ws\n');
     });
-    this.wss = new WebSocketServer({ noServer: true, maxPayload: this.opts.maxMessageBytes * 4 });
+    // No permessage-deflate (ws's default, said here because it matters): inflating a plan would cost the
+    // loop as much again as taking it.
+    this.wss = new WebSocketServer({ noServer: true, maxPayload: this.opts.maxMessageBytes * 4, perMessageDeflate: false });
     this.http.on('upgrade', (req, socket, head) => this.upgrade(req, socket, head));
     this.wss.on('connection', (ws) => this.connected(ws));
     this.radio.on('robot', (r) => this.broadcast({ op: 'robot', ...r }));
@@ -259,7 +261,9 @@ export class Bridge {
     const buf = Buffer.isBuffer(data) ? data : Buffer.concat(Array.isArray(data) ? data : [Buffer.from(data)]);
     if (buf.length > this.opts.maxMessageBytes) { this.error(c, null, 'too_large', `frame of ${buf.length} bytes exceeds ${this.opts.maxMessageBytes}`); return; }
     if (isBinary) { this.error(c, null, 'bad_message', 'binary frames are not part of the protocol; send JSON text'); return; }
-    if (c.greeted && buf.length > OFF_LOOP_BYTES) {
+    if (buf.length > OFF_LOOP_BYTES) {
+      // No hello is this large, and parsing one on the loop would hold it (8 MiB: 100 ms): refused unread.
+      if (!c.greeted) { this.error(c, null, 'hello_required', 'send hello with the protocol version first'); return; }
       if (c.checking) this.hold(c, { frame: buf });
       else this.checkFrame(c, buf, null);
       return;
@@ -403,7 +407,7 @@ export class Bridge {
   private checked(c: Client, id: RequestId | null, frame: Buffer, outcome: CheckOutcome): void {
     if (!outcome.ok) {
       // The thread died before it parsed the frame: parse it here once (rare), so the reply has its id.
-      const again = id === null ? parseClientMessage(frame.toString('utf8')) : null;
+      const again = id === null && outcome.frame.length > 0 ? parseClientMessage(Buffer.from(outcome.frame.buffer, outcome.frame.byteOffset, outcome.frame.byteLength).toString('utf8')) : null;
       this.error(c, again ? (again.ok ? again.msg.id : again.id) : id, 'internal', outcome.message);
       return;
     }

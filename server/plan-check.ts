@@ -5,7 +5,7 @@
  */
 import { Worker } from 'node:worker_threads';
 import type { ClientMessage, Parsed } from '../src/core/protocol/messages.ts';
-import type { PlanRead, RunMotion } from './plan-motions.ts';
+import type { PlanRead } from './plan-motions.ts';
 import type { CheckJob, CheckReply } from './plan-check-worker.ts';
 
 export interface PlanCheckerOptions {
@@ -19,9 +19,10 @@ export interface PlanCheckerOptions {
 
 /**
  * Outcome of a check: the frame's message (a run's `plan` is null) or why it is refused, with a run's
- * plan read (valid or with its one-line reason); or the worker's death.
+ * plan read (valid or with its one-line reason); or the worker's death, with the frame's bytes if the
+ * thread had handed them back (empty if it died before: they were transferred to it).
  */
-export type CheckOutcome = { ok: true; parsed: Parsed<ClientMessage>; read?: PlanRead } | { ok: false; message: string };
+export type CheckOutcome = { ok: true; parsed: Parsed<ClientMessage>; read?: PlanRead } | { ok: false; message: string; frame: Uint8Array };
 
 /** What a check reports: `parsed` as soon as the frame is (before a run's plan is verified), then `done`. */
 export interface CheckListener { parsed?: (p: Parsed<ClientMessage>) => void; done: (o: CheckOutcome) => void }
@@ -45,6 +46,8 @@ export class PlanChecker {
   /** Threads not yet exited, including ones being terminated. */
   private readonly live = new Set<Worker>();
   private idle: NodeJS.Timeout | null = null;
+  /** A thread about to be started (on the next turn of the loop). */
+  private starting: NodeJS.Immediate | null = null;
   private nextId = 1;
   private closed = false;
 
@@ -58,8 +61,9 @@ export class PlanChecker {
   get pending(): number { return this.queue.length + (this.current ? 1 : 0); }
 
   /**
-   * Queues the check of `frame`, the UTF-8 text of a client message (a run's `plan` is read and verified;
-   * a copy is handed to the thread when the check starts).
+   * Queues the check of `frame`, the UTF-8 text of a client message (a run's `plan` is read and verified).
+   * When the check starts, `frame`'s memory is handed to the thread (transferred: `frame` is then empty)
+   * if it is the whole of its ArrayBuffer, as a large frame from ws is; otherwise it is copied.
    * The listener is called later (`parsed` at most once, then `done` once) unless the returned cancel
    * function is called first. Returns null when `maxPending` checks are already pending or the checker
    * is closed.
@@ -78,6 +82,7 @@ export class PlanChecker {
     this.queue.length = 0;
     this.current = null;
     if (this.idle) clearTimeout(this.idle);
+    if (this.starting) clearImmediate(this.starting);
     this.worker = null;
     await Promise.all([...this.live].map((w) => w.terminate()));
   }
@@ -99,20 +104,28 @@ export class PlanChecker {
   }
 
   private pump(): void {
-    if (this.current || this.closed) return;
-    const job = this.queue.shift();
-    if (!job) {
+    if (this.current || this.closed || this.starting) return;
+    if (!this.queue.length) {
       if (this.worker && !this.idle) this.idle = setTimeout(() => { this.idle = null; if (!this.current) this.retire(); }, this.opts.idleMs);
       this.idle?.unref();
       return;
     }
+    if (!this.worker) {
+      // Starting a thread holds the loop ~10 ms: on a turn of its own, not on the one that just took an
+      // 8 MiB frame (whose reassembly in ws already cost it 25-35 ms here).
+      this.starting = setImmediate(() => { this.starting = null; if (!this.closed) this.spawn(); this.pump(); });
+      return;
+    }
     if (this.idle) { clearTimeout(this.idle); this.idle = null; }
+    const job = this.queue.shift()!;
     this.current = job;
-    const bytes = new Uint8Array(job.frame);
-    (this.worker ?? this.spawn()).postMessage({ id: job.id, frame: bytes } satisfies CheckJob, [bytes.buffer]);
+    const f = job.frame;
+    const own = f.byteOffset === 0 && f.byteLength === f.buffer.byteLength && f.buffer instanceof ArrayBuffer;
+    const bytes = own ? f : new Uint8Array(f);
+    this.worker.postMessage({ id: job.id, frame: bytes } satisfies CheckJob, [bytes.buffer as ArrayBuffer]);
   }
 
-  private spawn(): Worker {
+  private spawn(): void {
     const w = new Worker(ENTRY, { resourceLimits: { maxOldGenerationSizeMb: this.opts.memoryMb } });
     this.worker = w;
     this.live.add(w);
@@ -122,12 +135,13 @@ export class PlanChecker {
     w.on('message', (reply: CheckReply) => {
       const job = this.current;
       if (w !== this.worker || !job || job.id !== reply.id) return;
+      if (reply.stage === 'decoded') { job.frame = reply.frame; return; }
       if (reply.stage === 'parsed') {
         job.parsed = reply.parsed;
         if (reply.parsed.ok && reply.parsed.msg.op === 'run') { job.on.parsed?.(reply.parsed); return; }
       }
       this.current = null;
-      job.on.done({ ok: true, parsed: job.parsed!, ...(reply.stage === 'read' ? { read: unpack(reply) } : {}) });
+      job.on.done({ ok: true, parsed: job.parsed!, ...(reply.stage === 'read' ? { read: planRead(reply) } : {}) });
       this.pump();
     });
     w.on('error', (e) => { crash = e.message.split('\n')[0]; });
@@ -137,18 +151,13 @@ export class PlanChecker {
       this.worker = null;
       const job = this.current;
       this.current = null;
-      job?.on.done({ ok: false, message: `the plan check's worker thread ${crash ? `crashed: ${crash}` : `exited with code ${code}`}` });
+      job?.on.done({ ok: false, message: `the plan check's worker thread ${crash ? `crashed: ${crash}` : `exited with code ${code}`}`, frame: job.frame });
       this.pump();
     });
-    return w;
   }
 }
 
-/** The worker's reply as plan-motions.ts reads it. */
-function unpack(reply: Extract<CheckReply, { stage: 'read' }>): PlanRead {
-  if (!reply.ok) return { ok: false, message: reply.message };
-  return {
-    ok: true,
-    robots: new Map(reply.robots.map((r) => [r.robot, r.motions.map((motion, index): RunMotion => ({ robot: r.robot, index, t0: r.t0[index], t1: r.t1[index], motion }))])),
-  };
+/** The worker's reply as plan-motions.ts reads it (the packed motions as they came, no copy). */
+function planRead(reply: Extract<CheckReply, { stage: 'read' }>): PlanRead {
+  return reply.ok ? { ok: true, robots: new Map(reply.robots.map((r) => [r.robot, r])) } : { ok: false, message: reply.message };
 }

@@ -16,17 +16,41 @@ import { isMotionType, PRIMITIVES, reachCells } from '../src/core/robot/primitiv
 /** Most motions one run accepts (a bound on memory for a plan sent over the WebSocket). */
 export const MAX_RUN_MOTIONS = 1_000_000;
 
-/** A motion ready to send: its robot, its index among that robot's motions, its times and motion string. */
-export interface RunMotion {
+/**
+ * One robot's motions in time order, packed in flat arrays (plain data): the check thread hands them to
+ * the bridge's event loop by transfer, with no per-motion object or string to copy or collect (for an
+ * 8 MiB plan that was 50 000 strings and objects, tens of ms of the loop's time).
+ */
+export interface RobotMotions {
   robot: string;
-  index: number;
-  t0: number;
-  t1: number;
-  motion: string;
+  /** Start and end of each motion, s from the plan's start; both ascending (a robot's motions do not overlap). */
+  t0: Float64Array;
+  t1: Float64Array;
+  /** The motion strings' ASCII bytes, end to end; motion i is bytes [ends[i-1] (0 for i = 0), ends[i]). */
+  text: Uint8Array;
+  ends: Uint32Array;
 }
 
 /** Result of reading a plan: each robot's motions sorted by t0, or a one-line reason. */
-export type PlanRead = { ok: true; robots: Map<string, RunMotion[]> } | { ok: false; message: string };
+export type PlanRead = { ok: true; robots: Map<string, RobotMotions> } | { ok: false; message: string };
+
+const ascii = new TextDecoder();
+
+/** The motion string of motion `i` of `m` (0 ≤ i < m.ends.length). */
+export function motionAt(m: RobotMotions, i: number): string {
+  return ascii.decode(m.text.subarray(i === 0 ? 0 : m.ends[i - 1], m.ends[i]));
+}
+
+/** Packs one robot's motions (motion strings are ASCII: docs/protocol.md 1.2). */
+function pack(robot: string, motions: { t0: number; t1: number; motion: string }[]): RobotMotions {
+  const ends = new Uint32Array(motions.length);
+  let bytes = 0;
+  motions.forEach((m, i) => { bytes += m.motion.length; ends[i] = bytes; });
+  const text = new Uint8Array(bytes);
+  const encoder = new TextEncoder();
+  motions.forEach((m, i) => { encoder.encodeInto(m.motion, text.subarray(i === 0 ? 0 : ends[i - 1])); });
+  return { robot, t0: Float64Array.from(motions, (m) => m.t0), t1: Float64Array.from(motions, (m) => m.t1), text, ends };
+}
 
 const sameCell = (a: readonly number[], b: readonly number[]) => a[0] === b[0] && a[1] === b[1] && a[2] === b[2];
 
@@ -43,7 +67,7 @@ export function readPlanMotions(input: unknown): PlanRead {
   const carrying = new Map<string, boolean>();
   const supply = new Map(plan.stations.map((s) => [s.id, s.supply]));
   const order = plan.motions.map((m, i) => ({ m, i })).sort((a, b) => a.m.t0 - b.m.t0 || a.i - b.i);
-  const robots = new Map<string, RunMotion[]>();
+  const robots = new Map<string, { t0: number; t1: number; motion: string }[]>();
   for (const { m, i } of order) {
     const where = `plan motions[${i}] (${m.robot} at t0=${m.t0})`;
     if (m.t1 < m.t0) return { ok: false, message: `${where} ends before it starts (t1=${m.t1})` };
@@ -74,8 +98,8 @@ export function readPlanMotions(input: unknown): PlanRead {
     }
     const list = robots.get(m.robot) ?? [];
     if (list.length > 0 && m.t0 < list[list.length - 1].t1) return { ok: false, message: `${where} overlaps the robot's previous motion` };
-    list.push({ robot: m.robot, index: list.length, t0: m.t0, t1: m.t1, motion: text });
+    list.push({ t0: m.t0, t1: m.t1, motion: text });
     robots.set(m.robot, list);
   }
-  return { ok: true, robots };
+  return { ok: true, robots: new Map([...robots].map(([robot, list]) => [robot, pack(robot, list)])) };
 }

@@ -7,7 +7,7 @@
  */
 import type { ErrorCode, RunRobot, RunStatus } from '../src/core/protocol/messages.ts';
 import type { RadioHost, MotionResult } from './radio-host.ts';
-import type { RunMotion } from './plan-motions.ts';
+import { motionAt, type RobotMotions } from './plan-motions.ts';
 
 export interface PlanRunOptions {
   run: string;
@@ -21,10 +21,8 @@ export interface PlanRunOptions {
 
 interface RobotRun {
   robot: string;
-  motions: RunMotion[];
-  /** t0 and t1 of each motion, both ascending (a robot's motions do not overlap). */
-  starts: Float64Array;
-  ends: Float64Array;
+  /** The robot's motions; their t0 and t1 are both ascending (a robot's motions do not overlap). */
+  motions: RobotMotions;
   done: number;
   attempts: number;
   inflight: boolean;
@@ -59,10 +57,10 @@ export class PlanRun {
   /** Resolves with the final status once every robot is done, stopped or blocked. */
   readonly finished: Promise<RunStatus> = new Promise((r) => { this.finish = r; });
 
-  constructor(private readonly host: RadioHost, plan: Map<string, RunMotion[]>, private readonly opts: PlanRunOptions) {
+  constructor(private readonly host: RadioHost, plan: Map<string, RobotMotions>, private readonly opts: PlanRunOptions) {
     this.robots = [...plan.entries()].map(([robot, motions]) => ({
-      robot, motions, starts: Float64Array.from(motions, (m) => m.t0), ends: Float64Array.from(motions, (m) => m.t1),
-      done: Math.min(opts.start?.[robot] ?? 0, motions.length), attempts: 0, inflight: false, state: 'waiting',
+      robot, motions,
+      done: Math.min(opts.start?.[robot] ?? 0, motions.t0.length), attempts: 0, inflight: false, state: 'waiting',
     }));
   }
 
@@ -74,7 +72,7 @@ export class PlanRun {
   status(): RunStatus {
     return {
       run: this.opts.run, state: this.state, ...(this.reason ? { reason: this.reason } : {}),
-      robots: this.robots.map((r) => ({ robot: r.robot, done: r.done, total: r.motions.length, state: r.state, ...(r.stoppedAt ? { stoppedAt: r.stoppedAt } : {}) })),
+      robots: this.robots.map((r) => ({ robot: r.robot, done: r.done, total: r.motions.t0.length, state: r.state, ...(r.stoppedAt ? { stoppedAt: r.stoppedAt } : {}) })),
     };
   }
 
@@ -131,34 +129,36 @@ export class PlanRun {
 
   private pump(r: RobotRun): void {
     if (this.state !== 'running' || r.inflight || r.state === 'stopped' || r.state === 'blocked' || r.state === 'done') return;
-    if (r.done >= r.motions.length) { r.state = 'done'; return; }
-    const m = r.motions[r.done];
+    if (r.done >= r.motions.t0.length) { r.state = 'done'; return; }
+    const index = r.done;
+    const t0 = r.motions.t0[index];
     for (const o of this.robots) {
       if (o === r) continue;
-      // Motions of `o` that ended by m.t0 and also began before it: with zero-length motions at the
+      // Motions of `o` that ended by t0 and also began before it: with zero-length motions at the
       // same instant, "ended by" alone would make two robots wait for each other forever.
-      const need = Math.min(countBelow(o.ends, m.t0, false), countBelow(o.starts, m.t0, true));
+      const need = Math.min(countBelow(o.motions.t1, t0, false), countBelow(o.motions.t0, t0, true));
       if (o.done >= need) continue;
       if (o.state === 'stopped' || o.state === 'blocked') {
-        this.stop(r, 'blocked', `${r.robot} motion ${m.index} waits for ${o.robot} motion ${need - 1}, which will not run`);
+        this.stop(r, 'blocked', `${r.robot} motion ${index} waits for ${o.robot} motion ${need - 1}, which will not run`);
       } else r.state = 'waiting';
       return;
     }
     r.state = 'running';
     r.inflight = true;
-    this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index: m.index, motion: m.motion, stage: 'started' });
-    void this.host.send(r.robot, m.motion).then((res) => this.result(r, m, res));
+    const motion = motionAt(r.motions, index);
+    this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index, motion, stage: 'started' });
+    void this.host.send(r.robot, motion).then((res) => this.result(r, index, motion, res));
   }
 
-  private result(r: RobotRun, m: RunMotion, res: MotionResult): void {
+  private result(r: RobotRun, index: number, motion: string, res: MotionResult): void {
     r.inflight = false;
-    const progress = (stage: 'done' | 'retry' | 'failed') => this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index: m.index, motion: m.motion, stage });
+    const progress = (stage: 'done' | 'retry' | 'failed') => this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index, motion, stage });
     if (res.ok) {
       r.done++;
       r.attempts = 0;
       if (r.stoppedAt) r.stoppedAt.index = r.done; // it finished just before an emergency stop
       progress('done');
-      if (r.state === 'running') r.state = r.done >= r.motions.length ? 'done' : 'waiting';
+      if (r.state === 'running') r.state = r.done >= r.motions.t0.length ? 'done' : 'waiting';
     } else if (!this.active) {
       // aborted: the robot is already marked stopped at this motion
     } else if (res.code === 'link_down') {

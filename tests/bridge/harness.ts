@@ -197,3 +197,42 @@ export function mv(type: MotionType, extra: Partial<Motion> = {}): string {
 export function motionsOf(plan: PlanDoc, robot: string): PlanDoc['motions'] {
   return plan.motions.filter((m) => m.robot === robot).sort((a, b) => a.t0 - b.t0);
 }
+
+/**
+ * A verified plan of about `bytes` bytes as compact JSON: beam:3 for one robot, its robot first turning
+ * 180° on the seed and back (its front foot from one end of the three seed voxels to the other) as many
+ * times as it takes. Planning a real build that large (cube:13 for 4 robots, 7 MB) takes 30 s; this takes
+ * well under one, and the bridge reads, verifies and runs it like any plan.
+ */
+export function paddedPlan(bytes: number): PlanDoc {
+  const base = realPlan('beam:3', 1);
+  const start = base.robots[0].start;
+  const [back, front] = [start.back.cell, start.front.cell];
+  const other: [number, number, number] = [2 * back[0] - front[0], 2 * back[1] - front[1], 2 * back[2] - front[2]];
+  const turn = (i: number): PlanDoc['motions'][number] => ({
+    robot: base.robots[0].id, t0: i * 10, t1: i * 10 + 10, type: 'turn_180',
+    pose: { back: start.back, front: { cell: i % 2 === 0 ? other : front, face: start.front.face } },
+  });
+  // A turn's JSON with the six-digit times most of them have, and its comma.
+  const pairs = Math.max(0, Math.round((bytes - JSON.stringify(base).length) / (2 * (JSON.stringify(turn(99_999)).length + 1))));
+  const shift = pairs * 20;
+  const motions = [...Array.from({ length: 2 * pairs }, (_, i) => turn(i)), ...base.motions.map((m) => ({ ...m, t0: m.t0 + shift, t1: m.t1 + shift }))];
+  const plan = { ...base, motions, stats: { ...base.stats, makespan_s: base.stats.makespan_s + shift, motions: motions.length } };
+  const v = verifyPlan(plan);
+  if (!v.ok) throw new Error(`padded plan: ${v.problems.length} problems, the first: ${JSON.stringify(v.problems[0])}`);
+  return plan;
+}
+
+/**
+ * This thread's time on a core and waiting for one since it started, ms (Linux /proc/thread-self/schedstat),
+ * or null elsewhere. On a loaded machine a stall's wall time is mostly the wait; its time on a core is the
+ * work the thread did.
+ */
+export function threadTimes(): { cpuMs: number; waitMs: number } | null {
+  try {
+    const [cpu, wait] = readFileSync('/proc/thread-self/schedstat', 'utf8').split(' ').map(Number);
+    return { cpuMs: cpu / 1e6, waitMs: wait / 1e6 };
+  } catch {
+    return null;
+  }
+}

@@ -1,5 +1,8 @@
 // The bridge checks run plans in a worker thread: while a large plan (cube:9, 15 000 motions, 2 MB) is
 // being read and verified, other requests and other clients are answered at once.
+import { spawn } from 'node:child_process';
+import { closeSync, openSync, statSync, writeSync } from 'node:fs';
+import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { Bridge, type BridgeOptions } from '../../server/bridge.ts';
 import { memoryLinkPair } from '../../server/link.ts';
@@ -7,7 +10,7 @@ import { defaultMotionModel } from '../../server/motion-model.ts';
 import { readPlanMotions } from '../../server/plan-motions.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
 import type { ServerMessage } from '../../src/core/protocol/messages.ts';
-import { realPlan, robotsKnown, until, type TestClient } from './harness.ts';
+import { paddedPlan, realPlan, robotsKnown, tempDir, threadTimes, until, type TestClient } from './harness.ts';
 import { client, deferrals, expectExactlyOnce, rig } from './rig.ts';
 
 const defer = deferrals();
@@ -42,6 +45,9 @@ async function checking(bridge: Bridge, c: TestClient, plan: unknown): Promise<s
 }
 
 const big = () => realPlan('cube:9', 1);
+
+/** A plan frame just under the bridge's default limit (8 MiB), in bytes. */
+const LIMIT_BYTES = 8 << 20;
 
 describe('plan checks off the event loop', () => {
   it('answers another client\'s status, ping and emergency stop at once while a large plan is checked, and the stop keeps the run from starting', async () => {
@@ -149,6 +155,63 @@ describe('plan checks off the event loop', () => {
     // The robots executed the second plan exactly, and nothing of the first.
     expectExactlyOnce(robots.executed(), plan);
     expect(robots.executed().filter((e) => e.outcome === 'done')).toHaveLength(plan.motions.length);
+  });
+
+  it('keeps answering another client while an 8 MiB plan is taken, checked and started: no turn of its loop takes more than ws needs to reassemble the frame', async () => {
+    const { bridge, b } = await setup();
+    const t = tempDir();
+    defer(t.cleanup);
+    const file = join(t.dir, 'run.json');
+    // Written in pieces: one 8 MiB buffer freed in this process would leave the allocator warm memory for
+    // ws's copy of the frame, which a bridge that has not yet taken a large frame does not have.
+    const text = JSON.stringify({ op: 'run', id: 'big', plan: paddedPlan(LIMIT_BYTES - 200_000) });
+    const fd = openSync(file, 'w');
+    for (let i = 0; i < text.length; i += 32_768) writeSync(fd, text.slice(i, i + 32_768));
+    closeSync(fd);
+    expect(statSync(file).size).toBeGreaterThan(LIMIT_BYTES - 400_000);
+    expect(statSync(file).size).toBeLessThanOrEqual(LIMIT_BYTES);
+    // The loop's longest turn: this thread's time on a core between two ticks of a 1 ms timer. On a loaded
+    // machine a stall's wall time is mostly the thread waiting for a core; its time on a core is the work
+    // the loop was held by (wall time where /proc/thread-self/schedstat is not there).
+    let last = threadTimes();
+    let lastAt = performance.now();
+    let longestMs = 0;
+    const ticker = setInterval(() => {
+      const now = threadTimes();
+      const at = performance.now();
+      longestMs = Math.max(longestMs, now && last ? now.cpuMs - last.cpuMs : at - lastAt);
+      last = now;
+      lastAt = at;
+    }, 1);
+    defer(() => clearInterval(ticker));
+    // What no bridge on ws avoids: ws copies a frame that came in many reads into one new buffer, and a new
+    // 8 MiB buffer's first touch costs this machine 20-35 ms in page faults (a few ms elsewhere).
+    const before = threadTimes();
+    const freshAt = performance.now();
+    Buffer.allocUnsafeSlow(LIMIT_BYTES).fill(1);
+    const freshMs = before ? threadTimes()!.cpuMs - before.cpuMs : performance.now() - freshAt;
+    // The plan comes from another process, as from a browser: its reading and masking are not this thread's.
+    const sender = spawn(process.execPath, ['tests/bridge/send-frame.mjs', bridge.urls.ws, file], { stdio: ['ignore', 'pipe', 'pipe'] });
+    defer(() => { sender.kill(); });
+    let reply = '';
+    let err = '';
+    sender.stdout!.on('data', (d: Buffer) => { reply += d.toString(); });
+    sender.stderr!.on('data', (d: Buffer) => { err += d.toString(); });
+    let answered = 0;
+    const deadline = Date.now() + 60_000;
+    while (!reply.includes('\n') && sender.exitCode === null && Date.now() < deadline) {
+      expect(await b.request({ op: 'status' })).toMatchObject({ op: 'status' });
+      answered++;
+      await new Promise((r) => setTimeout(r, 10));
+    }
+    expect(err).toBe('');
+    expect(JSON.parse(reply)).toMatchObject({ op: 'ack', id: 'big', stage: 'queued', run: expect.any(String) });
+    expect(await b.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
+    // The take-and-check lasted long enough for the other client to be answered many times meanwhile.
+    expect(answered).toBeGreaterThan(20);
+    // Before the worker took the frame's own bytes and gave back packed motions, the loop copied the frame,
+    // unmasked it in JavaScript and cloned 56 000 motion strings: turns of 75-100 ms here, fresh 25-30.
+    expect(longestMs).toBeLessThan(freshMs + 20);
   });
 
   it('refuses a run with busy when the checks waiting are at their limit', async () => {

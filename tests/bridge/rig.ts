@@ -3,7 +3,7 @@
 import { afterEach, expect } from 'vitest';
 import type WebSocket from 'ws';
 import type { Bridge } from '../../server/bridge.ts';
-import { readPlanMotions } from '../../server/plan-motions.ts';
+import { motionAt, readPlanMotions } from '../../server/plan-motions.ts';
 import type { ExecutedMotion } from '../../server/virtual-robot.ts';
 import { robotsKnown, startBridge, startRobots, startSocat, tempDir, TestClient, type RobotProcess, type Socat } from './harness.ts';
 
@@ -53,7 +53,7 @@ export function expectExactlyOnce(executed: ExecutedMotion[], plan: unknown): vo
   if (!read.ok) throw new Error(read.message);
   for (const [robot, motions] of read.robots) {
     const done = executed.filter((e) => e.robot === robot && e.outcome === 'done');
-    expect(done.map((e) => e.motion)).toEqual(motions.map((m) => m.motion));
+    expect(done.map((e) => e.motion)).toEqual(Array.from(motions.ends, (_, i) => motionAt(motions, i)));
     const seqs = done.map((e) => e.seq);
     expect(seqs.every((s, i) => i === 0 || s > seqs[i - 1])).toBe(true);
   }
