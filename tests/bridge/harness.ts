@@ -7,7 +7,7 @@ import { verifyPlan } from '../../src/core/plan/verify.ts';
 import { encodeMotion, type Motion } from '../../src/core/robot/motion-string.ts';
 import type { MotionType } from '../../src/core/robot/primitives.ts';
 import { spawn, type ChildProcess } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { closeSync, existsSync, mkdtempSync, openSync, readFileSync, rmSync, writeSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import WebSocket from 'ws';
@@ -235,4 +235,38 @@ export function threadTimes(): { cpuMs: number; waitMs: number } | null {
   } catch {
     return null;
   }
+}
+
+/**
+ * Writes `{"op":"run","id":ID,"plan":PLAN}` to `file` in pieces: 8 MiB buffers freed in this process
+ * can leave the allocator warm memory for ws's copy of the frame, which a bridge that has not yet taken a
+ * large frame does not have. Returns the file's size in bytes.
+ */
+export function writeRunFrame(file: string, id: string, plan: PlanDoc): number {
+  const text = JSON.stringify({ op: 'run', id, plan });
+  const fd = openSync(file, 'w');
+  for (let i = 0; i < text.length; i += 32_768) writeSync(fd, text.slice(i, i + 32_768));
+  closeSync(fd);
+  return Buffer.byteLength(text);
+}
+
+/** A frame sent from another process (tests/bridge/send-frame.mjs): its reply once it came, and how to stop it. */
+export interface FrameSender { reply(): unknown; error(): string; running(): boolean; stop(): void }
+
+/**
+ * Sends the text frame in `file` to the bridge at `url` from another process, as from a browser: the
+ * reading and masking of 8 MiB are not this thread's, where the bridge may run.
+ */
+export function sendFrameFrom(url: string, file: string): FrameSender {
+  const proc = spawn(process.execPath, ['tests/bridge/send-frame.mjs', url, file], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let out = '';
+  let err = '';
+  proc.stdout!.on('data', (d: Buffer) => { out += d.toString(); });
+  proc.stderr!.on('data', (d: Buffer) => { err += d.toString(); });
+  return {
+    reply: () => (out.includes('\n') ? JSON.parse(out) : undefined),
+    error: () => err,
+    running: () => proc.exitCode === null && !out.includes('\n'),
+    stop: () => { proc.kill(); },
+  };
 }

@@ -1,7 +1,6 @@
 // The bridge checks run plans in a worker thread: while a large plan (cube:9, 15 000 motions, 2 MB) is
 // being read and verified, other requests and other clients are answered at once.
-import { spawn } from 'node:child_process';
-import { closeSync, openSync, statSync, writeSync } from 'node:fs';
+import { statSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { Bridge, type BridgeOptions } from '../../server/bridge.ts';
@@ -10,7 +9,7 @@ import { defaultMotionModel } from '../../server/motion-model.ts';
 import { readPlanMotions } from '../../server/plan-motions.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
 import type { ServerMessage } from '../../src/core/protocol/messages.ts';
-import { paddedPlan, realPlan, robotsKnown, tempDir, threadTimes, until, type TestClient } from './harness.ts';
+import { paddedPlan, realPlan, robotsKnown, sendFrameFrom, tempDir, threadTimes, until, writeRunFrame, type TestClient } from './harness.ts';
 import { client, deferrals, expectExactlyOnce, rig } from './rig.ts';
 
 const defer = deferrals();
@@ -162,12 +161,7 @@ describe('plan checks off the event loop', () => {
     const t = tempDir();
     defer(t.cleanup);
     const file = join(t.dir, 'run.json');
-    // Written in pieces: one 8 MiB buffer freed in this process would leave the allocator warm memory for
-    // ws's copy of the frame, which a bridge that has not yet taken a large frame does not have.
-    const text = JSON.stringify({ op: 'run', id: 'big', plan: paddedPlan(LIMIT_BYTES - 200_000) });
-    const fd = openSync(file, 'w');
-    for (let i = 0; i < text.length; i += 32_768) writeSync(fd, text.slice(i, i + 32_768));
-    closeSync(fd);
+    writeRunFrame(file, 'big', paddedPlan(LIMIT_BYTES - 200_000));
     expect(statSync(file).size).toBeGreaterThan(LIMIT_BYTES - 400_000);
     expect(statSync(file).size).toBeLessThanOrEqual(LIMIT_BYTES);
     // The loop's longest turn: this thread's time on a core between two ticks of a 1 ms timer. On a loaded
@@ -190,22 +184,17 @@ describe('plan checks off the event loop', () => {
     const freshAt = performance.now();
     Buffer.allocUnsafeSlow(LIMIT_BYTES).fill(1);
     const freshMs = before ? threadTimes()!.cpuMs - before.cpuMs : performance.now() - freshAt;
-    // The plan comes from another process, as from a browser: its reading and masking are not this thread's.
-    const sender = spawn(process.execPath, ['tests/bridge/send-frame.mjs', bridge.urls.ws, file], { stdio: ['ignore', 'pipe', 'pipe'] });
-    defer(() => { sender.kill(); });
-    let reply = '';
-    let err = '';
-    sender.stdout!.on('data', (d: Buffer) => { reply += d.toString(); });
-    sender.stderr!.on('data', (d: Buffer) => { err += d.toString(); });
+    const sender = sendFrameFrom(bridge.urls.ws, file);
+    defer(() => sender.stop());
     let answered = 0;
     const deadline = Date.now() + 60_000;
-    while (!reply.includes('\n') && sender.exitCode === null && Date.now() < deadline) {
+    while (sender.running() && Date.now() < deadline) {
       expect(await b.request({ op: 'status' })).toMatchObject({ op: 'status' });
       answered++;
       await new Promise((r) => setTimeout(r, 10));
     }
-    expect(err).toBe('');
-    expect(JSON.parse(reply)).toMatchObject({ op: 'ack', id: 'big', stage: 'queued', run: expect.any(String) });
+    expect(sender.error()).toBe('');
+    expect(sender.reply()).toMatchObject({ op: 'ack', id: 'big', stage: 'queued', run: expect.any(String) });
     expect(await b.request({ op: 'estop' })).toMatchObject({ op: 'ack', stage: 'done' });
     // The take-and-check lasted long enough for the other client to be answered many times meanwhile.
     expect(answered).toBeGreaterThan(20);

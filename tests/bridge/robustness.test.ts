@@ -74,6 +74,15 @@ describe('malformed client input', () => {
     expect(await closed).toBe(4000);
   });
 
+  it('refuses a large frame before hello unread, with hello_required, and still takes the hello after it', async () => {
+    const bridge = await virtualBridge();
+    const c = await connect(bridge.urls.ws, {}, false);
+    c.ws.send(JSON.stringify({ op: 'status', id: 'big', pad: 'x'.repeat(100_000) }));
+    expect(await c.waitFor('the refusal', (m) => m.op === 'error')).toEqual({ op: 'error', id: null, code: 'hello_required', message: 'send hello with the protocol version first' });
+    expect(await c.request({ op: 'hello', version: 1 })).toMatchObject({ op: 'ack', stage: 'done' });
+    expect(await c.request({ op: 'status' })).toMatchObject({ op: 'status' });
+  });
+
   it('survives thousands of random frames while another client keeps working', async () => {
     const bridge = await virtualBridge({ maxMessageBytes: 2048 });
     const fuzz = await connect(bridge.urls.ws);
