@@ -119,8 +119,8 @@ export class Bridge {
       res.writeHead(404, { 'content-type': 'text/plain; charset=utf-8' });
       res.end('no app is served here; the WebSocket is at /ws\n');
     });
-    // No permessage-deflate (ws's default, said here because it matters): inflating a plan would cost the
-    // loop as much again as taking it.
+    // No permessage-deflate (ws's default, said here because it matters): ws would join an inflated plan
+    // into one more new 8 MiB buffer on the loop.
     this.wss = new WebSocketServer({ noServer: true, maxPayload: this.opts.maxMessageBytes * 4, perMessageDeflate: false });
     this.http.on('upgrade', (req, socket, head) => this.upgrade(req, socket, head));
     this.wss.on('connection', (ws) => this.connected(ws));

@@ -15,8 +15,9 @@ import { readPlanMotions, type RobotMotions } from './plan-motions.ts';
 export interface CheckJob { id: number; frame: Uint8Array }
 /**
  * `decoded`: the frame's bytes handed back once they are text (if this thread dies parsing them, the bridge
- * still reads the request id from them). `parsed`: the frame's message (a run's `plan` replaced by null) or why it is refused; the last reply
- * unless it is a run. `read`: the run's plan verdict, its robots' motions or the one-line reason.
+ * still reads the request id from them). `parsed`: the frame's message (a run's `plan` replaced by null)
+ * or why it is refused; the last reply unless it is a run. `read`: the run's plan verdict, its robots'
+ * motions or the one-line reason.
  */
 export type CheckReply = { id: number; stage: 'decoded'; frame: Uint8Array } | { id: number; stage: 'parsed'; parsed: Parsed<ClientMessage> }
   | { id: number; stage: 'read'; ok: true; robots: RobotMotions[] } | { id: number; stage: 'read'; ok: false; message: string };
