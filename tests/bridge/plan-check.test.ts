@@ -1,5 +1,5 @@
-// The bridge checks run plans in a worker thread: while a large plan (cube:9, 15 000 motions, 2 MB) is
-// being read and verified, other requests and other clients are answered at once.
+// The bridge checks run plans in a worker thread: while a large plan (2 MB, 14 000 motions) is being read
+// and verified, other requests and other clients are answered at once.
 import { statSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
@@ -43,7 +43,8 @@ async function checking(bridge: Bridge, c: TestClient, plan: unknown): Promise<s
   return id;
 }
 
-const big = () => realPlan('cube:9', 1);
+// A padded plan, not cube:9 (15 000 motions too): planning that took 12-40 s of a 30 s test's time.
+const big = () => paddedPlan(2_000_000);
 
 /** A plan frame just under the bridge's default limit (8 MiB), in bytes. */
 const LIMIT_BYTES = 8 << 20;
