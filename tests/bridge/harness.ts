@@ -7,7 +7,7 @@ import { verifyPlan } from '../../src/core/plan/verify.ts';
 import { encodeMotion, type Motion } from '../../src/core/robot/motion-string.ts';
 import type { MotionType } from '../../src/core/robot/primitives.ts';
 import { spawn, type ChildProcess } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { closeSync, existsSync, mkdtempSync, openSync, readFileSync, rmSync, writeSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import WebSocket from 'ws';
@@ -196,4 +196,77 @@ export function mv(type: MotionType, extra: Partial<Motion> = {}): string {
 /** The motions of `robot` in a plan, in time order. */
 export function motionsOf(plan: PlanDoc, robot: string): PlanDoc['motions'] {
   return plan.motions.filter((m) => m.robot === robot).sort((a, b) => a.t0 - b.t0);
+}
+
+/**
+ * A verified plan of about `bytes` bytes as compact JSON: beam:3 for one robot, its robot first turning
+ * 180° on the seed and back (its front foot from one end of the three seed voxels to the other) as many
+ * times as it takes. Planning a real build that large (cube:13 for 4 robots, 7 MB) takes 30 s; this takes
+ * well under one, and the bridge reads, verifies and runs it like any plan.
+ */
+export function paddedPlan(bytes: number): PlanDoc {
+  const base = realPlan('beam:3', 1);
+  const start = base.robots[0].start;
+  const [back, front] = [start.back.cell, start.front.cell];
+  const other: [number, number, number] = [2 * back[0] - front[0], 2 * back[1] - front[1], 2 * back[2] - front[2]];
+  const turn = (i: number): PlanDoc['motions'][number] => ({
+    robot: base.robots[0].id, t0: i * 10, t1: i * 10 + 10, type: 'turn_180',
+    pose: { back: start.back, front: { cell: i % 2 === 0 ? other : front, face: start.front.face } },
+  });
+  // A turn's JSON with the six-digit times most of them have, and its comma.
+  const pairs = Math.max(0, Math.round((bytes - JSON.stringify(base).length) / (2 * (JSON.stringify(turn(99_999)).length + 1))));
+  const shift = pairs * 20;
+  const motions = [...Array.from({ length: 2 * pairs }, (_, i) => turn(i)), ...base.motions.map((m) => ({ ...m, t0: m.t0 + shift, t1: m.t1 + shift }))];
+  const plan = { ...base, motions, stats: { ...base.stats, makespan_s: base.stats.makespan_s + shift, motions: motions.length } };
+  const v = verifyPlan(plan);
+  if (!v.ok) throw new Error(`padded plan: ${v.problems.length} problems, the first: ${JSON.stringify(v.problems[0])}`);
+  return plan;
+}
+
+/**
+ * This thread's time on a core and waiting for one since it started, ms (Linux /proc/thread-self/schedstat),
+ * or null elsewhere. On a loaded machine a stall's wall time is mostly the wait; its time on a core is the
+ * work the thread did.
+ */
+export function threadTimes(): { cpuMs: number; waitMs: number } | null {
+  try {
+    const [cpu, wait] = readFileSync('/proc/thread-self/schedstat', 'utf8').split(' ').map(Number);
+    return { cpuMs: cpu / 1e6, waitMs: wait / 1e6 };
+  } catch {
+    return null;
+  }
+}
+
+/**
+ * Writes `{"op":"run","id":ID,"plan":PLAN}` to `file` in pieces: 8 MiB buffers freed in this process
+ * can leave the allocator warm memory for ws's copy of the frame, which a bridge that has not yet taken a
+ * large frame does not have. Returns the file's size in bytes.
+ */
+export function writeRunFrame(file: string, id: string, plan: PlanDoc): number {
+  const text = JSON.stringify({ op: 'run', id, plan });
+  const fd = openSync(file, 'w');
+  for (let i = 0; i < text.length; i += 32_768) writeSync(fd, text.slice(i, i + 32_768));
+  closeSync(fd);
+  return Buffer.byteLength(text);
+}
+
+/** A frame sent from another process (tests/bridge/send-frame.mjs): its reply once it came, and how to stop it. */
+export interface FrameSender { reply(): unknown; error(): string; running(): boolean; stop(): void }
+
+/**
+ * Sends the text frame in `file` to the bridge at `url` from another process, as from a browser: the
+ * reading and masking of 8 MiB are not this thread's, where the bridge may run.
+ */
+export function sendFrameFrom(url: string, file: string): FrameSender {
+  const proc = spawn(process.execPath, ['tests/bridge/send-frame.mjs', url, file], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let out = '';
+  let err = '';
+  proc.stdout!.on('data', (d: Buffer) => { out += d.toString(); });
+  proc.stderr!.on('data', (d: Buffer) => { err += d.toString(); });
+  return {
+    reply: () => (out.includes('\n') ? JSON.parse(out) : undefined),
+    error: () => err,
+    running: () => proc.exitCode === null && !out.includes('\n'),
+    stop: () => { proc.kill(); },
+  };
 }
