@@ -1,5 +1,5 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { openApp, screenshot, startBridge, type AppPage } from './harness.ts';
+import { loadPreset, openApp, planInSimulate, screenshot, startBridge, type AppPage } from './harness.ts';
 
 describe('drive tab against a running bridge with virtual robots', () => {
   let bridge: Awaited<ReturnType<typeof startBridge>>;
@@ -56,6 +56,34 @@ describe('drive tab against a running bridge with virtual robots', () => {
     await page.click('#drive-resume');
     await page.waitForSelector('#drive-log [data-op=run][data-stage=done]', { timeout: 20_000 });
     await screenshot(page, 'drive-run');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('shows how many motions each robot of a run has done and, after an emergency stop, the motion it stopped at', async () => {
+    const { page } = app;
+    await loadPreset(page, 'beam', '3');
+    await page.click('[data-tab=simulate]');
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
+    const total = await page.evaluate(() => (window as any).__latticework.sim.plan.motions.length as number);
+    await page.click('[data-tab=drive]');
+    // Connected by the first test; connect here when run alone.
+    if (await page.isEnabled('#drive-connect') && !(await page.textContent('#drive-status'))!.startsWith('connected')) await page.click('#drive-connect');
+    await page.waitForFunction(() => document.querySelector('#drive-status')?.textContent?.startsWith('connected'));
+    await page.click('#drive-run');
+    const done = () => page.textContent('#drive-run-robots tr[data-robot=R1] td[data-field=done]');
+    await page.waitForFunction(() => /^ [1-9]\d* \//.test(document.querySelector('#drive-run-robots tr[data-robot=R1] td[data-field=done]')?.textContent ?? ''), null, { timeout: 15_000 });
+    expect(await page.textContent('#drive-run-state')).toMatch(/^run-\d+: running$/);
+    expect(await done()).toMatch(new RegExp(` / ${total}$`));
+    expect(await page.textContent('#drive-run-robots tr[data-robot=R1] td[data-field=now]')).toMatch(/^motion \d+ \w+ (started|done)$/);
+    await screenshot(page, 'drive-run-progress');
+    await page.click('#estop');
+    await page.waitForSelector('#drive-run-state[data-state=stopped]', { timeout: 10_000 });
+    const stoppedAt = Number((await done())!.match(/(\d+) \//)![1]);
+    expect(stoppedAt).toBeLessThan(total);
+    expect(await page.textContent('#drive-run-robots tr[data-robot=R1] td[data-field=now]')).toBe(`stopped at motion ${stoppedAt}: emergency stop`);
+    await screenshot(page, 'drive-run-stopped');
+    await page.click('#drive-release');
+    await page.waitForSelector('#drive-log [data-op=release][data-stage=done]');
     expect(app.errors).toEqual([]);
   });
 });

@@ -27,6 +27,9 @@ export interface LogEntry {
   at: number;
 }
 
+/** The motion of a run a robot last reported on (a `progress` event): its index in the robot's motions. */
+export interface RunMotionView { index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed' }
+
 export interface RobotView extends RobotStatus {
   /** Sensor frames received for this robot (the server's per-robot frame number `n`). */
   sensorFrames: number;
@@ -51,6 +54,8 @@ export class BridgeClient {
   server = '';
   link: LinkStatus | null = null;
   run: RunStatus | null = null;
+  /** Per robot, the motion of the current run it last reported on (cleared when another run starts). */
+  readonly runMotions = new Map<string, RunMotionView>();
   readonly robots = new Map<string, RobotView>();
   readonly log: LogEntry[] = [];
   /** Malformed or unexpected server frames, newest last (at most 50). */
@@ -161,6 +166,7 @@ export class BridgeClient {
     }
     this.link = null;
     this.run = null;
+    this.runMotions.clear();
     for (const [id, r] of this.robots) this.robots.set(id, { ...r, state: 'unknown' });
   }
 
@@ -218,6 +224,7 @@ export class BridgeClient {
       }
       case 'pong': this.lastPong = this.now(); return;
       case 'status':
+        if (this.run?.run !== m.run?.run) this.runMotions.clear();
         this.link = m.link; this.run = m.run;
         for (const r of m.robots) this.robots.set(r.robot, { ...r, sensorFrames: this.robots.get(r.robot)?.sensorFrames ?? 0 });
         return;
@@ -233,8 +240,17 @@ export class BridgeClient {
         return;
       }
       case 'link': this.link = { state: m.state, path: m.path, ...(m.message ? { message: m.message } : {}) }; return;
-      case 'run': { const { op: _op, seq: _s, ...run } = m; this.run = run; return; }
-      case 'progress': case 'radio': return;
+      case 'run': {
+        const { op: _op, seq: _s, ...run } = m;
+        if (this.run?.run !== run.run) this.runMotions.clear();
+        this.run = run;
+        return;
+      }
+      case 'progress':
+        if (this.run && this.run.run !== m.run) return; // a late report of an earlier run
+        this.runMotions.set(m.robot, { index: m.index, motion: m.motion, stage: m.stage });
+        return;
+      case 'radio': return;
     }
   }
 

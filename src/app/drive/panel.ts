@@ -1,5 +1,5 @@
 import { MOTION_TYPES, PRIMITIVES, type MotionType } from '../../core/robot/primitives.ts';
-import { encodeMotion, nominalDuration_s } from '../../core/robot/motion-string.ts';
+import { decodeMotion, encodeMotion, nominalDuration_s } from '../../core/robot/motion-string.ts';
 import { fieldset, h, row } from '../ui.ts';
 import type { BridgeClient } from './bridge-client.ts';
 
@@ -27,6 +27,8 @@ export class DrivePanel {
         keep('drive-link', h('div', { class: 'note' })),
       ),
       fieldset('Robots', keep('drive-robots', h('table', { class: 'stats' }))),
+      fieldset('Run', keep('drive-run-state', h('div', { class: 'note', role: 'status' }, 'no run')),
+        keep('drive-run-robots', h('table', { class: 'stats' }))),
       fieldset('Command',
         row('robot', keep('drive-robot', h('select', {}))),
         row('primitive', keep('drive-motion', h('select', {}, ...MOTION_TYPES.map((m) => h('option', { value: m }, m)))),
@@ -96,6 +98,7 @@ export class DrivePanel {
         h('td', { 'data-field': 'sensors' }, ...(r.sensors ?? []).map((on, i) => h('span', { title: `${SENSOR_NAMES[i]}: ${on ? 'engaged' : 'open'}`, style: `color:${on ? 'var(--ok)' : 'var(--bad)'}` }, on ? '● ' : '○ '))),
         h('td', { 'data-field': 'frames' }, String(r.sensorFrames)))),
     );
+    this.renderRun();
     const log = this.el['drive-log'];
     log.replaceChildren(...c.log.slice(-60).map((e) => h('div', { 'data-stage': e.stage, 'data-op': e.op },
       `#${e.id} ${e.summary} — ${e.stage}${e.error ? ` (${e.error})` : ''}`)));
@@ -104,6 +107,33 @@ export class DrivePanel {
     this.el['drive-problems'].textContent = c.problems.at(-1) ?? '';
   }
 
+  /**
+   * The run the bridge reports (its `run` and `progress` events): its state and why, and per robot how
+   * many of its motions are done, the motion under way, or where and why it stopped.
+   */
+  private renderRun(): void {
+    const run = this.client.run, state = this.el['drive-run-state'];
+    state.textContent = run ? `${run.run}: ${run.state}${run.reason ? ` (${run.reason})` : ''}` : 'no run';
+    state.className = run && (run.state === 'failed' || run.state === 'stopped') ? 'error' : 'note';
+    state.dataset.state = run?.state ?? '';
+    this.el['drive-run-robots'].replaceChildren(...(run ? [
+      h('tr', {}, h('th', {}, 'robot'), h('th', {}, 'state'), h('th', {}, 'motions done'), h('th', {}, 'now')),
+      ...run.robots.map((r) => {
+        const m = this.client.runMotions.get(r.robot);
+        const now = r.stoppedAt ? `stopped at motion ${r.stoppedAt.index}: ${r.stoppedAt.message}`
+          : m && r.state !== 'done' ? `motion ${m.index} ${motionName(m.motion)} ${m.stage}` : '';
+        return h('tr', { 'data-robot': r.robot },
+          h('td', {}, r.robot), h('td', { 'data-field': 'state' }, r.state),
+          h('td', { 'data-field': 'done' }, h('progress', { max: Math.max(1, r.total), value: r.done }), ` ${r.done} / ${r.total}`),
+          h('td', { 'data-field': 'now', style: 'text-align:left' }, now));
+      }),
+    ] : []));
+  }
+}
+
+/** A motion string's primitive (`SF:d=10000` → step_forward), or the string itself if it does not decode. */
+function motionName(s: string): string {
+  try { return decodeMotion(s).type; } catch { return s; }
 }
 
 /**
