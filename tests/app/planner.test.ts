@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { planForRequest } from '../../src/app/sim/planner.ts';
-import type { PlanRequest } from '../../src/app/sim/worker-protocol.ts';
+import { PlanFailure, type PlanRequest } from '../../src/app/sim/worker-protocol.ts';
 import { planProblems } from '../plan/helpers.ts';
 import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
@@ -55,8 +55,17 @@ describe('planForRequest', () => {
     expect(stepped.stats.sequence).toMatch(/^(stepped|manhattan \(the stepped order dead-ended\))$/);
   });
 
-  it('throws one line naming the problem for a structure that cannot be built', () => {
-    expect(() => planForRequest(request([[0, 0, 3]], 1), noHooks)).toThrow(/./);
+  it('throws a PlanFailure naming each problem and its cells for a structure that cannot be built, with one robot or several', () => {
+    const floating: [number, number, number][] = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [1, 0, 2], [6, 0, 3]];
+    for (const robots of [1, 2]) {
+      let failure: unknown;
+      try { planForRequest(request(floating, robots), noHooks); } catch (e) { failure = e; }
+      expect(failure).toBeInstanceOf(PlanFailure);
+      const f = failure as PlanFailure;
+      expect(f.headline).toBe('the structure cannot be built');
+      expect(f.problems.map((p) => p.cells)).toEqual([[[1, 0, 2]], [[6, 0, 3]]]);
+      expect(f.message).toBe(`the structure cannot be built: ${f.problems.map((p) => p.message).join('; ')}`);
+    }
     expect(() => planForRequest(request([], 1), noHooks)).toThrow('the design is empty');
   });
 

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { PlanClient, createWorkerHandler, type FromWorker, type Planner, type PlanRequest, type ToWorker, type WorkerLike } from '../../src/app/sim/worker-protocol.ts';
+import { PlanClient, PlanFailure, createWorkerHandler, type FromWorker, type Planner, type PlanRequest, type ToWorker, type WorkerLike } from '../../src/app/sim/worker-protocol.ts';
 
 const request = (): PlanRequest => ({
   structure: { pitch_mm: 101.6, voxels: [[0, 0, 0]], seed: [], stations: [] },
@@ -46,6 +46,13 @@ describe('worker handler', () => {
     const out: FromWorker[] = [];
     createWorkerHandler(() => { throw new Error('cell [3,0,0] cannot be built: under-hang\nstack'); }, (m) => out.push(m))({ type: 'plan', id: 1, request: request() });
     expect(out).toEqual([{ type: 'error', id: 1, message: 'cell [3,0,0] cannot be built: under-hang' }]);
+  });
+
+  it('passes a PlanFailure on as its headline and its problems with their cells, so the page can list and mark them', () => {
+    const out: FromWorker[] = [];
+    const problems = [{ rule: 'support', message: 'nothing below: [1,0,2]', cells: [[1, 0, 2]] as [number, number, number][] }];
+    createWorkerHandler(() => { throw new PlanFailure('the structure cannot be built', problems); }, (m) => out.push(m))({ type: 'plan', id: 2, request: request() });
+    expect(out).toEqual([{ type: 'error', id: 2, message: 'the structure cannot be built', problems: [{ message: 'nothing below: [1,0,2]', cells: [[1, 0, 2]] }] }]);
   });
 });
 

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
-import { appPerSuite, loadPreset, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
+import { appPerSuite, loadPreset, openApp, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import type { Page } from 'playwright-core';
@@ -101,6 +101,42 @@ describe('simulate tab in Chromium', () => {
     expect(await page.textContent('#legend')).toMatch(/^rank \(stepped front\)/);
     await screenshot(page, 'simulate-stepped-two-robots');
     expect(app.errors).toEqual([]);
+  });
+
+  it('lists why a design cannot be built one problem a line, within the panel, and outlines the cells it names in red', async () => {
+    // A page of its own: no plan from the tests above in the view (a robot's red would count).
+    const fresh = await openApp();
+    const { page } = fresh;
+    // A beam and four voxels in the air, each with nothing below.
+    const floating = { format: 'latticework/structure', version: 1, pitch_mm: 101.6, voxels: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [1, 0, 2], [5, 0, 3], [7, 0, 3], [9, 0, 3]] };
+    await page.click('[data-tab=design]');
+    await page.setInputFiles('#import', { name: 'floating.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(floating)) });
+    await page.waitForFunction(() => (window as any).__latticework.doc.count === 7);
+    await page.click('[data-tab=simulate]');
+    await page.fill('#sim-robots', '1');
+    await page.fill('#sim-stations', '1');
+    const red = async () => (await pixelCensus(page)).red;
+    const base = await red(); // the x axis
+    const msg = await planInSimulate(page);
+    const lines = msg!.split('\n');
+    expect(lines[0]).toBe('the structure cannot be built: 4 problems, their 4 cells outlined in red');
+    expect(lines.slice(1, 4)).toEqual([expect.stringMatching(/^• .*\[1,0,2\]$/), expect.stringMatching(/^• .*\[5,0,3\]$/), expect.stringMatching(/^• .*\[7,0,3\]$/)]);
+    expect(lines[4]).toBe('… and 1 more');
+    // Every line fits the panel: nothing is cut off at its edge.
+    expect(await page.$eval('#sim-message', (e) => e.scrollWidth <= e.clientWidth)).toBe(true);
+    await screenshot(page, 'simulate-unbuildable');
+    expect(await red()).toBeGreaterThan(base + 50);
+    // The outlines belong to this tab and this design.
+    await page.click('[data-tab=design]');
+    expect(await red()).toBe(base);
+    await page.click('[data-tab=simulate]');
+    expect(await red()).toBeGreaterThan(base + 50);
+    await page.click('[data-tab=design]');
+    await page.keyboard.press('Control+z');
+    await page.click('[data-tab=simulate]');
+    expect(await red()).toBe(base);
+    expect(fresh.errors).toEqual([]);
+    await page.context().close();
   });
 
   it('refuses leg links too short for the primitives with the reason inline and keeps the last good robot', async () => {

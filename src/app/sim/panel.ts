@@ -11,6 +11,7 @@ import { plansSingle, type PlanClient, type PlanRequest } from './worker-protoco
 import { GanttChart, UtilisationChart } from './charts.ts';
 import { orderColour, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
+import type { Vec3 } from '../../core/lattice/faces.ts';
 import { SEQUENCES, sequenceOf, type SequenceName } from '../../core/plan/sequence.ts';
 import { cellKey } from '../doc/document.ts';
 import { parsePlan, PlanFileError, type PlanDoc } from '../../core/plan/planfile.ts';
@@ -25,6 +26,8 @@ export interface SceneHooks {
 }
 
 const SPEEDS = [1, 10, 60, 300, 1000];
+/** Problems of a failed plan listed under the Plan button; the rest are counted (and outlined in the view). */
+const SHOWN_PROBLEMS = 3;
 /** The build orders as the sequence select and the rank legend name them. */
 const ORDER_LABELS: Record<SequenceName, string> = { manhattan: 'algorithm 1: Manhattan', rank: 'algorithm 2: distance rank', stepped: 'stepped front', pyramid: 'stepped pyramid' };
 /** The sequence select's value for "no --sequence": the planners' own default, as on the command line. */
@@ -61,6 +64,8 @@ export class SimPanel {
   private frames: RobotFrames | null = null;
   private planningMs = 0;
   private active = false;
+  /** Cells the last failed plan named (outlined in the view while this tab shows), until the design changes. */
+  private problemCells: Vec3[] | null = null;
   readonly el: Record<string, HTMLElement> = {};
   private gantt: GanttChart;
   private util: UtilisationChart;
@@ -134,7 +139,7 @@ export class SimPanel {
       if (file) void this.loadFile(file);
     });
     for (const id of ['sim-robots', 'sim-stations', 'sim-layout']) this.el[id].addEventListener('input', () => this.syncDefaultOrder());
-    design.onChange(() => this.syncDefaultOrder());
+    design.onChange(() => { this.syncDefaultOrder(); this.markProblems(null); });
     this.syncDefaultOrder();
     // checkRobot takes ~0.2 s, so typing is debounced rather than checked on every key.
     let geometryTimer: ReturnType<typeof setTimeout> | null = null;
@@ -150,6 +155,7 @@ export class SimPanel {
   /** The tab became visible or hidden; the 3D view shows the plan only while it is visible. */
   setActive(on: boolean): void {
     this.active = on;
+    this.viewer.setMarks(on ? this.problemCells : null);
     this.robots.group.visible = on && this.replay !== null;
     this.legend.hidden = !on || this.replay === null || this.colourMode === 'none';
     if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
@@ -216,6 +222,7 @@ export class SimPanel {
   async runPlan(): Promise<void> {
     if (this.design.count === 0) { this.say('the design is empty: add voxels first', true); return; }
     this.pause();
+    this.markProblems(null);
     this.say('planning…');
     const progress = this.el['sim-progress'] as HTMLProgressElement;
     progress.value = 0;
@@ -226,11 +233,28 @@ export class SimPanel {
     });
     this.syncButtons();
     if (outcome.status === 'cancelled') { this.say('planning cancelled'); progress.value = 0; return; }
-    if (outcome.status === 'failed') { this.say(outcome.message, true); progress.value = 0; return; }
+    if (outcome.status === 'failed') {
+      progress.value = 0;
+      const problems = outcome.problems ?? [];
+      if (problems.length === 0) { this.say(outcome.message, true); return; }
+      const cells = problems.flatMap((p) => p.cells);
+      const marked = this.markProblems(cells);
+      const list = problems.slice(0, SHOWN_PROBLEMS).map((p) => `• ${p.message}`);
+      if (problems.length > SHOWN_PROBLEMS) list.push(`… and ${problems.length - SHOWN_PROBLEMS} more`);
+      const where = marked === 0 ? '' : marked < cells.length ? `, the first ${marked} of their ${cells.length} cells outlined in red` : `, ${cells.length === 1 ? 'its cell' : `their ${cells.length} cells`} outlined in red`;
+      this.say(`${outcome.message}: ${problems.length} problem${problems.length === 1 ? '' : 's'}${where}\n${list.join('\n')}`, true);
+      return;
+    }
     progress.value = 1;
     this.planningMs = outcome.elapsed_ms;
     this.setPlan(outcome.plan as LoadedPlan);
     this.say(`planned in ${(outcome.elapsed_ms / 1000).toFixed(2)} s`);
+  }
+
+  /** Outlines the cells a failed plan named (shown while this tab is), or clears them; returns how many are outlined. */
+  private markProblems(cells: Vec3[] | null): number {
+    this.problemCells = cells && cells.length ? cells : null;
+    return this.viewer.setMarks(this.active ? this.problemCells : null);
   }
 
   /** Loads a plan file (picked or dropped) for replay; a malformed or invalid one is refused with one line. */
@@ -246,6 +270,7 @@ export class SimPanel {
 
   setPlan(plan: LoadedPlan): void {
     this.pause();
+    this.markProblems(null);
     this.plan = plan;
     this.replay = new Replay(plan);
     this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations });

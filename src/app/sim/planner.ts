@@ -2,15 +2,18 @@ import { planDocOf } from '../../core/plan/planfile.ts';
 import { simulateSingle, type TimingTable } from '../../core/plan/simulate.ts';
 import { defaultLayout } from '../../core/plan/multi/layout.ts';
 import { planMulti } from '../../core/plan/multi/plan.ts';
-import { ownLayout, plansSingle, type Planner } from './worker-protocol.ts';
+import type { BuildProblem } from '../../core/plan/buildability.ts';
+import { ownLayout, PlanFailure, plansSingle, type Planner } from './worker-protocol.ts';
+
+const UNBUILDABLE = 'the structure cannot be built';
 
 /**
  * Adapts a PlanRequest to the core planners, the same code as the CLI: one robot and one station →
  * the single-robot simulation; otherwise planMulti (build groups from the order's ranks, space-time
  * scheduling). The request's sequence goes to either (absent: each one's default, as on the command
  * line), and the plan's `stats.sequence` names the order used (the planners write it). The design's own seed and stations are used when asked and it has
- * both; otherwise the core's default layout. An unbuildable structure or an unfinished schedule throws one
- * line naming why.
+ * both; otherwise the core's default layout. An unbuildable structure or a stuck build throws a PlanFailure with the
+ * problems and their cells; an unfinished schedule throws one line naming why.
  */
 export const planForRequest: Planner = (req, hooks) => {
   const s = req.structure;
@@ -22,14 +25,21 @@ export const planForRequest: Planner = (req, hooks) => {
   if (plansSingle(req, s.seed.length, s.stations.length)) {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
-    if (r.status !== 'ok') throw new Error(`${r.status === 'stuck' ? `stuck after ${r.report.placed}/${target.length} voxels: ` : ''}${r.problems.map((p) => p.message).join('; ') || r.status}`);
+    if (r.status !== 'ok') throw new PlanFailure(r.status === 'stuck' ? `stuck after ${r.report.placed}/${target.length} voxels` : r.status === 'unbuildable' ? UNBUILDABLE : r.status, r.problems);
     return planDocOf(r.header, r.log);
   }
-  const m = planMulti(
-    { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] },
-    // A design seed without room for every robot gets default pads, as on the command line.
-    { robots: req.robots, ...(own ? {} : { stations: req.stations }), sequence: req.sequence, timing, padsWhenSeedTooSmall: true },
-  );
+  let m;
+  try {
+    m = planMulti(
+      { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] },
+      // A design seed without room for every robot gets default pads, as on the command line.
+      { robots: req.robots, ...(own ? {} : { stations: req.stations }), sequence: req.sequence, timing, padsWhenSeedTooSmall: true },
+    );
+  } catch (e) {
+    // An unbuildable structure: the core's error carries the problems with their cells.
+    const problems = (e as { problems?: BuildProblem[] }).problems;
+    throw problems ? new PlanFailure(UNBUILDABLE, problems) : e;
+  }
   if (m.report.status !== 'complete') throw new Error(`schedule ${m.report.status} after ${m.report.placed}/${target.length} voxels: ${m.report.reason}`);
   return planDocOf(m.header, m.log);
 };

@@ -3,6 +3,7 @@ import { z } from 'zod';
 import type { DesignSnapshot } from '../doc/document.ts';
 import type { ReplayPlan } from './replay.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
+import type { Vec3 } from '../../core/lattice/faces.ts';
 
 /** What the simulate tab asks the planner for. Times in seconds, lengths in mm. */
 export interface PlanRequest {
@@ -24,11 +25,25 @@ export interface PlanRequest {
   geometry: { a1_mm: number; a2_mm: number };
 }
 
+/** One reason a structure cannot be planned and the cells it names (the core's BuildProblem, as it crosses to the page). */
+export interface PlanProblem { message: string; cells: Vec3[] }
+
+/**
+ * Thrown by a planner when the structure cannot be built or the build got stuck: `headline` says which,
+ * `problems` name the cells; the message is both on one line.
+ */
+export class PlanFailure extends Error {
+  constructor(readonly headline: string, readonly problems: readonly PlanProblem[]) {
+    super(problems.length ? `${headline}: ${problems.map((p) => p.message).join('; ')}` : headline);
+  }
+}
+
 export type ToWorker = { type: 'plan'; id: number; request: PlanRequest };
 export type FromWorker =
   | { type: 'progress'; id: number; done: number; total: number; phase: string }
   | { type: 'result'; id: number; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
-  | { type: 'error'; id: number; message: string };
+  /** With `problems`, `message` is the headline and the problems say the rest. */
+  | { type: 'error'; id: number; message: string; problems?: PlanProblem[] };
 
 /** Whether a request plans in the design's own seed and stations (asked for, and it has both). */
 export function ownLayout(layout: PlanRequest['layout'], seedCells: number, designStations: number): boolean {
@@ -83,7 +98,9 @@ export function createWorkerHandler(planner: Planner, post: (m: FromWorker) => v
       const plan = planner(request as PlanRequest, { progress: (done, total, phase) => post({ type: 'progress', id, done, total, phase }) });
       post({ type: 'result', id, plan, elapsed_ms: now() - t0 });
     } catch (e) {
-      post({ type: 'error', id, message: (e as Error).message.split('\n')[0] });
+      if (e instanceof PlanFailure && e.problems.length) {
+        post({ type: 'error', id, message: e.headline, problems: e.problems.map(({ message, cells }) => ({ message, cells })) });
+      } else post({ type: 'error', id, message: (e as Error).message.split('\n')[0] });
     }
   };
 }
@@ -98,7 +115,7 @@ export interface WorkerLike {
 
 export type PlanOutcome =
   | { status: 'done'; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
-  | { status: 'failed'; message: string }
+  | { status: 'failed'; message: string; problems?: PlanProblem[] }
   | { status: 'cancelled' };
 
 /**
@@ -122,7 +139,7 @@ export class PlanClient {
       if (!cur || m.id !== cur.id) return; // a late reply to a cancelled run
       if (m.type === 'progress') { cur.onProgress(m.done, m.total, m.phase); return; }
       this.current = null;
-      cur.resolve(m.type === 'result' ? { status: 'done', plan: m.plan, elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message });
+      cur.resolve(m.type === 'result' ? { status: 'done', plan: m.plan, elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message, ...(m.problems ? { problems: m.problems } : {}) });
     };
     w.onerror = (e) => {
       const cur = this.current;

@@ -13,6 +13,8 @@ export const EXPOSED_ONLY_ABOVE = 400;
  * frame as prisms on SwiftShader; at that size a strut is a few pixels wide on screen anyway.
  */
 export const LINES_ABOVE_FACES = 4000;
+/** Most cells setMarks outlines (24 vertices each); a problem naming more is still listed in full. */
+export const MAX_MARKS = 20_000;
 
 export interface StructureView {
   /** Cells to draw, each with an RGB colour 0..1. */
@@ -45,6 +47,7 @@ export class Viewer {
   private grid: THREE.GridHelper;
   private cursor: THREE.LineSegments;
   private boxPreview: THREE.LineSegments;
+  private marks: THREE.LineSegments;
   readonly overlay = new THREE.Group();
   private lo: Vec3 = [0, 0, 0];
   private hi: Vec3 = [0, 0, 0];
@@ -82,7 +85,11 @@ export class Viewer {
     this.cursor.visible = false;
     this.boxPreview = new THREE.LineSegments(box, new THREE.LineBasicMaterial({ color: 0xffd166 }));
     this.boxPreview.visible = false;
-    this.scene.add(this.cursor, this.boxPreview);
+    // Drawn over everything, so a marked cell inside the structure shows through it.
+    this.marks = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xff3b3b, depthTest: false }));
+    this.marks.renderOrder = 1;
+    this.marks.visible = false;
+    this.scene.add(this.cursor, this.boxPreview, this.marks);
 
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
@@ -293,6 +300,27 @@ export class Viewer {
     this.cursor.visible = cell !== null;
     if (cell) { this.cursor.position.set(...cell); mat.color.setHex(colour); }
     if (key() !== was) this.requestRender();
+  }
+
+  /**
+   * Outlines cells in red over everything (the cells a failed plan names), at most MAX_MARKS of them,
+   * or none with null. Returns how many are outlined.
+   */
+  setMarks(cells: readonly Vec3[] | null): number {
+    const n = Math.min(cells?.length ?? 0, MAX_MARKS);
+    const edges = (this.cursor.geometry.getAttribute('position') as THREE.BufferAttribute).array;
+    const pos = new Float32Array(n * edges.length);
+    for (let i = 0; i < n; i++) {
+      const c = cells![i];
+      for (let j = 0; j < edges.length; j += 3) {
+        pos[i * edges.length + j] = edges[j] + c[0]; pos[i * edges.length + j + 1] = edges[j + 1] + c[1]; pos[i * edges.length + j + 2] = edges[j + 2] + c[2];
+      }
+    }
+    this.marks.geometry.dispose();
+    this.marks.geometry = new THREE.BufferGeometry().setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    this.marks.visible = n > 0;
+    this.requestRender();
+    return n;
   }
 
   /** Outlines the box between two corners (box tool), or hides it. */

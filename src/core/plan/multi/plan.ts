@@ -310,7 +310,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   // The static rules first: a cell no order can reach (e.g. an unconnected area with nothing below) has
   // no build group, and the scheduler must not see it.
   const built = checkBuildability({ target: spec.target, seed, stations, gravity: spec.gravity });
-  if (!built.ok) throw new RangeError(`unbuildable: ${built.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`);
+  if (!built.ok) throw Object.assign(new RangeError(`unbuildable: ${built.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`), { problems: built.problems });
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
