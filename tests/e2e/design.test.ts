@@ -1,10 +1,32 @@
 import { mkdirSync, readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { appPerSuite, loadPreset, pixelCensus, screenOf, screenshot, settled, waitReady } from './harness.ts';
+import { appPerSuite, loadPreset, openApp, pixelCensus, screenOf, screenshot, settled, waitReady } from './harness.ts';
 
 const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
 const has = (page: Page, c: number[]) => page.evaluate((q) => (window as any).__latticework.doc.has(...q) as boolean, c);
+
+describe('the page in a window that changes size', () => {
+  it('keeps the tabs on screen and the view filling the rest when the window is made narrow and short, then wide again', async () => {
+    const { page, errors } = await openApp();
+    const box = (sel: string) => page.locator(sel).boundingBox().then((b) => b!);
+    for (const [width, height] of [[800, 600], [600, 480], [1280, 800]]) {
+      await page.setViewportSize({ width, height });
+      await settled(page);
+      await settled(page);
+      const side = await box('#side'), view = await box('#view'), tabs = await box('.tabs');
+      expect(tabs.y + tabs.height).toBeLessThanOrEqual(height);
+      expect(side.y + side.height).toBeLessThanOrEqual(height + 1);
+      expect(side.height).toBeGreaterThan(100);
+      // The canvas draws at its new size (no stale, larger drawing buffer).
+      const canvas = await page.$eval('#canvas', (c) => ({ w: (c as HTMLCanvasElement).clientWidth, h: (c as HTMLCanvasElement).clientHeight }));
+      expect(canvas).toEqual({ w: Math.round(view.width), h: Math.round(view.height) });
+    }
+    await screenshot(page, 'resized');
+    expect(errors).toEqual([]);
+    await page.context().close();
+  });
+});
 
 describe('design view in Chromium', () => {
   const app = appPerSuite();
