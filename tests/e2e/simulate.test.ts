@@ -74,10 +74,16 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('cancels a running plan and stays ready for the next one', async () => {
+  it('shows a running plan as under way with the seconds it has taken, keeps the page free, and cancels it', async () => {
     const { page } = app;
     await cubeWithRobots(page, 8, 3);
     await page.click('#sim-plan');
+    await page.waitForFunction(() => /^planning 512 voxels with 3 robots… [1-9]\d* s \(Cancel stops it\)$/.test(document.querySelector('#sim-message')?.textContent ?? ''), null, { timeout: 5000 });
+    // No fraction is known, so the bar is indeterminate rather than stuck at 0.
+    expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).position)).toBe(-1);
+    // The planner is in a worker: the page's own thread stays free (a timer fires at once).
+    const lag = await page.evaluate(() => new Promise<number>((r) => { const t0 = performance.now(); setTimeout(() => r(performance.now() - t0), 0); }));
+    expect(lag).toBeLessThan(250);
     await page.click('#sim-cancel');
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled');
     expect(await page.isDisabled('#sim-plan')).toBe(false);

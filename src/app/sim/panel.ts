@@ -223,14 +223,25 @@ export class SimPanel {
     if (this.design.count === 0) { this.say('the design is empty: add voxels first', true); return; }
     this.pause();
     this.markProblems(null);
-    this.say('planning…');
+    const request = this.request();
     const progress = this.el['sim-progress'] as HTMLProgressElement;
-    progress.value = 0;
+    // The core planners report no fraction done, so the bar runs indeterminate and the seconds count;
+    // a planner that does report (done > 0) gets a determinate bar.
+    progress.removeAttribute('value');
+    const t0 = performance.now();
+    const what = `${request.structure.voxels.length} voxels with ${request.robots} robot${request.robots === 1 ? '' : 's'}`;
+    let measured = '';
+    const tick = () => this.say(`planning ${what}… ${Math.floor((performance.now() - t0) / 1000)} s${measured} (Cancel stops it)`);
+    tick();
+    const timer = setInterval(tick, 1000);
     this.syncButtons(true);
-    const outcome = await this.client.run(this.request(), (done, total, phase) => {
-      progress.value = total > 0 ? done / total : 0;
-      this.say(`planning: ${phase} ${done}/${total}`);
+    const outcome = await this.client.run(request, (done, total, phase) => {
+      if (total <= 0 || done <= 0) return;
+      progress.value = done / total;
+      measured = ` · ${phase} ${done}/${total}`;
+      tick();
     });
+    clearInterval(timer);
     this.syncButtons();
     if (outcome.status === 'cancelled') { this.say('planning cancelled'); progress.value = 0; return; }
     if (outcome.status === 'failed') {
