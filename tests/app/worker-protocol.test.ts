@@ -12,7 +12,7 @@ describe('worker handler', () => {
     const out: FromWorker[] = [];
     const planner: Planner = (_req, hooks) => { hooks.progress(1, 2, 'sequence'); return tinyPlan; };
     createWorkerHandler(planner, (m) => out.push(m), () => 5)({ type: 'plan', id: 7, request: request() });
-    expect(out).toEqual([{ type: 'progress', id: 7, done: 1, total: 2, phase: 'sequence' }, { type: 'result', id: 7, plan: tinyPlan, elapsed_ms: 0 }]);
+    expect(out).toEqual([{ type: 'progress', id: 7, done: 1, total: 2, phase: 'sequence' }, { type: 'result', id: 7, planJson: JSON.stringify(tinyPlan), elapsed_ms: 0 }]);
   });
 
   it('answers a malformed request with an error naming the field instead of throwing', () => {

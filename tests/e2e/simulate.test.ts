@@ -145,6 +145,34 @@ describe('simulate tab in Chromium', () => {
     await page.context().close();
   });
 
+  it("scrubs a 10³ cube's one-robot plan (over 20 000 motions) in well under a frame a step, and plays all of it at 100 000× in seconds", async () => {
+    const { page } = app;
+    await cubeWithRobots(page, 10, 1);
+    await page.fill('#sim-stations', '1');
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
+    expect(Number(await page.textContent('#sim-stats td[data-stat=motions]'))).toBeGreaterThan(20_000);
+    // Each step of a drag along the timeline: the input handler's time, as the user's scrub drives it.
+    const steps = await page.evaluate(() => {
+      const scrub = document.querySelector('#sim-scrub') as HTMLInputElement, max = Number(scrub.max), ms: number[] = [];
+      for (let i = 1; i <= 30; i++) {
+        scrub.value = String((max * i) / 31);
+        const t0 = performance.now();
+        scrub.dispatchEvent(new Event('input'));
+        ms.push(performance.now() - t0);
+      }
+      return ms.sort((a, b) => a - b);
+    });
+    // Measured on 2 loaded cores: quartile / median 7 / 11 ms (37 ms median when every step redrew all the bars).
+    expect(steps[7]).toBeLessThan(15);
+    expect(steps[15]).toBeLessThan(30);
+    await page.selectOption('#sim-speed', '100000');
+    await page.click('#sim-play');
+    await playedToEnd(page, 15_000);
+    expect(await page.textContent('#sim-time')).toContain('1000/1000 placed');
+    await screenshot(page, 'simulate-cube10-end');
+    expect(app.errors).toEqual([]);
+  });
+
   it('refuses leg links too short for the primitives with the reason inline and keeps the last good robot', async () => {
     const { page } = app;
     await page.fill('#sim-a1', '30');

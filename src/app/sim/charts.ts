@@ -30,12 +30,16 @@ const TYPE_COLOURS: Record<string, string> = { pick: '#ff9f1c', place: '#5ad17a'
 
 /**
  * Gantt view: one row per robot, a bar per motion (picks orange, places green, moves in the robot's
- * colour), gaps are waits. A vertical line marks the current time; clicking seeks there.
+ * colour), gaps are waits. A vertical line marks the current time; clicking seeks there. The bars are
+ * drawn once per plan and size into an offscreen canvas, so a frame of playback or scrubbing copies
+ * them and draws the line (a 10³ cube's 27 658 bars took ~85 ms a frame before).
  */
 export class GanttChart {
   readonly canvas: HTMLCanvasElement;
   private plan: ReplayPlan | null = null;
   private makespan = 0;
+  private bars = document.createElement('canvas');
+  private barsFor: { plan: ReplayPlan | null; w: number; h: number } = { plan: null, w: 0, h: 0 };
   onSeek: (t: number) => void = () => {};
 
   constructor(host: HTMLElement) {
@@ -52,16 +56,16 @@ export class GanttChart {
     this.makespan = plan.motions.reduce((t, m) => Math.max(t, m.t1), 0);
   }
 
-  draw(now: number): void {
-    const c = this.canvas, plan = this.plan;
-    const w = c.clientWidth || 300, hgt = c.clientHeight || 120;
-    if (c.width !== w || c.height !== hgt) { c.width = w; c.height = hgt; }
+  private x(t: number, w: number): number { return 40 + (t / this.makespan) * (w - 44); }
+
+  /** Draws the rows, bars and total into the offscreen canvas at this size. */
+  private drawBars(plan: ReplayPlan, w: number, hgt: number): void {
+    const c = this.bars;
+    c.width = w; c.height = hgt;
     const g = c.getContext('2d')!;
-    g.clearRect(0, 0, w, hgt);
-    if (!plan || this.makespan <= 0) return;
     const rows = plan.robots.length, rowH = Math.min(24, (hgt - 14) / rows);
-    const x = (t: number) => 40 + (t / this.makespan) * (w - 44);
-    g.font = '11px system-ui'; g.fillStyle = '#8a94a3';
+    const x = (t: number) => this.x(t, w);
+    g.font = '11px system-ui';
     const idx = new Map(plan.robots.map((r, i) => [r.id, i]));
     plan.robots.forEach((r, i) => {
       g.fillStyle = '#8a94a3'; g.fillText(r.id, 4, 12 + i * rowH + rowH / 2);
@@ -75,6 +79,20 @@ export class GanttChart {
     }
     g.fillStyle = '#8a94a3';
     g.fillText(`${(this.makespan / 60).toFixed(1)} min`, w - 48, hgt - 2);
-    g.strokeStyle = '#ffffff'; g.beginPath(); g.moveTo(x(now), 0); g.lineTo(x(now), hgt - 10); g.stroke();
+    this.barsFor = { plan, w, h: hgt };
+  }
+
+  draw(now: number): void {
+    const c = this.canvas, plan = this.plan;
+    const w = c.clientWidth || 300, hgt = c.clientHeight || 120;
+    if (c.width !== w || c.height !== hgt) { c.width = w; c.height = hgt; }
+    const g = c.getContext('2d')!;
+    g.clearRect(0, 0, w, hgt);
+    if (!plan || this.makespan <= 0) return;
+    const cached = this.barsFor;
+    if (cached.plan !== plan || cached.w !== w || cached.h !== hgt) this.drawBars(plan, w, hgt);
+    g.drawImage(this.bars, 0, 0);
+    const x = this.x(now, w);
+    g.strokeStyle = '#ffffff'; g.beginPath(); g.moveTo(x, 0); g.lineTo(x, hgt - 10); g.stroke();
   }
 }

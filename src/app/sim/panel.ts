@@ -25,7 +25,8 @@ export interface SceneHooks {
   show(doc: DesignDocument | null, present: Set<number> | undefined, colouring: OrderColouring | null): void;
 }
 
-const SPEEDS = [1, 10, 60, 300, 1000];
+/** Playback speeds (simulated seconds per second); the top ones replay a 10³ cube's 77 h in minutes. */
+const SPEEDS = [1, 10, 60, 300, 1000, 10_000, 100_000];
 /** Problems of a failed plan listed under the Plan button; the rest are counted (and outlined in the view). */
 const SHOWN_PROBLEMS = 3;
 /** The build orders as the sequence select and the rank legend name them. */
@@ -108,7 +109,7 @@ export class SimPanel {
       span('sim-message', 'note'),
       fieldset('Timeline',
         h('div', { class: 'row' }, btn('sim-play', 'Play', 'Play/pause (Space)'), btn('sim-back', '◀', 'Previous event (,)'), btn('sim-fwd', '▶', 'Next event (.)'),
-          sel('sim-speed', SPEEDS.map((s) => [String(s), `${s}×`])), btn('sim-export', 'Export plan')),
+          sel('sim-speed', SPEEDS.map((s) => [String(s), `${s.toLocaleString('en')}×`])), btn('sim-export', 'Export plan')),
         (() => { const r = h('input', { id: 'sim-scrub', type: 'range', min: 0, max: 1, step: 'any', value: 0, style: 'width:100%' }); this.el['sim-scrub'] = r; return r; })(),
         h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'sequence index'], ['rank', 'rank in the order planned'], ['none', 'plain']])),
       ),

@@ -41,7 +41,12 @@ export class PlanFailure extends Error {
 export type ToWorker = { type: 'plan'; id: number; request: PlanRequest };
 export type FromWorker =
   | { type: 'progress'; id: number; done: number; total: number; phase: string }
-  | { type: 'result'; id: number; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
+  /**
+   * The plan as JSON text: a string crosses to the page as one copy and JSON.parse reads it ~4× faster
+   * than the structured clone of its objects (a 10³ cube's 27 658 motions: ~55 ms against ~235 ms of
+   * the page's thread), and the stringify runs here, off the page.
+   */
+  | { type: 'result'; id: number; planJson: string; elapsed_ms: number }
   /** With `problems`, `message` is the headline and the problems say the rest. */
   | { type: 'error'; id: number; message: string; problems?: PlanProblem[] };
 
@@ -96,7 +101,7 @@ export function createWorkerHandler(planner: Planner, post: (m: FromWorker) => v
     const t0 = now();
     try {
       const plan = planner(request as PlanRequest, { progress: (done, total, phase) => post({ type: 'progress', id, done, total, phase }) });
-      post({ type: 'result', id, plan, elapsed_ms: now() - t0 });
+      post({ type: 'result', id, planJson: JSON.stringify(plan), elapsed_ms: now() - t0 });
     } catch (e) {
       if (e instanceof PlanFailure && e.problems.length) {
         post({ type: 'error', id, message: e.headline, problems: e.problems.map(({ message, cells }) => ({ message, cells })) });
@@ -139,7 +144,7 @@ export class PlanClient {
       if (!cur || m.id !== cur.id) return; // a late reply to a cancelled run
       if (m.type === 'progress') { cur.onProgress(m.done, m.total, m.phase); return; }
       this.current = null;
-      cur.resolve(m.type === 'result' ? { status: 'done', plan: m.plan, elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message, ...(m.problems ? { problems: m.problems } : {}) });
+      cur.resolve(m.type === 'result' ? { status: 'done', plan: JSON.parse(m.planJson), elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message, ...(m.problems ? { problems: m.problems } : {}) });
     };
     w.onerror = (e) => {
       const cur = this.current;
