@@ -34,7 +34,8 @@ function say(msg: string, bad = false): void {
 function renderStatus(): void {
   statusEl.innerHTML = '';
   const base = document.createElement('span');
-  base.textContent = `${doc.count} voxels · ${doc.seed.size} seed · ${viewer.drawnFaces} faces drawn · tool: ${tools.tool}`;
+  // The tools act only in the design tab, so elsewhere the line does not name one.
+  base.textContent = `${doc.count} voxels · ${doc.seed.size} seed · ${viewer.drawnFaces} faces drawn${tools.enabled ? ` · tool: ${tools.tool}` : ''}`;
   statusEl.append(base);
   if (message) {
     const m = document.createElement('span');
@@ -144,8 +145,10 @@ function showTab(name: string): void {
   for (const t of ['design', 'simulate', 'drive']) $(`#tab-${t}`).hidden = t !== name;
   if (name !== 'design') design.endPreview();
   sim.setActive(name === 'simulate');
-  // Editing acts on the design, so the design tools only work while the design is shown.
+  // Editing acts on the design, so the design tools only work (and look usable) while it is shown.
   tools.enabled = name === 'design';
+  toolButtons.forEach((b) => { b.disabled = !tools.enabled; });
+  renderStatus();
 }
 tabButtons.forEach((b) => b.addEventListener('click', () => showTab(b.dataset.tab!)));
 

@@ -177,6 +177,21 @@ describe('design view in Chromium', () => {
     expect(await faces()).toBe(all);
   });
 
+  it('offers the design tools only in the design tab, and Clear says what it removed and how to get it back', async () => {
+    const { page } = app;
+    await page.click('[data-tab=simulate]');
+    expect(await page.isDisabled('[data-tool=add]')).toBe(true);
+    expect(await page.textContent('#status')).not.toContain('tool:');
+    await page.click('[data-tab=design]');
+    expect(await page.isDisabled('[data-tool=add]')).toBe(false);
+    expect(await page.textContent('#status')).toContain('tool: add');
+    const n = await count(page);
+    await page.click('#clear');
+    expect(await page.textContent('#status')).toMatch(new RegExp(`^0 voxels · .* · tool: add · cleared ${n} voxels \\(Ctrl\\+Z brings them back\\)$`));
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(n);
+  });
+
   it('exports the design as .vox and imports it back, and names the problem of a malformed file inline', async () => {
     const { page } = app;
     const before = await page.evaluate(() => (window as any).__latticework.doc.snapshot());

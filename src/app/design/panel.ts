@@ -96,6 +96,7 @@ export class DesignPanel {
     this.el['clear'].addEventListener('click', () => {
       const s = this.history.doc.snapshot();
       this.history.execute(new ReplaceDesign('clear', { ...s, voxels: [] }));
+      this.hooks.say(`cleared ${s.voxels.length} voxels (Ctrl+Z brings them back)`);
     });
   }
 
