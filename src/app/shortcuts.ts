@@ -5,13 +5,23 @@ export interface ShortcutActions {
   playPause?(): void; step?(dir: 1 | -1): void; estop?(): void;
 }
 
-/** Keys for the common actions. Typing in a text field never triggers a shortcut (except Esc = e-stop). */
+/**
+ * Whether a key pressed on this element belongs to it: text fields, selects, checkboxes and file
+ * pickers use their keys; a slider (the timeline, the layer slicer) takes only arrows, so after a drag
+ * Space still plays and `,` `.` still step.
+ */
+function ownsKeys(t: HTMLElement | null): boolean {
+  if (!t) return false;
+  if (t.tagName === 'INPUT') return (t as HTMLInputElement).type !== 'range';
+  return t.tagName === 'TEXTAREA' || t.tagName === 'SELECT' || t.isContentEditable;
+}
+
+/** Keys for the common actions. Typing in a field never triggers a shortcut (except Esc = e-stop). */
 export function installShortcuts(a: ShortcutActions): (extra: Partial<ShortcutActions>) => void {
   const actions: ShortcutActions = { ...a };
   window.addEventListener('keydown', (e: KeyboardEvent) => {
     if (e.key === 'Escape' && actions.estop) { actions.estop(); e.preventDefault(); return; }
-    const t = e.target as HTMLElement | null;
-    if (t && (t.tagName === 'INPUT' || t.tagName === 'TEXTAREA' || t.tagName === 'SELECT' || t.isContentEditable)) return;
+    if (ownsKeys(e.target as HTMLElement | null)) return;
     const mod = e.ctrlKey || e.metaKey;
     const k = e.key.toLowerCase();
     if (mod && k === 'z') { (e.shiftKey ? actions.redo : actions.undo)(); e.preventDefault(); return; }

@@ -43,6 +43,20 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('plays with Space and steps with . right after the timeline was dragged', async () => {
+    const { page } = app;
+    const box = (await page.locator('#sim-scrub').boundingBox())!;
+    await page.mouse.click(box.x + box.width * 0.3, box.y + box.height / 2);
+    const t0 = await page.evaluate(() => (window as any).__latticework.sim.time as number);
+    expect(t0).toBeGreaterThan(0);
+    await page.keyboard.press('.');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.time as number)).toBeGreaterThan(t0);
+    await page.keyboard.press(' ');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.playing as boolean)).toBe(true);
+    await page.keyboard.press(' ');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.playing as boolean)).toBe(false);
+  });
+
   it('says what is wrong with a malformed plan file and keeps the loaded plan', async () => {
     const { page } = app;
     await page.setInputFiles('#sim-load', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/plan","version":1,"gravity":true,"seed":[],"target":[],"stations":[],"robots":[],"motions":[{"robot":"R1","t0":"5","t1":1}],"stats":{"makespan_s":1,"motions":1}}') });
