@@ -106,7 +106,8 @@ const design = new DesignPanel($('#tab-design'), history, {
   frame: () => viewer.frameAll(),
 });
 
-doc.onChange(() => { design.endPreview(); updateSliceRange(); refresh(); });
+// Ending a preview shows the design (one rebuild); otherwise rebuild here.
+doc.onChange(() => { updateSliceRange(); if (!design.endPreview()) refresh(); });
 slice.addEventListener('input', () => { sliceOut.textContent = sliceTop() === Infinity ? 'all' : String(sliceTop()); refresh(); });
 
 function undo(): void { const c = history.undo(); say(c ? `undid ${c.label}` : 'nothing to undo'); }

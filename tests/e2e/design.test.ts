@@ -125,6 +125,28 @@ describe('design view in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('applies the f-rep on preview without evaluating it again, rebuilding the view once, and undoes as one edit', async () => {
+    const { page } = app;
+    const before = await count(page);
+    await page.fill('#frep', 'sphere(3)');
+    await page.waitForFunction(() => document.querySelector('#frep-info')?.textContent?.startsWith('preview:'));
+    const n = Number((await page.textContent('#frep-info'))!.match(/preview: (\d+)/)![1]);
+    // Count the view's structure rebuilds (each costs ~2 s at 268 000 voxels on this machine).
+    await page.evaluate(() => {
+      const v = (window as any).__latticework.viewer, own = v.setStructure.bind(v);
+      (window as any).__rebuilds = 0;
+      v.setStructure = (...a: unknown[]) => { (window as any).__rebuilds++; return own(...a); };
+    });
+    await page.click('#frep-apply');
+    expect(await count(page)).toBe(n);
+    expect(await page.evaluate(() => (window as any).__rebuilds)).toBe(1);
+    expect(await page.textContent('#frep-info')).toBe('');
+    await page.evaluate(() => { const v = (window as any).__latticework.viewer; delete v.setStructure; });
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(before);
+    expect(app.errors).toEqual([]);
+  });
+
   it('loads a preset with its seed and stations and reports a bad parameter inline', async () => {
     const { page } = app;
     await loadPreset(page, 'plate', '4x3');

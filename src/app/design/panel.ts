@@ -46,7 +46,8 @@ export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, m
 export class DesignPanel {
   readonly el: Record<string, HTMLElement> = {};
   private previewTimer: ReturnType<typeof setTimeout> | null = null;
-  private lastPreview: DesignSnapshot | null = null;
+  /** The preview on view and the f-rep text and bounds it was evaluated for (frepKey). */
+  private lastPreview: { key: string; design: DesignSnapshot } | null = null;
 
   constructor(host: HTMLElement, private readonly history: History, private readonly hooks: DesignHooks) {
     const keep = <T extends HTMLElement>(id: string, e: T): T => { e.id = id; this.el[id] = e; return e; };
@@ -132,19 +133,16 @@ export class DesignPanel {
     this.previewTimer = setTimeout(() => this.preview(true), 120);
   }
 
-  /**
-   * Evaluates the f-rep and shows it, or shows the error with a caret under its column. `live` (while
-   * typing) skips bounds over LIVE_FREP_CELLS and says so; Apply evaluates up to the CLI's limit.
-   */
-  preview(live = false): Parsed<DesignSnapshot> {
+  /** The f-rep text and bounds as one key: a preview of the same key is what Apply would evaluate. */
+  private frepKey(): string {
+    const { lo, hi } = this.bounds();
+    return `${lo.join()}/${hi.join()}/${(this.el['frep'] as HTMLTextAreaElement).value}`;
+  }
+
+  /** Evaluates the f-rep over the bounds; an error is shown with a caret under its column. */
+  private evaluate(): Parsed<DesignSnapshot> {
     const text = (this.el['frep'] as HTMLTextAreaElement).value;
     const { lo, hi } = this.bounds();
-    const cells = [0, 1, 2].reduce((n, a) => n * Math.max(0, hi[a] - lo[a] + 1), 1);
-    if (live && cells > LIVE_FREP_CELLS && cells <= DEFAULT_FREP_MAX_CELLS) {
-      this.showError('frep-error', null);
-      this.el['frep-info'].textContent = `${cells} cells: no live preview above ${LIVE_FREP_CELLS}; Apply evaluates it`;
-      return { ok: false, error: 'preview skipped' };
-    }
     const r = frepDesign(text, lo, hi, this.history.doc.pitch_mm);
     if (!r.ok) {
       const caret = r.column !== undefined ? `\n${text.split('\n')[0]}\n${' '.repeat(Math.max(0, r.column - 1))}^` : '';
@@ -153,27 +151,50 @@ export class DesignPanel {
       return r;
     }
     this.showError('frep-error', null);
-    this.lastPreview = { ...r.value, seed: [], stations: [] };
+    return { ok: true, value: { ...r.value, seed: [], stations: [] } };
+  }
+
+  /**
+   * Evaluates the f-rep and shows it, or shows the error with a caret under its column. `live` (while
+   * typing) skips bounds over LIVE_FREP_CELLS and says so; Apply evaluates up to the CLI's limit.
+   */
+  preview(live = false): Parsed<DesignSnapshot> {
+    const { lo, hi } = this.bounds();
+    const cells = [0, 1, 2].reduce((n, a) => n * Math.max(0, hi[a] - lo[a] + 1), 1);
+    if (live && cells > LIVE_FREP_CELLS && cells <= DEFAULT_FREP_MAX_CELLS) {
+      this.showError('frep-error', null);
+      this.el['frep-info'].textContent = `${cells} cells: no live preview above ${LIVE_FREP_CELLS}; Apply evaluates it`;
+      return { ok: false, error: 'preview skipped' };
+    }
+    const r = this.evaluate();
+    if (!r.ok) return r;
+    this.lastPreview = { key: this.frepKey(), design: r.value };
     this.el['frep-info'].textContent = `preview: ${r.value.voxels.length} voxels (Apply to keep)`;
-    this.hooks.preview(this.lastPreview);
+    this.hooks.preview(r.value);
     return r;
   }
 
-  /** Leaves preview mode (tab change, or the design changed under it). */
-  endPreview(): void {
-    if (!this.lastPreview) return;
+  /** Leaves preview mode (tab change, or the design changed under it); true when a preview was shown. */
+  endPreview(): boolean {
+    if (!this.lastPreview) return false;
     this.lastPreview = null;
     this.el['frep-info'].textContent = '';
     this.hooks.preview(null);
+    return true;
   }
 
+  /**
+   * Replaces the design with the f-rep: the preview on view when it is of this text and these bounds
+   * (no second evaluation), else evaluated now without showing a preview first. The change of design
+   * ends the preview, so the view is rebuilt once (a 268 000-voxel sphere took three rebuilds before).
+   */
   private applyFrep(): void {
-    const r = this.preview();
+    const shown = this.lastPreview?.key === this.frepKey() ? this.lastPreview.design : null;
+    const r: Parsed<DesignSnapshot> = shown ? { ok: true, value: shown } : this.evaluate();
     if (!r.ok) return;
-    const cur = this.history.doc.snapshot();
-    this.endPreview();
-    // The f-rep defines the target; a seed or station now inside it would be invalid, so they are dropped.
-    this.history.execute(new ReplaceDesign('f-rep', { ...r.value, seed: [], stations: [], pitch_mm: cur.pitch_mm }));
+    // The f-rep defines the target (evaluated at the design's pitch); a seed or station now inside it
+    // would be invalid, so they are dropped (evaluate() leaves none).
+    this.history.execute(new ReplaceDesign('f-rep', r.value));
     this.hooks.say(`f-rep applied: ${r.value.voxels.length} voxels`);
   }
 
