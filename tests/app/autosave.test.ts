@@ -37,7 +37,7 @@ describe('autosave', () => {
     const errors: string[] = [];
     const a = attachAutosave(doc, { getItem: () => null, setItem: () => { throw new Error('quota exceeded'); } }, (m) => errors.push(m));
     expect(() => a.flush()).not.toThrow();
-    expect(errors).toEqual(['autosave failed: quota exceeded']);
+    expect(errors).toEqual([expect.stringMatching(/^autosave failed: the design \(0\.0 MiB as JSON\) does not fit the browser's storage \(quota exceeded\); a reload brings back the last design that did, so Export JSON to keep this one$/)]);
   });
 });
 

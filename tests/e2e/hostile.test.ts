@@ -4,7 +4,7 @@ import type { ChildProcess } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import type { Page } from 'playwright-core';
 import { afterAll, describe, expect, it } from 'vitest';
-import { appPerSuite, openApp, startBridge } from './harness.ts';
+import { appPerSuite, loadPreset, openApp, startBridge } from './harness.ts';
 
 const example = JSON.parse(readFileSync('tests/fixtures/plan-contract-example.json', 'utf8'));
 
@@ -33,6 +33,16 @@ describe('bad input in the app', () => {
     expect(err.split('\n').at(-1)).toBe(`${' '.repeat(11)}^`);
     await page.click('#frep-apply');
     expect(await count(page)).toBe(before);
+    expect(app.errors).toEqual([]);
+  });
+
+  it('says a design too large for the browser storage is not autosaved, what a reload would do, and to export it', async () => {
+    const { page } = app;
+    // 80³ = 512 000 voxels, ~6 MiB as JSON: more than the ~5 MB a site may keep.
+    await loadPreset(page, 'cube', '80');
+    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
+    expect(await page.textContent('#status')).toMatch(/autosave failed: the design \([67]\.\d MiB as JSON\) does not fit the browser's storage \(.*\); a reload brings back the last design that did, so Export JSON to keep this one$/);
+    await page.keyboard.press('Control+z');
     expect(app.errors).toEqual([]);
   });
 

@@ -9,7 +9,8 @@ export interface KeyValueStore { getItem(k: string): string | null; setItem(k: s
 /**
  * Restores the last design from storage (returns false and leaves the document alone when there is
  * none or it is unreadable) and then saves after every change, debounced so a drag of edits writes once.
- * A full storage quota is reported through onError, never thrown: the design stays in memory.
+ * A full storage quota is reported through onError (with the design's size and the way out), never
+ * thrown: the design stays in memory.
  */
 export function attachAutosave(doc: DesignDocument, store: KeyValueStore, onError: (msg: string) => void, delayMs = 200): { restored: boolean; flush: () => void } {
   let restored = false;
@@ -21,8 +22,10 @@ export function attachAutosave(doc: DesignDocument, store: KeyValueStore, onErro
   let timer: ReturnType<typeof setTimeout> | null = null;
   const flush = (): void => {
     if (timer) { clearTimeout(timer); timer = null; }
-    try { store.setItem(AUTOSAVE_KEY, writeStructureText(doc.snapshot())); } catch (e) {
-      onError(`autosave failed: ${(e as Error).message}`);
+    const text = writeStructureText(doc.snapshot());
+    try { store.setItem(AUTOSAVE_KEY, text); } catch (e) {
+      // Browsers keep ~5 MB a site, ~400 000 voxels as JSON: say what that means for a reload, and the way out.
+      onError(`autosave failed: the design (${(text.length / 2 ** 20).toFixed(1)} MiB as JSON) does not fit the browser's storage (${(e as Error).message}); a reload brings back the last design that did, so Export JSON to keep this one`);
     }
   };
   doc.onChange(() => { if (timer) clearTimeout(timer); timer = setTimeout(flush, delayMs); });
