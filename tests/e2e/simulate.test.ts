@@ -43,6 +43,16 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('outlines faintly the voxels a replay has still to place, from its start', async () => {
+    const { page } = app;
+    await page.evaluate(() => (window as any).__latticework.sim.seek(0));
+    expect(await page.textContent('#sim-time')).toContain('0/1 placed');
+    await screenshot(page, 'simulate-ghost');
+    // Nothing placed yet: the pale blue pixels are the outline of the one target voxel (~840; ~100
+    // without it, from the robot's shading and the z axis).
+    expect((await pixelCensus(page)).voxel).toBeGreaterThan(400);
+  });
+
   it('plays with Space and steps with . right after the timeline was dragged', async () => {
     const { page } = app;
     const box = (await page.locator('#sim-scrub').boundingBox())!;

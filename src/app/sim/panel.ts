@@ -157,6 +157,7 @@ export class SimPanel {
   setActive(on: boolean): void {
     this.active = on;
     this.viewer.setMarks(on ? this.problemCells : null);
+    this.viewer.setGhost(on && this.plan ? this.plan.target : null);
     this.robots.group.visible = on && this.replay !== null;
     this.legend.hidden = !on || this.replay === null || this.colourMode === 'none';
     if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
@@ -292,6 +293,7 @@ export class SimPanel {
     robotSel.replaceChildren(...plan.robots.map((r, i) => h('option', { value: i }, r.id)));
     this.robots.setRobots(plan.robots.length);
     this.robots.group.visible = this.active;
+    if (this.active) this.viewer.setGhost(plan.target);
     (this.el['sim-scrub'] as HTMLInputElement).max = String(this.replay.makespan);
     this.gantt.set(plan);
     this.util.set(plan);

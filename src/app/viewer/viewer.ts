@@ -13,7 +13,7 @@ export const EXPOSED_ONLY_ABOVE = 400;
  * frame as prisms on SwiftShader; at that size a strut is a few pixels wide on screen anyway.
  */
 export const LINES_ABOVE_FACES = 4000;
-/** Most cells setMarks outlines (24 vertices each); a problem naming more is still listed in full. */
+/** Most cells setMarks outlines (24 vertices each; a problem naming more is still listed in full), and setGhost's limit. */
 export const MAX_MARKS = 20_000;
 
 export interface StructureView {
@@ -48,6 +48,7 @@ export class Viewer {
   private cursor: THREE.LineSegments;
   private boxPreview: THREE.LineSegments;
   private marks: THREE.LineSegments;
+  private ghost: THREE.LineSegments;
   readonly overlay = new THREE.Group();
   private lo: Vec3 = [0, 0, 0];
   private hi: Vec3 = [0, 0, 0];
@@ -89,7 +90,10 @@ export class Viewer {
     this.marks = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xff3b3b, depthTest: false }));
     this.marks.renderOrder = 1;
     this.marks.visible = false;
-    this.scene.add(this.cursor, this.boxPreview, this.marks);
+    // Faint and behind the struts: what a replay has still to place.
+    this.ghost = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x4cc9f0, transparent: true, opacity: 0.55, depthWrite: false }));
+    this.ghost.visible = false;
+    this.scene.add(this.cursor, this.boxPreview, this.marks, this.ghost);
 
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
@@ -306,7 +310,15 @@ export class Viewer {
    * Outlines cells in red over everything (the cells a failed plan names), at most MAX_MARKS of them,
    * or none with null. Returns how many are outlined.
    */
-  setMarks(cells: readonly Vec3[] | null): number {
+  setMarks(cells: readonly Vec3[] | null): number { return this.outline(this.marks, cells); }
+
+  /**
+   * Outlines a replay's target cells faintly, behind the struts, so the part still to be built shows;
+   * none with null, or when there are more than MAX_MARKS. Returns how many are outlined.
+   */
+  setGhost(cells: readonly Vec3[] | null): number { return this.outline(this.ghost, cells && cells.length <= MAX_MARKS ? cells : null); }
+
+  private outline(lines: THREE.LineSegments, cells: readonly Vec3[] | null): number {
     const n = Math.min(cells?.length ?? 0, MAX_MARKS);
     const edges = (this.cursor.geometry.getAttribute('position') as THREE.BufferAttribute).array;
     const pos = new Float32Array(n * edges.length);
@@ -316,9 +328,9 @@ export class Viewer {
         pos[i * edges.length + j] = edges[j] + c[0]; pos[i * edges.length + j + 1] = edges[j + 1] + c[1]; pos[i * edges.length + j + 2] = edges[j + 2] + c[2];
       }
     }
-    this.marks.geometry.dispose();
-    this.marks.geometry = new THREE.BufferGeometry().setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    this.marks.visible = n > 0;
+    lines.geometry.dispose();
+    lines.geometry = new THREE.BufferGeometry().setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    lines.visible = n > 0;
     this.requestRender();
     return n;
   }
