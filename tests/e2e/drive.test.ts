@@ -69,18 +69,24 @@ describe('drive tab against a running bridge with virtual robots', () => {
     // Connected by the first test; connect here when run alone.
     if (await page.isEnabled('#drive-connect') && !(await page.textContent('#drive-status'))!.startsWith('connected')) await page.click('#drive-connect');
     await page.waitForFunction(() => document.querySelector('#drive-status')?.textContent?.startsWith('connected'));
+    // The tab shows the last run (the test above's) until the bridge has checked this plan and started it.
+    const earlier = await page.textContent('#drive-run-state');
     await page.click('#drive-run');
+    await page.waitForFunction((was) => { const s = document.querySelector('#drive-run-state')?.textContent ?? ''; return s !== was && /^run-\d+: running$/.test(s); }, earlier, { timeout: 15_000 });
     const done = () => page.textContent('#drive-run-robots tr[data-robot=R1] td[data-field=done]');
     await page.waitForFunction(() => /^ [1-9]\d* \//.test(document.querySelector('#drive-run-robots tr[data-robot=R1] td[data-field=done]')?.textContent ?? ''), null, { timeout: 15_000 });
-    expect(await page.textContent('#drive-run-state')).toMatch(/^run-\d+: running$/);
     expect(await done()).toMatch(new RegExp(` / ${total}$`));
     expect(await page.textContent('#drive-run-robots tr[data-robot=R1] td[data-field=now]')).toMatch(/^motion \d+ \w+ (started|done)$/);
     await screenshot(page, 'drive-run-progress');
     await page.click('#estop');
     await page.waitForSelector('#drive-run-state[data-state=stopped]', { timeout: 10_000 });
-    const stoppedAt = Number((await done())!.match(/(\d+) \//)![1]);
-    expect(stoppedAt).toBeLessThan(total);
-    expect(await page.textContent('#drive-run-robots tr[data-robot=R1] td[data-field=now]')).toBe(`stopped at motion ${stoppedAt}: emergency stop`);
+    // A motion that finished just as the stop arrived moves both figures on by one: wait until they agree.
+    const row = '#drive-run-robots tr[data-robot=R1]';
+    await page.waitForFunction((sel) => {
+      const done = document.querySelector(`${sel} td[data-field=done]`)?.textContent?.match(/(\d+) \//)?.[1];
+      return document.querySelector(`${sel} td[data-field=now]`)?.textContent === `stopped at motion ${done}: emergency stop`;
+    }, row, { timeout: 5000 });
+    expect(Number((await done())!.match(/(\d+) \//)![1])).toBeLessThan(total);
     await screenshot(page, 'drive-run-stopped');
     await page.click('#drive-release');
     await page.waitForSelector('#drive-log [data-op=release][data-stage=done]');
