@@ -1,10 +1,32 @@
 import { mkdirSync, readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { appPerSuite, loadPreset, pixelCensus, screenOf, screenshot, settled, waitReady } from './harness.ts';
+import { appPerSuite, loadPreset, openApp, pixelCensus, screenOf, screenshot, settled, waitReady } from './harness.ts';
 
 const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
 const has = (page: Page, c: number[]) => page.evaluate((q) => (window as any).__latticework.doc.has(...q) as boolean, c);
+
+describe('the page in a window that changes size', () => {
+  it('keeps the tabs on screen and the view filling the rest when the window is made narrow and short, then wide again', async () => {
+    const { page, errors } = await openApp();
+    const box = (sel: string) => page.locator(sel).boundingBox().then((b) => b!);
+    for (const [width, height] of [[800, 600], [600, 480], [1280, 800]]) {
+      await page.setViewportSize({ width, height });
+      await settled(page);
+      await settled(page);
+      const side = await box('#side'), view = await box('#view'), tabs = await box('.tabs');
+      expect(tabs.y + tabs.height).toBeLessThanOrEqual(height);
+      expect(side.y + side.height).toBeLessThanOrEqual(height + 1);
+      expect(side.height).toBeGreaterThan(100);
+      // The canvas draws at its new size (no stale, larger drawing buffer).
+      const canvas = await page.$eval('#canvas', (c) => ({ w: (c as HTMLCanvasElement).clientWidth, h: (c as HTMLCanvasElement).clientHeight }));
+      expect(canvas).toEqual({ w: Math.round(view.width), h: Math.round(view.height) });
+    }
+    await screenshot(page, 'resized');
+    expect(errors).toEqual([]);
+    await page.context().close();
+  });
+});
 
 describe('design view in Chromium', () => {
   const app = appPerSuite();
@@ -103,6 +125,28 @@ describe('design view in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('applies the f-rep on preview without evaluating it again, rebuilding the view once, and undoes as one edit', async () => {
+    const { page } = app;
+    const before = await count(page);
+    await page.fill('#frep', 'sphere(3)');
+    await page.waitForFunction(() => document.querySelector('#frep-info')?.textContent?.startsWith('preview:'));
+    const n = Number((await page.textContent('#frep-info'))!.match(/preview: (\d+)/)![1]);
+    // Count the view's structure rebuilds (each costs ~2 s at 268 000 voxels on this machine).
+    await page.evaluate(() => {
+      const v = (window as any).__latticework.viewer, own = v.setStructure.bind(v);
+      (window as any).__rebuilds = 0;
+      v.setStructure = (...a: unknown[]) => { (window as any).__rebuilds++; return own(...a); };
+    });
+    await page.click('#frep-apply');
+    expect(await count(page)).toBe(n);
+    expect(await page.evaluate(() => (window as any).__rebuilds)).toBe(1);
+    expect(await page.textContent('#frep-info')).toBe('');
+    await page.evaluate(() => { const v = (window as any).__latticework.viewer; delete v.setStructure; });
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(before);
+    expect(app.errors).toEqual([]);
+  });
+
   it('loads a preset with its seed and stations and reports a bad parameter inline', async () => {
     const { page } = app;
     await loadPreset(page, 'plate', '4x3');
@@ -153,6 +197,21 @@ describe('design view in Chromium', () => {
     await page.fill('#slice', max!);
     expect(await page.textContent('#slice-out')).toBe('all');
     expect(await faces()).toBe(all);
+  });
+
+  it('offers the design tools only in the design tab, and Clear says what it removed and how to get it back', async () => {
+    const { page } = app;
+    await page.click('[data-tab=simulate]');
+    expect(await page.isDisabled('[data-tool=add]')).toBe(true);
+    expect(await page.textContent('#status')).not.toContain('tool:');
+    await page.click('[data-tab=design]');
+    expect(await page.isDisabled('[data-tool=add]')).toBe(false);
+    expect(await page.textContent('#status')).toContain('tool: add');
+    const n = await count(page);
+    await page.click('#clear');
+    expect(await page.textContent('#status')).toMatch(new RegExp(`^0 voxels · .* · tool: add · cleared ${n} voxels \\(Ctrl\\+Z brings them back\\)$`));
+    await page.keyboard.press('Control+z');
+    expect(await count(page)).toBe(n);
   });
 
   it('exports the design as .vox and imports it back, and names the problem of a malformed file inline', async () => {

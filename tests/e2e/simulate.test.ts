@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
-import { appPerSuite, loadPreset, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
+import { appPerSuite, loadPreset, openApp, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import type { Page } from 'playwright-core';
@@ -43,6 +43,30 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
+  it('outlines faintly the voxels a replay has still to place, from its start', async () => {
+    const { page } = app;
+    await page.evaluate(() => (window as any).__latticework.sim.seek(0));
+    expect(await page.textContent('#sim-time')).toContain('0/1 placed');
+    await screenshot(page, 'simulate-ghost');
+    // Nothing placed yet: the pale blue pixels are the outline of the one target voxel (~840; ~100
+    // without it, from the robot's shading and the z axis).
+    expect((await pixelCensus(page)).voxel).toBeGreaterThan(400);
+  });
+
+  it('plays with Space and steps with . right after the timeline was dragged', async () => {
+    const { page } = app;
+    const box = (await page.locator('#sim-scrub').boundingBox())!;
+    await page.mouse.click(box.x + box.width * 0.3, box.y + box.height / 2);
+    const t0 = await page.evaluate(() => (window as any).__latticework.sim.time as number);
+    expect(t0).toBeGreaterThan(0);
+    await page.keyboard.press('.');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.time as number)).toBeGreaterThan(t0);
+    await page.keyboard.press(' ');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.playing as boolean)).toBe(true);
+    await page.keyboard.press(' ');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.playing as boolean)).toBe(false);
+  });
+
   it('says what is wrong with a malformed plan file and keeps the loaded plan', async () => {
     const { page } = app;
     await page.setInputFiles('#sim-load', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format":"latticework/plan","version":1,"gravity":true,"seed":[],"target":[],"stations":[],"robots":[],"motions":[{"robot":"R1","t0":"5","t1":1}],"stats":{"makespan_s":1,"motions":1}}') });
@@ -74,10 +98,16 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('cancels a running plan and stays ready for the next one', async () => {
+  it('shows a running plan as under way with the seconds it has taken, keeps the page free, and cancels it', async () => {
     const { page } = app;
     await cubeWithRobots(page, 8, 3);
     await page.click('#sim-plan');
+    await page.waitForFunction(() => /^planning 512 voxels with 3 robots… [1-9]\d* s \(Cancel stops it\)$/.test(document.querySelector('#sim-message')?.textContent ?? ''), null, { timeout: 5000 });
+    // No fraction is known, so the bar is indeterminate rather than stuck at 0.
+    expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).position)).toBe(-1);
+    // The planner is in a worker: the page's own thread stays free (a timer fires at once).
+    const lag = await page.evaluate(() => new Promise<number>((r) => { const t0 = performance.now(); setTimeout(() => r(performance.now() - t0), 0); }));
+    expect(lag).toBeLessThan(250);
     await page.click('#sim-cancel');
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled');
     expect(await page.isDisabled('#sim-plan')).toBe(false);
@@ -100,6 +130,71 @@ describe('simulate tab in Chromium', () => {
     await page.selectOption('#sim-colour', 'rank');
     expect(await page.textContent('#legend')).toMatch(/^rank \(stepped front\)/);
     await screenshot(page, 'simulate-stepped-two-robots');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('lists why a design cannot be built one problem a line, within the panel, and outlines the cells it names in red', async () => {
+    // A page of its own: no plan from the tests above in the view (a robot's red would count).
+    const fresh = await openApp();
+    const { page } = fresh;
+    // A beam and four voxels in the air, each with nothing below.
+    const floating = { format: 'latticework/structure', version: 1, pitch_mm: 101.6, voxels: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [1, 0, 2], [5, 0, 3], [7, 0, 3], [9, 0, 3]] };
+    await page.click('[data-tab=design]');
+    await page.setInputFiles('#import', { name: 'floating.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(floating)) });
+    await page.waitForFunction(() => (window as any).__latticework.doc.count === 7);
+    await page.click('[data-tab=simulate]');
+    await page.fill('#sim-robots', '1');
+    await page.fill('#sim-stations', '1');
+    const red = async () => (await pixelCensus(page)).red;
+    const base = await red(); // the x axis
+    const msg = await planInSimulate(page);
+    const lines = msg!.split('\n');
+    expect(lines[0]).toBe('the structure cannot be built: 4 problems, their 4 cells outlined in red');
+    expect(lines.slice(1, 4)).toEqual([expect.stringMatching(/^• .*\[1,0,2\]$/), expect.stringMatching(/^• .*\[5,0,3\]$/), expect.stringMatching(/^• .*\[7,0,3\]$/)]);
+    expect(lines[4]).toBe('… and 1 more');
+    // Every line fits the panel: nothing is cut off at its edge.
+    expect(await page.$eval('#sim-message', (e) => e.scrollWidth <= e.clientWidth)).toBe(true);
+    await screenshot(page, 'simulate-unbuildable');
+    expect(await red()).toBeGreaterThan(base + 50);
+    // The outlines belong to this tab and this design.
+    await page.click('[data-tab=design]');
+    expect(await red()).toBe(base);
+    await page.click('[data-tab=simulate]');
+    expect(await red()).toBeGreaterThan(base + 50);
+    await page.click('[data-tab=design]');
+    await page.keyboard.press('Control+z');
+    await page.click('[data-tab=simulate]');
+    expect(await red()).toBe(base);
+    expect(fresh.errors).toEqual([]);
+    await page.context().close();
+  });
+
+  it("scrubs a 10³ cube's one-robot plan (over 20 000 motions) in well under a frame a step, and plays all of it at 100 000× in seconds", async () => {
+    const { page } = app;
+    await cubeWithRobots(page, 10, 1);
+    await page.fill('#sim-stations', '1');
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
+    expect(Number(await page.textContent('#sim-stats td[data-stat=motions]'))).toBeGreaterThan(20_000);
+    // Each step of a drag along the timeline: the input handler's time, as the user's scrub drives it.
+    const steps = await page.evaluate(() => {
+      const scrub = document.querySelector('#sim-scrub') as HTMLInputElement, max = Number(scrub.max), ms: number[] = [];
+      for (let i = 1; i <= 30; i++) {
+        scrub.value = String((max * i) / 31);
+        const t0 = performance.now();
+        scrub.dispatchEvent(new Event('input'));
+        ms.push(performance.now() - t0);
+      }
+      return ms.sort((a, b) => a - b);
+    });
+    // The lower quartile: steps that place no voxel cost only the timeline. Measured on 2 cores: 7 ms at
+    // load 13, under 15 ms in the full suite at load 20; ≥ 30 ms when every step redrew all the bars.
+    // (Steps that place voxels also rebuild the view: median 11 ms at load 13, 45 ms at load 20.)
+    expect(steps[7]).toBeLessThan(15);
+    await page.selectOption('#sim-speed', '100000');
+    await page.click('#sim-play');
+    await playedToEnd(page, 15_000);
+    expect(await page.textContent('#sim-time')).toContain('1000/1000 placed');
+    await screenshot(page, 'simulate-cube10-end');
     expect(app.errors).toEqual([]);
   });
 

@@ -11,6 +11,7 @@ import { plansSingle, type PlanClient, type PlanRequest } from './worker-protoco
 import { GanttChart, UtilisationChart } from './charts.ts';
 import { orderColour, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
+import type { Vec3 } from '../../core/lattice/faces.ts';
 import { SEQUENCES, sequenceOf, type SequenceName } from '../../core/plan/sequence.ts';
 import { cellKey } from '../doc/document.ts';
 import { parsePlan, PlanFileError, type PlanDoc } from '../../core/plan/planfile.ts';
@@ -24,7 +25,10 @@ export interface SceneHooks {
   show(doc: DesignDocument | null, present: Set<number> | undefined, colouring: OrderColouring | null): void;
 }
 
-const SPEEDS = [1, 10, 60, 300, 1000];
+/** Playback speeds (simulated seconds per second); the top ones replay a 10³ cube's 77 h in minutes. */
+const SPEEDS = [1, 10, 60, 300, 1000, 10_000, 100_000];
+/** Problems of a failed plan listed under the Plan button; the rest are counted (and outlined in the view). */
+const SHOWN_PROBLEMS = 3;
 /** The build orders as the sequence select and the rank legend name them. */
 const ORDER_LABELS: Record<SequenceName, string> = { manhattan: 'algorithm 1: Manhattan', rank: 'algorithm 2: distance rank', stepped: 'stepped front', pyramid: 'stepped pyramid' };
 /** The sequence select's value for "no --sequence": the planners' own default, as on the command line. */
@@ -61,6 +65,8 @@ export class SimPanel {
   private frames: RobotFrames | null = null;
   private planningMs = 0;
   private active = false;
+  /** Cells the last failed plan named (outlined in the view while this tab shows), until the design changes. */
+  private problemCells: Vec3[] | null = null;
   readonly el: Record<string, HTMLElement> = {};
   private gantt: GanttChart;
   private util: UtilisationChart;
@@ -103,7 +109,7 @@ export class SimPanel {
       span('sim-message', 'note'),
       fieldset('Timeline',
         h('div', { class: 'row' }, btn('sim-play', 'Play', 'Play/pause (Space)'), btn('sim-back', '◀', 'Previous event (,)'), btn('sim-fwd', '▶', 'Next event (.)'),
-          sel('sim-speed', SPEEDS.map((s) => [String(s), `${s}×`])), btn('sim-export', 'Export plan')),
+          sel('sim-speed', SPEEDS.map((s) => [String(s), `${s.toLocaleString('en')}×`])), btn('sim-export', 'Export plan')),
         (() => { const r = h('input', { id: 'sim-scrub', type: 'range', min: 0, max: 1, step: 'any', value: 0, style: 'width:100%' }); this.el['sim-scrub'] = r; return r; })(),
         h('div', { class: 'row' }, span('sim-time'), h('label', { for: 'sim-colour' }, 'colour'), sel('sim-colour', [['sequence', 'sequence index'], ['rank', 'rank in the order planned'], ['none', 'plain']])),
       ),
@@ -134,7 +140,7 @@ export class SimPanel {
       if (file) void this.loadFile(file);
     });
     for (const id of ['sim-robots', 'sim-stations', 'sim-layout']) this.el[id].addEventListener('input', () => this.syncDefaultOrder());
-    design.onChange(() => this.syncDefaultOrder());
+    design.onChange(() => { this.syncDefaultOrder(); this.markProblems(null); });
     this.syncDefaultOrder();
     // checkRobot takes ~0.2 s, so typing is debounced rather than checked on every key.
     let geometryTimer: ReturnType<typeof setTimeout> | null = null;
@@ -150,6 +156,8 @@ export class SimPanel {
   /** The tab became visible or hidden; the 3D view shows the plan only while it is visible. */
   setActive(on: boolean): void {
     this.active = on;
+    this.viewer.setMarks(on ? this.problemCells : null);
+    this.viewer.setGhost(on && this.plan ? this.plan.target : null);
     this.robots.group.visible = on && this.replay !== null;
     this.legend.hidden = !on || this.replay === null || this.colourMode === 'none';
     if (!on) { this.pause(); this.scene.show(null, undefined, null); this.viewer.requestRender(); return; }
@@ -216,21 +224,50 @@ export class SimPanel {
   async runPlan(): Promise<void> {
     if (this.design.count === 0) { this.say('the design is empty: add voxels first', true); return; }
     this.pause();
-    this.say('planning…');
+    this.markProblems(null);
+    const request = this.request();
     const progress = this.el['sim-progress'] as HTMLProgressElement;
-    progress.value = 0;
+    // The core planners report no fraction done, so the bar runs indeterminate and the seconds count;
+    // a planner that does report (done > 0) gets a determinate bar.
+    progress.removeAttribute('value');
+    const t0 = performance.now();
+    const what = `${request.structure.voxels.length} voxels with ${request.robots} robot${request.robots === 1 ? '' : 's'}`;
+    let measured = '';
+    const tick = () => this.say(`planning ${what}… ${Math.floor((performance.now() - t0) / 1000)} s${measured} (Cancel stops it)`);
+    tick();
+    const timer = setInterval(tick, 1000);
     this.syncButtons(true);
-    const outcome = await this.client.run(this.request(), (done, total, phase) => {
-      progress.value = total > 0 ? done / total : 0;
-      this.say(`planning: ${phase} ${done}/${total}`);
+    const outcome = await this.client.run(request, (done, total, phase) => {
+      if (total <= 0 || done <= 0) return;
+      progress.value = done / total;
+      measured = ` · ${phase} ${done}/${total}`;
+      tick();
     });
+    clearInterval(timer);
     this.syncButtons();
     if (outcome.status === 'cancelled') { this.say('planning cancelled'); progress.value = 0; return; }
-    if (outcome.status === 'failed') { this.say(outcome.message, true); progress.value = 0; return; }
+    if (outcome.status === 'failed') {
+      progress.value = 0;
+      const problems = outcome.problems ?? [];
+      if (problems.length === 0) { this.say(outcome.message, true); return; }
+      const cells = problems.flatMap((p) => p.cells);
+      const marked = this.markProblems(cells);
+      const list = problems.slice(0, SHOWN_PROBLEMS).map((p) => `• ${p.message}`);
+      if (problems.length > SHOWN_PROBLEMS) list.push(`… and ${problems.length - SHOWN_PROBLEMS} more`);
+      const where = marked === 0 ? '' : marked < cells.length ? `, the first ${marked} of their ${cells.length} cells outlined in red` : `, ${cells.length === 1 ? 'its cell' : `their ${cells.length} cells`} outlined in red`;
+      this.say(`${outcome.message}: ${problems.length} problem${problems.length === 1 ? '' : 's'}${where}\n${list.join('\n')}`, true);
+      return;
+    }
     progress.value = 1;
     this.planningMs = outcome.elapsed_ms;
     this.setPlan(outcome.plan as LoadedPlan);
     this.say(`planned in ${(outcome.elapsed_ms / 1000).toFixed(2)} s`);
+  }
+
+  /** Outlines the cells a failed plan named (shown while this tab is), or clears them; returns how many are outlined. */
+  private markProblems(cells: Vec3[] | null): number {
+    this.problemCells = cells && cells.length ? cells : null;
+    return this.viewer.setMarks(this.active ? this.problemCells : null);
   }
 
   /** Loads a plan file (picked or dropped) for replay; a malformed or invalid one is refused with one line. */
@@ -246,6 +283,7 @@ export class SimPanel {
 
   setPlan(plan: LoadedPlan): void {
     this.pause();
+    this.markProblems(null);
     this.plan = plan;
     this.replay = new Replay(plan);
     this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations });
@@ -255,6 +293,7 @@ export class SimPanel {
     robotSel.replaceChildren(...plan.robots.map((r, i) => h('option', { value: i }, r.id)));
     this.robots.setRobots(plan.robots.length);
     this.robots.group.visible = this.active;
+    if (this.active) this.viewer.setGhost(plan.target);
     (this.el['sim-scrub'] as HTMLInputElement).max = String(this.replay.makespan);
     this.gantt.set(plan);
     this.util.set(plan);
