@@ -32,6 +32,9 @@ export function fileProblem(e: unknown, path: string): string {
   return (e instanceof Error ? e.message : String(e)).split('\n')[0];
 }
 
+/** The one-line failure of writing `path`, and why. */
+const cannotWrite = (cmd: string, path: string, why: string) => new CliError(`${cmd}: cannot write ${path}: ${why}`);
+
 /**
  * Where the data for `path` goes: `direct` (written in place), or a temporary file `temp` renamed over
  * `dest` (the file a link resolves to, else `path`) and given `mode` (an existing file's permission bits).
@@ -39,7 +42,7 @@ export function fileProblem(e: unknown, path: string): string {
 interface Target { direct: boolean; temp: string; dest: string; mode?: number }
 
 function target(cmd: string, path: string): Target {
-  const refuse = (why: string) => new CliError(`${cmd}: cannot write ${path}: ${why}`);
+  const refuse = (why: string) => cannotWrite(cmd, path, why);
   let dest = path, st;
   try {
     st = statSync(path, { throwIfNoEntry: false });
@@ -114,7 +117,7 @@ export function checkWritable(cmd: string, path: string): void {
   if (direct) return;
   track(temp);
   try { closeSync(openSync(temp, 'wx')); } catch (e) {
-    throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
+    throw cannotWrite(cmd, path, fileProblem(e, path));
   } finally { drop(temp, true); }
 }
 
@@ -126,7 +129,7 @@ export function writeFileWhole(cmd: string, path: string, data: string | Uint8Ar
     writeFileSync(t.temp, data, { mode: t.mode });
     if (!t.direct) place(t);
   } catch (e) {
-    throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
+    throw cannotWrite(cmd, path, fileProblem(e, path));
   } finally { if (!t.direct) drop(t.temp); }
 }
 
@@ -162,12 +165,12 @@ export function openWhole(cmd: string, path: string): OutStream {
     abort,
     commit: async () => {
       stream.end();
-      try { await finished(stream); } catch (e) { abort(); throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`); }
+      try { await finished(stream); } catch (e) { abort(); throw cannotWrite(cmd, path, fileProblem(e, path)); }
       if (settled) return;
       settled = true;
       if (t.direct) return;
       try { place(t); } catch (e) {
-        throw new CliError(`${cmd}: cannot write ${path}: ${fileProblem(e, path)}`);
+        throw cannotWrite(cmd, path, fileProblem(e, path));
       } finally { drop(t.temp); }
     },
   };
