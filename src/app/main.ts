@@ -1,7 +1,8 @@
 // Composition root: one document, one history, one viewer; the tabs only talk to these.
 import * as THREE from 'three';
-import { DesignDocument, keyCell } from './doc/document.ts';
+import { DesignDocument } from './doc/document.ts';
 import { History } from './doc/commands.ts';
+import { DesignJobs, type DesignWorkerLike } from './doc/design-jobs.ts';
 import { attachAutosave } from './doc/autosave.ts';
 import { Viewer } from './viewer/viewer.ts';
 import { ToolController, type Tool } from './design/tools.ts';
@@ -52,8 +53,7 @@ function sliceTop(): number {
   return Number(slice.value) >= Number(slice.max) ? Infinity : Number(slice.value);
 }
 function updateSliceRange(): void {
-  let top = 0;
-  for (const k of doc.voxels) top = Math.max(top, keyCell(k)[2]);
+  const top = Math.max(0, doc.voxels.bounds()?.max[2] ?? 0);
   const wasAll = Number(slice.value) >= Number(slice.max);
   slice.max = String(top + 1);
   if (wasAll) slice.value = slice.max;
@@ -93,10 +93,11 @@ function renderUndoButtons(): void {
 history.onChange(renderUndoButtons);
 renderUndoButtons();
 
+const jobs = new DesignJobs(() => new Worker(new URL('./doc/design.worker.ts', import.meta.url), { type: 'module' }) as unknown as DesignWorkerLike);
 const previewDoc = new DesignDocument();
 const design = new DesignPanel($('#tab-design'), history, {
   preview(s) {
-    if (s) previewDoc.load(s);
+    if (s) previewDoc.restore(s);
     display.doc = s ? previewDoc : doc;
     // Edits act on the design, which the preview hides, so the tools pause while it is shown.
     tools.enabled = s === null;
@@ -104,7 +105,7 @@ const design = new DesignPanel($('#tab-design'), history, {
   },
   say,
   frame: () => viewer.frameAll(),
-});
+}, jobs);
 
 // Ending a preview shows the design (one rebuild); otherwise rebuild here.
 doc.onChange(() => { updateSliceRange(); if (!design.endPreview()) refresh(); });
@@ -173,7 +174,7 @@ async function dropped(file: File, count: number): Promise<void> {
   if (count > 1) say(`read ${file.name}; drop one file at a time (${count - 1} more ignored)`, true);
 }
 
-const autosave = attachAutosave(doc, localStorage, (m) => say(m, true));
+const autosave = attachAutosave(doc, localStorage, (m) => say(m, true), 200, (s) => jobs.write(s));
 window.addEventListener('pagehide', () => autosave.flush());
 if (!autosave.restored) {
   // First visit: a small plate on the table so there is something to look at.

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { DesignDocument, cellKey, keyCell } from '../../src/app/doc/document.ts';
+import { DesignDocument, cellKey, designState, keyCell } from '../../src/app/doc/document.ts';
 import { EditVoxels, History, ReplaceDesign, boxCells } from '../../src/app/doc/commands.ts';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
 
@@ -100,7 +100,7 @@ describe('ReplaceDesign', () => {
     const doc = new DesignDocument();
     const h = new History(doc);
     h.execute(new EditVoxels('a', [[9, 9, 0]]));
-    h.execute(new ReplaceDesign('preset', { pitch_mm: 50, voxels: [[0, 0, 0]], seed: [[-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] }));
+    h.execute(new ReplaceDesign('preset', designState({ pitch_mm: 50, voxels: [[0, 0, 0]], seed: [[-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] })));
     expect(doc.snapshot()).toEqual({ pitch_mm: 50, voxels: [[0, 0, 0]], seed: [[-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] });
     h.undo();
     expect(doc.snapshot()).toEqual({ pitch_mm: 101.6, voxels: [[9, 9, 0]], seed: [], stations: [] });

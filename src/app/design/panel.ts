@@ -1,10 +1,11 @@
 import type { Vec3 } from '../../core/lattice/faces.ts';
 import { shapeFromSpec, ShapeError, SHAPE_FORMS } from '../../core/lattice/shapes.ts';
-import { compileFrepText, voxelizeFrep, FrepError, DEFAULT_FREP_MAX_CELLS } from '../../core/lattice/frep/index.ts';
+import { DEFAULT_FREP_MAX_CELLS } from '../../core/lattice/frep/index.ts';
 import { ReplaceDesign, type History } from '../doc/commands.ts';
-import { type DesignSnapshot } from '../doc/document.ts';
-import { DEFAULT_MAX_VOXELS } from '../../core/lattice/structure-file.ts';
-import { designFromStructure, readStructureText, readVoxBytes, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
+import { designState, type DesignState } from '../doc/document.ts';
+import { CellSet } from '../doc/cell-set.ts';
+import type { DesignJobs } from '../doc/design-jobs.ts';
+import { designFromStructure, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
 import { download, fieldset, h, numberOf, readFileBytes, row } from '../ui.ts';
 
 /** Largest f-rep preview evaluated on every keystroke; bigger bounds wait for Apply. */
@@ -18,38 +19,26 @@ const PRESETS = SHAPE_FORMS.map((form) => {
 
 export interface DesignHooks {
   /** Shows a design in the view without changing the document (f-rep preview), or null to stop. */
-  preview(s: DesignSnapshot | null): void;
+  preview(s: DesignState | null): void;
   say(msg: string, bad?: boolean): void;
   frame(): void;
-}
-
-/** Evaluates f-rep text over inclusive bounds into a design; errors point at the column. */
-export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, maxCells = DEFAULT_FREP_MAX_CELLS): Parsed<DesignSnapshot> & { column?: number } {
-  if (text.trim() === '') return { ok: false, error: 'f-rep: type an expression, e.g. sqrt(x^2+y^2+z^2)-3' };
-  try {
-    const grid = voxelizeFrep(compileFrepText(text), { min: lo, max: hi }, { maxCells });
-    if (grid.count === 0) return { ok: false, error: 'f-rep: no cell inside the bounds has f ≤ 0' };
-    if (grid.count > DEFAULT_MAX_VOXELS) return { ok: false, error: `f-rep: fills ${grid.count} cells, more than the ${DEFAULT_MAX_VOXELS} voxels of a structure` };
-    const voxels = grid.cells();
-    return designFromStructure({ pitch_mm, voxels });
-  } catch (e) {
-    if (e instanceof FrepError) return { ok: false, error: e.message, column: e.column };
-    throw e;
-  }
 }
 
 /**
  * Design tab: presets with their parameters, the f-rep editor (live preview, inline errors with a
  * caret under the column), import/export of structure JSON and .vox, and clearing. Every change to
- * the document goes through the history as one ReplaceDesign command.
+ * the document goes through the history as one ReplaceDesign command. F-rep evaluation and file
+ * reading run in the design worker (`jobs`), so the page only takes the resulting bits.
  */
 export class DesignPanel {
   readonly el: Record<string, HTMLElement> = {};
   private previewTimer: ReturnType<typeof setTimeout> | null = null;
   /** The preview on view and the f-rep text and bounds it was evaluated for (frepKey). */
-  private lastPreview: { key: string; design: DesignSnapshot } | null = null;
+  private lastPreview: { key: string; design: DesignState } | null = null;
+  /** Number of the latest f-rep evaluation asked for; an older one's result is dropped. */
+  private evaluation = 0;
 
-  constructor(host: HTMLElement, private readonly history: History, private readonly hooks: DesignHooks) {
+  constructor(host: HTMLElement, private readonly history: History, private readonly hooks: DesignHooks, private readonly jobs: DesignJobs) {
     const keep = <T extends HTMLElement>(id: string, e: T): T => { e.id = id; this.el[id] = e; return e; };
     const presetSel = keep('preset', h('select', {}, ...PRESETS.map((p) => h('option', { value: p.name }, p.params ? `${p.name}:${p.params}` : p.name))));
     const presetArg = keep('preset-arg', h('input', { type: 'text', value: PRESETS[0].example, size: 8, 'aria-label': 'preset parameters' }));
@@ -85,7 +74,7 @@ export class DesignPanel {
     this.el['frep'].addEventListener('input', () => this.schedulePreview());
     for (const id of ['frep-x0', 'frep-y0', 'frep-z0', 'frep-x1', 'frep-y1', 'frep-z1']) this.el[id].addEventListener('input', () => this.schedulePreview());
     this.el['frep'].addEventListener('focus', () => this.schedulePreview());
-    this.el['frep-apply'].addEventListener('click', () => this.applyFrep());
+    this.el['frep-apply'].addEventListener('click', () => void this.applyFrep());
     this.el['import'].addEventListener('change', () => {
       const input = this.el['import'] as HTMLInputElement;
       const file = input.files?.[0];
@@ -95,9 +84,9 @@ export class DesignPanel {
     this.el['export-json'].addEventListener('click', () => download('structure.json', writeStructureText(this.history.doc.snapshot())));
     this.el['export-vox'].addEventListener('click', () => this.exportVox());
     this.el['clear'].addEventListener('click', () => {
-      const s = this.history.doc.snapshot();
-      this.history.execute(new ReplaceDesign('clear', { ...s, voxels: [] }));
-      this.hooks.say(`cleared ${s.voxels.length} voxels (Ctrl+Z brings them back)`);
+      const n = this.history.doc.count;
+      this.history.execute(new ReplaceDesign('clear', { ...this.history.doc.capture(), voxels: new CellSet() }));
+      this.hooks.say(`cleared ${n} voxels (Ctrl+Z brings them back)`);
     });
   }
 
@@ -110,7 +99,7 @@ export class DesignPanel {
   private loadPreset(): void {
     const name = (this.el['preset'] as HTMLSelectElement).value;
     const arg = (this.el['preset-arg'] as HTMLInputElement).value.trim();
-    let parsed: Parsed<DesignSnapshot>;
+    let parsed: ReturnType<typeof designFromStructure>;
     try {
       parsed = designFromStructure(shapeFromSpec(arg ? `${name}:${arg}` : name));
     } catch (e) {
@@ -119,7 +108,7 @@ export class DesignPanel {
     }
     if (!parsed.ok) { this.showError('preset-error', parsed.error); return; }
     this.showError('preset-error', null);
-    this.history.execute(new ReplaceDesign(`preset ${name}${arg ? `:${arg}` : ''}`, parsed.value));
+    this.history.execute(new ReplaceDesign(`preset ${name}${arg ? `:${arg}` : ''}`, designState(parsed.value)));
     this.hooks.frame();
   }
 
@@ -130,7 +119,7 @@ export class DesignPanel {
 
   private schedulePreview(): void {
     if (this.previewTimer) clearTimeout(this.previewTimer);
-    this.previewTimer = setTimeout(() => this.preview(true), 120);
+    this.previewTimer = setTimeout(() => void this.preview(true), 120);
   }
 
   /** The f-rep text and bounds as one key: a preview of the same key is what Apply would evaluate. */
@@ -139,11 +128,16 @@ export class DesignPanel {
     return `${lo.join()}/${hi.join()}/${(this.el['frep'] as HTMLTextAreaElement).value}`;
   }
 
-  /** Evaluates the f-rep over the bounds; an error is shown with a caret under its column. */
-  private evaluate(): Parsed<DesignSnapshot> {
+  /**
+   * Evaluates the f-rep over the bounds in the worker; an error is shown with a caret under its column.
+   * Null when a newer evaluation was asked for meanwhile (that one shows its own outcome).
+   */
+  private async evaluate(): Promise<Parsed<DesignState> | null> {
     const text = (this.el['frep'] as HTMLTextAreaElement).value;
     const { lo, hi } = this.bounds();
-    const r = frepDesign(text, lo, hi, this.history.doc.pitch_mm);
+    const n = ++this.evaluation;
+    const r = await this.jobs.frep(text, lo, hi, this.history.doc.pitch_mm);
+    if (n !== this.evaluation) return null;
     if (!r.ok) {
       const caret = r.column !== undefined ? `\n${text.split('\n')[0]}\n${' '.repeat(Math.max(0, r.column - 1))}^` : '';
       this.showError('frep-error', `${r.error}${caret}`);
@@ -151,31 +145,34 @@ export class DesignPanel {
       return r;
     }
     this.showError('frep-error', null);
-    return { ok: true, value: { ...r.value, seed: [], stations: [] } };
+    return r;
   }
 
   /**
    * Evaluates the f-rep and shows it, or shows the error with a caret under its column. `live` (while
    * typing) skips bounds over LIVE_FREP_CELLS and says so; Apply evaluates up to the CLI's limit.
    */
-  preview(live = false): Parsed<DesignSnapshot> {
+  async preview(live = false): Promise<Parsed<DesignState> | null> {
     const { lo, hi } = this.bounds();
     const cells = [0, 1, 2].reduce((n, a) => n * Math.max(0, hi[a] - lo[a] + 1), 1);
     if (live && cells > LIVE_FREP_CELLS && cells <= DEFAULT_FREP_MAX_CELLS) {
       this.showError('frep-error', null);
       this.el['frep-info'].textContent = `${cells} cells: no live preview above ${LIVE_FREP_CELLS}; Apply evaluates it`;
+      this.evaluation++; // an evaluation still running is for other bounds
       return { ok: false, error: 'preview skipped' };
     }
-    const r = this.evaluate();
-    if (!r.ok) return r;
-    this.lastPreview = { key: this.frepKey(), design: r.value };
-    this.el['frep-info'].textContent = `preview: ${r.value.voxels.length} voxels (Apply to keep)`;
+    const key = this.frepKey();
+    const r = await this.evaluate();
+    if (!r?.ok) return r;
+    this.lastPreview = { key, design: r.value };
+    this.el['frep-info'].textContent = `preview: ${r.value.voxels.size} voxels (Apply to keep)`;
     this.hooks.preview(r.value);
     return r;
   }
 
   /** Leaves preview mode (tab change, or the design changed under it); true when a preview was shown. */
   endPreview(): boolean {
+    this.evaluation++; // nor may a preview still being evaluated appear after this
     if (!this.lastPreview) return false;
     this.lastPreview = null;
     this.el['frep-info'].textContent = '';
@@ -188,26 +185,25 @@ export class DesignPanel {
    * (no second evaluation), else evaluated now without showing a preview first. The change of design
    * ends the preview, so the view is rebuilt once (a 268 000-voxel sphere took three rebuilds before).
    */
-  private applyFrep(): void {
+  private async applyFrep(): Promise<void> {
     const shown = this.lastPreview?.key === this.frepKey() ? this.lastPreview.design : null;
-    const r: Parsed<DesignSnapshot> = shown ? { ok: true, value: shown } : this.evaluate();
-    if (!r.ok) return;
+    const r = shown ? { ok: true as const, value: shown } : await this.evaluate();
+    if (!r?.ok) return;
     // The f-rep defines the target (evaluated at the design's pitch); a seed or station now inside it
     // would be invalid, so they are dropped (evaluate() leaves none).
     this.history.execute(new ReplaceDesign('f-rep', r.value));
-    this.hooks.say(`f-rep applied: ${r.value.voxels.length} voxels`);
+    this.hooks.say(`f-rep applied: ${r.value.voxels.size} voxels`);
   }
 
   /** Replaces the design with a structure file (.json) or MagicaVoxel file (.vox), picked or dropped. */
   async importFile(file: File): Promise<void> {
     const read = await readFileBytes(file);
     if (!read.ok) { this.showError('file-error', read.error); return; }
-    const bytes = read.value;
-    const r = file.name.toLowerCase().endsWith('.vox') ? readVoxBytes(bytes) : readStructureText(new TextDecoder().decode(bytes));
+    const r = await this.jobs.read(file.name, read.value);
     if (!r.ok) { this.showError('file-error', `${file.name}: ${r.error}`); return; }
     this.showError('file-error', null);
     this.history.execute(new ReplaceDesign(`import ${file.name}`, r.value));
-    this.hooks.say(`imported ${file.name}: ${r.value.voxels.length} voxels`);
+    this.hooks.say(`imported ${file.name}: ${r.value.voxels.size} voxels`);
     this.hooks.frame();
   }
 

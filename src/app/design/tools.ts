@@ -74,7 +74,7 @@ export class ToolController {
     if (this.tool !== 'box') {
       const cmd = erase ? new EditVoxels(`remove voxel ${cell.join(',')}`, [], [cell]) : new EditVoxels(`add voxel ${cell.join(',')}`, [cell]);
       if (cmd.isNoop(this.history.doc)) { this.say(erase ? 'seed voxels are not removed by the remove tool' : 'that cell is already filled'); return; }
-      this.history.execute(cmd);
+      this.execute(cmd);
       return;
     }
     if (!this.corner) {
@@ -99,7 +99,15 @@ export class ToolController {
     const label = `${erase ? 'delete' : 'fill'} box ${a.join(',')} – ${b.join(',')}`;
     const cmd = erase ? new EditVoxels(label, [], cells) : new EditVoxels(label, cells);
     if (cmd.isNoop(this.history.doc)) { this.say('the box changes nothing'); return; }
-    this.history.execute(cmd);
-    this.say(label);
+    if (this.execute(cmd)) this.say(label);
+  }
+
+  /** Runs an edit; one that would spread the design over too large a box is refused in the status line. */
+  private execute(cmd: EditVoxels): boolean {
+    try { this.history.execute(cmd); return true; } catch (e) {
+      if (!(e instanceof RangeError)) throw e;
+      this.say(e.message, true);
+      return false;
+    }
   }
 }

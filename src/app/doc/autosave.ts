@@ -1,5 +1,5 @@
-import type { DesignDocument } from './document.ts';
-import { readStructureText, writeStructureText } from './io.ts';
+import { snapshotOf, type DesignDocument, type DesignState } from './document.ts';
+import { readStructureText, writeStructureText, type Parsed } from './io.ts';
 
 export const AUTOSAVE_KEY = 'latticework.design';
 
@@ -10,9 +10,13 @@ export interface KeyValueStore { getItem(k: string): string | null; setItem(k: s
  * Restores the last design from storage (returns false and leaves the document alone when there is
  * none or it is unreadable) and then saves after every change, debounced so a drag of edits writes once.
  * A full storage quota is reported through onError (with the design's size and the way out), never
- * thrown: the design stays in memory.
+ * thrown: the design stays in memory. `write` makes the text of a debounced save (the app's writes it
+ * in the design worker, handed a capture); flush() writes it in place (the page is going away).
  */
-export function attachAutosave(doc: DesignDocument, store: KeyValueStore, onError: (msg: string) => void, delayMs = 200): { restored: boolean; flush: () => void } {
+export function attachAutosave(
+  doc: DesignDocument, store: KeyValueStore, onError: (msg: string) => void, delayMs = 200,
+  write: (s: DesignState) => Promise<Parsed<string>> = async (s) => ({ ok: true, value: writeStructureText(snapshotOf(s)) }),
+): { restored: boolean; flush: () => void } {
   let restored = false;
   const saved = store.getItem(AUTOSAVE_KEY);
   if (saved) {
@@ -20,14 +24,24 @@ export function attachAutosave(doc: DesignDocument, store: KeyValueStore, onErro
     if (p.ok) { doc.load(p.value); doc.changed(); restored = true; } else onError(`autosaved design unreadable (${p.error}); starting empty`);
   }
   let timer: ReturnType<typeof setTimeout> | null = null;
-  const flush = (): void => {
-    if (timer) { clearTimeout(timer); timer = null; }
-    const text = writeStructureText(doc.snapshot());
+  const save = (text: string): void => {
     try { store.setItem(AUTOSAVE_KEY, text); } catch (e) {
       // Browsers keep ~5 MB a site, ~400 000 voxels as JSON: say what that means for a reload, and the way out.
       onError(`autosave failed: the design (${(text.length / 2 ** 20).toFixed(1)} MiB as JSON) does not fit the browser's storage (${(e as Error).message}); a reload brings back the last design that did, so Export JSON to keep this one`);
     }
   };
-  doc.onChange(() => { if (timer) clearTimeout(timer); timer = setTimeout(flush, delayMs); });
+  const flush = (): void => {
+    if (timer) { clearTimeout(timer); timer = null; }
+    save(writeStructureText(doc.snapshot()));
+  };
+  const later = async (): Promise<void> => {
+    timer = null;
+    const revision = doc.revision;
+    const r = await write(doc.capture());
+    // A change while the text was being written has scheduled its own save.
+    if (doc.revision !== revision || timer) return;
+    if (r.ok) save(r.value); else onError(`autosave failed: ${r.error}`);
+  };
+  doc.onChange(() => { if (timer) clearTimeout(timer); timer = setTimeout(() => void later(), delayMs); });
   return { restored, flush };
 }

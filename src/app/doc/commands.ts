@@ -1,5 +1,6 @@
 import type { Vec3 } from '../../core/lattice/faces.ts';
-import { cellKey, type DesignDocument, type DesignSnapshot } from './document.ts';
+import { cellKey, keyCell, type DesignDocument, type DesignState } from './document.ts';
+import { boundsOf } from '../../core/lattice/grid.ts';
 
 /** An edit of the design document that can be undone exactly. */
 export interface Command {
@@ -20,47 +21,55 @@ export class EditVoxels implements Command {
 
   /** True when doing it would change nothing (callers skip pushing such commands). */
   isNoop(doc: DesignDocument): boolean {
-    return !this.add.some((c) => !doc.voxels.has(cellKey(...c)) && !doc.seed.has(cellKey(...c))) &&
-      !this.remove.some((c) => doc.voxels.has(cellKey(...c)));
+    return !this.add.some((c) => !doc.solid(c[0], c[1], c[2])) && !this.remove.some((c) => doc.has(c[0], c[1], c[2]));
   }
 
+  /** Throws RangeError, changing nothing, when the added cells would spread the design over too large a box (cell-set.ts). */
   do(doc: DesignDocument): void {
     if (this.added === null || this.removed === null) {
+      const b = boundsOf(this.add);
+      if (b) doc.voxels.reserve(b);
       const added: number[] = [], removed: number[] = [];
       for (const c of this.add) {
-        const k = cellKey(c[0], c[1], c[2]);
-        if (!doc.voxels.has(k) && !doc.seed.has(k)) { doc.voxels.add(k); added.push(k); }
+        if (!doc.seed.has(c[0], c[1], c[2]) && doc.voxels.add(c[0], c[1], c[2])) added.push(cellKey(c[0], c[1], c[2]));
       }
-      for (const c of this.remove) {
-        const k = cellKey(c[0], c[1], c[2]);
-        if (doc.voxels.delete(k)) removed.push(k);
-      }
+      for (const c of this.remove) if (doc.voxels.delete(c[0], c[1], c[2])) removed.push(cellKey(c[0], c[1], c[2]));
       this.added = added; this.removed = removed;
     } else {
-      for (const k of this.added) doc.voxels.add(k);
-      for (const k of this.removed) doc.voxels.delete(k);
+      apply(doc, this.added, true); apply(doc, this.removed, false);
     }
     doc.changed();
   }
 
   undo(doc: DesignDocument): void {
-    for (const k of this.added ?? []) doc.voxels.delete(k);
-    for (const k of this.removed ?? []) doc.voxels.add(k);
+    apply(doc, this.added ?? [], false); apply(doc, this.removed ?? [], true);
     doc.changed();
   }
 }
 
-/** Replaces the whole design (preset, f-rep, import, clear); undo brings the previous one back. */
+/** Adds (or removes) the cells of packed keys, which a first do() recorded. */
+function apply(doc: DesignDocument, keys: number[], add: boolean): void {
+  const c: Vec3 = [0, 0, 0];
+  for (const k of keys) {
+    keyCell(k, c);
+    if (add) doc.voxels.add(c[0], c[1], c[2]); else doc.voxels.delete(c[0], c[1], c[2]);
+  }
+}
+
+/**
+ * Replaces the whole design (preset, f-rep, import, clear); undo brings the previous one back. Both
+ * are kept as bit sets (DesignState), so do and undo copy bits, not cell lists.
+ */
 export class ReplaceDesign implements Command {
-  private before: DesignSnapshot | null = null;
-  constructor(readonly label: string, private readonly after: DesignSnapshot) {}
+  private before: DesignState | null = null;
+  constructor(readonly label: string, private readonly after: DesignState) {}
   do(doc: DesignDocument): void {
-    this.before ??= doc.snapshot();
-    doc.load(this.after);
+    this.before ??= doc.capture();
+    doc.restore(this.after);
     doc.changed();
   }
   undo(doc: DesignDocument): void {
-    if (this.before) doc.load(this.before);
+    if (this.before) doc.restore(this.before);
     doc.changed();
   }
 }

@@ -1,4 +1,5 @@
 import type { Vec3 } from '../../core/lattice/faces.ts';
+import { CellSet } from './cell-set.ts';
 
 /**
  * Cells are packed into one integer key so a set of voxels is a Set<number>.
@@ -27,12 +28,36 @@ export function inCellRange(c: Vec3): boolean {
 
 export interface StationSpec { id: string; supply: Vec3 }
 
-/** Everything the design tab edits; plain data so it can be snapshotted, saved and sent to a worker. */
+/** Everything the design tab edits as cell lists (layer order): what files, presets and the planner take. */
 export interface DesignSnapshot {
   pitch_mm: number;
   voxels: Vec3[];
   seed: Vec3[];
   stations: StationSpec[];
+}
+
+/**
+ * The same content with the cells as bit sets: what the document holds and undo keeps, so that replacing
+ * or restoring a design of a million voxels copies kilobytes of bits instead of a million arrays.
+ * Treat one as immutable: the document copies it in and out.
+ */
+export interface DesignState {
+  pitch_mm: number;
+  voxels: CellSet;
+  seed: CellSet;
+  stations: StationSpec[];
+}
+
+const copyStations = (list: StationSpec[]): StationSpec[] => list.map((s) => ({ id: s.id, supply: [...s.supply] as Vec3 }));
+
+/** A state as cell lists in layer order (z, then y, then x), stable across sessions. */
+export function snapshotOf(s: DesignState): DesignSnapshot {
+  return { pitch_mm: s.pitch_mm, voxels: s.voxels.cells(), seed: s.seed.cells(), stations: copyStations(s.stations) };
+}
+
+/** A snapshot as a state; throws RangeError when its cells spread over more than MAX_BOX_CELLS (cell-set.ts). */
+export function designState(s: DesignSnapshot): DesignState {
+  return { pitch_mm: s.pitch_mm, voxels: CellSet.of(s.voxels), seed: CellSet.of(s.seed), stations: copyStations(s.stations) };
 }
 
 export type ChangeListener = (doc: DesignDocument) => void;
@@ -43,19 +68,16 @@ export type ChangeListener = (doc: DesignDocument) => void;
  */
 export class DesignDocument {
   pitch_mm = 101.6;
-  readonly voxels = new Set<number>();
-  readonly seed = new Set<number>();
+  readonly voxels = new CellSet();
+  readonly seed = new CellSet();
   stations: StationSpec[] = [];
   /** Increases on every change; views compare it to know whether to redraw. */
   revision = 0;
   private listeners: ChangeListener[] = [];
 
-  has(x: number, y: number, z: number): boolean { return this.voxels.has(cellKey(x, y, z)); }
+  has(x: number, y: number, z: number): boolean { return this.voxels.has(x, y, z); }
   /** A voxel or seed voxel occupies the cell (what a click can land on). */
-  solid(x: number, y: number, z: number): boolean {
-    const k = cellKey(x, y, z);
-    return this.voxels.has(k) || this.seed.has(k);
-  }
+  solid(x: number, y: number, z: number): boolean { return this.voxels.has(x, y, z) || this.seed.has(x, y, z); }
   get count(): number { return this.voxels.size; }
 
   onChange(fn: ChangeListener): () => void {
@@ -69,30 +91,21 @@ export class DesignDocument {
     for (const l of this.listeners) l(this);
   }
 
-  cells(set: Set<number> = this.voxels): Vec3[] {
-    return Array.from(set, (k) => keyCell(k));
+  /** The content as cell lists (snapshotOf). */
+  snapshot(): DesignSnapshot { return snapshotOf(this); }
+
+  /** A copy of the content as bit sets (cheap: see DesignState). */
+  capture(): DesignState {
+    return { pitch_mm: this.pitch_mm, voxels: this.voxels.clone(), seed: this.seed.clone(), stations: copyStations(this.stations) };
   }
 
-  snapshot(): DesignSnapshot {
-    return {
-      pitch_mm: this.pitch_mm,
-      voxels: sortCells(this.cells()),
-      seed: sortCells(this.cells(this.seed)),
-      stations: this.stations.map((s) => ({ id: s.id, supply: [...s.supply] as Vec3 })),
-    };
-  }
-
-  /** Replaces the whole content without notifying; commands call changed() afterwards. */
-  load(s: DesignSnapshot): void {
+  /** Replaces the whole content with a copy of `s` without notifying; commands call changed() afterwards. */
+  restore(s: DesignState): void {
     this.pitch_mm = s.pitch_mm;
-    this.voxels.clear(); this.seed.clear();
-    for (const c of s.voxels) this.voxels.add(cellKey(c[0], c[1], c[2]));
-    for (const c of s.seed) this.seed.add(cellKey(c[0], c[1], c[2]));
-    this.stations = s.stations.map((st) => ({ id: st.id, supply: [...st.supply] as Vec3 }));
+    this.voxels.assign(s.voxels); this.seed.assign(s.seed);
+    this.stations = copyStations(s.stations);
   }
-}
 
-/** Sorts cells by z, then y, then x: layer order, stable across sessions. */
-export function sortCells(cells: Vec3[]): Vec3[] {
-  return cells.sort((a, b) => a[2] - b[2] || a[1] - b[1] || a[0] - b[0]);
+  /** restore() from cell lists; throws RangeError as designState() does, leaving the document unchanged. */
+  load(s: DesignSnapshot): void { this.restore(designState(s)); }
 }

@@ -1,18 +1,26 @@
 import { parseStructureJson, stringifyStructure, StructureError, type StructureDoc } from '../../core/lattice/structure-file.ts';
 import { readVox, structureFromVox, voxFromStructure, writeVox, VoxError } from '../../core/lattice/vox.ts';
 import { CELL_LIMIT, inCellRange, type DesignSnapshot } from './document.ts';
+import { MAX_BOX_CELLS } from './cell-set.ts';
+import { boundsOf } from '../../core/lattice/grid.ts';
 
 /** Result of reading user-supplied data: the value, or one line saying what is wrong and where. */
 export type Parsed<T> = { ok: true; value: T } | { ok: false; error: string };
 
 /**
  * A structure (core format) as a design. The app packs cells into keys of ±CELL_LIMIT per axis,
- * a tighter range than the file format's, so larger coordinates are refused with the first offender.
+ * a tighter range than the file format's, so larger coordinates are refused with the first offender;
+ * and it keeps voxels (and seed) as bits over their box, so a box over MAX_BOX_CELLS is refused too.
  */
 export function designFromStructure(doc: StructureDoc): Parsed<DesignSnapshot> {
   for (const [name, list] of [['voxels', doc.voxels], ['seed', doc.seed ?? []], ...(doc.stations ?? []).map((s, i) => [`stations[${i}].supply`, [s.supply]] as const)] as const) {
     const bad = list.findIndex((c) => !inCellRange(c));
     if (bad >= 0) return { ok: false, error: `${name}[${bad}] = [${list[bad].join(',')}] is outside the ±${CELL_LIMIT} cells the editor handles` };
+  }
+  for (const [name, list] of [['voxels', doc.voxels], ['seed', doc.seed ?? []]] as const) {
+    const b = boundsOf(list);
+    const size = b ? [0, 1, 2].map((a) => b.max[a] - b.min[a] + 1) : [0];
+    if (size.reduce((p, n) => p * n, 1) > MAX_BOX_CELLS) return { ok: false, error: `${name} span ${size.join('×')} cells, more than the ${MAX_BOX_CELLS} cells of box the editor holds` };
   }
   return { ok: true, value: { pitch_mm: doc.pitch_mm, voxels: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] } };
 }

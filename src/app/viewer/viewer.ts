@@ -1,7 +1,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Vec3 } from '../../core/lattice/faces.ts';
-import { FACE_DIR } from '../../core/lattice/faces.ts';
+import type { VoxelGrid } from '../../core/lattice/grid.ts';
 import { faceStrutGeometry, FACE_ROTATIONS } from './cuboct.ts';
 import { walkRay, type RayHit } from './raywalk.ts';
 
@@ -17,12 +17,28 @@ export const LINES_ABOVE_FACES = 4000;
 export const MAX_MARKS = 20_000;
 
 export interface StructureView {
-  /** Cells to draw, each with an RGB colour 0..1. */
-  cells: Vec3[];
-  colour: (i: number, out: THREE.Color) => void;
-  /** Whether a cell is solid for exposure (voxels and seed together). */
-  solid: (x: number, y: number, z: number) => boolean;
+  /** The cells to draw (voxels and seed together); a face against another of them is not exposed. */
+  grid: VoxelGrid;
+  /** RGB 0..1 of a drawn cell. */
+  colour: (x: number, y: number, z: number, out: THREE.Color) => void;
 }
+
+/** Corner offsets (lattice units) of what one face draws, per face id: computed once, not per face. */
+const corners = (local: number[][], f: number): Float32Array => {
+  const v = new THREE.Vector3();
+  return Float32Array.from(local.flatMap((p) => v.set(p[0], p[1], p[2]).applyQuaternion(FACE_ROTATIONS[f]).toArray()));
+};
+const STRUT = [[0.5, 0.5, 0], [0.5, 0, 0.5], [0.5, -0.5, 0], [0.5, 0, -0.5]];
+/** The face's four struts as line segments: 8 points. */
+const LINE_CORNERS = [0, 1, 2, 3, 4, 5].map((f) => corners([0, 1, 2, 3].flatMap((s) => [STRUT[s], STRUT[(s + 1) % 4]]), f));
+/** The skin's quad just inside the face: 4 points. */
+const SKIN_CORNERS = [0, 1, 2, 3, 4, 5].map((f) => corners([[0.49, 0.5, 0.5], [0.49, -0.5, 0.5], [0.49, -0.5, -0.5], [0.49, 0.5, -0.5]], f));
+const FACE_NORMALS = [0, 1, 2, 3, 4, 5].map((f) => corners([[1, 0, 0]], f));
+/** Shading baked per face (a fixed light from above-front) keeps the fragment shader trivial. */
+const SKIN_SHADE = FACE_NORMALS.map((n) => 0.22 + 0.18 * Math.max(0, n[0] * 0.3 - n[1] * 0.5 + n[2] * 0.8));
+
+/** The faces a view draws: x, y, z, face id per face in `cells`, RGB per face in `rgb`. */
+interface FaceList { n: number; cells: Int32Array; rgb: Float32Array }
 
 /**
  * The 3D view. World units are lattice cells (1 = one pitch), +z up, the table top at z = -0.5.
@@ -137,22 +153,35 @@ export class Viewer {
    * cube draws 15k faces instead of 750k; past LINES_ABOVE_FACES faces, as lines.
    */
   setStructure(view: StructureView, pickSolid: (x: number, y: number, z: number) => boolean, extent: { lo: Vec3; hi: Vec3 }): void {
-    const exposedOnly = view.cells.length > EXPOSED_ONLY_ABOVE;
-    const faces: number[] = []; // pairs (cell index, face id)
-    view.cells.forEach((c, i) => {
-      for (let f = 0; f < 6; f++) {
-        if (exposedOnly && view.solid(c[0] + FACE_DIR[3 * f], c[1] + FACE_DIR[3 * f + 1], c[2] + FACE_DIR[3 * f + 2])) continue;
-        faces.push(i, f);
-      }
-    });
-    const n = faces.length / 2;
-    this.drawnFaces = n;
+    const faces = this.faceList(view);
+    this.drawnFaces = faces.n;
     this.pickSolid = pickSolid;
     this.lo = extent.lo; this.hi = extent.hi;
     this.fitTable();
-    if (n > LINES_ABOVE_FACES) this.drawLines(view, faces);
-    else this.drawPrisms(view, faces);
+    if (faces.n > LINES_ABOVE_FACES) this.drawLines(faces);
+    else this.drawPrisms(faces);
     this.requestRender();
+  }
+
+  /** The faces to draw, in one pass over the grid's bits; each cell's colour is asked for once. */
+  private faceList(view: StructureView): FaceList {
+    const g = view.grid;
+    const exposedOnly = g.count > EXPOSED_ONLY_ABOVE;
+    const n = exposedOnly ? g.exposedFaceCount() : 6 * g.count;
+    const cells = new Int32Array(4 * n), rgb = new Float32Array(3 * n), c3 = new THREE.Color();
+    let j = 0;
+    const add = (x: number, y: number, z: number, mask: number): void => {
+      view.colour(x, y, z, c3);
+      for (let f = 0; f < 6; f++) {
+        if ((mask & (1 << f)) === 0) continue;
+        cells[4 * j] = x; cells[4 * j + 1] = y; cells[4 * j + 2] = z; cells[4 * j + 3] = f;
+        rgb[3 * j] = c3.r; rgb[3 * j + 1] = c3.g; rgb[3 * j + 2] = c3.b;
+        j++;
+      }
+    };
+    if (exposedOnly) g.forEachExposed(add);
+    else g.forEach((x, y, z) => add(x, y, z, 63));
+    return { n, cells, rgb };
   }
 
   private clearMeshes(keep: THREE.Object3D | null): void {
@@ -164,23 +193,16 @@ export class Viewer {
     }
   }
 
-  private drawLines(view: StructureView, faces: number[]): void {
+  private drawLines(faces: FaceList): void {
     this.clearMeshes(null);
-    const n = faces.length / 2;
+    const { n, cells, rgb } = faces;
     const pos = new Float32Array(n * 8 * 3), col = new Float32Array(n * 8 * 3);
-    const corner = new THREE.Vector3(), c3 = new THREE.Color();
-    const local = [[0.5, 0.5, 0], [0.5, 0, 0.5], [0.5, -0.5, 0], [0.5, 0, -0.5]];
-    let k = 0;
-    for (let j = 0; j < n; j++) {
-      const c = view.cells[faces[2 * j]], q = FACE_ROTATIONS[faces[2 * j + 1]];
-      view.colour(faces[2 * j], c3);
-      for (let s = 0; s < 4; s++) {
-        for (const e of [local[s], local[(s + 1) % 4]]) {
-          corner.set(e[0], e[1], e[2]).applyQuaternion(q);
-          pos[k] = c[0] + corner.x; pos[k + 1] = c[1] + corner.y; pos[k + 2] = c[2] + corner.z;
-          col[k] = c3.r; col[k + 1] = c3.g; col[k + 2] = c3.b;
-          k += 3;
-        }
+    for (let j = 0, k = 0; j < n; j++) {
+      const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], off = LINE_CORNERS[cells[4 * j + 3]];
+      const r = rgb[3 * j], g = rgb[3 * j + 1], b = rgb[3 * j + 2];
+      for (let p = 0; p < 24; p += 3, k += 3) {
+        pos[k] = x + off[p]; pos[k + 1] = y + off[p + 1]; pos[k + 2] = z + off[p + 2];
+        col[k] = r; col[k + 1] = g; col[k + 2] = b;
       }
     }
     const g = new THREE.BufferGeometry();
@@ -189,33 +211,29 @@ export class Viewer {
     const lines = new THREE.LineSegments(g, this.lineMaterial);
     lines.frustumCulled = false;
     lines.raycast = () => {};
-    this.meshes.add(lines, this.shell(view, faces));
+    this.meshes.add(lines, this.shell(faces));
   }
 
   /**
    * A dark, lit skin just inside the exposed faces, so that in line mode the far side of the
    * structure does not show through and the faces read as a shaded solid.
    */
-  private shell(view: StructureView, faces: number[]): THREE.Mesh {
-    const n = faces.length / 2;
+  private shell(faces: FaceList): THREE.Mesh {
+    const { n, cells, rgb } = faces;
     const pos = new Float32Array(n * 4 * 3), nor = new Float32Array(n * 4 * 3), col = new Float32Array(n * 4 * 3);
     const idx = new Uint32Array(n * 6);
-    const v = new THREE.Vector3(), nn = new THREE.Vector3(), c3 = new THREE.Color();
-    const local = [[0.49, 0.5, 0.5], [0.49, -0.5, 0.5], [0.49, -0.5, -0.5], [0.49, 0.5, -0.5]];
     for (let j = 0; j < n; j++) {
-      const c = view.cells[faces[2 * j]], q = FACE_ROTATIONS[faces[2 * j + 1]];
-      view.colour(faces[2 * j], c3);
-      nn.set(1, 0, 0).applyQuaternion(q);
-      // Shading baked per face (a fixed light from above-front) keeps the fragment shader trivial.
-      c3.multiplyScalar(0.22 + 0.18 * Math.max(0, nn.x * 0.3 - nn.y * 0.5 + nn.z * 0.8));
+      const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], f = cells[4 * j + 3];
+      const off = SKIN_CORNERS[f], nn = FACE_NORMALS[f], shade = SKIN_SHADE[f];
+      const r = rgb[3 * j] * shade, g = rgb[3 * j + 1] * shade, b = rgb[3 * j + 2] * shade;
       for (let s = 0; s < 4; s++) {
-        v.set(local[s][0], local[s][1], local[s][2]).applyQuaternion(q);
         const k = (j * 4 + s) * 3;
-        pos[k] = c[0] + v.x; pos[k + 1] = c[1] + v.y; pos[k + 2] = c[2] + v.z;
-        nor[k] = nn.x; nor[k + 1] = nn.y; nor[k + 2] = nn.z;
-        col[k] = c3.r; col[k + 1] = c3.g; col[k + 2] = c3.b;
+        pos[k] = x + off[3 * s]; pos[k + 1] = y + off[3 * s + 1]; pos[k + 2] = z + off[3 * s + 2];
+        nor[k] = nn[0]; nor[k + 1] = nn[1]; nor[k + 2] = nn[2];
+        col[k] = r; col[k + 1] = g; col[k + 2] = b;
       }
-      idx.set([j * 4, j * 4 + 1, j * 4 + 2, j * 4, j * 4 + 2, j * 4 + 3], j * 6);
+      const v = j * 4, i = j * 6;
+      idx[i] = v; idx[i + 1] = v + 1; idx[i + 2] = v + 2; idx[i + 3] = v; idx[i + 4] = v + 2; idx[i + 5] = v + 3;
     }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
@@ -228,8 +246,8 @@ export class Viewer {
     return m;
   }
 
-  private drawPrisms(view: StructureView, faces: number[]): void {
-    const n = faces.length / 2;
+  private drawPrisms(faces: FaceList): void {
+    const { n, cells, rgb } = faces;
     let mesh = this.meshes.children.find((c) => c instanceof THREE.InstancedMesh) as THREE.InstancedMesh | undefined;
     this.clearMeshes(mesh ?? null);
     if (!mesh || mesh.instanceMatrix.count < n) {
@@ -241,11 +259,9 @@ export class Viewer {
     }
     const m = new THREE.Matrix4(), pos = new THREE.Vector3(), one = new THREE.Vector3(1, 1, 1), col = new THREE.Color();
     for (let j = 0; j < n; j++) {
-      const c = view.cells[faces[2 * j]];
-      m.compose(pos.set(c[0], c[1], c[2]), FACE_ROTATIONS[faces[2 * j + 1]], one);
+      m.compose(pos.set(cells[4 * j], cells[4 * j + 1], cells[4 * j + 2]), FACE_ROTATIONS[cells[4 * j + 3]], one);
       mesh.setMatrixAt(j, m);
-      view.colour(faces[2 * j], col);
-      mesh.setColorAt(j, col);
+      mesh.setColorAt(j, col.setRGB(rgb[3 * j], rgb[3 * j + 1], rgb[3 * j + 2]));
     }
     mesh.count = n;
     mesh.instanceMatrix.needsUpdate = true;
