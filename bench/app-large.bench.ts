@@ -78,7 +78,7 @@ export default async function bench(): Promise<void> {
   const server = await serveStatic(dist);
   const browser = await chromium.launch({ executablePath: CHROMIUM_PATH, args: CHROMIUM_ARGS });
   const row = (what: string, voxels: number, t: { longest: number; total: number; wall: number }) =>
-    console.log(`| ${what} | ${voxels} | ${t.longest.toFixed(0)} | ${t.total.toFixed(0)} | ${t.wall} |`);
+    console.log(`| ${what} | ${voxels} | ${t.longest.toFixed(0)} | ${t.total.toFixed(0)} | ${t.wall.toFixed(0)} |`);
   try {
     const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
     const page = await ctx.newPage();
@@ -104,20 +104,20 @@ export default async function bench(): Promise<void> {
     // ~905 000 voxels: typed (live preview), then Apply with STOP clicked 200 ms into it; the STOP
     // handler measures its input latency (now - the event's timestamp).
     const R = 60;
-    row('f-rep preview (typing)', 0, await longTasks(page, () => typeFrep(page, `sqrt(x^2+y^2+(z-${R})^2)-${R}`, R, 0)));
+    row('f-rep preview (typing)', 0, await profiled(page, 'preview-905k', () => longTasks(page, () => typeFrep(page, `sqrt(x^2+y^2+(z-${R})^2)-${R}`, R, 0))));
     const stop = (await page.locator('#estop').boundingBox())!;
     await page.evaluate(() => {
       const w = window as any;
       document.querySelector('#estop')!.addEventListener('click', () => { w.__stopEpoch = performance.timeOrigin + performance.now(); }, { once: true });
     });
     let clickedAt = 0;
-    const big = await longTasks(page, async () => {
+    const big = await profiled(page, 'apply-905k', () => longTasks(page, async () => {
       await page.evaluate(() => { setTimeout(() => (document.querySelector('#frep-apply') as HTMLButtonElement).click(), 0); });
       await page.waitForTimeout(200);
       // A raw mouse click (no actionability checks, which would wait for the page's thread).
       clickedAt = Date.now();
       await page.mouse.click(stop.x + stop.width / 2, stop.y + stop.height / 2);
-    });
+    }));
     row('f-rep Apply', await voxelCount(page), big);
     console.log(`STOP clicked 200 ms into that Apply: handled ${(await page.evaluate(() => (window as any).__stopEpoch) - clickedAt).toFixed(0)} ms after the click`);
     await ctx.close();

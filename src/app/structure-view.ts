@@ -21,7 +21,7 @@ export function orderColour(v: number, max: number, out: THREE.Color): THREE.Col
  * What the viewer draws for a document: target voxels up to the slicer's top layer (the sliced layer
  * itself brighter), the seed in grey, and with a build order each voxel coloured by it.
  * With `present` (playback: packed cell keys), only those target voxels are drawn: the ones placed so far.
- * The drawn cells are one bit grid over their tight box, which is also what picking and exposure test.
+ * The drawn cells are one bit grid, which is also what picking and exposure test.
  */
 export function structureView(doc: DesignDocument, sliceTop: number, colouring: OrderColouring | null, present?: Set<number>): { view: StructureView; extent: { lo: Vec3; hi: Vec3 }; solid: (x: number, y: number, z: number) => boolean } {
   const targets = present ? CellSet.of(Array.from(present, (k) => keyCell(k))) : doc.voxels;
@@ -29,10 +29,7 @@ export function structureView(doc: DesignDocument, sliceTop: number, colouring: 
   let all = unionBounds(doc.voxels.bounds(), doc.seed.bounds());
   for (const s of doc.stations) all = unionBounds(all, { min: s.supply, max: s.supply });
   const extent = all ? { lo: all.min, hi: all.max } : { lo: [0, 0, 0] as Vec3, hi: [0, 0, 0] as Vec3 };
-  const drawn = unionBounds(targets.bounds(), doc.seed.bounds());
-  const grid = drawn ? VoxelGrid.fromBounds(drawn, 0, Infinity) : new VoxelGrid([0, 0, 0], [0, 0, 0]);
-  targets.forEach((x, y, z) => { if (z <= sliceTop) grid.setIndex(grid.index(x, y, z)); });
-  doc.seed.forEach((x, y, z) => grid.setIndex(grid.index(x, y, z)));
+  const grid = drawnGrid(targets, doc.seed, sliceTop);
   const view: StructureView = {
     grid,
     colour: (x, y, z, out) => {
@@ -44,4 +41,30 @@ export function structureView(doc: DesignDocument, sliceTop: number, colouring: 
     },
   };
   return { view, extent, solid: (x, y, z) => grid.has(x, y, z) };
+}
+
+/**
+ * The cells drawn: the targets up to layer sliceTop, and the seed. Usually the targets' bits copied
+ * whole (z is the slowest axis of the index, so the layers above sliceTop are one tail of bits to clear);
+ * cell by cell only when the seed lies outside the targets' box.
+ */
+function drawnGrid(targets: CellSet, seed: CellSet, sliceTop: number): VoxelGrid {
+  const t = targets.grid, sb = seed.bounds();
+  const inside = !sb || (t.inBounds(...sb.min) && t.inBounds(...sb.max));
+  let grid: VoxelGrid;
+  if (inside) {
+    grid = t.clone();
+    const from = t.nx * t.ny * Math.max(0, Math.min(t.nz, sliceTop - t.oz + 1));
+    if (from < t.size) {
+      const w = from >>> 5;
+      if (from & 31) grid.bits[w] &= (1 << (from & 31)) - 1;
+      grid.bits.fill(0, (from & 31) ? w + 1 : w);
+      grid.recount();
+    }
+  } else {
+    grid = VoxelGrid.fromBounds(unionBounds(targets.bounds(), sb)!, 0, Infinity);
+    targets.forEach((x, y, z) => { if (z <= sliceTop) grid.setIndex(grid.index(x, y, z)); });
+  }
+  seed.forEach((x, y, z) => grid.setIndex(grid.index(x, y, z)));
+  return grid;
 }

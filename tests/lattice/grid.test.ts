@@ -104,6 +104,21 @@ describe('VoxelGrid exposed faces, word-level count', () => {
   });
 });
 
+describe('VoxelGrid exposed cells, interior words skipped', () => {
+  it('visits exactly the cells with an empty face neighbour, with their masks, on random and nearly solid grids of any shape', () => {
+    fc.assert(fc.property(
+      fc.tuple(fc.integer({ min: 1, max: 80 }), fc.integer({ min: 1, max: 9 }), fc.integer({ min: 1, max: 7 })),
+      fc.constantFrom(0.3, 0.9, 0.99, 1), fc.integer(),
+      ([nx, ny, nz], density, seed) => {
+        const g = randomGrid(nx, ny, nz, density, seed);
+        const seen: number[] = [], expected: number[] = [];
+        g.forEachExposed((x, y, z, m) => seen.push(x, y, z, m));
+        g.forEach((x, y, z) => { const m = g.exposedMask(x, y, z); if (m) expected.push(x, y, z, m); });
+        expect(seen).toEqual(expected);
+      }), { numRuns: 300, seed: 11 });
+  });
+});
+
 describe('VoxelGrid components against a naive union-find', () => {
   it('labels the same partition on random grids', () => {
     fc.assert(fc.property(

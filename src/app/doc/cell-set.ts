@@ -15,6 +15,8 @@ export const MAX_BOX_CELLS = DEFAULT_MAX_CELLS;
  */
 export class CellSet {
   private g: VoxelGrid;
+  /** Tight bounds of the cells when known (null: none), so the view's several asks cost one pass. */
+  private tight: Bounds | null | undefined = undefined;
 
   constructor(grid: VoxelGrid = new VoxelGrid([0, 0, 0], [0, 0, 0])) { this.g = grid; }
 
@@ -35,6 +37,12 @@ export class CellSet {
     const i = this.g.index(x, y, z);
     if (this.g.getIndex(i)) return false;
     this.g.setIndex(i);
+    if (this.tight === null) this.tight = { min: [x, y, z], max: [x, y, z] };
+    else if (this.tight) {
+      const { min, max } = this.tight;
+      min[0] = Math.min(min[0], x); min[1] = Math.min(min[1], y); min[2] = Math.min(min[2], z);
+      max[0] = Math.max(max[0], x); max[1] = Math.max(max[1], y); max[2] = Math.max(max[2], z);
+    }
     return true;
   }
 
@@ -42,10 +50,11 @@ export class CellSet {
   delete(x: number, y: number, z: number): boolean {
     if (!this.g.has(x, y, z)) return false;
     this.g.setIndex(this.g.index(x, y, z), false);
+    this.tight = undefined;
     return true;
   }
 
-  clear(): void { this.g = new VoxelGrid([0, 0, 0], [0, 0, 0]); }
+  clear(): void { this.g = new VoxelGrid([0, 0, 0], [0, 0, 0]); this.tight = null; }
 
   /**
    * Makes the box hold `b` as well (keeping every cell), with slack on the sides that grow so that
@@ -81,11 +90,14 @@ export class CellSet {
   /** Every cell as [x, y, z], in layer order. */
   cells(): Vec3[] { return this.g.cells(); }
 
-  /** Tight bounds of the cells, or null when there are none. */
-  bounds(): Bounds | null { return this.g.bounds(); }
+  /** Tight bounds of the cells, or null when there are none (a copy; computed once after each delete). */
+  bounds(): Bounds | null {
+    if (this.tight === undefined) this.tight = this.g.bounds();
+    return this.tight && { min: [...this.tight.min], max: [...this.tight.max] };
+  }
 
   /** Makes this set a copy of `other` (its bits copied, its box kept). */
-  assign(other: CellSet): void { this.g = other.g.clone(); }
+  assign(other: CellSet): void { this.g = other.g.clone(); this.tight = other.bounds(); }
 
   /** An independent copy (the bits copied, the box kept). */
   clone(): CellSet { return new CellSet(this.g.clone()); }

@@ -33,9 +33,8 @@ const STRUT = [[0.5, 0.5, 0], [0.5, 0, 0.5], [0.5, -0.5, 0], [0.5, 0, -0.5]];
 const LINE_CORNERS = [0, 1, 2, 3, 4, 5].map((f) => corners([0, 1, 2, 3].flatMap((s) => [STRUT[s], STRUT[(s + 1) % 4]]), f));
 /** The skin's quad just inside the face: 4 points. */
 const SKIN_CORNERS = [0, 1, 2, 3, 4, 5].map((f) => corners([[0.49, 0.5, 0.5], [0.49, -0.5, 0.5], [0.49, -0.5, -0.5], [0.49, 0.5, -0.5]], f));
-const FACE_NORMALS = [0, 1, 2, 3, 4, 5].map((f) => corners([[1, 0, 0]], f));
-/** Shading baked per face (a fixed light from above-front) keeps the fragment shader trivial. */
-const SKIN_SHADE = FACE_NORMALS.map((n) => 0.22 + 0.18 * Math.max(0, n[0] * 0.3 - n[1] * 0.5 + n[2] * 0.8));
+/** Shading baked per face (a fixed light from above-front on its normal) keeps the fragment shader trivial. */
+const SKIN_SHADE = [0, 1, 2, 3, 4, 5].map((f) => corners([[1, 0, 0]], f)).map((n) => 0.22 + 0.18 * Math.max(0, n[0] * 0.3 - n[1] * 0.5 + n[2] * 0.8));
 
 /** The faces a view draws: x, y, z, face id per face in `cells`, RGB per face in `rgb`. */
 interface FaceList { n: number; cells: Int32Array; rgb: Float32Array }
@@ -184,6 +183,15 @@ export class Viewer {
     return { n, cells, rgb };
   }
 
+  /**
+   * A sphere around the structure's extent, given to the large geometries so that three does not
+   * compute one from their vertices (~50 ms over a million points) to sort them.
+   */
+  private extentSphere(): THREE.Sphere {
+    const lo = new THREE.Vector3(...this.lo), hi = new THREE.Vector3(...this.hi);
+    return new THREE.Sphere(lo.clone().add(hi).multiplyScalar(0.5), lo.distanceTo(hi) / 2 + 1);
+  }
+
   private clearMeshes(keep: THREE.Object3D | null): void {
     for (const c of [...this.meshes.children]) {
       if (c === keep) continue;
@@ -196,10 +204,11 @@ export class Viewer {
   private drawLines(faces: FaceList): void {
     this.clearMeshes(null);
     const { n, cells, rgb } = faces;
-    const pos = new Float32Array(n * 8 * 3), col = new Float32Array(n * 8 * 3);
+    // Colours as normalised bytes: a quarter of the upload of floats, for the same 8-bit framebuffer.
+    const pos = new Float32Array(n * 8 * 3), col = new Uint8Array(n * 8 * 3);
     for (let j = 0, k = 0; j < n; j++) {
       const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], off = LINE_CORNERS[cells[4 * j + 3]];
-      const r = rgb[3 * j], g = rgb[3 * j + 1], b = rgb[3 * j + 2];
+      const r = rgb[3 * j] * 255 + 0.5, g = rgb[3 * j + 1] * 255 + 0.5, b = rgb[3 * j + 2] * 255 + 0.5;
       for (let p = 0; p < 24; p += 3, k += 3) {
         pos[k] = x + off[p]; pos[k + 1] = y + off[p + 1]; pos[k + 2] = z + off[p + 2];
         col[k] = r; col[k + 1] = g; col[k + 2] = b;
@@ -207,7 +216,8 @@ export class Viewer {
     }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3, true));
+    g.boundingSphere = this.extentSphere();
     const lines = new THREE.LineSegments(g, this.lineMaterial);
     lines.frustumCulled = false;
     lines.raycast = () => {};
@@ -216,20 +226,20 @@ export class Viewer {
 
   /**
    * A dark, lit skin just inside the exposed faces, so that in line mode the far side of the
-   * structure does not show through and the faces read as a shaded solid.
+   * structure does not show through and the faces read as a shaded solid. Unlit (the shade is baked
+   * into the colours), so it has no normals.
    */
   private shell(faces: FaceList): THREE.Mesh {
     const { n, cells, rgb } = faces;
-    const pos = new Float32Array(n * 4 * 3), nor = new Float32Array(n * 4 * 3), col = new Float32Array(n * 4 * 3);
+    const pos = new Float32Array(n * 4 * 3), col = new Uint8Array(n * 4 * 3);
     const idx = new Uint32Array(n * 6);
     for (let j = 0; j < n; j++) {
       const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], f = cells[4 * j + 3];
-      const off = SKIN_CORNERS[f], nn = FACE_NORMALS[f], shade = SKIN_SHADE[f];
-      const r = rgb[3 * j] * shade, g = rgb[3 * j + 1] * shade, b = rgb[3 * j + 2] * shade;
+      const off = SKIN_CORNERS[f], shade = SKIN_SHADE[f] * 255;
+      const r = rgb[3 * j] * shade + 0.5, g = rgb[3 * j + 1] * shade + 0.5, b = rgb[3 * j + 2] * shade + 0.5;
       for (let s = 0; s < 4; s++) {
         const k = (j * 4 + s) * 3;
         pos[k] = x + off[3 * s]; pos[k + 1] = y + off[3 * s + 1]; pos[k + 2] = z + off[3 * s + 2];
-        nor[k] = nn[0]; nor[k + 1] = nn[1]; nor[k + 2] = nn[2];
         col[k] = r; col[k + 1] = g; col[k + 2] = b;
       }
       const v = j * 4, i = j * 6;
@@ -237,9 +247,9 @@ export class Viewer {
     }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('normal', new THREE.BufferAttribute(nor, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3, true));
     g.setIndex(new THREE.BufferAttribute(idx, 1));
+    g.boundingSphere = this.extentSphere();
     const m = new THREE.Mesh(g, this.shellMaterial);
     m.frustumCulled = false;
     m.raycast = () => {};

@@ -181,24 +181,46 @@ export class VoxelGrid {
 
   /**
    * Calls fn(x, y, z, mask) for every set cell with at least one exposed face, in index order; mask as in
-   * exposedMask. Neighbours are read by flat index offsets (±1, ±nx, ±nx·ny), so a 256³ grid costs one
-   * pass over its set cells.
+   * exposedMask. Interior cells are skipped 32 at a time: a word's cells whose six neighbours (read as
+   * words at offsets ±1, ±nx, ±nx·ny) are all set are dropped without being visited, so a solid 905 000-voxel
+   * sphere costs a pass over its words and its ~37 000 surface cells. Words holding a cell on the box's
+   * x or y sides, where those offsets wrap into the next row or layer, are checked cell by cell.
    */
   forEachExposed(fn: (x: number, y: number, z: number, mask: number) => void): void {
     const { bits, nx, ny, nz } = this;
-    const nxy = nx * ny;
+    const nxy = nx * ny, n = bits.length;
     const get = (i: number) => (bits[i >>> 5] & (1 << (i & 31))) !== 0;
-    this.forEach((x, y, z, i) => {
-      const lx = x - this.ox, ly = y - this.oy, lz = z - this.oz;
-      let m = 0;
-      if (lx === nx - 1 || !get(i + 1)) m |= 1;
-      if (lx === 0 || !get(i - 1)) m |= 2;
-      if (ly === ny - 1 || !get(i + nx)) m |= 4;
-      if (ly === 0 || !get(i - nx)) m |= 8;
-      if (lz === nz - 1 || !get(i + nxy)) m |= 16;
-      if (lz === 0 || !get(i - nxy)) m |= 32;
-      if (m !== 0) fn(x, y, z, m);
-    });
+    /** The 32 bits from index i (any integer; bits outside the grid read as 0). */
+    const at = (i: number): number => {
+      const q = i >> 5, r = i & 31;
+      const lo = q >= 0 && q < n ? bits[q] : 0;
+      if (r === 0) return lo;
+      const hi = q + 1 >= 0 && q + 1 < n ? bits[q + 1] : 0;
+      return (lo >>> r) | (hi << (32 - r));
+    };
+    for (let w = 0; w < n; w++) {
+      const word = bits[w];
+      if (word === 0) continue;
+      const a = w << 5;
+      // A cell with lx = 0 or nx - 1 lies in [a, a + 31] when a multiple of nx lies in [a, a + 32]; one with
+      // ly = 0 or ny - 1 when the word's rows reach a layer's first or last row (or cross into the next layer).
+      const r0 = a % nxy, r1 = r0 + 31;
+      const side = Math.floor((a + 32) / nx) * nx >= a || r0 < nx || r1 >= (ny - 1) * nx;
+      let cand = side ? word : word & ~(at(a + 1) & at(a - 1) & at(a + nx) & at(a - nx) & at(a + nxy) & at(a - nxy));
+      while (cand !== 0) {
+        const i = a | (31 - Math.clz32(cand & -cand));
+        cand &= cand - 1;
+        const lz = Math.floor(i / nxy), r = i - lz * nxy, ly = Math.floor(r / nx), lx = r - ly * nx;
+        let m = 0;
+        if (lx === nx - 1 || !get(i + 1)) m |= 1;
+        if (lx === 0 || !get(i - 1)) m |= 2;
+        if (ly === ny - 1 || !get(i + nx)) m |= 4;
+        if (ly === 0 || !get(i - nx)) m |= 8;
+        if (lz === nz - 1 || !get(i + nxy)) m |= 16;
+        if (lz === 0 || !get(i - nxy)) m |= 32;
+        if (m !== 0) fn(lx + this.ox, ly + this.oy, lz + this.oz, m);
+      }
+    }
   }
 
   /** Calls fn(x, y, z, face) for every exposed face of every set cell (face id 0..5, see faces.ts). */
