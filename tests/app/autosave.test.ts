@@ -32,6 +32,22 @@ describe('autosave', () => {
     expect(errors[0]).toMatch(/^autosaved design unreadable \(voxels\[0\]/);
   });
 
+  it('writes a debounced save through the writer it is given, and drops a text written for a design that changed meanwhile', async () => {
+    const store = memory();
+    const doc = new DesignDocument();
+    const h = new History(doc);
+    const writes: ((text: string) => void)[] = [];
+    attachAutosave(doc, store, () => {}, 1, (s) => new Promise((resolve) => writes.push((t) => resolve({ ok: true, value: `${t}:${s.voxels.size}` }))));
+    h.execute(new EditVoxels('a', [[0, 0, 0]]));
+    await vi.waitFor(() => expect(writes).toHaveLength(1));
+    h.execute(new EditVoxels('b', [[1, 0, 0]]));
+    writes[0]('old');
+    await vi.waitFor(() => expect(writes).toHaveLength(2));
+    expect(store.getItem(AUTOSAVE_KEY)).toBeNull();
+    writes[1]('new');
+    await vi.waitFor(() => expect(store.getItem(AUTOSAVE_KEY)).toBe('new:2'));
+  });
+
   it('reports a failing store instead of throwing', () => {
     const doc = new DesignDocument();
     const errors: string[] = [];

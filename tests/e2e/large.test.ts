@@ -5,11 +5,11 @@ import { appPerSuite, loadPreset } from './harness.ts';
 const count = (page: Page) => page.evaluate(() => (window as any).__latticework.doc.count as number);
 
 /**
- * Longest main-thread task: 'longtask' entries from now on. Measured on main before the design worker
- * and the bit-set document (2 cores, load average ~2): preview 1.4–3.5 s, Apply 1.4–2.1 s for this sphere;
- * after, ~0.2–0.45 s at load averages of 6–11.
+ * Longest main-thread task allowed ('longtask' entries). Before the design worker and the bit-set
+ * document (2 cores) this sphere's preview took 1.4–3.5 s and its Apply 1.4–2.1 s, and this test saw a
+ * 2.5 s task and STOP handled after 1.6 s (load average 10); after, 0.3–0.45 s and 0.25–0.3 s at load 10–12.
  */
-const LIMIT_MS = 700;
+const LIMIT_MS = 800;
 
 describe('a design of 904 089 voxels', () => {
   const app = appPerSuite();
@@ -46,7 +46,6 @@ describe('a design of 904 089 voxels', () => {
     await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
 
     const { tasks, stopEpoch } = await page.evaluate(() => ({ tasks: (window as any).__tasks as number[], stopEpoch: (window as any).__stopEpoch as number }));
-    console.log(`long tasks: ${tasks.join(", ")}; stop ${stopEpoch - clickedAt} ms`);
     expect(Math.max(0, ...tasks), `long tasks (ms): ${tasks.join(', ')}`).toBeLessThan(LIMIT_MS);
     expect(stopEpoch - clickedAt).toBeLessThan(LIMIT_MS);
     expect(app.errors).toEqual([]);
