@@ -119,6 +119,18 @@ describe('VoxelGrid exposed cells, interior words skipped', () => {
   });
 });
 
+describe('VoxelGrid bounds, word by word', () => {
+  it('equals the bounds of its cells listed one by one on random sparse and dense grids of any shape', () => {
+    fc.assert(fc.property(
+      fc.tuple(fc.integer({ min: 1, max: 80 }), fc.integer({ min: 1, max: 9 }), fc.integer({ min: 1, max: 7 })),
+      fc.constantFrom(0.002, 0.05, 0.5, 1), fc.integer(),
+      ([nx, ny, nz], density, seed) => {
+        const g = randomGrid(nx, ny, nz, density, seed);
+        expect(g.bounds()).toEqual(boundsOf(g.cells()));
+      }), { numRuns: 300, seed: 5 });
+  });
+});
+
 describe('VoxelGrid components against a naive union-find', () => {
   it('labels the same partition on random grids', () => {
     fc.assert(fc.property(

@@ -140,15 +140,41 @@ export class VoxelGrid {
     return out;
   }
 
-  /** Tight bounds of the set cells, or null when the grid is empty. */
+  /**
+   * Tight bounds of the set cells, or null when the grid is empty. Word by word: the lowest and highest
+   * set bit of each part of a word lying in one row give that row's x extent, so a 905 000-voxel sphere
+   * costs a pass over its 55 000 words, not over its cells.
+   */
   bounds(): Bounds | null {
     if (this._count === 0) return null;
-    const min: Vec3 = [Infinity, Infinity, Infinity], max: Vec3 = [-Infinity, -Infinity, -Infinity];
-    this.forEach((x, y, z) => {
-      if (x < min[0]) min[0] = x; if (y < min[1]) min[1] = y; if (z < min[2]) min[2] = z;
-      if (x > max[0]) max[0] = x; if (y > max[1]) max[1] = y; if (z > max[2]) max[2] = z;
-    });
-    return { min, max };
+    const { bits, nx, ny } = this;
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity, r0 = Infinity, r1 = -Infinity;
+    for (let w = 0; w < bits.length; w++) {
+      const word = bits[w];
+      if (word === 0) continue;
+      // Split the word at row boundaries (index multiples of nx).
+      for (let a = w << 5, end = a + 32; a < end;) {
+        const row = Math.floor(a / nx), next = Math.min(end, (row + 1) * nx);
+        const lo = a - (w << 5), span = next - a;
+        const part = span === 32 ? word : (word >>> lo) & ((1 << span) - 1);
+        if (part !== 0) {
+          const first = 31 - Math.clz32(part & -part), last = 31 - Math.clz32(part);
+          const lx = a - row * nx;
+          if (lx + first < x0) x0 = lx + first;
+          if (lx + last > x1) x1 = lx + last;
+          const ly = row % ny;
+          if (ly < y0) y0 = ly;
+          if (ly > y1) y1 = ly;
+          if (row < r0) r0 = row;
+          r1 = row;
+        }
+        a = next;
+      }
+    }
+    return {
+      min: [x0 + this.ox, y0 + this.oy, Math.floor(r0 / ny) + this.oz],
+      max: [x1 + this.ox, y1 + this.oy, Math.floor(r1 / ny) + this.oz],
+    };
   }
 
   /** Number of the six face neighbours of a cell that are set. */
