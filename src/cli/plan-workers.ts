@@ -37,7 +37,7 @@ export function regionThreads(work: readonly number[], cores: number): number {
  * with how in its reason; the other regions still go on (a dead thread is replaced), and the plan holds
  * their motions (finishMulti: the report's `split` and the plan's `stats` name the region). Throws as
  * `planMulti` does for malformed input. `entry`: the worker threads' script (runWorkers; tests give one
- * that makes threads fail).
+ * that makes threads fail). MultiOptions.onProgress gets the regions' progress from their threads, summed.
  */
 export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, cores = availableParallelism(), entry?: URL): Promise<MultiPlan> {
   const setup = prepareMulti(spec, opts);
@@ -45,10 +45,10 @@ export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, co
   if (!jobs) return finishMulti(setup, null);
   const results: RegionResult[] = new Array(jobs.length);
   const order = jobs.map((_, i) => i).sort((a, b) => jobs[b].target.length - jobs[a].target.length || a - b);
-  const message = (i: number): WorkerJob => ({ id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()) });
+  const message = (i: number): WorkerJob => ({ id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()), progress: opts.onProgress !== undefined });
   await runWorkers(order, regionThreads(jobs.map((j) => j.target.length), cores), message, (i, msg) => {
     results[i] = 'region' in msg ? msg.region
       : unplannedRegion(jobs[i], 'failed', `its worker thread ${'error' in msg ? msg.error : 'answered with no region'}`);
-  }, entry);
+  }, entry, (i, p) => setup.meter.part(i, p));
   return finishMulti(setup, results);
 }

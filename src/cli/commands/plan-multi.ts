@@ -2,6 +2,7 @@ import { CliError } from '../errors.ts';
 import type { SequenceName } from '../../core/plan/sequence.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
 import { planMultiOnWorkers } from '../plan-workers.ts';
+import { planProgressBar } from '../plan-progress.ts';
 import { emitPlan } from './plan.ts';
 
 /**
@@ -11,14 +12,15 @@ import { emitPlan } from './plan.ts';
  * split among its stations (`--split on|off` forces it either way) and the regions planned on worker threads
  * (the report's `split`). Writes the plan
  * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
- * partial plan has been written.
+ * partial plan has been written. On a terminal, a progress bar on stderr while it plans (plan-progress.ts).
  */
 export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; sequence?: SequenceName; split?: boolean; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
   let result;
-  try { result = await planMultiOnWorkers(spec, { robots: o.robots, stations: o.stations, sequence: o.sequence, split: o.split, padsWhenSeedTooSmall: true, maxMs: o.maxMs }); } catch (e) {
+  const bar = planProgressBar(`${spec.target.length} voxels, ${o.robots} robots:`);
+  try { result = await planMultiOnWorkers(spec, { robots: o.robots, stations: o.stations, sequence: o.sequence, split: o.split, padsWhenSeedTooSmall: true, maxMs: o.maxMs, onProgress: bar?.hook }); } catch (e) {
     if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
     throw e;
-  }
+  } finally { bar?.stop(); }
   await emitPlan(result, o);
   if (result.report.status !== 'complete') throw new CliError(`plan: ${result.report.status}: ${result.report.reason}`);
 }

@@ -3,6 +3,7 @@ import { CliError } from '../errors.ts';
 import { checkWritable, fileProblem, openWhole } from '../out-file.ts';
 import { readStructureSpec } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
+import { planProgressBar } from '../plan-progress.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
@@ -139,10 +140,12 @@ export function registerPlan(program: Command): void {
       }
       const spec = buildSpecOf(doc, o.gravity === 'on', stations);
       let result;
-      try { result = simulateSingle(spec, { sequence, maxMs: 1000 * maxSeconds }); } catch (e) {
+      // A bar on stderr when it is a terminal, never on stdout (the plan goes there).
+      const bar = planProgressBar(`${spec.target.length} voxels, 1 robot:`);
+      try { result = simulateSingle(spec, { sequence, maxMs: 1000 * maxSeconds, onProgress: bar?.hook }); } catch (e) {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
         throw e;
-      }
+      } finally { bar?.stop(); }
       if (result.status === 'limit') {
         // As for several robots: the partial plan is written (it breaks only rule 6), then the one-line failure.
         await emitPlan(result, o);

@@ -1,6 +1,7 @@
 import { Worker } from 'node:worker_threads';
 import type { StudyRow, StudyRun } from '../../core/plan/multi/study.ts';
-import type { WorkerJob, WorkerReply } from './worker.ts';
+import type { PlanProgress } from '../../core/plan/progress.ts';
+import type { WorkerJob, WorkerProgress, WorkerReply } from './worker.ts';
 
 /** The worker threads' script. The worker is TypeScript: worker-entry.mjs registers the tsx loader first (workers do not inherit it). */
 const WORKER_ENTRY = new URL('./worker-entry.mjs', import.meta.url);
@@ -11,10 +12,11 @@ const WORKER_ENTRY = new URL('./worker-entry.mjs', import.meta.url);
  * with each reply as it comes and resolves when every job has replied. A worker thread that dies with a
  * job (an uncaught error, `process.exit`, running out of memory) replies for it with an `error` saying
  * how, and a fresh thread takes the jobs left in its place. The threads are ended either way. `url`:
- * the threads' script (tests give one that wraps worker-entry.mjs's to make threads fail).
+ * the threads' script (tests give one that wraps worker-entry.mjs's to make threads fail). A job's
+ * progress reports (a region job with `progress`) go to `onProgress`, not `onReply`.
  */
 export async function runWorkers(order: readonly number[], workers: number, message: (i: number) => WorkerJob, onReply: (i: number, reply: WorkerReply, done: number) => void,
-  url: URL = WORKER_ENTRY): Promise<void> {
+  url: URL = WORKER_ENTRY, onProgress: (i: number, p: PlanProgress) => void = () => {}): Promise<void> {
   let next = 0, done = 0;
   const n = Math.max(1, Math.min(workers, order.length));
   const live = new Set<Worker>();
@@ -29,7 +31,8 @@ export async function runWorkers(order: readonly number[], workers: number, mess
         job = order[next++];
         w.postMessage({ ...message(job), id: job } satisfies WorkerJob);
       };
-      w.on('message', (msg: WorkerReply) => {
+      w.on('message', (msg: WorkerReply | WorkerProgress) => {
+        if ('progress' in msg) { onProgress(msg.id, msg.progress); return; }
         job = -1;
         onReply(msg.id, msg, ++done);
         feed();

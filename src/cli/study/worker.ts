@@ -5,10 +5,13 @@ import { parentPort } from 'node:worker_threads';
 import { shapeFromSpec } from '../../core/lattice/shapes.ts';
 import { planMulti, planRegion, type RegionJob, type RegionResult } from '../../core/plan/multi/plan.ts';
 import type { StudyRow, StudyRun } from '../../core/plan/multi/study.ts';
+import type { PlanProgress } from '../../core/plan/progress.ts';
 
-/** A job for a worker thread: a study run, or a region of a split build. */
+/** A job for a worker thread: a study run, or a region of a split build (with `progress`, its progress is posted as it goes). */
 export type WorkerJob = { id: number; kind: 'study'; run: StudyRun; maxMs: number }
-  | { id: number; kind: 'region'; job: RegionJob; maxMs: number };
+  | { id: number; kind: 'region'; job: RegionJob; maxMs: number; progress?: boolean };
+/** A region job's progress (core/plan/progress.ts), posted before its reply. */
+export type WorkerProgress = { id: number; progress: PlanProgress };
 /** A reply: the run's row, the region's plan, or how the job failed (`error` follows "its worker thread …": "threw: …", or from the pool "crashed: …", "exited with code N"). */
 export type WorkerReply = { id: number; row: StudyRow } | { id: number; region: RegionResult } | { id: number; error: string };
 
@@ -31,7 +34,8 @@ export function answer(job: WorkerJob): void {
   try {
     if (job.kind === 'study') port.postMessage({ id: job.id, row: runStudyJob(job.run, job.maxMs) } satisfies WorkerReply);
     else {
-      const region = planRegion(job.job, job.maxMs);
+      const onProgress = job.progress ? (progress: PlanProgress) => port.postMessage({ id: job.id, progress } satisfies WorkerProgress) : undefined;
+      const region = planRegion(job.job, job.maxMs, undefined, onProgress);
       const l = region.log;
       port.postMessage({ id: job.id, region } satisfies WorkerReply, [l.robot, l.type, l.kind, l.t0, l.dur, l.arg].map((a) => a.buffer as ArrayBuffer));
     }

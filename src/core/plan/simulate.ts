@@ -19,6 +19,7 @@ import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType 
 import { PoseField, PoseSearch } from './astar.ts';
 import { checkBuildability, fmtCells as fmt, reachProblems, type BuildProblem } from './buildability.ts';
 import { lowerBound, type Bound } from './bounds.ts';
+import { ProgressMeter, type ProgressHook } from './progress.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type Cell, type PlanHeader } from './planfile.ts';
 import { sequenceOf, type SequenceName } from './sequence.ts';
 import { manhattan, type BuildSpec } from './spec.ts';
@@ -64,6 +65,12 @@ export interface SimOptions {
   start?: Pose;
   /** Wall-clock reader for the report's planning time (ms); default Date.now. */
   now?: () => number;
+  /**
+   * Progress (progress.ts): voxels placed over voxels × the orders tried, at most every
+   * PROGRESS_INTERVAL_MS of `now` while placing; the first order is expected, each later one (after a
+   * dead end) adds to the total when it starts. Never required.
+   */
+  onProgress?: ProgressHook;
 }
 
 /** The paper's Table II columns plus path and bound figures. Times in seconds unless named. */
@@ -140,10 +147,15 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     }
   }
   const start = (opts.now ?? Date.now)();
+  const meter = new ProgressMeter(opts.onProgress, spec.target.length, opts.now);
+  meter.expect(spec.target.length);
   let best: SimResult | null = null;
   for (const a of attempts) {
     const spent = (opts.now ?? Date.now)() - start;
-    const res = simulateOnce(spec, { ...a, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - spent) }, cache);
+    meter.begin(`${a.sequence}${a.farthestFirst ? ', farthest first' : ''}${a.lookahead ? ', lookahead' : ''}`, spec.target.length);
+    const res = simulateOnce(spec, { ...a, maxMs: opts.maxMs === undefined ? undefined : Math.max(0, opts.maxMs - spent) }, cache, meter);
+    meter.placed(res.report.placed);
+    meter.end();
     if (a.sequence !== seq) res.report.sequence = `manhattan (the ${seq} order dead-ended)`;
     // Out of time in a later order: the plan of the order that got furthest, said as out of time (some
     // orders were not tried, so 'stuck' would claim too much).
@@ -152,6 +164,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     best.report.planning_ms = (opts.now ?? Date.now)() - start;
     if (res.status !== 'stuck') break;
   }
+  meter.finish();
   return named(best!);
 }
 
@@ -164,7 +177,7 @@ function named(res: SimResult): SimResult {
 /** The lower bound of a build, made once for all the orders tried (it is the same for each). */
 interface BoundCache { bound?: Bound }
 
-function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): SimResult {
+function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, meter: ProgressMeter): SimResult {
   const now = opts.now ?? Date.now;
   const t0ms = now();
   if (spec.stations.length === 0) throw new RangeError('a build needs at least one station');
@@ -339,6 +352,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
   let outOfTime = false;
   for (let placedCount = 0; placedCount < pending.length; placedCount++) {
     report.placed = placedCount;
+    meter.placed(placedCount);
     if (opts.maxMs !== undefined && now() - t0ms > opts.maxMs) { outOfTime = true; break; }
     while (head < pending.length && done[pending[head]]) head++;
     const next = deferred.length > 0 ? deferred[0] : pending[head];
@@ -512,6 +526,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
     return { status: 'limit', problems: [], header, log, report };
   }
   if (stuck) {
+    meter.phase('bound');
     const never = reachProblems(spec.target, boundOf().unplaceable);
     if (never.length) return fail(never);
     // The plan so far is valid but for rule 6 (as with a time limit).
@@ -531,6 +546,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache): Sim
   report.placed = spec.target.length;
 
   // Report.
+  meter.phase('bound');
   const bound = boundOf();
   Object.assign(report, tableII(log, spec.target.length, bound.bound_s), {
     path_motions_mean: report.paths ? pathSum / report.paths : 0,

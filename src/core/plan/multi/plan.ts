@@ -9,6 +9,7 @@ import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
 import { mergeLogs, regionAt, splitBuild, type LogData, type Partition } from './split.ts';
+import { ProgressMeter, type ProgressHook } from '../progress.ts';
 
 /**
  * Candidate voxels per placement: a schedule starts with the first count and carries on from where it gets
@@ -76,6 +77,14 @@ export interface MultiOptions {
    * with two to four stations and SPLIT_MIN_ROBOTS_PER_STATION robots per station.
    */
   split?: boolean;
+  /**
+   * Progress (progress.ts): voxels placed over voxels × the schedules made. Expected up front: every
+   * build order of the portfolio on builds up to PORTFOLIO_MAX_VOXELS, else the first order; a
+   * schedule made again (another candidate count, a fallback order, fewer robots building) adds to the
+   * total when it starts. A split build sums its regions. At most every PROGRESS_INTERVAL_MS while
+   * placing. Never required.
+   */
+  onProgress?: ProgressHook;
 }
 
 /** Summary of a multi-robot plan; times in seconds unless named. */
@@ -163,7 +172,7 @@ interface Scheduled {
  * Schedules a build in the build orders MultiOptions.sequence describes, within the clock's `endMs`, and
  * keeps the best schedule.
  */
-function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => number): Scheduled {
+function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => number, meter: ProgressMeter): Scheduled {
   const R = b.robots.length;
   // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
   // times, the portfolio, keeping the shortest complete schedule; above that the pyramid where it was
@@ -176,6 +185,8 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
   // On small builds with stations on fewer sides, the stepped pyramid only when neither order completes:
   // pyramid:9 at one station completes in it (its two-high risers leave other ways up), in neither other.
   const lastOrders: SequenceName[] = small && !o.sequence && !allSides ? [...orders, 'pyramid'] : orders;
+  // Small builds plan every order; larger ones stop at the first that completes.
+  meter.expect(N, small ? orders.length : 1);
   let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
   /** Schedules the build with the first `active` robots building, in each build order in turn; the best of them. */
   const withActive = (active: number): MultiResult => {
@@ -196,11 +207,13 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
       // within the same time budget. The first that completes counts; else the one that placed most.
       let res!: MultiResult;
       for (let first = 0; first < CANDIDATES.length; first++) {
+        meter.begin(sequence, N);
         const next = scheduleMulti({
           target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
           timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut,
+          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, onPlaced: (n) => meter.placed(n),
         });
+        meter.end();
         searches += next.searches; expansions += next.expansions;
         if (!res || better(next, res)) res = next;
         if (next.status === 'complete' || next.status === 'deadline') break;
@@ -261,13 +274,15 @@ export interface RegionResult {
  * Schedules one region of a split build within `maxMs` (ms of `now`'s clock), its robots kept inside
  * its columns (MultiInput.keepOut). Never throws for a region it cannot finish; the result says why.
  */
-export function planRegion(job: RegionJob, maxMs: number, now: () => number = () => performance.now()): RegionResult {
+export function planRegion(job: RegionJob, maxMs: number, now: () => number = () => performance.now(), onProgress?: ProgressHook): RegionResult {
   // A region that starts after the shared deadline (regions one after another, the first ones having
   // spent it) would only lay out its build order and world to stop at once.
   if (!(maxMs > 0)) return unplannedRegion(job, 'deadline', 'planning time ran out before the region started');
   const t0 = now();
   const { partition, region } = job;
-  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(partition, x, y) !== region }, job.scheduling, t0 + maxMs, now);
+  const meter = new ProgressMeter(onProgress, job.target.length, now);
+  const got = scheduleOrders({ ...job, keepOut: (x, y) => regionAt(partition, x, y) !== region }, job.scheduling, t0 + maxMs, now, meter);
+  meter.finish();
   const r = got.res;
   return {
     status: r.status, reason: r.reason, sequence: got.sequence, stuck: got.stuck, placed: r.placed, makespanS: r.makespanS, active: got.active,
@@ -291,6 +306,8 @@ export interface MultiSetup {
   jobs: RegionJob[] | null;
   /** Why the build is or is not split (MultiReport.split). */
   split: string;
+  /** MultiOptions.onProgress's meter, told of the regions when split (`planRegion`'s reports go to its `part`). */
+  meter: ProgressMeter;
 }
 
 /**
@@ -349,7 +366,9 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
       split = `${jobs.length} regions`;
     }
   }
-  return { spec, opts, layout, seed, stations, robots, now, startMs, endMs, scheduling, jobs, split };
+  const meter = new ProgressMeter(opts.onProgress, spec.target.length, now);
+  if (jobs) meter.split(jobs.map((j) => j.target.length));
+  return { spec, opts, layout, seed, stations, robots, now, startMs, endMs, scheduling, jobs, split, meter };
 }
 
 /**
@@ -359,10 +378,11 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
  * lower bound of the whole build and the report.
  */
 export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] | null): MultiPlan {
-  const { spec, opts, seed, stations, robots, now, startMs, endMs, scheduling } = setup;
+  const { spec, opts, seed, stations, robots, now, startMs, endMs, scheduling, meter } = setup;
   const whole: Build = { target: spec.target, seed, stations, robots, gravity: spec.gravity, pitch_mm: spec.pitch_mm };
   let got: Scheduled, split = setup.split, regions: MultiReport['regions'];
   if (setup.jobs && results) {
+    meter.merge();
     got = mergeRegions(whole, setup.jobs, results);
     regions = setup.jobs.map((j, k) => ({
       station: j.stations[0].id, robots: j.robots.length, voxels: j.target.length, placed: results[k].placed,
@@ -374,13 +394,13 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     if (failed >= 0) split = `${setup.jobs.length} regions; region ${setup.jobs[failed].stations[0].id} failed (${results[failed].reason})`;
     else if (stuck >= 0 && endMs - now() > 0 && got.res.status !== 'deadline') {
       const j = setup.jobs[stuck];
-      const alone = scheduleOrders(whole, scheduling, endMs, now);
+      const alone = scheduleOrders(whole, scheduling, endMs, now, meter);
       alone.searches += got.searches; alone.expansions += got.expansions;
       const fell = better(alone.res, got.res);
       split = `${setup.jobs.length} regions; region ${j.stations[0].id} ${results[stuck].status}, ${fell ? 'planned whole instead' : 'planning it whole did no better'}`;
       if (fell) got = alone; else { got.searches = alone.searches; got.expansions = alone.expansions; }
     }
-  } else got = scheduleOrders(whole, scheduling, endMs, now);
+  } else got = scheduleOrders(whole, scheduling, endMs, now, meter);
   const { res, sequence, stuck, searches, expansions, active, actives } = got;
   const timing = scheduling.timing;
   const R = robots.length;
@@ -389,6 +409,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   // Out of time, the pose searches of the bound would overshoot the budget (a flood over every pose):
   // the counting bound instead, said in the reason.
   const counted = res.status === 'deadline' ? countingBound(spec.target.length, R, stations.length, pickS, placeS) : -1;
+  if (counted < 0) meter.phase('bound');
   const bound = counted >= 0 ? { bound_s: counted, column_s: counted } : lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
     moveS, pickS, placeS,
@@ -413,6 +434,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence,
     ...(res.status === 'complete' ? {} : { reason }), ...(setup.jobs ? { split } : {}),
   };
+  meter.finish();
   return { header: res.header, log: res.log, report, robots: res.robots };
 }
 
@@ -471,5 +493,5 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const setup = prepareMulti(spec, opts);
-  return finishMulti(setup, setup.jobs && setup.jobs.map((j) => planRegion(j, setup.endMs - setup.now(), setup.now)));
+  return finishMulti(setup, setup.jobs && setup.jobs.map((j, k) => planRegion(j, setup.endMs - setup.now(), setup.now, (p) => setup.meter.part(k, p))));
 }

@@ -54,6 +54,8 @@ export interface MultiInput {
    * no foot, body or swept cell goes there (another station's region of a split build, split.ts).
    */
   keepOut?: (x: number, y: number) => boolean;
+  /** Called after each placement with the voxels placed so far (planMulti's progress, progress.ts); it must be cheap. */
+  onPlaced?: (placed: number) => void;
 }
 
 /** How a schedule ended; 'failed' only for a split build's region whose worker thread threw or died (src/cli/plan-workers.ts). */
@@ -1035,6 +1037,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           groupAssigned[g]++;
           groupDone[g] = Math.max(groupDone[g], res.actionT0 + placeS);
           carrying[r] = 0; staged[r] = 0; placed++;
+          input.onPlaced?.(placed);
           ok = true;
         }
       } else if (N - placed <= carriers()) {
