@@ -1,0 +1,161 @@
+import { describe, expect, it } from 'vitest';
+import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf } from '../../src/core/plan/planfile.ts';
+import { formatDuration, progressText, PROGRESS_INTERVAL_MS, ProgressMeter, type PlanProgress } from '../../src/core/plan/progress.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import type { BuildSpec } from '../../src/core/plan/spec.ts';
+import { planMultiOnWorkers } from '../../src/cli/plan-workers.ts';
+import { planProblems } from './helpers.ts';
+
+const cube = (n: number): BuildSpec => ({ pitch_mm: 101.6, gravity: true, target: shapeFromSpec(`cube:${n}`).voxels, seed: [], stations: [] });
+
+/** A hook that keeps every report. */
+function recorder(): { seen: PlanProgress[]; hook: (p: PlanProgress) => void } {
+  const seen: PlanProgress[] = [];
+  return { seen, hook: (p) => seen.push({ ...p }) };
+}
+
+/** Every report's done and total at least the one before, done never above total, the last done = total. */
+function expectMonotoneToTotal(seen: readonly PlanProgress[]): void {
+  expect(seen.length).toBeGreaterThan(1);
+  for (let i = 1; i < seen.length; i++) {
+    expect(seen[i].done).toBeGreaterThanOrEqual(seen[i - 1].done);
+    expect(seen[i].total).toBeGreaterThanOrEqual(seen[i - 1].total);
+  }
+  for (const p of seen) expect(p.done).toBeLessThanOrEqual(p.total);
+  const last = seen.at(-1)!;
+  expect(last).toMatchObject({ phase: 'done', done: last.total });
+}
+
+describe('the progress meter', () => {
+  it('reports placements at most once an interval, but every schedule start, phase change and the end at once', () => {
+    let t = 0;
+    const { seen, hook } = recorder();
+    const m = new ProgressMeter(hook, 100, () => t);
+    m.expect(100, 2);
+    m.begin('stepped', 100);
+    for (let n = 1; n <= 100; n++) { t += 10; m.placed(n); }
+    m.end();
+    m.begin('rank', 100);
+    m.phase('bound');
+    m.finish();
+    // 1000 ms of placing at one report per 100 ms, plus two starts, the bound and the end.
+    const placing = seen.filter((p) => p.phase === 'placing' && p.placed > 0);
+    expect(placing.length).toBe(1000 / PROGRESS_INTERVAL_MS);
+    expect(seen).toHaveLength(placing.length + 4);
+    expect(seen[0]).toMatchObject({ phase: 'placing', done: 0, total: 200, schedule: 1, schedules: 2, sequence: 'stepped' });
+    expect(seen.find((p) => p.sequence === 'rank')).toMatchObject({ done: 100, total: 200, schedule: 2, placed: 0 });
+    expect(seen.at(-1)).toMatchObject({ phase: 'done', done: 200, total: 200 });
+  });
+
+  it('counts a schedule that stops short as used up and adds an unexpected retry to the total, so neither falls', () => {
+    const { seen, hook } = recorder();
+    const m = new ProgressMeter(hook, 10, () => 0, 0);
+    m.expect(10);
+    m.begin('manhattan', 10);
+    m.placed(7);
+    m.end();
+    m.begin('manhattan, farthest first', 10);
+    expect(seen.at(-1)).toMatchObject({ done: 10, total: 20, schedule: 2, schedules: 2 });
+    m.placed(3);
+    expect(seen.at(-1)).toMatchObject({ done: 13, total: 20, placed: 3 });
+    m.end();
+    m.finish();
+    expectMonotoneToTotal(seen);
+  });
+
+  it("sums a split build's regions and counts a region finished when it reports done", () => {
+    const { seen, hook } = recorder();
+    const m = new ProgressMeter(hook, 30, () => 0, 0);
+    m.split([10, 20]);
+    const region = (done: number, total: number, phase: PlanProgress['phase'] = 'placing'): PlanProgress =>
+      ({ phase, done, total, schedule: 1, schedules: 1, sequence: 'stepped', placed: done, voxels: total, regions: 0 });
+    m.part(1, region(5, 20));
+    expect(seen.at(-1)).toMatchObject({ done: 5, total: 30, regions: 2, schedule: 0, schedules: 2 });
+    m.part(0, region(10, 10, 'done'));
+    expect(seen.at(-1)).toMatchObject({ done: 15, total: 30, schedule: 1 });
+    m.merge();
+    m.finish();
+    expect(seen.at(-1)).toMatchObject({ phase: 'done', done: 30, total: 30 });
+  });
+
+  it('reports nothing and counts nothing without a hook', () => {
+    const m = new ProgressMeter(undefined, 10, () => { throw new Error('the clock must not be read'); });
+    m.expect(10); m.begin('rank', 10); m.placed(4); m.end(); m.phase('bound'); m.finish();
+  });
+});
+
+describe('progress of the planners', () => {
+  it('reports a 10³ one-robot plan from 0 to all of its voxels, monotone, a bounded number of times, without changing the plan', () => {
+    const target = cube(10).target;
+    const lay = defaultLayout(target, 1, 1);
+    const spec: BuildSpec = { pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations };
+    const { seen, hook } = recorder();
+    const r = simulateSingle(spec, { onProgress: hook });
+    expect(r.status).toBe('ok');
+    const doc = planDocOf(r.header, r.log);
+    expect(planProblems(doc)).toEqual([]);
+    expectMonotoneToTotal(seen);
+    expect(seen[0]).toMatchObject({ phase: 'placing', done: 0, total: 1000, schedule: 1, sequence: 'manhattan' });
+    expect(seen.some((p) => p.phase === 'bound')).toBe(true);
+    expect(seen.at(-1)!.total).toBe(1000 * seen.at(-1)!.schedules);
+    // Once per interval of planning, plus each order tried, the bound and the end.
+    expect(seen.length).toBeLessThanOrEqual(Math.ceil(r.report.planning_ms / PROGRESS_INTERVAL_MS) + seen.at(-1)!.schedules + 3);
+    // The hook is never needed and changes nothing.
+    const quiet = simulateSingle(spec);
+    expect(planDocOf(quiet.header, quiet.log).motions).toEqual(doc.motions);
+  });
+
+  it('reports the portfolio of an 8³ cube with 2 robots at 4 stations as three candidates known from the start, ending at 3 × 512', () => {
+    const { seen, hook } = recorder();
+    const m = planMulti(cube(8), { robots: 2, stations: 4, onProgress: hook });
+    expect(m.report.status).toBe('complete');
+    expect(planProblems(planDocOf(m.header, m.log))).toEqual([]);
+    expectMonotoneToTotal(seen);
+    expect(seen[0]).toMatchObject({ done: 0, total: 1536, schedule: 1, schedules: 3, sequence: 'stepped' });
+    const starts = seen.filter((p) => p.phase === 'placing' && p.placed === 0).map((p) => `${p.schedule} ${p.sequence}`);
+    expect(starts).toEqual(['1 stepped', '2 rank', '3 pyramid']);
+    expect(seen.at(-1)!.total).toBe(1536);
+    expect(seen.length).toBeLessThanOrEqual(Math.ceil(m.report.planning_ms / PROGRESS_INTERVAL_MS) + 3 + 3);
+    expect(progressText(seen.find((p) => p.schedule === 2)!)).toMatch(/^\d+ % \(candidate 2 of 3: rank\)$/);
+  });
+
+  it('sums the regions of a split build planned on worker threads, reported from the threads while they plan', async () => {
+    const { seen, hook } = recorder();
+    const m = await planMultiOnWorkers(cube(8), { robots: 4, stations: 2, split: true, onProgress: hook }, 2);
+    expect(m.report.split).toBe('2 regions');
+    expect(m.report.status).toBe('complete');
+    expect(planProblems(planDocOf(m.header, m.log))).toEqual([]);
+    expectMonotoneToTotal(seen);
+    const during = seen.filter((p) => p.regions === 2 && p.done > 0 && p.done < p.total);
+    expect(during.length).toBeGreaterThan(0);
+    expect(seen[0]).toMatchObject({ regions: 2, total: 512 });
+    expect(progressText(during[0])).toMatch(/^\d+ % \(2 regions, [01] done\)$/);
+  });
+});
+
+describe('progress and duration text', () => {
+  const p = (over: Partial<PlanProgress>): PlanProgress => ({ phase: 'placing', done: 41, total: 100, schedule: 1, schedules: 1, sequence: 'manhattan', placed: 41, voxels: 100, regions: 0, ...over });
+
+  it('rounds the percentage down and names the candidate, the single order, the bound or the end', () => {
+    expect(progressText(p({ done: 999, total: 1000 }))).toBe('99 % (manhattan)');
+    expect(progressText(p({ schedule: 2, schedules: 3, sequence: 'rank' }))).toBe('41 % (candidate 2 of 3: rank)');
+    expect(progressText(p({ phase: 'bound', done: 100 }))).toBe('100 %, lower bound');
+    expect(progressText(p({ phase: 'done', done: 100 }))).toBe('100 %');
+    expect(progressText(p({ total: 0, done: 0, schedule: 0 }))).toBe('0 %');
+  });
+
+  it('writes durations as s, min and s, or h and min from an hour, leaving out zero parts', () => {
+    expect(formatDuration(0)).toBe('0 s');
+    expect(formatDuration(59.4)).toBe('59 s');
+    expect(formatDuration(59.6)).toBe('1 min');
+    expect(formatDuration(725)).toBe('12 min 5 s');
+    expect(formatDuration(3600)).toBe('1 h');
+    // A 10³ cube with one robot: 4609.67 min.
+    expect(formatDuration(4609.67 * 60)).toBe('76 h 50 min');
+    expect(formatDuration(-1)).toBe('—');
+    expect(formatDuration(Number.NaN)).toBe('—');
+  });
+});
