@@ -4,6 +4,7 @@ import { PlanFailure, type PlanRequest } from '../../src/app/sim/worker-protocol
 import { planProblems } from '../plan/helpers.ts';
 import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
+import type { PlanProgress } from '../../src/core/plan/progress.ts';
 
 const request = (voxels: [number, number, number][], robots: number, stations = 1): PlanRequest => ({
   structure: { pitch_mm: 101.6, voxels, seed: [], stations: [] },
@@ -44,6 +45,18 @@ describe('planForRequest', () => {
     expect(['stepped', 'rank']).toContain(plan.stats.sequence);
     const other = planForRequest({ ...noOrder, sequence: plan.stats.sequence === 'stepped' ? 'rank' : 'stepped' }, noHooks) as unknown as PlanDoc;
     expect(plan.stats.makespan_s).toBeLessThanOrEqual(other.stats.makespan_s);
+  });
+
+  it("passes the core planners' progress on, from the first candidate to done at the total, with one robot and with several", () => {
+    for (const robots of [1, 2]) {
+      const seen: PlanProgress[] = [];
+      const plan = planForRequest({ ...request(shapeFromSpec('cube:3').voxels, robots), sequence: undefined }, { progress: (p) => seen.push(p) }) as unknown as PlanDoc;
+      expect(planProblems(plan)).toEqual([]);
+      expect(seen[0]).toMatchObject({ phase: 'placing', done: 0, schedule: 1 });
+      expect(seen.at(-1)).toMatchObject({ phase: 'done', done: seen.at(-1)!.total });
+      // Two robots plan the portfolio (stepped and rank, one station): two candidates of 27 voxels.
+      expect(seen[0].total).toBe(robots === 1 ? 27 : 54);
+    }
   });
 
   it('names the order of a one-robot plan, algorithm 1 by default', () => {

@@ -1,18 +1,20 @@
 import { describe, expect, it } from 'vitest';
-import { PlanClient, PlanFailure, createWorkerHandler, type FromWorker, type Planner, type PlanRequest, type ToWorker, type WorkerLike } from '../../src/app/sim/worker-protocol.ts';
+import { PlanClient, PlanFailure, createWorkerHandler, readFromWorker, type FromWorker, type Planner, type PlanRequest, type ToWorker, type WorkerLike } from '../../src/app/sim/worker-protocol.ts';
+import type { PlanProgress } from '../../src/core/plan/progress.ts';
 
 const request = (): PlanRequest => ({
   structure: { pitch_mm: 101.6, voxels: [[0, 0, 0]], seed: [], stations: [] },
   robots: 1, stations: 1, layout: 'design', sequence: 'manhattan', gravity: true, timing: { step: 10 }, geometry: { a1_mm: 80, a2_mm: 80 },
 });
+const report: PlanProgress = { phase: 'placing', done: 3, total: 8, schedule: 1, schedules: 2, sequence: 'stepped', placed: 3, voxels: 4, regions: 0 };
 const tinyPlan = { seed: [], target: [[0, 0, 0]], stations: [], robots: [], motions: [], stats: { makespan_s: 0, motions: 0 } } as any;
 
 describe('worker handler', () => {
   it('posts progress and then the plan with the request id', () => {
     const out: FromWorker[] = [];
-    const planner: Planner = (_req, hooks) => { hooks.progress(1, 2, 'sequence'); return tinyPlan; };
+    const planner: Planner = (_req, hooks) => { hooks.progress(report); return tinyPlan; };
     createWorkerHandler(planner, (m) => out.push(m), () => 5)({ type: 'plan', id: 7, request: request() });
-    expect(out).toEqual([{ type: 'progress', id: 7, done: 1, total: 2, phase: 'sequence' }, { type: 'result', id: 7, planJson: JSON.stringify(tinyPlan), elapsed_ms: 0 }]);
+    expect(out).toEqual([{ type: 'progress', id: 7, progress: report }, { type: 'result', id: 7, planJson: JSON.stringify(tinyPlan), elapsed_ms: 0 }]);
   });
 
   it('answers a malformed request with an error naming the field instead of throwing', () => {
@@ -81,14 +83,14 @@ function fakeWorkers(planner: Planner) {
 
 describe('PlanClient', () => {
   it('resolves a run with the plan and passes progress through', async () => {
-    const f = fakeWorkers((_r, h) => { h.progress(3, 4, 'paths'); return tinyPlan; });
+    const f = fakeWorkers((_r, h) => { h.progress(report); return tinyPlan; });
     const client = new PlanClient(f.spawn);
-    const progress: number[] = [];
+    const progress: PlanProgress[] = [];
     const p = client.run(request(), (d) => progress.push(d));
     expect(client.busy).toBe(true);
     f.flush();
     await expect(p).resolves.toMatchObject({ status: 'done', plan: tinyPlan });
-    expect(progress).toEqual([3]);
+    expect(progress).toEqual([report]);
     expect(client.busy).toBe(false);
   });
 
@@ -111,6 +113,38 @@ describe('PlanClient', () => {
     const p = client.run(request());
     f.spawned[0].w.onerror?.({ message: 'out of memory' });
     await expect(p).resolves.toEqual({ status: 'failed', message: 'planner crashed: out of memory' });
+  });
+
+  it('ends a run whose worker sends a malformed progress report, naming the field, and plans the next in a fresh worker', async () => {
+    const bad: [Partial<PlanProgress> | string, RegExp][] = [
+      [{ done: 9 }, /^the planner sent a malformed message: progress\.done: done exceeds total$/],
+      [{ phase: 'thinking' as PlanProgress['phase'] }, /^the planner sent a malformed message: progress\.phase: /],
+      [{ total: -1 }, /^the planner sent a malformed message: progress\.total: /],
+      [{ sequence: undefined }, /^the planner sent a malformed message: progress\.sequence: /],
+    ];
+    for (const [over, message] of bad) {
+      const f = fakeWorkers(() => tinyPlan);
+      const client = new PlanClient(f.spawn);
+      const seen: PlanProgress[] = [];
+      const p = client.run(request(), (d) => seen.push(d));
+      f.spawned[0].w.onmessage?.({ data: { type: 'progress', id: 1, progress: { ...report, ...(over as object) } } as unknown as FromWorker });
+      await expect(p).resolves.toEqual({ status: 'failed', message: expect.stringMatching(message) });
+      expect(seen).toEqual([]);
+      expect(f.spawned[0].terminated).toBe(true);
+      const next = client.run(request());
+      f.flush();
+      await expect(next).resolves.toMatchObject({ status: 'done' });
+      expect(f.spawned).toHaveLength(2);
+    }
+  });
+
+  it('reads every message the worker handler posts as valid, and refuses ones of no known type', () => {
+    const out: FromWorker[] = [];
+    createWorkerHandler((_r, h) => { h.progress(report); return tinyPlan; }, (m) => out.push(m))({ type: 'plan', id: 1, request: request() });
+    createWorkerHandler(() => { throw new PlanFailure('stuck', [{ message: 'm', cells: [[1, 2, 3]] }]); }, (m) => out.push(m))({ type: 'plan', id: 2, request: request() });
+    expect(out.map((m) => readFromWorker(m).ok)).toEqual([true, true, true]);
+    expect(readFromWorker({ type: 'progres', id: 1 })).toEqual({ ok: false, error: expect.stringMatching(/^the planner sent a malformed message: type: /) });
+    expect(readFromWorker(null).ok).toBe(false);
   });
 
   it('reports a planner error as a failed run with its message', async () => {

@@ -3,11 +3,18 @@ import 'uplot/dist/uPlot.min.css';
 import type { ReplayPlan } from './replay.ts';
 import { utilisation } from './replay.ts';
 import { RobotLayer } from '../viewer/robots.ts';
+import { formatDuration } from '../../core/plan/progress.ts';
 
 /** Per-robot utilisation (busy share of the makespan, %) as a uPlot bar chart. */
 export class UtilisationChart {
   private plot: uPlot | null = null;
   constructor(private readonly host: HTMLElement) {}
+
+  /** No plan: the chart is removed. */
+  clear(): void {
+    this.plot?.destroy();
+    this.plot = null;
+  }
 
   set(plan: ReplayPlan): void {
     const u = utilisation(plan);
@@ -51,6 +58,13 @@ export class GanttChart {
     });
   }
 
+  /** No plan: draws nothing (and seeks nowhere) until the next `set`. */
+  clear(): void {
+    this.plan = null;
+    this.makespan = 0;
+    this.draw(0);
+  }
+
   set(plan: ReplayPlan): void {
     this.plan = plan;
     this.makespan = plan.motions.reduce((t, m) => Math.max(t, m.t1), 0);
@@ -78,7 +92,8 @@ export class GanttChart {
       g.fillRect(x(m.t0), 4 + i * rowH, Math.max(1, x(m.t1) - x(m.t0) - 0.5), rowH - 3);
     }
     g.fillStyle = '#8a94a3';
-    g.fillText(`${(this.makespan / 60).toFixed(1)} min`, w - 48, hgt - 2);
+    const total = formatDuration(this.makespan);
+    g.fillText(total, w - 4 - g.measureText(total).width, hgt - 2);
     this.barsFor = { plan, w, h: hgt };
   }
 

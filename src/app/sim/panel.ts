@@ -16,6 +16,7 @@ import { SEQUENCES, sequenceOf, type SequenceName } from '../../core/plan/sequen
 import { cellKey } from '../doc/document.ts';
 import { parsePlan, PlanFileError, type PlanDoc } from '../../core/plan/planfile.ts';
 import { invalidPlanLine, verifyPlan } from '../../core/plan/verify.ts';
+import { formatDuration, progressText } from '../../core/plan/progress.ts';
 
 export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
 
@@ -227,27 +228,29 @@ export class SimPanel {
     this.markProblems(null);
     const request = this.request();
     const progress = this.el['sim-progress'] as HTMLProgressElement;
-    // The core planners report no fraction done, so the bar runs indeterminate and the seconds count;
-    // a planner that does report (done > 0) gets a determinate bar.
+    // Indeterminate until the planner's first report (core/plan/progress.ts: voxels placed over voxels ×
+    // the schedules it makes), then that fraction; the seconds count either way.
     progress.removeAttribute('value');
     const t0 = performance.now();
     const what = `${request.structure.voxels.length} voxels with ${request.robots} robot${request.robots === 1 ? '' : 's'}`;
     let measured = '';
-    const tick = () => this.say(`planning ${what}… ${Math.floor((performance.now() - t0) / 1000)} s${measured} (Cancel stops it)`);
+    const tick = () => this.say(`planning ${what}… ${measured}${formatDuration(Math.floor((performance.now() - t0) / 1000))} (Cancel stops it)`);
     tick();
     const timer = setInterval(tick, 1000);
     this.syncButtons(true);
-    const outcome = await this.client.run(request, (done, total, phase) => {
-      if (total <= 0 || done <= 0) return;
-      progress.value = done / total;
-      measured = ` · ${phase} ${done}/${total}`;
+    const outcome = await this.client.run(request, (p) => {
+      if (p.total > 0) progress.value = p.done / p.total;
+      measured = `${progressText(p)}, `;
       tick();
     });
     clearInterval(timer);
     this.syncButtons();
-    if (outcome.status === 'cancelled') { this.say('planning cancelled'); progress.value = 0; return; }
+    if (outcome.status === 'cancelled') { this.say(this.plan ? 'planning cancelled; the plan shown is the one before' : 'planning cancelled'); progress.value = 0; return; }
     if (outcome.status === 'failed') {
       progress.value = 0;
+      // The plan in view was made for other inputs (or another design): keeping it under a failure
+      // reads as if it were the answer, so it goes, and the view shows the design the failure is about.
+      this.clearPlan();
       const problems = outcome.problems ?? [];
       if (problems.length === 0) { this.say(outcome.message, true); return; }
       const cells = problems.flatMap((p) => p.cells);
@@ -279,6 +282,28 @@ export class SimPanel {
     this.planningMs = 0;
     this.setPlan(result.value);
     this.say(`loaded ${file.name}`);
+  }
+
+  /** No plan: the view shows the design, the timeline, charts and outputs are empty and the statistics say why. */
+  clearPlan(): void {
+    this.pause();
+    this.plan = null;
+    this.replay = null;
+    this.frames = null;
+    this.robots.setRobots(0);
+    this.robots.setPath(null);
+    this.robots.group.visible = false;
+    this.legend.hidden = true;
+    this.gantt.clear();
+    this.util.clear();
+    (this.el['sim-robot'] as HTMLSelectElement).replaceChildren();
+    const scrub = this.el['sim-scrub'] as HTMLInputElement;
+    scrub.max = '1'; scrub.value = '0';
+    this.el['sim-time'].textContent = '';
+    this.el['sim-outputs'].replaceChildren();
+    this.el['sim-stats'].replaceChildren(h('tr', {}, h('td', { 'data-stat': 'none' }, 'no plan: the last planning failed (the plan before it was cleared)')));
+    if (this.active) { this.viewer.setGhost(null); this.scene.show(null, undefined, null); this.viewer.requestRender(); }
+    this.syncButtons();
   }
 
   setPlan(plan: LoadedPlan): void {
@@ -373,7 +398,7 @@ export class SimPanel {
     if (this.active) this.robots.update(frames, this.selected);
     (this.el['sim-scrub'] as HTMLInputElement).value = String(t);
     const ended = t >= this.replay.makespan;
-    this.el['sim-time'].textContent = `t = ${(t / 60).toFixed(2)} / ${(this.replay.makespan / 60).toFixed(2)} min · ${placed.size}/${this.replay.sequence.length} placed${ended ? ' · done' : ''}`;
+    this.el['sim-time'].textContent = `t = ${formatDuration(t)} / ${formatDuration(this.replay.makespan)} · ${placed.size}/${this.replay.sequence.length} placed${ended ? ' · done' : ''}`;
     this.el['sim-time'].dataset.ended = String(ended);
     this.renderLive(t, placed.size);
     this.gantt.draw(t);
@@ -453,9 +478,9 @@ export class SimPanel {
       ['build order', typeof p.stats.sequence === 'string' ? p.stats.sequence : 'not named by the plan'],
       ['stations', String(p.stations.length)],
       ['motions', String(p.motions.length)],
-      ['build time', `${(r.makespan / 60).toFixed(2)} min`],
+      ['build time', buildTime(r.makespan)],
       ['s per motion', p.motions.length ? (p.motions.reduce((s, m) => s + m.t1 - m.t0, 0) / p.motions.length).toFixed(2) : '—'],
-      ['makespan / lower bound', lb ? `${(r.makespan / lb).toFixed(2)} (bound ${(lb / 60).toFixed(2)} min)` : 'bound not given by planner'],
+      ['makespan / lower bound', lb ? `${(r.makespan / lb).toFixed(2)} (bound ${buildTime(lb)})` : 'bound not given by planner'],
       ['utilisation', busy],
       ['planning time', this.planningMs ? `${(this.planningMs / 1000).toFixed(2)} s` : '—'],
       ['motions done', ''],
@@ -463,6 +488,14 @@ export class SimPanel {
     ];
     this.el['sim-stats'].replaceChildren(...rows.map(([k, v]) => h('tr', {}, h('th', {}, k), h('td', { 'data-stat': k }, v))));
   }
+}
+
+/**
+ * A build time as Table II gives it, in minutes (`6.67 min`), and from an hour in hours and minutes
+ * (`76 h 50 min`, where 4609.67 min says little); seconds in, as in the plan file.
+ */
+export function buildTime(s: number): string {
+  return s < 3600 ? `${(s / 60).toFixed(2)} min` : formatDuration(s);
 }
 
 /**

@@ -13,7 +13,8 @@ const UNBUILDABLE = 'the structure cannot be built';
  * scheduling). The request's sequence goes to either (absent: each one's default, as on the command
  * line), and the plan's `stats.sequence` names the order used (the planners write it). The design's own seed and stations are used when asked and it has
  * both; otherwise the core's default layout. An unbuildable structure or a stuck build throws a PlanFailure with the
- * problems and their cells; an unfinished schedule throws one line naming why.
+ * problems and their cells; an unfinished schedule throws one line naming why. The planners' progress
+ * goes to `hooks.progress` as they report it (core/plan/progress.ts).
  */
 export const planForRequest: Planner = (req, hooks) => {
   const s = req.structure;
@@ -21,10 +22,9 @@ export const planForRequest: Planner = (req, hooks) => {
   if (target.length === 0) throw new Error('the design is empty');
   const timing = req.timing as TimingTable;
   const own = ownLayout(req.layout, s.seed.length, s.stations.length);
-  hooks.progress(0, target.length, 'planning');
   if (plansSingle(req, s.seed.length, s.stations.length)) {
     const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
-    const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing });
+    const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing, onProgress: hooks.progress });
     if (r.status !== 'ok') throw new PlanFailure(r.status === 'stuck' ? `stuck after ${r.report.placed}/${target.length} voxels` : r.status === 'unbuildable' ? UNBUILDABLE : r.status, r.problems);
     return planDocOf(r.header, r.log);
   }
@@ -33,7 +33,7 @@ export const planForRequest: Planner = (req, hooks) => {
     m = planMulti(
       { pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: own ? s.seed : [], stations: own ? s.stations : [] },
       // A design seed without room for every robot gets default pads, as on the command line.
-      { robots: req.robots, ...(own ? {} : { stations: req.stations }), sequence: req.sequence, timing, padsWhenSeedTooSmall: true },
+      { robots: req.robots, ...(own ? {} : { stations: req.stations }), sequence: req.sequence, timing, padsWhenSeedTooSmall: true, onProgress: hooks.progress },
     );
   } catch (e) {
     // An unbuildable structure: the core's error carries the problems with their cells.

@@ -4,6 +4,7 @@ import type { DesignSnapshot } from '../doc/document.ts';
 import type { ReplayPlan } from './replay.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 import type { Vec3 } from '../../core/lattice/faces.ts';
+import type { PlanProgress } from '../../core/plan/progress.ts';
 
 /** What the simulate tab asks the planner for. Times in seconds, lengths in mm. */
 export interface PlanRequest {
@@ -40,7 +41,8 @@ export class PlanFailure extends Error {
 
 export type ToWorker = { type: 'plan'; id: number; request: PlanRequest };
 export type FromWorker =
-  | { type: 'progress'; id: number; done: number; total: number; phase: string }
+  /** The core planner's progress (core/plan/progress.ts), at most every PROGRESS_INTERVAL_MS while placing. */
+  | { type: 'progress'; id: number; progress: PlanProgress }
   /**
    * The plan as JSON text: a string crosses to the page as one copy and JSON.parse reads it ~4× faster
    * than the structured clone of its objects (a 10³ cube's 27 658 motions: ~55 ms against ~235 ms of
@@ -79,8 +81,8 @@ const toWorkerSchema = z.object({
   }),
 });
 
-/** Progress callbacks a planner may call; `done`/`total` in voxels (or any unit named by `phase`). */
-export interface PlanHooks { progress(done: number, total: number, phase: string): void }
+/** Progress a planner may report: the core planners' own reports (core/plan/progress.ts). */
+export interface PlanHooks { progress(p: PlanProgress): void }
 export type Planner = (req: PlanRequest, hooks: PlanHooks) => ReplayPlan & { stats: Record<string, unknown> };
 
 /**
@@ -100,7 +102,7 @@ export function createWorkerHandler(planner: Planner, post: (m: FromWorker) => v
     const { id, request } = parsed.data;
     const t0 = now();
     try {
-      const plan = planner(request as PlanRequest, { progress: (done, total, phase) => post({ type: 'progress', id, done, total, phase }) });
+      const plan = planner(request as PlanRequest, { progress: (progress) => post({ type: 'progress', id, progress }) });
       post({ type: 'result', id, planJson: JSON.stringify(plan), elapsed_ms: now() - t0 });
     } catch (e) {
       if (e instanceof PlanFailure && e.problems.length) {
@@ -108,6 +110,28 @@ export function createWorkerHandler(planner: Planner, post: (m: FromWorker) => v
       } else post({ type: 'error', id, message: (e as Error).message.split('\n')[0] });
     }
   };
+}
+
+const count = z.number().int().min(0);
+const fromWorkerSchema = z.discriminatedUnion('type', [
+  z.object({
+    type: z.literal('progress'), id: z.number().int(),
+    progress: z.object({
+      phase: z.enum(['placing', 'bound', 'done']), done: count, total: count, schedule: count, schedules: count,
+      sequence: z.string(), placed: count, voxels: count, regions: count,
+    }).refine((p) => p.done <= p.total, { message: 'done exceeds total', path: ['done'] }),
+  }),
+  z.object({ type: z.literal('result'), id: z.number().int(), planJson: z.string(), elapsed_ms: z.number().min(0) }),
+  z.object({ type: z.literal('error'), id: z.number().int(), message: z.string(), problems: z.array(z.object({ message: z.string(), cells: z.array(cell) })).optional() }),
+]);
+
+/**
+ * Reads a message from the planning worker: a FromWorker, or one line saying what is wrong with it
+ * (a worker is the page's own code, but a message is data that crossed a boundary all the same).
+ */
+export function readFromWorker(data: unknown): { ok: true; value: FromWorker } | { ok: false; error: string } {
+  const parsed = fromWorkerSchema.safeParse(data);
+  return parsed.success ? { ok: true, value: parsed.data } : { ok: false, error: `the planner sent a malformed message: ${firstIssue(parsed.error, [], '(message)')}` };
 }
 
 /** The part of a Worker that PlanClient uses, so tests can pass an in-process fake. */
@@ -130,7 +154,7 @@ export type PlanOutcome =
 export class PlanClient {
   private worker: WorkerLike | null = null;
   private nextId = 1;
-  private current: { id: number; resolve: (o: PlanOutcome) => void; onProgress: (done: number, total: number, phase: string) => void } | null = null;
+  private current: { id: number; resolve: (o: PlanOutcome) => void; onProgress: (p: PlanProgress) => void } | null = null;
 
   constructor(private readonly spawn: () => WorkerLike) {}
 
@@ -140,9 +164,14 @@ export class PlanClient {
     if (this.worker) return this.worker;
     const w = this.spawn();
     w.onmessage = (e) => {
-      const m = e.data, cur = this.current;
-      if (!cur || m.id !== cur.id) return; // a late reply to a cancelled run
-      if (m.type === 'progress') { cur.onProgress(m.done, m.total, m.phase); return; }
+      const cur = this.current;
+      if (!cur) return; // a late reply to a cancelled run
+      const read = readFromWorker(e.data);
+      // A malformed message ends the run: the worker's state is unknown, so a fresh one takes the next.
+      if (!read.ok) { this.current = null; this.worker?.terminate(); this.worker = null; cur.resolve({ status: 'failed', message: read.error }); return; }
+      const m = read.value;
+      if (m.id !== cur.id) return; // a late reply to a cancelled run
+      if (m.type === 'progress') { cur.onProgress(m.progress); return; }
       this.current = null;
       cur.resolve(m.type === 'result' ? { status: 'done', plan: JSON.parse(m.planJson), elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message, ...(m.problems ? { problems: m.problems } : {}) });
     };
@@ -157,8 +186,8 @@ export class PlanClient {
     return w;
   }
 
-  /** Runs a plan; a run already under way is cancelled first. */
-  run(request: PlanRequest, onProgress: (done: number, total: number, phase: string) => void = () => {}): Promise<PlanOutcome> {
+  /** Runs a plan; a run already under way is cancelled first. `onProgress` gets the planner's validated progress reports. */
+  run(request: PlanRequest, onProgress: (p: PlanProgress) => void = () => {}): Promise<PlanOutcome> {
     if (this.current) this.cancel();
     const id = this.nextId++;
     return new Promise((resolve) => {
