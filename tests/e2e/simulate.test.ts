@@ -98,20 +98,52 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('shows a running plan as under way with the seconds it has taken, keeps the page free, and cancels it', async () => {
+  it('shows a running plan as under way with its fraction, candidate and seconds, keeps the page free, and cancels it keeping the plan before', async () => {
     const { page } = app;
     await cubeWithRobots(page, 8, 3);
     await page.click('#sim-plan');
-    await page.waitForFunction(() => /^planning 512 voxels with 3 robots… [1-9]\d* s \(Cancel stops it\)$/.test(document.querySelector('#sim-message')?.textContent ?? ''), null, { timeout: 5000 });
-    // No fraction is known, so the bar is indeterminate rather than stuck at 0.
-    expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).position)).toBe(-1);
+    await page.waitForFunction(() => /^planning 512 voxels with 3 robots… \d+ % \(candidate [12] of 2: (stepped|rank)\), [1-9]\d* s \(Cancel stops it\)$/.test(document.querySelector('#sim-message')?.textContent ?? ''), null, { timeout: 10_000 });
+    // The planner reports a fraction, so the bar is determinate.
+    expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).position)).toBeGreaterThanOrEqual(0);
     // The planner is in a worker: the page's own thread stays free (a timer fires at once).
     const lag = await page.evaluate(() => new Promise<number>((r) => { const t0 = performance.now(); setTimeout(() => r(performance.now() - t0), 0); }));
     expect(lag).toBeLessThan(250);
     await page.click('#sim-cancel');
-    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled');
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent === 'planning cancelled; the plan shown is the one before');
     expect(await page.isDisabled('#sim-plan')).toBe(false);
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
+  });
+
+  it('moves the progress bar and its text forward through a plan of a few seconds, to a plan the verifier accepts', async () => {
+    const { page } = app;
+    await cubeWithRobots(page, 7, 2);
+    await page.fill('#sim-stations', '4');
+    // What the bar and the message show, sampled every 50 ms in the page until the plan is done.
+    const samples = page.evaluate(() => new Promise<{ value: number; position: number; text: string }[]>((resolve) => {
+      const out: { value: number; position: number; text: string }[] = [];
+      const bar = document.querySelector('#sim-progress') as HTMLProgressElement, msg = document.querySelector('#sim-message')!;
+      const timer = setInterval(() => {
+        const text = msg.textContent ?? '';
+        out.push({ value: bar.value, position: bar.position, text });
+        if (!text.startsWith('planning ')) { clearInterval(timer); resolve(out); }
+      }, 50);
+    }));
+    await page.click('#sim-plan');
+    const seen = (await samples).filter((x) => x.text.startsWith('planning 343 voxels'));
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 60_000 });
+    const fractions = seen.filter((x) => x.position >= 0).map((x) => x.value);
+    // Several distinct fractions between 0 and 1, never going back (no retry is needed on this cube).
+    expect(new Set(fractions.filter((f) => f > 0 && f < 1)).size).toBeGreaterThan(2);
+    for (let i = 1; i < fractions.length; i++) expect(fractions[i]).toBeGreaterThanOrEqual(fractions[i - 1]);
+    // Stations on four sides: the stepped front, algorithm 2 and the pyramid, each named in turn.
+    const candidates = [...new Set(seen.map((x) => /candidate (\d) of 3: (\w+)/.exec(x.text)?.slice(1, 3).join(' ')).filter(Boolean))];
+    expect(candidates).toEqual(['1 stepped', '2 rank', '3 pyramid']);
+    expect(seen.some((x) => /… \d+ % \(candidate \d of 3: \w+\), \d+ s \(Cancel stops it\)$/.test(x.text))).toBe(true);
+    expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).value)).toBe(1);
+    const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
+    expect(plan.target).toHaveLength(343);
+    expect(planProblems(plan)).toEqual([]);
+    expect(app.errors).toEqual([]);
   });
 
   it('plans a 3×3×3 cube with two robots in the stepped front, into a plan the verifier accepts, and names that order', async () => {
@@ -175,6 +207,13 @@ describe('simulate tab in Chromium', () => {
     await page.fill('#sim-stations', '1');
     expect(await planInSimulate(page)).toMatch(/^planned in/);
     expect(Number(await page.textContent('#sim-stats td[data-stat=motions]'))).toBeGreaterThan(20_000);
+    // A build of days reads in hours and minutes (4609.67 min tells a person little), its bound too.
+    const hours = await page.textContent('#sim-stats td[data-stat="build time"]');
+    expect(hours).toMatch(/^\d{2,} h( [1-5]?\d min)?$/);
+    expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound \d+ h( \d+ min)?\)$/);
+    expect(await page.textContent('#sim-time')).toBe(`t = 0 s / ${hours} · 0/1000 placed`);
+    const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
+    expect(planProblems(plan)).toEqual([]);
     // Each step of a drag along the timeline: the input handler's time, as the user's scrub drives it.
     const steps = await page.evaluate(() => {
       const scrub = document.querySelector('#sim-scrub') as HTMLInputElement, max = Number(scrub.max), ms: number[] = [];
@@ -193,8 +232,46 @@ describe('simulate tab in Chromium', () => {
     await page.selectOption('#sim-speed', '100000');
     await page.click('#sim-play');
     await playedToEnd(page, 15_000);
-    expect(await page.textContent('#sim-time')).toContain('1000/1000 placed');
+    expect(await page.textContent('#sim-time')).toBe(`t = ${hours} / ${hours} · 1000/1000 placed · done`);
     await screenshot(page, 'simulate-cube10-end');
+    expect(app.errors).toEqual([]);
+  });
+
+  it('clears the plan in view when the next plan fails: no robots, timeline or statistics of the old plan, the design with its problems shown', async () => {
+    const { page } = app;
+    await loadPreset(page, 'beam', '3');
+    await page.click('[data-tab=simulate]');
+    await page.fill('#sim-robots', '1');
+    await page.fill('#sim-stations', '1');
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
+    expect(await page.isDisabled('#sim-play')).toBe(false);
+    const floating = { format: 'latticework/structure', version: 1, pitch_mm: 101.6, voxels: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [1, 0, 2]] };
+    await page.click('[data-tab=design]');
+    await page.setInputFiles('#import', { name: 'floating.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(floating)) });
+    await page.waitForFunction(() => (window as any).__latticework.doc.count === 4);
+    await page.click('[data-tab=simulate]');
+    // The old plan is still there until the new one fails.
+    expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
+    expect(await planInSimulate(page)).toMatch(/^the structure cannot be built: 1 problem, its cell outlined in red/);
+    expect(await page.evaluate(() => (window as any).__latticework.sim.plan)).toBe(null);
+    expect(await page.textContent('#sim-stats')).toBe('no plan: the last planning failed (the plan before it was cleared)');
+    for (const id of ['#sim-play', '#sim-back', '#sim-fwd', '#sim-export']) expect(await page.isDisabled(id)).toBe(true);
+    expect(await page.textContent('#sim-time')).toBe('');
+    expect(await page.$eval('#sim-robot', (s) => (s as HTMLSelectElement).options.length)).toBe(0);
+    expect(await page.isVisible('#legend')).toBe(false);
+    // Space plays nothing.
+    await page.click('#canvas', { position: { x: 5, y: 5 } });
+    await page.keyboard.press(' ');
+    expect(await page.evaluate(() => (window as any).__latticework.sim.playing)).toBe(false);
+    // The view shows the design the failure is about, with its problem outlined in red, and no robot.
+    const shown = () => page.evaluate(() => { const lw = (window as any).__latticework; return { design: lw.display.doc === lw.doc, robots: lw.sim.robots.group.visible as boolean }; });
+    expect(await shown()).toEqual({ design: true, robots: false });
+    await screenshot(page, 'simulate-failed-cleared');
+    const red = (await pixelCensus(page)).red;
+    await page.click('[data-tab=design]');
+    expect(red).toBeGreaterThan((await pixelCensus(page)).red + 50);
+    await page.click('[data-tab=simulate]');
+    expect(await shown()).toEqual({ design: true, robots: false });
     expect(app.errors).toEqual([]);
   });
 
