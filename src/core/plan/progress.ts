@@ -27,7 +27,7 @@ export interface PlanProgress {
   schedules: number;
   /** Build order of the schedule under way ('' for a split build as a whole or before the first). */
   sequence: string;
-  /** Voxels placed by the schedule under way, and the voxels of the build. */
+  /** Voxels placed by the schedule under way (a split build: by its regions), and the voxels of the build. */
   placed: number;
   voxels: number;
   /** Regions of a split build planned separately; 0 when the build is planned whole. */
@@ -43,8 +43,10 @@ export const PROGRESS_INTERVAL_MS = 100;
 /**
  * Counts placements over a planner's schedules and reports them to a hook, at most once every
  * `intervalMs` of `now`'s clock while placing (plus once per schedule start, phase change and at the
- * end, so a plan of k schedules lasting T ms reports at most T / intervalMs + k + 3 times). Without a
- * hook every method returns at once: the planners always have a meter, and it costs one branch.
+ * end, so a plan of k schedules lasting T ms reports at most T / intervalMs + k + 3 times). With a hook
+ * it reads `now` once per placement (the planner's clock: a test clock that moves when read moves more,
+ * so its deadlines come sooner); without one every method returns at once and reads nothing: the
+ * planners always have a meter, and it costs one branch.
  */
 export class ProgressMeter {
   private done = 0;
