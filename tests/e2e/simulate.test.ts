@@ -118,18 +118,16 @@ describe('simulate tab in Chromium', () => {
     const { page } = app;
     await cubeWithRobots(page, 7, 2);
     await page.fill('#sim-stations', '4');
-    // What the bar and the message show, sampled every 50 ms in the page until the plan is done.
-    const samples = page.evaluate(() => new Promise<{ value: number; position: number; text: string }[]>((resolve) => {
+    // What the bar and the message show, sampled every 50 ms in the page from the click until the plan is done.
+    const seen = await page.evaluate(() => new Promise<{ value: number; position: number; text: string }[]>((resolve) => {
       const out: { value: number; position: number; text: string }[] = [];
       const bar = document.querySelector('#sim-progress') as HTMLProgressElement, msg = document.querySelector('#sim-message')!;
+      (document.querySelector('#sim-plan') as HTMLButtonElement).click();
       const timer = setInterval(() => {
         const text = msg.textContent ?? '';
-        out.push({ value: bar.value, position: bar.position, text });
-        if (!text.startsWith('planning ')) { clearInterval(timer); resolve(out); }
+        if (!text.startsWith('planning 343 voxels')) { clearInterval(timer); resolve(out); } else out.push({ value: bar.value, position: bar.position, text });
       }, 50);
     }));
-    await page.click('#sim-plan');
-    const seen = (await samples).filter((x) => x.text.startsWith('planning 343 voxels'));
     await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('planned in'), null, { timeout: 60_000 });
     const fractions = seen.filter((x) => x.position >= 0).map((x) => x.value);
     // Several distinct fractions between 0 and 1, never going back (no retry is needed on this cube).
