@@ -280,7 +280,12 @@ export class SimPanel {
     const result = parsePlanText(new TextDecoder().decode(read.value));
     if (!result.ok) { this.say(`${file.name}: ${result.error}`, true); return; }
     this.planningMs = 0;
-    this.setPlan(result.value);
+    try { this.setPlan(result.value); } catch (e) {
+      // The view holds a plan's cells as bits over their box (doc/cell-set.ts); one too large is refused.
+      if (!(e instanceof RangeError)) throw e;
+      this.say(`${file.name}: ${e.message}`, true);
+      return;
+    }
     this.say(`loaded ${file.name}`);
   }
 
@@ -306,12 +311,13 @@ export class SimPanel {
     this.syncButtons();
   }
 
+  /** Throws RangeError, keeping the plan before, when the plan's cells spread over too large a box (cell-set.ts). */
   setPlan(plan: LoadedPlan): void {
+    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations });
     this.pause();
     this.markProblems(null);
     this.plan = plan;
     this.replay = new Replay(plan);
-    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations });
     this.time = 0;
     this.selected = 0;
     const robotSel = this.el['sim-robot'] as HTMLSelectElement;
