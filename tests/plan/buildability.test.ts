@@ -8,7 +8,7 @@ const check = (target: Cell[], gravity = true) => checkBuildability({ target, se
 
 describe('checkBuildability', () => {
   it('accepts a solid cube next to the seed', () => {
-    expect(check(box(4, 4, 4))).toEqual({ ok: true, problems: [], support: [] });
+    expect(check(box(4, 4, 4))).toEqual({ ok: true, problems: [] });
   });
 
   it('names a floating voxel as an unconnected area with nothing below', () => {
@@ -39,18 +39,6 @@ describe('checkBuildability', () => {
     expect(check([[0, 0, 0], [0, 0, 1], [1, 0, 1], [1, 0, 2]], false).ok).toBe(true);
     const r = check([[0, 0, 0], [3, 3, 3]], false);
     expect(r.problems.map((p) => [p.rule, p.cells.map(key)])).toEqual([['not-connected', ['3,3,3']]]);
-  });
-
-  it('suggests sacrificial supports that make an unsupported area buildable', () => {
-    const target: Cell[] = [...box(3, 1, 1), [1, 2, 2], [2, 2, 2]];
-    const r = check(target);
-    expect(r.support.length).toBeGreaterThan(0);
-    // The suggested column stands on the table under the area, so with it added every area is supported
-    // except the column's own foot, which must then touch the seed or the rest.
-    const column = r.support;
-    expect(column.every((c) => c[2] < 2)).toBe(true);
-    const withSupport = check([...target, ...column, [1, 1, 0]]);
-    expect(withSupport.ok).toBe(true);
   });
 
   it('refuses target cells that are seed or station cells', () => {

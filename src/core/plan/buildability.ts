@@ -29,16 +29,8 @@ export interface BuildProblem { rule: BuildRule; cells: Cell[]; message: string 
 
 export interface BuildabilityInput { target: readonly Cell[]; seed: readonly Cell[]; stations: readonly Station[]; gravity: boolean }
 
-export interface Buildability {
-  ok: boolean;
-  problems: BuildProblem[];
-  /**
-   * A suggestion for sacrificial supports (gravity only): for each unsupported area, the column of
-   * cells under its voxel nearest to something below, down to that voxel or the table. Adding these
-   * cells as target (and removing them after the build) makes the areas supported.
-   */
-  support: Cell[];
-}
+/** Sacrificial supports that fix the problems found here: supports.ts. */
+export interface Buildability { ok: boolean; problems: BuildProblem[] }
 
 /** Cells as `[x,y,z] [x,y,z] …`, at most `most` of them and a count of the rest. */
 export const fmtCells = (cells: readonly Cell[], most = 40): string =>
@@ -57,7 +49,6 @@ export function reachProblems(target: readonly Cell[], unplaceable: readonly num
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */
 export function checkBuildability(input: BuildabilityInput): Buildability {
   const problems: BuildProblem[] = [];
-  const support: Cell[] = [];
   const { gravity } = input;
   const below = gravity ? input.target.filter((c) => c[2] < 0) : [];
   if (below.length) problems.push({ rule: 'below-ground', cells: below, message: `${below.length} cell${below.length === 1 ? '' : 's'} below the table: ${fmtCells(below)}` });
@@ -85,7 +76,7 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     }
     const lost = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && !seen[i]; });
     if (lost.length) problems.push({ rule: 'not-connected', cells: lost, message: `${lost.length} cells are not face-connected to the seed: ${fmtCells(lost)}` });
-    return { ok: problems.length === 0, problems, support };
+    return { ok: problems.length === 0, problems };
   }
 
   const underSeed = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && kind[i + space.nxy] === 1; });
@@ -120,14 +111,6 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     problems.push(hangs
       ? { rule: 'under-hang', cells, message: `an area of ${cells.length} cells in layer ${z} has nothing below and hangs from the layer above (an under-hang): ${fmtCells(cells)}` }
       : { rule: 'unsupported', cells, message: `an unconnected area of ${cells.length} cells in layer ${z} has nothing below: ${fmtCells(cells)}` });
-    // Support suggestion: the member with the shortest empty column down to a voxel or the table.
-    let bestCol: Cell[] | null = null;
-    for (const c of cells) {
-      const col: Cell[] = [];
-      for (let zz = c[2] - 1; zz >= 0 && kind[space.index(c[0], c[1], zz)] === 0; zz--) col.push([c[0], c[1], zz]);
-      if (!bestCol || col.length < bestCol.length) bestCol = col;
-    }
-    if (bestCol) support.push(...bestCol);
   }
-  return { ok: problems.length === 0, problems, support };
+  return { ok: problems.length === 0, problems };
 }

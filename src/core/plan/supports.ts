@@ -1,0 +1,271 @@
+/**
+ * Sacrificial supports (docs/planning.md, "Supports"): extra voxels that make a design pass every
+ * buildability rule of buildability.ts (the reach rule included), so that a planner can build it. Every
+ * original voxel is kept; the added ones are built like the others and taken away by hand afterwards.
+ * A design that already passes every rule gets nothing (so supports of supports add nothing).
+ *
+ * Strategy (with gravity), each step a simple rule, the rules themselves the final check:
+ * 1. **Fill**: under each voxel a column down to the structure below or the table: every column of the
+ *    footprint becomes solid from the table to its top voxel. No area then hangs or floats (every cell
+ *    above the table stands on a voxel); what is left is a height field.
+ * 2. **Thicken**: tallest first, every column is given a 2 × 2 block of columns at least as tall as it
+ *    (of the four blocks that contain it, the one needing the fewest cells). A height field with no
+ *    one-wide wall or spire has somewhere for both feet everywhere: a one-wide column three high can be
+ *    placed by no plan (docs/planning.md, "Exact optima", 1x1x3), and thin walls are where the
+ *    planners' orders dead-end (the knight's staff, the cat's tail: docs/planning.md, "Supports").
+ * 3. **Anchor**: every connected area of a layer (4-neighbourhood) that has nothing below and no seed
+ *    voxel beside it (after steps 1–2, only islands on the table) gets the shortest chain of new cells to
+ *    something anchored: a breadth-first search from the area through empty cells, sideways in a layer
+ *    or one layer down, to the first cell over a voxel, beside a seed voxel or beside an anchored area of
+ *    its layer. Each chain cell is anchored by the next, and the layers are done bottom up, so one pass
+ *    anchors everything. Without gravity steps 1–2 are skipped and the chains, in all six directions,
+ *    join each part to the seed.
+ * 4. **Check**: the static rules and the reach rule on the result; whatever fails is returned as
+ *    `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
+ * The seed and stations are the design's own, or, when it has none, the planners' default layout
+ * (multi/layout.ts, one station) of the filled design, returned so that a plan uses the same. What no
+ * support fixes is `cannot` at once: cells below the table, on the seed or a supply, right under a seed
+ * voxel. Limits: `maxAdded` cells in all; nothing loops (each step is one pass).
+ */
+import { checkBuildability, fmtCells, reachProblems, type BuildProblem } from './buildability.ts';
+import { lowerBound } from './bounds.ts';
+import { defaultLayout } from './multi/layout.ts';
+import type { Cell, Station } from './planfile.ts';
+import { CellSpace } from './spec.ts';
+
+export interface SupportInput {
+  target: readonly Cell[];
+  /** The design's seed and stations; both empty: the default layout of the supported design is chosen. */
+  seed: readonly Cell[];
+  stations: readonly Station[];
+  gravity: boolean;
+}
+
+export interface SupportOptions {
+  /** Most cells added in all (default 10 000, or four times the design when larger); beyond it: `cannot`. */
+  maxAdded?: number;
+}
+
+export interface Supports {
+  /** 'ok': `cells` passes every buildability rule with `seed` and `stations`; 'cannot': see `problems`. */
+  status: 'ok' | 'cannot';
+  /** The original target cells, in their order, then the added ones. */
+  cells: Cell[];
+  /** The support cells added (none for a design that is already buildable). */
+  added: Cell[];
+  /** The seed and stations the check used: the design's own, or the default layout. */
+  seed: Cell[];
+  stations: Station[];
+  /** Empty when ok; else the problems left, or the limit that stopped it. */
+  problems: BuildProblem[];
+  /** One line: what was added, or why it is not enough. */
+  message: string;
+}
+
+/** Cell kinds: BLOCKED is the box's shell and below the table, RESERVED a supply or a cell right under a seed voxel. */
+const EMPTY = 0, SEED = 1, TARGET = 2, BLOCKED = 3, RESERVED = 4;
+/** Padding round the box: room for chains and thickening, and a blocked shell so no search leaves it. */
+const PAD = 3;
+
+/** The design as one flat array of cell kinds (CellSpace's index formula). */
+interface World { space: CellSpace; kind: Uint8Array }
+
+function worldOf(input: SupportInput, cells: readonly Cell[]): World {
+  const supplies = input.stations.map((s) => s.supply);
+  // With gravity the box reaches the table, where fills and chains end.
+  const table: Cell[] = input.gravity && cells.length ? [[cells[0][0], cells[0][1], 0]] : [];
+  const space = CellSpace.around([cells, input.seed, supplies, table], PAD);
+  const kind = new Uint8Array(space.size);
+  const { nx, ny, nz } = space;
+  for (let i = 0; i < space.size; i++) {
+    const x = i % nx, y = Math.floor(i / nx) % ny, z = Math.floor(i / space.nxy);
+    if (x === 0 || y === 0 || z === 0 || x === nx - 1 || y === ny - 1 || z === nz - 1) kind[i] = BLOCKED;
+    else if (input.gravity && space.z(i) < 0) kind[i] = BLOCKED;
+  }
+  for (const s of supplies) kind[space.indexOf(s)] = RESERVED;
+  for (const c of input.seed) {
+    const i = space.indexOf(c);
+    kind[i] = SEED;
+    // With gravity nothing is placed right under a voxel already there.
+    if (input.gravity && kind[i - space.nxy] === EMPTY) kind[i - space.nxy] = RESERVED;
+  }
+  for (const c of cells) { const i = space.indexOf(c); if (kind[i] === EMPTY) kind[i] = TARGET; }
+  return { space, kind };
+}
+
+/**
+ * Anchoring on `w` (module comment, step 3): anchors every area, appending the new cells' indices to `added`.
+ * Returns null when done, or the cells of an area that nothing can anchor, or 'limit'.
+ */
+function anchor(w: World, gravity: boolean, maxAdded: number, added: number[]): Cell[] | 'limit' | null {
+  const { space, kind } = w;
+  const { size, nxy } = space;
+  const off = space.offsets();
+  // Area neighbourhood (within a layer with gravity) and search steps (sideways and down with gravity).
+  const areaDirs = gravity ? 4 : 6;
+  const steps = gravity ? [0, 1, 2, 3, 5] : [0, 1, 2, 3, 4, 5];
+  const sup = new Uint8Array(size);
+  const stamp = new Uint32Array(size);
+  const parent = new Int32Array(size);
+  const queue = new Int32Array(size);
+  let gen = 0;
+  /** A cell is anchored when a voxel is under it (gravity) or it touches the seed or an anchored cell. */
+  const anchored = (i: number): boolean => {
+    if (gravity && (kind[i - nxy] === SEED || kind[i - nxy] === TARGET)) return true;
+    for (let f = 0; f < areaDirs; f++) { const j = i + off[f]; if (kind[j] === SEED || (kind[j] === TARGET && sup[j])) return true; }
+    return false;
+  };
+  /** Marks the area of each start cell anchored. */
+  const spread = (starts: readonly number[]): void => {
+    const stack = starts.filter((i) => !sup[i]);
+    for (const i of stack) sup[i] = 1;
+    while (stack.length) {
+      const i = stack.pop()!;
+      for (let f = 0; f < areaDirs; f++) { const j = i + off[f]; if (kind[j] === TARGET && !sup[j]) { sup[j] = 1; stack.push(j); } }
+    }
+  };
+  // Ascending index is layer by layer (z-major), so one sweep visits the layers bottom up; without
+  // gravity "a layer" is the whole box.
+  const layerSize = gravity ? nxy : size;
+  for (let l0 = 0; l0 < size; l0 += layerSize) {
+    const areas: number[][] = [];
+    const seen = new Uint8Array(layerSize);
+    for (let i = l0; i < l0 + layerSize; i++) {
+      if (kind[i] !== TARGET || seen[i - l0]) continue;
+      const members = [i]; seen[i - l0] = 1;
+      for (let k = 0; k < members.length; k++) {
+        for (let f = 0; f < areaDirs; f++) {
+          const j = members[k] + off[f];
+          if (kind[j] === TARGET && !seen[j - l0]) { seen[j - l0] = 1; members.push(j); }
+        }
+      }
+      areas.push(members);
+    }
+    for (const a of areas) if (a.some(anchored)) spread(a);
+    for (const a of areas) {
+      if (sup[a[0]]) continue;
+      // An earlier chain may have run under this area or beside it.
+      if (a.some(anchored)) { spread(a); continue; }
+      gen++;
+      let head = 0, tail = 0, found = -1;
+      for (const i of a) { stamp[i] = gen; parent[i] = -1; queue[tail++] = i; }
+      while (head < tail && found < 0) {
+        const i = queue[head++];
+        for (const s of steps) {
+          const j = i + off[s];
+          if (stamp[j] === gen || kind[j] !== EMPTY) continue;
+          stamp[j] = gen; parent[j] = i;
+          if (anchored(j)) { found = j; break; }
+          queue[tail++] = j;
+        }
+      }
+      if (found < 0) return a.map((i) => space.cell(i));
+      const chain: number[] = [];
+      for (let j = found; parent[j] >= 0; j = parent[j]) chain.push(j);
+      if (added.length + chain.length > maxAdded) return 'limit';
+      // From the anchored end back to the area, so that each new cell is anchored when it is marked.
+      for (const j of chain) { kind[j] = TARGET; added.push(j); }
+      spread(chain);
+      spread(a);
+    }
+  }
+  return null;
+}
+
+/**
+ * Steps 1–2 (module comment) on `w`: fills every footprint column from the table to its top, then
+ * thickens; appends the new cells' indices to `added`. Columns holding a seed voxel, a supply or a cell
+ * under a seed voxel are left as they are (step 3 anchors what stands over them).
+ */
+function fillAndThicken(w: World, added: number[]): void {
+  const { space, kind } = w;
+  const { nx, ny, nxy } = space;
+  const z0 = space.index(space.ox, space.oy, 0) / nxy;
+  const top = new Int32Array(nxy).fill(-1);
+  const closed = new Uint8Array(nxy);
+  for (let i = 0; i < space.size; i++) {
+    const col = i % nxy, z = (i / nxy) | 0;
+    if (kind[i] === TARGET) top[col] = Math.max(top[col], z);
+    else if ((kind[i] === SEED || kind[i] === RESERVED) && z >= z0) closed[col] = 1;
+  }
+  // Thicken on the heights (tallest first, then by index), then fill every column up to its new top.
+  const cols = Array.from(top.keys()).filter((c) => top[c] >= 0).sort((a, b) => top[b] - top[a] || a - b);
+  for (const c of cols) {
+    const t = top[c];
+    let best = -1, bestCost = Infinity;
+    for (const corner of [c, c - 1, c - nx, c - nx - 1]) {
+      const cx = corner % nx, cy = (corner / nx) | 0;
+      if (cx < 1 || cy < 1 || cx > nx - 3 || cy > ny - 3) continue;
+      let cost = 0;
+      for (const n of [corner, corner + 1, corner + nx, corner + nx + 1]) cost += top[n] >= t ? 0 : closed[n] ? Infinity : t - Math.max(top[n], z0 - 1);
+      if (cost < bestCost) { bestCost = cost; best = corner; }
+    }
+    if (best >= 0 && bestCost > 0 && bestCost < Infinity) for (const n of [best, best + 1, best + nx, best + nx + 1]) top[n] = Math.max(top[n], t);
+  }
+  for (let col = 0; col < nxy; col++) {
+    if (closed[col]) continue;
+    for (let z = z0; z <= top[col]; z++) {
+      const i = col + z * nxy;
+      if (kind[i] === EMPTY) { kind[i] = TARGET; added.push(i); }
+    }
+  }
+}
+
+/** The target indices of `cells` that no plan can place (the reach rule; bounds.ts). */
+function unplaceable(cells: readonly Cell[], seed: readonly Cell[], stations: readonly Station[], gravity: boolean): number[] {
+  return lowerBound({ target: cells, seed, supplies: stations.map((s) => s.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable;
+}
+
+/**
+ * Adds sacrificial supports to a design (module comment). Never throws on bad geometry: cells below
+ * the table, on the seed or a supply, or right under a seed voxel come back as `cannot` with their
+ * problems; so does an empty design. Time: linear in the padded box around the design, plus one short
+ * search per anchored island and one lower bound (the reach rule: 0.2 s at 25³).
+ */
+export function addSupports(input: SupportInput, opts: SupportOptions = {}): Supports {
+  const original = input.target.slice();
+  const maxAdded = opts.maxAdded ?? Math.max(10_000, 4 * original.length);
+  const own = input.seed.length > 0 && input.stations.length > 0;
+  let seed = input.seed.slice(), stations = input.stations.slice();
+  const finish = (extra: Cell[], problems: BuildProblem[]): Supports => {
+    const cells = original.concat(extra);
+    const n = extra.length;
+    const what = n === 0 ? 'no supports added' : `${n} support voxel${n === 1 ? '' : 's'} added`;
+    if (problems.length === 0) return { status: 'ok', cells, added: extra, seed, stations, problems, message: `${what}; every buildability rule holds` };
+    const p = problems[0];
+    return { status: 'cannot', cells, added: extra, seed, stations, problems, message: `supports cannot make it buildable (${what}): ${p.rule}: ${p.message}` };
+  };
+  if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
+  const check = (cells: readonly Cell[]): BuildProblem[] => {
+    const stat = checkBuildability({ target: cells, seed, stations, gravity: input.gravity }).problems;
+    return stat.length ? stat : reachProblems(cells, unplaceable(cells, seed, stations, input.gravity));
+  };
+  if (!own) ({ seed, stations } = defaultLayout(original, 1, 1));
+  // Already buildable: nothing to add (this also makes supports of supports add nothing).
+  const before = check(original);
+  if (before.length === 0) return finish([], []);
+  // What no support fixes.
+  const hopeless = before.filter((p) => p.rule === 'below-ground' || p.rule === 'overlap');
+  const seedKeys = new Set(input.seed.map((c) => c.join(',')));
+  const underSeed = input.gravity ? original.filter((c) => seedKeys.has(`${c[0]},${c[1]},${c[2] + 1}`)) : [];
+  if (underSeed.length) hopeless.push({ rule: 'under-hang', cells: underSeed, message: `${underSeed.length} target cells lie right under a seed voxel, where nothing can be placed: ${fmtCells(underSeed)}` });
+  if (hopeless.length) return finish([], hopeless);
+
+  const idx: number[] = [];
+  let extra: Cell[] = [];
+  if (input.gravity) {
+    // The layout waits for the filled design: its pads go beside the bottom layer.
+    const w = worldOf({ ...input, seed: own ? seed : [], stations: own ? stations : [] }, original);
+    fillAndThicken(w, idx);
+    extra = idx.map((i) => w.space.cell(i));
+    if (extra.length > maxAdded) return finish([], [{ rule: 'unsupported', cells: [], message: `filling needs ${extra.length} support voxels, over the limit of ${maxAdded}` }]);
+    if (!own) ({ seed, stations } = defaultLayout(original.concat(extra), 1, 1));
+  }
+  const w = worldOf({ ...input, seed, stations }, original.concat(extra));
+  idx.length = 0;
+  const left = anchor(w, input.gravity, maxAdded - extra.length, idx);
+  if (left === 'limit') return finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
+  if (left) return finish(extra, [{ rule: input.gravity ? 'unsupported' : 'not-connected', cells: left, message: `no chain of empty cells joins an area of ${left.length} cells to the seed or to what stands: ${fmtCells(left)}` }]);
+  extra = extra.concat(idx.map((i) => w.space.cell(i)));
+  return finish(extra, check(original.concat(extra)));
+}

@@ -1,0 +1,104 @@
+import { readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import { readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
+import { checkBuildability, reachProblems } from '../../src/core/plan/buildability.ts';
+import { lowerBound } from '../../src/core/plan/bounds.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { addSupports, type Supports } from '../../src/core/plan/supports.ts';
+import { box, key, planProblems, SEED, STATIONS } from './helpers.ts';
+
+const vox = (name: string): Cell[] => structureFromVox(readVox(readFileSync(`tests/fixtures/vox/${name}.vox`))).voxels;
+
+/** Every rule of buildability.ts, the reach rule included, as the planners run them. */
+function rulesBroken(s: Pick<Supports, 'cells' | 'seed' | 'stations'>, gravity = true): string[] {
+  const stat = checkBuildability({ target: s.cells, seed: s.seed, stations: s.stations, gravity }).problems;
+  const reach = lowerBound({ target: s.cells, seed: s.seed, supplies: s.stations.map((t) => t.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable;
+  return [...stat, ...reachProblems(s.cells, reach)].map((p) => p.rule);
+}
+
+describe('addSupports', () => {
+  for (const name of ['chr_knight', 'chr_cat']) {
+    it(`makes the real MagicaVoxel model ${name}.vox buildable, and one robot's plan of it verifies`, () => {
+      const target = vox(name);
+      expect(rulesBroken({ cells: target, ...defaultLayout(target, 1, 1) }).length).toBeGreaterThan(0);
+      const s = addSupports({ target, seed: [], stations: [], gravity: true });
+      expect(s.status).toBe('ok');
+      expect(s.added.length).toBeGreaterThan(0);
+      expect(rulesBroken(s)).toEqual([]);
+      const plan = simulateSingle({ pitch_mm: 101.6, gravity: true, target: s.cells, seed: s.seed, stations: s.stations }, { maxMs: 60_000 });
+      expect(plan.status).toBe('ok');
+      expect(planProblems(planDocOf(plan.header, plan.log))).toEqual([]);
+    }, 60_000);
+  }
+
+  it('keeps every original voxel, in order, and adds only cells that were empty', () => {
+    const target = vox('chr_cat');
+    const s = addSupports({ target, seed: [], stations: [], gravity: true });
+    expect(s.cells.slice(0, target.length)).toEqual(target);
+    expect(s.cells.slice(target.length)).toEqual(s.added);
+    const taken = new Set([...target, ...s.seed, ...s.stations.map((t) => t.supply)].map(key));
+    expect(s.added.filter((c) => taken.has(key(c)))).toEqual([]);
+    expect(new Set(s.added.map(key)).size).toBe(s.added.length);
+    expect(s.added.every((c) => c[2] >= 0)).toBe(true);
+  });
+
+  it('adds nothing to its own result, nor to a design that is already buildable', () => {
+    const s = addSupports({ target: vox('chr_knight'), seed: [], stations: [], gravity: true });
+    const again = addSupports({ target: s.cells, seed: s.seed, stations: s.stations, gravity: true });
+    expect(again).toMatchObject({ status: 'ok', added: [], cells: s.cells, message: 'no supports added; every buildability rule holds' });
+    const cube = box(4, 4, 4);
+    expect(addSupports({ target: cube, seed: SEED, stations: STATIONS, gravity: true })).toMatchObject({ status: 'ok', added: [], cells: cube, seed: SEED, stations: STATIONS });
+  });
+
+  it('puts a column under a floating voxel, down to the table, and joins its foot to the structure', () => {
+    const target: Cell[] = [...box(3, 1, 1), [1, 3, 2]];
+    const s = addSupports({ target, seed: SEED, stations: STATIONS, gravity: true });
+    expect(s.status).toBe('ok');
+    expect(rulesBroken(s)).toEqual([]);
+    // The column under [1,3,2] (thickened to a 2 × 2 block) and a bridge on the table to the plate.
+    expect(s.added.map(key)).toContain('1,3,0');
+    expect(s.added.map(key)).toContain('1,3,1');
+    expect(s.added.some((c) => c[1] === 1 && c[2] === 0) || s.added.some((c) => c[1] === 2 && c[2] === 0)).toBe(true);
+  });
+
+  it('widens a one-wide column three high, which no plan can build, so that a plan does', () => {
+    const column: Cell[] = [[0, 0, 0], [0, 0, 1], [0, 0, 2]];
+    // On the default layout (docs/planning.md, "Exact optima": 1x1x3 is impossible).
+    expect(rulesBroken({ cells: column, ...defaultLayout(column, 1, 1) })).toEqual(['unreachable']);
+    const s = addSupports({ target: column, seed: [], stations: [], gravity: true });
+    expect(s.status).toBe('ok');
+    expect(s.added.length).toBe(9); // the 2 × 2 block three high around it
+    const plan = simulateSingle({ pitch_mm: 101.6, gravity: true, target: s.cells, seed: s.seed, stations: s.stations });
+    expect(plan.status).toBe('ok');
+    expect(planProblems(planDocOf(plan.header, plan.log))).toEqual([]);
+  });
+
+  it('joins a part that touches nothing to the seed without gravity, by the shortest chain', () => {
+    const target: Cell[] = [[0, 0, 0], [0, 0, 3]];
+    const s = addSupports({ target, seed: SEED, stations: STATIONS, gravity: false });
+    expect(s.status).toBe('ok');
+    expect(s.added.map(key).sort()).toEqual(['0,0,1', '0,0,2']);
+    expect(rulesBroken(s, false)).toEqual([]);
+  });
+
+  it('says in one line that it cannot fix a voxel right under a seed voxel', () => {
+    const s = addSupports({ target: [[0, 0, 0], [-2, 0, 0], [5, 5, 0]], seed: [[0, 0, 1], [-1, 0, 0], [-2, 0, 1]], stations: STATIONS, gravity: true });
+    expect(s.status).toBe('cannot');
+    expect(s.added).toEqual([]);
+    expect(s.message).toMatch(/^supports cannot make it buildable \(no supports added\): under-hang: 2 target cells lie right under a seed voxel, where nothing can be placed: \[0,0,0\] \[-2,0,0\]$/);
+    expect(s.message).not.toContain('\n');
+  });
+
+  it('stops at its limit with status cannot and names the limit', () => {
+    const s = addSupports({ target: vox('chr_cat'), seed: [], stations: [], gravity: true }, { maxAdded: 100 });
+    expect(s.status).toBe('cannot');
+    expect(s.message).toMatch(/^supports cannot make it buildable \(no supports added\): unsupported: filling needs \d+ support voxels, over the limit of 100$/);
+  });
+
+  it('reports cells below the table and an empty design as cannot, without throwing', () => {
+    expect(addSupports({ target: [[0, 0, -1]], seed: SEED, stations: STATIONS, gravity: true })).toMatchObject({ status: 'cannot', added: [] });
+    expect(addSupports({ target: [], seed: [], stations: [], gravity: true }).message).toBe('supports cannot make it buildable (no supports added): unsupported: the design has no voxels');
+  });
+});
