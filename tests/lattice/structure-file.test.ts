@@ -37,6 +37,7 @@ describe('structure file (latticework/structure v1)', () => {
       { pitch_mm: 50, voxels: [[5, -2, 3], [0, 0, 0]] },
       { pitch_mm: 101.6, voxels: [], seed: [], stations: [] },
       { pitch_mm: 1.25, voxels: [[1, 2, 3]], stations: [{ id: 'A "quoted" id', supply: [9, 9, 0] }] },
+      { pitch_mm: 101.6, voxels: [[0, 0, 0], [0, 0, 1]], supports: [[0, 0, 0]] },
     ];
     for (const d of docs) {
       const text = stringifyStructure(d);
@@ -88,6 +89,11 @@ describe('structure file (latticework/structure v1)', () => {
     expect(errorOf(file({ stations: [{ id: 'S1', supply: [1, 0, 0] }, { id: 'S1', supply: [2, 0, 0] }] })))
       .toBe('stations[1].id: duplicate station id "S1" (also stations[0])');
     expect(errorOf(file({ stations: [{ id: 'S1', supply: [0, 0, 0] }] }))).toBe('stations[0].supply: cell [0,0,0] is also voxels[0]');
+  });
+
+  it('refuses supports that are not among the voxels or are not cells', () => {
+    expect(errorOf(file({ supports: [[0, 0, 0], [4, 0, 0]] }))).toBe('supports[1]: cell [4,0,0] is not one of the voxels');
+    expect(errorOf(file({ supports: [[0, 0]] }))).toBe('supports[0]: expected a cell [x, y, z], got [0,0]');
   });
 
   it('finds duplicates in sparse files spanning a huge box', () => {

@@ -2,8 +2,10 @@ import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
 import { readStructureSpec, writeStructure } from '../structure-input.ts';
 import { SHAPE_FORMS } from '../../core/lattice/shapes.ts';
+import type { StructureDoc } from '../../core/lattice/structure-file.ts';
+import { addSupports } from '../../core/plan/supports.ts';
 
-interface ShapeFlags { bounds?: string; out?: string; scale?: string; pitch?: string; maxVoxels?: string; maxCells?: string }
+interface ShapeFlags { bounds?: string; out?: string; scale?: string; pitch?: string; maxVoxels?: string; maxCells?: string; supports?: boolean; maxSupports?: string }
 
 function positive(name: string, text: string | undefined, integer: boolean): number | undefined {
   if (text === undefined) return undefined;
@@ -25,14 +27,32 @@ export function registerShape(program: Command): void {
     .option('--pitch <mm>', 'lattice pitch written for presets, f-reps and meshes (default 101.6)')
     .option('--max-voxels <n>', 'refuse structures with more voxels (default 2000000)')
     .option('--max-cells <n>', 'refuse f-rep bounds or mesh grids with more cells (default 16777216 for f-rep)')
+    .option('--supports', 'add sacrificial support voxels so that every buildability rule holds (gravity on); writes the seed and station used and lists the added cells in "supports"')
+    .option('--max-supports <n>', 'with --supports: most support voxels to add (default 10000, or 4 × the voxels)')
     .action(async (spec: string, flags: ShapeFlags) => {
+      const maxSupports = positive('max-supports', flags.maxSupports, true);
+      if (maxSupports !== undefined && !flags.supports) throw new CliError('shape: --max-supports needs --supports', 2);
       const doc = await readStructureSpec('shape', spec, {
         bounds: flags.bounds, scale: flags.scale,
         pitchMm: positive('pitch', flags.pitch, false),
         maxVoxels: positive('max-voxels', flags.maxVoxels, true),
         maxCells: positive('max-cells', flags.maxCells, true),
       });
-      writeStructure('shape', doc, flags.out);
-      if (flags.out) process.stderr.write(`shape: wrote ${doc.voxels.length} voxels to ${flags.out}\n`);
+      const out = flags.supports ? supported(doc, maxSupports) : doc;
+      writeStructure('shape', out, flags.out);
+      if (flags.out) process.stderr.write(`shape: wrote ${out.voxels.length} voxels to ${flags.out}\n`);
     });
+}
+
+/**
+ * The structure with sacrificial supports (plan/supports.ts, gravity on), with the seed and station they
+ * were made for (the structure's own, or one default pad) and the added cells in `supports`, so that
+ * `plan --structure` builds it as checked. Unchanged when it is buildable already; a CliError (exit 1)
+ * with the one-line reason when supports cannot make it so. Says what it did on stderr.
+ */
+function supported(doc: StructureDoc, maxAdded: number | undefined): StructureDoc {
+  const s = addSupports({ target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [], gravity: true }, { maxAdded });
+  if (s.status !== 'ok') throw new CliError(`shape: ${s.message}`);
+  process.stderr.write(`shape: ${s.message}\n`);
+  return s.added.length === 0 ? doc : { ...doc, voxels: s.cells, seed: s.seed, stations: s.stations, supports: s.added };
 }

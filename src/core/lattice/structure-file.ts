@@ -29,6 +29,8 @@ export interface StructureDoc {
   voxels: Vec3[];
   seed?: Vec3[];
   stations?: Station[];
+  /** Which of `voxels` are sacrificial supports (plan/supports.ts), built with the rest and removed afterwards. */
+  supports?: Vec3[];
 }
 
 export interface StructureReadOptions {
@@ -81,6 +83,7 @@ export const StructureFileSchema = z.looseObject({
   voxels: cellList,
   seed: cellList.optional(),
   stations: z.array(z.object({ id: z.string().min(1).max(64), supply: cell })).optional(),
+  supports: cellList.optional(),
 });
 
 /** Parses the text of a structure file. Throws StructureError (one line) on any problem. */
@@ -130,6 +133,7 @@ export function validateStructureDoc(value: unknown, opts: StructureReadOptions 
   const doc: StructureDoc = { pitch_mm: f.pitch_mm ?? DEFAULT_PITCH_MM, voxels: f.voxels as Vec3[] };
   if (f.seed) doc.seed = f.seed as Vec3[];
   if (f.stations) doc.stations = f.stations.map((s) => ({ id: s.id, supply: s.supply as Vec3 }));
+  if (f.supports) doc.supports = f.supports as Vec3[];
   checkCells(doc);
   return doc;
 }
@@ -141,6 +145,7 @@ export function toStructureFile(doc: StructureDoc): Record<string, unknown> {
   };
   if (doc.seed) out.seed = doc.seed;
   if (doc.stations) out.stations = doc.stations.map((s) => ({ id: s.id, supply: s.supply }));
+  if (doc.supports) out.supports = doc.supports;
   return out;
 }
 
@@ -162,13 +167,19 @@ export function stringifyStructure(doc: StructureDoc): string {
     const st = doc.stations.map((s) => `{ "id": ${JSON.stringify(s.id)}, "supply": [${s.supply.join(',')}] }`);
     parts.push(`  "stations": ${st.length ? `[\n    ${st.join(',\n    ')}\n  ]` : '[]'}`);
   }
+  if (doc.supports) parts.push(`  "supports": ${cells(doc.supports)}`);
   return `{\n${parts.join(',\n')}\n}\n`;
 }
 
 // ---------------------------------------------------------------------------------------------------------
 
-/** Duplicate cells, seed/voxel overlaps, duplicate station ids and supply cells on voxels. */
+/** Duplicate cells, seed/voxel overlaps, duplicate station ids, supply cells on voxels, supports that are not voxels. */
 function checkCells(doc: StructureDoc): void {
+  if (doc.supports) {
+    const voxels = new Set(doc.voxels.map((c) => c.join(',')));
+    const k = doc.supports.findIndex((c) => !voxels.has(c.join(',')));
+    if (k >= 0) throw new StructureError(`supports[${k}]: cell [${doc.supports[k].join(',')}] is not one of the voxels`);
+  }
   const seed = doc.seed ?? [];
   const nv = doc.voxels.length, n = nv + seed.length;
   const at = (i: number): Vec3 => i < nv ? doc.voxels[i] : seed[i - nv];

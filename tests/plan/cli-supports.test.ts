@@ -1,0 +1,64 @@
+import { mkdtempSync, readFileSync, writeFileSync, existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { parseStructureJson } from '../../src/core/lattice/structure-file.ts';
+import type { PlanDoc } from '../../src/core/plan/planfile.ts';
+import { cli } from '../cli-run.ts';
+import { key, planProblems } from './helpers.ts';
+
+const dir = mkdtempSync(join(tmpdir(), 'lw-supports-'));
+
+describe('latticework shape --supports', () => {
+  it('writes the knight with supports, its seed, station and the added cells, and plan builds that file', async () => {
+    const out = join(dir, 'knight.json');
+    const r = await cli('shape', 'tests/fixtures/vox/chr_knight.vox', '--supports', '--out', out);
+    expect(r.status).toBe(0);
+    expect(r.stderr).toMatch(/^shape: \d+ support voxels added; every buildability rule holds\nshape: wrote \d+ voxels to /);
+    const doc = parseStructureJson(readFileSync(out, 'utf8'));
+    expect(doc.voxels.length).toBe(398 + doc.supports!.length);
+    expect(doc.seed!.length).toBeGreaterThan(0);
+    expect(doc.stations).toHaveLength(1);
+    const voxels = new Set(doc.voxels.map(key));
+    expect(doc.supports!.every((c) => voxels.has(key(c)))).toBe(true);
+    const planFile = join(dir, 'knight-plan.json');
+    const planned = await cli('plan', '--structure', out, '--out', planFile);
+    expect(planned.status).toBe(0);
+    const plan = JSON.parse(readFileSync(planFile, 'utf8')) as PlanDoc;
+    expect(plan.seed).toEqual(doc.seed);
+    expect(planProblems(plan)).toEqual([]);
+  }, 60_000);
+
+  it('leaves a buildable structure as it is and says so', async () => {
+    const plain = await cli('shape', 'cube:3');
+    const r = await cli('shape', 'cube:3', '--supports');
+    expect(r.status).toBe(0);
+    expect(r.stdout).toBe(plain.stdout);
+    expect(r.stderr).toBe('shape: no supports added; every buildability rule holds\n');
+  });
+
+  it('fails with one line and writes nothing when supports cannot make it buildable', async () => {
+    const file = join(dir, 'under-seed.json');
+    writeFileSync(file, JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 0], [1, 0, 0]], seed: [[0, 0, 1], [-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] }));
+    const out = join(dir, 'never.json');
+    const r = await cli('shape', file, '--supports', '--out', out);
+    expect(r.status).toBe(1);
+    expect(r.stderr).toBe('latticework: shape: supports cannot make it buildable (no supports added): under-hang: 1 target cells lie right under a seed voxel, where nothing can be placed: [0,0,0]\n');
+    expect(existsSync(out)).toBe(false);
+    const limited = await cli('shape', 'tests/fixtures/vox/chr_cat.vox', '--supports', '--max-supports', '10');
+    expect(limited.status).toBe(1);
+    expect(limited.stderr).toMatch(/^latticework: shape: supports cannot make it buildable \(no supports added\): unsupported: filling needs \d+ support voxels, over the limit of 10\n$/);
+    expect(limited.stdout).toBe('');
+  });
+
+  it.each([
+    [['cube:3', '--max-supports', '5'], 'latticework: shape: --max-supports needs --supports\n'],
+    [['cube:3', '--supports', '--max-supports', '0'], 'latticework: shape: --max-supports must be a positive integer, got "0"\n'],
+    [['cube:3', '--supports', '--max-supports', '2.5'], 'latticework: shape: --max-supports must be a positive integer, got "2.5"\n'],
+  ])('refuses bad support flags %j as a usage error', async (args, line) => {
+    const r = await cli('shape', ...args);
+    expect(r.status).toBe(2);
+    expect(r.stderr).toBe(line);
+    expect(r.stdout).toBe('');
+  });
+});
