@@ -104,6 +104,7 @@ const design = new DesignPanel($('#tab-design'), history, {
   },
   say,
   frame: () => viewer.frameAll(),
+  mark: (cells) => { viewer.setMarks(cells); },
 });
 
 // Ending a preview shows the design (one rebuild); otherwise rebuild here.

@@ -1,8 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
-import { checkBuildability, reachProblems } from '../../src/core/plan/buildability.ts';
-import { lowerBound } from '../../src/core/plan/bounds.ts';
+import { buildabilityProblems } from '../../src/core/plan/buildability.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
@@ -11,12 +10,9 @@ import { box, key, planProblems, SEED, STATIONS } from './helpers.ts';
 
 const vox = (name: string): Cell[] => structureFromVox(readVox(readFileSync(`tests/fixtures/vox/${name}.vox`))).voxels;
 
-/** Every rule of buildability.ts, the reach rule included, as the planners run them. */
-function rulesBroken(s: Pick<Supports, 'cells' | 'seed' | 'stations'>, gravity = true): string[] {
-  const stat = checkBuildability({ target: s.cells, seed: s.seed, stations: s.stations, gravity }).problems;
-  const reach = lowerBound({ target: s.cells, seed: s.seed, supplies: s.stations.map((t) => t.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable;
-  return [...stat, ...reachProblems(s.cells, reach)].map((p) => p.rule);
-}
+/** The rules of buildability.ts a design breaks, the reach rule included. */
+const rulesBroken = (s: Pick<Supports, 'cells' | 'seed' | 'stations'>, gravity = true): string[] =>
+  buildabilityProblems({ target: s.cells, seed: s.seed, stations: s.stations, gravity }).map((p) => p.rule);
 
 describe('addSupports', () => {
   for (const name of ['chr_knight', 'chr_cat']) {

@@ -6,9 +6,17 @@ import { type DesignSnapshot } from '../doc/document.ts';
 import { DEFAULT_MAX_VOXELS } from '../../core/lattice/structure-file.ts';
 import { designFromStructure, readStructureText, readVoxBytes, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
 import { download, fieldset, h, numberOf, readFileBytes, row } from '../ui.ts';
+import { buildabilityProblems } from '../../core/plan/buildability.ts';
+import { defaultLayout } from '../../core/plan/multi/layout.ts';
+import { addSupports } from '../../core/plan/supports.ts';
 
 /** Largest f-rep preview evaluated on every keystroke; bigger bounds wait for Apply. */
 const LIVE_FREP_CELLS = 2_000_000;
+
+/** Largest design whose buildability is checked on every change (the reach rule: ~0.2 s at 25³); Add supports checks any. */
+const LIVE_CHECK_VOXELS = 20_000;
+/** Problems listed in the Buildability section; the rest are counted. */
+const SHOWN_PROBLEMS = 5;
 
 /** Parameters of each preset form, shown next to the preset picker (SHAPE_FORMS of core/lattice/shapes.ts). */
 const PRESETS = SHAPE_FORMS.map((form) => {
@@ -21,6 +29,8 @@ export interface DesignHooks {
   preview(s: DesignSnapshot | null): void;
   say(msg: string, bad?: boolean): void;
   frame(): void;
+  /** Outlines cells over the view (the supports just added), or none with null. */
+  mark(cells: readonly Vec3[] | null): void;
 }
 
 /** Evaluates f-rep text over inclusive bounds into a design; errors point at the column. */
@@ -40,14 +50,16 @@ export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, m
 
 /**
  * Design tab: presets with their parameters, the f-rep editor (live preview, inline errors with a
- * caret under the column), import/export of structure JSON and .vox, and clearing. Every change to
- * the document goes through the history as one ReplaceDesign command.
+ * caret under the column), import/export of structure JSON and .vox, clearing, and buildability (the
+ * problems of the design with gravity, and Add supports). Every change to the document goes through
+ * the history as one ReplaceDesign command.
  */
 export class DesignPanel {
   readonly el: Record<string, HTMLElement> = {};
   private previewTimer: ReturnType<typeof setTimeout> | null = null;
   /** The preview on view and the f-rep text and bounds it was evaluated for (frepKey). */
   private lastPreview: { key: string; design: DesignSnapshot } | null = null;
+  private checkTimer: ReturnType<typeof setTimeout> | null = null;
 
   constructor(host: HTMLElement, private readonly history: History, private readonly hooks: DesignHooks) {
     const keep = <T extends HTMLElement>(id: string, e: T): T => { e.id = id; this.el[id] = e; return e; };
@@ -74,6 +86,11 @@ export class DesignPanel {
           keep('clear', h('button', { title: 'Remove every voxel (undoable)' }, 'Clear'))),
         keep('file-error', h('div', { class: 'error', hidden: true, role: 'alert' })),
       ),
+      fieldset('Buildability (gravity on)',
+        keep('build-status', h('div', { class: 'note', role: 'status' })),
+        keep('build-problems', h('div', { class: 'error', hidden: true })),
+        h('div', { class: 'row' }, keep('add-supports', h('button', { title: 'Add sacrificial support voxels so that every rule holds (undoable; docs/planning.md, "Supports")' }, 'Add supports'))),
+      ),
       fieldset('Help', h('div', { class: 'note' },
         'Add: click a face (Shift-click removes). Box: click two corners (Shift: delete). ',
         'Drag to orbit, right-drag to pan, wheel to zoom. Keys: A R B O tools, Ctrl+Z / Ctrl+Shift+Z, F frame, Space play, Esc stop.')),
@@ -94,6 +111,8 @@ export class DesignPanel {
     });
     this.el['export-json'].addEventListener('click', () => download('structure.json', writeStructureText(this.history.doc.snapshot())));
     this.el['export-vox'].addEventListener('click', () => this.exportVox());
+    this.el['add-supports'].addEventListener('click', () => this.addSupports());
+    history.doc.onChange(() => this.scheduleCheck());
     this.el['clear'].addEventListener('click', () => {
       const s = this.history.doc.snapshot();
       this.history.execute(new ReplaceDesign('clear', { ...s, voxels: [] }));
@@ -209,6 +228,53 @@ export class DesignPanel {
     this.history.execute(new ReplaceDesign(`import ${file.name}`, r.value));
     this.hooks.say(`imported ${file.name}: ${r.value.voxels.length} voxels`);
     this.hooks.frame();
+  }
+
+  /** The seed and stations a plan of the design uses by default: its own, or one default seed pad. */
+  private layoutOf(s: DesignSnapshot): { seed: Vec3[]; stations: { id: string; supply: Vec3 }[]; own: boolean } {
+    const own = s.seed.length > 0 && s.stations.length > 0;
+    return own ? { seed: s.seed, stations: s.stations, own } : { ...defaultLayout(s.voxels, 1, 1), own };
+  }
+
+  /** Checks the design shortly after it changes (edits come in bursts); the supports' outline goes. */
+  private scheduleCheck(): void {
+    this.hooks.mark(null);
+    if (this.checkTimer) clearTimeout(this.checkTimer);
+    this.checkTimer = setTimeout(() => this.check(), 150);
+  }
+
+  /** Lists what stops the design from being built (buildability.ts), or says every rule holds. */
+  private check(): void {
+    const s = this.history.doc.snapshot();
+    const status = this.el['build-status'], list = this.el['build-problems'];
+    list.hidden = true; list.textContent = '';
+    if (s.voxels.length === 0) { status.textContent = 'no voxels to check'; return; }
+    if (s.voxels.length > LIVE_CHECK_VOXELS) { status.textContent = `${s.voxels.length} voxels: checked when you plan (or Add supports) above ${LIVE_CHECK_VOXELS}`; return; }
+    const lay = this.layoutOf(s);
+    const problems = buildabilityProblems({ target: s.voxels, seed: lay.seed, stations: lay.stations, gravity: true });
+    const on = lay.own ? "the design's seed and stations" : 'a default seed pad';
+    if (problems.length === 0) { status.textContent = `buildable: every rule holds, on ${on}`; return; }
+    status.textContent = `cannot be built, on ${on}: ${problems.length} problem${problems.length === 1 ? '' : 's'}`;
+    const lines = problems.slice(0, SHOWN_PROBLEMS).map((p) => `• ${p.rule}: ${p.message}`);
+    if (problems.length > SHOWN_PROBLEMS) lines.push(`… and ${problems.length - SHOWN_PROBLEMS} more`);
+    list.textContent = lines.join('\n');
+    list.hidden = false;
+  }
+
+  /**
+   * Adds sacrificial supports (core plan/supports.ts) as one undoable command, with the seed and station
+   * they were made for, and outlines them until the next change; says why when it cannot.
+   */
+  private addSupports(): void {
+    const s = this.history.doc.snapshot();
+    if (s.voxels.length === 0) { this.hooks.say('nothing to support: the design has no voxels', true); return; }
+    const own = s.seed.length > 0 && s.stations.length > 0;
+    const r = addSupports({ target: s.voxels, seed: own ? s.seed : [], stations: own ? s.stations : [], gravity: true });
+    if (r.status !== 'ok') { this.hooks.say(r.message, true); return; }
+    if (r.added.length === 0) { this.hooks.say('no supports needed: every buildability rule holds'); return; }
+    this.history.execute(new ReplaceDesign(`add ${r.added.length} supports`, { ...s, voxels: r.cells, seed: r.seed, stations: r.stations }));
+    this.hooks.mark(r.added);
+    this.hooks.say(`added ${r.added.length} support voxels, outlined in red (Ctrl+Z takes them away)`);
   }
 
   private exportVox(): void {

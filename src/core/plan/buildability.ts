@@ -20,6 +20,7 @@
  * reports as stuck (simulate.ts, with the same `BuildProblem` shape: `no-place-pose`, `unreachable` as
  * the structure stood when it stopped), never as unbuildable.
  */
+import { lowerBound } from './bounds.ts';
 import type { Cell, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
 
@@ -44,6 +45,17 @@ export function reachProblems(target: readonly Cell[], unplaceable: readonly num
   if (unplaceable.length === 0) return [];
   const cells = unplaceable.map((t) => target[t]);
   return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: no pose that places them can be reached from a station, whatever is built when: ${fmtCells(cells)}` }];
+}
+
+/**
+ * Every rule above: the static ones and, when they all hold, the reach rule (one lower bound's searches:
+ * 0.2 s of CPU at 25³). Empty when the design is buildable. Throws RangeError without a station.
+ */
+export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
+  const stat = checkBuildability(input).problems;
+  if (stat.length || input.target.length === 0) return stat;
+  const { target, seed, gravity } = input;
+  return reachProblems(target, lowerBound({ target, seed, supplies: input.stations.map((s) => s.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
 }
 
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */

@@ -27,8 +27,7 @@
  * support fixes is `cannot` at once: cells below the table, on the seed or a supply, right under a seed
  * voxel. Limits: `maxAdded` cells in all; nothing loops (each step is one pass).
  */
-import { checkBuildability, fmtCells, reachProblems, type BuildProblem } from './buildability.ts';
-import { lowerBound } from './bounds.ts';
+import { buildabilityProblems, fmtCells, type BuildProblem } from './buildability.ts';
 import { defaultLayout } from './multi/layout.ts';
 import type { Cell, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
@@ -211,11 +210,6 @@ function fillAndThicken(w: World, added: number[]): void {
   }
 }
 
-/** The target indices of `cells` that no plan can place (the reach rule; bounds.ts). */
-function unplaceable(cells: readonly Cell[], seed: readonly Cell[], stations: readonly Station[], gravity: boolean): number[] {
-  return lowerBound({ target: cells, seed, supplies: stations.map((s) => s.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable;
-}
-
 /**
  * Adds sacrificial supports to a design (module comment). Never throws on bad geometry: cells below
  * the table, on the seed or a supply, or right under a seed voxel come back as `cannot` with their
@@ -236,10 +230,7 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
     return { status: 'cannot', cells, added: extra, seed, stations, problems, message: `supports cannot make it buildable (${what}): ${p.rule}: ${p.message}` };
   };
   if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
-  const check = (cells: readonly Cell[]): BuildProblem[] => {
-    const stat = checkBuildability({ target: cells, seed, stations, gravity: input.gravity }).problems;
-    return stat.length ? stat : reachProblems(cells, unplaceable(cells, seed, stations, input.gravity));
-  };
+  const check = (cells: readonly Cell[]): BuildProblem[] => buildabilityProblems({ target: cells, seed, stations, gravity: input.gravity });
   if (!own) ({ seed, stations } = defaultLayout(original, 1, 1));
   // Already buildable: nothing to add (this also makes supports of supports add nothing).
   const before = check(original);
