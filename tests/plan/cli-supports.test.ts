@@ -10,18 +10,18 @@ import { key, planProblems } from './helpers.ts';
 const dir = mkdtempSync(join(tmpdir(), 'lw-supports-'));
 
 describe('latticework shape --supports', () => {
-  it('writes the knight with supports, its seed, station and the added cells, and plan builds that file', async () => {
-    const out = join(dir, 'knight.json');
-    const r = await cli('shape', 'tests/fixtures/vox/chr_knight.vox', '--supports', '--out', out);
+  it('writes the cat with supports, its seed, station and the added cells, and plan builds that file', async () => {
+    const out = join(dir, 'cat.json');
+    const r = await cli('shape', 'tests/fixtures/vox/chr_cat.vox', '--supports', '--out', out);
     expect(r.status).toBe(0);
     expect(r.stderr).toMatch(/^shape: \d+ support voxels added; every buildability rule holds\nshape: wrote \d+ voxels to /);
     const doc = parseStructureJson(readFileSync(out, 'utf8'));
-    expect(doc.voxels.length).toBe(398 + doc.supports!.length);
+    expect(doc.voxels.length).toBe(563 + doc.supports!.length);
     expect(doc.seed!.length).toBeGreaterThan(0);
     expect(doc.stations).toHaveLength(1);
     const voxels = new Set(doc.voxels.map(key));
     expect(doc.supports!.every((c) => voxels.has(key(c)))).toBe(true);
-    const planFile = join(dir, 'knight-plan.json');
+    const planFile = join(dir, 'cat-plan.json');
     const planned = await cli('plan', '--structure', out, '--out', planFile);
     expect(planned.status).toBe(0);
     const plan = JSON.parse(readFileSync(planFile, 'utf8')) as PlanDoc;

@@ -235,11 +235,10 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   // Already buildable: nothing to add (this also makes supports of supports add nothing).
   const before = check(original);
   if (before.length === 0) return finish([], []);
-  // What no support fixes.
-  const hopeless = before.filter((p) => p.rule === 'below-ground' || p.rule === 'overlap');
+  // What no support fixes: cells below the table, on the seed or a supply, right under a seed voxel.
   const seedKeys = new Set(input.seed.map((c) => c.join(',')));
-  const underSeed = input.gravity ? original.filter((c) => seedKeys.has(`${c[0]},${c[1]},${c[2] + 1}`)) : [];
-  if (underSeed.length) hopeless.push({ rule: 'under-hang', cells: underSeed, message: `${underSeed.length} target cells lie right under a seed voxel, where nothing can be placed: ${fmtCells(underSeed)}` });
+  const underSeed = (c: Cell) => seedKeys.has(`${c[0]},${c[1]},${c[2] + 1}`);
+  const hopeless = before.filter((p) => p.rule === 'below-ground' || p.rule === 'overlap' || (p.rule === 'under-hang' && p.cells.every(underSeed)));
   if (hopeless.length) return finish([], hopeless);
 
   const idx: number[] = [];
