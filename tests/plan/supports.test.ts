@@ -1,3 +1,4 @@
+import fc from 'fast-check';
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
@@ -14,7 +15,28 @@ const vox = (name: string): Cell[] => structureFromVox(readVox(readFileSync(`tes
 const rulesBroken = (s: Pick<Supports, 'cells' | 'seed' | 'stations'>, gravity = true): string[] =>
   buildabilityProblems({ target: s.cells, seed: s.seed, stations: s.stations, gravity }).map((p) => p.rule);
 
+/** Random sparse designs in a 6 × 4 × 5 box: floating cells, overhangs, islands, thin spires. */
+const designs = fc.uniqueArray(fc.tuple(fc.integer({ min: 0, max: 5 }), fc.integer({ min: 0, max: 3 }), fc.integer({ min: 0, max: 4 })), { minLength: 1, maxLength: 25, selector: (c) => c.join(',') });
+
 describe('addSupports', () => {
+  it('makes every random design pass every rule, keeps its voxels, adds nothing the second time, and one robot mostly builds the result', () => {
+    let planned = 0, runs = 0;
+    fc.assert(fc.property(designs, (target: Cell[]) => {
+      runs++;
+      const s = addSupports({ target, seed: [], stations: [], gravity: true });
+      expect(s.status, s.message).toBe('ok');
+      expect(rulesBroken(s)).toEqual([]);
+      expect(s.cells.slice(0, target.length)).toEqual(target);
+      expect(addSupports({ target: s.cells, seed: s.seed, stations: s.stations, gravity: true }).added).toEqual([]);
+      const plan = simulateSingle({ pitch_mm: 101.6, gravity: true, target: s.cells, seed: s.seed, stations: s.stations }, { maxMs: 5_000 });
+      if (plan.status !== 'ok') return;
+      planned++;
+      expect(planProblems(planDocOf(plan.header, plan.log))).toEqual([]);
+    }), { numRuns: 40, seed: 1 });
+    // The rules are necessary, not sufficient: the greedy planner dead-ends on a few (9 of 200 with this seed).
+    expect(planned).toBeGreaterThanOrEqual(0.8 * runs);
+  }, 60_000);
+
   for (const name of ['chr_knight', 'chr_cat']) {
     it(`makes the real MagicaVoxel model ${name}.vox buildable, and one robot's plan of it verifies`, () => {
       const target = vox(name);
@@ -69,6 +91,14 @@ describe('addSupports', () => {
     const plan = simulateSingle({ pitch_mm: 101.6, gravity: true, target: s.cells, seed: s.seed, stations: s.stations });
     expect(plan.status).toBe('ok');
     expect(planProblems(planDocOf(plan.header, plan.log))).toEqual([]);
+  });
+
+  it('stands a design above the table on columns and lays its default pad on the table, not beside it in the air', () => {
+    const s = addSupports({ target: [[5, 1, 4]], seed: [], stations: [], gravity: true });
+    expect(s.status).toBe('ok');
+    expect(s.added.length).toBe(19); // the 2 × 2 block five high, less the voxel itself
+    expect(s.seed.every((c) => c[2] === 0)).toBe(true);
+    expect(rulesBroken(s)).toEqual([]);
   });
 
   it('joins a part that touches nothing to the seed without gravity, by the shortest chain', () => {

@@ -232,9 +232,11 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
   const check = (cells: readonly Cell[]): BuildProblem[] => buildabilityProblems({ target: cells, seed, stations, gravity: input.gravity });
   if (!own) ({ seed, stations } = defaultLayout(original, 1, 1));
-  // Already buildable: nothing to add (this also makes supports of supports add nothing).
+  // Already buildable: nothing to add (this also makes supports of supports add nothing). Not so a
+  // design above the table without a seed of its own: its default pad would float beside it.
   const before = check(original);
-  if (before.length === 0) return finish([], []);
+  const aloft = input.gravity && !own && original.every((c) => c[2] > 0);
+  if (before.length === 0 && !aloft) return finish([], []);
   // What no support fixes: cells below the table, on the seed or a supply, right under a seed voxel.
   const seedKeys = new Set(input.seed.map((c) => c.join(',')));
   const underSeed = (c: Cell) => seedKeys.has(`${c[0]},${c[1]},${c[2] + 1}`);
