@@ -51,5 +51,9 @@ describe('Add supports in Chromium', () => {
     await page.click('#add-supports');
     expect(await page.textContent('#status')).toContain('no supports needed: every buildability rule holds');
     expect(await page.evaluate(() => (window as any).__latticework.doc.count)).toBe(27);
+    // Above the live limit the section says when it is checked instead of holding the page on every edit.
+    await page.fill('#preset-arg', '18');
+    await page.click('#preset-load');
+    await page.waitForFunction(() => document.querySelector('#build-status')?.textContent === '5832 voxels: not checked on every change above 5000; Plan build and Add supports check it');
   });
 });

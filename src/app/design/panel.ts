@@ -13,8 +13,8 @@ import { addSupports } from '../../core/plan/supports.ts';
 /** Largest f-rep preview evaluated on every keystroke; bigger bounds wait for Apply. */
 const LIVE_FREP_CELLS = 2_000_000;
 
-/** Largest design whose buildability is checked on every change (the reach rule: ~0.2 s at 25³); Add supports checks any. */
-const LIVE_CHECK_VOXELS = 20_000;
+/** Largest design whose buildability is checked on every change (0.1 s at 1 500 voxels, 0.75 s at 20 000, load 5); Add supports checks any. */
+const LIVE_CHECK_VOXELS = 5_000;
 /** Problems listed in the Buildability section; the rest are counted. */
 const SHOWN_PROBLEMS = 5;
 
@@ -240,7 +240,7 @@ export class DesignPanel {
   private scheduleCheck(): void {
     this.hooks.mark(null);
     if (this.checkTimer) clearTimeout(this.checkTimer);
-    this.checkTimer = setTimeout(() => this.check(), 150);
+    this.checkTimer = setTimeout(() => this.check(), 250);
   }
 
   /** Lists what stops the design from being built (buildability.ts), or says every rule holds. */
@@ -249,7 +249,7 @@ export class DesignPanel {
     const status = this.el['build-status'], list = this.el['build-problems'];
     list.hidden = true; list.textContent = '';
     if (s.voxels.length === 0) { status.textContent = 'no voxels to check'; return; }
-    if (s.voxels.length > LIVE_CHECK_VOXELS) { status.textContent = `${s.voxels.length} voxels: checked when you plan (or Add supports) above ${LIVE_CHECK_VOXELS}`; return; }
+    if (s.voxels.length > LIVE_CHECK_VOXELS) { status.textContent = `${s.voxels.length} voxels: not checked on every change above ${LIVE_CHECK_VOXELS}; Plan build and Add supports check it`; return; }
     const lay = this.layoutOf(s);
     const problems = buildabilityProblems({ target: s.voxels, seed: lay.seed, stations: lay.stations, gravity: true });
     const on = lay.own ? "the design's seed and stations" : 'a default seed pad';
