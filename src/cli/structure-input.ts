@@ -19,6 +19,7 @@ import {
   DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, type StructureDoc,
 } from '../core/lattice/structure-file.ts';
 import { VoxError, readVox, structureFromVox, voxFromStructure, writeVox } from '../core/lattice/vox.ts';
+import { addSupports, type SupportOptions } from '../core/plan/supports.ts';
 
 /** Bounds of `frep:` specs without --bounds: the 65³ cube of cells around the origin. */
 export const DEFAULT_FREP_BOUNDS: Bounds = { min: [-32, -32, -32], max: [32, 32, 32] };
@@ -81,6 +82,21 @@ export function writeStructure(cmd: string, doc: StructureDoc, out?: string): vo
   if (ext !== '.json' && ext !== '.vox') throw new CliError(`${cmd}: --out ${out}: expected a .json or .vox file name`, 2);
   const data = ext === '.json' ? stringifyStructure(doc) : guard(cmd, () => writeVox(voxFromStructure(doc)));
   writeFileWhole(cmd, out, data);
+}
+
+/**
+ * `--supports` of shape and plan: the structure with sacrificial supports (plan/supports.ts), with the
+ * seed and stations they were checked on (the structure's own, or default pads as `opts` asks) and the
+ * added cells in `supports`, so that a plan builds it as checked. Unchanged when it is buildable
+ * already; a CliError (exit 1) with the one-line reason when supports cannot make it so. Says what it
+ * did on stderr.
+ */
+export function withSupports(cmd: string, doc: StructureDoc, opts: SupportOptions & { gravity: boolean; ownLayout?: boolean }): StructureDoc {
+  const own = opts.ownLayout ?? true;
+  const s = addSupports({ target: doc.voxels, seed: own ? doc.seed ?? [] : [], stations: own ? doc.stations ?? [] : [], gravity: opts.gravity }, opts);
+  if (s.status !== 'ok') throw new CliError(`${cmd}: ${s.message}`);
+  process.stderr.write(`${cmd}: ${s.message}\n`);
+  return s.added.length === 0 ? doc : { ...doc, voxels: s.cells, seed: s.seed, stations: s.stations, supports: s.added };
 }
 
 /** `x0,y0,z0,x1,y1,z1` → inclusive bounds; malformed text is a usage error. */

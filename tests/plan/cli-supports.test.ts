@@ -3,6 +3,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { parseStructureJson } from '../../src/core/lattice/structure-file.ts';
+import { readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import { cli } from '../cli-run.ts';
 import { key, planProblems } from './helpers.ts';
@@ -60,5 +61,34 @@ describe('latticework shape --supports', () => {
     expect(r.status).toBe(2);
     expect(r.stderr).toBe(line);
     expect(r.stdout).toBe('');
+  });
+});
+
+describe('latticework plan --supports', () => {
+  it('plans the cat with supports on two stations with two robots, into a plan that verifies, the supports in its target', async () => {
+    const out = join(dir, 'cat-2x2.json');
+    const r = await cli('plan', '--shape', 'tests/fixtures/vox/chr_cat.vox', '--supports', '--robots', '2', '--stations', '2', '--out', out);
+    expect(r.status).toBe(0);
+    expect(r.stderr).toMatch(/^plan: \d+ support voxels added; every buildability rule holds\n/);
+    const plan = JSON.parse(readFileSync(out, 'utf8')) as PlanDoc;
+    expect(plan.stations).toHaveLength(2);
+    expect(plan.target.length).toBeGreaterThan(563);
+    const cat = structureFromVox(readVox(readFileSync('tests/fixtures/vox/chr_cat.vox'))).voxels;
+    expect(plan.target.slice(0, cat.length)).toEqual(cat);
+    expect(planProblems(plan)).toEqual([]);
+  }, 60_000);
+
+  it('fails with one line when supports cannot help, and refuses --max-supports without --supports', async () => {
+    const file = join(dir, 'under-seed-plan.json');
+    writeFileSync(file, JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 0], [1, 0, 0]], seed: [[0, 0, 1], [-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] }));
+    const r = await cli('plan', '--structure', file, '--supports', '--stats');
+    expect(r.status).toBe(1);
+    expect(r.stderr).toBe('latticework: plan: supports cannot make it buildable (no supports added): under-hang: 1 target cells lie right under a seed voxel, where nothing can be placed: [0,0,0]\n');
+    const usage = await cli('plan', '--shape', 'cube:3', '--max-supports', '5');
+    expect(usage.status).toBe(2);
+    expect(usage.stderr).toBe('latticework: plan: --max-supports needs --supports\n');
+    const bad = await cli('plan', '--shape', 'cube:3', '--supports', '--max-supports', 'lots');
+    expect(bad.status).toBe(2);
+    expect(bad.stderr).toMatch(/^latticework: plan: --max-supports must be a whole number from 1 to \d+, got "lots"\n$/);
   });
 });

@@ -1,7 +1,7 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
 import { checkWritable, fileProblem, openWhole } from '../out-file.ts';
-import { readStructureSpec } from '../structure-input.ts';
+import { readStructureSpec, withSupports } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
@@ -15,7 +15,7 @@ export const PLAN_MAX_VOXELS = 1_000_000;
 
 interface PlanOptions {
   shape?: string; structure?: string; bounds?: string; scale?: string; robots: string; stations?: string; sequence?: string; split?: string; gravity: string;
-  out?: string; stats?: boolean; maxSeconds: string;
+  out?: string; stats?: boolean; maxSeconds: string; supports?: boolean; maxSupports?: string;
 }
 
 /** Default planning budget (s): enough for a 50³ single-robot build and a 25³ build with 16 robots here. */
@@ -115,6 +115,8 @@ export function registerPlan(program: Command): void {
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')
     .option('--max-seconds <s>', 'planning time budget; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
+    .option('--supports', 'first add sacrificial support voxels so that every buildability rule holds (as shape --supports), on the layout the plan uses')
+    .option('--max-supports <n>', 'with --supports: most support voxels to add (default 10000, or 4 × the voxels)')
     .action(async (o: PlanOptions) => {
       const robots = positiveInt('--robots', o.robots, PLAN_MAX_ROBOTS);
       const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations, PLAN_MAX_STATIONS,
@@ -129,15 +131,26 @@ export function registerPlan(program: Command): void {
       if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
       if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
       const maxSeconds = positiveInt('--max-seconds', o.maxSeconds, MAX_SECONDS);
+      const maxSupports = o.maxSupports === undefined ? undefined : positiveInt('--max-supports', o.maxSupports, PLAN_MAX_VOXELS);
+      if (maxSupports !== undefined && !o.supports) throw new CliError('plan: --max-supports needs --supports', 2);
       if (o.out === '') throw new CliError('plan: --out needs a file name (leave it out to write to stdout)', 2);
       // Before planning, which can take minutes: a plan made for a place it cannot go is lost work.
       if (o.out !== undefined) checkWritable('plan', o.out);
-      const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
+      let doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
+      let padStations = stations;
+      if (o.supports) {
+        // The layout the plan would use: the structure's own, unless --stations asks for other pads.
+        const ownLayout = (doc.seed?.length ?? 0) > 0 && (doc.stations?.length ?? 0) > 0 && (stations === undefined || stations === doc.stations!.length);
+        const supported = withSupports('plan', doc, { gravity: o.gravity === 'on', maxAdded: maxSupports, stations, robots, ownLayout });
+        // A supported structure carries the layout its supports were checked on: plan on that one.
+        if (supported !== doc) padStations = undefined;
+        doc = supported;
+      }
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations, sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: padStations, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
-      const spec = buildSpecOf(doc, o.gravity === 'on', stations);
+      const spec = buildSpecOf(doc, o.gravity === 'on', padStations);
       let result;
       try { result = simulateSingle(spec, { sequence, maxMs: 1000 * maxSeconds }); } catch (e) {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);

@@ -1,9 +1,7 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { readStructureSpec, writeStructure } from '../structure-input.ts';
+import { readStructureSpec, withSupports, writeStructure } from '../structure-input.ts';
 import { SHAPE_FORMS } from '../../core/lattice/shapes.ts';
-import type { StructureDoc } from '../../core/lattice/structure-file.ts';
-import { addSupports } from '../../core/plan/supports.ts';
 
 interface ShapeFlags { bounds?: string; out?: string; scale?: string; pitch?: string; maxVoxels?: string; maxCells?: string; supports?: boolean; maxSupports?: string }
 
@@ -38,21 +36,8 @@ export function registerShape(program: Command): void {
         maxVoxels: positive('max-voxels', flags.maxVoxels, true),
         maxCells: positive('max-cells', flags.maxCells, true),
       });
-      const out = flags.supports ? supported(doc, maxSupports) : doc;
+      const out = flags.supports ? withSupports('shape', doc, { gravity: true, maxAdded: maxSupports }) : doc;
       writeStructure('shape', out, flags.out);
       if (flags.out) process.stderr.write(`shape: wrote ${out.voxels.length} voxels to ${flags.out}\n`);
     });
-}
-
-/**
- * The structure with sacrificial supports (plan/supports.ts, gravity on), with the seed and station they
- * were made for (the structure's own, or one default pad) and the added cells in `supports`, so that
- * `plan --structure` builds it as checked. Unchanged when it is buildable already; a CliError (exit 1)
- * with the one-line reason when supports cannot make it so. Says what it did on stderr.
- */
-function supported(doc: StructureDoc, maxAdded: number | undefined): StructureDoc {
-  const s = addSupports({ target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [], gravity: true }, { maxAdded });
-  if (s.status !== 'ok') throw new CliError(`shape: ${s.message}`);
-  process.stderr.write(`shape: ${s.message}\n`);
-  return s.added.length === 0 ? doc : { ...doc, voxels: s.cells, seed: s.seed, stations: s.stations, supports: s.added };
 }

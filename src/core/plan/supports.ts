@@ -23,7 +23,7 @@
  * 4. **Check**: the static rules and the reach rule on the result; whatever fails is returned as
  *    `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
  * The seed and stations are the design's own, or, when it has none, the planners' default layout
- * (multi/layout.ts, one station) of the filled design, returned so that a plan uses the same. What no
+ * (multi/layout.ts, one station and robot unless asked for more) of the filled design, returned so that a plan uses the same. What no
  * support fixes is `cannot` at once: cells below the table, on the seed or a supply, right under a seed
  * voxel. Limits: `maxAdded` cells in all; nothing loops (each step is one pass).
  */
@@ -43,6 +43,9 @@ export interface SupportInput {
 export interface SupportOptions {
   /** Most cells added in all (default 10 000, or four times the design when larger); beyond it: `cannot`. */
   maxAdded?: number;
+  /** For a design without its own seed and stations: the default layout's stations (1–4) and robots (default 1 and 1). */
+  stations?: number;
+  robots?: number;
 }
 
 export interface Supports {
@@ -213,7 +216,7 @@ function fillAndThicken(w: World, added: number[]): void {
 /**
  * Adds sacrificial supports to a design (module comment). Never throws on bad geometry: cells below
  * the table, on the seed or a supply, or right under a seed voxel come back as `cannot` with their
- * problems; so does an empty design. Time: linear in the padded box around the design, plus one short
+ * problems; so does an empty design. Throws RangeError for a default layout of 0 or over 4 stations. Time: linear in the padded box around the design, plus one short
  * search per anchored island and one lower bound (the reach rule: 0.2 s at 25³).
  */
 export function addSupports(input: SupportInput, opts: SupportOptions = {}): Supports {
@@ -231,7 +234,8 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   };
   if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
   const check = (cells: readonly Cell[]): BuildProblem[] => buildabilityProblems({ target: cells, seed, stations, gravity: input.gravity });
-  if (!own) ({ seed, stations } = defaultLayout(original, 1, 1));
+  const layout = (cells: readonly Cell[]) => defaultLayout(cells, opts.stations ?? 1, opts.robots ?? 1);
+  if (!own) ({ seed, stations } = layout(original));
   // Already buildable: nothing to add (this also makes supports of supports add nothing). Not so a
   // design above the table without a seed of its own: its default pad would float beside it.
   const before = check(original);
@@ -251,7 +255,7 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
     fillAndThicken(w, idx);
     extra = idx.map((i) => w.space.cell(i));
     if (extra.length > maxAdded) return finish([], [{ rule: 'unsupported', cells: [], message: `filling needs ${extra.length} support voxels, over the limit of ${maxAdded}` }]);
-    if (!own) ({ seed, stations } = defaultLayout(original.concat(extra), 1, 1));
+    if (!own) ({ seed, stations } = layout(original.concat(extra)));
   }
   const w = worldOf({ ...input, seed, stations }, original.concat(extra));
   idx.length = 0;
