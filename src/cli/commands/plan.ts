@@ -147,7 +147,7 @@ export function registerPlan(program: Command): void {
         doc = supported;
       }
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: padStations, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: padStations, sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
       const spec = buildSpecOf(doc, o.gravity === 'on', padStations);
