@@ -105,6 +105,7 @@ const design = new DesignPanel($('#tab-design'), history, {
   },
   say,
   frame: () => viewer.frameAll(),
+  mark: (cells) => { viewer.setMarks(cells); },
 }, jobs);
 
 // Ending a preview shows the design (one rebuild); otherwise rebuild here.

@@ -1,9 +1,9 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { readStructureSpec, writeStructure } from '../structure-input.ts';
+import { readStructureSpec, withSupports, writeStructure } from '../structure-input.ts';
 import { SHAPE_FORMS } from '../../core/lattice/shapes.ts';
 
-interface ShapeFlags { bounds?: string; out?: string; scale?: string; pitch?: string; maxVoxels?: string; maxCells?: string }
+interface ShapeFlags { bounds?: string; out?: string; scale?: string; pitch?: string; maxVoxels?: string; maxCells?: string; supports?: boolean; maxSupports?: string }
 
 function positive(name: string, text: string | undefined, integer: boolean): number | undefined {
   if (text === undefined) return undefined;
@@ -25,14 +25,19 @@ export function registerShape(program: Command): void {
     .option('--pitch <mm>', 'lattice pitch written for presets, f-reps and meshes (default 101.6)')
     .option('--max-voxels <n>', 'refuse structures with more voxels (default 2000000)')
     .option('--max-cells <n>', 'refuse f-rep bounds or mesh grids with more cells (default 16777216 for f-rep)')
+    .option('--supports', 'add sacrificial support voxels so that every buildability rule holds (gravity on); writes the seed and station used and lists the added cells in "supports"')
+    .option('--max-supports <n>', 'with --supports: most support voxels to add (default 10000, or 4 × the voxels)')
     .action(async (spec: string, flags: ShapeFlags) => {
+      const maxSupports = positive('max-supports', flags.maxSupports, true);
+      if (maxSupports !== undefined && !flags.supports) throw new CliError('shape: --max-supports needs --supports', 2);
       const doc = await readStructureSpec('shape', spec, {
         bounds: flags.bounds, scale: flags.scale,
         pitchMm: positive('pitch', flags.pitch, false),
         maxVoxels: positive('max-voxels', flags.maxVoxels, true),
         maxCells: positive('max-cells', flags.maxCells, true),
       });
-      writeStructure('shape', doc, flags.out);
-      if (flags.out) process.stderr.write(`shape: wrote ${doc.voxels.length} voxels to ${flags.out}\n`);
+      const out = flags.supports ? withSupports('shape', doc, { gravity: true, maxAdded: maxSupports }) : doc;
+      writeStructure('shape', out, flags.out);
+      if (flags.out) process.stderr.write(`shape: wrote ${out.voxels.length} voxels to ${flags.out}\n`);
     });
 }

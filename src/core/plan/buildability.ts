@@ -20,6 +20,7 @@
  * reports as stuck (simulate.ts, with the same `BuildProblem` shape: `no-place-pose`, `unreachable` as
  * the structure stood when it stopped), never as unbuildable.
  */
+import { lowerBound } from './bounds.ts';
 import type { Cell, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
 
@@ -29,16 +30,8 @@ export interface BuildProblem { rule: BuildRule; cells: Cell[]; message: string 
 
 export interface BuildabilityInput { target: readonly Cell[]; seed: readonly Cell[]; stations: readonly Station[]; gravity: boolean }
 
-export interface Buildability {
-  ok: boolean;
-  problems: BuildProblem[];
-  /**
-   * A suggestion for sacrificial supports (gravity only): for each unsupported area, the column of
-   * cells under its voxel nearest to something below, down to that voxel or the table. Adding these
-   * cells as target (and removing them after the build) makes the areas supported.
-   */
-  support: Cell[];
-}
+/** Sacrificial supports that fix the problems found here: supports.ts. */
+export interface Buildability { ok: boolean; problems: BuildProblem[] }
 
 /** Cells as `[x,y,z] [x,y,z] …`, at most `most` of them and a count of the rest. */
 export const fmtCells = (cells: readonly Cell[], most = 40): string =>
@@ -54,10 +47,20 @@ export function reachProblems(target: readonly Cell[], unplaceable: readonly num
   return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: no pose that places them can be reached from a station, whatever is built when: ${fmtCells(cells)}` }];
 }
 
+/**
+ * Every rule above: the static ones and, when they all hold, the reach rule (one lower bound's searches:
+ * 0.2 s of CPU at 25³). Empty when the design is buildable. Throws RangeError without a station.
+ */
+export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
+  const stat = checkBuildability(input).problems;
+  if (stat.length || input.target.length === 0) return stat;
+  const { target, seed, gravity } = input;
+  return reachProblems(target, lowerBound({ target, seed, supplies: input.stations.map((s) => s.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
+}
+
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */
 export function checkBuildability(input: BuildabilityInput): Buildability {
   const problems: BuildProblem[] = [];
-  const support: Cell[] = [];
   const { gravity } = input;
   const below = gravity ? input.target.filter((c) => c[2] < 0) : [];
   if (below.length) problems.push({ rule: 'below-ground', cells: below, message: `${below.length} cell${below.length === 1 ? '' : 's'} below the table: ${fmtCells(below)}` });
@@ -85,7 +88,7 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     }
     const lost = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && !seen[i]; });
     if (lost.length) problems.push({ rule: 'not-connected', cells: lost, message: `${lost.length} cells are not face-connected to the seed: ${fmtCells(lost)}` });
-    return { ok: problems.length === 0, problems, support };
+    return { ok: problems.length === 0, problems };
   }
 
   const underSeed = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && kind[i + space.nxy] === 1; });
@@ -120,14 +123,6 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     problems.push(hangs
       ? { rule: 'under-hang', cells, message: `an area of ${cells.length} cells in layer ${z} has nothing below and hangs from the layer above (an under-hang): ${fmtCells(cells)}` }
       : { rule: 'unsupported', cells, message: `an unconnected area of ${cells.length} cells in layer ${z} has nothing below: ${fmtCells(cells)}` });
-    // Support suggestion: the member with the shortest empty column down to a voxel or the table.
-    let bestCol: Cell[] | null = null;
-    for (const c of cells) {
-      const col: Cell[] = [];
-      for (let zz = c[2] - 1; zz >= 0 && kind[space.index(c[0], c[1], zz)] === 0; zz--) col.push([c[0], c[1], zz]);
-      if (!bestCol || col.length < bestCol.length) bestCol = col;
-    }
-    if (bestCol) support.push(...bestCol);
   }
-  return { ok: problems.length === 0, problems, support };
+  return { ok: problems.length === 0, problems };
 }
