@@ -241,11 +241,13 @@ export class DesignPanel {
 
   /** Lists what stops the design from being built (buildability.ts), or says every rule holds. */
   private check(): void {
-    const s = this.history.doc.snapshot();
     const status = this.el['build-status'], list = this.el['build-problems'];
     list.hidden = true; list.textContent = '';
-    if (s.voxels.length === 0) { status.textContent = 'no voxels to check'; return; }
-    if (s.voxels.length > LIVE_CHECK_VOXELS) { status.textContent = `${s.voxels.length} voxels: not checked on every change above ${LIVE_CHECK_VOXELS}; Plan build and Add supports check it`; return; }
+    // Counted before the cell lists are made: a million-voxel design must not cost the page a snapshot here.
+    const n = this.history.doc.count;
+    if (n === 0) { status.textContent = 'no voxels to check'; return; }
+    if (n > LIVE_CHECK_VOXELS) { status.textContent = `${n} voxels: not checked on every change above ${LIVE_CHECK_VOXELS}; Plan build and Add supports check it`; return; }
+    const s = this.history.doc.snapshot();
     const lay = this.layoutOf(s);
     const problems = buildabilityProblems({ target: s.voxels, seed: lay.seed, stations: lay.stations, gravity: true });
     const on = lay.own ? "the design's seed and stations" : 'a default seed pad';
