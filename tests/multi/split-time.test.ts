@@ -3,7 +3,7 @@ import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { planMulti, prepareMulti, type MultiOptions, type MultiPlan } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf } from '../../src/core/plan/planfile.ts';
 import type { BuildSpec } from '../../src/core/plan/spec.ts';
-import { planMultiOnWorkers, regionThreads } from '../../src/cli/plan-workers.ts';
+import { planMultiOnWorkers, regionQueue, regionThreads } from '../../src/cli/plan-workers.ts';
 import { planProblems } from '../plan/helpers.ts';
 
 const cubeSpec = (n: number): BuildSpec => ({ pitch_mm: 101.6, gravity: true, target: shapeFromSpec(`cube:${n}`).voxels, seed: [], stations: [] });
@@ -72,9 +72,17 @@ describe('threads for the regions of a split build', () => {
     expect(regionThreads([4, 4, 4], 1)).toBe(1);
   });
 
+  it('queues the regions and sizes their threads by split.ts\'s work estimate, not by their voxel counts', () => {
+    const job = (work: number, voxels: number) => ({ work, target: Array.from({ length: voxels }, (_, i) => [i, 0, 0]) });
+    // By voxels these three are alike (one thread each on two cores); by work the first is longer than the rest together.
+    expect(regionQueue([job(10, 5), job(4, 5), job(4, 5)], 2)).toEqual({ order: [0, 1, 2], threads: 2 });
+    // The fewest voxels but the most work goes first; equal work keeps index order.
+    expect(regionQueue([job(4, 500), job(9, 100), job(4, 900)], 2).order).toEqual([1, 0, 2]);
+  });
+
   it('plans three regions on two cores, one thread each, to the same plan as one after another in-process', async () => {
     const o: MultiOptions = { robots: 3, stations: 3, split: true, maxMs: 120_000 };
-    expect(regionThreads(prepareMulti(cubeSpec(10), o).jobs!.map((j) => j.target.length), 2)).toBe(3);
+    expect(regionQueue(prepareMulti(cubeSpec(10), o).jobs!, 2).threads).toBe(3);
     const alone = planMulti(cubeSpec(10), o);
     const shared = await planMultiOnWorkers(cubeSpec(10), o, 2);
     expect(shared.report.split).toBe('3 regions');
