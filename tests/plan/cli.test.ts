@@ -4,6 +4,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { cli } from '../cli-run.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-plan-'));
 /** The real binary, as a user runs it (slow: a process per call, so used sparingly). */
@@ -149,6 +150,46 @@ describe('latticework plan / verify', () => {
     expect(bad.stderr.trim()).toBe('latticework: plan: --sequence must be manhattan, rank, stepped, pyramid, got "spiral"');
     const pyramid = await stats('--robots', '2', '--stations', '4', '--sequence', 'pyramid');
     expect(pyramid.sequence).toBe('pyramid');
+  });
+
+  it('builds from the stations a structure file lists when --stations names their number, with one robot and with several, and lays out default pads for another number; every plan verifies', async () => {
+    const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
+    // Two stations of the structure's own, on pads long enough for two robots each (default pads for two robots are shorter).
+    const lay = defaultLayout(c3.voxels, 2, 4);
+    const own = { seed: lay.seed, stations: lay.stations.map((st, i) => ({ id: `own${i + 1}`, supply: st.supply })) };
+    const path = structure(c3.voxels, own);
+    const planOf = async (...args: string[]) => {
+      const out = join(dir, `layout${Math.random().toString(36).slice(2)}.json`);
+      const r = await cli('plan', '--structure', path, '--out', out, ...args);
+      expect([r.status, r.stderr]).toEqual([0, '']);
+      expect((await cli('verify', out)).status).toBe(0);
+      return JSON.parse(readFileSync(out, 'utf8'));
+    };
+    for (const robots of ['1', '2', '3']) {
+      for (const asked of [[], ['--stations', '2']]) {
+        const plan = await planOf('--robots', robots, ...asked);
+        expect([robots, asked, plan.seed, plan.stations]).toEqual([robots, asked, own.seed, own.stations]);
+      }
+      const other = await planOf('--robots', robots, '--stations', '3');
+      expect(other.stations.map((st: { id: string }) => st.id)).toEqual(['S1', 'S2', 'S3']);
+    }
+  }, 120_000);
+
+  it('takes a --stations above the four default pads only as the count of stations a structure file lists with its seed', async () => {
+    const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
+    const supplies = [[-4, 0, 0], [-4, 1, 0], [-4, -1, 0], [-3, 1, 0], [-3, -1, 0], [-2, 1, 0]];
+    const six = structure(c3.voxels, { seed: c3.seed, stations: supplies.map((supply, i) => ({ id: `S${i + 1}`, supply })) });
+    const out = join(dir, 'six.json');
+    expect((await cli('plan', '--structure', six, '--stations', '6', '--out', out)).status).toBe(0);
+    expect(JSON.parse(readFileSync(out, 'utf8')).stations).toHaveLength(6);
+    expect((await cli('verify', out)).status).toBe(0);
+    const five = await cli('plan', '--structure', six, '--stations', '5', '--stats');
+    expect([five.status, five.stdout, five.stderr.trim()]).toEqual([2, '',
+      'latticework: plan: --stations must be a whole number from 1 to 4 (default station pads, one on each side of the structure; list more in a structure file), got "5"']);
+    const bare = structure(c3.voxels, { stations: supplies.map((supply, i) => ({ id: `S${i + 1}`, supply })) });
+    const noSeed = await cli('plan', '--structure', bare, '--stats');
+    expect([noSeed.status, noSeed.stderr.trim()]).toEqual([1,
+      'latticework: plan: the structure lists 6 stations and no seed, and default station pads go on at most 4 sides; give a seed for its stations']);
   });
 
   it('splits a build among its stations with --split on (the merged plan verifies), plans it whole with --split off, and refuses --split for one robot or a value other than on/off', async () => {
