@@ -117,6 +117,21 @@ describe('multi-robot construction: limits and statuses', () => {
     expect(report.layout).toMatch(/default pads \(the seed has room for 1 robots, not 3\)/);
     expect(problems).toEqual([]);
   });
+
+  it('stops with a reason, not a crash, when a build order leaves cells unranked: a row on a raised seed of the structure\'s own, by ranks', () => {
+    // The seed is the structure's (a platform at z = 5, so the static rules pass); algorithm 2 ranks layers from the table up.
+    const target: Vec3[] = [[0, 0, 5], [1, 0, 5]];
+    const lay = defaultLayout(target, 1, 2);
+    expect(lay.seed.every((c) => c[2] === 5)).toBe(true);
+    const raised: BuildSpec = { pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations };
+    const rank = planAndVerify(raised, { robots: 2, sequence: 'rank' });
+    expect(rank.report.status).not.toBe('complete');
+    expect(rank.report.reason).toMatch(/2 target cells have no rank \(unsupported or disconnected\)/);
+    for (const q of rank.problems) expect(q).toMatch(/^rule 6 /);
+    // The default portfolio goes on to an order that ranks them (the stepped front) and completes.
+    const best = planAndVerify(raised, { robots: 2 });
+    expect([best.report.status, best.problems]).toEqual(['complete', []]);
+  });
 });
 
 describe('default station pads', () => {

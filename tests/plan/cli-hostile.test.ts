@@ -86,6 +86,28 @@ describe('flags', () => {
     expect(JSON.parse((await cli('plan', '--structure', six, '--robots', '1', '--stats')).stdout).placed).toBe(27);
   });
 
+  it('refuses an empty structure with one line, for one robot and several, with or without a seed and stations of its own', async () => {
+    const bare = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [] }));
+    const own = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [], seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0]], stations: [{ id: 'S1', supply: [3, 0, 0] }] }));
+    for (const path of [bare, own]) {
+      for (const robots of ['1', '2']) {
+        const r = await cli('plan', '--structure', path, '--robots', robots, '--stats');
+        expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: plan: the structure has no voxels']);
+      }
+    }
+  });
+
+  it('refuses a structure floating above the table with gravity, naming its layer, for one robot and several, and plans it in zero-g', async () => {
+    const floating = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 5], [1, 0, 5]] }));
+    for (const robots of ['1', '2']) {
+      const r = await cli('plan', '--structure', floating, '--robots', robots, '--stats');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: plan: unbuildable: unsupported: an unconnected area of 2 cells in layer 5 has nothing below: [0,0,5] [1,0,5]']);
+      const out = join(dir, `zero-g-${robots}.json`);
+      expect((await cli('plan', '--structure', floating, '--robots', robots, '--gravity', 'off', '--out', out)).status).toBe(0);
+      expect((await cli('verify', out)).status).toBe(0);
+    }
+  });
+
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);

@@ -65,10 +65,7 @@ export function defaultPadsOf(doc: StructureDoc, stations?: number): number | un
 export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): BuildSpec {
   const pads = defaultPadsOf(doc, stations);
   let seed = doc.seed ?? [], st = doc.stations ?? [];
-  if (pads !== undefined) {
-    if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
-    ({ seed, stations: st } = defaultLayout(doc.voxels, pads, 1));
-  }
+  if (pads !== undefined) ({ seed, stations: st } = defaultLayout(doc.voxels, pads, 1, gravity));
   return { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed, stations: st };
 }
 
@@ -152,6 +149,8 @@ export function registerPlan(program: Command): void {
       // Before planning, which can take minutes: a plan made for a place it cannot go is lost work.
       if (o.out !== undefined) checkWritable('plan', o.out);
       const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
+      // Nothing to build is a mistake in the input (as an f-rep with no cell inside is), for any robots and layout.
+      if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
       const stations = stationsOf(doc.seed?.length ? doc.stations?.length ?? 0 : 0);
       if (robots > 1) {
         await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: defaultPadsOf(doc, stations), sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });

@@ -49,10 +49,16 @@ export function registerServe(program: Command): void {
       if (flags.serial !== undefined && faulty) throw new CliError('serve: --drop, --dup and --seat-fail apply to virtual robots, not to --serial', 2);
       const seatFails = parseSeatFail(flags.seatFail);
       if (!seatFails.ok) throw new CliError(`serve: ${seatFails.error}`, 2);
+      const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
+      // A fault for a robot that is not there would never happen, and a test relying on it pass for nothing.
+      const unknown = Object.keys(seatFails.seatFail).find((id) => !/^R[1-9]\d*$/.test(id) || Number(id.slice(1)) > n);
+      if (unknown !== undefined) throw new CliError(`serve: --seat-fail names ${unknown}, but the virtual robots are R1 to R${n}`, 2);
       if (!LOOPBACK_HOSTS.has(flags.host) && !flags.token) throw new CliError(`serve: listening on ${flags.host} needs --token (clients off this machine must present it)`, 2);
       if (flags.app !== undefined && !statSync(flags.app, { throwIfNoEntry: false })?.isDirectory()) {
         throw new CliError(`serve: --app ${flags.app} is not a directory (build the app first: npx vite build)`);
       }
+      // Checked with or without --serial: a mistyped value is a mistake either way, not something to ignore.
+      const baud = int('baud', flags.baud, 50, 4_000_000);
       const port = int('port', flags.port, 0, 65535);
       const timeScale = Number(flags.timeScale);
       if (!(timeScale > 0 && timeScale <= 100)) throw new CliError(`serve: --time-scale must be a number in (0, 100], not ${JSON.stringify(flags.timeScale)}`, 2);
@@ -60,9 +66,8 @@ export function registerServe(program: Command): void {
       let link: LineLink;
       let robots: VirtualRadio | null = null;
       if (flags.serial !== undefined) {
-        link = new SerialLink({ path: flags.serial, baudRate: int('baud', flags.baud, 50, 4_000_000) });
+        link = new SerialLink({ path: flags.serial, baudRate: baud });
       } else {
-        const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
         const pair = memoryLinkPair(`virtual:${n}`);
         link = pair.host;
         robots = new VirtualRadio(pair.robots, Array.from({ length: n }, (_, i) => `R${i + 1}`), {

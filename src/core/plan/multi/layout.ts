@@ -21,10 +21,12 @@ export const MAX_DEFAULT_STATIONS = SIDES.length;
  * pad's −e row, facing the structure, so the middle row and the station's side stay free for traffic.
  * The supply cell is beside the pad's end at the structure, on its +e side, where robots pass anyway;
  * the start poses, which are also the parking endpoints, are further out. A pad holding m robots is
- * 2m + 3 long.
+ * 2m + 3 long. With `gravity` the pads lie on the table (z = 0) even when the structure's lowest
+ * layer is above it: a pad in the air cannot be, and the buildability check then names the layer with
+ * nothing below it instead of a plan being made on it.
  * Throws a RangeError for 0 or more than 4 stations, or 0 robots.
  */
-export function defaultLayout(target: readonly Vec3[], stations: number, robots: number): MultiLayout {
+export function defaultLayout(target: readonly Vec3[], stations: number, robots: number, gravity = false): MultiLayout {
   if (!Number.isInteger(stations) || stations < 1 || stations > SIDES.length) {
     throw new RangeError(`default layout has 1 to ${SIDES.length} stations, got ${stations}; give explicit station cells for more`);
   }
@@ -47,6 +49,7 @@ export function defaultLayout(target: readonly Vec3[], stations: number, robots:
     const mid = (Math.min(...edge.map(across)) + Math.max(...edge.map(across))) / 2;
     edge.sort((a, b) => Math.abs(across(a) - mid) - Math.abs(across(b) - mid) || across(a) - across(b));
     const c0 = add(edge[0], d, 1);
+    if (gravity) c0[2] = 0;
     const m = perPad(s), len = 2 * m + 3;
     for (let i = 0; i < len; i++) {
       for (let j = -1; j <= 1; j++) {

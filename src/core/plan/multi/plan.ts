@@ -305,7 +305,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   let robots: RobotStart[];
   let layout = 'structure seed';
   if (opts.stations !== undefined || spec.stations.length === 0) {
-    const lay = defaultLayout(spec.target, opts.stations ?? 1, R);
+    const lay = defaultLayout(spec.target, opts.stations ?? 1, R, spec.gravity);
     seed = lay.seed; stations = lay.stations; robots = lay.robots;
     layout = 'default pads';
   } else {
@@ -320,7 +320,7 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
       if (stations.length > MAX_DEFAULT_STATIONS) {
         throw new RangeError(`${placed}, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides, not the structure's ${stations.length} stations; give a seed with room for ${R} robots`);
       }
-      const lay = defaultLayout(spec.target, stations.length, R);
+      const lay = defaultLayout(spec.target, stations.length, R, spec.gravity);
       seed = lay.seed; stations = lay.stations; robots = lay.robots;
       layout = `default pads (${placed})`;
     } else robots = placed;

@@ -202,7 +202,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const groupSize = new Int32Array(G), groupAssigned = new Int32Array(G), groupDone = new Float64Array(G);
   for (let v = 0; v < N; v++) groupSize[input.groups[v]]++;
   const members: number[][] = Array.from({ length: G }, () => []);
-  for (let v = 0; v < N; v++) members[input.groups[v]].push(v);
+  // A cell the build order could not rank (group −1) is in no group: never assigned, so the schedule stops short of it.
+  for (let v = 0; v < N; v++) if (input.groups[v] >= 0) members[input.groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
   /** With gravity, the target index of the cell under each target cell, or −1. */
