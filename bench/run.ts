@@ -7,7 +7,13 @@ import { join } from 'node:path';
 
 const dir = new URL('.', import.meta.url).pathname;
 const filter = process.argv[2] ?? '';
-const files = readdirSync(dir).filter((f) => f.endsWith('.bench.ts') && f.includes(filter)).sort();
+const all = readdirSync(dir).filter((f) => f.endsWith('.bench.ts')).sort();
+const files = all.filter((f) => f.includes(filter));
+if (files.length === 0) {
+  // A mistyped name would otherwise run nothing and exit 0, as if the figures were there.
+  console.error(`bench: no bench/*.bench.ts name contains ${JSON.stringify(filter)}; the benches: ${all.map((f) => f.replace('.bench.ts', '')).join(', ')}`);
+  process.exit(1);
+}
 console.log(`latticework bench on ${cpus().length} × ${cpus()[0]?.model ?? 'unknown CPU'}, Node ${process.version}`);
 for (const f of files) {
   console.log(`\n## ${f}`);

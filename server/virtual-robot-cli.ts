@@ -42,7 +42,7 @@ try {
 if (!args.serial) fail('--serial PATH is required');
 const count = num('robots', args.robots, 1, 1, 99, true);
 // --seat-fail R1:5 makes the 6th motion of R1 (after 5 completed) fail to seat on every attempt.
-const seatFails = parseSeatFail(args['seat-fail'] ?? []);
+const seatFails = parseSeatFail(args['seat-fail'] ?? [], count);
 if (!seatFails.ok) fail(seatFails.error);
 const faults: VirtualFaults = {
   drop: num('drop', args.drop, 0, 0, 0.9), dup: num('dup', args.dup, 0, 0, 0.9),

@@ -27,13 +27,16 @@ export interface VirtualFaults {
 
 /**
  * Parses `--seat-fail` specs `ROBOT:COUNT` (the motion of ROBOT after COUNT completed ones never
- * seats) into `VirtualFaults.seatFail`; returns a one-line error for a bad spec.
+ * seats) into `VirtualFaults.seatFail` for the virtual robots R1..R`robots`; returns a one-line error
+ * for a bad spec or a robot that is not one of them (its fault would never happen, and a run relying
+ * on it would pass for nothing).
  */
-export function parseSeatFail(specs: readonly string[]): { ok: true; seatFail: Record<string, number[]> } | { ok: false; error: string } {
+export function parseSeatFail(specs: readonly string[], robots: number): { ok: true; seatFail: Record<string, number[]> } | { ok: false; error: string } {
   const seatFail: Record<string, number[]> = {};
   for (const spec of specs) {
     const m = /^([A-Za-z0-9]\w{0,7}):(\d{1,9})$/.exec(spec);
     if (!m) return { ok: false, error: `--seat-fail wants ROBOT:COUNT (e.g. R1:5), not ${JSON.stringify(spec)}` };
+    if (!/^R[1-9]\d*$/.test(m[1]) || Number(m[1].slice(1)) > robots) return { ok: false, error: `--seat-fail names ${m[1]}, but the virtual robots are R1 to R${robots}` };
     (seatFail[m[1]] ??= []).push(Number(m[2]));
   }
   return { ok: true, seatFail };

@@ -1,5 +1,6 @@
 // The benches' own plan checks: a bench that reports figures for plans that do not verify would be
 // measuring a broken planner.
+import { spawnSync } from 'node:child_process';
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import singleShapes from '../../bench/single-shapes.bench.ts';
 import { planFaults } from '../../bench/small-shapes.bench.ts';
@@ -27,6 +28,11 @@ describe('bench plan checks', () => {
     const header = { ...p.header, target: [...p.header.target, [9, 9, 0] as [number, number, number]] };
     expect(planFaults(header, p.log, false)).toEqual([]);
     expect(planFaults(header, p.log, true)).toEqual([expect.stringMatching(/^rule 6 at start or end: /)]);
+  });
+
+  it('npm run bench with a name no bench has says so in one line, naming the benches, and exits 1 instead of running nothing', () => {
+    const r = spawnSync(process.execPath, ['--import', 'tsx', 'bench/run.ts', 'nosuch'], { encoding: 'utf8', timeout: 60_000 });
+    expect([r.status, r.stderr.trim().split('\n')]).toEqual([1, [expect.stringMatching(/^bench: no bench\/\*\.bench\.ts name contains "nosuch"; the benches: app, bound, .*, walk$/)]]);
   });
 
   it('single-shapes verifies the plans of both planners and says how many do not verify', async () => {

@@ -47,12 +47,9 @@ export function registerServe(program: Command): void {
       if (flags.serial !== undefined && flags.virtual !== undefined) throw new CliError('serve: give --serial or --virtual, not both', 2);
       const faulty = flags.drop !== undefined || flags.dup !== undefined || flags.seatFail.length > 0;
       if (flags.serial !== undefined && faulty) throw new CliError('serve: --drop, --dup and --seat-fail apply to virtual robots, not to --serial', 2);
-      const seatFails = parseSeatFail(flags.seatFail);
-      if (!seatFails.ok) throw new CliError(`serve: ${seatFails.error}`, 2);
       const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
-      // A fault for a robot that is not there would never happen, and a test relying on it pass for nothing.
-      const unknown = Object.keys(seatFails.seatFail).find((id) => !/^R[1-9]\d*$/.test(id) || Number(id.slice(1)) > n);
-      if (unknown !== undefined) throw new CliError(`serve: --seat-fail names ${unknown}, but the virtual robots are R1 to R${n}`, 2);
+      const seatFails = parseSeatFail(flags.seatFail, n);
+      if (!seatFails.ok) throw new CliError(`serve: ${seatFails.error}`, 2);
       if (!LOOPBACK_HOSTS.has(flags.host) && !flags.token) throw new CliError(`serve: listening on ${flags.host} needs --token (clients off this machine must present it)`, 2);
       if (flags.app !== undefined && !statSync(flags.app, { throwIfNoEntry: false })?.isDirectory()) {
         throw new CliError(`serve: --app ${flags.app} is not a directory (build the app first: npx vite build)`);
