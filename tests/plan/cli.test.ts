@@ -152,7 +152,7 @@ describe('latticework plan / verify', () => {
     expect(pyramid.sequence).toBe('pyramid');
   });
 
-  it('builds from the stations a structure file lists when --stations names their number, with one robot and with several, and lays out default pads for another number; every plan verifies', async () => {
+  it('lays out --stations N default pads whatever stations a structure file lists, with one robot and with several, and builds from its own without the flag; every plan verifies', async () => {
     const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
     // Two stations of the structure's own, on pads long enough for two robots each (default pads for two robots are shorter).
     const lay = defaultLayout(c3.voxels, 2, 4);
@@ -166,30 +166,29 @@ describe('latticework plan / verify', () => {
       return JSON.parse(readFileSync(out, 'utf8'));
     };
     for (const robots of ['1', '2', '3']) {
-      for (const asked of [[], ['--stations', '2']]) {
-        const plan = await planOf('--robots', robots, ...asked);
-        expect([robots, asked, plan.seed, plan.stations]).toEqual([robots, asked, own.seed, own.stations]);
+      const mine = await planOf('--robots', robots);
+      expect([robots, mine.seed, mine.stations]).toEqual([robots, own.seed, own.stations]);
+      for (const asked of ['2', '3']) {
+        const pads = defaultLayout(c3.voxels, Number(asked), Number(robots), true);
+        const plan = await planOf('--robots', robots, '--stations', asked);
+        expect([robots, asked, plan.seed, plan.stations]).toEqual([robots, asked, pads.seed, pads.stations]);
       }
-      const other = await planOf('--robots', robots, '--stations', '3');
-      expect(other.stations.map((st: { id: string }) => st.id)).toEqual(['S1', 'S2', 'S3']);
     }
   }, 120_000);
 
-  it('takes a --stations above the four default pads only as the count of stations a structure file lists with its seed', async () => {
+  it('lays out as many default pads as a structure lists stations without a seed, and refuses more than four in one line', async () => {
     const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
     const supplies = [[-4, 0, 0], [-4, 1, 0], [-4, -1, 0], [-3, 1, 0], [-3, -1, 0], [-2, 1, 0]];
-    const six = structure(c3.voxels, { seed: c3.seed, stations: supplies.map((supply, i) => ({ id: `S${i + 1}`, supply })) });
-    const out = join(dir, 'six.json');
-    expect((await cli('plan', '--structure', six, '--stations', '6', '--out', out)).status).toBe(0);
-    expect(JSON.parse(readFileSync(out, 'utf8')).stations).toHaveLength(6);
-    expect((await cli('verify', out)).status).toBe(0);
-    const five = await cli('plan', '--structure', six, '--stations', '5', '--stats');
-    expect([five.status, five.stdout, five.stderr.trim()]).toEqual([2, '',
-      'latticework: plan: --stations must be a whole number from 1 to 4 (default station pads, one on each side of the structure; list more in a structure file), got "5"']);
-    const bare = structure(c3.voxels, { stations: supplies.map((supply, i) => ({ id: `S${i + 1}`, supply })) });
-    const noSeed = await cli('plan', '--structure', bare, '--stats');
-    expect([noSeed.status, noSeed.stderr.trim()]).toEqual([1,
-      'latticework: plan: the structure lists 6 stations and no seed, and default station pads go on at most 4 sides; give a seed for its stations']);
+    const listed = (n: number) => structure(c3.voxels, { stations: supplies.slice(0, n).map((supply, i) => ({ id: `S${i + 1}`, supply })) });
+    for (const robots of ['1', '2']) {
+      const out = join(dir, `no-seed-${robots}.json`);
+      expect((await cli('plan', '--structure', listed(2), '--robots', robots, '--out', out)).status).toBe(0);
+      expect(JSON.parse(readFileSync(out, 'utf8')).stations).toEqual(defaultLayout(c3.voxels, 2, Number(robots), true).stations);
+      expect((await cli('verify', out)).status).toBe(0);
+      const six = await cli('plan', '--structure', listed(6), '--robots', robots, '--stats');
+      expect([six.status, six.stdout, six.stderr.trim()]).toEqual([1, '',
+        'latticework: plan: the structure lists 6 stations and no seed, and default station pads go on at most 4 sides; give a seed for its stations']);
+    }
   });
 
   it('splits a build among its stations with --split on (the merged plan verifies), plans it whole with --split off, and refuses --split for one robot or a value other than on/off', async () => {

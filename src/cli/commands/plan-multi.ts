@@ -5,9 +5,9 @@ import { planMultiOnWorkers } from '../plan-workers.ts';
 import { emitPlan } from './plan.ts';
 
 /**
- * `plan --robots N` with N > 1: the multi-robot scheduler. `o.stations` default station pads (with room
- * for every robot; plan.ts's `defaultPadsOf` decides, as for one robot); without it the structure's own
- * seed and stations are used, or default pads when that seed has no room for every robot (the --stats
+ * `plan --robots N` with N > 1: the multi-robot scheduler, on `o.stations` default station pads (with
+ * room for every robot) or, without it, the structure's own seed and stations, or default pads when that
+ * seed has no room for every robot (plan.ts's `defaultPadsOf` decides, as for one robot; the --stats
  * report's `layout` says which). A large build is
  * split among its stations (`--split on|off` forces it either way) and the regions planned on worker threads
  * (the report's `split`). Writes the plan

@@ -28,9 +28,8 @@ const DEFAULT_MAX_SECONDS = 600;
 export const PLAN_MAX_ROBOTS = 1024;
 
 /**
- * Most `--stations` other than the structure's own count: the flag then lays out default station pads,
- * one on each side of the structure (multi/layout.ts), so a fifth has nowhere to stand; more stations
- * are listed in a structure file (and `--stations` may name their count: `defaultPadsOf`).
+ * Most `--stations`: the flag lays out default station pads, one on each side of the structure
+ * (multi/layout.ts), so a fifth has nowhere to stand; more stations are listed in a structure file.
  */
 export const PLAN_MAX_STATIONS = MAX_DEFAULT_STATIONS;
 
@@ -43,22 +42,22 @@ function positiveInt(name: string, text: string, max: number, why = ''): number 
 }
 
 /**
- * The one layout rule of `plan`, for one robot and several: a structure that lists stations and a seed
- * is built from them (several robots: on default pads after all when its seed has no room for every
- * robot, the --stats report's `layout` says so) unless `--stations` asks for a different number of
- * stations; otherwise on default station pads (multi/layout.ts): `--stations` of them, else as many as
- * the structure lists, else 1. Returns how many default pads to lay out, or undefined for the
- * structure's own seed and stations. Throws a one-line CliError for stations listed without a seed that
- * default pads cannot hold (more than 4).
+ * The one layout rule of `plan`, for one robot and several: `--stations N` lays out N default station
+ * pads (multi/layout.ts) round the structure, whatever stations it lists; without the flag, a structure
+ * that lists stations and a seed is built from them (several robots: on as many default pads after all
+ * when its seed has no room for every robot, the --stats report's `layout` says so), one that lists
+ * stations and no seed on as many default pads, and one that lists none on 1. Returns how many default
+ * pads to lay out, or undefined for the structure's own seed and stations. Throws a one-line CliError
+ * for more than 4 stations listed without a seed (default pads go on four sides).
  */
 export function defaultPadsOf(doc: StructureDoc, stations?: number): number | undefined {
+  if (stations !== undefined) return stations;
   const own = doc.stations?.length ?? 0;
-  if (own > 0 && (doc.seed?.length ?? 0) > 0 && (stations === undefined || stations === own)) return undefined;
-  const pads = stations ?? (own || 1);
-  if (pads > MAX_DEFAULT_STATIONS) {
+  if (own > 0 && (doc.seed?.length ?? 0) > 0) return undefined;
+  if (own > MAX_DEFAULT_STATIONS) {
     throw new CliError(`plan: the structure lists ${own} stations and no seed, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides; give a seed for its stations`);
   }
-  return pads;
+  return own || 1;
 }
 
 /** The build problem of one robot: the structure's own seed and stations, or default pads (`defaultPadsOf`). */
@@ -122,7 +121,7 @@ export function registerPlan(program: Command): void {
     .option('--bounds <x0,y0,z0,x1,y1,z1>', 'inclusive cell bounds for frep: specs')
     .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
     .option('--robots <n>', 'number of robots', '1')
-    .option('--stations <n>', 'number of stations: the structure\'s own when it lists that many (and a seed), else that many default station pads, 1-4, one on each side (default: the structure\'s own, or 1)')
+    .option('--stations <n>', 'lay out N default station pads, 1-4, one on each side, whatever stations the structure lists (default: the structure\'s own stations, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
     .option('--split <on|off>', 'several robots: split the build among its stations, each station\'s robots building a region of columns alone (default: with two to four stations, 8000 voxels and 4 robots per station or more)')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
@@ -131,10 +130,8 @@ export function registerPlan(program: Command): void {
     .option('--max-seconds <s>', 'planning time budget; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
     .action(async (o: PlanOptions) => {
       const robots = positiveInt('--robots', o.robots, PLAN_MAX_ROBOTS);
-      // Above the default pads' 4, --stations can only be the count a structure lists with its seed (defaultPadsOf): known once it is read.
-      const stationsOf = (own: number) => o.stations === undefined ? undefined : positiveInt('--stations', o.stations,
-        Number(o.stations) === own ? own : PLAN_MAX_STATIONS, ' (default station pads, one on each side of the structure; list more in a structure file)');
-      if (o.stations !== undefined && !/^[1-9]\d*$/.test(o.stations)) stationsOf(0);
+      const stations = o.stations === undefined ? undefined : positiveInt('--stations', o.stations, PLAN_MAX_STATIONS,
+        ' (default station pads, one on each side of the structure; list more in a structure file)');
       if (o.sequence !== undefined && !(SEQUENCES as readonly string[]).includes(o.sequence)) {
         throw new CliError(`plan: --sequence must be ${SEQUENCES.join(', ')}, got ${JSON.stringify(o.sequence)}`, 2);
       }
@@ -151,7 +148,6 @@ export function registerPlan(program: Command): void {
       const doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
       // Nothing to build is a mistake in the input (as an f-rep with no cell inside is), for any robots and layout.
       if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
-      const stations = stationsOf(doc.seed?.length ? doc.stations?.length ?? 0 : 0);
       if (robots > 1) {
         await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: defaultPadsOf(doc, stations), sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
