@@ -32,6 +32,13 @@ export function fileProblem(e: unknown, path: string): string {
   return (e instanceof Error ? e.message : String(e)).split('\n')[0];
 }
 
+/** The one-line failure of reading input file `path` (a structure, a plan): `CMD: cannot read PATH: why`. */
+export function cannotRead(cmd: string, path: string, e: unknown): CliError {
+  const code = (e as NodeJS.ErrnoException).code;
+  const why = code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'it is a directory' : (e instanceof Error ? e.message : String(e)).split('\n')[0];
+  return new CliError(`${cmd}: cannot read ${path}: ${why}`);
+}
+
 /** The one-line failure of writing `path`, and why. */
 const cannotWrite = (cmd: string, path: string, why: string) => new CliError(`${cmd}: cannot write ${path}: ${why}`);
 

@@ -11,7 +11,7 @@
 import { readFileSync } from 'node:fs';
 import { extname } from 'node:path';
 import { CliError } from './errors.ts';
-import { writeFileWhole } from './out-file.ts';
+import { cannotRead, writeFileWhole } from './out-file.ts';
 import { frepToGrid, FrepError, DEFAULT_FREP_MAX_CELLS } from '../core/lattice/frep/index.ts';
 import type { Bounds } from '../core/lattice/grid.ts';
 import { ShapeError, shapeFromSpec } from '../core/lattice/shapes.ts';
@@ -41,6 +41,8 @@ export interface StructureInputOptions {
 export async function readStructureSpec(cmd: string, spec: string, opts: StructureInputOptions = {}): Promise<StructureDoc> {
   const maxVoxels = opts.maxVoxels ?? DEFAULT_MAX_VOXELS;
   const pitch_mm = opts.pitchMm ?? DEFAULT_PITCH_MM;
+  const ext = spec.startsWith('frep:') ? '' : extname(spec).toLowerCase();
+  if (opts.scale !== undefined && ext !== '.stl') throw new CliError(`${cmd}: --scale only applies to .stl files`, 2);
   if (spec.startsWith('frep:')) {
     const bounds = opts.bounds === undefined ? DEFAULT_FREP_BOUNDS : parseBounds(cmd, opts.bounds);
     const grid = guard(cmd, () => frepToGrid(spec.slice(5), bounds, { maxCells: opts.maxCells ?? DEFAULT_FREP_MAX_CELLS }));
@@ -50,13 +52,9 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
     return { pitch_mm, voxels: grid.cells() };
   }
   if (opts.bounds !== undefined) throw new CliError(`${cmd}: --bounds only applies to frep: specs`, 2);
-  const ext = extname(spec).toLowerCase();
   if (ext === '.json' || ext === '.vox' || ext === '.stl') {
     let bytes: Buffer;
-    try { bytes = readFileSync(spec); } catch (e) {
-      const code = (e as NodeJS.ErrnoException).code;
-      throw new CliError(`${cmd}: cannot read ${spec}: ${code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'it is a directory' : (e as Error).message.split('\n')[0]}`);
-    }
+    try { bytes = readFileSync(spec); } catch (e) { throw cannotRead(cmd, spec, e); }
     if (ext === '.json') return guard(cmd, () => parseStructureJson(bytes.toString('utf8'), { maxVoxels }), spec);
     if (ext === '.vox') return guard(cmd, () => structureFromVox(readVox(bytes, { maxVoxels }), { maxVoxels }), spec);
     if (opts.scale === undefined) throw new CliError(`${cmd}: an .stl needs --scale (N cells along the longest side, or Nmm mesh units per cell)`, 2);
@@ -69,7 +67,6 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
       throw e;
     }
   }
-  if (opts.scale !== undefined) throw new CliError(`${cmd}: --scale only applies to .stl files`, 2);
   if (/^[^:]*[./\\]/.test(spec)) throw new CliError(`${cmd}: ${spec}: unsupported file type; expected .json, .vox or .stl`);
   return guard(cmd, () => shapeFromSpec(spec, { maxVoxels, pitch_mm }));
 }

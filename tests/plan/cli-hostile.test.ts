@@ -108,6 +108,17 @@ describe('flags', () => {
     }
   });
 
+  it('refuses --scale for anything but an .stl (an f-rep, a structure file, a .vox file, a preset) as one usage line', async () => {
+    const json = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 0]] }));
+    const frep = ['frep:x', '--bounds', '0,0,0,1,1,1'];
+    for (const spec of [frep, [json], [join(dir, 'any.vox')], ['beam:3']]) {
+      const r = await cli('shape', ...spec, '--scale', '5');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: shape: --scale only applies to .stl files']);
+    }
+    const plan = await cli('plan', '--shape', ...frep, '--scale', '5');
+    expect([plan.status, plan.stdout, oneLine(plan)]).toEqual([2, '', 'latticework: plan: --scale only applies to .stl files']);
+  });
+
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);
@@ -129,7 +140,8 @@ describe('input files', () => {
     const d = join(dir, 'd.json');
     mkdirSync(d);
     expect(oneLine(await cli('plan', '--structure', d))).toBe(`latticework: plan: cannot read ${d}: it is a directory`);
-    expect(oneLine(await cli('verify', d))).toBe(`latticework: cannot read ${d}: it is a directory`);
+    expect(oneLine(await cli('verify', d))).toBe(`latticework: verify: cannot read ${d}: it is a directory`);
+    expect(oneLine(await cli('verify', join(d, 'none.json')))).toBe(`latticework: verify: cannot read ${join(d, 'none.json')}: no such file`);
   });
 
   it('quotes no control characters from a binary file and says it looks binary', async () => {
@@ -145,7 +157,7 @@ describe('input files', () => {
     const deep = file(`{"format":"latticework/plan","version":1,"x":${'['.repeat(200_000)}${']'.repeat(200_000)}}`);
     const t0 = Date.now();
     const r = await cli('verify', deep);
-    expect([r.status, oneLine(r)]).toEqual([1, `latticework: ${deep}: plan file: nested deeper than 64 levels at byte 108`]);
+    expect([r.status, oneLine(r)]).toEqual([1, `latticework: verify: ${deep}: plan file: nested deeper than 64 levels at byte 108`]);
     expect(Date.now() - t0).toBeLessThan(3000);
   });
 

@@ -1,5 +1,6 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { cannotRead } from '../out-file.ts';
 import { PLAN_CHUNK_BYTES, streamPlanFile } from '../plan-stream.ts';
 import { parsePlanHeader, PlanFileError, type Motion, type PlanHeader } from '../../core/plan/planfile.ts';
 import { BlockMinima, ReplayReorder } from '../../core/plan/replay-order.ts';
@@ -46,11 +47,8 @@ export async function verifyPlanFile(path: string, chunkBytes = PLAN_CHUNK_BYTES
     reorder.end();
     return done(again.finish(header.stats), 2, reorder.peakHeld);
   } catch (e) {
-    if (e instanceof PlanFileError) throw new CliError(`${path}: ${e.message}`);
-    const err = e as NodeJS.ErrnoException;
-    if (err.code === 'ENOENT') throw new CliError(`cannot read ${path}: no such file`);
-    if (err.code === 'EISDIR') throw new CliError(`cannot read ${path}: it is a directory`);
-    throw new CliError(`cannot read ${path}: ${err.message.split('\n')[0]}`);
+    if (e instanceof PlanFileError) throw new CliError(`verify: ${path}: ${e.message}`);
+    throw cannotRead('verify', path, e);
   }
 }
 
@@ -67,6 +65,6 @@ export function registerVerify(program: Command): void {
       }
       process.stdout.write(problems.map(formatProblem).join('\n') + '\n');
       const listed = total > problems.length ? `, ${problems.length - 1} listed` : '';
-      throw new CliError(`${path}: invalid plan, ${total} problem${total === 1 ? '' : 's'}${listed} (first: ${formatProblem(problems[0])})`);
+      throw new CliError(`verify: ${path}: invalid plan, ${total} problem${total === 1 ? '' : 's'}${listed} (first: ${formatProblem(problems[0])})`);
     });
 }
