@@ -119,6 +119,14 @@ describe('flags', () => {
     expect([plan.status, plan.stdout, oneLine(plan)]).toEqual([2, '', 'latticework: plan: --scale only applies to .stl files']);
   });
 
+  it('says a file is in the way of study\'s --out-dir, itself or on the way to it, in one line with exit 1', async () => {
+    const f = file('not a directory', '.txt');
+    for (const outDir of [f, join(f, 'sub')]) {
+      const r = await cli('study', '--sizes', '3', '--robots', '1', '--stations', '1', '--out-dir', outDir, '--no-progress');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', `latticework: study: cannot create ${outDir}: a file is in the way (give a directory)`]);
+    }
+  });
+
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);

@@ -4,7 +4,7 @@ import { join } from 'node:path';
 import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { writeFileWhole } from '../out-file.ts';
+import { fileProblem, writeFileWhole } from '../out-file.ts';
 import { PLAN_MAX_ROBOTS, PLAN_MAX_STATIONS, PLAN_MAX_VOXELS } from './plan.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
@@ -53,7 +53,9 @@ export function registerStudy(program: Command): void {
         throw new CliError(`study: ${(e as Error).message}`, 2);
       }
       try { mkdirSync(flags.outDir, { recursive: true }); } catch (e) {
-        throw new CliError(`study: cannot create ${flags.outDir}: ${(e as Error).message.split('\n')[0]}`);
+        // EEXIST from a recursive mkdir: the path, or a directory on the way to it, is a file.
+        const why = (e as NodeJS.ErrnoException).code === 'EEXIST' || (e as NodeJS.ErrnoException).code === 'ENOTDIR' ? 'a file is in the way (give a directory)' : fileProblem(e, flags.outDir);
+        throw new CliError(`study: cannot create ${flags.outDir}: ${why}`);
       }
       // Finished runs go to disk as they come (in sweep order), so a sweep stopped part-way keeps them.
       const finished: (StudyRow | undefined)[] = flags.resume ? previousRows(runs, flags.outDir) : new Array(runs.length);
