@@ -176,6 +176,23 @@ describe('latticework plan / verify', () => {
     }
   }, 120_000);
 
+  it('lays out default pads for one robot as for several when the structure\'s own seed has no room for them, and says so in --stats\' layout; the plans verify', async () => {
+    const voxels = [[0, 0, 0], [1, 0, 0]];
+    // One seed voxel: no robot can stand on it (a robot's feet grip two voxels).
+    const path = structure(voxels, { seed: [[-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] });
+    for (const robots of ['1', '2']) {
+      const out = join(dir, `small-seed-${robots}.json`);
+      const r = await cli('plan', '--structure', path, '--robots', robots, '--out', out, '--stats');
+      expect([r.status, r.stderr]).toEqual([0, '']);
+      expect(JSON.parse(r.stdout).layout).toBe(`default pads (the seed has room for 0 robots, not ${robots})`);
+      const plan = JSON.parse(readFileSync(out, 'utf8'));
+      expect(plan.seed).toEqual(defaultLayout(voxels as [number, number, number][], 1, Number(robots), true).seed);
+      expect((await cli('verify', out)).status).toBe(0);
+    }
+    const own = await cli('plan', '--shape', 'cube:2', '--stats');
+    expect(JSON.parse(own.stdout).layout).toBe('structure seed');
+  });
+
   it('lays out as many default pads as a structure lists stations without a seed, and refuses more than four in one line', async () => {
     const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
     const supplies = [[-4, 0, 0], [-4, 1, 0], [-4, -1, 0], [-3, 1, 0], [-3, -1, 0], [-2, 1, 0]];

@@ -7,7 +7,7 @@ import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
-import { defaultLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
+import { chooseLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
 
 /** Most target voxels `plan` accepts (a 100³ cube); larger structures are refused before planning. */
@@ -60,12 +60,19 @@ export function defaultPadsOf(doc: StructureDoc, stations?: number): number | un
   return own || 1;
 }
 
-/** The build problem of one robot: the structure's own seed and stations, or default pads (`defaultPadsOf`). */
-export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): BuildSpec {
-  const pads = defaultPadsOf(doc, stations);
-  let seed = doc.seed ?? [], st = doc.stations ?? [];
-  if (pads !== undefined) ({ seed, stations: st } = defaultLayout(doc.voxels, pads, 1, gravity));
-  return { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed, stations: st };
+/**
+ * The build problem of one robot, laid out as for several (`defaultPadsOf`, then multi/layout.ts's
+ * `chooseLayout`: default pads, or the structure's own seed and stations, or pads after all when that
+ * seed has no room for the robot), and `layout`, which of them (the --stats report's field, as for
+ * several robots). Throws a one-line CliError where the layout cannot be made.
+ */
+export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): { spec: BuildSpec; layout: string } {
+  let lay;
+  try { lay = chooseLayout({ target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [], gravity }, 1, defaultPadsOf(doc, stations), true); } catch (e) {
+    if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
+    throw e;
+  }
+  return { spec: { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed: lay.seed, stations: lay.stations }, layout: lay.layout };
 }
 
 /**
@@ -152,12 +159,13 @@ export function registerPlan(program: Command): void {
         await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: defaultPadsOf(doc, stations), sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
-      const spec = buildSpecOf(doc, o.gravity === 'on', stations);
+      const { spec, layout } = buildSpecOf(doc, o.gravity === 'on', stations);
       let result;
       try { result = simulateSingle(spec, { sequence, maxMs: 1000 * maxSeconds }); } catch (e) {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
         throw e;
       }
+      result = { ...result, report: { ...result.report, layout } };
       if (result.status === 'limit') {
         // As for several robots: the partial plan is written (it breaks only rule 6), then the one-line failure.
         await emitPlan(result, o);

@@ -77,6 +77,32 @@ export function defaultLayout(target: readonly Vec3[], stations: number, robots:
   return { seed, stations: out, robots: starts };
 }
 
+/**
+ * Where a build's robots start, for one robot and several (planMulti, and `plan` for one robot): with
+ * `stations` (a count) or a spec that lists no stations, `stations ?? 1` default pads (`defaultLayout`);
+ * else the spec's own seed and stations with the robots placed on that seed (`placeRobots`), or, when it
+ * has no room for every robot and `padsWhenSeedTooSmall`, as many default pads as the spec has
+ * stations. `layout` says which: 'structure seed', 'default pads' or 'default pads (why)'. Throws a
+ * RangeError for a seed without that room (unless `padsWhenSeedTooSmall`), for pads for more than 4
+ * stations, and as `defaultLayout` does.
+ */
+export function chooseLayout(spec: { target: readonly Vec3[]; seed: Vec3[]; stations: Station[]; gravity: boolean }, robots: number, stations: number | undefined,
+  padsWhenSeedTooSmall: boolean): MultiLayout & { layout: string } {
+  if (stations !== undefined || spec.stations.length === 0) {
+    return { ...defaultLayout(spec.target, stations ?? 1, robots, spec.gravity), layout: 'default pads' };
+  }
+  const placed = placeRobots(spec.seed, spec.target, spec.stations, robots, spec.gravity);
+  if (typeof placed !== 'string') return { seed: spec.seed, stations: spec.stations, robots: placed, layout: 'structure seed' };
+  if (!padsWhenSeedTooSmall) throw new RangeError(`${placed}; use default station pads (--stations N) for room for every robot`);
+  // The structure's own seed is too small (the default three-voxel rows hold one robot each): lay out as
+  // many default pads as it has stations, each with room for its robots; pads go on four sides, and
+  // fewer stations than it lists would be a different build.
+  if (spec.stations.length > MAX_DEFAULT_STATIONS) {
+    throw new RangeError(`${placed}, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides, not the structure's ${spec.stations.length} stations; give a seed with room for ${robots} robots`);
+  }
+  return { ...defaultLayout(spec.target, spec.stations.length, robots, spec.gravity), layout: `default pads (${placed})` };
+}
+
 function vecFace(v: Vec3): '+x' | '-x' | '+y' | '-y' | '+z' | '-z' {
   const names = ['x', 'y', 'z'] as const;
   const a = v.findIndex((x) => x !== 0);

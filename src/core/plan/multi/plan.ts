@@ -6,7 +6,7 @@ import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import type { BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
-import { defaultLayout, MAX_DEFAULT_STATIONS, placeRobots } from './layout.ts';
+import { chooseLayout } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
 import { mergeLogs, regionAt, splitBuild, type LogData, type Partition } from './split.ts';
 
@@ -301,30 +301,7 @@ export interface MultiSetup {
 export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const R = opts.robots;
   if (!Number.isInteger(R) || R < 1) throw new RangeError(`robots must be a whole number ≥ 1, got ${R}`);
-  let seed = spec.seed, stations = spec.stations;
-  let robots: RobotStart[];
-  let layout = 'structure seed';
-  if (opts.stations !== undefined || spec.stations.length === 0) {
-    const lay = defaultLayout(spec.target, opts.stations ?? 1, R, spec.gravity);
-    seed = lay.seed; stations = lay.stations; robots = lay.robots;
-    layout = 'default pads';
-  } else {
-    const placed = placeRobots(seed, spec.target, stations, R, spec.gravity);
-    if (typeof placed === 'string' && !opts.padsWhenSeedTooSmall) {
-      throw new RangeError(`${placed}; use default station pads (--stations N) for room for every robot`);
-    }
-    if (typeof placed === 'string') {
-      // The structure's own seed is too small (the default three-voxel rows hold one robot each):
-      // lay out as many default pads as it has stations, each with room for its robots; pads go on four
-      // sides, and fewer stations than asked for would be a different build.
-      if (stations.length > MAX_DEFAULT_STATIONS) {
-        throw new RangeError(`${placed}, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides, not the structure's ${stations.length} stations; give a seed with room for ${R} robots`);
-      }
-      const lay = defaultLayout(spec.target, stations.length, R, spec.gravity);
-      seed = lay.seed; stations = lay.stations; robots = lay.robots;
-      layout = `default pads (${placed})`;
-    } else robots = placed;
-  }
+  const { seed, stations, robots, layout } = chooseLayout(spec, R, opts.stations, opts.padsWhenSeedTooSmall ?? false);
   // The static rules first: a cell no order can reach (e.g. an unconnected area with nothing below) has
   // no build group, and the scheduler must not see it.
   const built = checkBuildability({ target: spec.target, seed, stations, gravity: spec.gravity });
