@@ -63,6 +63,13 @@ export async function run(argv: string[]): Promise<number> {
 
 const isMain = process.argv[1] && /(?:main\.ts|latticework(?:\.js)?)$/.test(process.argv[1]);
 if (isMain) {
+  // A reader that goes away (`| head`) ends the output quietly, as Unix tools do, for every command
+  // (plan's sink also stops writing there), keeping an exit code already decided (verify's 1 for an
+  // invalid plan); without a listener Node throws EPIPE with a stack trace.
+  process.stdout.on('error', (e: NodeJS.ErrnoException) => {
+    if (e.code !== 'EPIPE') process.stderr.write(`latticework: cannot write stdout: ${e.message.split('\n')[0]}\n`);
+    process.exit(e.code === 'EPIPE' ? Number(process.exitCode ?? 0) : 1);
+  });
   const code = await run(process.argv.slice(2));
   // Long-running commands (serve) keep the process alive themselves; others end here.
   if (code !== 0) process.exitCode = code;

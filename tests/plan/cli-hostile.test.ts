@@ -1,6 +1,6 @@
 // A hostile user's pass over the command line: every answer is one printable line with the right exit
 // code, nothing hangs, and no failure leaves half a file where a good one was.
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -126,6 +126,22 @@ describe('flags', () => {
       expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', `latticework: study: cannot create ${outDir}: a file is in the way (give a directory)`]);
     }
   });
+
+  it('ends quietly when the reader of stdout goes away (| head), for shape and verify as for plan', async () => {
+    const valid = join(dir, 'long-plan.json');
+    expect((await cli('plan', '--shape', 'cube:6', '--out', valid)).status).toBe(0);
+    // Every foot on a face against the ground: thousands of problems listed on stdout.
+    const broken = file(readFileSync(valid, 'utf8').replaceAll('"face":"+z"', '"face":"-z"'));
+    for (const args of [['shape', 'cube:30'], ['verify', broken], ['plan', '--shape', 'cube:6']]) {
+      const child = spawn(process.execPath, ['bin/latticework.js', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+      let err = '';
+      child.stderr.on('data', (d: Buffer) => { err += String(d); });
+      // Read the first chunk, then go away as `head -c` does.
+      await new Promise<void>((resolve) => child.stdout.once('data', () => { child.stdout.destroy(); resolve(); }));
+      const code = await new Promise<number | null>((resolve) => child.once('close', (c) => resolve(c)));
+      expect([args[0], code, err]).toEqual([args[0], args[0] === 'verify' ? 1 : 0, args[0] === 'verify' ? expect.stringMatching(/^latticework: verify: .*invalid plan[^\n]*\n$/) : '']);
+    }
+  }, 60_000);
 
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
