@@ -27,19 +27,6 @@ export function regionThreads(work: readonly number[], cores: number): number {
 }
 
 /**
- * `planMulti` with a split build's regions (split.ts) planned on worker threads, the most work first
- * (`regionQueue` on `cores`, by default the machine's), every region to the one deadline of the
- * whole budget: a region that starts when another is done gets what that one left (and on one thread
- * per region, a region that is done leaves its core to those still running). A region that stops on
- * the deadline is not planned again: no time is left. A build that is not split is planned here,
- * in-process. The same plan as `planMulti` (the regions are independent and each is planned
- * deterministically), in less wall time. A region whose worker throws or dies gets status 'failed'
- * with how in its reason; the other regions still go on (a dead thread is replaced), and the plan holds
- * their motions (finishMulti: the report's `split` and the plan's `stats` name the region). Throws as
- * `planMulti` does for malformed input. `entry`: the worker threads' script (runWorkers; tests give one
- * that makes threads fail).
- */
-/**
  * How a split build's regions go to threads: `order`, the regions' indices, the most estimated work
  * (RegionJob.work, what the partition balances) first, ties in index order, so that no long region
  * starts last; `threads`, `regionThreads` of that work. The voxel count is not the work: a region far
@@ -50,16 +37,29 @@ export function regionQueue(jobs: readonly Pick<RegionJob, 'work'>[], cores: num
   return { order: work.map((_, i) => i).sort((a, b) => work[b] - work[a] || a - b), threads: regionThreads(work, cores) };
 }
 
+/**
+ * `planMulti` with a split build's regions (split.ts) planned on worker threads, the most work first
+ * (`regionQueue` on `cores`, by default the machine's), every region to the one deadline of the
+ * whole budget: a region that starts when another is done gets what that one left (and on one thread
+ * per region, a region that is done leaves its core to those still running). A region that stops on
+ * the deadline is not planned again: no time is left. A build that is not split is planned here,
+ * in-process. The same plan as `planMulti` (the regions are independent and each is planned
+ * deterministically), in less wall time. A region whose worker throws or dies gets status 'failed'
+ * with how in its reason; the other regions still go on (a dead thread is replaced), and the plan holds
+ * their motions (finishMulti: the report's `split` and the plan's `stats` name the region). Throws as
+ * `planMulti` does for malformed input. `entry`: the worker threads' script (runWorkers; tests give one
+ * that makes threads fail). MultiOptions.onProgress gets the regions' progress from their threads, summed.
+ */
 export async function planMultiOnWorkers(spec: BuildSpec, opts: MultiOptions, cores = availableParallelism(), entry?: URL): Promise<MultiPlan> {
   const setup = prepareMulti(spec, opts);
   const jobs = setup.jobs;
   if (!jobs) return finishMulti(setup, null);
   const results: RegionResult[] = new Array(jobs.length);
   const { order, threads } = regionQueue(jobs, cores);
-  const message = (i: number): WorkerJob => ({ id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()) });
+  const message = (i: number): WorkerJob => ({ id: i, kind: 'region', job: jobs[i], maxMs: Math.max(0, setup.endMs - setup.now()), progress: opts.onProgress !== undefined });
   await runWorkers(order, threads, message, (i, msg) => {
     results[i] = 'region' in msg ? msg.region
       : unplannedRegion(jobs[i], 'failed', `its worker thread ${'error' in msg ? msg.error : 'answered with no region'}`);
-  }, entry);
+  }, entry, (i, p) => setup.meter.part(i, p));
   return finishMulti(setup, results);
 }
