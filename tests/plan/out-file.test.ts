@@ -72,6 +72,19 @@ describe('--out FILE', () => {
     expect(JSON.parse(r.stdout).target).toEqual([[0, 0, 0], [1, 0, 0]]);
   });
 
+  it('stops at once on Ctrl-C while a split build plans on worker threads: dies of SIGINT and leaves no file', async () => {
+    const d = fresh('ctrl-c-split'), file = join(d, 'plan.json');
+    const child = spawn(process.execPath, ['bin/latticework.js', 'plan', '--shape', 'cube:12', '--robots', '4', '--stations', '2', '--split', 'on', '--out', file], { stdio: 'ignore' });
+    const ended = new Promise<NodeJS.Signals | null>((resolve) => child.on('exit', (_, sig) => resolve(sig)));
+    // Long enough to be planning (its regions on two threads), well short of done.
+    await new Promise((resolve) => setTimeout(resolve, 5000));
+    const t0 = Date.now();
+    child.kill('SIGINT');
+    expect(await ended).toBe('SIGINT');
+    expect(Date.now() - t0).toBeLessThan(3000);
+    expect(readdirSync(d)).toEqual([]);
+  }, 30_000);
+
   for (const signal of ['SIGINT', 'SIGTERM'] as const) {
     it(`removes the partial file when ${signal} stops the process mid-write, leaves the old file byte for byte, and dies of the signal`, async () => {
       const d = fresh(`signal-${signal}`), file = join(d, 'plan.json');
