@@ -22,6 +22,17 @@ describe('planForRequest', () => {
     expect(plan.motions.find((m) => m.type === 'pick')!.t1 - plan.motions.find((m) => m.type === 'pick')!.t0).toBe(12);
   });
 
+  it('refuses a design floating above the table with gravity as unbuildable, naming its layer, for one robot as for two', () => {
+    for (const robots of [1, 2]) {
+      let err: unknown;
+      try { planForRequest(request([[0, 0, 3], [1, 0, 3]], robots), noHooks); } catch (e) { err = e; }
+      expect(err).toBeInstanceOf(PlanFailure);
+      const f = err as PlanFailure;
+      expect([f.headline, f.problems.map((p) => [p.message, p.cells])]).toEqual(['the structure cannot be built',
+        [['an unconnected area of 2 cells in layer 3 has nothing below: [0,0,3] [1,0,3]', [[0, 0, 3], [1, 0, 3]]]]]);
+    }
+  });
+
   it('schedules two robots on a 3×3 plate into a valid plan', () => {
     const plate = shapeFromSpec('plate:3x3').voxels;
     const plan = planForRequest(request(plate, 2, 1), noHooks) as unknown as PlanDoc;

@@ -23,7 +23,7 @@ export const planForRequest: Planner = (req, hooks) => {
   const timing = req.timing as TimingTable;
   const own = ownLayout(req.layout, s.seed.length, s.stations.length);
   if (plansSingle(req, s.seed.length, s.stations.length)) {
-    const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1);
+    const layout = own ? { seed: s.seed, stations: s.stations } : defaultLayout(target, 1, 1, req.gravity);
     const r = simulateSingle({ pitch_mm: s.pitch_mm, gravity: req.gravity, target, seed: layout.seed, stations: layout.stations }, { sequence: req.sequence, timing, onProgress: hooks.progress });
     if (r.status !== 'ok') throw new PlanFailure(r.status === 'stuck' ? `stuck after ${r.report.placed}/${target.length} voxels` : r.status === 'unbuildable' ? UNBUILDABLE : r.status, r.problems);
     return planDocOf(r.header, r.log);
