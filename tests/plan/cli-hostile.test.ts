@@ -1,6 +1,6 @@
 // A hostile user's pass over the command line: every answer is one printable line with the right exit
 // code, nothing hangs, and no failure leaves half a file where a good one was.
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -86,6 +86,63 @@ describe('flags', () => {
     expect(JSON.parse((await cli('plan', '--structure', six, '--robots', '1', '--stats')).stdout).placed).toBe(27);
   });
 
+  it('refuses an empty structure with one line, for one robot and several, with or without a seed and stations of its own', async () => {
+    const bare = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [] }));
+    const own = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [], seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0]], stations: [{ id: 'S1', supply: [3, 0, 0] }] }));
+    for (const path of [bare, own]) {
+      for (const robots of ['1', '2']) {
+        const r = await cli('plan', '--structure', path, '--robots', robots, '--stats');
+        expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: plan: the structure has no voxels']);
+      }
+    }
+  });
+
+  it('refuses a structure floating above the table with gravity, naming its layer, for one robot and several, and plans it in zero-g', async () => {
+    const floating = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 5], [1, 0, 5]] }));
+    for (const robots of ['1', '2']) {
+      const r = await cli('plan', '--structure', floating, '--robots', robots, '--stats');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: plan: unbuildable: unsupported: an unconnected area of 2 cells in layer 5 has nothing below: [0,0,5] [1,0,5]']);
+      const out = join(dir, `zero-g-${robots}.json`);
+      expect((await cli('plan', '--structure', floating, '--robots', robots, '--gravity', 'off', '--out', out)).status).toBe(0);
+      expect((await cli('verify', out)).status).toBe(0);
+    }
+  });
+
+  it('refuses --scale for anything but an .stl (an f-rep, a structure file, a .vox file, a preset) as one usage line', async () => {
+    const json = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 0]] }));
+    const frep = ['frep:x', '--bounds', '0,0,0,1,1,1'];
+    for (const spec of [frep, [json], [join(dir, 'any.vox')], ['beam:3']]) {
+      const r = await cli('shape', ...spec, '--scale', '5');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: shape: --scale only applies to .stl files']);
+    }
+    const plan = await cli('plan', '--shape', ...frep, '--scale', '5');
+    expect([plan.status, plan.stdout, oneLine(plan)]).toEqual([2, '', 'latticework: plan: --scale only applies to .stl files']);
+  });
+
+  it('says a file is in the way of study\'s --out-dir, itself or on the way to it, in one line with exit 1', async () => {
+    const f = file('not a directory', '.txt');
+    for (const outDir of [f, join(f, 'sub')]) {
+      const r = await cli('study', '--sizes', '3', '--robots', '1', '--stations', '1', '--out-dir', outDir, '--no-progress');
+      expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', `latticework: study: cannot create ${outDir}: a file is in the way (give a directory)`]);
+    }
+  });
+
+  it('ends quietly when the reader of stdout goes away (| head), for shape and verify as for plan', async () => {
+    const valid = join(dir, 'long-plan.json');
+    expect((await cli('plan', '--shape', 'cube:6', '--out', valid)).status).toBe(0);
+    // Every foot on a face against the ground: thousands of problems listed on stdout.
+    const broken = file(readFileSync(valid, 'utf8').replaceAll('"face":"+z"', '"face":"-z"'));
+    for (const args of [['shape', 'cube:30'], ['verify', broken], ['plan', '--shape', 'cube:6']]) {
+      const child = spawn(process.execPath, ['bin/latticework.js', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+      let err = '';
+      child.stderr.on('data', (d: Buffer) => { err += String(d); });
+      // Read the first chunk, then go away as `head -c` does.
+      await new Promise<void>((resolve) => child.stdout.once('data', () => { child.stdout.destroy(); resolve(); }));
+      const code = await new Promise<number | null>((resolve) => child.once('close', (c) => resolve(c)));
+      expect([args[0], code, err]).toEqual([args[0], args[0] === 'verify' ? 1 : 0, args[0] === 'verify' ? expect.stringMatching(/^latticework: verify: .*invalid plan[^\n]*\n$/) : '']);
+    }
+  }, 60_000);
+
   it('refuses an empty --out instead of writing the plan to stdout', async () => {
     const r = await cli('plan', '--shape', 'beam:2', '--out', '');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([2, '', 'latticework: plan: --out needs a file name (leave it out to write to stdout)']);
@@ -107,7 +164,8 @@ describe('input files', () => {
     const d = join(dir, 'd.json');
     mkdirSync(d);
     expect(oneLine(await cli('plan', '--structure', d))).toBe(`latticework: plan: cannot read ${d}: it is a directory`);
-    expect(oneLine(await cli('verify', d))).toBe(`latticework: cannot read ${d}: it is a directory`);
+    expect(oneLine(await cli('verify', d))).toBe(`latticework: verify: cannot read ${d}: it is a directory`);
+    expect(oneLine(await cli('verify', join(d, 'none.json')))).toBe(`latticework: verify: cannot read ${join(d, 'none.json')}: no such file`);
   });
 
   it('quotes no control characters from a binary file and says it looks binary', async () => {
@@ -123,7 +181,7 @@ describe('input files', () => {
     const deep = file(`{"format":"latticework/plan","version":1,"x":${'['.repeat(200_000)}${']'.repeat(200_000)}}`);
     const t0 = Date.now();
     const r = await cli('verify', deep);
-    expect([r.status, oneLine(r)]).toEqual([1, `latticework: ${deep}: plan file: nested deeper than 64 levels at byte 108`]);
+    expect([r.status, oneLine(r)]).toEqual([1, `latticework: verify: ${deep}: plan file: nested deeper than 64 levels at byte 108`]);
     expect(Date.now() - t0).toBeLessThan(3000);
   });
 

@@ -4,6 +4,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { cli } from '../cli-run.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-plan-'));
 /** The real binary, as a user runs it (slow: a process per call, so used sparingly). */
@@ -149,6 +150,62 @@ describe('latticework plan / verify', () => {
     expect(bad.stderr.trim()).toBe('latticework: plan: --sequence must be manhattan, rank, stepped, pyramid, got "spiral"');
     const pyramid = await stats('--robots', '2', '--stations', '4', '--sequence', 'pyramid');
     expect(pyramid.sequence).toBe('pyramid');
+  });
+
+  it('lays out --stations N default pads whatever stations a structure file lists, with one robot and with several, and builds from its own without the flag; every plan verifies', async () => {
+    const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
+    // Two stations of the structure's own, on pads long enough for two robots each (default pads for two robots are shorter).
+    const lay = defaultLayout(c3.voxels, 2, 4);
+    const own = { seed: lay.seed, stations: lay.stations.map((st, i) => ({ id: `own${i + 1}`, supply: st.supply })) };
+    const path = structure(c3.voxels, own);
+    const planOf = async (...args: string[]) => {
+      const out = join(dir, `layout${Math.random().toString(36).slice(2)}.json`);
+      const r = await cli('plan', '--structure', path, '--out', out, ...args);
+      expect([r.status, r.stderr]).toEqual([0, '']);
+      expect((await cli('verify', out)).status).toBe(0);
+      return JSON.parse(readFileSync(out, 'utf8'));
+    };
+    for (const robots of ['1', '2', '3']) {
+      const mine = await planOf('--robots', robots);
+      expect([robots, mine.seed, mine.stations]).toEqual([robots, own.seed, own.stations]);
+      for (const asked of ['2', '3']) {
+        const pads = defaultLayout(c3.voxels, Number(asked), Number(robots), true);
+        const plan = await planOf('--robots', robots, '--stations', asked);
+        expect([robots, asked, plan.seed, plan.stations]).toEqual([robots, asked, pads.seed, pads.stations]);
+      }
+    }
+  }, 120_000);
+
+  it('lays out default pads for one robot as for several when the structure\'s own seed has no room for them, and says so in --stats\' layout; the plans verify', async () => {
+    const voxels = [[0, 0, 0], [1, 0, 0]];
+    // One seed voxel: no robot can stand on it (a robot's feet grip two voxels).
+    const path = structure(voxels, { seed: [[-1, 0, 0]], stations: [{ id: 'S1', supply: [-2, 0, 0] }] });
+    for (const robots of ['1', '2']) {
+      const out = join(dir, `small-seed-${robots}.json`);
+      const r = await cli('plan', '--structure', path, '--robots', robots, '--out', out, '--stats');
+      expect([r.status, r.stderr]).toEqual([0, '']);
+      expect(JSON.parse(r.stdout).layout).toBe(`default pads (the seed has room for 0 robots, not ${robots})`);
+      const plan = JSON.parse(readFileSync(out, 'utf8'));
+      expect(plan.seed).toEqual(defaultLayout(voxels as [number, number, number][], 1, Number(robots), true).seed);
+      expect((await cli('verify', out)).status).toBe(0);
+    }
+    const own = await cli('plan', '--shape', 'cube:2', '--stats');
+    expect(JSON.parse(own.stdout).layout).toBe('structure seed');
+  });
+
+  it('lays out as many default pads as a structure lists stations without a seed, and refuses more than four in one line', async () => {
+    const c3 = JSON.parse((await cli('shape', 'cube:3')).stdout);
+    const supplies = [[-4, 0, 0], [-4, 1, 0], [-4, -1, 0], [-3, 1, 0], [-3, -1, 0], [-2, 1, 0]];
+    const listed = (n: number) => structure(c3.voxels, { stations: supplies.slice(0, n).map((supply, i) => ({ id: `S${i + 1}`, supply })) });
+    for (const robots of ['1', '2']) {
+      const out = join(dir, `no-seed-${robots}.json`);
+      expect((await cli('plan', '--structure', listed(2), '--robots', robots, '--out', out)).status).toBe(0);
+      expect(JSON.parse(readFileSync(out, 'utf8')).stations).toEqual(defaultLayout(c3.voxels, 2, Number(robots), true).stations);
+      expect((await cli('verify', out)).status).toBe(0);
+      const six = await cli('plan', '--structure', listed(6), '--robots', robots, '--stats');
+      expect([six.status, six.stdout, six.stderr.trim()]).toEqual([1, '',
+        'latticework: plan: the structure lists 6 stations and no seed, and default station pads go on at most 4 sides; give a seed for its stations']);
+    }
   });
 
   it('splits a build among its stations with --split on (the merged plan verifies), plans it whole with --split off, and refuses --split for one robot or a value other than on/off', async () => {

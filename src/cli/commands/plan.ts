@@ -8,7 +8,7 @@ import type { StructureDoc } from '../../core/lattice/structure-file.ts';
 import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
-import { defaultLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
+import { chooseLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
 
 /** Most target voxels `plan` accepts (a 100³ cube); larger structures are refused before planning. */
@@ -43,17 +43,37 @@ function positiveInt(name: string, text: string, max: number, why = ''): number 
 }
 
 /**
- * The build problem for a structure and the flags: its own seed and stations, or defaults. `--stations N`
- * different from the structure's own count places N default stations (and their seed pads) around it.
+ * The one layout rule of `plan`, for one robot and several: `--stations N` lays out N default station
+ * pads (multi/layout.ts) round the structure, whatever stations it lists; without the flag, a structure
+ * that lists stations and a seed is built from them (several robots: on as many default pads after all
+ * when its seed has no room for every robot, the --stats report's `layout` says so), one that lists
+ * stations and no seed on as many default pads, and one that lists none on 1. Returns how many default
+ * pads to lay out, or undefined for the structure's own seed and stations. Throws a one-line CliError
+ * for more than 4 stations listed without a seed (default pads go on four sides).
  */
-export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): BuildSpec {
-  let seed = doc.seed ?? [], st = doc.stations ?? [];
-  const own = st.length > 0 && seed.length > 0;
-  if (!own || (stations !== undefined && stations !== st.length)) {
-    if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
-    ({ seed, stations: st } = defaultLayout(doc.voxels, stations ?? 1, 1));
+export function defaultPadsOf(doc: StructureDoc, stations?: number): number | undefined {
+  if (stations !== undefined) return stations;
+  const own = doc.stations?.length ?? 0;
+  if (own > 0 && (doc.seed?.length ?? 0) > 0) return undefined;
+  if (own > MAX_DEFAULT_STATIONS) {
+    throw new CliError(`plan: the structure lists ${own} stations and no seed, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides; give a seed for its stations`);
   }
-  return { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed, stations: st };
+  return own || 1;
+}
+
+/**
+ * The build problem of one robot, laid out as for several (`defaultPadsOf`, then multi/layout.ts's
+ * `chooseLayout`: default pads, or the structure's own seed and stations, or pads after all when that
+ * seed has no room for the robot), and `layout`, which of them (the --stats report's field, as for
+ * several robots). Throws a one-line CliError where the layout cannot be made.
+ */
+export function buildSpecOf(doc: StructureDoc, gravity: boolean, stations?: number): { spec: BuildSpec; layout: string } {
+  let lay;
+  try { lay = chooseLayout({ target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [], gravity }, 1, defaultPadsOf(doc, stations), true); } catch (e) {
+    if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
+    throw e;
+  }
+  return { spec: { pitch_mm: doc.pitch_mm, gravity, target: doc.voxels, seed: lay.seed, stations: lay.stations }, layout: lay.layout };
 }
 
 /**
@@ -109,7 +129,7 @@ export function registerPlan(program: Command): void {
     .option('--bounds <x0,y0,z0,x1,y1,z1>', 'inclusive cell bounds for frep: specs')
     .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
     .option('--robots <n>', 'number of robots', '1')
-    .option('--stations <n>', 'number of default station pads, 1-4, one on each side (default: the structure\'s own stations, or 1)')
+    .option('--stations <n>', 'lay out N default station pads, 1-4, one on each side, whatever stations the structure lists (default: the structure\'s own stations, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
     .option('--split <on|off>', 'several robots: split the build among its stations, each station\'s robots building a region of columns alone (default: with two to four stations, 8000 voxels and 4 robots per station or more)')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
@@ -138,20 +158,22 @@ export function registerPlan(program: Command): void {
       // Before planning, which can take minutes: a plan made for a place it cannot go is lost work.
       if (o.out !== undefined) checkWritable('plan', o.out);
       let doc = await readStructureSpec('plan', o.shape ?? o.structure!, { bounds: o.bounds, scale: o.scale, maxVoxels: PLAN_MAX_VOXELS });
+      // Nothing to build is a mistake in the input (as an f-rep with no cell inside is), for any robots and layout.
+      if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
       let padStations = stations;
       if (o.supports) {
-        // The layout the plan would use: the structure's own, unless --stations asks for other pads.
-        const ownLayout = (doc.seed?.length ?? 0) > 0 && (doc.stations?.length ?? 0) > 0 && (stations === undefined || stations === doc.stations!.length);
+        // The layout the plan would use (defaultPadsOf): the structure's own, unless --stations asks for pads.
+        const ownLayout = stations === undefined && (doc.seed?.length ?? 0) > 0 && (doc.stations?.length ?? 0) > 0;
         const supported = withSupports('plan', doc, { gravity: o.gravity === 'on', maxAdded: maxSupports, stations, robots, ownLayout });
         // A supported structure carries the layout its supports were checked on: plan on that one.
         if (supported !== doc) padStations = undefined;
         doc = supported;
       }
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: padStations, sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: defaultPadsOf(doc, padStations), sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
         return;
       }
-      const spec = buildSpecOf(doc, o.gravity === 'on', padStations);
+      const { spec, layout } = buildSpecOf(doc, o.gravity === 'on', padStations);
       let result;
       // A bar on stderr when it is a terminal, never on stdout (the plan goes there).
       const bar = planProgressBar(`${spec.target.length} voxels, 1 robot:`);
@@ -159,6 +181,7 @@ export function registerPlan(program: Command): void {
         if (e instanceof RangeError) throw new CliError(`plan: ${e.message}`);
         throw e;
       } finally { bar?.stop(); }
+      result = { ...result, report: { ...result.report, layout } };
       if (result.status === 'limit') {
         // As for several robots: the partial plan is written (it breaks only rule 6), then the one-line failure.
         await emitPlan(result, o);

@@ -47,12 +47,15 @@ export function registerServe(program: Command): void {
       if (flags.serial !== undefined && flags.virtual !== undefined) throw new CliError('serve: give --serial or --virtual, not both', 2);
       const faulty = flags.drop !== undefined || flags.dup !== undefined || flags.seatFail.length > 0;
       if (flags.serial !== undefined && faulty) throw new CliError('serve: --drop, --dup and --seat-fail apply to virtual robots, not to --serial', 2);
-      const seatFails = parseSeatFail(flags.seatFail);
+      const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
+      const seatFails = parseSeatFail(flags.seatFail, n);
       if (!seatFails.ok) throw new CliError(`serve: ${seatFails.error}`, 2);
       if (!LOOPBACK_HOSTS.has(flags.host) && !flags.token) throw new CliError(`serve: listening on ${flags.host} needs --token (clients off this machine must present it)`, 2);
       if (flags.app !== undefined && !statSync(flags.app, { throwIfNoEntry: false })?.isDirectory()) {
         throw new CliError(`serve: --app ${flags.app} is not a directory (build the app first: npx vite build)`);
       }
+      // Checked with or without --serial: a mistyped value is a mistake either way, not something to ignore.
+      const baud = int('baud', flags.baud, 50, 4_000_000);
       const port = int('port', flags.port, 0, 65535);
       const timeScale = Number(flags.timeScale);
       if (!(timeScale > 0 && timeScale <= 100)) throw new CliError(`serve: --time-scale must be a number in (0, 100], not ${JSON.stringify(flags.timeScale)}`, 2);
@@ -60,9 +63,8 @@ export function registerServe(program: Command): void {
       let link: LineLink;
       let robots: VirtualRadio | null = null;
       if (flags.serial !== undefined) {
-        link = new SerialLink({ path: flags.serial, baudRate: int('baud', flags.baud, 50, 4_000_000) });
+        link = new SerialLink({ path: flags.serial, baudRate: baud });
       } else {
-        const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
         const pair = memoryLinkPair(`virtual:${n}`);
         link = pair.host;
         robots = new VirtualRadio(pair.robots, Array.from({ length: n }, (_, i) => `R${i + 1}`), {

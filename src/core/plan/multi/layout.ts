@@ -21,10 +21,12 @@ export const MAX_DEFAULT_STATIONS = SIDES.length;
  * pad's −e row, facing the structure, so the middle row and the station's side stay free for traffic.
  * The supply cell is beside the pad's end at the structure, on its +e side, where robots pass anyway;
  * the start poses, which are also the parking endpoints, are further out. A pad holding m robots is
- * 2m + 3 long.
+ * 2m + 3 long. With `gravity` the pads lie on the table (z = 0) even when the structure's lowest
+ * layer is above it: a pad in the air cannot be, and the buildability check then names the layer with
+ * nothing below it instead of a plan being made on it.
  * Throws a RangeError for 0 or more than 4 stations, or 0 robots.
  */
-export function defaultLayout(target: readonly Vec3[], stations: number, robots: number): MultiLayout {
+export function defaultLayout(target: readonly Vec3[], stations: number, robots: number, gravity = false): MultiLayout {
   if (!Number.isInteger(stations) || stations < 1 || stations > SIDES.length) {
     throw new RangeError(`default layout has 1 to ${SIDES.length} stations, got ${stations}; give explicit station cells for more`);
   }
@@ -47,6 +49,7 @@ export function defaultLayout(target: readonly Vec3[], stations: number, robots:
     const mid = (Math.min(...edge.map(across)) + Math.max(...edge.map(across))) / 2;
     edge.sort((a, b) => Math.abs(across(a) - mid) - Math.abs(across(b) - mid) || across(a) - across(b));
     const c0 = add(edge[0], d, 1);
+    if (gravity) c0[2] = 0;
     const m = perPad(s), len = 2 * m + 3;
     for (let i = 0; i < len; i++) {
       for (let j = -1; j <= 1; j++) {
@@ -72,6 +75,32 @@ export function defaultLayout(target: readonly Vec3[], stations: number, robots:
   // Robot ids in pad order R1, R2, …
   starts.forEach((r, i) => { r.id = `R${i + 1}`; });
   return { seed, stations: out, robots: starts };
+}
+
+/**
+ * Where a build's robots start, for one robot and several (planMulti, and `plan` for one robot): with
+ * `stations` (a count) or a spec that lists no stations, `stations ?? 1` default pads (`defaultLayout`);
+ * else the spec's own seed and stations with the robots placed on that seed (`placeRobots`), or, when it
+ * has no room for every robot and `padsWhenSeedTooSmall`, as many default pads as the spec has
+ * stations. `layout` says which: 'structure seed', 'default pads' or 'default pads (why)'. Throws a
+ * RangeError for a seed without that room (unless `padsWhenSeedTooSmall`), for pads for more than 4
+ * stations, and as `defaultLayout` does.
+ */
+export function chooseLayout(spec: { target: readonly Vec3[]; seed: Vec3[]; stations: Station[]; gravity: boolean }, robots: number, stations: number | undefined,
+  padsWhenSeedTooSmall: boolean): MultiLayout & { layout: string } {
+  if (stations !== undefined || spec.stations.length === 0) {
+    return { ...defaultLayout(spec.target, stations ?? 1, robots, spec.gravity), layout: 'default pads' };
+  }
+  const placed = placeRobots(spec.seed, spec.target, spec.stations, robots, spec.gravity);
+  if (typeof placed !== 'string') return { seed: spec.seed, stations: spec.stations, robots: placed, layout: 'structure seed' };
+  if (!padsWhenSeedTooSmall) throw new RangeError(`${placed}; use default station pads (--stations N) for room for every robot`);
+  // The structure's own seed is too small (the default three-voxel rows hold one robot each): lay out as
+  // many default pads as it has stations, each with room for its robots; pads go on four sides, and
+  // fewer stations than it lists would be a different build.
+  if (spec.stations.length > MAX_DEFAULT_STATIONS) {
+    throw new RangeError(`${placed}, and default station pads go on at most ${MAX_DEFAULT_STATIONS} sides, not the structure's ${spec.stations.length} stations; give a seed with room for ${robots} robots`);
+  }
+  return { ...defaultLayout(spec.target, spec.stations.length, robots, spec.gravity), layout: `default pads (${placed})` };
 }
 
 function vecFace(v: Vec3): '+x' | '-x' | '+y' | '-y' | '+z' | '-z' {
