@@ -1,6 +1,7 @@
 // The benches' own plan checks: a bench that reports figures for plans that do not verify would be
 // measuring a broken planner.
 import { spawnSync } from 'node:child_process';
+import { readdirSync } from 'node:fs';
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import singleShapes from '../../bench/single-shapes.bench.ts';
 import { planFaults } from '../../bench/small-shapes.bench.ts';
@@ -32,7 +33,11 @@ describe('bench plan checks', () => {
 
   it('npm run bench with a name no bench has says so in one line, naming the benches, and exits 1 instead of running nothing', () => {
     const r = spawnSync(process.execPath, ['--import', 'tsx', 'bench/run.ts', 'nosuch'], { encoding: 'utf8', timeout: 60_000 });
-    expect([r.status, r.stderr.trim().split('\n')]).toEqual([1, [expect.stringMatching(/^bench: no bench\/\*\.bench\.ts name contains "nosuch"; the benches: app, bound, .*, walk$/)]]);
+    const benches = readdirSync('bench').filter((f) => f.endsWith('.bench.ts')).map((f) => f.replace('.bench.ts', '')).sort();
+    const [line, ...rest] = r.stderr.trim().split('\n');
+    expect([r.status, rest]).toEqual([1, []]);
+    const m = /^bench: no bench\/\*\.bench\.ts name contains "nosuch"; the benches: (.+)$/.exec(line);
+    expect(m?.[1].split(', ').sort()).toEqual(benches);
   });
 
   it('single-shapes verifies the plans of both planners and says how many do not verify', async () => {
