@@ -119,11 +119,13 @@ describe('multi-robot construction: limits and statuses', () => {
   });
 
   it('stops with a reason, not a crash, when a build order leaves cells unranked: a row on a raised seed of the structure\'s own, by ranks', () => {
-    // The seed is the structure's (a platform at z = 5, so the static rules pass); algorithm 2 ranks layers from the table up.
+    // The seed is the structure's: a platform at z = 5 on seed pillars from the table (so the static rules
+    // pass, the seed standing); algorithm 2 ranks layers from the table up.
     const target: Vec3[] = [[0, 0, 5], [1, 0, 5]];
     const lay = defaultLayout(target, 1, 2);
     expect(lay.seed.every((c) => c[2] === 5)).toBe(true);
-    const raised: BuildSpec = { pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations };
+    const pillars = lay.seed.flatMap(([x, y]) => [0, 1, 2, 3, 4].map((z): Vec3 => [x, y, z]));
+    const raised: BuildSpec = { pitch_mm: 101.6, gravity: true, target, seed: [...pillars, ...lay.seed], stations: lay.stations };
     const rank = planAndVerify(raised, { robots: 2, sequence: 'rank' });
     expect(rank.report.status).not.toBe('complete');
     expect(rank.report.reason).toMatch(/2 target cells have no rank \(unsupported or disconnected\)/);

@@ -59,6 +59,15 @@ describe('checkBuildability', () => {
     expect(checkBuildability({ target: [[0, 0, 1]], seed, stations: STATIONS, gravity: true }).ok).toBe(true);
     expect(check([[0, 0, 1]]).problems.map((p) => p.rule)).toEqual(['unsupported']);
   });
+
+  it('names seed voxels in the air or below the table with gravity, as the seed stands before anything is built', () => {
+    // [-1, 0, 2] has an empty cell under it; [-2, 0, 1] stands on the seed, [-3, 0, -1] is under the table.
+    const seed: Cell[] = [...SEED, [-2, 0, 1], [-1, 0, 2], [-3, 0, -1]];
+    const r = checkBuildability({ target: [[0, 0, 0]], seed, stations: STATIONS, gravity: true });
+    expect(r.problems.map((p) => [p.rule, p.cells.map(key)])).toEqual([['below-ground', ['-3,0,-1']], ['unsupported', ['-1,0,2']]]);
+    expect(r.problems[1].message).toBe('1 seed voxel stands in the air, on neither the table nor another seed voxel: [-1,0,2]');
+    expect(checkBuildability({ target: [[0, 0, 0]], seed, stations: STATIONS, gravity: false }).ok).toBe(true);
+  });
 });
 
 describe('reachProblems', () => {

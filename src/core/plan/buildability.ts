@@ -9,7 +9,8 @@
  *   stands on). An area that fails and touches the layer above hangs from it (`under-hang`); one that
  *   does not is `unsupported` (an unconnected area with nothing below);
  * - with gravity, no target cell lies right under a seed voxel (`under-hang`: nothing is placed under
- *   a voxel already there);
+ *   a voxel already there), and every seed voxel stands on the table or on a seed voxel (`unsupported`:
+ *   the seed is there before anything is built);
  * - without gravity, every cell must be face-connected to the seed (`not-connected`);
  * - cells that clash with the seed or a station supply cell (`overlap`).
  * The reach rule (`reachProblems`, `unreachable`): cells that no pose reachable from a station can place
@@ -62,7 +63,7 @@ export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
 export function checkBuildability(input: BuildabilityInput): Buildability {
   const problems: BuildProblem[] = [];
   const { gravity } = input;
-  const below = gravity ? input.target.filter((c) => c[2] < 0) : [];
+  const below = gravity ? [...input.target, ...input.seed].filter((c) => c[2] < 0) : [];
   if (below.length) problems.push({ rule: 'below-ground', cells: below, message: `${below.length} cell${below.length === 1 ? '' : 's'} below the table: ${fmtCells(below)}` });
   const target = gravity ? input.target.filter((c) => c[2] >= 0) : input.target.slice();
   const space = CellSpace.around([target, input.seed, input.stations.map((s) => s.supply)], 1);
@@ -91,6 +92,10 @@ export function checkBuildability(input: BuildabilityInput): Buildability {
     return { ok: problems.length === 0, problems };
   }
 
+  // The seed is there before anything is built, so with gravity it stands on the table or on seed voxels.
+  // (One over a target cell is the under-hang below.)
+  const floating = input.seed.filter((c) => c[2] > 0 && kind[space.indexOf(c) - space.nxy] === 0);
+  if (floating.length) problems.push({ rule: 'unsupported', cells: floating, message: `${floating.length} seed voxel${floating.length === 1 ? ' stands' : 's stand'} in the air, on neither the table nor another seed voxel: ${fmtCells(floating)}` });
   const underSeed = target.filter((c) => { const i = space.indexOf(c); return kind[i] === 2 && kind[i + space.nxy] === 1; });
   if (underSeed.length) problems.push({ rule: 'under-hang', cells: underSeed, message: `${underSeed.length} target cells lie right under a seed voxel, where nothing can be placed: ${fmtCells(underSeed)}` });
   // Gravity: flood each layer's areas (4-neighbourhood in the layer).
