@@ -201,7 +201,9 @@ describe('plan checks off the event loop', () => {
     expect(answered).toBeGreaterThan(20);
     // Before the worker took the frame's own bytes and gave back packed motions, the loop copied the frame,
     // unmasked it in JavaScript and cloned 56 000 motion strings: turns of 75-100 ms here, fresh 25-30.
-    expect(longestMs).toBeLessThan(freshMs + 20);
+    // Since then 38-54 ms in full-suite runs (a garbage collection can land in the turn), so the margin
+    // is 35 ms: it still fails the old loop's 75 ms and more.
+    expect(longestMs).toBeLessThan(freshMs + 35);
   });
 
   it('refuses a run with busy when the checks waiting are at their limit', async () => {
