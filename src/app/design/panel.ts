@@ -229,7 +229,7 @@ export class DesignPanel {
   /** The seed and stations a plan of the design uses by default: its own, or one default seed pad. */
   private layoutOf(s: DesignSnapshot): { seed: Vec3[]; stations: { id: string; supply: Vec3 }[]; own: boolean } {
     const own = s.seed.length > 0 && s.stations.length > 0;
-    return own ? { seed: s.seed, stations: s.stations, own } : { ...defaultLayout(s.voxels, 1, 1), own };
+    return own ? { seed: s.seed, stations: s.stations, own } : { ...defaultLayout(s.voxels, 1, 1, true), own };
   }
 
   /** Checks the design shortly after it changes (edits come in bursts); the supports' outline goes. */

@@ -234,13 +234,12 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   };
   if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
   const check = (cells: readonly Cell[]): BuildProblem[] => buildabilityProblems({ target: cells, seed, stations, gravity: input.gravity });
-  const layout = (cells: readonly Cell[]) => defaultLayout(cells, opts.stations ?? 1, opts.robots ?? 1);
+  const layout = (cells: readonly Cell[]) => defaultLayout(cells, opts.stations ?? 1, opts.robots ?? 1, input.gravity);
   if (!own) ({ seed, stations } = layout(original));
-  // Already buildable: nothing to add (this also makes supports of supports add nothing). Not so a
-  // design above the table without a seed of its own: its default pad would float beside it.
+  // Already buildable: nothing to add (this also makes supports of supports add nothing). A design
+  // above the table without a seed of its own is not: with gravity its default pad lies on the table.
   const before = check(original);
-  const aloft = input.gravity && !own && original.every((c) => c[2] > 0);
-  if (before.length === 0 && !aloft) return finish([], []);
+  if (before.length === 0) return finish([], []);
   // What no support fixes: cells below the table, on the seed or a supply, right under a seed voxel.
   const seedKeys = new Set(input.seed.map((c) => c.join(',')));
   const underSeed = (c: Cell) => seedKeys.has(`${c[0]},${c[1]},${c[2] + 1}`);
