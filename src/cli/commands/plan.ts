@@ -162,9 +162,9 @@ export function registerPlan(program: Command): void {
       if (doc.voxels.length === 0) throw new CliError('plan: the structure has no voxels');
       let padStations = stations;
       if (o.supports) {
-        // The layout the plan would use (defaultPadsOf): the structure's own, unless --stations asks for pads.
-        const ownLayout = stations === undefined && (doc.seed?.length ?? 0) > 0 && (doc.stations?.length ?? 0) > 0;
-        const supported = withSupports('plan', doc, { gravity: o.gravity === 'on', maxAdded: maxSupports, stations, robots, ownLayout });
+        // On the layout the plan would use: the structure's own, or the default pads defaultPadsOf asks for.
+        const pads = defaultPadsOf(doc, stations);
+        const supported = withSupports('plan', doc, { gravity: o.gravity === 'on', maxAdded: maxSupports, stations: pads, robots, ownLayout: pads === undefined });
         // A supported structure carries the layout its supports were checked on: plan on that one.
         if (supported !== doc) padStations = undefined;
         doc = supported;
