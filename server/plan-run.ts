@@ -15,7 +15,8 @@ export interface PlanRunOptions {
   retries: number;
   /** Motions already done per robot (a continued run skips them). */
   start?: Record<string, number>;
-  onProgress?: (e: { run: string; robot: string; index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed' }) => void;
+  /** `expected_ms` (on `started`): how long the host expects the motion to take on the robot. */
+  onProgress?: (e: { run: string; robot: string; index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed'; expected_ms?: number }) => void;
   onStatus?: (s: RunStatus) => void;
 }
 
@@ -26,6 +27,9 @@ interface RobotRun {
   done: number;
   attempts: number;
   inflight: boolean;
+  /** When the motion in flight was handed to the host (Date.now() ms) and how long it is expected to take. */
+  sentAt: number;
+  expectedMs: number;
   state: RunRobot['state'];
   stoppedAt?: RunRobot['stoppedAt'];
 }
@@ -60,7 +64,7 @@ export class PlanRun {
   constructor(private readonly host: RadioHost, plan: Map<string, RobotMotions>, private readonly opts: PlanRunOptions) {
     this.robots = [...plan.entries()].map(([robot, motions]) => ({
       robot, motions,
-      done: Math.min(opts.start?.[robot] ?? 0, motions.t0.length), attempts: 0, inflight: false, state: 'waiting',
+      done: Math.min(opts.start?.[robot] ?? 0, motions.t0.length), attempts: 0, inflight: false, sentAt: 0, expectedMs: 0, state: 'waiting',
     }));
   }
 
@@ -70,9 +74,15 @@ export class PlanRun {
   uses(robot: string): boolean { return this.robots.some((r) => r.robot === robot); }
 
   status(): RunStatus {
+    const now = Date.now();
     return {
       run: this.opts.run, state: this.state, ...(this.reason ? { reason: this.reason } : {}),
-      robots: this.robots.map((r) => ({ robot: r.robot, done: r.done, total: r.motions.t0.length, state: r.state, ...(r.stoppedAt ? { stoppedAt: r.stoppedAt } : {}) })),
+      robots: this.robots.map((r) => ({
+        robot: r.robot, done: r.done, total: r.motions.t0.length, state: r.state,
+        // A client that connects mid-motion learns from this where in the motion the robot is.
+        ...(r.inflight && r.state === 'running' ? { current: { index: r.done, motion: motionAt(r.motions, r.done), elapsed_ms: Math.max(0, now - r.sentAt), expected_ms: r.expectedMs } } : {}),
+        ...(r.stoppedAt ? { stoppedAt: r.stoppedAt } : {}),
+      })),
     };
   }
 
@@ -146,7 +156,9 @@ export class PlanRun {
     r.state = 'running';
     r.inflight = true;
     const motion = motionAt(r.motions, index);
-    this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index, motion, stage: 'started' });
+    r.sentAt = Date.now();
+    r.expectedMs = this.host.expectedMs(motion);
+    this.opts.onProgress?.({ run: this.opts.run, robot: r.robot, index, motion, stage: 'started', expected_ms: r.expectedMs });
     void this.host.send(r.robot, motion).then((res) => this.result(r, index, motion, res));
   }
 

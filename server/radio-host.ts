@@ -82,6 +82,9 @@ export class RadioHost extends EventEmitter {
   /** Motions that may wait per robot. */
   get maxQueue(): number { return this.opts.maxQueue; }
 
+  /** How long (ms) a motion string is expected to run on the robot, scaled as the robots are. */
+  expectedMs(motion: string): number { return this.opts.expectedMs(motion); }
+
   /** True while an emergency stop holds (until `release`). */
   get stopped(): boolean { return this.estopped; }
 

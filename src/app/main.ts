@@ -13,6 +13,7 @@ import { SimPanel } from './sim/panel.ts';
 import { DesignPanel } from './design/panel.ts';
 import { BridgeClient, type SocketLike } from './drive/bridge-client.ts';
 import { DrivePanel } from './drive/panel.ts';
+import { LiveRobots } from './drive/live-view.ts';
 
 const $ = <T extends HTMLElement>(sel: string): T => {
   const el = document.querySelector<T>(sel);
@@ -127,15 +128,51 @@ toolButtons.forEach((b) => b.addEventListener('click', () => tools.setTool(b.dat
 
 // Tabs
 const planClient = new PlanClient(() => new Worker(new URL('./sim/plan.worker.ts', import.meta.url), { type: 'module' }) as unknown as WorkerLike);
-const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, {
-  show(d, present, colouring) {
-    display.doc = d ?? doc; display.present = d ? present : undefined; display.colouring = colouring;
-    refresh();
-  },
-}, $('#legend'));
+function show(d: DesignDocument | null, present: Set<number> | undefined, colouring: OrderColouring | null): void {
+  display.doc = d ?? doc; display.present = d ? present : undefined; display.colouring = colouring;
+  refresh();
+}
+const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, { show, replayWanted: () => setSource('replay') }, $('#legend'));
 
 const bridge = new BridgeClient((url) => new WebSocket(url) as unknown as SocketLike);
-new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'));
+const live = new LiveRobots(viewer, bridge, { show }, () => sim.robotDescription, () => sim.plan);
+new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'), (id, plan) => { live.runSent(id, plan); setSource('live'); });
+
+// What the view shows outside the design tab: the Simulate tab's replay, or the robots as the bridge
+// reports them; the indicator over the view says which and switches.
+let tab = 'design';
+let source: 'replay' | 'live' = 'replay';
+const sourceBox = $('#view-source'), sourceNote = $('#view-source-note');
+function setSource(s: 'replay' | 'live'): void {
+  if (s === source) return;
+  source = s;
+  applyView();
+}
+function applyView(): void {
+  const planView = tab !== 'design';
+  if (planView && source === 'live') { sim.setActive(false); live.setShown(true); } else { live.setShown(false); sim.setActive(planView); }
+  renderSource();
+}
+function renderSource(): void {
+  sourceBox.hidden = tab === 'design';
+  sourceBox.dataset.source = source;
+  $('#view-replay').setAttribute('aria-pressed', String(source === 'replay'));
+  $('#view-live').setAttribute('aria-pressed', String(source === 'live'));
+  if (source === 'replay') { sourceNote.textContent = "the Simulate tab's plan at its timeline's time"; return; }
+  const s = live.summary();
+  const head = document.createElement('div');
+  head.textContent = s.head;
+  head.id = 'view-source-run';
+  sourceNote.replaceChildren(head, ...s.robots.map((r) => {
+    const line = document.createElement('div');
+    line.dataset.robot = r.id; line.dataset.state = r.state;
+    line.textContent = `${r.id}: ${r.state} · ${r.note}`;
+    return line;
+  }));
+}
+$('#view-replay').addEventListener('click', () => setSource('replay'));
+$('#view-live').addEventListener('click', () => setSource('live'));
+live.onChange(renderSource);
 function estop(): void {
   const id = bridge.estop();
   say(id === null ? 'emergency stop: not connected to the bridge, no robot to stop' : 'EMERGENCY STOP sent', id === null);
@@ -147,7 +184,8 @@ function showTab(name: string): void {
   tabButtons.forEach((b) => b.setAttribute('aria-selected', String(b.dataset.tab === name)));
   for (const t of ['design', 'simulate', 'drive']) $(`#tab-${t}`).hidden = t !== name;
   if (name !== 'design') design.endPreview();
-  sim.setActive(name === 'simulate');
+  tab = name;
+  applyView();
   // Editing acts on the design, so the design tools only work (and look usable) while it is shown.
   tools.enabled = name === 'design';
   toolButtons.forEach((b) => { b.disabled = !tools.enabled; });
@@ -198,7 +236,7 @@ refresh();
 viewer.frameAll();
 
 /** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
-const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, design, bridge, showTab };
+const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, design, bridge, live, showTab, setSource };
 (window as unknown as { __latticework: typeof handle }).__latticework = handle;
 // Ready once the first frame with the structure has been drawn (two animation frames from now).
 requestAnimationFrame(() => requestAnimationFrame(() => { handle.ready = true; handle.readyAt = performance.now(); }));

@@ -8,17 +8,17 @@ import { Bridge } from '../../server/bridge.ts';
 import { memoryLinkPair } from '../../server/link.ts';
 import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
-import { mv, realPlan, robotsKnown, tempDir, until, type TestClient } from './harness.ts';
+import { motionsOf, mv, realPlan, robotsKnown, tempDir, until, type TestClient } from './harness.ts';
 import { client, deferrals, expectExactlyOnce } from './rig.ts';
 
 const defer = deferrals();
 
-/** Two in-process virtual robots whose 10 s motions take 20 ms, and a greeted client. */
-async function setup(): Promise<{ bridge: Bridge; c: TestClient; executed: ExecutedMotion[] }> {
+/** Two in-process virtual robots whose 10 s motions take 20 ms (10 s × `timeScale`), and a greeted client. */
+async function setup(timeScale = 0.002): Promise<{ bridge: Bridge; c: TestClient; executed: ExecutedMotion[] }> {
   const executed: ExecutedMotion[] = [];
   const pair = memoryLinkPair();
-  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: 0.002, onExecuted: (e) => executed.push(e) });
-  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: (m) => defaultMotionModel.durationS(m) * 2 } });
+  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale, onExecuted: (e) => executed.push(e) });
+  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: (m) => defaultMotionModel.durationS(m) * 1000 * timeScale } });
   await bridge.start();
   defer(async () => { radio.dispose(); await bridge.close(); });
   await robotsKnown(bridge, ['R1', 'R2']);
@@ -70,6 +70,39 @@ describe('run control', () => {
     // Each plan motion completed exactly once across both runs; an aborted one was redone.
     expectExactlyOnce(executed, plan);
     expect(executed.filter((e) => e.outcome === 'done')).toHaveLength(plan.motions.length);
+  });
+
+  it('says how long each started motion is expected to take, and a status asked mid-motion names the motion in flight and how long it has run', async () => {
+    // 10 s motions take 300 ms here, so a status asked just after a start finds the motion in flight.
+    const { c } = await setup(0.03);
+    const plan = realPlan('beam:3', 2);
+    c.post({ op: 'run', plan });
+    const started = await c.waitFor('a started motion', (m) => m.op === 'progress' && m.stage === 'started');
+    if (started.op !== 'progress') throw new Error('not progress');
+    const expected = defaultMotionModel.durationS(started.motion) * 1000 * 0.03;
+    expect(started.expected_ms).toBeCloseTo(expected, 6);
+    // Asked while motions of 300 ms run (a loaded machine may answer between two of them: ask again).
+    let robot;
+    for (let k = 0; k < 20 && !robot; k++) {
+      const status = await c.request({ op: 'status' });
+      if (status.op !== 'status' || !status.run) throw new Error('no run in status');
+      robot = status.run.robots.find((r) => r.current);
+    }
+    const current = robot!.current!;
+    expect(current.index).toBe(robot!.done);
+    expect(current.expected_ms).toBeGreaterThan(0);
+    expect(current.elapsed_ms).toBeGreaterThanOrEqual(0);
+    expect(current.elapsed_ms).toBeLessThan(5000);
+    const inPlan = motionsOf(plan, robot!.robot)[current.index];
+    expect(defaultMotionModel.durationS(current.motion)).toBeCloseTo(inPlan.t1 - inPlan.t0, 3);
+    // Waiting robots and finished runs name no motion in flight.
+    expect(await c.request({ op: 'pause' })).toMatchObject({ op: 'ack', stage: 'done' });
+    await until('motions in flight to finish', 5000, () => {
+      const s = c.messages.filter((m) => m.op === 'progress');
+      return s.filter((m) => m.op === 'progress' && m.stage === 'done').length === s.filter((m) => m.op === 'progress' && m.stage === 'started').length;
+    });
+    const paused = await c.request({ op: 'status' });
+    expect(paused.op === 'status' && paused.run?.robots.every((r) => r.current === undefined)).toBe(true);
   });
 
   it('refuses a second run while one is active and single motions for its robots', async () => {

@@ -25,10 +25,16 @@ export interface LogEntry {
   stage: AckStage | 'sent' | 'error';
   error?: string;
   at: number;
+  /** The run a `run` request started (its `ack queued`). */
+  run?: string;
 }
 
-/** The motion of a run a robot last reported on (a `progress` event): its index in the robot's motions. */
-export interface RunMotionView { index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed' }
+/**
+ * The motion of a run a robot last reported on (a `progress` event, or a status naming the motion in
+ * flight): its index in the robot's motions, and for `started` when it started (the client's clock, ms:
+ * when the event came, or a status's `elapsed_ms` before it) and how long the bridge expects it to take.
+ */
+export interface RunMotionView { index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed'; at: number; expected_ms?: number }
 
 export interface RobotView extends RobotStatus {
   /** Sensor frames received for this robot (the server's per-robot frame number `n`). */
@@ -71,7 +77,8 @@ export class BridgeClient {
   /** Consecutive failed reconnects since the link was last up (backoff 1 s, 2 s, 4 s … 15 s). */
   private retries = 0;
 
-  constructor(private readonly open: (url: string) => SocketLike, private readonly now: () => number = () => Date.now(), private readonly logLimit = 200) {}
+  /** `now` is the client's clock (ms), which every time it keeps is on (RunMotionView.at). */
+  constructor(private readonly open: (url: string) => SocketLike, readonly now: () => number = () => Date.now(), private readonly logLimit = 200) {}
 
   onChange(fn: () => void): void { this.listeners.push(fn); }
   private changed(): void { for (const l of this.listeners) l(); }
@@ -182,6 +189,9 @@ export class BridgeClient {
     return undefined;
   }
 
+  /** Adds a line to the problems shown under the log (at most 50 kept). */
+  note(text: string): void { this.problem(text); }
+
   private problem(text: string): void {
     this.problems.push(text);
     if (this.problems.length > 50) this.problems.shift();
@@ -207,7 +217,7 @@ export class BridgeClient {
         return;
       case 'ack': {
         const e = this.entry(m.id);
-        if (e) e.stage = m.stage;
+        if (e) { e.stage = m.stage; if (m.run) e.run = m.run; }
         if (m.id === this.helloId && m.stage === 'done') {
           this.state = 'connected'; this.retries = 0; this.startHeartbeat();
           // hello carries the link and robots, not the run: ask (unlogged), so a run that went on while
@@ -224,8 +234,8 @@ export class BridgeClient {
       }
       case 'pong': this.lastPong = this.now(); return;
       case 'status':
-        if (this.run?.run !== m.run?.run) this.runMotions.clear();
-        this.link = m.link; this.run = m.run;
+        this.setRun(m.run);
+        this.link = m.link;
         for (const r of m.robots) this.robots.set(r.robot, { ...r, sensorFrames: this.robots.get(r.robot)?.sensorFrames ?? 0 });
         return;
       case 'sensor': {
@@ -242,15 +252,29 @@ export class BridgeClient {
       case 'link': this.link = { state: m.state, path: m.path, ...(m.message ? { message: m.message } : {}) }; return;
       case 'run': {
         const { op: _op, seq: _s, ...run } = m;
-        if (this.run?.run !== run.run) this.runMotions.clear();
-        this.run = run;
+        this.setRun(run);
         return;
       }
       case 'progress':
         if (this.run && this.run.run !== m.run) return; // a late report of an earlier run
-        this.runMotions.set(m.robot, { index: m.index, motion: m.motion, stage: m.stage });
+        this.runMotions.set(m.robot, { index: m.index, motion: m.motion, stage: m.stage, at: this.now(), ...(m.expected_ms !== undefined ? { expected_ms: m.expected_ms } : {}) });
         return;
       case 'radio': return;
+    }
+  }
+
+  /**
+   * A run status (a `status` reply or a `run` event). A motion it names in flight is taken as started
+   * `elapsed_ms` ago, unless this client already saw that motion start (its own time is kept).
+   */
+  private setRun(run: RunStatus | null): void {
+    if (this.run?.run !== run?.run) this.runMotions.clear();
+    this.run = run;
+    const now = this.now();
+    for (const r of run?.robots ?? []) {
+      const c = r.current, seen = this.runMotions.get(r.robot);
+      if (!c || (seen && seen.index >= c.index)) continue;
+      this.runMotions.set(r.robot, { index: c.index, motion: c.motion, stage: 'started', at: now - c.elapsed_ms, expected_ms: c.expected_ms });
     }
   }
 

@@ -1,6 +1,8 @@
 import { MOTION_TYPES, PRIMITIVES, type MotionType } from '../../core/robot/primitives.ts';
 import { decodeMotion, encodeMotion, nominalDuration_s } from '../../core/robot/motion-string.ts';
 import { fieldset, h, row } from '../ui.ts';
+import type { RequestId } from '../../core/protocol/index.ts';
+import type { LoadedPlan } from '../sim/panel.ts';
 import type { BridgeClient } from './bridge-client.ts';
 
 const AUTOCONNECT_KEY = 'latticework.bridge';
@@ -14,8 +16,9 @@ const SENSOR_NAMES = ['back 1', 'back 2', 'front 1', 'front 2'];
 export class DrivePanel {
   readonly el: Record<string, HTMLElement> = {};
 
-  constructor(host: HTMLElement, private readonly client: BridgeClient, private readonly currentPlan: () => unknown | null,
-    private readonly badge: HTMLElement) {
+  /** `ranPlan` hears of each run request sent, with the plan it carries (the live view follows it). */
+  constructor(host: HTMLElement, private readonly client: BridgeClient, private readonly currentPlan: () => LoadedPlan | null,
+    private readonly badge: HTMLElement, private readonly ranPlan: (id: RequestId, plan: LoadedPlan) => void = () => undefined) {
     const keep = <T extends HTMLElement>(id: string, e: T): T => { e.id = id; this.el[id] = e; return e; };
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
     const url = keep('drive-url', h('input', { type: 'text', value: `${scheme}://${location.host}/ws`, size: 28, 'aria-label': 'bridge URL' }));
@@ -52,7 +55,8 @@ export class DrivePanel {
     this.el['drive-run'].addEventListener('click', () => {
       const plan = this.currentPlan();
       if (!plan) { this.el['drive-status'].textContent = 'no plan: plan or load one in the Simulate tab first'; return; }
-      client.request({ op: 'run', plan }, 'run simulated plan');
+      const id = client.request({ op: 'run', plan }, 'run simulated plan');
+      if (id !== null) this.ranPlan(id, plan);
     });
     this.el['drive-pause'].addEventListener('click', () => client.request({ op: 'pause' }));
     this.el['drive-resume'].addEventListener('click', () => client.request({ op: 'resume' }));

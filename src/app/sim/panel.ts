@@ -24,6 +24,8 @@ export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm
 export interface SceneHooks {
   /** Show this document (the plan's seed + placed voxels) instead of the design, or null for the design. */
   show(doc: DesignDocument | null, present: Set<number> | undefined, colouring: OrderColouring | null): void;
+  /** The user moved the timeline (play, scrub, step): the view should show the replay. */
+  replayWanted?(): void;
 }
 
 /** Playback speeds (simulated seconds per second); the top ones replay a 10³ cube's 77 h in minutes. */
@@ -154,7 +156,10 @@ export class SimPanel {
     this.syncButtons();
   }
 
-  /** The tab became visible or hidden; the 3D view shows the plan only while it is visible. */
+  /** The robot the plans are for (DEFAULT_ROBOT with the tab's links): the live view draws the real robots with it. */
+  get robotDescription(): RobotDescription { return this.description; }
+
+  /** The replay is shown in the 3D view or not (another tab, or the live robots, has it). */
   setActive(on: boolean): void {
     this.active = on;
     this.viewer.setMarks(on ? this.problemCells : null);
@@ -350,6 +355,7 @@ export class SimPanel {
 
   play(): void {
     if (!this.replay || this.playing) return;
+    this.scene.replayWanted?.();
     if (this.time >= this.replay.makespan) this.time = 0;
     this.playing = true;
     let last = -1;
@@ -371,6 +377,7 @@ export class SimPanel {
 
   seek(t: number): void {
     if (!this.replay) return;
+    this.scene.replayWanted?.();
     this.time = Math.max(0, Math.min(this.replay.makespan, t));
     this.render();
   }

@@ -24,6 +24,51 @@ export interface RobotMoment {
 }
 
 /**
+ * One robot's motions in the order it makes them (by t0, then plan order: the order the bridge sends
+ * them in, so a reported motion index is a position here), with its pose and load after each.
+ */
+export interface RobotTrack {
+  id: string;
+  start: ReplayPose;
+  /** `index` is the motion's position in plan.motions. */
+  motions: { m: ReplayMotion; index: number }[];
+  poseAfter: ReplayPose[];
+  carryAfter: boolean[];
+}
+
+/** Every robot's track, in plan.robots order. O(M log M). */
+export function robotTracks(plan: ReplayPlan): RobotTrack[] {
+  return plan.robots.map((r) => {
+    const motions = plan.motions.map((m, index) => ({ m, index })).filter(({ m }) => m.robot === r.id);
+    motions.sort((a, b) => a.m.t0 - b.m.t0 || a.index - b.index);
+    const poseAfter: ReplayPose[] = [], carryAfter: boolean[] = [];
+    let pose = r.start, carry = false;
+    for (const { m } of motions) {
+      if (m.pose) pose = m.pose;
+      if (m.type === 'pick') carry = true;
+      if (m.type === 'place') carry = false;
+      poseAfter.push(pose); carryAfter.push(carry);
+    }
+    return { id: r.id, start: r.start, motions, poseAfter, carryAfter };
+  });
+}
+
+/**
+ * The robot once `done` of its motions are finished: standing at the end pose of the last of them when
+ * `u` is null (or every motion is done), else with motion `done` under way, `u` (0..1) of the way through.
+ * `done` beyond the track counts as all of it.
+ */
+export function trackMoment(r: RobotTrack, done: number, u: number | null): RobotMoment {
+  const k = Math.max(0, Math.min(done, r.motions.length));
+  const before = k > 0 ? r.poseAfter[k - 1] : r.start;
+  const carried = k > 0 && r.carryAfter[k - 1];
+  if (u === null || k === r.motions.length) return { id: r.id, from: before, to: before, u: 1, motion: null, index: -1, step: k, carrying: carried };
+  const { m, index } = r.motions[k];
+  // The carried voxel leaves the mount when the place ends, so it is shown until then.
+  return { id: r.id, from: before, to: m.pose ?? before, u, motion: m, index, step: k, carrying: carried || (m.type === 'pick' && u >= 0.5) };
+}
+
+/**
  * Answers "what is where at time t" for a plan, for every robot at once. Built once per plan in
  * O(M log M); each query is a binary search per robot plus the placed-voxel set, which is updated
  * incrementally when time moves forward and rebuilt when it moves back.
@@ -33,7 +78,7 @@ export class Replay {
   /** Target cells in placement order (by place end time); index = build sequence number. */
   readonly sequence: Vec3[];
   private placeT1: number[];
-  private perRobot: { id: string; start: ReplayPose; motions: { m: ReplayMotion; index: number }[]; poseAfter: ReplayPose[]; carryAfter: boolean[] }[];
+  readonly tracks: RobotTrack[];
   private placed = new Set<number>();
   private placedUpTo = 0;
 
@@ -43,19 +88,7 @@ export class Replay {
     places.sort((a, b) => a.m.t1 - b.m.t1 || a.index - b.index);
     this.sequence = places.map(({ m }) => m.cell as Vec3);
     this.placeT1 = places.map(({ m }) => m.t1);
-    this.perRobot = plan.robots.map((r) => {
-      const motions = plan.motions.map((m, index) => ({ m, index })).filter(({ m }) => m.robot === r.id);
-      motions.sort((a, b) => a.m.t0 - b.m.t0 || a.index - b.index);
-      const poseAfter: ReplayPose[] = [], carryAfter: boolean[] = [];
-      let pose = r.start, carry = false;
-      for (const { m } of motions) {
-        if (m.pose) pose = m.pose;
-        if (m.type === 'pick') carry = true;
-        if (m.type === 'place') carry = false;
-        poseAfter.push(pose); carryAfter.push(carry);
-      }
-      return { id: r.id, start: r.start, motions, poseAfter, carryAfter };
-    });
+    this.tracks = robotTracks(plan);
   }
 
   /** Build sequence number of each target cell key (for colouring by order). */
@@ -74,20 +107,15 @@ export class Replay {
   }
 
   robotsAt(t: number): RobotMoment[] {
-    return this.perRobot.map((r) => {
+    return this.tracks.map((r) => {
       // Last motion with t0 <= t.
       let lo = 0, hi = r.motions.length - 1, k = -1;
       while (lo <= hi) { const mid = (lo + hi) >> 1; if (r.motions[mid].m.t0 <= t) { k = mid; lo = mid + 1; } else hi = mid - 1; }
-      const before = k > 0 ? r.poseAfter[k - 1] : r.start;
       if (k >= 0 && t < r.motions[k].m.t1) {
-        const { m, index } = r.motions[k];
-        const u = m.t1 > m.t0 ? (t - m.t0) / (m.t1 - m.t0) : 1;
-        // The carried voxel leaves the mount when the place ends, so it is shown until then.
-        const carrying = (k > 0 && r.carryAfter[k - 1]) || m.type === 'pick' && u >= 0.5;
-        return { id: r.id, from: before, to: m.pose ?? before, u, motion: m, index, step: k, carrying };
+        const m = r.motions[k].m;
+        return trackMoment(r, k, m.t1 > m.t0 ? (t - m.t0) / (m.t1 - m.t0) : 1);
       }
-      const pose = k >= 0 ? r.poseAfter[k] : r.start;
-      return { id: r.id, from: pose, to: pose, u: 1, motion: null, index: -1, step: k + 1, carrying: k >= 0 && r.carryAfter[k] };
+      return trackMoment(r, k + 1, null);
     });
   }
 

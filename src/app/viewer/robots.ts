@@ -3,6 +3,24 @@ import type { P3, RobotFrame } from '../sim/robot-frames.ts';
 import { faceStrutGeometry, FACE_ROTATIONS } from './cuboct.ts';
 
 const ROBOT_COLOURS = [0xf25f5c, 0xffe066, 0x70c1b3, 0xc77dff, 0xff9f1c, 0x9ef01a, 0xf15bb5, 0x00bbf9];
+/** A robot whose state is not known (live view): grey, whatever its colour. */
+export const UNKNOWN_GREY = 0x6b7280;
+/** Foot colours by its two tactile sensors: both engaged (seated), one, none. */
+export const FOOT_SEATED = 0x5ad17a, FOOT_HALF = 0xffb020, FOOT_OPEN = 0xff3b3b;
+/** Emissive glow of a robot frozen where it stopped (stopped, failed, stalled). */
+const HALTED_GLOW = 0x7a0000;
+
+/**
+ * How a robot is drawn: `plain` in its colour (replay), `halted` in its colour with a red glow, `unknown`
+ * grey. `feet` are the four tactile sensors (back 1, back 2, front 1, front 2), shown as each foot's colour,
+ * or null to draw the feet like the body.
+ */
+export interface RobotLook { state: 'plain' | 'halted' | 'unknown'; feet: readonly boolean[] | null }
+
+/** What a robot model shows, for tests: its points (lattice units), colours (hex) and look. */
+export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
+
+const footColour = (a: boolean, b: boolean) => (a && b ? FOOT_SEATED : a || b ? FOOT_HALF : FOOT_OPEN);
 
 /** One articulated inchworm: two feet, two two-link legs meeting at the hub, and a carried voxel. */
 class RobotModel {
@@ -12,12 +30,17 @@ class RobotModel {
   private feet: THREE.Mesh[] = [];
   private carried = new THREE.Group();
   private material: THREE.MeshLambertMaterial;
+  private footMaterials: THREE.MeshLambertMaterial[];
+  private look: RobotLook = { state: 'plain', feet: null };
+  private last: RobotFrame | null = null;
+  private selected = false;
 
-  constructor(colour: number, shared: { link: THREE.CylinderGeometry; joint: THREE.SphereGeometry; foot: THREE.BoxGeometry; strut: THREE.BufferGeometry; strutMaterial: THREE.Material }) {
+  constructor(private readonly colour: number, shared: { link: THREE.CylinderGeometry; joint: THREE.SphereGeometry; foot: THREE.BoxGeometry; strut: THREE.BufferGeometry; strutMaterial: THREE.Material }) {
     this.material = new THREE.MeshLambertMaterial({ color: colour });
     for (let i = 0; i < 4; i++) { const m = new THREE.Mesh(shared.link, this.material); this.links.push(m); this.group.add(m); }
     for (let i = 0; i < 5; i++) { const m = new THREE.Mesh(shared.joint, this.material); this.joints.push(m); this.group.add(m); }
-    for (let i = 0; i < 2; i++) { const m = new THREE.Mesh(shared.foot, this.material); this.feet.push(m); this.group.add(m); }
+    this.footMaterials = [0, 1].map(() => new THREE.MeshLambertMaterial({ color: colour }));
+    for (let i = 0; i < 2; i++) { const m = new THREE.Mesh(shared.foot, this.footMaterials[i]); this.feet.push(m); this.group.add(m); }
     for (let f = 0; f < 6; f++) {
       const m = new THREE.Mesh(shared.strut, shared.strutMaterial);
       m.quaternion.copy(FACE_ROTATIONS[f]);
@@ -27,10 +50,28 @@ class RobotModel {
     this.group.add(this.carried);
   }
 
-  setSelected(on: boolean): void { this.material.emissive.setHex(on ? 0x333333 : 0x000000); }
+  setSelected(on: boolean): void { this.selected = on; this.paint(); }
+
+  setLook(look: RobotLook): void { this.look = look; this.paint(); }
+
+  private paint(): void {
+    const { state, feet } = this.look;
+    const body = state === 'unknown' ? UNKNOWN_GREY : this.colour;
+    this.material.color.setHex(body);
+    this.material.emissive.setHex(state === 'halted' ? HALTED_GLOW : this.selected ? 0x333333 : 0x000000);
+    this.footMaterials.forEach((m, i) => m.color.setHex(feet && state !== 'unknown' ? footColour(feet[2 * i], feet[2 * i + 1]) : body));
+  }
+
+  snapshot(): RobotSnapshot {
+    return {
+      visible: true, points: this.last?.points ?? [], body: this.material.color.getHex(),
+      feet: [this.footMaterials[0].color.getHex(), this.footMaterials[1].color.getHex()], state: this.look.state, carrying: this.carried.visible,
+    };
+  }
 
   /** Points: back sole, back ankle, back knee, hip, front knee, front ankle, front sole, carried voxel. */
   update(f: RobotFrame): void {
+    this.last = f;
     const p = f.points.map((q: P3) => new THREE.Vector3(q[0], q[1], q[2]));
     [[1, 2], [2, 3], [3, 4], [4, 5]].forEach(([a, b], i) => placeLink(this.links[i], p[a], p[b]));
     [1, 2, 3, 4, 5].forEach((k, i) => this.joints[i].position.copy(p[k]));
@@ -78,6 +119,12 @@ export class RobotLayer {
   update(frames: RobotFrame[], selected: number): void {
     frames.forEach((f, i) => { this.models[i]?.update(f); this.models[i]?.setSelected(i === selected); });
   }
+
+  /** Sets how each robot is drawn (by index; missing ones unchanged). */
+  setLooks(looks: readonly RobotLook[]): void { looks.forEach((l, i) => this.models[i]?.setLook(l)); }
+
+  /** What each robot model shows now (for tests and debugging). */
+  snapshot(): RobotSnapshot[] { return this.models.map((m) => ({ ...m.snapshot(), visible: this.group.visible })); }
 
   /** Draws a polyline through the points (the selected robot's foot positions over its plan). */
   setPath(points: P3[] | null, colourIndex = 0): void {

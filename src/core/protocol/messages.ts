@@ -73,12 +73,21 @@ export const RobotStatus = z.object({
 export type RobotStatus = z.infer<typeof RobotStatus>;
 
 export const RunRobotState = z.enum(['running', 'waiting', 'done', 'stopped', 'blocked']);
-/** Where one robot of a run is: `done` of `total` motions finished; `stoppedAt` when it stopped. */
+/**
+ * The motion of a run in flight on a robot: its index in the robot's motions, its motion string, ms since
+ * the bridge sent it, and ms the bridge expects it to take on the robot (its duration scaled as the robots
+ * are: `--time-scale`), so that a client that joins mid-motion can place it in time.
+ */
+export const RunCurrent = z.object({
+  index: z.number().int().min(0), motion: z.string(), elapsed_ms: z.number().min(0), expected_ms: z.number().min(0),
+});
+/** Where one robot of a run is: `done` of `total` motions finished; `current` while one is in flight; `stoppedAt` when it stopped. */
 export const RunRobot = z.object({
   robot: RobotId,
   done: z.number().int().min(0),
   total: z.number().int().min(0),
   state: RunRobotState,
+  current: RunCurrent.optional(),
   stoppedAt: z.object({ index: z.number().int().min(0), code: z.enum(ERROR_CODES), message: z.string() }).optional(),
 });
 export type RunRobot = z.infer<typeof RunRobot>;
@@ -118,6 +127,8 @@ export const ServerMessage = z.discriminatedUnion('op', [
   event('progress', {
     run: z.string(), robot: RobotId, index: z.number().int().min(0), motion: z.string(),
     stage: z.enum(['started', 'done', 'retry', 'failed']),
+    /** On `started`: ms the bridge expects the motion to take on the robot (as RunCurrent's). */
+    expected_ms: z.number().min(0).optional(),
   }),
   event('run', RunStatus.shape),
   /** A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited. */

@@ -1,0 +1,184 @@
+import { DesignDocument } from '../doc/document.ts';
+import type { RequestId } from '../../core/protocol/index.ts';
+import type { RobotDescription } from '../../core/robot/description.ts';
+import { robotTracks, type RobotTrack } from '../sim/replay.ts';
+import { RobotFrames } from '../sim/robot-frames.ts';
+import type { LoadedPlan, SceneHooks } from '../sim/panel.ts';
+import type { Viewer } from '../viewer/viewer.ts';
+import { RobotLayer } from '../viewer/robots.ts';
+import type { BridgeClient, RunMotionView } from './bridge-client.ts';
+import { liveView, runFits, type LiveView } from './live.ts';
+
+const NO_MOTIONS: ReadonlyMap<string, RunMotionView> = new Map();
+
+/** What the view-source indicator says about the live robots. */
+export interface LiveSummary {
+  /** The run followed and how its plan was found, or why there is none. */
+  head: string;
+  robots: { id: string; state: string; note: string }[];
+}
+
+/**
+ * The 3D view of the real robots: the plan a bridge run executes, its robots where their reported
+ * progress puts them (src/app/drive/live.ts), the motion under way animated with the core trajectories
+ * (as the Simulate replay draws them), the voxels whose place is reported done, the feet coloured by their
+ * tactile sensors; a robot not known live is grey, one that stopped glows red.
+ *
+ * The plan of a run is the one this page sent (`runSent`, bound to the run id its `ack queued` names),
+ * or else the Simulate tab's plan when the run's robots and motion counts fit it; otherwise the robots
+ * are unknown. Draws only while shown, and animates only while a robot is moving.
+ */
+export class LiveRobots {
+  readonly layer = new RobotLayer();
+  /** The last figures (for tests and the indicator). */
+  figures: LiveView | null = null;
+  private plan: LoadedPlan | null = null;
+  private tracks: RobotTrack[] = [];
+  private frames: RobotFrames | null = null;
+  private readonly planDoc = new DesignDocument();
+  /** How the plan was found for the run followed: sent from here, or matched by counts. */
+  private found: 'sent' | 'matched' | null = null;
+  private noRun: string | undefined;
+  private shown = false;
+  private shownPlaced = -1;
+  private stopAnim: (() => void) | null = null;
+  private readonly sent = new Map<RequestId, LoadedPlan>();
+  private readonly runPlans = new Map<string, LoadedPlan>();
+  private simTracks: { plan: LoadedPlan; tracks: RobotTrack[] } | null = null;
+  private readonly reported = new Set<string>();
+  private listeners: (() => void)[] = [];
+  private summaryText = '';
+
+  constructor(private readonly viewer: Viewer, private readonly client: BridgeClient, private readonly scene: SceneHooks,
+    private readonly description: () => RobotDescription, private readonly simPlan: () => LoadedPlan | null) {
+    viewer.overlay.add(this.layer.group);
+    this.layer.group.visible = false;
+    client.onChange(() => this.update());
+  }
+
+  /** Calls `fn` when the summary (indicator text) changes. */
+  onChange(fn: () => void): void { this.listeners.push(fn); }
+
+  /** This page sent `plan` in the `run` request `id`: the run its `ack queued` names executes it. */
+  runSent(id: RequestId, plan: LoadedPlan): void {
+    this.sent.set(id, plan);
+    this.update();
+  }
+
+  /** Shows the live robots in the view (true) or hands the view back (false: the design, until another source shows). */
+  setShown(on: boolean): void {
+    if (on === this.shown) return;
+    this.shown = on;
+    this.shownPlaced = -1;
+    if (!on) {
+      this.stopAnim?.(); this.stopAnim = null;
+      this.layer.group.visible = false;
+      this.viewer.setGhost(null);
+      this.scene.show(null, undefined, null);
+      this.viewer.requestRender();
+      return;
+    }
+    this.update();
+  }
+
+  private update(): void {
+    this.bindRuns();
+    const run = this.client.run;
+    let plan = this.plan, follow = null;
+    this.noRun = undefined;
+    const sim = this.simPlan();
+    if (run && this.runPlans.has(run.run)) { plan = this.runPlans.get(run.run)!; follow = run; this.found = 'sent'; }
+    else if (run && sim && runFits(this.tracksOf(sim), run)) { plan = sim; follow = run; this.found = 'matched'; }
+    else {
+      // No run of a known plan: the plan last followed stays (its robots grey where last known); a page
+      // that followed none shows the Simulate tab's plan's robots, unknown.
+      if (!this.figures?.runId) plan = sim ?? plan;
+      this.found = null;
+      if (run) this.noRun = `${run.run} runs a plan this page did not send and that is not the Simulate tab's`;
+    }
+    if (plan !== this.plan) this.setPlan(plan);
+    if (!this.plan) { this.figures = null; this.draw(); this.summarise(); return; }
+    const connected = this.client.state === 'connected';
+    this.figures = liveView(this.tracks, {
+      connected, link: this.client.link, run: follow, motions: follow ? this.client.runMotions : NO_MOTIONS, robots: this.client.robots,
+      ...(this.noRun ? { noRun: this.noRun } : {}),
+    }, this.client.now(), this.figures);
+    const fresh = this.figures.problems.filter((p) => !this.reported.has(p));
+    for (const p of fresh) this.reported.add(p);
+    this.draw();
+    this.summarise();
+    // Last: a note changes the client, which updates this again (finding nothing new).
+    for (const p of fresh) this.client.note(p);
+  }
+
+  /** Runs this page started: the run id of each `run` request, once its `ack queued` named it. */
+  private bindRuns(): void {
+    if (this.sent.size === 0) return;
+    for (const e of this.client.log) {
+      const plan = this.sent.get(e.id);
+      if (!plan) continue;
+      if (e.run) { this.runPlans.set(e.run, plan); this.sent.delete(e.id); } else if (e.stage === 'error') this.sent.delete(e.id);
+    }
+  }
+
+  private tracksOf(plan: LoadedPlan): RobotTrack[] {
+    if (this.simTracks?.plan !== plan) this.simTracks = { plan, tracks: robotTracks(plan) };
+    return this.simTracks.tracks;
+  }
+
+  private setPlan(plan: LoadedPlan | null): void {
+    this.plan = plan;
+    this.figures = null;
+    this.shownPlaced = -1;
+    this.reported.clear();
+    this.tracks = plan ? this.tracksOf(plan) : [];
+    this.frames = plan ? new RobotFrames(this.description(), plan) : null;
+    if (plan) this.planDoc.load({ pitch_mm: plan.pitch_mm ?? 101.6, voxels: plan.target, seed: plan.seed, stations: plan.stations });
+    this.layer.setRobots(plan ? plan.robots.length : 0);
+    if (this.shown) this.viewer.setGhost(plan ? plan.target : null);
+  }
+
+  private draw(): void {
+    if (!this.shown) return;
+    const f = this.figures;
+    this.layer.group.visible = f !== null;
+    if (!f || !this.frames) {
+      if (this.shownPlaced !== -2) { this.shownPlaced = -2; this.viewer.setGhost(null); this.scene.show(null, undefined, null); }
+      this.animate(false);
+      this.viewer.requestRender();
+      return;
+    }
+    if (this.shownPlaced < 0) this.viewer.setGhost(this.plan!.target);
+    if (f.placed.size !== this.shownPlaced) {
+      this.shownPlaced = f.placed.size;
+      this.scene.show(this.planDoc, f.placed, null);
+    }
+    this.layer.update(f.robots.map((r) => this.frames!.frame(r.moment)), -1);
+    this.layer.setLooks(f.robots.map((r) => ({ state: r.state === 'unknown' ? 'unknown' : r.state === 'halted' ? 'halted' : 'plain', feet: r.sensors })));
+    this.animate(f.animating);
+    this.viewer.requestRender();
+  }
+
+  /** Keeps drawing every frame while a robot moves (each frame places it at the time now). */
+  private animate(on: boolean): void {
+    if (on && !this.stopAnim) this.stopAnim = this.viewer.animate(() => this.update());
+    else if (!on && this.stopAnim) { this.stopAnim(); this.stopAnim = null; }
+  }
+
+  summary(): LiveSummary {
+    const f = this.figures;
+    if (!this.plan || !f) return { head: 'no plan to follow: plan or load one in the Simulate tab, then run it from the Drive tab', robots: [] };
+    const how = this.found === 'matched' ? ' (started elsewhere; its robots and motion counts fit the Simulate tab\'s plan)' : '';
+    const run = this.client.run;
+    const head = this.found && run ? `${run.run} ${run.state}${how}` : this.noRun ?? (f.runId ? `${f.runId}: no longer reported` : 'no run');
+    return { head, robots: f.robots.map((r) => ({ id: r.id, state: r.state, note: `${r.note} · ${r.done}/${r.total}` })) };
+  }
+
+  private summarise(): void {
+    const s = this.summary();
+    const text = JSON.stringify(s);
+    if (text === this.summaryText) return;
+    this.summaryText = text;
+    for (const l of this.listeners) l();
+  }
+}

@@ -1,0 +1,150 @@
+import { cellKey } from '../doc/document.ts';
+import { trackMoment, type RobotMoment, type RobotTrack } from '../sim/replay.ts';
+import type { LinkStatus, RobotStatus, RunStatus } from '../../core/protocol/index.ts';
+import type { RunMotionView } from './bridge-client.ts';
+
+/**
+ * The real robots as the bridge reports them, mapped onto a plan: progress (motions done, the motion
+ * under way and when it started) → where each robot stands, how far through its motion it is, and which
+ * voxels are placed. Pure: no DOM, no three.js, no clock of its own (the caller passes `now`).
+ */
+
+/**
+ * `moving`: a motion under way, animated from its start; `idle`: standing at the end pose of its last
+ * done motion; `halted`: stopped, failed, retrying, blocked or stalled, frozen at the start pose of the
+ * motion it did not finish; `unknown`: no live report (not connected, radio down, no run), drawn where it
+ * was last known, never as live.
+ */
+export type LiveState = 'moving' | 'idle' | 'halted' | 'unknown';
+
+export interface LiveRobot {
+  id: string;
+  state: LiveState;
+  /** What the view says about it: the motion under way, why it halted, why it is unknown. */
+  note: string;
+  /** Where it is (for `moving`, `u` is how far through the motion). */
+  moment: RobotMoment;
+  /** Motions done of its plan (as last known, for `unknown`). */
+  done: number;
+  total: number;
+  /** The four foot sensors (back 1, back 2, front 1, front 2) while reported live, else null. */
+  sensors: readonly [boolean, boolean, boolean, boolean] | null;
+}
+
+/** What the bridge client knows now (BridgeClient's fields). */
+export interface LiveInput {
+  connected: boolean;
+  link: LinkStatus | null;
+  /** The run being followed, or null (none, or one whose plan is not `tracks`' plan). */
+  run: RunStatus | null;
+  /** Per robot, the motion of `run` it last reported on. */
+  motions: ReadonlyMap<string, RunMotionView>;
+  robots: ReadonlyMap<string, Pick<RobotStatus, 'state' | 'sensors'>>;
+  /** Why `run` is null, when the caller knows better than "no run" (e.g. another plan's run). */
+  noRun?: string;
+}
+
+export interface LiveView {
+  /** The run these figures come from: `input.run`'s id, or the previous view's while none is reported. */
+  runId: string | null;
+  robots: LiveRobot[];
+  /** Keys (cellKey) of the target cells whose place motion is reported done. */
+  placed: Set<number>;
+  /** Reports that do not fit the plan (each one line; stable text, so a caller can show each once). */
+  problems: string[];
+  /** True while some robot is `moving` (the view must keep drawing). */
+  animating: boolean;
+}
+
+/**
+ * A `started` motion not reported done after twice its expected time plus this long is shown as stalled.
+ * The host gives up on it later (docs/protocol.md 1.6); the view stops pretending it moves before that.
+ */
+export const STALL_GRACE_MS = 2000;
+
+/**
+ * Maps what the bridge reports onto the plan's robot tracks (src/app/sim/replay.ts `robotTracks`, the
+ * order the bridge runs each robot's motions in). `previous` is the last view made for the same plan:
+ * while it is of the same run (or no run is reported), a robot that becomes unknown stays where that
+ * view had it last known (greyed), and voxels placed stay placed. Reports that cannot belong to the plan (a motion index beyond a robot's motions, a robot
+ * the plan does not have, a motion count that differs) are named in `problems` and ignored.
+ */
+export function liveView(tracks: readonly RobotTrack[], input: LiveInput, now: number, previous: LiveView | null = null): LiveView {
+  const problems: string[] = [];
+  const run = input.run;
+  // Another run starts from its own figures (a fresh run of the same plan places its voxels again).
+  if (run && previous && previous.runId !== run.run) previous = null;
+  const byId = new Map(tracks.map((t) => [t.id, t]));
+  if (run) {
+    for (const r of run.robots) if (!byId.has(r.robot)) problems.push(`${run.run} reports robot ${r.robot}, which the plan in view does not have: ignored`);
+  }
+  for (const id of input.motions.keys()) if (!byId.has(id)) problems.push(`progress for robot ${id}, which the plan in view does not have: ignored`);
+  const common = !input.connected ? 'not connected to the bridge'
+    : input.link?.state !== 'open' ? `radio link ${input.link?.state ?? 'state not known yet'}`
+      : !run ? input.noRun ?? 'no run reported by the bridge' : '';
+
+  const robots = tracks.map((t, i): LiveRobot => {
+    const total = t.motions.length;
+    const last = previous?.robots[i]?.id === t.id ? previous.robots[i] : null;
+    const unknown = (note: string): LiveRobot => {
+      const done = last?.done ?? 0;
+      return { id: t.id, state: 'unknown', note, moment: trackMoment(t, done, null), done, total, sensors: null };
+    };
+    if (common) return unknown(common);
+    const rr = run!.robots.find((r) => r.robot === t.id);
+    if (!rr) return unknown(`not in ${run!.run}`);
+    if (rr.total !== total) {
+      problems.push(`${run!.run}: ${t.id} has ${rr.total} motions on the bridge, ${total} in the plan in view: its progress is ignored`);
+      return unknown(`${run!.run} is not this plan for ${t.id}`);
+    }
+    const own = input.robots.get(t.id);
+    const sensors = own?.sensors ?? null;
+    let done = Math.min(rr.done, total);
+    if (rr.done > total) problems.push(`${run!.run}: ${t.id} reports ${rr.done} motions done of ${total}: counted as all`);
+    let mv = input.motions.get(t.id) ?? null;
+    if (mv && mv.index >= total) {
+      problems.push(`${run!.run}: progress for ${t.id} motion ${mv.index}, but it has ${total} motions (0–${total - 1}): ignored`);
+      mv = null;
+    }
+    // Motions run in order, one at a time: a report on motion k means the k before it are done.
+    if (mv) done = Math.max(done, mv.stage === 'done' ? mv.index + 1 : mv.index);
+    const at = (d: number, state: LiveState, note: string, u: number | null = null): LiveRobot =>
+      ({ id: t.id, state, note, moment: trackMoment(t, d, u), done: d, total, sensors });
+    const name = (k: number) => `motion ${k} ${t.motions[k]?.m.type ?? ''}`.trim();
+    if (own?.state === 'unknown') return { ...unknown('the robot has not answered the bridge since it reconnected'), done, moment: trackMoment(t, done, null) };
+    if (rr.stoppedAt) return at(done, 'halted', `stopped at ${name(done)}: ${rr.stoppedAt.message}`);
+    if (rr.state === 'stopped' || rr.state === 'blocked') return at(done, 'halted', rr.state);
+    if (own?.state === 'STOPPED') return at(done, 'halted', 'emergency-stopped');
+    if (mv && mv.index === done && mv.stage === 'failed') return at(done, 'halted', `${name(done)} failed`);
+    if (mv && mv.index === done && mv.stage === 'retry') return at(done, 'halted', `${name(done)} failed; retrying`);
+    if (mv && mv.index === done && mv.stage === 'started' && done < total) {
+      const m = t.motions[done].m;
+      // The bridge's expected time (scaled as the robots are); the plan's duration from an older bridge.
+      const expected = mv.expected_ms ?? (m.t1 - m.t0) * 1000;
+      const elapsed = Math.max(0, now - mv.at);
+      if (elapsed > 2 * expected + STALL_GRACE_MS) return at(done, 'halted', `stalled: ${name(done)} not done after ${Math.round(elapsed / 1000)} s (expected ${(expected / 1000).toFixed(1)} s)`);
+      return at(done, 'moving', `${name(done)}`, expected > 0 ? Math.min(1, elapsed / expected) : 1);
+    }
+    return at(done, 'idle', done >= total ? 'all motions done' : run!.state === 'paused' ? 'waiting (run paused)' : 'waiting');
+  });
+
+  const placed = new Set(previous?.placed ?? []);
+  robots.forEach((r, i) => {
+    const t = tracks[i];
+    for (let k = 0; k < r.done; k++) {
+      const m = t.motions[k].m;
+      if (m.type === 'place' && m.cell) placed.add(cellKey(m.cell[0], m.cell[1], m.cell[2]));
+    }
+  });
+  return { runId: run?.run ?? previous?.runId ?? null, robots, placed, problems, animating: robots.some((r) => r.state === 'moving') };
+}
+
+/**
+ * Whether a run can be this plan's: the same robots with the same motion counts. Used to follow a run
+ * this page did not start (another client's, or one from before a reload) with the plan in view.
+ */
+export function runFits(tracks: readonly RobotTrack[], run: RunStatus): boolean {
+  const counts = new Map(tracks.map((t) => [t.id, t.motions.length]));
+  return run.robots.length > 0 && run.robots.every((r) => counts.get(r.robot) === r.total)
+    && tracks.every((t) => t.motions.length === 0 || run.robots.some((r) => r.robot === t.id));
+}
