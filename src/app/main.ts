@@ -156,10 +156,12 @@ function applyView(): void {
 function renderSource(): void {
   sourceBox.hidden = tab === 'design';
   sourceBox.dataset.source = source;
+  const s = live.summary();
+  // Green while some robot is reported live, grey when none is (not connected, no run, radio down).
+  sourceBox.dataset.known = String(s.robots.some((r) => r.state !== 'unknown'));
   $('#view-replay').setAttribute('aria-pressed', String(source === 'replay'));
   $('#view-live').setAttribute('aria-pressed', String(source === 'live'));
   if (source === 'replay') { sourceNote.textContent = "the Simulate tab's plan at its timeline's time"; return; }
-  const s = live.summary();
   const head = document.createElement('div');
   head.textContent = s.head;
   head.id = 'view-source-run';

@@ -99,7 +99,11 @@ export class DrivePanel {
       h('tr', {}, h('th', {}, 'robot'), h('th', {}, 'state'), h('th', {}, 'seq'), h('th', {}, 'feet B1 B2 F1 F2'), h('th', {}, 'frames')),
       ...robots.map((r) => h('tr', { 'data-robot': r.robot },
         h('td', {}, r.robot), h('td', { 'data-field': 'state' }, r.state), h('td', {}, String(r.seq)),
-        h('td', { 'data-field': 'sensors' }, ...(r.sensors ?? []).map((on, i) => h('span', { title: `${SENSOR_NAMES[i]}: ${on ? 'engaged' : 'open'}`, style: `color:${on ? 'var(--ok)' : 'var(--bad)'}` }, on ? '● ' : '○ '))),
+        // Sensors of a robot whose state is unknown are the last ones heard, not live: muted, and the title says so.
+        h('td', { 'data-field': 'sensors' }, ...(r.sensors ?? []).map((on, i) => h('span', {
+          title: `${SENSOR_NAMES[i]}: ${on ? 'engaged' : 'open'}${r.state === 'unknown' ? ' (last reported; state unknown now)' : ''}`,
+          style: `color:${r.state === 'unknown' ? 'var(--muted)' : on ? 'var(--ok)' : 'var(--bad)'}`,
+        }, on ? '● ' : '○ '))),
         h('td', { 'data-field': 'frames' }, String(r.sensorFrames)))),
     );
     this.renderRun();
