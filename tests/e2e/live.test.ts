@@ -133,6 +133,22 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     expect(new Set(end.placed)).toEqual(new Set(plan.target.map((c) => cellKey(c[0], c[1], c[2]))));
     tracks.forEach((t, k) => expect(end.robots[k].from).toEqual(t.poseAfter.at(-1) ?? t.start));
 
+    // Reports that cannot belong to the plan, as from a faulty bridge, through the page's client: one line
+    // each under the Drive log, and the view keeps what the bridge really reported.
+    await page.evaluate(() => {
+      const b = (window as any).__latticework.bridge;
+      const run = b.run.run;
+      b.receive(JSON.stringify({ op: 'progress', seq: 9001, run, robot: 'R1', index: 999, motion: 'SF:d=1', stage: 'started', expected_ms: 5 }));
+      b.receive(JSON.stringify({ op: 'progress', seq: 9002, run, robot: 'R9', index: 0, motion: 'SF:d=1', stage: 'done' }));
+    });
+    const lines = (await page.textContent('#drive-problems'))!.split('\n');
+    expect(lines.slice(-2)).toEqual([
+      `${runId}: progress for R1 motion 999, but it has ${tracks[0].motions.length} motions (0–${tracks[0].motions.length - 1}): ignored`,
+      'progress for robot R9, which the plan in view does not have: ignored',
+    ]);
+    const after = await shown(app);
+    expect(after.robots.map((r) => [r.state, r.done])).toEqual(tracks.map((t) => ['idle', t.motions.length]));
+
     // Disconnected by hand: unknown; connected again: the bridge's status puts them back where the run left them.
     await page.click('#drive-disconnect');
     await page.waitForFunction(() => (window as any).__latticework.live.figures?.robots.every((r: any) => r.state === 'unknown'));

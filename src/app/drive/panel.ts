@@ -112,7 +112,8 @@ export class DrivePanel {
       `#${e.id} ${e.summary} — ${e.stage}${e.error ? ` (${e.error})` : ''}`)));
     log.scrollTop = log.scrollHeight;
     this.el['drive-problems'].hidden = c.problems.length === 0;
-    this.el['drive-problems'].textContent = c.problems.at(-1) ?? '';
+    // The latest three, one a line (a bad frame, or a report the live view cannot fit to the plan).
+    this.el['drive-problems'].textContent = c.problems.slice(-3).join('\n');
   }
 
   /**
