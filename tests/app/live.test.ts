@@ -236,3 +236,27 @@ describe('the bridge client keeps what the live view needs', () => {
     c.disconnect();
   });
 });
+
+describe('the robot models of the live view', () => {
+  it('draw an unknown robot grey, a halted one in its colour with a red glow, and each foot by its two tactile sensors', async () => {
+    const { RobotLayer, FOOT_HALF, FOOT_OPEN, FOOT_SEATED, UNKNOWN_GREY } = await import('../../src/app/viewer/robots.ts');
+    const layer = new RobotLayer();
+    layer.setRobots(3);
+    layer.setLooks([
+      { state: 'plain', feet: [true, true, true, false] },
+      { state: 'halted', feet: [false, false, true, true] },
+      { state: 'unknown', feet: [true, true, true, true] },
+    ]);
+    const [a, b, c] = layer.snapshot();
+    expect(a.feet).toEqual([FOOT_SEATED, FOOT_HALF]);
+    expect(b).toMatchObject({ state: 'halted', feet: [FOOT_OPEN, FOOT_SEATED] });
+    expect(b.body).not.toBe(a.body); // each robot keeps its own colour
+    expect(b.glow).not.toBe(0);
+    expect([a.glow, c.glow]).toEqual([0, 0]);
+    // Unknown: grey body, and feet like it (sensors heard before are not live).
+    expect(c).toMatchObject({ state: 'unknown', body: UNKNOWN_GREY, feet: [UNKNOWN_GREY, UNKNOWN_GREY] });
+    // Without sensors (the replay) the feet are the body's colour.
+    layer.setLooks([{ state: 'plain', feet: null }]);
+    expect(layer.snapshot()[0].feet).toEqual([a.body, a.body]);
+  });
+});

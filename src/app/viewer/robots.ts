@@ -18,7 +18,7 @@ const HALTED_GLOW = 0x7a0000;
 export interface RobotLook { state: 'plain' | 'halted' | 'unknown'; feet: readonly boolean[] | null }
 
 /** What a robot model shows, for tests: its points (lattice units), colours (hex) and look. */
-export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
+export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; glow: number; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
 
 const footColour = (a: boolean, b: boolean) => (a && b ? FOOT_SEATED : a || b ? FOOT_HALF : FOOT_OPEN);
 
@@ -64,7 +64,7 @@ class RobotModel {
 
   snapshot(): RobotSnapshot {
     return {
-      visible: true, points: this.last?.points ?? [], body: this.material.color.getHex(),
+      visible: true, points: this.last?.points ?? [], body: this.material.color.getHex(), glow: this.material.emissive.getHex(),
       feet: [this.footMaterials[0].color.getHex(), this.footMaterials[1].color.getHex()], state: this.look.state, carrying: this.carried.visible,
     };
   }
