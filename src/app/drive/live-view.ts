@@ -40,11 +40,12 @@ export class LiveRobots {
   private found: 'sent' | 'matched' | null = null;
   private noRun: string | undefined;
   private shown = false;
-  private shownPlaced = -1;
+  /** What the structure view shows for this: '' nothing yet, 'design', or the run and count of voxels placed. */
+  private structureKey = '';
   private stopAnim: (() => void) | null = null;
   private readonly sent = new Map<RequestId, LoadedPlan>();
   private readonly runPlans = new Map<string, LoadedPlan>();
-  private simTracks: { plan: LoadedPlan; tracks: RobotTrack[] } | null = null;
+  private readonly trackCache = new WeakMap<LoadedPlan, RobotTrack[]>();
   private readonly reported = new Set<string>();
   private listeners: (() => void)[] = [];
   private summaryText = '';
@@ -69,7 +70,7 @@ export class LiveRobots {
   setShown(on: boolean): void {
     if (on === this.shown) return;
     this.shown = on;
-    this.shownPlaced = -1;
+    this.structureKey = '';
     if (!on) {
       this.stopAnim?.(); this.stopAnim = null;
       this.layer.group.visible = false;
@@ -122,41 +123,45 @@ export class LiveRobots {
   }
 
   private tracksOf(plan: LoadedPlan): RobotTrack[] {
-    if (this.simTracks?.plan !== plan) this.simTracks = { plan, tracks: robotTracks(plan) };
-    return this.simTracks.tracks;
+    let t = this.trackCache.get(plan);
+    if (!t) { t = robotTracks(plan); this.trackCache.set(plan, t); }
+    return t;
   }
 
   private setPlan(plan: LoadedPlan | null): void {
     this.plan = plan;
     this.figures = null;
-    this.shownPlaced = -1;
+    this.structureKey = '';
     this.reported.clear();
     this.tracks = plan ? this.tracksOf(plan) : [];
     this.frames = plan ? new RobotFrames(this.description(), plan) : null;
     if (plan) this.planDoc.load({ pitch_mm: plan.pitch_mm ?? 101.6, voxels: plan.target, seed: plan.seed, stations: plan.stations });
     this.layer.setRobots(plan ? plan.robots.length : 0);
-    if (this.shown) this.viewer.setGhost(plan ? plan.target : null);
   }
 
   private draw(): void {
     if (!this.shown) return;
-    const f = this.figures;
+    const f = this.figures, frames = this.frames;
     this.layer.group.visible = f !== null;
-    if (!f || !this.frames) {
-      if (this.shownPlaced !== -2) { this.shownPlaced = -2; this.viewer.setGhost(null); this.scene.show(null, undefined, null); }
-      this.animate(false);
-      this.viewer.requestRender();
-      return;
+    this.animate(f?.animating ?? false);
+    this.showStructure(f);
+    if (f && frames) {
+      this.layer.update(f.robots.map((r) => frames.frame(r.moment)), -1);
+      this.layer.setLooks(f.robots.map((r) => ({ state: r.state === 'unknown' ? 'unknown' : r.state === 'halted' ? 'halted' : 'plain', feet: r.sensors })));
     }
-    if (this.shownPlaced < 0) this.viewer.setGhost(this.plan!.target);
-    if (f.placed.size !== this.shownPlaced) {
-      this.shownPlaced = f.placed.size;
-      this.scene.show(this.planDoc, f.placed, null);
-    }
-    this.layer.update(f.robots.map((r) => this.frames!.frame(r.moment)), -1);
-    this.layer.setLooks(f.robots.map((r) => ({ state: r.state === 'unknown' ? 'unknown' : r.state === 'halted' ? 'halted' : 'plain', feet: r.sensors })));
-    this.animate(f.animating);
     this.viewer.requestRender();
+  }
+
+  /**
+   * The plan's seed and the voxels placed, the rest of its target outlined, or without figures the design;
+   * rebuilt only when that changes (a rebuild of a large structure costs the page tens of ms).
+   */
+  private showStructure(f: LiveView | null): void {
+    const key = f ? `${f.runId}:${f.placed.size}` : 'design';
+    if (key === this.structureKey) return;
+    if (!f || this.structureKey === '' || this.structureKey === 'design') this.viewer.setGhost(f ? this.plan!.target : null);
+    this.structureKey = key;
+    this.scene.show(f ? this.planDoc : null, f?.placed, null);
   }
 
   /** Keeps drawing every frame while a robot moves (each frame places it at the time now). */
