@@ -131,8 +131,10 @@ export class DrivePanel {
         const m = this.client.runMotions.get(r.robot);
         const now = r.stoppedAt ? `stopped at motion ${r.stoppedAt.index}: ${r.stoppedAt.message}`
           : m && r.state !== 'done' ? `motion ${m.index} ${motionName(m.motion)} ${m.stage}` : '';
+        // The bridge sends a run status when a motion ends, not when the next starts: its progress says so first.
+        const state = r.state === 'waiting' && m?.stage === 'started' && m.index === r.done ? 'running' : r.state;
         return h('tr', { 'data-robot': r.robot },
-          h('td', {}, r.robot), h('td', { 'data-field': 'state' }, r.state),
+          h('td', {}, r.robot), h('td', { 'data-field': 'state' }, state),
           h('td', { 'data-field': 'done' }, h('progress', { max: Math.max(1, r.total), value: r.done }), ` ${r.done} / ${r.total}`),
           h('td', { 'data-field': 'now', style: 'text-align:left' }, now));
       }),
