@@ -187,6 +187,8 @@ function showTab(name: string): void {
   for (const t of ['design', 'simulate', 'drive']) $(`#tab-${t}`).hidden = t !== name;
   if (name !== 'design') design.endPreview();
   tab = name;
+  // Opening the Drive tab during a run the view can follow shows the robots (the indicator switches back).
+  if (name === 'drive' && live.following) source = 'live';
   applyView();
   // Editing acts on the design, so the design tools only work (and look usable) while it is shown.
   tools.enabled = name === 'design';

@@ -170,6 +170,12 @@ export class LiveRobots {
     else if (!on && this.stopAnim) { this.stopAnim(); this.stopAnim = null; }
   }
 
+  /** True while a run whose plan is known (sent from here or fitting the Simulate tab's) is running or paused. */
+  get following(): boolean {
+    const s = this.client.run?.state;
+    return this.found !== null && (s === 'running' || s === 'paused');
+  }
+
   summary(): LiveSummary {
     const f = this.figures;
     if (!this.plan || !f) return { head: 'no plan to follow: plan or load one in the Simulate tab, then run it from the Drive tab', robots: [] };
