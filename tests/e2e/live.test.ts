@@ -1,6 +1,8 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { loadPreset, openApp, planInSimulate, screenshot, startBridge, type AppPage } from './harness.ts';
-import { TestClient, until } from '../bridge/harness.ts';
+import { writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { openApp, screenshot, startBridge, type AppPage } from './harness.ts';
+import { realPlan, tempDir, TestClient, until } from '../bridge/harness.ts';
 import { robotTracks, type ReplayPlan } from '../../src/app/sim/replay.ts';
 import { footCentre } from '../../src/app/sim/robot-frames.ts';
 import { cellKey } from '../../src/app/doc/document.ts';
@@ -65,12 +67,16 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
 
   it('shows each robot at the pose its reported progress implies, animates the motion under way, places voxels as their place is done, and greys every robot when the bridge goes away', async () => {
     const { page } = app;
-    await loadPreset(page, 'beam', '3');
-    await page.click('[data-tab=simulate]');
-    await page.fill('#sim-robots', '2');
-    expect(await planInSimulate(page)).toMatch(/^planned in/);
-    const plan = JSON.parse(await page.evaluate(() => JSON.stringify((window as any).__latticework.sim.plan))) as PlanDoc & ReplayPlan;
+    // A real two-robot plan (beam:3 from default pads, verified), loaded into the Simulate tab as a user would.
+    const plan = realPlan('beam:3', 2) as PlanDoc & ReplayPlan;
     expect(verifyPlan(plan).ok).toBe(true);
+    const t = tempDir();
+    const file = join(t.dir, 'beam3-2robots.json');
+    writeFileSync(file, JSON.stringify(plan));
+    await page.click('[data-tab=simulate]');
+    await page.setInputFiles('#sim-load', file);
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('loaded'));
+    t.cleanup();
     const tracks = robotTracks(plan);
     expect(tracks.filter((t) => t.motions.length > 0).length).toBe(2);
 
@@ -98,7 +104,6 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     const startFeet = [footCentre(from.back), footCentre(from.front)];
     expect(Math.max(near(soles[0], startFeet[0]), near(soles[1], startFeet[1]))).toBeGreaterThan(0.05);
     expect(m.pose).toBeDefined();
-    await screenshot(page, 'live-moving');
 
     // Paused and settled: every robot stands at the end pose of the motions the bridge reported done.
     await page.click('#drive-pause');
@@ -166,7 +171,6 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     expect(await page.textContent('#view-source-note')).toContain('unknown');
     // The voxels really placed stay; the robots stay where they were last known.
     expect(new Set(gone.placed)).toEqual(new Set(end.placed));
-    await screenshot(page, 'live-unknown');
 
     // Back to the replay from the indicator.
     await page.click('#view-replay');
