@@ -13,8 +13,9 @@ import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 /** What the page's live view shows, read in one go: its figures, the robot models and the voxels drawn. */
 interface Shown {
   source: string;
-  robots: { id: string; state: string; done: number; total: number; u: number; moving: boolean; from: unknown; note: string }[];
-  models: { points: number[][]; body: number; feet: number[]; state: string; visible: boolean }[];
+  /** `moves`: the motion under way has an end pose (a step, turn or corner, not a grip, pick or place). */
+  robots: { id: string; state: string; done: number; total: number; u: number; moves: boolean; from: unknown; note: string }[];
+  models: { points: number[][]; body: number; glow: number; feet: number[]; state: string; visible: boolean }[];
   placed: number[];
 }
 /**
@@ -28,7 +29,7 @@ async function shown(app: AppPage, when: 'now' | 'moving' = 'now', timeout = 10_
     if (w === 'moving' && !f?.robots.some((r: any) => r.state === 'moving' && r.moment.u > 0.15 && r.moment.u < 0.85 && r.moment.motion.pose)) return null;
     return {
       source: document.querySelector('#view-source')?.getAttribute('data-source') ?? '',
-      robots: (f?.robots ?? []).map((r: any) => ({ id: r.id, state: r.state, done: r.done, total: r.total, u: r.moment.u, moving: r.moment.motion !== null, from: r.moment.from, note: r.note })),
+      robots: (f?.robots ?? []).map((r: any) => ({ id: r.id, state: r.state, done: r.done, total: r.total, u: r.moment.u, moves: Boolean(r.moment.motion?.pose), from: r.moment.from, note: r.note })),
       models: lw.live.layer.snapshot(),
       placed: lw.display.present ? [...lw.display.present] : [],
     };
@@ -65,7 +66,7 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     if (bridge?.proc.exitCode === null) bridge.proc.kill('SIGTERM');
   });
 
-  it('shows each robot at the pose its reported progress implies, animates the motion under way, places voxels as their place is done, and greys every robot when the bridge goes away', async () => {
+  it('shows each robot at the pose its reported progress implies, animates the motion under way, places voxels as their place is done, freezes stopped robots in red, and greys every robot when the connection goes', async () => {
     const { page } = app;
     // A real two-robot plan (beam:3 from default pads, verified), loaded into the Simulate tab as a user would.
     const plan = realPlan('beam:3', 2) as PlanDoc & ReplayPlan;
@@ -92,7 +93,7 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
 
     // Under way: some robot drawn part way through a motion that moves a foot, off its start pose.
     const moving = await shown(app, 'moving');
-    const i = moving.robots.findIndex((r) => r.state === 'moving' && r.u > 0.15 && r.u < 0.85);
+    const i = moving.robots.findIndex((r) => r.state === 'moving' && r.u > 0.15 && r.u < 0.85 && r.moves);
     expect(i).toBeGreaterThanOrEqual(0);
     const m = tracks[i].motions[moving.robots[i].done].m;
     const from = moving.robots[i].done > 0 ? tracks[i].poseAfter[moving.robots[i].done - 1] : tracks[i].start;
@@ -137,6 +138,16 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     const end = await shown(app);
     expect(new Set(end.placed)).toEqual(new Set(plan.target.map((c) => cellKey(c[0], c[1], c[2]))));
     tracks.forEach((t, k) => expect(end.robots[k].from).toEqual(t.poseAfter.at(-1) ?? t.start));
+
+    // An emergency stop: each robot reports itself stopped and is drawn frozen where it stands, glowing red.
+    await page.click('#estop');
+    await page.waitForFunction(() => (window as any).__latticework.live.figures?.robots.every((r: any) => r.state === 'halted'), null, { timeout: 10_000 });
+    const stopped = await shown(app);
+    expect(stopped.robots.map((r) => r.note)).toEqual(tracks.map(() => 'emergency-stopped'));
+    expect(stopped.models.every((md) => md.state === 'halted' && md.glow !== 0)).toBe(true);
+    tracks.forEach((t, k) => expect(stopped.robots[k].from).toEqual(end.robots[k].from));
+    await page.click('#drive-release');
+    await page.waitForFunction(() => (window as any).__latticework.live.figures?.robots.every((r: any) => r.state === 'idle'), null, { timeout: 10_000 });
 
     // Reports that cannot belong to the plan, as from a faulty bridge, through the page's client: one line
     // each under the Drive log, and the view keeps what the bridge really reported.
