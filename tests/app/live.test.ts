@@ -238,7 +238,7 @@ describe('the bridge client keeps what the live view needs', () => {
 });
 
 describe('the robot models of the live view', () => {
-  it('draw an unknown robot grey, a halted one in its colour with a red glow, and each foot by its two tactile sensors', async () => {
+  it('draw an unknown robot grey, a halted one in its colour with a red glow and a red ring, and each foot by its two tactile sensors', async () => {
     const { RobotLayer, FOOT_HALF, FOOT_OPEN, FOOT_SEATED, UNKNOWN_GREY } = await import('../../src/app/viewer/robots.ts');
     const layer = new RobotLayer();
     layer.setRobots(3);
@@ -252,7 +252,8 @@ describe('the robot models of the live view', () => {
     expect(b).toMatchObject({ state: 'halted', feet: [FOOT_OPEN, FOOT_SEATED] });
     expect(b.body).not.toBe(a.body); // each robot keeps its own colour
     expect(b.glow).not.toBe(0);
-    expect([a.glow, c.glow]).toEqual([0, 0]);
+    expect(b.ring).toBe(true);
+    expect([a.glow, c.glow, a.ring, c.ring]).toEqual([0, 0, false, false]);
     // Unknown: grey body, and feet like it (sensors heard before are not live).
     expect(c).toMatchObject({ state: 'unknown', body: UNKNOWN_GREY, feet: [UNKNOWN_GREY, UNKNOWN_GREY] });
     // Without sensors (the replay) the feet are the body's colour.

@@ -15,7 +15,7 @@ interface Shown {
   source: string;
   /** `moves`: the motion under way has an end pose (a step, turn or corner, not a grip, pick or place). */
   robots: { id: string; state: string; done: number; total: number; u: number; moves: boolean; from: unknown; note: string }[];
-  models: { points: number[][]; body: number; glow: number; feet: number[]; state: string; visible: boolean }[];
+  models: { points: number[][]; body: number; glow: number; ring: boolean; feet: number[]; state: string; visible: boolean }[];
   placed: number[];
 }
 /**
@@ -144,7 +144,7 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     await page.waitForFunction(() => (window as any).__latticework.live.figures?.robots.every((r: any) => r.state === 'halted'), null, { timeout: 10_000 });
     const stopped = await shown(app);
     expect(stopped.robots.map((r) => r.note)).toEqual(tracks.map(() => 'emergency-stopped'));
-    expect(stopped.models.every((md) => md.state === 'halted' && md.glow !== 0)).toBe(true);
+    expect(stopped.models.every((md) => md.state === 'halted' && md.glow !== 0 && md.ring)).toBe(true);
     tracks.forEach((t, k) => expect(stopped.robots[k].from).toEqual(end.robots[k].from));
     await page.click('#drive-release');
     await page.waitForFunction(() => (window as any).__latticework.live.figures?.robots.every((r: any) => r.state === 'idle'), null, { timeout: 10_000 });

@@ -18,7 +18,7 @@ const HALTED_GLOW = 0x7a0000;
 export interface RobotLook { state: 'plain' | 'halted' | 'unknown'; feet: readonly boolean[] | null }
 
 /** What a robot model shows, for tests: its points (lattice units), colours (hex) and look. */
-export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; glow: number; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
+export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; glow: number; ring: boolean; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
 
 const footColour = (a: boolean, b: boolean) => (a && b ? FOOT_SEATED : a || b ? FOOT_HALF : FOOT_OPEN);
 
@@ -35,7 +35,10 @@ class RobotModel {
   private last: RobotFrame | null = null;
   private selected = false;
 
-  constructor(private readonly colour: number, shared: { link: THREE.CylinderGeometry; joint: THREE.SphereGeometry; foot: THREE.BoxGeometry; strut: THREE.BufferGeometry; strutMaterial: THREE.Material }) {
+  /** A red ring round the hip of a halted robot (its glow alone is lost on a red robot). */
+  private haltRing: THREE.Mesh;
+
+  constructor(private readonly colour: number, shared: { link: THREE.CylinderGeometry; joint: THREE.SphereGeometry; foot: THREE.BoxGeometry; strut: THREE.BufferGeometry; strutMaterial: THREE.Material; ring: THREE.TorusGeometry; ringMaterial: THREE.Material }) {
     this.material = new THREE.MeshLambertMaterial({ color: colour });
     for (let i = 0; i < 4; i++) { const m = new THREE.Mesh(shared.link, this.material); this.links.push(m); this.group.add(m); }
     for (let i = 0; i < 5; i++) { const m = new THREE.Mesh(shared.joint, this.material); this.joints.push(m); this.group.add(m); }
@@ -48,6 +51,9 @@ class RobotModel {
     }
     // The carried part is a full voxel (one pitch), as on the real mount.
     this.group.add(this.carried);
+    this.haltRing = new THREE.Mesh(shared.ring, shared.ringMaterial);
+    this.haltRing.visible = false;
+    this.group.add(this.haltRing);
   }
 
   setSelected(on: boolean): void { this.selected = on; this.paint(); }
@@ -59,12 +65,13 @@ class RobotModel {
     const body = state === 'unknown' ? UNKNOWN_GREY : this.colour;
     this.material.color.setHex(body);
     this.material.emissive.setHex(state === 'halted' ? HALTED_GLOW : this.selected ? 0x333333 : 0x000000);
+    this.haltRing.visible = state === 'halted';
     this.footMaterials.forEach((m, i) => m.color.setHex(feet && state !== 'unknown' ? footColour(feet[2 * i], feet[2 * i + 1]) : body));
   }
 
   snapshot(): RobotSnapshot {
     return {
-      visible: true, points: this.last?.points ?? [], body: this.material.color.getHex(), glow: this.material.emissive.getHex(),
+      visible: true, points: this.last?.points ?? [], body: this.material.color.getHex(), glow: this.material.emissive.getHex(), ring: this.haltRing.visible,
       feet: [this.footMaterials[0].color.getHex(), this.footMaterials[1].color.getHex()], state: this.look.state, carrying: this.carried.visible,
     };
   }
@@ -84,6 +91,10 @@ class RobotModel {
     });
     this.carried.visible = f.carrying;
     if (f.carrying) this.carried.position.copy(p[7]);
+    // The ring lies round the hip, square to the line from the soles' midpoint up to it.
+    const mid = new THREE.Vector3().addVectors(p[0], p[6]).multiplyScalar(0.5);
+    this.haltRing.position.copy(p[3]);
+    this.haltRing.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), mid.sub(p[3]).negate().normalize());
   }
 }
 
@@ -105,6 +116,8 @@ export class RobotLayer {
     foot: new THREE.BoxGeometry(0.5, 0.06, 0.5),
     strut: faceStrutGeometry(0.04),
     strutMaterial: new THREE.MeshLambertMaterial({ color: 0xb9f2ff }),
+    ring: new THREE.TorusGeometry(0.28, 0.035, 8, 32),
+    ringMaterial: new THREE.MeshBasicMaterial({ color: FOOT_OPEN }),
   };
 
   setRobots(count: number): void {
