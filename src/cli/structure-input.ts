@@ -11,12 +11,13 @@
 import { readFileSync } from 'node:fs';
 import { extname } from 'node:path';
 import { CliError } from './errors.ts';
+import { decimalIn, type FlagRange } from './flags.ts';
 import { cannotRead, writeFileWhole } from './out-file.ts';
 import { frepToGrid, FrepError, DEFAULT_FREP_MAX_CELLS } from '../core/lattice/frep/index.ts';
 import type { Bounds } from '../core/lattice/grid.ts';
 import { ShapeError, shapeFromSpec } from '../core/lattice/shapes.ts';
 import {
-  DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, type StructureDoc,
+  COORD_LIMIT, DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, type StructureDoc,
 } from '../core/lattice/structure-file.ts';
 import { VoxError, readVox, structureFromVox, voxFromStructure, writeVox } from '../core/lattice/vox.ts';
 import { addSupports, type SupportOptions } from '../core/plan/supports.ts';
@@ -54,15 +55,16 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
   }
   if (opts.bounds !== undefined) throw new CliError(`${cmd}: --bounds only applies to frep: specs`, 2);
   if (ext === '.json' || ext === '.vox' || ext === '.stl') {
+    // Flags first: a mistyped --scale is said at once, whatever the file.
+    if (ext === '.stl' && opts.scale === undefined) throw new CliError(`${cmd}: an .stl needs --scale (N cells along the longest side, or Nmm mesh units per cell)`, 2);
+    const scale = ext === '.stl' ? parseScale(cmd, opts.scale!) : null;
     let bytes: Buffer;
     try { bytes = readFileSync(spec); } catch (e) { throw cannotRead(cmd, spec, e); }
     if (ext === '.json') return guard(cmd, () => parseStructureJson(bytes.toString('utf8'), { maxVoxels }), spec);
     if (ext === '.vox') return guard(cmd, () => structureFromVox(readVox(bytes, { maxVoxels }), { maxVoxels }), spec);
-    if (opts.scale === undefined) throw new CliError(`${cmd}: an .stl needs --scale (N cells along the longest side, or Nmm mesh units per cell)`, 2);
-    const scale = parseScale(cmd, opts.scale);
     const { voxelizeStl, StlError } = await import('../io/stl.ts');
     try {
-      return voxelizeStl(bytes, { ...scale, maxVoxels, maxCells: opts.maxCells, pitch_mm }).doc;
+      return voxelizeStl(bytes, { ...scale!, maxVoxels, maxCells: opts.maxCells, pitch_mm }).doc;
     } catch (e) {
       if (e instanceof StlError) throw new CliError(`${cmd}: ${spec}: ${e.message}`);
       throw e;
@@ -96,21 +98,29 @@ export function withSupports(cmd: string, doc: StructureDoc, opts: SupportOption
   return s.added.length === 0 ? doc : { ...doc, voxels: s.cells, seed: s.seed, stations: s.stations, supports: s.added };
 }
 
-/** `x0,y0,z0,x1,y1,z1` → inclusive bounds; malformed text is a usage error. */
+/**
+ * `x0,y0,z0,x1,y1,z1` → inclusive bounds; malformed text, an axis whose start is past its end, or a
+ * coordinate beyond the structure file's ±COORD_LIMIT is a usage error (exit 2) naming --bounds.
+ */
 export function parseBounds(cmd: string, text: string): Bounds {
   const parts = text.split(',').map((p) => p.trim());
-  if (parts.length !== 6 || parts.some((p) => !/^-?\d+$/.test(p))) {
-    throw new CliError(`${cmd}: --bounds must be six integers x0,y0,z0,x1,y1,z1, got ${JSON.stringify(text)}`, 2);
-  }
   const n = parts.map(Number);
+  const bad = parts.length !== 6 || parts.some((p) => !/^[+-]?\d+$/.test(p)) || n.some((v) => Math.abs(v) > COORD_LIMIT) ||
+    n[0] > n[3] || n[1] > n[4] || n[2] > n[5];
+  if (bad) {
+    throw new CliError(`${cmd}: --bounds must be six whole numbers x0,y0,z0,x1,y1,z1 from -${COORD_LIMIT} to ${COORD_LIMIT}, each start at most its end, got ${JSON.stringify(text)}`, 2);
+  }
   return { min: [n[0], n[1], n[2]], max: [n[3], n[4], n[5]] };
 }
 
+/** Most cells along an .stl's longest side, and most mesh units per cell: the structure file's coordinate range. */
+const SCALE: FlagRange = { min: 0, above: true, max: COORD_LIMIT };
+
 function parseScale(cmd: string, text: string): { cellsAlongLongest: number } | { unitsPerCell: number } {
-  const mm = /^(\d+(?:\.\d+)?)\s*mm$/i.exec(text.trim());
-  if (mm && Number(mm[1]) > 0) return { unitsPerCell: Number(mm[1]) };
-  if (/^\d+$/.test(text.trim()) && Number(text) >= 1) return { cellsAlongLongest: Number(text) };
-  throw new CliError(`${cmd}: --scale must be N (cells along the longest side) or Nmm (mesh units per cell), got ${JSON.stringify(text)}`, 2);
+  const mm = /^(.*?)\s*mm$/i.exec(text.trim());
+  const v = mm ? decimalIn(mm[1], SCALE) : decimalIn(text.trim(), { ...SCALE, integer: true });
+  if (v !== null) return mm ? { unitsPerCell: v } : { cellsAlongLongest: v };
+  throw new CliError(`${cmd}: --scale must be N (cells along the longest side, a whole number) or Nmm (mesh units per cell), above 0 and at most ${COORD_LIMIT}, got ${JSON.stringify(text)}`, 2);
 }
 
 /** Runs fn, turning the library's one-line input errors into CliErrors (exit 1), prefixed with the file. */

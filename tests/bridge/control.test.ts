@@ -158,12 +158,12 @@ describe('latticework serve', () => {
     const app = await serveFails(['--app', '/nonexistent/dist']);
     expect(host).toEqual({ code: 2, lines: [expect.stringMatching(/needs --token/)] });
     expect(seat).toEqual({ code: 2, lines: [expect.stringMatching(/--seat-fail wants ROBOT:COUNT/)] });
-    expect(drop).toEqual({ code: 2, lines: [expect.stringMatching(/--drop must be a probability/)] });
+    expect(drop).toEqual({ code: 2, lines: [expect.stringMatching(/--drop must be a number from 0 to 0.9 \(a probability\)/)] });
     expect(app).toEqual({ code: 1, lines: [expect.stringMatching(/--app \/nonexistent\/dist is not a directory/)] });
   });
 
   it('refuses a baud rate that is not one even without --serial, and a seat fault for a virtual robot that does not exist', async () => {
-    expect(await serveFails(['--baud', 'abc', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --baud must be an integer from 50 to 4000000, not "abc"'] });
+    expect(await serveFails(['--baud', 'abc', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --baud must be a whole number from 50 to 4000000, got "abc"'] });
     expect(await serveFails(['--seat-fail', 'R3:2', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --seat-fail names R3, but the virtual robots are R1 to R2'] });
     expect(await serveFails(['--virtual', '4', '--seat-fail', 'R4:1', '--seat-fail', 'X1:1', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --seat-fail names X1, but the virtual robots are R1 to R4'] });
   });

@@ -51,7 +51,7 @@ describe('flags', () => {
     expect(same.status).toBe(0);
     // --seat-fail collects its repeats: the failure is the port, not the repeat.
     const serve = await cli('serve', '--seat-fail', 'R1:2', '--seat-fail', 'R2:3', '--port', '70000');
-    expect(oneLine(serve)).toMatch(/--port must be an integer/);
+    expect(oneLine(serve)).toMatch(/--port must be a whole number from 0 to 65535, got "70000"$/);
   });
 
   it('refuses absurd robot counts and budgets at once instead of planning for minutes', async () => {
@@ -151,9 +151,9 @@ describe('flags', () => {
   it('answers ik lengths too large to compute and hex numbers as usage errors, never with null angles', async () => {
     const huge = await cli('ik', '--a1', '1e308', '--a2', '1e308', '--x', '1e308', '--y', '1e308');
     expect([huge.status, huge.stdout]).toEqual([2, '']);
-    expect(oneLine(huge)).toMatch(/at most 1000000000 mm/);
+    expect(oneLine(huge)).toBe('latticework: ik: --a1 must be a number of mm above 0 and at most 1000000000, got "1e308"');
     const hex = await cli('ik', '--a1', '0x10', '--a2', '60', '--x', '50', '--y', '-60');
-    expect([hex.status, oneLine(hex)]).toEqual([2, 'latticework: ik: --a1 must be a number, got "0x10"']);
+    expect([hex.status, oneLine(hex)]).toEqual([2, 'latticework: ik: --a1 must be a number of mm above 0 and at most 1000000000, got "0x10"']);
     const ok = await cli('ik', '--a1', '72', '--a2', '60', '--x', '.5e2', '--y', '-60');
     expect(Object.values(JSON.parse(ok.stdout)).flat().every((v) => Number.isFinite(v))).toBe(true);
   });

@@ -54,8 +54,8 @@ describe('latticework shape --supports', () => {
 
   it.each([
     [['cube:3', '--max-supports', '5'], 'latticework: shape: --max-supports needs --supports\n'],
-    [['cube:3', '--supports', '--max-supports', '0'], 'latticework: shape: --max-supports must be a positive integer, got "0"\n'],
-    [['cube:3', '--supports', '--max-supports', '2.5'], 'latticework: shape: --max-supports must be a positive integer, got "2.5"\n'],
+    [['cube:3', '--supports', '--max-supports', '0'], 'latticework: shape: --max-supports must be a whole number from 1 to 1000000, got "0"\n'],
+    [['cube:3', '--supports', '--max-supports', '2.5'], 'latticework: shape: --max-supports must be a whole number from 1 to 1000000, got "2.5"\n'],
   ])('refuses bad support flags %j as a usage error', async (args, line) => {
     const r = await cli('shape', ...args);
     expect(r.status).toBe(2);

@@ -31,7 +31,7 @@ describe('latticework ik', () => {
     expect(ik('--a1', '72', '--a2', '60', '--x', '1').status).toBe(2);
     const r = ik('--a1', '72', '--a2', '60', '--x', 'abc', '--y', '0');
     expect(r.status).toBe(2);
-    expect(r.stderr).toMatch(/--x must be a number, got "abc"/);
+    expect(r.stderr).toBe('latticework: ik: --x must be a number of mm from -1000000000 to 1000000000, got "abc"\n');
     expect(ik('--a1', '0', '--a2', '60', '--x', '1', '--y', '1').status).toBe(2);
   });
 });

@@ -1,13 +1,13 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
-import { IkError, IkStatus, legIk } from '../../core/robot/kinematics.ts';
+import { numberFlag, type FlagRange } from '../flags.ts';
+import { IkError, IkStatus, legIk, MAX_LEG_MM, MAX_TILT_DEG } from '../../core/robot/kinematics.ts';
 
-/** A finite decimal number from a flag (not hex, not Infinity), or a usage error (exit 2) naming the flag. */
-function num(flag: string, value: string): number {
-  const v = /^\s*[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?\s*$/i.test(value) ? Number(value) : NaN;
-  if (!Number.isFinite(v)) throw new CliError(`ik: --${flag} must be a number, got ${JSON.stringify(value)}`, 2);
-  return v;
-}
+/** The ranges the solver takes (kinematics.ts): beyond MAX_LEG_MM squares lose all precision. */
+const LINK: FlagRange = { min: 0, above: true, max: MAX_LEG_MM, unit: 'mm' };
+const COORD: FlagRange = { min: -MAX_LEG_MM, max: MAX_LEG_MM, unit: 'mm' };
+/** A tilt beyond a half turn is the same foot angle as one within it: refused rather than wrapped. */
+const TILT: FlagRange = { min: -MAX_TILT_DEG, max: MAX_TILT_DEG, unit: 'degrees' };
 
 /**
  * `latticework ik --a1 MM --a2 MM --x MM --y MM [--tilt DEG]` (contracts/plan.md): solves the planar leg for
@@ -21,10 +21,11 @@ export function registerIk(program: Command): void {
     .requiredOption('--a2 <mm>', 'knee → ankle link length, mm')
     .requiredOption('--x <mm>', 'ankle target along the leg plane x axis (towards the other leg), mm')
     .requiredOption('--y <mm>', 'ankle target along the body up axis, mm (negative: below the hip)')
-    .option('--tilt <deg>', "foot tilt from normal to the travel plane, degrees (0 = the paper's θ3 = 540° − θ1 − θ2)", '0')
+    .option('--tilt <deg>', "foot tilt from normal to the travel plane, -180 to 180 degrees (0 = the paper's θ3 = 540° − θ1 − θ2)", '0')
     .action((opts: { a1: string; a2: string; x: string; y: string; tilt: string }) => {
-      const a1 = num('a1', opts.a1), a2 = num('a2', opts.a2), x = num('x', opts.x), y = num('y', opts.y), tilt = num('tilt', opts.tilt);
-      if (a1 <= 0 || a2 <= 0) throw new CliError(`ik: link lengths must be positive, got --a1 ${a1} --a2 ${a2}`, 2);
+      const a1 = numberFlag('ik', '--a1', opts.a1, LINK), a2 = numberFlag('ik', '--a2', opts.a2, LINK);
+      const x = numberFlag('ik', '--x', opts.x, COORD), y = numberFlag('ik', '--y', opts.y, COORD);
+      const tilt = numberFlag('ik', '--tilt', opts.tilt, TILT);
       try {
         process.stdout.write(`${JSON.stringify(legIk(a1, a2, x, y, tilt))}\n`);
       } catch (err) {

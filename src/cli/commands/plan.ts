@@ -1,5 +1,6 @@
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
+import { numberFlag } from '../flags.ts';
 import { checkWritable, fileProblem, openWhole } from '../out-file.ts';
 import { readStructureSpec, withSupports } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
@@ -34,12 +35,12 @@ export const PLAN_MAX_ROBOTS = 1024;
  */
 export const PLAN_MAX_STATIONS = MAX_DEFAULT_STATIONS;
 
-/** Most seconds of `--max-seconds` (a week): beyond it a timer cannot hold the budget. */
-const MAX_SECONDS = 7 * 24 * 3600;
+/** Most seconds of `--max-seconds` (a week; study's too): beyond it a timer cannot hold the budget. */
+export const PLAN_MAX_SECONDS = 7 * 24 * 3600;
 
+/** A whole number from 1 to `max` (plan's counts and seconds), or a usage error naming the flag. */
 function positiveInt(name: string, text: string, max: number, why = ''): number {
-  if (!/^\d+$/.test(text) || Number(text) < 1 || Number(text) > max) throw new CliError(`plan: ${name} must be a whole number from 1 to ${max}${why}, got ${JSON.stringify(text)}`, 2);
-  return Number(text);
+  return numberFlag('plan', name, text, { min: 1, max, integer: true, why });
 }
 
 /**
@@ -128,14 +129,14 @@ export function registerPlan(program: Command): void {
     .option('--structure <file>', 'structure file (latticework/structure JSON or MagicaVoxel .vox)')
     .option('--bounds <x0,y0,z0,x1,y1,z1>', 'inclusive cell bounds for frep: specs')
     .option('--scale <N|Nmm>', 'for .stl: N cells along the longest side, or N mesh units per cell')
-    .option('--robots <n>', 'number of robots', '1')
+    .option('--robots <n>', 'number of robots, 1-1024', '1')
     .option('--stations <n>', 'lay out N default station pads, 1-4, one on each side, whatever stations the structure lists (default: the structure\'s own stations, or 1)')
     .option('--sequence <name>', 'build sequence: manhattan (algorithm 1), rank (algorithm 2), stepped (a stepped front) or pyramid (a stepped pyramid); default manhattan for one robot, for several the best of stepped, rank and (stations on four sides) pyramid')
     .option('--split <on|off>', 'several robots: split the build among its stations, each station\'s robots building a region of columns alone (default: with two to four stations, 8000 voxels and 4 robots per station or more)')
     .option('--gravity <on|off>', 'gravity on (build on a table, layers upward) or off (zero-g)', 'on')
     .option('--out <file>', 'write the plan here instead of stdout')
     .option('--stats', 'print a JSON summary (the paper\'s Table II columns) instead of the plan')
-    .option('--max-seconds <s>', 'planning time budget; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
+    .option('--max-seconds <s>', 'planning time budget, 1-604800 s; a build that runs out writes its partial plan and exits 1', String(DEFAULT_MAX_SECONDS))
     .option('--supports', 'first add sacrificial support voxels so that every buildability rule holds (as shape --supports), on the layout the plan uses')
     .option('--max-supports <n>', 'with --supports: most support voxels to add (default 10000, or 4 × the voxels)')
     .action(async (o: PlanOptions) => {
@@ -151,7 +152,7 @@ export function registerPlan(program: Command): void {
       if (o.gravity !== 'on' && o.gravity !== 'off') throw new CliError(`plan: --gravity must be on or off, got ${JSON.stringify(o.gravity)}`, 2);
       if ((o.shape === undefined) === (o.structure === undefined)) throw new CliError('plan: give exactly one of --shape SPEC or --structure FILE', 2);
       if (o.structure !== undefined && !/\.(json|vox)$/i.test(o.structure)) throw new CliError(`plan: --structure takes a .json or .vox file, got ${JSON.stringify(o.structure)} (use --shape for presets, frep: and .stl)`, 2);
-      const maxSeconds = positiveInt('--max-seconds', o.maxSeconds, MAX_SECONDS);
+      const maxSeconds = positiveInt('--max-seconds', o.maxSeconds, PLAN_MAX_SECONDS);
       const maxSupports = o.maxSupports === undefined ? undefined : positiveInt('--max-supports', o.maxSupports, PLAN_MAX_VOXELS);
       if (maxSupports !== undefined && !o.supports) throw new CliError('plan: --max-supports needs --supports', 2);
       if (o.out === '') throw new CliError('plan: --out needs a file name (leave it out to write to stdout)', 2);

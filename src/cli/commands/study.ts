@@ -5,10 +5,14 @@ import cliProgress from 'cli-progress';
 import type { Command } from 'commander';
 import { CliError } from '../errors.ts';
 import { fileProblem, writeFileWhole } from '../out-file.ts';
-import { PLAN_MAX_ROBOTS, PLAN_MAX_STATIONS, PLAN_MAX_VOXELS } from './plan.ts';
+import { numberFlag } from '../flags.ts';
+import { PLAN_MAX_ROBOTS, PLAN_MAX_SECONDS, PLAN_MAX_STATIONS, PLAN_MAX_VOXELS } from './plan.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
 import { renderSvg } from '../study/svg.ts';
+
+/** Most `--workers`: each is a thread holding a planner (about 1 GB at 50³), so more exhaust memory long before they help. */
+const MAX_WORKERS = 64;
 
 interface StudyFlags {
   sizes: string; robots: string; stations: string; strategy: string;
@@ -24,13 +28,12 @@ export function registerStudy(program: Command): void {
     .option('--stations <list>', 'station counts (1-4, default pads around the cube)', '1-4')
     .option('--strategy <name>', 'scheduler: sipp, wait (the paper\'s) or both', 'sipp')
     .option('--out-dir <dir>', 'where to write the results', 'study-out')
-    .option('--max-seconds <s>', 'planning time limit per run (s)', '600')
-    .option('--workers <n>', 'parallel runs (default: all cores)')
+    .option('--max-seconds <s>', 'planning time limit per run, 1-604800 s', '600')
+    .option('--workers <n>', 'parallel runs, 1-64 (default: all cores)')
     .option('--no-progress', 'no progress bar on stderr')
     .option('--resume', 'keep the complete runs of --out-dir\'s study.json and make only the others')
     .action(async (flags: StudyFlags) => {
       let runs: StudyRun[];
-      let maxS: number, workers: number;
       try {
         const sizes = parseIntList(flags.sizes, '--sizes', 2);
         const robots = parseIntList(flags.robots, '--robots');
@@ -45,13 +48,12 @@ export function registerStudy(program: Command): void {
         const strategies = flags.strategy === 'both' ? ['sipp', 'wait'] as const : [flags.strategy];
         for (const s of strategies) if (s !== 'sipp' && s !== 'wait') throw new RangeError(`--strategy: expected sipp, wait or both, got ${s}`);
         runs = studyRuns(sizes, robots, stations, strategies as StudyRun['strategy'][]);
-        maxS = Number(flags.maxSeconds);
-        if (!(maxS > 0)) throw new RangeError(`--max-seconds: expected a positive number, got ${flags.maxSeconds}`);
-        workers = flags.workers === undefined ? availableParallelism() : Number(flags.workers);
-        if (!Number.isInteger(workers) || workers < 1) throw new RangeError(`--workers: expected a whole number ≥ 1, got ${flags.workers}`);
       } catch (e) {
         throw new CliError(`study: ${(e as Error).message}`, 2);
       }
+      // As plan's --max-seconds.
+      const maxS = numberFlag('study', '--max-seconds', flags.maxSeconds, { min: 1, max: PLAN_MAX_SECONDS, integer: true });
+      const workers = flags.workers === undefined ? availableParallelism() : numberFlag('study', '--workers', flags.workers, { min: 1, max: MAX_WORKERS, integer: true });
       try { mkdirSync(flags.outDir, { recursive: true }); } catch (e) {
         // EEXIST from a recursive mkdir: the path, or a directory on the way to it, is a file.
         const why = (e as NodeJS.ErrnoException).code === 'EEXIST' || (e as NodeJS.ErrnoException).code === 'ENOTDIR' ? 'a file is in the way (give a directory)' : fileProblem(e, flags.outDir);

@@ -75,11 +75,14 @@ const cell = z.custom<Vec3>().superRefine((v, ctx) => {
   if (problem) ctx.addIssue({ code: 'custom', path: problem.axis < 0 ? [] : [problem.axis], message: problem.message, input: v });
 });
 
+/** Largest `pitch_mm` a structure file holds (1 km): beyond it a "pitch" is a unit mistake. */
+export const MAX_PITCH_MM = 1e6;
+
 /** The zod schema of a version-1 structure file (format and version included). */
 export const StructureFileSchema = z.looseObject({
   format: z.literal(STRUCTURE_FORMAT),
   version: z.literal(STRUCTURE_VERSION),
-  pitch_mm: z.number().positive().max(1e6).optional(),
+  pitch_mm: z.number().positive().max(MAX_PITCH_MM).optional(),
   voxels: cellList,
   seed: cellList.optional(),
   stations: z.array(z.object({ id: z.string().min(1).max(64), supply: cell })).optional(),

@@ -34,6 +34,9 @@ export const REACH_TOL_MM = 1e-9;
 /** Largest link length or target coordinate (mm) solved; beyond it squares lose all precision or overflow. */
 export const MAX_LEG_MM = 1e9;
 
+/** Largest foot tilt (degrees either way) solved: a tilt beyond a half turn names an angle within it. */
+export const MAX_TILT_DEG = 180;
+
 /** Lowest hip angle (degrees, paper convention): θ1 lives in [HIP_WINDOW_DEG, HIP_WINDOW_DEG + 360). */
 export const HIP_WINDOW_DEG = -90;
 
@@ -47,13 +50,13 @@ export function wrap360(deg: number): number {
  * Solves the leg for an ankle target (x_mm, y_mm) relative to the hip, writing θ1..θ3 (paper convention,
  * degrees) and the knee position (mm) into `out` at `offset`. No allocation. Returns a status instead of
  * producing NaN: OUT_OF_REACH beyond a1 + a2, INSIDE_MIN_RADIUS nearer than |a1 − a2|, AT_HIP when the
- * target is the hip itself (θ1 undetermined), BAD_INPUT for non-finite numbers, links ≤ 0 or any length or
- * coordinate over MAX_LEG_MM.
+ * target is the hip itself (θ1 undetermined), BAD_INPUT for non-finite numbers, links ≤ 0, any length or
+ * coordinate over MAX_LEG_MM, or a tilt beyond ±MAX_TILT_DEG (which would otherwise wrap silently).
  */
 export function solveLeg(a1_mm: number, a2_mm: number, x_mm: number, y_mm: number, tilt_deg: number,
   out: Float64Array, offset = 0): IkStatus {
   if (!(a1_mm > 0) || !(a2_mm > 0) || !Number.isFinite(a1_mm) || !Number.isFinite(a2_mm) ||
-    !Number.isFinite(x_mm) || !Number.isFinite(y_mm) || !Number.isFinite(tilt_deg) ||
+    !Number.isFinite(x_mm) || !Number.isFinite(y_mm) || !(Math.abs(tilt_deg) <= MAX_TILT_DEG) ||
     a1_mm > MAX_LEG_MM || a2_mm > MAX_LEG_MM || Math.abs(x_mm) > MAX_LEG_MM || Math.abs(y_mm) > MAX_LEG_MM) return IkStatus.BAD_INPUT;
   const r = Math.sqrt(x_mm * x_mm + y_mm * y_mm); // not Math.hypot: several times slower in V8
   const sum = a1_mm + a2_mm, diff = Math.abs(a1_mm - a2_mm);
@@ -89,7 +92,7 @@ export function ikStatusMessage(status: IkStatus, a1_mm: number, a2_mm: number, 
       return `${at} is inside the minimum radius: ${fmt(r)} mm from the hip, less than |a1 − a2| = ${fmt(Math.abs(a1_mm - a2_mm))} mm (θ2 would need to fold past 180°)`;
     case IkStatus.AT_HIP: return `${at} is at the hip axis, where θ1 is undetermined`;
     case IkStatus.BAD_INPUT:
-      return `bad leg input: links a1 = ${a1_mm}, a2 = ${a2_mm} must be positive and the target (${x_mm}, ${y_mm}) finite, all at most ${MAX_LEG_MM} mm`;
+      return `bad leg input: links a1 = ${a1_mm}, a2 = ${a2_mm} must be positive and the target (${x_mm}, ${y_mm}) finite, all at most ${MAX_LEG_MM} mm, and the foot tilt within ±${MAX_TILT_DEG}°`;
   }
 }
 
