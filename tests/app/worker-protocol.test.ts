@@ -6,7 +6,7 @@ const request = (): PlanRequest => ({
   structure: { pitch_mm: 101.6, voxels: [[0, 0, 0]], seed: [], stations: [] },
   robots: 1, stations: 1, layout: 'design', sequence: 'manhattan', gravity: true, timing: { step: 10 }, geometry: { a1_mm: 80, a2_mm: 80 },
 });
-const report: PlanProgress = { phase: 'placing', done: 3, total: 8, schedule: 1, schedules: 2, sequence: 'stepped', placed: 3, voxels: 4, regions: 0 };
+const report: PlanProgress = { phase: 'placing', done: 3, total: 8, schedule: 1, schedules: 2, sequence: 'stepped', placed: 3, voxels: 4, regions: 0, searches: 5, expansions: 120 };
 const tinyPlan = { seed: [], target: [[0, 0, 0]], stations: [], robots: [], motions: [], stats: { makespan_s: 0, motions: 0 } } as any;
 
 describe('worker handler', () => {

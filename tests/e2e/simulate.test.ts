@@ -98,11 +98,11 @@ describe('simulate tab in Chromium', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('shows a running plan as under way with its fraction, candidate and seconds, keeps the page free, and cancels it keeping the plan before', async () => {
+  it('shows a running plan as under way with its fraction, candidate, searches made and seconds, keeps the page free, and cancels it keeping the plan before', async () => {
     const { page } = app;
     await cubeWithRobots(page, 8, 3);
     await page.click('#sim-plan');
-    await page.waitForFunction(() => /^planning 512 voxels with 3 robots… \d+ % \(candidate [12] of 2: (stepped|rank)\), [1-9]\d* s \(Cancel stops it\)$/.test(document.querySelector('#sim-message')?.textContent ?? ''), null, { timeout: 10_000 });
+    await page.waitForFunction(() => /^planning 512 voxels with 3 robots… \d+ % \(candidate [12] of 2: (stepped|rank)\)(, searching)? · [\d.]+( [kMG])? searches, [1-9]\d* s \(Cancel stops it\)$/.test(document.querySelector('#sim-message')?.textContent ?? ''), null, { timeout: 10_000 });
     // The planner reports a fraction, so the bar is determinate.
     expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).position)).toBeGreaterThanOrEqual(0);
     // The planner is in a worker: the page's own thread stays free (a timer fires at once).

@@ -9,7 +9,7 @@ import { progressLine, showsProgress } from '../../src/cli/plan-progress.ts';
 import { planProblems } from './helpers.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-progress-'));
-const report: PlanProgress = { phase: 'placing', done: 410, total: 1000, schedule: 2, schedules: 3, sequence: 'rank', placed: 77, voxels: 333, regions: 0 };
+const report: PlanProgress = { phase: 'placing', done: 410, total: 1000, schedule: 2, schedules: 3, sequence: 'rank', placed: 77, voxels: 333, regions: 0, searches: 0, expansions: 0 };
 
 describe('latticework plan progress on stderr', () => {
   it('is shown only when the stream is a terminal', () => {
@@ -21,6 +21,7 @@ describe('latticework plan progress on stderr', () => {
   it("reads as the planner's fraction, its candidate and the time taken", () => {
     expect(progressLine('333 voxels, 3 robots:', report, 4_200)).toBe('333 voxels, 3 robots: 41 % (candidate 2 of 3: rank), 4 s');
     expect(progressLine('8000 voxels, 1 robot:', { ...report, phase: 'bound', done: 1000 }, 3_725_000)).toBe('8000 voxels, 1 robot: 100 %, lower bound, 1 h 2 min');
+    expect(progressLine('333 voxels, 3 robots:', { ...report, phase: 'searching', searches: 1234 }, 75_000)).toBe('333 voxels, 3 robots: 41 % (candidate 2 of 3: rank), searching · 1234 searches, 1 min 15 s');
   });
 
   it('prints nothing on stderr when stderr is a pipe, and only the stats on stdout', () => {
@@ -42,7 +43,8 @@ describe('latticework plan progress on stderr', () => {
       expect(r.status).toBe(0);
       // Redraws of one line (carriage returns or cursor moves), ending at 100 %.
       const text = r.stdout.replace(/\x1b\[[0-9;?]*[A-Za-z]|\x1b[78]/g, '');
-      expect(text).toMatch(robots === '1' ? /plan \|[█░]+\| 125 voxels, 1 robot: \d+ % \(manhattan\), \d+ s/ : /plan \|[█░]+\| 125 voxels, 2 robots: \d+ % \(candidate 1 of 2: stepped\), \d+ s/);
+      // The heartbeat (searches made) follows the schedule once the first search is done.
+      expect(text).toMatch(robots === '1' ? /plan \|[█░]+\| 125 voxels, 1 robot: \d+ % \(manhattan\)( · \d+ searches)?, \d+ s/ : /plan \|[█░]+\| 125 voxels, 2 robots: \d+ % \(candidate 1 of 2: stepped\)( · \d+ searches)?, \d+ s/);
       expect(text).toMatch(/plan \|█+\| 125 voxels, \d robots?: 100 %, \d+ s/);
       const json = readFileSync(stats, 'utf8');
       expect(json).not.toMatch(/[\x1b\r]|plan \|/);

@@ -3,7 +3,8 @@ import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf } from '../../src/core/plan/planfile.ts';
-import { formatDuration, progressText, PROGRESS_INTERVAL_MS, ProgressMeter, type PlanProgress } from '../../src/core/plan/progress.ts';
+import { formatCount, formatDuration, progressText, PROGRESS_INTERVAL_MS, ProgressMeter, SEARCHING_AFTER_MS, type PlanProgress } from '../../src/core/plan/progress.ts';
+import { FLOOD_BATCH, lowerBound } from '../../src/core/plan/bounds.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import type { BuildSpec } from '../../src/core/plan/spec.ts';
 import { planMultiOnWorkers } from '../../src/cli/plan-workers.ts';
@@ -71,7 +72,7 @@ describe('the progress meter', () => {
     const m = new ProgressMeter(hook, 30, () => 0, 0);
     m.split([10, 20]);
     const region = (done: number, total: number, phase: PlanProgress['phase'] = 'placing'): PlanProgress =>
-      ({ phase, done, total, schedule: 1, schedules: 1, sequence: 'stepped', placed: done, voxels: total, regions: 0 });
+      ({ phase, done, total, schedule: 1, schedules: 1, sequence: 'stepped', placed: done, voxels: total, regions: 0, searches: 0, expansions: 0 });
     m.part(1, region(5, 20));
     expect(seen.at(-1)).toMatchObject({ done: 5, total: 30, regions: 2, schedule: 0, schedules: 2 });
     m.part(0, region(10, 10, 'done'));
@@ -83,7 +84,50 @@ describe('the progress meter', () => {
 
   it('reports nothing and counts nothing without a hook', () => {
     const m = new ProgressMeter(undefined, 10, () => { throw new Error('the clock must not be read'); });
-    m.expect(10); m.begin('rank', 10); m.placed(4); m.end(); m.phase('bound'); m.finish();
+    m.expect(10); m.begin('rank', 10); m.placed(4); m.searched(50); m.expanded(1000); m.end(); m.phase('bound'); m.split([5, 5]); m.finish();
+  });
+
+  it('keeps a heartbeat while nothing is placed: searches and expansions advance in reports at most once an interval, and the phase turns to searching', () => {
+    let t = 0;
+    const { seen, hook } = recorder();
+    const m = new ProgressMeter(hook, 10, () => t);
+    m.expect(10);
+    m.begin('stepped', 10);
+    t += 10; m.placed(1);
+    // Two seconds of searches that place nothing (a stuck schedule's deadlock checks), one every 10 ms.
+    for (let i = 0; i < 199; i++) { t += 10; m.searched(7); }
+    const searching = seen.slice(1);
+    expect(searching.length).toBe(2000 / PROGRESS_INTERVAL_MS);
+    for (let i = 1; i < searching.length; i++) expect(searching[i].searches).toBeGreaterThan(searching[i - 1].searches);
+    expect(searching.every((p) => p.done === 1)).toBe(true);
+    // 'placing' until nothing has been placed for SEARCHING_AFTER_MS, then 'searching'.
+    expect(searching.filter((p) => p.phase === 'placing')).toHaveLength(SEARCHING_AFTER_MS / PROGRESS_INTERVAL_MS);
+    expect(searching.at(-1)).toMatchObject({ phase: 'searching', searches: 199, expansions: 1393 });
+    expect(progressText(searching.at(-1)!)).toBe('10 % (stepped), searching · 199 searches');
+    // A placement ends it; the lower bound's expansions keep the beat after the placements.
+    t += 100; m.placed(2);
+    expect(seen.at(-1)).toMatchObject({ phase: 'placing', placed: 2 });
+    m.end(); m.phase('bound');
+    for (let i = 0; i < 10; i++) { t += 100; m.expanded(FLOOD_BATCH); }
+    expect(seen.at(-1)).toMatchObject({ phase: 'bound', expansions: 1393 + 10 * FLOOD_BATCH });
+    expect(progressText(seen.at(-1)!)).toBe(`100 %, lower bound · ${formatCount(1393 + 10 * FLOOD_BATCH)} poses searched`);
+  });
+
+  it("says a split build's regions are starting until one reports, and sums their heartbeats, keeping them after the merge", () => {
+    const { seen, hook } = recorder();
+    const m = new ProgressMeter(hook, 30, () => 0, 0);
+    m.split([10, 20]);
+    expect(seen.at(-1)).toMatchObject({ phase: 'starting', regions: 2, done: 0, total: 30 });
+    expect(progressText(seen.at(-1)!)).toBe('0 % (2 regions starting)');
+    const region = (searches: number, phase: PlanProgress['phase'] = 'placing'): PlanProgress =>
+      ({ phase, done: 1, total: 10, schedule: 1, schedules: 1, sequence: 'stepped', placed: 1, voxels: 10, regions: 0, searches, expansions: 10 * searches });
+    m.part(0, region(3, 'searching'));
+    expect(seen.at(-1)).toMatchObject({ phase: 'searching', searches: 3, expansions: 30 });
+    m.part(1, region(4));
+    expect(seen.at(-1)).toMatchObject({ phase: 'placing', searches: 7, expansions: 70 });
+    m.merge();
+    m.phase('bound');
+    expect(seen.at(-1)).toMatchObject({ phase: 'bound', searches: 7, expansions: 70 });
   });
 });
 
@@ -103,6 +147,9 @@ describe('progress of the planners', () => {
     expect(seen.at(-1)!.total).toBe(1000 * seen.at(-1)!.schedules);
     // Once per interval of planning, plus each order tried, the bound and the end.
     expect(seen.length).toBeLessThanOrEqual(Math.ceil(r.report.planning_ms / PROGRESS_INTERVAL_MS) + seen.at(-1)!.schedules + 3);
+    // The heartbeat: every A* search counted, never falling.
+    for (let i = 1; i < seen.length; i++) expect(seen[i].expansions).toBeGreaterThanOrEqual(seen[i - 1].expansions);
+    expect(seen.at(-1)!.expansions).toBeGreaterThanOrEqual(r.report.expansions);
     // The hook is never needed and changes nothing.
     const quiet = simulateSingle(spec);
     expect(planDocOf(quiet.header, quiet.log).motions).toEqual(doc.motions);
@@ -115,11 +162,14 @@ describe('progress of the planners', () => {
     expect(planProblems(planDocOf(m.header, m.log))).toEqual([]);
     expectMonotoneToTotal(seen);
     expect(seen[0]).toMatchObject({ done: 0, total: 1536, schedule: 1, schedules: 3, sequence: 'stepped' });
-    const starts = seen.filter((p) => p.phase === 'placing' && p.placed === 0).map((p) => `${p.schedule} ${p.sequence}`);
+    const starts = seen.filter((p, i) => p.phase === 'placing' && (i === 0 || p.schedule !== seen[i - 1].schedule)).map((p) => `${p.schedule} ${p.sequence}`);
     expect(starts).toEqual(['1 stepped', '2 rank', '3 pyramid']);
     expect(seen.at(-1)!.total).toBe(1536);
     expect(seen.length).toBeLessThanOrEqual(Math.ceil(m.report.planning_ms / PROGRESS_INTERVAL_MS) + 3 + 3);
-    expect(progressText(seen.find((p) => p.schedule === 2)!)).toMatch(/^\d+ % \(candidate 2 of 3: rank\)$/);
+    expect(progressText(seen.find((p) => p.schedule === 2)!)).toMatch(/^\d+ % \(candidate 2 of 3: rank\)( · \d+ searches)?$/);
+    // Every path search of every schedule is in the heartbeat.
+    expect(seen.at(-1)!.searches).toBe(m.report.searches);
+    expect(seen.at(-1)!.expansions).toBeGreaterThanOrEqual(m.report.expansions);
   });
 
   it('sums the regions of a split build planned on worker threads, reported from the threads while they plan', async () => {
@@ -132,12 +182,29 @@ describe('progress of the planners', () => {
     const during = seen.filter((p) => p.regions === 2 && p.done > 0 && p.done < p.total);
     expect(during.length).toBeGreaterThan(0);
     expect(seen[0]).toMatchObject({ regions: 2, total: 512 });
-    expect(progressText(during[0])).toMatch(/^\d+ % \(2 regions, [01] done\)$/);
+    expect(progressText(during[0])).toMatch(/^\d+ % \(2 regions, [01] done\)(, searching)?( · \d+ searches)?$/);
+    expect(seen[0]).toMatchObject({ phase: 'starting' });
+    expect(seen.at(-1)!.searches).toBe(m.report.searches);
+  });
+});
+
+describe("the lower bound's heartbeat", () => {
+  it('hears of its pose searches in batches, without changing the bound', () => {
+    const target = cube(12).target;
+    const lay = defaultLayout(target, 1, 1);
+    const inp = { target, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true, robots: 1, moveS: 10, pickS: 10, placeS: 10 };
+    let heard = 0, calls = 0;
+    const b = lowerBound({ ...inp, onExpanded: (n) => { heard += n; calls++; } });
+    // Five searches with gravity (two plain, three for the column bound), each over at most the poses reached.
+    expect(calls).toBeGreaterThan(0);
+    expect(heard).toBe(calls * FLOOD_BATCH);
+    expect(heard).toBeLessThanOrEqual(5 * b.poses);
+    expect(lowerBound(inp)).toEqual(b);
   });
 });
 
 describe('progress and duration text', () => {
-  const p = (over: Partial<PlanProgress>): PlanProgress => ({ phase: 'placing', done: 41, total: 100, schedule: 1, schedules: 1, sequence: 'manhattan', placed: 41, voxels: 100, regions: 0, ...over });
+  const p = (over: Partial<PlanProgress>): PlanProgress => ({ phase: 'placing', done: 41, total: 100, schedule: 1, schedules: 1, sequence: 'manhattan', placed: 41, voxels: 100, regions: 0, searches: 0, expansions: 0, ...over });
 
   it('rounds the percentage down and names the candidate, the single order, the bound or the end', () => {
     expect(progressText(p({ done: 999, total: 1000 }))).toBe('99 % (manhattan)');

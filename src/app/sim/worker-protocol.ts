@@ -4,7 +4,7 @@ import type { DesignSnapshot } from '../doc/document.ts';
 import type { ReplayPlan } from './replay.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 import type { Vec3 } from '../../core/lattice/faces.ts';
-import type { PlanProgress } from '../../core/plan/progress.ts';
+import { PLAN_PHASES, type PlanProgress } from '../../core/plan/progress.ts';
 
 /** What the simulate tab asks the planner for. Times in seconds, lengths in mm. */
 export interface PlanRequest {
@@ -117,8 +117,8 @@ const fromWorkerSchema = z.discriminatedUnion('type', [
   z.object({
     type: z.literal('progress'), id: z.number().int(),
     progress: z.object({
-      phase: z.enum(['placing', 'bound', 'done']), done: count, total: count, schedule: count, schedules: count,
-      sequence: z.string(), placed: count, voxels: count, regions: count,
+      phase: z.enum(PLAN_PHASES), done: count, total: count, schedule: count, schedules: count,
+      sequence: z.string(), placed: count, voxels: count, regions: count, searches: count, expansions: count,
     }).refine((p) => p.done <= p.total, { message: 'done exceeds total', path: ['done'] }),
   }),
   z.object({ type: z.literal('result'), id: z.number().int(), planJson: z.string(), elapsed_ms: z.number().min(0) }),

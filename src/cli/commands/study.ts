@@ -9,7 +9,6 @@ import { numberFlag } from '../flags.ts';
 import { PLAN_MAX_ROBOTS, PLAN_MAX_SECONDS, PLAN_MAX_STATIONS, PLAN_MAX_VOXELS } from './plan.ts';
 import { chartSpecs, findings, parseIntList, studyRuns, toCsv, reusableRows, type StudyRow, type StudyRun } from '../../core/plan/multi/study.ts';
 import { runPool } from '../study/pool.ts';
-import { renderSvg } from '../study/svg.ts';
 
 /** Most `--workers`: each is a thread holding a planner (about 1 GB at 50³), so more exhaust memory long before they help. */
 const MAX_WORKERS = 64;
@@ -78,6 +77,9 @@ export function registerStudy(program: Command): void {
       bar?.stop();
       writeTables(flags.outDir, rows);
       const written = ['study.csv', 'study.json'];
+      // vega and vega-lite take a second or more to load: only a sweep that draws its charts pays for them,
+      // not every start of the CLI (serve printed its URL seconds later under load).
+      const { renderSvg } = await import('../study/svg.ts');
       for (const chart of chartSpecs(rows)) {
         writeFileWhole('study', join(flags.outDir, `${chart.name}.svg`), await renderSvg(chart.spec));
         written.push(`${chart.name}.svg`);

@@ -62,7 +62,12 @@ export interface BoundInput {
   starts?: readonly Pose[];
   /** Seconds: the quickest move, a pick, a place. */
   moveS: number; pickS: number; placeS: number;
+  /** Called with every FLOOD_BATCH poses the searches expand (a progress heartbeat: at 100³ they take minutes); it must be cheap. */
+  onExpanded?: (poses: number) => void;
 }
+
+/** Poses a search expands between two `onExpanded` calls (a power of two: the check is a mask). */
+export const FLOOD_BATCH = 1 << 14;
 
 export interface Bound {
   /** Lower bound on the makespan (s): the largest of the three terms. */
@@ -114,7 +119,7 @@ export function lowerBound(inp: BoundInput): Bound {
   const n = inp.target.length;
   if (n === 0) return { bound_s: 0, column_s: 0, work_s: 0, trip_s: 0, station_s: 0, sum_round: 0, max_last: 0, unreachable: 0, unplaceable: [], poses: 0 };
 
-  const m = maySearches(inp);
+  const m = maySearches(inp, inp.onExpanded);
   const { occ, stations, back, poses } = m;
   const plain = walks(m);
   const placed = n - plain.unreachable;
@@ -152,7 +157,7 @@ export function lowerBound(inp: BoundInput): Bound {
   // The column bound: the same terms without the moves and placements no complete plan makes (Columns).
   let column = bound, unplaceable = plain.unplaceable;
   if (inp.gravity) {
-    columnSearches(m);
+    columnSearches(m, inp.onExpanded);
     const w = walks(m);
     const t = terms(w, m.back);
     column = Math.max(bound, t.work, t.trip, t.station);
@@ -182,7 +187,7 @@ export interface MaySearches {
 }
 
 /** Builds the may world (module comment) and runs the searches out of and back to the pick poses. */
-export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>): MaySearches {
+export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, onExpanded?: (poses: number) => void): MaySearches {
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
   for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
@@ -202,8 +207,8 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
   }
   const out = new Int32Array(nPoses), back = new Int32Array(nPoses);
   const queue = new Int32Array(nPoses);
-  const poses = flood(pick, out, queue, buf, may, table, geo, false);
-  flood(pick, back, queue, buf, may, table, geo, true);
+  const poses = flood(pick, out, queue, buf, may, table, geo, false, undefined, onExpanded);
+  flood(pick, back, queue, buf, may, table, geo, true, undefined, onExpanded);
   return { occ, may, table, geo, pick, stations, tIdx, out, back, poses, queue, buf };
 }
 
@@ -215,7 +220,7 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
  * the robot's own body (`Columns.placesOver`). The placing poses that decide which picks are kept are
  * all of them: more sources only weaken the bound.
  */
-export function columnSearches(m: MaySearches): void {
+export function columnSearches(m: MaySearches, onExpanded?: (poses: number) => void): void {
   const { occ, may, table, geo, tIdx, out, back, queue, buf } = m;
   const cols = new Columns(tIdx, geo, occ.nx * occ.ny, may.length);
   // The placing poses, listed once each in `back` (free until its own search below).
@@ -226,11 +231,11 @@ export function columnSearches(m: MaySearches): void {
     for (let i = 0; i < k; i++) if (out[buf[i]] === UNSEEN) { out[buf[i]] = 1; back[placing++] = buf[i]; }
   }
   out.fill(UNSEEN);
-  flood(back.subarray(0, placing), out, queue, buf, may, table, geo, true, cols);
+  flood(back.subarray(0, placing), out, queue, buf, may, table, geo, true, cols, onExpanded);
   m.pick = m.pick.filter((p) => out[p] !== UNSEEN);
   out.fill(UNSEEN); back.fill(UNSEEN);
-  flood(m.pick, out, queue, buf, may, table, geo, false, cols);
-  flood(m.pick, back, queue, buf, may, table, geo, true, cols);
+  flood(m.pick, out, queue, buf, may, table, geo, false, cols, onExpanded);
+  flood(m.pick, back, queue, buf, may, table, geo, true, cols, onExpanded);
   m.rule = cols;
 }
 
@@ -331,13 +336,14 @@ function walks(m: MaySearches): Walks {
  * (`reverse` false) or to one (true, over predecessors); with `cols`, without the moves the column rule
  * leaves out. A move from a pose that may stand ends in one that may stand (its new feet and body cells
  * are among its required voxels and empty cells or the old ones: tests/robot/primitives.test.ts), so
- * only predecessors are checked. Returns the poses reached.
+ * only predecessors are checked. Returns the poses reached. `onExpanded` hears of every FLOOD_BATCH poses expanded.
  */
 function flood(sources: ArrayLike<number>, dist: Int32Array, queue: Int32Array, buf: Int32Array,
-  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns): number {
+  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns, onExpanded?: (poses: number) => void): number {
   let head = 0, tail = 0;
   for (let i = 0; i < sources.length; i++) { const s = sources[i]; if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; } }
   while (head < tail) {
+    if ((head & (FLOOD_BATCH - 1)) === 0 && head > 0) onExpanded?.(FLOOD_BATCH);
     const u = queue[head++], du = dist[u] + 1;
     const k = reverse ? table.predecessorsMay(may, u, buf) : table.expandMay(may, u, buf);
     for (let i = 0; i < k; i++) {

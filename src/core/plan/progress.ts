@@ -11,10 +11,19 @@
  * schedule that only turns out to be needed (a retry) adds its voxels to `total` when it starts: the
  * fraction then drops, honestly, because more work was found. `done` and `total` never decrease. A
  * split build's regions (planned one after another, or at once on worker threads) are summed.
+ *
+ * Long stretches place nothing (a stuck schedule's deadlock checks, the first legs of a 50³ build, the
+ * lower bound's pose searches, region threads starting): there the phase says what is going on and
+ * `searches` / `expansions`, the heartbeat, keep counting, so a report never repeats itself for long.
  */
 
-/** What the planner is doing: placing voxels in a schedule, computing the lower bound of the finished plan, or done. */
-export type PlanPhase = 'placing' | 'bound' | 'done';
+/**
+ * What the planner is doing: a split build's region threads starting (no region has reported yet);
+ * placing voxels; searching paths with no voxel placed for SEARCHING_AFTER_MS; the lower bound's pose
+ * searches after the placements; or done.
+ */
+export const PLAN_PHASES = ['starting', 'placing', 'searching', 'bound', 'done'] as const;
+export type PlanPhase = (typeof PLAN_PHASES)[number];
 
 export interface PlanProgress {
   phase: PlanPhase;
@@ -32,21 +41,29 @@ export interface PlanProgress {
   voxels: number;
   /** Regions of a split build planned separately; 0 when the build is planned whole. */
   regions: number;
+  /** Path searches made so far, by every schedule and region; never decreases. */
+  searches: number;
+  /** Search nodes expanded so far: the path searches' and the lower bound's pose searches'; never decreases. */
+  expansions: number;
 }
 
 /** Called by a planner with its progress; optional everywhere. A hook that throws stops the planner with that error. */
 export type ProgressHook = (p: PlanProgress) => void;
 
-/** Least time between two reports while voxels are placed, ms (phase changes and schedule starts are reported at once). */
+/** Least time between two reports while voxels are placed or searched, ms (phase changes and schedule starts are reported at once). */
 export const PROGRESS_INTERVAL_MS = 100;
 
+/** A schedule that has placed nothing for this long (ms) is reported as 'searching'. */
+export const SEARCHING_AFTER_MS = 1000;
+
 /**
- * Counts placements over a planner's schedules and reports them to a hook, at most once every
- * `intervalMs` of `now`'s clock while placing (plus once per schedule start, phase change and at the
- * end, so a plan of k schedules lasting T ms reports at most T / intervalMs + k + 3 times). With a hook
- * it reads `now` once per placement (the planner's clock: a test clock that moves when read moves more,
- * so its deadlines come sooner); without one every method returns at once and reads nothing: the
- * planners always have a meter, and it costs one branch.
+ * Counts placements over a planner's schedules, and searches as a heartbeat, and reports them to a
+ * hook, at most once every `intervalMs` of `now`'s clock while placing or searching (plus once per
+ * schedule start, phase change and at the end, so a plan of k schedules lasting T ms reports at most
+ * T / intervalMs + k + 3 times). With a hook it reads `now` once per placement, per path search and per
+ * batch of the bound's expansions (the planner's clock: a test clock that moves when read moves more, so
+ * its deadlines come sooner); without one every method returns at once and reads nothing: the planners
+ * always have a meter, and it costs one branch.
  */
 export class ProgressMeter {
   private done = 0;
@@ -60,6 +77,10 @@ export class ProgressMeter {
   private current = 0;
   private phaseNow: PlanPhase = 'placing';
   private last = -Infinity;
+  /** When the schedule under way started or last placed a voxel (the clock's ms). */
+  private placedAt = 0;
+  private searchCount = 0;
+  private expansionCount = 0;
   /** A split build's regions: each one's latest report. */
   private parts: PlanProgress[] = [];
 
@@ -78,15 +99,33 @@ export class ProgressMeter {
     if (!this.hook) return;
     if (++this.schedule > this.schedules) this.expect(voxels);
     this.size = voxels; this.sequence = sequence; this.current = 0; this.phaseNow = 'placing';
-    this.emit();
+    this.placedAt = this.now();
+    this.emit(this.placedAt);
   }
 
   /** The schedule under way has placed `n` voxels (never fewer than before). Reported when the interval has passed. */
   placed(n: number): void {
     if (!this.hook) return;
+    const t = this.now();
+    if (n > this.current) this.placedAt = t;
     this.current = n;
     this.done = this.base + n;
-    if (this.now() - this.last >= this.intervalMs) this.emit();
+    if (t - this.last >= this.intervalMs) this.emit(t);
+  }
+
+  /** A path search ended after `expansions` expansions (whatever its result). Reported when the interval has passed. */
+  searched(expansions: number): void {
+    if (!this.hook) return;
+    this.searchCount++;
+    this.expanded(expansions);
+  }
+
+  /** `n` more search nodes were expanded (the lower bound's pose searches report in batches). Reported when the interval has passed. */
+  expanded(n: number): void {
+    if (!this.hook) return;
+    this.expansionCount += n;
+    const t = this.now();
+    if (t - this.last >= this.intervalMs) this.emit(t);
   }
 
   /** The schedule under way ended, complete or not: its share is used up. */
@@ -113,10 +152,11 @@ export class ProgressMeter {
     this.emit();
   }
 
-  /** A split build: its regions of these sizes (voxels) are planned separately and report through `part`. */
+  /** A split build: its regions of these sizes (voxels) are planned separately and report through `part`. Reported ('starting'). */
   split(regionVoxels: readonly number[]): void {
     if (!this.hook) return;
-    this.parts = regionVoxels.map((v) => ({ phase: 'placing', done: 0, total: v, schedule: 0, schedules: 1, sequence: '', placed: 0, voxels: v, regions: 0 }));
+    this.parts = regionVoxels.map((v) => ({ phase: 'starting', done: 0, total: v, schedule: 0, schedules: 1, sequence: '', placed: 0, voxels: v, regions: 0, searches: 0, expansions: 0 }));
+    this.emit();
   }
 
   /** Region k's own report (from its own meter). Reported when the interval has passed or the region is done. */
@@ -129,36 +169,60 @@ export class ProgressMeter {
   /** The regions are finished (or failed): their shares are used up, and what follows counts on from them. */
   merge(): void {
     if (!this.hook) return;
-    for (const p of this.parts) { this.base += p.total; this.total += p.total; }
+    for (const p of this.parts) {
+      this.base += p.total; this.total += p.total;
+      this.searchCount += p.searches; this.expansionCount += p.expansions;
+    }
     this.done = this.base;
     this.parts = [];
   }
 
-  private emit(): void {
-    this.last = this.now();
-    let done = this.done, total = this.total, finished = 0;
-    for (const p of this.parts) { done += p.done; total += p.total; if (p.phase === 'done') finished++; }
+  private emit(t = this.now()): void {
+    this.last = t;
+    let done = this.done, total = this.total, finished = 0, searches = this.searchCount, expansions = this.expansionCount, heard = 0, placing = 0;
+    for (const p of this.parts) {
+      done += p.done; total += p.total; searches += p.searches; expansions += p.expansions;
+      if (p.phase === 'done') finished++;
+      if (p.phase !== 'starting') heard++;
+      if (p.phase === 'placing') placing++;
+    }
     const split = this.parts.length > 0;
+    // A split build is 'starting' until a region reports, then 'searching' while no region places, else 'placing'.
+    const phase = split ? (heard === 0 ? 'starting' : placing === 0 && finished < heard ? 'searching' : 'placing')
+      : this.phaseNow === 'placing' && t - this.placedAt >= SEARCHING_AFTER_MS ? 'searching' : this.phaseNow;
     this.hook!({
-      phase: this.phaseNow, done, total: Math.max(total, done),
+      phase, done, total: Math.max(total, done),
       schedule: split ? finished : this.schedule, schedules: split ? this.parts.length : this.schedules,
       sequence: split ? '' : this.sequence, placed: split ? done : this.current, voxels: this.voxels, regions: this.parts.length,
+      searches, expansions,
     });
   }
 }
 
 /**
- * One line for a progress report: `41 % (candidate 2 of 3: rank)`, `41 % (stepped)` when one schedule
- * is known, `41 % (4 regions, 1 done)`, `100 %, lower bound` while the bound is computed. The percentage
- * is rounded down (100 % only when done).
+ * One line for a progress report: `41 % (candidate 2 of 3: rank) · 1234 searches`, `41 % (stepped)` when
+ * one schedule is known, `41 % (4 regions, 1 done)`, `0 % (4 regions starting)`, with `, searching` when
+ * nothing has been placed for a while, and `100 %, lower bound · 3.2 M poses searched` while the bound
+ * is computed. The percentage is rounded down (100 % only when done); the heartbeat after `·` (searches,
+ * or the bound's expansions) is left out while it is 0 and at the end.
  */
 export function progressText(p: PlanProgress): string {
   const pct = `${p.total > 0 ? Math.floor((100 * p.done) / p.total) : 0} %`;
-  if (p.phase === 'bound') return `${pct}, lower bound`;
   if (p.phase === 'done') return pct;
-  if (p.regions > 0) return `${pct} (${p.regions} regions, ${p.schedule} done)`;
-  if (p.schedule === 0) return pct;
-  return p.schedules > 1 ? `${pct} (candidate ${p.schedule} of ${p.schedules}: ${p.sequence})` : `${pct} (${p.sequence})`;
+  if (p.phase === 'bound') return `${pct}, lower bound${p.expansions > 0 ? ` · ${formatCount(p.expansions)} poses searched` : ''}`;
+  if (p.phase === 'starting') return `${pct} (${p.regions} regions starting)`;
+  const what = p.regions > 0 ? `${pct} (${p.regions} regions, ${p.schedule} done)` : p.schedule === 0 ? pct
+    : p.schedules > 1 ? `${pct} (candidate ${p.schedule} of ${p.schedules}: ${p.sequence})` : `${pct} (${p.sequence})`;
+  return `${what}${p.phase === 'searching' ? ', searching' : ''}${p.searches > 0 ? ` · ${formatCount(p.searches)} searches` : ''}`;
+}
+
+/** A count for people: `950`, `12345`, `123 k`, `5.6 M`, `1.2 G` (three significant figures from 100 000). */
+export function formatCount(n: number): string {
+  if (n < 100_000) return String(n);
+  for (const [unit, d] of [['G', 1e9], ['M', 1e6], ['k', 1e3]] as const) {
+    if (n >= d) { const v = n / d; return `${v >= 100 ? Math.round(v) : v.toPrecision(3)} ${unit}`; }
+  }
+  return String(n);
 }
 
 /**

@@ -240,7 +240,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   // they take minutes, far past a small budget.
   const boundOf = (): Bound => cache.bound ??= lowerBound({
     target: spec.target, seed: spec.seed, supplies, gravity: spec.gravity, robots: 1, starts: [startPose],
-    moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'),
+    moveS: Math.min(...moveTime), pickS: timing('pick'), placeS: timing('place'), onExpanded: (n) => meter.expanded(n),
   });
 
   const poseArg = (id: number): number => {
@@ -253,6 +253,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   const walk = (goalCell: number, list: number[]): boolean => {
     const r = search.search({ cells, start: pose, goals: list, goalCell, maxExpansions: opts.maxExpansions });
     report.expansions += r.expansions;
+    meter.searched(r.expansions);
     if (r.status !== 'found') return false;
     for (let i = 0; i < r.moves.length; i++) {
       const m = r.moves[i];

@@ -211,7 +211,7 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
         const next = scheduleMulti({
           target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
           timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, onPlaced: (n) => meter.placed(n),
+          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
         });
         meter.end();
         searches += next.searches; expansions += next.expansions;
@@ -389,7 +389,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   if (counted < 0) meter.phase('bound');
   const bound = counted >= 0 ? { bound_s: counted, column_s: counted } : lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
-    moveS, pickS, placeS,
+    moveS, pickS, placeS, onExpanded: (n) => meter.expanded(n),
   });
   let reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;

@@ -56,6 +56,8 @@ export interface MultiInput {
   keepOut?: (x: number, y: number) => boolean;
   /** Called after each placement with the voxels placed so far (planMulti's progress, progress.ts); it must be cheap. */
   onPlaced?: (placed: number) => void;
+  /** Called after each path search with its expansions (the progress heartbeat while nothing is placed); it must be cheap. */
+  onSearched?: (expansions: number) => void;
 }
 
 /** How a schedule ended; 'failed' only for a split build's region whose worker thread threw or died (src/cli/plan-workers.ts). */
@@ -258,6 +260,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       ? planner.plan(r, poseOf[r], t, goal, limits())
       : planWaitingAtStart(planner, r, poseOf[r], t, goal, limits(), world.minMoveS, 60);
     expansions += res.expansions;
+    input.onSearched?.(res.expansions);
     if (res.status === 'limit') searchLimited = true;
     return res;
   };
