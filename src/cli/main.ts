@@ -1,21 +1,34 @@
 import { Command, CommanderError } from 'commander';
 import { CliError } from './errors.ts';
-import { registerShape } from './commands/shape.ts';
-import { registerPlan } from './commands/plan.ts';
-import { registerVerify } from './commands/verify.ts';
-import { registerIk } from './commands/ik.ts';
-import { registerStudy } from './commands/study.ts';
-import { registerServe } from './commands/serve.ts';
 
-/** Builds the `latticework` command line (contracts/plan.md). Each command lives in commands/. */
-export function buildProgram(): Command {
+type Register = (program: Command) => void;
+
+/**
+ * The commands, in help order, each loaded when it is needed: a command's module brings its whole
+ * stack (the planners, the bridge, vega), and loading all of them took `serve` a second or more to
+ * start, many seconds under load.
+ */
+const COMMANDS: Record<string, () => Promise<Register>> = {
+  shape: async () => (await import('./commands/shape.ts')).registerShape,
+  plan: async () => (await import('./commands/plan.ts')).registerPlan,
+  verify: async () => (await import('./commands/verify.ts')).registerVerify,
+  ik: async () => (await import('./commands/ik.ts')).registerIk,
+  study: async () => (await import('./commands/study.ts')).registerStudy,
+  serve: async () => (await import('./commands/serve.ts')).registerServe,
+};
+
+/**
+ * Builds the `latticework` command line (contracts/plan.md). Each command lives in commands/; with
+ * `only` (a command's name) just that one is loaded, else all of them (for the help and for a name
+ * that is none of them, which commander answers with the closest).
+ */
+export async function buildProgram(only?: string): Promise<Command> {
   const program = new Command('latticework')
     .description('Design discrete cellular structures; plan, simulate and drive their robotic assembly.')
     .showHelpAfterError('(run with --help for usage)')
     .exitOverride();
-  for (const register of [registerShape, registerPlan, registerVerify, registerIk, registerStudy, registerServe]) {
-    register(program);
-  }
+  const names = only !== undefined && Object.hasOwn(COMMANDS, only) ? [only] : Object.keys(COMMANDS);
+  for (const register of await Promise.all(names.map((n) => COMMANDS[n]()))) register(program);
   for (const cmd of program.commands) {
     cmd.exitOverride();
     refuseConflictingRepeats(cmd);
@@ -44,7 +57,7 @@ function refuseConflictingRepeats(cmd: Command): void {
 /** Runs the CLI and returns the exit code; every failure is one line on stderr. */
 export async function run(argv: string[]): Promise<number> {
   try {
-    await buildProgram().parseAsync(argv, { from: 'user' });
+    await (await buildProgram(argv[0])).parseAsync(argv, { from: 'user' });
     return 0;
   } catch (err) {
     if (err instanceof CommanderError) {

@@ -123,7 +123,10 @@ describe('latticework serve', () => {
     defer(() => { if (proc.exitCode === null) proc.kill('SIGKILL'); });
     let out = '';
     proc.stdout.on('data', (d: Buffer) => { out += d.toString(); });
-    const [ws, http] = await until('two URLs', 15_000, () => { const l = out.trim().split('\n'); return l.length >= 2 ? l : undefined; });
+    // `serve` loads only its own command now (src/cli/main.ts): 1.2 s of CPU to print its URLs, 2.3-3.0 s
+    // wall at load 14-17, where loading every command (the planners, vega) took 2.1 s of CPU, 3.2-4.7 s
+    // wall, and over 15 s in a full run at load 10-14. 30 s is 10× the loaded baseline.
+    const [ws, http] = await until('two URLs', 30_000, () => { const l = out.trim().split('\n'); return l.length >= 2 ? l : undefined; });
     expect(ws).toMatch(/^ws:\/\/127\.0\.0\.1:\d+\/ws$/);
     expect(http).toBe(ws.replace('ws://', 'http://').replace(/\/ws$/, '/'));
     const page = await fetch(http);
@@ -137,7 +140,7 @@ describe('latticework serve', () => {
     const exited = new Promise<number | null>((r) => proc.once('exit', (code) => r(code)));
     proc.kill('SIGTERM');
     expect(await exited).toBe(0);
-  });
+  }, 60_000);
 
   /** Runs the CLI in this process (it fails before listening) and collects its stderr. */
   async function serveFails(args: string[]): Promise<{ code: number; lines: string[] }> {

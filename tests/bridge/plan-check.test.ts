@@ -14,7 +14,14 @@ import { client, deferrals, expectExactlyOnce, rig } from './rig.ts';
 
 const defer = deferrals();
 
-/** A reply to another client's request during a check must come within this bound, ms. */
+/**
+ * A reply to another client's request during a check must come within this bound, ms, not counting the
+ * time this thread (bridge and clients both) waited for a core (`timed`). Measured at load 11-19 on 2
+ * cores: replies took 2-66 ms of wall time, of which 0-52 ms waiting for a core and at most 7.6 ms on
+ * it (the check thread's start, `new Worker`, runs on this thread first); one at 105 ms failed a
+ * wall-time bound at load 10-14 with no work of ours behind it. A reply that waited for the verifier
+ * would be idle here, not waiting for a core, and still counted, as `checker.pending` also shows.
+ */
 const PROMPT_MS = 100;
 
 /** Two in-process virtual robots whose 10 s motions take 20 ms, and two greeted clients. */
@@ -29,11 +36,16 @@ async function setup(extra: Partial<BridgeOptions> = {}): Promise<{ bridge: Brid
   return { bridge, a: await client(defer, bridge.urls.ws), b: await client(defer, bridge.urls.ws), executed };
 }
 
-/** Sends a request and resolves with its final reply and how long it took, ms. */
+/**
+ * Sends a request and resolves with its final reply and how long it took, ms, less the time this thread
+ * spent waiting for a core meanwhile (the machine's load, not our code; wall time where
+ * /proc/thread-self/schedstat is not there).
+ */
 async function timed(c: TestClient, msg: Record<string, unknown>): Promise<{ reply: ServerMessage; ms: number }> {
-  const t = performance.now();
+  const t = performance.now(), before = threadTimes();
   const reply = await c.request(msg);
-  return { reply, ms: performance.now() - t };
+  const after = threadTimes();
+  return { reply, ms: performance.now() - t - (before && after ? after.waitMs - before.waitMs : 0) };
 }
 
 /** Posts a run of `plan` from `c` and waits until the bridge has handed it to the checker. */

@@ -3,6 +3,7 @@ import { mkdirSync } from 'node:fs';
 import { createInterface } from 'node:readline';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { afterAll, beforeAll, inject } from 'vitest';
+import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 
 export interface AppPage { page: Page; errors: string[] }
 
@@ -94,6 +95,15 @@ export async function loadPreset(page: Page, name: string, arg: string): Promise
   await page.selectOption('#preset', name);
   await page.fill('#preset-arg', arg);
   await page.click('#preset-load');
+}
+
+/**
+ * The plan the simulate tab holds (null when none), as JSON text across the DevTools protocol: returned
+ * as an object, Playwright serializes it value by value, 12.8 s for a 10³ cube's 20 000 motions at load
+ * 14 (most of a 30 s test), against a fraction of a second for the text.
+ */
+export async function planInPage(page: Page): Promise<PlanDoc | null> {
+  return JSON.parse(await page.evaluate(() => JSON.stringify((window as any).__latticework.sim.plan ?? null))) as PlanDoc | null;
 }
 
 /** Waits until the simulate tab's playback has reached the end of the plan. */

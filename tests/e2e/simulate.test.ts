@@ -1,8 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
-import { appPerSuite, loadPreset, openApp, pixelCensus, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
+import { appPerSuite, loadPreset, openApp, pixelCensus, planInPage, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
-import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import type { Page } from 'playwright-core';
 
 /** Loads the cube preset of the given side and sets up `robots` robots on default station pads in the simulate tab. */
@@ -138,7 +137,7 @@ describe('simulate tab in Chromium', () => {
     expect(candidates).toEqual(['1 stepped', '2 rank', '3 pyramid']);
     expect(seen.some((x) => /… \d+ % \(candidate \d of 3: \w+\), \d+ s \(Cancel stops it\)$/.test(x.text))).toBe(true);
     expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).value)).toBe(1);
-    const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
+    const plan = (await planInPage(page))!;
     expect(plan.target).toHaveLength(343);
     expect(planProblems(plan)).toEqual([]);
     expect(app.errors).toEqual([]);
@@ -154,7 +153,7 @@ describe('simulate tab in Chromium', () => {
     // Left to choose, the planner keeps algorithm 2 on this cube (1250 s against 1290 s), so this
     // shows the selection reached it.
     expect(await page.textContent('#sim-stats td[data-stat="build order"]')).toBe('stepped');
-    const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
+    const plan = (await planInPage(page))!;
     expect(plan.target).toHaveLength(27);
     expect(planProblems(plan)).toEqual([]);
     await page.selectOption('#sim-colour', 'rank');
@@ -210,7 +209,7 @@ describe('simulate tab in Chromium', () => {
     expect(hours).toMatch(/^\d{2,} h( [1-5]?\d min)?$/);
     expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound \d+ h( \d+ min)?\)$/);
     expect(await page.textContent('#sim-time')).toBe(`t = 0 s / ${hours} · 0/1000 placed`);
-    const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
+    const plan = (await planInPage(page))!;
     expect(planProblems(plan)).toEqual([]);
     // Each step of a drag along the timeline: the input handler's time, as the user's scrub drives it.
     const steps = await page.evaluate(() => {
@@ -233,7 +232,10 @@ describe('simulate tab in Chromium', () => {
     expect(await page.textContent('#sim-time')).toBe(`t = ${hours} / ${hours} · 1000/1000 placed · done`);
     await screenshot(page, 'simulate-cube10-end');
     expect(app.errors).toEqual([]);
-  });
+    // Measured alone at load 14 on 2 cores: 17 s (the cube 4 s, planning 6 s, the plan's text 3 s, the
+    // scrub, the play and the screenshot 3 s). The default 30 s was hit at load 10-14 in full runs while
+    // the plan came over as an object (12.8 s of it alone: planInPage); 60 s leaves 3.5× that baseline.
+  }, 60_000);
 
   it('clears the plan in view when the next plan fails: no robots, timeline or statistics of the old plan, the design with its problems shown', async () => {
     const { page } = app;
@@ -251,7 +253,7 @@ describe('simulate tab in Chromium', () => {
     // The old plan is still there until the new one fails.
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe('3');
     expect(await planInSimulate(page)).toMatch(/^the structure cannot be built: 1 problem, its cell outlined in red/);
-    expect(await page.evaluate(() => (window as any).__latticework.sim.plan)).toBe(null);
+    expect(await planInPage(page)).toBe(null);
     expect(await page.textContent('#sim-stats')).toBe('no plan: the last planning failed (the plan before it was cleared)');
     for (const id of ['#sim-play', '#sim-back', '#sim-fwd', '#sim-export']) expect(await page.isDisabled(id)).toBe(true);
     expect(await page.textContent('#sim-time')).toBe('');

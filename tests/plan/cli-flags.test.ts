@@ -55,9 +55,9 @@ const CASES: FlagCase[] = [
 const ALWAYS_BAD = ['abc', '0x10', '', ' ', '12kg', '12 s', 'Infinity', 'NaN', '1e999', '-99999999999999999999'];
 
 describe('numeric flags', () => {
-  it('lists every flag of every command that takes a value, numeric or not, so none is left unchecked', () => {
+  it('lists every flag of every command that takes a value, numeric or not, so none is left unchecked', async () => {
     const seen: string[] = [];
-    for (const cmd of buildProgram().commands) {
+    for (const cmd of (await buildProgram()).commands) {
       for (const opt of cmd.options) if (opt.required || opt.optional) seen.push(`${cmd.name()} ${opt.long}`);
     }
     const listed = [...Object.entries(NOT_NUMERIC).flatMap(([cmd, flags]) => flags.map((f) => `${cmd} ${f}`)), ...CASES.map((c) => `${c.cmd} ${c.flag}`)];
