@@ -135,7 +135,11 @@ describe('simulate tab in Chromium', () => {
     // Stations on four sides: the stepped front, algorithm 2 and the pyramid, each named in turn.
     const candidates = [...new Set(seen.map((x) => /candidate (\d) of 3: (\w+)/.exec(x.text)?.slice(1, 3).join(' ')).filter(Boolean))];
     expect(candidates).toEqual(['1 stepped', '2 rank', '3 pyramid']);
-    expect(seen.some((x) => /… \d+ % \(candidate \d of 3: \w+\), \d+ s \(Cancel stops it\)$/.test(x.text))).toBe(true);
+    expect(seen.some((x) => /… \d+ % \(candidate \d of 3: \w+\)(, searching)? · [\d.]+( [kMG])? searches, \d+ s \(Cancel stops it\)$/.test(x.text))).toBe(true);
+    // The heartbeat: the searches made only grow while it plans.
+    const beats = seen.map((x) => Number(/· (\d+) searches/.exec(x.text)?.[1] ?? -1)).filter((n) => n >= 0);
+    expect(beats.length).toBeGreaterThan(2);
+    for (let i = 1; i < beats.length; i++) expect(beats[i]).toBeGreaterThanOrEqual(beats[i - 1]);
     expect(await page.$eval('#sim-progress', (p) => (p as HTMLProgressElement).value)).toBe(1);
     const plan = (await planInPage(page))!;
     expect(plan.target).toHaveLength(343);
