@@ -156,7 +156,10 @@ describe('latticework serve', () => {
     defer(() => { if (proc.exitCode === null) proc.kill('SIGKILL'); });
     let out = '';
     proc.stdout.on('data', (d: Buffer) => { out += d.toString(); });
-    const [ws, http] = await until('two URLs', 15_000, () => { const l = out.trim().split('\n'); return l.length >= 2 ? l : undefined; });
+    // `serve` loads only its own command now (src/cli/main.ts): 1.2 s of CPU to print its URLs, 2.3-3.0 s
+    // wall at load 14-17, where loading every command (the planners, vega) took 2.1 s of CPU, 3.2-4.7 s
+    // wall, and over 15 s in a full run at load 10-14. 30 s is 10× the loaded baseline.
+    const [ws, http] = await until('two URLs', 30_000, () => { const l = out.trim().split('\n'); return l.length >= 2 ? l : undefined; });
     expect(ws).toMatch(/^ws:\/\/127\.0\.0\.1:\d+\/ws$/);
     expect(http).toBe(ws.replace('ws://', 'http://').replace(/\/ws$/, '/'));
     const page = await fetch(http);
@@ -170,7 +173,7 @@ describe('latticework serve', () => {
     const exited = new Promise<number | null>((r) => proc.once('exit', (code) => r(code)));
     proc.kill('SIGTERM');
     expect(await exited).toBe(0);
-  });
+  }, 60_000);
 
   /** Runs the CLI in this process (it fails before listening) and collects its stderr. */
   async function serveFails(args: string[]): Promise<{ code: number; lines: string[] }> {
@@ -191,12 +194,12 @@ describe('latticework serve', () => {
     const app = await serveFails(['--app', '/nonexistent/dist']);
     expect(host).toEqual({ code: 2, lines: [expect.stringMatching(/needs --token/)] });
     expect(seat).toEqual({ code: 2, lines: [expect.stringMatching(/--seat-fail wants ROBOT:COUNT/)] });
-    expect(drop).toEqual({ code: 2, lines: [expect.stringMatching(/--drop must be a probability/)] });
+    expect(drop).toEqual({ code: 2, lines: [expect.stringMatching(/--drop must be a number from 0 to 0.9 \(a probability\)/)] });
     expect(app).toEqual({ code: 1, lines: [expect.stringMatching(/--app \/nonexistent\/dist is not a directory/)] });
   });
 
   it('refuses a baud rate that is not one even without --serial, and a seat fault for a virtual robot that does not exist', async () => {
-    expect(await serveFails(['--baud', 'abc', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --baud must be an integer from 50 to 4000000, not "abc"'] });
+    expect(await serveFails(['--baud', 'abc', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --baud must be a whole number from 50 to 4000000, got "abc"'] });
     expect(await serveFails(['--seat-fail', 'R3:2', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --seat-fail names R3, but the virtual robots are R1 to R2'] });
     expect(await serveFails(['--virtual', '4', '--seat-fail', 'R4:1', '--seat-fail', 'X1:1', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --seat-fail names X1, but the virtual robots are R1 to R4'] });
   });
