@@ -36,7 +36,7 @@ function renderStatus(): void {
   statusEl.innerHTML = '';
   const base = document.createElement('span');
   // The tools act only in the design tab, so elsewhere the line does not name one.
-  base.textContent = `${doc.count} voxels · ${doc.seed.size} seed · ${viewer.drawnFaces} faces drawn${tools.enabled ? ` · tool: ${tools.tool}` : ''}`;
+  base.textContent = `${doc.count} voxels${doc.supports.size ? ` (${doc.supports.size} supports)` : ''} · ${doc.seed.size} seed · ${viewer.drawnFaces} faces drawn${tools.enabled ? ` · tool: ${tools.tool}` : ''}`;
   statusEl.append(base);
   if (message) {
     const m = document.createElement('span');
@@ -105,7 +105,6 @@ const design = new DesignPanel($('#tab-design'), history, {
   },
   say,
   frame: () => viewer.frameAll(),
-  mark: (cells) => { viewer.setMarks(cells); },
 }, jobs);
 
 // Ending a preview shows the design (one rebuild); otherwise rebuild here.

@@ -7,6 +7,8 @@ import type { StructureView } from './viewer/viewer.ts';
 
 const VOXEL = new THREE.Color(0x7fd3f7);
 const SEED = new THREE.Color(0x9aa3ad);
+/** Support voxels: orange, as in the .vox export (MagicaVoxel's default colour 24, #ff6600), lighter. */
+const SUPPORT = new THREE.Color(0xff8c3a);
 
 /** Build-order colouring: the order value of each target cell (sequence index or rank) and its maximum. */
 export interface OrderColouring { order: Map<number, number>; max: number }
@@ -19,7 +21,8 @@ export function orderColour(v: number, max: number, out: THREE.Color): THREE.Col
 
 /**
  * What the viewer draws for a document: target voxels up to the slicer's top layer (the sliced layer
- * itself brighter), the seed in grey, and with a build order each voxel coloured by it.
+ * itself brighter), the supports among them in orange, the seed in grey, and with a build order each
+ * voxel coloured by it (supports too: the plan builds them like the others).
  * With `present` (playback: packed cell keys), only those target voxels are drawn: the ones placed so far.
  * The drawn cells are one bit grid, which is also what picking and exposure test.
  */
@@ -36,7 +39,7 @@ export function structureView(doc: DesignDocument, sliceTop: number, colouring: 
       if (doc.seed.has(x, y, z)) { out.copy(SEED); return; }
       const ord = colouring?.order.get(cellKey(x, y, z));
       if (ord !== undefined && colouring) orderColour(ord, colouring.max, out);
-      else out.copy(VOXEL);
+      else out.copy(doc.supports.has(x, y, z) ? SUPPORT : VOXEL);
       if (z === sliceTop && sliceTop < Infinity) out.offsetHSL(0, 0, 0.12);
     },
   };

@@ -51,9 +51,10 @@ export async function settled(page: Page): Promise<void> {
 
 /**
  * Counts canvas pixels by class: `background` (the clear colour), `voxel` (cyan-blue struts) and
- * `other`, of which `red` are the marks' pure red (the cells a failed plan names). Reads the WebGL canvas through a 2D canvas (the renderer keeps its drawing buffer).
+ * `other`, of which `red` are the marks' pure red (the cells a failed plan names) and `orange` the
+ * support voxels' struts, lit or in shade. Reads the WebGL canvas through a 2D canvas (the renderer keeps its drawing buffer).
  */
-export async function pixelCensus(page: Page): Promise<{ background: number; voxel: number; red: number; other: number; total: number }> {
+export async function pixelCensus(page: Page): Promise<{ background: number; voxel: number; red: number; orange: number; other: number; total: number }> {
   await settled(page);
   return page.evaluate(() => {
     const src = document.querySelector('#canvas') as HTMLCanvasElement;
@@ -62,7 +63,7 @@ export async function pixelCensus(page: Page): Promise<{ background: number; vox
     const g = c.getContext('2d')!;
     g.drawImage(src, 0, 0);
     const d = g.getImageData(0, 0, c.width, c.height).data;
-    let background = 0, voxel = 0, red = 0, other = 0;
+    let background = 0, voxel = 0, red = 0, orange = 0, other = 0;
     for (let i = 0; i < d.length; i += 4) {
       const r = d[i], gg = d[i + 1], b = d[i + 2];
       if (Math.abs(r - 0x1d) < 4 && Math.abs(gg - 0x20) < 4 && Math.abs(b - 0x26) < 4) background++;
@@ -70,9 +71,10 @@ export async function pixelCensus(page: Page): Promise<{ background: number; vox
       else {
         other++;
         if (r > 230 && gg < 90 && b < 90) red++;
+        else if (r > 90 && gg > 0.4 * r && gg < 0.75 * r && b < 0.4 * r) orange++;
       }
     }
-    return { background, voxel, red, other, total: d.length / 4 };
+    return { background, voxel, red, orange, other, total: d.length / 4 };
   });
 }
 

@@ -5,11 +5,11 @@ import { ReplaceDesign, type History } from '../doc/commands.ts';
 import { designState, type DesignSnapshot, type DesignState } from '../doc/document.ts';
 import { CellSet } from '../doc/cell-set.ts';
 import type { DesignJobs } from '../doc/design-jobs.ts';
-import { designFromStructure, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
+import { designFromStructure, voxLeavesOut, writeStructureText, writeVoxBytes, type Parsed } from '../doc/io.ts';
+import { SUPPORT_COLOUR_INDEX } from '../../core/lattice/vox.ts';
 import { download, fieldset, h, numberOf, readFileBytes, row } from '../ui.ts';
 import { buildabilityProblems } from '../../core/plan/buildability.ts';
 import { defaultLayout } from '../../core/plan/multi/layout.ts';
-import { addSupports } from '../../core/plan/supports.ts';
 
 /** Largest f-rep preview evaluated on every keystroke; bigger bounds wait for Apply. */
 const LIVE_FREP_CELLS = 2_000_000;
@@ -30,16 +30,14 @@ export interface DesignHooks {
   preview(s: DesignState | null): void;
   say(msg: string, bad?: boolean): void;
   frame(): void;
-  /** Outlines cells over the view (the supports just added), or none with null. */
-  mark(cells: readonly Vec3[] | null): void;
 }
 
 /**
  * Design tab: presets with their parameters, the f-rep editor (live preview, inline errors with a
  * caret under the column), import/export of structure JSON and .vox, clearing, and buildability (the
- * problems of the design with gravity, and Add supports). Every change to the document goes through
- * the history as one ReplaceDesign command. F-rep evaluation and file reading run in the design worker
- * (`jobs`), so the page only takes the resulting bits.
+ * problems of the design with gravity, Add supports, Remove supports and their count). Every change to
+ * the document goes through the history as one ReplaceDesign command. F-rep evaluation, file reading
+ * and adding supports run in the design worker (`jobs`), so the page only takes the resulting bits.
  */
 export class DesignPanel {
   readonly el: Record<string, HTMLElement> = {};
@@ -78,7 +76,9 @@ export class DesignPanel {
       fieldset('Buildability (gravity on)',
         keep('build-status', h('div', { class: 'note', role: 'status' })),
         keep('build-problems', h('div', { class: 'error', hidden: true })),
-        h('div', { class: 'row' }, keep('add-supports', h('button', { title: 'Add sacrificial support voxels so that every rule holds (undoable; docs/planning.md, "Supports")' }, 'Add supports'))),
+        keep('build-supports', h('div', { class: 'note' })),
+        h('div', { class: 'row' }, keep('add-supports', h('button', { title: 'Add sacrificial support voxels so that every rule holds (undoable; docs/planning.md, "Supports")' }, 'Add supports')),
+          keep('remove-supports', h('button', { title: 'Take every support voxel out of the design (undoable)' }, 'Remove supports'))),
       ),
       fieldset('Help', h('div', { class: 'note' },
         'Add: click a face (Shift-click removes). Box: click two corners (Shift: delete). ',
@@ -100,11 +100,13 @@ export class DesignPanel {
     });
     this.el['export-json'].addEventListener('click', () => download('structure.json', writeStructureText(this.history.doc.snapshot())));
     this.el['export-vox'].addEventListener('click', () => this.exportVox());
-    this.el['add-supports'].addEventListener('click', () => this.addSupports());
+    this.el['add-supports'].addEventListener('click', () => void this.addSupports());
+    this.el['remove-supports'].addEventListener('click', () => this.removeSupports());
     history.doc.onChange(() => this.scheduleCheck());
+    this.showSupports();
     this.el['clear'].addEventListener('click', () => {
       const n = this.history.doc.count;
-      this.history.execute(new ReplaceDesign('clear', { ...this.history.doc.capture(), voxels: new CellSet() }));
+      this.history.execute(new ReplaceDesign('clear', { ...this.history.doc.capture(), voxels: new CellSet(), supports: new CellSet() }));
       this.hooks.say(`cleared ${n} voxels (Ctrl+Z brings them back)`);
     });
   }
@@ -232,9 +234,9 @@ export class DesignPanel {
     return own ? { seed: s.seed, stations: s.stations, own } : { ...defaultLayout(s.voxels, 1, 1, true), own };
   }
 
-  /** Checks the design shortly after it changes (edits come in bursts); the supports' outline goes. */
+  /** Checks the design shortly after it changes (edits come in bursts); the supports' count at once. */
   private scheduleCheck(): void {
-    this.hooks.mark(null);
+    this.showSupports();
     if (this.checkTimer) clearTimeout(this.checkTimer);
     this.checkTimer = setTimeout(() => this.check(), 250);
   }
@@ -259,27 +261,52 @@ export class DesignPanel {
     list.hidden = false;
   }
 
-  /**
-   * Adds sacrificial supports (core plan/supports.ts) as one undoable command, with the seed and station
-   * they were made for, and outlines them until the next change; says why when it cannot.
-   */
-  private addSupports(): void {
-    const s = this.history.doc.snapshot();
-    if (s.voxels.length === 0) { this.hooks.say('nothing to support: the design has no voxels', true); return; }
-    const own = s.seed.length > 0 && s.stations.length > 0;
-    const r = addSupports({ target: s.voxels, seed: own ? s.seed : [], stations: own ? s.stations : [], gravity: true });
-    if (r.status !== 'ok') { this.hooks.say(r.message, true); return; }
-    if (r.added.length === 0) { this.hooks.say('no supports needed: every buildability rule holds'); return; }
-    let next: DesignState;
-    try { next = designState({ ...s, voxels: r.cells, seed: r.seed, stations: r.stations }); } catch (e) { this.hooks.say(`cannot add supports: ${(e as Error).message}`, true); return; }
-    this.history.execute(new ReplaceDesign(`add ${r.added.length} supports`, next));
-    this.hooks.mark(r.added);
-    this.hooks.say(`added ${r.added.length} support voxels, outlined in red (Ctrl+Z takes them away)`);
+  /** The Buildability section's count of support voxels; Remove supports only when there are some. */
+  private showSupports(): void {
+    const doc = this.history.doc, n = doc.supports.size;
+    this.el['build-supports'].textContent = n === 0 ? 'no support voxels' : `${n} of the ${doc.count} voxels are supports (orange): built with the rest, taken away by hand afterwards`;
+    (this.el['remove-supports'] as HTMLButtonElement).disabled = n === 0;
   }
 
+  /**
+   * Adds sacrificial supports (supportedDesign in design-jobs.ts, in the design worker) as one undoable
+   * command, with the seed and station they were checked on; says why when it cannot. A result that
+   * arrives after the design changed is dropped, and the status line says so.
+   */
+  private async addSupports(): Promise<void> {
+    const doc = this.history.doc, button = this.el['add-supports'] as HTMLButtonElement;
+    if (doc.count === 0) { this.hooks.say('nothing to support: the design has no voxels', true); return; }
+    const revision = doc.revision;
+    button.disabled = true;
+    this.hooks.say(`adding supports to ${doc.count} voxels…`);
+    let r: Awaited<ReturnType<DesignJobs['supports']>>;
+    try { r = await this.jobs.supports(doc.capture()); } finally { button.disabled = false; }
+    if (doc.revision !== revision) { this.hooks.say('Add supports: the design changed while they were worked out, so they were not added (click again)', true); return; }
+    if (!r.ok) { this.hooks.say(r.error, true); return; }
+    if (!r.value.design) { this.hooks.say('no supports needed: every buildability rule holds'); return; }
+    this.history.execute(new ReplaceDesign(`add ${r.value.added} supports`, r.value.design));
+    this.hooks.say(`added ${r.value.added} support voxels, drawn in orange (Ctrl+Z takes them away)`);
+  }
+
+  /** Takes every support voxel out of the design as one undoable command; the seed and stations stay. */
+  private removeSupports(): void {
+    const doc = this.history.doc, n = doc.supports.size;
+    if (n === 0) { this.hooks.say('no support voxels to remove'); return; }
+    const next = doc.capture();
+    doc.supports.forEach((x, y, z) => next.voxels.delete(x, y, z));
+    next.supports = new CellSet();
+    this.history.execute(new ReplaceDesign(`remove ${n} supports`, next));
+    this.hooks.say(`removed ${n} support voxels (Ctrl+Z brings them back)`);
+  }
+
+  /** Exports .vox, saying what the file keeps only in its LWKS chunk (the seed and stations). */
   private exportVox(): void {
+    const s = this.history.doc.snapshot();
     try {
-      download('structure.vox', writeVoxBytes(this.history.doc.snapshot()), 'application/octet-stream');
+      download('structure.vox', writeVoxBytes(s), 'application/octet-stream');
+      this.showError('file-error', null);
+      const note = voxLeavesOut(s);
+      this.hooks.say(`exported structure.vox${s.supports?.length ? ` (supports in orange, colour ${SUPPORT_COLOUR_INDEX})` : ''}${note ? `; ${note}` : ''}`);
     } catch (e) {
       // .vox models are at most 256 cells a side; say so instead of failing silently.
       this.showError('file-error', (e as Error).message);

@@ -12,11 +12,14 @@ export interface Command {
 /**
  * Adds and removes target voxels. Only the cells that actually change are remembered on the first
  * do(), so undo restores exactly the previous state even when some cells were already set.
- * Seed cells are never turned into target voxels.
+ * Seed cells are never turned into target voxels. A removed support voxel stops being a support, and
+ * undo makes it one again; an added voxel is an ordinary one.
  */
 export class EditVoxels implements Command {
   private added: number[] | null = null;
   private removed: number[] | null = null;
+  /** The removed cells that were supports. */
+  private removedSupports: number[] = [];
   constructor(readonly label: string, private readonly add: Vec3[], private readonly remove: Vec3[] = []) {}
 
   /** True when doing it would change nothing (callers skip pushing such commands). */
@@ -33,7 +36,12 @@ export class EditVoxels implements Command {
       for (const c of this.add) {
         if (!doc.seed.has(c[0], c[1], c[2]) && doc.voxels.add(c[0], c[1], c[2])) added.push(cellKey(c[0], c[1], c[2]));
       }
-      for (const c of this.remove) if (doc.voxels.delete(c[0], c[1], c[2])) removed.push(cellKey(c[0], c[1], c[2]));
+      for (const c of this.remove) {
+        if (!doc.voxels.delete(c[0], c[1], c[2])) continue;
+        const k = cellKey(c[0], c[1], c[2]);
+        removed.push(k);
+        if (doc.supports.delete(c[0], c[1], c[2])) this.removedSupports.push(k);
+      }
       this.added = added; this.removed = removed;
     } else {
       apply(doc, this.added, true); apply(doc, this.removed, false);
@@ -43,22 +51,25 @@ export class EditVoxels implements Command {
 
   undo(doc: DesignDocument): void {
     apply(doc, this.added ?? [], false); apply(doc, this.removed ?? [], true);
+    const c: Vec3 = [0, 0, 0];
+    for (const k of this.removedSupports) { keyCell(k, c); doc.supports.add(c[0], c[1], c[2]); }
     doc.changed();
   }
 }
 
-/** Adds (or removes) the cells of packed keys, which a first do() recorded. */
+/** Adds (or removes, supports included) the voxels of packed keys, which a first do() recorded. */
 function apply(doc: DesignDocument, keys: number[], add: boolean): void {
   const c: Vec3 = [0, 0, 0];
   for (const k of keys) {
     keyCell(k, c);
-    if (add) doc.voxels.add(c[0], c[1], c[2]); else doc.voxels.delete(c[0], c[1], c[2]);
+    if (add) doc.voxels.add(c[0], c[1], c[2]);
+    else { doc.voxels.delete(c[0], c[1], c[2]); doc.supports.delete(c[0], c[1], c[2]); }
   }
 }
 
 /**
- * Replaces the whole design (preset, f-rep, import, clear); undo brings the previous one back. Both
- * are kept as bit sets (DesignState), so do and undo copy bits, not cell lists.
+ * Replaces the whole design (preset, f-rep, import, clear, adding or removing supports); undo brings the
+ * previous one back. Both are kept as bit sets (DesignState), so do and undo copy bits, not cell lists.
  */
 export class ReplaceDesign implements Command {
   private before: DesignState | null = null;

@@ -5,27 +5,32 @@ import { DEFAULT_MAX_VOXELS } from '../../core/lattice/structure-file.ts';
 import { CellSet } from './cell-set.ts';
 import { CELL_LIMIT, designState, snapshotOf, type DesignState, type StationSpec } from './document.ts';
 import { readStructureText, readVoxBytes, writeStructureText, type Parsed } from './io.ts';
+import { addSupports } from '../../core/plan/supports.ts';
 
 /**
- * The design tab's heavy work (f-rep evaluation, reading and writing structure files) as jobs that run
- * in a worker (design.worker.ts), so that a design of a million voxels does not hold the page; and in
- * process in Node tests, with the same code.
+ * The design tab's heavy work (f-rep evaluation, reading and writing structure files, adding supports)
+ * as jobs that run in a worker (design.worker.ts), so that a design of a million voxels does not hold
+ * the page; and in process in Node tests, with the same code.
  */
 export type DesignJob =
   | { kind: 'frep'; text: string; lo: Vec3; hi: Vec3; pitch_mm: number; maxCells?: number }
   /** A structure file (.json) or, when the name ends with .vox, a MagicaVoxel model. */
   | { kind: 'read'; name: string; bytes: Uint8Array }
   /** The structure JSON text of a design (autosave). */
-  | { kind: 'write'; design: DesignData };
+  | { kind: 'write'; design: DesignData }
+  /** The design with sacrificial supports added (supportedDesign). */
+  | { kind: 'supports'; design: DesignData };
 
 /** A cell set as it crosses between threads: its box and its bit words (see VoxelGrid). */
 export interface GridData { min: Vec3; size: Vec3; bits: Uint32Array }
 /** A DesignState as it crosses between threads. */
-export interface DesignData { pitch_mm: number; voxels: GridData; seed: GridData; stations: StationSpec[] }
+export interface DesignData { pitch_mm: number; voxels: GridData; seed: GridData; stations: StationSpec[]; supports: GridData }
 
 export type JobResult =
   | { ok: true; design: DesignData }
   | { ok: true; text: string }
+  /** Supports added: how many, and the design with them (null when none were needed). */
+  | { ok: true; added: number; supported: DesignData | null }
   /** `column` (1-based) when the f-rep text is at fault there. */
   | { ok: false; error: string; column?: number };
 
@@ -33,11 +38,18 @@ const gridData = (s: CellSet): GridData => ({ min: [s.grid.ox, s.grid.oy, s.grid
 
 /** The state as data; its bit words are shared, not copied (post a capture(), transferring dataBuffers()). */
 export function toData(s: DesignState): DesignData {
-  return { pitch_mm: s.pitch_mm, voxels: gridData(s.voxels), seed: gridData(s.seed), stations: s.stations };
+  return { pitch_mm: s.pitch_mm, voxels: gridData(s.voxels), seed: gridData(s.seed), stations: s.stations, supports: gridData(s.supports) };
 }
 
 /** The buffers of a design's bits, to transfer with postMessage instead of copying them. */
-export function dataBuffers(d: DesignData): ArrayBuffer[] { return [d.voxels.bits.buffer as ArrayBuffer, d.seed.bits.buffer as ArrayBuffer]; }
+export function dataBuffers(d: DesignData): ArrayBuffer[] { return [d.voxels, d.seed, d.supports].map((g) => g.bits.buffer as ArrayBuffer); }
+
+/** The buffers a job's result transfers (its design's bits). */
+export function resultBuffers(r: JobResult): ArrayBuffer[] {
+  if (!r.ok) return [];
+  if ('design' in r) return dataBuffers(r.design);
+  return 'supported' in r && r.supported ? dataBuffers(r.supported) : [];
+}
 
 /** A state from data; throws RangeError when a box's words do not match its size (a malformed message). */
 export function fromData(d: DesignData): DesignState {
@@ -48,7 +60,7 @@ export function fromData(d: DesignData): DesignState {
     grid.recount();
     return new CellSet(grid);
   };
-  return { pitch_mm: d.pitch_mm, voxels: cells(d.voxels), seed: cells(d.seed), stations: d.stations };
+  return { pitch_mm: d.pitch_mm, voxels: cells(d.voxels), seed: cells(d.seed), stations: d.stations, supports: cells(d.supports) };
 }
 
 /**
@@ -64,9 +76,32 @@ export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, m
     const b = grid.bounds()!;
     const out = [...b.min, ...b.max].find((v) => Math.abs(v) > CELL_LIMIT);
     if (out !== undefined) return { ok: false, error: `f-rep: fills cells out to ${out}, outside the ±${CELL_LIMIT} cells the editor handles` };
-    return { ok: true, value: { pitch_mm, voxels: new CellSet(grid), seed: new CellSet(), stations: [] } };
+    return { ok: true, value: { pitch_mm, voxels: new CellSet(grid), seed: new CellSet(), stations: [], supports: new CellSet() } };
   } catch (e) {
     if (e instanceof FrepError) return { ok: false, error: e.message, column: e.column };
+    throw e;
+  }
+}
+
+/**
+ * The design with sacrificial supports (core plan/supports.ts) that make every buildability rule hold
+ * with gravity, on its own seed and stations, or, when it lacks either, on the default pad, which the
+ * result then carries (so that a plan uses the layout the supports were checked on). The new supports
+ * join those it has (`supports`); `added` 0 and `design` null when every rule holds already. An error
+ * (one line) when supports cannot make it buildable or the result spans too large a box.
+ */
+export function supportedDesign(s: DesignState): Parsed<{ added: number; design: DesignState | null }> {
+  const snap = snapshotOf(s);
+  if (snap.voxels.length === 0) return { ok: false, error: 'nothing to support: the design has no voxels' };
+  const own = snap.seed.length > 0 && snap.stations.length > 0;
+  const r = addSupports({ target: snap.voxels, seed: own ? snap.seed : [], stations: own ? snap.stations : [], gravity: true });
+  if (r.status !== 'ok') return { ok: false, error: r.message };
+  if (r.added.length === 0) return { ok: true, value: { added: 0, design: null } };
+  try {
+    const design = designState({ ...snap, voxels: r.cells, seed: r.seed, stations: r.stations, supports: (snap.supports ?? []).concat(r.added) });
+    return { ok: true, value: { added: r.added.length, design } };
+  } catch (e) {
+    if (e instanceof RangeError) return { ok: false, error: `cannot add supports: ${e.message}` };
     throw e;
   }
 }
@@ -74,6 +109,10 @@ export function frepDesign(text: string, lo: Vec3, hi: Vec3, pitch_mm: number, m
 /** Runs one job; bad content is an error result, never an exception. */
 export function runDesignJob(job: DesignJob): JobResult {
   if (job.kind === 'write') return { ok: true, text: writeStructureText(snapshotOf(fromData(job.design))) };
+  if (job.kind === 'supports') {
+    const r = supportedDesign(fromData(job.design));
+    return r.ok ? { ok: true, added: r.value.added, supported: r.value.design && toData(r.value.design) } : r;
+  }
   if (job.kind === 'frep') {
     const r = frepDesign(job.text, job.lo, job.hi, job.pitch_mm, job.maxCells);
     return r.ok ? { ok: true, design: toData(r.value) } : r;
@@ -129,6 +168,15 @@ export class DesignJobs {
     const design = toData(s);
     const r = await this.run({ kind: 'write', design }, dataBuffers(design));
     return r.ok ? ('text' in r ? { ok: true, value: r.text } : { ok: false, error: 'design worker: expected text' }) : r;
+  }
+
+  /** The design with supports added (supportedDesign), worked out off the page; `s` is handed over (take a capture()). */
+  async supports(s: DesignState): Promise<Parsed<{ added: number; design: DesignState | null }>> {
+    const design = toData(s);
+    const r = await this.run({ kind: 'supports', design }, dataBuffers(design));
+    if (!r.ok) return r;
+    if (!('supported' in r)) return { ok: false, error: 'design worker: expected a supported design' };
+    try { return { ok: true, value: { added: r.added, design: r.supported && fromData(r.supported) } }; } catch (e) { return { ok: false, error: (e as Error).message }; }
   }
 
   private design(r: JobResult): Parsed<DesignState> & { column?: number } {

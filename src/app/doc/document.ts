@@ -34,6 +34,8 @@ export interface DesignSnapshot {
   voxels: Vec3[];
   seed: Vec3[];
   stations: StationSpec[];
+  /** Which of `voxels` are sacrificial supports (the structure file's `supports` field); absent: none. */
+  supports?: Vec3[];
 }
 
 /**
@@ -46,31 +48,41 @@ export interface DesignState {
   voxels: CellSet;
   seed: CellSet;
   stations: StationSpec[];
+  /** The support voxels: a subset of `voxels`. */
+  supports: CellSet;
 }
 
 const copyStations = (list: StationSpec[]): StationSpec[] => list.map((s) => ({ id: s.id, supply: [...s.supply] as Vec3 }));
 
-/** A state as cell lists in layer order (z, then y, then x), stable across sessions. */
+/** A state as cell lists in layer order (z, then y, then x), stable across sessions; `supports` only when there are some. */
 export function snapshotOf(s: DesignState): DesignSnapshot {
-  return { pitch_mm: s.pitch_mm, voxels: s.voxels.cells(), seed: s.seed.cells(), stations: copyStations(s.stations) };
+  const snap: DesignSnapshot = { pitch_mm: s.pitch_mm, voxels: s.voxels.cells(), seed: s.seed.cells(), stations: copyStations(s.stations) };
+  if (s.supports.size) snap.supports = s.supports.cells();
+  return snap;
 }
 
-/** A snapshot as a state; throws RangeError when its cells spread over more than MAX_BOX_CELLS (cell-set.ts). */
+/**
+ * A snapshot as a state; throws RangeError when its cells spread over more than MAX_BOX_CELLS (cell-set.ts).
+ * Supports that are not among the voxels are left out (the readers refuse such files before this).
+ */
 export function designState(s: DesignSnapshot): DesignState {
-  return { pitch_mm: s.pitch_mm, voxels: CellSet.of(s.voxels), seed: CellSet.of(s.seed), stations: copyStations(s.stations) };
+  const voxels = CellSet.of(s.voxels);
+  return { pitch_mm: s.pitch_mm, voxels, seed: CellSet.of(s.seed), stations: copyStations(s.stations), supports: CellSet.of((s.supports ?? []).filter((c) => voxels.has(c[0], c[1], c[2]))) };
 }
 
 export type ChangeListener = (doc: DesignDocument) => void;
 
 /**
- * The design document: target voxels, seed voxels and pickup stations on the integer lattice.
- * Only commands (commands.ts) change it; every change bumps `revision` and notifies listeners once.
+ * The design document: target voxels, seed voxels, pickup stations on the integer lattice, and which
+ * target voxels are sacrificial supports (always a subset of the voxels: a removed voxel stops being
+ * one). Only commands (commands.ts) change it; every change bumps `revision` and notifies listeners once.
  */
 export class DesignDocument {
   pitch_mm = 101.6;
   readonly voxels = new CellSet();
   readonly seed = new CellSet();
   stations: StationSpec[] = [];
+  readonly supports = new CellSet();
   /** Increases on every change; views compare it to know whether to redraw. */
   revision = 0;
   private listeners: ChangeListener[] = [];
@@ -96,13 +108,13 @@ export class DesignDocument {
 
   /** A copy of the content as bit sets (cheap: see DesignState). */
   capture(): DesignState {
-    return { pitch_mm: this.pitch_mm, voxels: this.voxels.clone(), seed: this.seed.clone(), stations: copyStations(this.stations) };
+    return { pitch_mm: this.pitch_mm, voxels: this.voxels.clone(), seed: this.seed.clone(), stations: copyStations(this.stations), supports: this.supports.clone() };
   }
 
   /** Replaces the whole content with a copy of `s` without notifying; commands call changed() afterwards. */
   restore(s: DesignState): void {
     this.pitch_mm = s.pitch_mm;
-    this.voxels.assign(s.voxels); this.seed.assign(s.seed);
+    this.voxels.assign(s.voxels); this.seed.assign(s.seed); this.supports.assign(s.supports);
     this.stations = copyStations(s.stations);
   }
 

@@ -1,5 +1,5 @@
 import { parseStructureJson, stringifyStructure, StructureError, type StructureDoc } from '../../core/lattice/structure-file.ts';
-import { readVox, structureFromVox, voxFromStructure, writeVox, VoxError } from '../../core/lattice/vox.ts';
+import { readVox, structureFromVox, voxFromStructure, voxFromStructureLeavesOut, writeVox, VoxError } from '../../core/lattice/vox.ts';
 import { CELL_LIMIT, inCellRange, type DesignSnapshot } from './document.ts';
 import { MAX_BOX_CELLS } from './cell-set.ts';
 import { boundsOf } from '../../core/lattice/grid.ts';
@@ -22,11 +22,13 @@ export function designFromStructure(doc: StructureDoc): Parsed<DesignSnapshot> {
     const size = b ? [0, 1, 2].map((a) => b.max[a] - b.min[a] + 1) : [0];
     if (size.reduce((p, n) => p * n, 1) > MAX_BOX_CELLS) return { ok: false, error: `${name} span ${size.join('×')} cells, more than the ${MAX_BOX_CELLS} cells of box the editor holds` };
   }
-  return { ok: true, value: { pitch_mm: doc.pitch_mm, voxels: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] } };
+  return { ok: true, value: { pitch_mm: doc.pitch_mm, voxels: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [], ...(doc.supports?.length ? { supports: doc.supports } : {}) } };
 }
 
+/** The structure file of a design: its optional fields only when they hold something. */
 const asStructure = (s: DesignSnapshot): StructureDoc => ({
   pitch_mm: s.pitch_mm, voxels: s.voxels, ...(s.seed.length ? { seed: s.seed } : {}), ...(s.stations.length ? { stations: s.stations } : {}),
+  ...(s.supports?.length ? { supports: s.supports } : {}),
 });
 
 function guarded<T>(read: () => T, known: (e: unknown) => boolean): Parsed<T> {
@@ -50,3 +52,5 @@ export function readVoxBytes(bytes: Uint8Array): Parsed<DesignSnapshot> {
 
 export const writeStructureText = (s: DesignSnapshot): string => stringifyStructure(asStructure(s));
 export const writeVoxBytes = (s: DesignSnapshot): Uint8Array => writeVox(voxFromStructure(asStructure(s)));
+/** One line saying what of the design a .vox export shows only to latticework (its seed and stations), or null. */
+export const voxLeavesOut = (s: DesignSnapshot): string | null => voxFromStructureLeavesOut(asStructure(s));

@@ -8,7 +8,8 @@ import type { PlanProgress } from '../../core/plan/progress.ts';
 
 /** What the simulate tab asks the planner for. Times in seconds, lengths in mm. */
 export interface PlanRequest {
-  structure: DesignSnapshot;
+  /** The design; its supports are voxels like the others (the plan is of all voxels, as on the command line). */
+  structure: Omit<DesignSnapshot, 'supports'>;
   robots: number;
   /** Default stations (1–4) when the layout is 'default' or the design has no seed and stations. */
   stations: number;

@@ -35,10 +35,19 @@ export class VoxError extends Error {
 }
 
 /**
- * Our own chunk carrying what .vox cannot: the structure's origin, pitch, seed and stations, as UTF-8 JSON.
- * MagicaVoxel skips chunks it does not know.
+ * Our own chunk carrying what .vox cannot: the structure's origin, pitch, seed, stations and supports, as
+ * UTF-8 JSON. MagicaVoxel skips chunks it does not know (and does not write them back when it saves).
  */
 export const STRUCTURE_CHUNK = 'LWKS';
+
+/** Colour index of a structure's voxels in a written model: white in MagicaVoxel's default palette. */
+export const VOXEL_COLOUR_INDEX = 1;
+/**
+ * Colour index of its support voxels: orange (#ff6600) in MagicaVoxel's default palette, so they show
+ * there. Written only: reading takes which voxels are supports from the LWKS chunk, never from colours
+ * (a model from elsewhere uses its palette freely).
+ */
+export const SUPPORT_COLOUR_INDEX = 24;
 
 const MAGIC = 0x20584f56; // "VOX " little-endian
 
@@ -164,6 +173,7 @@ export function structureFromVox(file: VoxFile, opts: VoxReadOptions = {}): Stru
   };
   if (meta.seed) raw.seed = meta.seed;
   if (meta.stations) raw.stations = meta.stations;
+  if (meta.supports) raw.supports = meta.supports;
   try {
     return validateStructureDoc(raw, opts);
   } catch (e) {
@@ -174,8 +184,11 @@ export function structureFromVox(file: VoxFile, opts: VoxReadOptions = {}): Stru
 
 /**
  * A .vox file of a structure: one model over the voxels' bounding box (at most 256 cells per axis),
- * colour index 1, MagicaVoxel's default palette, and an LWKS chunk with the origin, pitch, seed and stations,
- * so that structureFromVox(voxFromStructure(doc)) equals doc.
+ * MagicaVoxel's default palette with the voxels in VOXEL_COLOUR_INDEX and the supports in
+ * SUPPORT_COLOUR_INDEX, and an LWKS chunk with the origin, pitch, seed, stations and supports, so that
+ * structureFromVox(voxFromStructure(doc)) equals doc. The seed and stations are not in the model
+ * (voxFromStructureLeavesOut says so in one line): a reader without LWKS would take seed voxels for
+ * part of the structure.
  */
 export function voxFromStructure(doc: StructureDoc): VoxFile {
   const v = doc.voxels;
@@ -189,16 +202,42 @@ export function voxFromStructure(doc: StructureDoc): VoxFile {
   }
   if (size.some((n) => n > 256)) throw new VoxError(`vox: structure spans ${size.join('×')} cells; .vox models hold at most 256 per axis`);
   const xyzi = new Uint8Array(4 * v.length);
-  v.forEach((c, i) => { xyzi[4 * i] = c[0] - min[0]; xyzi[4 * i + 1] = c[1] - min[1]; xyzi[4 * i + 2] = c[2] - min[2]; xyzi[4 * i + 3] = 1; });
+  v.forEach((c, i) => { xyzi[4 * i] = c[0] - min[0]; xyzi[4 * i + 1] = c[1] - min[1]; xyzi[4 * i + 2] = c[2] - min[2]; xyzi[4 * i + 3] = VOXEL_COLOUR_INDEX; });
+  if (doc.supports?.length) {
+    // The model's box index of each voxel, to find the supports' entries without a map of strings.
+    const at = new Map<number, number>();
+    v.forEach((c, i) => at.set(c[0] - min[0] + 256 * (c[1] - min[1] + 256 * (c[2] - min[2])), i));
+    for (const c of doc.supports) {
+      const i = at.get(c[0] - min[0] + 256 * (c[1] - min[1] + 256 * (c[2] - min[2])));
+      if (i !== undefined) xyzi[4 * i + 3] = SUPPORT_COLOUR_INDEX;
+    }
+  }
   const meta: Record<string, unknown> = { origin: min, pitch_mm: doc.pitch_mm };
   if (doc.seed) meta.seed = doc.seed;
   if (doc.stations) meta.stations = doc.stations;
+  if (doc.supports) meta.supports = doc.supports;
   return {
     version: 150,
     models: [{ size, xyzi }],
     palette: null,
     chunks: [{ id: 'MODEL', model: 0 }, { id: STRUCTURE_CHUNK, content: new TextEncoder().encode(JSON.stringify(meta)), children: new Uint8Array(0) }],
   };
+}
+
+/**
+ * One line for the user saying what of `doc` a .vox written by voxFromStructure shows only to latticework
+ * (its seed and stations live in the LWKS chunk, not in the model), naming the seed's cells; null when it
+ * has neither.
+ */
+export function voxFromStructureLeavesOut(doc: StructureDoc): string | null {
+  const seed = doc.seed ?? [], stations = doc.stations ?? [];
+  if (seed.length === 0 && stations.length === 0) return null;
+  const cells = seed.slice(0, 3).map((c) => `[${c.join(',')}]`).join(' ') + (seed.length > 3 ? ' …' : '');
+  const what = [
+    seed.length ? `the seed (${seed.length} voxel${seed.length === 1 ? '' : 's'}: ${cells})` : '',
+    stations.length ? `the station${stations.length === 1 ? '' : 's'} (${stations.map((s) => s.id).join(', ')})` : '',
+  ].filter(Boolean).join(' and ');
+  return `.vox keeps ${what} only in latticework's ${STRUCTURE_CHUNK} chunk, which MagicaVoxel does not show and drops when it saves`;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -231,7 +270,7 @@ function concat(parts: Uint8Array[]): Uint8Array {
   return out;
 }
 
-interface StructureMeta { origin: Vec3; pitch_mm?: unknown; seed?: unknown; stations?: unknown }
+interface StructureMeta { origin: Vec3; pitch_mm?: unknown; seed?: unknown; stations?: unknown; supports?: unknown }
 
 function readStructureChunk(file: VoxFile): StructureMeta {
   const c = file.chunks.find((e): e is VoxRawChunk => e.id === STRUCTURE_CHUNK && 'content' in e);
@@ -245,5 +284,5 @@ function readStructureChunk(file: VoxFile): StructureMeta {
   if (!Array.isArray(o) || o.length !== 3 || !o.every((n) => Number.isInteger(n))) {
     throw new VoxError(`vox: ${STRUCTURE_CHUNK} chunk: origin must be three integers`);
   }
-  return { origin: o as Vec3, pitch_mm: m.pitch_mm, seed: m.seed, stations: m.stations };
+  return { origin: o as Vec3, pitch_mm: m.pitch_mm, seed: m.seed, stations: m.stations, supports: m.supports };
 }
