@@ -18,7 +18,7 @@ import { ShapeError, shapeFromSpec } from '../core/lattice/shapes.ts';
 import {
   DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, type StructureDoc,
 } from '../core/lattice/structure-file.ts';
-import { VoxError, readVox, structureFromVox, voxFromStructure, writeVox } from '../core/lattice/vox.ts';
+import { VoxError, readVox, structureFromVox, voxFromStructure, voxFromStructureLeavesOut, writeVox } from '../core/lattice/vox.ts';
 import { addSupports, type SupportOptions } from '../core/plan/supports.ts';
 
 /** Bounds of `frep:` specs without --bounds: the 65³ cube of cells around the origin. */
@@ -72,13 +72,18 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
   return guard(cmd, () => shapeFromSpec(spec, { maxVoxels, pitch_mm }));
 }
 
-/** Writes a structure to FILE (.json or .vox by extension) or, without a file, as JSON to stdout. */
+/**
+ * Writes a structure to FILE (.json or .vox by extension) or, without a file, as JSON to stdout. For
+ * .vox, stderr says what only latticework's LWKS chunk keeps (the seed and stations).
+ */
 export function writeStructure(cmd: string, doc: StructureDoc, out?: string): void {
   if (out === undefined) { process.stdout.write(stringifyStructure(doc)); return; }
   const ext = extname(out).toLowerCase();
   if (ext !== '.json' && ext !== '.vox') throw new CliError(`${cmd}: --out ${out}: expected a .json or .vox file name`, 2);
   const data = ext === '.json' ? stringifyStructure(doc) : guard(cmd, () => writeVox(voxFromStructure(doc)));
   writeFileWhole(cmd, out, data);
+  const note = ext === '.vox' ? voxFromStructureLeavesOut(doc) : null;
+  if (note) process.stderr.write(`${cmd}: ${out}: ${note}\n`);
 }
 
 /**

@@ -3,7 +3,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { parseStructureJson } from '../../src/core/lattice/structure-file.ts';
-import { readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
+import { readVox, structureFromVox, SUPPORT_COLOUR_INDEX, VOXEL_COLOUR_INDEX } from '../../src/core/lattice/vox.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import { cli } from '../cli-run.ts';
 import { key, planProblems } from './helpers.ts';
@@ -29,6 +29,19 @@ describe('latticework shape --supports', () => {
     expect(plan.seed).toEqual(doc.seed);
     expect(planProblems(plan)).toEqual([]);
   }, 60_000);
+
+  it('writes the supports to .vox in their own colour and in the LWKS chunk, and says the seed and station are only there', async () => {
+    const out = join(dir, 'cat.vox');
+    const r = await cli('shape', 'tests/fixtures/vox/chr_cat.vox', '--supports', '--out', out);
+    expect(r.status).toBe(0);
+    expect(r.stderr).toMatch(new RegExp(String.raw`\nshape: ${out}: \.vox keeps the seed \(\d+ voxels: \[.*\) and the station \(S1\) only in latticework's LWKS chunk, which MagicaVoxel does not show and drops when it saves\nshape: wrote \d+ voxels to `));
+    const file = readVox(readFileSync(out));
+    const doc = structureFromVox(file);
+    expect(doc.voxels.length).toBe(563 + doc.supports!.length);
+    const colours = new Map<number, number>();
+    for (let i = 3; i < file.models[0].xyzi.length; i += 4) colours.set(file.models[0].xyzi[i], (colours.get(file.models[0].xyzi[i]) ?? 0) + 1);
+    expect(Object.fromEntries(colours)).toEqual({ [VOXEL_COLOUR_INDEX]: 563, [SUPPORT_COLOUR_INDEX]: doc.supports!.length });
+  });
 
   it('leaves a buildable structure as it is and says so', async () => {
     const plain = await cli('shape', 'cube:3');
