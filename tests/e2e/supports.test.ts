@@ -90,7 +90,9 @@ describe('Add supports in Chromium', () => {
 
     // The plan is of every voxel, supports included, on the seed and station they were checked on, and it verifies.
     await page.click('[data-tab=simulate]');
+    const planning = page.waitForFunction((m) => document.querySelector('#sim-message')?.textContent?.startsWith(`planning ${563 + m} voxels (${m} of them supports) with 1 robot…`), n);
     expect(await planInSimulate(page)).toMatch(/^planned in/);
+    await planning;
     expect(await page.textContent('#sim-stats td[data-stat=voxels]')).toBe(String(563 + n));
     const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
     expect(plan.target).toHaveLength(563 + n);

@@ -232,7 +232,9 @@ export class SimPanel {
     // the schedules it makes), then that fraction; the seconds count either way.
     progress.removeAttribute('value');
     const t0 = performance.now();
-    const what = `${request.structure.voxels.length} voxels with ${request.robots} robot${request.robots === 1 ? '' : 's'}`;
+    // Supports are built like the other voxels (the plan is of all of them), so they are counted in.
+    const supports = this.design.supports.size;
+    const what = `${request.structure.voxels.length} voxels${supports ? ` (${supports} of them supports)` : ''} with ${request.robots} robot${request.robots === 1 ? '' : 's'}`;
     let measured = '';
     const tick = () => this.say(`planning ${what}… ${measured}${formatDuration(Math.floor((performance.now() - t0) / 1000))} (Cancel stops it)`);
     tick();
