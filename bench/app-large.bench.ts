@@ -6,10 +6,8 @@
 import { mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type Page } from 'playwright-core';
-import { CHROMIUM_ARGS, CHROMIUM_PATH, ensureBuilt } from '../tests/e2e/build.ts';
-import { serveStatic } from '../tests/e2e/static-server.ts';
-import { longTasks } from './long-tasks.ts';
+import type { Page } from 'playwright-core';
+import { longTasks, withAppPage } from './long-tasks.ts';
 
 const sphereJson = (r: number): string => {
   const voxels: number[][] = [];
@@ -49,17 +47,7 @@ async function typeFrep(page: Page, text: string, r: number, z0: number): Promis
 const voxelCount = (page: Page): Promise<number> => page.evaluate(() => (window as any).__latticework.doc.count);
 
 export default async function bench(): Promise<void> {
-  const dist = process.env.LW_DIST ?? 'dist';
-  if (dist === 'dist') ensureBuilt();
-  const server = await serveStatic(dist);
-  const browser = await chromium.launch({ executablePath: CHROMIUM_PATH, args: CHROMIUM_ARGS });
-  const row = (what: string, voxels: number, t: { longest: number; total: number; wall: number }) =>
-    console.log(`| ${what} | ${voxels} | ${t.longest.toFixed(0)} | ${t.total.toFixed(0)} | ${t.wall.toFixed(0)} |`);
-  try {
-    const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-    const page = await ctx.newPage();
-    await page.goto(server.url);
-    await page.waitForFunction(() => (window as any).__latticework?.ready === true, null, { timeout: 120_000 });
+  await withAppPage(async (page, row) => {
     console.log('| step | voxels | longest task (ms) | long tasks, total (ms) | start to end of the last long task (ms) |');
     console.log('| --- | --- | --- | --- | --- |');
 
@@ -96,9 +84,5 @@ export default async function bench(): Promise<void> {
     }));
     row('f-rep Apply', await voxelCount(page), big);
     console.log(`STOP clicked 200 ms into that Apply: handled ${(await page.evaluate(() => (window as any).__stopEpoch) - clickedAt).toFixed(0)} ms after the click`);
-    await ctx.close();
-  } finally {
-    await browser.close();
-    await server.close();
-  }
+  });
 }

@@ -4,10 +4,8 @@
 import { mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type Page } from 'playwright-core';
-import { CHROMIUM_ARGS, CHROMIUM_PATH, ensureBuilt } from '../tests/e2e/build.ts';
-import { serveStatic } from '../tests/e2e/static-server.ts';
-import { longTasks } from './long-tasks.ts';
+import type { Page } from 'playwright-core';
+import { longTasks, withAppPage } from './long-tasks.ts';
 
 /** A ball of radius r with its centre at height zc: with zc > r it floats and every column under it needs supports. */
 const floatingBall = (r: number, zc: number): string => {
@@ -20,17 +18,7 @@ const voxelCount = (page: Page): Promise<number> => page.evaluate(() => (window 
 const untilCount = (page: Page, n: number): Promise<unknown> => page.waitForFunction((m) => (window as any).__latticework.doc.count === m, n, { timeout: 120_000 });
 
 export default async function bench(): Promise<void> {
-  const dist = process.env.LW_DIST ?? 'dist';
-  if (dist === 'dist') ensureBuilt();
-  const server = await serveStatic(dist);
-  const browser = await chromium.launch({ executablePath: CHROMIUM_PATH, args: CHROMIUM_ARGS });
-  const row = (what: string, voxels: number, t: { longest: number; total: number; wall: number }) =>
-    console.log(`| ${what} | ${voxels} | ${t.longest.toFixed(0)} | ${t.total.toFixed(0)} | ${t.wall.toFixed(0)} |`);
-  try {
-    const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-    const page = await ctx.newPage();
-    await page.goto(server.url);
-    await page.waitForFunction(() => (window as any).__latticework?.ready === true, null, { timeout: 120_000 });
+  await withAppPage(async (page, row) => {
     const file = join(mkdtempSync(join(tmpdir(), 'lw-')), 'ball.json');
     writeFileSync(file, floatingBall(17, 20));
     await page.setInputFiles('#import', file);
@@ -55,9 +43,5 @@ export default async function bench(): Promise<void> {
       row('Remove supports', n, await longTasks(page, async () => { await page.click('#remove-supports'); await untilCount(page, n); }));
       row('undo Remove supports', m, await longTasks(page, async () => { await page.keyboard.press('Control+z'); await untilCount(page, m); }));
     }
-    await ctx.close();
-  } finally {
-    await browser.close();
-    await server.close();
-  }
+  });
 }
