@@ -80,6 +80,12 @@ describe('Add supports in Chromium', () => {
     expect(file.voxels).toHaveLength(563 + n);
     expect(file.seed).toHaveLength(seed);
     expect(file.stations).toHaveLength(1);
+    // Opened again (after a Clear), the file's supports field makes them supports.
+    await page.click('#clear');
+    expect(await lw()).toEqual({ voxels: 0, supports: 0 });
+    await page.setInputFiles('#import', 'artifacts/supported-cat.json');
+    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('imported supported-cat.json'));
+    expect(await lw()).toEqual({ voxels: 563 + n, supports: n });
     // .vox: the supports in their colour, and a line on what MagicaVoxel does not show; imported back, they are supports.
     const [vox] = await Promise.all([page.waitForEvent('download'), page.click('#export-vox')]);
     expect(await page.textContent('#status')).toMatch(new RegExp(String.raw`exported structure\.vox \(supports in orange, colour 24\); \.vox keeps the seed \(${seed} voxels: .*\) and the station \(S1\) only in latticework's LWKS chunk, which MagicaVoxel does not show and drops when it saves$`));
