@@ -2,7 +2,7 @@ import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { VOXLoader } from 'three/examples/jsm/loaders/VOXLoader.js';
 import {
-  STRUCTURE_CHUNK, VoxError, readVox, structureFromVox, voxCells, voxFromStructure, writeVox, type VoxFile,
+  STRUCTURE_CHUNK, SUPPORT_COLOUR_INDEX, VOXEL_COLOUR_INDEX, VoxError, readVox, structureFromVox, voxCells, voxFromStructure, writeVox, type VoxFile,
 } from '../../src/core/lattice/vox.ts';
 import { parseStructureJson, type StructureDoc } from '../../src/core/lattice/structure-file.ts';
 
@@ -50,20 +50,22 @@ describe('.vox reader and writer', () => {
     expect(Buffer.from(writeVox(readVox(bytes))).equals(Buffer.from(bytes))).toBe(true);
   });
 
-  it('round-trips a structure exactly, including negative cells, seed, stations and pitch', () => {
+  it('round-trips a structure exactly, including negative cells, seed, stations, supports and pitch', () => {
     const doc: StructureDoc = parseStructureJson(JSON.stringify({
       format: 'latticework/structure', version: 1, pitch_mm: 75,
       voxels: [[0, 0, 0], [1, 0, 0], [1, 0, 1], [-2, 5, 3]],
       seed: [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]],
       stations: [{ id: 'S1', supply: [-4, 0, 0] }],
+      supports: [[-2, 5, 3], [1, 0, 0]],
     }));
     const bytes = writeVox(voxFromStructure(doc));
     const back = structureFromVox(readVox(bytes));
     expect(back).toEqual(doc);
-    // And three.js reads what we write.
+    // And three.js reads what we write: the supports (voxels 1 and 3, in the model's order) in their colour.
     const three = new VOXLoader().parse(bytes.buffer as ArrayBuffer);
     expect(three.chunks[0].size).toEqual({ x: 4, y: 6, z: 4 });
     expect(three.chunks[0].data.length).toBe(16);
+    expect([3, 7, 11, 15].map((i) => three.chunks[0].data[i])).toEqual([VOXEL_COLOUR_INDEX, SUPPORT_COLOUR_INDEX, VOXEL_COLOUR_INDEX, SUPPORT_COLOUR_INDEX]);
   });
 
   it('writes several models with a PACK chunk and reads them back', () => {
@@ -98,5 +100,9 @@ describe('.vox reader and writer', () => {
     const bad = writeVox({ version: 150, palette: null, models: [{ size: [1, 1, 1], xyzi: new Uint8Array(0) }],
       chunks: [{ id: 'MODEL', model: 0 }, { id: STRUCTURE_CHUNK, content: new TextEncoder().encode('{'), children: new Uint8Array(0) }] });
     expect(() => structureFromVox(readVox(bad))).toThrow(`vox: ${STRUCTURE_CHUNK} chunk is not JSON`);
+    const meta = (m: object) => writeVox({ version: 150, palette: null, models: [{ size: [1, 1, 1], xyzi: Uint8Array.from([0, 0, 0, 1]) }],
+      chunks: [{ id: 'MODEL', model: 0 }, { id: STRUCTURE_CHUNK, content: new TextEncoder().encode(JSON.stringify(m)), children: new Uint8Array(0) }] });
+    expect(() => structureFromVox(readVox(meta({ origin: [0, 0, 0], supports: [[0, 0, 1]] })))).toThrow('vox: supports[0]: cell [0,0,1] is not one of the voxels');
+    expect(() => structureFromVox(readVox(meta({ origin: [0, 0, 0], supports: 'all' })))).toThrow(/^vox: supports: expected an array of cells/);
   });
 });
