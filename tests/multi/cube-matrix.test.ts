@@ -1,7 +1,11 @@
 import { describe, expect, it } from 'vitest';
 import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { scheduleMulti } from '../../src/core/plan/multi/scheduler.ts';
 import { planDocOf } from '../../src/core/plan/planfile.ts';
+import { sequenceOf } from '../../src/core/plan/sequence.ts';
+import { planProblems } from '../plan/helpers.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 
 // Issue 5's "done means": 5³ and 10³ cubes with 2, 4 and 8 robots and 1–4 stations all complete and
@@ -32,10 +36,16 @@ describe('multi-robot construction: every cube case of issue 5 finishes', () => 
 
   it('16 robots at one station build a 10³ cube, untangling their queue at the station by parking, and the plan verifies', () => {
     // Beyond the issue's cases: with the sweeps, robots queued beside the supply block each other's
-    // picks for longer than the no-progress count allowed while the ones in the way parked.
-    const p = planMulti({ pitch_mm: 101.6, gravity: true, target: cube(10).voxels, seed: [], stations: [] }, { robots: 16, stations: 1, maxMs: 120_000 });
-    expect(p.report.status).toBe('complete');
-    expect(verifyPlan(planDocOf(p.header, p.log)).problems.map(formatProblem)).toEqual([]);
-    expect(p.report.ratio_to_column_bound).toBeGreaterThanOrEqual(1);
+    // picks for longer than the no-progress count allowed while the ones in the way parked. Scheduled
+    // with all 16 building (planMulti leaves the robots beyond what one station can serve at their
+    // starts), in the stepped front with planMulti's candidate counts.
+    const target = cube(10).voxels;
+    const lay = defaultLayout(target, 1, 16, true);
+    const groups = sequenceOf('stepped', { target, seed: lay.seed, pickup: lay.stations[0].supply, gravity: true }).rank!;
+    const res = scheduleMulti({ target, seed: lay.seed, stations: lay.stations, robots: lay.robots, gravity: true, groups, candidates: [4, 8, 2], maxMs: 120_000 });
+    expect(res.reason).toBe('');
+    expect(res.status).toBe('complete');
+    expect(new Set(Array.from(res.log.robot.subarray(0, res.log.length))).size).toBe(16);
+    expect(planProblems(planDocOf(res.header, res.log))).toEqual([]);
   }, 180_000);
 });

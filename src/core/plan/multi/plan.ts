@@ -4,11 +4,12 @@ import { checkBuildability, reachProblems } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
-import type { BuildSpec } from '../spec.ts';
+import { manhattan, type BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
+import { bodyCells } from '../../robot/pose.ts';
 import { chooseLayout } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
-import { mergeLogs, regionAt, splitBuild, type LogData, type Partition } from './split.ts';
+import { mergeLogs, regionAt, splitBuild, stationCrews, type LogData, type Partition } from './split.ts';
 import { ProgressMeter, type ProgressHook } from '../progress.ts';
 
 /**
@@ -157,6 +158,8 @@ const REGION_SEQUENCE: SequenceName = 'stepped';
 interface Build {
   target: readonly Vec3[]; seed: readonly Vec3[]; stations: readonly Station[]; robots: readonly RobotStart[];
   gravity: boolean; pitch_mm: number; keepOut?: (x: number, y: number) => boolean;
+  /** Cells BLOCKED for the scheduler (MultiInput.obstacles): the robots that do not build, the seed left out (crewBuild). */
+  obstacles?: readonly Vec3[];
 }
 /** How to schedule: the MultiOptions that reach the scheduler. */
 export type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & { timing: TimingTable };
@@ -172,7 +175,10 @@ interface Scheduled {
  * Schedules a build in the build orders MultiOptions.sequence describes, within the clock's `endMs`, and
  * keeps the best schedule.
  */
-function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => number, meter: ProgressMeter): Scheduled {
+function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => number, meter: ProgressMeter): Scheduled {
+  // Robots beyond what can work are left out of the scheduler's world altogether (crewOf).
+  const crew = crewOf(whole);
+  const b = crew ? crewBuild(whole, crew) : whole;
   const R = b.robots.length;
   // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
   // times, the portfolio, keeping the shortest complete schedule; above that the pyramid where it was
@@ -211,7 +217,7 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
         const next = scheduleMulti({
           target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
           timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, onPlaced: (n) => meter.placed(n),
+          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, obstacles: b.obstacles, onPlaced: (n) => meter.placed(n),
         });
         meter.end();
         searches += next.searches; expansions += next.expansions;
@@ -245,7 +251,70 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
       if (got.status === 'complete') ok = a; else fail = a;
     }
   }
+  if (crew) restoreCrew(whole, crew, best!.res);
   return { ...best!, searches, expansions, actives };
+}
+
+/**
+ * The robots that build (indices into b.robots, in order), or null when every robot does: at each
+ * station the robots nearest its supply (each robot counted at its nearest station, Manhattan from its
+ * back foot; ties by index), as many as `stationCrews` says can work there (split.ts); a robot within a
+ * cell of the target's bounding box always builds (it may stand where a voxel goes). The others stay
+ * at their starts for the whole plan: with 1 024 robots on a 3³ cube they all used to walk in from a
+ * pad 2 051 cells long and queue at its one station (more than 2 minutes of planning for 24 of 27
+ * voxels, 381× the bound).
+ */
+function crewOf(b: Build): number[] | null {
+  const caps = stationCrews(b.target, b.stations);
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const c of b.target) for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - 1); hi[a] = Math.max(hi[a], c[a] + 1); }
+  const inside = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
+  const dist = (r: number, s: number) => manhattan(b.robots[r].start.back.cell, b.stations[s].supply);
+  const at: number[][] = b.stations.map(() => []);
+  const builds = new Uint8Array(b.robots.length);
+  b.robots.forEach((r, i) => {
+    if (inside(r.start.back.cell) || inside(r.start.front.cell)) { builds[i] = 1; return; }
+    let s = 0;
+    for (let t = 1; t < b.stations.length; t++) if (dist(i, t) < dist(i, s)) s = t;
+    at[s].push(i);
+  });
+  at.forEach((rs, s) => { rs.sort((p, q) => dist(p, s) - dist(q, s) || p - q); for (const r of rs.slice(0, caps[s])) builds[r] = 1; });
+  const crew = [...builds.keys()].filter((r) => builds[r]);
+  return crew.length < b.robots.length ? crew : null;
+}
+
+/** Cells a crew build keeps of the seed beyond the bounding box of its target, supplies and builders' feet (room to turn at a pad's end). */
+const CREW_SEED_MARGIN = 2;
+
+/**
+ * The build as the scheduler sees it with only `crew` building: those robots; the seed within
+ * CREW_SEED_MARGIN cells of the bounding box of the target, the supplies and the builders' feet (a
+ * pad for 1 024 robots is 2 051 cells long: every flood and field of the scheduler would cover it); the
+ * other robots' body cells and the seed left out as obstacles, so no builder ever touches them.
+ */
+function crewBuild(b: Build, crew: readonly number[]): Build {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const grow = (c: readonly number[]) => { for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - CREW_SEED_MARGIN); hi[a] = Math.max(hi[a], c[a] + CREW_SEED_MARGIN); } };
+  for (const c of b.target) grow(c);
+  for (const s of b.stations) grow(s.supply);
+  for (const r of crew) { grow(b.robots[r].start.back.cell); grow(b.robots[r].start.front.cell); }
+  const kept = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
+  const builds = new Set(crew);
+  const obstacles = b.seed.filter((c) => !kept(c));
+  b.robots.forEach((r, i) => { if (!builds.has(i)) obstacles.push(...bodyCells(r.start)); });
+  return { ...b, seed: b.seed.filter(kept), robots: crew.map((r) => b.robots[r]), obstacles: [...(b.obstacles ?? []), ...obstacles] };
+}
+
+/**
+ * A crew build's schedule as the whole build's, in place: robot indices of its motions mapped back,
+ * the header's seed and robots the whole build's, every robot that did not build at its start.
+ */
+function restoreCrew(whole: Build, crew: readonly number[], res: MultiResult): void {
+  for (let i = 0; i < res.log.length; i++) res.log.robot[i] = crew[res.log.robot[i]];
+  res.header.seed = whole.seed.map((c) => [c[0], c[1], c[2]]);
+  res.header.robots = whole.robots.map((r) => ({ id: r.id, start: r.start }));
+  const end = new Map(res.robots.map((r) => [r.id, r]));
+  res.robots = whole.robots.map((r) => end.get(r.id) ?? { id: r.id, pose: r.start, carrying: false, freeS: 0 });
 }
 
 /**

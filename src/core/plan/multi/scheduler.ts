@@ -54,6 +54,12 @@ export interface MultiInput {
    * no foot, body or swept cell goes there (another station's region of a split build, split.ts).
    */
   keepOut?: (x: number, y: number) => boolean;
+  /**
+   * Cells that hold something that never moves, BLOCKED where they fall in the box: robots that do not
+   * build (their body cells) and seed voxels left out of the scheduler's world (planMulti's crew,
+   * plan.ts). Never a target cell.
+   */
+  obstacles?: readonly Vec3[];
   /** Called after each placement with the voxels placed so far (planMulti's progress, progress.ts); it must be cheap. */
   onPlaced?: (placed: number) => void;
 }
@@ -143,6 +149,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const nxy = occ.nx * occ.ny;
     for (let i = 0; i < nxy; i++) if (input.keepOut(occ.ox + i % occ.nx, occ.oy + Math.floor(i / occ.nx))) for (let j = i; j < occ.cells.length; j += nxy) occ.cells[j] = BLOCKED;
   }
+  for (const c of input.obstacles ?? []) if (occ.inBounds(c[0], c[1], c[2])) occ.cells[occ.index(c[0], c[1], c[2])] = BLOCKED;
   const world = new RobotWorld(occ, timing);
   const size = occ.cells.length;
   const table = new ReservationTable(size + S);

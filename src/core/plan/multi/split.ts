@@ -163,6 +163,33 @@ function nearestStation(stations: readonly Station[], c: Vec3): number {
 const STATION_PER_VOXEL = 10.5, QUEUE_NORM = 4;
 
 /**
+ * Robots per station beyond which more cannot work, in multiples of the count at which the work
+ * estimate's walk over the robots equals its station's queue (walk / (STATION_PER_VOXEL · voxels)),
+ * and at least CREW_MIN (what split regions and issue 5's cases run: 16 robots at four stations).
+ * Measured (makespan by robots, 2 cores; docs/multi-robot.md "Many robots"), the shortest plans came
+ * at 2.25–2.6 times that count: 10³ at four stations (count 1.78) 12 robots 16 430 s, 16 15 200 s,
+ * 20 16 000 s, 24 16 020 s; 10³ at one station (2.61) 4 robots 54 770 s, 6 53 480 s, 8 55 310 s,
+ * 16 77 270 s; 5³ at one (1.52) 3 robots 5 360 s, 4 5 330 s, 8 7 020 s; 3³ at one (1.14) 2 robots
+ * 1 220 s, 4 1 600 s. At 2.5 the estimate's makespan is within 0.7 % of the queue alone.
+ */
+const CREW_PER_BALANCE = 2.5, CREW_MIN = 4;
+
+/**
+ * How many robots can work at each station (by station index): each target voxel counted at its
+ * nearest station (Manhattan from the supply), the walk there (twice the distance plus 2, as in the
+ * work estimate) over its station's queue (STATION_PER_VOXEL a voxel), times CREW_PER_BALANCE,
+ * rounded up, at least CREW_MIN. A station no voxel is nearest gets CREW_MIN. Stations must not be empty.
+ */
+export function stationCrews(target: readonly Vec3[], stations: readonly Station[]): number[] {
+  const walk = new Float64Array(stations.length), voxels = new Float64Array(stations.length);
+  for (const c of target) {
+    const s = nearestStation(stations, c);
+    walk[s] += 2 * manhattan(c, stations[s].supply) + 2; voxels[s]++;
+  }
+  return Array.from(walk, (w, s) => Math.max(CREW_MIN, voxels[s] > 0 ? Math.ceil(CREW_PER_BALANCE * w / (STATION_PER_VOXEL * voxels[s])) : 0));
+}
+
+/**
  * Estimated work of the regions (STATION_PER_VOXEL): over a region's voxels, the walk, twice the
  * Manhattan distance (cells) from its station's supply plus 2 (the pick and the place), divided by its
  * robots, joined with its station's queue, STATION_PER_VOXEL a voxel. For a set of stations sharing
