@@ -102,7 +102,10 @@ export interface MultiReport {
   voxels: number;
   placed: number;
   robots: number;
-  /** Robots that build (the others stay at their starts): fewer than `robots` when only that completed. */
+  /**
+   * Robots that build (the others stay at their starts, with no motions): fewer than `robots` when more
+   * cannot work at the stations (stationCrews, split.ts) or when only fewer completed.
+   */
   active_robots: number;
   stations: number;
   makespan_s: number;
@@ -194,10 +197,15 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
   // Small builds plan every order; larger ones stop at the first that completes.
   meter.expect(N, small ? orders.length : 1);
   let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
-  /** Schedules the build with the first `active` robots building, in each build order in turn; the best of them. */
+  /**
+   * Schedules the build with the first `active` robots building (the others left out as crewBuild
+   * does), in each build order in turn; the best of them.
+   */
   const withActive = (active: number): MultiResult => {
     let mine: MultiResult | null = null;
     actives.push(active);
+    const firsts = active < R ? [...Array(active).keys()] : null;
+    const sub = firsts ? crewBuild(b, firsts) : b;
     for (const sequence of lastOrders) {
       if (!orders.includes(sequence) && mine?.status === 'complete') break;
       const seq = sequenceOf(sequence, { target: b.target, seed: b.seed, pickup: b.stations[0].supply, pickups: b.stations.map((s) => s.supply), gravity: b.gravity });
@@ -215,11 +223,12 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
       for (let first = 0; first < CANDIDATES.length; first++) {
         meter.begin(sequence, N);
         const next = scheduleMulti({
-          target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
-          timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, obstacles: b.obstacles, onPlaced: (n) => meter.placed(n),
+          target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, pitch_mm: sub.pitch_mm,
+          timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
+          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles, onPlaced: (n) => meter.placed(n),
         });
         meter.end();
+        if (firsts) restoreCrew(b, firsts, next);
         searches += next.searches; expansions += next.expansions;
         if (!res || better(next, res)) res = next;
         if (next.status === 'complete' || next.status === 'deadline') break;
@@ -231,7 +240,7 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
     return mine!;
   };
   // Small builds that no order completes with every robot are planned again with fewer robots building
-  // (the others stay parked at their starts): where the front is small, robots that cannot help wall in
+  // (the others stay at their starts): where the front is small, robots that cannot help wall in
   // the few placements left (pyramid:8's last 4×4 voxels in the stepped front with 4 robots). Halving
   // down to one until a count completes, then halving the gap to the smallest count that did not, for
   // the most robots that complete (more share the walking; the shortest complete schedule is kept).
@@ -256,8 +265,8 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
 }
 
 /**
- * The robots that build (indices into b.robots, in order), or null when every robot does: at each
- * station the robots nearest its supply (each robot counted at its nearest station, Manhattan from its
+ * The robots that build (indices into b.robots, in order), or null when every robot does (no more
+ * robots than the stations can serve together): at each station the robots nearest its supply (each robot counted at its nearest station, Manhattan from its
  * back foot; ties by index), as many as `stationCrews` says can work there (split.ts); a robot within a
  * cell of the target's bounding box always builds (it may stand where a voxel goes). The others stay
  * at their starts for the whole plan: with 1 024 robots on a 3³ cube they all used to walk in from a
@@ -266,6 +275,10 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
  */
 function crewOf(b: Build): number[] | null {
   const caps = stationCrews(b.target, b.stations);
+  // Robots pick at any station, and on small shapes a pad's robots can stand nearer another pad's
+  // supply (a 3-wide plate's −y pad is nearer +x's supply): while the stations together can serve
+  // every robot, all build.
+  if (b.robots.length <= caps.reduce((a, c) => a + c, 0)) return null;
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   for (const c of b.target) for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - 1); hi[a] = Math.max(hi[a], c[a] + 1); }
   const inside = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
@@ -529,7 +542,8 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
  * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
  * nothing; and in a second build order by default; on small builds that none completes, in the stepped
- * pyramid last and then with fewer robots building, `report.active_robots`; searches, expansions and
+ * pyramid last and then with fewer robots building, `report.active_robots`; robots beyond what the
+ * stations can serve stay at their starts throughout, crewOf; searches, expansions and
  * planning time count every schedule made). Large builds with enough robots per station are split among the stations (split.ts) and
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason

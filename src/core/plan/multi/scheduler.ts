@@ -35,12 +35,6 @@ export interface MultiInput {
    * when empty) [4]; counts below 1 count as 1.
    */
   candidates?: readonly number[];
-  /**
-   * Robots that build: the first `active` of `robots` (default all); the others stay where they start
-   * for the whole plan, like robots parked there (planMulti's last resort on small shapes, where robots
-   * that cannot help block the few placements left).
-   */
-  active?: number;
   /** Node expansions per search. Default 200 000. */
   maxExpansions?: number;
   /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
@@ -170,8 +164,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const supplyIdx = Int32Array.from(input.stations, (s) => occ.index(s.supply[0], s.supply[1], s.supply[2]));
   const poseOf = new Int32Array(R), home = new Int32Array(R);
   const freeT = new Float64Array(R);
-  const active = Math.min(R, input.active ?? R);
-  freeT.fill(Infinity, active);
   const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
   const failed = new Uint8Array(R);
   /** Whether a robot stands where it walked to wait for its voxel in the end game (stageGoal): it does not park. */
@@ -599,7 +591,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       if (world.reaches(leftBuf, np, oneCell, accessBudget) === true) watched.push(w);
     }
     builders = 0;
-    for (let q = 0; q < active; q++) if (builds(q, poseOf[q], -1)) builders++;
+    for (let q = 0; q < R; q++) if (builds(q, poseOf[q], -1)) builders++;
   };
   /**
    * Whether robot q at `pose` can still build: it reaches a placement of a voxel left but `except` (robots
@@ -618,7 +610,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const need = Math.min(2, builders, N - placed - 1);
     const cell = targetIdx[v];
     let n = 0;
-    for (let q = 0; q < active && n < need; q++) if (q !== r && builds(q, poseOf[q], cell)) n++;
+    for (let q = 0; q < R && n < need; q++) if (q !== r && builds(q, poseOf[q], cell)) n++;
     if (n >= need) return ok;
     if (n + 1 < need) return [];
     // r has placed its voxel: it builds on only from a pose it can get back to parking from.
@@ -868,7 +860,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /** Building robots other than r that can still get back to parking on the committed structure (other robots ignored). */
   const freeRobots = (r: number): number => {
     let n = 0;
-    for (let q = 0; q < active; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
+    for (let q = 0; q < R; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
     return n;
   };
   /**
