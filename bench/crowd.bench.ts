@@ -1,7 +1,7 @@
 // Multi-robot builds with many more robots than can work (issue 5, docs/multi-robot.md "Many robots"):
 // planning time and makespan when most robots stay at their starts. Targets (2-core machine): cube:3
 // with 1 024 robots and cube:5 with 64 in a few seconds, cube:10 with 256 well under a minute.
-// MULTI_CROWD_CASES (default 3/1024/1,5/64/1,10/256/1,10/256/4: side/robots/stations), MULTI_CROWD_MAX_S
+// CROWD_BENCH_CASES (default 3/1024/1,5/64/1,10/256/1,10/256/4: side/robots/stations), CROWD_BENCH_MAX_S
 // (per run, default 120). Plans the way `latticework plan` does; every plan is checked by the verifier;
 // cpu_s is the CPU time of every thread.
 import { loadavg } from 'node:os';
@@ -11,8 +11,8 @@ import { planDocOf } from '../src/core/plan/planfile.ts';
 import { verifyPlan } from '../src/core/plan/verify.ts';
 
 export default async function (): Promise<void> {
-  const cases = (process.env.MULTI_CROWD_CASES ?? '3/1024/1,5/64/1,10/256/1,10/256/4').split(',').map((c) => c.split('/').map(Number));
-  const maxMs = 1000 * Number(process.env.MULTI_CROWD_MAX_S ?? 120);
+  const cases = (process.env.CROWD_BENCH_CASES ?? '3/1024/1,5/64/1,10/256/1,10/256/4').split(',').map((c) => c.split('/').map(Number));
+  const maxMs = 1000 * Number(process.env.CROWD_BENCH_MAX_S ?? 120);
   console.log('side  robots stations  building  status    placed/voxels  planning_s  cpu_s  makespan_h  ratio  searches  expansions  movers  verified  load');
   for (const [side, robots, stations] of cases) {
     const doc = shapeFromSpec(`cube:${side}`, { maxVoxels: 1_000_000 });
