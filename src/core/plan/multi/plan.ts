@@ -225,7 +225,8 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
         const next = scheduleMulti({
           target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, pitch_mm: sub.pitch_mm,
           timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles, onPlaced: (n) => meter.placed(n),
+          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles,
+          onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
         });
         meter.end();
         if (firsts) restoreCrew(b, firsts, next);
@@ -471,7 +472,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   if (counted < 0) meter.phase('bound');
   const bound = counted >= 0 ? { bound_s: counted, column_s: counted } : lowerBound({
     target: spec.target, seed, supplies: stations.map((s) => s.supply), gravity: spec.gravity, robots: R, starts: robots.map((r) => r.start),
-    moveS, pickS, placeS,
+    moveS, pickS, placeS, onExpanded: (n) => meter.expanded(n),
   });
   let reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
