@@ -35,12 +35,6 @@ export interface MultiInput {
    * when empty) [4]; counts below 1 count as 1.
    */
   candidates?: readonly number[];
-  /**
-   * Robots that build: the first `active` of `robots` (default all); the others stay where they start
-   * for the whole plan, like robots parked there (planMulti's last resort on small shapes, where robots
-   * that cannot help block the few placements left).
-   */
-  active?: number;
   /** Node expansions per search. Default 200 000. */
   maxExpansions?: number;
   /** Wall-clock budget for the whole schedule, ms. Default 60 000. */
@@ -54,6 +48,12 @@ export interface MultiInput {
    * no foot, body or swept cell goes there (another station's region of a split build, split.ts).
    */
   keepOut?: (x: number, y: number) => boolean;
+  /**
+   * Cells that hold something that never moves, BLOCKED where they fall in the box: robots that do not
+   * build (their body cells) and seed voxels left out of the scheduler's world (planMulti's crew,
+   * plan.ts). Never a target cell.
+   */
+  obstacles?: readonly Vec3[];
   /** Called after each placement with the voxels placed so far (planMulti's progress, progress.ts); it must be cheap. */
   onPlaced?: (placed: number) => void;
   /** Called after each path search with its expansions (the progress heartbeat while nothing is placed); it must be cheap. */
@@ -145,6 +145,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const nxy = occ.nx * occ.ny;
     for (let i = 0; i < nxy; i++) if (input.keepOut(occ.ox + i % occ.nx, occ.oy + Math.floor(i / occ.nx))) for (let j = i; j < occ.cells.length; j += nxy) occ.cells[j] = BLOCKED;
   }
+  for (const c of input.obstacles ?? []) if (occ.inBounds(c[0], c[1], c[2])) occ.cells[occ.index(c[0], c[1], c[2])] = BLOCKED;
   const world = new RobotWorld(occ, timing);
   const size = occ.cells.length;
   const table = new ReservationTable(size + S);
@@ -165,8 +166,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const supplyIdx = Int32Array.from(input.stations, (s) => occ.index(s.supply[0], s.supply[1], s.supply[2]));
   const poseOf = new Int32Array(R), home = new Int32Array(R);
   const freeT = new Float64Array(R);
-  const active = Math.min(R, input.active ?? R);
-  freeT.fill(Infinity, active);
   const carrying = new Int8Array(R), station = new Int32Array(R).fill(-1);
   const failed = new Uint8Array(R);
   /** Whether a robot stands where it walked to wait for its voxel in the end game (stageGoal): it does not park. */
@@ -595,7 +594,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       if (world.reaches(leftBuf, np, oneCell, accessBudget) === true) watched.push(w);
     }
     builders = 0;
-    for (let q = 0; q < active; q++) if (builds(q, poseOf[q], -1)) builders++;
+    for (let q = 0; q < R; q++) if (builds(q, poseOf[q], -1)) builders++;
   };
   /**
    * Whether robot q at `pose` can still build: it reaches a placement of a voxel left but `except` (robots
@@ -614,7 +613,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const need = Math.min(2, builders, N - placed - 1);
     const cell = targetIdx[v];
     let n = 0;
-    for (let q = 0; q < active && n < need; q++) if (q !== r && builds(q, poseOf[q], cell)) n++;
+    for (let q = 0; q < R && n < need; q++) if (q !== r && builds(q, poseOf[q], cell)) n++;
     if (n >= need) return ok;
     if (n + 1 < need) return [];
     // r has placed its voxel: it builds on only from a pose it can get back to parking from.
@@ -864,7 +863,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /** Building robots other than r that can still get back to parking on the committed structure (other robots ignored). */
   const freeRobots = (r: number): number => {
     let n = 0;
-    for (let q = 0; q < active; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
+    for (let q = 0; q < R; q++) if (q !== r && toParkField.has(poseOf[q])) n++;
     return n;
   };
   /**
