@@ -74,9 +74,10 @@ describe('--out FILE', () => {
 
   it('stops at once on Ctrl-C while a split build plans on worker threads: dies of SIGINT and leaves no file', async () => {
     const d = fresh('ctrl-c-split'), file = join(d, 'plan.json');
-    const child = spawn(process.execPath, ['bin/latticework.js', 'plan', '--shape', 'cube:12', '--robots', '4', '--stations', '2', '--split', 'on', '--out', file], { stdio: 'ignore' });
+    const child = spawn(process.execPath, ['bin/latticework.js', 'plan', '--shape', 'cube:24', '--robots', '4', '--stations', '2', '--split', 'on', '--out', file], { stdio: 'ignore' });
     const ended = new Promise<NodeJS.Signals | null>((resolve) => child.on('exit', (_, sig) => resolve(sig)));
-    // Long enough to be planning (its regions on two threads), well short of done.
+    // Long enough to be planning (its regions on two threads), well short of done: cube:24 takes ~15 s
+    // at load 0.5 (cube:12, 3 s since the CLI loads only its command, finished before the signal came).
     await new Promise((resolve) => setTimeout(resolve, 5000));
     const t0 = Date.now();
     child.kill('SIGINT');
