@@ -4,11 +4,12 @@ import { checkBuildability, reachProblems } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
-import type { BuildSpec } from '../spec.ts';
+import { manhattan, type BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
+import { bodyCells } from '../../robot/pose.ts';
 import { chooseLayout } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
-import { mergeLogs, regionAt, splitBuild, type LogData, type Partition } from './split.ts';
+import { mergeLogs, regionAt, splitBuild, stationCrews, type LogData, type Partition } from './split.ts';
 import { ProgressMeter, type ProgressHook } from '../progress.ts';
 
 /**
@@ -101,7 +102,10 @@ export interface MultiReport {
   voxels: number;
   placed: number;
   robots: number;
-  /** Robots that build (the others stay at their starts): fewer than `robots` when only that completed. */
+  /**
+   * Robots that build (the others stay at their starts, with no motions): fewer than `robots` when more
+   * cannot work at the stations (stationCrews, split.ts) or when only fewer completed.
+   */
   active_robots: number;
   stations: number;
   makespan_s: number;
@@ -157,6 +161,8 @@ const REGION_SEQUENCE: SequenceName = 'stepped';
 interface Build {
   target: readonly Vec3[]; seed: readonly Vec3[]; stations: readonly Station[]; robots: readonly RobotStart[];
   gravity: boolean; pitch_mm: number; keepOut?: (x: number, y: number) => boolean;
+  /** Cells BLOCKED for the scheduler (MultiInput.obstacles): the robots that do not build, the seed left out (crewBuild). */
+  obstacles?: readonly Vec3[];
 }
 /** How to schedule: the MultiOptions that reach the scheduler. */
 export type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & { timing: TimingTable };
@@ -172,7 +178,10 @@ interface Scheduled {
  * Schedules a build in the build orders MultiOptions.sequence describes, within the clock's `endMs`, and
  * keeps the best schedule.
  */
-function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => number, meter: ProgressMeter): Scheduled {
+function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => number, meter: ProgressMeter): Scheduled {
+  // Robots beyond what can work are left out of the scheduler's world altogether (crewOf).
+  const crew = crewOf(whole);
+  const b = crew ? crewBuild(whole, crew) : whole;
   const R = b.robots.length;
   // The build orders to schedule: the one asked for; by default, on builds small enough to plan several
   // times, the portfolio, keeping the shortest complete schedule; above that the pyramid where it was
@@ -188,10 +197,15 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
   // Small builds plan every order; larger ones stop at the first that completes.
   meter.expect(N, small ? orders.length : 1);
   let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
-  /** Schedules the build with the first `active` robots building, in each build order in turn; the best of them. */
+  /**
+   * Schedules the build with the first `active` robots building (the others left out as crewBuild
+   * does), in each build order in turn; the best of them.
+   */
   const withActive = (active: number): MultiResult => {
     let mine: MultiResult | null = null;
     actives.push(active);
+    const firsts = active < R ? [...Array(active).keys()] : null;
+    const sub = firsts ? crewBuild(b, firsts) : b;
     for (const sequence of lastOrders) {
       if (!orders.includes(sequence) && mine?.status === 'complete') break;
       const seq = sequenceOf(sequence, { target: b.target, seed: b.seed, pickup: b.stations[0].supply, pickups: b.stations.map((s) => s.supply), gravity: b.gravity });
@@ -209,11 +223,13 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
       for (let first = 0; first < CANDIDATES.length; first++) {
         meter.begin(sequence, N);
         const next = scheduleMulti({
-          target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
-          timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)], active,
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: b.keepOut, onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
+          target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, pitch_mm: sub.pitch_mm,
+          timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
+          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles,
+          onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
         });
         meter.end();
+        if (firsts) restoreCrew(b, firsts, next);
         searches += next.searches; expansions += next.expansions;
         if (!res || better(next, res)) res = next;
         if (next.status === 'complete' || next.status === 'deadline') break;
@@ -225,7 +241,7 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
     return mine!;
   };
   // Small builds that no order completes with every robot are planned again with fewer robots building
-  // (the others stay parked at their starts): where the front is small, robots that cannot help wall in
+  // (the others stay at their starts): where the front is small, robots that cannot help wall in
   // the few placements left (pyramid:8's last 4×4 voxels in the stepped front with 4 robots). Halving
   // down to one until a count completes, then halving the gap to the smallest count that did not, for
   // the most robots that complete (more share the walking; the shortest complete schedule is kept).
@@ -245,7 +261,74 @@ function scheduleOrders(b: Build, o: Scheduling, endMs: number, now: () => numbe
       if (got.status === 'complete') ok = a; else fail = a;
     }
   }
+  if (crew) restoreCrew(whole, crew, best!.res);
   return { ...best!, searches, expansions, actives };
+}
+
+/**
+ * The robots that build (indices into b.robots, in order), or null when every robot does (no more
+ * robots than the stations can serve together): at each station the robots nearest its supply (each robot counted at its nearest station, Manhattan from its
+ * back foot; ties by index), as many as `stationCrews` says can work there (split.ts); a robot within a
+ * cell of the target's bounding box always builds (it may stand where a voxel goes). The others stay
+ * at their starts for the whole plan: with 1 024 robots on a 3³ cube they all used to walk in from a
+ * pad 2 051 cells long and queue at its one station (more than 2 minutes of planning for 24 of 27
+ * voxels, 381× the bound).
+ */
+function crewOf(b: Build): number[] | null {
+  const caps = stationCrews(b.target, b.stations);
+  // Robots pick at any station, and on small shapes a pad's robots can stand nearer another pad's
+  // supply (a 3-wide plate's −y pad is nearer +x's supply): while the stations together can serve
+  // every robot, all build.
+  if (b.robots.length <= caps.reduce((a, c) => a + c, 0)) return null;
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const c of b.target) for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - 1); hi[a] = Math.max(hi[a], c[a] + 1); }
+  const inside = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
+  const dist = (r: number, s: number) => manhattan(b.robots[r].start.back.cell, b.stations[s].supply);
+  const at: number[][] = b.stations.map(() => []);
+  const builds = new Uint8Array(b.robots.length);
+  b.robots.forEach((r, i) => {
+    if (inside(r.start.back.cell) || inside(r.start.front.cell)) { builds[i] = 1; return; }
+    let s = 0;
+    for (let t = 1; t < b.stations.length; t++) if (dist(i, t) < dist(i, s)) s = t;
+    at[s].push(i);
+  });
+  at.forEach((rs, s) => { rs.sort((p, q) => dist(p, s) - dist(q, s) || p - q); for (const r of rs.slice(0, caps[s])) builds[r] = 1; });
+  const crew = [...builds.keys()].filter((r) => builds[r]);
+  return crew.length < b.robots.length ? crew : null;
+}
+
+/** Cells a crew build keeps of the seed beyond the bounding box of its target, supplies and builders' feet (room to turn at a pad's end). */
+const CREW_SEED_MARGIN = 2;
+
+/**
+ * The build as the scheduler sees it with only `crew` building: those robots; the seed within
+ * CREW_SEED_MARGIN cells of the bounding box of the target, the supplies and the builders' feet (a
+ * pad for 1 024 robots is 2 051 cells long: every flood and field of the scheduler would cover it); the
+ * other robots' body cells and the seed left out as obstacles, so no builder ever touches them.
+ */
+function crewBuild(b: Build, crew: readonly number[]): Build {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const grow = (c: readonly number[]) => { for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - CREW_SEED_MARGIN); hi[a] = Math.max(hi[a], c[a] + CREW_SEED_MARGIN); } };
+  for (const c of b.target) grow(c);
+  for (const s of b.stations) grow(s.supply);
+  for (const r of crew) { grow(b.robots[r].start.back.cell); grow(b.robots[r].start.front.cell); }
+  const kept = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
+  const builds = new Set(crew);
+  const obstacles = b.seed.filter((c) => !kept(c));
+  b.robots.forEach((r, i) => { if (!builds.has(i)) obstacles.push(...bodyCells(r.start)); });
+  return { ...b, seed: b.seed.filter(kept), robots: crew.map((r) => b.robots[r]), obstacles: [...(b.obstacles ?? []), ...obstacles] };
+}
+
+/**
+ * A crew build's schedule as the whole build's, in place: robot indices of its motions mapped back,
+ * the header's seed and robots the whole build's, every robot that did not build at its start.
+ */
+function restoreCrew(whole: Build, crew: readonly number[], res: MultiResult): void {
+  for (let i = 0; i < res.log.length; i++) res.log.robot[i] = crew[res.log.robot[i]];
+  res.header.seed = whole.seed.map((c) => [c[0], c[1], c[2]]);
+  res.header.robots = whole.robots.map((r) => ({ id: r.id, start: r.start }));
+  const end = new Map(res.robots.map((r) => [r.id, r]));
+  res.robots = whole.robots.map((r) => end.get(r.id) ?? { id: r.id, pose: r.start, carrying: false, freeS: 0 });
 }
 
 /**
@@ -460,7 +543,8 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * groups from the ranks of a build order (sequence.ts; MultiOptions.sequence), then the space-time
  * scheduler (carrying on with other candidate counts when a schedule gets stuck, else again from
  * nothing; and in a second build order by default; on small builds that none completes, in the stepped
- * pyramid last and then with fewer robots building, `report.active_robots`; searches, expansions and
+ * pyramid last and then with fewer robots building, `report.active_robots`; robots beyond what the
+ * stations can serve stay at their starts throughout, crewOf; searches, expansions and
  * planning time count every schedule made). Large builds with enough robots per station are split among the stations (split.ts) and
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
