@@ -1,4 +1,5 @@
 import type { Vec3 } from '../../lattice/faces.ts';
+import { boundsOf, type Bounds } from '../../lattice/grid.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
 import { checkBuildability, reachProblems } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
@@ -280,9 +281,8 @@ function crewOf(b: Build): number[] | null {
   // supply (a 3-wide plate's −y pad is nearer +x's supply): while the stations together can serve
   // every robot, all build.
   if (b.robots.length <= caps.reduce((a, c) => a + c, 0)) return null;
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  for (const c of b.target) for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - 1); hi[a] = Math.max(hi[a], c[a] + 1); }
-  const inside = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
+  const box = boundsOf(b.target)!;
+  const inside = (c: Vec3) => nearBox(box, c, 1);
   const dist = (r: number, s: number) => manhattan(b.robots[r].start.back.cell, b.stations[s].supply);
   const at: number[][] = b.stations.map(() => []);
   const builds = new Uint8Array(b.robots.length);
@@ -307,16 +307,18 @@ const CREW_SEED_MARGIN = 2;
  * other robots' body cells and the seed left out as obstacles, so no builder ever touches them.
  */
 function crewBuild(b: Build, crew: readonly number[]): Build {
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  const grow = (c: readonly number[]) => { for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], c[a] - CREW_SEED_MARGIN); hi[a] = Math.max(hi[a], c[a] + CREW_SEED_MARGIN); } };
-  for (const c of b.target) grow(c);
-  for (const s of b.stations) grow(s.supply);
-  for (const r of crew) { grow(b.robots[r].start.back.cell); grow(b.robots[r].start.front.cell); }
-  const kept = (c: Vec3) => c.every((x, a) => x >= lo[a] && x <= hi[a]);
+  const box = boundsOf([...b.target, ...b.stations.map((s) => s.supply), ...crew.flatMap((r) => [b.robots[r].start.back.cell, b.robots[r].start.front.cell])])!;
+  const kept = (c: Vec3) => nearBox(box, c, CREW_SEED_MARGIN);
   const builds = new Set(crew);
   const obstacles = b.seed.filter((c) => !kept(c));
   b.robots.forEach((r, i) => { if (!builds.has(i)) obstacles.push(...bodyCells(r.start)); });
   return { ...b, seed: b.seed.filter(kept), robots: crew.map((r) => b.robots[r]), obstacles: [...(b.obstacles ?? []), ...obstacles] };
+}
+
+/** Whether cell c lies within `margin` cells of the box (inclusive). */
+function nearBox(box: Bounds, c: Vec3, margin: number): boolean {
+  for (let a = 0; a < 3; a++) if (c[a] < box.min[a] - margin || c[a] > box.max[a] + margin) return false;
+  return true;
 }
 
 /**
