@@ -45,9 +45,13 @@ describe('drive tab against a running bridge with virtual robots', () => {
 
   it('runs the plan of the simulate tab on the virtual robots and can pause it', async () => {
     const { page } = app;
+    // A plan planned here, not the contract's 3-motion example: that one ran in 1.5 s at the bridge's
+    // time scale, and a page slowed by load sent its pause after the run had ended ('no run to pause').
+    await loadPreset(page, 'beam', '3');
     await page.click('[data-tab=simulate]');
-    await page.setInputFiles('#sim-load', 'tests/fixtures/plan-contract-example.json');
-    await page.waitForSelector('#sim-stats td[data-stat=motions]');
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
+    const seconds = await page.evaluate(() => (window as any).__latticework.sim.plan.stats.makespan_s as number);
+    expect(seconds * 0.05).toBeGreaterThan(5);
     await page.click('[data-tab=drive]');
     await page.click('#drive-run');
     await page.waitForSelector('#drive-log [data-op=run][data-stage=queued]', { timeout: 10_000 });
