@@ -48,3 +48,20 @@ describe('multi-robot schedules that get stuck', () => {
     expect(problems.length).toBeGreaterThan(0);
   });
 });
+
+describe('build orders whose ranks skip numbers', () => {
+  // sequence.ts settles ranks Dijkstra-style (a voxel gets at least its anchor's rank + 1), so ranks can
+  // skip numbers; the scheduler walked every group number and crashed on an empty one (ff1.vox).
+  it('are scheduled exactly as the same ranks without the gaps', () => {
+    const target = shapeFromSpec('cube:4').voxels;
+    const lay = defaultLayout(target, 2, 2);
+    const ranks = sequenceRanks({ target, seed: lay.seed, pickup: lay.stations[0].supply, gravity: true }).rank!;
+    const run = (groups: Int32Array) => scheduleMulti({ target, seed: lay.seed, stations: lay.stations, robots: lay.robots, gravity: true, groups, maxMs: 60_000 });
+    const plain = run(ranks), gapped = run(ranks.map((g) => 3 * g + 2));
+    expect(plain.status).toBe('complete');
+    expect(gapped.status).toBe('complete');
+    expect(Array.from(gapped.log.t0.subarray(0, gapped.log.length))).toEqual(Array.from(plain.log.t0.subarray(0, plain.log.length)));
+    expect(Array.from(gapped.log.arg.subarray(0, gapped.log.length))).toEqual(Array.from(plain.log.arg.subarray(0, plain.log.length)));
+    expect(planProblems(planDocOf(gapped.header, gapped.log))).toEqual([]);
+  });
+});

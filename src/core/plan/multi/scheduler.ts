@@ -125,6 +125,22 @@ const NEAR_CELLS = 4;
  *   parking spot next to the stations). When even that changes nothing, or the limits run out, it stops
  *   with a status, a reason and the plan reached so far, which is valid as far as it goes.
  */
+/**
+ * The groups renumbered in order without gaps (−1 kept): the ranks of sequence.ts may skip numbers
+ * (settled Dijkstra-style, a voxel gets at least its anchor's rank + 1), and every group the scheduler
+ * walks must have members (ff1.vox crashed on an empty one).
+ */
+function withoutGaps(groups: Int32Array): Int32Array {
+  let top = -1;
+  for (const g of groups) top = Math.max(top, g);
+  const used = new Uint8Array(top + 1);
+  for (const g of groups) if (g >= 0) used[g] = 1;
+  const to = new Int32Array(top + 1);
+  let k = 0;
+  for (let g = 0; g <= top; g++) { to[g] = k; k += used[g]; }
+  return k === top + 1 ? groups : groups.map((g) => (g < 0 ? -1 : to[g]));
+}
+
 export function scheduleMulti(input: MultiInput): MultiResult {
   const now = input.now ?? (() => performance.now());
   const t0ms = now();
@@ -200,13 +216,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   }
 
   // Groups: how many voxels each holds and has had assigned, and when the last placed one completes.
+  const groups = withoutGaps(input.groups);
   let G = 0;
-  for (let v = 0; v < N; v++) G = Math.max(G, input.groups[v] + 1);
+  for (let v = 0; v < N; v++) G = Math.max(G, groups[v] + 1);
   const groupSize = new Int32Array(G), groupAssigned = new Int32Array(G), groupDone = new Float64Array(G);
-  for (let v = 0; v < N; v++) groupSize[input.groups[v]]++;
+  for (let v = 0; v < N; v++) if (groups[v] >= 0) groupSize[groups[v]]++;
   const members: number[][] = Array.from({ length: G }, () => []);
   // A cell the build order could not rank (group −1) is in no group: never assigned, so the schedule stops short of it.
-  for (let v = 0; v < N; v++) if (input.groups[v] >= 0) members[input.groups[v]].push(v);
+  for (let v = 0; v < N; v++) if (groups[v] >= 0) members[groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
   /** With gravity, the target index of the cell under each target cell, or −1. */
@@ -462,7 +479,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placeableNow = (v: number): boolean => {
     if (assigned[v] || !touchesStructure(targetIdx[v])) return false;
     const b = below[v];
-    return b < 0 || occ.cells[targetIdx[b]] === VOXEL || (assigned[b] === 1 && input.groups[b] < group);
+    return b < 0 || occ.cells[targetIdx[b]] === VOXEL || (assigned[b] === 1 && groups[b] < group);
   };
   const cellDist = (a: number, b: number): number => {
     const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
@@ -855,7 +872,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const np = putIn(v);
     fieldWithV();
     otherCells.needs = nearGoal.needs = toParkField;
-    if (!stationsGoOn(v, input.groups[v], np) || !carriersGoOn(r, targetIdx[v])) poses = [];
+    if (!stationsGoOn(v, groups[v], np) || !carriersGoOn(r, targetIdx[v])) poses = [];
     else if (N - placed <= SEAL_WATCH) poses = keepsBuilders(r, v, poses);
     takeOut(v);
     return poses;
@@ -1036,7 +1053,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           hold(r, res.steps.length ? res.steps[res.steps.length - 1].t1 : t);
           freeT[r] = res.actionT0 + placeS;
           assigned[v] = 1;
-          const g = input.groups[v];
+          const g = groups[v];
           groupAssigned[g]++;
           groupDone[g] = Math.max(groupDone[g], res.actionT0 + placeS);
           carrying[r] = 0; staged[r] = 0; placed++;
