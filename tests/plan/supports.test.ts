@@ -4,6 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
 import { buildabilityProblems } from '../../src/core/plan/buildability.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import { addSupports, type Supports } from '../../src/core/plan/supports.ts';
@@ -14,6 +15,25 @@ const vox = (name: string): Cell[] => structureFromVox(readVox(readFileSync(`tes
 /** The rules of buildability.ts a design breaks, the reach rule included. */
 const rulesBroken = (s: Pick<Supports, 'cells' | 'seed' | 'stations'>, gravity = true): string[] =>
   buildabilityProblems({ target: s.cells, seed: s.seed, stations: s.stations, gravity }).map((p) => p.rule);
+
+/** How many pieces the cells fall into, face to face (a robot walks only on voxels). */
+function pieces(cells: readonly Cell[]): number {
+  const left = new Set(cells.map(key));
+  let n = 0;
+  for (const c of cells) {
+    if (!left.delete(key(c))) continue;
+    n++;
+    const stack = [c];
+    while (stack.length) {
+      const [x, y, z] = stack.pop()!;
+      for (const d of [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]]) {
+        const m: Cell = [x + d[0], y + d[1], z + d[2]];
+        if (left.delete(key(m))) stack.push(m);
+      }
+    }
+  }
+  return n;
+}
 
 /** Random sparse designs in a 6 × 4 × 5 box: floating cells, overhangs, islands, thin spires. */
 const designs = fc.uniqueArray(fc.tuple(fc.integer({ min: 0, max: 5 }), fc.integer({ min: 0, max: 3 }), fc.integer({ min: 0, max: 4 })), { minLength: 1, maxLength: 25, selector: (c) => c.join(',') });
@@ -99,6 +119,24 @@ describe('addSupports', () => {
     expect(s.added.length).toBe(19); // the 2 × 2 block five high, less the voxel itself
     expect(s.seed.every((c) => c[2] === 0)).toBe(true);
     expect(rulesBroken(s)).toEqual([]);
+  });
+
+  it('joins the towers under two voxels floating apart on the table, so that one robot at four stations builds both', () => {
+    // Each tower got a chain to its own pad, and the robot on the first pad never reached the other: 3 of 40 placed.
+    const s = addSupports({ target: [[6, 3, 4], [1, 4, 4]], seed: [], stations: [], gravity: true }, { stations: 4, robots: 1 });
+    expect(s.status, s.message).toBe('ok');
+    expect(pieces([...s.cells, ...s.seed])).toBe(1);
+    const plan = planMulti({ pitch_mm: 101.6, gravity: true, target: s.cells, seed: s.seed, stations: s.stations }, { robots: 1 });
+    expect(plan.report.status, plan.report.reason).toBe('complete');
+    expect(planProblems(planDocOf(plan.header, plan.log))).toEqual([]);
+  });
+
+  it('leaves every random design with its pads in one piece at two to four stations', () => {
+    fc.assert(fc.property(designs, fc.integer({ min: 2, max: 4 }), (target: Cell[], stations: number) => {
+      const s = addSupports({ target, seed: [], stations: [], gravity: true }, { stations, robots: stations });
+      expect(s.status, s.message).toBe('ok');
+      expect(pieces([...s.cells, ...s.seed])).toBe(1);
+    }), { numRuns: 40, seed: 2 });
   });
 
   it('joins a part that touches nothing to the seed without gravity, by the shortest chain', () => {

@@ -20,7 +20,11 @@
  *    its layer. Each chain cell is anchored by the next, and the layers are done bottom up, so one pass
  *    anchors everything. Without gravity steps 1–2 are skipped and the chains, in all six directions,
  *    join each part to the seed.
- * 4. **Check**: the static rules and the reach rule on the result; whatever fails is returned as
+ * 4. **Join** (with gravity): while the design and its pads fall into several pieces (anchoring chains
+ *    each island to its nearest pad, and pads do not touch), the shortest strip two cells wide on the
+ *    table joins another piece to the first. A robot walks only on voxels: from its pad it never reaches
+ *    a piece that nothing joins, so one robot at several stations built one tower of two.
+ * 5. **Check**: the static rules and the reach rule on the result; whatever fails is returned as
  *    `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
  * The seed and stations are the design's own, or, when it has none, the planners' default layout
  * (multi/layout.ts, one station and robot unless asked for more) of the filled design, returned so that a plan uses the same. What no
@@ -214,6 +218,68 @@ function fillAndThicken(w: World, added: number[]): void {
 }
 
 /**
+ * Step 4 (module comment) on `w`, with gravity: while the target cells and the seed fall into several
+ * pieces (6-neighbourhood), the shortest strip two cells wide on the table from the first piece to
+ * another; appends the new cells' indices to `added`. A robot walks only on voxels,
+ * so from its pad it never reaches a piece that nothing joins. Returns 'limit' past `maxAdded` cells; a
+ * piece no strip reaches (walled in by supplies) is left for the final check.
+ */
+function join(w: World, maxAdded: number, added: number[]): 'limit' | null {
+  const { space, kind } = w;
+  const { size, nx, nxy } = space;
+  const off = space.offsets();
+  const solid = (i: number): boolean => kind[i] === TARGET || kind[i] === SEED;
+  const piece = new Int32Array(size).fill(-1);
+  const members: number[][] = [];
+  for (let i = 0; i < size; i++) {
+    if (!solid(i) || piece[i] >= 0) continue;
+    const p = members.length, list = [i];
+    piece[i] = p;
+    for (let k = 0; k < list.length; k++) {
+      for (let f = 0; f < 6; f++) { const b = list[k] + off[f]; if (solid(b) && piece[b] < 0) { piece[b] = p; list.push(b); } }
+    }
+    members.push(list);
+  }
+  if (members.length < 2) return null;
+  // Every other piece is joined to the first, one a round.
+  const first = 0;
+  // Breadth-first over 2 × 2 blocks of the table layer, a block named by its lowest cell; every cell of
+  // a block on the way is empty or solid (the box's shell, supplies and cells under the seed are neither).
+  const l0 = space.index(space.ox, space.oy, 0), end = l0 + nxy - nx - 1;
+  const block = [0, 1, nx, nx + 1];
+  const open = (c: number): boolean => { for (const d of block) if (kind[c + d] !== EMPTY && !solid(c + d)) return false; return true; };
+  const touchesFirst = (c: number): boolean => { for (const d of block) if (piece[c + d] === first) return true; return false; };
+  const otherPiece = (c: number): number => { for (const d of block) { const q = piece[c + d]; if (q >= 0 && q !== first) return q; } return -1; };
+  const parent = new Int32Array(nxy), queue = new Int32Array(nxy);
+  for (let round = 1; round < members.length; round++) {
+    parent.fill(-2);
+    let head = 0, tail = 0, found = -1;
+    for (let c = l0; c < end; c++) if (open(c) && touchesFirst(c)) { parent[c - l0] = -1; queue[tail++] = c; }
+    while (head < tail) {
+      const c = queue[head++];
+      if (otherPiece(c) >= 0) { found = c; break; }
+      for (let f = 0; f < 4; f++) {
+        const d = c + off[f];
+        if (d < l0 || d >= end || parent[d - l0] !== -2 || !open(d)) continue;
+        parent[d - l0] = c; queue[tail++] = d;
+      }
+    }
+    if (found < 0) return null;
+    const other = otherPiece(found);
+    for (let c = found; c >= 0; c = parent[c - l0]) {
+      for (const d of block) {
+        if (kind[c + d] !== EMPTY) continue;
+        if (added.length >= maxAdded) return 'limit';
+        kind[c + d] = TARGET; piece[c + d] = first; added.push(c + d); members[first].push(c + d);
+      }
+    }
+    for (const i of members[other]) piece[i] = first;
+    members[first] = members[first].concat(members[other]);
+  }
+  return null;
+}
+
+/**
  * Adds sacrificial supports to a design (module comment). Never throws on bad geometry: cells below
  * the table, on the seed or a supply, or right under a seed voxel come back as `cannot` with their
  * problems; so does an empty design. Throws RangeError for a default layout of 0 or over 4 stations. Time: linear in the padded box around the design, plus one short
@@ -261,6 +327,7 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   const left = anchor(w, input.gravity, maxAdded - extra.length, idx);
   if (left === 'limit') return finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
   if (left) return finish(extra, [{ rule: input.gravity ? 'unsupported' : 'not-connected', cells: left, message: `no chain of empty cells joins an area of ${left.length} cells to the seed or to what stands: ${fmtCells(left)}` }]);
+  if (input.gravity && join(w, maxAdded - extra.length, idx) === 'limit') return finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
   extra = extra.concat(idx.map((i) => w.space.cell(i)));
   return finish(extra, check(original.concat(extra)));
 }
