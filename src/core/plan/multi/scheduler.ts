@@ -101,6 +101,8 @@ const PARK_CHECK_POSES = 1_000;
  * reach, and two robots that can still build (sealWatch). 12 beat 6 and 24 on the small shapes (docs/multi-robot.md).
  */
 const SEAL_WATCH = 12;
+/** Refusals in a row for stranding the placer before placeGoal skips a voxel for some placements (strandCount), and the most placements it skips. */
+const STRAND_EXACT = 2, STRAND_SKIP_MAX = 64;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
 const NEAR_CELLS = 4;
 
@@ -722,6 +724,23 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return yes;
   };
   const stuckBefore = new Uint8Array(R);
+  /**
+   * Voxels whose placement strands the placer (no pose placing them gets back to parking with them in
+   * place, robots ignored): how many times in a row, the structure version of the last time, and the
+   * placement count before which placeGoal's first pass skips them. Answering that costs a way-to-parking
+   * field update over all it cuts off: at 50³ the stepped order's ramp down to the pad (every second
+   * column of one row, a voxel a layer) is refused at every placement, each at about 7 000 poses, 20×
+   * slower from 12 200 placed on (docs/multi-robot.md). Within one version the answer is the same; after
+   * STRAND_EXACT refusals in a row it is asked again only after 1, 2, 4 … STRAND_SKIP_MAX placements.
+   */
+  const strandCount = new Int32Array(N), strandVersion = new Int32Array(N).fill(-1), strandUntil = new Int32Array(N);
+  const strands = (v: number): void => {
+    const n = ++strandCount[v];
+    strandVersion[v] = version;
+    strandUntil[v] = n > STRAND_EXACT ? placed + Math.min(1 << (n - STRAND_EXACT - 1), STRAND_SKIP_MAX) : 0;
+  };
+  /** Whether placeGoal's first pass skips candidate v (see strandCount); a voxel found placeable starts its count again. */
+  const skipStranding = (v: number): boolean => strandVersion[v] === version || placed < strandUntil[v];
   const accessPoses = (r: number, v: number, g: number, alone = false, last = false): number[] => {
     const cell = targetIdx[v];
     const own: number[] = [];
@@ -744,7 +763,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     access.good.clear(); access.bad.clear();
     // The field first: a pose it does not reach cannot get to parking past other robots either.
     // In the last placements (`last`) a robot may stay where it places: nothing is left for it to fetch.
-    let ok: number[] = last ? own : own.filter((p) => parks(p) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
+    let parksAny = last;
+    let ok: number[] = last ? own : own.filter((p) => parks(p) && (parksAny = true) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
+    if (!parksAny) strands(v);
     otherCells.needs = nearGoal.needs = last ? null : toParkField;
     for (const c of walled) occ.cells[c] = EMPTY;
     // The checks below read the whole field (and searches consult it through `needs`).
@@ -881,14 +902,20 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
     const later: number[] = [];
-    for (let g = group; g < G && chosen.length === 0; g++) {
-      const cand = closestFirst(r, members[g].filter(placeableNow));
-      if (g === group) fallback = cand.slice(0, K);
-      else if (later.length < K) later.push(...cand.slice(0, K - later.length));
-      for (const v of cand) {
-        if (chosen.length === K) break;
-        const ok = accessPoses(r, v, g);
-        if (ok.length > 0) { chosen.push(v); posesOf.set(v, ok); }
+    // Two passes: the first skips the voxels that stranded their placer lately (skipStranding), the second,
+    // only when the first chose none, asks all again (their way back may have opened meanwhile).
+    let skipped = false;
+    for (let pass = 0; pass < 2 && chosen.length === 0 && (pass === 0 || skipped); pass++) {
+      for (let g = group; g < G && chosen.length === 0; g++) {
+        const cand = closestFirst(r, members[g].filter(placeableNow));
+        if (pass === 0 && g === group) fallback = cand.slice(0, K);
+        else if (pass === 0 && later.length < K) later.push(...cand.slice(0, K - later.length));
+        for (const v of cand) {
+          if (chosen.length === K) break;
+          if (pass === 0 && skipStranding(v)) { skipped = true; continue; }
+          const ok = accessPoses(r, v, g);
+          if (ok.length > 0) { chosen.push(v); posesOf.set(v, ok); strandCount[v] = 0; }
+        }
       }
     }
     const voxelOf = new Map<number, number>();
