@@ -167,11 +167,19 @@ export class SippPlanner {
     return first;
   }
 
-  /** True when some goal state is free of everyone but `self` from some time on, for ever. */
-  private someGoalFreeForever(goals: ArrayLike<number>, t0: number, self: number): boolean {
+  /**
+   * True when some goal state is free of everyone but `self` from some time on, for ever, and its action
+   * can start in that last interval no earlier than `arrive` (a lower bound on any arrival). Otherwise no
+   * search can succeed: a goal node needs that interval, and earliestAction(t) is Infinity for every
+   * t ≥ t' when it is at t'. At 50³ with 8 robots at one station, a robot standing at a pick pose, its
+   * pick committed, held off every other pick pose's sweep until it planned on, and each of the others'
+   * pick searches explored the whole structure (about 9 000 states) before failing.
+   */
+  private someGoalUsable(goal: SpaceTimeGoal, goals: ArrayLike<number>, t0: number, arrive: number, self: number): boolean {
     for (let g = 0; g < goals.length; g++) {
-      const o = this.intervals(goals[g], t0, self);
-      if (this.ivCount > 0 && this.ivStore[2 * (o + this.ivCount) - 1] === Infinity) return true;
+      const o = this.intervals(goals[g], t0, self), k = this.ivCount;
+      if (k === 0 || this.ivStore[2 * (o + k) - 1] !== Infinity) continue;
+      if (goal.earliestAction(goals[g], Math.max(arrive, this.ivStore[2 * (o + k) - 2])) < Infinity) return true;
     }
     return false;
   }
@@ -196,8 +204,9 @@ export class SippPlanner {
     const fail = (status: 'no_path' | 'limit', expansions: number): SpaceTimeResult =>
       ({ status, steps: [], goal: -1, actionT0: NaN, expansions });
 
-    if (goal.goals && !this.someGoalFreeForever(goal.goals, t0, self)) return fail('no_path', 0);
     const so = this.intervals(start, t0, self), sn = this.ivCount;
+    // Any arrival is at least the heuristic's bound after t0.
+    if (goal.goals && !this.someGoalUsable(goal, goal.goals, t0, t0 + (so >= 0 ? this.slotH[so] : 0), self)) return fail('no_path', 0);
     let si = -1;
     for (let i = 0; i < sn; i++) if (this.ivStore[2 * (so + i)] <= t0 && this.ivStore[2 * (so + i) + 1] > t0) { si = i; break; }
     if (si < 0 || this.slotH[so] === Infinity) return fail('no_path', 0);
