@@ -87,6 +87,18 @@ describe('multi-robot construction: cubes', () => {
   });
 });
 
+describe('multi-robot construction: a queue at one station (issue 5)', () => {
+  it('8 robots at one station build a 6³ cube, and the robots queueing for a pick give up their searches at once instead of exploring the structure', () => {
+    // Until a robot standing at a pick pose plans on, its body keeps every other pick pose's sweep taken:
+    // the others' pick searches used to explore all they could reach before failing (169 452
+    // expansions in all for this build; 50³ with 8 robots a station slowed twentyfold on it).
+    const p = planMulti(spec('cube:6'), { robots: 8, stations: 1, maxMs: 60_000 });
+    expect(p.report.status).toBe('complete');
+    expect(planProblems(planDocOf(p.header, p.log))).toEqual([]);
+    expect(p.report.expansions).toBeLessThan(100_000);
+  });
+});
+
 describe('multi-robot construction: limits and statuses', () => {
   it('says a build is unbuildable by the reach rule when it stops on cells no plan can place, as one robot\'s planner does', () => {
     const p = planMulti({ pitch_mm: 101.6, gravity: true, target: [[0, 0, 0], [1, 0, 0]], seed: [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]], stations: [{ id: 'S1', supply: [-8, 6, 5] }] }, { robots: 1 });

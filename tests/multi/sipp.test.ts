@@ -73,6 +73,20 @@ describe('safe-interval path planning', () => {
     expect(p.plan(0, 0, 0, goalAt(5, 23), { maxExpansions: 3, deadlineMs: Infinity }).status).toBe('limit');
   });
 
+  it('gives up without expanding anything when the goal\'s action can only start before the robot could get there, and searches when it can start later', () => {
+    // A 10 × 10 grid, the goal 18 moves (180 s) away; its action is possible only in [0, 100) (a
+    // station whose one slot is then taken for ever): no arrival is in time, and the search says so at once.
+    const table = new ReservationTable(100);
+    const before = (end: number): SpaceTimeGoal => ({ ...goalAt(10, 99), goals: [99], earliestAction: (_s, t) => (t < end ? t : Infinity) });
+    const planner = new SippPlanner(gridWorld(10, 10), table);
+    const late = planner.plan(0, 0, 0, before(100), limits);
+    expect([late.status, late.expansions]).toEqual(['no_path', 0]);
+    const inTime = planner.plan(0, 0, 0, before(200), limits);
+    expect(inTime.status).toBe('found');
+    expect(inTime.actionT0).toBe(180);
+    expect(inTime.expansions).toBeGreaterThan(0);
+  });
+
   it('with a charge for what follows each goal, ends at the goal that minimises arrival plus that charge', () => {
     // Goals 2 (two moves away) and 6 (six moves away) on a 7-cell beam; what follows costs 80 s from 2, 0 s from 6.
     const goals = new Set([2, 6]);
