@@ -105,8 +105,6 @@ const SEAL_WATCH = 12;
 const STRAND_EXACT = 2, STRAND_SKIP_MAX = 64;
 /** Poses a refusal's way-to-parking field update must change for the refusal to count towards skipping (strandCount); 50³'s ramp: about 7 000. */
 const STRAND_COSTLY = 2_000;
-/** Cells round what a failed pick search reached within which a robot that moves lets it search again (keepPickFailure): a move's 3 and the body's 2. */
-const PICK_MARGIN = 5;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
 const NEAR_CELLS = 4;
 
@@ -236,46 +234,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
   };
 
-  /**
-   * A pick leg's search (sipp) that found no way after expanding states stays failed while the structure
-   * stands as it did (`version`) and no robot leaves a cell within PICK_MARGIN of the box round the back
-   * cells of every state it reached (`pickBox`, x0 x1 y0 y1 z0 z1): the table only ever gains
-   * reservations but where a robot gives up its hold (commitPath), and a later start only waits longer.
-   * A new state can only be entered from a reached one, a move shifts the back cell by at most 3 and the
-   * body is within 2 of it. So the robot need not search again at every other robot's leg: at 50³ with 8
-   * robots a station they fail 4–5 times a pick, each after 1 000–2 000 expansions (docs/multi-robot.md).
-   */
-  const pickVersion = new Int32Array(R).fill(-1), pickBox = new Int32Array(6 * R);
-  const cellXYZ = (c: number, out: Int32Array, at: number) => {
-    const z = Math.floor(c / nxy), rest = c - z * nxy, y = Math.floor(rest / nx);
-    out[at] = rest - y * nx; out[at + 1] = y; out[at + 2] = z;
-  };
-  const xyz = new Int32Array(3);
-  const inPickBox = (q: number, c: number): boolean => {
-    cellXYZ(c, xyz, 0);
-    const b = 6 * q;
-    return xyz[0] >= pickBox[b] && xyz[0] <= pickBox[b + 1] && xyz[1] >= pickBox[b + 2] && xyz[1] <= pickBox[b + 3] && xyz[2] >= pickBox[b + 4] && xyz[2] <= pickBox[b + 5];
-  };
-  const keepPickFailure = (r: number): void => {
-    const states = planner.reached(), b = 6 * r;
-    if (states.length === 0) return;
-    pickBox[b] = pickBox[b + 2] = pickBox[b + 4] = 0x7fffffff; pickBox[b + 1] = pickBox[b + 3] = pickBox[b + 5] = -1;
-    for (let i = 0; i < states.length; i++) {
-      cellXYZ(Math.floor(states[i] / ORIENTS), xyz, 0);
-      for (let a = 0; a < 3; a++) { pickBox[b + 2 * a] = Math.min(pickBox[b + 2 * a], xyz[a] - PICK_MARGIN); pickBox[b + 2 * a + 1] = Math.max(pickBox[b + 2 * a + 1], xyz[a] + PICK_MARGIN); }
-    }
-    pickVersion[r] = version;
-  };
   const cellBuf = new Int32Array(8), cellBuf2 = new Int32Array(8);
   const commitPath = (r: number, from: number, steps: SpaceTimeResult['steps']) => {
     epoch++;
-    // r gives up its hold from `from` on: the failed pick searches that reached near it may find a way now.
-    pickVersion[r] = -1;
-    const held = world.cells(poseOf[r], cellBuf);
-    for (let q = 0; q < R; q++) {
-      if (pickVersion[q] !== version) continue;
-      for (let i = 0; i < held; i++) if (inPickBox(q, cellBuf[i])) { pickVersion[q] = -1; break; }
-    }
     table.release(r, from);
     let pose = poseOf[r], t = from;
     for (const s of steps) {
@@ -1073,12 +1034,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         freeT[r] = Infinity;
         continue;
       }
-    } else if (!carrying[r] && pickVersion[r] === version) {
-      // Its last pick search found no way, and nothing it could reach has changed since (keepPickFailure).
     } else if (!carrying[r]) {
       const pg = pickGoal(r);
       const res = run(r, t, pg.goal);
-      if (res.status === 'no_path' && strategy === 'sipp') keepPickFailure(r);
       if (res.status === 'found') {
         commitPath(r, t, res.steps);
         const s = pg.stationOf.get(res.goal)!;

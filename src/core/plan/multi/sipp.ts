@@ -274,12 +274,6 @@ export class SippPlanner {
     return fail('no_path', expansions);
   }
 
-  /**
-   * States of every node the last search made (every state it reached: after 'no_path' with expansions,
-   * all it could reach); a view valid until the next search. Empty after a search that gave up at once.
-   */
-  reached(): Int32Array { return this.nPose.subarray(0, this.nCount); }
-
   private extract(goalNode: number, actionT0: number, expansions: number): SpaceTimeResult {
     const steps: TimedStep[] = [];
     for (let n = goalNode; this.nParent[n] >= 0; n = this.nParent[n]) {
