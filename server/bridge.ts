@@ -329,7 +329,10 @@ export class Bridge {
         if (this.run?.active && this.run.uses(msg.robot)) { this.error(c, msg.id, 'run_active', `robot ${msg.robot} is executing ${this.run.id}`); return; }
         try { decodeMotion(msg.motion); } catch (e) { this.error(c, msg.id, 'bad_message', `motion: ${(e as Error).message}`); return; }
         const robot = msg.robot;
-        void this.radio.send(robot, msg.motion, (stage, seq) => this.send(c, { op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}) }))
+        // `accepted` says how long the robot should take, so that a client can animate the motion (its view of a hand-sent primitive).
+        void this.radio.send(robot, msg.motion, (stage, seq) => this.send(c, {
+          op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}), ...(stage === 'accepted' ? { expected_ms: this.radio.expectedMs(msg.motion) } : {}),
+        }))
           .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));
         return;
       }
@@ -433,7 +436,7 @@ export class Bridge {
     if (missing.length) { this.error(c, msg.id, 'unknown_robot', `robots ${missing.join(', ')} have not answered on the radio`); return; }
     if (this.radio.link.status().state !== 'open') { this.error(c, msg.id, 'link_down', `radio link is ${this.radio.link.status().state}`); return; }
     const run = new PlanRun(this.radio, plan.robots, {
-      run: `run-${++this.runs}`, retries: msg.retries ?? this.opts.retries, ...(msg.start ? { start: msg.start } : {}),
+      run: `run-${++this.runs}`, plan: plan.plan, retries: msg.retries ?? this.opts.retries, ...(msg.start ? { start: msg.start } : {}),
       onProgress: (e) => this.broadcast({ op: 'progress', ...e }),
       onStatus: (s) => this.broadcast({ op: 'run', ...s }),
     });

@@ -20,7 +20,7 @@ export interface CheckJob { id: number; frame: Uint8Array }
  * motions or the one-line reason.
  */
 export type CheckReply = { id: number; stage: 'decoded'; frame: Uint8Array } | { id: number; stage: 'parsed'; parsed: Parsed<ClientMessage> }
-  | { id: number; stage: 'read'; ok: true; robots: RobotMotions[] } | { id: number; stage: 'read'; ok: false; message: string };
+  | { id: number; stage: 'read'; ok: true; robots: RobotMotions[]; plan: string } | { id: number; stage: 'read'; ok: false; message: string };
 
 const decoder = new TextDecoder();
 const post = (reply: CheckReply, transfer: ArrayBuffer[] = []) => parentPort!.postMessage(reply, transfer);
@@ -40,5 +40,5 @@ parentPort?.on('message', (job: CheckJob) => {
   const read = readPlanMotions(plan);
   if (!read.ok) { post({ id: job.id, stage: 'read', ok: false, message: read.message }); return; }
   const robots = [...read.robots.values()];
-  post({ id: job.id, stage: 'read', ok: true, robots }, robots.flatMap((r) => [r.t0, r.t1, r.text, r.ends].map((a) => a.buffer as ArrayBuffer)));
+  post({ id: job.id, stage: 'read', ok: true, robots, plan: read.plan }, robots.flatMap((r) => [r.t0, r.t1, r.text, r.ends].map((a) => a.buffer as ArrayBuffer)));
 });

@@ -159,5 +159,5 @@ export class PlanChecker {
 
 /** The worker's reply as plan-motions.ts reads it (the packed motions as they came, no copy). */
 function planRead(reply: Extract<CheckReply, { stage: 'read' }>): PlanRead {
-  return reply.ok ? { ok: true, robots: new Map(reply.robots.map((r) => [r.robot, r])) } : { ok: false, message: reply.message };
+  return reply.ok ? { ok: true, robots: new Map(reply.robots.map((r) => [r.robot, r])), plan: reply.plan } : { ok: false, message: reply.message };
 }

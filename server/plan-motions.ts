@@ -12,6 +12,7 @@ import { PlanFileError, parsePlan, type PlanDoc, type Pose } from '../src/core/p
 import { invalidPlanLine, verifyPlan } from '../src/core/plan/verify.ts';
 import { encodeMotion, MotionStringError, type Motion } from '../src/core/robot/motion-string.ts';
 import { isMotionType, PRIMITIVES, reachCells } from '../src/core/robot/primitives.ts';
+import { planIdentity } from '../src/core/protocol/plan-id.ts';
 
 /** Most motions one run accepts (a bound on memory for a plan sent over the WebSocket). */
 export const MAX_RUN_MOTIONS = 1_000_000;
@@ -31,8 +32,11 @@ export interface RobotMotions {
   ends: Uint32Array;
 }
 
-/** Result of reading a plan: each robot's motions sorted by t0, or a one-line reason. */
-export type PlanRead = { ok: true; robots: Map<string, RobotMotions> } | { ok: false; message: string };
+/**
+ * Result of reading a plan: each robot's motions sorted by t0 and the plan's identity (planIdentity,
+ * reported in the run's status), or a one-line reason.
+ */
+export type PlanRead = { ok: true; robots: Map<string, RobotMotions>; plan: string } | { ok: false; message: string };
 
 const ascii = new TextDecoder();
 
@@ -101,5 +105,5 @@ export function readPlanMotions(input: unknown): PlanRead {
     list.push({ t0: m.t0, t1: m.t1, motion: text });
     robots.set(m.robot, list);
   }
-  return { ok: true, robots: new Map([...robots].map(([robot, list]) => [robot, pack(robot, list)])) };
+  return { ok: true, robots: new Map([...robots].map(([robot, list]) => [robot, pack(robot, list)])), plan: planIdentity(plan) };
 }

@@ -11,6 +11,8 @@ import { motionAt, type RobotMotions } from './plan-motions.ts';
 
 export interface PlanRunOptions {
   run: string;
+  /** The plan's identity (planIdentity), reported in every status. */
+  plan?: string;
   /** Extra attempts of a motion after a `seat`, `robot_error` or `busy` fault. */
   retries: number;
   /** Motions already done per robot (a continued run skips them). */
@@ -76,7 +78,7 @@ export class PlanRun {
   status(): RunStatus {
     const now = Date.now();
     return {
-      run: this.opts.run, state: this.state, ...(this.reason ? { reason: this.reason } : {}),
+      run: this.opts.run, ...(this.opts.plan ? { plan: this.opts.plan } : {}), state: this.state, ...(this.reason ? { reason: this.reason } : {}),
       robots: this.robots.map((r) => ({
         robot: r.robot, done: r.done, total: r.motions.t0.length, state: r.state,
         // A client that connects mid-motion learns from this where in the motion the robot is.

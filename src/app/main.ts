@@ -1,6 +1,6 @@
 // Composition root: one document, one history, one viewer; the tabs only talk to these.
 import * as THREE from 'three';
-import { DesignDocument } from './doc/document.ts';
+import { DesignDocument, keyCell } from './doc/document.ts';
 import { History } from './doc/commands.ts';
 import { DesignJobs, type DesignWorkerLike } from './doc/design-jobs.ts';
 import { attachAutosave } from './doc/autosave.ts';
@@ -10,6 +10,7 @@ import { structureView, type OrderColouring } from './structure-view.ts';
 import { installShortcuts } from './shortcuts.ts';
 import { PlanClient, type WorkerLike } from './sim/worker-protocol.ts';
 import { SimPanel } from './sim/panel.ts';
+import { indexedDbPlanStore } from './sim/plan-store.ts';
 import { DesignPanel } from './design/panel.ts';
 import { BridgeClient, type SocketLike } from './drive/bridge-client.ts';
 import { DrivePanel } from './drive/panel.ts';
@@ -37,7 +38,7 @@ function renderStatus(): void {
   statusEl.innerHTML = '';
   const base = document.createElement('span');
   // The tools act only in the design tab, so elsewhere the line does not name one.
-  base.textContent = `${doc.count} voxels${doc.supports.size ? ` (${doc.supports.size} supports)` : ''} · ${doc.seed.size} seed · ${viewer.drawnFaces} faces drawn${tools.enabled ? ` · tool: ${tools.tool}` : ''}`;
+  base.textContent = `${onScreen()} · ${viewer.drawnFaces} faces drawn${tools.enabled ? ` · tool: ${tools.tool}` : ''}`;
   statusEl.append(base);
   if (message) {
     const m = document.createElement('span');
@@ -45,6 +46,20 @@ function renderStatus(): void {
     m.style.color = messageBad ? 'var(--bad)' : '';
     statusEl.append(m);
   }
+}
+
+/**
+ * What the view shows, counted: the design's (or its preview's) voxels, or of a plan's target the voxels
+ * placed so far, at the replay's time or as the robots reported them.
+ */
+function onScreen(): string {
+  const d = display.doc, supports = (n: number) => (n ? ` (${n} supports)` : '');
+  if (d === doc || d === previewDoc || !display.present) return `${d.count} voxels${supports(d.supports.size)} · ${d.seed.size} seed`;
+  let placedSupports = 0;
+  const c: [number, number, number] = [0, 0, 0];
+  if (d.supports.size) for (const k of display.present) { keyCell(k, c); if (d.supports.has(c[0], c[1], c[2])) placedSupports++; }
+  const what = source === 'live' ? 'live: placed so far' : "replay: placed at the timeline's time";
+  return `${what} ${display.present.size} of ${d.count} voxels${supports(placedSupports)} · ${d.seed.size} seed`;
 }
 
 // Layer slicer: shows layers 0..value; the top position means all layers.
@@ -131,11 +146,14 @@ function show(d: DesignDocument | null, present: Set<number> | undefined, colour
   display.doc = d ?? doc; display.present = d ? present : undefined; display.colouring = colouring;
   refresh();
 }
-const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, { show, replayWanted: () => setSource('replay') }, $('#legend'));
+const sim = new SimPanel($('#tab-simulate'), viewer, doc, planClient, { show, replayWanted: () => setSource('replay') }, $('#legend'),
+  { read: (text) => jobs.plan(text), store: typeof indexedDB === 'undefined' ? null : indexedDbPlanStore() });
 
 const bridge = new BridgeClient((url) => new WebSocket(url) as unknown as SocketLike);
 const live = new LiveRobots(viewer, bridge, { show }, () => sim.robotDescription, () => sim.plan);
-new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'), (id, plan) => { live.runSent(id, plan); setSource('live'); });
+sim.onPlan(() => live.refresh());
+new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'), (id, plan) => { live.runSent(id, plan); setSource('live'); },
+  (id, robot, motion) => { live.handSent(id, robot, motion); setSource('live'); });
 
 // What the view shows outside the design tab: the Simulate tab's replay, or the robots as the bridge
 // reports them; the indicator over the view says which and switches.
@@ -237,6 +255,8 @@ tools.setTool('add');
 updateSliceRange();
 refresh();
 viewer.frameAll();
+// The Simulate tab's plan from the last visit, so that a run under way can be followed after a reload.
+void sim.restore();
 
 /** Test and debugging handle: tests wait for `ready` and read counters; nothing in the app uses it. */
 const handle = { ready: false, readyAt: 0, doc, history, viewer, tools, refresh, say, display, sim, design, bridge, live, showTab, setSource };

@@ -8,7 +8,7 @@ import type { StructureView } from './viewer/viewer.ts';
 const VOXEL = new THREE.Color(0x7fd3f7);
 const SEED = new THREE.Color(0x9aa3ad);
 /** Support voxels: orange, as in the .vox export (MagicaVoxel's default colour 24, #ff6600), lighter. */
-const SUPPORT = new THREE.Color(0xff8c3a);
+export const SUPPORT_COLOUR = new THREE.Color(0xff8c3a);
 
 /** Build-order colouring: the order value of each target cell (sequence index or rank) and its maximum. */
 export interface OrderColouring { order: Map<number, number>; max: number }
@@ -22,7 +22,7 @@ export function orderColour(v: number, max: number, out: THREE.Color): THREE.Col
 /**
  * What the viewer draws for a document: target voxels up to the slicer's top layer (the sliced layer
  * itself brighter), the supports among them in orange, the seed in grey, and with a build order each
- * voxel coloured by it (supports too: the plan builds them like the others).
+ * other voxel coloured by it (the plan builds the supports like the others, but they are what goes again).
  * With `present` (playback: packed cell keys), only those target voxels are drawn: the ones placed so far.
  * The drawn cells are one bit grid, which is also what picking and exposure test.
  */
@@ -37,9 +37,11 @@ export function structureView(doc: DesignDocument, sliceTop: number, colouring: 
     grid,
     colour: (x, y, z, out) => {
       if (doc.seed.has(x, y, z)) { out.copy(SEED); return; }
+      // Supports stay orange under a build-order colouring too, so a replay tells them apart.
       const ord = colouring?.order.get(cellKey(x, y, z));
-      if (ord !== undefined && colouring) orderColour(ord, colouring.max, out);
-      else out.copy(doc.supports.has(x, y, z) ? SUPPORT : VOXEL);
+      if (doc.supports.has(x, y, z)) out.copy(SUPPORT_COLOUR);
+      else if (ord !== undefined && colouring) orderColour(ord, colouring.max, out);
+      else out.copy(VOXEL);
       if (z === sliceTop && sliceTop < Infinity) out.offsetHSL(0, 0, 0.12);
     },
   };

@@ -6,9 +6,11 @@ import { CellSet } from './cell-set.ts';
 import { CELL_LIMIT, designState, snapshotOf, type DesignState, type StationSpec } from './document.ts';
 import { readStructureText, readVoxBytes, writeStructureText, type Parsed } from './io.ts';
 import { addSupports } from '../../core/plan/supports.ts';
+import { parsePlanText, type LoadedPlan } from '../sim/plan-text.ts';
 
 /**
- * The design tab's heavy work (f-rep evaluation, reading and writing structure files, adding supports)
+ * The page's heavy file and design work (f-rep evaluation, reading and writing structure files, adding
+ * supports, reading and verifying plan files)
  * as jobs that run in a worker (design.worker.ts), so that a design of a million voxels does not hold
  * the page; and in process in Node tests, with the same code.
  */
@@ -19,7 +21,9 @@ export type DesignJob =
   /** The structure JSON text of a design (autosave). */
   | { kind: 'write'; design: DesignData }
   /** The design with sacrificial supports added (supportedDesign). */
-  | { kind: 'supports'; design: DesignData };
+  | { kind: 'supports'; design: DesignData }
+  /** A plan file's text read with the contract's schema and verified (parsePlanText): the same text back, or why not. */
+  | { kind: 'plan'; text: string };
 
 /** A cell set as it crosses between threads: its box and its bit words (see VoxelGrid). */
 export interface GridData { min: Vec3; size: Vec3; bits: Uint32Array }
@@ -113,6 +117,10 @@ export function runDesignJob(job: DesignJob): JobResult {
     const r = supportedDesign(fromData(job.design));
     return r.ok ? { ok: true, added: r.value.added, supported: r.value.design && toData(r.value.design) } : r;
   }
+  if (job.kind === 'plan') {
+    const r = parsePlanText(job.text);
+    return r.ok ? { ok: true, text: job.text } : r;
+  }
   if (job.kind === 'frep') {
     const r = frepDesign(job.text, job.lo, job.hi, job.pitch_mm, job.maxCells);
     return r.ok ? { ok: true, design: toData(r.value) } : r;
@@ -177,6 +185,17 @@ export class DesignJobs {
     if (!r.ok) return r;
     if (!('supported' in r)) return { ok: false, error: 'design worker: expected a supported design' };
     try { return { ok: true, value: { added: r.added, design: r.supported && fromData(r.supported) } }; } catch (e) { return { ok: false, error: (e as Error).message }; }
+  }
+
+  /**
+   * Reads and verifies plan file text off the page (a 27 658-motion plan holds a thread 0.6–1 s): the
+   * plan, or one line saying what is wrong. Only the JSON parse of the text runs on the page.
+   */
+  async plan(text: string): Promise<Parsed<LoadedPlan>> {
+    const r = await this.run({ kind: 'plan', text });
+    if (!r.ok) return r;
+    if (!('text' in r)) return { ok: false, error: 'design worker: expected plan text' };
+    return { ok: true, value: JSON.parse(r.text) as LoadedPlan };
   }
 
   private design(r: JobResult): Parsed<DesignState> & { column?: number } {

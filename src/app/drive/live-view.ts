@@ -1,5 +1,5 @@
 import { DesignDocument } from '../doc/document.ts';
-import type { RequestId } from '../../core/protocol/index.ts';
+import type { RequestId, RunStatus } from '../../core/protocol/index.ts';
 import type { RobotDescription } from '../../core/robot/description.ts';
 import { robotTracks, type RobotTrack } from '../sim/replay.ts';
 import { RobotFrames } from '../sim/robot-frames.ts';
@@ -7,7 +7,9 @@ import type { LoadedPlan, SceneHooks } from '../sim/panel.ts';
 import type { Viewer } from '../viewer/viewer.ts';
 import { RobotLayer } from '../viewer/robots.ts';
 import type { BridgeClient, RunMotionView } from './bridge-client.ts';
-import { liveView, runFits, type LiveView } from './live.ts';
+import { liveView, runFits, type HandMotion, type LiveView } from './live.ts';
+import { decodeMotion } from '../../core/robot/motion-string.ts';
+import { planIdentity } from '../../core/protocol/plan-id.ts';
 
 const NO_MOTIONS: ReadonlyMap<string, RunMotionView> = new Map();
 
@@ -25,8 +27,8 @@ export interface LiveSummary {
  * tactile sensors; a robot not known live is grey, one that stopped glows red.
  *
  * The plan of a run is the one this page sent (`runSent`, bound to the run id its `ack queued` names),
- * or else the Simulate tab's plan when the run's robots and motion counts fit it; otherwise the robots
- * are unknown. Draws only while shown, and animates only while a robot is moving.
+ * or else the Simulate tab's plan when it is the run's (by the plan identity the bridge reports, or from
+ * an older bridge by robots and motion counts); otherwise the robots are unknown. Draws only while shown, and animates only while a robot is moving.
  */
 export class LiveRobots {
   readonly layer = new RobotLayer();
@@ -36,8 +38,11 @@ export class LiveRobots {
   private tracks: RobotTrack[] = [];
   private frames: RobotFrames | null = null;
   private readonly planDoc = new DesignDocument();
-  /** How the plan was found for the run followed: sent from here, or matched by counts. */
-  private found: 'sent' | 'matched' | null = null;
+  /**
+   * How the plan was found for the run followed: sent from here, the Simulate tab's by the identity the
+   * bridge reports (`same`), or by robots and motion counts from a bridge that reports none (`matched`).
+   */
+  private found: 'sent' | 'same' | 'matched' | null = null;
   private noRun: string | undefined;
   private shown = false;
   /** What the structure view shows for this: '' nothing yet, 'design', or the run and count of voxels placed. */
@@ -46,9 +51,15 @@ export class LiveRobots {
   private readonly sent = new Map<RequestId, LoadedPlan>();
   private readonly runPlans = new Map<string, LoadedPlan>();
   private readonly trackCache = new WeakMap<LoadedPlan, RobotTrack[]>();
+  private readonly identities = new WeakMap<LoadedPlan, string>();
   private readonly reported = new Set<string>();
   private listeners: (() => void)[] = [];
   private summaryText = '';
+  /**
+   * Primitives this page sent by hand: the request id, the run the view followed when it was sent (they
+   * go on from where that run left the robots; another run starts over), and how far the bridge got.
+   */
+  private hand: { id: RequestId; runId: string | null; motion: HandMotion | null; robot: string; type: HandMotion['type']; duration_ms: number; failed: boolean }[] = [];
 
   constructor(private readonly viewer: Viewer, private readonly client: BridgeClient, private readonly scene: SceneHooks,
     private readonly description: () => RobotDescription, private readonly simPlan: () => LoadedPlan | null) {
@@ -63,6 +74,14 @@ export class LiveRobots {
   /** This page sent `plan` in the `run` request `id`: the run its `ack queued` names executes it. */
   runSent(id: RequestId, plan: LoadedPlan): void {
     this.sent.set(id, plan);
+    this.update();
+  }
+
+  /** This page sent the primitive `motion` (a motion string) to `robot` in the request `id`: the view follows it once accepted. */
+  handSent(id: RequestId, robot: string, motion: string): void {
+    let m;
+    try { m = decodeMotion(motion); } catch { return; } // the bridge refuses it too
+    this.hand.push({ id, runId: this.figures?.runId ?? null, motion: null, robot, type: m.type, duration_ms: m.duration_ms, failed: false });
     this.update();
   }
 
@@ -82,6 +101,9 @@ export class LiveRobots {
     this.update();
   }
 
+  /** Maps the reports again (the Simulate tab's plan changed: a run may now be found to be its plan). */
+  refresh(): void { this.update(); }
+
   private update(): void {
     this.bindRuns();
     const run = this.client.run;
@@ -89,27 +111,54 @@ export class LiveRobots {
     this.noRun = undefined;
     const sim = this.simPlan();
     if (run && this.runPlans.has(run.run)) { plan = this.runPlans.get(run.run)!; follow = run; this.found = 'sent'; }
-    else if (run && sim && runFits(this.tracksOf(sim), run)) { plan = sim; follow = run; this.found = 'matched'; }
+    else if (run && sim && this.isPlanOf(sim, run)) { plan = sim; follow = run; this.found = run.plan ? 'same' : 'matched'; }
     else {
       // No run of a known plan: the plan last followed stays (its robots grey where last known); a page
       // that followed none shows the Simulate tab's plan's robots, unknown.
       if (!this.figures?.runId) plan = sim ?? plan;
       this.found = null;
-      if (run) this.noRun = `${run.run} runs a plan this page did not send and that is not the Simulate tab's`;
+      if (run) {
+        this.noRun = run.plan && sim ? `${run.run} runs another plan (identity ${run.plan}) than the Simulate tab's (${this.identityOf(sim)}): not shown`
+          : `${run.run} runs a plan this page did not send and that is not the Simulate tab's`;
+      }
     }
     if (plan !== this.plan) this.setPlan(plan);
     if (!this.plan) { this.figures = null; this.draw(); this.summarise(); return; }
     const connected = this.client.state === 'connected';
+    const hand = this.handMotions(follow?.run ?? this.figures?.runId ?? null);
     this.figures = liveView(this.tracks, {
       connected, link: this.client.link, run: follow, motions: follow ? this.client.runMotions : NO_MOTIONS, robots: this.client.robots,
-      ...(this.noRun ? { noRun: this.noRun } : {}),
+      ...(this.noRun ? { noRun: this.noRun } : {}), ...(hand.length ? { hand } : {}),
     }, this.client.now(), this.figures);
-    const fresh = this.figures.problems.filter((p) => !this.reported.has(p));
+    // A run of another plan is said once under the Drive log too (the indicator keeps saying it).
+    const fresh = (run?.plan && this.noRun ? [...this.figures.problems, this.noRun] : this.figures.problems).filter((p) => !this.reported.has(p));
     for (const p of fresh) this.reported.add(p);
     this.draw();
     this.summarise();
     // Last: a note changes the client, which updates this again (finding nothing new).
     for (const p of fresh) this.client.note(p);
+  }
+
+  /**
+   * The hand-sent primitives that go on from run `runId` (the others are dropped: sent before another run),
+   * each as far as its log entry says: accepted by the robot (started), done; refused or failed ones are
+   * left out. An entry that has left the bounded log keeps the stage last seen.
+   */
+  private handMotions(runId: string | null): HandMotion[] {
+    this.hand = this.hand.filter((h) => h.runId === runId && !h.failed);
+    if (this.hand.length === 0) return [];
+    const log = new Map(this.client.log.filter((e) => e.op === 'motion').map((e) => [e.id, e]));
+    const out: HandMotion[] = [];
+    for (const h of this.hand) {
+      const e = log.get(h.id);
+      if (e?.stage === 'error') { h.failed = true; continue; }
+      if (e?.acceptedAt !== undefined) {
+        // An older bridge gives no expected time: the motion's own duration (the robots' time scale unknown).
+        h.motion = { robot: h.robot, type: h.type, stage: e.stage === 'done' ? 'done' : 'started', at: e.acceptedAt, expected_ms: e.expected_ms ?? h.duration_ms };
+      }
+      if (h.motion) out.push(h.motion);
+    }
+    return out;
   }
 
   /** Runs this page started: the run id of each `run` request, once its `ack queued` named it. */
@@ -122,6 +171,20 @@ export class LiveRobots {
     }
   }
 
+  /**
+   * Whether `run` executes `plan`: by the plan identity the bridge reports (planIdentity of the plan it
+   * read); from a bridge that reports none, by robots and motion counts (runFits).
+   */
+  private isPlanOf(plan: LoadedPlan, run: RunStatus): boolean {
+    return run.plan ? this.identityOf(plan) === run.plan : runFits(this.tracksOf(plan), run);
+  }
+
+  private identityOf(plan: LoadedPlan): string {
+    let id = this.identities.get(plan);
+    if (id === undefined) { id = planIdentity(plan); this.identities.set(plan, id); }
+    return id;
+  }
+
   private tracksOf(plan: LoadedPlan): RobotTrack[] {
     let t = this.trackCache.get(plan);
     if (!t) { t = robotTracks(plan); this.trackCache.set(plan, t); }
@@ -130,12 +193,14 @@ export class LiveRobots {
 
   private setPlan(plan: LoadedPlan | null): void {
     this.plan = plan;
+    // Hand moves went on from the old plan's poses.
+    this.hand = [];
     this.figures = null;
     this.structureKey = '';
     this.reported.clear();
     this.tracks = plan ? this.tracksOf(plan) : [];
     this.frames = plan ? new RobotFrames(this.description(), plan) : null;
-    if (plan) this.planDoc.load({ pitch_mm: plan.pitch_mm ?? 101.6, voxels: plan.target, seed: plan.seed, stations: plan.stations });
+    if (plan) this.planDoc.load({ pitch_mm: plan.pitch_mm ?? 101.6, voxels: plan.target, seed: plan.seed, stations: plan.stations, ...(plan.supports ? { supports: plan.supports } : {}) });
     this.layer.setRobots(plan ? plan.robots.length : 0);
   }
 
@@ -179,7 +244,8 @@ export class LiveRobots {
   summary(): LiveSummary {
     const f = this.figures;
     if (!this.plan || !f) return { head: 'no plan to follow: plan or load one in the Simulate tab, then run it from the Drive tab', robots: [] };
-    const how = this.found === 'matched' ? ' (started elsewhere; its robots and motion counts fit the Simulate tab\'s plan)' : '';
+    const how = this.found === 'matched' ? ' (started elsewhere; its robots and motion counts fit the Simulate tab\'s plan)'
+      : this.found === 'same' ? ' (started elsewhere; the Simulate tab\'s plan, by its identity)' : '';
     const run = this.client.run;
     const head = this.found && run ? `${run.run} ${run.state}${how}` : this.noRun ?? (f.runId ? `${f.runId}: no longer reported` : 'no run');
     return { head, robots: f.robots.map((r) => ({ id: r.id, state: r.state, note: `${r.note} · ${r.done}/${r.total}` })) };

@@ -1,5 +1,6 @@
 import { cellKey } from '../doc/document.ts';
-import { trackMoment, type RobotMoment, type RobotTrack } from '../sim/replay.ts';
+import { trackMoment, type ReplayMotion, type ReplayPose, type RobotMoment, type RobotTrack } from '../sim/replay.ts';
+import { PRIMITIVES, poseAfter, reachCells, type MotionType } from '../../core/robot/primitives.ts';
 import type { LinkStatus, RobotStatus, RunStatus } from '../../core/protocol/index.ts';
 import type { RunMotionView } from './bridge-client.ts';
 
@@ -31,6 +32,13 @@ export interface LiveRobot {
   sensors: readonly [boolean, boolean, boolean, boolean] | null;
 }
 
+/**
+ * A primitive this page sent by hand (a Drive tab `motion` request) as far as the bridge acknowledged it:
+ * `started` when the robot accepted it (`at`, client ms; it should take `expected_ms`), then `done`.
+ * Requests not yet accepted, and refused or failed ones, are not hand motions (the robot did not make them).
+ */
+export interface HandMotion { robot: string; type: MotionType; stage: 'started' | 'done'; at: number; expected_ms: number }
+
 /** What the bridge client knows now (BridgeClient's fields). */
 export interface LiveInput {
   connected: boolean;
@@ -42,6 +50,8 @@ export interface LiveInput {
   robots: ReadonlyMap<string, Pick<RobotStatus, 'state' | 'sensors'>>;
   /** Why `run` is null, when the caller knows better than "no run" (e.g. another plan's run). */
   noRun?: string;
+  /** Primitives sent by hand since the run followed (or since none was), in the order sent. */
+  hand?: readonly HandMotion[];
 }
 
 export interface LiveView {
@@ -136,8 +146,51 @@ export function liveView(tracks: readonly RobotTrack[], input: LiveInput, now: n
       if (m.type === 'place' && m.cell) placed.add(cellKey(m.cell[0], m.cell[1], m.cell[2]));
     }
   });
+  // Hand-sent primitives go on from where the run (or the view) left each robot.
+  const live = input.connected && input.link?.state === 'open';
+  if (input.hand?.length) {
+    robots.forEach((r, i) => {
+      const mine = input.hand!.filter((h) => h.robot === r.id);
+      if (mine.length && r.state !== 'moving') robots[i] = byHand(r, mine, live, now, placed, problems);
+    });
+  }
   return { runId: run?.run ?? previous?.runId ?? null, robots, placed, problems, animating: robots.some((r) => r.state === 'moving') };
 }
+
+/**
+ * A robot after the primitives sent to it by hand: its moves applied to its pose by the primitive table
+ * (src/core/robot/primitives.ts `poseAfter`, no world checked: what the robot was told to do), a place
+ * putting a voxel into the reach cell ahead on plane (what the Drive tab's place asks for), a pick loading
+ * the mount; the one under way animated from when the robot accepted it over the bridge's expected time
+ * while the bridge and radio are up. Its state stays the one its reports gave (an unknown robot stays
+ * unknown: its pose was never reported, only assumed).
+ */
+function byHand(r: LiveRobot, hand: readonly HandMotion[], live: boolean, now: number, placed: Set<number>, problems: string[]): LiveRobot {
+  let pose: ReplayPose = r.moment.from, carrying = r.moment.carrying, moved = 0;
+  for (const h of hand) {
+    const kind = PRIMITIVES[h.type].kind;
+    const after = kind === 'move' ? poseAfter(pose, h.type) : pose;
+    if (typeof after === 'string') { problems.push(`${r.id} ${h.type} by hand: ${after}; not drawn`); continue; }
+    const ahead = kind === 'pick' || kind === 'place' ? reachCells(pose)[0] : undefined;
+    if (h.stage === 'started') {
+      const elapsed = Math.max(0, now - h.at);
+      if (!live) break;
+      if (elapsed > 2 * h.expected_ms + STALL_GRACE_MS) {
+        return { ...r, state: 'halted', note: `stalled: ${h.type} by hand not done after ${Math.round(elapsed / 1000)} s (expected ${(h.expected_ms / 1000).toFixed(1)} s)`, moment: standing(r, pose, carrying) };
+      }
+      const motion: ReplayMotion = { robot: r.id, t0: 0, t1: h.expected_ms / 1000, type: h.type, ...(kind === 'move' ? { pose: after } : {}), ...(ahead ? { cell: ahead } : {}) };
+      const u = h.expected_ms > 0 ? Math.min(1, elapsed / h.expected_ms) : 1;
+      return { ...r, state: 'moving', note: `${h.type} by hand`, moment: { id: r.id, from: pose, to: after, u, motion, index: -1, step: r.done, carrying: carrying || (kind === 'pick' && u >= 0.5) } };
+    }
+    pose = after; moved++;
+    if (kind === 'pick') carrying = true;
+    if (kind === 'place' && ahead) { carrying = false; placed.add(cellKey(ahead[0], ahead[1], ahead[2])); }
+  }
+  return moved ? { ...r, note: `${r.note}; then ${moved} primitive${moved === 1 ? '' : 's'} by hand`, moment: standing(r, pose, carrying) } : r;
+}
+
+const standing = (r: LiveRobot, pose: ReplayPose, carrying: boolean): RobotMoment =>
+  ({ id: r.id, from: pose, to: pose, u: 1, motion: null, index: -1, step: r.done, carrying });
 
 /**
  * Whether a run can be this plan's: the same robots with the same motion counts. Used to follow a run

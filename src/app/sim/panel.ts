@@ -9,16 +9,18 @@ import { DEFAULT_ROBOT, parseRobot, type RobotDescription } from '../../core/rob
 import { checkRobot } from '../../core/robot/trajectory.ts';
 import { plansSingle, type PlanClient, type PlanRequest } from './worker-protocol.ts';
 import { GanttChart, UtilisationChart } from './charts.ts';
-import { orderColour, type OrderColouring } from '../structure-view.ts';
+import { orderColour, SUPPORT_COLOUR, type OrderColouring } from '../structure-view.ts';
 import { Color } from 'three';
 import type { Vec3 } from '../../core/lattice/faces.ts';
 import { SEQUENCES, sequenceOf, type SequenceName } from '../../core/plan/sequence.ts';
 import { cellKey } from '../doc/document.ts';
-import { parsePlan, PlanFileError, type PlanDoc } from '../../core/plan/planfile.ts';
-import { invalidPlanLine, verifyPlan } from '../../core/plan/verify.ts';
 import { formatDuration, progressText } from '../../core/plan/progress.ts';
+import type { LoadedPlan } from './plan-text.ts';
+import type { PlanStore } from './plan-store.ts';
+import type { Parsed } from '../doc/io.ts';
 
-export type LoadedPlan = ReplayPlan & { stats: Record<string, unknown>; pitch_mm?: number };
+export type { LoadedPlan } from './plan-text.ts';
+
 
 /** How the simulate tab shows its state in the shared 3D view. */
 export interface SceneHooks {
@@ -26,6 +28,12 @@ export interface SceneHooks {
   show(doc: DesignDocument | null, present: Set<number> | undefined, colouring: OrderColouring | null): void;
   /** The user moved the timeline (play, scrub, step): the view should show the replay. */
   replayWanted?(): void;
+}
+
+/** How the tab reads plan files (off the page: DesignJobs.plan) and keeps the last plan for the next visit. */
+export interface PlanFiles {
+  read(text: string): Promise<Parsed<LoadedPlan>>;
+  store: PlanStore | null;
 }
 
 /** Playback speeds (simulated seconds per second); the top ones replay a 10³ cube's 77 h in minutes. */
@@ -70,12 +78,16 @@ export class SimPanel {
   private active = false;
   /** Cells the last failed plan named (outlined in the view while this tab shows), until the design changes. */
   private problemCells: Vec3[] | null = null;
+  /** True while the plan kept from the last visit is being read back (a plan planned or loaded meanwhile wins). */
+  private restoring = false;
+  private planListeners: (() => void)[] = [];
   readonly el: Record<string, HTMLElement> = {};
   private gantt: GanttChart;
   private util: UtilisationChart;
 
   constructor(host: HTMLElement, private readonly viewer: Viewer, private readonly design: DesignDocument,
-    private readonly client: PlanClient, private readonly scene: SceneHooks, private readonly legend: HTMLElement) {
+    private readonly client: PlanClient, private readonly scene: SceneHooks, private readonly legend: HTMLElement,
+    private readonly files: PlanFiles) {
     viewer.overlay.add(this.robots.group);
     const num = (id: string, value: number, min: number, max: number, step = 1) => {
       const i = h('input', { id, type: 'number', value, min, max, step });
@@ -210,10 +222,12 @@ export class SimPanel {
 
   request(): PlanRequest {
     const n = (id: string, d: number) => numberOf(this.el[id] as HTMLInputElement, d);
+    const structure = this.design.snapshot();
     const step = n('sim-t-step', 10), turn = n('sim-t-turn', 10), pick = n('sim-t-pick', 10);
     const order = (this.el['sim-sequence'] as HTMLSelectElement).value;
     return {
-      structure: this.design.snapshot(),
+      structure,
+      ...(structure.supports ? { supports: structure.supports } : {}),
       robots: n('sim-robots', 1), stations: n('sim-stations', 1),
       layout: (this.el['sim-layout'] as HTMLSelectElement).value as 'design' | 'default',
       ...(order === DEFAULT_ORDER ? {} : { sequence: order as SequenceName }),
@@ -229,6 +243,7 @@ export class SimPanel {
 
   async runPlan(): Promise<void> {
     if (this.design.count === 0) { this.say('the design is empty: add voxels first', true); return; }
+    this.restoring = false;
     this.pause();
     this.markProblems(null);
     const request = this.request();
@@ -272,6 +287,7 @@ export class SimPanel {
     this.planningMs = outcome.elapsed_ms;
     this.setPlan(outcome.plan as LoadedPlan);
     this.say(`planned in ${(outcome.elapsed_ms / 1000).toFixed(2)} s`);
+    this.keep(outcome.planJson, `the plan of ${what}`);
   }
 
   /** Outlines the cells a failed plan named (shown while this tab is), or clears them; returns how many are outlined. */
@@ -284,7 +300,9 @@ export class SimPanel {
   async loadFile(file: File): Promise<void> {
     const read = await readFileBytes(file);
     if (!read.ok) { this.say(read.error, true); return; }
-    const result = parsePlanText(new TextDecoder().decode(read.value));
+    const text = new TextDecoder().decode(read.value);
+    this.restoring = false; // the user's plan wins over one still being restored
+    const result = await this.files.read(text);
     if (!result.ok) { this.say(`${file.name}: ${result.error}`, true); return; }
     this.planningMs = 0;
     try { this.setPlan(result.value); } catch (e) {
@@ -294,7 +312,41 @@ export class SimPanel {
       return;
     }
     this.say(`loaded ${file.name}`);
+    this.keep(text, file.name);
   }
+
+  /** Keeps the plan shown for the next visit (in the background; a failure is said, the plan stays shown). */
+  private keep(text: string, name: string): void {
+    void this.files.store?.save({ text, name, savedAt: Date.now() }).then((error) => { if (error) this.say(error, true); });
+  }
+
+  /**
+   * Shows the plan kept from the last visit, read and verified off the page as a loaded file is, with a
+   * line saying so; nothing when none was kept, or when a plan was planned or loaded meanwhile. A kept plan
+   * that is unreadable or no longer valid is said in one line and forgotten.
+   */
+  async restore(): Promise<void> {
+    const store = this.files.store;
+    if (!store || this.plan) return;
+    this.restoring = true;
+    const saved = await store.load();
+    if (!this.restoring || this.plan || this.client.busy || saved === null) { this.restoring = false; return; }
+    if (typeof saved === 'string') { this.restoring = false; this.say(saved, true); return; }
+    const result = await this.files.read(saved.text);
+    if (!this.restoring || this.plan || this.client.busy) return;
+    this.restoring = false;
+    if (!result.ok) { this.say(`the plan kept from the last visit (${saved.name}) was not restored: ${result.error}`, true); void store.clear(); return; }
+    try { this.setPlan(result.value); } catch (e) {
+      if (!(e instanceof RangeError)) throw e;
+      this.say(`the plan kept from the last visit (${saved.name}) was not restored: ${e.message}`, true);
+      return;
+    }
+    const when = new Date(saved.savedAt).toLocaleString('en-GB', { dateStyle: 'medium', timeStyle: 'short' });
+    this.say(`restored the plan from the last visit: ${saved.name}, kept ${when} (${result.value.motions.length} motions)`);
+  }
+
+  /** Calls `fn` whenever the plan shown changes (planned, loaded, restored or cleared). */
+  onPlan(fn: () => void): void { this.planListeners.push(fn); }
 
   /** No plan: the view shows the design, the timeline, charts and outputs are empty and the statistics say why. */
   clearPlan(): void {
@@ -314,13 +366,16 @@ export class SimPanel {
     this.el['sim-time'].textContent = '';
     this.el['sim-outputs'].replaceChildren();
     this.el['sim-stats'].replaceChildren(h('tr', {}, h('td', { 'data-stat': 'none' }, 'no plan: the last planning failed (the plan before it was cleared)')));
+    // A reload must not bring back the plan this failure cleared.
+    void this.files.store?.clear();
+    for (const l of this.planListeners) l();
     if (this.active) { this.viewer.setGhost(null); this.scene.show(null, undefined, null); this.viewer.requestRender(); }
     this.syncButtons();
   }
 
   /** Throws RangeError, keeping the plan before, when the plan's cells spread over too large a box (cell-set.ts). */
   setPlan(plan: LoadedPlan): void {
-    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations });
+    this.planDoc.load({ pitch_mm: plan.pitch_mm ?? this.design.pitch_mm, voxels: plan.target, seed: plan.seed, stations: plan.stations, ...(plan.supports ? { supports: plan.supports } : {}) });
     this.pause();
     this.markProblems(null);
     this.plan = plan;
@@ -342,6 +397,7 @@ export class SimPanel {
     this.syncButtons();
     this.render();
     if (this.active) this.viewer.frameAll();
+    for (const l of this.planListeners) l();
   }
 
   private updatePath(): void {
@@ -469,7 +525,9 @@ export class SimPanel {
       const c = orderColour(v, Math.max(1, max), new Color());
       return h('span', { style: `display:inline-block;width:12px;height:12px;margin:0 4px;vertical-align:middle;background:#${c.getHexString()}` });
     };
-    this.legend.replaceChildren(`${what}: `, swatch(0), '0 … ', swatch(max), String(Math.max(0, max)));
+    const supports = this.planDoc.supports.size;
+    this.legend.replaceChildren(`${what}: `, swatch(0), '0 … ', swatch(max), String(Math.max(0, max)),
+      ...(supports ? [h('span', { style: `display:inline-block;width:12px;height:12px;margin:0 4px 0 10px;vertical-align:middle;background:#${SUPPORT_COLOUR.getHexString()}` }), `${supports} supports`] : []));
   }
 
   /** The statistics rows that follow the timeline: motions finished and voxels placed by time t. */
@@ -511,20 +569,4 @@ export class SimPanel {
  */
 export function buildTime(s: number): string {
   return s < 3600 ? `${(s / 60).toFixed(2)} min` : formatDuration(s);
-}
-
-/**
- * Reads a plan file the user picked: the contract's schema (src/core/plan/planfile.ts) and then the
- * verifier, so that the replay only ever sees a plan it can show. A message instead of an exception for
- * anything malformed or invalid.
- */
-export function parsePlanText(text: string): { ok: true; value: LoadedPlan } | { ok: false; error: string } {
-  let plan: PlanDoc;
-  try { plan = parsePlan(text); } catch (e) {
-    if (e instanceof PlanFileError) return { ok: false, error: e.message };
-    throw e;
-  }
-  const verdict = verifyPlan(plan);
-  if (!verdict.ok) return { ok: false, error: invalidPlanLine(verdict) };
-  return { ok: true, value: plan };
 }

@@ -14,9 +14,16 @@ const UNBUILDABLE = 'the structure cannot be built';
  * line), and the plan's `stats.sequence` names the order used (the planners write it). The design's own seed and stations are used when asked and it has
  * both; otherwise the core's default layout. An unbuildable structure or a stuck build throws a PlanFailure with the
  * problems and their cells; an unfinished schedule throws one line naming why. The planners' progress
- * goes to `hooks.progress` as they report it (core/plan/progress.ts).
+ * goes to `hooks.progress` as they report it (core/plan/progress.ts). The request's supports are
+ * written into the plan's `supports` field.
  */
 export const planForRequest: Planner = (req, hooks) => {
+  const plan = planOf(req, hooks);
+  // The supports are target cells like the others; the plan names them so that views can tell them apart.
+  return req.supports?.length ? { ...plan, supports: req.supports } : plan;
+};
+
+const planOf: Planner = (req, hooks) => {
   const s = req.structure;
   const target = s.voxels;
   if (target.length === 0) throw new Error('the design is empty');

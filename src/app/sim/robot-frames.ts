@@ -55,10 +55,13 @@ export class RobotFrames {
     return p;
   }
 
-  /** Index into REACH of the cell a pick or place acts on from the moment's start pose. */
+  /**
+   * Index into REACH of the cell a pick or place acts on from the moment's start pose: a place's cell, a
+   * pick's station's supply (or its own cell: a pick sent by hand names no station of the plan).
+   */
   private reachOf(m: RobotMoment): number | undefined {
     const mo = m.motion!;
-    const cell = mo.type === 'place' ? mo.cell : this.plan.stations.find((s) => s.id === mo.station)?.supply;
+    const cell = mo.type === 'place' ? mo.cell : this.plan.stations.find((s) => s.id === mo.station)?.supply ?? mo.cell;
     if (!cell) return undefined;
     try {
       const k = reachCells(m.from).findIndex((c) => sameCell(c, cell));

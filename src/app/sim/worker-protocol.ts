@@ -10,6 +10,8 @@ import { PLAN_PHASES, type PlanProgress } from '../../core/plan/progress.ts';
 export interface PlanRequest {
   /** The design; its supports are voxels like the others (the plan is of all voxels, as on the command line). */
   structure: Omit<DesignSnapshot, 'supports'>;
+  /** Which of the voxels are sacrificial supports: the plan names them (its `supports` field), for the views to colour. */
+  supports?: Vec3[];
   robots: number;
   /** Default stations (1–4) when the layout is 'default' or the design has no seed and stations. */
   stations: number;
@@ -72,6 +74,7 @@ const toWorkerSchema = z.object({
   id: z.number().int(),
   request: z.object({
     structure: z.object({ pitch_mm: z.number().positive(), voxels: z.array(cell), seed: z.array(cell), stations: z.array(z.object({ id: z.string(), supply: cell })) }),
+    supports: z.array(cell).optional(),
     robots: z.number().int().min(1).max(64),
     stations: z.number().int().min(1).max(16),
     layout: z.enum(['design', 'default']),
@@ -144,7 +147,8 @@ export interface WorkerLike {
 }
 
 export type PlanOutcome =
-  | { status: 'done'; plan: ReplayPlan & { stats: Record<string, unknown> }; elapsed_ms: number }
+  /** `planJson`: the plan's file text, as the worker wrote it (what the page keeps for the next visit). */
+  | { status: 'done'; plan: ReplayPlan & { stats: Record<string, unknown> }; planJson: string; elapsed_ms: number }
   | { status: 'failed'; message: string; problems?: PlanProblem[] }
   | { status: 'cancelled' };
 
@@ -174,7 +178,7 @@ export class PlanClient {
       if (m.id !== cur.id) return; // a late reply to a cancelled run
       if (m.type === 'progress') { cur.onProgress(m.progress); return; }
       this.current = null;
-      cur.resolve(m.type === 'result' ? { status: 'done', plan: JSON.parse(m.planJson), elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message, ...(m.problems ? { problems: m.problems } : {}) });
+      cur.resolve(m.type === 'result' ? { status: 'done', plan: JSON.parse(m.planJson), planJson: m.planJson, elapsed_ms: m.elapsed_ms } : { status: 'failed', message: m.message, ...(m.problems ? { problems: m.problems } : {}) });
     };
     w.onerror = (e) => {
       const cur = this.current;

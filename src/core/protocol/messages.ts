@@ -94,6 +94,8 @@ export type RunRobot = z.infer<typeof RunRobot>;
 export const RunState = z.enum(['running', 'paused', 'done', 'failed', 'stopped']);
 export const RunStatus = z.object({
   run: z.string(),
+  /** The identity of the plan the run executes (planIdentity of its robots and motions), so that a client can tell whether it holds that plan. */
+  plan: z.string().optional(),
   state: RunState,
   reason: z.string().optional(),
   robots: z.array(RunRobot),
@@ -117,6 +119,8 @@ export const ServerMessage = z.discriminatedUnion('op', [
   z.object({
     op: z.literal('ack'), id: RequestId, stage: AckStage,
     robot: RobotId.optional(), seq: z.number().int().optional(), run: z.string().optional(),
+    /** On a `motion` request's `accepted`: ms the bridge expects it to take on the robot (as RunCurrent's). */
+    expected_ms: z.number().min(0).optional(),
   }),
   z.object({ op: z.literal('error'), id: RequestId.nullable(), code: z.enum(ERROR_CODES), message: z.string() }),
   z.object({ op: z.literal('pong'), id: RequestId, time: z.number() }),

@@ -120,6 +120,25 @@ function moveResult(spec: PrimitiveSpec, orient: number): { backDelta: Vec3; ori
   return { backDelta: localToWorld(orient, b.cell[0], b.cell[1], b.cell[2]), orient: o };
 }
 
+/**
+ * The pose after moving primitive `type` from a flat pose, by the table alone (no world is checked: what a
+ * robot told to make the move ends in). A string says why there is none: the pose is not flat, or `type`
+ * does not move the robot (pick, place, grip, ungrip leave the pose as it is: the caller keeps it).
+ */
+export function poseAfter(pose: Pose, type: MotionType): Pose | string {
+  const orient = poseOrient(pose);
+  if (typeof orient === 'string') return `not a standing pose: ${orient}`;
+  const spec = PRIMITIVES[type];
+  if (spec.kind !== 'move') return `${type} does not move the robot`;
+  return movedPose(spec, pose.back.cell, orient);
+}
+
+/** The flat pose after move `spec` from the pose with back cell `back` and orientation `orient`. */
+function movedPose(spec: PrimitiveSpec, back: Vec3, orient: number): Pose {
+  const r = moveResult(spec, orient);
+  return makePose([back[0] + r.backDelta[0], back[1] + r.backDelta[1], back[2] + r.backDelta[2]], r.orient);
+}
+
 export interface LegalMove { type: MotionType; pose: Pose }
 
 /**
@@ -137,8 +156,7 @@ export function legalMoves(world: Occupancy, pose: Pose): LegalMove[] {
     const ok = spec.voxels.every((c) => { localToWorld(orient, c[0], c[1], c[2], d); return world.get(x + d[0], y + d[1], z + d[2]) === VOXEL; }) &&
       spec.empty.every((c) => { localToWorld(orient, c[0], c[1], c[2], d); return world.get(x + d[0], y + d[1], z + d[2]) === EMPTY; });
     if (!ok) continue;
-    const r = moveResult(spec, orient);
-    out.push({ type, pose: makePose([x + r.backDelta[0], y + r.backDelta[1], z + r.backDelta[2]], r.orient) });
+    out.push({ type, pose: movedPose(spec, pose.back.cell, orient) });
   }
   return out;
 }
