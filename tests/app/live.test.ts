@@ -1,5 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { liveView, runFits, STALL_GRACE_MS, type LiveInput } from '../../src/app/drive/live.ts';
+import { liveView, runFits, STALL_GRACE_MS, type HandMotion, type LiveInput } from '../../src/app/drive/live.ts';
+import { poseAfter, reachCells, type MotionType } from '../../src/core/robot/primitives.ts';
+import type { ReplayPose } from '../../src/app/sim/replay.ts';
 import { BridgeClient, type RunMotionView, type SocketLike } from '../../src/app/drive/bridge-client.ts';
 import { Replay, robotTracks } from '../../src/app/sim/replay.ts';
 import { cellKey } from '../../src/app/doc/document.ts';
@@ -188,6 +190,72 @@ describe('live view of the robots (progress → poses and voxels)', () => {
   });
 });
 
+describe('primitives sent by hand in the live view', () => {
+  const hand = (over: Partial<HandMotion>[]): HandMotion[] => over.map((o) => ({ robot: 'R1', type: 'step_forward', stage: 'done', at: 0, expected_ms: 1000, ...o }));
+  // R1 standing where the run left it: all its motions done.
+  const end = R1.poseAfter.at(-1)!;
+  const all = run([R1.motions.length, R2.motions.length]);
+
+  it('moves a robot by the primitive table from where the run left it: under way from when the robot accepted it, then standing at its end pose', () => {
+    const after = poseAfter(end, 'turn_90') as ReplayPose;
+    expect(typeof after).toBe('object');
+    const moving = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', stage: 'started', at: 10_000, expected_ms: 2000 }]) }), 10_500);
+    expect(moving.robots[0]).toMatchObject({ state: 'moving', note: 'turn_90 by hand', moment: { from: end, to: after, u: 0.25 } });
+    expect(moving.robots[0].moment.motion).toMatchObject({ type: 'turn_90', pose: after });
+    expect(moving.animating).toBe(true);
+    // R2 got nothing by hand: as the run left it.
+    expect(moving.robots[1].moment.from).toEqual(R2.poseAfter.at(-1));
+    const done = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90' }]) }), 20_000);
+    expect(done.robots[0]).toMatchObject({ state: 'idle', moment: { from: after, to: after, motion: null } });
+    expect(done.robots[0].note).toBe('all motions done; then 1 primitive by hand');
+    expect(done.animating).toBe(false);
+  });
+
+  it('applies hand moves one after the other, as the planner\'s own moves do (each plan move from the pose before ends where the plan says)', () => {
+    // The table is the planner's: every move of the real plan, applied by hand to its pose before, lands on the plan's pose after.
+    for (const t of tracks) {
+      t.motions.forEach(({ m }, k) => {
+        if (!m.pose) return;
+        expect(poseAfter(k > 0 ? t.poseAfter[k - 1] : t.start, m.type as MotionType)).toEqual(m.pose);
+      });
+    }
+    const two = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90' }, { type: 'turn_270' }]) }), 0);
+    expect(two.robots[0].moment.from).toEqual(end);
+  });
+
+  it('puts down the voxel of a place by hand in the reach cell ahead on plane, and carries the voxel of a pick', () => {
+    // Before the run's first motion: nothing is placed yet.
+    const none = run([0, 0]);
+    const ahead = reachCells(R1.start)[0];
+    const carried = liveView(tracks, input(none, [], { hand: hand([{ type: 'pick' }]) }), 0);
+    expect(carried.robots[0].moment.carrying).toBe(true);
+    const placing = liveView(tracks, input(none, [], { hand: hand([{ type: 'pick' }, { type: 'place', stage: 'started', at: 0 }]) }), 500);
+    expect(placing.robots[0].moment.motion).toMatchObject({ type: 'place', cell: ahead });
+    expect(placing.placed.size).toBe(0);
+    const placed = liveView(tracks, input(none, [], { hand: hand([{ type: 'pick' }, { type: 'place' }]) }), 0);
+    expect([...placed.placed]).toEqual([cellKey(...ahead)]);
+    expect(placed.robots[0].moment.carrying).toBe(false);
+  });
+
+  it('does not animate a hand motion while the bridge or the radio is down, but keeps the robot where its done hand moves took it, unknown', () => {
+    const after = poseAfter(end, 'turn_90') as ReplayPose;
+    const list = hand([{ type: 'turn_90' }, { type: 'turn_270', stage: 'started', at: 0 }]);
+    const previous = liveView(tracks, input(all), 0);
+    for (const over of [{ connected: false }, { link: { state: 'reconnecting' as const, path: 'v' } }]) {
+      const v = liveView(tracks, input(null, [], { ...over, hand: list }), 100, previous);
+      expect(v.robots[0].state).toBe('unknown');
+      expect(v.robots[0].moment).toMatchObject({ from: after, motion: null });
+      expect(v.animating).toBe(false);
+    }
+  });
+
+  it('shows a hand motion not done after twice its expected time and the grace as stalled, at its start pose', () => {
+    const v = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', stage: 'started', at: 0, expected_ms: 1000 }]) }), 2000 + STALL_GRACE_MS + 1);
+    expect(v.robots[0]).toMatchObject({ state: 'halted', moment: { from: end, motion: null } });
+    expect(v.robots[0].note).toMatch(/^stalled: turn_90 by hand not done after \d+ s \(expected 1.0 s\)$/);
+  });
+});
+
 describe('the bridge client keeps what the live view needs', () => {
   class FakeSocket implements SocketLike {
     readyState = 1;
@@ -225,6 +293,19 @@ describe('the bridge client keeps what the live view needs', () => {
     // A progress event stamps the client's time and the bridge's expectation.
     sock.serve({ op: 'progress', seq: 1, run: 'run-1', robot: 'R2', index: 1, motion: 'TL:d=10000', stage: 'started', expected_ms: 500 });
     expect(c.runMotions.get('R2')).toEqual({ index: 1, motion: 'TL:d=10000', stage: 'started', at: 50_300, expected_ms: 500 });
+    c.disconnect();
+  });
+
+  it('notes when the robot accepted a hand-sent motion, by the client\'s clock, and how long the bridge expects it to take', () => {
+    const clock = { t: 1000 };
+    const { c, sock } = connected(clock);
+    const id = c.request({ op: 'motion', robot: 'R1', motion: 'SF:d=10000' }, 'R1 step_forward');
+    clock.t = 1200;
+    sock.serve({ op: 'ack', id, stage: 'queued', robot: 'R1' });
+    expect(c.log.at(-1)!.acceptedAt).toBeUndefined();
+    clock.t = 1500;
+    sock.serve({ op: 'ack', id, stage: 'accepted', robot: 'R1', seq: 3, expected_ms: 500 });
+    expect(c.log.at(-1)).toMatchObject({ id, stage: 'accepted', acceptedAt: 1500, expected_ms: 500 });
     c.disconnect();
   });
 

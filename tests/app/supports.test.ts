@@ -13,6 +13,10 @@ import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { planForRequest } from '../../src/app/sim/planner.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import { planProblems } from '../plan/helpers.ts';
+import { parsePlanText, type LoadedPlan } from '../../src/app/sim/plan-text.ts';
+import { orderColour, structureView, SUPPORT_COLOUR } from '../../src/app/structure-view.ts';
+import { cellKey } from '../../src/app/doc/document.ts';
+import { Color } from 'three';
 
 /** A worker that runs the jobs in process, with the structured clone (and transfer) a real one does. */
 function inProcess(): DesignWorkerLike {
@@ -185,5 +189,48 @@ describe('supports in files', () => {
     expect(voxLeavesOut(withSupports)).toBe(".vox keeps the seed (3 voxels: [-3,0,0] [-2,0,0] [-1,0,0]) and the station (S1) only in latticework's LWKS chunk, which MagicaVoxel does not show and drops when it saves");
     expect(voxLeavesOut({ ...withSupports, seed: [[0, 1, 0], [1, 1, 0], [2, 1, 0], [3, 1, 0]], stations: [] })).toBe(".vox keeps the seed (4 voxels: [0,1,0] [1,1,0] [2,1,0] …) only in latticework's LWKS chunk, which MagicaVoxel does not show and drops when it saves");
     expect(voxLeavesOut(floating)).toBeNull();
+  });
+});
+
+describe('supports in plans and the Simulate view', () => {
+  const planOf = (s: DesignSnapshot) => planForRequest({
+    structure: s, ...(s.supports ? { supports: s.supports } : {}), robots: 1, stations: 1, layout: 'design', gravity: true, timing: {}, geometry: { a1_mm: 60, a2_mm: 60 },
+  }, { progress: () => {} }) as unknown as LoadedPlan & PlanDoc;
+
+  it("names the design's supports in the plan it makes, which still verifies and reads back with them through the design worker", async () => {
+    const plan = planOf(withSupports);
+    expect(planProblems(plan)).toEqual([]);
+    expect(sorted(plan.supports!)).toEqual(sorted(withSupports.supports!));
+    const read = await new DesignJobs(inProcess).plan(JSON.stringify(plan));
+    expect(read.ok && sorted(read.value.supports!)).toEqual(sorted(withSupports.supports!));
+    // A design without supports: a plan without the field.
+    expect('supports' in planOf({ ...withSupports, supports: undefined })).toBe(false);
+  });
+
+  it('refuses a plan file whose supports are not target cells, naming the first, and one that is not valid, as the in-page reader does', async () => {
+    const plan = planOf(withSupports);
+    const jobs = new DesignJobs(inProcess);
+    const bad = { ...plan, supports: [[0, 0, 0], [9, 9, 9]] };
+    expect(await jobs.plan(JSON.stringify(bad))).toEqual({ ok: false, error: 'plan supports[1]: cell [9,9,9] is not one of the target cells' });
+    expect(parsePlanText(JSON.stringify({ ...plan, supports: 'all' }))).toEqual({ ok: false, error: 'plan supports: expected a list of target cells' });
+    const invalid = { ...plan, motions: plan.motions.slice(1) };
+    const r = await jobs.plan(JSON.stringify(invalid));
+    expect(r).toEqual(parsePlanText(JSON.stringify(invalid)));
+    expect(r.ok).toBe(false);
+  });
+
+  it('draws the supports orange in a replay coloured by build order, and the other voxels by their order', () => {
+    const plan = planOf(withSupports);
+    const doc = new DesignDocument();
+    doc.load({ pitch_mm: 101.6, voxels: plan.target, seed: plan.seed, stations: plan.stations, supports: plan.supports });
+    const order = new Map(plan.target.map((c, i) => [cellKey(c[0], c[1], c[2]), i]));
+    const { view } = structureView(doc, Infinity, { order, max: plan.target.length - 1 }, new Set(order.keys()));
+    const isSupport = new Set(withSupports.supports!.map(key));
+    for (const [c, i] of plan.target.map((c, i) => [c, i] as const)) {
+      const got = new Color();
+      view.colour(c[0], c[1], c[2], got);
+      const want = isSupport.has(key(c)) ? SUPPORT_COLOUR : orderColour(i, plan.target.length - 1, new Color());
+      expect(got.getHex()).toBe(want.getHex());
+    }
   });
 });

@@ -10,6 +10,7 @@ import { defaultMotionModel } from '../../server/motion-model.ts';
 import { VirtualRadio, type ExecutedMotion } from '../../server/virtual-robot.ts';
 import { motionsOf, mv, realPlan, robotsKnown, tempDir, until, type TestClient } from './harness.ts';
 import { client, deferrals, expectExactlyOnce } from './rig.ts';
+import { planIdentity } from '../../src/core/protocol/plan-id.ts';
 
 const defer = deferrals();
 
@@ -103,6 +104,28 @@ describe('run control', () => {
     });
     const paused = await c.request({ op: 'status' });
     expect(paused.op === 'status' && paused.run?.robots.every((r) => r.current === undefined)).toBe(true);
+  });
+
+  it('names the identity of the plan a run executes in its run events and status, the same the client computes from the plan it holds', async () => {
+    const { c } = await setup();
+    const plan = realPlan('beam:3', 2);
+    c.post({ op: 'run', plan });
+    const first = await c.waitFor('a run event', (m) => m.op === 'run');
+    expect(first.op === 'run' && first.plan).toBe(planIdentity(plan));
+    const status = await c.request({ op: 'status' });
+    expect(status.op === 'status' && status.run?.plan).toBe(planIdentity(plan));
+    // Another plan, another identity.
+    expect(planIdentity(realPlan('beam:4', 1))).not.toBe(planIdentity(plan));
+  });
+
+  it('says in a hand-sent motion\'s accepted ack how long the robot should take, as it says of a run\'s started motion', async () => {
+    const { c } = await setup(0.03);
+    const motion = mv('step_forward');
+    const id = c.post({ op: 'motion', robot: 'R1', motion });
+    const accepted = await c.waitFor('accepted', (m) => m.op === 'ack' && m.id === id && m.stage === 'accepted');
+    expect(accepted.op === 'ack' && accepted.expected_ms).toBeCloseTo(defaultMotionModel.durationS(motion) * 1000 * 0.03, 6);
+    const written = c.messages.find((m) => m.op === 'ack' && m.id === id && m.stage === 'written');
+    expect(written && 'expected_ms' in written).toBe(false);
   });
 
   it('refuses a second run while one is active and single motions for its robots', async () => {

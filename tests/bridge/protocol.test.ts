@@ -4,6 +4,8 @@ import { describe, expect, it } from 'vitest';
 import fc from 'fast-check';
 import { crc8, decodeRadio, encodeRadio, footSeated, type RadioPacket } from '../../src/core/protocol/radio.ts';
 import { parseClientMessage, parseServerMessage } from '../../src/core/protocol/messages.ts';
+import { planIdentity } from '../../src/core/protocol/plan-id.ts';
+import { realPlan } from './harness.ts';
 
 const robot = fc.stringMatching(/^[A-Za-z0-9][A-Za-z0-9_]{0,7}$/);
 const seq = fc.integer({ min: 1, max: 0xffff_ffff });
@@ -99,5 +101,35 @@ describe('WebSocket messages', () => {
   it('validate server messages on the client side', () => {
     expect(parseServerMessage('{"op":"sensor","seq":1,"robot":"R1","n":4,"sensors":[true,true,false,true]}').ok).toBe(true);
     expect(parseServerMessage('{"op":"sensor","seq":0,"robot":"R1","n":4,"sensors":[true]}').ok).toBe(false);
+  });
+});
+
+describe('plan identity', () => {
+  const plan = realPlan('beam:3', 2);
+  const copy = () => JSON.parse(JSON.stringify(plan)) as typeof plan;
+
+  it('is 16 hex digits, and the same for a plan exported and read again with other statistics, pitch or extra fields', () => {
+    const id = planIdentity(plan);
+    expect(id).toMatch(/^[0-9a-f]{16}$/);
+    const again = { ...copy(), pitch_mm: 50, stats: { makespan_s: 1, motions: 1, note: 'x' }, supports: [] };
+    expect(planIdentity(again)).toBe(id);
+  });
+
+  it('differs when one motion differs in time, type, pose, cell or robot, when two motions swap, or when a robot starts elsewhere', () => {
+    const id = planIdentity(plan);
+    const moved = plan.motions.findIndex((m) => m.pose);
+    const placed = plan.motions.findIndex((m) => m.type === 'place');
+    const variants: ((p: typeof plan) => void)[] = [
+      (p) => { p.motions[0].t1 += 0.5; },
+      (p) => { p.motions[moved].type = 'step_back'; },
+      (p) => { p.motions[moved].pose!.front.face = '-z'; },
+      (p) => { p.motions[placed].cell![0] += 1; },
+      (p) => { p.motions[0].robot = p.motions[0].robot === 'R1' ? 'R2' : 'R1'; },
+      (p) => { [p.motions[0], p.motions[1]] = [p.motions[1], p.motions[0]]; },
+      (p) => { p.robots[0].start.back.cell[2] += 1; },
+    ];
+    const ids = variants.map((change) => { const p = copy(); change(p); return planIdentity(p); });
+    for (const other of ids) expect(other).not.toBe(id);
+    expect(new Set(ids).size).toBe(ids.length);
   });
 });
