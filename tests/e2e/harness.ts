@@ -1,5 +1,7 @@
 import { spawn, type ChildProcess } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { createInterface } from 'node:readline';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { afterAll, beforeAll, inject } from 'vitest';
@@ -140,4 +142,33 @@ export async function startBridge(port = 0, timeScale = 0.05): Promise<{ proc: C
   });
   const ws = lines.find((l) => l.startsWith('ws://'))!, http = lines.find((l) => l.startsWith('http://'))!;
   return { proc, http, ws };
+}
+
+/**
+ * `latticework serve --virtual 2` at `timeScale` (startBridge) and the app opened from it, for every test
+ * of the enclosing describe block; the page and the bridge (if still running) are closed after them.
+ */
+export function bridgeAndApp(timeScale: number): { bridge: Awaited<ReturnType<typeof startBridge>>; app: AppPage } {
+  const both = {} as { bridge: Awaited<ReturnType<typeof startBridge>>; app: AppPage };
+  beforeAll(async () => {
+    both.bridge = await startBridge(0, timeScale);
+    both.app = await openApp(both.bridge.http);
+  });
+  afterAll(async () => {
+    await both.app?.page.context().close();
+    if (both.bridge?.proc.exitCode === null) both.bridge.proc.kill('SIGTERM');
+  });
+  return both;
+}
+
+/** Loads `plan` into the Simulate tab as a user would (a file named `name` picked in "load plan"), and waits until it is loaded. */
+export async function loadPlanFile(page: Page, plan: PlanDoc, name: string): Promise<void> {
+  const dir = mkdtempSync(join(tmpdir(), 'lw-e2e-'));
+  try {
+    const file = join(dir, name);
+    writeFileSync(file, JSON.stringify(plan));
+    await page.click('[data-tab=simulate]');
+    await page.setInputFiles('#sim-load', file);
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('loaded'));
+  } finally { rmSync(dir, { recursive: true, force: true }); }
 }

@@ -1,8 +1,6 @@
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { writeFileSync } from 'node:fs';
-import { join } from 'node:path';
-import { openApp, screenshot, startBridge, type AppPage } from './harness.ts';
-import { realPlan, tempDir, TestClient, until } from '../bridge/harness.ts';
+import { afterAll, describe, expect, it } from 'vitest';
+import { bridgeAndApp, loadPlanFile, screenshot, type AppPage } from './harness.ts';
+import { realPlan, TestClient, until } from '../bridge/harness.ts';
 import { robotTracks, type ReplayPlan } from '../../src/app/sim/replay.ts';
 import { footCentre } from '../../src/app/sim/robot-frames.ts';
 import { cellKey } from '../../src/app/doc/document.ts';
@@ -52,32 +50,18 @@ function lastSensors(c: TestClient, robot: string): boolean[] | null {
 const near = (p: number[], q: number[]) => Math.hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
 
 describe('the 3D view follows the robots as the bridge reports them', () => {
-  let bridge: Awaited<ReturnType<typeof startBridge>>;
-  let app: AppPage;
+  // 10 s motions take 200 ms on the virtual robots.
+  const both = bridgeAndApp(0.02);
   let observer: TestClient | undefined;
-  beforeAll(async () => {
-    // 10 s motions take 200 ms on the virtual robots.
-    bridge = await startBridge(0, 0.02);
-    app = await openApp(bridge.http);
-  });
-  afterAll(async () => {
-    observer?.close();
-    await app?.page.context().close();
-    if (bridge?.proc.exitCode === null) bridge.proc.kill('SIGTERM');
-  });
+  afterAll(() => observer?.close());
 
   it('shows each robot at the pose its reported progress implies, animates the motion under way, places voxels as their place is done, freezes stopped robots in red, and greys every robot when the connection goes', async () => {
+    const { app, bridge } = both;
     const { page } = app;
     // A real two-robot plan (beam:3 from default pads, verified), loaded into the Simulate tab as a user would.
     const plan = realPlan('beam:3', 2) as PlanDoc & ReplayPlan;
     expect(verifyPlan(plan).ok).toBe(true);
-    const t = tempDir();
-    const file = join(t.dir, 'beam3-2robots.json');
-    writeFileSync(file, JSON.stringify(plan));
-    await page.click('[data-tab=simulate]');
-    await page.setInputFiles('#sim-load', file);
-    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('loaded'));
-    t.cleanup();
+    await loadPlanFile(page, plan, 'beam3-2robots.json');
     const tracks = robotTracks(plan);
     expect(tracks.filter((t) => t.motions.length > 0).length).toBe(2);
 

@@ -103,6 +103,15 @@ describe('Add supports in Chromium', () => {
     const plan = await page.evaluate(() => (window as any).__latticework.sim.plan) as PlanDoc;
     expect(plan.target).toHaveLength(563 + n);
     expect(planProblems(plan)).toEqual([]);
+    // The plan names its supports, and the replay draws them orange under the build-order colours; the
+    // status line counts what the replay shows.
+    expect((plan as PlanDoc & { supports?: unknown[] }).supports).toHaveLength(n);
+    const atStart = await pixelCensus(page);
+    await page.evaluate(() => { const sim = (window as any).__latticework.sim; sim.seek(sim.replay.makespan); });
+    await page.waitForFunction((all) => document.querySelector('#status')?.textContent?.startsWith(`replay: placed at the timeline's time ${all} of ${all} voxels`), 563 + n);
+    expect(await page.textContent('#status')).toContain(`${563 + n} of ${563 + n} voxels (${n} supports)`);
+    expect((await pixelCensus(page)).orange).toBeGreaterThan(atStart.orange + 2000);
+    expect(await page.textContent('#legend')).toContain(`${n} supports`);
 
     // Remove supports takes them all out as one command; undo brings them back.
     await page.click('[data-tab=design]');
