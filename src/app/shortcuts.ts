@@ -27,7 +27,7 @@ export function installShortcuts(a: ShortcutActions): (extra: Partial<ShortcutAc
     if (mod && k === 'z') { (e.shiftKey ? actions.redo : actions.undo)(); e.preventDefault(); return; }
     if (mod && k === 'y') { actions.redo(); e.preventDefault(); return; }
     if (mod || e.altKey) return;
-    const tools: Record<string, Tool> = { a: 'add', r: 'remove', b: 'box', o: 'orbit' };
+    const tools: Record<string, Tool> = { a: 'add', r: 'remove', b: 'box', s: 'support', o: 'orbit' };
     if (tools[k]) { actions.tool(tools[k]); return; }
     if (k === 'f') { actions.frame(); return; }
     if (k === ' ' && actions.playPause) { actions.playPause(); e.preventDefault(); return; }

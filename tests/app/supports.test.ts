@@ -3,7 +3,7 @@ import { describe, expect, it, vi } from 'vitest';
 import { VOXLoader } from 'three/examples/jsm/loaders/VOXLoader.js';
 import { DesignJobs, runDesignJob, supportedDesign, type DesignWorkerLike, type FromDesignWorker, type ToDesignWorker } from '../../src/app/doc/design-jobs.ts';
 import { DesignDocument, designState, type DesignSnapshot } from '../../src/app/doc/document.ts';
-import { EditVoxels, History, ReplaceDesign } from '../../src/app/doc/commands.ts';
+import { EditVoxels, History, ReplaceDesign, ToggleSupport } from '../../src/app/doc/commands.ts';
 import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
 import { readStructureText, readVoxBytes, voxLeavesOut, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
 import { readVox, SUPPORT_COLOUR_INDEX, VOXEL_COLOUR_INDEX, writeVox } from '../../src/core/lattice/vox.ts';
@@ -232,5 +232,35 @@ describe('supports in plans and the Simulate view', () => {
       const want = isSupport.has(key(c)) ? SUPPORT_COLOUR : orderColour(i, plan.target.length - 1, new Color());
       expect(got.getHex()).toBe(want.getHex());
     }
+  });
+});
+
+describe('the Support tool marks and unmarks one voxel', () => {
+  it('marks an ordinary voxel and unmarks a support as one undoable command each, kept by the autosave, and refuses empty and seed cells', async () => {
+    const doc = new DesignDocument();
+    const h = new History(doc);
+    h.execute(new ReplaceDesign('load', designState(withSupports)));
+    const store = memory();
+    attachAutosave(doc, store, () => {}, 0);
+    const mark = ToggleSupport.of(doc, [1, 0, 1]);
+    if (typeof mark === 'string') throw new Error(mark);
+    expect([mark.label, mark.marks]).toEqual(['mark support 1,0,1', true]);
+    h.execute(mark);
+    expect(sorted(doc.supports.cells())).toEqual(sorted([[0, 0, 0], [2, 0, 0], [1, 0, 1]]));
+    const unmark = ToggleSupport.of(doc, [0, 0, 0]);
+    if (typeof unmark === 'string') throw new Error(unmark);
+    expect(unmark.label).toBe('unmark support 0,0,0');
+    h.execute(unmark);
+    expect(sorted(doc.supports.cells())).toEqual(sorted([[2, 0, 0], [1, 0, 1]]));
+    // The voxels stay as they were; only which are supports changes.
+    expect(sorted(doc.voxels.cells())).toEqual(sorted(withSupports.voxels));
+    await vi.waitFor(() => expect(readStructureText(store.getItem(AUTOSAVE_KEY)!)).toMatchObject({ ok: true, value: { supports: expect.arrayContaining([[1, 0, 1], [2, 0, 0]]) } }));
+    h.undo();
+    h.undo();
+    expect(sorted(doc.supports.cells())).toEqual(sorted(withSupports.supports!));
+    h.redo();
+    expect(doc.supports.has(1, 0, 1)).toBe(true);
+    expect(ToggleSupport.of(doc, [5, 5, 5])).toBe('no voxel at 5,5,5 to mark as a support');
+    expect(ToggleSupport.of(doc, [-2, 0, 0])).toBe('a seed voxel cannot be a support (the robots start on it)');
   });
 });

@@ -1,6 +1,6 @@
 import { mkdirSync, readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { appPerSuite, pixelCensus, planInSimulate, screenshot, waitReady } from './harness.ts';
+import { appPerSuite, pixelCensus, planInSimulate, screenOf, screenshot, waitReady } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import type { StructureDoc } from '../../src/core/lattice/structure-file.ts';
@@ -123,6 +123,34 @@ describe('Add supports in Chromium', () => {
     expect(await lw()).toEqual({ voxels: 563 + n, supports: n });
     expect(app.errors).toEqual([]);
   }, 120_000); // ~25 s at load 8, half of it the verifier's lower bound of the 1152-voxel plan
+
+  it('marks the clicked voxel as a support with the Support tool and unmarks it with a second click, each undone by Ctrl+Z', async () => {
+    const { page } = app;
+    await page.click('[data-tab=design]');
+    await page.selectOption('#preset', 'plate');
+    await page.fill('#preset-arg', '3x3');
+    await page.click('#preset-load');
+    await page.waitForFunction(() => (window as any).__latticework.doc.count === 9);
+    const supports = () => page.evaluate(() => (window as any).__latticework.doc.supports.cells() as number[][]);
+    const plain = await pixelCensus(page);
+    await page.keyboard.press('s');
+    expect(await page.getAttribute('[data-tool=support]', 'class')).toContain('active');
+    const top = await screenOf(page, [1, 1, 0.5]);
+    await page.mouse.click(top.x, top.y);
+    expect(await supports()).toEqual([[1, 1, 0]]);
+    expect(await page.textContent('#status')).toContain('marked 1,1,0 as a support (orange; Ctrl+Z undoes)');
+    expect(await page.textContent('#status')).toMatch(/^9 voxels \(1 supports\)/);
+    expect((await pixelCensus(page)).orange).toBeGreaterThan(plain.orange + 200);
+    await page.mouse.click(top.x, top.y);
+    expect(await supports()).toEqual([]);
+    expect(await page.textContent('#status')).toContain('1,1,0 is no longer a support');
+    await page.keyboard.press('Control+z');
+    expect(await supports()).toEqual([[1, 1, 0]]);
+    await page.keyboard.press('Control+z');
+    expect(await supports()).toEqual([]);
+    expect(await page.evaluate(() => (window as any).__latticework.doc.count)).toBe(9);
+    await page.keyboard.press('a');
+  });
 
   it('says in the status line that a buildable design needs no supports', async () => {
     const { page } = app;

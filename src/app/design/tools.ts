@@ -1,9 +1,10 @@
 import type { Vec3 } from '../../core/lattice/faces.ts';
-import { boxCells, EditVoxels, type History } from '../doc/commands.ts';
+import { boxCells, EditVoxels, ToggleSupport, type History } from '../doc/commands.ts';
+import { SUPPORT_COLOUR } from '../structure-view.ts';
 import type { Viewer } from '../viewer/viewer.ts';
 import type { RayHit } from '../viewer/raywalk.ts';
 
-export type Tool = 'add' | 'remove' | 'box' | 'orbit';
+export type Tool = 'add' | 'remove' | 'box' | 'support' | 'orbit';
 
 /** Box fill/delete refuses boxes larger than this, so a stray click cannot freeze the page. */
 export const MAX_BOX_CELLS = 1_000_000;
@@ -56,6 +57,7 @@ export class ToolController {
     if (this.tool === 'orbit' || !this.enabled) return;
     const hit = this.viewer.pick(x, y);
     if (!hit) { this.viewer.setCursor(null); return; }
+    if (this.tool === 'support') { this.viewer.setCursor(hit.kind === 'voxel' ? hit.cell : null, SUPPORT_COLOUR.getHex()); return; }
     const erase = this.erasing(shift);
     const cell = erase ? (hit.kind === 'voxel' ? hit.cell : null) : this.addTarget(hit);
     this.viewer.setCursor(cell, erase ? 0xff6b6b : 0xffffff);
@@ -66,6 +68,7 @@ export class ToolController {
     if (this.tool === 'orbit' || !this.enabled) return;
     const hit = this.viewer.pick(x, y);
     if (!hit) return;
+    if (this.tool === 'support') { if (hit.kind === 'voxel') this.toggleSupport(hit.cell); return; }
     const erase = this.erasing(shift);
     if (erase && hit.kind !== 'voxel') return;
     const cell = erase ? hit.cell : this.addTarget(hit);
@@ -87,6 +90,14 @@ export class ToolController {
     this.corner = null;
     this.viewer.setBoxPreview(null, null);
     this.applyBox(a, cell, erase);
+  }
+
+  /** Marks the voxel at `cell` as a support, or unmarks it (one undoable command; autosaved like every edit). */
+  toggleSupport(cell: Vec3): void {
+    const cmd = ToggleSupport.of(this.history.doc, cell);
+    if (typeof cmd === 'string') { this.say(cmd, true); return; }
+    this.history.execute(cmd);
+    this.say(cmd.marks ? `marked ${cell.join(',')} as a support (orange; Ctrl+Z undoes)` : `${cell.join(',')} is no longer a support (Ctrl+Z undoes)`);
   }
 
   /** Fills (or with erase, empties) the inclusive box between two corners as one command. */

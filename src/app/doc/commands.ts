@@ -57,6 +57,31 @@ export class EditVoxels implements Command {
   }
 }
 
+/**
+ * Marks one target voxel as a sacrificial support, or unmarks one that is (docs/app.md, Support tool);
+ * undo turns it back. `of` refuses a cell that holds no target voxel (an empty cell, a seed voxel).
+ */
+export class ToggleSupport implements Command {
+  private constructor(readonly label: string, private readonly cell: Vec3, readonly marks: boolean) {}
+
+  /** The toggle of `cell` in `doc` as it stands, or one line saying why there is none. */
+  static of(doc: DesignDocument, cell: Vec3): ToggleSupport | string {
+    const [x, y, z] = cell;
+    if (!doc.has(x, y, z)) return doc.seed.has(x, y, z) ? 'a seed voxel cannot be a support (the robots start on it)' : `no voxel at ${cell.join(',')} to mark as a support`;
+    const marks = !doc.supports.has(x, y, z);
+    return new ToggleSupport(`${marks ? 'mark' : 'unmark'} support ${cell.join(',')}`, [x, y, z], marks);
+  }
+
+  do(doc: DesignDocument): void { this.set(doc, this.marks); }
+  undo(doc: DesignDocument): void { this.set(doc, !this.marks); }
+
+  private set(doc: DesignDocument, support: boolean): void {
+    const [x, y, z] = this.cell;
+    if (support) doc.supports.add(x, y, z); else doc.supports.delete(x, y, z);
+    doc.changed();
+  }
+}
+
 /** Adds (or removes, supports included) the voxels of packed keys, which a first do() recorded. */
 function apply(doc: DesignDocument, keys: number[], add: boolean): void {
   const c: Vec3 = [0, 0, 0];
