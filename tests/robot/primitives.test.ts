@@ -4,7 +4,7 @@ import { FACE_DIR, FACES, type Vec3 } from '../../src/core/lattice/faces.ts';
 import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { HEADING, ORIENTS, bodyCells, localToWorld, makePose, poseOrient, type Pose } from '../../src/core/robot/pose.ts';
 import {
-  MAY_EMPTY, MAY_VOXEL, MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, ReachTable, idToPose, legalMoves, poseProblem, poseToId, reachCells, sweptCells, type MotionType,
+  MAY_EMPTY, MAY_VOXEL, MOVE_COUNT, MOVE_TYPES, MoveTable, PRIMITIVES, ReachTable, idToPose, legalMoves, poseAfter, poseProblem, poseToId, reachCells, sweptCells, type MotionType,
 } from '../../src/core/robot/primitives.ts';
 
 const flat = (back: Vec3, front: Vec3, face: Pose['back']['face'] = '+z'): Pose => ({ back: { cell: back, face }, front: { cell: front, face } });
@@ -307,5 +307,27 @@ describe('MoveTable over may worlds (the lower bound\'s relaxation)', () => {
       }
       expect([...reversed].sort()).toEqual([...edges].sort());
     }), { numRuns: 60, seed: 13 });
+  });
+});
+
+describe('poseAfter (a move by the table alone, as the live view draws a primitive sent by hand)', () => {
+  it('ends every legal move where legalMoves says, in every orientation, on random worlds', () => {
+    let moves = 0;
+    fc.assert(fc.property(fc.array(fc.boolean(), { minLength: 125, maxLength: 125 }), fc.integer({ min: 0, max: ORIENTS - 1 }), (bits, orient) => {
+      const voxels: Vec3[] = [];
+      bits.forEach((on, i) => { if (on) voxels.push([(i % 5) - 2, (Math.floor(i / 5) % 5) - 2, Math.floor(i / 25) - 2]); });
+      const pose = makePose([0, 0, 0], orient);
+      const world = Occupancy.around([...voxels, pose.back.cell, pose.front.cell], { gravity: false, extra: 3 });
+      for (const b of bodyCells(pose)) world.set(b[0], b[1], b[2], EMPTY);
+      for (const m of legalMoves(world, pose)) { expect(poseAfter(pose, m.type)).toEqual(m.pose); moves++; }
+    }), { numRuns: 200 });
+    // The worlds allow moves of many kinds, so the comparison is not empty.
+    expect(moves).toBeGreaterThan(200);
+  });
+
+  it('says why there is no pose after a primitive that does not move the robot, or from a pose that is not flat', () => {
+    const pose = flat([0, 0, 0], [1, 0, 0]);
+    for (const t of ['pick', 'place', 'grip', 'ungrip'] as const) expect(poseAfter(pose, t)).toBe(`${t} does not move the robot`);
+    expect(poseAfter(flat([0, 0, 0], [2, 0, 0]), 'step_forward')).toMatch(/^not a standing pose: feet are not on face-adjacent voxels/);
   });
 });
