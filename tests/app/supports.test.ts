@@ -3,7 +3,7 @@ import { describe, expect, it, vi } from 'vitest';
 import { VOXLoader } from 'three/examples/jsm/loaders/VOXLoader.js';
 import { DesignJobs, runDesignJob, supportedDesign, type DesignWorkerLike, type FromDesignWorker, type ToDesignWorker } from '../../src/app/doc/design-jobs.ts';
 import { DesignDocument, designState, type DesignSnapshot } from '../../src/app/doc/document.ts';
-import { EditVoxels, History, ReplaceDesign } from '../../src/app/doc/commands.ts';
+import { EditVoxels, History, ReplaceDesign, ToggleSupport } from '../../src/app/doc/commands.ts';
 import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
 import { readStructureText, readVoxBytes, voxLeavesOut, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
 import { readVox, SUPPORT_COLOUR_INDEX, VOXEL_COLOUR_INDEX, writeVox } from '../../src/core/lattice/vox.ts';
@@ -13,6 +13,10 @@ import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { planForRequest } from '../../src/app/sim/planner.ts';
 import type { PlanDoc } from '../../src/core/plan/planfile.ts';
 import { planProblems } from '../plan/helpers.ts';
+import { parsePlanText, type LoadedPlan } from '../../src/app/sim/plan-text.ts';
+import { orderColour, structureView, SUPPORT_COLOUR } from '../../src/app/structure-view.ts';
+import { cellKey } from '../../src/app/doc/document.ts';
+import { Color } from 'three';
 
 /** A worker that runs the jobs in process, with the structured clone (and transfer) a real one does. */
 function inProcess(): DesignWorkerLike {
@@ -185,5 +189,78 @@ describe('supports in files', () => {
     expect(voxLeavesOut(withSupports)).toBe(".vox keeps the seed (3 voxels: [-3,0,0] [-2,0,0] [-1,0,0]) and the station (S1) only in latticework's LWKS chunk, which MagicaVoxel does not show and drops when it saves");
     expect(voxLeavesOut({ ...withSupports, seed: [[0, 1, 0], [1, 1, 0], [2, 1, 0], [3, 1, 0]], stations: [] })).toBe(".vox keeps the seed (4 voxels: [0,1,0] [1,1,0] [2,1,0] …) only in latticework's LWKS chunk, which MagicaVoxel does not show and drops when it saves");
     expect(voxLeavesOut(floating)).toBeNull();
+  });
+});
+
+describe('supports in plans and the Simulate view', () => {
+  const planOf = (s: DesignSnapshot) => planForRequest({
+    structure: s, ...(s.supports ? { supports: s.supports } : {}), robots: 1, stations: 1, layout: 'design', gravity: true, timing: {}, geometry: { a1_mm: 60, a2_mm: 60 },
+  }, { progress: () => {} }) as unknown as LoadedPlan & PlanDoc;
+
+  it("names the design's supports in the plan it makes, which still verifies and reads back with them through the design worker", async () => {
+    const plan = planOf(withSupports);
+    expect(planProblems(plan)).toEqual([]);
+    expect(sorted(plan.supports!)).toEqual(sorted(withSupports.supports!));
+    const read = await new DesignJobs(inProcess).plan(JSON.stringify(plan));
+    expect(read.ok && sorted(read.value.supports!)).toEqual(sorted(withSupports.supports!));
+    // A design without supports: a plan without the field.
+    expect('supports' in planOf({ ...withSupports, supports: undefined })).toBe(false);
+  });
+
+  it('refuses a plan file whose supports are not target cells, naming the first, and one that is not valid, as the in-page reader does', async () => {
+    const plan = planOf(withSupports);
+    const jobs = new DesignJobs(inProcess);
+    const bad = { ...plan, supports: [[0, 0, 0], [9, 9, 9]] };
+    expect(await jobs.plan(JSON.stringify(bad))).toEqual({ ok: false, error: 'plan supports[1]: cell [9,9,9] is not one of the target cells' });
+    expect(parsePlanText(JSON.stringify({ ...plan, supports: 'all' }))).toEqual({ ok: false, error: 'plan supports: expected a list of target cells' });
+    const invalid = { ...plan, motions: plan.motions.slice(1) };
+    const r = await jobs.plan(JSON.stringify(invalid));
+    expect(r).toEqual(parsePlanText(JSON.stringify(invalid)));
+    expect(r.ok).toBe(false);
+  });
+
+  it('draws the supports orange in a replay coloured by build order, and the other voxels by their order', () => {
+    const plan = planOf(withSupports);
+    const doc = new DesignDocument();
+    doc.load({ pitch_mm: 101.6, voxels: plan.target, seed: plan.seed, stations: plan.stations, supports: plan.supports });
+    const order = new Map(plan.target.map((c, i) => [cellKey(c[0], c[1], c[2]), i]));
+    const { view } = structureView(doc, Infinity, { order, max: plan.target.length - 1 }, new Set(order.keys()));
+    const isSupport = new Set(withSupports.supports!.map(key));
+    for (const [c, i] of plan.target.map((c, i) => [c, i] as const)) {
+      const got = new Color();
+      view.colour(c[0], c[1], c[2], got);
+      const want = isSupport.has(key(c)) ? SUPPORT_COLOUR : orderColour(i, plan.target.length - 1, new Color());
+      expect(got.getHex()).toBe(want.getHex());
+    }
+  });
+});
+
+describe('the Support tool marks and unmarks one voxel', () => {
+  it('marks an ordinary voxel and unmarks a support as one undoable command each, kept by the autosave, and refuses empty and seed cells', async () => {
+    const doc = new DesignDocument();
+    const h = new History(doc);
+    h.execute(new ReplaceDesign('load', designState(withSupports)));
+    const store = memory();
+    attachAutosave(doc, store, () => {}, 0);
+    const mark = ToggleSupport.of(doc, [1, 0, 1]);
+    if (typeof mark === 'string') throw new Error(mark);
+    expect([mark.label, mark.marks]).toEqual(['mark support 1,0,1', true]);
+    h.execute(mark);
+    expect(sorted(doc.supports.cells())).toEqual(sorted([[0, 0, 0], [2, 0, 0], [1, 0, 1]]));
+    const unmark = ToggleSupport.of(doc, [0, 0, 0]);
+    if (typeof unmark === 'string') throw new Error(unmark);
+    expect(unmark.label).toBe('unmark support 0,0,0');
+    h.execute(unmark);
+    expect(sorted(doc.supports.cells())).toEqual(sorted([[2, 0, 0], [1, 0, 1]]));
+    // The voxels stay as they were; only which are supports changes.
+    expect(sorted(doc.voxels.cells())).toEqual(sorted(withSupports.voxels));
+    await vi.waitFor(() => expect(readStructureText(store.getItem(AUTOSAVE_KEY)!)).toMatchObject({ ok: true, value: { supports: expect.arrayContaining([[1, 0, 1], [2, 0, 0]]) } }));
+    h.undo();
+    h.undo();
+    expect(sorted(doc.supports.cells())).toEqual(sorted(withSupports.supports!));
+    h.redo();
+    expect(doc.supports.has(1, 0, 1)).toBe(true);
+    expect(ToggleSupport.of(doc, [5, 5, 5])).toBe('no voxel at 5,5,5 to mark as a support');
+    expect(ToggleSupport.of(doc, [-2, 0, 0])).toBe('a seed voxel cannot be a support (the robots start on it)');
   });
 });
