@@ -71,10 +71,10 @@ describe('MoveTable.expandInto and touching', () => {
       fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
         const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
         const c = changeCell(occ, k);
-        const from = new Int32Array(table.touchCount), move = new Uint8Array(table.touchCount), needs = new Uint8Array(table.touchCount);
-        const m = table.touching(c, occ.cells.length, from, move, needs, standing);
+        const from = new Int32Array(table.touchCount), moves = new Uint16Array(table.touchCount), stands = new Uint8Array(table.touchCount);
+        const m = table.touching(c, occ.cells.length, from, moves, stands, standing);
         const named = new Set<number>();
-        for (let i = 0; i < m; i++) named.add(from[i] * MOVE_COUNT + move[i]);
+        for (let i = 0; i < m; i++) for (let j = 0; j < MOVE_COUNT; j++) if (stands[i] || (moves[i] >> j) & 1) named.add(from[i] * MOVE_COUNT + j);
         const edge = (u: number, j: number): number => (standing && !table.stands(occ.cells, u) ? -1 : table.moveTo(occ.cells, u, j));
         const before = new Int32Array(n * MOVE_COUNT);
         for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) before[u * MOVE_COUNT + j] = edge(u, j);

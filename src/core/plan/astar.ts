@@ -164,6 +164,8 @@ export class PoseSearch {
 
 /** Distance of a pose the field does not reach. */
 const UNREACHED = 0x7fffffff;
+/** Every move's bit in MoveTable.touching's masks. */
+const ALL_MOVES = (1 << MOVE_COUNT) - 1;
 
 /**
  * Exact breadth-first distances (motions) between one root pose and every pose on the structure as it
@@ -198,8 +200,10 @@ export class PoseField {
   private readonly outTypes = new Uint8Array(MOVE_COUNT);
   private readonly outPoses = new Int32Array(MOVE_COUNT);
   private readonly inTypes: Uint8Array; private readonly inPoses: Int32Array;
-  private readonly touchFrom: Int32Array; private readonly touchMove: Uint8Array; private readonly touchNeeds: Uint8Array;
-  private readonly was: Int32Array; private readonly now: Int32Array;
+  private readonly touchFrom: Int32Array; private readonly touchMoves: Uint16Array; private readonly touchStands: Uint8Array;
+  /** The edges (tail, head: in the field's direction) a cell change removed, and those it added. */
+  private readonly goneTail: Int32Array; private readonly goneHead: Int32Array;
+  private readonly addTail: Int32Array; private readonly addHead: Int32Array;
   private readonly nPoses: number;
   /** Per pose: the `beginDescents` generation in which `descends` proved it (allocated on first use). */
   private verified: Uint32Array | null = null;
@@ -217,8 +221,10 @@ export class PoseField {
     this.dist = new Int32Array(n).fill(UNREACHED); this.prev = new Int32Array(n);
     this.stamp = new Uint32Array(n); this.mark = new Uint32Array(n); this.queue = new Int32Array(n);
     this.inTypes = new Uint8Array(table.intoMax); this.inPoses = new Int32Array(table.intoMax);
-    this.touchFrom = new Int32Array(table.touchCount); this.touchMove = new Uint8Array(table.touchCount); this.touchNeeds = new Uint8Array(table.touchCount);
-    this.was = new Int32Array(table.touchCount); this.now = new Int32Array(table.touchCount);
+    this.touchFrom = new Int32Array(table.touchCount); this.touchMoves = new Uint16Array(table.touchCount); this.touchStands = new Uint8Array(table.touchCount);
+    const edges = table.touchCount * MOVE_COUNT;
+    this.goneTail = new Int32Array(edges); this.goneHead = new Int32Array(edges);
+    this.addTail = new Int32Array(edges); this.addHead = new Int32Array(edges);
   }
 
   /**
@@ -283,30 +289,40 @@ export class PoseField {
    */
   update(cells: Uint8Array, c: number, was: number): void {
     this.nextGen(); this.changedCount = 0;
-    const { dist, mark, heap, table, touchFrom, touchMove, touchNeeds, outTypes, outPoses, inTypes, inPoses, towards } = this;
+    const { dist, mark, heap, table, touchFrom, touchMoves, touchStands, goneTail, goneHead, addTail, addHead, outTypes, outPoses, inTypes, inPoses, towards } = this;
     const base = 4 * this.gen, KEPT = base + 1, LOST = base + 2, SETTLED = base + 3;
-    const n = table.touching(c, cells.length, touchFrom, touchMove, touchNeeds, towards);
-    // Moves whose legality reads c, before and after (the pose they lead to, or −1). Only a move whose
-    // need on c was met before or after but not both can change, and only in the state that meets it.
-    // From the root a move out of an unreached pose cannot matter; towards the root it can (it may lead
-    // to the root), and counts only from a pose that stands (so c may also change it by changing that).
+    const n = table.touching(c, cells.length, touchFrom, touchMoves, touchStands, towards);
+    // The moves whose legality reads c (or, towards the root, whose pose's standing does), legal in one
+    // of the two states of c and not the other: those are the edges the change removed or added. From
+    // the root a move out of an unreached pose cannot matter; towards the root it can (it may lead to the
+    // root), and counts only from a pose that stands (so c may also change it by changing that).
     const now = cells[c];
+    let gone = 0, added = 0;
     for (let i = 0; i < n; i++) {
-      const need = touchNeeds[i], from = touchFrom[i];
-      this.was[i] = this.now[i] = -1;
-      if ((need === was) === (need === now) || (!towards && dist[from] === UNREACHED)) continue;
-      cells[c] = need;
-      const to = towards && !table.stands(cells, from) ? -1 : table.moveTo(cells, from, touchMove[i]);
-      if (need === was) this.was[i] = to; else this.now[i] = to;
+      const from = touchFrom[i];
+      if (!towards && dist[from] === UNREACHED) continue;
+      let moves = touchMoves[i], standsWas = true, standsNow = true;
+      if (towards) {
+        standsNow = table.stands(cells, from);
+        if (touchStands[i]) { cells[c] = was; standsWas = table.stands(cells, from); cells[c] = now; moves = ALL_MOVES; } else standsWas = standsNow;
+        if (!standsWas && !standsNow) continue;
+      }
+      for (; moves !== 0; moves &= moves - 1) {
+        const j = 31 - Math.clz32(moves & -moves);
+        const toNow = standsNow ? table.moveTo(cells, from, j) : -1;
+        cells[c] = was;
+        const toWas = standsWas ? table.moveTo(cells, from, j) : -1;
+        cells[c] = now;
+        if (toWas >= 0 && toNow < 0) { goneTail[gone] = towards ? toWas : from; goneHead[gone++] = towards ? from : toWas; }
+        else if (toNow >= 0 && toWas < 0) { addTail[added] = towards ? toNow : from; addHead[added++] = towards ? from : toNow; }
+      }
     }
-    cells[c] = now;
     // Level by level from the root: the head of a vanished edge that was one motion beyond its tail may
     // have lost every shortest path; it has when no edge into it comes from a kept pose one nearer.
     heap.clear();
-    for (let i = 0; i < n; i++) {
-      if (this.was[i] < 0 || this.now[i] >= 0) continue;
-      const from = towards ? this.was[i] : touchFrom[i], v = towards ? touchFrom[i] : this.was[i];
-      if (dist[v] !== 0 && dist[from] !== UNREACHED && dist[v] === dist[from] + 1) heap.push(v, dist[v], 0);
+    for (let i = 0; i < gone; i++) {
+      const u = goneTail[i], v = goneHead[i];
+      if (dist[v] !== 0 && dist[u] !== UNREACHED && dist[v] === dist[u] + 1) heap.push(v, dist[v], 0);
     }
     let lostCount = 0;
     while (heap.size > 0) {
@@ -333,9 +349,8 @@ export class PoseField {
       for (let j = 0; j < k; j++) { const du = dist[inPoses[j]]; if (du !== UNREACHED && du + 1 < best) best = du + 1; }
       if (best !== UNREACHED) { this.set(v, best); heap.push(v, best, 0); }
     }
-    for (let i = 0; i < n; i++) {
-      if (this.now[i] < 0 || this.was[i] >= 0) continue;
-      const u = towards ? this.now[i] : touchFrom[i], v = towards ? touchFrom[i] : this.now[i];
+    for (let i = 0; i < added; i++) {
+      const u = addTail[i], v = addHead[i];
       if (dist[u] === UNREACHED || dist[u] + 1 >= dist[v]) continue;
       this.set(v, dist[u] + 1); heap.push(v, dist[v], 0);
     }

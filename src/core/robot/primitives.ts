@@ -256,12 +256,16 @@ export class MoveTable {
   readonly nx: number; readonly ny: number; readonly nz: number;
   /** Record offsets of the (orientation, move) pairs that end in each orientation: `into[intoStart[o] .. intoStart[o + 1])`. */
   private readonly into: Int32Array; private readonly intoStart: Int32Array;
-  /** Every cell a move reads, as (orientation, move, index delta from the back voxel, state it needs): see `touching`. */
-  private readonly touchOrient: Uint8Array; private readonly touchMove: Uint8Array; private readonly touchDelta: Int32Array;
-  private readonly touchNeeds: Uint8Array;
-  /** Of those, the first `moveTouches` are the cells moves read; the rest the cells a starting pose stands on. */
+  /**
+   * Every (orientation, index delta from the back voxel) of a cell that a move or the starting pose's
+   * standing reads, once: the moves that read it (bit j: MOVE_TYPES index j) and whether standing does.
+   * See `touching`.
+   */
+  private readonly touchOrient: Uint8Array; private readonly touchDelta: Int32Array;
+  private readonly touchMoves: Uint16Array; private readonly touchStands: Uint8Array;
+  /** Of those, the first `moveTouches` are read by some move; the rest only by standing. */
   private readonly moveTouches: number;
-  /** How many (pose, move) pairs `touching` can return: the room its outputs need. */
+  /** How many poses `touching` can return: the room its outputs need. */
   readonly touchCount: number;
   private readonly reach: ReachTable;
   /** Most moves that can end in one pose: the room `expandInto`'s outputs need. */
@@ -287,18 +291,25 @@ export class MoveTable {
       });
     }
     const into: number[][] = Array.from({ length: ORIENTS }, () => []);
-    const touch: number[] = [];
+    // Keyed by orientation and delta, in order of first appearance: moves' cells first, then standing's.
+    const touch = new Map<string, { o: number; delta: number; moves: number; stands: number }>();
+    const touchAt = (o: number, delta: number) => {
+      const key = `${o} ${delta}`;
+      let t = touch.get(key);
+      if (!t) touch.set(key, t = { o, delta, moves: 0, stands: 0 });
+      return t;
+    };
     for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
       const r = (o * MOVE_COUNT + j) * REC;
       into[this.rec[r + 9]].push(r);
-      for (let k = 0; k < this.rec[r]; k++) touch.push(o, j, this.rec[r + 1 + k], VOX);
-      for (let k = 0; k < this.rec[r + 3]; k++) touch.push(o, j, this.rec[r + 4 + k], EMP);
+      for (let k = 0; k < this.rec[r]; k++) touchAt(o, this.rec[r + 1 + k]).moves |= 1 << j;
+      for (let k = 0; k < this.rec[r + 3]; k++) touchAt(o, this.rec[r + 4 + k]).moves |= 1 << j;
     }
-    this.moveTouches = touch.length / 4;
+    this.moveTouches = touch.size;
     const geo = this.reach = new ReachTable(box);
-    for (let o = 0; o < ORIENTS; o++) for (let j = 0; j < MOVE_COUNT; j++) {
+    for (let o = 0; o < ORIENTS; o++) {
       const f = geo.front[o], n = geo.normal[o];
-      touch.push(o, j, 0, VOX, o, j, f, VOX, o, j, n, EMP, o, j, f + n, EMP);
+      for (const d of [0, f, n, f + n]) touchAt(o, d).stands = 1;
     }
     this.intoStart = new Int32Array(ORIENTS + 1);
     for (let o = 0; o < ORIENTS; o++) this.intoStart[o + 1] = this.intoStart[o] + into[o].length;
@@ -308,11 +319,10 @@ export class MoveTable {
     const faceDelta = (f: number) => FACE_DIR[3 * f] + nx * FACE_DIR[3 * f + 1] + nxy * FACE_DIR[3 * f + 2];
     this.intoFront = Int32Array.from(this.intoOrient, (o) => faceDelta(HEADING[o]));
     this.intoNormal = Int32Array.from(this.intoOrient, (o) => faceDelta(o >> 2));
-    const n = this.touchCount = touch.length / 4;
-    this.touchOrient = new Uint8Array(n); this.touchMove = new Uint8Array(n); this.touchDelta = new Int32Array(n); this.touchNeeds = new Uint8Array(n);
-    for (let i = 0; i < n; i++) {
-      this.touchOrient[i] = touch[4 * i]; this.touchMove[i] = touch[4 * i + 1]; this.touchDelta[i] = touch[4 * i + 2]; this.touchNeeds[i] = touch[4 * i + 3];
-    }
+    const touches = [...touch.values()];
+    this.touchCount = touches.length;
+    this.touchOrient = Uint8Array.from(touches, (t) => t.o); this.touchDelta = Int32Array.from(touches, (t) => t.delta);
+    this.touchMoves = Uint16Array.from(touches, (t) => t.moves); this.touchStands = Uint8Array.from(touches, (t) => t.stands);
   }
 
   /** True when record r's voxel cells hold voxels and its empty cells are EMPTY, for a pose with back voxel `back`. */
@@ -361,18 +371,19 @@ export class MoveTable {
   }
 
   /**
-   * The (pose, move) pairs whose legality reads cell index c (c is one of the move's voxel or empty
-   * cells): the only moves that can appear or vanish when c changes. With `standing`, also every move
-   * of the poses whose standing reads c (for a graph of standing poses only). Writes up to `touchCount`
-   * entries (starting pose id, MOVE_TYPES index, the state VOXEL or EMPTY the move needs in c) and
-   * returns how many; poses outside the box are skipped. A pair may be listed more than once.
+   * The poses with a move whose legality reads cell index c (c is one of the move's voxel or empty
+   * cells): the only moves that can appear or vanish when c changes. With `standing`, also the poses
+   * whose standing reads c (for a graph of standing poses only: c may change every move of theirs).
+   * Writes up to `touchCount` entries, each pose once: the pose id, the moves that read c (bit j for
+   * MOVE_TYPES index j) and, with `standing`, 1 when the pose's standing reads c (else 0); returns how
+   * many. Poses outside the box are skipped.
    */
-  touching(c: number, cellCount: number, outFrom: Int32Array, outMove: Uint8Array, outNeeds: Uint8Array, standing = false): number {
+  touching(c: number, cellCount: number, outFrom: Int32Array, outMoves: Uint16Array, outStands: Uint8Array, standing = false): number {
     let n = 0;
     for (let i = 0, end = standing ? this.touchCount : this.moveTouches; i < end; i++) {
       const back = c - this.touchDelta[i];
       if (back < 0 || back >= cellCount) continue;
-      outFrom[n] = back * NO + this.touchOrient[i]; outMove[n] = this.touchMove[i]; outNeeds[n] = this.touchNeeds[i]; n++;
+      outFrom[n] = back * NO + this.touchOrient[i]; outMoves[n] = this.touchMoves[i]; outStands[n] = standing ? this.touchStands[i] : 0; n++;
     }
     return n;
   }
