@@ -339,6 +339,18 @@ export class MoveTable {
     return this.legal(cells, back, r) ? (back + this.rec[r + 8]) * NO + this.rec[r + 9] : -1;
   }
 
+  /**
+   * True when some move legal on `cells` leads from pose `from` to pose `to`: as expand's list holding
+   * `to`, but the legality of only the moves whose result is `to` is checked.
+   */
+  leadsTo(cells: Uint8Array, from: number, to: number): boolean {
+    const o = from % NO, back = (from - o) / NO, rec = this.rec;
+    for (let r = o * NM * REC, end = r + NM * REC; r < end; r += REC) {
+      if ((back + rec[r + 8]) * NO + rec[r + 9] === to && this.legal(cells, back, r)) return true;
+    }
+    return false;
+  }
+
   /** True when pose id stands on `cells` (ReachTable.stands). */
   stands(cells: Uint8Array, id: number): boolean {
     const o = id % NO;

@@ -8,7 +8,7 @@ import { ReservationTable, VOXEL_OWNER } from './reservation.ts';
 import { SippPlanner, planWaitingAtStart, type SearchLimits, type SpaceTimeGoal, type SpaceTimeResult } from './sipp.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import { PoseField } from '../astar.ts';
-import { KeptField, KeptWays, RobotWorld, type GoalField } from './world.ts';
+import { KeptField, KeptWay, KeptWays, RobotWorld, type GoalField } from './world.ts';
 
 // Module-level copies of imported constants used in hot loops (some loaders turn imports into getters).
 const ORIENTS = POSE_ORIENTS, VOXEL = VOXEL_CELL;
@@ -306,6 +306,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placeCells = world.cellGoal();
   const placeList: number[] = [];
   let placeable = -1;
+  /**
+   * The last way to a placement that a search for leadsToPlace found (its poses): where it still holds
+   * after the structure changed, its poses are known good (placeWay's tail from pathHoldsFrom), and the
+   * first search of the new version need not find one again. The answers stay the same: a search stops
+   * at a good pose only where it would otherwise go on to a goal (or run out of budget, which counts as
+   * yes too).
+   */
+  let placeWay: Int32Array = new Int32Array(64), placeWayLength = 0, placeSpare: Int32Array = new Int32Array(64);
   /** A pick leg's end pose must lead to a placement of some voxel still to be placed. */
   const leadsToPlace = (pose: number): boolean => {
     if (toPlaceVersion !== version) {
@@ -318,8 +326,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
+      for (let i = world.pathHoldsFrom(placeWay, placeWayLength, placeCells); i < placeWayLength; i++) toPlace.good.add(placeWay[i]);
     }
-    if (world.reachesCached(pose, placeCells, toPlace, accessBudget) !== false) return true;
+    const known = toPlace.good.has(pose);
+    const found = world.reachesCached(pose, placeCells, toPlace, accessBudget);
+    if (found && !known) {
+      const way = world.lastPath(placeSpare), n = world.pathLength;
+      // Kept only when it ends at a placement (not at a pose known good).
+      if (world.reachesCell(way[n - 1], placeCells)) { placeSpare = placeWay; placeWay = way; placeWayLength = n; } else placeSpare = way;
+    }
+    if (found !== false) return true;
     if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
     return placeable === 0;
   };
@@ -550,18 +566,22 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       }
     }
   };
+  // The ways the checks below found last, for the next candidate (KeptWay: true where a search might say null).
+  const stationWay = new KeptWay(world), aboveWay = new KeptWay(world);
+  const carrierWays = Array.from({ length: R }, () => new KeptWay(world));
   const stationsGoOn = (v: number, g: number, np: number): boolean => {
     const z = input.target[v][2];
     listOthers(v, g);
     const cell = targetIdx[v];
     if (others.length > 1) {
-      const found = world.reaches(accessBuf, np, otherCells, accessBudget, cell);
+      // A kept way's true stands for null too: its last pose places another voxel, so someOtherPlaceable.
+      const found = stationWay.reaches(accessBuf, np, otherCells, accessBudget, cell);
       if (found === false || (found === null && !someOtherPlaceable(v))) return false;
     }
     // Nor the layer above, when they reach it now (enclosure:5x5x3: its layer-1 walls, closed round
     // before anything went on top, are two voxels high and one thick, which robots can climb but not
     // come down from). Needs aboveReached(z) asked before v went in (putIn).
-    if (aboveReached(z) === true && world.reaches(accessBuf, np, aboveCells, accessBudget, cell) === false) return false;
+    if (aboveReached(z) === true && aboveWay.reaches(accessBuf, np, aboveCells, accessBudget, cell) === false) return false;
     // In the end game, nor any voxel left that they reach a placement of now (sealWatch).
     for (const w of watched) {
       if (w === v) continue;
@@ -653,7 +673,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    */
   const carriersGoOn = (r: number, cell: number): boolean => {
     for (let q = 0; q < R; q++) {
-      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, otherCells, accessBudget, cell) === false) return false;
+      if (q !== r && carrying[q] && carrierWays[q].reaches(poseOf.subarray(q, q + 1), 1, otherCells, accessBudget, cell) === false) return false;
     }
     return true;
   };
@@ -804,6 +824,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * v in place; with `strandable` a neighbour that keeps only poses its placer cannot get back from counts as kept.
    */
   const near: number[] = [], nearCount: number[] = [];
+  /** Per cell of a voxel not placed yet: the way from parking to a placement of it found last (KeptWay). */
+  const nearWays = new Map<number, KeptWay>();
   const nearBuf = new Int32Array(24 * 6), nearGoal = world.cellGoal();
   const neighbourPoses = (v: number) => {
     near.length = nearCount.length = 0;
@@ -820,7 +842,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
       const w = targetIdx[near[i]];
       if (world.posesReaching(w, nearBuf) >= nearCount[i]) continue;
       nearGoal.clear(); nearGoal.add(w);
-      if (world.reaches(home, R, nearGoal, accessBudget) !== false) continue;
+      let way = nearWays.get(w);
+      if (!way) nearWays.set(w, way = new KeptWay(world));
+      if (way.reaches(home, R, nearGoal, accessBudget) !== false) continue;
       if (strandable && nearGoal.needs !== null) {
         const needs = nearGoal.needs;
         nearGoal.needs = null;
@@ -1027,7 +1051,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const cell = targetIdx[v];
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           reserveSweep(r, res.goal, cell, res.actionT0, res.actionT0 + placeS);
-          occ.cells[cell] = BLOCKED; pickField.changed(cell, EMPTY);
+          occ.cells[cell] = BLOCKED; pickField.changed(cell, EMPTY); nearWays.delete(cell);
           built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
           version++;
           placedCells.push(cell);

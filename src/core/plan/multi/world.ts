@@ -257,7 +257,7 @@ export class RobotWorld implements SpaceTimeWorld {
    */
   reachesCached(from: number, goal: CellGoal, memo: ReachMemo, maxPoses: number): boolean | null {
     const good = memo.good, bad = memo.bad;
-    if (good.has(from)) return true;
+    if (good.has(from)) { this.foundAt = -1; return true; }
     if (bad.has(from)) return false;
     const visited = this.visited;
     visited.clear(); this.openClear();
@@ -268,6 +268,7 @@ export class RobotWorld implements SpaceTimeWorld {
       const p = this.queue[at];
       if (good.has(p) || this.reachesCell(p, goal)) {
         for (let k = at; k >= 0; k = this.parent[k]) good.add(this.queue[k]);
+        this.foundAt = at;
         return true;
       }
       if (popped > maxPoses) return null;
@@ -290,7 +291,7 @@ export class RobotWorld implements SpaceTimeWorld {
     const sn = new Int32Array(n); sn.set(this.slotNext); this.slotNext = sn;
   }
 
-  /** Queue slot of the goal pose the last `reaches` that said true found. */
+  /** Queue slot of the goal pose the last `reaches` that said true found (reachesCached: see lastPath). */
   private foundAt = -1;
   /** Poses the last `reaches` that said null had queued. */
   private lastTail = 0;
@@ -325,7 +326,8 @@ export class RobotWorld implements SpaceTimeWorld {
   /**
    * Writes the way the last `reaches` that said true found (its poses, from a start pose to the goal pose)
    * into `out`, grown when too short; returns `out` and leaves the pose count in `pathLength`. Valid until
-   * the next search.
+   * the next search. After a `reachesCached` that said true: the way to the pose where it stopped, a goal
+   * pose or one it knew to be good (none when it knew the start).
    */
   lastPath(out: Int32Array): Int32Array {
     let n = 0;
@@ -340,19 +342,14 @@ export class RobotWorld implements SpaceTimeWorld {
   /**
    * Where the `n` poses of `path` still are a way to `goal` on the occupancy as it is: the least j such
    * that each pose of path[j..n) after the first is one move from the one before and the last reaches a
-   * goal cell (`reachesCell`); n when the last no longer does. 0: the whole path holds, and `reaches`
-   * from path[0] would not say false. Costs one move expansion per pose checked.
+   * goal cell other than `except` (`reachesCell`); n when the last no longer does. 0: the whole path
+   * holds, and `reaches` from path[0] would not say false. Costs one move's legality per pose checked.
    */
-  pathHoldsFrom(path: Int32Array, n: number, goal: CellGoal): number {
-    if (n === 0 || !this.reachesCell(path[n - 1], goal)) return n;
-    const cells = this.occ.cells, types = this.types, poses = this.poses;
+  pathHoldsFrom(path: Int32Array, n: number, goal: CellGoal, except = -1): number {
+    if (n === 0 || !this.reachesCell(path[n - 1], goal, except)) return n;
+    const cells = this.occ.cells;
     let j = n - 1;
-    for (; j > 0; j--) {
-      const k = this.moves.expand(cells, path[j - 1], types, poses);
-      let i = 0;
-      while (i < k && poses[i] !== path[j]) i++;
-      if (i === k) break;
-    }
+    while (j > 0 && this.moves.leadsTo(cells, path[j - 1], path[j])) j--;
     return j;
   }
 
@@ -539,6 +536,33 @@ export class KeptField implements GoalField {
 
   moves(id: number): number { return this.field.has(id) ? this.field.distance(id) : Infinity; }
   atLeast(id: number): number { return this.moves(id); }
+}
+
+/**
+ * The way the last search through it found (the poses `reaches` found), checked again before searching
+ * anew: asked again whether some pose of `from` gets to a goal, it answers true at once while that way
+ * still holds (it starts at one of `from`, each of its moves is still legal and its last pose still
+ * reaches a goal cell other than `except`). Then `reaches` could not say false, but it could run out of
+ * budget first (null): for questions that only tell false from the rest. The same checks ask such a
+ * question for every candidate voxel, each with the candidate in place, and the way found for the last
+ * one mostly holds for the next.
+ */
+export class KeptWay {
+  private path: Int32Array = new Int32Array(64);
+  private length = 0;
+
+  constructor(private readonly world: RobotWorld) {}
+
+  /** As world.reaches(from, fromCount, goal, maxPoses, except), but true while the kept way holds (see above). */
+  reaches(from: ArrayLike<number>, fromCount: number, goal: CellGoal, maxPoses: number, except = -1): boolean | null {
+    const world = this.world;
+    if (this.length > 0 && world.pathHoldsFrom(this.path, this.length, goal, except) === 0) {
+      for (let i = 0; i < fromCount; i++) if (from[i] === this.path[0]) return true;
+    }
+    const found = world.reaches(from, fromCount, goal, maxPoses, except);
+    if (found) { this.path = world.lastPath(this.path); this.length = world.pathLength; } else this.length = 0;
+    return found;
+  }
 }
 
 /**
