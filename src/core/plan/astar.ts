@@ -433,6 +433,17 @@ export class PoseField {
     if (++this.checkGen === 0xffffffff) { this.verified?.fill(0); this.checkGen = 1; }
   }
 
+  /**
+   * Does an update again from its record: `n` poses and their distances after it (`changedAt` and
+   * `distance` read right after it). The caller vouches that the field and the cells are as they were
+   * then (the update undone since, nothing else changed): the distances and the undo record come out as
+   * that update's, without its searches.
+   */
+  replay(ids: ArrayLike<number>, dists: ArrayLike<number>, n: number): void {
+    this.nextGen(); this.changedCount = 0;
+    for (let i = 0; i < n; i++) this.set(ids[i], dists[i]);
+  }
+
   /** Restores the distances from before the last update (the caller restores the cell). */
   undo(): void {
     for (let i = 0; i < this.changedCount; i++) { const id = this.changed[i]; this.dist[id] = this.prev[id]; }

@@ -231,6 +231,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
 
   const cellBuf = new Int32Array(8), cellBuf2 = new Int32Array(8);
+  /** Robot q's pose as a one-pose start list for the searches (one buffer: a subarray per call made garbage). */
+  const oneStart = new Int32Array(1);
+  const poseAt = (q: number): Int32Array => { oneStart[0] = poseOf[q]; return oneStart; };
   const commitPath = (r: number, from: number, steps: SpaceTimeResult['steps']) => {
     epoch++;
     table.release(r, from);
@@ -307,13 +310,14 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placeList: number[] = [];
   let placeable = -1;
   /**
-   * The last way to a placement that a search for leadsToPlace found (its poses): where it still holds
-   * after the structure changed, its poses are known good (placeWay's tail from pathHoldsFrom), and the
-   * first search of the new version need not find one again. The answers stay the same: a search stops
-   * at a good pose only where it would otherwise go on to a goal (or run out of budget, which counts as
-   * yes too).
+   * Per pose leadsToPlace was asked about: the way to a placement its last search found (its poses).
+   * Where it still holds after the structure changed, its poses are known good (the tail from
+   * pathHoldsFrom), and the pose's search stops at once or where it joins that tail. The answers stay the
+   * same: a search stops at a good pose only where it would otherwise go on to a goal (or run out of
+   * budget, which counts as yes too).
    */
-  let placeWay: Int32Array = new Int32Array(64), placeWayLength = 0, placeSpare: Int32Array = new Int32Array(64);
+  const placeWays = new Map<number, { path: Int32Array; n: number }>();
+  let placeSpare: Int32Array = new Int32Array(64);
   /** A pick leg's end pose must lead to a placement of some voxel still to be placed. */
   const leadsToPlace = (pose: number): boolean => {
     if (toPlaceVersion !== version) {
@@ -326,14 +330,30 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
-      for (let i = world.pathHoldsFrom(placeWay, placeWayLength, placeCells); i < placeWayLength; i++) toPlace.good.add(placeWay[i]);
     }
-    const known = toPlace.good.has(pose);
+    const good = toPlace.good, way = placeWays.get(pose);
+    let holdsFrom = way ? way.n : 0;
+    if (way && !good.has(pose)) {
+      holdsFrom = world.pathHoldsFrom(way.path, way.n, placeCells);
+      for (let i = holdsFrom; i < way.n; i++) good.add(way.path[i]);
+    }
+    const known = good.has(pose);
     const found = world.reachesCached(pose, placeCells, toPlace, accessBudget);
     if (found && !known) {
-      const way = world.lastPath(placeSpare), n = world.pathLength;
-      // Kept only when it ends at a placement (not at a pose known good).
-      if (world.reachesCell(way[n - 1], placeCells)) { placeSpare = placeWay; placeWay = way; placeWayLength = n; } else placeSpare = way;
+      let path = world.lastPath(placeSpare), n = world.pathLength;
+      // Ended on the kept way's tail: the way found, then the rest of the kept way.
+      let at = holdsFrom;
+      while (way && at < way.n && way.path[at] !== path[n - 1]) at++;
+      if (way && at < way.n) {
+        const total = n + way.n - at - 1;
+        if (total > path.length) { const g = new Int32Array(2 * total); g.set(path.subarray(0, n)); path = g; }
+        path.set(way.path.subarray(at + 1, way.n), n);
+        n = total;
+      }
+      // Kept only when it ends at a placement (not at another pose's way).
+      if (world.reachesCell(path[n - 1], placeCells)) {
+        if (way) { placeSpare = way.path; way.path = path; way.n = n; } else { placeWays.set(pose, { path, n }); placeSpare = new Int32Array(64); }
+      } else placeSpare = path;
     }
     if (found !== false) return true;
     if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
@@ -529,7 +549,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     ownCell.clear(); ownCell.add(cell);
     allPose = -1; // the search overwrites `reachable`
-    const found = world.reaches(poseOf.subarray(r, r + 1), 1, ownCell, accessBudget, -1, reachable);
+    const found = world.reaches(poseAt(r), 1, ownCell, accessBudget, -1, reachable);
     if (found === null) {
       const box = new Int32Array(6);
       world.visitedBounds(box);
@@ -673,7 +693,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    */
   const carriersGoOn = (r: number, cell: number): boolean => {
     for (let q = 0; q < R; q++) {
-      if (q !== r && carrying[q] && carrierWays[q].reaches(poseOf.subarray(q, q + 1), 1, otherCells, accessBudget, cell) === false) return false;
+      if (q !== r && carrying[q] && carrierWays[q].reaches(poseAt(q), 1, otherCells, accessBudget, cell) === false) return false;
     }
     return true;
   };
@@ -700,6 +720,17 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     let np = 0;
     for (let s = 0; s < S; s++) np += world.posesReaching(supplyIdx[s], accessBuf.subarray(np));
     return np;
+  };
+  /**
+   * The way-to-parking field's update for each candidate that kept poses in this placeGoal (`replays`:
+   * poses and distances, PoseField.replay): the one that is placed needs the same update again, on the
+   * same field and cells.
+   */
+  const replays = new Map<number, { ids: Int32Array; dists: Int32Array }>();
+  const recordUpdate = (cell: number): void => {
+    const n = toParkField.changes, ids = new Int32Array(n), dists = new Int32Array(n);
+    for (let i = 0; i < n; i++) { ids[i] = toParkField.changedAt(i); dists[i] = toParkField.distance(ids[i]); }
+    replays.set(cell, { ids, dists });
   };
   const fieldWithV = (): void => {
     if (!fieldUpdated) { toParkField.update(built, putCell, EMPTY); fieldUpdated = true; }
@@ -728,7 +759,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     handGoal.clear();
     for (const w of others) if (w !== v && occ.cells[targetIdx[w]] === EMPTY) handGoal.add(targetIdx[w]);
     for (let q = 0; q < R; q++) {
-      if (q !== r && carrying[q] && world.reaches(poseOf.subarray(q, q + 1), 1, handGoal, accessBudget) === false) return false;
+      if (q !== r && carrying[q] && world.reaches(poseAt(q), 1, handGoal, accessBudget) === false) return false;
     }
     return true;
   };
@@ -798,6 +829,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         return withBodyOf(p, () => waysToPark.mayReach(q, poseOf[q]) !== false);
       });
     }
+    if (ok.length > 0 && fieldUpdated) recordUpdate(cell);
     takeOut(v);
     // mayReach found some pose placing v within r's reach; when the checks left only some of them, in the
     // end game one of those must be (pyramid:9's 7×7 ring: the one pose of (4,7,1) that gets back to
@@ -807,7 +839,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (ok.length > 0 && ok.length < own.length && strandable) {
       okGoal.clear();
       for (const p of ok) okGoal.addPose(p);
-      if (world.reaches(poseOf.subarray(r, r + 1), 1, okGoal, accessBudget) === false) ok = [];
+      if (world.reaches(poseAt(r), 1, okGoal, accessBudget) === false) ok = [];
     }
     return ok;
   };
@@ -901,6 +933,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
     if (group >= G) return null;
+    replays.clear();
     const chosen: number[] = [];
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
@@ -1052,7 +1085,10 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           table.reserve(cell, res.actionT0, Infinity, VOXEL_OWNER);
           reserveSweep(r, res.goal, cell, res.actionT0, res.actionT0 + placeS);
           occ.cells[cell] = BLOCKED; pickField.changed(cell, EMPTY); nearWays.delete(cell);
-          built[cell] = VOXEL; toParkField.update(built, cell, EMPTY);
+          built[cell] = VOXEL;
+          const replay = replays.get(cell);
+          if (replay) toParkField.replay(replay.ids, replay.dists, replay.ids.length); else toParkField.update(built, cell, EMPTY);
+          replays.clear();
           version++;
           placedCells.push(cell);
           pending.push({ cell, t1: res.actionT0 + placeS });
