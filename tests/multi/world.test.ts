@@ -4,7 +4,7 @@ import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { BLOCKED, EMPTY, Occupancy, VOXEL } from '../../src/core/robot/occupancy.ts';
 import { ORIENTS } from '../../src/core/robot/pose.ts';
 import { MOVE_COUNT, idToPose, poseToId, reachCells, sweptCells } from '../../src/core/robot/primitives.ts';
-import { KeptField, KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
+import { KeptField, KeptWay, KeptWays, RobotWorld } from '../../src/core/plan/multi/world.ts';
 import { PoseField } from '../../src/core/plan/astar.ts';
 
 /** Random little structures on the table: up to 40 voxels in a 5×5×3 box, with gravity. */
@@ -209,6 +209,31 @@ describe('the multi-robot world: reachability and distances on the structure as 
         expect(ways.mayReach(0, from)).toBe(expected);
         expect(world.reaches([from], 1, goal, 1e9, -1, visited)).toBe(expected);
         if (!expected) for (const p of standing) if (forwardMoves(world, from, (q) => q === p) < Infinity) expect(visited.has(p)).toBe(true);
+      }
+    }), runs);
+  });
+
+  it('a kept way says false exactly when a fresh search does, and true whenever the fresh one does, while the structure changes cell by cell', () => {
+    const change = fc.tuple(fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 4 }), fc.integer({ min: 0, max: 2 }));
+    fc.assert(fc.property(structures, fc.nat(), fc.nat(), fc.array(change, { minLength: 1, maxLength: 12 }), (cells, a, b, changes) => {
+      const { world, standing } = worldOf(cells);
+      if (standing.length < 3) return;
+      const starts = [standing[a % standing.length], standing[(a + 1) % standing.length]];
+      const to = standing[(a + 2 + b) % standing.length];
+      const goal = world.cellGoal();
+      const reach = reachCells(idToPose(world.occ, to)).filter((c) => world.occ.inBounds(c[0], c[1], c[2])).map((c) => world.occ.index(c[0], c[1], c[2]));
+      for (const c of reach) goal.add(c);
+      // One goal cell left out, as the access checks leave out the candidate's.
+      const except = reach[0];
+      const way = new KeptWay(world);
+      for (const [x, y, z] of changes) {
+        const c = world.occ.index(x + 1, y + 1, z + 1);
+        world.occ.cells[c] = world.occ.cells[c] === EMPTY ? VOXEL : EMPTY;
+        // A budget small enough to run out on some structures: a kept way may then still say true.
+        const fresh = world.reaches(starts, 2, goal, 6, except), kept = way.reaches(starts, 2, goal, 6, except);
+        expect(kept === false).toBe(fresh === false);
+        if (fresh === true) expect(kept).toBe(true);
+        if (kept === true) expect(world.reaches(starts, 2, goal, 1e9, except)).toBe(true);
       }
     }), runs);
   });

@@ -66,6 +66,25 @@ describe('MoveTable.expandInto and touching', () => {
     }), { numRuns: 10 });
   });
 
+  it('says a legal move leads from one pose to another exactly when expand lists the second from the first', () => {
+    fc.assert(fc.property(worldArb, (bits) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const t = new Uint8Array(MOVE_COUNT), p = new Int32Array(MOVE_COUNT);
+      for (let u = 0; u < n; u++) {
+        if (!occ.isInterior(...occ.cellOf(Math.floor(u / ORIENTS)))) continue;
+        const k = table.expand(occ.cells, u, t, p);
+        const listed = new Set(Array.from(p.subarray(0, k)));
+        // Besides the listed poses, u itself and what the other orientations on u's back cell move to.
+        const asked = new Set([...listed, u]);
+        for (let o = 0, b = u - (u % ORIENTS); o < ORIENTS; o++) {
+          const m = table.expand(occ.cells, b + o, t, p);
+          for (let i = 0; i < m; i++) asked.add(p[i]);
+        }
+        for (const v of asked) expect(table.leadsTo(occ.cells, u, v)).toBe(listed.has(v));
+      }
+    }), { numRuns: 5 });
+  });
+
   for (const standing of [false, true]) {
     it(`names every move whose legality${standing ? ' from a standing pose' : ''} changes when one cell changes`, () => {
       fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
@@ -114,6 +133,30 @@ describe('PoseField', () => {
         }), { numRuns: 40 });
     });
   }
+
+  it('replays a recorded update into the same distances and the same undo, after the update was undone', () => {
+    fc.assert(fc.property(worldArb, fc.nat(), fc.array(fc.nat(), { minLength: 1, maxLength: 8 }), (bits, k, changes) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const live = new PoseField(table, true), fresh = new PoseField(table, true);
+      live.reset(occ.cells, standingPose(occ, k));
+      for (const ch of changes) {
+        const c = changeCell(occ, ch), was = occ.cells[c];
+        const before = new PoseField(table, true);
+        before.reset(occ.cells, live.start);
+        occ.cells[c] = was === VOXEL ? EMPTY : VOXEL;
+        live.update(occ.cells, c, was);
+        const ids = Int32Array.from({ length: live.changes }, (_, i) => live.changedAt(i));
+        const dists = Int32Array.from(ids, (id) => live.distance(id));
+        live.undo();
+        live.replay(ids, dists, ids.length);
+        fresh.reset(occ.cells, live.start);
+        expectSameField(live, fresh, n);
+        live.undo();
+        expectSameField(live, before, n);
+        live.replay(ids, dists, ids.length);
+      }
+    }), { numRuns: 20 });
+  });
 
   it('with several roots keeps the distance to the nearest root, equal to a fresh flood while cells change one at a time', () => {
     fc.assert(fc.property(worldArb, fc.array(fc.nat(), { minLength: 2, maxLength: 4 }), fc.array(fc.nat(), { minLength: 1, maxLength: 8 }),
