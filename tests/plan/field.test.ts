@@ -66,15 +66,34 @@ describe('MoveTable.expandInto and touching', () => {
     }), { numRuns: 10 });
   });
 
+  it('says a legal move leads from one pose to another exactly when expand lists the second from the first', () => {
+    fc.assert(fc.property(worldArb, (bits) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const t = new Uint8Array(MOVE_COUNT), p = new Int32Array(MOVE_COUNT);
+      for (let u = 0; u < n; u++) {
+        if (!occ.isInterior(...occ.cellOf(Math.floor(u / ORIENTS)))) continue;
+        const k = table.expand(occ.cells, u, t, p);
+        const listed = new Set(Array.from(p.subarray(0, k)));
+        // Besides the listed poses, u itself and what the other orientations on u's back cell move to.
+        const asked = new Set([...listed, u]);
+        for (let o = 0, b = u - (u % ORIENTS); o < ORIENTS; o++) {
+          const m = table.expand(occ.cells, b + o, t, p);
+          for (let i = 0; i < m; i++) asked.add(p[i]);
+        }
+        for (const v of asked) expect(table.leadsTo(occ.cells, u, v)).toBe(listed.has(v));
+      }
+    }), { numRuns: 5 });
+  });
+
   for (const standing of [false, true]) {
     it(`names every move whose legality${standing ? ' from a standing pose' : ''} changes when one cell changes`, () => {
       fc.assert(fc.property(worldArb, fc.nat(), (bits, k) => {
         const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
         const c = changeCell(occ, k);
-        const from = new Int32Array(table.touchCount), move = new Uint8Array(table.touchCount), needs = new Uint8Array(table.touchCount);
-        const m = table.touching(c, occ.cells.length, from, move, needs, standing);
+        const from = new Int32Array(table.touchCount), moves = new Uint16Array(table.touchCount), stands = new Uint8Array(table.touchCount);
+        const m = table.touching(c, occ.cells.length, from, moves, stands, standing);
         const named = new Set<number>();
-        for (let i = 0; i < m; i++) named.add(from[i] * MOVE_COUNT + move[i]);
+        for (let i = 0; i < m; i++) for (let j = 0; j < MOVE_COUNT; j++) if (stands[i] || (moves[i] >> j) & 1) named.add(from[i] * MOVE_COUNT + j);
         const edge = (u: number, j: number): number => (standing && !table.stands(occ.cells, u) ? -1 : table.moveTo(occ.cells, u, j));
         const before = new Int32Array(n * MOVE_COUNT);
         for (let u = 0; u < n; u++) for (let j = 0; j < MOVE_COUNT; j++) before[u * MOVE_COUNT + j] = edge(u, j);
@@ -114,6 +133,30 @@ describe('PoseField', () => {
         }), { numRuns: 40 });
     });
   }
+
+  it('replays a recorded update into the same distances and the same undo, after the update was undone', () => {
+    fc.assert(fc.property(worldArb, fc.nat(), fc.array(fc.nat(), { minLength: 1, maxLength: 8 }), (bits, k, changes) => {
+      const occ = world(bits), table = new MoveTable(occ), n = occ.cells.length * ORIENTS;
+      const live = new PoseField(table, true), fresh = new PoseField(table, true);
+      live.reset(occ.cells, standingPose(occ, k));
+      for (const ch of changes) {
+        const c = changeCell(occ, ch), was = occ.cells[c];
+        const before = new PoseField(table, true);
+        before.reset(occ.cells, live.start);
+        occ.cells[c] = was === VOXEL ? EMPTY : VOXEL;
+        live.update(occ.cells, c, was);
+        const ids = Int32Array.from({ length: live.changes }, (_, i) => live.changedAt(i));
+        const dists = Int32Array.from(ids, (id) => live.distance(id));
+        live.undo();
+        live.replay(ids, dists, ids.length);
+        fresh.reset(occ.cells, live.start);
+        expectSameField(live, fresh, n);
+        live.undo();
+        expectSameField(live, before, n);
+        live.replay(ids, dists, ids.length);
+      }
+    }), { numRuns: 20 });
+  });
 
   it('with several roots keeps the distance to the nearest root, equal to a fresh flood while cells change one at a time', () => {
     fc.assert(fc.property(worldArb, fc.array(fc.nat(), { minLength: 2, maxLength: 4 }), fc.array(fc.nat(), { minLength: 1, maxLength: 8 }),
