@@ -35,6 +35,12 @@ export interface Sequence {
   layer: Int32Array;
   /** Algorithm 2 only: global rank of each target index; rank r + 1 may start once rank r is built. */
   rank?: Int32Array;
+  /**
+   * Orders that split ranks among the stations (sequencePyramid's jumps): the station (index into
+   * `pickups`) whose part of its rank a target index is, or −1 for a rank all share. A voxel of lane L
+   * waits only for the earlier ranks' voxels of lane L and of no lane (MultiInput.lanes).
+   */
+  lane?: Int32Array;
   /** Target indices that no rule can order (unsupported or disconnected areas). */
   stuck: Int32Array;
 }
@@ -435,9 +441,11 @@ export function sequencePyramid(input: SequenceInput): Sequence {
     longest = Math.max(longest, cols.length);
   }
   const n0 = layerZeroSize(s);
+  // Each station's jump list is its own lane: its robots need not wait for the other stations' columns.
+  const lane = Int32Array.from(layer, (z, t) => (z === 1 || z === 2 ? region[cellIdx[t] % nxy] : -1));
   // Key above layer 0: stage (from 0), then inner rings first, then the jump's place in its list, then
   // the column's second voxel before its third.
-  return settleColumns(input, s, (t) => {
+  const seq = settleColumns(input, s, (t) => {
     const z = layer[t];
     if (z === 0) return 0;
     const col = cellIdx[t] % nxy, k = ringOf(col);
@@ -445,6 +453,7 @@ export function sequencePyramid(input: SequenceInput): Sequence {
     const jump = z <= 2 ? jumpAt[col] : 0;
     return n0 + 1 + 2 * (((stage * (top + 1)) + top - k) * longest + jump) + (z === 1 ? 0 : 1);
   });
+  return { ...seq, lane };
 }
 
 /**

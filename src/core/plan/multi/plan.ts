@@ -224,7 +224,7 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
       for (let first = 0; first < CANDIDATES.length; first++) {
         meter.begin(sequence, N);
         const next = scheduleMulti({
-          target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, pitch_mm: sub.pitch_mm,
+          target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, lanes: allSides ? seq.lane : undefined, pitch_mm: sub.pitch_mm,
           timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
           maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles,
           onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),

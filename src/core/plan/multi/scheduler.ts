@@ -24,6 +24,14 @@ export interface MultiInput {
   gravity: boolean;
   /** Build group of each target cell (same order): group g + 1 is placed only after all of group g. */
   groups: Int32Array;
+  /**
+   * Lane of each target cell (same order; Sequence.lane), for build orders that split groups among the
+   * stations: a voxel of lane L ≥ 0 waits only for the earlier groups' voxels of lane L and of no lane
+   * (−1), and is a candidate as soon as those are assigned, so one station's robots never wait on
+   * another's part of a group (nor walk over to take it). Absent or all −1: every group waits for all
+   * earlier ones.
+   */
+  lanes?: Int32Array;
   pitch_mm?: number;
   /** Seconds per motion type (default 10 s each). */
   timing?: TimingTable;
@@ -103,6 +111,20 @@ const PARK_CHECK_POSES = 1_000;
 const SEAL_WATCH = 12;
 /** Robots whose back cells are at most this far apart (Manhattan, cells) are checked for blocking each other's way out. */
 const NEAR_CELLS = 4;
+/**
+ * Groups a lane's front may run ahead of the current group (MultiInput.lanes): the pyramid's jumps, a
+ * column's second and third voxel. Unbounded, one station's part of pyramid:8 ran far ahead of the rest
+ * (2 robots at 4 stations: 3.06× the bound against 1.72× without lanes); 1, 2, 3, 4 gave 10³ with 4
+ * robots at 4 stations 1.539×, 1.494×, 1.506×, 1.511× (docs/multi-robot.md).
+ */
+const LANE_AHEAD = 2;
+/**
+ * Builds (voxels) whose robots work in crews (scheduleMulti's `crews`): 10³ with 4 robots at 4 stations
+ * 1.58× → 1.49× the bound, with 8 robots at 2–4 stations 5–10 % shorter; on the small shapes (up to 216
+ * voxels) crews made the mean 1.8 % longer (robots queued at their home station while another was
+ * free), and at 25³ they cost about a quarter more planning time for 2 % (docs/multi-robot.md).
+ */
+const CREW_MIN_VOXELS = 500, CREW_MAX_VOXELS = 5_000;
 
 /**
  * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
@@ -209,6 +231,58 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let v = 0; v < N; v++) if (input.groups[v] >= 0) members[input.groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
+  // Lanes (MultiInput.lanes): per group and lane (slot 0 no lane, slot L + 1 lane L) the voxels, those
+  // assigned and when the last placed one completes.
+  const lanes = input.lanes ?? null;
+  let W = 1;
+  if (lanes) for (let v = 0; v < N; v++) W = Math.max(W, lanes[v] + 2);
+  const laneSize = new Int32Array(G * W), laneAssigned = new Int32Array(G * W), laneDone = new Float64Array(G * W);
+  const slotOf = (v: number) => (lanes ? lanes[v] + 1 : 0);
+  for (let v = 0; v < N; v++) if (input.groups[v] >= 0) laneSize[input.groups[v] * W + slotOf(v)]++;
+  /** Each lane's front (the first group with one of its own or a shared voxel unassigned), kept while `placed` stays the same. */
+  const fronts = new Int32Array(W);
+  let frontsAt = -1;
+  /** The front group of voxel v's lane: v is current when it is in it; without a lane, the current group. */
+  const frontOf = (v: number): number => {
+    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    const slot = slotOf(v);
+    if (slot === 0) return group;
+    if (frontsAt !== placed) { frontsAt = placed; fronts.fill(-1); }
+    if (fronts[slot] < 0) {
+      let g = group;
+      while (g < G && g < group + LANE_AHEAD && laneAssigned[g * W] === laneSize[g * W] && laneAssigned[g * W + slot] === laneSize[g * W + slot]) g++;
+      fronts[slot] = g;
+    }
+    return fronts[slot];
+  };
+  /** The unassigned voxels of the current group and of every lane's front group. */
+  const currentVoxels = (): number[] => {
+    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    if (group >= G) return [];
+    if (!lanes) return members[group];
+    let last = group;
+    for (let slot = 1; slot < W; slot++) {
+      let g = group;
+      while (g < G && g < group + LANE_AHEAD && laneAssigned[g * W] === laneSize[g * W] && laneAssigned[g * W + slot] === laneSize[g * W + slot]) g++;
+      last = Math.max(last, g);
+    }
+    const out: number[] = [];
+    for (let g = group; g <= last && g < G; g++) for (const w of members[g]) if (!assigned[w] && frontOf(w) === g) out.push(w);
+    return out;
+  };
+  /**
+   * When voxel v may be placed at the earliest: once every voxel of an earlier group than its lane's front
+   * that it waits for (its own lane's and those of no lane; all for a voxel of no lane) is complete.
+   */
+  const readyFor = (v: number): number => {
+    const f = frontOf(v), slot = slotOf(v);
+    let t = 0;
+    for (let q = 0; q < f; q++) {
+      if (slot === 0) t = Math.max(t, groupDone[q]);
+      else t = Math.max(t, laneDone[q * W], laneDone[q * W + slot]);
+    }
+    return t;
+  };
   /** With gravity, the target index of the cell under each target cell, or −1. */
   const below = new Int32Array(N).fill(-1);
   if (input.gravity) {
@@ -318,6 +392,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]);
         }
       }
+      // Lanes run ahead of the current group, into other layers.
+      if (lanes) for (const w of currentVoxels()) if (!placeCells.cells.has(targetIdx[w]) && placeableNow(w)) { placeCells.add(targetIdx[w]); placeList.push(targetIdx[w]); }
     }
     if (world.reachesCached(pose, placeCells, toPlace, accessBudget) !== false) return true;
     if (placeable < 0) placeable = placeList.some((c) => world.posesReaching(c, leadBuf) > 0) ? 1 : 0;
@@ -370,7 +446,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
     if (nextVersion !== version || nextGroup !== group) {
       nextVersion = version; nextGroup = group; nextGoals.length = 0;
-      for (const w of group < G ? members[group] : []) {
+      for (const w of currentVoxels()) {
         if (!placeableNow(w)) continue;
         const n = world.posesReaching(targetIdx[w], goalBuf);
         for (let k = 0; k < n; k++) nextGoals.push(goalBuf[k]);
@@ -420,12 +496,16 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const pickGoal = (r: number): { goal: SpaceTimeGoal; stationOf: Map<number, number> } => {
     const stationOf = new Map<number, number>();
     const pickRoots: number[] = [];
-    for (let s = 0; s < S; s++) {
-      const n = world.posesReaching(supplyIdx[s], goalBuf);
-      for (let k = 0; k < n; k++) {
-        const p = goalBuf[k];
-        pickRoots.push(p);
-        if (!stationOf.has(p) && canSweep(r, p, supplyIdx[s], pickS) && leadsToPlace(p) && leadsToParking(p)) stationOf.set(p, s);
+    // With crews, a robot picks at its home station, and at any only when none of its poses will do.
+    for (let pass = crews ? 0 : 1; pass < 2 && stationOf.size === 0; pass++) {
+      for (let s = 0; s < S; s++) {
+        const n = world.posesReaching(supplyIdx[s], goalBuf);
+        for (let k = 0; k < n; k++) {
+          const p = goalBuf[k];
+          if (pass === (crews ? 0 : 1)) pickRoots.push(p);
+          if (pass === 0 && homeOf[r] !== s) continue;
+          if (!stationOf.has(p) && canSweep(r, p, supplyIdx[s], pickS) && leadsToPlace(p) && leadsToParking(p)) stationOf.set(p, s);
+        }
       }
     }
     const goal = makeGoal(stationOf, pickS, (pose, t) => {
@@ -462,7 +542,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const placeableNow = (v: number): boolean => {
     if (assigned[v] || !touchesStructure(targetIdx[v])) return false;
     const b = below[v];
-    return b < 0 || occ.cells[targetIdx[b]] === VOXEL || (assigned[b] === 1 && input.groups[b] < group);
+    if (b < 0 || occ.cells[targetIdx[b]] === VOXEL) return true;
+    // v waits for b's group only when b is of v's lane or of none (readyFor).
+    return assigned[b] === 1 && input.groups[b] < frontOf(v) && (slotOf(v) === 0 || slotOf(b) === 0 || slotOf(b) === slotOf(v));
   };
   const cellDist = (a: number, b: number): number => {
     const az = Math.floor(a / nxy), bz = Math.floor(b / nxy);
@@ -471,7 +553,6 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return Math.abs(ar - ay * nx - (br - by * nx)) + Math.abs(ay - by) + Math.abs(az - bz);
   };
   const layerOf = (g: number) => input.target[members[g][0]][2];
-  const readyBefore = (g: number) => { let t = 0; for (let q = 0; q < g; q++) t = Math.max(t, groupDone[q]); return t; };
   const accessBuf = new Int32Array(24 * 6 * Math.max(1, S));
   /** The target voxel of each occupancy cell, or -1. */
   const voxelAt = new Int32Array(size).fill(-1);
@@ -548,6 +629,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
         if (layerOf(q) !== z && others.length > 1) break;
         for (const w of members[q]) if (!assigned[w]) { otherCells.add(targetIdx[w]); others.push(w); }
       }
+      // Lanes run ahead of the current group (v may be one of them).
+      if (lanes) for (const w of currentVoxels()) if (!otherCells.cells.has(targetIdx[w])) { otherCells.add(targetIdx[w]); others.push(w); }
     }
   };
   const stationsGoOn = (v: number, g: number, np: number): boolean => {
@@ -881,8 +964,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const posesOf = new Map<number, number[]>();
     let fallback: number[] = [];
     const later: number[] = [];
+    const current = currentVoxels();
     for (let g = group; g < G && chosen.length === 0; g++) {
-      const cand = closestFirst(r, members[g].filter(placeableNow));
+      const cand = closestFirst(r, (g === group ? current : lanes ? members[g].filter((w) => frontOf(w) !== g) : members[g]).filter(placeableNow));
       if (g === group) fallback = cand.slice(0, K);
       else if (later.length < K) later.push(...cand.slice(0, K - later.length));
       for (const v of cand) {
@@ -918,10 +1002,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (chosen.length === 0) tiers(fallback);
     if (chosen.length === 0 && voxelOf.size === 0) tiers(later);
     if (voxelOf.size === 0) return null;
-    const ready = readyBefore(group);
+    const readyOf = new Map<number, number>();
+    for (const v of voxelOf.values()) if (!readyOf.has(v)) readyOf.set(v, readyFor(v));
     const goal = makeGoal(voxelOf, placeS, (pose, t) => {
-      const cell = targetIdx[voxelOf.get(pose)!];
-      return actionStart(r, pose, cell, Math.max(t, ready), placeS,
+      const v = voxelOf.get(pose)!, cell = targetIdx[v];
+      return actionStart(r, pose, cell, Math.max(t, readyOf.get(v)!), placeS,
         (u) => (table.isFree(cell, u, Infinity) ? u : table.earliestFree(cell, u, Infinity)));
     });
     return { goal, voxelOf };
@@ -972,6 +1057,24 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     return stages.size === 0 ? null : makeGoal(stages, 0, (_p, t) => t);
   };
 
+  /**
+   * Crews: with at least as many robots as stations, each robot works for its home station (the one
+   * nearest its start), picking only there while it can. Free to pick anywhere, the robot free first was
+   * drawn to whichever station's part of the build was not taken yet, so the four robots at 10³ roamed
+   * round the structure (picks at every station, 9.7 moves a voxel against one robot's 8.8);
+   * docs/multi-robot.md, "Where the makespan goes".
+   */
+  const homeOf = new Int32Array(R);
+  const manned = new Uint8Array(S);
+  for (let q = 0; q < R; q++) {
+    let best = Infinity;
+    for (let s = 0; s < S; s++) {
+      const d = cellDist(Math.floor(home[q] / ORIENTS), supplyIdx[s]);
+      if (d < best) { best = d; homeOf[q] = s; }
+    }
+    manned[homeOf[q]] = 1;
+  }
+  const crews = S > 1 && N >= CREW_MIN_VOXELS && N <= CREW_MAX_VOXELS && manned.every((m) => m === 1);
   const maxEvents = 200 * (N + R) + 1000;
   let sinceProgress = 0, prunedAt = 0;
   for (let event = 0; placed < N; event++) {
@@ -1039,6 +1142,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
           const g = input.groups[v];
           groupAssigned[g]++;
           groupDone[g] = Math.max(groupDone[g], res.actionT0 + placeS);
+          laneAssigned[g * W + slotOf(v)]++;
+          laneDone[g * W + slotOf(v)] = Math.max(laneDone[g * W + slotOf(v)], res.actionT0 + placeS);
           carrying[r] = 0; staged[r] = 0; placed++;
           input.onPlaced?.(placed);
           ok = true;
