@@ -3,7 +3,7 @@ import { boundsOf, type Bounds } from '../../lattice/grid.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
 import { checkBuildability, reachProblems } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
-import { sequenceOf, type SequenceName } from '../sequence.ts';
+import { sequenceOf, type Sequence, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import { manhattan, type BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
@@ -196,7 +196,11 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
   // pyramid:9 at one station completes in it (its two-high risers leave other ways up), in neither other.
   const lastOrders: SequenceName[] = small && !o.sequence && !allSides ? [...orders, 'pyramid'] : orders;
   // Small builds plan every order; larger ones stop at the first that completes.
-  meter.expect(N, small ? orders.length : 1);
+  // The pyramid with stations on four sides runs in lanes (Sequence.lane: each station's jumps wait only for
+  // its own); small builds also schedule it without them and keep the better (pyramid:8 with 4 robots at
+  // 4 stations: 1.96× the bound without, 3.16× with; docs/multi-robot.md).
+  const laneVariants = (seq: Sequence): boolean[] => (allSides && seq.lane ? (small ? [true, false] : [true]) : [false]);
+  meter.expect(N, small ? orders.length + (allSides && orders.includes('pyramid') ? 1 : 0) : 1);
   let best: { res: MultiResult; sequence: SequenceName; stuck: number; active: number } | null = null, searches = 0, expansions = 0;
   /**
    * Schedules the build with the first `active` robots building (the others left out as crewBuild
@@ -207,7 +211,7 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
     actives.push(active);
     const firsts = active < R ? [...Array(active).keys()] : null;
     const sub = firsts ? crewBuild(b, firsts) : b;
-    for (const sequence of lastOrders) {
+    orders: for (const sequence of lastOrders) {
       if (!orders.includes(sequence) && mine?.status === 'complete') break;
       const seq = sequenceOf(sequence, { target: b.target, seed: b.seed, pickup: b.stations[0].supply, pickups: b.stations.map((s) => s.supply), gravity: b.gravity });
       // Algorithm 1 has no ranks: its layers are the groups. A stuck cell (layer −1) is in no group either
@@ -220,24 +224,26 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
       // where no count helps (on small shapes nearly always: a gap sealed long before, see
       // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
       // within the same time budget. The first that completes counts; else the one that placed most.
-      let res!: MultiResult;
-      for (let first = 0; first < CANDIDATES.length; first++) {
-        meter.begin(sequence, N);
-        const next = scheduleMulti({
-          target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, lanes: allSides ? seq.lane : undefined, pitch_mm: sub.pitch_mm,
-          timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
-          maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles,
-          onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
-        });
-        meter.end();
-        if (firsts) restoreCrew(b, firsts, next);
-        searches += next.searches; expansions += next.expansions;
-        if (!res || better(next, res)) res = next;
-        if (next.status === 'complete' || next.status === 'deadline') break;
+      for (const laned of laneVariants(seq)) {
+        let res!: MultiResult;
+        for (let first = 0; first < CANDIDATES.length; first++) {
+          meter.begin(sequence, N);
+          const next = scheduleMulti({
+            target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, lanes: laned ? seq.lane : undefined, pitch_mm: sub.pitch_mm,
+            timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
+            maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles,
+            onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
+          });
+          meter.end();
+          if (firsts) restoreCrew(b, firsts, next);
+          searches += next.searches; expansions += next.expansions;
+          if (!res || better(next, res)) res = next;
+          if (next.status === 'complete' || next.status === 'deadline') break;
+        }
+        if (!mine || better(res, mine)) mine = res;
+        if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0, active };
+        if (res.status === 'deadline' || (!small && res.status === 'complete')) break orders;
       }
-      if (!mine || better(res, mine)) mine = res;
-      if (!best || better(res, best.res)) best = { res, sequence, stuck: seq.status === 'stuck' ? seq.stuck.length : 0, active };
-      if (res.status === 'deadline' || (!small && res.status === 'complete')) break;
     }
     return mine!;
   };
