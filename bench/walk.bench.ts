@@ -45,27 +45,36 @@ class Tally {
   }
 }
 
-/** A plan's walks (each robot's moves from a pick to the next) and the idle share of the robots' time. */
-export function walks(p: MultiPlan, side: number): { tally: Tally; idle: number } {
+/**
+ * A plan's walks (each robot's moves from a pick to the next), the idle share of the robots' time and
+ * the share of the picks made at each robot's most used station (robots that roam between stations
+ * walk more: "Where the makespan goes", lanes and crews).
+ */
+export function walks(p: MultiPlan, side: number): { tally: Tally; idle: number; home: number } {
   const log = p.log, tally = new Tally(side);
   const byRobot: number[][] = [];
   for (let i = 0; i < log.length; i++) (byRobot[log.robot[i]] ??= []).push(i);
-  let idle = 0, busy = 0;
+  let idle = 0, busy = 0, picks = 0, atHome = 0;
   for (const list of byRobot) {
+    const byStation: number[] = [];
     list.sort((a, b) => log.t0[a] - log.t0[b]);
     let kinds: number[] = [], cell: number[] | null = null, t = 0, wall = false; // robots start on their pads
     for (const i of list) {
       idle += Math.max(0, log.t0[i] - t); busy += log.dur[i]; t = log.t1(i);
       const type = log.types[log.type[i]];
       if (type === 'place') cell = log.cellAt(log.arg[i]);
-      else if (type === 'pick') { if (cell) tally.add(cell, kinds); kinds = []; cell = null; } else {
+      else if (type === 'pick') {
+        if (cell) tally.add(cell, kinds);
+        kinds = []; cell = null; byStation[log.arg[i]] = (byStation[log.arg[i]] ?? 0) + 1; picks++;
+      } else {
         kinds.push(kindOfType(type, wall));
         wall = log.unpackPose(log.arg[i]).back.face !== '+z';
       }
     }
     if (cell) tally.add(cell, kinds);
+    atHome += Math.max(0, ...byStation.filter((n) => n > 0));
   }
-  return { tally, idle: idle / (idle + busy) };
+  return { tally, idle: idle / (idle + busy), home: atHome / Math.max(1, picks) };
 }
 
 /**
@@ -103,13 +112,14 @@ export default async function (): Promise<void> {
     console.log(`\nthe ${column ? 'column' : 'lower'} bound's optimal trips: ${b.mean.toFixed(2)} moves a voxel`);
     for (const l of b.lines()) console.log(l);
   }
-  const cases: [number, SequenceName | undefined][] = [[1, 'stepped'], [1, 'rank'], [1, 'pyramid'], [4, undefined]];
+  const cases: [number, SequenceName | undefined][] = [[1, 'stepped'], [1, 'rank'], [1, 'pyramid'], [4, 'stepped'], [4, undefined]];
   for (const [robots, sequence] of cases) {
     const c0 = process.cpuUsage().user;
     const p = planMulti({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed: [], stations: [] }, { robots, stations: 4, sequence, maxMs: 600_000 });
     const r = p.report, w = walks(p, side), cpu = (process.cpuUsage().user - c0) / 1e6;
     console.log(`\n${robots} robot${robots > 1 ? 's' : ''}, ${r.sequence}${sequence ? '' : ' (default)'}: ${r.status}, ${r.ratio_to_lower_bound.toFixed(3)}× the bound, ` +
-      `${r.ratio_to_column_bound.toFixed(3)}× the column bound, ${w.tally.mean.toFixed(2)} moves a voxel, idle ${(100 * w.idle).toFixed(1)} %, ${cpu.toFixed(1)} s CPU`);
+      `${r.ratio_to_column_bound.toFixed(3)}× the column bound, ${w.tally.mean.toFixed(2)} moves a voxel, idle ${(100 * w.idle).toFixed(1)} %, ` +
+      `${(100 * w.home).toFixed(0)} % of the picks at each robot's most used station, ${cpu.toFixed(1)} s CPU`);
     for (const l of w.tally.lines()) console.log(l);
   }
 }

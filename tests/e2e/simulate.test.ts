@@ -132,10 +132,10 @@ describe('simulate tab in Chromium', () => {
     // Several distinct fractions between 0 and 1, never going back (no retry is needed on this cube).
     expect(new Set(fractions.filter((f) => f > 0 && f < 1)).size).toBeGreaterThan(2);
     for (let i = 1; i < fractions.length; i++) expect(fractions[i]).toBeGreaterThanOrEqual(fractions[i - 1]);
-    // Stations on four sides: the stepped front, algorithm 2 and the pyramid, each named in turn.
-    const candidates = [...new Set(seen.map((x) => /candidate (\d) of 3: (\w+)/.exec(x.text)?.slice(1, 3).join(' ')).filter(Boolean))];
-    expect(candidates).toEqual(['1 stepped', '2 rank', '3 pyramid']);
-    expect(seen.some((x) => /… \d+ % \(candidate \d of 3: \w+\)(, searching)? · [\d.]+( [kMG])? searches, \d+ s \(Cancel stops it\)$/.test(x.text))).toBe(true);
+    // Stations on four sides: the stepped front, algorithm 2 and the pyramid in lanes and without, each named in turn.
+    const candidates = [...new Set(seen.map((x) => /candidate (\d) of 4: ([\w ]+)\)/.exec(x.text)?.slice(1, 3).join(' ')).filter(Boolean))];
+    expect(candidates).toEqual(['1 stepped', '2 rank', '3 pyramid', '4 pyramid without lanes']);
+    expect(seen.some((x) => /… \d+ % \(candidate \d of 4: [\w ]+\)(, searching)? · [\d.]+( [kMG])? searches, \d+ s \(Cancel stops it\)$/.test(x.text))).toBe(true);
     // The heartbeat: the searches made only grow while it plans.
     const beats = seen.map((x) => Number(/· (\d+) searches/.exec(x.text)?.[1] ?? -1)).filter((n) => n >= 0);
     expect(beats.length).toBeGreaterThan(2);

@@ -155,18 +155,18 @@ describe('progress of the planners', () => {
     expect(planDocOf(quiet.header, quiet.log).motions).toEqual(doc.motions);
   });
 
-  it('reports the portfolio of an 8³ cube with 2 robots at 4 stations as three candidates known from the start, ending at 3 × 512', () => {
+  it('reports the portfolio of an 8³ cube with 2 robots at 4 stations as four candidates known from the start (the pyramid in lanes and without), ending at 4 × 512', () => {
     const { seen, hook } = recorder();
     const m = planMulti(cube(8), { robots: 2, stations: 4, onProgress: hook });
     expect(m.report.status).toBe('complete');
     expect(planProblems(planDocOf(m.header, m.log))).toEqual([]);
     expectMonotoneToTotal(seen);
-    expect(seen[0]).toMatchObject({ done: 0, total: 1536, schedule: 1, schedules: 3, sequence: 'stepped' });
+    expect(seen[0]).toMatchObject({ done: 0, total: 2048, schedule: 1, schedules: 4, sequence: 'stepped' });
     const starts = seen.filter((p, i) => p.phase === 'placing' && (i === 0 || p.schedule !== seen[i - 1].schedule)).map((p) => `${p.schedule} ${p.sequence}`);
-    expect(starts).toEqual(['1 stepped', '2 rank', '3 pyramid']);
-    expect(seen.at(-1)!.total).toBe(1536);
-    expect(seen.length).toBeLessThanOrEqual(Math.ceil(m.report.planning_ms / PROGRESS_INTERVAL_MS) + 3 + 3);
-    expect(progressText(seen.find((p) => p.schedule === 2)!)).toMatch(/^\d+ % \(candidate 2 of 3: rank\)( · \d+ searches)?$/);
+    expect(starts).toEqual(['1 stepped', '2 rank', '3 pyramid', '4 pyramid without lanes']);
+    expect(seen.at(-1)!.total).toBe(2048);
+    expect(seen.length).toBeLessThanOrEqual(Math.ceil(m.report.planning_ms / PROGRESS_INTERVAL_MS) + 4 + 3);
+    expect(progressText(seen.find((p) => p.schedule === 2)!)).toMatch(/^\d+ % \(candidate 2 of 4: rank\)( · \d+ searches)?$/);
     // Every path search of every schedule is in the heartbeat.
     expect(seen.at(-1)!.searches).toBe(m.report.searches);
     expect(seen.at(-1)!.expansions).toBeGreaterThanOrEqual(m.report.expansions);

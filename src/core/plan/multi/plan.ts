@@ -224,10 +224,11 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
       // where no count helps (on small shapes nearly always: a gap sealed long before, see
       // docs/multi-robot.md) is left for a schedule made again from nothing with another count first,
       // within the same time budget. The first that completes counts; else the one that placed most.
-      for (const laned of laneVariants(seq)) {
+      const variants = laneVariants(seq);
+      for (const laned of variants) {
         let res!: MultiResult;
         for (let first = 0; first < CANDIDATES.length; first++) {
-          meter.begin(sequence, N);
+          meter.begin(variants.length > 1 && !laned ? `${sequence} without lanes` : sequence, N);
           const next = scheduleMulti({
             target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, lanes: laned ? seq.lane : undefined, pitch_mm: sub.pitch_mm,
             timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],

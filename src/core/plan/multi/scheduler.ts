@@ -125,6 +125,8 @@ const LANE_AHEAD = 2;
  * free), and at 25³ they cost about a quarter more planning time for 2 % (docs/multi-robot.md).
  */
 const CREW_MIN_VOXELS = 500, CREW_MAX_VOXELS = 5_000;
+/** Most robots per station for crews: 16 robots at 4 stations on a 20 × 20 × 4 slab (tests/multi/parking-field) deadlocked at 1 123 of 1 600 voxels with them. */
+const CREW_MAX_PER_STATION = 2;
 
 /**
  * Multi-robot construction scheduler (DESIGN.md §2.5, the paper's III.E and III.G, and what surpasses it).
@@ -242,10 +244,9 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   /** Each lane's front (the first group with one of its own or a shared voxel unassigned), kept while `placed` stays the same. */
   const fronts = new Int32Array(W);
   let frontsAt = -1;
-  /** The front group of voxel v's lane: v is current when it is in it; without a lane, the current group. */
-  const frontOf = (v: number): number => {
+  /** The front group of a lane's slot (0: no lane, the current group), at most LANE_AHEAD groups past the current one. */
+  const laneFront = (slot: number): number => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
-    const slot = slotOf(v);
     if (slot === 0) return group;
     if (frontsAt !== placed) { frontsAt = placed; fronts.fill(-1); }
     if (fronts[slot] < 0) {
@@ -255,17 +256,15 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     return fronts[slot];
   };
+  /** The front group of voxel v's lane: v is current when it is in it. */
+  const frontOf = (v: number): number => laneFront(slotOf(v));
   /** The unassigned voxels of the current group and of every lane's front group. */
   const currentVoxels = (): number[] => {
     while (group < G && groupAssigned[group] === groupSize[group]) group++;
     if (group >= G) return [];
     if (!lanes) return members[group];
     let last = group;
-    for (let slot = 1; slot < W; slot++) {
-      let g = group;
-      while (g < G && g < group + LANE_AHEAD && laneAssigned[g * W] === laneSize[g * W] && laneAssigned[g * W + slot] === laneSize[g * W + slot]) g++;
-      last = Math.max(last, g);
-    }
+    for (let slot = 1; slot < W; slot++) last = Math.max(last, laneFront(slot));
     const out: number[] = [];
     for (let g = group; g <= last && g < G; g++) for (const w of members[g]) if (!assigned[w] && frontOf(w) === g) out.push(w);
     return out;
@@ -497,12 +496,13 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     const stationOf = new Map<number, number>();
     const pickRoots: number[] = [];
     // With crews, a robot picks at its home station, and at any only when none of its poses will do.
-    for (let pass = crews ? 0 : 1; pass < 2 && stationOf.size === 0; pass++) {
+    const first = crews ? 0 : 1;
+    for (let pass = first; pass < 2 && stationOf.size === 0; pass++) {
       for (let s = 0; s < S; s++) {
         const n = world.posesReaching(supplyIdx[s], goalBuf);
         for (let k = 0; k < n; k++) {
           const p = goalBuf[k];
-          if (pass === (crews ? 0 : 1)) pickRoots.push(p);
+          if (pass === first) pickRoots.push(p);
           if (pass === 0 && homeOf[r] !== s) continue;
           if (!stationOf.has(p) && canSweep(r, p, supplyIdx[s], pickS) && leadsToPlace(p) && leadsToParking(p)) stationOf.set(p, s);
         }
@@ -1058,8 +1058,8 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   };
 
   /**
-   * Crews: with at least as many robots as stations, each robot works for its home station (the one
-   * nearest its start), picking only there while it can. Free to pick anywhere, the robot free first was
+   * Crews: when every station is some robot's home (the station nearest its start), on builds of
+   * CREW_MIN_VOXELS to CREW_MAX_VOXELS, each robot works for its home station, picking only there while it can. Free to pick anywhere, the robot free first was
    * drawn to whichever station's part of the build was not taken yet, so the four robots at 10³ roamed
    * round the structure (picks at every station, 9.7 moves a voxel against one robot's 8.8);
    * docs/multi-robot.md, "Where the makespan goes".
@@ -1074,7 +1074,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     }
     manned[homeOf[q]] = 1;
   }
-  const crews = S > 1 && N >= CREW_MIN_VOXELS && N <= CREW_MAX_VOXELS && manned.every((m) => m === 1);
+  const crews = S > 1 && N >= CREW_MIN_VOXELS && N <= CREW_MAX_VOXELS && R <= CREW_MAX_PER_STATION * S && manned.every((m) => m === 1);
   const maxEvents = 200 * (N + R) + 1000;
   let sinceProgress = 0, prunedAt = 0;
   for (let event = 0; placed < N; event++) {
