@@ -120,7 +120,7 @@ const NEAR_CELLS = 4;
 const LANE_AHEAD = 2;
 /**
  * Builds (voxels) whose robots work in crews (scheduleMulti's `crews`): 10³ with 4 robots at 4 stations
- * 1.58× → 1.49× the bound, with 8 robots at 2–4 stations 5–10 % shorter; on the small shapes (up to 216
+ * 1.58× → 1.49× the bound (with the pyramid's lanes), with 8 robots 2–10 % shorter; on the small shapes (up to 216
  * voxels) crews made the mean 1.8 % longer (robots queued at their home station while another was
  * free), and at 25³ they cost about a quarter more planning time for 2 % (docs/multi-robot.md).
  */
