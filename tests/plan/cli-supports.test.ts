@@ -27,6 +27,7 @@ describe('latticework shape --supports', () => {
     expect(planned.status).toBe(0);
     const plan = JSON.parse(readFileSync(planFile, 'utf8')) as PlanDoc;
     expect(plan.seed).toEqual(doc.seed);
+    expect(plan.supports).toEqual(doc.supports);
     expect(planProblems(plan)).toEqual([]);
   }, 60_000);
 
@@ -88,6 +89,8 @@ describe('latticework plan --supports', () => {
     expect(plan.target.length).toBeGreaterThan(563);
     const cat = structureFromVox(readVox(readFileSync('tests/fixtures/vox/chr_cat.vox'))).voxels;
     expect(plan.target.slice(0, cat.length)).toEqual(cat);
+    // The plan names its supports: the target cells after the cat's, as the app's plans do.
+    expect(plan.supports).toEqual(plan.target.slice(cat.length));
     expect(planProblems(plan)).toEqual([]);
   }, 60_000);
 

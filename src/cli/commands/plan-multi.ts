@@ -1,4 +1,5 @@
 import { CliError } from '../errors.ts';
+import type { Cell } from '../../core/plan/planfile.ts';
 import type { SequenceName } from '../../core/plan/sequence.ts';
 import type { BuildSpec } from '../../core/plan/spec.ts';
 import { planMultiOnWorkers } from '../plan-workers.ts';
@@ -15,7 +16,7 @@ import { emitPlan } from './plan.ts';
  * (or `--stats`, the report as JSON); a build that cannot be finished fails with the reason after the
  * partial plan has been written. On a terminal, a progress bar on stderr while it plans (plan-progress.ts).
  */
-export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; sequence?: SequenceName; split?: boolean; out?: string; stats?: boolean; maxMs?: number }): Promise<void> {
+export async function planMultiCli(spec: BuildSpec, o: { robots: number; stations?: number; sequence?: SequenceName; split?: boolean; out?: string; stats?: boolean; supports?: Cell[]; maxMs?: number }): Promise<void> {
   let result;
   const bar = planProgressBar(`${spec.target.length} voxels, ${o.robots} robots:`);
   try { result = await planMultiOnWorkers(spec, { robots: o.robots, stations: o.stations, sequence: o.sequence, split: o.split, padsWhenSeedTooSmall: true, maxMs: o.maxMs, onProgress: bar?.hook }); } catch (e) {

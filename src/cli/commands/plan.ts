@@ -6,7 +6,7 @@ import { readStructureSpec, withSupports } from '../structure-input.ts';
 import { planMultiCli } from './plan-multi.ts';
 import { planProgressBar } from '../plan-progress.ts';
 import type { StructureDoc } from '../../core/lattice/structure-file.ts';
-import { writePlanStream, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
+import { writePlanStream, type Cell, type MotionLog, type PlanHeader } from '../../core/plan/planfile.ts';
 import { SEQUENCES, type SequenceName } from '../../core/plan/sequence.ts';
 import { simulateSingle } from '../../core/plan/simulate.ts';
 import { chooseLayout, MAX_DEFAULT_STATIONS } from '../../core/plan/multi/layout.ts';
@@ -110,11 +110,14 @@ export function sink(path?: string): { write: (s: string) => Promise<void>; clos
 }
 
 /** Writes a plan to --out or stdout (unless only --stats is asked for) and the report with --stats. */
-export async function emitPlan(result: { header: PlanHeader; log: MotionLog; report: object }, o: { out?: string; stats?: boolean }): Promise<void> {
+export async function emitPlan(result: { header: PlanHeader; log: MotionLog; report: object }, o: { out?: string; stats?: boolean; supports?: Cell[] }): Promise<void> {
   if (o.out || !o.stats) {
     const s = sink(o.out);
+    // The structure's supports are target cells like the others; the plan names them, as the app's do
+    // (docs/contract-changes.md), so that a viewer can tell the voxels to take away afterwards.
+    const header = o.supports?.length ? { ...result.header, supports: o.supports } : result.header;
     try {
-      await writePlanStream(result.header, result.log, s.write);
+      await writePlanStream(header, result.log, s.write);
       if (!o.out) await s.write('\n');
       await s.close();
     } catch (e) { s.abort(); throw e; }
@@ -171,7 +174,7 @@ export function registerPlan(program: Command): void {
         doc = supported;
       }
       if (robots > 1) {
-        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: defaultPadsOf(doc, padStations), sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, maxMs: 1000 * maxSeconds });
+        await planMultiCli({ pitch_mm: doc.pitch_mm, gravity: o.gravity === 'on', target: doc.voxels, seed: doc.seed ?? [], stations: doc.stations ?? [] }, { robots, stations: defaultPadsOf(doc, padStations), sequence, split: o.split === undefined ? undefined : o.split === 'on', out: o.out, stats: o.stats, supports: doc.supports, maxMs: 1000 * maxSeconds });
         return;
       }
       const { spec, layout } = buildSpecOf(doc, o.gravity === 'on', padStations);
@@ -185,12 +188,12 @@ export function registerPlan(program: Command): void {
       result = { ...result, report: { ...result.report, layout } };
       if (result.status === 'limit') {
         // As for several robots: the partial plan is written (it breaks only rule 6), then the one-line failure.
-        await emitPlan(result, o);
+        await emitPlan(result, { ...o, supports: doc.supports });
         throw new CliError(`plan: limit: planning time ran out with ${result.report.placed} of ${result.report.voxels} voxels placed (raise --max-seconds)`);
       }
       const why = result.problems.map((p) => `${p.rule}: ${p.message}`).join('; ');
       if (result.status === 'stuck') throw new CliError(`plan: stuck after ${result.report.placed} of ${result.report.voxels} voxels (no order this planner tries gets further; not proof the build is impossible): ${why}`);
       if (result.status !== 'ok') throw new CliError(`plan: unbuildable: ${why}`);
-      await emitPlan(result, o);
+      await emitPlan(result, { ...o, supports: doc.supports });
     });
 }
