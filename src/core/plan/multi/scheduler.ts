@@ -254,6 +254,11 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   for (let v = 0; v < N; v++) if (groups[v] >= 0) members[groups[v]].push(v);
   const assigned = new Uint8Array(N);
   let group = 0;
+  /** Moves `group` past the groups whose voxels are all assigned; the current group (G when none is left). */
+  const advanceGroup = (): number => {
+    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    return group;
+  };
   // Lanes (MultiInput.lanes): per group and lane (slot 0 no lane, slot L + 1 lane L) the voxels, those
   // assigned and when the last placed one completes.
   const lanes = input.lanes ?? null;
@@ -267,8 +272,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   let frontsAt = -1;
   /** The front group of a lane's slot (0: no lane, the current group), at most LANE_AHEAD groups past the current one. */
   const laneFront = (slot: number): number => {
-    while (group < G && groupAssigned[group] === groupSize[group]) group++;
-    if (slot === 0) return group;
+    if (advanceGroup() >= G || slot === 0) return group;
     if (frontsAt !== placed) { frontsAt = placed; fronts.fill(-1); }
     if (fronts[slot] < 0) {
       let g = group;
@@ -281,8 +285,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   const frontOf = (v: number): number => laneFront(slotOf(v));
   /** The unassigned voxels of the current group and of every lane's front group. */
   const currentVoxels = (): number[] => {
-    while (group < G && groupAssigned[group] === groupSize[group]) group++;
-    if (group >= G) return [];
+    if (advanceGroup() >= G) return [];
     if (!lanes) return members[group];
     let last = group;
     for (let slot = 1; slot < W; slot++) last = Math.max(last, laneFront(slot));
@@ -417,7 +420,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     if (toPlaceVersion !== version) {
       toPlace.good.clear(); toPlace.bad.clear(); toPlaceVersion = version;
       placeCells.clear(); placeList.length = 0; placeable = -1;
-      while (group < G && groupAssigned[group] === groupSize[group]) group++;
+      advanceGroup();
       for (let g = group; g < G && layerOf(g) === layerOf(group); g++) {
         for (const w of members[g]) {
           if (!placeableNow(w)) continue;
@@ -499,7 +502,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   let nextVersion = -1, nextGroup = -1;
   const nextGoals: number[] = [];
   const toPlaceMoves = (pose: number): number => {
-    while (group < G && groupAssigned[group] === groupSize[group]) group++;
+    advanceGroup();
     if (nextVersion !== version || nextGroup !== group) {
       nextVersion = version; nextGroup = group; nextGoals.length = 0;
       for (const w of currentVoxels()) {
@@ -1056,8 +1059,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * 5×5's last gap). Null when nothing can be placed now.
    */
   const placeGoal = (r: number): { goal: SpaceTimeGoal; voxelOf: Map<number, number> } | null => {
-    while (group < G && groupAssigned[group] === groupSize[group]) group++;
-    if (group >= G) return null;
+    if (advanceGroup() >= G) return null;
     replays.clear();
     const chosen: number[] = [];
     const posesOf = new Map<number, number[]>();
@@ -1312,8 +1314,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
 
   /** The cells of up to K voxels of the current group still to place, closest to robot r's station first (for a reason). */
   function closestLeft(r: number): string {
-    while (group < G && groupAssigned[group] === groupSize[group]) group++;
-    if (group >= G) return 'any voxel';
+    if (advanceGroup() >= G) return 'any voxel';
     const left = closestFirst(r, members[group].filter((w) => !assigned[w]));
     const cells = left.slice(0, K).map((w) => `(${input.target[w].join(', ')})`).join(', ');
     return left.length > K ? `${cells} and ${left.length - K} more` : cells;
