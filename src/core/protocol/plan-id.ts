@@ -15,9 +15,11 @@ interface PoseLike { back: { cell: readonly number[]; face: string }; front: { c
 const poseText = (p: PoseLike | undefined): string => (p ? `${p.back.cell.join(',')}${p.back.face}${p.front.cell.join(',')}${p.front.face}` : '');
 
 /**
- * 16 lowercase hex digits: two 32-bit FNV-1a hashes (different offsets) of the plan's canonical text, so
- * that two different plans share an identity with odds of about 2⁻⁶⁴. Deterministic across engines
- * (numbers as JavaScript writes them). Linear in the motions: ~10 ms for 20 000 (measured in the app).
+ * 16 lowercase hex digits: two 32-bit FNV-1a runs (different offsets, same prime) over the plan's
+ * canonical text. The runs are not independent hashes, so take the odds of two different plans sharing
+ * an identity as those of one 32-bit hash (about 2⁻³²): enough to tell a run's plan from the page's, not
+ * a checksum against a crafted plan. Deterministic across engines (numbers as JavaScript writes them).
+ * Linear in the motions: 33–48 ms for 27 658 in Node at load 6.
  */
 export function planIdentity(plan: IdentifiedPlan): string {
   let a = 0x811c9dc5, b = 0x2f1d3a7b;
