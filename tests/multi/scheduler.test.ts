@@ -4,7 +4,8 @@ import { shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { countingBound } from '../../src/core/plan/bounds.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { planMulti, type MultiOptions } from '../../src/core/plan/multi/plan.ts';
-import { planDocOf } from '../../src/core/plan/planfile.ts';
+import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
 import type { BuildSpec } from '../../src/core/plan/spec.ts';
 import { formatProblem, verifyPlan } from '../../src/core/plan/verify.ts';
 import { planProblems } from '../plan/helpers.ts';
@@ -100,11 +101,14 @@ describe('multi-robot construction: a queue at one station (issue 5)', () => {
 });
 
 describe('multi-robot construction: limits and statuses', () => {
-  it('says a build is unbuildable by the reach rule when it stops on cells no plan can place, as one robot\'s planner does', () => {
-    const p = planMulti({ pitch_mm: 101.6, gravity: true, target: [[0, 0, 0], [1, 0, 0]], seed: [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]], stations: [{ id: 'S1', supply: [-8, 6, 5] }] }, { robots: 1 });
-    expect(p.report.status).toBe('deadlock');
-    expect(p.report.reason).toMatch(/; unbuildable: 2 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\]$/);
-    expect(verifyPlan(planDocOf(p.header, p.log)).problems.every((q) => q.rule === 6)).toBe(true);
+  it('refuses at once as unbuildable, naming the cells, a build whose station no robot can pick from, as one robot\'s planner does', () => {
+    const spec = { pitch_mm: 101.6, gravity: true, target: [[0, 0, 0], [1, 0, 0]] as Cell[], seed: [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]] as Cell[], stations: [{ id: 'S1', supply: [-8, 6, 5] as Cell }] };
+    let err: unknown;
+    try { planMulti(spec, { robots: 1 }); } catch (e) { err = e; }
+    expect(err).toBeInstanceOf(RangeError);
+    expect((err as Error).message).toMatch(/^unbuildable: unreachable: 2 of 2 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\]; join them with supports/);
+    expect((err as { problems: { cells: Cell[] }[] }).problems[0].cells).toEqual([[0, 0, 0], [1, 0, 0]]);
+    expect(simulateSingle(spec).status).toBe('unbuildable');
   });
 
   it('stops at the deadline with status "deadline", a plan valid as far as it goes and the counting bound', () => {

@@ -5,6 +5,7 @@ import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { cli } from '../cli-run.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
+import { box } from './helpers.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'lw-plan-'));
 /** The real binary, as a user runs it (slow: a process per call, so used sparingly). */
@@ -75,17 +76,18 @@ describe('latticework plan / verify', () => {
     const seed = [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]];
     const noPick = await cli('plan', '--structure', structure([[0, 0, 0], [1, 0, 0]], { seed, stations: [{ id: 'S1', supply: [-8, 6, 5] }] }));
     expect(noPick.status).toBe(1);
-    expect(noPick.stderr).toMatch(/unbuildable: unreachable: 2 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\]/);
+    expect(noPick.stderr).toMatch(/unbuildable: unreachable: 2 of 2 cells can be placed by no plan: .*\[0,0,0\] \[1,0,0\]; join them with supports/);
     expect(noPick.stderr.trim().split('\n')).toHaveLength(1);
   });
 
   it('exits 1 saying how far it got, not "unbuildable", when its orders dead-end', async () => {
     const seed = [[-3, 0, 0], [-2, 0, 0], [-1, 0, 0]], stations = [{ id: 'S1', supply: [-4, 0, 0] }];
-    const pillar = await cli('plan', '--structure', structure([[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]], { seed, stations }));
-    expect(pillar.status).toBe(1);
-    expect(pillar.stderr).toMatch(/^latticework: plan: stuck after 2 of 4 voxels .*\[0,0,3\]/);
-    expect(pillar.stderr).not.toMatch(/unbuildable/);
-    expect(pillar.stderr.trim().split('\n')).toHaveLength(1);
+    // A wall one thick, three wide and four high at the seed's end (tests/plan/simulate.test.ts).
+    const wall = await cli('plan', '--structure', structure(box(3, 1, 4), { seed, stations }));
+    expect(wall.status).toBe(1);
+    expect(wall.stderr).toMatch(/^latticework: plan: stuck after 7 of 12 voxels .*\[2,0,3\]/);
+    expect(wall.stderr).not.toMatch(/unbuildable/);
+    expect(wall.stderr.trim().split('\n')).toHaveLength(1);
   });
 
   it('rejects a broken plan listing each problem with its rule and motion', async () => {

@@ -100,14 +100,15 @@ describe('simulateSingle', () => {
   });
 
   it('stops as stuck, not unbuildable, naming the cells left, where its orders dead-end', () => {
-    // A tall thin pillar on a one-voxel base: built bottom-up, the robot finds no reachable pose for the
-    // upper cells; the may world of the reach rule has ways up its sides, so this is no proof.
-    const target: Cell[] = [[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 3]];
+    // A wall one thick, three wide and four high at the seed's end: built bottom-up, the robot places
+    // the third layer's first voxel and finds no way back; the may world of the reach and start rules
+    // has ways up its sides, so this is no proof.
+    const target = box(3, 1, 4);
     const r = simulateSingle(spec(target));
     expect(r.status).toBe('stuck');
-    expect(r.report.placed).toBeLessThan(4);
+    expect(r.report.placed).toBeLessThan(12);
     expect(r.problems.map((p) => p.rule).every((rule) => rule === 'unreachable' || rule === 'no-place-pose')).toBe(true);
-    expect(r.problems.flatMap((p) => p.cells.map(key))).toContain('0,0,3');
+    expect(r.problems.flatMap((p) => p.cells.map(key))).toContain('2,0,3');
     expect(verifyPlan(planDocOf(r.header, r.log)).problems.every((p) => p.rule === 6)).toBe(true);
   });
 

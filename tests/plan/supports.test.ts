@@ -139,12 +139,19 @@ describe('addSupports', () => {
     }), { numRuns: 40, seed: 2 });
   });
 
-  it('joins a part that touches nothing to the seed without gravity, by the shortest chain', () => {
-    const target: Cell[] = [[0, 0, 0], [0, 0, 3]];
+  it('joins a part that touches nothing to the seed without gravity, by the shortest chain, and says cannot where that chain leaves a pillar no plan from the start finishes', () => {
+    const target: Cell[] = [[0, 0, 0], [0, 3, 0]];
     const s = addSupports({ target, seed: SEED, stations: STATIONS, gravity: false });
     expect(s.status).toBe('ok');
-    expect(s.added.map(key).sort()).toEqual(['0,0,1', '0,0,2']);
+    expect(s.added.map(key).sort()).toEqual(['0,1,0', '0,2,0']);
     expect(rulesBroken(s, false)).toEqual([]);
+    // Straight up the chain would make a one-wide pillar four high, whose third cell no plan from the
+    // robot's start places (the start rule): cannot, naming it.
+    const up = addSupports({ target: [[0, 0, 0], [0, 0, 3]], seed: SEED, stations: STATIONS, gravity: false });
+    expect(up.added.map(key).sort()).toEqual(['0,0,1', '0,0,2']);
+    expect(rulesBroken(up, false)).toEqual([]);
+    expect(up.status).toBe('cannot');
+    expect(up.message).toMatch(/^supports cannot make it buildable \(2 support voxels added\): unreachable: 1 of 4 cells can be placed by no plan: .*\[0,0,2\];/);
   });
 
   it('says in one line that it cannot fix a voxel right under a seed voxel', () => {

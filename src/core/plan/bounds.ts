@@ -186,8 +186,11 @@ export interface MaySearches {
   queue: Int32Array; buf: Int32Array;
 }
 
-/** Builds the may world (module comment) and runs the searches out of and back to the pick poses. */
-export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, onExpanded?: (poses: number) => void): MaySearches {
+/** The may world of a build without its searches (maySearches, unplaceableFromStarts). */
+type MayWorld = Omit<MaySearches, 'out' | 'back' | 'poses'>;
+
+/** Builds the may world (module comment): the cells, the move and reach tables, the pick poses and the scratch. */
+function mayWorld(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>): MayWorld {
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
   for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
@@ -196,7 +199,6 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
   for (const c of inp.seed) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL;
 
   const table = new MoveTable(occ), geo = new ReachTable(occ);
-  const nPoses = may.length * ORIENTS;
   const buf = new Int32Array(ORIENTS * Math.max(REACH.length, MOVE_COUNT));
   const pick: number[] = [];
   let stations = 0;
@@ -205,11 +207,41 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
     if (k > 0) stations++;
     for (let i = 0; i < k; i++) pick.push(buf[i]);
   }
-  const out = new Int32Array(nPoses), back = new Int32Array(nPoses);
-  const queue = new Int32Array(nPoses);
+  return { occ, may, table, geo, pick, stations, tIdx, queue: new Int32Array(may.length * ORIENTS), buf };
+}
+
+/** Builds the may world (module comment) and runs the searches out of and back to the pick poses. */
+export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, onExpanded?: (poses: number) => void): MaySearches {
+  const w = mayWorld(inp);
+  const { may, table, geo, pick, queue, buf } = w;
+  const out = new Int32Array(queue.length), back = new Int32Array(queue.length);
   const poses = flood(pick, out, queue, buf, may, table, geo, false, undefined, onExpanded);
   flood(pick, back, queue, buf, may, table, geo, true, undefined, onExpanded);
-  return { occ, may, table, geo, pick, stations, tIdx, out, back, poses, queue, buf };
+  return { ...w, out, back, poses };
+}
+
+/**
+ * The target indices that no robot starting at `starts` can ever place, in target order
+ * (docs/planning.md, "From the robots' starts"): two searches of the may world, one from the starts,
+ * then one from the pick poses the first reached; a cell none of whose placing poses the second reaches
+ * is named. Every move of any plan is a may-world edge and every place follows a pick by the same
+ * robot, so no plan with these starts, in any order and with any number of robots helping, places a
+ * named cell. Every target index when no start lies in the box (or `starts` is empty). Time and memory:
+ * two floods over the padded box (docs/planning.md has the figures at 25³ and 50³).
+ */
+export function unplaceableFromStarts(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, starts: readonly Pose[], onExpanded?: (poses: number) => void): number[] {
+  const w = mayWorld(inp);
+  const { occ, may, table, geo, queue, buf, tIdx } = w;
+  const reached = new Int32Array(queue.length);
+  const from: number[] = [];
+  for (const p of starts) { const id = poseToId(occ, p); if (id >= 0) from.push(id); }
+  flood(from, reached, queue, buf, may, table, geo, false, undefined, onExpanded);
+  const picks = w.pick.filter((p) => reached[p] !== UNSEEN);
+  reached.fill(UNSEEN);
+  flood(picks, reached, queue, buf, may, table, geo, false, undefined, onExpanded);
+  const never: number[] = [], best = new Float64Array(4);
+  for (let t = 0; t < tIdx.length; t++) if (bestPlacing(tIdx[t], reached, reached, geo, may.length, undefined, best)[2] < 0) never.push(t);
+  return never;
 }
 
 /**

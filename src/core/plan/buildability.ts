@@ -17,12 +17,15 @@
  * in the relaxed world of the lower bound (bounds.ts: every cell that ever may hold a voxel or be empty
  * is taken as either, as each move needs; with gravity, without the moves no complete plan makes), so
  * that no plan of the robot's primitives, in any order and with any number of robots, places them.
+ * The start rule (`startProblems`, `unreachable` too), given where the robots start: cells that no
+ * robot can place from there, in the same relaxed world (bounds.ts `unplaceableFromStarts`), e.g. a
+ * piece of the design that no robot's pad touches, which a robot, walking only on voxels, never reaches.
  * These rules are proofs: a build they pass may still defeat a planner's order, which the planner then
  * reports as stuck (simulate.ts, with the same `BuildProblem` shape: `no-place-pose`, `unreachable` as
  * the structure stood when it stopped), never as unbuildable.
  */
-import { lowerBound } from './bounds.ts';
-import type { Cell, Station } from './planfile.ts';
+import { lowerBound, unplaceableFromStarts } from './bounds.ts';
+import type { Cell, Pose, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
 
 export type BuildRule = 'below-ground' | 'under-hang' | 'unsupported' | 'not-connected' | 'overlap' | 'no-place-pose' | 'unreachable';
@@ -46,6 +49,27 @@ export function reachProblems(target: readonly Cell[], unplaceable: readonly num
   if (unplaceable.length === 0) return [];
   const cells = unplaceable.map((t) => target[t]);
   return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: no pose that places them can be reached from a station, whatever is built when: ${fmtCells(cells)}` }];
+}
+
+/** Cells the start rule's message lists before "and N more": the reason is one line. */
+const START_CELLS_SHOWN = 5;
+
+/**
+ * The start rule (module comment): one `unreachable` problem naming the cells no robot can place from
+ * `starts` (every cell when there is no start), with what to do; none when every cell can be. Two
+ * searches of the may world (bounds.ts). Throws nothing for bad geometry: run the static rules first.
+ */
+export function startProblems(input: BuildabilityInput & { starts: readonly Pose[] }): BuildProblem[] {
+  const { target, seed, gravity } = input;
+  if (target.length === 0) return [];
+  const never = unplaceableFromStarts({ target, seed, supplies: input.stations.map((s) => s.supply), gravity }, input.starts);
+  if (never.length === 0) return [];
+  const cells = never.map((t) => target[t]);
+  const who = input.starts.length === 1 ? 'the robot starts' : `the ${input.starts.length} robots start`;
+  return [{
+    rule: 'unreachable', cells,
+    message: `${cells.length} of ${target.length} cells can be placed by no plan: no pose that places them can be reached from where ${who}, whatever is built when (robots walk only on voxels): ${fmtCells(cells, START_CELLS_SHOWN)}; join them with supports (--supports, the app's Add supports), add robots or put a station nearer`,
+  }];
 }
 
 /**

@@ -17,7 +17,7 @@ import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
 import { PoseField, PoseSearch } from './astar.ts';
-import { checkBuildability, fmtCells as fmt, reachProblems, type BuildProblem } from './buildability.ts';
+import { checkBuildability, fmtCells as fmt, reachProblems, startProblems, type BuildProblem } from './buildability.ts';
 import { lowerBound, type Bound } from './bounds.ts';
 import { ProgressMeter, type ProgressHook } from './progress.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type Cell, type PlanHeader } from './planfile.ts';
@@ -112,7 +112,8 @@ export interface SimReport {
 export interface SimResult {
   /**
    * 'unbuildable': no plan can complete the build (the static rules of buildability.ts, cells no pose
-   * can place in any order, or no pose on the seed); 'stuck': this planner's orders dead-ended (another
+   * can place in any order, cells no pose reachable from the robot's start can place (the start rule,
+   * found before any search), or no pose on the seed); 'stuck': this planner's orders dead-ended (another
    * planner, order or robot count may still build it), the problems name the cells left and why;
    * 'limit': the time budget ran out (the plan of the order tried that placed the most). The motions so far
    * are in `log` (the build is incomplete).
@@ -174,8 +175,8 @@ function named(res: SimResult): SimResult {
   return res;
 }
 
-/** The lower bound of a build, made once for all the orders tried (it is the same for each). */
-interface BoundCache { bound?: Bound }
+/** The lower bound and the start rule's problems of a build, made once for all the orders tried (the same for each). */
+interface BoundCache { bound?: Bound; far?: BuildProblem[] }
 
 function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, meter: ProgressMeter): SimResult {
   const now = opts.now ?? Date.now;
@@ -234,6 +235,10 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   }
   const startPose = idToPose(occ, pose);
   header.robots = [{ id: 'R1', start: startPose }];
+  // The start rule (buildability.ts): cells no plan from this start places (a piece of the design that
+  // nothing joins to the robot's pad) make the build unbuildable before any search spends its budget.
+  const far = cache.far ??= startProblems({ ...spec, starts: [startPose] });
+  if (far.length) return fail(far);
   const moveTime = MOVE_TYPES.map((t) => timing(t));
   // The bound's searches also find the cells no plan can place (the reach rule). Made only when an order
   // dead-ends (unbuildable or stuck?) or completes (the report), never for a run out of time: at 100³

@@ -31,9 +31,9 @@
  * support fixes is `cannot` at once: cells below the table, on the seed or a supply, right under a seed
  * voxel. Limits: `maxAdded` cells in all; nothing loops (each step is one pass).
  */
-import { buildabilityProblems, fmtCells, type BuildProblem } from './buildability.ts';
-import { defaultLayout } from './multi/layout.ts';
-import type { Cell, Station } from './planfile.ts';
+import { buildabilityProblems, fmtCells, startProblems, type BuildProblem } from './buildability.ts';
+import { defaultLayout, placeRobots } from './multi/layout.ts';
+import type { Cell, Pose, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
 
 export interface SupportInput {
@@ -300,34 +300,60 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   };
   if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
   const check = (cells: readonly Cell[]): BuildProblem[] => buildabilityProblems({ target: cells, seed, stations, gravity: input.gravity });
-  const layout = (cells: readonly Cell[]) => defaultLayout(cells, opts.stations ?? 1, opts.robots ?? 1, input.gravity);
-  if (!own) ({ seed, stations } = layout(original));
+  const robots = opts.robots ?? 1;
+  const layout = (cells: readonly Cell[]) => defaultLayout(cells, opts.stations ?? 1, robots, input.gravity);
+  let starts: Pose[] = [];
+  const lay = (cells: readonly Cell[]): void => { const l = layout(cells); ({ seed, stations } = l); starts = l.robots.map((r) => r.start); };
+  /**
+   * The start rule on `cells` (buildability.ts), from where the robots start: the default layout's
+   * starts, or the robots placed on the design's own seed as the planners place them (none checked
+   * when it has no room for them: the planners then lay out pads).
+   */
+  const unreached = (cells: readonly Cell[]): BuildProblem[] => {
+    let from: readonly Pose[] = starts;
+    if (own) { const placed = placeRobots(seed, cells, stations, robots, input.gravity); if (typeof placed === 'string') return []; from = placed.map((r) => r.start); }
+    return startProblems({ target: cells, seed, stations, gravity: input.gravity, starts: from });
+  };
+  /** Every rule, the start rule last. */
+  const checkAll = (cells: readonly Cell[]): BuildProblem[] => { const p = check(cells); return p.length ? p : unreached(cells); };
+  if (!own) lay(original);
+  const idx: number[] = [];
+  let extra: Cell[] = [];
+  const limit = (): Supports => finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
   // Already buildable: nothing to add (this also makes supports of supports add nothing). A design
   // above the table without a seed of its own is not: with gravity its default pad lies on the table.
   const before = check(original);
-  if (before.length === 0) return finish([], []);
+  if (before.length === 0) {
+    const far = unreached(original);
+    if (far.length === 0) return finish([], []);
+    // Buildable but in pieces that no robot reaches from where it starts: the join step alone (module
+    // comment, step 4), so that nothing else of a buildable design changes.
+    if (!input.gravity) return finish([], far);
+    const w = worldOf({ ...input, seed, stations }, original);
+    if (join(w, maxAdded, idx) === 'limit') return limit();
+    extra = idx.map((i) => w.space.cell(i));
+    return finish(extra, checkAll(original.concat(extra)));
+  }
   // What no support fixes: cells below the table, on the seed or a supply, right under a seed voxel.
   const seedKeys = new Set(input.seed.map((c) => c.join(',')));
   const underSeed = (c: Cell) => seedKeys.has(`${c[0]},${c[1]},${c[2] + 1}`);
   const hopeless = before.filter((p) => p.rule === 'below-ground' || p.rule === 'overlap' || (p.rule === 'under-hang' && p.cells.every(underSeed)));
   if (hopeless.length) return finish([], hopeless);
 
-  const idx: number[] = [];
-  let extra: Cell[] = [];
   if (input.gravity) {
     // The layout waits for the filled design: its pads go beside the bottom layer.
     const w = worldOf({ ...input, seed: own ? seed : [], stations: own ? stations : [] }, original);
     fillAndThicken(w, idx);
     extra = idx.map((i) => w.space.cell(i));
     if (extra.length > maxAdded) return finish([], [{ rule: 'unsupported', cells: [], message: `filling needs ${extra.length} support voxels, over the limit of ${maxAdded}` }]);
-    if (!own) ({ seed, stations } = layout(original.concat(extra)));
+    if (!own) lay(original.concat(extra));
   }
   const w = worldOf({ ...input, seed, stations }, original.concat(extra));
   idx.length = 0;
   const left = anchor(w, input.gravity, maxAdded - extra.length, idx);
-  if (left === 'limit') return finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
+  if (left === 'limit') return limit();
   if (left) return finish(extra, [{ rule: input.gravity ? 'unsupported' : 'not-connected', cells: left, message: `no chain of empty cells joins an area of ${left.length} cells to the seed or to what stands: ${fmtCells(left)}` }]);
-  if (input.gravity && join(w, maxAdded - extra.length, idx) === 'limit') return finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
+  if (input.gravity && join(w, maxAdded - extra.length, idx) === 'limit') return limit();
   extra = extra.concat(idx.map((i) => w.space.cell(i)));
-  return finish(extra, check(original.concat(extra)));
+  return finish(extra, checkAll(original.concat(extra)));
 }

@@ -1,7 +1,7 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { boundsOf, type Bounds } from '../../lattice/grid.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
-import { checkBuildability, reachProblems } from '../buildability.ts';
+import { checkBuildability, reachProblems, startProblems, type BuildProblem } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type Sequence, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
@@ -413,8 +413,13 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const { seed, stations, robots, layout } = chooseLayout(spec, R, opts.stations, opts.padsWhenSeedTooSmall ?? false);
   // The static rules first: a cell no order can reach (e.g. an unconnected area with nothing below) has
   // no build group, and the scheduler must not see it.
+  const unbuildable = (problems: BuildProblem[]) => Object.assign(new RangeError(`unbuildable: ${problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`), { problems });
   const built = checkBuildability({ target: spec.target, seed, stations, gravity: spec.gravity });
-  if (!built.ok) throw Object.assign(new RangeError(`unbuildable: ${built.problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`), { problems: built.problems });
+  if (!built.ok) throw unbuildable(built.problems);
+  // Then the start rule: cells no robot can place from where the robots start (a piece of the design
+  // that nothing joins to a robot's pad), before any search spends the budget on them.
+  const far = startProblems({ target: spec.target, seed, stations, gravity: spec.gravity, starts: robots.map((r) => r.start) });
+  if (far.length) throw unbuildable(far);
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
@@ -558,8 +563,8 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
  * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
- * robots, more than 4 default stations, or pads for more than 4 stations), for a build the static buildability rules refuse ("unbuildable:
- * …", buildability.ts) and for a seed without room for every robot unless `padsWhenSeedTooSmall`.
+ * robots, more than 4 default stations, or pads for more than 4 stations), for a build the static buildability rules or the start rule
+ * refuse ("unbuildable: …", buildability.ts; the error's `problems` name the cells) and for a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
   const setup = prepareMulti(spec, opts);
