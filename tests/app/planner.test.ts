@@ -33,6 +33,20 @@ describe('planForRequest', () => {
     }
   });
 
+  it('refuses two towers apart for one robot at four stations at once, with the start rule\'s line naming the far tower\'s cells', () => {
+    const towers: [number, number, number][] = [];
+    for (const x0 of [0, 8]) for (let z = 0; z < 3; z++) for (let y = 0; y < 2; y++) for (let x = x0; x < x0 + 2; x++) towers.push([x, y, z]);
+    let err: unknown;
+    // Before the start rule the scheduler searched (144 searches) and stopped in a deadlock after 3 voxels.
+    try { planForRequest(request(towers, 1, 4), noHooks); } catch (e) { err = e; }
+    expect(err).toBeInstanceOf(PlanFailure);
+    const f = err as PlanFailure;
+    expect(f.headline).toBe('the structure cannot be built');
+    expect(f.problems).toHaveLength(1);
+    expect(f.problems[0].message).toMatch(/^12 of 24 cells can be placed by no plan: .*; join them with supports \(--supports, the app's Add supports\), add robots or put a station nearer$/);
+    expect(f.problems[0].cells.every((c) => c[0] >= 8)).toBe(true);
+  });
+
   it('schedules two robots on a 3×3 plate into a valid plan', () => {
     const plate = shapeFromSpec('plate:3x3').voxels;
     const plan = planForRequest(request(plate, 2, 1), noHooks) as unknown as PlanDoc;
