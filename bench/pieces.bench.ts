@@ -49,7 +49,7 @@ export default async function (): Promise<void> {
       const inp = { target: doc.voxels, seed: lay.seed, stations: lay.stations, gravity: true };
       let t0 = performance.now();
       let named = -1;
-      const cs = cpuMs(() => { named = build.startProblems!({ ...inp, starts: lay.robots.map((r) => r.start) }).length; });
+      const cs = cpuMs(() => { named = build.startProblems!({ ...inp, starts: lay.robots.map((r) => r.start) })!.length; });
       const ws = performance.now() - t0;
       t0 = performance.now();
       const cb = cpuMs(() => lowerBound({ target: doc.voxels, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true, robots: 1, moveS: 10, pickS: 10, placeS: 10 }));

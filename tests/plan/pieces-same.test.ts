@@ -41,7 +41,7 @@ describe('the start rule where it names no cell', () => {
       const target: Cell[] = [...height].flatMap(([k, h]) => { const [cx, cy] = k.split(',').map(Number); return Array.from({ length: h }, (_, z): Cell => [cx, cy, z]); });
       const lay = defaultLayout(target, 1, 1, true);
       const spec = { pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations };
-      if (!checkBuildability(spec).ok || startProblems({ ...spec, starts: lay.robots.map((r) => r.start) }).length) return;
+      if (!checkBuildability(spec).ok || startProblems({ ...spec, starts: lay.robots.map((r) => r.start) })!.length) return;
       compared++;
       const calls = rule.calls;
       const [single, singleOff] = both(() => simulateSingle(spec, { maxMs: 10_000 }), (r) => ({ status: r.status, motions: planDocOf(r.header, r.log).motions }));

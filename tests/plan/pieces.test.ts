@@ -78,6 +78,22 @@ describe('designs in pieces', () => {
     expect(planProblems(planDocOf(p.header, p.log))).toEqual([]);
   });
 
+  it('keeps to the time budget: one that runs out during the start rule\'s searches ends the plan as out of time, not after them', () => {
+    // A 16 × 16 × 6 block (tens of thousands of poses to search) and a tower apart from it.
+    const target: Cell[] = [];
+    for (let z = 0; z < 6; z++) for (let y = 0; y < 16; y++) for (let x = 0; x < 16; x++) target.push([x, y, z]);
+    target.push(...towers(22));
+    const lay = defaultLayout(target, 4, 1, true);
+    let clock = 0;
+    const now = () => (clock += 1);
+    expect(simulateSingle(spec(target, lay), { maxMs: 0, now }).status).toBe('limit');
+    const p = planMulti(spec(target, { seed: [], stations: [] }), { robots: 1, stations: 4, maxMs: 0, now });
+    expect(p.report.status).toBe('deadline');
+    expect(p.report.placed).toBe(0);
+    // With time for it, the rule has its say.
+    expect(simulateSingle(spec(target, lay)).problems[0].message).toMatch(/^12 of 1548 cells can be placed by no plan/);
+  });
+
   it('names only cells that no plan from the robot\'s start places: the exact search finds no complete plan and neither planner completes, over small random designs at one to four stations', () => {
     // Up to 7 columns standing on the table in a 7 × 3 box, 1 to 3 high: pieces, pillars, walls.
     const columns = fc.uniqueArray(fc.tuple(fc.integer({ min: 0, max: 6 }), fc.integer({ min: 0, max: 2 }), fc.integer({ min: 1, max: 3 })), { minLength: 1, maxLength: 7, selector: (c) => `${c[0]},${c[1]}` });
@@ -86,7 +102,7 @@ describe('designs in pieces', () => {
       const target: Cell[] = cols.flatMap(([x, y, h]) => Array.from({ length: h }, (_, z): Cell => [x, y, z]));
       const lay = defaultLayout(target, stations, 1, true);
       const start = lay.robots[0].start;
-      const far = startProblems({ target, seed: lay.seed, stations: lay.stations, gravity: true, starts: [start] });
+      const far = startProblems({ target, seed: lay.seed, stations: lay.stations, gravity: true, starts: [start] })!;
       if (far.length === 0) return;
       named++;
       const exact = optimalSingle({ target, seed: lay.seed, stations: lay.stations, gravity: true, start, maxStates: 200_000, maxMs: 5_000 });

@@ -227,18 +227,19 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
  * is named. Every move of any plan is a may-world edge and every place follows a pick by the same
  * robot, so no plan with these starts, in any order and with any number of robots helping, places a
  * named cell. Every target index when no start lies in the box (or `starts` is empty). Time and memory:
- * two floods over the padded box (docs/planning.md has the figures at 25³ and 50³).
+ * two floods over the padded box (docs/planning.md has the figures at 25³ and 50³); `stop`, asked
+ * every FLOOD_BATCH poses (a planner's time budget), ends them early: null, nothing decided.
  */
-export function unplaceableFromStarts(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, starts: readonly Pose[], onExpanded?: (poses: number) => void): number[] {
+export function unplaceableFromStarts(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, starts: readonly Pose[], stop?: () => boolean): number[] | null {
   const w = mayWorld(inp);
   const { occ, may, table, geo, queue, buf, tIdx } = w;
   const reached = new Int32Array(queue.length);
   const from: number[] = [];
   for (const p of starts) { const id = poseToId(occ, p); if (id >= 0) from.push(id); }
-  flood(from, reached, queue, buf, may, table, geo, false, undefined, onExpanded);
+  if (flood(from, reached, queue, buf, may, table, geo, false, undefined, undefined, stop) < 0) return null;
   const picks = w.pick.filter((p) => reached[p] !== UNSEEN);
   reached.fill(UNSEEN);
-  flood(picks, reached, queue, buf, may, table, geo, false, undefined, onExpanded);
+  if (flood(picks, reached, queue, buf, may, table, geo, false, undefined, undefined, stop) < 0) return null;
   const never: number[] = [], best = new Float64Array(4);
   for (let t = 0; t < tIdx.length; t++) if (bestPlacing(tIdx[t], reached, reached, geo, may.length, undefined, best)[2] < 0) never.push(t);
   return never;
@@ -368,14 +369,15 @@ function walks(m: MaySearches): Walks {
  * (`reverse` false) or to one (true, over predecessors); with `cols`, without the moves the column rule
  * leaves out. A move from a pose that may stand ends in one that may stand (its new feet and body cells
  * are among its required voxels and empty cells or the old ones: tests/robot/primitives.test.ts), so
- * only predecessors are checked. Returns the poses reached. `onExpanded` hears of every FLOOD_BATCH poses expanded.
+ * only predecessors are checked. Returns the poses reached. `onExpanded` hears of every FLOOD_BATCH poses expanded;
+ * when `stop`, asked then too, says so, the search ends there and returns −1.
  */
 function flood(sources: ArrayLike<number>, dist: Int32Array, queue: Int32Array, buf: Int32Array,
-  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns, onExpanded?: (poses: number) => void): number {
+  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns, onExpanded?: (poses: number) => void, stop?: () => boolean): number {
   let head = 0, tail = 0;
   for (let i = 0; i < sources.length; i++) { const s = sources[i]; if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; } }
   while (head < tail) {
-    if ((head & (FLOOD_BATCH - 1)) === 0 && head > 0) onExpanded?.(FLOOD_BATCH);
+    if ((head & (FLOOD_BATCH - 1)) === 0 && head > 0) { onExpanded?.(FLOOD_BATCH); if (stop?.()) return -1; }
     const u = queue[head++], du = dist[u] + 1;
     const k = reverse ? table.predecessorsMay(may, u, buf) : table.expandMay(may, u, buf);
     for (let i = 0; i < k; i++) {

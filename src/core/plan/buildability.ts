@@ -57,12 +57,14 @@ const START_CELLS_SHOWN = 5;
 /**
  * The start rule (module comment): one `unreachable` problem naming the cells no robot can place from
  * `starts` (every cell when there is no start), with what to do; none when every cell can be. Two
- * searches of the may world (bounds.ts). Throws nothing for bad geometry: run the static rules first.
+ * searches of the may world (bounds.ts); null when `stop` (a time budget, asked every FLOOD_BATCH
+ * poses) ended them first. Throws nothing for bad geometry: run the static rules first.
  */
-export function startProblems(input: BuildabilityInput & { starts: readonly Pose[] }): BuildProblem[] {
+export function startProblems(input: BuildabilityInput & { starts: readonly Pose[] }, stop?: () => boolean): BuildProblem[] | null {
   const { target, seed, gravity } = input;
   if (target.length === 0) return [];
-  const never = unplaceableFromStarts({ target, seed, supplies: input.stations.map((s) => s.supply), gravity }, input.starts);
+  const never = unplaceableFromStarts({ target, seed, supplies: input.stations.map((s) => s.supply), gravity }, input.starts, stop);
+  if (never === null) return null;
   if (never.length === 0) return [];
   const cells = never.map((t) => target[t]);
   const who = input.starts.length === 1 ? 'the robot starts' : `the ${input.starts.length} robots start`;

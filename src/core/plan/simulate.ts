@@ -175,8 +175,8 @@ function named(res: SimResult): SimResult {
   return res;
 }
 
-/** The lower bound and the start rule's problems of a build, made once for all the orders tried (the same for each). */
-interface BoundCache { bound?: Bound; far?: BuildProblem[] }
+/** The lower bound and the start rule's problems (null: cut short by the budget) of a build, made once for all the orders tried (the same for each). */
+interface BoundCache { bound?: Bound; far?: BuildProblem[] | null }
 
 function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, meter: ProgressMeter): SimResult {
   const now = opts.now ?? Date.now;
@@ -237,8 +237,9 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   header.robots = [{ id: 'R1', start: startPose }];
   // The start rule (buildability.ts): cells no plan from this start places (a piece of the design that
   // nothing joins to the robot's pad) make the build unbuildable before any search spends its budget.
-  const far = cache.far ??= startProblems({ ...spec, starts: [startPose] });
-  if (far.length) return fail(far);
+  // Within the budget: cut short (null), the loop below stops at once for the time.
+  if (cache.far === undefined) cache.far = startProblems({ ...spec, starts: [startPose] }, () => opts.maxMs !== undefined && now() - t0ms > opts.maxMs);
+  if (cache.far?.length) return fail(cache.far);
   const moveTime = MOVE_TYPES.map((t) => timing(t));
   // The bound's searches also find the cells no plan can place (the reach rule). Made only when an order
   // dead-ends (unbuildable or stuck?) or completes (the report), never for a run out of time: at 100³

@@ -312,7 +312,7 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   const unreached = (cells: readonly Cell[]): BuildProblem[] => {
     let from: readonly Pose[] = starts;
     if (own) { const placed = placeRobots(seed, cells, stations, robots, input.gravity); if (typeof placed === 'string') return []; from = placed.map((r) => r.start); }
-    return startProblems({ target: cells, seed, stations, gravity: input.gravity, starts: from });
+    return startProblems({ target: cells, seed, stations, gravity: input.gravity, starts: from }) ?? [];
   };
   /** Every rule, the start rule last. */
   const checkAll = (cells: readonly Cell[]): BuildProblem[] => { const p = check(cells); return p.length ? p : unreached(cells); };

@@ -416,12 +416,13 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   const unbuildable = (problems: BuildProblem[]) => Object.assign(new RangeError(`unbuildable: ${problems.map((p) => `${p.rule}: ${p.message}`).join('; ')}`), { problems });
   const built = checkBuildability({ target: spec.target, seed, stations, gravity: spec.gravity });
   if (!built.ok) throw unbuildable(built.problems);
-  // Then the start rule: cells no robot can place from where the robots start (a piece of the design
-  // that nothing joins to a robot's pad), before any search spends the budget on them.
-  const far = startProblems({ target: spec.target, seed, stations, gravity: spec.gravity, starts: robots.map((r) => r.start) });
-  if (far.length) throw unbuildable(far);
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
+  // Then the start rule: cells no robot can place from where the robots start (a piece of the design
+  // that nothing joins to a robot's pad), before any search spends the budget on them; within the
+  // budget (cut short, the schedule stops at once for the time).
+  const far = startProblems({ target: spec.target, seed, stations, gravity: spec.gravity, starts: robots.map((r) => r.start) }, () => now() > endMs);
+  if (far?.length) throw unbuildable(far);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
   const S = stations.length;
   const wanted = opts.split ?? (S >= 2 && S <= SPLIT_MAX_STATIONS && spec.target.length >= SPLIT_MIN_VOXELS && R >= SPLIT_MIN_ROBOTS_PER_STATION * S);
