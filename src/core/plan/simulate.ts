@@ -129,7 +129,8 @@ export interface SimResult {
 
 /**
  * Plans and simulates the build with one robot. Runs the buildability checks first (buildability.ts:
- * the static rules and the reach rule); an unbuildable structure returns status 'unbuildable' with every
+ * the static rules, then the start rule from its start pose before any search; the reach rule when an
+ * order dead-ends); an unbuildable structure returns status 'unbuildable' with every
  * offending cell, a build whose orders all dead-end 'stuck', never throws for either.
  * Throws RangeError for malformed input (duplicate cells, a target cell on the seed, no station).
  */

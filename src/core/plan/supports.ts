@@ -1,8 +1,10 @@
 /**
  * Sacrificial supports (docs/planning.md, "Supports"): extra voxels that make a design pass every
- * buildability rule of buildability.ts (the reach rule included), so that a planner can build it. Every
- * original voxel is kept; the added ones are built like the others and taken away by hand afterwards.
- * A design that already passes every rule gets nothing (so supports of supports add nothing).
+ * buildability rule of buildability.ts (the reach rule and, from where the robots start, the start rule
+ * included), so that a planner can build it. Every original voxel is kept; the added ones are built like
+ * the others and taken away by hand afterwards. A design that already passes every rule gets nothing (so
+ * supports of supports add nothing); one that passes all but the start rule (pieces that no robot's pad
+ * touches) gets step 4 alone.
  *
  * Strategy (with gravity), each step a simple rule, the rules themselves the final check:
  * 1. **Fill**: under each voxel a column down to the structure below or the table: every column of the
@@ -24,7 +26,7 @@
  *    each island to its nearest pad, and pads do not touch), the shortest strip two cells wide on the
  *    table joins another piece to the first. A robot walks only on voxels: from its pad it never reaches
  *    a piece that nothing joins, so one robot at several stations built one tower of two.
- * 5. **Check**: the static rules and the reach rule on the result; whatever fails is returned as
+ * 5. **Check**: the static rules, the reach rule and the start rule on the result; whatever fails is returned as
  *    `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
  * The seed and stations are the design's own, or, when it has none, the planners' default layout
  * (multi/layout.ts, one station and robot unless asked for more) of the filled design, returned so that a plan uses the same. What no
@@ -47,7 +49,11 @@ export interface SupportInput {
 export interface SupportOptions {
   /** Most cells added in all (default 10 000, or four times the design when larger); beyond it: `cannot`. */
   maxAdded?: number;
-  /** For a design without its own seed and stations: the default layout's stations (1–4) and robots (default 1 and 1). */
+  /**
+   * For a design without its own seed and stations: the default layout's stations (1–4) and robots
+   * (default 1 and 1); the robots also say how many start on a design's own seed for the start rule
+   * (placed as the planners place them).
+   */
   stations?: number;
   robots?: number;
 }
