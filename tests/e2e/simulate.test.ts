@@ -202,6 +202,28 @@ describe('simulate tab in Chromium', () => {
     await page.context().close();
   });
 
+  it('refuses two towers apart for one robot at four stations at once, with the start rule\'s line, and outlines the far tower in red', async () => {
+    const fresh = await openApp();
+    const { page } = fresh;
+    const voxels: number[][] = [];
+    for (const x0 of [0, 8]) for (let z = 0; z < 3; z++) for (let y = 0; y < 2; y++) for (let x = x0; x < x0 + 2; x++) voxels.push([x, y, z]);
+    await page.click('[data-tab=design]');
+    await page.setInputFiles('#import', { name: 'towers.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify({ format: 'latticework/structure', version: 1, pitch_mm: 101.6, voxels })) });
+    await page.waitForFunction(() => (window as any).__latticework.doc.count === 24);
+    await page.click('[data-tab=simulate]');
+    await page.fill('#sim-robots', '1');
+    await page.fill('#sim-stations', '4');
+    const base = (await pixelCensus(page)).red;
+    const lines = (await planInSimulate(page))!.split('\n');
+    expect(lines[0]).toBe('the structure cannot be built: 1 problem, their 12 cells outlined in red');
+    expect(lines[1]).toMatch(/^• 12 of 24 cells can be placed by no plan: no pose that places them can be reached from where the robot starts, .*: \[8,0,0\] \[9,0,0\] \[8,1,0\] \[9,1,0\] \[8,0,1\] and 7 more; join them with supports \(--supports, the app's Add supports\), add robots or put a station nearer$/);
+    expect(lines).toHaveLength(2);
+    expect((await pixelCensus(page)).red).toBeGreaterThan(base + 50);
+    await screenshot(page, 'simulate-towers-apart');
+    expect(fresh.errors).toEqual([]);
+    await page.context().close();
+  });
+
   it("scrubs a 10³ cube's one-robot plan (over 20 000 motions) in well under a frame a step, and plays all of it at 100 000× in seconds", async () => {
     const { page } = app;
     await cubeWithRobots(page, 10, 1);
