@@ -222,7 +222,7 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
 
 /**
  * The target indices that no robot starting at `starts` can ever place, in target order
- * (docs/planning.md, "From the robots' starts"): two searches of the may world, one from the starts,
+ * (docs/planning.md, "Buildability", the start rule): two searches of the may world, one from the starts,
  * then one from the pick poses the first reached; a cell none of whose placing poses the second reaches
  * is named. Every move of any plan is a may-world edge and every place follows a pick by the same
  * robot, so no plan with these starts, in any order and with any number of robots helping, places a
