@@ -67,6 +67,18 @@ describe('designs in pieces', () => {
     expect(planProblems(planDocOf(multi.header, multi.log))).toEqual([]);
   });
 
+  it('joins towers on a seed of their own with two pads for one robot, and leaves them for two, placing the robots as the planners do', () => {
+    const own = defaultLayout(TWO, 2, 2, true);
+    const one = addSupports({ target: TWO, seed: own.seed, stations: own.stations, gravity: true }, { robots: 1 });
+    expect(one.status, one.message).toBe('ok');
+    expect(one.added.length).toBeGreaterThan(0);
+    expect([one.seed, one.stations]).toEqual([own.seed, own.stations]);
+    const p = planMulti(spec(one.cells, one), { robots: 1, maxMs: 60_000 });
+    expect(p.report.status, p.report.reason).toBe('complete');
+    expect(planProblems(planDocOf(p.header, p.log))).toEqual([]);
+    expect(addSupports({ target: TWO, seed: own.seed, stations: own.stations, gravity: true }, { robots: 2 }).added).toEqual([]);
+  });
+
   it('joins the middle of three towers that no robot of two at four stations reaches, so that they build all three', () => {
     const three = towers(0, 8, 16);
     const e = refusal(() => planMulti(spec(three, { seed: [], stations: [] }), { robots: 2, stations: 4 }));
