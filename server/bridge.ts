@@ -221,7 +221,13 @@ export class Bridge {
       c.held = [];
       c.heldBytes = 0;
     });
-    ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
+    ws.on('message', (data, isBinary) => {
+      // A listener that throws takes the whole process down (ws calls it from the socket's data event):
+      // a bug in reading one frame must cost that frame, not every client and the run in progress.
+      try { this.message(c, data, isBinary); } catch (err) {
+        this.error(c, null, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
+      }
+    });
     this.send(c, {
       op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
       capabilities: ['motion', 'run', 'pause', 'resume', 'estop', 'release', 'status', 'sensor', 'progress'],

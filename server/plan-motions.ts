@@ -7,7 +7,7 @@
  * of the reach cell it uses, so each robot's pose is followed from its start through its moves. A plan
  * may add `foot: "back" | "front"` to grip/ungrip motions (manual sequences; planners never emit them).
  */
-import { describe } from '../src/core/lattice/structure-file.ts';
+import { describe } from '../src/core/schema-issue.ts';
 import { PlanFileError, parsePlan, type PlanDoc, type Pose } from '../src/core/plan/planfile.ts';
 import { invalidPlanLine, verifyPlan } from '../src/core/plan/verify.ts';
 import { encodeMotion, MotionStringError, type Motion } from '../src/core/robot/motion-string.ts';

@@ -16,7 +16,7 @@ import { accessSync, chmodSync, closeSync, constants, createWriteStream, lstatSy
 import { basename, dirname, join } from 'node:path';
 import { finished } from 'node:stream/promises';
 import { CliError } from './errors.ts';
-import { printable } from '../core/lattice/structure-file.ts';
+import { printable } from '../core/schema-issue.ts';
 
 /**
  * One line for a file-system error writing `path`, naming `path` (not the temporary file beside it) and

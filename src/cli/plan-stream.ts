@@ -8,8 +8,7 @@ import { open } from 'node:fs/promises';
 import { TokenParser, Tokenizer, TokenType, type ParsedElementInfo } from '@streamparser/json';
 import { z } from 'zod';
 import { checkPlanFormat, parseMotion, PlanFileError, planSchema, type Motion } from '../core/plan/planfile.ts';
-import { firstIssue } from '../core/schema-issue.ts';
-import { describe } from '../core/lattice/structure-file.ts';
+import { describe, firstIssue } from '../core/schema-issue.ts';
 
 /** Bytes read and parsed at a time. */
 export const PLAN_CHUNK_BYTES = 1 << 20;

@@ -16,7 +16,8 @@ import { DoubleSide, Ray, Vector3 } from 'three';
 import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import { MeshBVH } from 'three-mesh-bvh';
 import { DEFAULT_MAX_CELLS } from '../core/lattice/grid.ts';
-import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, describe, type StructureDoc } from '../core/lattice/structure-file.ts';
+import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, type StructureDoc } from '../core/lattice/structure-file.ts';
+import { describe } from '../core/schema-issue.ts';
 import type { Vec3 } from '../core/lattice/faces.ts';
 
 export interface StlVoxelizeOptions {

@@ -55,6 +55,16 @@ describe('malformed client input', () => {
     expect(await other.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
 
+  it('answers an op nested 6 000 deep (12 KB) with unknown_op and keeps serving: quoting it used to throw and kill the bridge', async () => {
+    const bridge = await virtualBridge();
+    const c = await connect(bridge.urls.ws);
+    const deep = (n: number) => '['.repeat(n) + ']'.repeat(n);
+    expect(await errorFor(c, `{"op":${deep(6000)},"id":1}`)).toMatchObject({ code: 'unknown_op', message: expect.stringMatching(/^unknown op \[{37}\.\.\.; expected one of hello /) });
+    expect(await errorFor(c, `{"op":"ping","id":2,"${'k'.repeat(50_000)}":1}`)).toMatchObject({ code: 'bad_message', message: `ping: message: unknown field "${'k'.repeat(36)}...` });
+    expect(await errorFor(c, `{"op":"run","id":3,"plan":{"format":${deep(6000)}}}`)).toMatchObject({ code: 'bad_plan', message: expect.stringMatching(/^plan file: format is \[+\.\.\., expected "latticework\/plan"$/) });
+    expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
+  });
+
   it('closes a connection that sends a frame far over the limit (1009), and only that one', async () => {
     const bridge = await virtualBridge({ maxMessageBytes: 1024 });
     const huge = await connect(bridge.urls.ws);

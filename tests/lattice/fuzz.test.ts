@@ -6,11 +6,44 @@ import { FrepError, frepToGrid } from '../../src/core/lattice/frep/index.ts';
 import { StructureError, parseStructureJson } from '../../src/core/lattice/structure-file.ts';
 import { VoxError, readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
 import { ShapeError, shapeFromSpec } from '../../src/core/lattice/shapes.ts';
+import { PlanFileError, parsePlan } from '../../src/core/plan/planfile.ts';
+import { parseClientMessage } from '../../src/core/protocol/messages.ts';
+import { describe as describeValue } from '../../src/core/schema-issue.ts';
 
 function outcome(fn: () => unknown, errorClass: new (...a: never[]) => Error): boolean {
   try { fn(); return true; } catch (e) {
     return e instanceof errorClass && !(e as Error).message.includes('\n');
   }
+}
+
+/** A message fit for a terminal: one line, short, no control characters. */
+const shortLine = (m: string) => m.length <= 300 && !/[\u0000-\u001f\u007f-\u009f]/.test(m);
+
+/** Like `outcome`, and the error is a short printable line. */
+function refusedShort(fn: () => unknown, errorClass: new (...a: never[]) => Error): boolean {
+  try { fn(); return true; } catch (e) {
+    return e instanceof errorClass && shortLine((e as Error).message);
+  }
+}
+
+/**
+ * JSON text of values that broke the readers: arrays or objects nested thousands deep (JSON.stringify of
+ * one, to quote it in a message, overflowed the stack at 5 000 levels), strings of 100 000 characters
+ * with control characters in them, keys like that.
+ */
+const hostileJson = fc.oneof(
+  fc.integer({ min: 1000, max: 20_000 }).map((n) => '['.repeat(n) + ']'.repeat(n)),
+  fc.integer({ min: 1000, max: 20_000 }).map((n) => '{"a":'.repeat(n) + '1' + '}'.repeat(n)),
+  fc.integer({ min: 1000, max: 20_000 }).map((n) => '[{"k":'.repeat(n) + '0' + '}]'.repeat(n)),
+  fc.constantFrom('"\u009b[2J' + 'x'.repeat(100_000) + '"', `{"${'\u001b'.repeat(3)}${'k'.repeat(100_000)}":1}`, '1e400', '-0'),
+  fc.jsonValue({ maxDepth: 2 }).map((v) => JSON.stringify(v)),
+);
+
+/** A JSON object text whose field `key` is `value` (text), the other fields those of `base`. */
+function withField(base: Record<string, unknown>, key: string, value: string): string {
+  const fields = Object.entries(base).filter(([k]) => k !== key).map(([k, v]) => `${JSON.stringify(k)}:${JSON.stringify(v)}`);
+  fields.splice(Math.min(1, fields.length), 0, `${JSON.stringify(key)}:${value}`);
+  return `{${fields.join(',')}}`;
 }
 
 const cat = new Uint8Array(readFileSync('tests/fixtures/vox/chr_cat.vox'));
@@ -51,6 +84,42 @@ describe('fuzzing the readers', () => {
   it('random shape specs give a structure or a ShapeError', () => {
     fc.assert(fc.property(fc.string({ maxLength: 20 }), fc.constantFrom('beam', 'plate', 'cube', 'enclosure', 'pyramid', 'branch', 'stairs', 'toString'),
       (tail, name) => outcome(() => shapeFromSpec(`${name}${tail}`), ShapeError)), { numRuns: 1000, seed: 13 });
+  });
+
+  it('a structure file with a value nested 20 000 deep or 100 000 characters long in any field is refused with one short line', () => {
+    const base = { format: 'latticework/structure', version: 1, pitch_mm: 50, voxels: [[0, 0, 0]], seed: [[1, 0, 0]], stations: [{ id: 'S', supply: [2, 0, 0] }] };
+    const key = fc.constantFrom('format', 'version', 'pitch_mm', 'voxels', 'seed', 'stations', 'supports', 'extra');
+    fc.assert(fc.property(key, hostileJson, fc.boolean(), (k, value, inCell) => {
+      const text = inCell && k !== 'format' && k !== 'version' ? withField(base, k, `[${value}]`) : withField(base, k, value);
+      return refusedShort(() => parseStructureJson(text), StructureError);
+    }), { numRuns: 150, seed: 17 });
+  });
+
+  it('a plan file with a value nested 20 000 deep or 100 000 characters long in any field is refused with one short line', () => {
+    const base = JSON.parse(readFileSync('tests/fixtures/plan-contract-example.json', 'utf8')) as Record<string, unknown>;
+    const key = fc.constantFrom('format', 'version', 'pitch_mm', 'gravity', 'seed', 'target', 'stations', 'robots', 'motions', 'stats');
+    fc.assert(fc.property(key, hostileJson, (k, value) => refusedShort(() => parsePlan(withField(base, k, value)), PlanFileError)),
+      { numRuns: 150, seed: 19 });
+  });
+
+  it('a bridge message with a value nested 20 000 deep or 100 000 characters long in any field is answered with one short line, never a throw', () => {
+    const key = fc.constantFrom('op', 'id', 'version', 'client', 'robot', 'motion', 'start', 'retries', 'other');
+    const op = fc.constantFrom('hello', 'ping', 'motion', 'run', 'estop');
+    fc.assert(fc.property(op, key, hostileJson, (o, k, value) => {
+      const r = parseClientMessage(withField({ op: o, id: 1, robot: 'R1', motion: 'SF:d=1' }, k, value));
+      return r.ok || shortLine(r.message);
+    }), { numRuns: 300, seed: 23 });
+  });
+
+  it('quotes a value as JSON.stringify starts it, in at most 40 characters, whatever its size or depth', () => {
+    expect(describeValue({ a: [1, 'x', null, true], b: { c: -0.5 } })).toBe(JSON.stringify({ a: [1, 'x', null, true], b: { c: -0.5 } }));
+    expect(describeValue([NaN, undefined, Infinity])).toBe('[NaN,null,Infinity]');
+    expect(describeValue('\u009b2J')).toBe('"\\u009b2J"');
+    expect(describeValue(JSON.parse('['.repeat(100_000) + ']'.repeat(100_000)))).toBe(`${'['.repeat(37)}...`);
+    const huge = Array.from({ length: 1_000_000 }, (_, i) => i);
+    const t0 = performance.now();
+    expect(describeValue(huge)).toBe(`${JSON.stringify(huge.slice(0, 20)).slice(0, 37)}...`);
+    expect(performance.now() - t0).toBeLessThan(500); // reads 16 of the million: about 0.01 ms (JSON.stringify of it: 60 ms)
   });
 
   it('never grows without bound: a long run of nested calls or signs is refused with an FrepError', () => {

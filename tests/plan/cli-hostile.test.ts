@@ -185,6 +185,16 @@ describe('input files', () => {
     expect(Date.now() - t0).toBeLessThan(3000);
   });
 
+  it('refuses a structure file with a cell nested 100 000 deep and a plan whose format is 100 KB of escapes, each in one short line', async () => {
+    const deep = file(`{"format":"latticework/structure","version":1,"voxels":[${'['.repeat(100_000)}${']'.repeat(100_000)}]}`);
+    const s = await cli('shape', deep);
+    expect([s.status, oneLine(s)]).toEqual([1, `latticework: shape: ${deep}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`]);
+    const p = await cli('plan', '--structure', deep);
+    expect(oneLine(p)).toBe(`latticework: plan: ${deep}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`);
+    const format = file(JSON.stringify({ format: `\u001b[2J${'x'.repeat(100_000)}` }));
+    expect(oneLine(await cli('verify', format))).toBe(`latticework: verify: ${format}: plan file: format is "\\u001b[2J${'x'.repeat(27)}..., expected "latticework/plan"`);
+  });
+
   it('shortens a megabyte-long unknown robot name in the problems it lists', async () => {
     const plan = JSON.parse(readFileSync('tests/fixtures/plan-contract-example.json', 'utf8'));
     plan.motions[0].robot = 'R'.repeat(1 << 20);

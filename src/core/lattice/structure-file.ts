@@ -9,7 +9,7 @@
  * contract lets producers add fields) and left out of the result.
  */
 import { z } from 'zod';
-import { formatPath } from '../schema-issue.ts';
+import { describe, formatPath, jsonErrorWhere } from '../schema-issue.ts';
 import type { Vec3 } from './faces.ts';
 
 export const STRUCTURE_FORMAT = 'latticework/structure';
@@ -302,45 +302,4 @@ function expectedName(e: string): string {
     case 'object': return 'an object';
     default: return e;
   }
-}
-
-/**
- * Text with the characters a terminal would act on escaped as `\uXXXX`: the C0 and C1 controls, DEL,
- * the line and paragraph separators and U+FFFD (what undecodable bytes become). Messages quote untrusted
- * input; a byte 0x9B from a binary file must not reach the terminal as a control sequence.
- */
-export function printable(text: string): string {
-  return text.replace(/[\u0000-\u001f\u007f-\u009f\u2028\u2029\ufffd]/g, (c) => `\\u${c.charCodeAt(0).toString(16).padStart(4, '0')}`);
-}
-
-/** A short rendering of a JSON value for messages (at most 40 characters, control characters escaped). */
-export function describe(v: unknown): string {
-  if (v === undefined) return 'nothing';
-  let s: string;
-  try { s = JSON.stringify(v) ?? String(v); } catch { s = String(v); }
-  if (typeof v === 'number' && !Number.isFinite(v)) s = String(v);
-  s = printable(s);
-  return s.length > 40 ? `${s.slice(0, 37)}...` : s;
-}
-
-/**
- * One line for a JSON.parse failure: V8's reason with line and column from the position it reports.
- * V8 sometimes quotes the input instead ("…", "not json\n" is not valid JSON, or "…"... when cut); the
- * quote may hold a newline, so it is dropped, and the reason's own quoted character is made printable.
- */
-export function jsonErrorWhere(text: string, err: unknown): string {
-  const msg = printable((err instanceof Error ? err.message : String(err)).replace(/,\s*"[\s\S]*"(?:\.\.\.)? is not valid JSON$/, ''));
-  const m = /position (\d+)/.exec(msg);
-  const reason = msg.replace(/\s*in JSON at position \d+.*$/, '').replace(/\s*\(line \d+ column \d+\)$/, '');
-  if (!m) {
-    if (msg.includes('Unexpected end')) return `${reason} at the end`;
-    // V8 names the character but not where it is; one that no JSON text holds means binary data.
-    return /^Unexpected token '\\u(00[01]|007f|008|009|fffd)/.test(reason) ? `${reason}: is it a binary file?` : reason;
-  }
-  const pos = Number(m[1]);
-  let line = 1, col = 1;
-  for (let i = 0; i < pos && i < text.length; i++) {
-    if (text.charCodeAt(i) === 10) { line++; col = 1; } else col++;
-  }
-  return `${reason} at line ${line} column ${col}`;
 }

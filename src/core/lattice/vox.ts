@@ -10,7 +10,8 @@
  * voxel (x, y, z) becomes cell [x, y, z] (plus an origin, see structureFromVox).
  */
 import type { Vec3 } from './faces.ts';
-import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, printable, validateStructureDoc, type StructureDoc } from './structure-file.ts';
+import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, validateStructureDoc, type StructureDoc } from './structure-file.ts';
+import { printable } from '../schema-issue.ts';
 
 /** One model: its box size (each 1..256) and voxels as (x, y, z, colour index) byte quadruples. */
 export interface VoxModel { size: Vec3; xyzi: Uint8Array }

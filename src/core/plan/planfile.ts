@@ -6,8 +6,7 @@
  * are kept packed in a `MotionLog` and streamed out as JSON text in chunks, never as one object per
  * motion or one giant string.
  */
-import { jsonErrorWhere } from '../lattice/structure-file.ts';
-import { firstIssue } from '../schema-issue.ts';
+import { describe, firstIssue, jsonErrorWhere } from '../schema-issue.ts';
 import { z } from 'zod';
 import { FACES, FACE_DIR, type Face, type Vec3 } from '../lattice/faces.ts';
 
@@ -79,10 +78,10 @@ export class PlanFileError extends Error {}
  */
 export function checkPlanFormat(value: unknown): void {
   if (value && typeof value === 'object' && 'format' in value && (value as { format: unknown }).format !== PLAN_FORMAT) {
-    throw new PlanFileError(`plan file: format is ${JSON.stringify((value as { format: unknown }).format)}, expected "${PLAN_FORMAT}"`);
+    throw new PlanFileError(`plan file: format is ${describe((value as { format: unknown }).format)}, expected "${PLAN_FORMAT}"`);
   }
   if (value && typeof value === 'object' && 'version' in value && (value as { version: unknown }).version !== PLAN_VERSION) {
-    throw new PlanFileError(`plan file: version ${JSON.stringify((value as { version: unknown }).version)} is not supported (expected ${PLAN_VERSION})`);
+    throw new PlanFileError(`plan file: version ${describe((value as { version: unknown }).version)} is not supported (expected ${PLAN_VERSION})`);
   }
 }
 

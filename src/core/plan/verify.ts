@@ -28,7 +28,7 @@
  */
 import { sweptCells } from '../robot/primitives.ts';
 import type { Cell, Motion, PlanDoc, PlanHead, PlanStats, Pose } from './planfile.ts';
-import { describe } from '../lattice/structure-file.ts';
+import { describe } from '../schema-issue.ts';
 
 export interface Problem {
   /** Contract rule 1–6, or 0 for an ill-formed plan. */

@@ -4,7 +4,7 @@
  * every client message and the browser client validates every server message with the same schemas.
  */
 import { z } from 'zod';
-import { firstIssue } from '../schema-issue.ts';
+import { describe, firstIssue } from '../schema-issue.ts';
 import { MOTION, ROBOT_ID } from './radio.ts';
 
 /** Name and version of the WebSocket protocol; a client's `hello` must name this version. */
@@ -164,7 +164,7 @@ export function parseClientMessage(text: string): Parsed<ClientMessage> {
   }
   const op = (raw as { op?: unknown }).op;
   if (typeof op !== 'string' || !(CLIENT_OPS as readonly string[]).includes(op)) {
-    return { ok: false, code: 'unknown_op', message: `unknown op ${JSON.stringify(op)}; expected one of ${CLIENT_OPS.join(' ')}`.slice(0, 200), id };
+    return { ok: false, code: 'unknown_op', message: `${op === undefined ? 'no op' : `unknown op ${describe(op)}`}; expected one of ${CLIENT_OPS.join(' ')}`, id };
   }
   const r = ClientMessage.safeParse(raw);
   return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: `${op}: ${firstIssue(r.error, [], 'message')}`, id };
