@@ -8,16 +8,10 @@ import { open } from 'node:fs/promises';
 import { TokenParser, Tokenizer, TokenType, type ParsedElementInfo } from '@streamparser/json';
 import { z } from 'zod';
 import { checkPlanFormat, parseMotion, PlanFileError, planSchema, type Motion } from '../core/plan/planfile.ts';
-import { describe, firstIssue } from '../core/schema-issue.ts';
+import { describe, firstIssue, MAX_JSON_DEPTH } from '../core/schema-issue.ts';
 
 /** Bytes read and parsed at a time. */
 export const PLAN_CHUNK_BYTES = 1 << 20;
-
-/**
- * Deepest nesting read. A plan nests six deep (motions[i].pose.back.cell[k]); added fields may nest more,
- * but not this much.
- */
-export const MAX_PLAN_DEPTH = 64;
 
 /** The fields of a plan file the reader hands over whole (everything the verifier needs but the motions). */
 const HEADER_KEYS = ['format', 'version', 'pitch_mm', 'gravity', 'seed', 'target', 'stations', 'robots', 'stats'] as const;
@@ -76,7 +70,7 @@ export async function streamPlanFile(path: string, handlers: PlanStreamHandlers,
       if (prev === TokenType.COLON) { if (key1 === 'motions') motionsToken = tok; } else if (tok === TokenType.STRING) key1 = t.value;
     }
     if (tok === TokenType.LEFT_BRACE || tok === TokenType.LEFT_BRACKET) {
-      if (++depth > MAX_PLAN_DEPTH) failure ??= new PlanFileError(`plan file: nested deeper than ${MAX_PLAN_DEPTH} levels at byte ${t.offset}`);
+      if (++depth > MAX_JSON_DEPTH) failure ??= new PlanFileError(`plan file: nested deeper than ${MAX_JSON_DEPTH} levels at byte ${t.offset}`);
     } else if (tok === TokenType.RIGHT_BRACE || tok === TokenType.RIGHT_BRACKET) depth--;
     prev = tok;
     // Once the file is known to be bad the rest of the chunk is only tokenized: the parser's cost per

@@ -110,10 +110,40 @@ export function jsonErrorWhere(text: string, err: unknown): string {
     // V8 names the character but not where it is; one that no JSON text holds means binary data.
     return /^Unexpected token '\\u(00[01]|007f|008|009|fffd)/.test(reason) ? `${reason}: is it a binary file?` : reason;
   }
-  const pos = Number(m[1]);
+  return `${reason} at ${lineColumn(text, Number(m[1]))}`;
+}
+
+/** `line L column C` of character `pos` of `text` (both from 1). */
+function lineColumn(text: string, pos: number): string {
   let line = 1, col = 1;
   for (let i = 0; i < pos && i < text.length; i++) {
     if (text.charCodeAt(i) === 10) { line++; col = 1; } else col++;
   }
-  return `${reason} at line ${line} column ${col}`;
+  return `line ${line} column ${col}`;
+}
+
+/**
+ * Deepest nesting of arrays and objects a JSON file we read may have. Ours nest six deep at most
+ * (a plan's motions[i].pose.back.cell); fields others add may nest more, but not this much.
+ */
+export const MAX_JSON_DEPTH = 64;
+
+/**
+ * Where JSON text nests deeper than MAX_JSON_DEPTH (`nested deeper than 64 levels at line 1 column 70`),
+ * or null. Checked before JSON.parse, which takes nesting of any depth: 120 MB of brackets held `shape`
+ * for 2 min 20 s and 6 GB before its one-line refusal. A scan of the characters, about 40 ms for 30 MB.
+ */
+export function jsonDepthProblem(text: string): string | null {
+  let depth = 0, inString = false;
+  for (let i = 0; i < text.length; i++) {
+    const c = text.charCodeAt(i);
+    if (inString) {
+      if (c === 92) i++; // backslash: the next character is escaped
+      else if (c === 34) inString = false;
+    } else if (c === 34) inString = true;
+    else if (c === 91 || c === 123) {
+      if (++depth > MAX_JSON_DEPTH) return `nested deeper than ${MAX_JSON_DEPTH} levels at ${lineColumn(text, i)}`;
+    } else if (c === 93 || c === 125) depth--;
+  }
+  return null;
 }

@@ -55,13 +55,14 @@ describe('malformed client input', () => {
     expect(await other.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
 
-  it('answers an op nested 6 000 deep (12 KB) with unknown_op and keeps serving: quoting it used to throw and kill the bridge', async () => {
+  it('refuses a frame nested 6 000 deep (12 KB), quotes a 60-deep op and a 50 KB key short, and keeps serving: quoting such an op used to throw and kill the bridge', async () => {
     const bridge = await virtualBridge();
     const c = await connect(bridge.urls.ws);
     const deep = (n: number) => '['.repeat(n) + ']'.repeat(n);
-    expect(await errorFor(c, `{"op":${deep(6000)},"id":1}`)).toMatchObject({ code: 'unknown_op', message: expect.stringMatching(/^unknown op \[{37}\.\.\.; expected one of hello /) });
-    expect(await errorFor(c, `{"op":"ping","id":2,"${'k'.repeat(50_000)}":1}`)).toMatchObject({ code: 'bad_message', message: `ping: message: unknown field "${'k'.repeat(36)}...` });
-    expect(await errorFor(c, `{"op":"run","id":3,"plan":{"format":${deep(6000)}}}`)).toMatchObject({ code: 'bad_plan', message: expect.stringMatching(/^plan file: format is \[+\.\.\., expected "latticework\/plan"$/) });
+    expect(await errorFor(c, `{"op":${deep(6000)},"id":1}`)).toMatchObject({ code: 'bad_message', message: 'frame nested deeper than 64 levels at line 1 column 70' });
+    expect(await errorFor(c, `{"op":"run","id":2,"plan":{"format":${deep(6000)}}}`)).toMatchObject({ code: 'bad_message', message: expect.stringMatching(/^frame nested deeper than 64 levels/) });
+    expect(await errorFor(c, `{"op":${deep(60)},"id":3}`)).toMatchObject({ code: 'unknown_op', message: expect.stringMatching(/^unknown op \[{37}\.\.\.; expected one of hello /) });
+    expect(await errorFor(c, `{"op":"ping","id":4,"${'k'.repeat(50_000)}":1}`)).toMatchObject({ code: 'bad_message', message: `ping: message: unknown field "${'k'.repeat(36)}...` });
     expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
 

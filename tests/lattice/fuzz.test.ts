@@ -8,7 +8,7 @@ import { VoxError, readVox, structureFromVox } from '../../src/core/lattice/vox.
 import { ShapeError, shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { PlanFileError, parsePlan } from '../../src/core/plan/planfile.ts';
 import { parseClientMessage } from '../../src/core/protocol/messages.ts';
-import { describe as describeValue } from '../../src/core/schema-issue.ts';
+import { describe as describeValue, jsonDepthProblem, MAX_JSON_DEPTH } from '../../src/core/schema-issue.ts';
 
 function outcome(fn: () => unknown, errorClass: new (...a: never[]) => Error): boolean {
   try { fn(); return true; } catch (e) {
@@ -120,6 +120,20 @@ describe('fuzzing the readers', () => {
     const t0 = performance.now();
     expect(describeValue(huge)).toBe(`${JSON.stringify(huge.slice(0, 20)).slice(0, 37)}...`);
     expect(performance.now() - t0).toBeLessThan(500); // reads 16 of the million: about 0.01 ms (JSON.stringify of it: 60 ms)
+  });
+
+  it('finds JSON nested deeper than 64 levels where it starts, counting no bracket inside a string, escaped quotes included', () => {
+    const at = (n: number) => '['.repeat(n) + ']'.repeat(n);
+    expect(jsonDepthProblem(at(MAX_JSON_DEPTH))).toBeNull();
+    expect(jsonDepthProblem(`{"a":\n ${at(MAX_JSON_DEPTH)}}`)).toBe('nested deeper than 64 levels at line 2 column 65');
+    expect(jsonDepthProblem(JSON.stringify({ a: `\\"${'['.repeat(1000)}`, b: '\\', c: [[1]] }))).toBeNull();
+    expect(jsonDepthProblem(`"${'{'.repeat(1000)}"`)).toBeNull();
+    // Agrees with JSON.parse's own nesting on any valid JSON.
+    const depth = (v: unknown): number => (v !== null && typeof v === 'object' ? 1 + Math.max(0, ...Object.values(v as object).map(depth)) : 0);
+    fc.assert(fc.property(fc.jsonValue({ maxDepth: 70 }), (v) => {
+      const text = JSON.stringify(v);
+      return (jsonDepthProblem(text) === null) === (depth(JSON.parse(text)) <= MAX_JSON_DEPTH);
+    }), { numRuns: 300, seed: 29 });
   });
 
   it('never grows without bound: a long run of nested calls or signs is refused with an FrepError', () => {

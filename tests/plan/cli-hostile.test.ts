@@ -185,12 +185,15 @@ describe('input files', () => {
     expect(Date.now() - t0).toBeLessThan(3000);
   });
 
-  it('refuses a structure file with a cell nested 100 000 deep and a plan whose format is 100 KB of escapes, each in one short line', async () => {
-    const deep = file(`{"format":"latticework/structure","version":1,"voxels":[${'['.repeat(100_000)}${']'.repeat(100_000)}]}`);
+  it('refuses a structure file nested 60 000 000 deep in seconds, not minutes and 6 GB, and quotes a plan\'s 100 KB format short', async () => {
+    const head = '{"format":"latticework/structure","version":1,"voxels":';
+    const deep = file(Buffer.concat([Buffer.from(head), Buffer.alloc(60_000_000, '['), Buffer.alloc(60_000_000, ']'), Buffer.from('}')]));
+    const t0 = Date.now();
     const s = await cli('shape', deep);
-    expect([s.status, oneLine(s)]).toEqual([1, `latticework: shape: ${deep}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`]);
-    const p = await cli('plan', '--structure', deep);
-    expect(oneLine(p)).toBe(`latticework: plan: ${deep}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`);
+    expect([s.status, oneLine(s)]).toEqual([1, `latticework: shape: ${deep}: structure: nested deeper than 64 levels at line 1 column ${head.length + 64}`]);
+    expect(Date.now() - t0).toBeLessThan(20_000); // 1-3 s (reading 120 MB); JSON.parse of it took 2 min 20 s
+    const shallow = file(`${head}[${'['.repeat(60)}${']'.repeat(60)}]}`);
+    expect(oneLine(await cli('plan', '--structure', shallow))).toBe(`latticework: plan: ${shallow}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`);
     const format = file(JSON.stringify({ format: `\u001b[2J${'x'.repeat(100_000)}` }));
     expect(oneLine(await cli('verify', format))).toBe(`latticework: verify: ${format}: plan file: format is "\\u001b[2J${'x'.repeat(27)}..., expected "latticework/plan"`);
   });

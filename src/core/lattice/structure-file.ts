@@ -9,7 +9,7 @@
  * contract lets producers add fields) and left out of the result.
  */
 import { z } from 'zod';
-import { describe, formatPath, jsonErrorWhere } from '../schema-issue.ts';
+import { describe, formatPath, jsonDepthProblem, jsonErrorWhere } from '../schema-issue.ts';
 import type { Vec3 } from './faces.ts';
 
 export const STRUCTURE_FORMAT = 'latticework/structure';
@@ -97,6 +97,8 @@ export function parseStructureJson(text: string, opts: StructureReadOptions = {}
   if (text.length > maxChars) {
     throw new StructureError(`structure: file of ${text.length} characters is too large for the limit of ${max} voxels`);
   }
+  const deep = jsonDepthProblem(text);
+  if (deep) throw new StructureError(`structure: ${deep}`);
   let value: unknown;
   try {
     value = JSON.parse(text);

@@ -6,7 +6,7 @@
  * are kept packed in a `MotionLog` and streamed out as JSON text in chunks, never as one object per
  * motion or one giant string.
  */
-import { describe, firstIssue, jsonErrorWhere } from '../schema-issue.ts';
+import { describe, firstIssue, jsonDepthProblem, jsonErrorWhere } from '../schema-issue.ts';
 import { z } from 'zod';
 import { FACES, FACE_DIR, type Face, type Vec3 } from '../lattice/faces.ts';
 
@@ -92,6 +92,8 @@ export function checkPlanFormat(value: unknown): void {
 export function parsePlan(input: string | unknown): PlanDoc {
   let value: unknown = input;
   if (typeof input === 'string') {
+    const deep = jsonDepthProblem(input);
+    if (deep) throw new PlanFileError(`plan file: ${deep}`);
     try { value = JSON.parse(input); } catch (e) {
       throw new PlanFileError(`plan file is not JSON: ${jsonErrorWhere(input, e)}`);
     }

@@ -4,7 +4,7 @@
  * every client message and the browser client validates every server message with the same schemas.
  */
 import { z } from 'zod';
-import { describe, firstIssue } from '../schema-issue.ts';
+import { describe, firstIssue, jsonDepthProblem } from '../schema-issue.ts';
 import { MOTION, ROBOT_ID } from './radio.ts';
 
 /** Name and version of the WebSocket protocol; a client's `hello` must name this version. */
@@ -155,6 +155,9 @@ export type Parsed<T> =
  * the protocol `unknown_op`, anything else wrong `bad_message`; the request id is kept when readable.
  */
 export function parseClientMessage(text: string): Parsed<ClientMessage> {
+  // JSON.parse of an 8 MiB frame of brackets holds the check thread 5 s; no message nests 64 deep.
+  const deep = jsonDepthProblem(text);
+  if (deep) return { ok: false, code: 'bad_message', message: `frame ${deep}`, id: null };
   let raw: unknown;
   try { raw = JSON.parse(text); } catch { return { ok: false, code: 'bad_json', message: 'frame is not valid JSON', id: null }; }
   const idResult = RequestId.safeParse((raw as { id?: unknown } | null)?.id);
