@@ -180,6 +180,25 @@ describe('f-rep evaluation over the lattice', () => {
     expect(() => frepToGrid('x', { min: [0, 5, 0], max: [1, 2, 1] })).toThrow('f-rep: bounds y0 = 5 is greater than y1 = 2');
     expect(() => frepToGrid('x', { min: [0, 0.5, 0], max: [1, 2, 1] })).toThrow(/bounds must be whole cells/);
   });
+
+  it('refuses an evaluation over its work budget (operations × points) with one line before doing it, octree or not, and evaluates within it alike', () => {
+    // 4 000 characters of waves: 1 224 operations, no block wholly in or out. Over 256³ cells it would have taken 7 minutes.
+    let waves = '';
+    while (waves.length < 3970) waves += 'sin(x*7.1+y)*sin(y*3.3+z)-';
+    waves += '0.1';
+    const ops = compileFrepText(waves).code.length / 4;
+    const budget = (cells: number) => `evaluating its ${ops} operations over the ${cells}×${cells}×${cells} cells of the bounds takes more than`;
+    const t0 = performance.now();
+    expect(() => frepToGrid(waves, cube(16), { maxWork: 1e6 })).toThrow(`f-rep: ${budget(33)} 1000000 operation evaluations; narrow the bounds or simplify the expression`);
+    expect(() => frepToGrid(waves, cube(16), { maxWork: 1e6, octree: false })).toThrow(budget(33));
+    // The default budget is 64 evaluations per cell of the cell limit.
+    expect(() => frepToGrid(waves, cube(16), { maxCells: 40_000 })).toThrow(`${budget(33)} ${40_000 * 64} operation`);
+    expect(performance.now() - t0).toBeLessThan(5000); // refused before evaluating: a few ms each
+    // Within the budget it is the same grid as without one (the octree's one block: 7³ points and one interval, counted 8).
+    const small = frepToGrid(waves, cube(3), { maxWork: (7 ** 3 + 8) * ops });
+    expect(small.count).toBe(frepToGrid(waves, cube(3), { maxWork: Infinity }).count);
+    expect(() => frepToGrid(waves, cube(3), { maxWork: 7 ** 3 * ops - 1, octree: false })).toThrow(budget(7));
+  });
 });
 
 // ---- property: the interval evaluation encloses every point value -----------------------------------------

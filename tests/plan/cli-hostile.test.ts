@@ -37,6 +37,15 @@ describe('f-rep text', () => {
     expect(JSON.parse(ok.stdout).voxels.length).toBeGreaterThan(0);
   });
 
+  it('refuses an f-rep too costly for its bounds in one line at once, where 4 000 characters over 256³ cells ran 7 minutes silently', async () => {
+    let waves = '';
+    while (waves.length < 3970) waves += 'sin(x*7.1+y)*sin(y*3.3+z)-';
+    const t0 = Date.now();
+    const r = await cli('shape', `frep:${waves}0.1`, '--bounds', '-16,-16,-16,16,16,16', '--max-cells', '40000');
+    expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: shape: f-rep: evaluating its 1224 operations over the 33×33×33 cells of the bounds takes more than 2560000 operation evaluations; narrow the bounds or simplify the expression']);
+    expect(Date.now() - t0).toBeLessThan(10_000);
+  });
+
   it('says that an f-rep fills no cell of its bounds instead of writing an empty structure', async () => {
     const r = await cli('shape', 'frep:sphere(2)', '--bounds', '10,10,10,12,12,12');
     expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: shape: f-rep: no cell inside the bounds 10,10,10,12,12,12 has f ≤ 0']);

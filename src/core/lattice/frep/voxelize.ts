@@ -13,10 +13,21 @@ import { BatchEvaluator, IntervalEvaluator, type FrepProgram } from './program.t
 
 /** Default ceiling on the cells of the bounds (256³); callers may pass another. */
 export const DEFAULT_FREP_MAX_CELLS = 256 ** 3;
+/**
+ * Operation evaluations allowed per cell of the cell limit (the default work budget is maxCells × 64,
+ * about 10⁹). An evaluation costs 8-25 ns here (load 6), so the default budget is 10-25 s of CPU: a
+ * gyroid (17 operations) over 256³ cells needs 0.3·10⁹ (6.6 s), while a 4096-character expression of
+ * 1 224 operations over 256³ would have needed 2·10¹⁰, 7 minutes with nothing said.
+ */
+export const FREP_WORK_PER_CELL = 64;
+/** What an interval evaluation of one operation counts for, in point evaluations (a scalar loop with a switch). */
+const INTERVAL_WORK = 8;
 
 export interface FrepVoxelizeOptions {
   /** Largest accepted number of cells in the bounds; default DEFAULT_FREP_MAX_CELLS. */
   maxCells?: number;
+  /** Most operation evaluations (points × operations, intervals counted 8 each); default maxCells × FREP_WORK_PER_CELL. */
+  maxWork?: number;
   /** Use the interval octree (default true). */
   octree?: boolean;
   /** Edge of the largest block evaluated point by point (default 8). */
@@ -28,7 +39,8 @@ export interface FrepVoxelizeStats { intervalEvals: number; fullBlocks: number; 
 
 /**
  * Evaluates a compiled f-rep over inclusive integer bounds into a grid over exactly those bounds.
- * Throws FrepError when the bounds are not integers, are inverted, or hold more than maxCells cells.
+ * Throws FrepError when the bounds are not integers, are inverted, or hold more than maxCells cells, or
+ * when the evaluation would take more than maxWork operation evaluations (found before that work is done).
  */
 export function voxelizeFrep(program: FrepProgram, bounds: Bounds, opts: FrepVoxelizeOptions = {}, stats?: FrepVoxelizeStats): VoxelGrid {
   const { min, max } = bounds;
@@ -42,8 +54,15 @@ export function voxelizeFrep(program: FrepProgram, bounds: Bounds, opts: FrepVox
   if (cells > limit) throw new FrepError(`bounds of ${nx}×${ny}×${nz} = ${cells} cells exceed the limit of ${limit} cells`);
   const grid = VoxelGrid.fromBounds(bounds, 0, Infinity);
   const s = stats ?? { intervalEvals: 0, fullBlocks: 0, emptyBlocks: 0, pointEvals: 0 };
-  if (opts.octree === false) bruteForce(program, grid, s);
-  else octree(program, grid, Math.max(1, Math.floor(opts.leafSize ?? 8)), s);
+  const ops = Math.max(1, program.code.length / 4);
+  const maxWork = opts.maxWork ?? limit * FREP_WORK_PER_CELL;
+  /** Throws before evaluating what would take the work past the budget (the octree decides as it goes). */
+  const spend = (points: number, intervals: number) => {
+    if ((s.pointEvals + points + (s.intervalEvals + intervals) * INTERVAL_WORK) * ops <= maxWork) return;
+    throw new FrepError(`evaluating its ${ops} operations over the ${nx}×${ny}×${nz} cells of the bounds takes more than ${maxWork} operation evaluations; narrow the bounds or simplify the expression`);
+  };
+  if (opts.octree === false) { spend(cells, 0); bruteForce(program, grid, s); }
+  else octree(program, grid, Math.max(1, Math.floor(opts.leafSize ?? 8)), s, spend);
   grid.recount();
   return grid;
 }
@@ -64,13 +83,14 @@ function bruteForce(p: FrepProgram, g: VoxelGrid, s: FrepVoxelizeStats): void {
   s.pointEvals += g.size;
 }
 
-function octree(p: FrepProgram, g: VoxelGrid, leaf: number, s: FrepVoxelizeStats): void {
+function octree(p: FrepProgram, g: VoxelGrid, leaf: number, s: FrepVoxelizeStats, spend: (points: number, intervals: number) => void): void {
   const iv = new IntervalEvaluator(p);
   const ev = new BatchEvaluator(p, leaf * leaf * leaf);
   const bits = g.bits;
   const { lo, hi, nan } = iv;
 
   const block = (x0: number, y0: number, z0: number, sx: number, sy: number, sz: number): void => {
+    spend(0, 1);
     const r = iv.run(x0, x0 + sx - 1, y0, y0 + sy - 1, z0, z0 + sz - 1);
     s.intervalEvals++;
     if (lo[r] > 0) { s.emptyBlocks++; return; }
@@ -80,6 +100,7 @@ function octree(p: FrepProgram, g: VoxelGrid, leaf: number, s: FrepVoxelizeStats
       return;
     }
     if (sx <= leaf && sy <= leaf && sz <= leaf) {
+      spend(sx * sy * sz, 0);
       let n = 0;
       for (let z = z0; z < z0 + sz; z++) for (let y = y0; y < y0 + sy; y++) for (let x = x0; x < x0 + sx; x++) {
         ev.xs[n] = x; ev.ys[n] = y; ev.zs[n] = z; n++;
