@@ -12,7 +12,7 @@
  * Anything else that exists (/dev/stdout, /dev/null, a FIFO, or a link to one) is written directly: it
  * cannot be replaced and holds nothing to lose. A directory, or a link to one, is refused.
  */
-import { accessSync, chmodSync, closeSync, constants, createWriteStream, lstatSync, openSync, readlinkSync, realpathSync, renameSync, statSync, unlinkSync, writeFileSync, type WriteStream } from 'node:fs';
+import { accessSync, chmodSync, closeSync, constants, createWriteStream, fstatSync, lstatSync, openSync, readSync, readlinkSync, realpathSync, renameSync, statSync, unlinkSync, writeFileSync, type WriteStream } from 'node:fs';
 import { basename, dirname, join } from 'node:path';
 import { finished } from 'node:stream/promises';
 import { CliError } from './errors.ts';
@@ -37,6 +37,36 @@ export function cannotRead(cmd: string, path: string, e: unknown): CliError {
   const code = (e as NodeJS.ErrnoException).code;
   const why = code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'it is a directory' : (e instanceof Error ? e.message : String(e)).split('\n')[0];
   return new CliError(`${cmd}: cannot read ${path}: ${why}`);
+}
+
+/**
+ * The bytes of input file `path`, refusing one larger than `maxBytes` (`why` says where the limit comes
+ * from) without reading it: at once for a regular file, by its size; after maxBytes for anything else.
+ * readFileSync of a link to /dev/zero (or a device, a FIFO fed without end) read until memory ran out:
+ * `shape zero.json` held 8.6 GB after two minutes.
+ */
+export function readInputFile(cmd: string, path: string, maxBytes: number, why: string): Buffer {
+  const tooLarge = (what: string) => new CliError(`${cmd}: ${path} ${what} the ${maxBytes} bytes read ${why}`);
+  let fd: number;
+  try { fd = openSync(path, 'r'); } catch (e) { throw cannotRead(cmd, path, e); }
+  try {
+    const st = fstatSync(fd);
+    if (st.isDirectory()) throw cannotRead(cmd, path, Object.assign(new Error('is a directory'), { code: 'EISDIR' }));
+    if (st.isFile() && st.size > maxBytes) throw tooLarge(`is ${st.size} bytes, more than`);
+    const chunks: Buffer[] = [];
+    let total = 0;
+    for (;;) {
+      const chunk = Buffer.allocUnsafe(Math.min(1 << 20, maxBytes + 1 - total));
+      const n = readSync(fd, chunk, 0, chunk.length, null);
+      if (n === 0) break;
+      chunks.push(chunk.subarray(0, n));
+      total += n;
+      if (total > maxBytes) throw tooLarge('gives more than');
+    }
+    return Buffer.concat(chunks, total);
+  } catch (e) {
+    throw e instanceof CliError ? e : cannotRead(cmd, path, e);
+  } finally { closeSync(fd); }
 }
 
 /** The one-line failure of writing `path`, and why. */

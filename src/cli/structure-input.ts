@@ -8,19 +8,27 @@
  *
  * Every problem becomes a CliError: exit 2 for malformed flags, exit 1 for bad input.
  */
-import { readFileSync } from 'node:fs';
 import { extname } from 'node:path';
 import { CliError } from './errors.ts';
 import { decimalIn, type FlagRange } from './flags.ts';
-import { cannotRead, writeFileWhole } from './out-file.ts';
+import { readInputFile, writeFileWhole } from './out-file.ts';
 import { frepToGrid, FrepError, DEFAULT_FREP_MAX_CELLS } from '../core/lattice/frep/index.ts';
 import type { Bounds } from '../core/lattice/grid.ts';
 import { ShapeError, shapeFromSpec } from '../core/lattice/shapes.ts';
 import {
-  COORD_LIMIT, DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, type StructureDoc,
+  COORD_LIMIT, DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, structureFileChars, type StructureDoc,
 } from '../core/lattice/structure-file.ts';
 import { VoxError, readVox, structureFromVox, voxFromStructure, voxFromStructureLeavesOut, writeVox } from '../core/lattice/vox.ts';
 import { addSupports, type SupportOptions } from '../core/plan/supports.ts';
+
+/** Most bytes read of each kind of input file, and why, for a limit of `maxVoxels` voxels. */
+const INPUT_LIMIT: Record<string, (maxVoxels: number) => [number, string]> = {
+  '.json': (v) => [structureFileChars(v), `for a structure of at most ${v} voxels`],
+  // 4 bytes a voxel; 64 MiB for the palette, scene graph and whatever else a model carries.
+  '.vox': (v) => [4 * v + (64 << 20), `for a model of at most ${v} voxels`],
+  // 1 GiB: 21 million triangles of binary STL; the grid and voxel limits apply after it is read.
+  '.stl': () => [1 << 30, 'from a mesh'],
+};
 
 /** Bounds of `frep:` specs without --bounds: the 65³ cube of cells around the origin. */
 export const DEFAULT_FREP_BOUNDS: Bounds = { min: [-32, -32, -32], max: [32, 32, 32] };
@@ -58,8 +66,7 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
     // Flags first: a mistyped --scale is said at once, whatever the file.
     if (ext === '.stl' && opts.scale === undefined) throw new CliError(`${cmd}: an .stl needs --scale (N cells along the longest side, or Nmm mesh units per cell)`, 2);
     const scale = ext === '.stl' ? parseScale(cmd, opts.scale!) : null;
-    let bytes: Buffer;
-    try { bytes = readFileSync(spec); } catch (e) { throw cannotRead(cmd, spec, e); }
+    const bytes = readInputFile(cmd, spec, ...INPUT_LIMIT[ext](maxVoxels));
     if (ext === '.json') return guard(cmd, () => parseStructureJson(bytes.toString('utf8'), { maxVoxels }), spec);
     if (ext === '.vox') return guard(cmd, () => structureFromVox(readVox(bytes, { maxVoxels }), { maxVoxels }), spec);
     const { voxelizeStl, StlError } = await import('../io/stl.ts');

@@ -1,7 +1,7 @@
 // A hostile user's pass over the command line: every answer is one printable line with the right exit
 // code, nothing hangs, and no failure leaves half a file where a good one was.
 import { spawn, spawnSync } from 'node:child_process';
-import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, symlinkSync, truncateSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
@@ -205,6 +205,20 @@ describe('input files', () => {
     expect(oneLine(await cli('plan', '--structure', shallow))).toBe(`latticework: plan: ${shallow}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`);
     const format = file(JSON.stringify({ format: `\u001b[2J${'x'.repeat(100_000)}` }));
     expect(oneLine(await cli('verify', format))).toBe(`latticework: verify: ${format}: plan file: format is "\\u001b[2J${'x'.repeat(27)}..., expected "latticework/plan"`);
+  });
+
+  it('refuses a link to /dev/zero as a structure or .vox file after the bytes its limit allows, and a 200 MB file by its size unread', async () => {
+    const zero = join(dir, 'zero.json'), zeroVox = join(dir, 'zero.vox');
+    symlinkSync('/dev/zero', zero);
+    symlinkSync('/dev/zero', zeroVox);
+    const t0 = Date.now();
+    expect(oneLine(await cli('shape', zero))).toBe(`latticework: shape: ${zero} gives more than the 129048576 bytes read for a structure of at most 2000000 voxels`);
+    expect(oneLine(await cli('shape', zeroVox, '--max-voxels', '1000'))).toBe(`latticework: shape: ${zeroVox} gives more than the 67112864 bytes read for a model of at most 1000 voxels`);
+    expect(Date.now() - t0).toBeLessThan(30_000); // 1-3 s; it read until memory ran out (8.6 GB after 2 minutes)
+    const big = file('');
+    truncateSync(big, 200_000_000); // sparse: no disk used
+    const r = await cli('shape', big);
+    expect([r.status, oneLine(r)]).toEqual([1, `latticework: shape: ${big} is 200000000 bytes, more than the 129048576 bytes read for a structure of at most 2000000 voxels`]);
   });
 
   it('shortens a megabyte-long unknown robot name in the problems it lists', async () => {

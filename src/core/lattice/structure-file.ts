@@ -89,12 +89,19 @@ export const StructureFileSchema = z.looseObject({
   supports: cellList.optional(),
 });
 
+/**
+ * The longest structure file read for a limit of `maxVoxels` voxels (seed cells included), in characters:
+ * 64 a cell (one takes at least 8, "[0,0,0],") and 1 MiB for the rest. Absurd inputs are refused before
+ * JSON.parse allocates them (and, by the CLI, before they are read).
+ */
+export function structureFileChars(maxVoxels: number): number {
+  return maxVoxels * 64 + (1 << 20);
+}
+
 /** Parses the text of a structure file. Throws StructureError (one line) on any problem. */
 export function parseStructureJson(text: string, opts: StructureReadOptions = {}): StructureDoc {
   const max = opts.maxVoxels ?? DEFAULT_MAX_VOXELS;
-  // A cell takes at least 8 characters ("[0,0,0],"): refuse absurd inputs before JSON.parse allocates them.
-  const maxChars = max * 64 + (1 << 20);
-  if (text.length > maxChars) {
+  if (text.length > structureFileChars(max)) {
     throw new StructureError(`structure: file of ${text.length} characters is too large for the limit of ${max} voxels`);
   }
   const deep = jsonDepthProblem(text);
