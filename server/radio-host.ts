@@ -18,6 +18,12 @@ export interface RadioHostOptions {
   expectedMs?: (motion: string) => number;
   /** Motions waiting per robot before `send` refuses with `busy`. */
   maxQueue?: number;
+  /**
+   * Robots known at most (default 1024, the most a plan has: `plan --robots`); an `H` from one more is
+   * reported as garbage and ignored. Without a bound a radio that babbles `H` lines from ever new ids
+   * grew the table without end: 50 000 of them made every client's hello 2 MB.
+   */
+  maxRobots?: number;
 }
 
 /** How a motion ended. */
@@ -68,7 +74,7 @@ export class RadioHost extends EventEmitter {
 
   constructor(readonly link: LineLink, opts: RadioHostOptions = {}) {
     super();
-    this.opts = { ackTimeoutMs: 300, maxRetries: 8, expectedMs: () => 10_000, maxQueue: 64, ...opts };
+    this.opts = { ackTimeoutMs: 300, maxRetries: 8, expectedMs: () => 10_000, maxQueue: 64, maxRobots: 1024, ...opts };
     link.on('line', this.onLine);
     link.on('status', this.onStatus);
     if (link.status().state === 'open') this.discover();
@@ -175,6 +181,10 @@ export class RadioHost extends EventEmitter {
     if (p.t === 'H') {
       if (p.version !== RADIO_VERSION) {
         this.emit('garbage', { line: line.slice(0, 80), error: `robot ${p.robot} speaks radio protocol ${p.version}, this bridge ${RADIO_VERSION}: ignored` });
+        return;
+      }
+      if (!this.channels.has(p.robot) && this.channels.size >= this.opts.maxRobots) {
+        this.emit('garbage', { line: line.slice(0, 80), error: `robot ${p.robot} ignored: the bridge already knows ${this.opts.maxRobots} robots` });
         return;
       }
       this.hello(p.robot, p.state, p.last);

@@ -55,3 +55,19 @@ describe('the radio host and a robot that stays busy', () => {
     host.dispose();
   });
 });
+
+describe('the radio host and a radio that babbles hellos', () => {
+  it('knows at most maxRobots robots: an H from one more is reported as garbage and ignored, one already known still answers', async () => {
+    const pair = memoryLinkPair();
+    const host = new RadioHost(pair.host, { ...OPTS, maxRobots: 3 });
+    const garbage: string[] = [];
+    host.on('garbage', (g: { error: string }) => garbage.push(g.error));
+    const hello = (robot: string, state: 'READY' | 'BUSY') => pair.robots.write(encodeRadio({ t: 'H', robot, version: RADIO_VERSION, state, last: 0 }));
+    for (let i = 0; i < 50; i++) hello(`r${i}`, 'READY');
+    hello('r1', 'BUSY');
+    await until('the hellos to be read', 2000, () => garbage.length === 47 && host.robots().find((r) => r.robot === 'r1')?.state === 'BUSY');
+    expect(host.robots().map((r) => r.robot)).toEqual(['r0', 'r1', 'r2']);
+    expect(garbage[0]).toBe('robot r3 ignored: the bridge already knows 3 robots');
+    host.dispose();
+  });
+});
