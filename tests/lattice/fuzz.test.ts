@@ -4,7 +4,7 @@ import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import { FrepError, frepToGrid } from '../../src/core/lattice/frep/index.ts';
 import { StructureError, parseStructureJson } from '../../src/core/lattice/structure-file.ts';
-import { VoxError, readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
+import { STRUCTURE_CHUNK, VoxError, readVox, structureFromVox } from '../../src/core/lattice/vox.ts';
 import { ShapeError, shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { PlanFileError, parsePlan } from '../../src/core/plan/planfile.ts';
 import { parseClientMessage } from '../../src/core/protocol/messages.ts';
@@ -58,6 +58,42 @@ describe('fuzzing the readers', () => {
         for (const [i, v] of edits) if (i < b.length) b[i] = v;
         return outcome(() => structureFromVox(readVox(b)), VoxError);
       }), { numRuns: 500, seed: 3 });
+  });
+
+  it('a .vox file of random chunks with random sizes and counts (up to 2³² - 1) is read or refused with a VoxError, at once and without allocating what they claim', () => {
+    const u32 = fc.oneof(fc.integer({ min: 0, max: 300 }), fc.constantFrom(2 ** 31, 2 ** 32 - 1, 2 ** 31 - 1, 1e9));
+    const chunk = fc.oneof(
+      fc.tuple(fc.constant('SIZE'), fc.array(fc.oneof(fc.integer({ min: -2, max: 300 }), fc.constant(2 ** 31 - 1)), { minLength: 0, maxLength: 4 })).map(([id, v]) => ({ id, words: v })),
+      fc.tuple(fc.constant('XYZI'), u32, fc.uint8Array({ maxLength: 64 })).map(([id, n, b]) => ({ id, words: [n], bytes: b })),
+      fc.tuple(fc.constantFrom('RGBA', 'PACK', 'nTRN', 'MAIN', STRUCTURE_CHUNK), fc.uint8Array({ maxLength: 40 })).map(([id, b]) => ({ id, words: [], bytes: b })),
+      fc.tuple(fc.constant(STRUCTURE_CHUNK), fc.constantFrom('{"origin":[0,0,0],"seed":' + '['.repeat(5000) + ']'.repeat(5000) + '}', '{"origin":[1e300,0,0]}', '{"origin":[0,0,0],"stations":[{"id":"S","supply":[0,0,0]}]}', 'null', '[]'))
+        .map(([id, t]) => ({ id, words: [], bytes: new TextEncoder().encode(t) })),
+    );
+    const build = (chunks: { id: string; words: number[]; bytes?: Uint8Array }[], lie: number | null) => {
+      const parts = chunks.map((c) => {
+        const content = new Uint8Array(4 * c.words.length + (c.bytes?.length ?? 0));
+        const v = new DataView(content.buffer);
+        c.words.forEach((w, i) => v.setUint32(4 * i, w >>> 0, true));
+        content.set(c.bytes ?? [], 4 * c.words.length);
+        const out = new Uint8Array(12 + content.length), ov = new DataView(out.buffer);
+        for (let k = 0; k < 4; k++) out[k] = c.id.charCodeAt(k);
+        ov.setUint32(4, content.length, true);
+        out.set(content, 12);
+        return out;
+      });
+      const children = parts.reduce((n, p) => n + p.length, 0);
+      const file = new Uint8Array(20 + children), fv = new DataView(file.buffer);
+      file.set(new TextEncoder().encode('VOX '), 0); fv.setInt32(4, 150, true);
+      file.set(new TextEncoder().encode('MAIN'), 8); fv.setUint32(16, lie ?? children, true);
+      let o = 20;
+      for (const p of parts) { file.set(p, o); o += p.length; }
+      return file;
+    };
+    fc.assert(fc.property(fc.array(chunk, { maxLength: 8 }), fc.option(u32), (chunks, lie) => {
+      const t0 = performance.now();
+      const ok = outcome(() => structureFromVox(readVox(build(chunks, lie))), VoxError);
+      return ok && performance.now() - t0 < 200;
+    }), { numRuns: 1500, seed: 31 });
   });
 
   it('a structure file with random JSON in any field is read or refused with a StructureError', () => {

@@ -11,7 +11,7 @@
  */
 import type { Vec3 } from './faces.ts';
 import { DEFAULT_MAX_VOXELS, DEFAULT_PITCH_MM, StructureError, validateStructureDoc, type StructureDoc } from './structure-file.ts';
-import { printable } from '../schema-issue.ts';
+import { jsonDepthProblem, printable } from '../schema-issue.ts';
 
 /** One model: its box size (each 1..256) and voxels as (x, y, z, colour index) byte quadruples. */
 export interface VoxModel { size: Vec3; xyzi: Uint8Array }
@@ -276,8 +276,11 @@ interface StructureMeta { origin: Vec3; pitch_mm?: unknown; seed?: unknown; stat
 function readStructureChunk(file: VoxFile): StructureMeta {
   const c = file.chunks.find((e): e is VoxRawChunk => e.id === STRUCTURE_CHUNK && 'content' in e);
   if (!c) return { origin: [0, 0, 0] };
+  const text = new TextDecoder().decode(c.content);
+  const deep = jsonDepthProblem(text);
+  if (deep) throw new VoxError(`vox: ${STRUCTURE_CHUNK} chunk: ${deep}`);
   let meta: unknown;
-  try { meta = JSON.parse(new TextDecoder().decode(c.content)); } catch {
+  try { meta = JSON.parse(text); } catch {
     throw new VoxError(`vox: ${STRUCTURE_CHUNK} chunk is not JSON`);
   }
   const m = meta as Record<string, unknown>;
