@@ -95,6 +95,14 @@ describe('flags', () => {
     expect(JSON.parse((await cli('plan', '--structure', six, '--robots', '1', '--stats')).stdout).placed).toBe(27);
   });
 
+  it('refuses a structure of two voxels a million cells apart with one line naming its box, for one robot as for several', async () => {
+    const far = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 0], [1_000_000, 1_000_000, 1_000_000]] }));
+    const one = await cli('plan', '--structure', far);
+    // One robot used to die of the typed array's "Invalid typed array length: 1000027000236000600".
+    expect([one.status, oneLine(one)]).toEqual([1, 'latticework: plan: the build\'s box of 1000012×1000008×1000007 cells is over the limit of 64000000 cells']);
+    expect(oneLine(await cli('plan', '--structure', far, '--robots', '2'))).toMatch(/^latticework: plan: the build's box of [0-9×]+ cells is over the limit of 64000000 cells$/);
+  });
+
   it('refuses an empty structure with one line, for one robot and several, with or without a seed and stations of its own', async () => {
     const bare = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [] }));
     const own = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [], seed: [[0, 0, 0], [1, 0, 0], [2, 0, 0]], stations: [{ id: 'S1', supply: [3, 0, 0] }] }));

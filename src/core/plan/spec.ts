@@ -4,6 +4,7 @@
  * multi/layout.ts's `defaultLayout` (one robot, one station is its smallest case).
  */
 import type { Cell, Station } from './planfile.ts';
+import { MAX_BOX_CELLS } from '../robot/occupancy.ts';
 
 /** A build problem in lattice cells. Seed and target must not share cells. */
 export interface BuildSpec {
@@ -26,7 +27,7 @@ export class CellSpace {
   }
 
   /** The tight box around all the cells, grown by `pad` on every side. */
-  static around(cellLists: readonly (readonly Cell[])[], pad: number, maxCells = 64_000_000): CellSpace {
+  static around(cellLists: readonly (readonly Cell[])[], pad: number, maxCells = MAX_BOX_CELLS): CellSpace {
     const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
     for (const list of cellLists) for (const c of list) for (let a = 0; a < 3; a++) {
       if (c[a] < min[a]) min[a] = c[a]; if (c[a] > max[a]) max[a] = c[a];

@@ -7,6 +7,13 @@ export const EMPTY = 0, VOXEL = 1, BLOCKED = 2;
 export const OCCUPANCY_PAD = 3;
 
 /**
+ * Most cells of a build's box (a byte each here, in CellSpace a few words each): 400³. Beyond it a box is
+ * refused with one line; two voxels a million cells apart made a box of 10¹⁸ cells, and a single-robot
+ * plan died of the typed array's own "Invalid typed array length: 1000027000236000600".
+ */
+export const MAX_BOX_CELLS = 64_000_000;
+
+/**
  * The world as the robot sees it: a box of cells, each EMPTY, VOXEL or BLOCKED, in a flat Uint8Array with
  * the lattice's index formula `(x - ox) + nx * ((y - oy) + ny * (z - oz))`. Reads outside the box are BLOCKED.
  * Voxels may only be set at least OCCUPANCY_PAD cells from the box's sides, which lets the planner's
@@ -20,7 +27,9 @@ export class Occupancy {
   constructor(min: Vec3, size: Vec3) {
     [this.ox, this.oy, this.oz] = min;
     [this.nx, this.ny, this.nz] = size;
-    this.cells = new Uint8Array(size[0] * size[1] * size[2]);
+    const n = size[0] * size[1] * size[2];
+    if (n > MAX_BOX_CELLS) throw new RangeError(`the build's box of ${size.join('×')} cells is over the limit of ${MAX_BOX_CELLS} cells`);
+    this.cells = new Uint8Array(n);
   }
 
   /**
