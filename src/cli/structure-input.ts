@@ -8,6 +8,7 @@
  *
  * Every problem becomes a CliError: exit 2 for malformed flags, exit 1 for bad input.
  */
+import { constants } from 'node:buffer';
 import { extname } from 'node:path';
 import { CliError } from './errors.ts';
 import { decimalIn, type FlagRange } from './flags.ts';
@@ -21,9 +22,13 @@ import {
 import { VoxError, readVox, structureFromVox, voxFromStructure, voxFromStructureLeavesOut, writeVox } from '../core/lattice/vox.ts';
 import { addSupports, type SupportOptions } from '../core/plan/supports.ts';
 
+const MAX_STRING_LENGTH = constants.MAX_STRING_LENGTH;
+
 /** Most bytes read of each kind of input file, and why, for a limit of `maxVoxels` voxels. */
 const INPUT_LIMIT: Record<string, (maxVoxels: number) => [number, string]> = {
-  '.json': (v) => [structureFileChars(v), `for a structure of at most ${v} voxels`],
+  // A file longer than the longest string (512 Mi characters) cannot be decoded: said as our line, not V8's.
+  '.json': (v) => structureFileChars(v) <= MAX_STRING_LENGTH ? [structureFileChars(v), `for a structure of at most ${v} voxels`]
+    : [MAX_STRING_LENGTH, 'as JSON text (the longest string JavaScript holds)'],
   // 4 bytes a voxel; 64 MiB for the palette, scene graph and whatever else a model carries.
   '.vox': (v) => [4 * v + (64 << 20), `for a model of at most ${v} voxels`],
   // 1 GiB: 21 million triangles of binary STL; the grid and voxel limits apply after it is read.

@@ -1,5 +1,6 @@
 // A hostile user's pass over the command line: every answer is one printable line with the right exit
 // code, nothing hangs, and no failure leaves half a file where a good one was.
+import { constants } from 'node:buffer';
 import { spawn, spawnSync } from 'node:child_process';
 import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, symlinkSync, truncateSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -227,6 +228,9 @@ describe('input files', () => {
     truncateSync(big, 200_000_000); // sparse: no disk used
     const r = await cli('shape', big);
     expect([r.status, oneLine(r)]).toEqual([1, `latticework: shape: ${big} is 200000000 bytes, more than the 129048576 bytes read for a structure of at most 2000000 voxels`]);
+    // With the voxel limit at its top, the limit is the longest string (decoding more failed with V8's own message).
+    truncateSync(big, 600_000_000);
+    expect(oneLine(await cli('shape', big, '--max-voxels', '134217728'))).toBe(`latticework: shape: ${big} is 600000000 bytes, more than the ${constants.MAX_STRING_LENGTH} bytes read as JSON text (the longest string JavaScript holds)`);
   });
 
   it('shortens a megabyte-long unknown robot name in the problems it lists', async () => {
