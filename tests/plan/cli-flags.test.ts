@@ -30,7 +30,7 @@ const CASES: FlagCase[] = [
   ...['--x', '--y'].map((flag) => ({ cmd: 'ik', flag, rest: withoutIk(flag), range: /a number of mm from -1000000000 to 1000000000/, inside: ['-60', '50'], outside: ['1e10', '-1e10'] })),
   { cmd: 'ik', flag: '--tilt', rest: ik, range: /a number of degrees from -180 to 180/, inside: ['180', '-180', '0'], outside: ['180.5', '1000', '-181'] },
   { cmd: 'shape', flag: '--pitch', rest: ['beam:2'], range: /a number of mm above 0 and at most 1000000/, inside: ['101.6', '1000000'], outside: ['0', '1e300'] },
-  { cmd: 'shape', flag: '--max-voxels', rest: ['beam:2'], range: /a whole number from 1 to 134217728/, inside: ['2', '134217728'], outside: ['0', '134217729', '2.5'] },
+  { cmd: 'shape', flag: '--max-voxels', rest: ['beam:2'], range: /a whole number from 1 to 16777216 \(a structure of more does not fit in memory\)/, inside: ['2', '16777216'], outside: ['0', '16777217', '2.5'] },
   { cmd: 'shape', flag: '--max-cells', rest: ['beam:2'], range: /a whole number from 1 to 134217728/, inside: ['1'], outside: ['0', '1e30'] },
   { cmd: 'shape', flag: '--max-supports', rest: ['beam:2', '--supports'], range: /a whole number from 1 to 1000000/, inside: ['1'], outside: ['0', '1000001'] },
   { cmd: 'shape', flag: '--bounds', rest: ['frep:x'], range: /six whole numbers x0,y0,z0,x1,y1,z1 from -1000000 to 1000000, each start at most its end/, inside: ['0,0,0,1,1,1', '-1,-1,-1,-1,-1,-1'], outside: ['0,0,0,-1,1,1', '0,0,0,1,1,1000001', '1,2,3', '0,0,0,1,1,1.5'] },

@@ -230,7 +230,7 @@ describe('input files', () => {
     expect([r.status, oneLine(r)]).toEqual([1, `latticework: shape: ${big} is 200000000 bytes, more than the 129048576 bytes read for a structure of at most 2000000 voxels`]);
     // With the voxel limit at its top, the limit is the longest string (decoding more failed with V8's own message).
     truncateSync(big, 600_000_000);
-    expect(oneLine(await cli('shape', big, '--max-voxels', '134217728'))).toBe(`latticework: shape: ${big} is 600000000 bytes, more than the ${constants.MAX_STRING_LENGTH} bytes read as JSON text (the longest string JavaScript holds)`);
+    expect(oneLine(await cli('shape', big, '--max-voxels', '16777216'))).toBe(`latticework: shape: ${big} is 600000000 bytes, more than the ${constants.MAX_STRING_LENGTH} bytes read as JSON text (the longest string JavaScript holds)`);
   });
 
   it('shortens a megabyte-long unknown robot name in the problems it lists', async () => {
