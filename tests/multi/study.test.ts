@@ -56,7 +56,7 @@ describe('study sweep description', () => {
     const reused = reusableRows(runs, text);
     expect(reused.map((r) => r?.makespan_s)).toEqual([100, undefined, undefined]);
     expect(() => reusableRows(runs, '{"format":"latticework/study","version":1,"rows":[{"size":"5"}]}'))
-      .toThrow(/^not a latticework\/study file: rows\.0\.size: /);
+      .toThrow(/^not a latticework\/study file: rows\[0\]\.size: /);
     expect(() => reusableRows(runs, '{"rows": [')).toThrow(/^not JSON/);
   });
 
@@ -127,6 +127,13 @@ describe('latticework study', () => {
     expect(bad.status).toBe(1);
     expect(bad.stderr.trim().split('\n')).toHaveLength(1);
     expect(bad.stderr).toMatch(/study: --resume: .*study\.json: not a latticework\/study file: version: /);
+    // A binary or hostile study.json reaches the terminal as one printable line (V8 quoted the file: escape sequences and all).
+    writeFileSync(join(dir, 'study.json'), '\u001b[31m\u009b2J garbage');
+    const binary = await cli('study', '--sizes', '3', '--robots', '1', '--stations', '1', '--out-dir', dir, '--resume');
+    expect(binary.stderr).toBe(`latticework: study: --resume: ${join(dir, 'study.json')}: not JSON (Unexpected token '\\u001b': is it a binary file?)\n`);
+    writeFileSync(join(dir, 'study.json'), `{"format":"latticework/study","version":1,"rows":[${'['.repeat(10_000)}${']'.repeat(10_000)}]}`);
+    const deep = await cli('study', '--sizes', '3', '--robots', '1', '--stations', '1', '--out-dir', dir, '--resume');
+    expect(deep.stderr).toBe(`latticework: study: --resume: ${join(dir, 'study.json')}: not a latticework/study file: nested deeper than 64 levels at line 1 column 113\n`);
   });
 
   it('refuses a bad flag with exit code 2 and one line', async () => {

@@ -3,6 +3,7 @@
  * (CSV), what they show (findings as sentences) and the charts (Vega-Lite specs, rendered elsewhere).
  */
 import { z } from 'zod';
+import { firstIssue, jsonDepthProblem, jsonErrorWhere } from '../../schema-issue.ts';
 import type { MultiReport } from './plan.ts';
 
 /** One run of the sweep: a solid cube of side `size` built by `robots` robots from `stations` stations. */
@@ -51,13 +52,14 @@ const studyFile = z.object({ format: z.literal('latticework/study'), version: z.
  * the text is not a study file.
  */
 export function reusableRows(runs: readonly StudyRun[], text: string): (StudyRow | undefined)[] {
+  // Said as every reader of a file says it (schema-issue.ts): V8's own message quoted the file, escape
+  // sequences and all, and a row nested thousands deep would be carried over into the next study.json.
+  const deep = jsonDepthProblem(text);
+  if (deep) throw new RangeError(`not a latticework/study file: ${deep}`);
   let data: unknown;
-  try { data = JSON.parse(text); } catch (e) { throw new RangeError(`not JSON (${(e as Error).message})`); }
+  try { data = JSON.parse(text); } catch (e) { throw new RangeError(`not JSON (${jsonErrorWhere(text, e)})`); }
   const parsed = studyFile.safeParse(data);
-  if (!parsed.success) {
-    const issue = parsed.error.issues[0];
-    throw new RangeError(`not a latticework/study file: ${issue.path.join('.') || 'top level'}: ${issue.message}`);
-  }
+  if (!parsed.success) throw new RangeError(`not a latticework/study file: ${firstIssue(parsed.error)}`);
   const key = (r: StudyRun) => `${r.size}/${r.robots}/${r.stations}/${r.strategy}`;
   const done = new Map<string, StudyRow>();
   for (const r of parsed.data.rows) if (r.status === 'complete') done.set(key(r), r as unknown as StudyRow);
