@@ -1,7 +1,7 @@
 import { describe, expect, it, vi } from 'vitest';
 import { DesignDocument } from '../../src/app/doc/document.ts';
 import { EditVoxels, History } from '../../src/app/doc/commands.ts';
-import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
+import { AUTOSAVE_KEY, UNREADABLE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
 import { readStructureText, readVoxBytes, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
 
 const memory = (): KeyValueStore & { map: Map<string, string> } => {
@@ -30,6 +30,27 @@ describe('autosave', () => {
     expect(attachAutosave(doc, store, (m) => errors.push(m)).restored).toBe(false);
     expect(doc.count).toBe(0);
     expect(errors[0]).toMatch(/^autosaved design unreadable \(voxels\[0\]/);
+  });
+
+  it('keeps an unreadable autosaved design under its own key, so the next save does not destroy it', async () => {
+    const store = memory();
+    const text = '{"format":"latticework/structure","version":2,"voxels": [[0,0,0]]}';
+    store.setItem(AUTOSAVE_KEY, text);
+    const errors: string[] = [];
+    const doc = new DesignDocument();
+    attachAutosave(doc, store, (m) => errors.push(m), 1);
+    expect(errors).toEqual([`autosaved design unreadable (version: unsupported version 2; this reads version 1); starting empty, the unreadable text kept in localStorage as "${UNREADABLE_KEY}"`]);
+    new History(doc).execute(new EditVoxels('a', [[1, 2, 0]]));
+    await vi.waitFor(() => expect(store.getItem(AUTOSAVE_KEY)).not.toBe(text));
+    expect(store.getItem(UNREADABLE_KEY)).toBe(text);
+    // A store too full to keep it says that the next save replaces it.
+    const full = memory();
+    full.setItem(AUTOSAVE_KEY, text);
+    const setItem = full.setItem;
+    full.setItem = (k, v) => { if (k === UNREADABLE_KEY) throw new Error('QuotaExceededError'); setItem(k, v); };
+    const said: string[] = [];
+    attachAutosave(new DesignDocument(), full, (m) => said.push(m));
+    expect(said[0]).toMatch(/the unreadable text it could not be kept \(QuotaExceededError\) and the next save replaces it$/);
   });
 
   it('writes a debounced save through the writer it is given, and drops a text written for a design that changed meanwhile', async () => {

@@ -2,6 +2,12 @@ import { snapshotOf, type DesignDocument, type DesignState } from './document.ts
 import { readStructureText, writeStructureText, type Parsed } from './io.ts';
 
 export const AUTOSAVE_KEY = 'latticework.design';
+/**
+ * Where an autosaved design this app cannot read is kept: the next save would write over it, and it may
+ * be the only copy of someone's work (written by another version of the app, or one edit away from
+ * readable).
+ */
+export const UNREADABLE_KEY = 'latticework.design.unreadable';
 
 /** The subset of Web Storage used here, so Node tests can pass a Map-backed fake. */
 export interface KeyValueStore { getItem(k: string): string | null; setItem(k: string, v: string): void }
@@ -21,7 +27,11 @@ export function attachAutosave(
   const saved = store.getItem(AUTOSAVE_KEY);
   if (saved) {
     const p = readStructureText(saved);
-    if (p.ok) { doc.load(p.value); doc.changed(); restored = true; } else onError(`autosaved design unreadable (${p.error}); starting empty`);
+    if (p.ok) { doc.load(p.value); doc.changed(); restored = true; } else {
+      let kept = `kept in localStorage as "${UNREADABLE_KEY}"`;
+      try { store.setItem(UNREADABLE_KEY, saved); } catch (e) { kept = `it could not be kept (${(e as Error).message}) and the next save replaces it`; }
+      onError(`autosaved design unreadable (${p.error}); starting empty, the unreadable text ${kept}`);
+    }
   }
   let timer: ReturnType<typeof setTimeout> | null = null;
   const save = (text: string): void => {
