@@ -1,3 +1,4 @@
+import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import {
   DEFAULT_PITCH_MM, StructureError, parseStructureJson, stringifyStructure, toStructureFile, validateStructureDoc,
@@ -89,6 +90,32 @@ describe('structure file (latticework/structure v1)', () => {
     expect(errorOf(file({ stations: [{ id: 'S1', supply: [1, 0, 0] }, { id: 'S1', supply: [2, 0, 0] }] })))
       .toBe('stations[1].id: duplicate station id "S1" (also stations[0])');
     expect(errorOf(file({ stations: [{ id: 'S1', supply: [0, 0, 0] }] }))).toBe('stations[0].supply: cell [0,0,0] is also voxels[0]');
+  });
+
+  it('names the first station whose supply is a voxel or seed cell, in any box, as one look at each supply would', () => {
+    fc.assert(fc.property(
+      fc.uniqueArray(fc.tuple(fc.integer({ min: -2, max: 2 }), fc.integer({ min: -2, max: 2 }), fc.integer({ min: 0, max: 2 })), { minLength: 1, maxLength: 12, selector: (c) => c.join(',') }),
+      fc.nat(12), fc.array(fc.tuple(fc.integer({ min: -2, max: 2 }), fc.integer({ min: -2, max: 2 }), fc.integer({ min: 0, max: 3 })), { maxLength: 5 }), fc.boolean(),
+      (cells, nSeed, supplies, huge) => {
+        const far = huge ? [[1e6, -1e6, 1e6]] : [];
+        const voxels = [...cells.slice(Math.min(nSeed, cells.length - 1)), ...far], seed = cells.slice(0, Math.min(nSeed, cells.length - 1));
+        const stations = supplies.map((supply, i) => ({ id: `S${i}`, supply }));
+        const all = [...voxels.map((c, i) => [c, `voxels[${i}]`] as const), ...seed.map((c, i) => [c, `seed[${i}]`] as const)];
+        const i = stations.findIndex((st) => all.some(([c]) => c.join() === st.supply.join()));
+        const expected = i < 0 ? null : `stations[${i}].supply: cell [${stations[i].supply.join(',')}] is also ${all.find(([c]) => c.join() === stations[i].supply.join())![1]}`;
+        let got: string | null = null;
+        try { parseStructureJson(file({ voxels, seed, stations })); } catch (e) { got = (e as Error).message; }
+        return got === expected;
+      }), { numRuns: 500, seed: 37 });
+  });
+
+  it('checks 200 000 stations against 200 000 voxels in one pass (it looked each supply up among the cells: 17 s)', () => {
+    const n = 200_000;
+    const voxels = Array.from({ length: n }, (_, i) => [i % 1000, Math.floor(i / 1000), 0]);
+    const stations = Array.from({ length: n }, (_, i) => ({ id: `S${i}`, supply: [i % 1000, Math.floor(i / 1000), i === 150_000 ? 0 : 5] }));
+    const t0 = performance.now();
+    expect(errorOf(file({ voxels, stations }))).toBe('stations[150000].supply: cell [0,150,0] is also voxels[150000]');
+    expect(performance.now() - t0).toBeLessThan(10_000); // 1.1 s at load 10
   });
 
   it('refuses supports that are not among the voxels or are not cells', () => {

@@ -207,15 +207,22 @@ function checkCells(doc: StructureDoc): void {
     if (j < nv) throw new StructureError(`${name(i)}: cell [${c.join(',')}] is also ${name(j)}`);
     throw new StructureError(`${name(i)}: duplicate cell [${c.join(',')}] (also ${name(j)})`);
   }
+  if (!doc.stations?.length) return;
+  // The first cell on each supply, from one pass over the cells: looking each supply up among the cells
+  // was cells × stations (200 000 of each: 17 s; a 50 MB file of a million each, minutes).
+  const supplyKey = (c: Vec3): number | string => keyer.exact ? keyer.key(c) : `${c[0]},${c[1]},${c[2]}`;
+  const firstOn = new Map<number | string, number>();
+  for (const st of doc.stations) firstOn.set(supplyKey(st.supply), -1);
+  for (let i = 0; i < n; i++) {
+    const k = keyer.exact ? keys[i] : supplyKey(at(i));
+    if (firstOn.get(k) === -1) firstOn.set(k, i);
+  }
   const ids = new Map<string, number>();
-  doc.stations?.forEach((s, i) => {
+  doc.stations.forEach((s, i) => {
     const j = ids.get(s.id);
-    if (j !== undefined) throw new StructureError(`stations[${i}].id: duplicate station id ${JSON.stringify(s.id)} (also stations[${j}])`);
+    if (j !== undefined) throw new StructureError(`stations[${i}].id: duplicate station id ${describe(s.id)} (also stations[${j}])`);
     ids.set(s.id, i);
-    const same = (c: Vec3) => c[0] === s.supply[0] && c[1] === s.supply[1] && c[2] === s.supply[2];
-    let k = -1;
-    if (keyer.exact) k = keys.indexOf(keyer.key(s.supply));
-    else for (let m = 0; m < n && k < 0; m++) if (same(at(m))) k = m;
+    const k = firstOn.get(supplyKey(s.supply))!;
     if (k >= 0) throw new StructureError(`stations[${i}].supply: cell [${s.supply.join(',')}] is also ${name(k)}`);
   });
 }
