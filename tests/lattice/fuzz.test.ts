@@ -48,6 +48,12 @@ function withField(base: Record<string, unknown>, key: string, value: string): s
 
 const cat = new Uint8Array(readFileSync('tests/fixtures/vox/chr_cat.vox'));
 
+/**
+ * Runs of every property, times this: 1 in the suite (each property well under 2 s); `npm run bench fuzz`
+ * runs them 20 times longer (bench/fuzz.bench.ts), the same seeds going on to new inputs.
+ */
+const SCALE = Number(process.env.LATTICEWORK_FUZZ_SCALE ?? '1');
+
 describe('fuzzing the readers', () => {
   it('a .vox file with random bytes overwritten or cut short is read or refused with a VoxError', () => {
     fc.assert(fc.property(
@@ -57,7 +63,7 @@ describe('fuzzing the readers', () => {
         const b = cat.slice(0, Math.max(cut, 1));
         for (const [i, v] of edits) if (i < b.length) b[i] = v;
         return outcome(() => structureFromVox(readVox(b)), VoxError);
-      }), { numRuns: 500, seed: 3 });
+      }), { numRuns: 500 * SCALE, seed: 3 });
   });
 
   it('a .vox file of random chunks with random sizes and counts (up to 2³² - 1) is read or refused with a VoxError, at once and without allocating what they claim', () => {
@@ -93,7 +99,7 @@ describe('fuzzing the readers', () => {
       const t0 = performance.now();
       const ok = outcome(() => structureFromVox(readVox(build(chunks, lie))), VoxError);
       return ok && performance.now() - t0 < 200;
-    }), { numRuns: 1500, seed: 31 });
+    }), { numRuns: 1500 * SCALE, seed: 31 });
   });
 
   it('a structure file with random JSON in any field is read or refused with a StructureError', () => {
@@ -107,19 +113,19 @@ describe('fuzzing the readers', () => {
         let text = JSON.stringify(doc);
         if (truncate) text = text.slice(0, Math.floor(text.length / 2));
         return outcome(() => parseStructureJson(text), StructureError);
-      }), { numRuns: 1000, seed: 5 });
+      }), { numRuns: 1000 * SCALE, seed: 5 });
   });
 
   it('random f-rep text is evaluated or refused with a FrepError', () => {
     const token = fc.constantFrom('x', 'y', 'z', '1', '2.5', '+', '-', '*', '/', '^', '(', ')', ',', 'sin', 'sphere', 'max', 'box',
       'rotate', '.', '[', ']', '"', '?', ':', 'constructor', '__proto__', 'this', ' ', '!', '&&', 'e', 'pi', '1e400');
     fc.assert(fc.property(fc.array(token, { maxLength: 25 }), (tokens) =>
-      outcome(() => frepToGrid(tokens.join(''), { min: [-2, -2, -2], max: [2, 2, 2] }), FrepError)), { numRuns: 2000, seed: 9 });
+      outcome(() => frepToGrid(tokens.join(''), { min: [-2, -2, -2], max: [2, 2, 2] }), FrepError)), { numRuns: 2000 * SCALE, seed: 9 });
   });
 
   it('random shape specs give a structure or a ShapeError', () => {
     fc.assert(fc.property(fc.string({ maxLength: 20 }), fc.constantFrom('beam', 'plate', 'cube', 'enclosure', 'pyramid', 'branch', 'stairs', 'toString'),
-      (tail, name) => outcome(() => shapeFromSpec(`${name}${tail}`), ShapeError)), { numRuns: 1000, seed: 13 });
+      (tail, name) => outcome(() => shapeFromSpec(`${name}${tail}`), ShapeError)), { numRuns: 1000 * SCALE, seed: 13 });
   });
 
   it('a structure file with a value nested 20 000 deep or 100 000 characters long in any field is refused with one short line', () => {
@@ -128,14 +134,14 @@ describe('fuzzing the readers', () => {
     fc.assert(fc.property(key, hostileJson, fc.boolean(), (k, value, inCell) => {
       const text = inCell && k !== 'format' && k !== 'version' ? withField(base, k, `[${value}]`) : withField(base, k, value);
       return refusedShort(() => parseStructureJson(text), StructureError);
-    }), { numRuns: 150, seed: 17 });
+    }), { numRuns: 150 * SCALE, seed: 17 });
   });
 
   it('a plan file with a value nested 20 000 deep or 100 000 characters long in any field is refused with one short line', () => {
     const base = JSON.parse(readFileSync('tests/fixtures/plan-contract-example.json', 'utf8')) as Record<string, unknown>;
     const key = fc.constantFrom('format', 'version', 'pitch_mm', 'gravity', 'seed', 'target', 'stations', 'robots', 'motions', 'stats');
     fc.assert(fc.property(key, hostileJson, (k, value) => refusedShort(() => parsePlan(withField(base, k, value)), PlanFileError)),
-      { numRuns: 150, seed: 19 });
+      { numRuns: 150 * SCALE, seed: 19 });
   });
 
   it('a bridge message with a value nested 20 000 deep or 100 000 characters long in any field is answered with one short line, never a throw', () => {
@@ -144,7 +150,7 @@ describe('fuzzing the readers', () => {
     fc.assert(fc.property(op, key, hostileJson, (o, k, value) => {
       const r = parseClientMessage(withField({ op: o, id: 1, robot: 'R1', motion: 'SF:d=1' }, k, value));
       return r.ok || shortLine(r.message);
-    }), { numRuns: 300, seed: 23 });
+    }), { numRuns: 300 * SCALE, seed: 23 });
   });
 
   it('quotes a value as JSON.stringify starts it, in at most 40 characters, whatever its size or depth', () => {
@@ -169,7 +175,7 @@ describe('fuzzing the readers', () => {
     fc.assert(fc.property(fc.jsonValue({ maxDepth: 70 }), (v) => {
       const text = JSON.stringify(v);
       return (jsonDepthProblem(text) === null) === (depth(JSON.parse(text)) <= MAX_JSON_DEPTH);
-    }), { numRuns: 300, seed: 29 });
+    }), { numRuns: 300 * SCALE, seed: 29 });
   });
 
   it('never grows without bound: a long run of nested calls or signs is refused with an FrepError', () => {
