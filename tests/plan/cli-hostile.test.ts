@@ -1,7 +1,8 @@
 // A hostile user's pass over the command line: every answer is one printable line with the right exit
 // code, nothing hangs, and no failure leaves half a file where a good one was.
+import { constants } from 'node:buffer';
 import { spawn, spawnSync } from 'node:child_process';
-import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, symlinkSync, truncateSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
@@ -35,6 +36,15 @@ describe('f-rep text', () => {
     const ok = await cli('shape', 'frep:x/(y+1)-1', ...b);
     expect(ok.status).toBe(0);
     expect(JSON.parse(ok.stdout).voxels.length).toBeGreaterThan(0);
+  });
+
+  it('refuses an f-rep too costly for its bounds in one line at once, where 4 000 characters over 256³ cells ran 7 minutes silently', async () => {
+    let waves = '';
+    while (waves.length < 3970) waves += 'sin(x*7.1+y)*sin(y*3.3+z)-';
+    const t0 = Date.now();
+    const r = await cli('shape', `frep:${waves}0.1`, '--bounds', '-16,-16,-16,16,16,16', '--max-cells', '40000');
+    expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: shape: f-rep: evaluating its 1224 operations over the 33×33×33 cells of the bounds takes more than 2560000 operation evaluations; narrow the bounds or simplify the expression']);
+    expect(Date.now() - t0).toBeLessThan(10_000);
   });
 
   it('says that an f-rep fills no cell of its bounds instead of writing an empty structure', async () => {
@@ -84,6 +94,14 @@ describe('flags', () => {
     expect([r.status, r.stdout, oneLine(r)]).toEqual([1, '', 'latticework: plan: the seed has room for 1 robots, not 4, and default station pads go on at most 4 sides, ' +
       'not the structure\'s 6 stations; give a seed with room for 4 robots']);
     expect(JSON.parse((await cli('plan', '--structure', six, '--robots', '1', '--stats')).stdout).placed).toBe(27);
+  });
+
+  it('refuses a structure of two voxels a million cells apart with one line naming its box, for one robot as for several', async () => {
+    const far = file(JSON.stringify({ format: 'latticework/structure', version: 1, voxels: [[0, 0, 0], [1_000_000, 1_000_000, 1_000_000]] }));
+    const one = await cli('plan', '--structure', far);
+    // One robot used to die of the typed array's "Invalid typed array length: 1000027000236000600".
+    expect([one.status, oneLine(one)]).toEqual([1, 'latticework: plan: the build\'s box of 1000012×1000008×1000007 cells is over the limit of 64000000 cells']);
+    expect(oneLine(await cli('plan', '--structure', far, '--robots', '2'))).toMatch(/^latticework: plan: the build's box of [0-9×]+ cells is over the limit of 64000000 cells$/);
   });
 
   it('refuses an empty structure with one line, for one robot and several, with or without a seed and stations of its own', async () => {
@@ -183,6 +201,36 @@ describe('input files', () => {
     const r = await cli('verify', deep);
     expect([r.status, oneLine(r)]).toEqual([1, `latticework: verify: ${deep}: plan file: nested deeper than 64 levels at byte 108`]);
     expect(Date.now() - t0).toBeLessThan(3000);
+  });
+
+  it('refuses a structure file nested 60 000 000 deep in seconds, not minutes and 6 GB, and quotes a plan\'s 100 KB format short', async () => {
+    const head = '{"format":"latticework/structure","version":1,"voxels":';
+    const deep = file(Buffer.concat([Buffer.from(head), Buffer.alloc(60_000_000, '['), Buffer.alloc(60_000_000, ']'), Buffer.from('}')]));
+    const t0 = Date.now();
+    const s = await cli('shape', deep);
+    expect([s.status, oneLine(s)]).toEqual([1, `latticework: shape: ${deep}: structure: nested deeper than 64 levels at line 1 column ${head.length + 64}`]);
+    expect(Date.now() - t0).toBeLessThan(20_000); // 1-3 s (reading 120 MB); JSON.parse of it took 2 min 20 s
+    const shallow = file(`${head}[${'['.repeat(60)}${']'.repeat(60)}]}`);
+    expect(oneLine(await cli('plan', '--structure', shallow))).toBe(`latticework: plan: ${shallow}: voxels[0]: expected a cell [x, y, z], got ${'['.repeat(37)}...`);
+    const format = file(JSON.stringify({ format: `\u001b[2J${'x'.repeat(100_000)}` }));
+    expect(oneLine(await cli('verify', format))).toBe(`latticework: verify: ${format}: plan file: format is "\\u001b[2J${'x'.repeat(27)}..., expected "latticework/plan"`);
+  });
+
+  it('refuses a link to /dev/zero as a structure or .vox file after the bytes its limit allows, and a 200 MB file by its size unread', async () => {
+    const zero = join(dir, 'zero.json'), zeroVox = join(dir, 'zero.vox');
+    symlinkSync('/dev/zero', zero);
+    symlinkSync('/dev/zero', zeroVox);
+    const t0 = Date.now();
+    expect(oneLine(await cli('shape', zero))).toBe(`latticework: shape: ${zero} gives more than the 129048576 bytes read for a structure of at most 2000000 voxels`);
+    expect(oneLine(await cli('shape', zeroVox, '--max-voxels', '1000'))).toBe(`latticework: shape: ${zeroVox} gives more than the 67112864 bytes read for a model of at most 1000 voxels`);
+    expect(Date.now() - t0).toBeLessThan(30_000); // 1-3 s; it read until memory ran out (8.6 GB after 2 minutes)
+    const big = file('');
+    truncateSync(big, 200_000_000); // sparse: no disk used
+    const r = await cli('shape', big);
+    expect([r.status, oneLine(r)]).toEqual([1, `latticework: shape: ${big} is 200000000 bytes, more than the 129048576 bytes read for a structure of at most 2000000 voxels`]);
+    // With the voxel limit at its top, the limit is the longest string (decoding more failed with V8's own message).
+    truncateSync(big, 600_000_000);
+    expect(oneLine(await cli('shape', big, '--max-voxels', '16777216'))).toBe(`latticework: shape: ${big} is 600000000 bytes, more than the ${constants.MAX_STRING_LENGTH} bytes read as JSON text (the longest string JavaScript holds)`);
   });
 
   it('shortens a megabyte-long unknown robot name in the problems it lists', async () => {

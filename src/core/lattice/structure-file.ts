@@ -9,7 +9,7 @@
  * contract lets producers add fields) and left out of the result.
  */
 import { z } from 'zod';
-import { formatPath } from '../schema-issue.ts';
+import { describe, formatPath, jsonDepthProblem, jsonErrorWhere } from '../schema-issue.ts';
 import type { Vec3 } from './faces.ts';
 
 export const STRUCTURE_FORMAT = 'latticework/structure';
@@ -89,14 +89,23 @@ export const StructureFileSchema = z.looseObject({
   supports: cellList.optional(),
 });
 
+/**
+ * The longest structure file read for a limit of `maxVoxels` voxels (seed cells included), in characters:
+ * 64 a cell (one takes at least 8, "[0,0,0],") and 1 MiB for the rest. Absurd inputs are refused before
+ * JSON.parse allocates them (and, by the CLI, before they are read).
+ */
+export function structureFileChars(maxVoxels: number): number {
+  return maxVoxels * 64 + (1 << 20);
+}
+
 /** Parses the text of a structure file. Throws StructureError (one line) on any problem. */
 export function parseStructureJson(text: string, opts: StructureReadOptions = {}): StructureDoc {
   const max = opts.maxVoxels ?? DEFAULT_MAX_VOXELS;
-  // A cell takes at least 8 characters ("[0,0,0],"): refuse absurd inputs before JSON.parse allocates them.
-  const maxChars = max * 64 + (1 << 20);
-  if (text.length > maxChars) {
+  if (text.length > structureFileChars(max)) {
     throw new StructureError(`structure: file of ${text.length} characters is too large for the limit of ${max} voxels`);
   }
+  const deep = jsonDepthProblem(text);
+  if (deep) throw new StructureError(`structure: ${deep}`);
   let value: unknown;
   try {
     value = JSON.parse(text);
@@ -198,15 +207,22 @@ function checkCells(doc: StructureDoc): void {
     if (j < nv) throw new StructureError(`${name(i)}: cell [${c.join(',')}] is also ${name(j)}`);
     throw new StructureError(`${name(i)}: duplicate cell [${c.join(',')}] (also ${name(j)})`);
   }
+  if (!doc.stations?.length) return;
+  // The first cell on each supply, from one pass over the cells: looking each supply up among the cells
+  // was cells × stations (200 000 of each: 17 s; a 50 MB file of a million each, minutes).
+  const supplyKey = (c: Vec3): number | string => keyer.exact ? keyer.key(c) : `${c[0]},${c[1]},${c[2]}`;
+  const firstOn = new Map<number | string, number>();
+  for (const st of doc.stations) firstOn.set(supplyKey(st.supply), -1);
+  for (let i = 0; i < n; i++) {
+    const k = keyer.exact ? keys[i] : supplyKey(at(i));
+    if (firstOn.get(k) === -1) firstOn.set(k, i);
+  }
   const ids = new Map<string, number>();
-  doc.stations?.forEach((s, i) => {
+  doc.stations.forEach((s, i) => {
     const j = ids.get(s.id);
-    if (j !== undefined) throw new StructureError(`stations[${i}].id: duplicate station id ${JSON.stringify(s.id)} (also stations[${j}])`);
+    if (j !== undefined) throw new StructureError(`stations[${i}].id: duplicate station id ${describe(s.id)} (also stations[${j}])`);
     ids.set(s.id, i);
-    const same = (c: Vec3) => c[0] === s.supply[0] && c[1] === s.supply[1] && c[2] === s.supply[2];
-    let k = -1;
-    if (keyer.exact) k = keys.indexOf(keyer.key(s.supply));
-    else for (let m = 0; m < n && k < 0; m++) if (same(at(m))) k = m;
+    const k = firstOn.get(supplyKey(s.supply))!;
     if (k >= 0) throw new StructureError(`stations[${i}].supply: cell [${s.supply.join(',')}] is also ${name(k)}`);
   });
 }
@@ -302,45 +318,4 @@ function expectedName(e: string): string {
     case 'object': return 'an object';
     default: return e;
   }
-}
-
-/**
- * Text with the characters a terminal would act on escaped as `\uXXXX`: the C0 and C1 controls, DEL,
- * the line and paragraph separators and U+FFFD (what undecodable bytes become). Messages quote untrusted
- * input; a byte 0x9B from a binary file must not reach the terminal as a control sequence.
- */
-export function printable(text: string): string {
-  return text.replace(/[\u0000-\u001f\u007f-\u009f\u2028\u2029\ufffd]/g, (c) => `\\u${c.charCodeAt(0).toString(16).padStart(4, '0')}`);
-}
-
-/** A short rendering of a JSON value for messages (at most 40 characters, control characters escaped). */
-export function describe(v: unknown): string {
-  if (v === undefined) return 'nothing';
-  let s: string;
-  try { s = JSON.stringify(v) ?? String(v); } catch { s = String(v); }
-  if (typeof v === 'number' && !Number.isFinite(v)) s = String(v);
-  s = printable(s);
-  return s.length > 40 ? `${s.slice(0, 37)}...` : s;
-}
-
-/**
- * One line for a JSON.parse failure: V8's reason with line and column from the position it reports.
- * V8 sometimes quotes the input instead ("…", "not json\n" is not valid JSON, or "…"... when cut); the
- * quote may hold a newline, so it is dropped, and the reason's own quoted character is made printable.
- */
-export function jsonErrorWhere(text: string, err: unknown): string {
-  const msg = printable((err instanceof Error ? err.message : String(err)).replace(/,\s*"[\s\S]*"(?:\.\.\.)? is not valid JSON$/, ''));
-  const m = /position (\d+)/.exec(msg);
-  const reason = msg.replace(/\s*in JSON at position \d+.*$/, '').replace(/\s*\(line \d+ column \d+\)$/, '');
-  if (!m) {
-    if (msg.includes('Unexpected end')) return `${reason} at the end`;
-    // V8 names the character but not where it is; one that no JSON text holds means binary data.
-    return /^Unexpected token '\\u(00[01]|007f|008|009|fffd)/.test(reason) ? `${reason}: is it a binary file?` : reason;
-  }
-  const pos = Number(m[1]);
-  let line = 1, col = 1;
-  for (let i = 0; i < pos && i < text.length; i++) {
-    if (text.charCodeAt(i) === 10) { line++; col = 1; } else col++;
-  }
-  return `${reason} at line ${line} column ${col}`;
 }
