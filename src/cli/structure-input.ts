@@ -63,7 +63,7 @@ export async function readStructureSpec(cmd: string, spec: string, opts: Structu
     const grid = guard(cmd, () => frepToGrid(spec.slice(5), bounds, { maxCells: opts.maxCells ?? DEFAULT_FREP_MAX_CELLS }));
     // An empty result is almost always a sign error or bounds that miss the shape; say so instead of writing no voxels.
     if (grid.count === 0) throw new CliError(`${cmd}: f-rep: no cell inside the bounds ${[...bounds.min, ...bounds.max].join(',')} has f ≤ 0`);
-    if (grid.count > maxVoxels) throw new CliError(`${cmd}: the f-rep fills ${grid.count} cells, over the limit of ${maxVoxels} voxels (--max-voxels)`);
+    if (grid.count > maxVoxels) throw new CliError(`${cmd}: the f-rep fills ${grid.count} cells, over the limit of ${maxVoxels} voxels${cmd === 'shape' ? ' (--max-voxels)' : ''}`);
     return { pitch_mm, voxels: grid.cells() };
   }
   if (opts.bounds !== undefined) throw new CliError(`${cmd}: --bounds only applies to frep: specs`, 2);

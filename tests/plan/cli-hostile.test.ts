@@ -38,6 +38,14 @@ describe('f-rep text', () => {
     expect(JSON.parse(ok.stdout).voxels.length).toBeGreaterThan(0);
   });
 
+  it('names --max-voxels for an f-rep over the voxel limit only where the command has that flag', async () => {
+    const big = ['frep:x-1000', '--bounds', '0,0,0,130,130,130']; // 131³ = 2 248 091 cells: over shape's default 2 000 000 and plan's 1 000 000
+    const shape = await cli('shape', ...big);
+    expect([shape.status, oneLine(shape)]).toEqual([1, 'latticework: shape: the f-rep fills 2248091 cells, over the limit of 2000000 voxels (--max-voxels)']);
+    const plan = await cli('plan', '--shape', ...big, '--stats');
+    expect([plan.status, oneLine(plan)]).toEqual([1, 'latticework: plan: the f-rep fills 2248091 cells, over the limit of 1000000 voxels']);
+  });
+
   it('refuses an f-rep too costly for its bounds in one line at once, where 4 000 characters over 256³ cells ran 7 minutes silently', async () => {
     let waves = '';
     while (waves.length < 3970) waves += 'sin(x*7.1+y)*sin(y*3.3+z)-';
