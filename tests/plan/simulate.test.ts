@@ -124,9 +124,9 @@ describe('simulateSingle', () => {
     expect(r.status).toBe('ok');
     expect(r.report.lookahead).toBe(true);
     expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
-    // Without lookahead every order dead-ends.
+    // Without lookahead (and without backtracking) every order dead-ends.
     for (const farthestFirst of [false, true]) {
-      expect(simulateSingle({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed, stations }, { lookahead: false, farthestFirst }).status).toBe('stuck');
+      expect(simulateSingle({ pitch_mm: 101.6, gravity: true, target: doc.voxels, seed, stations }, { lookahead: false, farthestFirst, backtrack: false }).status).toBe('stuck');
     }
   });
 
@@ -135,7 +135,7 @@ describe('simulateSingle', () => {
     const s = { pitch_mm: 101.6, gravity: true, target: doc.voxels, ...defaultLayout(doc.voxels, 1, 1) };
     // A clock that advances 1 ms a reading: the budget counts readings, so every run is the same.
     const clock = (): (() => number) => { let t = 0; return () => t++; };
-    const first = simulateSingle(s, { lookahead: false, farthestFirst: false, maxMs: 1e9, now: clock() });
+    const first = simulateSingle(s, { lookahead: false, farthestFirst: false, backtrack: false, maxMs: 1e9, now: clock() });
     expect(first.status).toBe('stuck');
     // The first order fits the budget; the next runs out a few readings in.
     const r = simulateSingle(s, { maxMs: first.report.planning_ms + 5, now: clock() });

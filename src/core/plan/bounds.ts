@@ -186,15 +186,23 @@ export interface MaySearches {
   queue: Int32Array; buf: Int32Array;
 }
 
-/** Builds the may world (module comment) and runs the searches out of and back to the pick poses. */
-export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, onExpanded?: (poses: number) => void): MaySearches {
+/**
+ * The may world's box and cells (module comment): seed cells MAY_VOXEL, target cells MAY_VOXEL |
+ * MAY_EMPTY (only MAY_EMPTY with `unbuilt`, for growthUnplaceable), blocked cells neither, the rest MAY_EMPTY.
+ */
+function mayWorld(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, unbuilt = false): { occ: Occupancy; may: Uint8Array; tIdx: number[] } {
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
   for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
   const tIdx = inp.target.map((c) => occ.index(c[0], c[1], c[2]));
-  for (const i of tIdx) if (may[i] === MAY_VOXEL) may[i] = MAY_VOXEL | MAY_EMPTY;
+  for (const i of tIdx) if (may[i] & MAY_VOXEL) may[i] = unbuilt ? MAY_EMPTY : MAY_VOXEL | MAY_EMPTY;
   for (const c of inp.seed) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL;
+  return { occ, may, tIdx };
+}
 
+/** Builds the may world (module comment) and runs the searches out of and back to the pick poses. */
+export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, onExpanded?: (poses: number) => void): MaySearches {
+  const { occ, may, tIdx } = mayWorld(inp);
   const table = new MoveTable(occ), geo = new ReachTable(occ);
   const nPoses = may.length * ORIENTS;
   const buf = new Int32Array(ORIENTS * Math.max(REACH.length, MOVE_COUNT));
@@ -210,6 +218,68 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
   const poses = flood(pick, out, queue, buf, may, table, geo, false, undefined, onExpanded);
   flood(pick, back, queue, buf, may, table, geo, true, undefined, onExpanded);
   return { occ, may, table, geo, pick, stations, tIdx, out, back, poses, queue, buf };
+}
+
+/**
+ * The growth rule (buildability.ts): the target indices that no plan can place because the robot can
+ * never get to a pose that places them, with a voxel counted only once it can be placed. The search
+ * runs in the may world with every target cell unbuilt and grows it: a target cell in reach of a pose
+ * reached from a pick pose becomes one that may hold a voxel, and the reached poses whose moves read it
+ * are expanded again (MoveTable.touching), until nothing more grows. Every move of a real plan needs
+ * voxels that are there at that moment, that is seed cells and cells placed before, and empty cells
+ * that are empty then; by induction over the plan's placements every cell it places has grown and every
+ * pose it stands in has been reached, so a cell that never grows is placed by no plan (any order, any
+ * number of robots). Stronger than `unplaceable` where the way up needs what is built above it: a
+ * lattice of one-wide rods whose posts stand one voxel high, where every pose on a wall needs a voxel
+ * over a post (the corner moves need two voxels of wall), so nothing above the posts can ever be
+ * reached (tests/fixtures/vox/ff1.vox: 1 553 of its 1 728 cells). Weaker in what it leaves out (no
+ * column rule, no sweeps, a placement need not touch the structure), so it is a proof, not a plan.
+ * Linear in the box, plus one re-expansion of the reached poses round each grown cell.
+ */
+export function growthUnplaceable(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>): number[] {
+  const n = inp.target.length;
+  if (n === 0) return [];
+  const { occ, may, tIdx } = mayWorld(inp, true);
+  const table = new MoveTable(occ), geo = new ReachTable(occ);
+  const targetAt = new Int32Array(may.length).fill(-1);
+  tIdx.forEach((c, t) => { targetAt[c] = t; });
+  const grown = new Uint8Array(n), reached = new Uint8Array(may.length * NO);
+  const buf = new Int32Array(NO * Math.max(REACH.length, MOVE_COUNT));
+  const touchFrom = new Int32Array(table.touchCount), touchMoves = new Uint16Array(table.touchCount), touchStands = new Uint8Array(table.touchCount);
+  const supplyIdx = inp.supplies.map((s) => occ.index(s[0], s[1], s[2]));
+  const reachToBack = geo.reachToBack, NR = REACH.length;
+  // A stack of poses to expand: every reached pose once, and again when a cell its moves read grows.
+  let stack = new Int32Array(1024), top = 0;
+  const push = (id: number): void => {
+    if (top === stack.length) { const s = new Int32Array(2 * top); s.set(stack); stack = s; }
+    stack[top++] = id;
+  };
+  let left = n;
+  for (let fresh = true; fresh && left > 0;) {
+    // Pick poses as the world stands now (a pad's pose may need a grown voxel).
+    fresh = false;
+    for (const s of supplyIdx) {
+      const k = geo.posesMayReachInto(may, s, buf);
+      for (let i = 0; i < k; i++) if (!reached[buf[i]]) { reached[buf[i]] = 1; push(buf[i]); fresh = true; }
+    }
+    while (top > 0 && left > 0) {
+      const u = stack[--top], o = u % NO, back = (u - o) / NO;
+      for (let k = 0; k < NR; k++) {
+        const c = back - reachToBack[o * NR + k];
+        const t = c >= 0 && c < may.length ? targetAt[c] : -1;
+        if (t < 0 || grown[t]) continue;
+        grown[t] = 1; left--; may[c] |= MAY_VOXEL;
+        const m = table.touching(c, may.length, touchFrom, touchMoves, touchStands);
+        for (let i = 0; i < m; i++) if (reached[touchFrom[i]]) push(touchFrom[i]);
+        fresh = true;
+      }
+      const k = table.expandMay(may, u, buf);
+      for (let i = 0; i < k; i++) if (!reached[buf[i]]) { reached[buf[i]] = 1; push(buf[i]); }
+    }
+  }
+  const never: number[] = [];
+  for (let t = 0; t < n; t++) if (!grown[t]) never.push(t);
+  return never;
 }
 
 /**

@@ -17,11 +17,15 @@
  * in the relaxed world of the lower bound (bounds.ts: every cell that ever may hold a voxel or be empty
  * is taken as either, as each move needs; with gravity, without the moves no complete plan makes), so
  * that no plan of the robot's primitives, in any order and with any number of robots, places them.
+ * The growth rule (`growthProblems`, also `unreachable`): cells that no pose can place when a voxel
+ * counts only once it can be placed (bounds.ts `growthUnplaceable`): the reach rule's world has every
+ * voxel there, so it lets the robot climb on what cannot be built before the climb (a lattice of one-wide
+ * rods on one-voxel posts: nothing above the posts).
  * These rules are proofs: a build they pass may still defeat a planner's order, which the planner then
  * reports as stuck (simulate.ts, with the same `BuildProblem` shape: `no-place-pose`, `unreachable` as
  * the structure stood when it stopped), never as unbuildable.
  */
-import { lowerBound } from './bounds.ts';
+import { growthUnplaceable, lowerBound } from './bounds.ts';
 import type { Cell, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
 
@@ -49,14 +53,27 @@ export function reachProblems(target: readonly Cell[], unplaceable: readonly num
 }
 
 /**
+ * The growth rule's problem for the target indices `never` (bounds.ts `growthUnplaceable`): none when
+ * the list is empty.
+ */
+export function growthProblems(target: readonly Cell[], never: readonly number[]): BuildProblem[] {
+  if (never.length === 0) return [];
+  const cells = never.map((t) => target[t]);
+  return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: the robot cannot climb to a pose that places them on what can be built before them (supports can give it a way up): ${fmtCells(cells)}` }];
+}
+
+/**
  * Every rule above: the static ones and, when they all hold, the reach rule (one lower bound's searches:
- * 0.2 s of CPU at 25³). Empty when the design is buildable. Throws RangeError without a station.
+ * 0.2 s of CPU at 25³), then the growth rule (0.15 s of CPU at 25³). Empty when the design is
+ * buildable. Throws RangeError without a station.
  */
 export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
   const stat = checkBuildability(input).problems;
   if (stat.length || input.target.length === 0) return stat;
   const { target, seed, gravity } = input;
-  return reachProblems(target, lowerBound({ target, seed, supplies: input.stations.map((s) => s.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
+  const supplies = input.stations.map((s) => s.supply);
+  const reach = reachProblems(target, lowerBound({ target, seed, supplies, gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
+  return reach.length ? reach : growthProblems(target, growthUnplaceable({ target, seed, supplies, gravity }));
 }
 
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */

@@ -17,8 +17,8 @@ import { EMPTY, Occupancy, VOXEL } from '../robot/occupancy.ts';
 import { HEADING, ORIENTS, type Pose } from '../robot/pose.ts';
 import { MOVE_TYPES, MoveTable, ReachTable, idToPose, poseToId, type MotionType } from '../robot/primitives.ts';
 import { PoseField, PoseSearch } from './astar.ts';
-import { checkBuildability, fmtCells as fmt, reachProblems, type BuildProblem } from './buildability.ts';
-import { lowerBound, type Bound } from './bounds.ts';
+import { checkBuildability, fmtCells as fmt, growthProblems, reachProblems, type BuildProblem } from './buildability.ts';
+import { growthUnplaceable, lowerBound, type Bound } from './bounds.ts';
 import { ProgressMeter, type ProgressHook } from './progress.ts';
 import { ArgKind, DEFAULT_PITCH_MM, MotionLog, PLAN_FORMAT, PLAN_VERSION, type Cell, type PlanHeader } from './planfile.ts';
 import { sequenceOf, type SequenceName } from './sequence.ts';
@@ -59,6 +59,12 @@ export interface SimOptions {
    * or pyramid order) they are tried again with it on (reported as `lookahead`).
    */
   lookahead?: boolean;
+  /**
+   * When every order dead-ends on a build of at most BACKTRACK_MAX_VOXELS voxels, try again with a few of
+   * the last placements undone (bounded backtracking; `backtrack_runs` in the report). Default: on;
+   * false: the orders alone.
+   */
+  backtrack?: boolean;
   /** Wall-clock budget in ms (default: none); when it runs out the result has status 'limit'. */
   maxMs?: number;
   /** Start pose; default: a pose on the seed that can pick from the first station. */
@@ -97,6 +103,8 @@ export interface SimReport {
   farthest_first: boolean;
   /** True when the plan was made with SimOptions.lookahead (the orders without it dead-ended). */
   lookahead: boolean;
+  /** Attempts of the bounded backtracking (simulateSingle: only when every order dead-ends; 0 when none ran). */
+  backtrack_runs: number;
   /** Returns to the station that needed A* (the station pose S could no longer be reached, after a forced placement). */
   return_searches: number;
   lower_bound_s: number;
@@ -149,7 +157,7 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
   const start = (opts.now ?? Date.now)();
   const meter = new ProgressMeter(opts.onProgress, spec.target.length, opts.now);
   meter.expect(spec.target.length);
-  let best: SimResult | null = null;
+  let best: SimResult | null = null, bestAttempt: SimOptions = attempts[0];
   for (const a of attempts) {
     const spent = (opts.now ?? Date.now)() - start;
     meter.begin(`${a.sequence}${a.farthestFirst ? ', farthest first' : ''}${a.lookahead ? ', lookahead' : ''}`, spec.target.length);
@@ -160,12 +168,102 @@ export function simulateSingle(spec: BuildSpec, opts: SimOptions = {}): SimResul
     // Out of time in a later order: the plan of the order that got furthest, said as out of time (some
     // orders were not tried, so 'stuck' would claim too much).
     if (res.status === 'limit' && best?.status === 'stuck' && best.report.placed >= res.report.placed) best = { status: 'limit', problems: [], header: best.header, log: best.log, report: best.report };
-    else if (!best || (res.status === 'stuck' && res.report.placed > best.report.placed) || res.status !== 'stuck') best = res;
+    else if (!best || (res.status === 'stuck' && res.report.placed > best.report.placed) || res.status !== 'stuck') { best = res; bestAttempt = a; }
     best.report.planning_ms = (opts.now ?? Date.now)() - start;
     if (res.status !== 'stuck') break;
   }
+  if (best!.status === 'stuck' && opts.backtrack !== false && spec.target.length <= BACKTRACK_MAX_VOXELS) {
+    const spent = (opts.now ?? Date.now)() - start;
+    const left = opts.maxMs === undefined ? undefined : opts.maxMs - spent;
+    if (left === undefined || left > 0) {
+      meter.begin('backtracking', spec.target.length);
+      const { found, runs } = backtrack(spec, { ...bestAttempt, maxMs: left }, best!, cache);
+      if (found) {
+        meter.placed(found.report.placed);
+        found.report.sequence = `${best!.report.sequence} (backtracked)`;
+        best = found;
+      }
+      best!.report.backtrack_runs = runs;
+      meter.end();
+      best!.report.planning_ms = (opts.now ?? Date.now)() - start;
+    }
+  }
   meter.finish();
   return named(best!);
+}
+
+/** Builds of at most this many voxels are backtracked when every order dead-ends (`backtrack`). */
+export const BACKTRACK_MAX_VOXELS = 400;
+/** How many of a dead end's last placements are tried again with another voxel. */
+const BACKTRACK_WINDOW = 8;
+/** Most placements simulated by all of one build's backtracking attempts together. */
+const BACKTRACK_PLACEMENTS = 40_000;
+
+/**
+ * Bounded backtracking, when every order of simulateSingle dead-ends: depth first over the dead ends'
+ * placements. An attempt places a fixed prefix of voxels in its order (each if it can be placed at its
+ * turn, else the attempt ends there) and goes on by the greedy rules of `base` (the attempt that placed
+ * the most). When it dead-ends after placing q₁ … q_k, each of its last BACKTRACK_WINDOW steps j is tried
+ * again with another voxel v in place of q_j (q₁ … q_{j−1}, v), the latest step first; v is a voxel that
+ * could touch what stands then (on the table or over a placed cell, beside something placed). The greedy
+ * rules keep the robot from walling itself in by the poses it can reach now; what they miss is a
+ * placement that strands it a few voxels later (a wall's top corner placed before the cells beside it),
+ * which is what this undoes. At most BACKTRACK_PLACEMENTS placements in all and `base.maxMs`; returns the
+ * first complete plan (or null) and the attempts run.
+ */
+function backtrack(spec: BuildSpec, base: Attempt, first: SimResult, cache: BoundCache): { found: SimResult | null; runs: number } {
+  const now = base.now ?? Date.now, t0 = now();
+  const n = spec.target.length;
+  const index = new Map(spec.target.map((c, t) => [c.join(','), t]));
+  const placedOf = (r: SimResult): number[] => {
+    const out: number[] = [];
+    for (let i = 0; i < r.log.length; i++) if (r.log.types[r.log.type[i]] === 'place') out.push(index.get(r.log.cellAt(r.log.arg[i]).join(','))!);
+    return out;
+  };
+  const seedKeys = new Set(spec.seed.map((c) => c.join(',')));
+  const key = (c: readonly number[], dx: number, dy: number, dz: number): string => `${c[0] + dx},${c[1] + dy},${c[2] + dz}`;
+  /** Could target index v be placed after `placed`: touching something, and with gravity over something and under nothing. */
+  const plausible = (v: number, placed: Set<string>): boolean => {
+    const c = spec.target[v], has = (k: string) => placed.has(k) || seedKeys.has(k);
+    if (spec.gravity && (has(key(c, 0, 0, 1)) || (c[2] > 0 && index.has(key(c, 0, 0, -1)) && !placed.has(key(c, 0, 0, -1))))) return false;
+    if (spec.gravity && c[2] === 0) return true;
+    return has(key(c, 1, 0, 0)) || has(key(c, -1, 0, 0)) || has(key(c, 0, 1, 0)) || has(key(c, 0, -1, 0)) || has(key(c, 0, 0, 1)) || has(key(c, 0, 0, -1));
+  };
+  const silent = new ProgressMeter(undefined, n);
+  const seen = new Set<string>();
+  const stack: number[][] = [];
+  let budget = BACKTRACK_PLACEMENTS, runs = 0;
+  const expand = (q: number[], from: number): void => {
+    for (let j = Math.max(from, q.length - BACKTRACK_WINDOW); j < q.length; j++) {
+      const placed = new Set(q.slice(0, j).map((t) => spec.target[t].join(',')));
+      const taken = new Set(q.slice(0, j));
+      const later = q.slice(j + 1);
+      const rest: number[] = [];
+      for (let v = 0; v < n; v++) if (!taken.has(v) && v !== q[j] && !later.includes(v)) rest.push(v);
+      // Pushed last is tried first: the latest step, the dead end's own later voxels before the others.
+      const options = later.concat(rest).filter((v) => plausible(v, placed));
+      for (let k = options.length - 1; k >= 0; k--) {
+        const prefix = q.slice(0, j).concat(options[k]);
+        const id = prefix.join(' ');
+        if (!seen.has(id)) { seen.add(id); stack.push(prefix); }
+      }
+    }
+  };
+  expand(placedOf(first), 0);
+  while (stack.length > 0 && budget > 0) {
+    const left = base.maxMs === undefined ? undefined : base.maxMs - (now() - t0);
+    if (left !== undefined && left <= 0) break;
+    const prefix = stack.pop()!;
+    const r = simulateOnce(spec, { ...base, prefix, maxMs: left }, cache, silent);
+    runs++;
+    budget -= Math.max(1, r.report.placed);
+    if (r.status === 'ok') return { found: r, runs };
+    if (r.status !== 'stuck') break;
+    const q = placedOf(r);
+    // A prefix that could not be placed as given is no branch: its own dead end is the one it came from.
+    if (q.length >= prefix.length) expand(q, prefix.length);
+  }
+  return { found: null, runs };
 }
 
 /** The plan file's stats name the build order and the lower bound, as the report does (a loaded plan says how it was made). */
@@ -174,10 +272,13 @@ function named(res: SimResult): SimResult {
   return res;
 }
 
-/** The lower bound of a build, made once for all the orders tried (it is the same for each). */
-interface BoundCache { bound?: Bound }
+/** The lower bound of a build and the growth rule's problems, made once for all the orders tried (they are the same for each). */
+interface BoundCache { bound?: Bound; growth?: BuildProblem[] }
 
-function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, meter: ProgressMeter): SimResult {
+/** One run of the loop: SimOptions and, for backtracking, target indices placed first, in this order. */
+interface Attempt extends SimOptions { prefix?: readonly number[] }
+
+function simulateOnce(spec: BuildSpec, opts: Attempt, cache: BoundCache, meter: ProgressMeter): SimResult {
   const now = opts.now ?? Date.now;
   const t0ms = now();
   if (spec.stations.length === 0) throw new RangeError('a build needs at least one station');
@@ -193,7 +294,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   const seqName = opts.sequence ?? 'manhattan';
   const report: SimReport = {
     voxels: spec.target.length, placed: 0, motion_types: 0, total_motions: 0, avg_motion_s: 0, build_time_min: 0, time_per_voxel_min: 0,
-    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false, lookahead: opts.lookahead ?? false,
+    makespan_s: 0, motions_by_type: {}, paths: 0, path_motions_mean: 0, path_motions_max: 0, expansions: 0, deferrals: 0, forced: 0, backtrack_runs: 0, return_searches: 0, farthest_first: opts.farthestFirst ?? false, lookahead: opts.lookahead ?? false,
     lower_bound_s: 0, ratio_to_lower_bound: 0, lower_bound_column_s: 0, ratio_to_column_bound: 0, planning_ms: 0, sequence: seqName,
   };
   const fail = (problems: BuildProblem[], status: 'unbuildable' | 'stuck' = 'unbuildable'): SimResult => {
@@ -270,8 +371,15 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   const tIdx = spec.target.map((c) => occ.index(c[0], c[1], c[2]));
   const pendingTarget = new Uint8Array(cells.length);
   for (const i of tIdx) pendingTarget[i] = 1;
+  // A voxel right over a supply cell fills what every upright pick from it sweeps (REACH[k].clear), so
+  // it and the target cells stacked on it wait until every other voxel is placed (then only a pick from
+  // a wall, or another station, serves; picked from the seed it would break rule 5).
+  const overSupply = new Uint8Array(cells.length);
+  for (const i of supplyIdx) for (let c = i + nxy; c < cells.length && pendingTarget[c]; c += nxy) overSupply[c] = 1;
+  let openLeft = 0;
+  for (const i of tIdx) if (!overSupply[i]) openLeft++;
   const placeable = (c: number, z: number): boolean => {
-    if (cells[c] !== EMP) return false;
+    if (cells[c] !== EMP || (overSupply[c] && openLeft > 0)) return false;
     if (spec.gravity && (cells[c + nxy] === VOX || pendingTarget[c - nxy] === 1)) return false;
     if (spec.gravity && z === 0) return true;
     return cells[c + 1] === VOX || cells[c - 1] === VOX || cells[c + occ.nx] === VOX || cells[c - occ.nx] === VOX ||
@@ -351,20 +459,23 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   let strandedAfter: Cell | null = null;
   let S = -1, station = -1;
   let outOfTime = false;
+  const prefix = opts.prefix ?? [];
   for (let placedCount = 0; placedCount < pending.length; placedCount++) {
     report.placed = placedCount;
     meter.placed(placedCount);
     if (opts.maxMs !== undefined && now() - t0ms > opts.maxMs) { outOfTime = true; break; }
     while (head < pending.length && done[pending[head]]) head++;
-    const next = deferred.length > 0 ? deferred[0] : pending[head];
+    const next = placedCount < prefix.length ? prefix[placedCount] : deferred.length > 0 ? deferred[0] : pending[head];
     // The station nearest the next voxel that the robot can reach (another station's seed may not be
     // joined to the structure yet).
     const byDistance = supplies.map((_, k) => k).sort((a, b) => manhattan(supplies[a], spec.target[next]) - manhattan(supplies[b], spec.target[next]) || a - b);
     let s = byDistance[0];
-    if (s !== station || pose !== S) {
+    // S may have lost its pick: a placement can fill a cell the pick sweeps (the cell over the supply).
+    const atS = pose === S && station >= 0 && geo.someReaching(cells, supplyIdx[station], (id) => id === S);
+    if (s !== station || !atS) {
       let reached = false;
       for (const k of byDistance) {
-        if (k === station && pose === S) { s = k; reached = true; break; }
+        if (k === station && atS) { s = k; reached = true; break; }
         const pickGoals: number[] = [];
         geo.posesReaching(cells, supplyIdx[k], pickGoals);
         if (pickGoals.includes(pose) || walk(supplyIdx[k], pickGoals)) { s = k; reached = true; break; }
@@ -446,39 +557,45 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
       }
       return -1;
     };
-    for (let ci = 0; ci < candidates.length || more(); ci++) {
-      const tgt = candidates[ci];
-      const c = tIdx[tgt];
-      if (!placeable(c, spec.target[tgt][2])) continue;
-      geo.posesReaching(cells, c, place);
-      if (!anyIn(place)) continue;
-      if (forced < 0) forced = tgt;
-      listNearby(c, tgt, layerNow);
-      cells[c] = VOX;
-      field.update(cells, c, EMP);
-      let safe = anyIn(place) && keepsNearby();
-      const uncut = !cutOff(c);
-      // Some poses were cut off (a nook, say): still fine if no pending voxel of the layer loses its
-      // last reachable pose to place from (`weak`), better if no voxel of a later layer that could be
-      // placed now loses its last one either (`weakAll`). Checked over the whole layer and the voxels
-      // over it, so only when needed.
-      if (safe && !uncut && (opts.lookahead ? weakAll < 0 : weak < 0)) {
-        if (!guarded) { cells[c] = EMP; guard(reachedBefore); cells[c] = VOX; }
-        const keeps = guardsKept(tgt);
-        if (keeps >= layerGuards && weak < 0) weak = tgt;
-        if (keeps === guarded!.length) weakAll = tgt;
+    if (placedCount < prefix.length) {
+      // A backtracking attempt's prefix (simulateSingle): this voxel now, if it can be placed at all.
+      const tgt = prefix[placedCount], c = tIdx[tgt];
+      if (!done[tgt] && placeable(c, spec.target[tgt][2]) && geo.posesReaching(cells, c, place) > 0 && anyIn(place)) chosen = tgt;
+    } else {
+      for (let ci = 0; ci < candidates.length || more(); ci++) {
+        const tgt = candidates[ci];
+        const c = tIdx[tgt];
+        if (!placeable(c, spec.target[tgt][2])) continue;
+        geo.posesReaching(cells, c, place);
+        if (!anyIn(place)) continue;
+        if (forced < 0) forced = tgt;
+        listNearby(c, tgt, layerNow);
+        cells[c] = VOX;
+        field.update(cells, c, EMP);
+        let safe = anyIn(place) && keepsNearby();
+        const uncut = !cutOff(c);
+        // Some poses were cut off (a nook, say): still fine if no pending voxel of the layer loses its
+        // last reachable pose to place from (`weak`), better if no voxel of a later layer that could be
+        // placed now loses its last one either (`weakAll`). Checked over the whole layer and the voxels
+        // over it, so only when needed.
+        if (safe && !uncut && (opts.lookahead ? weakAll < 0 : weak < 0)) {
+          if (!guarded) { cells[c] = EMP; guard(reachedBefore); cells[c] = VOX; }
+          const keeps = guardsKept(tgt);
+          if (keeps >= layerGuards && weak < 0) weak = tgt;
+          if (keeps === guarded!.length) weakAll = tgt;
+        }
+        if (safe && uncut) { chosen = tgt; break; }
+        cells[c] = EMP;
+        field.undo();
       }
-      if (safe && uncut) { chosen = tgt; break; }
-      cells[c] = EMP;
-      field.undo();
+      // No voxel of the layer can be placed without cutting something off. With lookahead, a weak one
+      // that leaves the later layers their poses, else a harmless voxel of a later layer over what is
+      // built (the last voxel of a pyramid's ring walls in the only way up; the notch a stepped front or
+      // the multi-robot ranks leave to climb), before a weak one that cuts later layers off.
+      if (chosen < 0 && opts.lookahead) chosen = weakAll >= 0 ? weakAll : ahead();
+      if (chosen < 0) chosen = weak;
+      if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
     }
-    // No voxel of the layer can be placed without cutting something off. With lookahead, a weak one
-    // that leaves the later layers their poses, else a harmless voxel of a later layer over what is
-    // built (the last voxel of a pyramid's ring walls in the only way up; the notch a stepped front or
-    // the multi-robot ranks leave to climb), before a weak one that cuts later layers off.
-    if (chosen < 0 && opts.lookahead) chosen = weakAll >= 0 ? weakAll : ahead();
-    if (chosen < 0) chosen = weak;
-    if (chosen < 0) { chosen = forced; if (chosen >= 0) report.forced++; }
     if (chosen < 0) { stuck = remainingOf(pending, done); break; }
     if (chosen !== next) report.deferrals++;
     for (const tgt of candidates) {
@@ -500,6 +617,7 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
     log.push(0, placeType, t, timing('place'), ArgKind.Cell, c);
     t += timing('place'); carrying = false;
     pendingTarget[c] = 0; done[chosen] = 1;
+    if (!overSupply[c]) openLeft--;
     if (placedCount === pending.length - 1) break;
     // The way back: down the distances to S as the structure now stands.
     if (home.has(pose)) {
@@ -528,10 +646,12 @@ function simulateOnce(spec: BuildSpec, opts: SimOptions, cache: BoundCache, mete
   }
   if (stuck) {
     meter.phase('bound');
-    const never = reachProblems(spec.target, boundOf().unplaceable);
-    if (never.length) return fail(never);
     // The plan so far is valid but for rule 6 (as with a time limit).
     header.stats = { makespan_s: t, motions: log.length };
+    const never = reachProblems(spec.target, boundOf().unplaceable);
+    if (never.length) return fail(never);
+    const unclimbed = cache.growth ??= growthProblems(spec.target, growthUnplaceable({ target: spec.target, seed: spec.seed, supplies, gravity: spec.gravity }));
+    if (unclimbed.length) return fail(unclimbed);
     const cellsOf = stuck.map((k) => spec.target[k]);
     if (strandedAfter) {
       return fail([{ rule: 'unreachable', cells: cellsOf, message: `after placing ${fmt([strandedAfter])} the robot finds no way back to station ${spec.stations[station].id}; ${cellsOf.length} cells left: ${fmt(cellsOf)}` }], 'stuck');

@@ -1,7 +1,7 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { boundsOf, type Bounds } from '../../lattice/grid.ts';
-import { countingBound, lowerBound } from '../bounds.ts';
-import { checkBuildability, reachProblems } from '../buildability.ts';
+import { countingBound, growthUnplaceable, lowerBound } from '../bounds.ts';
+import { checkBuildability, growthProblems, reachProblems } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type Sequence, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
@@ -487,7 +487,12 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
   if (counted >= 0) reason += '; lower bound by counting picks and places only (no time left for its pose searches)';
   // The reach rule (buildability.ts), from the bound's searches: cells no plan can place, as one robot's plan says.
-  else if (res.status !== 'complete' && 'unplaceable' in bound) for (const p of reachProblems(spec.target, bound.unplaceable)) reason += `; unbuildable: ${p.message}`;
+  // Then the growth rule, which sees a way up that needs what is built above it.
+  else if (res.status !== 'complete' && 'unplaceable' in bound) {
+    const supplies = stations.map((s) => s.supply);
+    const never = reachProblems(spec.target, bound.unplaceable);
+    for (const p of never.length ? never : growthProblems(spec.target, growthUnplaceable({ target: spec.target, seed, supplies, gravity: spec.gravity }))) reason += `; unbuildable: ${p.message}`;
+  }
   if (res.status !== 'complete' && actives.length > 1) reason += `; tried with ${actives.join(', ')} robots building in turn`;
   const report: MultiReport = {
     status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout: setup.layout, split,
