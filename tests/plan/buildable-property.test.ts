@@ -1,5 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
+import { growthUnplaceable } from '../../src/core/plan/bounds.ts';
 import { checkBuildability } from '../../src/core/plan/buildability.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
@@ -31,7 +32,7 @@ const FOUND: Cell[][] = [
 ];
 
 describe('buildability against the planners', () => {
-  it('never calls a build unbuildable that the multi-robot planner completes with one robot, the multi-robot planner refuses exactly what the static rules refuse, and the single-robot plans verify', () => {
+  it('never calls a build unbuildable (the growth rule included) that the multi-robot planner completes with one robot, the multi-robot planner refuses exactly what the static rules refuse, and the single-robot plans verify', () => {
     const seen = { complete: 0, unbuildable: 0, singleOk: 0 };
     fc.assert(fc.property(structures, (target) => {
       const s = spec(target);
@@ -54,6 +55,8 @@ describe('buildability against the planners', () => {
       if (!built) return;
       seen.complete++;
       expect(stat.problems).toEqual([]);
+      // Nor does the growth rule (bounds.ts growthUnplaceable), which a complete plan disproves.
+      expect(growthUnplaceable({ target, seed: s.seed, supplies: s.stations.map((st) => st.supply), gravity: true })).toEqual([]);
       expect(single.status, single.problems.map((p) => p.message).join('; ')).not.toBe('unbuildable');
     }), { numRuns: 40, seed: 20261212, examples: FOUND.map((t) => [t]) });
     // The property was exercised both ways.

@@ -28,8 +28,10 @@ export const key = (c: readonly number[]): string => c.join(',');
  */
 export function planLowerBound(doc: PlanDoc): number {
   const quickest = (types: (t: string) => boolean): number => {
-    const d = doc.motions.filter((m) => types(m.type)).map((m) => m.t1 - m.t0);
-    return d.length ? Math.min(...d) : 0;
+    // A loop, not Math.min(...d): a plan of 10⁵ motions would overflow the call stack.
+    let least = Infinity;
+    for (const m of doc.motions) if (types(m.type)) least = Math.min(least, m.t1 - m.t0);
+    return least === Infinity ? 0 : least;
   };
   return lowerBound({
     target: doc.target, seed: doc.seed, supplies: doc.stations.map((s) => s.supply), gravity: doc.gravity,

@@ -72,7 +72,7 @@ describe('connected designs the greedy orders left unbuilt', () => {
     planDocOf(r.header, r.log).motions.filter((m) => m.type === 'place').map((m) => (m as { cell: Cell }).cell.join(','));
 
   it('builds a 10-cell design whose every order strands the robot on its top by backtracking, and the plan verifies', () => {
-    // Random design 4 of bench/stuck-fuzz: a two-wide column with a ledge; every order placed [6,1,2]
+    // Found by a fuzz of random connected designs: a two-wide column with a ledge; every order placed [6,1,2]
     // while [7,1,1] was still missing, and the robot found no way down from there.
     const target: Cell[] = [[6, 1, 0], [7, 1, 0], [6, 1, 1], [6, 0, 1], [6, 0, 0], [6, 1, 2], [5, 0, 1], [6, 0, 2], [7, 0, 2], [7, 1, 1]];
     const s = onPads(target);
@@ -91,7 +91,7 @@ describe('connected designs the greedy orders left unbuilt', () => {
   });
 
   it('stops backtracking at its budget: a build no attempt completes stays stuck, with the attempts counted', () => {
-    // Random design 1 of bench/stuck-fuzz: 27 cells that the exact search proves impossible from this
+    // Found by the same fuzz: 27 cells that the exact search proves impossible from this
     // pad (no rule says so; tests/plan/exact.ts), so every attempt dead-ends.
     const target: Cell[] = [[1, 3, 0], [1, 3, 1], [1, 3, 2], [1, 2, 2], [1, 2, 3], [1, 3, 3], [1, 4, 2], [2, 3, 3], [2, 4, 2], [2, 2, 3], [2, 4, 3], [1, 4, 1],
       [2, 2, 4], [1, 2, 1], [1, 2, 0], [0, 4, 1], [2, 2, 5], [1, 4, 0], [2, 4, 0], [0, 2, 0], [1, 2, 4], [0, 2, 1], [2, 4, 1], [0, 2, 3], [2, 2, 2], [1, 4, 3], [1, 3, 4]];
@@ -111,7 +111,7 @@ describe('connected designs the greedy orders left unbuilt', () => {
   });
 
   it('builds the column over the station\'s supply last, so that no pick sweeps through a voxel, and the plan verifies', () => {
-    // Random design 14 of bench/stuck-fuzz: [5,3,1] to [5,3,3] stand on the supply cell [5,3,0]. The
+    // Found by the same fuzz: [5,3,1] to [5,3,3] stand on the supply cell [5,3,0]. The
     // planner used to place them early and go on picking from the pose it had, through [5,3,1] (rule 5).
     const target: Cell[] = [[7, 0, 0], [7, 0, 1], [7, 1, 0], [6, 0, 0], [6, 1, 0], [6, 0, 1], [7, 1, 1], [7, 1, 2], [6, 2, 0], [7, 1, 3], [6, 1, 1], [6, 1, 3],
       [6, 0, 2], [6, 3, 0], [7, 2, 1], [7, 1, 4], [7, 2, 2], [7, 0, 3], [7, 3, 0], [7, 2, 3], [7, 2, 4], [6, 2, 1], [6, 2, 2], [7, 0, 2], [7, 0, 4],
