@@ -12,7 +12,7 @@ import { planProblems } from './helpers.ts';
  * ff1.vox is unbuildable as drawn (tests/plan/stuck.test.ts, docs/planning.md "Stuck designs"): the
  * growth rule says so, so `addSupports` adds supports, and with them the planner for `robots` (the
  * single-robot one for 1) must complete it with a plan that verifies. Minutes of CPU (a 10 254-voxel
- * build, 6 and 2.5 minutes at load 12), so one test file per robot count: they run side by side.
+ * build: 6 and 2.5 minutes alone at load 12), so one test file per robot count: they run side by side.
  */
 export function buildsFf1WithSupports(robots: number): void {
   const target = structureFromVox(readVox(readFileSync('tests/fixtures/vox/ff1.vox'))).voxels;
