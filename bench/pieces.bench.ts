@@ -1,5 +1,5 @@
 // Designs in pieces (docs/planning.md, "Buildability", the start rule, and "Supports", the join):
-// 1. the start rule's time (buildability.ts `startProblems`: two floods of the may world) on cubes of
+// 1. the start rule's time (buildability.ts `growthProblems` from the robot's start: the growth search of the may world) on cubes of
 //    25³ and 50³ with their default layout, beside the lower bound's;
 // 2. a fuzz: 40 random sparse designs (up to 40 cells in an 8 × 6 × 6 box, fast-check seed 7) and 40
 //    designs of two or three blocks apart on the table (seed 8), at 1 robot × 4 stations, 4 × 4 and
@@ -41,15 +41,15 @@ export default async function (): Promise<void> {
   const { lowerBound } = await load<Bounds>('plan/bounds.ts');
   console.log(`root ${root}; load average ${loadavg().map((l) => l.toFixed(2)).join(' ')}`);
 
-  if (build.startProblems) {
-    console.log('cube  voxels  start rule wall_ms / cpu_ms  lower bound wall_ms / cpu_ms');
+  if (build.growthProblems) {
+    console.log('cube  voxels  growth rule wall_ms / cpu_ms  lower bound wall_ms / cpu_ms');
     for (const n of [25, 50]) {
       const doc = shapeFromSpec(`cube:${n}`, { maxVoxels: 1_000_000 });
       const lay = defaultLayout(doc.voxels, 1, 1, true);
       const inp = { target: doc.voxels, seed: lay.seed, stations: lay.stations, gravity: true };
       let t0 = performance.now();
       let named = -1;
-      const cs = cpuMs(() => { named = build.startProblems!({ ...inp, starts: lay.robots.map((r) => r.start) })!.length; });
+      const cs = cpuMs(() => { named = build.growthProblems!(inp, lay.robots.map((r) => r.start))!.length; });
       const ws = performance.now() - t0;
       t0 = performance.now();
       const cb = cpuMs(() => lowerBound({ target: doc.voxels, seed: lay.seed, supplies: lay.stations.map((s) => s.supply), gravity: true, robots: 1, moveS: 10, pickS: 10, placeS: 10 }));

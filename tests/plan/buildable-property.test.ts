@@ -1,5 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
+import { growthUnplaceable } from '../../src/core/plan/bounds.ts';
 import { checkBuildability } from '../../src/core/plan/buildability.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
@@ -31,17 +32,18 @@ const FOUND: Cell[][] = [
 ];
 
 describe('buildability against the planners', () => {
-  it('never calls a build unbuildable that the multi-robot planner completes with one robot, the multi-robot planner refuses exactly what the static rules refuse, and the single-robot plans verify', () => {
+  it('never calls a build unbuildable (the growth rule included) that the multi-robot planner completes with one robot, the multi-robot planner refuses what the static rules refuse and, of the rest, only what the growth rule from where its robot starts refuses, and the single-robot plans verify', () => {
     const seen = { complete: 0, unbuildable: 0, singleOk: 0 };
     fc.assert(fc.property(structures, (target) => {
       const s = spec(target);
       const stat = checkBuildability(s);
-      // The multi-robot planner refuses what the static rules refuse, with their reasons, and plans the rest.
+      // The multi-robot planner refuses what the static rules refuse, with their reasons, then what the
+      // growth rule from its robot's start refuses, and plans the rest.
       let multi: ReturnType<typeof planMulti> | null = null;
       try { multi = planMulti(s, { robots: 1, maxMs: 5_000 }); } catch (e) {
         expect(e).toBeInstanceOf(RangeError);
-        expect(stat.ok).toBe(false);
-        expect((e as Error).message).toContain(stat.problems[0].message);
+        if (stat.ok) expect((e as Error).message).toMatch(/^unbuildable: unreachable: \d+ of \d+ cells can be placed by no plan: no pose that places them can be reached from where the robot starts/);
+        else expect((e as Error).message).toContain(stat.problems[0].message);
       }
       if (multi !== null) expect(stat.ok).toBe(true);
       const built = multi !== null && multi.report.status === 'complete' && planProblems(planDocOf(multi.header, multi.log)).length === 0;
@@ -54,6 +56,11 @@ describe('buildability against the planners', () => {
       if (!built) return;
       seen.complete++;
       expect(stat.problems).toEqual([]);
+      // Nor does the growth rule (bounds.ts growthUnplaceable), from any station or from where the plan's
+      // robot starts, which a complete plan disproves.
+      const supplies = s.stations.map((st) => st.supply);
+      expect(growthUnplaceable({ target, seed: s.seed, supplies, gravity: true })).toEqual([]);
+      expect(growthUnplaceable({ target, seed: s.seed, supplies, gravity: true }, multi!.header.robots.map((r) => r.start))).toEqual([]);
       expect(single.status, single.problems.map((p) => p.message).join('; ')).not.toBe('unbuildable');
     }), { numRuns: 40, seed: 20261212, examples: FOUND.map((t) => [t]) });
     // The property was exercised both ways.

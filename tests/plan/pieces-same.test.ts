@@ -1,9 +1,9 @@
-// The start rule (buildability.ts `startProblems`) changes nothing where it names no cell: the same
+// The growth rule from the robots' starts (buildability.ts `growthProblems`) changes nothing where it names no cell: the same
 // motions with it as with it switched off. Its own file: switching it off replaces the module for
 // every importer (the planners), which would change the other tests.
 import fc from 'fast-check';
 import { describe, expect, it, vi } from 'vitest';
-import { checkBuildability, startProblems } from '../../src/core/plan/buildability.ts';
+import { checkBuildability, growthProblems } from '../../src/core/plan/buildability.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
@@ -13,7 +13,7 @@ import { planProblems } from './helpers.ts';
 const rule = vi.hoisted(() => ({ off: false, calls: 0 }));
 vi.mock('../../src/core/plan/buildability.ts', async (importOriginal) => {
   const real = await importOriginal<typeof import('../../src/core/plan/buildability.ts')>();
-  return { ...real, startProblems: (...a: Parameters<typeof real.startProblems>) => { rule.calls++; return rule.off ? [] : real.startProblems(...a); } };
+  return { ...real, growthProblems: (...a: Parameters<typeof real.growthProblems>) => { rule.calls++; return rule.off ? [] : real.growthProblems(...a); } };
 });
 
 /** The plan's motions and status with the start rule on, then off. */
@@ -41,7 +41,7 @@ describe('the start rule where it names no cell', () => {
       const target: Cell[] = [...height].flatMap(([k, h]) => { const [cx, cy] = k.split(',').map(Number); return Array.from({ length: h }, (_, z): Cell => [cx, cy, z]); });
       const lay = defaultLayout(target, 1, 1, true);
       const spec = { pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations };
-      if (!checkBuildability(spec).ok || startProblems({ ...spec, starts: lay.robots.map((r) => r.start) })!.length) return;
+      if (!checkBuildability(spec).ok || growthProblems(spec, lay.robots.map((r) => r.start))!.length) return;
       compared++;
       const calls = rule.calls;
       const [single, singleOff] = both(() => simulateSingle(spec, { maxMs: 10_000 }), (r) => ({ status: r.status, motions: planDocOf(r.header, r.log).motions }));

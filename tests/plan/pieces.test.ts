@@ -1,8 +1,8 @@
-// Designs in pieces: the start rule (buildability.ts `startProblems`), both planners refusing at once what
+// Designs in pieces: the growth rule from the robots' starts (buildability.ts `growthProblems`), both planners refusing at once what
 // no robot can reach from its start, and supports that join the pieces for the robots there are.
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { checkBuildability, startProblems, type BuildProblem } from '../../src/core/plan/buildability.ts';
+import { checkBuildability, growthProblems, type BuildProblem } from '../../src/core/plan/buildability.ts';
 import { defaultLayout } from '../../src/core/plan/multi/layout.ts';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, parsePlan, type Cell } from '../../src/core/plan/planfile.ts';
@@ -114,7 +114,7 @@ describe('designs in pieces', () => {
       const target: Cell[] = cols.flatMap(([x, y, h]) => Array.from({ length: h }, (_, z): Cell => [x, y, z]));
       const lay = defaultLayout(target, stations, 1, true);
       const start = lay.robots[0].start;
-      const far = startProblems({ target, seed: lay.seed, stations: lay.stations, gravity: true, starts: [start] })!;
+      const far = growthProblems({ target, seed: lay.seed, stations: lay.stations, gravity: true }, [start])!;
       if (far.length === 0) return;
       named++;
       const exact = optimalSingle({ target, seed: lay.seed, stations: lay.stations, gravity: true, start, maxStates: 200_000, maxMs: 5_000 });

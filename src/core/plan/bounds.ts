@@ -186,16 +186,20 @@ export interface MaySearches {
   queue: Int32Array; buf: Int32Array;
 }
 
-/** The may world of a build without its searches (maySearches, unplaceableFromStarts). */
+/** The may world of a build without its searches (maySearches, growthUnplaceable). */
 type MayWorld = Omit<MaySearches, 'out' | 'back' | 'poses'>;
 
-/** Builds the may world (module comment): the cells, the move and reach tables, the pick poses and the scratch. */
-function mayWorld(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>): MayWorld {
+/**
+ * Builds the may world (module comment): the cells (seed cells MAY_VOXEL, target cells MAY_VOXEL |
+ * MAY_EMPTY, or only MAY_EMPTY with `unbuilt`, for growthUnplaceable; blocked cells neither; the rest
+ * MAY_EMPTY), the move and reach tables, the pick poses and the scratch.
+ */
+function mayWorld(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, unbuilt = false): MayWorld {
   const occ = Occupancy.around([...inp.seed, ...inp.target], { gravity: inp.gravity, blocked: inp.supplies });
   const may = new Uint8Array(occ.cells.length);
   for (let i = 0; i < may.length; i++) may[i] = occ.cells[i] === VOXEL ? MAY_VOXEL : occ.cells[i] === BLOCKED ? 0 : MAY_EMPTY;
   const tIdx = inp.target.map((c) => occ.index(c[0], c[1], c[2]));
-  for (const i of tIdx) if (may[i] === MAY_VOXEL) may[i] = MAY_VOXEL | MAY_EMPTY;
+  for (const i of tIdx) if (may[i] & MAY_VOXEL) may[i] = unbuilt ? MAY_EMPTY : MAY_VOXEL | MAY_EMPTY;
   for (const c of inp.seed) may[occ.index(c[0], c[1], c[2])] = MAY_VOXEL;
 
   const table = new MoveTable(occ), geo = new ReachTable(occ);
@@ -220,28 +224,83 @@ export function maySearches(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies'
   return { ...w, out, back, poses };
 }
 
+/** growthUnplaceable's marks on a pose: reached by a robot walking from its start; reached after a pick. */
+const WALKED = 1, PICKED = 2;
+
 /**
- * The target indices that no robot starting at `starts` can ever place, in target order
- * (docs/planning.md, "Buildability", the start rule): two searches of the may world, one from the starts,
- * then one from the pick poses the first reached; a cell none of whose placing poses the second reaches
- * is named. Every move of any plan is a may-world edge and every place follows a pick by the same
- * robot, so no plan with these starts, in any order and with any number of robots helping, places a
- * named cell. Every target index when no start lies in the box (or `starts` is empty). Time and memory:
- * two floods over the padded box (docs/planning.md has the figures at 25³ and 50³); `stop`, asked
- * every FLOOD_BATCH poses (a planner's time budget), ends them early: null, nothing decided.
+ * The growth rule (buildability.ts, docs/planning.md "Buildability"): the target indices, in target
+ * order, that no plan can place because no robot can ever get to a pose that places them, with a voxel
+ * counted only once it can be placed. The search runs in the may world with every target cell unbuilt
+ * and grows it: a target cell in reach of a pose reached after a pick becomes one that may hold a
+ * voxel, and the reached poses whose moves read it are expanded again (MoveTable.touching), until
+ * nothing more grows. With `starts`, the robots walk from there (a pose marked WALKED), and a pick pose
+ * they reach is where a robot may pick (PICKED from there on); without, every pick pose is (the rule
+ * for a design whose robots are not placed yet).
+ *
+ * Every move of a real plan needs voxels that are there at that moment, that is seed cells and cells
+ * placed before, and empty cells that are empty then; every place follows a pick by the same robot. By
+ * induction over the plan's motions (all robots' in time order) every pose a robot stands in is marked
+ * WALKED, every pose after its first pick PICKED, and every cell it places has grown, so a cell that
+ * never grows is placed by no plan from these starts (any order, any number of robots). It names a
+ * piece of the design that no robot's pad touches (robots walk only on voxels) and a lattice of one-wide
+ * rods whose posts stand one voxel high, where every pose on a wall needs a voxel over a post (the
+ * corner moves need two voxels of wall), so that nothing above the posts can ever be reached
+ * (tests/fixtures/vox/ff1.vox: 1 553 of its 1 728 cells). Weaker in what it leaves out (no column
+ * rule, no sweeps, a placement need not touch the structure), so it is a proof, not a plan. Every
+ * target index when `starts` is given and none lies in the box. Linear in the box, plus one
+ * re-expansion of the reached poses round each grown cell; `stop`, asked every FLOOD_BATCH poses
+ * expanded (a planner's time budget), ends it early: null, nothing decided.
  */
-export function unplaceableFromStarts(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, starts: readonly Pose[], stop?: () => boolean): number[] | null {
-  const w = mayWorld(inp);
-  const { occ, may, table, geo, queue, buf, tIdx } = w;
-  const reached = new Int32Array(queue.length);
-  const from: number[] = [];
-  for (const p of starts) { const id = poseToId(occ, p); if (id >= 0) from.push(id); }
-  if (flood(from, reached, queue, buf, may, table, geo, false, undefined, undefined, stop) < 0) return null;
-  const picks = w.pick.filter((p) => reached[p] !== UNSEEN);
-  reached.fill(UNSEEN);
-  if (flood(picks, reached, queue, buf, may, table, geo, false, undefined, undefined, stop) < 0) return null;
-  const never: number[] = [], best = new Float64Array(4);
-  for (let t = 0; t < tIdx.length; t++) if (bestPlacing(tIdx[t], reached, reached, geo, may.length, undefined, best)[2] < 0) never.push(t);
+export function growthUnplaceable(inp: Pick<BoundInput, 'target' | 'seed' | 'supplies' | 'gravity'>, starts?: readonly Pose[], stop?: () => boolean): number[] | null {
+  const n = inp.target.length;
+  if (n === 0) return [];
+  const { occ, may, tIdx, table, geo, buf } = mayWorld(inp, true);
+  const targetAt = new Int32Array(may.length).fill(-1);
+  tIdx.forEach((c, t) => { targetAt[c] = t; });
+  const grown = new Uint8Array(n), reached = new Uint8Array(may.length * NO);
+  const touchFrom = new Int32Array(table.touchCount), touchMoves = new Uint16Array(table.touchCount), touchStands = new Uint8Array(table.touchCount);
+  const supplyIdx = inp.supplies.map((s) => occ.index(s[0], s[1], s[2]));
+  const reachToBack = geo.reachToBack, NR = REACH.length;
+  // A stack of poses to expand: a pose each time its marks grow, and again when a cell its moves read grows.
+  let stack = new Int32Array(1024), top = 0;
+  const push = (id: number): void => {
+    if (top === stack.length) { const s = new Int32Array(2 * top); s.set(stack); stack = s; }
+    stack[top++] = id;
+  };
+  let changed = false;
+  const mark = (id: number, marks: number): void => {
+    if ((reached[id] | marks) === reached[id]) return;
+    reached[id] |= marks; push(id); changed = true;
+  };
+  if (starts) for (const p of starts) { const id = poseToId(occ, p); if (id >= 0) mark(id, WALKED); }
+  let left = n, expanded = 0;
+  do {
+    changed = false;
+    // Pick poses as the world stands now (a pad's pose may need a grown voxel), where a robot can be.
+    for (const s of supplyIdx) {
+      const k = geo.posesMayReachInto(may, s, buf);
+      for (let i = 0; i < k; i++) if (!starts || reached[buf[i]] & WALKED) mark(buf[i], WALKED | PICKED);
+    }
+    while (top > 0 && left > 0) {
+      if ((++expanded & (FLOOD_BATCH - 1)) === 0 && stop?.()) return null;
+      const u = stack[--top], marks = reached[u];
+      if (marks & PICKED) {
+        const o = u % NO, back = (u - o) / NO;
+        for (let k = 0; k < NR; k++) {
+          const c = back - reachToBack[o * NR + k];
+          const t = c >= 0 && c < may.length ? targetAt[c] : -1;
+          if (t < 0 || grown[t]) continue;
+          grown[t] = 1; left--; may[c] |= MAY_VOXEL; changed = true;
+          const m = table.touching(c, may.length, touchFrom, touchMoves, touchStands);
+          for (let i = 0; i < m; i++) if (reached[touchFrom[i]]) push(touchFrom[i]);
+        }
+      }
+      const k = table.expandMay(may, u, buf);
+      for (let i = 0; i < k; i++) mark(buf[i], marks);
+    }
+  } while (changed && left > 0);
+  const never: number[] = [];
+  for (let t = 0; t < n; t++) if (!grown[t]) never.push(t);
   return never;
 }
 

@@ -17,14 +17,17 @@
  * in the relaxed world of the lower bound (bounds.ts: every cell that ever may hold a voxel or be empty
  * is taken as either, as each move needs; with gravity, without the moves no complete plan makes), so
  * that no plan of the robot's primitives, in any order and with any number of robots, places them.
- * The start rule (`startProblems`, `unreachable` too), given where the robots start: cells that no
- * robot can place from there, in the same relaxed world (bounds.ts `unplaceableFromStarts`), e.g. a
- * piece of the design that no robot's pad touches, which a robot, walking only on voxels, never reaches.
+ * The growth rule (`growthProblems`, `unreachable` too): cells that no pose can place when a voxel counts
+ * only once it can be placed (bounds.ts `growthUnplaceable`). The reach rule's world has every voxel
+ * there, so it lets the robot climb on what cannot be built before the climb (a lattice of one-wide rods
+ * on one-voxel posts: nothing above the posts). Given where the robots start (the planners, before any
+ * search), it also names the cells no robot can get to from there, e.g. a piece of the design that no
+ * robot's pad touches, which a robot, walking only on voxels, never reaches.
  * These rules are proofs: a build they pass may still defeat a planner's order, which the planner then
  * reports as stuck (simulate.ts, with the same `BuildProblem` shape: `no-place-pose`, `unreachable` as
  * the structure stood when it stopped), never as unbuildable.
  */
-import { lowerBound, unplaceableFromStarts } from './bounds.ts';
+import { growthUnplaceable, lowerBound } from './bounds.ts';
 import type { Cell, Pose, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
 
@@ -51,38 +54,42 @@ export function reachProblems(target: readonly Cell[], unplaceable: readonly num
   return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: no pose that places them can be reached from a station, whatever is built when: ${fmtCells(cells)}` }];
 }
 
-/** Cells the start rule's message lists before "and N more": the reason is one line. */
+/** Cells a planner's refusal (growthProblems with starts) lists before "and N more": the reason is one line. */
 const START_CELLS_SHOWN = 5;
 
 /**
- * The start rule (module comment): one `unreachable` problem naming the cells no robot can place from
- * `starts` (every cell when there is no start), with what to do; none when every cell can be. Two
- * searches of the may world (bounds.ts); null when `stop` (a time budget, asked every FLOOD_BATCH
- * poses) ended them first. Throws nothing for bad geometry: run the static rules first.
+ * The growth rule (module comment): one `unreachable` problem naming the cells no plan can place, none
+ * when every cell can be; null when `stop` (a time budget, asked every FLOOD_BATCH poses) ended the
+ * search first. With `starts`, where a planner's robots start, the line says so and what to do; without
+ * (a design whose robots are not placed yet), the robots may pick at any station. Throws nothing for
+ * bad geometry: run the static rules first.
  */
-export function startProblems(input: BuildabilityInput & { starts: readonly Pose[] }, stop?: () => boolean): BuildProblem[] | null {
+export function growthProblems(input: BuildabilityInput, starts?: readonly Pose[], stop?: () => boolean): BuildProblem[] | null {
   const { target, seed, gravity } = input;
-  if (target.length === 0) return [];
-  const never = unplaceableFromStarts({ target, seed, supplies: input.stations.map((s) => s.supply), gravity }, input.starts, stop);
+  const never = growthUnplaceable({ target, seed, supplies: input.stations.map((s) => s.supply), gravity }, starts, stop);
   if (never === null) return null;
   if (never.length === 0) return [];
   const cells = never.map((t) => target[t]);
-  const who = input.starts.length === 1 ? 'the robot starts' : `the ${input.starts.length} robots start`;
+  if (!starts) return [{ rule: 'unreachable', cells, message: `${cells.length} cells can be placed by no plan: the robot cannot climb to a pose that places them on what can be built before them (supports can give it a way up): ${fmtCells(cells)}` }];
+  const who = starts.length === 1 ? 'the robot starts' : `the ${starts.length} robots start`;
   return [{
     rule: 'unreachable', cells,
-    message: `${cells.length} of ${target.length} cells can be placed by no plan: no pose that places them can be reached from where ${who}, whatever is built when (robots walk only on voxels): ${fmtCells(cells, START_CELLS_SHOWN)}; join them with supports (--supports, the app's Add supports), add robots or put a station nearer`,
+    message: `${cells.length} of ${target.length} cells can be placed by no plan: no pose that places them can be reached from where ${who}, walking on what can be built before them (robots walk only on voxels): ${fmtCells(cells, START_CELLS_SHOWN)}; join them with supports (--supports, the app's Add supports), add robots or put a station nearer`,
   }];
 }
 
 /**
  * Every rule above: the static ones and, when they all hold, the reach rule (one lower bound's searches:
- * 0.2 s of CPU at 25³). Empty when the design is buildable. Throws RangeError without a station.
+ * 0.2 s of CPU at 25³), then the growth rule (0.15 s of CPU at 25³). Empty when the design is
+ * buildable. Throws RangeError without a station.
  */
 export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
   const stat = checkBuildability(input).problems;
   if (stat.length || input.target.length === 0) return stat;
   const { target, seed, gravity } = input;
-  return reachProblems(target, lowerBound({ target, seed, supplies: input.stations.map((s) => s.supply), gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
+  const supplies = input.stations.map((s) => s.supply);
+  const reach = reachProblems(target, lowerBound({ target, seed, supplies, gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
+  return reach.length ? reach : growthProblems(input)!;
 }
 
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */

@@ -1,9 +1,9 @@
 /**
  * Sacrificial supports (docs/planning.md, "Supports"): extra voxels that make a design pass every
- * buildability rule of buildability.ts (the reach rule and, from where the robots start, the start rule
+ * buildability rule of buildability.ts (the reach rule and the growth rule, from where the robots start too
  * included), so that a planner can build it. Every original voxel is kept; the added ones are built like
  * the others and taken away by hand afterwards. A design that already passes every rule gets nothing (so
- * supports of supports add nothing); one that passes all but the start rule (pieces that no robot's pad
+ * supports of supports add nothing); one that passes all but the growth rule from the robots' starts (pieces that no robot's pad
  * touches) gets step 4 alone.
  *
  * Strategy (with gravity), each step a simple rule, the rules themselves the final check:
@@ -26,14 +26,14 @@
  *    each island to its nearest pad, and pads do not touch), the shortest strip two cells wide on the
  *    table joins another piece to the first. A robot walks only on voxels: from its pad it never reaches
  *    a piece that nothing joins, so one robot at several stations built one tower of two.
- * 5. **Check**: the static rules, the reach rule and the start rule on the result; whatever fails is returned as
+ * 5. **Check**: the static rules, the reach rule and the growth rule (from the robots' starts) on the result; whatever fails is returned as
  *    `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
  * The seed and stations are the design's own, or, when it has none, the planners' default layout
  * (multi/layout.ts, one station and robot unless asked for more) of the filled design, returned so that a plan uses the same. What no
  * support fixes is `cannot` at once: cells below the table, on the seed or a supply, right under a seed
  * voxel. Limits: `maxAdded` cells in all; nothing loops (each step is one pass).
  */
-import { buildabilityProblems, fmtCells, startProblems, type BuildProblem } from './buildability.ts';
+import { buildabilityProblems, fmtCells, growthProblems, type BuildProblem } from './buildability.ts';
 import { defaultLayout, placeRobots } from './multi/layout.ts';
 import type { Cell, Pose, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
@@ -51,7 +51,7 @@ export interface SupportOptions {
   maxAdded?: number;
   /**
    * For a design without its own seed and stations: the default layout's stations (1–4) and robots
-   * (default 1 and 1); the robots also say how many start on a design's own seed for the start rule
+   * (default 1 and 1); the robots also say how many start on a design's own seed for the growth rule from their starts
    * (placed as the planners place them).
    */
   stations?: number;
@@ -311,16 +311,16 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   let starts: Pose[] = [];
   const lay = (cells: readonly Cell[]): void => { const l = layout(cells); ({ seed, stations } = l); starts = l.robots.map((r) => r.start); };
   /**
-   * The start rule on `cells` (buildability.ts), from where the robots start: the default layout's
+   * The growth rule on `cells` (buildability.ts) from where the robots start: the default layout's
    * starts, or the robots placed on the design's own seed as the planners place them (none checked
    * when it has no room for them: the planners then lay out pads).
    */
   const unreached = (cells: readonly Cell[]): BuildProblem[] => {
     let from: readonly Pose[] = starts;
     if (own) { const placed = placeRobots(seed, cells, stations, robots, input.gravity); if (typeof placed === 'string') return []; from = placed.map((r) => r.start); }
-    return startProblems({ target: cells, seed, stations, gravity: input.gravity, starts: from }) ?? [];
+    return growthProblems({ target: cells, seed, stations, gravity: input.gravity }, from) ?? [];
   };
-  /** Every rule, the start rule last. */
+  /** Every rule, the growth rule from the robots' starts last. */
   const checkAll = (cells: readonly Cell[]): BuildProblem[] => { const p = check(cells); return p.length ? p : unreached(cells); };
   if (!own) lay(original);
   const idx: number[] = [];

@@ -1,7 +1,7 @@
 import type { Vec3 } from '../../lattice/faces.ts';
 import { boundsOf, type Bounds } from '../../lattice/grid.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
-import { checkBuildability, reachProblems, startProblems, type BuildProblem } from '../buildability.ts';
+import { checkBuildability, growthProblems, reachProblems, type BuildProblem } from '../buildability.ts';
 import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
 import { sequenceOf, type Sequence, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
@@ -418,10 +418,10 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
   if (!built.ok) throw unbuildable(built.problems);
   const now = opts.now ?? (() => performance.now());
   const startMs = now(), endMs = startMs + (opts.maxMs ?? 60_000);
-  // Then the start rule: cells no robot can place from where the robots start (a piece of the design
-  // that nothing joins to a robot's pad), before any search spends the budget on them; within the
-  // budget (cut short, the schedule stops at once for the time).
-  const far = startProblems({ target: spec.target, seed, stations, gravity: spec.gravity, starts: robots.map((r) => r.start) }, () => now() > endMs);
+  // Then the growth rule from where the robots start: cells no robot can place from there (a piece of
+  // the design that nothing joins to a robot's pad, a floor nobody can climb from), before any search
+  // spends the budget on them; within the budget (cut short, the schedule stops at once for the time).
+  const far = growthProblems({ target: spec.target, seed, stations, gravity: spec.gravity }, robots.map((r) => r.start), () => now() > endMs);
   if (far?.length) throw unbuildable(far);
   const scheduling: Scheduling = { sequence: opts.sequence, strategy: opts.strategy, maxExpansions: opts.maxExpansions, timing: opts.timing ?? {} };
   const S = stations.length;
@@ -492,7 +492,8 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   let reason = stuck > 0 && res.status !== 'complete'
     ? `${res.reason}; ${stuck} target cells have no rank (unsupported or disconnected)` : res.reason;
   if (counted >= 0) reason += '; lower bound by counting picks and places only (no time left for its pose searches)';
-  // The reach rule (buildability.ts), from the bound's searches: cells no plan can place, as one robot's plan says.
+  // The reach rule (buildability.ts), from the bound's searches: cells no plan can place, as one robot's plan says
+  // (the growth rule ran before the schedule).
   else if (res.status !== 'complete' && 'unplaceable' in bound) for (const p of reachProblems(spec.target, bound.unplaceable)) reason += `; unbuildable: ${p.message}`;
   if (res.status !== 'complete' && actives.length > 1) reason += `; tried with ${actives.join(', ')} robots building in turn`;
   const report: MultiReport = {
@@ -564,7 +565,7 @@ function mergeRegions(whole: Build, jobs: readonly RegionJob[], results: readonl
  * the regions planned one after another here; `src/cli/plan-workers.ts` plans them on worker threads
  * with the same result. Never throws for a structure it cannot finish: the report's status and reason
  * say where it stopped, and the plan up to there is valid. Throws RangeError for malformed input (no
- * robots, more than 4 default stations, or pads for more than 4 stations), for a build the static buildability rules or the start rule
+ * robots, more than 4 default stations, or pads for more than 4 stations), for a build the static buildability rules or the growth rule from the robots' starts
  * refuse ("unbuildable: …", buildability.ts; the error's `problems` name the cells) and for a seed without room for every robot unless `padsWhenSeedTooSmall`.
  */
 export function planMulti(spec: BuildSpec, opts: MultiOptions): MultiPlan {
