@@ -16,6 +16,7 @@ import { RadioHost, type RadioHostOptions } from './radio-host.ts';
 import { PlanRun } from './plan-run.ts';
 import { PlanChecker, type CheckOutcome, type PlanCheckerOptions } from './plan-check.ts';
 import type { PlanRead } from './plan-motions.ts';
+import { HandMoves } from './hand-moves.ts';
 import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
 
@@ -52,6 +53,8 @@ export interface BridgeOptions {
   planCheck?: PlanCheckerOptions;
   /** Server name in `hello`. */
   name?: string;
+  /** Hand moves kept per robot since its last run (hand-moves.ts; default HAND_MOVES_KEPT). */
+  handMovesKept?: number;
 }
 
 interface Client {
@@ -99,7 +102,8 @@ export class Bridge {
   private readonly wss: WebSocketServer;
   private readonly clients = new Set<Client>();
   private readonly streams = new Map<TelemetryOp, number>();
-  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio' | 'planCheck'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
+  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio' | 'planCheck' | 'handMovesKept'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
+  private readonly hand: HandMoves;
   private heartbeat: NodeJS.Timeout | null = null;
   private run: PlanRun | null = null;
   private runs = 0;
@@ -113,6 +117,7 @@ export class Bridge {
     };
     this.radio = new RadioHost(options.link, options.radio);
     this.checker = new PlanChecker(options.planCheck);
+    this.hand = new HandMoves(options.handMovesKept);
     const serveApp = options.appDir ? staticFiles(options.appDir) : null;
     this.http = createServer((req, res) => {
       if (serveApp) { void serveApp(req, res); return; }
@@ -224,7 +229,7 @@ export class Bridge {
     ws.on('message', (data, isBinary) => this.message(c, data, isBinary));
     this.send(c, {
       op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
-      capabilities: ['motion', 'run', 'pause', 'resume', 'estop', 'release', 'status', 'sensor', 'progress'],
+      capabilities: ['motion', 'run', 'pause', 'resume', 'estop', 'release', 'status', 'sensor', 'progress', 'hand'],
       limits: { maxMessageBytes: this.opts.maxMessageBytes, maxQueue: this.radio.maxQueue },
       link: this.radio.link.status(), robots: this.radio.robots(),
     });
@@ -323,17 +328,28 @@ export class Bridge {
         return;
       case 'ping': this.send(c, { op: 'pong', id: msg.id, time: Date.now() }); return;
       case 'status':
-        this.send(c, { op: 'status', id: msg.id, link: this.radio.link.status(), robots: this.radio.robots(), run: this.run?.status() ?? null });
+        this.send(c, { op: 'status', id: msg.id, link: this.radio.link.status(), robots: this.radio.robots(), run: this.run?.status() ?? null, hand: this.hand.status() });
         return;
       case 'motion': {
         if (this.run?.active && this.run.uses(msg.robot)) { this.error(c, msg.id, 'run_active', `robot ${msg.robot} is executing ${this.run.id}`); return; }
         try { decodeMotion(msg.motion); } catch (e) { this.error(c, msg.id, 'bad_message', `motion: ${(e as Error).message}`); return; }
         const robot = msg.robot;
-        // `accepted` says how long the robot should take, so that a client can animate the motion (its view of a hand-sent primitive).
-        void this.radio.send(robot, msg.motion, (stage, seq) => this.send(c, {
-          op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}), ...(stage === 'accepted' ? { expected_ms: this.radio.expectedMs(msg.motion) } : {}),
-        }))
-          .then((r) => (r.ok ? done({ robot, seq: r.seq }) : this.error(c, msg.id, r.code, r.message)));
+        // Once the robot accepts it, every client hears of it (`hand` events), so that every view moves the
+        // robot; its sender's `accepted` says how long it should take too (older clients follow that).
+        let settle: ReturnType<HandMoves['accepted']>['settle'] | null = null;
+        void this.radio.send(robot, msg.motion, (stage, seq) => {
+          const expected_ms = stage === 'accepted' ? this.radio.expectedMs(msg.motion) : undefined;
+          this.send(c, { op: 'ack', id: msg.id, stage, robot, ...(seq ? { seq } : {}), ...(expected_ms !== undefined ? { expected_ms } : {}) });
+          if (expected_ms !== undefined && !settle) {
+            const h = this.hand.accepted(robot, msg.motion, expected_ms);
+            settle = h.settle;
+            this.broadcast(h.event);
+          }
+        })
+          .then((r) => {
+            if (settle) this.broadcast(settle(r.ok ? { sensors: r.sensors } : { code: r.code, message: r.message }));
+            if (r.ok) done({ robot, seq: r.seq }); else this.error(c, msg.id, r.code, r.message);
+          });
         return;
       }
       case 'run': this.checkRun(c, msg, frame); return;
@@ -435,8 +451,11 @@ export class Bridge {
     const missing = [...plan.robots.keys()].filter((r) => !known.has(r));
     if (missing.length) { this.error(c, msg.id, 'unknown_robot', `robots ${missing.join(', ')} have not answered on the radio`); return; }
     if (this.radio.link.status().state !== 'open') { this.error(c, msg.id, 'link_down', `radio link is ${this.radio.link.status().state}`); return; }
+    const id = `run-${++this.runs}`;
+    // Its robots go where its plan says: what they were told by hand before no longer says where they are.
+    this.hand.runStarted(id, plan.robots.keys());
     const run = new PlanRun(this.radio, plan.robots, {
-      run: `run-${++this.runs}`, plan: plan.plan, retries: msg.retries ?? this.opts.retries, ...(msg.start ? { start: msg.start } : {}),
+      run: id, plan: plan.plan, retries: msg.retries ?? this.opts.retries, ...(msg.start ? { start: msg.start } : {}),
       onProgress: (e) => this.broadcast({ op: 'progress', ...e }),
       onStatus: (s) => this.broadcast({ op: 'run', ...s }),
     });

@@ -20,9 +20,9 @@ export interface RadioHostOptions {
   maxQueue?: number;
 }
 
-/** How a motion ended. */
+/** How a motion ended (done: with the four foot sensors the robot reported at its end). */
 export type MotionResult =
-  | { ok: true; robot: string; seq: number }
+  | { ok: true; robot: string; seq: number; sensors: Sensors }
   | { ok: false; robot: string; seq: number; code: ErrorCode; message: string };
 
 interface Pending {
@@ -215,7 +215,7 @@ export class RadioHost extends EventEmitter {
         this.settle(c, { ok: false, robot: c.robot, seq: f.seq, code: 'seat', message: `robot ${c.robot} reported done but foot ${p.foot} is not seated on both sensors` });
       } else {
         c.sensors = p.sensors;
-        this.settle(c, { ok: true, robot: c.robot, seq: f.seq });
+        this.settle(c, { ok: true, robot: c.robot, seq: f.seq, sensors: p.sensors });
       }
     } else {
       const code: ErrorCode = p.code === 'SEAT' ? 'seat' : p.code === 'STOPPED' ? 'stopped' : p.code === 'BUSY' ? 'busy' : 'robot_error';

@@ -2,7 +2,8 @@
  * Virtual robots that speak the radio protocol (docs/protocol.md) exactly as firmware must: de-duplicate
  * by sequence number, acknowledge, run one motion at a time with simulated servo timing, stream their
  * four tactile sensors, and report done only once both sensors of the newly placed foot are engaged.
- * Faults can be injected: lost and duplicated packets, slow replies, and a foot that fails to seat.
+ * Faults can be injected: lost and duplicated packets, slow replies, a foot that fails to seat, and a
+ * foot that reads no contact at the end of a motion.
  */
 import { BROADCAST, decodeRadio, encodeRadio, RADIO_VERSION, type Foot, type RadioError, type RadioPacket, type RobotState, type Sensors } from '../src/core/protocol/radio.ts';
 import type { LineLink } from './link.ts';
@@ -21,25 +22,31 @@ export interface VirtualFaults {
    * never seats: one tactile sensor stays open on every attempt, so the motion ends in error SEAT.
    */
   seatFail?: Record<string, number[]>;
+  /**
+   * Per robot, the motions (counted as `seatFail`) at whose end the foot that stayed put (for a motion
+   * that lands no foot, the back one) reads no contact: the motion is done (its landing foot seated), but
+   * the robot's sensors say it is not standing as it should. The foot reads none until it is moved again.
+   */
+  footOff?: Record<string, number[]>;
   /** Seed of the fault generator (deterministic runs). */
   seed?: number;
 }
 
 /**
- * Parses `--seat-fail` specs `ROBOT:COUNT` (the motion of ROBOT after COUNT completed ones never
- * seats) into `VirtualFaults.seatFail` for the virtual robots R1..R`robots`; returns a one-line error
- * for a bad spec or a robot that is not one of them (its fault would never happen, and a run relying
- * on it would pass for nothing).
+ * Parses specs `ROBOT:COUNT` of a fault flag (`--seat-fail`, `--foot-off`: the motion of ROBOT after COUNT
+ * completed ones) into per-robot counts for the virtual robots R1..R`robots`; returns a one-line error
+ * naming `flag` for a bad spec or a robot that is not one of them (its fault would never happen, and a
+ * run relying on it would pass for nothing).
  */
-export function parseSeatFail(specs: readonly string[], robots: number): { ok: true; seatFail: Record<string, number[]> } | { ok: false; error: string } {
-  const seatFail: Record<string, number[]> = {};
+export function parseRobotCounts(flag: string, specs: readonly string[], robots: number): { ok: true; counts: Record<string, number[]> } | { ok: false; error: string } {
+  const counts: Record<string, number[]> = {};
   for (const spec of specs) {
     const m = /^([A-Za-z0-9]\w{0,7}):(\d{1,9})$/.exec(spec);
-    if (!m) return { ok: false, error: `--seat-fail wants ROBOT:COUNT (e.g. R1:5), not ${JSON.stringify(spec)}` };
-    if (!/^R[1-9]\d*$/.test(m[1]) || Number(m[1].slice(1)) > robots) return { ok: false, error: `--seat-fail names ${m[1]}, but the virtual robots are R1 to R${robots}` };
-    (seatFail[m[1]] ??= []).push(Number(m[2]));
+    if (!m) return { ok: false, error: `${flag} wants ROBOT:COUNT (e.g. R1:5), not ${JSON.stringify(spec)}` };
+    if (!/^R[1-9]\d*$/.test(m[1]) || Number(m[1].slice(1)) > robots) return { ok: false, error: `${flag} names ${m[1]}, but the virtual robots are R1 to R${robots}` };
+    (counts[m[1]] ??= []).push(Number(m[2]));
   }
-  return { ok: true, seatFail };
+  return { ok: true, counts };
 }
 
 /** One motion attempt a virtual robot executed: what a test asserts "exactly once" on. */
@@ -164,6 +171,10 @@ class VirtualRobot {
   }
 
   private finish(seq: number, foot: Foot): void {
+    if (this.opts.faults?.footOff?.[this.id]?.includes(this.completed)) {
+      const off = foot === 'B' ? [2, 3] : [0, 1];
+      for (const i of off) this.setSensor(i, false);
+    }
     this.state = 'READY';
     this.completed++;
     this.outcome = { kind: 'done', foot, sensors: this.sensors };

@@ -221,9 +221,11 @@ describe('latticework serve', () => {
     expect(app).toEqual({ code: 1, lines: [expect.stringMatching(/--app \/nonexistent\/dist is not a directory/)] });
   });
 
-  it('refuses a baud rate that is not one even without --serial, and a seat fault for a virtual robot that does not exist', async () => {
+  it('refuses a baud rate that is not one even without --serial, and a seat or foot fault for a virtual robot that does not exist', async () => {
     expect(await serveFails(['--baud', 'abc', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --baud must be a whole number from 50 to 4000000, got "abc"'] });
     expect(await serveFails(['--seat-fail', 'R3:2', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --seat-fail names R3, but the virtual robots are R1 to R2'] });
     expect(await serveFails(['--virtual', '4', '--seat-fail', 'R4:1', '--seat-fail', 'X1:1', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --seat-fail names X1, but the virtual robots are R1 to R4'] });
+    expect(await serveFails(['--foot-off', 'R3:0', '--port', '70000'])).toEqual({ code: 2, lines: ['latticework: serve: --foot-off names R3, but the virtual robots are R1 to R2'] });
+    expect(await serveFails(['--serial', '/dev/null', '--foot-off', 'R1:0'])).toEqual({ code: 2, lines: ['latticework: serve: --drop, --dup, --seat-fail and --foot-off apply to virtual robots, not to --serial'] });
   });
 });

@@ -50,7 +50,7 @@ describe('the radio host and a robot that stays busy', () => {
       // Once the host has taken the robot's first A: its process gets no CPU for 300 ms.
       setImmediate(() => { const end = Date.now() + 300; while (Date.now() < end); });
     });
-    expect(await res).toEqual({ ok: true, robot: 'R1', seq: 1 });
+    expect(await res).toEqual({ ok: true, robot: 'R1', seq: 1, sensors: [true, true, true, true] });
     expect(sent.get(1)).toBe(2);
     host.dispose();
   });

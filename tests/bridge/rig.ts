@@ -2,7 +2,7 @@
 // standard rig (PTY pair + robot process + bridge), and the exactly-once assertion.
 import { afterEach, expect } from 'vitest';
 import type WebSocket from 'ws';
-import type { Bridge } from '../../server/bridge.ts';
+import type { Bridge, BridgeOptions } from '../../server/bridge.ts';
 import { motionAt, readPlanMotions } from '../../server/plan-motions.ts';
 import type { ExecutedMotion } from '../../server/virtual-robot.ts';
 import { robotsKnown, startBridge, startRobots, startSocat, tempDir, TestClient, type RobotProcess, type Socat } from './harness.ts';
@@ -23,15 +23,15 @@ export function deferrals(): Defer {
   return (fn) => { list.push(fn); };
 }
 
-/** socat PTY pair, the virtual robot process (R1..RN) on one end, an in-process bridge on the other. */
-export async function rig(defer: Defer, robotArgs: string[], robots = ['R1', 'R2']): Promise<{ socat: Socat; robots: RobotProcess; bridge: Bridge; dir: string }> {
+/** socat PTY pair, the virtual robot process (R1..RN) on one end, an in-process bridge (with `options`) on the other. */
+export async function rig(defer: Defer, robotArgs: string[], robots = ['R1', 'R2'], options: Partial<BridgeOptions> = {}): Promise<{ socat: Socat; robots: RobotProcess; bridge: Bridge; dir: string }> {
   const t = tempDir();
   defer(t.cleanup);
   const socat = await startSocat(t.dir);
   defer(() => socat.stop());
   const proc = await startRobots(socat.robot, t.dir, ['--robots', String(robots.length), ...robotArgs]);
   defer(() => proc.stop());
-  const bridge = await startBridge(socat.host);
+  const bridge = await startBridge(socat.host, options);
   defer(() => bridge.close());
   await robotsKnown(bridge, robots);
   return { socat, robots: proc, bridge, dir: t.dir };

@@ -13,7 +13,7 @@ const NOT_NUMERIC: Record<string, string[]> = {
   shape: ['--out'],
   plan: ['--shape', '--structure', '--sequence', '--split', '--gravity', '--out'],
   study: ['--sizes', '--robots', '--stations', '--strategy', '--out-dir'],
-  serve: ['--serial', '--app', '--host', '--token', '--seat-fail'],
+  serve: ['--serial', '--app', '--host', '--token', '--seat-fail', '--foot-off'],
 };
 
 /**

@@ -5,11 +5,11 @@ import { numberFlag } from '../flags.ts';
 import { Bridge } from '../../../server/bridge.ts';
 import { listSerialPorts, memoryLinkPair, SerialLink, type LineLink } from '../../../server/link.ts';
 import { defaultMotionModel } from '../../../server/motion-model.ts';
-import { parseSeatFail, VirtualRadio } from '../../../server/virtual-robot.ts';
+import { parseRobotCounts, VirtualRadio } from '../../../server/virtual-robot.ts';
 
 interface ServeFlags {
   serial?: string; baud: string; port: string; virtual?: string; app?: string; host: string; token?: string;
-  timeScale: string; ackTimeout: string; retries: string; drop?: string; dup?: string; seatFail: string[];
+  timeScale: string; ackTimeout: string; retries: string; drop?: string; dup?: string; seatFail: string[]; footOff: string[];
 }
 
 /** A fault probability: above 0.9 nothing gets through often enough to test anything. */
@@ -40,15 +40,18 @@ export function registerServe(program: Command): void {
     .option('--drop <p>', 'virtual robots: probability that a radio line is lost, 0-0.9')
     .option('--dup <p>', 'virtual robots: probability that a radio line arrives twice, 0-0.9')
     .option('--seat-fail <robot:count>', 'virtual robots: the motion of ROBOT after COUNT done never seats (repeatable)', (v: string, all: string[]) => [...all, v], [] as string[])
+    .option('--foot-off <robot:count>', 'virtual robots: at the end of the motion of ROBOT after COUNT done, the foot that stayed put reads no contact (repeatable)', (v: string, all: string[]) => [...all, v], [] as string[])
     .action(async (flags: ServeFlags) => {
       if (flags.serial !== undefined && flags.virtual !== undefined) throw new CliError('serve: give --serial or --virtual, not both', 2);
-      const faulty = flags.drop !== undefined || flags.dup !== undefined || flags.seatFail.length > 0;
-      if (flags.serial !== undefined && faulty) throw new CliError('serve: --drop, --dup and --seat-fail apply to virtual robots, not to --serial', 2);
+      const faulty = flags.drop !== undefined || flags.dup !== undefined || flags.seatFail.length > 0 || flags.footOff.length > 0;
+      if (flags.serial !== undefined && faulty) throw new CliError('serve: --drop, --dup, --seat-fail and --foot-off apply to virtual robots, not to --serial', 2);
       // Every number first, with or without --serial (a mistyped value is a mistake either way), and before
       // anything opens a port or a socket that would keep the process alive after the error.
       const n = flags.virtual === undefined ? 2 : int('virtual', flags.virtual, 1, 99);
-      const seatFails = parseSeatFail(flags.seatFail, n);
+      const seatFails = parseRobotCounts('--seat-fail', flags.seatFail, n);
       if (!seatFails.ok) throw new CliError(`serve: ${seatFails.error}`, 2);
+      const footOffs = parseRobotCounts('--foot-off', flags.footOff, n);
+      if (!footOffs.ok) throw new CliError(`serve: ${footOffs.error}`, 2);
       const baud = int('baud', flags.baud, 50, 4_000_000);
       const port = int('port', flags.port, 0, 65535);
       // Below 1/10 000 a 10 s motion takes under a millisecond, less than the radio's own timers resolve.
@@ -69,7 +72,7 @@ export function registerServe(program: Command): void {
         const pair = memoryLinkPair(`virtual:${n}`);
         link = pair.host;
         robots = new VirtualRadio(pair.robots, Array.from({ length: n }, (_, i) => `R${i + 1}`), {
-          model, timeScale, faults: { drop, dup, seatFail: seatFails.seatFail },
+          model, timeScale, faults: { drop, dup, seatFail: seatFails.counts, footOff: footOffs.counts },
         });
       }
       const bridge = new Bridge({

@@ -102,6 +102,27 @@ export const RunStatus = z.object({
 });
 export type RunStatus = z.infer<typeof RunStatus>;
 
+/**
+ * A primitive sent by hand (a `motion` request, from any client) that its robot accepted: its number among
+ * the robot's hand moves since `after` (the robot's last run, null when none since the bridge started),
+ * and what became of it: `accepted` (running; it should take `expected_ms`), `done` (with the four foot
+ * sensors the robot reported at its end), or `failed` (its error code and message).
+ */
+export const HandStage = z.enum(['accepted', 'done', 'failed']);
+const handMove = {
+  index: z.number().int().min(0), motion: MotionString, stage: HandStage, expected_ms: z.number().min(0),
+  sensors: SensorsSchema.optional(), code: z.enum(ERROR_CODES).optional(), message: z.string().optional(),
+};
+/**
+ * One robot's hand moves since its last run, as a `status` reply gives them: at most the bridge's limit,
+ * the oldest beyond it forgotten (`dropped` counts them); `elapsed_ms` since each was accepted.
+ */
+export const HandLog = z.object({
+  robot: RobotId, after: z.string().nullable(), dropped: z.number().int().min(0),
+  moves: z.array(z.object({ ...handMove, elapsed_ms: z.number().min(0) })),
+});
+export type HandLog = z.infer<typeof HandLog>;
+
 export const AckStage = z.enum(['queued', 'written', 'accepted', 'done']);
 export type AckStage = z.infer<typeof AckStage>;
 
@@ -124,7 +145,11 @@ export const ServerMessage = z.discriminatedUnion('op', [
   }),
   z.object({ op: z.literal('error'), id: RequestId.nullable(), code: z.enum(ERROR_CODES), message: z.string() }),
   z.object({ op: z.literal('pong'), id: RequestId, time: z.number() }),
-  z.object({ op: z.literal('status'), id: RequestId, link: LinkStatus, robots: z.array(RobotStatus), run: RunStatus.nullable() }),
+  z.object({
+    op: z.literal('status'), id: RequestId, link: LinkStatus, robots: z.array(RobotStatus), run: RunStatus.nullable(),
+    /** Each robot's hand moves since its last run (absent from an older bridge). */
+    hand: z.array(HandLog).optional(),
+  }),
   event('sensor', { robot: RobotId, n: z.number().int().min(0), sensors: SensorsSchema }),
   event('link', LinkStatus.shape),
   event('robot', RobotStatus.shape),
@@ -135,12 +160,16 @@ export const ServerMessage = z.discriminatedUnion('op', [
     expected_ms: z.number().min(0).optional(),
   }),
   event('run', RunStatus.shape),
+  /** A hand-sent primitive accepted, done or failed, told to every client (not only its sender). */
+  event('hand', { robot: RobotId, after: z.string().nullable(), ...handMove }),
   /** A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited. */
   event('radio', { error: z.string(), line: z.string() }),
 ]);
 export type ServerMessage = z.infer<typeof ServerMessage>;
 /** Telemetry: the ops that carry a per-stream `seq` and may be dropped for a slow client. */
-export type TelemetryOp = 'sensor' | 'link' | 'robot' | 'progress' | 'run' | 'radio';
+export type TelemetryOp = 'sensor' | 'link' | 'robot' | 'progress' | 'run' | 'hand' | 'radio';
+/** Every op the server sends; a client ignores one it does not know (a newer server's event). */
+export const SERVER_OPS: readonly string[] = ServerMessage.options.map((o) => o.shape.op.value);
 export type Telemetry = Extract<ServerMessage, { op: TelemetryOp }>;
 /** A telemetry message before the server numbers it. */
 export type TelemetryBody = Telemetry extends infer T ? (T extends Telemetry ? Omit<T, 'seq'> : never) : never;
@@ -170,10 +199,15 @@ export function parseClientMessage(text: string): Parsed<ClientMessage> {
   return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: `${op}: ${firstIssue(r.error, [], 'message')}`, id };
 }
 
-/** Parses and validates a server frame (the browser client's side). Never throws. */
+/**
+ * Parses and validates a server frame (the browser client's side). Never throws. An op this client does
+ * not know gives `unknown_op`, which a client ignores: newer servers add events (docs/protocol.md 2.4).
+ */
 export function parseServerMessage(text: string): Parsed<ServerMessage> {
   let raw: unknown;
   try { raw = JSON.parse(text); } catch { return { ok: false, code: 'bad_json', message: 'frame is not valid JSON', id: null }; }
+  const op = (raw as { op?: unknown } | null)?.op;
+  if (typeof op === 'string' && !SERVER_OPS.includes(op)) return { ok: false, code: 'unknown_op', message: `unknown op ${JSON.stringify(op).slice(0, 40)}`, id: null };
   const r = ServerMessage.safeParse(raw);
   return r.success ? { ok: true, msg: r.data } : { ok: false, code: 'bad_message', message: firstIssue(r.error, [], 'message'), id: null };
 }
