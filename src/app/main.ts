@@ -153,7 +153,7 @@ const bridge = new BridgeClient((url) => new WebSocket(url) as unknown as Socket
 const live = new LiveRobots(viewer, bridge, { show }, () => sim.robotDescription, () => sim.plan);
 sim.onPlan(() => live.refresh());
 new DrivePanel($('#tab-drive'), bridge, () => sim.plan, $('#link-badge'), (id, plan) => { live.runSent(id, plan); setSource('live'); },
-  (id, robot, motion) => { live.handSent(id, robot, motion); setSource('live'); });
+  () => setSource('live'));
 
 // What the view shows outside the design tab: the Simulate tab's replay, or the robots as the bridge
 // reports them; the indicator over the view says which and switches.

@@ -249,6 +249,37 @@ describe('primitives sent by hand in the live view', () => {
     }
   });
 
+  it('draws a robot whose hand move ends with a foot reading no contact as unconfirmed at the end pose, naming the foot, and keeps it so through later moves', () => {
+    const turned = poseAfter(end, 'turn_90') as ReplayPose;
+    const off = [true, true, false, false] as const;
+    const v = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', sensors: off }]) }), 0);
+    expect(v.robots[0]).toMatchObject({ state: 'unconfirmed', moment: { from: turned, to: turned, motion: null } });
+    expect(v.robots[0].note).toBe('turn_90 by hand done, but its front foot reads no contact (sensors 1100): its end pose is not confirmed');
+    // One sensor of two is not both feet engaged either; all four engaged is confirmed.
+    const half = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', sensors: [false, true, true, true] }]) }), 0);
+    expect(half.robots[0].note).toMatch(/^turn_90 by hand done, but its back foot reads one of its two sensors \(sensors 0111\)/);
+    const good = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', sensors: [true, true, true, true] }]) }), 0);
+    expect(good.robots[0]).toMatchObject({ state: 'idle', note: 'all motions done; then 1 primitive by hand' });
+    // A later good move does not make the pose confirmed again: it started from one that was not.
+    const later = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', sensors: off }, { type: 'turn_270', sensors: [true, true, true, true] }]) }), 0);
+    expect(later.robots[0]).toMatchObject({ state: 'unconfirmed', moment: { from: end } });
+    expect(later.robots[0].note).toMatch(/^turn_90 by hand done, but its front foot reads no contact/);
+    // R2, told nothing, is as the run left it.
+    expect(later.robots[1].state).toBe('idle');
+  });
+
+  it('draws a robot whose hand move failed once under way as unconfirmed at that move\'s start, and one whose first moves the bridge forgot as unconfirmed', () => {
+    const v = liveView(tracks, input(all, [], { hand: hand([{ type: 'step_forward', stage: 'failed', failure: 'seat: a foot did not seat' }]) }), 0);
+    expect(v.robots[0]).toMatchObject({ state: 'unconfirmed', moment: { from: end, to: end } });
+    expect(v.robots[0].note).toBe('step_forward by hand failed once under way (seat: a foot did not seat): where it stopped is not known');
+    const forgot = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90' }]), handForgotten: new Map([['R1', 3]]) }), 0);
+    expect(forgot.robots[0]).toMatchObject({ state: 'unconfirmed', note: 'the bridge forgot its first 3 hand moves (it keeps the latest ones), so where it is is not known' });
+    // A robot that is unknown anyway stays unknown (grey), the doubt said after why.
+    const unknown = liveView(tracks, input(null, [], { hand: hand([{ type: 'turn_90', sensors: [true, true, false, false] }]) }), 0);
+    expect(unknown.robots[0].state).toBe('unknown');
+    expect(unknown.robots[0].note).toMatch(/^no run reported by the bridge; turn_90 by hand done, but its front foot reads no contact/);
+  });
+
   it('shows a hand motion not done after twice its expected time and the grace as stalled, at its start pose', () => {
     const v = liveView(tracks, input(all, [], { hand: hand([{ type: 'turn_90', stage: 'started', at: 0, expected_ms: 1000 }]) }), 2000 + STALL_GRACE_MS + 1);
     expect(v.robots[0]).toMatchObject({ state: 'halted', moment: { from: end, motion: null } });
@@ -309,6 +340,39 @@ describe('the bridge client keeps what the live view needs', () => {
     c.disconnect();
   });
 
+  it('keeps every client\'s hand moves as the bridge tells them: accepted by the client\'s clock, then done with the sensors; a status replaces them, a move in flight accepted elapsed_ms before it came', () => {
+    const clock = { t: 1000 };
+    const { c, sock } = connected(clock);
+    const move = { robot: 'R1', after: 'run-1', index: 0, motion: 'SF:d=10000', expected_ms: 500 };
+    sock.serve({ op: 'hand', seq: 1, ...move, stage: 'accepted' });
+    clock.t = 1700;
+    sock.serve({ op: 'hand', seq: 2, ...move, stage: 'done', sensors: [true, true, false, false] });
+    expect(c.hand.get('R1')).toEqual({ after: 'run-1', dropped: 0, moves: [{ index: 0, motion: 'SF:d=10000', stage: 'done', at: 1000, expected_ms: 500, sensors: [true, true, false, false] }] });
+    // A late outcome of a move from before another run does not start a list; the first move since that run does.
+    sock.serve({ op: 'hand', seq: 3, ...move, after: 'run-0', stage: 'failed', code: 'seat', message: 'x' });
+    expect(c.hand.get('R1')!.after).toBe('run-1');
+    sock.serve({ op: 'hand', seq: 4, ...move, after: 'run-2', stage: 'accepted' });
+    expect(c.hand.get('R1')).toMatchObject({ after: 'run-2', moves: [{ index: 0, stage: 'accepted', at: 1700 }] });
+    // A status (a reconnect, a reload) gives each robot's list as the bridge keeps it.
+    sock.serve({
+      op: 'status', id: 98, link: { state: 'open', path: 'v' }, robots: [], run: null,
+      hand: [{ robot: 'R2', after: null, dropped: 4, moves: [{ index: 4, motion: 'TL:d=10000', stage: 'accepted', expected_ms: 900, elapsed_ms: 300 }] }],
+    });
+    expect([...c.hand.keys()]).toEqual(['R2']);
+    expect(c.hand.get('R2')).toEqual({ after: null, dropped: 4, moves: [{ index: 4, motion: 'TL:d=10000', stage: 'accepted', expected_ms: 900, at: 1400 }] });
+    expect(c.problems).toEqual([]);
+    c.disconnect();
+  });
+
+  it('ignores a message whose op it does not know (a newer bridge\'s event) without a problem line, and still names a malformed known one', () => {
+    const { c, sock } = connected({ t: 0 });
+    sock.serve({ op: 'weather', seq: 1, rain: true });
+    expect(c.problems).toEqual([]);
+    sock.serve({ op: 'hand', seq: 1, robot: 'R1' });
+    expect(c.problems).toEqual([expect.stringMatching(/^bad message from the server \(bad_message\)/)]);
+    c.disconnect();
+  });
+
   it('notes the run id a run request started in its log entry', () => {
     const { c, sock } = connected({ t: 0 });
     const id = c.request({ op: 'run', plan: {} }, 'run');
@@ -340,5 +404,17 @@ describe('the robot models of the live view', () => {
     // Without sensors (the replay) the feet are the body's colour.
     layer.setLooks([{ state: 'plain', feet: null }]);
     expect(layer.snapshot()[0].feet).toEqual([a.body, a.body]);
+  });
+
+  it('draw a robot whose hand move its sensors do not confirm amber with an amber ring, its feet by their sensors, and a halted one after it with a red ring again', async () => {
+    const { RobotLayer, FOOT_OPEN, FOOT_SEATED, UNCONFIRMED_AMBER } = await import('../../src/app/viewer/robots.ts');
+    const layer = new RobotLayer();
+    layer.setRobots(2);
+    layer.setLooks([{ state: 'unconfirmed', feet: [true, true, false, false] }, { state: 'plain', feet: null }]);
+    const [a, b] = layer.snapshot();
+    expect(a).toMatchObject({ state: 'unconfirmed', body: UNCONFIRMED_AMBER, ring: true, ringColour: UNCONFIRMED_AMBER, glow: 0, feet: [FOOT_SEATED, FOOT_OPEN] });
+    expect(b.body).not.toBe(UNCONFIRMED_AMBER);
+    layer.setLooks([{ state: 'halted', feet: null }]);
+    expect(layer.snapshot()[0]).toMatchObject({ ring: true, ringColour: FOOT_OPEN });
   });
 });

@@ -126,11 +126,11 @@ export async function planInSimulate(page: Page): Promise<string | null> {
 }
 
 /**
- * Starts `latticework serve --virtual 2 --app dist` on `port` (0: a free one) with robots at `timeScale`;
- * resolves with the process and its URLs once it has printed them.
+ * Starts `latticework serve --virtual 2 --app dist` on `port` (0: a free one) with robots at `timeScale`
+ * (and `extra` flags, e.g. faults); resolves with the process and its URLs once it has printed them.
  */
-export async function startBridge(port = 0, timeScale = 0.05): Promise<{ proc: ChildProcess; http: string; ws: string }> {
-  const proc = spawn(process.execPath, ['bin/latticework.js', 'serve', '--virtual', '2', '--app', 'dist', '--port', String(port), '--time-scale', String(timeScale)], { stdio: ['ignore', 'pipe', 'pipe'] });
+export async function startBridge(port = 0, timeScale = 0.05, extra: string[] = []): Promise<{ proc: ChildProcess; http: string; ws: string }> {
+  const proc = spawn(process.execPath, ['bin/latticework.js', 'serve', '--virtual', '2', '--app', 'dist', '--port', String(port), '--time-scale', String(timeScale), ...extra], { stdio: ['ignore', 'pipe', 'pipe'] });
   let stderr = '';
   proc.stderr!.on('data', (d) => { stderr += d; });
   const lines: string[] = [];
@@ -145,13 +145,13 @@ export async function startBridge(port = 0, timeScale = 0.05): Promise<{ proc: C
 }
 
 /**
- * `latticework serve --virtual 2` at `timeScale` (startBridge) and the app opened from it, for every test
- * of the enclosing describe block; the page and the bridge (if still running) are closed after them.
+ * `latticework serve --virtual 2` at `timeScale` with `extra` flags (startBridge) and the app opened from it,
+ * for every test of the enclosing describe block; the page and the bridge (if still running) are closed after them.
  */
-export function bridgeAndApp(timeScale: number): { bridge: Awaited<ReturnType<typeof startBridge>>; app: AppPage } {
+export function bridgeAndApp(timeScale: number, extra: string[] = []): { bridge: Awaited<ReturnType<typeof startBridge>>; app: AppPage } {
   const both = {} as { bridge: Awaited<ReturnType<typeof startBridge>>; app: AppPage };
   beforeAll(async () => {
-    both.bridge = await startBridge(0, timeScale);
+    both.bridge = await startBridge(0, timeScale, extra);
     both.app = await openApp(both.bridge.http);
   });
   afterAll(async () => {

@@ -1,6 +1,7 @@
 import {
   BRIDGE_VERSION, parseServerMessage,
-  type AckStage, type ClientMessage, type LinkStatus, type RequestId, type RobotStatus, type RunStatus, type ServerMessage,
+  type AckStage, type ClientMessage, type ErrorCode, type HandLog, type LinkStatus, type RequestId, type RobotStatus, type RunStatus,
+  type Sensors, type ServerMessage,
 } from '../../core/protocol/index.ts';
 
 /** The part of a browser WebSocket the client uses, so Node tests can pass a fake. */
@@ -39,6 +40,18 @@ export interface LogEntry {
  */
 export interface RunMotionView { index: number; motion: string; stage: 'started' | 'done' | 'retry' | 'failed'; at: number; expected_ms?: number }
 
+/**
+ * A primitive sent by hand to a robot (by any client) that the robot accepted, as the bridge told it: its
+ * number since the robot's last run, when it was accepted (the client's clock, ms: when the event came, or
+ * a status's `elapsed_ms` before it), how long it should take, and its outcome.
+ */
+export interface HandMoveView {
+  index: number; motion: string; stage: 'accepted' | 'done' | 'failed'; at: number; expected_ms: number;
+  sensors?: Sensors; code?: ErrorCode; message?: string;
+}
+/** One robot's hand moves since its last run (`after`, null: none since the bridge started); `dropped`: forgotten by the bridge. */
+export interface HandLogView { after: string | null; dropped: number; moves: HandMoveView[] }
+
 export interface RobotView extends RobotStatus {
   /** Sensor frames received for this robot (the server's per-robot frame number `n`). */
   sensorFrames: number;
@@ -66,6 +79,11 @@ export class BridgeClient {
   /** Per robot, the motion of the current run it last reported on (cleared when another run starts). */
   readonly runMotions = new Map<string, RunMotionView>();
   readonly robots = new Map<string, RobotView>();
+  /**
+   * Per robot, the primitives sent to it by hand since its last run, by any client (the bridge's `hand`
+   * events and its status). Kept when the connection drops (the last known); a status replaces them.
+   */
+  readonly hand = new Map<string, HandLogView>();
   readonly log: LogEntry[] = [];
   /** Malformed or unexpected server frames, newest last (at most 50). */
   readonly problems: string[] = [];
@@ -205,6 +223,8 @@ export class BridgeClient {
   private receive(data: unknown): void {
     if (typeof data !== 'string') { this.problem('binary frame from the server ignored'); return; }
     const parsed = parseServerMessage(data);
+    // An op this client does not know is a newer bridge's event: ignored (docs/protocol.md 2.4).
+    if (!parsed.ok && parsed.code === 'unknown_op') return;
     if (!parsed.ok) { this.problem(`bad message from the server (${parsed.code}): ${parsed.message}`); return; }
     this.apply(parsed.msg);
     this.changed();
@@ -242,6 +262,7 @@ export class BridgeClient {
       case 'pong': this.lastPong = this.now(); return;
       case 'status':
         this.setRun(m.run);
+        if (m.hand) this.setHand(m.hand);
         this.link = m.link;
         for (const r of m.robots) this.robots.set(r.robot, { ...r, sensorFrames: this.robots.get(r.robot)?.sensorFrames ?? 0 });
         return;
@@ -266,7 +287,36 @@ export class BridgeClient {
         if (this.run && this.run.run !== m.run) return; // a late report of an earlier run
         this.runMotions.set(m.robot, { index: m.index, motion: m.motion, stage: m.stage, at: this.now(), ...(m.expected_ms !== undefined ? { expected_ms: m.expected_ms } : {}) });
         return;
+      case 'hand': {
+        const { op: _op, seq: _s, robot, after, ...move } = m;
+        let log = this.hand.get(robot);
+        if (log?.after !== after) {
+          // A robot's first move since another run starts its list; a late outcome of a move from before that run is not one of them.
+          if (m.stage !== 'accepted') return;
+          log = { after, dropped: 0, moves: [] };
+          this.hand.set(robot, log);
+        }
+        const known = log.moves.find((h) => h.index === m.index);
+        if (known) Object.assign(known, move, { at: known.at });
+        else log.moves.push({ ...move, at: this.now() });
+        return;
+      }
       case 'radio': return;
+    }
+  }
+
+  /**
+   * The hand moves a status reports: each robot's list as the bridge has it, a move accepted `elapsed_ms`
+   * before now unless this client saw it accepted (its own time is kept, as setRun keeps a run's).
+   */
+  private setHand(logs: readonly HandLog[]): void {
+    const now = this.now();
+    const before = new Map(this.hand);
+    this.hand.clear();
+    for (const { robot, after, dropped, moves } of logs) {
+      const old = before.get(robot);
+      const seen = old?.after === after ? new Map(old.moves.map((h) => [h.index, h.at])) : null;
+      this.hand.set(robot, { after, dropped, moves: moves.map(({ elapsed_ms, ...h }) => ({ ...h, at: seen?.get(h.index) ?? now - elapsed_ms })) });
     }
   }
 

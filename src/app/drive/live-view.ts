@@ -55,11 +55,8 @@ export class LiveRobots {
   private readonly reported = new Set<string>();
   private listeners: (() => void)[] = [];
   private summaryText = '';
-  /**
-   * Primitives this page sent by hand: the request id, the run the view followed when it was sent (they
-   * go on from where that run left the robots; another run starts over), and how far the bridge got.
-   */
-  private hand: { id: RequestId; runId: string | null; motion: HandMotion | null; robot: string; type: HandMotion['type']; duration_ms: number; failed: boolean }[] = [];
+  /** Primitive of each motion string sent by hand (decoded once; cleared when it grows past 512). */
+  private readonly handTypes = new Map<string, HandMotion['type'] | null>();
 
   constructor(private readonly viewer: Viewer, private readonly client: BridgeClient, private readonly scene: SceneHooks,
     private readonly description: () => RobotDescription, private readonly simPlan: () => LoadedPlan | null) {
@@ -74,14 +71,6 @@ export class LiveRobots {
   /** This page sent `plan` in the `run` request `id`: the run its `ack queued` names executes it. */
   runSent(id: RequestId, plan: LoadedPlan): void {
     this.sent.set(id, plan);
-    this.update();
-  }
-
-  /** This page sent the primitive `motion` (a motion string) to `robot` in the request `id`: the view follows it once accepted. */
-  handSent(id: RequestId, robot: string, motion: string): void {
-    let m;
-    try { m = decodeMotion(motion); } catch { return; } // the bridge refuses it too
-    this.hand.push({ id, runId: this.figures?.runId ?? null, motion: null, robot, type: m.type, duration_ms: m.duration_ms, failed: false });
     this.update();
   }
 
@@ -125,10 +114,10 @@ export class LiveRobots {
     if (plan !== this.plan) this.setPlan(plan);
     if (!this.plan) { this.figures = null; this.draw(); this.summarise(); return; }
     const connected = this.client.state === 'connected';
-    const hand = this.handMotions(follow?.run ?? this.figures?.runId ?? null);
+    const { hand, forgotten } = this.handMotions(follow?.run ?? this.figures?.runId ?? null);
     this.figures = liveView(this.tracks, {
       connected, link: this.client.link, run: follow, motions: follow ? this.client.runMotions : NO_MOTIONS, robots: this.client.robots,
-      ...(this.noRun ? { noRun: this.noRun } : {}), ...(hand.length ? { hand } : {}),
+      ...(this.noRun ? { noRun: this.noRun } : {}), ...(hand.length ? { hand, handForgotten: forgotten } : {}),
     }, this.client.now(), this.figures);
     // A run of another plan is said once under the Drive log too (the indicator keeps saying it).
     const fresh = (run?.plan && this.noRun ? [...this.figures.problems, this.noRun] : this.figures.problems).filter((p) => !this.reported.has(p));
@@ -140,25 +129,36 @@ export class LiveRobots {
   }
 
   /**
-   * The hand-sent primitives that go on from run `runId` (the others are dropped: sent before another run),
-   * each as far as its log entry says: accepted by the robot (started), done; refused or failed ones are
-   * left out. An entry that has left the bounded log keeps the stage last seen.
+   * The primitives sent by hand (by any client, as the bridge tells them) that go on from run `runId`:
+   * each robot's moves since its last run, when that run is `runId` (null: none since the bridge started,
+   * and none followed here); a robot's moves since another run are not this view's. Also how many of
+   * each robot's first moves the bridge forgot.
    */
-  private handMotions(runId: string | null): HandMotion[] {
-    this.hand = this.hand.filter((h) => h.runId === runId && !h.failed);
-    if (this.hand.length === 0) return [];
-    const log = new Map(this.client.log.filter((e) => e.op === 'motion').map((e) => [e.id, e]));
-    const out: HandMotion[] = [];
-    for (const h of this.hand) {
-      const e = log.get(h.id);
-      if (e?.stage === 'error') { h.failed = true; continue; }
-      if (e?.acceptedAt !== undefined) {
-        // An older bridge gives no expected time: the motion's own duration (the robots' time scale unknown).
-        h.motion = { robot: h.robot, type: h.type, stage: e.stage === 'done' ? 'done' : 'started', at: e.acceptedAt, expected_ms: e.expected_ms ?? h.duration_ms };
+  private handMotions(runId: string | null): { hand: HandMotion[]; forgotten: Map<string, number> } {
+    const hand: HandMotion[] = [], forgotten = new Map<string, number>();
+    for (const [robot, log] of this.client.hand) {
+      if (log.after !== runId) continue;
+      if (log.dropped) forgotten.set(robot, log.dropped);
+      for (const h of log.moves) {
+        const type = this.handType(h.motion);
+        if (!type) continue;
+        hand.push({
+          robot, type, stage: h.stage === 'accepted' ? 'started' : h.stage, at: h.at, expected_ms: h.expected_ms,
+          ...(h.sensors ? { sensors: h.sensors } : {}), ...(h.code ? { failure: `${h.code}: ${h.message ?? ''}` } : {}),
+        });
       }
-      if (h.motion) out.push(h.motion);
     }
-    return out;
+    return { hand, forgotten };
+  }
+
+  private handType(motion: string): HandMotion['type'] | null {
+    let type = this.handTypes.get(motion);
+    if (type !== undefined) return type;
+    // The bridge decoded it before sending it; one this page cannot decode (a newer bridge's primitive) is not drawn.
+    try { type = decodeMotion(motion).type; } catch { type = null; }
+    if (this.handTypes.size >= 512) this.handTypes.clear();
+    this.handTypes.set(motion, type);
+    return type;
   }
 
   /** Runs this page started: the run id of each `run` request, once its `ack queued` named it. */
@@ -193,8 +193,6 @@ export class LiveRobots {
 
   private setPlan(plan: LoadedPlan | null): void {
     this.plan = plan;
-    // Hand moves went on from the old plan's poses.
-    this.hand = [];
     this.figures = null;
     this.structureKey = '';
     this.reported.clear();
@@ -212,7 +210,7 @@ export class LiveRobots {
     this.showStructure(f);
     if (f && frames) {
       this.layer.update(f.robots.map((r) => frames.frame(r.moment)), -1);
-      this.layer.setLooks(f.robots.map((r) => ({ state: r.state === 'unknown' ? 'unknown' : r.state === 'halted' ? 'halted' : 'plain', feet: r.sensors })));
+      this.layer.setLooks(f.robots.map((r) => ({ state: r.state === 'unknown' || r.state === 'halted' || r.state === 'unconfirmed' ? r.state : 'plain', feet: r.sensors })));
     }
     this.viewer.requestRender();
   }

@@ -13,10 +13,12 @@ import type { RunMotionView } from './bridge-client.ts';
 /**
  * `moving`: a motion under way, animated from its start; `idle`: standing at the end pose of its last
  * done motion; `halted`: stopped, failed, retrying, blocked or stalled, frozen at the start pose of the
- * motion it did not finish; `unknown`: no live report (not connected, radio down, no run), drawn where it
- * was last known, never as live.
+ * motion it did not finish; `unconfirmed`: a move by hand whose end the robot's foot sensors do not
+ * confirm (a foot reads no contact), that failed once under way, or that the bridge forgot, drawn where
+ * the primitive table puts it but not as if it were there; `unknown`: no live report (not connected,
+ * radio down, no run), drawn where it was last known, never as live.
  */
-export type LiveState = 'moving' | 'idle' | 'halted' | 'unknown';
+export type LiveState = 'moving' | 'idle' | 'halted' | 'unconfirmed' | 'unknown';
 
 export interface LiveRobot {
   id: string;
@@ -33,11 +35,15 @@ export interface LiveRobot {
 }
 
 /**
- * A primitive this page sent by hand (a Drive tab `motion` request) as far as the bridge acknowledged it:
- * `started` when the robot accepted it (`at`, client ms; it should take `expected_ms`), then `done`.
- * Requests not yet accepted, and refused or failed ones, are not hand motions (the robot did not make them).
+ * A primitive sent to a robot by hand (a `motion` request, from any client) as the bridge told it:
+ * `started` when the robot accepted it (`at`, client ms; it should take `expected_ms`), then `done` (with
+ * the four foot sensors the robot reported at its end, back 1, back 2, front 1, front 2) or `failed` (why).
+ * Requests the robot never accepted are not hand motions (it did not make them).
  */
-export interface HandMotion { robot: string; type: MotionType; stage: 'started' | 'done'; at: number; expected_ms: number }
+export interface HandMotion {
+  robot: string; type: MotionType; stage: 'started' | 'done' | 'failed'; at: number; expected_ms: number;
+  sensors?: readonly [boolean, boolean, boolean, boolean]; failure?: string;
+}
 
 /** What the bridge client knows now (BridgeClient's fields). */
 export interface LiveInput {
@@ -52,6 +58,8 @@ export interface LiveInput {
   noRun?: string;
   /** Primitives sent by hand since the run followed (or since none was), in the order sent. */
   hand?: readonly HandMotion[];
+  /** Per robot, how many of its first hand moves since that run the bridge has forgotten (its limit). */
+  handForgotten?: ReadonlyMap<string, number>;
 }
 
 export interface LiveView {
@@ -151,7 +159,7 @@ export function liveView(tracks: readonly RobotTrack[], input: LiveInput, now: n
   if (input.hand?.length) {
     robots.forEach((r, i) => {
       const mine = input.hand!.filter((h) => h.robot === r.id);
-      if (mine.length && r.state !== 'moving') robots[i] = byHand(r, mine, live, now, placed, problems);
+      if (mine.length && r.state !== 'moving') robots[i] = byHand(r, mine, input.handForgotten?.get(r.id) ?? 0, live, now, placed, problems);
     });
   }
   return { runId: run?.run ?? previous?.runId ?? null, robots, placed, problems, animating: robots.some((r) => r.state === 'moving') };
@@ -163,15 +171,22 @@ export function liveView(tracks: readonly RobotTrack[], input: LiveInput, now: n
  * putting a voxel into the reach cell ahead on plane (what the Drive tab's place asks for), a pick loading
  * the mount; the one under way animated from when the robot accepted it over the bridge's expected time
  * while the bridge and radio are up. Its state stays the one its reports gave (an unknown robot stays
- * unknown: its pose was never reported, only assumed).
+ * unknown: its pose was never reported, only assumed), except that it is `unconfirmed` from the first move
+ * whose end its sensors do not confirm (both feet engaged: all four sensors), that failed under way (it
+ * stopped somewhere between; drawn at that move's start), or when the bridge forgot its first moves.
  */
-function byHand(r: LiveRobot, hand: readonly HandMotion[], live: boolean, now: number, placed: Set<number>, problems: string[]): LiveRobot {
+function byHand(r: LiveRobot, hand: readonly HandMotion[], forgotten: number, live: boolean, now: number, placed: Set<number>, problems: string[]): LiveRobot {
   let pose: ReplayPose = r.moment.from, carrying = r.moment.carrying, moved = 0;
+  let doubt = forgotten > 0 ? `the bridge forgot its first ${forgotten} hand move${forgotten === 1 ? '' : 's'} (it keeps the latest ones), so where it is is not known` : '';
   for (const h of hand) {
     const kind = PRIMITIVES[h.type].kind;
     const after = kind === 'move' ? poseAfter(pose, h.type) : pose;
     if (typeof after === 'string') { problems.push(`${r.id} ${h.type} by hand: ${after}; not drawn`); continue; }
     const ahead = kind === 'pick' || kind === 'place' ? reachCells(pose)[0] : undefined;
+    if (h.stage === 'failed') {
+      doubt ||= `${h.type} by hand failed once under way (${h.failure ?? 'no reason given'}): where it stopped is not known`;
+      continue;
+    }
     if (h.stage === 'started') {
       const elapsed = Math.max(0, now - h.at);
       if (!live) break;
@@ -180,13 +195,25 @@ function byHand(r: LiveRobot, hand: readonly HandMotion[], live: boolean, now: n
       }
       const motion: ReplayMotion = { robot: r.id, t0: 0, t1: h.expected_ms / 1000, type: h.type, ...(kind === 'move' ? { pose: after } : {}), ...(ahead ? { cell: ahead } : {}) };
       const u = h.expected_ms > 0 ? Math.min(1, elapsed / h.expected_ms) : 1;
-      return { ...r, state: 'moving', note: `${h.type} by hand`, moment: { id: r.id, from: pose, to: after, u, motion, index: -1, step: r.done, carrying: carrying || (kind === 'pick' && u >= 0.5) } };
+      return { ...r, state: 'moving', note: `${h.type} by hand${doubt ? ` (from a pose not confirmed: ${doubt})` : ''}`, moment: { id: r.id, from: pose, to: after, u, motion, index: -1, step: r.done, carrying: carrying || (kind === 'pick' && u >= 0.5) } };
     }
     pose = after; moved++;
     if (kind === 'pick') carrying = true;
     if (kind === 'place' && ahead) { carrying = false; placed.add(cellKey(ahead[0], ahead[1], ahead[2])); }
+    const feet = h.sensors ? unseated(h.sensors) : '';
+    if (feet) doubt ||= `${h.type} by hand done, but ${feet} (sensors ${h.sensors!.map(Number).join('')}): its end pose is not confirmed`;
   }
+  // An unknown robot stays unknown (grey): its pose was assumed before these moves, and says so first.
+  if (doubt) return { ...r, ...(r.state === 'unknown' ? { note: `${r.note}; ${doubt}` } : { state: 'unconfirmed', note: doubt }), moment: standing(r, pose, carrying) };
   return moved ? { ...r, note: `${r.note}; then ${moved} primitive${moved === 1 ? '' : 's'} by hand`, moment: standing(r, pose, carrying) } : r;
+}
+
+/** What the four foot sensors (back 1, back 2, front 1, front 2) say against both feet engaged, '' when they agree. */
+function unseated(s: readonly boolean[]): string {
+  return [['back', s[0], s[1]], ['front', s[2], s[3]] as const]
+    .filter(([, a, b]) => !(a && b))
+    .map(([foot, a, b]) => `its ${foot} foot reads ${a || b ? 'one of its two sensors' : 'no contact'}`)
+    .join(' and ');
 }
 
 const standing = (r: LiveRobot, pose: ReplayPose, carrying: boolean): RobotMoment =>

@@ -16,10 +16,10 @@ const SENSOR_NAMES = ['back 1', 'back 2', 'front 1', 'front 2'];
 export class DrivePanel {
   readonly el: Record<string, HTMLElement> = {};
 
-  /** `ranPlan` hears of each run request sent, with the plan it carries, `sentMotion` of each primitive sent (the live view follows both). */
+  /** `ranPlan` hears of each run request sent, with the plan it carries, `sentMotion` of each primitive sent (the view then shows the live robots; it follows every client's hand moves as the bridge tells them). */
   constructor(host: HTMLElement, private readonly client: BridgeClient, private readonly currentPlan: () => LoadedPlan | null,
     private readonly badge: HTMLElement, private readonly ranPlan: (id: RequestId, plan: LoadedPlan) => void = () => undefined,
-    private readonly sentMotion: (id: RequestId, robot: string, motion: string) => void = () => undefined) {
+    private readonly sentMotion: () => void = () => undefined) {
     const keep = <T extends HTMLElement>(id: string, e: T): T => { e.id = id; this.el[id] = e; return e; };
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
     const url = keep('drive-url', h('input', { type: 'text', value: `${scheme}://${location.host}/ws`, size: 28, 'aria-label': 'bridge URL' }));
@@ -52,7 +52,7 @@ export class DrivePanel {
       const motion = manualMotion(type);
       if (!robot) { client.request({ op: 'motion', robot: '-', motion }, 'no robot selected'); return; }
       const id = client.request({ op: 'motion', robot, motion }, `${robot} ${type}`);
-      if (id !== null) this.sentMotion(id, robot, motion);
+      if (id !== null) this.sentMotion();
     });
     this.el['drive-run'].addEventListener('click', () => {
       const plan = this.currentPlan();

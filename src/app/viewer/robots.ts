@@ -5,20 +5,23 @@ import { faceStrutGeometry, FACE_ROTATIONS } from './cuboct.ts';
 const ROBOT_COLOURS = [0xf25f5c, 0xffe066, 0x70c1b3, 0xc77dff, 0xff9f1c, 0x9ef01a, 0xf15bb5, 0x00bbf9];
 /** A robot whose state is not known (live view): grey, whatever its colour. */
 export const UNKNOWN_GREY = 0x6b7280;
+/** A robot drawn where a hand move should have put it but its sensors do not confirm (live view): amber, with an amber ring. */
+export const UNCONFIRMED_AMBER = 0xd97706;
 /** Foot colours by its two tactile sensors: both engaged (seated), one, none. */
 export const FOOT_SEATED = 0x5ad17a, FOOT_HALF = 0xffb020, FOOT_OPEN = 0xff3b3b;
 /** Emissive glow of a robot frozen where it stopped (stopped, failed, stalled). */
 const HALTED_GLOW = 0x7a0000;
 
 /**
- * How a robot is drawn: `plain` in its colour (replay), `halted` in its colour with a red glow, `unknown`
+ * How a robot is drawn: `plain` in its colour (replay), `halted` in its colour with a red glow and a red
+ * ring, `unconfirmed` amber with an amber ring (the ring tells it from a yellow or orange robot), `unknown`
  * grey. `feet` are the four tactile sensors (back 1, back 2, front 1, front 2), shown as each foot's colour,
  * or null to draw the feet like the body.
  */
-export interface RobotLook { state: 'plain' | 'halted' | 'unknown'; feet: readonly boolean[] | null }
+export interface RobotLook { state: 'plain' | 'halted' | 'unconfirmed' | 'unknown'; feet: readonly boolean[] | null }
 
 /** What a robot model shows, for tests: its points (lattice units), colours (hex) and look. */
-export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; glow: number; ring: boolean; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
+export interface RobotSnapshot { visible: boolean; points: P3[]; body: number; glow: number; ring: boolean; ringColour: number; feet: [number, number]; state: RobotLook['state']; carrying: boolean }
 
 const footColour = (a: boolean, b: boolean) => (a && b ? FOOT_SEATED : a || b ? FOOT_HALF : FOOT_OPEN);
 
@@ -35,10 +38,10 @@ class RobotModel {
   private last: RobotFrame | null = null;
   private selected = false;
 
-  /** A red ring round the hip of a halted robot (its glow alone is lost on a red robot). */
+  /** A ring round the hip of a halted robot, red (its glow alone is lost on a red robot), or of an unconfirmed one, amber. */
   private haltRing: THREE.Mesh;
 
-  constructor(private readonly colour: number, shared: { link: THREE.CylinderGeometry; joint: THREE.SphereGeometry; foot: THREE.BoxGeometry; strut: THREE.BufferGeometry; strutMaterial: THREE.Material; ring: THREE.TorusGeometry; ringMaterial: THREE.Material }) {
+  constructor(private readonly colour: number, private readonly shared: { link: THREE.CylinderGeometry; joint: THREE.SphereGeometry; foot: THREE.BoxGeometry; strut: THREE.BufferGeometry; strutMaterial: THREE.Material; ring: THREE.TorusGeometry; ringMaterial: THREE.Material; doubtMaterial: THREE.Material }) {
     this.material = new THREE.MeshLambertMaterial({ color: colour });
     for (let i = 0; i < 4; i++) { const m = new THREE.Mesh(shared.link, this.material); this.links.push(m); this.group.add(m); }
     for (let i = 0; i < 5; i++) { const m = new THREE.Mesh(shared.joint, this.material); this.joints.push(m); this.group.add(m); }
@@ -62,16 +65,18 @@ class RobotModel {
 
   private paint(): void {
     const { state, feet } = this.look;
-    const body = state === 'unknown' ? UNKNOWN_GREY : this.colour;
+    const body = state === 'unknown' ? UNKNOWN_GREY : state === 'unconfirmed' ? UNCONFIRMED_AMBER : this.colour;
     this.material.color.setHex(body);
     this.material.emissive.setHex(state === 'halted' ? HALTED_GLOW : this.selected ? 0x333333 : 0x000000);
-    this.haltRing.visible = state === 'halted';
+    this.haltRing.visible = state === 'halted' || state === 'unconfirmed';
+    this.haltRing.material = state === 'unconfirmed' ? this.shared.doubtMaterial : this.shared.ringMaterial;
     this.footMaterials.forEach((m, i) => m.color.setHex(feet && state !== 'unknown' ? footColour(feet[2 * i], feet[2 * i + 1]) : body));
   }
 
   snapshot(): RobotSnapshot {
     return {
       visible: true, points: this.last?.points ?? [], body: this.material.color.getHex(), glow: this.material.emissive.getHex(), ring: this.haltRing.visible,
+      ringColour: (this.haltRing.material as THREE.MeshBasicMaterial).color.getHex(),
       feet: [this.footMaterials[0].color.getHex(), this.footMaterials[1].color.getHex()], state: this.look.state, carrying: this.carried.visible,
     };
   }
@@ -118,6 +123,7 @@ export class RobotLayer {
     strutMaterial: new THREE.MeshLambertMaterial({ color: 0xb9f2ff }),
     ring: new THREE.TorusGeometry(0.28, 0.035, 8, 32),
     ringMaterial: new THREE.MeshBasicMaterial({ color: FOOT_OPEN }),
+    doubtMaterial: new THREE.MeshBasicMaterial({ color: UNCONFIRMED_AMBER }),
   };
 
   setRobots(count: number): void {
