@@ -1,6 +1,6 @@
 import { afterAll, describe, expect, it } from 'vitest';
 import type { Page } from 'playwright-core';
-import { bridgeAndApp, loadPlanFile, openApp, screenshot, type AppPage } from './harness.ts';
+import { bridgeAndApp, loadPlanFile, openApp, screenshot, waitReady, type AppPage } from './harness.ts';
 import { mv, realPlan, TestClient } from '../bridge/harness.ts';
 import { footCentre } from '../../src/app/sim/robot-frames.ts';
 import { FOOT_OPEN, FOOT_SEATED, UNCONFIRMED_AMBER } from '../../src/app/viewer/robots.ts';
@@ -88,14 +88,25 @@ describe('the view knows every robot\'s hand moves: another client\'s, those fro
     expect(both.app.errors).toEqual([]);
   }, 60_000);
 
-  it('draws the robots where their hand moves took them on a page opened after the moves, from what the bridge keeps', async () => {
+  it('draws the robots where their hand moves took them on a page opened after the moves, and on the first page reloaded, from what the bridge keeps', async () => {
     late = await openApp(both.bridge.http);
     await follow(late.page, plan);
-    const r1 = await drawn(late.page, R1, "r.state !== 'unknown'");
-    expect(r1).toMatchObject({ state: 'unconfirmed', from: twice, note: 'step_forward by hand done, but its front foot reads no contact (sensors 1100): its end pose is not confirmed' });
-    expect(standsOn(r1, twice)).toBe(true);
-    expect(await drawn(late.page, R2, "r.state === 'idle'")).toMatchObject({ from: finalPose(R2), note: 'all motions done' });
+    // The reloaded page gets its plan back (IndexedDB) and reconnects by itself.
+    const { page } = both.app;
+    await page.reload();
+    await waitReady(page);
+    await page.waitForFunction(() => document.querySelector('#sim-message')?.textContent?.startsWith('restored the plan from the last visit'), null, { timeout: 15_000 });
+    await page.click('[data-tab=drive]');
+    await page.waitForFunction(() => document.querySelector('#drive-status')?.textContent?.startsWith('connected'), null, { timeout: 15_000 });
+    await page.click('#view-live');
+    for (const p of [late.page, page]) {
+      const r1 = await drawn(p, R1, "r.state !== 'unknown'");
+      expect(r1).toMatchObject({ state: 'unconfirmed', from: twice, note: 'step_forward by hand done, but its front foot reads no contact (sensors 1100): its end pose is not confirmed' });
+      expect(standsOn(r1, twice)).toBe(true);
+      expect(await drawn(p, R2, "r.state === 'idle'")).toMatchObject({ from: finalPose(R2), note: 'all motions done' });
+    }
     expect(late.errors).toEqual([]);
+    expect(both.app.errors).toEqual([]);
   }, 60_000);
 });
 
