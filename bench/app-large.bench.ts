@@ -7,13 +7,8 @@ import { mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Page } from 'playwright-core';
-import { longTasks, withAppPage } from './long-tasks.ts';
+import { longTasks, sphereJson, withAppPage } from './long-tasks.ts';
 
-const sphereJson = (r: number): string => {
-  const voxels: number[][] = [];
-  for (let z = -r; z <= r; z++) for (let y = -r; y <= r; y++) for (let x = -r; x <= r; x++) if (x * x + y * y + z * z <= r * r) voxels.push([x, y, z + r]);
-  return JSON.stringify({ format: 'latticework/structure', version: 1, pitch_mm: 101.6, voxels });
-};
 
 async function profiled<T>(page: Page, label: string, run: () => Promise<T>): Promise<T> {
   if (!process.env.LW_PROFILE) return run();

@@ -1,5 +1,5 @@
 // The page's long tasks during one step, and the app in a headless Chromium to measure them on, shared
-// by the app benches (run.ts runs only *.bench.ts).
+// by the app benches (run.ts runs only *.bench.ts), and the sphere they load.
 import { chromium, type Page } from 'playwright-core';
 import { CHROMIUM_ARGS, CHROMIUM_PATH, ensureBuilt } from '../tests/e2e/build.ts';
 import { serveStatic } from '../tests/e2e/static-server.ts';
@@ -53,4 +53,11 @@ export async function longTasks(page: Page, act: () => Promise<void>, quietMs = 
   const { tasks, t0 } = await page.evaluate(() => ({ tasks: (window as any).__tasks as [number, number][], t0: (window as any).__t0 as number }));
   const d = tasks.map((t) => t[1]);
   return { longest: Math.max(0, ...d), total: d.reduce((a, b) => a + b, 0), wall: Math.max(0, ...tasks.map((t) => t[0] + t[1] - t0)) };
+}
+
+/** A structure file of the sphere of radius `r` (cells within r of its centre), resting on the table. */
+export function sphereJson(r: number): string {
+  const voxels: number[][] = [];
+  for (let z = -r; z <= r; z++) for (let y = -r; y <= r; y++) for (let x = -r; x <= r; x++) if (x * x + y * y + z * z <= r * r) voxels.push([x, y, z + r]);
+  return JSON.stringify({ format: 'latticework/structure', version: 1, pitch_mm: 101.6, voxels });
 }

@@ -39,6 +39,69 @@ const SKIN_SHADE = [0, 1, 2, 3, 4, 5].map((f) => corners([[1, 0, 0]], f)).map((n
 /** The faces a view draws: x, y, z, face id per face in `cells`, RGB per face in `rgb`. */
 interface FaceList { n: number; cells: Int32Array; rgb: Float32Array }
 
+/** The line mode's meshes, their room in faces, and the faces they hold. */
+interface LineMode { lines: THREE.LineSegments; skin: THREE.Mesh; capacity: number; faces: FaceList }
+
+/** The first face at which two face lists differ (cell, face or colour), or the shorter one's length. */
+function firstDifference(a: FaceList, b: FaceList): number {
+  const n = Math.min(a.n, b.n);
+  let j = 0;
+  while (j < n && a.cells[4 * j] === b.cells[4 * j] && a.cells[4 * j + 1] === b.cells[4 * j + 1] && a.cells[4 * j + 2] === b.cells[4 * j + 2]
+    && a.cells[4 * j + 3] === b.cells[4 * j + 3] && a.rgb[3 * j] === b.rgb[3 * j] && a.rgb[3 * j + 1] === b.rgb[3 * j + 1] && a.rgb[3 * j + 2] === b.rgb[3 * j + 2]) j++;
+  return j;
+}
+
+/**
+ * Empty line-mode meshes with room for `capacity` faces: each face's four struts as eight line vertices,
+ * and a dark, lit skin just inside it (two triangles), so that the far side of the structure does not
+ * show through and the faces read as a shaded solid. Unlit (the shade is baked into the colours), so
+ * without normals. Colours are normalised bytes: a quarter of the upload of floats, for the same 8-bit
+ * framebuffer. The skin's index depends only on the face's place in the list, so it is written once here.
+ */
+function lineModeMeshes(capacity: number, lineMaterial: THREE.Material, skinMaterial: THREE.Material): LineMode {
+  const lines = new THREE.BufferGeometry();
+  lines.setAttribute('position', new THREE.BufferAttribute(new Float32Array(capacity * 24), 3));
+  lines.setAttribute('color', new THREE.BufferAttribute(new Uint8Array(capacity * 24), 3, true));
+  const skin = new THREE.BufferGeometry();
+  skin.setAttribute('position', new THREE.BufferAttribute(new Float32Array(capacity * 12), 3));
+  skin.setAttribute('color', new THREE.BufferAttribute(new Uint8Array(capacity * 12), 3, true));
+  const idx = new Uint32Array(capacity * 6);
+  for (let j = 0; j < capacity; j++) {
+    const v = j * 4, i = j * 6;
+    idx[i] = v; idx[i + 1] = v + 1; idx[i + 2] = v + 2; idx[i + 3] = v; idx[i + 4] = v + 2; idx[i + 5] = v + 3;
+  }
+  skin.setIndex(new THREE.BufferAttribute(idx, 1));
+  const l = new THREE.LineSegments(lines, lineMaterial), m = new THREE.Mesh(skin, skinMaterial);
+  for (const o of [l, m]) { o.frustumCulled = false; o.raycast = () => {}; }
+  return { lines: l, skin: m, capacity, faces: { n: 0, cells: new Int32Array(0), rgb: new Float32Array(0) } };
+}
+
+/** Writes the line vertices of faces `from`… into `pos` and `col`. */
+function fillLines({ n, cells, rgb }: FaceList, from: number, pos: Float32Array, col: Uint8Array): void {
+  for (let j = from, k = from * 24; j < n; j++) {
+    const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], off = LINE_CORNERS[cells[4 * j + 3]];
+    const r = rgb[3 * j] * 255 + 0.5, g = rgb[3 * j + 1] * 255 + 0.5, b = rgb[3 * j + 2] * 255 + 0.5;
+    for (let p = 0; p < 24; p += 3, k += 3) {
+      pos[k] = x + off[p]; pos[k + 1] = y + off[p + 1]; pos[k + 2] = z + off[p + 2];
+      col[k] = r; col[k + 1] = g; col[k + 2] = b;
+    }
+  }
+}
+
+/** Writes the skin's corners of faces `from`… into `pos` and `col`, shaded by the face's direction. */
+function fillSkin({ n, cells, rgb }: FaceList, from: number, pos: Float32Array, col: Uint8Array): void {
+  for (let j = from; j < n; j++) {
+    const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], f = cells[4 * j + 3];
+    const off = SKIN_CORNERS[f], shade = SKIN_SHADE[f] * 255;
+    const r = rgb[3 * j] * shade + 0.5, g = rgb[3 * j + 1] * shade + 0.5, b = rgb[3 * j + 2] * shade + 0.5;
+    for (let s = 0; s < 4; s++) {
+      const k = (j * 4 + s) * 3;
+      pos[k] = x + off[3 * s]; pos[k + 1] = y + off[3 * s + 1]; pos[k + 2] = z + off[3 * s + 2];
+      col[k] = r; col[k + 1] = g; col[k + 2] = b;
+    }
+  }
+}
+
 /**
  * The 3D view. World units are lattice cells (1 = one pitch), +z up, the table top at z = -0.5.
  * It renders only when asked (requestRender) or while an animation callback is registered.
@@ -58,6 +121,8 @@ export class Viewer {
   private lineMaterial = new THREE.LineBasicMaterial({ vertexColors: true });
   private shellMaterial = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide });
   private meshes = new THREE.Group();
+  /** The line mode's meshes while they are drawn (kept so an edit uploads only what changed). */
+  private lineMode: LineMode | null = null;
   private table: THREE.Mesh;
   private grid: THREE.GridHelper;
   private cursor: THREE.LineSegments;
@@ -199,61 +264,40 @@ export class Viewer {
       if (c instanceof THREE.InstancedMesh) c.dispose();
       else if (c instanceof THREE.LineSegments || c instanceof THREE.Mesh) c.geometry.dispose();
     }
-  }
-
-  private drawLines(faces: FaceList): void {
-    this.clearMeshes(null);
-    const { n, cells, rgb } = faces;
-    // Colours as normalised bytes: a quarter of the upload of floats, for the same 8-bit framebuffer.
-    const pos = new Float32Array(n * 8 * 3), col = new Uint8Array(n * 8 * 3);
-    for (let j = 0, k = 0; j < n; j++) {
-      const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], off = LINE_CORNERS[cells[4 * j + 3]];
-      const r = rgb[3 * j] * 255 + 0.5, g = rgb[3 * j + 1] * 255 + 0.5, b = rgb[3 * j + 2] * 255 + 0.5;
-      for (let p = 0; p < 24; p += 3, k += 3) {
-        pos[k] = x + off[p]; pos[k + 1] = y + off[p + 1]; pos[k + 2] = z + off[p + 2];
-        col[k] = r; col[k + 1] = g; col[k + 2] = b;
-      }
-    }
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(col, 3, true));
-    g.boundingSphere = this.extentSphere();
-    const lines = new THREE.LineSegments(g, this.lineMaterial);
-    lines.frustumCulled = false;
-    lines.raycast = () => {};
-    this.meshes.add(lines, this.shell(faces));
+    if (keep === null || keep !== this.lineMode?.lines) this.lineMode = null;
   }
 
   /**
-   * A dark, lit skin just inside the exposed faces, so that in line mode the far side of the
-   * structure does not show through and the faces read as a shaded solid. Unlit (the shade is baked
-   * into the colours), so it has no normals.
+   * Line mode: the exposed faces as lines over a dark skin. The two geometries are kept between rebuilds
+   * (with room for a quarter more faces), and only the faces from the first one that differs from the
+   * previous list are filled again and uploaded (`addUpdateRange`): the list runs layer by layer, so an
+   * edit on top of a large structure rewrites only its end. A list that outgrows them, or fills less than
+   * a quarter of them, gets new ones.
    */
-  private shell(faces: FaceList): THREE.Mesh {
-    const { n, cells, rgb } = faces;
-    const pos = new Float32Array(n * 4 * 3), col = new Uint8Array(n * 4 * 3);
-    const idx = new Uint32Array(n * 6);
-    for (let j = 0; j < n; j++) {
-      const x = cells[4 * j], y = cells[4 * j + 1], z = cells[4 * j + 2], f = cells[4 * j + 3];
-      const off = SKIN_CORNERS[f], shade = SKIN_SHADE[f] * 255;
-      const r = rgb[3 * j] * shade + 0.5, g = rgb[3 * j + 1] * shade + 0.5, b = rgb[3 * j + 2] * shade + 0.5;
-      for (let s = 0; s < 4; s++) {
-        const k = (j * 4 + s) * 3;
-        pos[k] = x + off[3 * s]; pos[k + 1] = y + off[3 * s + 1]; pos[k + 2] = z + off[3 * s + 2];
-        col[k] = r; col[k + 1] = g; col[k + 2] = b;
-      }
-      const v = j * 4, i = j * 6;
-      idx[i] = v; idx[i + 1] = v + 1; idx[i + 2] = v + 2; idx[i + 3] = v; idx[i + 4] = v + 2; idx[i + 5] = v + 3;
+  private drawLines(faces: FaceList): void {
+    const { n } = faces;
+    let lm = this.lineMode, from = 0;
+    // Kept while the list fits and fills a quarter of them (a much smaller design does not hold a large one's memory).
+    if (lm && lm.capacity >= n && 4 * n >= lm.capacity) from = firstDifference(lm.faces, faces);
+    else {
+      this.clearMeshes(null);
+      lm = this.lineMode = lineModeMeshes(Math.max(64, Math.ceil(n * 1.25)), this.lineMaterial, this.shellMaterial);
+      this.meshes.add(lm.lines, lm.skin);
     }
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(col, 3, true));
-    g.setIndex(new THREE.BufferAttribute(idx, 1));
-    g.boundingSphere = this.extentSphere();
-    const m = new THREE.Mesh(g, this.shellMaterial);
-    m.frustumCulled = false;
-    m.raycast = () => {};
-    return m;
+    lm.faces = faces;
+    const lines = lm.lines.geometry, skin = lm.skin.geometry;
+    const lp = lines.getAttribute('position') as THREE.BufferAttribute, lc = lines.getAttribute('color') as THREE.BufferAttribute;
+    const sp = skin.getAttribute('position') as THREE.BufferAttribute, sc = skin.getAttribute('color') as THREE.BufferAttribute;
+    fillLines(faces, from, lp.array as Float32Array, lc.array as Uint8Array);
+    fillSkin(faces, from, sp.array as Float32Array, sc.array as Uint8Array);
+    for (const [a, perFace] of [[lp, 24], [lc, 24], [sp, 12], [sc, 12]] as const) {
+      a.clearUpdateRanges();
+      if (n > from) { a.addUpdateRange(from * perFace, (n - from) * perFace); a.needsUpdate = true; }
+    }
+    lines.setDrawRange(0, n * 8);
+    skin.setDrawRange(0, n * 6);
+    lines.boundingSphere = this.extentSphere();
+    skin.boundingSphere = this.extentSphere();
   }
 
   private drawPrisms(faces: FaceList): void {
