@@ -327,19 +327,6 @@ describe('the bridge client keeps what the live view needs', () => {
     c.disconnect();
   });
 
-  it('notes when the robot accepted a hand-sent motion, by the client\'s clock, and how long the bridge expects it to take', () => {
-    const clock = { t: 1000 };
-    const { c, sock } = connected(clock);
-    const id = c.request({ op: 'motion', robot: 'R1', motion: 'SF:d=10000' }, 'R1 step_forward');
-    clock.t = 1200;
-    sock.serve({ op: 'ack', id, stage: 'queued', robot: 'R1' });
-    expect(c.log.at(-1)!.acceptedAt).toBeUndefined();
-    clock.t = 1500;
-    sock.serve({ op: 'ack', id, stage: 'accepted', robot: 'R1', seq: 3, expected_ms: 500 });
-    expect(c.log.at(-1)).toMatchObject({ id, stage: 'accepted', acceptedAt: 1500, expected_ms: 500 });
-    c.disconnect();
-  });
-
   it('keeps every client\'s hand moves as the bridge tells them: accepted by the client\'s clock, then done with the sensors; a status replaces them, a move in flight accepted elapsed_ms before it came', () => {
     const clock = { t: 1000 };
     const { c, sock } = connected(clock);

@@ -28,9 +28,6 @@ export interface LogEntry {
   at: number;
   /** The run a `run` request started (its `ack queued`). */
   run?: string;
-  /** When the robot accepted a `motion` request (the client's clock, ms) and how long the bridge expects it to take. */
-  acceptedAt?: number;
-  expected_ms?: number;
 }
 
 /**
@@ -243,7 +240,6 @@ export class BridgeClient {
         if (e) {
           e.stage = m.stage;
           if (m.run) e.run = m.run;
-          if (m.stage === 'accepted') { e.acceptedAt = this.now(); if (m.expected_ms !== undefined) e.expected_ms = m.expected_ms; }
         }
         if (m.id === this.helloId && m.stage === 'done') {
           this.state = 'connected'; this.retries = 0; this.startHeartbeat();
