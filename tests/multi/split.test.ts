@@ -88,11 +88,15 @@ describe('splitting a multi-robot build among its stations', () => {
     expect(onWorkers.robots).toEqual(plan.robots);
   });
 
+  /** A 2 × 2 column on a slab's corner, layer 1: a robot stands on it to place a bar over it. */
+  const COLUMN: Cell[] = [[1, 1, 1], [2, 1, 1], [1, 2, 1], [2, 2, 1]];
+
   it('splits by cuts where the pinwheel would leave a region\'s part unable to stand (a bar at layer 2 held up by a column in another arm)', () => {
-    // A 16 × 16 slab with one column on it at [1,1] and a bar along x at y = 1, layer 2, resting on
-    // that column: the pinwheel gives the bar's far cells to the −y station's arm, where they have
-    // nothing below; a strip along y = 1 keeps bar and column together.
-    const target = [...box(16, 16, 1), [1, 1, 1] as Cell, ...box(15, 2, 3, (x, y, z) => z === 2 && y === 1 && x >= 1)];
+    // A 16 × 16 slab with a 2 × 2 column on it at [1..2, 1..2] and a bar along x at y = 1, layer 2,
+    // resting on that column: the pinwheel gives the bar's far cells to the −y station's arm, where they
+    // have nothing below; a strip along y = 1 keeps bar and column together. (On a one-voxel column no
+    // robot could stand to place the bar: the growth rule refuses that design before any split.)
+    const target = [...box(16, 16, 1), ...COLUMN, ...box(15, 2, 3, (x, y, z) => z === 2 && y === 1 && x >= 1)];
     const setup = prepareMulti({ pitch_mm: 101.6, gravity: true, target, seed: [], stations: [] }, { robots: 8, stations: 4, split: true });
     expect(setup.split).toBe('4 regions');
     const { partition } = setup.jobs![0];
@@ -103,7 +107,7 @@ describe('splitting a multi-robot build among its stations', () => {
   });
 
   it('does not split a build that no partition leaves standing alone, and names the region (bars along x and y on one column)', () => {
-    const target = [...box(16, 16, 1), [1, 1, 1] as Cell, ...box(16, 16, 3, (x, y, z) => z === 2 && (y === 1 || x === 1))];
+    const target = [...box(16, 16, 1), ...COLUMN, ...box(16, 16, 3, (x, y, z) => z === 2 && (y === 1 || x === 1))];
     const setup = prepareMulti({ pitch_mm: 101.6, gravity: true, target, seed: [], stations: [] }, { robots: 8, stations: 4, split: true });
     expect(checkBuildability({ target, seed: setup.seed, stations: setup.stations, gravity: true }).ok).toBe(true);
     expect(setup.jobs).toBeNull();
