@@ -43,6 +43,8 @@ describe('bad input in the app', () => {
     await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
     expect(await page.textContent('#status')).toMatch(/autosave failed: the design \([67]\.\d MiB as JSON\) does not fit the browser's storage \(.*\); a reload brings back the last design that did, so Export JSON to keep this one$/);
     await page.keyboard.press('Control+z');
+    // The undo is done before the next test types (its rebuild of 512 000 voxels takes a while under load).
+    await page.waitForFunction(() => (window as any).__latticework.doc.count < 512_000);
     expect(app.errors).toEqual([]);
   });
 
@@ -53,8 +55,8 @@ describe('bad input in the app', () => {
     await page.waitForFunction(() => document.querySelector('#frep-info')?.textContent?.startsWith('4000000 cells: no live preview above 2000000'));
     expect(await page.isHidden('#frep-error')).toBe(true);
     await page.click('#frep-apply');
-    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('f-rep applied'));
-    expect(await count(page)).toBe(515);
+    // The design itself, not the status line, which the autosave may already have written over.
+    await page.waitForFunction(() => (window as any).__latticework.doc.count === 515);
     expect(app.errors).toEqual([]);
   });
 
