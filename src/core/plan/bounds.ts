@@ -428,15 +428,14 @@ function walks(m: MaySearches): Walks {
  * (`reverse` false) or to one (true, over predecessors); with `cols`, without the moves the column rule
  * leaves out. A move from a pose that may stand ends in one that may stand (its new feet and body cells
  * are among its required voxels and empty cells or the old ones: tests/robot/primitives.test.ts), so
- * only predecessors are checked. Returns the poses reached. `onExpanded` hears of every FLOOD_BATCH poses expanded;
- * when `stop`, asked then too, says so, the search ends there and returns −1.
+ * only predecessors are checked. Returns the poses reached. `onExpanded` hears of every FLOOD_BATCH poses expanded.
  */
 function flood(sources: ArrayLike<number>, dist: Int32Array, queue: Int32Array, buf: Int32Array,
-  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns, onExpanded?: (poses: number) => void, stop?: () => boolean): number {
+  may: Uint8Array, table: MoveTable, geo: ReachTable, reverse: boolean, cols?: Columns, onExpanded?: (poses: number) => void): number {
   let head = 0, tail = 0;
   for (let i = 0; i < sources.length; i++) { const s = sources[i]; if (dist[s] === UNSEEN) { dist[s] = 1; queue[tail++] = s; } }
   while (head < tail) {
-    if ((head & (FLOOD_BATCH - 1)) === 0 && head > 0) { onExpanded?.(FLOOD_BATCH); if (stop?.()) return -1; }
+    if ((head & (FLOOD_BATCH - 1)) === 0 && head > 0) onExpanded?.(FLOOD_BATCH);
     const u = queue[head++], du = dist[u] + 1;
     const k = reverse ? table.predecessorsMay(may, u, buf) : table.expandMay(may, u, buf);
     for (let i = 0; i < k; i++) {
