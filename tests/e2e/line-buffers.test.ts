@@ -4,10 +4,10 @@ import { appPerSuite, loadPreset, settled } from './harness.ts';
 
 /**
  * What the line mode draws now: its geometry's id (the same id: the buffers were kept and only a range
- * uploaded), an FNV-1a hash of the bytes in the drawn range of its four attributes, and a hash of the
+ * uploaded), its room in faces, an FNV-1a hash of the bytes in the drawn range of its four attributes, and a hash of the
  * canvas's pixels (what the GPU drew from them).
  */
-async function drawn(page: Page): Promise<{ geometry: string; buffers: number; pixels: number; faces: number }> {
+async function drawn(page: Page): Promise<{ geometry: string; capacity: number; buffers: number; pixels: number; faces: number }> {
   await settled(page);
   return page.evaluate(() => {
     const v = (window as any).__latticework.viewer;
@@ -30,7 +30,7 @@ async function drawn(page: Page): Promise<{ geometry: string; buffers: number; p
     g2.drawImage(src, 0, 0);
     h = 0x811c9dc5;
     add(new Uint8Array(g2.getImageData(0, 0, c.width, c.height).data.buffer));
-    return { geometry: lines.geometry.uuid as string, buffers, pixels: h, faces: v.drawnFaces as number };
+    return { geometry: lines.geometry.uuid as string, capacity: lines.geometry.getAttribute('position').count / 8, buffers, pixels: h, faces: v.drawnFaces as number };
   });
 }
 
@@ -45,23 +45,26 @@ const addVoxel = (page: Page, cell: number[]) => page.evaluate((c) => { (window 
 describe('the line mode of a large structure', () => {
   const app = appPerSuite();
 
-  it('keeps its buffers through one-voxel edits and undo, uploading only what changed, and draws exactly what a fresh build of the same design draws', async () => {
+  it('draws a new design into buffers of exactly its faces, makes room once an edit outgrows them, then keeps them through one-voxel edits and undo, uploading only what changed, and draws exactly what a fresh build of the same design draws', async () => {
     const { page } = app;
     await loadPreset(page, 'cube', '30');
     const start = await drawn(page);
     expect(start.faces).toBeGreaterThan(4000); // drawn as lines
-    // On top (only the end of the face list changes), then on a side at mid height (from the middle on).
+    expect(start.capacity).toBe(start.faces);
+    // On top (only the end of the face list changes; the first edit makes room), then on a side at mid height (from the middle on).
     await addVoxel(page, [0, 0, 30]);
     const top = await drawn(page);
+    expect(top.geometry).not.toBe(start.geometry);
+    expect(top.capacity).toBe(Math.ceil(top.faces * 1.25));
     await addVoxel(page, [30, 5, 15]);
     const side = await drawn(page);
-    expect([top.geometry, side.geometry]).toEqual([start.geometry, start.geometry]);
+    expect(side.geometry).toBe(top.geometry);
     expect(side.faces).toBeGreaterThan(top.faces);
     expect(top.faces).toBeGreaterThan(start.faces);
     await fresh(page);
     const rebuilt = await drawn(page);
-    expect(rebuilt.geometry).not.toBe(start.geometry);
-    expect(rebuilt).toMatchObject({ buffers: side.buffers, pixels: side.pixels, faces: side.faces });
+    expect(rebuilt.geometry).not.toBe(side.geometry);
+    expect(rebuilt).toMatchObject({ capacity: side.faces, buffers: side.buffers, pixels: side.pixels, faces: side.faces });
     // Undone: the kept buffers draw the cube as it was, as a fresh build does.
     await page.keyboard.press('Control+z');
     await page.keyboard.press('Control+z');

@@ -268,11 +268,11 @@ export class Viewer {
   }
 
   /**
-   * Line mode: the exposed faces as lines over a dark skin. The two geometries are kept between rebuilds
-   * (with room for a quarter more faces), and only the faces from the first one that differs from the
-   * previous list are filled again and uploaded (`addUpdateRange`): the list runs layer by layer, so an
-   * edit on top of a large structure rewrites only its end. A list that outgrows them, or fills less than
-   * a quarter of them, gets new ones.
+   * Line mode: the exposed faces as lines over a dark skin. The two geometries are kept between rebuilds,
+   * and only the faces from the first one that differs from the previous list are filled again and
+   * uploaded (`addUpdateRange`): the list runs layer by layer, so an edit on top of a large structure
+   * rewrites only its end. A list that outgrows them, or fills less than a quarter of them, gets new ones:
+   * exactly its faces for a new design (the first draw), with room for a quarter more once an edit outgrew them.
    */
   private drawLines(faces: FaceList): void {
     const { n } = faces;
@@ -280,8 +280,11 @@ export class Viewer {
     // Kept while the list fits and fills a quarter of them (a much smaller design does not hold a large one's memory).
     if (lm && lm.capacity >= n && 4 * n >= lm.capacity) from = firstDifference(lm.faces, faces);
     else {
+      // Room only for a list that outgrew the one drawn by an edit's few faces: a first draw, or another
+      // design, gets exactly its faces (the new buffers are uploaded whole, room included).
+      const edited = lm !== null && n <= 2 * lm.faces.n;
       this.clearMeshes(null);
-      lm = this.lineMode = lineModeMeshes(Math.max(64, Math.ceil(n * 1.25)), this.lineMaterial, this.shellMaterial);
+      lm = this.lineMode = lineModeMeshes(edited ? Math.ceil(n * 1.25) : n, this.lineMaterial, this.shellMaterial);
       this.meshes.add(lm.lines, lm.skin);
     }
     lm.faces = faces;
