@@ -234,7 +234,7 @@ async function dropped(file: File, count: number): Promise<void> {
   if (count > 1) say(`read ${file.name}; drop one file at a time (${count - 1} more ignored)`, true);
 }
 
-const autosave = attachAutosave(doc, localStorage, (m) => say(m, true), 200, (s) => jobs.write(s));
+const autosave = attachAutosave(doc, localStorage, (m) => say(m, true), 200, (s) => jobs.autosaveText(s));
 window.addEventListener('pagehide', () => autosave.flush());
 if (!autosave.restored) {
   // First visit: a small plate on the table so there is something to look at.

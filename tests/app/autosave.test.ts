@@ -1,7 +1,9 @@
 import { describe, expect, it, vi } from 'vitest';
 import { DesignDocument } from '../../src/app/doc/document.ts';
 import { EditVoxels, History } from '../../src/app/doc/commands.ts';
-import { AUTOSAVE_KEY, UNREADABLE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
+import { AUTOSAVE_FORMAT, AUTOSAVE_KEY, UNREADABLE_KEY, attachAutosave, readAutosaveText, writeAutosaveText, type KeyValueStore } from '../../src/app/doc/autosave.ts';
+import { designState, snapshotOf } from '../../src/app/doc/document.ts';
+import type { Vec3 } from '../../src/core/lattice/faces.ts';
 import { readStructureText, readVoxBytes, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
 
 const memory = (): KeyValueStore & { map: Map<string, string> } => {
@@ -74,7 +76,69 @@ describe('autosave', () => {
     const errors: string[] = [];
     const a = attachAutosave(doc, { getItem: () => null, setItem: () => { throw new Error('quota exceeded'); } }, (m) => errors.push(m));
     expect(() => a.flush()).not.toThrow();
-    expect(errors).toEqual([expect.stringMatching(/^autosave failed: the design \(0\.0 MiB as JSON\) does not fit the browser's storage \(quota exceeded\); a reload brings back the last design that did, so Export JSON to keep this one$/)]);
+    expect(errors).toEqual([expect.stringMatching(/^autosave failed: the design \(1 KiB saved\) does not fit the browser's storage \(quota exceeded\); a reload brings back the last design that did, so Export JSON to keep this one$/)]);
+  });
+});
+
+/** The sphere of radius r resting on the table, with a seed row under it, a station and supports in its lower half. */
+function sphere(r: number) {
+  const voxels: Vec3[] = [], supports: Vec3[] = [];
+  for (let z = -r; z <= r; z++) for (let y = -r; y <= r; y++) for (let x = -r; x <= r; x++) {
+    if (x * x + y * y + z * z > r * r) continue;
+    voxels.push([x, y, z + r + 1]);
+    if (z < 0 && (x + y) % 7 === 0) supports.push([x, y, z + r + 1]);
+  }
+  return { pitch_mm: 80, voxels, seed: [[0, 0, 0], [1, 0, 0]] as Vec3[], stations: [{ id: 'S1', supply: [-1, 0, 0] as Vec3 }], supports };
+}
+
+describe('the autosave text', () => {
+  it('keeps a 267 761-voxel sphere in under 1 % of its structure JSON, and reads back the same design', () => {
+    const design = sphere(40);
+    expect(design.voxels).toHaveLength(267_761);
+    const text = writeAutosaveText(designState(design));
+    const json = writeStructureText(design);
+    expect(json.length).toBeGreaterThan(3_000_000);
+    expect(text.length).toBeLessThan(json.length / 100);
+    const back = readAutosaveText(text);
+    if (!back.ok) throw new Error(back.error);
+    // The same cells (every one there, and as many), seed, stations, pitch and supports.
+    const { voxels, supports, ...rest } = back.value;
+    expect([voxels.size, supports.size]).toEqual([design.voxels.length, design.supports.length]);
+    expect(design.voxels.every((c) => voxels.has(...c)) && design.supports.every((c) => supports.has(...c))).toBe(true);
+    expect({ ...rest, seed: rest.seed.cells() }).toEqual({ pitch_mm: design.pitch_mm, seed: design.seed, stations: design.stations });
+  });
+
+  it('still reads a design that versions before it saved as structure JSON', () => {
+    const design = { pitch_mm: 80, voxels: [[0, 0, 0], [1, 0, 0]] as Vec3[], seed: [[-1, 0, 0]] as Vec3[], stations: [{ id: 'S1', supply: [-2, 0, 0] as Vec3 }] };
+    const store = memory();
+    store.setItem(AUTOSAVE_KEY, writeStructureText(design));
+    const doc = new DesignDocument();
+    expect(attachAutosave(doc, store, () => {}).restored).toBe(true);
+    expect(doc.snapshot()).toEqual(design);
+  });
+
+  it('names what is wrong with a save whose bits do not decode to what it says, and the app keeps that text under its own key', () => {
+    const good = JSON.parse(writeAutosaveText(designState(sphere(3))));
+    const bad = (edit: (o: any) => void): string => { const o = structuredClone(good); edit(o); return JSON.stringify(o); };
+    const cases: [string, RegExp][] = [
+      [bad((o) => { o.voxels.bits = o.voxels.bits.slice(0, 12); }), /^voxels\.bits: not base64 zlib data|^voxels\.bits: \d+ bytes of bits for a 7×7×7 box, which takes 44$/],
+      [bad((o) => { o.voxels.bits = '%%%'; }), /^voxels\.bits: not base64 zlib data \(/],
+      [bad((o) => { o.voxels.count += 1; }), /^voxels: 123 cells in its bits, but it says 124$/],
+      [bad((o) => { o.seed.size = [600, 600, 600]; }), /^seed\.size: a 600×600×600 box is more than the 134217728 cells the editor holds$/],
+      [bad((o) => { o.supports = o.voxels; o.voxels = o.seed; }), /^supports: \d+ cells that are not voxels$/],
+      [bad((o) => { o.stations[0].supply = [0, 0, 5000]; }), /^stations\[0\]\.supply\[2\]: /],
+      [bad((o) => { o.version = 2; }), /^version: /],
+      [`{"format":"${AUTOSAVE_FORMAT}",`, /at line 1 column 34$/],
+    ];
+    for (const [text, error] of cases) expect(readAutosaveText(text)).toEqual({ ok: false, error: expect.stringMatching(error) });
+    const store = memory();
+    store.setItem(AUTOSAVE_KEY, cases[2][0]);
+    const errors: string[] = [];
+    const doc = new DesignDocument();
+    expect(attachAutosave(doc, store, (m) => errors.push(m)).restored).toBe(false);
+    expect(doc.count).toBe(0);
+    expect(errors).toEqual([`autosaved design unreadable (voxels: 123 cells in its bits, but it says 124); starting empty, the unreadable text kept in localStorage as "${UNREADABLE_KEY}"`]);
+    expect(store.getItem(UNREADABLE_KEY)).toBe(cases[2][0]);
   });
 });
 

@@ -2,7 +2,8 @@ import { describe, expect, it } from 'vitest';
 import { DesignJobs, runDesignJob, toData, type DesignWorkerLike, type FromDesignWorker, type ToDesignWorker } from '../../src/app/doc/design-jobs.ts';
 import { DesignDocument, designState, snapshotOf } from '../../src/app/doc/document.ts';
 import { History, ReplaceDesign } from '../../src/app/doc/commands.ts';
-import { readStructureText, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
+import { writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
+import { readAutosaveText, writeAutosaveText } from '../../src/app/doc/autosave.ts';
 import type { Vec3 } from '../../src/core/lattice/faces.ts';
 
 /** A worker that runs the jobs in process, with the structured clone (and transfer) a real one does. */
@@ -45,11 +46,12 @@ describe('design jobs', () => {
       .toMatchObject({ ok: false, error: expect.stringMatching(/voxels\[0\]/) });
   });
 
-  it('writes the same structure text as the in-page writer, answering jobs by id when several are in flight', async () => {
+  it('writes the same autosave text as the in-page writer, answering jobs by id when several are in flight', async () => {
     const jobs = new DesignJobs(() => inProcess());
-    const [a, b] = await Promise.all([jobs.write(designState(design)), jobs.write(designState({ ...design, voxels: [[5, 5, 5]] }))]);
-    expect(a).toEqual({ ok: true, value: writeStructureText(design) });
-    expect(b.ok && readStructureText(b.value)).toEqual({ ok: true, value: { ...design, voxels: [[5, 5, 5]] } });
+    const [a, b] = await Promise.all([jobs.autosaveText(designState(design)), jobs.autosaveText(designState({ ...design, voxels: [[5, 5, 5]] }))]);
+    expect(a).toEqual({ ok: true, value: writeAutosaveText(designState(design)) });
+    const back = b.ok ? readAutosaveText(b.value) : b;
+    expect(back.ok && snapshotOf(back.value)).toEqual({ ...design, voxels: [[5, 5, 5]] });
   });
 
   it('answers every job in flight with one line when the worker fails, and starts a new worker for the next job', async () => {

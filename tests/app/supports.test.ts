@@ -4,7 +4,7 @@ import { VOXLoader } from 'three/examples/jsm/loaders/VOXLoader.js';
 import { DesignJobs, runDesignJob, supportedDesign, type DesignWorkerLike, type FromDesignWorker, type ToDesignWorker } from '../../src/app/doc/design-jobs.ts';
 import { DesignDocument, designState, type DesignSnapshot } from '../../src/app/doc/document.ts';
 import { EditVoxels, History, ReplaceDesign, ToggleSupport } from '../../src/app/doc/commands.ts';
-import { AUTOSAVE_KEY, attachAutosave, type KeyValueStore } from '../../src/app/doc/autosave.ts';
+import { AUTOSAVE_KEY, attachAutosave, readAutosaveText, type KeyValueStore } from '../../src/app/doc/autosave.ts';
 import { readStructureText, readVoxBytes, voxLeavesOut, writeStructureText, writeVoxBytes } from '../../src/app/doc/io.ts';
 import { readVox, SUPPORT_COLOUR_INDEX, VOXEL_COLOUR_INDEX, writeVox } from '../../src/core/lattice/vox.ts';
 import { addSupports } from '../../src/core/plan/supports.ts';
@@ -81,10 +81,10 @@ describe('the design document keeps its supports', () => {
     for (const viaFlush of [false, true]) {
       const store = memory();
       const doc = new DesignDocument();
-      const saver = attachAutosave(doc, store, () => {}, 1, (s) => jobs.write(s));
+      const saver = attachAutosave(doc, store, () => {}, 1, (s) => jobs.autosaveText(s));
       new History(doc).execute(new ReplaceDesign('load', designState(withSupports)));
       if (viaFlush) saver.flush();
-      await vi.waitFor(() => expect(store.getItem(AUTOSAVE_KEY)).toContain('"supports"'));
+      await vi.waitFor(() => expect(store.getItem(AUTOSAVE_KEY)).not.toBeNull());
       const back = new DesignDocument();
       expect(attachAutosave(back, store, () => {}).restored).toBe(true);
       expect(back.snapshot()).toEqual(withSupports);
@@ -254,7 +254,10 @@ describe('the Support tool marks and unmarks one voxel', () => {
     expect(sorted(doc.supports.cells())).toEqual(sorted([[2, 0, 0], [1, 0, 1]]));
     // The voxels stay as they were; only which are supports changes.
     expect(sorted(doc.voxels.cells())).toEqual(sorted(withSupports.voxels));
-    await vi.waitFor(() => expect(readStructureText(store.getItem(AUTOSAVE_KEY)!)).toMatchObject({ ok: true, value: { supports: expect.arrayContaining([[1, 0, 1], [2, 0, 0]]) } }));
+    await vi.waitFor(() => {
+      const saved = readAutosaveText(store.getItem(AUTOSAVE_KEY) ?? '');
+      expect(saved.ok && sorted(saved.value.supports.cells())).toEqual(sorted([[2, 0, 0], [1, 0, 1]]));
+    });
     h.undo();
     h.undo();
     expect(sorted(doc.supports.cells())).toEqual(sorted(withSupports.supports!));

@@ -69,8 +69,8 @@ describe('design view in Chromium', () => {
 
   it('keeps the design across a reload through autosave', async () => {
     const { page } = app;
-    // Wait until the autosave holds the voxel added above, then reload.
-    await page.waitForFunction(() => localStorage.getItem('latticework.design')?.includes('[1,1,2]'), undefined, { timeout: 10_000 });
+    // Wait until the autosave holds the voxel added above (its bits, in the autosave's own format), then reload.
+    await page.waitForFunction(() => JSON.parse(localStorage.getItem('latticework.design') ?? '{}').voxels?.count === 8, undefined, { timeout: 10_000 });
     await page.reload();
     await waitReady(page);
     expect(await has(page, [1, 1, 2])).toBe(true);
@@ -230,5 +230,28 @@ describe('design view in Chromium', () => {
     await page.waitForSelector('#file-error:not([hidden])');
     expect(await page.textContent('#file-error')).toMatch(/^bad\.json: .*voxels\[0\]\[2\]/);
     expect(await count(page)).toBe(before.voxels.length);
+  });
+});
+
+describe('the autosave of a large design', () => {
+  const app = appPerSuite();
+
+  it('keeps a large design edited just before a reload, saved as the page goes away, before the debounced save ran', async () => {
+    const { page } = app;
+    await loadPreset(page, 'cube', '30');
+    await page.waitForFunction(() => JSON.parse(localStorage.getItem('latticework.design') ?? '{}').voxels?.count === 27_000, undefined, { timeout: 20_000 });
+    // The reload is asked for before the debounced save's timer (200 ms after the edit) can run.
+    const reloaded = page.waitForEvent('load');
+    const faces = await page.evaluate(() => {
+      const lw = (window as any).__latticework;
+      lw.tools.applyBox([0, 0, 30], [0, 0, 30], false);
+      setTimeout(() => location.reload(), 0);
+      return lw.viewer.drawnFaces as number;
+    });
+    await reloaded;
+    await waitReady(page);
+    expect(await count(page)).toBe(27_001);
+    expect(await has(page, [0, 0, 30])).toBe(true);
+    expect(await page.evaluate(() => (window as any).__latticework.viewer.drawnFaces)).toBe(faces);
   });
 });

@@ -36,12 +36,19 @@ describe('bad input in the app', () => {
     expect(app.errors).toEqual([]);
   });
 
-  it('says a design too large for the browser storage is not autosaved, what a reload would do, and to export it', async () => {
+  it('says a design that does not fit the browser storage left to the site is not autosaved, what a reload would do, and to export it', async () => {
     const { page } = app;
-    // 80³ = 512 000 voxels, ~6 MiB as JSON: more than the ~5 MB a site may keep.
+    // The ~5 MB a site may keep, filled by other data to a few kB (an 80³ cube's save is ~3 kB).
+    await page.evaluate(() => {
+      let text = 'x'.repeat(1 << 20);
+      for (let i = 0; text.length > 16; i++) {
+        try { localStorage.setItem(`filler-${i}`, text); } catch { text = text.slice(text.length >> 1); }
+      }
+    });
     await loadPreset(page, 'cube', '80');
     await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
-    expect(await page.textContent('#status')).toMatch(/autosave failed: the design \([67]\.\d MiB as JSON\) does not fit the browser's storage \(.*\); a reload brings back the last design that did, so Export JSON to keep this one$/);
+    expect(await page.textContent('#status')).toMatch(/autosave failed: the design \([1-9]\d? KiB saved\) does not fit the browser's storage \(.*\); a reload brings back the last design that did, so Export JSON to keep this one$/);
+    await page.evaluate(() => { for (const k of Object.keys(localStorage)) if (k.startsWith('filler-')) localStorage.removeItem(k); });
     await page.keyboard.press('Control+z');
     // The undo is done before the next test types (its rebuild of 512 000 voxels takes a while under load).
     await page.waitForFunction(() => (window as any).__latticework.doc.count < 512_000);

@@ -42,8 +42,8 @@ describe('a design of 904 089 voxels', () => {
     await page.waitForFunction(() => (window as any).__latticework.doc.count === 27_000, null, { timeout: 20_000 });
     await page.keyboard.press('Control+Shift+z');
     await page.waitForFunction(() => (window as any).__latticework.doc.count === 904_089, null, { timeout: 20_000 });
-    // Autosave runs 200 ms after the change (and finds the design too large for the browser's storage).
-    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
+    // Autosave runs 200 ms after the change (its text written in the design worker; a few kB to store).
+    await page.waitForFunction(() => JSON.parse(localStorage.getItem('latticework.design') ?? '{}').voxels?.count === 904_089, null, { timeout: 20_000 });
 
     const { tasks, stopEpoch } = await page.evaluate(() => ({ tasks: (window as any).__tasks as number[], stopEpoch: (window as any).__stopEpoch as number }));
     expect(Math.max(0, ...tasks), `long tasks (ms): ${tasks.join(', ')}`).toBeLessThan(LIMIT_MS);

@@ -62,7 +62,7 @@ describe('Add supports in Chromium', () => {
     expect(await lw()).toEqual({ voxels: 563 + n, supports: n });
 
     // Autosaved with its supports; a reload brings them back, drawn as supports.
-    await page.waitForFunction((m) => JSON.parse(localStorage.getItem('latticework.design') ?? '{}').supports?.length === m, n);
+    await page.waitForFunction((m) => JSON.parse(localStorage.getItem('latticework.design') ?? '{}').supports?.count === m, n);
     await page.reload();
     await waitReady(page);
     expect(await lw()).toEqual({ voxels: 563 + n, supports: n });

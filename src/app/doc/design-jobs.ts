@@ -4,7 +4,8 @@ import { compileFrepText, voxelizeFrep, FrepError, DEFAULT_FREP_MAX_CELLS } from
 import { DEFAULT_MAX_VOXELS } from '../../core/lattice/structure-file.ts';
 import { CellSet } from './cell-set.ts';
 import { CELL_LIMIT, designState, snapshotOf, type DesignState, type StationSpec } from './document.ts';
-import { readStructureText, readVoxBytes, writeStructureText, type Parsed } from './io.ts';
+import { readStructureText, readVoxBytes, type Parsed } from './io.ts';
+import { writeAutosaveText } from './autosave.ts';
 import { addSupports } from '../../core/plan/supports.ts';
 import { parsePlanText, type LoadedPlan } from '../sim/plan-text.ts';
 
@@ -18,8 +19,8 @@ export type DesignJob =
   | { kind: 'frep'; text: string; lo: Vec3; hi: Vec3; pitch_mm: number; maxCells?: number }
   /** A structure file (.json) or, when the name ends with .vox, a MagicaVoxel model. */
   | { kind: 'read'; name: string; bytes: Uint8Array }
-  /** The structure JSON text of a design (autosave). */
-  | { kind: 'write'; design: DesignData }
+  /** The autosave text of a design (writeAutosaveText). */
+  | { kind: 'autosave'; design: DesignData }
   /** The design with sacrificial supports added (supportedDesign). */
   | { kind: 'supports'; design: DesignData }
   /** A plan file's text read with the contract's schema and verified (parsePlanText): the same text back, or why not. */
@@ -112,7 +113,7 @@ export function supportedDesign(s: DesignState): Parsed<{ added: number; design:
 
 /** Runs one job; bad content is an error result, never an exception. */
 export function runDesignJob(job: DesignJob): JobResult {
-  if (job.kind === 'write') return { ok: true, text: writeStructureText(snapshotOf(fromData(job.design))) };
+  if (job.kind === 'autosave') return { ok: true, text: writeAutosaveText(fromData(job.design)) };
   if (job.kind === 'supports') {
     const r = supportedDesign(fromData(job.design));
     return r.ok ? { ok: true, added: r.value.added, supported: r.value.design && toData(r.value.design) } : r;
@@ -171,10 +172,10 @@ export class DesignJobs {
     return this.design(await this.run({ kind: 'read', name, bytes }, [bytes.buffer as ArrayBuffer]));
   }
 
-  /** The structure JSON text of a design, written off the page; `s` is handed over (take a capture()). */
-  async write(s: DesignState): Promise<Parsed<string>> {
+  /** The autosave text of a design, written off the page; `s` is handed over (take a capture()). */
+  async autosaveText(s: DesignState): Promise<Parsed<string>> {
     const design = toData(s);
-    const r = await this.run({ kind: 'write', design }, dataBuffers(design));
+    const r = await this.run({ kind: 'autosave', design }, dataBuffers(design));
     return r.ok ? ('text' in r ? { ok: true, value: r.text } : { ok: false, error: 'design worker: expected text' }) : r;
   }
 
