@@ -1,5 +1,5 @@
 import { afterEach, describe, expect, it, vi } from 'vitest';
-import { BridgeClient, PING_MS, type SocketLike } from '../../src/app/drive/bridge-client.ts';
+import { BridgeClient, handMovesNote, PING_MS, type HandMoveView, type SocketLike } from '../../src/app/drive/bridge-client.ts';
 import { BRIDGE_PROTOCOL, BRIDGE_VERSION } from '../../src/core/protocol/index.ts';
 
 class FakeSocket implements SocketLike {
@@ -174,5 +174,35 @@ describe('BridgeClient', () => {
       expect(c.robots.get('R1')?.state).toBe('READY');
       c.disconnect();
     });
+  });
+});
+
+describe('the robot table\'s hand moves', () => {
+  const move = (index: number, stage: HandMoveView['stage'], motion = 'SF:d=10000', extra: Partial<HandMoveView> = {}): HandMoveView => ({ index, motion, stage, at: 0, expected_ms: 500, ...extra });
+
+  it('says how many primitives a robot was told by hand since which run, the last and its outcome, counting those the bridge forgot', () => {
+    expect(handMovesNote(undefined, null)).toBe('none since the bridge started');
+    expect(handMovesNote(undefined, 'run-3')).toBe('none since run-3');
+    expect(handMovesNote({ after: 'run-1', dropped: 0, moves: [move(0, 'done'), move(1, 'accepted', 'T9:d=10000')] }, 'run-1')).toBe('2 since run-1: last turn_90 under way');
+    expect(handMovesNote({ after: null, dropped: 0, moves: [move(0, 'done')] }, 'run-9')).toBe('1 since the bridge started: last step_forward done');
+    expect(handMovesNote({ after: 'run-2', dropped: 3, moves: [move(3, 'failed', 'SF:d=10000', { code: 'seat' })] }, null)).toBe('4 since run-2: last step_forward failed (seat) (3 forgotten by the bridge)');
+    expect(handMovesNote({ after: 'run-2', dropped: 0, moves: [move(0, 'done', 'junk')] }, null)).toBe('1 since run-2: last junk done');
+  });
+
+  it('follows the hand events as they come and a status reply\'s lists', () => {
+    const { c, sock } = connected();
+    const row = () => handMovesNote(c.hand.get('R1'), c.run?.robots.some((r) => r.robot === 'R1') ? c.run.run : null);
+    expect(row()).toBe('none since the bridge started');
+    sock.serve({ op: 'hand', seq: 1, robot: 'R1', after: null, index: 0, motion: 'SF:d=10000', stage: 'accepted', expected_ms: 500 });
+    expect(row()).toBe('1 since the bridge started: last step_forward under way');
+    sock.serve({ op: 'hand', seq: 2, robot: 'R1', after: null, index: 0, motion: 'SF:d=10000', stage: 'done', expected_ms: 500, sensors: [true, true, true, true] });
+    expect(row()).toBe('1 since the bridge started: last step_forward done');
+    sock.serve({
+      op: 'status', id: 77, link: { state: 'open', path: 'v' }, robots: [{ robot: 'R1', state: 'READY', seq: 7 }],
+      run: { run: 'run-1', state: 'done', robots: [{ robot: 'R1', done: 2, total: 2, state: 'done' }] },
+      hand: [{ robot: 'R1', after: 'run-1', dropped: 0, moves: [{ index: 0, motion: 'T9:d=10000', stage: 'done', expected_ms: 500, elapsed_ms: 10 }, { index: 1, motion: 'SB:d=10000', stage: 'failed', expected_ms: 500, elapsed_ms: 5, code: 'seat', message: 'x' }] }],
+    });
+    expect(row()).toBe('2 since run-1: last step_back failed (seat)');
+    c.disconnect();
   });
 });

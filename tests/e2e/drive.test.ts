@@ -13,7 +13,7 @@ describe('drive tab against a running bridge with virtual robots', () => {
     bridge?.proc.kill('SIGTERM');
   });
 
-  it('connects over the same origin, lists the robots and shows sensor updates while a primitive runs', async () => {
+  it('connects over the same origin, lists the robots and shows sensor updates while a primitive runs, and what each robot was told by hand', async () => {
     const { page } = app;
     await page.click('[data-tab=drive]');
     await page.click('#drive-connect');
@@ -24,6 +24,11 @@ describe('drive tab against a running bridge with virtual robots', () => {
     await page.selectOption('#drive-motion', 'step_forward');
     await page.click('#drive-send');
     await page.waitForSelector('#drive-log [data-op=motion][data-stage=done]', { timeout: 15_000 });
+    // What R1 was told by hand, not a sequence number that stays 0.
+    // (The bridge's hand event and its ack to this page may come in either order.)
+    await page.waitForFunction(() => document.querySelector('#drive-robots tr[data-robot=R1] td[data-field=hand]')?.textContent?.endsWith('done'));
+    expect(await page.textContent('#drive-robots tr[data-robot=R1] td[data-field=hand]')).toBe('1 since the bridge started: last step_forward done');
+    expect(await page.textContent('#drive-robots tr[data-robot=R2] td[data-field=hand]')).toBe('none since the bridge started');
     const frames = Number(await page.textContent('#drive-robots tr[data-robot=R1] td[data-field=frames]'));
     expect(frames).toBeGreaterThan(0);
     expect(await page.locator('#drive-robots tr[data-robot=R1] td[data-field=sensors] span').count()).toBe(4);

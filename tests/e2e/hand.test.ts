@@ -69,8 +69,12 @@ describe('the view knows every robot\'s hand moves: another client\'s, those fro
     expect(after.from).toEqual(stepped);
     expect(standsOn(after, stepped)).toBe(true);
     expect(after.model.ring).toBe(false);
-    // The page sent nothing itself: its log has no motion.
+    // The page sent nothing itself: its log has no motion; its robot table says what R1 was told since the run.
     expect(await page.locator('#drive-log [data-op=motion]').count()).toBe(0);
+    const handCell = (id: string) => `#drive-robots tr[data-robot=${id}] td[data-field=hand]`;
+    await page.waitForFunction((sel) => document.querySelector(sel)?.textContent?.endsWith('done'), handCell(R1));
+    expect(await page.textContent(handCell(R1))).toMatch(/^1 since run-\d+: last step_forward done$/);
+    expect(await page.textContent(handCell(R2))).toMatch(/^none since run-\d+$/);
     expect(app.errors).toEqual([]);
   }, 90_000);
 
@@ -82,6 +86,7 @@ describe('the view knows every robot\'s hand moves: another client\'s, those fro
     expect(doubt.from).toEqual(twice);
     expect(doubt.model).toMatchObject({ body: UNCONFIRMED_AMBER, ring: true, ringColour: UNCONFIRMED_AMBER, feet: [FOOT_SEATED, FOOT_OPEN] });
     expect(await page.textContent(`#view-source-note [data-robot=${R1}][data-state=unconfirmed]`)).toBe(`${R1}: unconfirmed · ${doubt.note} · ${counts(plan, R1)}/${counts(plan, R1)}`);
+    expect(await page.textContent(`#drive-robots tr[data-robot=${R1}] td[data-field=hand]`)).toMatch(/^2 since run-\d+: last step_forward done$/);
     // R2, told nothing, stands where the run left it.
     expect((await drawn(page, R2, "r.state === 'idle'")).from).toEqual(finalPose(R2));
     await screenshot(page, 'hand-unconfirmed');

@@ -3,6 +3,7 @@ import {
   type AckStage, type ClientMessage, type ErrorCode, type HandLog, type LinkStatus, type RequestId, type RobotStatus, type RunStatus,
   type Sensors, type ServerMessage,
 } from '../../core/protocol/index.ts';
+import { decodeMotion } from '../../core/robot/motion-string.ts';
 
 /** The part of a browser WebSocket the client uses, so Node tests can pass a fake. */
 export interface SocketLike {
@@ -48,6 +49,26 @@ export interface HandMoveView {
 }
 /** One robot's hand moves since its last run (`after`, null: none since the bridge started); `dropped`: forgotten by the bridge. */
 export interface HandLogView { after: string | null; dropped: number; moves: HandMoveView[] }
+
+/** A motion string's primitive (`SF:d=10000` → step_forward), or the string itself if it does not decode. */
+export function motionName(s: string): string {
+  try { return decodeMotion(s).type; } catch { return s; }
+}
+
+/**
+ * What a robot was told by hand since its last run, for the Drive tab's robot table: how many moves (the
+ * ones the bridge forgot included) since which run, and the last with its outcome, e.g. `2 since run-1:
+ * last step_forward done`. `lastRun` names the run when the bridge has no list for the robot (none told
+ * since that run). The robot's radio `seq` is not shown: a `robot` event's `seq` is its stream's counter.
+ */
+export function handMovesNote(log: HandLogView | undefined, lastRun: string | null): string {
+  const since = log ? log.after : lastRun;
+  const when = since ? ` since ${since}` : ' since the bridge started';
+  const last = log?.moves.at(-1);
+  if (!log || !last) return `none${when}`;
+  const outcome = last.stage === 'failed' ? `failed${last.code ? ` (${last.code})` : ''}` : last.stage === 'accepted' ? 'under way' : 'done';
+  return `${log.dropped + log.moves.length}${when}: last ${motionName(last.motion)} ${outcome}${log.dropped ? ` (${log.dropped} forgotten by the bridge)` : ''}`;
+}
 
 export interface RobotView extends RobotStatus {
   /** Sensor frames received for this robot (the server's per-robot frame number `n`). */

@@ -1,9 +1,9 @@
 import { MOTION_TYPES, PRIMITIVES, type MotionType } from '../../core/robot/primitives.ts';
-import { decodeMotion, encodeMotion, nominalDuration_s } from '../../core/robot/motion-string.ts';
+import { encodeMotion, nominalDuration_s } from '../../core/robot/motion-string.ts';
 import { fieldset, h, row } from '../ui.ts';
 import type { RequestId } from '../../core/protocol/index.ts';
 import type { LoadedPlan } from '../sim/panel.ts';
-import type { BridgeClient } from './bridge-client.ts';
+import { handMovesNote, motionName, type BridgeClient } from './bridge-client.ts';
 
 const AUTOCONNECT_KEY = 'latticework.bridge';
 const SENSOR_NAMES = ['back 1', 'back 2', 'front 1', 'front 2'];
@@ -98,9 +98,10 @@ export class DrivePanel {
       sel.dataset.ids = ids;
     }
     this.el['drive-robots'].replaceChildren(
-      h('tr', {}, h('th', {}, 'robot'), h('th', {}, 'state'), h('th', {}, 'seq'), h('th', {}, 'feet B1 B2 F1 F2'), h('th', {}, 'frames')),
+      h('tr', {}, h('th', {}, 'robot'), h('th', {}, 'state'), h('th', {}, 'by hand since its last run'), h('th', {}, 'feet B1 B2 F1 F2'), h('th', {}, 'frames')),
       ...robots.map((r) => h('tr', { 'data-robot': r.robot },
-        h('td', {}, r.robot), h('td', { 'data-field': 'state' }, r.state), h('td', {}, String(r.seq)),
+        h('td', {}, r.robot), h('td', { 'data-field': 'state' }, r.state),
+        h('td', { 'data-field': 'hand' }, handMovesNote(c.hand.get(r.robot), c.run?.robots.some((x) => x.robot === r.robot) ? c.run.run : null)),
         // Sensors of a robot whose state is unknown are the last ones heard, not live: muted, and the title says so.
         h('td', { 'data-field': 'sensors' }, ...(r.sensors ?? []).map((on, i) => h('span', {
           title: `${SENSOR_NAMES[i]}: ${on ? 'engaged' : 'open'}${r.state === 'unknown' ? ' (last reported; state unknown now)' : ''}`,
@@ -142,11 +143,6 @@ export class DrivePanel {
       }),
     ] : []));
   }
-}
-
-/** A motion string's primitive (`SF:d=10000` → step_forward), or the string itself if it does not decode. */
-function motionName(s: string): string {
-  try { return decodeMotion(s).type; } catch { return s; }
 }
 
 /**
