@@ -18,11 +18,11 @@ export async function sharedBrowser(): Promise<Browser> {
 }
 
 /**
- * Opens the app in a fresh context (empty localStorage) and waits until the page says it is ready.
- * Console errors and uncaught exceptions are collected so tests can assert there were none.
+ * Opens the app in a fresh context (empty localStorage) of `browser` (default: the suite's) and waits until
+ * the page says it is ready. Console errors and uncaught exceptions are collected so tests can assert there were none.
  */
-export async function openApp(url = inject('appUrl'), viewport = { width: 1280, height: 800 }): Promise<AppPage> {
-  const ctx = await (await sharedBrowser()).newContext({ viewport });
+export async function openApp(url = inject('appUrl'), viewport = { width: 1280, height: 800 }, browser?: Browser): Promise<AppPage> {
+  const ctx = await (browser ?? await sharedBrowser()).newContext({ viewport });
   const page = await ctx.newPage();
   const errors: string[] = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });

@@ -2,6 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { appPerSuite, loadPreset, openApp, pixelCensus, planInPage, planInSimulate, playedToEnd, screenshot, settled } from './harness.ts';
 import { planProblems } from '../plan/helpers.ts';
+import { tracedAppPerSuite, tracePage } from './page-trace.ts';
 import type { Page } from 'playwright-core';
 
 /** Loads the cube preset of the given side and sets up `robots` robots on default station pads in the simulate tab. */
@@ -224,45 +225,6 @@ describe('simulate tab in Chromium', () => {
     await page.context().close();
   });
 
-  it("scrubs a 10³ cube's one-robot plan (over 20 000 motions) in well under a frame a step, and plays all of it at 100 000× in seconds", async () => {
-    const { page } = app;
-    await cubeWithRobots(page, 10, 1);
-    await page.fill('#sim-stations', '1');
-    expect(await planInSimulate(page)).toMatch(/^planned in/);
-    expect(Number(await page.textContent('#sim-stats td[data-stat=motions]'))).toBeGreaterThan(20_000);
-    // A build of days reads in hours and minutes (4609.67 min tells a person little), its bound too.
-    const hours = await page.textContent('#sim-stats td[data-stat="build time"]');
-    expect(hours).toMatch(/^\d{2,} h( [1-5]?\d min)?$/);
-    expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound \d+ h( \d+ min)?\)$/);
-    expect(await page.textContent('#sim-time')).toBe(`t = 0 s / ${hours} · 0/1000 placed`);
-    const plan = (await planInPage(page))!;
-    expect(planProblems(plan)).toEqual([]);
-    // Each step of a drag along the timeline: the input handler's time, as the user's scrub drives it.
-    const steps = await page.evaluate(() => {
-      const scrub = document.querySelector('#sim-scrub') as HTMLInputElement, max = Number(scrub.max), ms: number[] = [];
-      for (let i = 1; i <= 30; i++) {
-        scrub.value = String((max * i) / 31);
-        const t0 = performance.now();
-        scrub.dispatchEvent(new Event('input'));
-        ms.push(performance.now() - t0);
-      }
-      return ms.sort((a, b) => a - b);
-    });
-    // The lower quartile: steps that place no voxel cost only the timeline. Measured on 2 cores: 7 ms at
-    // load 13, under 15 ms in the full suite at load 20; ≥ 30 ms when every step redrew all the bars.
-    // (Steps that place voxels also rebuild the view: median 11 ms at load 13, 45 ms at load 20.)
-    expect(steps[7]).toBeLessThan(15);
-    await page.selectOption('#sim-speed', '100000');
-    await page.click('#sim-play');
-    await playedToEnd(page, 15_000);
-    expect(await page.textContent('#sim-time')).toBe(`t = ${hours} / ${hours} · 1000/1000 placed · done`);
-    await screenshot(page, 'simulate-cube10-end');
-    expect(app.errors).toEqual([]);
-    // Measured alone at load 14 on 2 cores: 17 s (the cube 4 s, planning 6 s, the plan's text 3 s, the
-    // scrub, the play and the screenshot 3 s). The default 30 s was hit at load 10-14 in full runs while
-    // the plan came over as an object (12.8 s of it alone: planInPage); 60 s leaves 3.5× that baseline.
-  }, 60_000);
-
   it('clears the plan in view when the next plan fails: no robots, timeline or statistics of the old plan, the design with its problems shown', async () => {
     const { page } = app;
     await loadPreset(page, 'beam', '3');
@@ -310,4 +272,47 @@ describe('simulate tab in Chromium', () => {
     await page.waitForFunction(() => document.querySelector('#sim-geometry')?.className === 'note');
     expect(await page.textContent('#sim-geometry')).toBe('');
   });
+});
+
+describe('a long plan in the simulate tab', () => {
+  const app = tracedAppPerSuite();
+
+  it("scrubs a 10³ cube's one-robot plan (over 20 000 motions) in well under a frame a step, and plays all of it at 100 000× in seconds", async () => {
+    const { page } = app;
+    await cubeWithRobots(page, 10, 1);
+    await page.fill('#sim-stations', '1');
+    expect(await planInSimulate(page)).toMatch(/^planned in/);
+    expect(Number(await page.textContent('#sim-stats td[data-stat=motions]'))).toBeGreaterThan(20_000);
+    // A build of days reads in hours and minutes (4609.67 min tells a person little), its bound too.
+    const hours = await page.textContent('#sim-stats td[data-stat="build time"]');
+    expect(hours).toMatch(/^\d{2,} h( [1-5]?\d min)?$/);
+    expect(await page.textContent('#sim-stats td[data-stat="makespan / lower bound"]')).toMatch(/^\d+\.\d\d \(bound \d+ h( \d+ min)?\)$/);
+    expect(await page.textContent('#sim-time')).toBe(`t = 0 s / ${hours} · 0/1000 placed`);
+    const plan = (await planInPage(page))!;
+    expect(planProblems(plan)).toEqual([]);
+    // Each step of a drag along the timeline: the CPU time of its input handler (Chromium's trace of the
+    // page's thread, page-trace.ts), as the user's scrub drives it.
+    const trace = await tracePage(app.browser, page, () => page.evaluate(() => {
+      const scrub = document.querySelector('#sim-scrub') as HTMLInputElement, max = Number(scrub.max);
+      for (let i = 1; i <= 30; i++) {
+        scrub.value = String((max * i) / 31);
+        scrub.dispatchEvent(new Event('input'));
+      }
+    }));
+    const steps = trace.dispatches.filter((d) => d.type === 'input').map((d) => d.cpu).sort((a, b) => a - b);
+    expect(steps).toHaveLength(30);
+    // The lower quartile: steps that place no voxel cost only the timeline. Their wall time was 7 ms at load
+    // 13 and up to 15 ms at load 20 on 2 cores; ≥ 30 ms when every step redrew all the bars. (Steps that
+    // place voxels also rebuild the view: median 11 ms wall at load 13, 45 ms at load 20.)
+    expect(steps[7], `steps' CPU (ms): ${steps.map((t) => t.toFixed(1)).join(' ')}`).toBeLessThan(15);
+    await page.selectOption('#sim-speed', '100000');
+    await page.click('#sim-play');
+    await playedToEnd(page, 15_000);
+    expect(await page.textContent('#sim-time')).toBe(`t = ${hours} / ${hours} · 1000/1000 placed · done`);
+    await screenshot(page, 'simulate-cube10-end');
+    expect(app.errors).toEqual([]);
+    // Measured alone at load 14 on 2 cores: 17 s (the cube 4 s, planning 6 s, the plan's text 3 s, the
+    // scrub, the play and the screenshot 3 s). The default 30 s was hit at load 10-14 in full runs while
+    // the plan came over as an object (12.8 s of it alone: planInPage); 60 s leaves 3.5× that baseline.
+  }, 60_000);
 });
