@@ -18,20 +18,22 @@ interface Shown {
 }
 /**
  * Reads what the page's live view shows, in one go, once `when` holds (`moving`: some robot drawn part way
- * through a motion that moves a foot; `now`: at once), so that the figures and the models are of one moment.
+ * through a motion that moves a foot; `now`: at once), so that the figures and the models are of one moment;
+ * then clicks `thenClick` (a button's selector) in that same turn of the page, when given.
  */
-async function shown(app: AppPage, when: 'now' | 'moving' = 'now', timeout = 10_000): Promise<Shown> {
-  const handle = await app.page.waitForFunction((w) => {
+async function shown(app: AppPage, when: 'now' | 'moving' = 'now', timeout = 10_000, thenClick?: string): Promise<Shown> {
+  const handle = await app.page.waitForFunction(([w, button]) => {
     const lw = (window as any).__latticework;
     const f = lw.live.figures;
     if (w === 'moving' && !f?.robots.some((r: any) => r.state === 'moving' && r.moment.u > 0.15 && r.moment.u < 0.85 && r.moment.motion.pose)) return null;
+    if (button) (document.querySelector(button) as HTMLButtonElement).click();
     return {
       source: document.querySelector('#view-source')?.getAttribute('data-source') ?? '',
       robots: (f?.robots ?? []).map((r: any) => ({ id: r.id, state: r.state, done: r.done, total: r.total, u: r.moment.u, moves: Boolean(r.moment.motion?.pose), from: r.moment.from, note: r.note })),
       models: lw.live.layer.snapshot(),
       placed: lw.display.present ? [...lw.display.present] : [],
     };
-  }, when, { timeout });
+  }, [when, thenClick ?? null] as const, { timeout });
   return (await handle.jsonValue()) as Shown;
 }
 
@@ -75,8 +77,10 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     const runAck = await observer.waitFor('the run', (m) => m.op === 'run');
     const runId = runAck.op === 'run' ? runAck.run : '';
 
-    // Under way: some robot drawn part way through a motion that moves a foot, off its start pose.
-    const moving = await shown(app, 'moving');
+    // Under way: some robot drawn part way through a motion that moves a foot, off its start pose. Pause is
+    // clicked in the same turn of the page (a click from here came after the run's end at load 15: 25
+    // motions of 200 ms).
+    const moving = await shown(app, 'moving', 10_000, '#drive-pause');
     const i = moving.robots.findIndex((r) => r.state === 'moving' && r.u > 0.15 && r.u < 0.85 && r.moves);
     expect(i).toBeGreaterThanOrEqual(0);
     const m = tracks[i].motions[moving.robots[i].done].m;
@@ -91,7 +95,6 @@ describe('the 3D view follows the robots as the bridge reports them', () => {
     expect(m.pose).toBeDefined();
 
     // Paused and settled: every robot stands at the end pose of the motions the bridge reported done.
-    await page.click('#drive-pause');
     const doneOf = (robot: string) => observer!.messages.filter((e) => e.op === 'progress' && e.run === runId && e.robot === robot && e.stage === 'done').length;
     const startedOf = (robot: string) => observer!.messages.filter((e) => e.op === 'progress' && e.run === runId && e.robot === robot && e.stage === 'started').length;
     await until('the motions in flight to end', 10_000, () => tracks.every((t) => doneOf(t.id) === startedOf(t.id)));
