@@ -45,10 +45,14 @@ describe('bad input in the app', () => {
         try { localStorage.setItem(`filler-${i}`, text); } catch { text = text.slice(text.length >> 1); }
       }
     });
-    await loadPreset(page, 'cube', '80');
-    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
-    expect(await page.textContent('#status')).toMatch(/autosave failed: the design \([1-9]\d? KiB saved\) does not fit the browser's storage \(.*\); a reload brings back the last design that did, so Export JSON to keep this one$/);
-    await page.evaluate(() => { for (const k of Object.keys(localStorage)) if (k.startsWith('filler-')) localStorage.removeItem(k); });
+    try {
+      await loadPreset(page, 'cube', '80');
+      await page.waitForFunction(() => document.querySelector('#status')?.textContent?.includes('autosave failed'), null, { timeout: 20_000 });
+      expect(await page.textContent('#status')).toMatch(/autosave failed: the design \([1-9]\d? KiB saved\) does not fit the browser's storage \(.*\); a reload brings back the last design that did, so Export JSON to keep this one$/);
+    } finally {
+      // The next tests of this page autosave too.
+      await page.evaluate(() => { for (const k of Object.keys(localStorage)) if (k.startsWith('filler-')) localStorage.removeItem(k); });
+    }
     await page.keyboard.press('Control+z');
     // The undo is done before the next test types (its rebuild of 512 000 voxels takes a while under load).
     await page.waitForFunction(() => (window as any).__latticework.doc.count < 512_000);
