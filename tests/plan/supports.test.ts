@@ -113,10 +113,31 @@ describe('addSupports', () => {
     expect(planProblems(planDocOf(plan.header, plan.log))).toEqual([]);
   });
 
+  it('gives a support tower five high a step down beside it, so that one robot, which used to be stranded on it, and four robots build the design into plans that verify', () => {
+    // One of the random designs below (fast-check seed 1): a voxel four up stood on a 2 × 2 tower five
+    // high beside steps two high, and after placing the tower's third layer the robot had no way down to
+    // the station (stuck after 26 of 28 voxels, in every order and after backtracking).
+    const target: Cell[] = [[1, 3, 4], [3, 3, 0], [0, 1, 1], [2, 2, 1]];
+    const s = addSupports({ target, seed: [], stations: [], gravity: true });
+    expect(s.status, s.message).toBe('ok');
+    const height = (x: number, y: number) => 1 + Math.max(-1, ...s.cells.filter((c) => c[0] === x && c[1] === y).map((c) => c[2]));
+    expect(height(1, 3)).toBe(5);
+    // The step: two columns side by side beside the tower, at most two layers lower.
+    expect(height(1, 2) >= 3 && height(2, 2) >= 3).toBe(true);
+    const one = simulateSingle({ pitch_mm: 101.6, gravity: true, target: s.cells, seed: s.seed, stations: s.stations });
+    expect(one.status).toBe('ok');
+    expect(planProblems(planDocOf(one.header, one.log))).toEqual([]);
+    const s4 = addSupports({ target, seed: [], stations: [], gravity: true }, { robots: 4 });
+    const four = planMulti({ pitch_mm: 101.6, gravity: true, target: s4.cells, seed: s4.seed, stations: s4.stations }, { robots: 4 });
+    expect(four.report.status, four.report.reason).toBe('complete');
+    expect(planProblems(planDocOf(four.header, four.log))).toEqual([]);
+  });
+
   it('stands a design above the table on columns and lays its default pad on the table, not beside it in the air', () => {
     const s = addSupports({ target: [[5, 1, 4]], seed: [], stations: [], gravity: true });
     expect(s.status).toBe('ok');
-    expect(s.added.length).toBe(19); // the 2 × 2 block five high, less the voxel itself
+    // The 2 × 2 block five high, less the voxel itself, and a 2 × 2 step three high beside it (the terrace).
+    expect(s.added.length).toBe(19 + 12);
     expect(s.seed.every((c) => c[2] === 0)).toBe(true);
     expect(rulesBroken(s)).toEqual([]);
   });
@@ -151,7 +172,7 @@ describe('addSupports', () => {
     expect(up.added.map(key).sort()).toEqual(['0,0,1', '0,0,2']);
     expect(rulesBroken(up, false)).toEqual([]);
     expect(up.status).toBe('cannot');
-    expect(up.message).toMatch(/^supports cannot make it buildable \(2 support voxels added\): unreachable: 2 of 4 cells can be placed by no plan: .*\[0,0,3\] \[0,0,2\];/);
+    expect(up.message).toMatch(/^supports cannot make it buildable \(2 support voxels added\): unreachable: 2 of 4 cells can be placed by no plan: .*\[0,0,3\] \[0,0,2\]$/);
   });
 
   it('says in one line that it cannot fix a voxel right under a seed voxel', () => {

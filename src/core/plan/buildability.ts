@@ -60,11 +60,12 @@ const START_CELLS_SHOWN = 5;
 /**
  * The growth rule (module comment): one `unreachable` problem naming the cells no plan can place, none
  * when every cell can be; null when `stop` (a time budget, asked every FLOOD_BATCH poses) ended the
- * search first. With `starts`, where a planner's robots start, the line says so and what to do; without
- * (a design whose robots are not placed yet), the robots may pick at any station. Throws nothing for
- * bad geometry: run the static rules first.
+ * search first. With `starts`, where a planner's robots start, the line says so and, unless `advise` is
+ * false (supports.ts, whose own line says that supports did not help), what to do; without (a design
+ * whose robots are not placed yet), the robots may pick at any station. Throws nothing for bad
+ * geometry: run the static rules first.
  */
-export function growthProblems(input: BuildabilityInput, starts?: readonly Pose[], stop?: () => boolean): BuildProblem[] | null {
+export function growthProblems(input: BuildabilityInput, starts?: readonly Pose[], stop?: () => boolean, advise = true): BuildProblem[] | null {
   const { target, seed, gravity } = input;
   const never = growthUnplaceable({ target, seed, supplies: input.stations.map((s) => s.supply), gravity }, starts, stop);
   if (never === null) return null;
@@ -74,22 +75,29 @@ export function growthProblems(input: BuildabilityInput, starts?: readonly Pose[
   const who = starts.length === 1 ? 'the robot starts' : `the ${starts.length} robots start`;
   return [{
     rule: 'unreachable', cells,
-    message: `${cells.length} of ${target.length} cells can be placed by no plan: no pose that places them can be reached from where ${who}, walking on what can be built before them (robots walk only on voxels): ${fmtCells(cells, START_CELLS_SHOWN)}; join them with supports (--supports, the app's Add supports), add robots or put a station nearer`,
+    message: `${cells.length} of ${target.length} cells can be placed by no plan: no pose that places them can be reached from where ${who}, walking on what can be built before them (robots walk only on voxels): ${fmtCells(cells, START_CELLS_SHOWN)}${advise ? "; join them with supports (--supports, the app's Add supports), add robots or put a station nearer" : ''}`,
   }];
 }
 
 /**
- * Every rule above: the static ones and, when they all hold, the reach rule (one lower bound's searches:
- * 0.2 s of CPU at 25³), then the growth rule (0.15 s of CPU at 25³). Empty when the design is
- * buildable. Throws RangeError without a station.
+ * Every rule above but the growth rule: the static ones and, when they all hold, the reach rule (one
+ * lower bound's searches: 0.2 s of CPU at 25³). Empty when both hold. Throws RangeError without a station.
  */
-export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
+export function staticAndReachProblems(input: BuildabilityInput): BuildProblem[] {
   const stat = checkBuildability(input).problems;
   if (stat.length || input.target.length === 0) return stat;
   const { target, seed, gravity } = input;
   const supplies = input.stations.map((s) => s.supply);
-  const reach = reachProblems(target, lowerBound({ target, seed, supplies, gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
-  return reach.length ? reach : growthProblems(input)!;
+  return reachProblems(target, lowerBound({ target, seed, supplies, gravity, robots: 1, moveS: 1, pickS: 1, placeS: 1 }).unplaceable);
+}
+
+/**
+ * Every rule above: staticAndReachProblems, then the growth rule from the stations (0.15 s of CPU at
+ * 25³). Empty when the design is buildable. Throws RangeError without a station.
+ */
+export function buildabilityProblems(input: BuildabilityInput): BuildProblem[] {
+  const p = staticAndReachProblems(input);
+  return p.length || input.target.length === 0 ? p : growthProblems(input)!;
 }
 
 /** Checks the static buildability rules above; never throws on bad geometry, reports it. */

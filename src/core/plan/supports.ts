@@ -4,7 +4,7 @@
  * included), so that a planner can build it. Every original voxel is kept; the added ones are built like
  * the others and taken away by hand afterwards. A design that already passes every rule gets nothing (so
  * supports of supports add nothing); one that passes all but the growth rule from the robots' starts (pieces that no robot's pad
- * touches) gets step 4 alone.
+ * touches) gets step 5 alone when that is enough, else the whole pipeline (a floor no robot can climb to).
  *
  * Strategy (with gravity), each step a simple rule, the rules themselves the final check:
  * 1. **Fill**: under each voxel a column down to the structure below or the table: every column of the
@@ -15,25 +15,31 @@
  *    one-wide wall or spire has somewhere for both feet everywhere: a one-wide column three high can be
  *    placed by no plan (docs/planning.md, "Exact optima", 1x1x3), and thin walls are where the
  *    planners' orders dead-end (the knight's staff, the cat's tail: docs/planning.md, "Supports").
- * 3. **Anchor**: every connected area of a layer (4-neighbourhood) that has nothing below and no seed
- *    voxel beside it (after steps 1–2, only islands on the table) gets the shortest chain of new cells to
+ * 3. **Terrace**: from the highest level down, every plateau of the heights more than MAX_DROP layers
+ *    above everything beside it gets a 2 × 2 step beside it MAX_DROP lower. The robot builds a tower by
+ *    climbing it and must get down again to fetch each voxel; from a 2 × 2 tower five high beside steps
+ *    two high the planners' orders left it no way down after the tower's third layer (docs/planning.md,
+ *    "Supports").
+ * 4. **Anchor**: every connected area of a layer (4-neighbourhood) that has nothing below and no seed
+ *    voxel beside it (after steps 1–3, only islands on the table) gets the shortest chain of new cells to
  *    something anchored: a breadth-first search from the area through empty cells, sideways in a layer
  *    or one layer down, to the first cell over a voxel, beside a seed voxel or beside an anchored area of
  *    its layer. Each chain cell is anchored by the next, and the layers are done bottom up, so one pass
- *    anchors everything. Without gravity steps 1–2 are skipped and the chains, in all six directions,
+ *    anchors everything. Without gravity steps 1–3 are skipped and the chains, in all six directions,
  *    join each part to the seed.
- * 4. **Join** (with gravity): while the design and its pads fall into several pieces (anchoring chains
+ * 5. **Join** (with gravity): while the design and its pads fall into several pieces (anchoring chains
  *    each island to its nearest pad, and pads do not touch), the shortest strip two cells wide on the
  *    table joins another piece to the first. A robot walks only on voxels: from its pad it never reaches
  *    a piece that nothing joins, so one robot at several stations built one tower of two.
- * 5. **Check**: the static rules, the reach rule and the growth rule (from the robots' starts) on the result; whatever fails is returned as
- *    `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
+ * 6. **Check**: the static rules, the reach rule and the growth rule from the robots' starts (one search:
+ *    from the starts it names all it names from the stations) on the result; whatever fails is returned
+ *    as `cannot` with its problems (the reach rule's `unreachable` cells, for instance).
  * The seed and stations are the design's own, or, when it has none, the planners' default layout
  * (multi/layout.ts, one station and robot unless asked for more) of the filled design, returned so that a plan uses the same. What no
  * support fixes is `cannot` at once: cells below the table, on the seed or a supply, right under a seed
  * voxel. Limits: `maxAdded` cells in all; nothing loops (each step is one pass).
  */
-import { buildabilityProblems, fmtCells, growthProblems, type BuildProblem } from './buildability.ts';
+import { fmtCells, growthProblems, staticAndReachProblems, type BuildProblem } from './buildability.ts';
 import { defaultLayout, placeRobots } from './multi/layout.ts';
 import type { Cell, Pose, Station } from './planfile.ts';
 import { CellSpace } from './spec.ts';
@@ -106,7 +112,7 @@ function worldOf(input: SupportInput, cells: readonly Cell[]): World {
 }
 
 /**
- * Anchoring on `w` (module comment, step 3): anchors every area, appending the new cells' indices to `added`.
+ * Anchoring on `w` (module comment, step 4): anchors every area, appending the new cells' indices to `added`.
  * Returns null when done, or the cells of an area that nothing can anchor, or 'limit'.
  */
 function anchor(w: World, gravity: boolean, maxAdded: number, added: number[]): Cell[] | 'limit' | null {
@@ -185,20 +191,21 @@ function anchor(w: World, gravity: boolean, maxAdded: number, added: number[]): 
 }
 
 /**
- * Steps 1–2 (module comment) on `w`: fills every footprint column from the table to its top, then
- * thickens; appends the new cells' indices to `added`. Columns holding a seed voxel, a supply or a cell
- * under a seed voxel are left as they are (step 3 anchors what stands over them).
+ * Steps 1–3 (module comment) on `w`: fills every footprint column from the table to its top, after
+ * thickening and terracing the heights; appends the new cells' indices to `added`. Columns holding a seed voxel, a supply or a cell
+ * under a seed voxel are left as they are (step 4 anchors what stands over them).
  */
 function fillAndThicken(w: World, added: number[]): void {
   const { space, kind } = w;
   const { nx, ny, nxy } = space;
   const z0 = space.index(space.ox, space.oy, 0) / nxy;
-  const top = new Int32Array(nxy).fill(-1);
+  const top = new Int32Array(nxy).fill(-1), seedTop = new Int32Array(nxy).fill(-1);
   const closed = new Uint8Array(nxy);
   for (let i = 0; i < space.size; i++) {
     const col = i % nxy, z = (i / nxy) | 0;
     if (kind[i] === TARGET) top[col] = Math.max(top[col], z);
     else if ((kind[i] === SEED || kind[i] === RESERVED) && z >= z0) closed[col] = 1;
+    if (kind[i] === SEED && z >= z0) seedTop[col] = Math.max(seedTop[col], z);
   }
   // Thicken on the heights (tallest first, then by index), then fill every column up to its new top.
   const cols = Array.from(top.keys()).filter((c) => top[c] >= 0).sort((a, b) => top[b] - top[a] || a - b);
@@ -214,6 +221,7 @@ function fillAndThicken(w: World, added: number[]): void {
     }
     if (best >= 0 && bestCost > 0 && bestCost < Infinity) for (const n of [best, best + 1, best + nx, best + nx + 1]) top[n] = Math.max(top[n], t);
   }
+  terrace(space, top, closed, seedTop, z0);
   for (let col = 0; col < nxy; col++) {
     if (closed[col]) continue;
     for (let z = z0; z <= top[col]; z++) {
@@ -223,8 +231,62 @@ function fillAndThicken(w: World, added: number[]): void {
   }
 }
 
+/** Highest drop, in layers, from a plateau of the supported height field to the step beside it (step 3 of the module comment). */
+const MAX_DROP = 2;
+
 /**
- * Step 4 (module comment) on `w`, with gravity: while the target cells and the seed fall into several
+ * Terrace (module comment, step 3) on the column tops `top` (box z indices, −1: empty) of fillAndThicken,
+ * raised in place: from the highest level k down to MAX_DROP + 2, every connected plateau of columns at
+ * least k high (4-neighbourhood) gets a step beside it at most MAX_DROP lower, two columns side by side
+ * outside it (where the robot stands, both feet, on its way down), unless it has one: the 2 × 2 block
+ * beside it that needs the fewest cells is raised to k − MAX_DROP. Closed columns (seed, supply, under
+ * the seed) are never raised; a seed column counts as high as its seed (`seedTop`). Levels below
+ * MAX_DROP + 2 need none: their step is the bottom layer or a pad.
+ */
+function terrace(space: CellSpace, top: Int32Array, closed: Uint8Array, seedTop: Int32Array, z0: number): void {
+  const { nx, ny, nxy } = space;
+  const height = (c: number): number => Math.max(top[c], seedTop[c]) - z0 + 1;
+  const inside = (c: number): boolean => { const x = c % nx, y = (c / nx) | 0; return x >= 1 && y >= 1 && x <= nx - 2 && y <= ny - 2; };
+  const side = [1, -1, nx, -nx];
+  const mark = new Int32Array(nxy).fill(-1);
+  let maxH = 0;
+  for (let c = 0; c < nxy; c++) maxH = Math.max(maxH, height(c));
+  let comp = 0;
+  for (let k = maxH; k >= MAX_DROP + 2; k--) {
+    const low = k - MAX_DROP, first = comp;
+    for (let c0 = 0; c0 < nxy; c0++) {
+      if (height(c0) < k || mark[c0] >= first) continue;
+      // The plateau of c0, marked with a number of its own.
+      const id = comp++, members = [c0];
+      mark[c0] = id;
+      for (let m = 0; m < members.length; m++) {
+        for (const d of side) { const n = members[m] + d; if (inside(n) && mark[n] !== id && height(n) >= k) { mark[n] = id; members.push(n); } }
+      }
+      let step = false;
+      for (const c of members) for (const d of side) {
+        const n = c + d;
+        if (!inside(n) || mark[n] === id || height(n) < low) continue;
+        for (const e of side) { const m = n + e; if (mark[m] !== id && height(m) >= low) step = true; }
+      }
+      if (step) continue;
+      let best = -1, bestCost = Infinity;
+      for (const c of members) for (const d of side) {
+        const n = c + d;
+        if (mark[n] === id) continue;
+        for (const corner of [n, n - 1, n - nx, n - nx - 1]) {
+          if (!inside(corner) || !inside(corner + nx + 1)) continue;
+          let cost = 0;
+          for (const b of [corner, corner + 1, corner + nx, corner + nx + 1]) cost += mark[b] === id || closed[b] ? Infinity : Math.max(0, low - height(b));
+          if (cost < bestCost) { bestCost = cost; best = corner; }
+        }
+      }
+      if (best >= 0 && bestCost < Infinity) for (const b of [best, best + 1, best + nx, best + nx + 1]) top[b] = Math.max(top[b], z0 + low - 1);
+    }
+  }
+}
+
+/**
+ * Step 5 (module comment) on `w`, with gravity: while the target cells and the seed fall into several
  * pieces (6-neighbourhood), the shortest strip two cells wide on the table from the first piece to
  * another; appends the new cells' indices to `added`. A robot walks only on voxels,
  * so from its pad it never reaches a piece that nothing joins. Returns 'limit' past `maxAdded` cells; a
@@ -288,8 +350,10 @@ function join(w: World, maxAdded: number, added: number[]): 'limit' | null {
 /**
  * Adds sacrificial supports to a design (module comment). Never throws on bad geometry: cells below
  * the table, on the seed or a supply, or right under a seed voxel come back as `cannot` with their
- * problems; so does an empty design. Throws RangeError for a default layout of 0 or over 4 stations. Time: linear in the padded box around the design, plus one short
- * search per anchored island and one lower bound (the reach rule: 0.2 s at 25³).
+ * problems; so does an empty design. Throws RangeError for a default layout of 0 or over 4 stations.
+ * Time: linear in the padded box around the design, plus one pass over the footprint per layer (the
+ * terrace), one short search per anchored island, and at most two lower bounds (the reach rule: 0.2 s
+ * at 25³) and two growth searches (before and after; three when the join alone is tried).
  */
 export function addSupports(input: SupportInput, opts: SupportOptions = {}): Supports {
   const original = input.target.slice();
@@ -305,40 +369,46 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
     return { status: 'cannot', cells, added: extra, seed, stations, problems, message: `supports cannot make it buildable (${what}): ${p.rule}: ${p.message}` };
   };
   if (original.length === 0) return finish([], [{ rule: 'unsupported', cells: [], message: 'the design has no voxels' }]);
-  const check = (cells: readonly Cell[]): BuildProblem[] => buildabilityProblems({ target: cells, seed, stations, gravity: input.gravity });
   const robots = opts.robots ?? 1;
   const layout = (cells: readonly Cell[]) => defaultLayout(cells, opts.stations ?? 1, robots, input.gravity);
   let starts: Pose[] = [];
   const lay = (cells: readonly Cell[]): void => { const l = layout(cells); ({ seed, stations } = l); starts = l.robots.map((r) => r.start); };
+  const staticAndReach = (cells: readonly Cell[]): BuildProblem[] => staticAndReachProblems({ target: cells, seed, stations, gravity: input.gravity });
   /**
    * The growth rule on `cells` (buildability.ts) from where the robots start: the default layout's
-   * starts, or the robots placed on the design's own seed as the planners place them (none checked
-   * when it has no room for them: the planners then lay out pads).
+   * starts, or the robots placed on the design's own seed as the planners place them (from the
+   * stations when it has no room for them: the planners then lay out pads). One search: from the
+   * starts it names whatever it names from the stations and more.
    */
-  const unreached = (cells: readonly Cell[]): BuildProblem[] => {
-    let from: readonly Pose[] = starts;
-    if (own) { const placed = placeRobots(seed, cells, stations, robots, input.gravity); if (typeof placed === 'string') return []; from = placed.map((r) => r.start); }
-    return growthProblems({ target: cells, seed, stations, gravity: input.gravity }, from) ?? [];
+  const growth = (cells: readonly Cell[]): BuildProblem[] => {
+    let from: readonly Pose[] | undefined = starts;
+    if (own) { const placed = placeRobots(seed, cells, stations, robots, input.gravity); from = typeof placed === 'string' ? undefined : placed.map((r) => r.start); }
+    return growthProblems({ target: cells, seed, stations, gravity: input.gravity }, from, undefined, false)!;
   };
-  /** Every rule, the growth rule from the robots' starts last. */
-  const checkAll = (cells: readonly Cell[]): BuildProblem[] => { const p = check(cells); return p.length ? p : unreached(cells); };
+  /** Every rule, the growth rule last: the final check. */
+  const checkAll = (cells: readonly Cell[]): BuildProblem[] => { const p = staticAndReach(cells); return p.length ? p : growth(cells); };
   if (!own) lay(original);
   const idx: number[] = [];
   let extra: Cell[] = [];
   const limit = (): Supports => finish(extra, [{ rule: 'unsupported', cells: [], message: `more than ${maxAdded} support voxels would be needed (the limit)` }]);
   // Already buildable: nothing to add (this also makes supports of supports add nothing). A design
   // above the table without a seed of its own is not: with gravity its default pad lies on the table.
-  const before = check(original);
+  const before = staticAndReach(original);
   if (before.length === 0) {
-    const far = unreached(original);
+    const far = growth(original);
     if (far.length === 0) return finish([], []);
-    // Buildable but in pieces that no robot reaches from where it starts: the join step alone (module
-    // comment, step 4), so that nothing else of a buildable design changes.
+    // Buildable but for pieces that no robot reaches from where it starts: the join step alone (module
+    // comment, step 5), so that nothing else of such a design changes; when that is not enough (or
+    // there is nothing to join: a floor no robot can climb to), the whole pipeline.
     if (!input.gravity) return finish([], far);
     const w = worldOf({ ...input, seed, stations }, original);
     if (join(w, maxAdded, idx) === 'limit') return limit();
-    extra = idx.map((i) => w.space.cell(i));
-    return finish(extra, checkAll(original.concat(extra)));
+    if (idx.length > 0) {
+      const joined = idx.map((i) => w.space.cell(i));
+      const left = checkAll(original.concat(joined));
+      if (left.length === 0) return finish(joined, []);
+    }
+    idx.length = 0;
   }
   // What no support fixes: cells below the table, on the seed or a supply, right under a seed voxel.
   const seedKeys = new Set(input.seed.map((c) => c.join(',')));
