@@ -231,7 +231,11 @@ function fillAndThicken(w: World, added: number[]): void {
   }
 }
 
-/** Highest drop, in layers, from a plateau of the supported height field to the step beside it (step 3 of the module comment). */
+/**
+ * Highest drop, in layers, from a plateau of the supported height field to the step beside it (step 3
+ * of the module comment): the planners get down two (a 2 × 2 × 3 block beside the pad builds); a step
+ * one lower everywhere freed one stuck design more but stranded four that built (docs/planning.md).
+ */
 const MAX_DROP = 2;
 
 /**
