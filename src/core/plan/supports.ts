@@ -195,7 +195,7 @@ function anchor(w: World, gravity: boolean, maxAdded: number, added: number[]): 
  * thickening and terracing the heights; appends the new cells' indices to `added`. Columns holding a seed voxel, a supply or a cell
  * under a seed voxel are left as they are (step 4 anchors what stands over them).
  */
-function fillAndThicken(w: World, added: number[]): void {
+function heightField(w: World, added: number[]): void {
   const { space, kind } = w;
   const { nx, ny, nxy } = space;
   const z0 = space.index(space.ox, space.oy, 0) / nxy;
@@ -207,7 +207,7 @@ function fillAndThicken(w: World, added: number[]): void {
     else if ((kind[i] === SEED || kind[i] === RESERVED) && z >= z0) closed[col] = 1;
     if (kind[i] === SEED && z >= z0) seedTop[col] = Math.max(seedTop[col], z);
   }
-  // Thicken on the heights (tallest first, then by index), then fill every column up to its new top.
+  // Thicken on the heights (tallest first, then by index), terrace them, then fill every column up to its new top.
   const cols = Array.from(top.keys()).filter((c) => top[c] >= 0).sort((a, b) => top[b] - top[a] || a - b);
   for (const c of cols) {
     const t = top[c];
@@ -239,7 +239,7 @@ function fillAndThicken(w: World, added: number[]): void {
 const MAX_DROP = 2;
 
 /**
- * Terrace (module comment, step 3) on the column tops `top` (box z indices, −1: empty) of fillAndThicken,
+ * Terrace (module comment, step 3) on the column tops `top` (box z indices, −1: empty) of heightField,
  * raised in place: from the highest level k down to MAX_DROP + 2, every connected plateau of columns at
  * least k high (4-neighbourhood) gets a step beside it at most MAX_DROP lower, two columns side by side
  * outside it (where the robot stands, both feet, on its way down), unless it has one: the 2 × 2 block
@@ -423,7 +423,7 @@ export function addSupports(input: SupportInput, opts: SupportOptions = {}): Sup
   if (input.gravity) {
     // The layout waits for the filled design: its pads go beside the bottom layer.
     const w = worldOf({ ...input, seed: own ? seed : [], stations: own ? stations : [] }, original);
-    fillAndThicken(w, idx);
+    heightField(w, idx);
     extra = idx.map((i) => w.space.cell(i));
     if (extra.length > maxAdded) return finish([], [{ rule: 'unsupported', cells: [], message: `filling needs ${extra.length} support voxels, over the limit of ${maxAdded}` }]);
     if (!own) lay(original.concat(extra));
