@@ -19,6 +19,7 @@ import type { PlanRead } from './plan-motions.ts';
 import { HandMoves } from './hand-moves.ts';
 import { decodeMotion } from '../src/core/robot/motion-string.ts';
 import { staticFiles } from './static-files.ts';
+import { RATE_LIMITS, RateLimiter, type RateLimits } from './rate-limit.ts';
 
 export interface BridgeOptions {
   link: LineLink;
@@ -37,6 +38,12 @@ export interface BridgeOptions {
    * larger gets `too_large`; over 4× it the socket closes (1009).
    */
   maxMessageBytes?: number;
+  /** Per-connection rate limits (rate-limit.ts; default RATE_LIMITS); null: none (benchmarks of the bridge's own speed). */
+  rateLimit?: RateLimits | null;
+  /** WebSocket connections at most (default MAX_CONNECTIONS); one more is refused at the upgrade with 503. */
+  maxConnections?: number;
+  /** Time a client has to send an HTTP request's headers, an upgrade's too (default HEADERS_TIMEOUT_MS); then 408. */
+  headersTimeoutMs?: number;
   /** Interval of WebSocket pings; a client that misses one whole interval is dropped. */
   heartbeatMs?: number;
   /** A client with more than this many bytes unsent gets no telemetry until it catches up. */
@@ -72,6 +79,10 @@ interface Client {
   held: { msg?: ClientMessage; frame: Buffer }[];
   /** Bytes of the held frames. */
   heldBytes: number;
+  /** Its frame and byte buckets; null when the bridge has no rate limit. */
+  limiter: RateLimiter | null;
+  /** Set when the client broke the rate limit: its connection is closing and its frames go unread. */
+  closing: NodeJS.Timeout | null;
 }
 
 /** A `run` request without its plan (the worker reads the plan from the frame text). */
@@ -87,6 +98,22 @@ const AT_ONCE: ReadonlySet<ClientMessage['op']> = new Set(['ping', 'status', 'es
 const MAX_HELD = 64;
 /** Frames larger than this are parsed in the checker's thread: JSON.parse of 2 MB holds the loop 40–60 ms. */
 const OFF_LOOP_BYTES = 64 << 10;
+/**
+ * WebSocket connections at most. Each may hold maxUnsentBytes (16 MiB) of replies before it is dropped,
+ * so 32 bound that memory to 512 MiB; every telemetry event is sent to each; and a lab has a few browser
+ * tabs and scripts, not dozens.
+ */
+export const MAX_CONNECTIONS = 32;
+/**
+ * Time for a request's headers (Node's default is 60 s, checked every 30 s): a slowloris client that
+ * sends a header line every few seconds holds a socket that long. A browser on any network sends its
+ * headers in one packet. Node checks the timeouts every HTTP_CHECK_MS.
+ */
+const HEADERS_TIMEOUT_MS = 10_000;
+const REQUEST_TIMEOUT_MS = 30_000;
+const HTTP_CHECK_MS = 1000;
+/** A client closed for its rate gets this long to answer the close frame before its socket is ended. */
+const CLOSE_GRACE_MS = 1000;
 
 /**
  * The bridge: construct with a link (serial or in-memory), `start()` to listen, `close()` to stop.
@@ -102,7 +129,7 @@ export class Bridge {
   private readonly wss: WebSocketServer;
   private readonly clients = new Set<Client>();
   private readonly streams = new Map<TelemetryOp, number>();
-  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio' | 'planCheck' | 'handMovesKept'>> & Pick<BridgeOptions, 'appDir' | 'token'>;
+  private readonly opts: Required<Omit<BridgeOptions, 'appDir' | 'token' | 'radio' | 'planCheck' | 'handMovesKept' | 'rateLimit'>> & Pick<BridgeOptions, 'appDir' | 'token'> & { rateLimit: RateLimits | null };
   private readonly hand: HandMoves;
   private heartbeat: NodeJS.Timeout | null = null;
   private run: PlanRun | null = null;
@@ -113,13 +140,18 @@ export class Bridge {
   constructor(options: BridgeOptions) {
     this.opts = {
       host: '127.0.0.1', port: 0, allowedOrigins: [], maxMessageBytes: 8 << 20, heartbeatMs: 15_000,
-      telemetryHighWaterBytes: 256 << 10, maxUnsentBytes: 16 << 20, retries: 1, name: 'latticework bridge', ...options,
+      telemetryHighWaterBytes: 256 << 10, maxUnsentBytes: 16 << 20, retries: 1, name: 'latticework bridge',
+      rateLimit: RATE_LIMITS, maxConnections: MAX_CONNECTIONS, headersTimeoutMs: HEADERS_TIMEOUT_MS, ...options,
     };
     this.radio = new RadioHost(options.link, options.radio);
     this.checker = new PlanChecker(options.planCheck);
     this.hand = new HandMoves(options.handMovesKept);
     const serveApp = options.appDir ? staticFiles(options.appDir) : null;
-    this.http = createServer((req, res) => {
+    const headersTimeout = this.opts.headersTimeoutMs;
+    this.http = createServer({
+      headersTimeout, requestTimeout: Math.max(headersTimeout, REQUEST_TIMEOUT_MS),
+      connectionsCheckingInterval: Math.min(HTTP_CHECK_MS, headersTimeout),
+    }, (req, res) => {
       if (serveApp) { void serveApp(req, res); return; }
       res.writeHead(404, { 'content-type': 'text/plain; charset=utf-8' });
       res.end('no app is served here; the WebSocket is at /ws\n');
@@ -200,8 +232,8 @@ export class Bridge {
 
   private upgrade(req: IncomingMessage, socket: Duplex, head: Buffer): void {
     socket.on('error', () => socket.destroy());
-    const refuse = (status: number, text: string) => {
-      socket.end(`HTTP/1.1 ${status} ${text}\r\nConnection: close\r\nContent-Type: text/plain\r\nContent-Length: ${text.length + 1}\r\n\r\n${text}\n`);
+    const refuse = (status: number, text: string, body = text) => {
+      socket.end(`HTTP/1.1 ${status} ${text}\r\nConnection: close\r\nContent-Type: text/plain\r\nContent-Length: ${Buffer.byteLength(body) + 1}\r\n\r\n${body}\n`);
     };
     let url: URL;
     try { url = new URL(req.url ?? '/', 'http://x'); } catch { refuse(400, 'Bad Request'); return; }
@@ -209,17 +241,25 @@ export class Bridge {
     const origin = req.headers.origin;
     if (origin !== undefined && !this.originAllowed(origin, req.headers.host)) { refuse(403, 'Forbidden'); return; }
     if (!this.tokenOk(req, url)) { refuse(401, 'Unauthorized'); return; }
+    if (this.clients.size >= this.opts.maxConnections) {
+      refuse(503, 'Service Unavailable', `too many connections: this bridge serves at most ${this.opts.maxConnections} at once`);
+      return;
+    }
     this.wss.handleUpgrade(req, socket, head, (ws) => this.wss.emit('connection', ws, req));
   }
 
   private connected(ws: WebSocket): void {
-    const c: Client = { ws, greeted: false, alive: true, dropped: 0, checking: null, held: [], heldBytes: 0 };
+    const c: Client = {
+      ws, greeted: false, alive: true, dropped: 0, checking: null, held: [], heldBytes: 0,
+      limiter: this.opts.rateLimit && new RateLimiter(this.opts.rateLimit), closing: null,
+    };
     this.clients.add(c);
     ws.on('pong', () => { c.alive = true; });
     // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
     ws.on('error', () => undefined);
     ws.on('close', () => {
       this.clients.delete(c);
+      if (c.closing) clearTimeout(c.closing);
       // Nobody is left to answer: drop its check (and the worker's time on it).
       c.checking?.cancel();
       c.checking = null;
@@ -227,18 +267,34 @@ export class Bridge {
       c.heldBytes = 0;
     });
     ws.on('message', (data, isBinary) => {
+      if (c.closing) return;
       // A listener that throws takes the whole process down (ws calls it from the socket's data event):
       // a bug in reading one frame must cost that frame, not every client and the run in progress.
-      try { this.message(c, data, isBinary); } catch (err) {
+      try { if (!this.overRate(c, data)) this.message(c, data, isBinary); } catch (err) {
         this.error(c, null, 'internal', err instanceof Error ? err.message.split('\n')[0] : String(err));
       }
     });
     this.send(c, {
       op: 'hello', protocol: BRIDGE_PROTOCOL, version: BRIDGE_VERSION, server: this.opts.name,
       capabilities: ['motion', 'run', 'pause', 'resume', 'estop', 'release', 'status', 'sensor', 'progress', 'hand'],
-      limits: { maxMessageBytes: this.opts.maxMessageBytes, maxQueue: this.radio.maxQueue },
+      limits: { maxMessageBytes: this.opts.maxMessageBytes, maxQueue: this.radio.maxQueue, ...this.opts.rateLimit },
       link: this.radio.link.status(), robots: this.radio.robots(),
     });
+  }
+
+  /**
+   * True when the frame breaks the client's rate limit: then it gets one `rate_limited` error and a close
+   * (1008) naming the limit, its later frames are not read, and its socket is ended if it does not answer
+   * the close within CLOSE_GRACE_MS (a flooder that ignores it would otherwise be read on for ws's 30 s).
+   */
+  private overRate(c: Client, data: RawData): boolean {
+    const length = Buffer.isBuffer(data) ? data.length : Array.isArray(data) ? data.reduce((n, b) => n + b.length, 0) : data.byteLength;
+    const broken = c.limiter?.take(length);
+    if (!broken) return false;
+    this.error(c, null, 'rate_limited', `${broken}: the connection is closed`);
+    c.ws.close(1008, `rate limit: ${broken}`);
+    c.closing = setTimeout(() => c.ws.terminate(), CLOSE_GRACE_MS);
+    return true;
   }
 
   private send(c: Client, msg: ServerMessage): void {

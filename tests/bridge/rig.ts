@@ -2,10 +2,13 @@
 // standard rig (PTY pair + robot process + bridge), and the exactly-once assertion.
 import { afterEach, expect } from 'vitest';
 import type WebSocket from 'ws';
-import type { Bridge, BridgeOptions } from '../../server/bridge.ts';
+import { Bridge, type BridgeOptions } from '../../server/bridge.ts';
+import { memoryLinkPair } from '../../server/link.ts';
+import { defaultMotionModel } from '../../server/motion-model.ts';
+import { VirtualRadio } from '../../server/virtual-robot.ts';
 import { motionAt, readPlanMotions } from '../../server/plan-motions.ts';
 import type { ExecutedMotion } from '../../server/virtual-robot.ts';
-import { robotsKnown, startBridge, startRobots, startSocat, tempDir, TestClient, type RobotProcess, type Socat } from './harness.ts';
+import { robotsKnown, startBridge, startRobots, startSocat, tempDir, TestClient, TIME_SCALE, type RobotProcess, type Socat } from './harness.ts';
 
 export type Defer = (fn: () => Promise<void> | void) => void;
 
@@ -35,6 +38,17 @@ export async function rig(defer: Defer, robotArgs: string[], robots = ['R1', 'R2
   defer(() => bridge.close());
   await robotsKnown(bridge, robots);
   return { socat, robots: proc, bridge, dir: t.dir };
+}
+
+/** A bridge (with `extra` options) on an in-memory link to two in-process virtual robots, R1 and R2. */
+export async function inProcessBridge(defer: Defer, extra: Partial<BridgeOptions> = {}): Promise<Bridge> {
+  const pair = memoryLinkPair();
+  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: TIME_SCALE });
+  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: () => 5 }, ...extra });
+  await bridge.start();
+  defer(async () => { radio.dispose(); await bridge.close(); });
+  await robotsKnown(bridge, ['R1', 'R2']);
+  return bridge;
 }
 
 /** A greeted client, closed after the test, which then fails if any server message broke the schema. */

@@ -3,27 +3,15 @@ import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { SerialPort } from 'serialport';
 import WebSocket from 'ws';
-import { Bridge } from '../../server/bridge.ts';
-import { memoryLinkPair } from '../../server/link.ts';
-import { defaultMotionModel } from '../../server/motion-model.ts';
-import { VirtualRadio } from '../../server/virtual-robot.ts';
+import type { Bridge, BridgeOptions } from '../../server/bridge.ts';
 import { ReadlineParser } from '@serialport/parser-readline';
 import { decodeRadio, encodeRadio } from '../../src/core/protocol/radio.ts';
-import { mv, robotsKnown, startBridge, startSocat, tempDir, TIME_SCALE, until, type TestClient } from './harness.ts';
-import { client, deferrals } from './rig.ts';
+import { mv, startBridge, startSocat, tempDir, until, type TestClient } from './harness.ts';
+import { client, deferrals, inProcessBridge } from './rig.ts';
 
 const defer = deferrals();
 
-/** A bridge with two in-process virtual robots. */
-async function virtualBridge(extra: Partial<ConstructorParameters<typeof Bridge>[0]> = {}): Promise<Bridge> {
-  const pair = memoryLinkPair();
-  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: TIME_SCALE });
-  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: () => 5 }, ...extra });
-  await bridge.start();
-  defer(async () => { radio.dispose(); await bridge.close(); });
-  await robotsKnown(bridge, ['R1', 'R2']);
-  return bridge;
-}
+const virtualBridge = (extra: Partial<BridgeOptions> = {}) => inProcessBridge(defer, extra);
 
 const connect = (url: string, opts: WebSocket.ClientOptions = {}, greet = true) => client(defer, url, opts, greet);
 
@@ -95,7 +83,8 @@ describe('malformed client input', () => {
   });
 
   it('survives thousands of random frames while another client keeps working', async () => {
-    const bridge = await virtualBridge({ maxMessageBytes: 2048 });
+    // No rate limit: this is about reading frames; the limit would close the fuzzer after 400 (limits.test.ts).
+    const bridge = await virtualBridge({ maxMessageBytes: 2048, rateLimit: null });
     const fuzz = await connect(bridge.urls.ws);
     const other = await connect(bridge.urls.ws);
     let state = 12345;
@@ -123,7 +112,8 @@ describe('malformed client input', () => {
   }, 30_000);
 
   it('disconnects a client that floods requests without reading the replies, instead of buffering them without bound', async () => {
-    const bridge = await virtualBridge({ maxUnsentBytes: 256 << 10 });
+    // No rate limit, which would close it first: this is the backstop for a client that stays within one.
+    const bridge = await virtualBridge({ maxUnsentBytes: 256 << 10, rateLimit: null });
     const flood = await connect(bridge.urls.ws);
     const other = await connect(bridge.urls.ws);
     // The client stops reading; its kernel buffers fill, then the server's unsent replies grow.

@@ -15,7 +15,7 @@ export const BRIDGE_VERSION = 1;
 export const ERROR_CODES = [
   'bad_json', 'bad_message', 'unknown_op', 'too_large', 'hello_required', 'version',
   'unknown_robot', 'busy', 'link_down', 'stopped', 'seat', 'no_reply', 'robot_error',
-  'blocked', 'bad_plan', 'run_active', 'no_run', 'internal',
+  'blocked', 'bad_plan', 'run_active', 'no_run', 'internal', 'rate_limited',
 ] as const;
 export type ErrorCode = (typeof ERROR_CODES)[number];
 
@@ -134,7 +134,11 @@ export const ServerMessage = z.discriminatedUnion('op', [
   z.object({
     op: z.literal('hello'), protocol: z.literal(BRIDGE_PROTOCOL), version: z.number().int(),
     server: z.string(), capabilities: z.array(z.string()),
-    limits: z.object({ maxMessageBytes: z.number().int(), maxQueue: z.number().int() }),
+    limits: z.object({
+      maxMessageBytes: z.number().int(), maxQueue: z.number().int(),
+      /** The client's rate limits (server/rate-limit.ts), absent when the bridge has none or is older. */
+      framesPerS: z.number().optional(), framesBurst: z.number().optional(), bytesPerS: z.number().optional(), bytesBurst: z.number().optional(),
+    }),
     link: LinkStatus, robots: z.array(RobotStatus),
   }),
   z.object({
