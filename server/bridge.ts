@@ -112,6 +112,11 @@ export const MAX_CONNECTIONS = 32;
 const HEADERS_TIMEOUT_MS = 10_000;
 const REQUEST_TIMEOUT_MS = 30_000;
 const HTTP_CHECK_MS = 1000;
+/**
+ * Sockets at most, WebSocket connections and HTTP requests (a tab loading the app opens about 6): beyond,
+ * Node closes a new socket at once, so that thousands of slow requests cannot take every descriptor.
+ */
+const MAX_SOCKETS = 256;
 /** A client closed for its rate gets this long to answer the close frame before its socket is ended. */
 const CLOSE_GRACE_MS = 1000;
 
@@ -159,6 +164,7 @@ export class Bridge {
     // No permessage-deflate (ws's default, said here because it matters): ws would join an inflated plan
     // into one more new 8 MiB buffer on the loop.
     this.wss = new WebSocketServer({ noServer: true, maxPayload: this.opts.maxMessageBytes * 4, perMessageDeflate: false });
+    this.http.maxConnections = MAX_SOCKETS;
     this.http.on('upgrade', (req, socket, head) => this.upgrade(req, socket, head));
     this.wss.on('connection', (ws) => this.connected(ws));
     this.radio.on('robot', (r) => this.broadcast({ op: 'robot', ...r }));

@@ -14,16 +14,17 @@ const TYPES: Record<string, string> = {
   '.vox': 'application/octet-stream', '.map': 'application/json', '.woff2': 'font/woff2',
 };
 
-function plain(res: ServerResponse, status: number, text: string): void {
-  res.writeHead(status, { 'content-type': 'text/plain; charset=utf-8', 'x-content-type-options': 'nosniff' });
-  res.end(`${text}\n`);
+function plain(res: ServerResponse, status: number, text: string, headers: Record<string, string> = {}): void {
+  const body = `${text}\n`;
+  res.writeHead(status, { 'content-type': 'text/plain; charset=utf-8', 'content-length': Buffer.byteLength(body), 'x-content-type-options': 'nosniff', ...headers });
+  res.end(body);
 }
 
 /** Returns a request handler serving the files under `dir`. */
 export function staticFiles(dir: string): (req: IncomingMessage, res: ServerResponse) => Promise<void> {
   const root = resolve(dir);
   return async (req, res) => {
-    if (req.method !== 'GET' && req.method !== 'HEAD') { plain(res, 405, 'method not allowed'); return; }
+    if (req.method !== 'GET' && req.method !== 'HEAD') { plain(res, 405, 'method not allowed: GET or HEAD', { allow: 'GET, HEAD' }); return; }
     let path: string;
     try {
       path = decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname);
