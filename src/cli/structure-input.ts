@@ -31,8 +31,9 @@ const INPUT_LIMIT: Record<string, (maxVoxels: number) => [number, string]> = {
     : [MAX_STRING_LENGTH, 'as JSON text (the longest string JavaScript holds)'],
   // 4 bytes a voxel; 64 MiB for the palette, scene graph and whatever else a model carries.
   '.vox': (v) => [4 * v + (64 << 20), `for a model of at most ${v} voxels`],
-  // 1 GiB: 21 million triangles of binary STL; the grid and voxel limits apply after it is read.
-  '.stl': () => [1 << 30, 'from a mesh'],
+  // 256 MiB: as much ASCII STL as src/io/stl.ts reads (MAX_ASCII_STL_BYTES), more than its 5 M triangles
+  // of binary STL (250 MB); said here without loading three.js to read the size.
+  '.stl': () => [256 << 20, 'from a mesh'],
 };
 
 /** Bounds of `frep:` specs without --bounds: the 65³ cube of cells around the origin. */

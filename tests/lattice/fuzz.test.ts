@@ -9,6 +9,8 @@ import { ShapeError, shapeFromSpec } from '../../src/core/lattice/shapes.ts';
 import { PlanFileError, parsePlan } from '../../src/core/plan/planfile.ts';
 import { parseClientMessage } from '../../src/core/protocol/messages.ts';
 import { describe as describeValue, jsonDepthProblem, MAX_JSON_DEPTH } from '../../src/core/schema-issue.ts';
+import { StlError, voxelizeStl } from '../../src/io/stl.ts';
+import { asciiStl, binaryStl, boxMesh, type Tri } from './stl-meshes.ts';
 
 function outcome(fn: () => unknown, errorClass: new (...a: never[]) => Error): boolean {
   try { fn(); return true; } catch (e) {
@@ -176,6 +178,46 @@ describe('fuzzing the readers', () => {
       const text = JSON.stringify(v);
       return (jsonDepthProblem(text) === null) === (depth(JSON.parse(text)) <= MAX_JSON_DEPTH);
     }), { numRuns: 300 * SCALE, seed: 29 });
+  });
+
+  it('a binary STL of random triangles (NaN, infinite, huge and tiny coordinates), with a header count that lies or the file cut short, is voxelized or refused with one short StlError line, in well under a second', () => {
+    const coordinate = fc.oneof(fc.double({ min: -10, max: 10, noNaN: true }), fc.constantFrom(NaN, Infinity, -Infinity, 3e38, -3e38, 1e-38, 0, -0));
+    const triangle = fc.tuple(...[0, 1, 2].map(() => fc.tuple(coordinate, coordinate, coordinate))) as fc.Arbitrary<Tri>;
+    const count = fc.oneof(fc.nat(40), fc.constantFrom(2 ** 32 - 1, 2 ** 31, 1e9, 5_000_001));
+    fc.assert(fc.property(fc.array(triangle, { maxLength: 30 }), fc.boolean(), fc.option(count), fc.option(fc.nat(2000)), fc.boolean(), fc.integer({ min: 1, max: 16 }),
+      (tris, box, lie, cut, solid, cells) => {
+        let b = binaryStl(box ? [...boxMesh([0, 0, 0], [3, 2, 1]), ...tris] : tris);
+        if (lie !== null) new DataView(b.buffer).setUint32(80, lie, true);
+        if (cut !== null) b = b.slice(0, cut);
+        if (solid) b.set(new TextEncoder().encode('solid binary').subarray(0, b.length), 0);
+        const t0 = performance.now();
+        return refusedShort(() => voxelizeStl(b, { cellsAlongLongest: cells }), StlError) && performance.now() - t0 < 1000;
+      }), { numRuns: 400 * SCALE, seed: 41 });
+  });
+
+  it('an ASCII STL with lines dropped, repeated, swapped or garbled, numbers replaced by nan, inf or 1e400, or the text cut anywhere, is voxelized or refused with one short StlError line', () => {
+    const lines = new TextDecoder().decode(asciiStl(boxMesh([0, 0, 0], [3, 2, 1]))).split('\n');
+    const edit = fc.oneof(
+      fc.tuple(fc.constant('drop'), fc.nat(lines.length - 1), fc.constant('')),
+      fc.tuple(fc.constant('repeat'), fc.nat(lines.length - 1), fc.constant('')),
+      fc.tuple(fc.constant('swap'), fc.nat(lines.length - 1), fc.constant('')),
+      fc.tuple(fc.constant('number'), fc.nat(lines.length - 1), fc.constantFrom('nan', 'inf', '-inf', '1e400', '', '-', '0x10', '1e38', '1,5', '.')),
+      fc.tuple(fc.constant('line'), fc.nat(lines.length - 1), fc.oneof(fc.string({ maxLength: 30 }), fc.constantFrom('solid x', 'endsolid', 'facet', 'outer loop', 'endloop', 'vertex 1 2', '\u0000'))),
+    );
+    fc.assert(fc.property(fc.array(edit, { minLength: 1, maxLength: 4 }), fc.option(fc.nat(4000)), fc.integer({ min: 1, max: 16 }), (edits, cut, cells) => {
+      const l = [...lines];
+      for (const [kind, i, text] of edits) {
+        if (kind === 'drop') l.splice(i, 1);
+        else if (kind === 'repeat') l.splice(i, 0, l[i] ?? '');
+        else if (kind === 'swap') [l[i], l[(i + 1) % l.length]] = [l[(i + 1) % l.length], l[i]];
+        else if (kind === 'number') l[i] = (l[i] ?? '').replace(/-?[0-9.]+e[-+][0-9]+/, text);
+        else l.splice(i, 0, text);
+      }
+      let t = l.join('\n');
+      if (cut !== null) t = t.slice(0, cut);
+      const t0 = performance.now();
+      return refusedShort(() => voxelizeStl(new TextEncoder().encode(t), { cellsAlongLongest: cells }), StlError) && performance.now() - t0 < 1000;
+    }), { numRuns: 600 * SCALE, seed: 43 });
   });
 
   it('never grows without bound: a long run of nested calls or signs is refused with an FrepError', () => {

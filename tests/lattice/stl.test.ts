@@ -1,52 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { StlError, voxelizeStl } from '../../src/io/stl.ts';
-
-type V = [number, number, number];
-type Tri = [V, V, V];
-
-/** The 12 triangles of an axis-aligned box, wound outwards. */
-function boxMesh(min: V, max: V): Tri[] {
-  const c = (i: number): V => [i & 1 ? max[0] : min[0], i & 2 ? max[1] : min[1], i & 4 ? max[2] : min[2]];
-  const quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-  return quads.flatMap(([a, b, cc, d]) => [[c(a), c(b), c(cc)], [c(a), c(cc), c(d)]] as Tri[]);
-}
-
-/** A UV sphere of radius r at the centre, with `n` segments around and n/2 rings. */
-function sphereMesh(r: number, centre: V, n: number): Tri[] {
-  const p = (i: number, j: number): V => {
-    const th = (Math.PI * j) / (n / 2), ph = (2 * Math.PI * i) / n;
-    return [centre[0] + r * Math.sin(th) * Math.cos(ph), centre[1] + r * Math.sin(th) * Math.sin(ph), centre[2] + r * Math.cos(th)];
-  };
-  const out: Tri[] = [];
-  for (let j = 0; j < n / 2; j++) for (let i = 0; i < n; i++) {
-    const a = p(i, j), b = p(i + 1, j), c = p(i + 1, j + 1), d = p(i, j + 1);
-    if (j > 0) out.push([a, c, b]);
-    if (j < n / 2 - 1) out.push([a, d, c]);
-  }
-  return out;
-}
-
-function binaryStl(tris: Tri[]): Uint8Array {
-  const b = new Uint8Array(84 + 50 * tris.length), v = new DataView(b.buffer);
-  b.set(new TextEncoder().encode('binary test mesh'), 0);
-  v.setUint32(80, tris.length, true);
-  tris.forEach((t, i) => {
-    const o = 84 + 50 * i + 12;
-    t.forEach((p, k) => p.forEach((x, a) => v.setFloat32(o + 12 * k + 4 * a, x, true)));
-  });
-  return b;
-}
-
-function asciiStl(tris: Tri[]): Uint8Array {
-  const lines = ['solid test'];
-  for (const t of tris) {
-    lines.push('  facet normal 0 0 0', '    outer loop');
-    for (const p of t) lines.push(`      vertex ${p.map((x) => x.toExponential(9)).join(' ')}`);
-    lines.push('    endloop', '  endfacet');
-  }
-  lines.push('endsolid test');
-  return new TextEncoder().encode(lines.join('\n'));
-}
+import { asciiStl, binaryStl, boxMesh, sphereMesh, type Tri } from './stl-meshes.ts';
 
 describe('STL import (voxelized onto the lattice)', () => {
   it('fills a 10-unit cube at 10 cells along its longest side with exactly 10³ voxels, from binary and ASCII alike', () => {
@@ -92,7 +46,7 @@ describe('STL import (voxelized onto the lattice)', () => {
     const cube = binaryStl(boxMesh([0, 0, 0], [1, 1, 1]));
     const err = (fn: () => unknown) => { try { fn(); } catch (e) { expect(e).toBeInstanceOf(StlError); return (e as Error).message; } return 'accepted'; };
     expect(err(() => voxelizeStl(new TextEncoder().encode('hello world, not a mesh at all, but long enough to have a header of eighty-four bytes'), { cellsAlongLongest: 4 })))
-      .toMatch(/^stl: not an STL file \(binary size \d+ does not match its triangle count/);
+      .toBe('stl: not an STL file: text that does not start with "solid"');
     expect(err(() => voxelizeStl(new TextEncoder().encode('solid x\nendsolid x'), { cellsAlongLongest: 4 }))).toBe('stl: the mesh has 0 triangles; a closed solid needs at least 4');
     expect(err(() => voxelizeStl(cube, {}))).toMatch(/^stl: give the scale/);
     expect(err(() => voxelizeStl(cube, { cellsAlongLongest: 0 }))).toMatch(/whole number ≥ 1, got 0/);
@@ -100,4 +54,43 @@ describe('STL import (voxelized onto the lattice)', () => {
     expect(err(() => voxelizeStl(cube, { cellsAlongLongest: 1000 }))).toBe('stl: at this scale the mesh needs 1000×1000×1000 = 1000000000 cells, over the limit of 134217728');
     expect(err(() => voxelizeStl(cube, { cellsAlongLongest: 20, maxVoxels: 100 }))).toBe('stl: the voxelized mesh exceeds the limit of 100 voxels');
   });
+
+  it('names what is wrong and where for empty files, cut triangles, counts that lie, billions of claimed facets, NaN and infinite coordinates and flat meshes', () => {
+    const err = (bytes: Uint8Array) => { try { voxelizeStl(bytes, { cellsAlongLongest: 8 }); } catch (e) { expect(e).toBeInstanceOf(StlError); return (e as Error).message; } return 'accepted'; };
+    const cube = binaryStl(boxMesh([0, 0, 0], [1, 1, 1]));
+    const withCount = (n: number) => { const b = cube.slice(); new DataView(b.buffer).setUint32(80, n, true); return b; };
+    const withFloat = (at: number, x: number) => { const b = cube.slice(); new DataView(b.buffer).setFloat32(at, x, true); return b; };
+    expect(err(new Uint8Array(0))).toBe('stl: not an STL file: 0 bytes, too short for binary (84 at least), and it does not start with "solid"');
+    expect(err(cube.slice(0, 84 + 50 * 11 + 20))).toBe('stl: the binary header (byte 80) claims 12 triangles, 684 bytes, but the file has 654: 11 triangles and 20 bytes of one more (cut short, or not an STL)');
+    expect(err(withCount(13))).toBe('stl: the binary header (byte 80) claims 13 triangles, 734 bytes, but the file has 684: 12 triangles (cut short, or not an STL)');
+    expect(err(withCount(2 ** 32 - 1))).toBe('stl: the binary header (byte 80) claims 4294967295 triangles, 214748364834 bytes, but the file has 684: 12 triangles (cut short, or not an STL)');
+    // A header that says "solid" is still read as binary when its count fits; when it lies, it is named as binary.
+    const solidHeader = cube.slice(); solidHeader.set(new TextEncoder().encode('solid exported as binary'), 0);
+    expect(voxelizeStl(solidHeader, { cellsAlongLongest: 2 }).doc.voxels).toHaveLength(8);
+    new DataView(solidHeader.buffer).setUint32(80, 99, true);
+    expect(err(solidHeader)).toMatch(/^stl: the binary header \(byte 80\) claims 99 triangles/);
+    expect(err(withFloat(84 + 50 * 4 + 12 + 4 * 7, NaN))).toBe('stl: triangle 5 (byte 324): vertex 3 has a coordinate that is NaN, not a finite number');
+    expect(err(withFloat(84 + 12, -Infinity))).toBe('stl: triangle 1 (byte 96): vertex 1 has a coordinate that is -Infinity, not a finite number');
+    expect(err(binaryStl(boxMesh([0, 0, 0], [1, 1, 0])))).toBe('stl: no cell centre of the 8×8×1 grid is inside the mesh: is it closed, and thicker than a cell at this scale?');
+    // Extents near float32's largest still give a grid of the asked size.
+    expect(voxelizeStl(binaryStl(boxMesh([-3e38, -3e38, -3e38], [3e38, 3e38, 3e38])), { cellsAlongLongest: 4 }).doc.voxels).toHaveLength(64);
+
+    const text = new TextDecoder().decode(asciiStl(boxMesh([0, 0, 0], [1, 1, 1])));
+    const ascii = (t: string) => err(new TextEncoder().encode(t));
+    expect(ascii(text.replace(/endsolid test$/, ''))).toBe('stl: the file ends at line 85 inside a solid, without "endsolid": cut short?');
+    expect(ascii(text.slice(0, text.indexOf('endloop', 300)))).toMatch(/^stl: the file ends at line 14 inside a facet, without "endsolid": cut short\?$/);
+    expect(ascii(text.replace('vertex 1.000000000e+0', 'vertex 1e400'))).toMatch(/^stl: line \d+: the coordinate "1e400" is not a finite number$/);
+    expect(ascii(text.replace('    outer loop\n', ''))).toBe('stl: line 3: expected "outer", got "vertex 0.000000000e+0 0.000000000e+0...');
+    expect(ascii(text.replace('    endloop\n  endfacet\n  facet', '    endloop\n  facet'))).toBe('stl: line 8: expected "endfacet", got "facet normal 0 0 0"');
+    expect(ascii('solid only\n')).toBe('stl: the file ends at line 1 inside a solid, without "endsolid": cut short?');
+  });
+
+  it('refuses a soup of 50 000 random triangles, which crosses every row hundreds of times, in seconds: 100 000 ran over 5 minutes', () => {
+    let state = 7;
+    const r = () => { state = (Math.imul(state, 1103515245) + 12345) >>> 0; return (state / 2 ** 32) * 100; };
+    const soup = Array.from({ length: 50_000 }, () => [[r(), r(), r()], [r(), r(), r()], [r(), r(), r()]] as Tri);
+    const t0 = performance.now();
+    expect(() => voxelizeStl(binaryStl(soup), { cellsAlongLongest: 128 })).toThrow(/^stl: the mesh crosses the grid's rows more than 32 times a row on average \(\d+ by row y \d+, z \d+\): it is not a closed surface/);
+    expect(performance.now() - t0).toBeLessThan(20_000);
+  }, 60_000);
 });
