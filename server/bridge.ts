@@ -173,7 +173,7 @@ export class Bridge {
       this.broadcast({ op: 'link', ...l });
       if (l.state !== 'open') this.run?.pause(`radio link lost: ${l.message ?? l.state}`);
     });
-    this.radio.on('garbage', (g: { line: string; error: string }) => {
+    this.radio.on('garbage', (g: { line: string; error: string; total: number }) => {
       const second = Math.floor(Date.now() / 1000);
       if (second !== this.radioEvents.second) this.radioEvents = { second, count: 0 };
       if (++this.radioEvents.count <= RADIO_EVENTS_PER_S) this.broadcast({ op: 'radio', ...g });
@@ -396,7 +396,7 @@ export class Bridge {
         return;
       case 'ping': this.send(c, { op: 'pong', id: msg.id, time: Date.now() }); return;
       case 'status':
-        this.send(c, { op: 'status', id: msg.id, link: this.radio.link.status(), robots: this.radio.robots(), run: this.run?.status() ?? null, hand: this.hand.status() });
+        this.send(c, { op: 'status', id: msg.id, link: this.radio.link.status(), robots: this.radio.robots(), run: this.run?.status() ?? null, hand: this.hand.status(), garbage: this.radio.garbage });
         return;
       case 'motion': {
         if (this.run?.active && this.run.uses(msg.robot)) { this.error(c, msg.id, 'run_active', `robot ${msg.robot} is executing ${this.run.id}`); return; }

@@ -62,12 +62,14 @@ interface Channel {
 
 /**
  * The radio host over one line link. Events: `robot` (RobotStatus), `sensor` ({robot, n, sensors}),
- * `link` (LinkStatus), `garbage` ({line, error}: an invalid line from the radio).
+ * `link` (LinkStatus), `garbage` ({line, error, total}: an invalid line from the radio, and how many
+ * there have been).
  */
 export class RadioHost extends EventEmitter {
   private readonly channels = new Map<string, Channel>();
   private readonly opts: Required<RadioHostOptions>;
   private estopped = false;
+  private garbageLines = 0;
   private discovery: NodeJS.Timeout[] = [];
   private readonly onLine = (line: string) => this.receive(line);
   private readonly onStatus = (s: LinkStatus) => this.linkChanged(s);
@@ -90,6 +92,9 @@ export class RadioHost extends EventEmitter {
 
   /** How long (ms) a motion string is expected to run on the robot, scaled as the robots are. */
   expectedMs(motion: string): number { return this.opts.expectedMs(motion); }
+
+  /** Invalid lines from the radio since this host started (each reported as `garbage`). */
+  get garbage(): number { return this.garbageLines; }
 
   /** True while an emergency stop holds (until `release`). */
   get stopped(): boolean { return this.estopped; }
@@ -173,18 +178,22 @@ export class RadioHost extends EventEmitter {
     this.pump(c);
   }
 
+  private ignore(line: string, error: string): void {
+    this.emit('garbage', { line: line.slice(0, 80), error, total: ++this.garbageLines });
+  }
+
   private receive(line: string): void {
     const d = decodeRadio(line);
-    if (!d.ok) { this.emit('garbage', { line: line.slice(0, 80), error: d.error }); return; }
+    if (!d.ok) { this.ignore(line, d.error); return; }
     const p = d.packet;
     if (p.t === 'M' || p.t === 'X' || p.t === 'R' || p.t === 'Q') return; // our own kind of packet echoed back
     if (p.t === 'H') {
       if (p.version !== RADIO_VERSION) {
-        this.emit('garbage', { line: line.slice(0, 80), error: `robot ${p.robot} speaks radio protocol ${p.version}, this bridge ${RADIO_VERSION}: ignored` });
+        this.ignore(line, `robot ${p.robot} speaks radio protocol ${p.version}, this bridge ${RADIO_VERSION}: ignored`);
         return;
       }
       if (!this.channels.has(p.robot) && this.channels.size >= this.opts.maxRobots) {
-        this.emit('garbage', { line: line.slice(0, 80), error: `robot ${p.robot} ignored: the bridge already knows ${this.opts.maxRobots} robots` });
+        this.ignore(line, `robot ${p.robot} ignored: the bridge already knows ${this.opts.maxRobots} robots`);
         return;
       }
       this.hello(p.robot, p.state, p.last);

@@ -279,6 +279,61 @@ describe('the radio side', () => {
   });
 });
 
+describe('the radio side at speed', () => {
+  it('counts every one of 5 000 garbage lines among 500 good sensor frames written at once, reports at most 20 a second, and delivers every good frame and a motion', async () => {
+    const { far, bridge, c } = await handDriven();
+    far.pipe(new ReadlineParser({ delimiter: '\n' })).on('data', (line: string) => {
+      const d = decodeRadio(line);
+      if (d.ok && d.packet.t === 'M') {
+        const seq = d.packet.seq;
+        far.write(`${encodeRadio({ t: 'A', robot: 'R5', seq })}\n${encodeRadio({ t: 'D', robot: 'R5', seq, foot: 'B', sensors: [true, true, true, true] })}\n`);
+      }
+    });
+    far.write(`${encodeRadio({ t: 'H', robot: 'R5', version: 1, state: 'READY', last: 0 })}\n`);
+    await c.waitFor('R5 introduced', (m) => m.op === 'robot' && m.robot === 'R5');
+    let state = 99;
+    const rand = (n: number) => { state = (Math.imul(state, 1103515245) + 12345) >>> 0; return state % n; };
+    // Random bytes but newlines, a packet with a wrong checksum, a packet cut short, a $ and nothing else.
+    const junk = () => {
+      const kind = rand(4);
+      if (kind === 0) return Buffer.from(Array.from({ length: 1 + rand(200) }, () => { const b = rand(255) + 1; return b === 10 ? 11 : b; }));
+      if (kind === 1) return Buffer.from(`${encodeRadio({ t: 'S', robot: 'R5', n: 1e6, sensors: [false, false, false, false] }).slice(0, -2)}00`);
+      if (kind === 2) return Buffer.from(encodeRadio({ t: 'S', robot: 'R5', n: 1e6, sensors: [true, true, true, true] }).slice(0, 5 + rand(10)));
+      return Buffer.from('$');
+    };
+    const parts: Buffer[] = [];
+    for (let n = 1; n <= 500; n++) {
+      for (let k = 0; k < 10; k++) parts.push(junk(), Buffer.from('\n'));
+      parts.push(Buffer.from(`${encodeRadio({ t: 'S', robot: 'R5', n, sensors: [n % 2 === 0, true, false, true] })}\n`));
+    }
+    const t0 = Date.now();
+    far.write(Buffer.concat(parts));
+    const motion = c.request({ op: 'motion', robot: 'R5', motion: mv('step_forward') });
+    await until('5 000 garbage lines counted', 20_000, () => bridge.radio.garbage >= 5000);
+    expect(bridge.radio.garbage).toBe(5000);
+    await c.waitFor('the last good frame', (m) => m.op === 'sensor' && m.robot === 'R5' && m.n === 500);
+    const frames = c.messages.flatMap((m) => (m.op === 'sensor' && m.robot === 'R5' ? [m.n] : []));
+    expect(frames).toEqual(Array.from({ length: 500 }, (_, i) => i + 1));
+    expect(await motion).toMatchObject({ op: 'ack', stage: 'done' });
+    const seconds = (Date.now() - t0) / 1000;
+    const reported = c.messages.filter((m) => m.op === 'radio');
+    expect(reported.length).toBeGreaterThan(0);
+    expect(reported.length).toBeLessThanOrEqual(20 * (Math.ceil(seconds) + 1));
+    expect(reported.at(-1)).toMatchObject({ op: 'radio', total: expect.any(Number) });
+    expect(await c.request({ op: 'status' })).toMatchObject({ op: 'status', garbage: 5000 });
+  }, 40_000);
+
+  it('drops a 1 MB line without a newline, counts it, and reads the good line after it', async () => {
+    const { far, bridge, c } = await handDriven();
+    far.write(Buffer.alloc(1 << 20, 'x'));
+    far.write(`\n${encodeRadio({ t: 'H', robot: 'R4', version: 1, state: 'READY', last: 0 })}\n`);
+    await c.waitFor('R4 introduced', (m) => m.op === 'robot' && m.robot === 'R4', 20_000);
+    expect(bridge.radio.garbage).toBeGreaterThanOrEqual(1);
+    expect(c.messages.filter((m) => m.op === 'radio').map((m) => m.op === 'radio' && m.line)).toContain('<overlong line dropped>');
+    expect(await c.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  }, 40_000);
+});
+
 describe('the virtual robot command line', () => {
   it('refuses a robot count, baud rate or seed that is not a whole number with one line and exit 2', () => {
     for (const [flag, value] of [['--robots', '2.5'], ['--baud', '9600.5'], ['--seed', '1e-3'], ['--robots', '0']]) {

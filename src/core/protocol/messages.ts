@@ -153,6 +153,8 @@ export const ServerMessage = z.discriminatedUnion('op', [
     op: z.literal('status'), id: RequestId, link: LinkStatus, robots: z.array(RobotStatus), run: RunStatus.nullable(),
     /** Each robot's hand moves since its last run (absent from an older bridge). */
     hand: z.array(HandLog).optional(),
+    /** Invalid lines from the radio since the bridge started (absent from an older bridge). */
+    garbage: z.number().int().min(0).optional(),
   }),
   event('sensor', { robot: RobotId, n: z.number().int().min(0), sensors: SensorsSchema }),
   event('link', LinkStatus.shape),
@@ -166,8 +168,11 @@ export const ServerMessage = z.discriminatedUnion('op', [
   event('run', RunStatus.shape),
   /** A hand-sent primitive accepted, done or failed, told to every client (not only its sender). */
   event('hand', { robot: RobotId, after: z.string().nullable(), ...handMove }),
-  /** A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited. */
-  event('radio', { error: z.string(), line: z.string() }),
+  /**
+   * A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited, so `total`
+   * (invalid lines since the bridge started; absent from an older bridge) tells how many were not sent.
+   */
+  event('radio', { error: z.string(), line: z.string(), total: z.number().int().min(1).optional() }),
 ]);
 export type ServerMessage = z.infer<typeof ServerMessage>;
 /** Telemetry: the ops that carry a per-stream `seq` and may be dropped for a slow client. */
