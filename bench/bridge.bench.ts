@@ -17,6 +17,7 @@ function quantile(sorted: number[], q: number): number {
   return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
 }
 
+/** Requests back to back, thousands a second: the bridges measured so run without the rate limit (rate-limit.ts). */
 async function measure(bridge: Bridge, label: string): Promise<{ motionMedianMs: number; perS: number }> {
   const c = await TestClient.connect(bridge.urls.ws);
   const ping: number[] = [];
@@ -52,7 +53,7 @@ async function overPty(label: string, robotArgs: string[], ackTimeoutMs: number)
   const t = tempDir();
   const socat = await startSocat(t.dir);
   const robots = await startRobots(socat.robot, t.dir, ['--robots', '2', '--time-scale', String(SCALE), ...robotArgs]);
-  const pty = await startBridge(socat.host, { radio: { ackTimeoutMs, expectedMs: () => 0 } });
+  const pty = await startBridge(socat.host, { radio: { ackTimeoutMs, expectedMs: () => 0 }, rateLimit: null });
   await robotsKnown(pty, ['R1', 'R2']);
   const figures = await measure(pty, label);
   await pty.close();
@@ -126,7 +127,7 @@ export default async function bench(): Promise<void> {
 
   const pair = memoryLinkPair();
   const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: SCALE });
-  const mem = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 200, expectedMs: () => 0 } });
+  const mem = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 200, expectedMs: () => 0 }, rateLimit: null });
   await mem.start();
   await robotsKnown(mem, ['R1', 'R2']);
   const inProcess = await measure(mem, 'in-process virtual robots');
