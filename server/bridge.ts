@@ -261,6 +261,9 @@ export class Bridge {
     };
     this.clients.add(c);
     ws.on('pong', () => { c.alive = true; });
+    // ws answers a client's pings itself; they count against its rate as frames do, or a ping flood
+    // would cost the loop as much as a request flood without meeting the limit.
+    ws.on('ping', (data) => { if (!c.closing) this.overRate(c, data); });
     // ws reports an oversized or malformed frame here, then closes the socket (1009 / 1002).
     ws.on('error', () => undefined);
     ws.on('close', () => {

@@ -41,6 +41,22 @@ describe('the rate limit', () => {
     expect(await other.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'ack', stage: 'done' });
   });
 
+  it('counts WebSocket pings, which ws answers itself, against the limit like frames, for a client that reads its pongs', async () => {
+    const bridge = await inProcessBridge(defer);
+    const flood = await client(defer, bridge.urls.ws);
+    const other = await client(defer, bridge.urls.ws);
+    const end = closed(flood);
+    // In batches whose pongs are written before the next: ws ends a client with too many pongs unwritten
+    // itself (maxPendingAutoPongs), but one that reads its pongs it answers without end.
+    for (let i = 0; i < 60 && flood.ws.readyState === WebSocket.OPEN; i++) {
+      for (let k = 0; k < 20; k++) flood.ws.ping();
+      await new Promise((r) => setTimeout(r, 10));
+    }
+    expect(await end).toEqual({ code: 1008, reason: 'rate limit: more than 200 frames a second (400 back to back)' });
+    expect(flood.messages.filter((m) => m.op === 'error')).toMatchObject([{ code: 'rate_limited' }]);
+    expect(await other.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  });
+
   it('lets a client send its burst, then more at the sustained rate, without an error', async () => {
     const bridge = await inProcessBridge(defer);
     const c = await client(defer, bridge.urls.ws);
