@@ -28,15 +28,15 @@ async function phase(label: string, options: Partial<BridgeOptions>, flood: bool
   await new Promise((r) => setTimeout(r, 500));
   const ping: number[] = [];
   const motion: number[] = [];
-  // One ping and one motion every 10 ms, as an app would at most, each timed from when it was due.
-  const end = performance.now() + SECONDS * 1000;
-  let due = performance.now();
+  // A request every 10 ms (a ping, then a motion), as an app would at most, each timed from when it was
+  // due on that fixed schedule: a loop held by the flood delays the timer too, and that counts.
+  const start = performance.now();
+  const end = start + SECONDS * 1000;
   for (let i = 0; performance.now() < end; i++) {
-    const t = performance.now();
+    const due = start + 10 * i;
+    await new Promise((r) => setTimeout(r, Math.max(0, due - performance.now())));
     await c.request(i % 2 ? { op: 'ping' } : { op: 'motion', robot: 'R1', motion: 'grip' }, 30_000);
     (i % 2 ? ping : motion).push(performance.now() - due);
-    due = Math.max(due + 10, t);
-    await new Promise((r) => setTimeout(r, Math.max(0, due - performance.now())));
   }
   flooder?.kill();
   c.close();
@@ -45,7 +45,7 @@ async function phase(label: string, options: Partial<BridgeOptions>, flood: bool
   ping.sort((a, b) => a - b);
   motion.sort((a, b) => a - b);
   const f = last ? JSON.parse(last) as { frames: number; replies: number; connections: number; refused: number } : null;
-  console.log(`${label}: ping (${ping.length}) p50 ${quantile(ping, 0.5)} ms, p99 ${quantile(ping, 0.99)} ms, max ${quantile(ping, 1)} ms; motion (${motion.length}) p50 ${quantile(motion, 0.5)} ms, p99 ${quantile(motion, 0.99)} ms, max ${quantile(motion, 1)} ms${f ? `; flooder: ${f.frames} frames sent, ${f.replies} replies, ${f.connections} connections` : ''}; load ${loadavg().map((l) => l.toFixed(2)).join(' ')}`);
+  console.log(`${label}: ${ping.length + motion.length} of ${SECONDS * 100} requests due made; ping (${ping.length}) p50 ${quantile(ping, 0.5)} ms, p99 ${quantile(ping, 0.99)} ms, max ${quantile(ping, 1)} ms; motion (${motion.length}) p50 ${quantile(motion, 0.5)} ms, p99 ${quantile(motion, 0.99)} ms, max ${quantile(motion, 1)} ms${f ? `; flooder: ${f.frames} frames sent, ${f.replies} replies, ${f.connections} connections` : ''}; load ${loadavg().map((l) => l.toFixed(2)).join(' ')}`);
 }
 
 export default async function bench(): Promise<void> {

@@ -117,7 +117,7 @@ const HTTP_CHECK_MS = 1000;
  * Node closes a new socket at once, so that thousands of slow requests cannot take every descriptor.
  */
 const MAX_SOCKETS = 256;
-/** A client closed for its rate gets this long to answer the close frame before its socket is ended. */
+/** A client closed for its rate is ended this long after its close frame was sent (its error and close flushed). */
 const CLOSE_GRACE_MS = 1000;
 
 /**
@@ -293,8 +293,9 @@ export class Bridge {
 
   /**
    * True when the frame breaks the client's rate limit: then it gets one `rate_limited` error and a close
-   * (1008) naming the limit, its later frames are not read, and its socket is ended if it does not answer
-   * the close within CLOSE_GRACE_MS (a flooder that ignores it would otherwise be read on for ws's 30 s).
+   * (1008) naming the limit, its socket is no longer read, and it is ended after CLOSE_GRACE_MS. Reading
+   * on until the client answered the close cost as much as the flood: ws parsed every frame the flooder
+   * had in flight (1 MiB of requests in the bench) for nothing, and ws waits 30 s for an answer.
    */
   private overRate(c: Client, data: RawData): boolean {
     const length = Buffer.isBuffer(data) ? data.length : Array.isArray(data) ? data.reduce((n, b) => n + b.length, 0) : data.byteLength;
@@ -302,6 +303,7 @@ export class Bridge {
     if (!broken) return false;
     this.error(c, null, 'rate_limited', `${broken}: the connection is closed`);
     c.ws.close(1008, `rate limit: ${broken}`);
+    c.ws.pause();
     c.closing = setTimeout(() => c.ws.terminate(), CLOSE_GRACE_MS);
     return true;
   }
