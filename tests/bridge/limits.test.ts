@@ -1,8 +1,9 @@
 // The bridge's limits against a hostile or careless client: frame and byte rates, connections.
+import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import WebSocket from 'ws';
 import { MAX_CONNECTIONS } from '../../server/bridge.ts';
-import { RATE_LIMITS } from '../../server/rate-limit.ts';
+import { RATE_LIMITS, RateLimiter } from '../../server/rate-limit.ts';
 import { mv, type TestClient } from './harness.ts';
 import { client, deferrals, inProcessBridge } from './rig.ts';
 
@@ -21,6 +22,33 @@ function refusal(url: string): Promise<{ status: number; body: string }> {
     res.on('end', () => { r({ status: res.statusCode ?? 0, body }); ws.terminate(); });
   }));
 }
+
+describe('the rate limiter', () => {
+  it('passes at most its burst plus its rate times the time since the start, of frames and of bytes, for any arrival times and sizes', () => {
+    const l = { framesPerS: 200, framesBurst: 400, bytesPerS: 4000, bytesBurst: 16_000 };
+    fc.assert(fc.property(fc.array(fc.tuple(fc.double({ min: 0, max: 20, noNaN: true }), fc.nat(3000)), { maxLength: 2000 }), (arrivals) => {
+      const r = new RateLimiter(l, 0);
+      let t = 0, frames = 0, bytes = 0;
+      for (const [dt, length] of arrivals) {
+        t += dt;
+        if (r.take(length, t) !== null) continue;
+        frames++;
+        bytes += length;
+        if (frames > l.framesBurst + (l.framesPerS * t) / 1000 + 1e-6 || bytes > l.bytesBurst + (l.bytesPerS * t) / 1000 + 1e-6) return false;
+      }
+      return true;
+    }), { numRuns: 300, seed: 47 });
+  });
+
+  it('never refuses a client that keeps to its rate, however long it goes on', () => {
+    const r = new RateLimiter(RATE_LIMITS, 0);
+    const every = 1000 / RATE_LIMITS.framesPerS;
+    for (let i = 1; i <= 100_000; i++) expect(r.take(RATE_LIMITS.bytesPerS / RATE_LIMITS.framesPerS, i * every)).toBeNull();
+    // Its burst is still whole at the next frame's time: 400 at once then, and the 401st is refused.
+    for (let i = 0; i < RATE_LIMITS.framesBurst; i++) expect(r.take(10, 100_001 * every)).toBeNull();
+    expect(r.take(10, 100_001 * every)).toBe('more than 200 frames a second (400 back to back)');
+  });
+});
 
 describe('the rate limit', () => {
   it('answers a client that sends more frames at once than its burst with one rate_limited error naming the limit, closes it with 1008, and serves another client meanwhile', async () => {
