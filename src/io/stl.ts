@@ -45,7 +45,7 @@ export const MAX_ASCII_STL_BYTES = 256 << 20;
  * a few times (a lattice-like part a few dozen at most where it is thickest, fewer on average). A soup of
  * random or open triangles spanning the box crossed every row hundreds of times, and a ray's cost grows
  * with the triangles it passes, not only those it hits: 10 000 such triangles at 128 cells took 12 s,
- * 100 000 over 5 minutes. With this budget, 50 000 are refused after about 3 s (load 16).
+ * 100 000 over 5 minutes. With this budget, 50 000 are refused after about 5 s (load 16), 2 s for 5 000.
  */
 const CROSSINGS_PER_ROW = 32;
 
