@@ -3,27 +3,15 @@ import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { SerialPort } from 'serialport';
 import WebSocket from 'ws';
-import { Bridge } from '../../server/bridge.ts';
-import { memoryLinkPair } from '../../server/link.ts';
-import { defaultMotionModel } from '../../server/motion-model.ts';
-import { VirtualRadio } from '../../server/virtual-robot.ts';
+import type { Bridge, BridgeOptions } from '../../server/bridge.ts';
 import { ReadlineParser } from '@serialport/parser-readline';
 import { decodeRadio, encodeRadio } from '../../src/core/protocol/radio.ts';
-import { mv, robotsKnown, startBridge, startSocat, tempDir, TIME_SCALE, until, type TestClient } from './harness.ts';
-import { client, deferrals } from './rig.ts';
+import { mv, startBridge, startSocat, tempDir, until, type TestClient } from './harness.ts';
+import { client, deferrals, inProcessBridge } from './rig.ts';
 
 const defer = deferrals();
 
-/** A bridge with two in-process virtual robots. */
-async function virtualBridge(extra: Partial<ConstructorParameters<typeof Bridge>[0]> = {}): Promise<Bridge> {
-  const pair = memoryLinkPair();
-  const radio = new VirtualRadio(pair.robots, ['R1', 'R2'], { model: defaultMotionModel, timeScale: TIME_SCALE });
-  const bridge = new Bridge({ link: pair.host, radio: { ackTimeoutMs: 40, expectedMs: () => 5 }, ...extra });
-  await bridge.start();
-  defer(async () => { radio.dispose(); await bridge.close(); });
-  await robotsKnown(bridge, ['R1', 'R2']);
-  return bridge;
-}
+const virtualBridge = (extra: Partial<BridgeOptions> = {}) => inProcessBridge(defer, extra);
 
 const connect = (url: string, opts: WebSocket.ClientOptions = {}, greet = true) => client(defer, url, opts, greet);
 
@@ -95,7 +83,8 @@ describe('malformed client input', () => {
   });
 
   it('survives thousands of random frames while another client keeps working', async () => {
-    const bridge = await virtualBridge({ maxMessageBytes: 2048 });
+    // No rate limit: this is about reading frames; the limit would close the fuzzer after 400 (limits.test.ts).
+    const bridge = await virtualBridge({ maxMessageBytes: 2048, rateLimit: null });
     const fuzz = await connect(bridge.urls.ws);
     const other = await connect(bridge.urls.ws);
     let state = 12345;
@@ -123,7 +112,8 @@ describe('malformed client input', () => {
   }, 30_000);
 
   it('disconnects a client that floods requests without reading the replies, instead of buffering them without bound', async () => {
-    const bridge = await virtualBridge({ maxUnsentBytes: 256 << 10 });
+    // No rate limit, which would close it first: this is the backstop for a client that stays within one.
+    const bridge = await virtualBridge({ maxUnsentBytes: 256 << 10, rateLimit: null });
     const flood = await connect(bridge.urls.ws);
     const other = await connect(bridge.urls.ws);
     // The client stops reading; its kernel buffers fill, then the server's unsent replies grow.
@@ -287,6 +277,61 @@ describe('the radio side', () => {
     });
     expect(await c.request({ op: 'motion', robot: 'R7', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'seat', message: expect.stringMatching(/not seated/) });
   });
+});
+
+describe('the radio side at speed', () => {
+  it('counts every one of 5 000 garbage lines among 500 good sensor frames written at once, reports at most 20 a second, and delivers every good frame and a motion', async () => {
+    const { far, bridge, c } = await handDriven();
+    far.pipe(new ReadlineParser({ delimiter: '\n' })).on('data', (line: string) => {
+      const d = decodeRadio(line);
+      if (d.ok && d.packet.t === 'M') {
+        const seq = d.packet.seq;
+        far.write(`${encodeRadio({ t: 'A', robot: 'R5', seq })}\n${encodeRadio({ t: 'D', robot: 'R5', seq, foot: 'B', sensors: [true, true, true, true] })}\n`);
+      }
+    });
+    far.write(`${encodeRadio({ t: 'H', robot: 'R5', version: 1, state: 'READY', last: 0 })}\n`);
+    await c.waitFor('R5 introduced', (m) => m.op === 'robot' && m.robot === 'R5');
+    let state = 99;
+    const rand = (n: number) => { state = (Math.imul(state, 1103515245) + 12345) >>> 0; return state % n; };
+    // Random bytes but newlines, a packet with a wrong checksum, a packet cut short, a $ and nothing else.
+    const junk = () => {
+      const kind = rand(4);
+      if (kind === 0) return Buffer.from(Array.from({ length: 1 + rand(200) }, () => { const b = rand(255) + 1; return b === 10 ? 11 : b; }));
+      if (kind === 1) return Buffer.from(`${encodeRadio({ t: 'S', robot: 'R5', n: 1e6, sensors: [false, false, false, false] }).slice(0, -2)}00`);
+      if (kind === 2) return Buffer.from(encodeRadio({ t: 'S', robot: 'R5', n: 1e6, sensors: [true, true, true, true] }).slice(0, 5 + rand(10)));
+      return Buffer.from('$');
+    };
+    const parts: Buffer[] = [];
+    for (let n = 1; n <= 500; n++) {
+      for (let k = 0; k < 10; k++) parts.push(junk(), Buffer.from('\n'));
+      parts.push(Buffer.from(`${encodeRadio({ t: 'S', robot: 'R5', n, sensors: [n % 2 === 0, true, false, true] })}\n`));
+    }
+    const t0 = Date.now();
+    far.write(Buffer.concat(parts));
+    const motion = c.request({ op: 'motion', robot: 'R5', motion: mv('step_forward') });
+    await until('5 000 garbage lines counted', 20_000, () => bridge.radio.garbage >= 5000);
+    expect(bridge.radio.garbage).toBe(5000);
+    await c.waitFor('the last good frame', (m) => m.op === 'sensor' && m.robot === 'R5' && m.n === 500);
+    const frames = c.messages.flatMap((m) => (m.op === 'sensor' && m.robot === 'R5' ? [m.n] : []));
+    expect(frames).toEqual(Array.from({ length: 500 }, (_, i) => i + 1));
+    expect(await motion).toMatchObject({ op: 'ack', stage: 'done' });
+    const seconds = (Date.now() - t0) / 1000;
+    const reported = c.messages.filter((m) => m.op === 'radio');
+    expect(reported.length).toBeGreaterThan(0);
+    expect(reported.length).toBeLessThanOrEqual(20 * (Math.ceil(seconds) + 1));
+    expect(reported.at(-1)).toMatchObject({ op: 'radio', total: expect.any(Number) });
+    expect(await c.request({ op: 'status' })).toMatchObject({ op: 'status', garbage: 5000 });
+  }, 40_000);
+
+  it('drops a 1 MB line without a newline, counts it, and reads the good line after it', async () => {
+    const { far, bridge, c } = await handDriven();
+    far.write(Buffer.alloc(1 << 20, 'x'));
+    far.write(`\n${encodeRadio({ t: 'H', robot: 'R4', version: 1, state: 'READY', last: 0 })}\n`);
+    await c.waitFor('R4 introduced', (m) => m.op === 'robot' && m.robot === 'R4', 20_000);
+    expect(bridge.radio.garbage).toBeGreaterThanOrEqual(1);
+    expect(c.messages.filter((m) => m.op === 'radio').map((m) => m.op === 'radio' && m.line)).toContain('<overlong line dropped>');
+    expect(await c.request({ op: 'ping' })).toMatchObject({ op: 'pong' });
+  }, 40_000);
 });
 
 describe('the virtual robot command line', () => {

@@ -15,7 +15,7 @@ export const BRIDGE_VERSION = 1;
 export const ERROR_CODES = [
   'bad_json', 'bad_message', 'unknown_op', 'too_large', 'hello_required', 'version',
   'unknown_robot', 'busy', 'link_down', 'stopped', 'seat', 'no_reply', 'robot_error',
-  'blocked', 'bad_plan', 'run_active', 'no_run', 'internal',
+  'blocked', 'bad_plan', 'run_active', 'no_run', 'internal', 'rate_limited',
 ] as const;
 export type ErrorCode = (typeof ERROR_CODES)[number];
 
@@ -134,7 +134,11 @@ export const ServerMessage = z.discriminatedUnion('op', [
   z.object({
     op: z.literal('hello'), protocol: z.literal(BRIDGE_PROTOCOL), version: z.number().int(),
     server: z.string(), capabilities: z.array(z.string()),
-    limits: z.object({ maxMessageBytes: z.number().int(), maxQueue: z.number().int() }),
+    limits: z.object({
+      maxMessageBytes: z.number().int(), maxQueue: z.number().int(),
+      /** The client's rate limits (server/rate-limit.ts), absent when the bridge has none or is older. */
+      framesPerS: z.number().optional(), framesBurst: z.number().optional(), bytesPerS: z.number().optional(), bytesBurst: z.number().optional(),
+    }),
     link: LinkStatus, robots: z.array(RobotStatus),
   }),
   z.object({
@@ -149,6 +153,8 @@ export const ServerMessage = z.discriminatedUnion('op', [
     op: z.literal('status'), id: RequestId, link: LinkStatus, robots: z.array(RobotStatus), run: RunStatus.nullable(),
     /** Each robot's hand moves since its last run (absent from an older bridge). */
     hand: z.array(HandLog).optional(),
+    /** Invalid lines from the radio since the bridge started (absent from an older bridge). */
+    garbage: z.number().int().min(0).optional(),
   }),
   event('sensor', { robot: RobotId, n: z.number().int().min(0), sensors: SensorsSchema }),
   event('link', LinkStatus.shape),
@@ -162,8 +168,11 @@ export const ServerMessage = z.discriminatedUnion('op', [
   event('run', RunStatus.shape),
   /** A hand-sent primitive accepted, done or failed, told to every client (not only its sender). */
   event('hand', { robot: RobotId, after: z.string().nullable(), ...handMove }),
-  /** A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited. */
-  event('radio', { error: z.string(), line: z.string() }),
+  /**
+   * A line from the radio that was not a valid packet (garbage, bad checksum); rate-limited, so `total`
+   * (invalid lines since the bridge started; absent from an older bridge) tells how many were not sent.
+   */
+  event('radio', { error: z.string(), line: z.string(), total: z.number().int().min(1).optional() }),
 ]);
 export type ServerMessage = z.infer<typeof ServerMessage>;
 /** Telemetry: the ops that carry a per-stream `seq` and may be dropped for a slow client. */
