@@ -167,7 +167,7 @@ export class Bridge {
     this.http.maxConnections = MAX_SOCKETS;
     this.http.on('upgrade', (req, socket, head) => this.upgrade(req, socket, head));
     this.wss.on('connection', (ws) => this.connected(ws));
-    this.radio.on('robot', (r) => this.broadcast({ op: 'robot', ...r }));
+    this.radio.on('robot', ({ seq, ...r }) => this.broadcast({ op: 'robot', ...r, motion_seq: seq }));
     this.radio.on('sensor', (s) => this.broadcast({ op: 'sensor', ...s }));
     this.radio.on('link', (l) => {
       this.broadcast({ op: 'link', ...l });

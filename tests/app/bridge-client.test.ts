@@ -59,9 +59,11 @@ describe('BridgeClient', () => {
     const { c, sock } = connected();
     sock.serve({ op: 'sensor', seq: 1, robot: 'R1', n: 1, sensors: [true, false, true, true] });
     sock.serve({ op: 'sensor', seq: 2, robot: 'R1', n: 2, sensors: [true, true, true, true] });
-    sock.serve({ op: 'robot', seq: 1, robot: 'R2', state: 'STOPPED' });
+    sock.serve({ op: 'robot', seq: 1, robot: 'R2', state: 'STOPPED', motion_seq: 7 });
+    sock.serve({ op: 'robot', seq: 2, robot: 'R2', state: 'READY' });
     expect(c.robots.get('R1')).toMatchObject({ sensors: [true, true, true, true], sensorFrames: 2 });
-    expect(c.robots.get('R2')!.state).toBe('STOPPED');
+    // The robot's own number, not the stream's seq; an older bridge's event without it keeps the last known.
+    expect(c.robots.get('R2')).toMatchObject({ state: 'READY', seq: 7 });
     c.disconnect();
   });
 

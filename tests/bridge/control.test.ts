@@ -65,6 +65,14 @@ describe('run control', () => {
     expect(status.run.state).toBe('stopped');
     expect(await c.request({ op: 'motion', robot: 'R1', motion: mv('step_forward') })).toMatchObject({ op: 'error', code: 'stopped' });
     await until('robots report STOPPED', 2000, () => c.messages.filter((m) => m.op === 'robot' && m.state === 'STOPPED').length >= 2);
+    // Each robot's event names its own last sequence number, as the status does, besides the stream's seq.
+    const stopped = await c.request({ op: 'status' });
+    if (stopped.op !== 'status') throw new Error('no status');
+    for (const r of stopped.robots) {
+      const ev = c.messages.filter((m) => m.op === 'robot' && m.robot === r.robot && m.state === 'STOPPED').at(-1);
+      expect(ev && ev.op === 'robot' ? ev.motion_seq : undefined).toBe(r.seq);
+      expect(r.seq).toBeGreaterThan(0);
+    }
     expect(await c.request({ op: 'release' })).toMatchObject({ op: 'ack', stage: 'done' });
     const start = Object.fromEntries(status.run.robots.map((r) => [r.robot, r.done]));
     expect(await c.request({ op: 'run', plan, start })).toMatchObject({ op: 'ack', stage: 'done' });

@@ -289,9 +289,9 @@ export class BridgeClient {
         return;
       }
       case 'robot': {
-        // The event carries a RobotStatus; its `seq` field is the robot's (the schema spreads it last).
+        // The robot's own sequence number is `motion_seq`; the event's `seq` is the stream's.
         const prev = this.robots.get(m.robot);
-        this.robots.set(m.robot, { robot: m.robot, state: m.state, seq: m.seq, sensors: m.sensors ?? prev?.sensors, sensorFrames: prev?.sensorFrames ?? 0 });
+        this.robots.set(m.robot, { robot: m.robot, state: m.state, seq: m.motion_seq ?? prev?.seq ?? 0, sensors: m.sensors ?? prev?.sensors, sensorFrames: prev?.sensorFrames ?? 0 });
         return;
       }
       case 'link': this.link = { state: m.state, path: m.path, ...(m.message ? { message: m.message } : {}) }; return;

@@ -158,7 +158,11 @@ export const ServerMessage = z.discriminatedUnion('op', [
   }),
   event('sensor', { robot: RobotId, n: z.number().int().min(0), sensors: SensorsSchema }),
   event('link', LinkStatus.shape),
-  event('robot', RobotStatus.shape),
+  /**
+   * A robot's state changed. Its own sequence number is `motion_seq` (a status reply's robots[].seq): the
+   * event's `seq` is the stream's, as every telemetry op's, and would hide it (absent from an older bridge).
+   */
+  event('robot', { ...RobotStatus.omit({ seq: true }).shape, motion_seq: z.number().int().min(0).optional() }),
   event('progress', {
     run: z.string(), robot: RobotId, index: z.number().int().min(0), motion: z.string(),
     stage: z.enum(['started', 'done', 'retry', 'failed']),
