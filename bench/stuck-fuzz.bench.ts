@@ -62,16 +62,21 @@ export default async function (): Promise<void> {
     for (const c of cases) {
       const lay = chooseLayout({ target, seed: [], stations: [], gravity: true }, 1, c.stations, true);
       const spec = { pitch_mm: 101.6, gravity: true, target, seed: lay.seed, stations: lay.stations };
-      let outcome: string, header, log;
+      let outcome: string, header, log, reason = '';
       if (c.multi) {
         // As `plan --robots R --stations S`: the default pads, laid out for R robots.
-        const r = planMulti({ ...spec, seed: [], stations: [] }, { robots: c.robots, stations: c.stations, maxMs });
-        outcome = r.report.status === 'complete' ? 'complete' : /unbuildable/.test(r.report.reason) ? `${r.report.status} (unbuildable)` : r.report.status;
-        ({ header, log } = r);
+        // The growth rule from the robots' starts refuses some designs before any schedule (a RangeError).
+        let r;
+        try { r = planMulti({ ...spec, seed: [], stations: [] }, { robots: c.robots, stations: c.stations, maxMs }); } catch (e) {
+          if (!(e instanceof RangeError && /^unbuildable/.test(e.message))) throw e;
+        }
+        outcome = !r ? 'unbuildable' : r.report.status === 'complete' ? 'complete' : /unbuildable/.test(r.report.reason) ? `${r.report.status} (unbuildable)` : r.report.status;
+        if (r) ({ header, log, report: { reason } } = r);
       } else {
         const r = simulateSingle(spec, { maxMs });
         outcome = r.status === 'ok' ? 'complete' : r.status;
         ({ header, log } = r);
+        reason = r.problems.map((p: { message: string }) => p.message).join('; ');
       }
       if (outcome === 'complete') {
         const faults = verifyPlan(planDocOf(header, log)).problems.map(formatProblem);
@@ -79,7 +84,7 @@ export default async function (): Promise<void> {
       }
       const m = tally.get(c.name)!;
       m.set(outcome, (m.get(outcome) ?? 0) + 1);
-      lines.push(JSON.stringify({ design: k, case: c.name, cells: target.length, outcome, target }));
+      lines.push(JSON.stringify({ design: k, case: c.name, cells: target.length, outcome, reason, target }));
     }
   }
   const cpu = process.cpuUsage(cpu0);
