@@ -2,12 +2,13 @@ import type { Vec3 } from '../../lattice/faces.ts';
 import { boundsOf, type Bounds } from '../../lattice/grid.ts';
 import { countingBound, lowerBound } from '../bounds.ts';
 import { checkBuildability, growthProblems, reachProblems, type BuildProblem } from '../buildability.ts';
-import { MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
-import { sequenceOf, type Sequence, type SequenceName } from '../sequence.ts';
+import { ArgKind, MotionLog, PLAN_FORMAT, PLAN_VERSION, type PlanHeader, type RobotStart, type Station } from '../planfile.ts';
+import { SEQUENCES, sequenceOf, type Sequence, type SequenceName } from '../sequence.ts';
 import { DEFAULT_MOTION_S, type TimingTable } from '../simulate.ts';
 import { manhattan, type BuildSpec } from '../spec.ts';
 import { MOVE_TYPES } from '../../robot/primitives.ts';
 import { bodyCells } from '../../robot/pose.ts';
+import { FALLBACK_MAX_VOXELS, oneRobotFallback } from './fallback.ts';
 import { chooseLayout } from './layout.ts';
 import { scheduleMulti, type MultiResult, type MultiStatus, type Strategy } from './scheduler.ts';
 import { mergeLogs, regionAt, splitBuild, stationCrews, type LogData, type Partition } from './split.ts';
@@ -121,6 +122,12 @@ export interface MultiReport {
   searches: number;
   expansions: number;
   planning_ms: number;
+  /**
+   * Set when every schedule stopped stuck and one robot built the design alone in the single-robot
+   * planner's order (fallback.ts), or every robot in that order after it: who built, the order, and
+   * how the schedules had stopped.
+   */
+  fallback?: string;
   /**
    * A split build's regions: station, robots, voxels, placed, status, why it stopped ('' when complete),
    * build order, makespan (s) and planning time (ms) of each.
@@ -447,6 +454,30 @@ export function prepareMulti(spec: BuildSpec, opts: MultiOptions): MultiSetup {
 }
 
 /**
+ * The build scheduled with its robots (its crew, crewOf) in the order of a complete schedule's
+ * placements, one voxel a group: the placements stay in that order, the walks and picks overlap (the
+ * one-robot fallback's order, fallback.ts). The schedule and how many robots built.
+ */
+function inOrderOf(whole: Build, done: MultiResult, o: Scheduling, endMs: number, now: () => number, meter: ProgressMeter): { res: MultiResult; active: number } {
+  const crew = crewOf(whole);
+  const b = crew ? crewBuild(whole, crew) : whole;
+  const at = new Map(whole.target.map((c, v) => [c.join(','), v]));
+  const groups = new Int32Array(whole.target.length).fill(-1);
+  const L = done.log;
+  for (let i = 0, k = 0; i < L.length; i++) if (L.kind[i] === ArgKind.Cell) groups[at.get(L.cellAt(L.arg[i]).join(','))!] = k++;
+  meter.expect(b.target.length);
+  meter.begin('one robot\'s order, every robot', b.target.length);
+  const res = scheduleMulti({
+    target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
+    timing: o.timing, strategy: o.strategy, candidates: [1], maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, obstacles: b.obstacles,
+    onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
+  });
+  meter.end();
+  if (crew) restoreCrew(whole, crew, res);
+  return { res, active: b.robots.length };
+}
+
+/**
  * The second half of `planMulti`: the whole build scheduled (no regions), or the regions' results merged
  * into one plan; when a region did not complete and time is left, the whole build is scheduled too
  * within the rest of the budget and the better plan kept (the report's `split` says which). Adds the
@@ -476,6 +507,28 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
       if (fell) got = alone; else { got.searches = alone.searches; got.expansions = alone.expansions; }
     }
   } else got = scheduleOrders(whole, scheduling, endMs, now, meter);
+  // Every schedule stopped stuck on a small build: one robot alone in the single-robot planner's order
+  // (fallback.ts), the others at their starts. Builds the scheduler completes keep their plans.
+  let fallback: string | undefined, orderName: string = got.sequence, alone = '';
+  if ((got.res.status === 'deadlock' || got.res.status === 'limit') && !setup.jobs && spec.target.length <= FALLBACK_MAX_VOXELS && endMs - now() > 0) {
+    const fb = oneRobotFallback(whole, scheduling, endMs, now, meter);
+    if (fb.res) {
+      const stopped = `the schedules stopped with ${got.res.status} (${got.res.reason})`;
+      fallback = `${robots[fb.builder].id} built alone in the single-robot planner's order (${fb.sequence}): ${stopped}`;
+      orderName = `${fb.sequence}, one robot`;
+      const base = { ...got, sequence: SEQUENCES.find((n) => fb.sequence.startsWith(n)) ?? got.sequence, stuck: 0, searches: got.searches + fb.res.searches, expansions: got.expansions + fb.res.expansions };
+      got = { ...base, res: fb.res, active: 1 };
+      const all = robots.length > 1 && endMs - now() > 0 ? inOrderOf(whole, fb.res, scheduling, endMs, now, meter) : null;
+      if (all) {
+        got.searches += all.res.searches; got.expansions += all.res.expansions;
+        if (all.res.status === 'complete' && all.res.makespanS < fb.res.makespanS) {
+          got = { ...base, res: all.res, active: all.active, searches: got.searches, expansions: got.expansions };
+          fallback = `every robot in the order ${robots[fb.builder].id} completed alone in the single-robot planner (${fb.sequence}), voxel by voxel: ${stopped}`;
+          orderName = `${fb.sequence}, ${all.active} robots in one robot's order`;
+        }
+      }
+    } else alone = `; one robot alone in the single-robot planner: ${fb.why}`;
+  }
   const { res, sequence, stuck, searches, expansions, active, actives } = got;
   const timing = scheduling.timing;
   const R = robots.length;
@@ -496,6 +549,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
   // (the growth rule ran before the schedule).
   else if (res.status !== 'complete' && 'unplaceable' in bound) for (const p of reachProblems(spec.target, bound.unplaceable)) reason += `; unbuildable: ${p.message}`;
   if (res.status !== 'complete' && actives.length > 1) reason += `; tried with ${actives.join(', ')} robots building in turn`;
+  reason += alone;
   const report: MultiReport = {
     status: res.status, reason, strategy: opts.strategy ?? 'sipp', sequence, layout: setup.layout, split,
     voxels: spec.target.length, placed: res.placed, robots: R, active_robots: active, stations: stations.length,
@@ -504,10 +558,10 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     ratio_to_lower_bound: bound.bound_s > 0 ? res.makespanS / bound.bound_s : Infinity,
     lower_bound_column_s: bound.column_s, ratio_to_column_bound: bound.column_s > 0 ? res.makespanS / bound.column_s : Infinity,
     searches, expansions, planning_ms: now() - startMs,
-    ...(regions ? { regions } : {}),
+    ...(regions ? { regions } : {}), ...(fallback ? { fallback } : {}),
   };
   res.header.stats = {
-    ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence,
+    ...res.header.stats, lower_bound_s: bound.bound_s, ratio_to_lower_bound: report.ratio_to_lower_bound, status: res.status, sequence: orderName,
     ...(res.status === 'complete' ? {} : { reason }), ...(setup.jobs ? { split } : {}),
   };
   meter.finish();

@@ -1,0 +1,68 @@
+import { describe, expect, it } from 'vitest';
+import { planMulti } from '../../src/core/plan/multi/plan.ts';
+import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
+import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { planProblems } from '../plan/helpers.ts';
+
+// Designs of bench/stuck-fuzz.bench.ts (seed 20261213; the design's number there), on default pads as
+// `plan --robots R --stations S` lays them out. Every schedule of the scheduler's portfolio deadlocks on
+// them (a voxel carried to a placement no pose reaches any more: the greedy choice sealed it).
+/** Design 15: a two-high bar on the table with a bump. */
+const BAR: Cell[] = [[1, 0, 0], [1, 0, 1], [0, 0, 0], [0, 0, 1], [2, 0, 1], [1, 0, 2], [1, 1, 1], [2, 0, 2]];
+/** Design 10: a column five high beside one three high. */
+const COLUMNS: Cell[] = [[0, 3, 0], [1, 3, 0], [0, 3, 1], [0, 3, 2], [1, 3, 1], [0, 4, 0], [0, 3, 3], [0, 3, 4], [0, 4, 1], [0, 4, 2]];
+/** Design 39: a column four high on a two-wide wall. */
+const WALL: Cell[] = [[2, 5, 0], [3, 5, 0], [2, 5, 1], [3, 5, 1], [2, 5, 2], [2, 4, 0], [2, 5, 3], [2, 4, 1], [2, 4, 2]];
+/** Design 3: an arch of three over a gap; the exact search (tests/plan/exact.ts) proves one robot cannot build it from its pad. */
+const ARCH: Cell[] = [[2, 5, 0], [3, 5, 0], [1, 5, 0], [1, 5, 1], [2, 5, 1], [2, 4, 1], [1, 5, 2], [2, 5, 2], [3, 5, 2]];
+
+const plan = (target: Cell[], robots: number, stations: number) =>
+  planMulti({ pitch_mm: 101.6, gravity: true, target, seed: [], stations: [] }, { robots, stations, maxMs: 60_000 });
+
+describe('the multi-robot planner when every schedule deadlocks', () => {
+  it('one robot at one station completes a design the scheduler deadlocks on, in the single-robot planner\'s order', () => {
+    const r = plan(BAR, 1, 1);
+    expect(r.report.reason).toBe('');
+    expect(r.report.status).toBe('complete');
+    expect(r.report.placed).toBe(BAR.length);
+    expect(r.report.fallback).toMatch(/^R1 built alone in the single-robot planner's order \(manhattan.*\): the schedules stopped with deadlock \(no robot can make progress/);
+    expect(r.header.stats.sequence).toMatch(/^manhattan.*, one robot$/);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+  });
+
+  it('four robots at four stations complete a design they deadlock on: one builds it alone while the others stay on their pads', () => {
+    const r = plan(WALL, 4, 4);
+    expect(r.report.status).toBe('complete');
+    expect(r.report.fallback).toMatch(/built alone in the single-robot planner's order/);
+    expect(r.report.active_robots).toBe(1);
+    // Only the builder moves; the verifier checks its walks and sweeps against the others' bodies.
+    expect(new Set(r.log.robot.subarray(0, r.log.length)).size).toBe(1);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+  });
+
+  it('four robots at four stations build a design they deadlock on in the order one robot completed, sooner than that robot alone', () => {
+    const r = plan(COLUMNS, 4, 4);
+    expect(r.report.status).toBe('complete');
+    expect(r.report.fallback).toMatch(/^every robot in the order R\d completed alone in the single-robot planner/);
+    expect(new Set(r.log.robot.subarray(0, r.log.length)).size).toBeGreaterThan(1);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+    // That robot's plan alone, for the comparison: the single planner on the same layout, from its start.
+    const builder = r.header.robots.find((q) => r.report.fallback!.startsWith(`every robot in the order ${q.id} `))!;
+    const alone = simulateSingle({ pitch_mm: 101.6, gravity: true, target: COLUMNS, seed: r.header.seed, stations: r.header.stations }, { start: builder.start });
+    expect(alone.status).toBe('ok');
+    expect(r.report.makespan_s).toBeLessThan(alone.report.makespan_s);
+  });
+
+  it('a design one robot cannot build stops with deadlock and a one-line reason naming where each planner stopped', () => {
+    const t0 = performance.now();
+    const r = plan(ARCH, 1, 1);
+    expect(r.report.status).toBe('deadlock');
+    expect(r.report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d of 9 voxels placed.*; one robot alone in the single-robot planner: R1: stuck at \d of 9$/);
+    expect(r.report.reason).not.toMatch(/\n/);
+    expect(r.report.fallback).toBeUndefined();
+    // Well within the budget (no hang): the single planner's backtracking runs out of placements to try.
+    expect(performance.now() - t0).toBeLessThan(30_000);
+    // The plan up to where it stopped is valid but for the cells never filled (contract rule 6).
+    expect(planProblems(planDocOf(r.header, r.log)).filter((p) => !p.startsWith('rule 6'))).toEqual([]);
+  });
+});
