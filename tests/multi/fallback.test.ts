@@ -13,6 +13,10 @@ const BAR: Cell[] = [[1, 0, 0], [1, 0, 1], [0, 0, 0], [0, 0, 1], [2, 0, 1], [1, 
 const COLUMNS: Cell[] = [[0, 3, 0], [1, 3, 0], [0, 3, 1], [0, 3, 2], [1, 3, 1], [0, 4, 0], [0, 3, 3], [0, 3, 4], [0, 4, 1], [0, 4, 2]];
 /** Design 39: a column four high on a two-wide wall. */
 const WALL: Cell[] = [[2, 5, 0], [3, 5, 0], [2, 5, 1], [3, 5, 1], [2, 5, 2], [2, 4, 0], [2, 5, 3], [2, 4, 1], [2, 4, 2]];
+/** Design 27: a block three wide with a post and a tail. */
+const BLOCK: Cell[] = [[5, 1, 0], [5, 1, 1], [5, 2, 0], [6, 1, 1], [6, 0, 1], [6, 1, 0], [5, 2, 1], [5, 1, 2], [6, 2, 0], [6, 2, 1], [5, 1, 3], [6, 0, 0], [6, 1, 2], [7, 1, 1], [6, 2, 2], [5, 0, 0], [7, 1, 0], [4, 1, 0]];
+/** Design 13: a tower six high on an L of walls; the single-robot planner's orders and backtracking stop short of it on this layout. */
+const TOWER: Cell[] = [[3, 5, 0], [3, 5, 1], [2, 5, 0], [3, 5, 2], [1, 5, 0], [3, 4, 1], [3, 4, 2], [3, 3, 2], [3, 4, 0], [2, 5, 1], [4, 4, 0], [4, 4, 1], [4, 4, 2], [2, 4, 0], [5, 4, 0], [3, 3, 1], [5, 4, 1], [3, 3, 0], [4, 4, 3], [2, 5, 2], [4, 5, 0], [2, 5, 3], [3, 4, 3], [2, 4, 3], [3, 5, 3], [2, 4, 1], [2, 4, 4], [2, 5, 4], [2, 5, 5], [3, 3, 3], [4, 5, 1], [4, 3, 3], [5, 4, 2], [3, 5, 4]];
 /** Design 3: an arch of three over a gap; the exact search (tests/plan/exact.ts) proves one robot cannot build it from its pad. */
 const ARCH: Cell[] = [[2, 5, 0], [3, 5, 0], [1, 5, 0], [1, 5, 1], [2, 5, 1], [2, 4, 1], [1, 5, 2], [2, 5, 2], [3, 5, 2]];
 
@@ -31,7 +35,7 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
   });
 
   it('four robots at four stations complete a design they deadlock on: one builds it alone while the others stay on their pads', () => {
-    const r = plan(WALL, 4, 4);
+    const r = plan(BLOCK, 4, 4);
     expect(r.report.status).toBe('complete');
     expect(r.report.fallback).toMatch(/built alone in the single-robot planner's order/);
     expect(r.report.active_robots).toBe(1);
@@ -53,11 +57,31 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     expect(r.report.makespan_s).toBeLessThan(alone.report.makespan_s);
   });
 
+  // The wall's top (2,4,2) is placed from the top of the wall, and (2,5,2) then only from the wall's
+  // side, from which the robot gets down over (2,5,2) itself: the access checks had refused (2,4,2) for
+  // leaving no placement of (2,5,2) that gets back to parking without it.
+  it('four robots at four stations complete a design they deadlock on when a placed voxel may be the placer\'s way back', () => {
+    const r = plan(WALL, 4, 4);
+    expect(r.report.status).toBe('complete');
+    expect(r.report.fallback).toMatch(/^scheduled again letting each placement's voxel be the placer's way back: the schedules stopped with deadlock/);
+    expect(r.header.stats.sequence).toMatch(/, placed voxels as ways back$/);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+  });
+
+  it('one robot at four stations completes a design that neither the scheduler nor the single-robot planner completes, with placed voxels as ways back', () => {
+    const r = plan(TOWER, 1, 4);
+    expect(r.report.status).toBe('complete');
+    expect(r.report.fallback).toMatch(/^scheduled again letting each placement's voxel be the placer's way back/);
+    expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
+    const single = simulateSingle({ pitch_mm: 101.6, gravity: true, target: TOWER, seed: r.header.seed, stations: r.header.stations }, { start: r.header.robots[0].start, maxMs: 20_000 });
+    expect(single.status).not.toBe('ok');
+  });
+
   it('a design one robot cannot build stops with deadlock and a one-line reason naming where each planner stopped', () => {
     const t0 = performance.now();
     const r = plan(ARCH, 1, 1);
     expect(r.report.status).toBe('deadlock');
-    expect(r.report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d of 9 voxels placed.*; one robot alone in the single-robot planner: R1: stuck at \d of 9$/);
+    expect(r.report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d of 9 voxels placed.*; scheduled again letting placed voxels be ways back: deadlock at \d of 9; one robot alone in the single-robot planner: R1: stuck at \d of 9$/);
     expect(r.report.reason).not.toMatch(/\n/);
     expect(r.report.fallback).toBeUndefined();
     // Well within the budget (no hang): the single planner's backtracking runs out of placements to try.

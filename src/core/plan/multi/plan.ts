@@ -173,7 +173,11 @@ interface Build {
   obstacles?: readonly Vec3[];
 }
 /** How to schedule: the MultiOptions that reach the scheduler. */
-export type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & { timing: TimingTable };
+export type Scheduling = Pick<MultiOptions, 'sequence' | 'strategy' | 'maxExpansions'> & {
+  timing: TimingTable;
+  /** MultiInput.wayBackOverPlaced: only when planMulti schedules a stuck small build again (finishMulti). */
+  wayBackOverPlaced?: boolean;
+};
 
 /** The best schedule of a build over its build orders, and what making them all cost. */
 interface Scheduled {
@@ -239,7 +243,7 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
           const next = scheduleMulti({
             target: sub.target, seed: sub.seed, stations: sub.stations, robots: sub.robots, gravity: sub.gravity, groups, lanes: laned ? seq.lane : undefined, pitch_mm: sub.pitch_mm,
             timing: o.timing, strategy: o.strategy, candidates: [...CANDIDATES.slice(first), ...CANDIDATES.slice(0, first)],
-            maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles,
+            maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, keepOut: sub.keepOut, obstacles: sub.obstacles, wayBackOverPlaced: o.wayBackOverPlaced,
             onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
           });
           meter.end();
@@ -262,7 +266,8 @@ function scheduleOrders(whole: Build, o: Scheduling, endMs: number, now: () => n
   // the most robots that complete (more share the walking; the shortest complete schedule is kept).
   const actives: number[] = [];
   let got = withActive(R);
-  if (small && got.status !== 'complete' && got.status !== 'deadline') {
+  // Not when scheduling again with placed voxels as ways back (finishMulti): fewer robots were tried in the first pass.
+  if (small && !o.wayBackOverPlaced && got.status !== 'complete' && got.status !== 'deadline') {
     let fail = R, ok = 0;
     for (let a = Math.ceil(R / 2); a < fail; a = Math.max(1, Math.ceil(a / 2))) {
       got = withActive(a);
@@ -469,7 +474,7 @@ function inOrderOf(whole: Build, done: MultiResult, o: Scheduling, endMs: number
   meter.begin('one robot\'s order, every robot', b.target.length);
   const res = scheduleMulti({
     target: b.target, seed: b.seed, stations: b.stations, robots: b.robots, gravity: b.gravity, groups, pitch_mm: b.pitch_mm,
-    timing: o.timing, strategy: o.strategy, candidates: [1], maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, obstacles: b.obstacles,
+    timing: o.timing, strategy: o.strategy, candidates: [1], maxMs: endMs - now(), maxExpansions: o.maxExpansions, now, obstacles: b.obstacles, wayBackOverPlaced: true,
     onPlaced: (n) => meter.placed(n), onSearched: (e) => meter.searched(e),
   });
   meter.end();
@@ -507,27 +512,40 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
       if (fell) got = alone; else { got.searches = alone.searches; got.expansions = alone.expansions; }
     }
   } else got = scheduleOrders(whole, scheduling, endMs, now, meter);
-  // Every schedule stopped stuck on a small build: one robot alone in the single-robot planner's order
-  // (fallback.ts), the others at their starts. Builds the scheduler completes keep their plans.
+  // Every schedule stopped stuck on a small build (fallback.ts; builds the scheduler completes keep
+  // their plans): the portfolio again, its access checks letting a placement's own voxel be the way back
+  // (MultiInput.wayBackOverPlaced; every robot building), within half the time left; else one robot alone in the single-robot
+  // planner's order, the others at their starts, and then every robot in that order; the shortest
+  // complete plan.
   let fallback: string | undefined, orderName: string = got.sequence, alone = '';
   if ((got.res.status === 'deadlock' || got.res.status === 'limit') && !setup.jobs && spec.target.length <= FALLBACK_MAX_VOXELS && endMs - now() > 0) {
-    const fb = oneRobotFallback(whole, scheduling, endMs, now, meter);
-    if (fb.res) {
-      const stopped = `the schedules stopped with ${got.res.status} (${got.res.reason})`;
-      fallback = `${robots[fb.builder].id} built alone in the single-robot planner's order (${fb.sequence}): ${stopped}`;
-      orderName = `${fb.sequence}, one robot`;
-      const base = { ...got, sequence: SEQUENCES.find((n) => fb.sequence.startsWith(n)) ?? got.sequence, stuck: 0, searches: got.searches + fb.res.searches, expansions: got.expansions + fb.res.expansions };
-      got = { ...base, res: fb.res, active: 1 };
-      const all = robots.length > 1 && endMs - now() > 0 ? inOrderOf(whole, fb.res, scheduling, endMs, now, meter) : null;
-      if (all) {
-        got.searches += all.res.searches; got.expansions += all.res.expansions;
-        if (all.res.status === 'complete' && all.res.makespanS < fb.res.makespanS) {
-          got = { ...base, res: all.res, active: all.active, searches: got.searches, expansions: got.expansions };
-          fallback = `every robot in the order ${robots[fb.builder].id} completed alone in the single-robot planner (${fb.sequence}), voxel by voxel: ${stopped}`;
-          orderName = `${fb.sequence}, ${all.active} robots in one robot's order`;
+    const stopped = `the schedules stopped with ${got.res.status} (${got.res.reason})`;
+    const count = (more: { searches: number; expansions: number }) => { got.searches += more.searches; got.expansions += more.expansions; };
+    const again = scheduleOrders(whole, { ...scheduling, wayBackOverPlaced: true }, now() + (endMs - now()) / 2, now, meter);
+    count(again);
+    if (again.res.status === 'complete') {
+      got = { ...again, searches: got.searches, expansions: got.expansions, actives: got.actives };
+      fallback = `scheduled again letting each placement's voxel be the placer's way back: ${stopped}`;
+      orderName = `${again.sequence}, placed voxels as ways back`;
+    } else {
+      const fb = oneRobotFallback(whole, scheduling, endMs, now, meter);
+      if (fb.res) {
+        count(fb.res);
+        const base = { ...got, sequence: SEQUENCES.find((n) => fb.sequence.startsWith(n)) ?? got.sequence, stuck: 0 };
+        got = { ...base, res: fb.res, active: 1 };
+        fallback = `${robots[fb.builder].id} built alone in the single-robot planner's order (${fb.sequence}): ${stopped}`;
+        orderName = `${fb.sequence}, one robot`;
+        const all = robots.length > 1 && endMs - now() > 0 ? inOrderOf(whole, fb.res, scheduling, endMs, now, meter) : null;
+        if (all) {
+          count(all.res);
+          if (all.res.status === 'complete' && all.res.makespanS < fb.res.makespanS) {
+            got = { ...got, res: all.res, active: all.active };
+            fallback = `every robot in the order ${robots[fb.builder].id} completed alone in the single-robot planner (${fb.sequence}), voxel by voxel: ${stopped}`;
+            orderName = `${fb.sequence}, ${all.active} robots in one robot's order`;
+          }
         }
-      }
-    } else alone = `; one robot alone in the single-robot planner: ${fb.why}`;
+      } else alone = `; scheduled again letting placed voxels be ways back: ${again.res.status} at ${again.res.placed} of ${spec.target.length}; one robot alone in the single-robot planner: ${fb.why}`;
+    }
   }
   const { res, sequence, stuck, searches, expansions, active, actives } = got;
   const timing = scheduling.timing;

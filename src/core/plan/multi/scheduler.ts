@@ -62,6 +62,14 @@ export interface MultiInput {
    * plan.ts). Never a target cell.
    */
   obstacles?: readonly Vec3[];
+  /**
+   * The access checks count a pose placing a voxel as one that gets back to parking also when it does so
+   * only with that voxel in place (placed from a wall, the voxel is the robot's step down: the order the
+   * single-robot planner completed some fuzz designs in, bench/stuck-fuzz.bench.ts). Off by default:
+   * planMulti sets it only for the schedule in one robot's order (fallback.ts), so that every schedule
+   * the portfolio completes stays the same.
+   */
+  wayBackOverPlaced?: boolean;
   /** Called after each placement with the voxels placed so far (planMulti's progress, progress.ts); it must be cheap. */
   onPlaced?: (placed: number) => void;
   /** Called after each path search with its expansions (the progress heartbeat while nothing is placed); it must be cheap. */
@@ -486,6 +494,21 @@ export function scheduleMulti(input: MultiInput): MultiResult {
   toParkField.resetRoots(built, home);
   parkGoalCells.guide = toParkField;
   let toParkVersion = -1;
+  /**
+   * The access checks' "gets back to parking" for a pose placing `cell` (CellGoal.needs): the field, or
+   * with MultiInput.wayBackOverPlaced also a flood from the pose with that voxel in place (the field
+   * stands for the rest of the structure; unknown counts as yes, as in the checks).
+   */
+  const wayBack = input.wayBackOverPlaced ? {
+    has: (id: number, cell: number): boolean => {
+      if (toParkField.has(id)) return true;
+      if (built[cell] !== EMPTY) return false;
+      built[cell] = VOXEL;
+      const yes = toParkField.reachesRoot(built, id, PARK_CHECK_POSES) !== false;
+      built[cell] = EMPTY;
+      return yes;
+    },
+  } : toParkField;
   /** Whether a robot in `pose` can get back to a parking endpoint on the structure as it stands. */
   const leadsToParking = (pose: number): boolean => {
     if (toParkVersion !== version) { toPark.good.clear(); toPark.bad.clear(); toParkVersion = version; }
@@ -776,7 +799,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
    * unknown), kept per structure version and layer. Asked before a candidate goes in.
    */
   const aboveCells = world.cellGoal(), aboveBuf = new Int32Array(24 * 6 * Math.max(1, S));
-  aboveCells.needs = toParkField;
+  aboveCells.needs = wayBack;
   let aboveVersion = -1, aboveZ = NaN, aboveKnown: boolean | null = false;
   // The target's voxels by layer, so that a layer's unassigned ones are found without a pass over all N.
   const ofLayer = new Map<number, number[]>();
@@ -924,7 +947,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     let parksAny = last;
     let ok: number[] = last ? own : own.filter((p) => parks(p) && (parksAny = true) && world.reachesCached(p, parkGoalCells, access, accessBudget) !== false);
     if (!parksAny) strands(v, fieldUpdated ? toParkField.changes : 0);
-    otherCells.needs = nearGoal.needs = last ? null : toParkField;
+    otherCells.needs = nearGoal.needs = last ? null : wayBack;
     for (const c of walled) occ.cells[c] = EMPTY;
     // The checks below read the whole field (and searches consult it through `needs`).
     if (ok.length > 0) fieldWithV();
@@ -1038,7 +1061,7 @@ export function scheduleMulti(input: MultiInput): MultiResult {
     let poses = Array.from(goalBuf.subarray(0, world.posesReaching(targetIdx[v], goalBuf)));
     const np = putIn(v);
     fieldWithV();
-    otherCells.needs = nearGoal.needs = toParkField;
+    otherCells.needs = nearGoal.needs = wayBack;
     if (!stationsGoOn(v, groups[v], np) || !carriersGoOn(r, targetIdx[v])) poses = [];
     else if (N - placed <= SEAL_WATCH) poses = keepsBuilders(r, v, poses);
     takeOut(v);

@@ -62,9 +62,9 @@ export class CellGoal {
 
   /**
    * When set, only poses in it count as reaching a goal cell (the access checks: poses that can get back
-   * to parking, since some climbs cannot be undone).
+   * to parking, since some climbs cannot be undone); `cell` is the goal cell the pose reaches.
    */
-  needs: { has(id: number): boolean } | null = null;
+  needs: { has(id: number, cell: number): boolean } | null = null;
 
   add(cell: number): void {
     if (this.cells.has(cell)) return;
@@ -203,13 +203,13 @@ export class RobotWorld implements SpaceTimeWorld {
     const front = back + this.headDelta[o], n = this.normalDelta[o];
     if (c[back] !== VOXEL || c[front] !== VOXEL || c[back + n] !== EMPTY || c[front + n] !== EMPTY) return false;
     if (goal.hasPose(id)) return true;
-    if (goal.needs !== null && !goal.needs.has(id)) return false;
     const cells = goal.cells, clear = this.reach.clear, clearCount = this.reach.clearCount;
     for (let k = 0, i = o * REACH_N; k < REACH_N; k++, i++) {
       const cell = back + this.reachDelta[i];
       if (cell === except || !cells.has(cell)) continue;
       const nc = clearCount[i];
       if ((nc > 0 && c[back + clear[2 * i]] !== EMPTY) || (nc > 1 && c[back + clear[2 * i + 1]] !== EMPTY)) continue;
+      if (goal.needs !== null && !goal.needs.has(id, cell)) continue;
       return true;
     }
     return false;
