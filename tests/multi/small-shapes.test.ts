@@ -116,14 +116,16 @@ describe('multi-robot construction of pyramid:9, whose one-deep 7×7 ring closes
   it('in algorithm 2\'s ranks alone, two robots at two stations still stop short of pyramid:9 with a reason and the state reached, and the partial plan breaks no rule but the end state', () => {
     // A known limit of that order: its last voxels (the 5×5's gap and the 3×3's last) each cut the 5×5's
     // top off, and the one-wide ring up there has no room for the carriers to wait. The default plan
-    // finishes it in the stepped pyramid (above).
+    // finishes it in the stepped pyramid (above). The fallbacks of a stuck small build (multi/fallback.ts)
+    // stop short too: the scheduler again with placed voxels as ways back, and one robot alone from each
+    // robot's start, whose backtracking runs out of placements to try (5 s of CPU in all, 13 s wall at load 10).
     const { report, robots, problems } = plan('pyramid:9', 2, 2, 'rank');
     expect(report.status).toBe('deadlock');
     expect(robots.map((r) => r.id)).toEqual(['R1', 'R2']);
     expect(robots.every((r) => Number.isFinite(r.freeS) && r.pose.back.cell.length === 3)).toBe(true);
-    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\).*; tried with 2, 1 robots building in turn$/);
+    expect(report.reason).toMatch(/^no robot can make progress at t = \d+ s \(\d+ of 165 voxels placed(, with [\d, ]+ candidates per placement in turn)?; robot R\d (carries a voxel and )?cannot reach a (placement|station); left in the current group: \(\d+, \d+, \d+\).*; tried with 2, 1 robots building in turn; scheduled again letting placed voxels be ways back: deadlock at \d+ of 165; one robot alone in the single-robot planner: R1: stuck at \d+ of 165; R2: stuck at \d+ of 165$/);
     expect(report.placed).toBeLessThan(165);
     expect(problems.length).toBeGreaterThan(0);
     expect(problems.every((p) => p.startsWith('rule 6'))).toBe(true);
-  });
+  }, 120_000);
 });
