@@ -7,9 +7,9 @@ import type { SequenceName } from '../sequence.ts';
 import type { MultiResult } from './scheduler.ts';
 
 /**
- * Largest build (voxels) the one-robot fallback is tried on: the single-robot planner's backtracking
- * stops there too (simulate.ts, BACKTRACK_MAX_VOXELS), and above it the scheduler's dead ends are not
- * the small shapes' sealed gaps that one robot's order avoids.
+ * Largest build (voxels) planMulti's fallbacks are tried on (finishMulti): the single-robot planner's
+ * backtracking stops there too (simulate.ts, BACKTRACK_MAX_VOXELS), and one robot alone on a larger
+ * build would take many times what its robots together could.
  */
 export const FALLBACK_MAX_VOXELS = 400;
 
@@ -35,7 +35,7 @@ export type Fallback =
  * lookahead and bounded backtracking, from that robot's start) while every other robot stays at its
  * start: for when every schedule of the multi-robot scheduler stopped stuck (its greedy choice per
  * placement seals gaps that the single planner's backtracking gets round; docs/multi-robot.md, "When
- * the scheduler gets stuck"). The single planner knows nothing of the other robots, so the plan is
+ * every schedule deadlocks"). The single planner knows nothing of the other robots, so the plan is
  * checked by the verifier with them standing where they start (a walk or sweep through one of them
  * breaks contract rule 3 or 5) and, when it fails, made again from the next robot's start. Within
  * `endMs` of `now`'s clock, in the build order asked for (the single planner's default when none);
