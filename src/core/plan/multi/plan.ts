@@ -123,9 +123,9 @@ export interface MultiReport {
   expansions: number;
   planning_ms: number;
   /**
-   * Set when every schedule stopped stuck and one robot built the design alone in the single-robot
-   * planner's order (fallback.ts), or every robot in that order after it: who built, the order, and
-   * how the schedules had stopped.
+   * Set when every schedule of a small build stopped stuck and a fallback completed it (finishMulti):
+   * the portfolio again with placed voxels as ways back, one robot alone in the single-robot planner's
+   * order (fallback.ts), or every robot in that order; which, and how the schedules had stopped.
    */
   fallback?: string;
   /**
@@ -512,11 +512,11 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
       if (fell) got = alone; else { got.searches = alone.searches; got.expansions = alone.expansions; }
     }
   } else got = scheduleOrders(whole, scheduling, endMs, now, meter);
-  // Every schedule stopped stuck on a small build (fallback.ts; builds the scheduler completes keep
-  // their plans): the portfolio again, its access checks letting a placement's own voxel be the way back
-  // (MultiInput.wayBackOverPlaced; every robot building), within half the time left; else one robot alone in the single-robot
-  // planner's order, the others at their starts, and then every robot in that order; the shortest
-  // complete plan.
+  // Every schedule stopped stuck on a small build (builds the scheduler completes keep their plans):
+  // the portfolio again, its access checks letting a placement's own voxel be the way back
+  // (MultiInput.wayBackOverPlaced; every robot building), within half the time left; else one robot
+  // alone in the single-robot planner's order, the others at their starts (fallback.ts), and then
+  // every robot in that order, keeping the shorter.
   let fallback: string | undefined, orderName: string = got.sequence, alone = '';
   if ((got.res.status === 'deadlock' || got.res.status === 'limit') && !setup.jobs && spec.target.length <= FALLBACK_MAX_VOXELS && endMs - now() > 0) {
     const stopped = `the schedules stopped with ${got.res.status} (${got.res.reason})`;
