@@ -2,6 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { planMulti } from '../../src/core/plan/multi/plan.ts';
 import { planDocOf, type Cell } from '../../src/core/plan/planfile.ts';
 import { simulateSingle } from '../../src/core/plan/simulate.ts';
+import { plannedOrder } from '../../src/app/sim/panel.ts';
 import { planProblems } from '../plan/helpers.ts';
 
 // Designs of bench/stuck-fuzz.bench.ts (seed 20261213; the design's number there), on default pads as
@@ -64,7 +65,9 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     const r = plan(WALL, 4, 4);
     expect(r.report.status).toBe('complete');
     expect(r.report.fallback).toMatch(/^scheduled again letting each placement's voxel be the placer's way back: the schedules stopped with deadlock/);
-    expect(r.header.stats.sequence).toMatch(/, placed voxels as ways back$/);
+    expect(r.header.stats.sequence).toMatch(/^(stepped|rank|pyramid|manhattan) \(placed voxels as ways back\)$/);
+    // The app reads the order's name off it (a name, or a name and why).
+    expect(plannedOrder(r.header.stats)).not.toBeNull();
     expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
   });
 

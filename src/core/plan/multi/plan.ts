@@ -526,7 +526,7 @@ export function finishMulti(setup: MultiSetup, results: readonly RegionResult[] 
     if (again.res.status === 'complete') {
       got = { ...again, searches: got.searches, expansions: got.expansions, actives: got.actives };
       fallback = `scheduled again letting each placement's voxel be the placer's way back: ${stopped}`;
-      orderName = `${again.sequence}, placed voxels as ways back`;
+      orderName = `${again.sequence} (placed voxels as ways back)`;
     } else {
       const fb = oneRobotFallback(whole, scheduling, endMs, now, meter);
       if (fb.res) {
