@@ -21,6 +21,12 @@ const TOWER: Cell[] = [[3, 5, 0], [3, 5, 1], [2, 5, 0], [3, 5, 2], [1, 5, 0], [3
 /** Design 3: an arch of three over a gap; the exact search (tests/plan/exact.ts) proves one robot cannot build it from its pad. */
 const ARCH: Cell[] = [[2, 5, 0], [3, 5, 0], [1, 5, 0], [1, 5, 1], [2, 5, 1], [2, 4, 1], [1, 5, 2], [2, 5, 2], [3, 5, 2]];
 
+/**
+ * Each test plans with every fallback (the portfolio twice, the single-robot planner per start): 3–17 s
+ * alone at load 8, up to 36 s at load 16.
+ */
+const SLOW = 120_000;
+
 const plan = (target: Cell[], robots: number, stations: number) =>
   planMulti({ pitch_mm: 101.6, gravity: true, target, seed: [], stations: [] }, { robots, stations, maxMs: 60_000 });
 
@@ -33,7 +39,7 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     expect(r.report.fallback).toMatch(/^R1 built alone in the single-robot planner's order \(manhattan.*\): the schedules stopped with deadlock \(no robot can make progress/);
     expect(r.header.stats.sequence).toMatch(/^manhattan.*, one robot$/);
     expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
-  });
+  }, SLOW);
 
   it('four robots at four stations complete a design they deadlock on: one builds it alone while the others stay on their pads', () => {
     const r = plan(BLOCK, 4, 4);
@@ -43,7 +49,7 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     // Only the builder moves; the verifier checks its walks and sweeps against the others' bodies.
     expect(new Set(r.log.robot.subarray(0, r.log.length)).size).toBe(1);
     expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
-  });
+  }, SLOW);
 
   it('four robots at four stations build a design they deadlock on in the order one robot completed, sooner than that robot alone', () => {
     const r = plan(COLUMNS, 4, 4);
@@ -56,7 +62,7 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     const alone = simulateSingle({ pitch_mm: 101.6, gravity: true, target: COLUMNS, seed: r.header.seed, stations: r.header.stations }, { start: builder.start });
     expect(alone.status).toBe('ok');
     expect(r.report.makespan_s).toBeLessThan(alone.report.makespan_s);
-  });
+  }, SLOW);
 
   // The wall's top (2,4,2) is placed from the top of the wall, and (2,5,2) then only from the wall's
   // side, from which the robot gets down over (2,5,2) itself: the access checks had refused (2,4,2) for
@@ -69,7 +75,7 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     // The app reads the order's name off it (a name, or a name and why).
     expect(plannedOrder(r.header.stats)).not.toBeNull();
     expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
-  });
+  }, SLOW);
 
   it('one robot at four stations completes a design that neither the scheduler nor the single-robot planner completes, with placed voxels as ways back', () => {
     const r = plan(TOWER, 1, 4);
@@ -78,7 +84,7 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     expect(planProblems(planDocOf(r.header, r.log))).toEqual([]);
     const single = simulateSingle({ pitch_mm: 101.6, gravity: true, target: TOWER, seed: r.header.seed, stations: r.header.stations }, { start: r.header.robots[0].start, maxMs: 20_000 });
     expect(single.status).not.toBe('ok');
-  });
+  }, SLOW);
 
   it('a design one robot cannot build stops with deadlock and a one-line reason naming where each planner stopped', () => {
     const t0 = performance.now();
@@ -91,5 +97,5 @@ describe('the multi-robot planner when every schedule deadlocks', () => {
     expect(performance.now() - t0).toBeLessThan(30_000);
     // The plan up to where it stopped is valid but for the cells never filled (contract rule 6).
     expect(planProblems(planDocOf(r.header, r.log)).filter((p) => !p.startsWith('rule 6'))).toEqual([]);
-  });
+  }, SLOW);
 });
