@@ -59,7 +59,7 @@ export function motionName(s: string): string {
  * What a robot was told by hand since its last run, for the Drive tab's robot table: how many moves (the
  * ones the bridge forgot included) since which run, and the last with its outcome, e.g. `2 since run-1:
  * last step_forward done`. `lastRun` names the run when the bridge has no list for the robot (none told
- * since that run). The robot's radio `seq` is not shown: a `robot` event's `seq` is its stream's counter.
+ * since that run).
  */
 export function handMovesNote(log: HandLogView | undefined, lastRun: string | null): string {
   const since = log ? log.after : lastRun;

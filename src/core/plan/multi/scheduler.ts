@@ -66,8 +66,9 @@ export interface MultiInput {
    * The access checks count a pose placing a voxel as one that gets back to parking also when it does so
    * only with that voxel in place (placed from a wall, the voxel is the robot's step down: the order the
    * single-robot planner completed some fuzz designs in, bench/stuck-fuzz.bench.ts). Off by default:
-   * planMulti sets it only for the schedule in one robot's order (fallback.ts), so that every schedule
-   * the portfolio completes stays the same.
+   * planMulti sets it only once every schedule of a small build stopped (finishMulti: the portfolio
+   * again, and the schedule in one robot's order), so that every schedule the portfolio completes stays
+   * the same.
    */
   wayBackOverPlaced?: boolean;
   /** Called after each placement with the voxels placed so far (planMulti's progress, progress.ts); it must be cheap. */
